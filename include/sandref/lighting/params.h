@@ -1,0 +1,49 @@
+// Parameter blocks of the lighting layers (shading spec section 2.1). Plain values; the scene
+// loader fills them from a material's JSON blocks and validates the ranges given there.
+#pragma once
+
+#include <cstdint>
+
+#include "sandref/core/types.h"
+
+namespace sandref {
+
+// The lighting layers, in the fixed summation order of spec section 2.
+enum class ELayer : std::uint8_t { Diffuse, Ocean, Glint, Sparkle, Rim, Count };
+
+enum class DiffuseModel : std::uint8_t { Contrast, Lambert, OrenNayar, OrenNayarContrast };
+
+struct DiffuseParams {
+    DiffuseModel model = DiffuseModel::Contrast;
+    float ys = 0.3f;       // scale of N.y in the contrast model, [0, 1]
+    float gain = 4.0f;     // g, [0, 16]
+    float sigmaMax = 1.0f; // Oren-Nayar slope deviation at roughness 1, radians, [0, pi/2]
+};
+
+// Blinn-Phong / Phong style lobe shared by glint, ocean and sparkle.
+struct LobeParams {
+    bool enabled = true;
+    float exponent = 32.0f;
+    float strength = 1.0f;
+    Vec3 color{1.0f};
+};
+
+struct RimParams {
+    bool enabled = true;
+    float power = 5.0f;    // p_rim, [0, 64]
+    float strength = 0.5f; // k_rim, [0, 10]
+    Vec3 color{1.0f, 0.9f, 0.8f};
+};
+
+// Every lighting parameter of one material.
+struct ShadingParams {
+    bool sand = true; // sand mask M: false -> plain Lambert (spec section 2)
+    DiffuseParams diffuse;
+    LobeParams glint{true, 512.0f, 2.0f, Vec3{1.0f}};   // e_gl [0,16384], k_gl [0,100]
+    RimParams rim;
+    LobeParams ocean{true, 32.0f, 0.6f, Vec3{1.0f}};    // e_oc [0,1024], k_oc [0,10]
+    LobeParams sparkle{false, 32.0f, 3.0f, Vec3{1.0f}}; // e_sp [0,4096], k_sp [0,100]
+    bool maskSpecByNdotL = true;
+};
+
+} // namespace sandref

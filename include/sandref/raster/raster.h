@@ -1,0 +1,104 @@
+// Tile-based triangle rasterizer following the GPU rules (docs/rasterizer.md):
+//   clip-space input -> homogeneous near/far clipping (before the divide) -> viewport ->
+//   24.8 fixed-point snap -> exact integer area (degenerate / cull) -> binning into tiles
+//   (TBB, submission order kept per tile) -> per-tile coverage with the top-left fill rule,
+//   one sample at each pixel centre, window depth interpolated linearly, LESS depth test.
+// Output is a visibility buffer (depth + triangle id per pixel) plus the set-up triangles,
+// from which attributes, helper pixels and quad derivatives are evaluated exactly.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "sandref/core/types.h"
+
+namespace sandref::raster {
+
+inline constexpr int kSubpixelBits = 8;
+inline constexpr int kSubpixelScale = 1 << kSubpixelBits; // 24.8 fixed point
+inline constexpr std::uint32_t kNoTriangle = 0xFFFFFFFFu;
+
+enum class CullMode : std::uint8_t { None, Back };
+// Which edges own the samples that lie exactly on them (y-down screen space).
+enum class FillRule : std::uint8_t { TopLeft, BottomLeft };
+
+// A run of triangles drawn with one cull mode (one mesh / material).
+struct DrawRange {
+    std::uint32_t firstTriangle = 0;
+    std::uint32_t triangleCount = 0;
+    CullMode cull = CullMode::Back;
+};
+
+// Front faces are counter-clockwise in normalised device coordinates (OpenGL, y up).
+struct DrawInput {
+    int width = 0;
+    int height = 0;
+    int tileSize = 64;                    // [8, 256]
+    FillRule fillRule = FillRule::TopLeft;
+    std::span<const Vec4> clipPositions;  // per vertex
+    std::span<const std::uint32_t> indices; // 3 per triangle
+    std::span<const DrawRange> draws;     // cover every triangle exactly once
+};
+
+// A triangle after clipping and setup. Vertex k of the set-up triangle is the combination
+// srcWeights[k] of the three vertices of the source triangle (in clip space), so any vertex
+// attribute a is interpolated as sum_i w_i * a_i with w = evalWeights(...).
+struct SetupTriangle {
+    std::uint32_t sourceTriangle = 0; // index into DrawInput's triangles
+    std::int32_t x[3]{}, y[3]{};      // snapped window coordinates, 24.8, y-down
+    float z[3]{};                     // window depth in [0, 1]
+    float invW[3]{};                  // 1 / w_clip
+    Vec3 srcWeights[3]{};
+    std::int64_t area2 = 0;           // twice the signed area in fixed point, > 0 (vertices
+                                      // reordered so that every triangle winds one way)
+    bool frontFacing = true;
+};
+
+// Per-pixel result of evaluating a set-up triangle at a pixel centre (inside or outside it:
+// helper pixels use the same plane equations).
+struct PixelEval {
+    Vec3 weights{0.0f}; // perspective-correct weights of the *source* triangle's vertices
+    float depth = 1.0f; // window depth, linear in screen space
+    float invW = 0.0f;  // perspective-correct 1/w (view depth = 1 / invW)
+};
+
+// Evaluates `tri` at the centre of pixel (px, py) (y-down): exact integer edge functions at
+// the centre, screen-space barycentrics, then perspective correction.
+[[nodiscard]] PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept;
+
+struct VisBuffer {
+    int width = 0, height = 0;
+    std::vector<float> depth;           // cleared to 1.0
+    std::vector<std::uint32_t> triangle; // index into RasterResult::triangles, or kNoTriangle
+};
+
+struct RasterStats {
+    std::uint64_t trianglesIn = 0;
+    std::uint64_t culled = 0;       // back faces
+    std::uint64_t clipped = 0;      // triangles that needed near/far (or guard-band) clipping
+    std::uint64_t outside = 0;      // entirely outside the view volume or the viewport
+    std::uint64_t degenerate = 0;   // zero snapped area
+    std::uint64_t dropped = 0;      // NaN/Inf vertex positions
+    std::uint64_t setup = 0;        // set-up triangles produced (after clipping)
+    std::uint64_t binned = 0;       // (triangle, tile) bin entries
+    std::uint64_t pixelsCovered = 0; // samples that passed coverage and depth (last writer)
+    std::uint64_t tilesNonEmpty = 0;
+    double setupMs = 0.0, binningMs = 0.0, rasterMs = 0.0;
+};
+
+struct RasterResult {
+    std::vector<SetupTriangle> triangles;
+    VisBuffer vis;
+    RasterStats stats;
+};
+
+// Rasterizes everything. `onTileDone(rect)` (optional) runs in the task that finished the tile,
+// right after its visibility is final; it may read vis inside rect and write other per-pixel
+// buffers inside rect. Tiles run in parallel on the current TBB arena. Results are identical
+// for any thread count and tile size.
+[[nodiscard]] RasterResult rasterize(const DrawInput& input,
+                                     const std::function<void(const Rect&)>& onTileDone = {});
+
+} // namespace sandref::raster

@@ -1,0 +1,158 @@
+// The in-memory scene: plain values produced by loadScene() (scene_loader.h) and consumed by
+// the renderer. Units and conventions are those of core/types.h; docs/scene-format.md
+// documents the JSON that maps onto these structs field by field.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sandref/core/types.h"
+#include "sandref/lighting/params.h"
+#include "sandref/post/params.h"
+#include "sandref/texture/params.h"
+
+namespace sandref {
+
+struct Camera {
+    DVec3 eye{0.0, 2.0, 8.0};
+    DVec3 target{0.0};
+    DVec3 up{0.0, 1.0, 0.0};
+    double fovYDeg = 45.0; // vertical field of view
+    double near = 0.1;
+    double far = 1000.0;
+};
+
+enum class LightType : std::uint8_t { Directional, Point };
+
+// How a point light's irradiance falls off with distance d (metres).
+//   InverseSquare: 1 / max(d^2, 1e-4), windowed by range (see docs/scene-format.md)
+//   None:          1 inside range
+enum class Falloff : std::uint8_t { InverseSquare, None };
+
+struct Light {
+    LightType type = LightType::Directional;
+    Vec3 direction{0.0f, 0.4226183f, -0.9063078f}; // unit, towards the light (directional)
+    Vec3 position{0.0f};                           // point
+    Vec3 color{1.0f, 0.95f, 0.85f};                // linear RGB
+    float intensity = 1.0f; // directional: irradiance scale; point: radiant intensity (W/sr)
+    Falloff falloff = Falloff::InverseSquare;
+    float range = 0.0f;     // point: 0 = unlimited; otherwise no light beyond range
+};
+
+// A texture read from an image file (PNG/EXR/TIFF through OpenImageIO).
+struct TextureFile {
+    std::string path; // resolved against the scene file's folder
+    ColorSpace colorSpace = ColorSpace::SRGB;
+    SamplerDesc sampler;
+};
+
+// How a material's procedural maps are addressed: world XZ in metres (height fields) or the
+// mesh's UVs scaled by uvScale metres per UV unit (OBJ meshes with texture coordinates).
+enum class Mapping : std::uint8_t { WorldXZ, MeshUV };
+
+struct DetailParams {
+    bool enabled = false;       // spec: off by default
+    float strength = 1.0f;      // k_d
+    float steepnessPower = 1.0f; // p_s, [0.1, 16]
+    DetailMapParams wavy{DetailKind::Wavy, 512, 0xD371, 8.0f, 1.0f};
+    DetailMapParams small{DetailKind::Small, 512, 0x5111, 1.0f, 1.0f};
+    SamplerDesc sampler;
+};
+
+struct GlitterParams {
+    bool enabled = true;     // the glitter normal perturbation (feeds the glint layer)
+    float strength = 1.0f;   // k_g
+    GlitterMapParams map;
+    SamplerDesc sampler;
+};
+
+struct SparkleMapUse {
+    SparkleMapParams map;
+    SamplerDesc sampler;
+};
+
+struct Material {
+    std::string name;
+    Vec3 albedo{0.86f, 0.64f, 0.42f}; // linear RGB, used when there is no texture
+    std::optional<TextureFile> albedoTexture;
+    float roughness = 1.0f; // [0, 1]
+    float metalness = 0.0f; // [0, 1] (stored, unused by the sand layers)
+    bool twoSided = false;
+    Mapping mapping = Mapping::WorldXZ;
+    float uvScale = 1.0f;   // metres per UV unit for Mapping::MeshUV
+    ShadingParams shading;
+    GlitterParams glitter;
+    SparkleMapUse sparkleMap;
+    DetailParams detail;
+};
+
+// Procedural dune height field, centred on the mesh's local origin, in the XZ plane.
+struct HeightFieldDesc {
+    double sizeX = 200.0, sizeZ = 200.0; // metres
+    int resX = 256, resZ = 256;          // grid cells (vertices = res + 1 per axis)
+    std::uint32_t seed = 1;
+    double duneHeight = 6.0;   // crest height scale, metres
+    double duneWavelength = 40.0; // typical crest spacing, metres
+    DVec2 wind{1.0, 0.3};      // prevailing wind direction (XZ), sets crest orientation
+    double ripple = 0.0;       // optional small ripple amplitude in the geometry, metres
+};
+
+enum class MeshKind : std::uint8_t { Obj, HeightField };
+
+struct Transform {
+    DVec3 translate{0.0};
+    DVec3 rotateDeg{0.0}; // applied X, then Y, then Z (extrinsic), i.e. M = Rz * Ry * Rx
+    DVec3 scale{1.0};
+};
+
+struct MeshDesc {
+    MeshKind kind = MeshKind::HeightField;
+    std::string objPath; // resolved
+    HeightFieldDesc heightField;
+    Transform transform;
+    int material = 0;    // index into Scene::materials
+};
+
+enum class Derivatives : std::uint8_t { Coarse, Fine };
+
+// Output channel groups (EXR). Beauty = R,G,B,A.
+enum class EOutput : std::uint8_t {
+    Beauty, Depth, Normal, Albedo, Roughness, Metalness, UV, Layers, ShadingNormal, Count
+};
+
+struct RenderSettings {
+    int width = 1280;
+    int height = 720;
+    int tileSize = 64;                  // [8, 256]
+    std::array<bool, static_cast<int>(ELayer::Count)> layers{true, true, true, true, true};
+    std::array<bool, static_cast<int>(EOutput::Count)> outputs{true, true, true, true, true,
+                                                                true, true, true, true};
+    Derivatives derivatives = Derivatives::Coarse;
+    Vec3 background{0.0f};              // linear radiance where nothing is drawn
+    ComposeParams compose;
+};
+
+struct Scene {
+    int version = 1;
+    std::string file;      // the scene file as given
+    std::string sha256;    // hex SHA-256 of the file's bytes
+    std::string resolvedJson; // the whole scene after defaults and --set overrides, as JSON
+    Camera camera;
+    std::vector<Light> lights;
+    Vec3 ambient{0.0f};
+    std::vector<Material> materials;
+    std::vector<MeshDesc> meshes;
+    RenderSettings render;
+
+    [[nodiscard]] bool layerEnabled(ELayer l) const noexcept {
+        return render.layers[static_cast<int>(l)];
+    }
+    [[nodiscard]] bool outputWanted(EOutput o) const noexcept {
+        return render.outputs[static_cast<int>(o)];
+    }
+};
+
+} // namespace sandref

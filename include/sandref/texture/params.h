@@ -1,0 +1,58 @@
+// Sampler settings and the parameters of the procedural maps (shading spec section 9).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace sandref {
+
+enum class Wrap : std::uint8_t { Repeat, ClampToEdge, MirroredRepeat };
+
+// Nearest and Bilinear sample level 0 only (no mipmaps); Trilinear uses the mip chain with
+// LOD from the quad derivatives; NearestLod0 is the texel-exact mode of spec section 9.4.
+enum class Filter : std::uint8_t { Nearest, Bilinear, Trilinear, NearestLod0 };
+
+enum class ColorSpace : std::uint8_t { Linear, SRGB };
+
+struct SamplerDesc {
+    Wrap wrapU = Wrap::Repeat;
+    Wrap wrapV = Wrap::Repeat;
+    Filter filter = Filter::Trilinear;
+    int maxAniso = 16;    // 1 disables anisotropic filtering; [1, 16]
+    float lodBias = 0.0f; // added to lambda before clamping
+};
+
+// Glitter normal map, spec 9.1 and 9.3 (independently generated "sharp" mips).
+struct GlitterMapParams {
+    int size = 1024;           // W_g, power of two
+    std::uint32_t seed = 0x6C17;
+    float tile = 2.0f;         // metres per texture repeat
+    float sigma = 0.25f;       // RMS slope per axis, [0.02, 1]
+    bool sharpMips = true;     // false: box-filtered mips (for comparison)
+    bool operator==(const GlitterMapParams&) const = default;
+};
+
+// Sparkle map, spec 9.2 (box-filtered mips).
+struct SparkleMapParams {
+    int size = 512;            // W_s, power of two
+    std::uint32_t seed = 0x5A17;
+    float tile = 4.0f;         // metres
+    float density = 0.003f;    // rho, [0, 0.05]
+    float radius = 0.0f;       // r in texels, [0, 4]
+    bool operator==(const SparkleMapParams&) const = default;
+};
+
+// Detail normal map generated from a height function (spec 8.3): "wavy" (wind ripples) or
+// "small" (fine detail). Box-filtered mips.
+enum class DetailKind : std::uint8_t { Wavy, Small };
+
+struct DetailMapParams {
+    DetailKind kind = DetailKind::Wavy;
+    int size = 512;            // texels, power of two
+    std::uint32_t seed = 0xD371;
+    float tile = 8.0f;         // metres (wavy 8, small 1)
+    float amplitude = 1.0f;    // slope scale of the height function
+    bool operator==(const DetailMapParams&) const = default;
+};
+
+} // namespace sandref

@@ -1,0 +1,27 @@
+// GPU-rule texture sampling: wrap modes, nearest / bilinear / trilinear, LOD from the quad
+// derivatives (exact vector-length rho), EXT_texture_filter_anisotropic's example scheme, and
+// the texel-exact nearest-lod0 mode. Coordinates are normalised (u, v) with the derivatives
+// d(u,v)/dx and d(u,v)/dy of one pixel step.
+#pragma once
+
+#include "sandref/core/types.h"
+#include "sandref/texture/params.h"
+#include "sandref/texture/texture.h"
+
+namespace sandref {
+
+// Footprint analysis of one lookup, exposed for tests and for `sandref probe`.
+struct LodInfo {
+    float rhoMax = 0.0f, rhoMin = 0.0f; // texels per pixel along the major / minor axis
+    int probes = 1;                     // N anisotropic probes (1 = isotropic)
+    float lambda = 0.0f;                // level of detail after bias and clamping
+    Vec2 majorAxis{0.0f};               // (du, dv) of the major axis in normalised coords
+};
+
+[[nodiscard]] LodInfo computeLod(const Texture& tex, const SamplerDesc& s, Vec2 duvdx,
+                                 Vec2 duvdy) noexcept;
+
+[[nodiscard]] Vec4 sample(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx,
+                          Vec2 duvdy) noexcept;
+
+} // namespace sandref

@@ -1,0 +1,44 @@
+#include "sandref/gbuffer/gbuffer.h"
+
+namespace sandref {
+
+void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel) {
+    width = w;
+    height = h;
+    samples = samplesPerPixel;
+    layout = l;
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) *
+                          static_cast<std::size_t>(samplesPerPixel);
+    auto plane = [n](std::vector<float>& v, bool on, std::size_t comps, float fill) {
+        v.clear();
+        v.shrink_to_fit();
+        if (on) {
+            v.assign(n * comps, fill);
+        }
+    };
+    plane(depth, true, 1, 1.0f);
+    material.assign(n, kNoMaterial);
+    plane(viewDepth, l.viewDepth, 1, 0.0f);
+    plane(position, l.position, 3, 0.0f);
+    plane(geoNormal, l.geoNormal, 3, 0.0f);
+    plane(normal, l.normal, 3, 0.0f);
+    plane(albedo, l.albedo, 3, 0.0f);
+    plane(sandMask, l.albedo, 1, 0.0f);
+    plane(roughness, l.roughness, 1, 0.0f);
+    plane(metalness, l.metalness, 1, 0.0f);
+    plane(uv, l.uv, 2, 0.0f);
+    plane(duvdx, l.uv, 2, 0.0f);
+    plane(duvdy, l.uv, 2, 0.0f);
+    plane(sparkle, l.sparkle, 1, 0.0f);
+}
+
+std::size_t GBuffer::bytes() const noexcept {
+    std::size_t b = material.size() * sizeof(std::uint16_t);
+    for (const auto* v : {&depth, &viewDepth, &position, &geoNormal, &normal, &albedo, &sandMask,
+                          &roughness, &metalness, &uv, &duvdx, &duvdy, &sparkle}) {
+        b += v->size() * sizeof(float);
+    }
+    return b;
+}
+
+} // namespace sandref
