@@ -15,6 +15,22 @@ set(SANDREF_SANITIZE "" CACHE STRING "Sanitizers to build with: '', 'address,und
 
 find_package(glm REQUIRED)
 find_package(OpenImageIO REQUIRED)
+# Debian 12's OpenImageIO config lists /usr/include/opencv4 even when the OpenCV headers are not
+# installed (they are not needed by OIIO's public headers); keep only folders that exist.
+foreach(_t OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  if(TARGET ${_t})
+    get_target_property(_inc ${_t} INTERFACE_INCLUDE_DIRECTORIES)
+    if(_inc)
+      set(_keep)
+      foreach(_d IN LISTS _inc)
+        if(EXISTS "${_d}" OR _d MATCHES "\\$<")
+          list(APPEND _keep "${_d}")
+        endif()
+      endforeach()
+      set_target_properties(${_t} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_keep}")
+    endif()
+  endif()
+endforeach()
 find_package(tinyobjloader REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -27,7 +43,10 @@ add_library(sandref_options INTERFACE)
 target_compile_options(sandref_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
   -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
-  -ffp-contract=off -fno-fast-math)
+  -ffp-contract=off -fno-fast-math
+  # g++ 12 reports -Wrestrict false positives inside std::string concatenation at -O3
+  # (GCC bug 105651); the warning is kept off rather than rewriting every string expression.
+  -Wno-restrict)
 if(SANDREF_WARNINGS_AS_ERRORS)
   target_compile_options(sandref_options INTERFACE -Werror)
 endif()
@@ -47,27 +66,33 @@ function(sandref_module name)
     file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${d}/*.cpp)
     list(APPEND srcs ${s})
   endforeach()
-  add_library(${name} STATIC ${srcs})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
-  target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE sandref_options)
-  # Tests and tools inherit the same strict flags.
-  target_link_libraries(${name} INTERFACE sandref_options)
+  if(srcs)
+    add_library(${name} STATIC ${srcs})
+    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
+    target_link_libraries(${name} PUBLIC ${M_DEPS} sandref_options)
+  else() # header-only so far
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR}/include)
+    target_link_libraries(${name} INTERFACE ${M_DEPS} sandref_options)
+  endif()
 endfunction()
 
 sandref_module(sandref_core DIRS core gbuffer DEPS glm::glm TBB::tbb)
 sandref_module(sandref_raster DIRS raster DEPS sandref_core)
-sandref_module(sandref_texture DIRS texture DEPS sandref_core OpenImageIO::OpenImageIO)
+sandref_module(sandref_texture DIRS texture DEPS sandref_core OpenImageIO::OpenImageIO
+  nlohmann_json::nlohmann_json)
 sandref_module(sandref_lighting DIRS lighting post DEPS sandref_core)
 sandref_module(sandref_scene DIRS scene mesh DEPS sandref_core nlohmann_json::nlohmann_json
   tinyobjloader::tinyobjloader OpenSSL::Crypto)
-sandref_module(sandref DIRS render io DEPS sandref_raster sandref_texture sandref_lighting
+sandref_module(sandref_renderer DIRS render io DEPS sandref_raster sandref_texture sandref_lighting
   sandref_scene OpenImageIO::OpenImageIO)
 
-add_executable(sandref_cli ${PROJECT_SOURCE_DIR}/src/cli/main.cpp)
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
-target_sources(sandref_cli PRIVATE ${cli_srcs})
-target_link_libraries(sandref_cli PRIVATE sandref CLI11::CLI11 sandref_options)
-set_target_properties(sandref_cli PROPERTIES OUTPUT_NAME sandref)
+if(cli_srcs)
+  add_executable(sandref_cli ${cli_srcs})
+  target_link_libraries(sandref_cli PRIVATE sandref_renderer CLI11::CLI11 sandref_options)
+  set_target_properties(sandref_cli PROPERTIES OUTPUT_NAME sandref)
+endif()
 
 if(SANDREF_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)
@@ -81,8 +106,10 @@ if(SANDREF_BUILD_TESTS)
     if(srcs)
       add_executable(test_${module} ${srcs})
       target_link_libraries(test_${module} PRIVATE ${ARGN} sandref_catch_main sandref_options)
-      target_compile_definitions(test_${module} PRIVATE
-        SANDREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SANDREF_CLI="$<TARGET_FILE:sandref_cli>")
+      target_compile_definitions(test_${module} PRIVATE SANDREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+      if(TARGET sandref_cli)
+        target_compile_definitions(test_${module} PRIVATE SANDREF_CLI="$<TARGET_FILE:sandref_cli>")
+      endif()
       catch_discover_tests(test_${module} TEST_PREFIX "${module}: "
         WORKING_DIRECTORY ${PROJECT_BINARY_DIR} PROPERTIES TIMEOUT 600)
     endif()
@@ -92,8 +119,8 @@ if(SANDREF_BUILD_TESTS)
   sandref_tests(texture sandref_texture)
   sandref_tests(lighting sandref_lighting)
   sandref_tests(scene sandref_scene)
-  sandref_tests(render sandref)
-  if(TARGET test_render)
+  sandref_tests(render sandref_renderer)
+  if(TARGET test_render AND TARGET sandref_cli)
     add_dependencies(test_render sandref_cli)
   endif()
 endif()

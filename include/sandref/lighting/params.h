@@ -14,6 +14,7 @@ enum class ELayer : std::uint8_t { Diffuse, Ocean, Glint, Sparkle, Rim, Count };
 enum class DiffuseModel : std::uint8_t { Contrast, Lambert, OrenNayar, OrenNayarContrast };
 
 struct DiffuseParams {
+    bool enabled = true;   // false: the diffuse layer contributes exactly 0 and runs no code
     DiffuseModel model = DiffuseModel::Contrast;
     float ys = 0.3f;       // scale of N.y in the contrast model, [0, 1]
     float gain = 4.0f;     // g, [0, 16]

@@ -34,6 +34,10 @@ struct Mesh {
 // NaN/Inf data or indices out of range, naming the file (and the line where known).
 [[nodiscard]] Mesh loadObj(const std::string& path, const Transform& xf, int material);
 
+// Builds every mesh of a scene in scene order (height fields generated, OBJ files loaded), so
+// broken OBJ files are reported before rendering starts. Mesh i has scene.meshes[i].material.
+[[nodiscard]] std::vector<Mesh> buildMeshes(const Scene& scene);
+
 // Model matrix of a Transform (M = T * Rz * Ry * Rx * S).
 [[nodiscard]] DMat4 modelMatrix(const Transform& xf);
 

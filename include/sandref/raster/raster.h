@@ -54,6 +54,9 @@ struct SetupTriangle {
     std::int64_t area2 = 0;           // twice the signed area in fixed point, > 0 (vertices
                                       // reordered so that every triangle winds one way)
     bool frontFacing = true;
+    Rect pixelBounds;                 // pixels whose centres lie in the snapped bounding box,
+                                      // clipped to the viewport (never empty)
+    double zdx = 0.0, zdy = 0.0;      // window-depth gradient per pixel step (see evalDepth)
 };
 
 // Per-pixel result of evaluating a set-up triangle at a pixel centre (inside or outside it:
@@ -67,6 +70,16 @@ struct PixelEval {
 // Evaluates `tri` at the centre of pixel (px, py) (y-down): exact integer edge functions at
 // the centre, screen-space barycentrics, then perspective correction.
 [[nodiscard]] PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept;
+
+// Window depth of `tri`'s plane at the centre of pixel (px, py), clamped to [0, 1]. This is the
+// value the depth test uses and the one evalPixel returns, bit for bit.
+[[nodiscard]] float evalDepth(const SetupTriangle& tri, int px, int py) noexcept;
+
+// Guard band: window x/y may reach this many pixels beyond each side of the viewport before a
+// triangle is clipped against the guard-band planes (docs/rasterizer.md, "Bit budget").
+inline constexpr int kGuardBandPx = 1 << 14;
+// Largest accepted viewport side; together with the guard band it bounds |x|, |y| < 2^24 in 24.8.
+inline constexpr int kMaxViewportPx = 1 << 14;
 
 struct VisBuffer {
     int width = 0, height = 0;
@@ -97,8 +110,17 @@ struct RasterResult {
 // Rasterizes everything. `onTileDone(rect)` (optional) runs in the task that finished the tile,
 // right after its visibility is final; it may read vis inside rect and write other per-pixel
 // buffers inside rect. Tiles run in parallel on the current TBB arena. Results are identical
-// for any thread count and tile size.
+// for any thread count and tile size. Tiles that no set-up triangle was binned to are left
+// cleared (depth 1, kNoTriangle) and onTileDone is NOT called for them.
+// Throws RenderError for an invalid size, tile size or draw list, InputError for an index that
+// does not name a vertex; nothing throws once rasterization has started.
 [[nodiscard]] RasterResult rasterize(const DrawInput& input,
                                      const std::function<void(const Rect&)>& onTileDone = {});
+
+// Same, writing into `result` and reusing the capacity of its vectors, so repeated frames do
+// not pay for fresh pages (page faults dominate the first frame on small VMs). Every field of
+// `result` is overwritten; the output is identical to rasterize(input).
+void rasterizeInto(const DrawInput& input, RasterResult& result,
+                   const std::function<void(const Rect&)>& onTileDone = {});
 
 } // namespace sandref::raster

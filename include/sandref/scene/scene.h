@@ -42,6 +42,31 @@ struct Light {
     float range = 0.0f;     // point: 0 = unlimited; otherwise no light beyond range
 };
 
+// Distance attenuation of a point light at distance d metres (docs/scene-format.md, "Lights"):
+//   InverseSquare: a = 1 / max(d*d, 1e-4)        (the floor keeps a light at d = 0 finite)
+//   None:          a = 1
+//   range > 0:     a *= w, w = (sat(1 - (d/range)^4))^2 for InverseSquare (smooth window that
+//                  reaches 0 at range), w = (d <= range ? 1 : 0) for None.
+// Evaluated in float in exactly this order, so a GPU port can reproduce it operation by operation.
+[[nodiscard]] inline float pointLightAttenuation(const Light& light, float distance) noexcept {
+    constexpr float kMinDistanceSq = 1e-4f; // 1 cm: avoids the singularity at the light itself
+    const float d2 = distance * distance;
+    const float d2Floored = d2 > kMinDistanceSq ? d2 : kMinDistanceSq;
+    float a = (light.falloff == Falloff::InverseSquare) ? 1.0f / d2Floored : 1.0f;
+    if (light.range > 0.0f) {
+        if (light.falloff == Falloff::InverseSquare) {
+            const float r = distance / light.range;
+            const float r2 = r * r;
+            float w = 1.0f - r2 * r2;
+            w = w < 0.0f ? 0.0f : (w > 1.0f ? 1.0f : w); // sat(): no light beyond range
+            a *= w * w;
+        } else if (distance > light.range) {
+            a = 0.0f;
+        }
+    }
+    return a;
+}
+
 // A texture read from an image file (PNG/EXR/TIFF through OpenImageIO).
 struct TextureFile {
     std::string path; // resolved against the scene file's folder
@@ -109,6 +134,7 @@ struct Transform {
 };
 
 struct MeshDesc {
+    std::string name;    // optional label from the scene file (empty when not given)
     MeshKind kind = MeshKind::HeightField;
     std::string objPath; // resolved
     HeightFieldDesc heightField;

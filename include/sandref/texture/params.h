@@ -20,6 +20,11 @@ struct SamplerDesc {
     Filter filter = Filter::Trilinear;
     int maxAniso = 16;    // 1 disables anisotropic filtering; [1, 16]
     float lodBias = 0.0f; // added to lambda before clamping
+    // Optional GPU-like quantisation (rasterizer notes 4.7/4.8): bilinear weights rounded to
+    // subTexelBits fraction bits and the trilinear level fraction to mipFractionBits bits;
+    // 0 (default) = unquantised float.
+    int subTexelBits = 0;
+    int mipFractionBits = 0;
 };
 
 // Glitter normal map, spec 9.1 and 9.3 (independently generated "sharp" mips).

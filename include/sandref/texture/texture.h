@@ -2,10 +2,13 @@
 // order: row 0 is v in [0, 1/H)), plus the colour space used to decode them.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "sandref/core/srgb.h"
 #include "sandref/core/types.h"
 #include "sandref/texture/params.h"
 
@@ -19,6 +22,18 @@ enum class TexelFormat : std::uint8_t {
 };
 
 [[nodiscard]] int bytesPerTexel(TexelFormat f) noexcept;
+// Manifest spellings: "R8", "RGBA8", "RGBA16", "RGBA32F"; "linear", "srgb".
+[[nodiscard]] const char* texelFormatName(TexelFormat f) noexcept;
+[[nodiscard]] const char* colorSpaceName(ColorSpace cs) noexcept;
+
+// The exact sRGB decode table srgb8ToLinearTable() lives in core/srgb.h.
+// UNORM8 decode table: entry c is the float nearest to c / 255.
+[[nodiscard]] const std::array<float, 256>& unorm8ToFloatTable() noexcept;
+// Exact sRGB OETF (double) followed by round-to-nearest to an 8-bit code; input clamped to [0, 1].
+[[nodiscard]] std::uint8_t linearToSrgb8(double linear) noexcept;
+
+// Mip chain sizes, GL rule: each level is max(1, floor(size / 2)) per axis, down to 1x1.
+[[nodiscard]] int mipLevelCount(int width, int height) noexcept;
 
 struct TextureLevel {
     int width = 0, height = 0;
@@ -30,13 +45,30 @@ struct Texture {
     TexelFormat format = TexelFormat::RGBA8;
     ColorSpace colorSpace = ColorSpace::Linear;
     std::vector<TextureLevel> levels; // level 0 first, down to 1x1 (or just level 0)
+    // Where the texture came from, for the export manifest: "glitter", "sparkle",
+    // "detail-wavy", "detail-small", "file" (or empty), plus its numeric parameters.
+    std::string generator;
+    std::vector<std::pair<std::string, double>> generatorParams;
 
     // Decoded texel (UNORM -> [0, 1], sRGB -> linear by the exact 256-entry table);
-    // missing channels read as (0, 0, 0, 1) for R8.
+    // missing channels read as (0, 0, 0, 1) for R8. sRGB decoding applies to the 8-bit formats
+    // only (R8's channel, RGBA8's RGB; alpha stays linear); RGBA16 and RGBA32F are always linear.
+    // Out-of-range level / texel indices are clamped to the valid range (never read past the end).
     [[nodiscard]] Vec4 fetch(int level, int i, int j) const noexcept;
     // 64-bit FNV-1a over the bytes of every level, in level order.
     [[nodiscard]] std::uint64_t checksum() const noexcept;
     [[nodiscard]] std::size_t bytes() const noexcept;
 };
+
+// Replaces levels 1.. by a box-filtered chain built from level 0 down to 1x1 (GL sizes, see
+// mipLevelCount). Each destination texel (x, y) averages source texels (2x + a, 2y + b),
+// a, b in {0, 1}, with source indices clamped to the last row/column (a 1-texel axis repeats
+// its texel; an odd axis drops its last source column/row, as a plain 2x2 box does).
+// UNORM channels: exact average of the four codes rounded half up, i.e. round((c0+c1+c2+c3)/4);
+// sRGB RGB channels: average of the four table-decoded values in linear space (double), then
+// the exact OETF and rounding; RGBA32F: ((t0 + t1) + (t2 + t3)) * 0.25 in float.
+void buildBoxMips(Texture& tex);
+// One box-filtered level from `src` by the rule above.
+[[nodiscard]] TextureLevel boxFilterLevel(const TextureLevel& src, TexelFormat f, ColorSpace cs);
 
 } // namespace sandref

@@ -10,10 +10,22 @@ namespace sandref {
 
 // Reads PNG/EXR/TIFF/...: 8-bit files become RGBA8 (bytes kept), others RGBA32F; builds a
 // box-filtered mip chain (in linear space for sRGB data). Throws InputError naming the file.
+// 1-3 channel files are expanded to RGBA: grey -> (g, g, g, 1), grey+alpha -> (g, g, g, a),
+// RGB -> (r, g, b, 1); channels past the fourth are ignored. Row order: the file's top row
+// becomes the last texture row, so v = 0 is the bottom of the image file (as OBJ/OpenGL).
+// Alpha is read unassociated (PNG bytes are kept as stored, never premultiplied).
 [[nodiscard]] Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps);
 
 // Writes every level of every texture into dir (PNG for 8-bit, EXR for float, 16-bit PNG for
 // RGBA16) with manifest.json listing names, formats, sizes, colour spaces and checksums.
+// Files are named <name>_mip<l>.<ext> (characters outside [A-Za-z0-9._-] in the name become
+// '_'), rows written top-down (the loader's convention), each file written to a temporary name
+// and renamed. Creates dir if needed. Throws RenderError when a file cannot be written.
 void exportTextures(const std::vector<const Texture*>& textures, const std::string& dir);
+
+// Reads back what exportTextures wrote: every texture of dir/manifest.json with its exact
+// format and all its levels, verifying each level's size and checksum against the manifest
+// (the GPU side can load the same files). Throws InputError on any mismatch.
+[[nodiscard]] std::vector<Texture> importTextures(const std::string& dir);
 
 } // namespace sandref

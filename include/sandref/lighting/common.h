@@ -1,0 +1,154 @@
+// Helpers shared by every lighting layer (shading spec section 1). Each one is implemented
+// literally as the spec states it, so the CPU float path and a GPU shader compute the same
+// operations; vector sums are written out so their float order is fixed (no FMA: the build uses
+// -ffp-contract=off).
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include "sandref/core/types.h"
+
+namespace sandref {
+
+// Squared length below which a vector counts as zero (spec 1, safeNormalize).
+template <typename T>
+inline constexpr T kNormalizeEps = T(1e-12);
+
+// Hard limit of every lobe exponent (spec 3, "huge exponent").
+template <typename T>
+inline constexpr T kMaxLobeExponent = T(16384);
+
+// dot(a, b) summed left to right: (ax*bx + ay*by) + az*bz.
+template <typename T>
+[[nodiscard]] constexpr T dot3(const Vec3T<T>& a, const Vec3T<T>& b) noexcept {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+template <typename T>
+[[nodiscard]] constexpr T lengthSq(const Vec3T<T>& v) noexcept {
+    return dot3(v, v);
+}
+
+template <typename T>
+[[nodiscard]] constexpr Vec3T<T> cross3(const Vec3T<T>& a, const Vec3T<T>& b) noexcept {
+    return Vec3T<T>(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+
+// mix(a, b, t) = a + t(b - a) (spec 1 notation).
+template <typename T>
+[[nodiscard]] constexpr Vec3T<T> mix3(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
+    return a + t * (b - a);
+}
+
+// sat(x) = clamp(x, 0, 1). Written with comparisons so a NaN input gives 0 (std::clamp would
+// pass NaN through); for every other input this is exactly clamp(x, 0, 1).
+template <typename T>
+[[nodiscard]] constexpr T sat(T x) noexcept {
+    return x > T(0) ? (x < T(1) ? x : T(1)) : T(0);
+}
+
+// Spec 1: `!(dot(v,v) > 1e-12)` (also true for NaN) -> fb, else v * (1 / sqrt(dot(v,v))).
+// An exact square root and division, never an approximate reciprocal square root.
+template <typename T>
+[[nodiscard]] inline Vec3T<T> safeNormalize(const Vec3T<T>& v, const Vec3T<T>& fb) noexcept {
+    const T d = lengthSq(v);
+    if (!(d > kNormalizeEps<T>)) {
+        return fb;
+    }
+    return v * (T(1) / std::sqrt(d));
+}
+
+// x raised to a power through exp2(e * log2(x)), with log2(x) computed once so several lobes
+// that share the same base (ocean and glint share N.H) cost one log2. powSafe(x, e) below is
+// defined through this type, so both forms give bit-identical results.
+template <typename T>
+struct PowBase {
+    T log2x = T(0);
+    bool positive = false; // x > 0 (false also for NaN)
+};
+
+template <typename T>
+[[nodiscard]] inline PowBase<T> makePowBase(T x) noexcept {
+    const bool positive = x > T(0);
+    return PowBase<T>{positive ? std::log2(x) : T(0), positive};
+}
+
+// Spec 1: x <= 0 -> (e == 0 ? 1 : 0), else exp2(e * log2(x)); defines 0^0 = 1. A NaN base is
+// treated like x <= 0 so the result stays finite.
+// Exponent y at or below which exp2(y) rounds to exactly +0 (2^(min_exponent - digits - 1) is
+// half the smallest denormal and rounds to even, i.e. to 0): float -150, double -1075.
+template <typename T>
+inline constexpr T kExp2ZeroBelow =
+    T(std::numeric_limits<T>::min_exponent - std::numeric_limits<T>::digits - 1);
+
+template <typename T>
+[[nodiscard]] inline T powSafe(const PowBase<T>& x, T e) noexcept {
+    if (!x.positive) {
+        return e == T(0) ? T(1) : T(0);
+    }
+    const T y = e * x.log2x;
+    // exp2 would return exactly 0 here too, but through the library's slow underflow path
+    // (narrow lobes underflow for most pixels); results are bit-identical. Denormal results
+    // above this bound are kept (no flush to zero).
+    if (y <= kExp2ZeroBelow<T>) {
+        return T(0);
+    }
+    return std::exp2(y);
+}
+
+template <typename T>
+[[nodiscard]] inline T powSafe(T x, T e) noexcept {
+    return powSafe(makePowBase(x), e);
+}
+
+// acos(clamp(x, -1, 1)): dot products of unit vectors can leave [-1, 1] by rounding.
+template <typename T>
+[[nodiscard]] inline T acosSafe(T x) noexcept {
+    return std::acos(x > T(-1) ? (x < T(1) ? x : T(1)) : T(-1));
+}
+
+// Clamp of a lobe exponent to [0, 16384] (spec 3; a NaN exponent becomes 0).
+template <typename T>
+[[nodiscard]] constexpr T clampLobeExponent(T e) noexcept {
+    return e > T(0) ? (e < kMaxLobeExponent<T> ? e : kMaxLobeExponent<T>) : T(0);
+}
+
+// H = normalize(L + V) and whether it exists: the Blinn-Phong lobes are 0 when
+// |L + V|^2 <= 1e-12 (spec 3, "L + V ~ 0").
+template <typename T>
+struct HalfVector {
+    Vec3T<T> H{T(0)};
+    bool valid = false;
+};
+
+template <typename T>
+[[nodiscard]] inline HalfVector<T> halfVector(const Vec3T<T>& L, const Vec3T<T>& V) noexcept {
+    const Vec3T<T> s = L + V;
+    const T d = lengthSq(s);
+    if (!(d > kNormalizeEps<T>)) { // the same test as safeNormalize (spec 1 and 3)
+        return HalfVector<T>{};
+    }
+    return HalfVector<T>{s * (T(1) / std::sqrt(d)), true};
+}
+
+// Blinn-Phong lobe shared by the ocean (spec 7) and glint (spec 5) layers:
+// valid ? powSafe(max(N.H, 0), e) : 0. The base is max(N.H, 0), pre-logged.
+template <typename T>
+[[nodiscard]] inline T blinnPhongLobe(const PowBase<T>& NoHClamped, bool hValid, T e) noexcept {
+    return hValid ? powSafe(NoHClamped, clampLobeExponent(e)) : T(0);
+}
+
+template <typename T>
+[[nodiscard]] inline T blinnPhongLobe(T NoH, bool hValid, T e) noexcept {
+    return blinnPhongLobe(makePowBase(NoH > T(0) ? NoH : T(0)), hValid, e);
+}
+
+// V = safeNormalize(camPos - P, -camForward) (spec 2, lighting-pass inputs; spec 3, V zero).
+template <typename T>
+[[nodiscard]] inline Vec3T<T> viewVector(const Vec3T<T>& camPos, const Vec3T<T>& posWorld,
+                                         const Vec3T<T>& camForward) noexcept {
+    return safeNormalize(camPos - posWorld, -camForward);
+}
+
+} // namespace sandref

@@ -1,0 +1,19 @@
+// Per-pixel pieces of the lighting pass, shared with `sandref probe`.
+#pragma once
+
+#include <cstdint>
+
+#include "sandref/lighting/shader.h"
+#include "sandref/render/renderer.h"
+
+namespace sandref {
+
+// World position from window depth by the spec's reconstruction (section 2), in float.
+[[nodiscard]] Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept;
+
+// The lights that reach P (zero irradiance and out-of-range lights are skipped and counted).
+// `out` must hold scene.lights.size() entries; returns how many were written.
+std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
+                         std::uint64_t& skipped) noexcept;
+
+} // namespace sandref

@@ -1,0 +1,35 @@
+// Pieces shared by the subcommands of the `sandref` command line tool.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "sandref/scene/scene_loader.h"
+
+namespace sandref::cli {
+
+// Exit statuses: 0 success, 1 render/output failure, 2 bad input or usage.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitRenderFailure = 1;
+inline constexpr int kExitBadInput = 2;
+
+// Options every scene-reading subcommand accepts.
+struct SceneOptions {
+    std::string scene;
+    std::vector<std::string> sets; // "path=value"
+    int width = 0, height = 0, tile = 0, threads = 0;
+    bool noPost = false;
+    void addTo(CLI::App& app, bool withThreads = true);
+    // Loads the scene with --set and the shorthand options applied as overrides.
+    [[nodiscard]] Scene load() const;
+};
+
+int runRender(const SceneOptions& so, const std::string& exr, const std::string& png, bool stats,
+              bool quiet);
+int runTextures(const SceneOptions& so, const std::string& dir);
+int runProbe(const SceneOptions& so, int x, int y, bool json);
+int runBench(const SceneOptions& so, int runs);
+
+} // namespace sandref::cli

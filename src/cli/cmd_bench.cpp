@@ -1,0 +1,60 @@
+// `sandref bench`: renders in memory several times and prints the median of each stage.
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+#include "cli_common.h"
+#include "sandref/render/renderer.h"
+
+namespace sandref::cli {
+
+namespace {
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+} // namespace
+
+int runBench(const SceneOptions& so, int runs) {
+    const Scene scene = so.load();
+    RenderOptions opts;
+    opts.threads = so.threads;
+    (void)render(scene, opts); // warm-up: page faults, TBB thread start
+    std::vector<double> load, tex, setup, bin, rast, gbuf, light, post, total, gpass;
+    RenderStats last;
+    for (int i = 0; i < runs; ++i) {
+        const Frame f = render(scene, opts);
+        const StageTimes& m = f.stats.ms;
+        load.push_back(m.load);
+        tex.push_back(m.textures);
+        setup.push_back(m.setup);
+        bin.push_back(m.binning);
+        rast.push_back(m.raster);
+        gbuf.push_back(m.gbuffer);
+        light.push_back(m.lighting);
+        post.push_back(m.post);
+        total.push_back(m.total);
+        gpass.push_back(m.setup + m.binning + m.raster + m.gbuffer);
+        last = f.stats;
+    }
+    const double g = median(gpass);
+    std::printf("scene %s  %dx%d  threads %d  runs %d  triangles %llu (setup %llu, binned %llu)\n",
+                scene.file.c_str(), scene.render.width, scene.render.height, last.threads, runs,
+                static_cast<unsigned long long>(last.raster.trianglesIn),
+                static_cast<unsigned long long>(last.raster.setup),
+                static_cast<unsigned long long>(last.raster.binned));
+    std::printf("median ms: load %.2f  textures %.2f  setup %.2f  binning %.2f  raster %.2f  "
+                "gbuffer-resolve %.2f  lighting %.2f  post %.2f  total %.2f\n",
+                median(load), median(tex), median(setup), median(bin), median(rast), median(gbuf),
+                median(light), median(post), median(total));
+    std::printf("geometry pass (setup+binning+raster+resolve) %.2f ms  %.1f Mtriangles/s  "
+                "pixels shaded %llu\n",
+                g, static_cast<double>(last.raster.trianglesIn) / (g * 1e3),
+                static_cast<unsigned long long>(last.pixelsShaded));
+    return kExitOk;
+}
+
+} // namespace sandref::cli

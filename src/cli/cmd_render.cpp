@@ -1,0 +1,138 @@
+// `sandref render` and `sandref textures`.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+
+#include <unistd.h>
+
+#include "cli_common.h"
+#include "sandref/core/error.h"
+#include "sandref/io/image_output.h"
+#include "sandref/render/renderer.h"
+#include "sandref/texture/texture_io.h"
+
+namespace sandref::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void checkOutputFolder(const std::string& path) {
+    fs::path dir = fs::path(path).parent_path();
+    std::error_code ec;
+    if (!dir.empty() && !fs::is_directory(dir, ec)) {
+        throw InputError(path + ": output folder '" + dir.string() + "' does not exist");
+    }
+}
+
+// A progress bar on stderr, redrawn at most every 100 ms from any worker thread.
+class ProgressBar {
+public:
+    void update(double fraction) {
+        const auto now = std::chrono::steady_clock::now();
+        std::unique_lock lock(mMutex, std::try_to_lock);
+        if (!lock.owns_lock() || (now - mLast < std::chrono::milliseconds(100) && fraction < 1.0)) {
+            return;
+        }
+        mLast = now;
+        const int width = 40;
+        const int filled = static_cast<int>(fraction * width + 0.5);
+        std::fprintf(stderr, "\r[%s%s] %3d%%", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                     std::string(static_cast<std::size_t>(width - filled), ' ').c_str(),
+                     static_cast<int>(fraction * 100.0 + 0.5));
+        if (fraction >= 1.0) {
+            std::fputc('\n', stderr);
+        }
+    }
+
+private:
+    std::mutex mMutex;
+    std::chrono::steady_clock::time_point mLast{};
+};
+
+void printStats(const Frame& f) {
+    const RenderStats& s = f.stats;
+    const raster::RasterStats& r = s.raster;
+    std::fprintf(stderr,
+                 "stages (ms): load %.2f  textures %.2f  setup %.2f  binning %.2f  raster %.2f  "
+                 "gbuffer %.2f  lighting %.2f  post %.2f  output %.2f  total %.2f\n",
+                 s.ms.load, s.ms.textures, s.ms.setup, s.ms.binning, s.ms.raster, s.ms.gbuffer,
+                 s.ms.lighting, s.ms.post, s.ms.output, s.ms.total);
+    std::fprintf(stderr,
+                 "triangles: in %llu  culled %llu  clipped %llu  outside %llu  degenerate %llu  "
+                 "dropped %llu  setup %llu  binned %llu\n",
+                 static_cast<unsigned long long>(r.trianglesIn), static_cast<unsigned long long>(r.culled),
+                 static_cast<unsigned long long>(r.clipped), static_cast<unsigned long long>(r.outside),
+                 static_cast<unsigned long long>(r.degenerate), static_cast<unsigned long long>(r.dropped),
+                 static_cast<unsigned long long>(r.setup), static_cast<unsigned long long>(r.binned));
+    std::fprintf(stderr,
+                 "pixels: covered %llu  shaded %llu  tiles shaded %llu  light evaluations %llu  "
+                 "lights skipped %llu  bad normals %llu\n",
+                 static_cast<unsigned long long>(r.pixelsCovered),
+                 static_cast<unsigned long long>(s.pixelsShaded),
+                 static_cast<unsigned long long>(s.tilesShaded),
+                 static_cast<unsigned long long>(s.lightEvaluations),
+                 static_cast<unsigned long long>(s.lightsSkipped),
+                 static_cast<unsigned long long>(s.badNormals));
+    std::fprintf(stderr, "memory (MiB): gbuffer %.1f  layers %.1f  textures %.1f (%d generated/loaded)  threads %d\n",
+                 static_cast<double>(s.gbufferBytes) / 1048576.0,
+                 static_cast<double>(s.layerBufferBytes) / 1048576.0,
+                 static_cast<double>(s.textureBytes) / 1048576.0, s.texturesGenerated, s.threads);
+}
+
+} // namespace
+
+int runRender(const SceneOptions& so, const std::string& exrArg, const std::string& pngArg,
+              bool stats, bool quiet) {
+    const Scene scene = so.load();
+    const std::string exr =
+        exrArg.empty() ? fs::path(so.scene).stem().string() + ".exr" : exrArg;
+    const std::string png =
+        pngArg.empty() ? fs::path(exr).replace_extension(".png").string() : pngArg;
+    checkOutputFolder(exr);
+    checkOutputFolder(png);
+
+    RenderOptions opts;
+    opts.threads = so.threads;
+    ProgressBar bar;
+    if (!quiet && ::isatty(STDERR_FILENO)) {
+        opts.progress = [&bar](double f) { bar.update(f); };
+    }
+    Frame frame = render(scene, opts);
+    const auto t0 = std::chrono::steady_clock::now();
+    writeExr(exr, scene, frame);
+    writePng(png, frame);
+    frame.stats.ms.output =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (stats) {
+        printStats(frame);
+    }
+    if (!quiet) {
+        std::cout << "wrote " << exr << " and " << png << " (" << scene.render.width << "x"
+                  << scene.render.height << ", " << frame.stats.ms.total << " ms)\n";
+    }
+    return kExitOk;
+}
+
+int runTextures(const SceneOptions& so, const std::string& dir) {
+    const Scene scene = so.load();
+    const FrameNeeds needs = analyseNeeds(scene);
+    const TextureSet set = prepareTextures(scene, needs);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) {
+        throw RenderError(dir + ": cannot create folder: " + ec.message());
+    }
+    std::vector<const Texture*> list;
+    for (const auto& t : set.owned) {
+        list.push_back(t.get());
+    }
+    exportTextures(list, dir);
+    std::cout << "wrote " << list.size() << " textures to " << dir << " (manifest.json)\n";
+    return kExitOk;
+}
+
+} // namespace sandref::cli

@@ -1,0 +1,120 @@
+#include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "mesh_internal.h"
+#include "sandref/mesh/mesh.h"
+
+namespace sandref {
+
+DMat4 modelMatrix(const Transform& xf) {
+    // M = T * Rz * Ry * Rx * S: scale first, then rotate about X, Y, Z (fixed axes), then move.
+    const DMat4 t = glm::translate(DMat4(1.0), xf.translate);
+    const DMat4 rz = glm::rotate(DMat4(1.0), glm::radians(xf.rotateDeg.z), DVec3(0.0, 0.0, 1.0));
+    const DMat4 ry = glm::rotate(DMat4(1.0), glm::radians(xf.rotateDeg.y), DVec3(0.0, 1.0, 0.0));
+    const DMat4 rx = glm::rotate(DMat4(1.0), glm::radians(xf.rotateDeg.x), DVec3(1.0, 0.0, 0.0));
+    const DMat4 s = glm::scale(DMat4(1.0), xf.scale);
+    return t * rz * ry * rx * s;
+}
+
+namespace {
+
+// Spec 1 safeNormalize, in double.
+DVec3 safeNormalize(const DVec3& v, const DVec3& fallback) {
+    const double d = glm::dot(v, v);
+    return d > 1e-24 ? v / std::sqrt(d) : fallback; // tiny threshold: double precision inputs
+}
+
+// Any unit vector orthogonal to n, preferring the +x direction (height-field convention).
+DVec3 anyTangent(const DVec3& n) {
+    const DVec3 t = safeNormalize(DVec3(1.0, 0.0, 0.0) - n * n.x, DVec3(0.0));
+    if (t != DVec3(0.0)) {
+        return t;
+    }
+    return safeNormalize(DVec3(0.0, 0.0, 1.0) - n * n.z, DVec3(0.0, 0.0, 1.0));
+}
+
+} // namespace
+
+void computeTangents(Mesh& mesh) {
+    mesh.tangents.clear();
+    const std::size_t n = mesh.positions.size();
+    if (mesh.uvs.size() != n || mesh.normals.size() != n || n == 0) {
+        return; // tangents need uvs and normals
+    }
+    // Per-triangle dP/du and dP/dv accumulated per vertex (area weighted by construction),
+    // sequentially in index order so the sums are reproducible.
+    std::vector<DVec3> dpdu(n, DVec3(0.0)), dpdv(n, DVec3(0.0));
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const std::uint32_t i0 = mesh.indices[t], i1 = mesh.indices[t + 1],
+                            i2 = mesh.indices[t + 2];
+        const DVec3 e1 = DVec3(mesh.positions[i1]) - DVec3(mesh.positions[i0]);
+        const DVec3 e2 = DVec3(mesh.positions[i2]) - DVec3(mesh.positions[i0]);
+        const DVec2 d1 = DVec2(mesh.uvs[i1]) - DVec2(mesh.uvs[i0]);
+        const DVec2 d2 = DVec2(mesh.uvs[i2]) - DVec2(mesh.uvs[i0]);
+        const double det = d1.x * d2.y - d2.x * d1.y;
+        if (!(std::abs(det) > 1e-20)) {
+            continue; // degenerate UV triangle: no gradient to contribute
+        }
+        // Solve e1 = dpdu * d1.x + dpdv * d1.y, e2 = dpdu * d2.x + dpdv * d2.y (Cramer's rule).
+        const DVec3 u = (e1 * d2.y - e2 * d1.y) / det;
+        const DVec3 v = (e2 * d1.x - e1 * d2.x) / det;
+        for (const std::uint32_t i : {i0, i1, i2}) {
+            dpdu[i] += u;
+            dpdv[i] += v;
+        }
+    }
+    mesh.tangents.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const DVec3 nn = DVec3(mesh.normals[i]);
+        DVec3 t = safeNormalize(dpdu[i] - nn * glm::dot(nn, dpdu[i]), DVec3(0.0));
+        if (t == DVec3(0.0)) {
+            t = anyTangent(nn);
+        }
+        // w such that B = w * cross(N, T) follows +v.
+        const double w = glm::dot(glm::cross(nn, t), dpdv[i]) < 0.0 ? -1.0 : 1.0;
+        mesh.tangents[i] = Vec4(Vec3(t), static_cast<float>(w));
+    }
+}
+
+namespace detail {
+
+void transformMesh(Mesh& mesh, const Transform& xf) {
+    const DMat4 m = modelMatrix(xf);
+    const glm::dmat3 m3(m);
+    const glm::dmat3 nm = glm::transpose(glm::inverse(m3));
+    const bool mirrored = glm::determinant(m3) < 0.0;
+    for (Vec3& p : mesh.positions) {
+        p = Vec3(DVec3(m * DVec4(DVec3(p), 1.0)));
+    }
+    for (Vec3& n : mesh.normals) {
+        n = Vec3(safeNormalize(nm * DVec3(n), DVec3(0.0, 1.0, 0.0)));
+    }
+    for (Vec4& t : mesh.tangents) {
+        const DVec3 tt = safeNormalize(m3 * DVec3(t), DVec3(1.0, 0.0, 0.0));
+        // A mirror turns cross(N, T) around while B = M*B does not: flip w to follow +v.
+        t = Vec4(Vec3(tt), mirrored ? -t.w : t.w);
+    }
+    if (mirrored) {
+        for (std::size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
+            std::swap(mesh.indices[i + 1], mesh.indices[i + 2]);
+        }
+    }
+}
+
+} // namespace detail
+
+std::vector<Mesh> buildMeshes(const Scene& scene) {
+    std::vector<Mesh> meshes;
+    meshes.reserve(scene.meshes.size());
+    for (const MeshDesc& d : scene.meshes) {
+        if (d.kind == MeshKind::HeightField) {
+            meshes.push_back(buildHeightField(d.heightField, d.transform, d.material));
+        } else {
+            meshes.push_back(loadObj(d.objPath, d.transform, d.material));
+        }
+    }
+    return meshes;
+}
+
+} // namespace sandref

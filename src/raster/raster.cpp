@@ -1,0 +1,181 @@
+// The rasterizer's entry points: input validation, the three stages (setup, binning, tiles)
+// with their timings, and per-pixel evaluation of set-up triangles (docs/rasterizer.md).
+#include "sandref/raster/raster.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <string>
+
+#include <tbb/parallel_for.h>
+
+#include "raster_internal.h"
+#include "sandref/core/error.h"
+
+namespace sandref::raster {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+[[nodiscard]] double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void validate(const DrawInput &in) {
+    if (in.width < 1 || in.height < 1 || in.width > kMaxViewportPx || in.height > kMaxViewportPx) {
+        throw RenderError("rasterize: viewport " + std::to_string(in.width) + "x" +
+                          std::to_string(in.height) + " outside [1, " +
+                          std::to_string(kMaxViewportPx) + "]");
+    }
+    if (in.tileSize < 8 || in.tileSize > 256) {
+        throw RenderError("rasterize: tile size " + std::to_string(in.tileSize) +
+                          " outside [8, 256]");
+    }
+    if (in.indices.size() % 3 != 0) {
+        throw RenderError("rasterize: index count " + std::to_string(in.indices.size()) +
+                          " is not a multiple of 3");
+    }
+    const std::size_t numTris = in.indices.size() / 3;
+    // Draw ranges must tile [0, numTris) exactly once (in any order).
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;
+    ranges.reserve(in.draws.size());
+    for (const DrawRange &d : in.draws) {
+        ranges.emplace_back(d.firstTriangle, std::uint64_t{d.firstTriangle} + d.triangleCount);
+    }
+    std::sort(ranges.begin(), ranges.end());
+    std::uint64_t next = 0;
+    for (const auto &[first, last] : ranges) {
+        if (first != next) {
+            throw RenderError("rasterize: draw ranges do not cover every triangle exactly once");
+        }
+        next = last;
+    }
+    if (next != numTris) {
+        throw RenderError("rasterize: draw ranges cover " + std::to_string(next) + " of " +
+                          std::to_string(numTris) + " triangles");
+    }
+    const std::size_t numVerts = in.clipPositions.size();
+    for (std::size_t i = 0; i < in.indices.size(); ++i) {
+        if (in.indices[i] >= numVerts) {
+            throw InputError("rasterize: index " + std::to_string(i) + " = " +
+                             std::to_string(in.indices[i]) + " but only " +
+                             std::to_string(numVerts) + " vertices");
+        }
+    }
+}
+
+} // namespace
+
+float evalDepth(const SetupTriangle &tri, int px, int py) noexcept {
+    return detail::depthInRow(tri, detail::depthRow(tri, py), px);
+}
+
+PixelEval evalPixel(const SetupTriangle &tri, int px, int py) noexcept {
+    // Exact 24.8 edge functions at the pixel centre (|E| < 2^51, exact in int64 and in double).
+    const std::int64_t cx = std::int64_t{px} * kSubpixelScale + kSubpixelScale / 2;
+    const std::int64_t cy = std::int64_t{py} * kSubpixelScale + kSubpixelScale / 2;
+    float l[3];
+    for (int i = 0; i < 3; ++i) {
+        const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+        const std::int64_t e = (std::int64_t{tri.x[i2]} - tri.x[i1]) * (cy - tri.y[i1]) -
+                               (std::int64_t{tri.y[i2]} - tri.y[i1]) * (cx - tri.x[i1]);
+        // One correctly rounded double quotient, then one rounding to float.
+        l[i] = static_cast<float>(static_cast<double>(e) / static_cast<double>(tri.area2));
+    }
+    // Perspective correction in float, in this order: s_i = l_i invW_i, sum = (s0 + s1) + s2.
+    const float s0 = l[0] * tri.invW[0], s1 = l[1] * tri.invW[1], s2 = l[2] * tri.invW[2];
+    const float sum = (s0 + s1) + s2;
+    float b0 = l[0], b1 = l[1], b2 = l[2];
+    // A helper pixel beyond the plane's horizon has no perspective-correct weights (1/w <= 0);
+    // it falls back to the screen-space barycentrics.
+    if (sum > 0.0f) {
+        b0 = s0 / sum;
+        b1 = s1 / sum;
+        b2 = s2 / sum;
+    }
+    PixelEval r;
+    r.weights = (tri.srcWeights[0] * b0 + tri.srcWeights[1] * b1) + tri.srcWeights[2] * b2;
+    r.invW = sum;
+    r.depth = evalDepth(tri, px, py);
+    return r;
+}
+
+RasterResult rasterize(const DrawInput &input,
+                       const std::function<void(const Rect &)> &onTileDone) {
+    RasterResult res;
+    rasterizeInto(input, res, onTileDone);
+    return res;
+}
+
+void rasterizeInto(const DrawInput &input, RasterResult &res,
+                   const std::function<void(const Rect &)> &onTileDone) {
+    validate(input);
+    res.stats = RasterStats{};
+    RasterStats &st = res.stats;
+    st.trianglesIn = input.indices.size() / 3;
+
+    auto t0 = Clock::now();
+    detail::SetupCounters counters;
+    detail::setupTriangles(input, res.triangles, counters);
+    st.culled = counters.culled;
+    st.clipped = counters.clipped;
+    st.outside = counters.outside;
+    st.degenerate = counters.degenerate;
+    st.dropped = counters.dropped;
+    st.setup = res.triangles.size();
+    st.setupMs = msSince(t0);
+
+    t0 = Clock::now();
+    detail::TileBins bins;
+    detail::binTriangles(input, res.triangles, bins);
+    st.binned = bins.items.size();
+    const std::size_t numTiles =
+        static_cast<std::size_t>(bins.tilesX) * static_cast<std::size_t>(bins.tilesY);
+    for (std::size_t t = 0; t < numTiles; ++t) {
+        st.tilesNonEmpty += bins.start[t + 1] > bins.start[t] ? 1 : 0;
+    }
+    st.binningMs = msSince(t0);
+
+    t0 = Clock::now();
+    VisBuffer &vis = res.vis;
+    vis.width = input.width;
+    vis.height = input.height;
+    const std::size_t numPixels =
+        static_cast<std::size_t>(input.width) * static_cast<std::size_t>(input.height);
+    // Sized without a serial clear: every tile task clears its own rectangle (in parallel, and
+    // while the tile's lines are about to be used anyway).
+    vis.depth.resize(numPixels);
+    vis.triangle.resize(numPixels);
+    std::atomic<std::uint64_t> covered{0}; // integer sum: order-independent
+    const int ts = input.tileSize;
+    tbb::parallel_for(std::size_t{0}, numTiles, [&](std::size_t t) {
+        const int tx = static_cast<int>(t % static_cast<std::size_t>(bins.tilesX));
+        const int ty = static_cast<int>(t / static_cast<std::size_t>(bins.tilesX));
+        const Rect tile{tx * ts, ty * ts, std::min(input.width, (tx + 1) * ts),
+                        std::min(input.height, (ty + 1) * ts)};
+        for (int y = tile.y0; y < tile.y1; ++y) {
+            const std::size_t row =
+                static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width);
+            std::fill_n(vis.depth.begin() +
+                            static_cast<std::ptrdiff_t>(row + static_cast<std::size_t>(tile.x0)),
+                        tile.width(), 1.0f);
+            std::fill_n(vis.triangle.begin() +
+                            static_cast<std::ptrdiff_t>(row + static_cast<std::size_t>(tile.x0)),
+                        tile.width(), kNoTriangle);
+        }
+        const std::uint32_t first = bins.start[t];
+        const std::uint32_t count = bins.start[t + 1] - first;
+        if (count == 0) {
+            return; // empty tile: cleared, not rasterized, not reported
+        }
+        covered += detail::rasterizeTile(tile, bins.items.data() + first, count, res.triangles,
+                                         input.fillRule, vis);
+        if (onTileDone) {
+            onTileDone(tile);
+        }
+    });
+    st.pixelsCovered = covered.load();
+    st.rasterMs = msSince(t0);
+}
+
+} // namespace sandref::raster

@@ -1,0 +1,130 @@
+// Stage 3 of the rasterizer: coverage, depth test and visibility writes for one tile.
+// Triangles are processed in submission order; 8x8 blocks are trivially rejected or accepted
+// per edge, partial blocks test each pixel with incrementally stepped integer edge values.
+#include <cstddef>
+
+#include "raster_internal.h"
+
+namespace sandref::raster::detail {
+namespace {
+
+constexpr int kBlock = 8; // block side for the trivial accept / reject
+
+// 32-bit stepping is exact when the snapped bounding box spans at most 2^18 fixed units
+// (1024 px) per axis: every evaluated pixel centre lies inside that box, |a| <= H, |b| <= W,
+// so |e| <= (|a| * W + |b| * H) / 256 + 1 <= 2 * 2^36 / 2^8 + 1 = 2^29 + 1 < 2^31.
+constexpr std::int64_t kMaxSpan32 = std::int64_t{1} << 18;
+
+template <typename I> struct Edges3 { I a[3], b[3]; };
+
+// Writes the pixels of one block row segment; kTest = false for blocks inside every edge.
+template <typename I, bool kTest>
+void shadeBlock(const SetupTriangle &t, std::uint32_t id, const Edges3<I> &ed, const I (&e0)[3],
+                int bx, int by, int bw, int bh, int stride, float *depth, std::uint32_t *tri) {
+    I row[3] = {e0[0], e0[1], e0[2]};
+    for (int y = 0; y < bh; ++y) {
+        const int py = by + y;
+        const double zRow = depthRow(t, py);
+        float *dRow = depth + static_cast<std::ptrdiff_t>(py) * stride;
+        std::uint32_t *tRow = tri + static_cast<std::ptrdiff_t>(py) * stride;
+        I e[3] = {row[0], row[1], row[2]};
+        // px - x0 stepped by exact additions: a multiple of 1/256 below 2^17 in magnitude, so
+        // every value equals the direct difference depthInRow forms (same product, same sum).
+        double dx = static_cast<double>(bx) - pixelCoord(t.x[0]);
+        for (int x = 0; x < bw; ++x, dx += 1.0) {
+            const int px = bx + x;
+            if (!kTest || (e[0] | e[1] | e[2]) >= 0) { // all three signs clear
+                const float d = depthFromOffset(t, zRow, dx);
+                if (d < dRow[px]) { // depth test LESS
+                    dRow[px] = d;
+                    tRow[px] = id;
+                }
+            }
+            if constexpr (kTest) {
+                e[0] += ed.a[0];
+                e[1] += ed.a[1];
+                e[2] += ed.a[2];
+            }
+        }
+        if constexpr (kTest) {
+            row[0] += ed.b[0];
+            row[1] += ed.b[1];
+            row[2] += ed.b[2];
+        }
+    }
+}
+
+template <typename I>
+void rasterTriangle(const SetupTriangle &t, std::uint32_t id, const EdgeSet &es, const Rect &r,
+                    int stride, float *depth, std::uint32_t *tri) {
+    Edges3<I> ed{};
+    for (int i = 0; i < 3; ++i) {
+        ed.a[i] = static_cast<I>(es.a[i]);
+        ed.b[i] = static_cast<I>(es.b[i]);
+    }
+    for (int by = r.y0; by < r.y1; by += kBlock) {
+        const int bh = std::min(kBlock, r.y1 - by);
+        for (int bx = r.x0; bx < r.x1; bx += kBlock) {
+            const int bw = std::min(kBlock, r.x1 - bx);
+            I e0[3];
+            bool reject = false, inside = true;
+            for (int i = 0; i < 3; ++i) {
+                e0[i] = static_cast<I>(edgeAt(es, i, bx, by));
+                // Extremes of a linear function over the block's pixel centres are at corners.
+                const I dx = ed.a[i] * static_cast<I>(bw - 1);
+                const I dy = ed.b[i] * static_cast<I>(bh - 1);
+                const I lo = e0[i] + std::min<I>(dx, 0) + std::min<I>(dy, 0);
+                const I hi = e0[i] + std::max<I>(dx, 0) + std::max<I>(dy, 0);
+                reject |= hi < 0;
+                inside &= lo >= 0;
+            }
+            if (reject) {
+                continue;
+            }
+            if (inside) {
+                shadeBlock<I, false>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
+            } else {
+                shadeBlock<I, true>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
+            }
+        }
+    }
+}
+
+} // namespace
+
+std::uint64_t rasterizeTile(const Rect &tile, const std::uint32_t *ids, std::size_t count,
+                            const std::vector<SetupTriangle> &tris, FillRule rule, VisBuffer &vis) {
+    float *depth = vis.depth.data();
+    std::uint32_t *triBuf = vis.triangle.data();
+    const int stride = vis.width;
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::uint32_t id = ids[k];
+        const SetupTriangle &t = tris[id];
+        const Rect &pb = t.pixelBounds;
+        const Rect r{std::max(pb.x0, tile.x0), std::max(pb.y0, tile.y0), std::min(pb.x1, tile.x1),
+                     std::min(pb.y1, tile.y1)};
+        if (r.empty()) {
+            continue;
+        }
+        const EdgeSet es = makeEdges(t, rule);
+        const std::int64_t spanX =
+            std::max({t.x[0], t.x[1], t.x[2]}) - std::int64_t{std::min({t.x[0], t.x[1], t.x[2]})};
+        const std::int64_t spanY =
+            std::max({t.y[0], t.y[1], t.y[2]}) - std::int64_t{std::min({t.y[0], t.y[1], t.y[2]})};
+        if (spanX <= kMaxSpan32 && spanY <= kMaxSpan32) {
+            rasterTriangle<std::int32_t>(t, id, es, r, stride, depth, triBuf);
+        } else {
+            rasterTriangle<std::int64_t>(t, id, es, r, stride, depth, triBuf);
+        }
+    }
+    std::uint64_t covered = 0;
+    for (int y = tile.y0; y < tile.y1; ++y) {
+        const std::uint32_t *row = triBuf + static_cast<std::ptrdiff_t>(y) * stride;
+        for (int x = tile.x0; x < tile.x1; ++x) {
+            covered += row[x] != kNoTriangle ? 1u : 0u;
+        }
+    }
+    return covered;
+}
+
+} // namespace sandref::raster::detail

@@ -1,0 +1,167 @@
+// The command line tool end to end: exit codes, one-line errors, no partial or clobbered
+// output, EXR channels and header attributes.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <OpenImageIO/imageio.h>
+#include <catch2/catch.hpp>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+    int status = -1;
+    std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+fs::path tempDir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("sandref-cli-" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+Run run(const std::string& args, const fs::path& dir) {
+    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const std::string cmd = std::string(SANDREF_CLI) + " " + args + " >" + out.string() + " 2>" +
+                            err.string() + " </dev/null";
+    const int raw = std::system(cmd.c_str());
+    Run r;
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+std::size_t lines(const std::string& s) {
+    std::size_t n = 0;
+    for (char c : s) {
+        n += c == '\n' ? 1u : 0u;
+    }
+    return n;
+}
+
+const std::string kSource = SANDREF_SOURCE_DIR;
+
+} // namespace
+
+TEST_CASE("cli: --version and --help exit 0", "[cli]") {
+    const fs::path d = tempDir("version");
+    const Run v = run("--version", d);
+    CHECK(v.status == 0);
+    CHECK(v.out.find("sandref ") != std::string::npos);
+    const Run h = run("render --help", d);
+    CHECK(h.status == 0);
+    CHECK(h.out.find("--set") != std::string::npos);
+}
+
+TEST_CASE("cli: usage errors exit 2 with one line", "[cli]") {
+    const fs::path d = tempDir("usage");
+    const Run r = run("render", d); // missing scene
+    CHECK(r.status == 2);
+    CHECK(lines(r.err) == 1);
+    const Run r2 = run("render " + kSource + "/scenes/dunes.json --threads -3", d);
+    CHECK(r2.status == 2);
+    CHECK(lines(r2.err) == 1);
+}
+
+TEST_CASE("cli: every bad scene exits 2 with one line and writes nothing", "[cli][bad-input]") {
+    const fs::path d = tempDir("bad");
+    const fs::path badDir = fs::path(kSource) / "tests/data/scene/bad";
+    REQUIRE(fs::is_directory(badDir));
+    int count = 0;
+    for (const auto& e : fs::directory_iterator(badDir)) {
+        if (e.path().extension() != ".json") {
+            continue;
+        }
+        ++count;
+        CAPTURE(e.path().filename().string());
+        const fs::path exr = d / "bad.exr";
+        const Run r = run("render " + e.path().string() + " -o " + exr.string(), d);
+        CHECK(r.status == 2);
+        CHECK(lines(r.err) == 1);
+        CHECK(r.err.find(e.path().filename().string()) != std::string::npos); // names the file
+        CHECK_FALSE(fs::exists(exr));
+        CHECK_FALSE(fs::exists(d / "bad.png"));
+    }
+    CHECK(count >= 20);
+}
+
+TEST_CASE("cli: a failed render does not clobber an existing output", "[cli][bad-input]") {
+    const fs::path d = tempDir("clobber");
+    const fs::path exr = d / "keep.exr";
+    {
+        std::ofstream(exr) << "previous";
+    }
+    fs::path bad;
+    for (const auto& e : fs::directory_iterator(fs::path(kSource) / "tests/data/scene/bad")) {
+        if (e.path().extension() == ".json" && (bad.empty() || e.path() < bad)) {
+            bad = e.path();
+        }
+    }
+    REQUIRE_FALSE(bad.empty());
+    const Run r = run("render " + bad.string() + " -o " + exr.string(), d);
+    CHECK(r.status == 2);
+    CHECK(slurp(exr) == "previous");
+    // A missing scene file is bad input too.
+    const Run m = run("render " + (d / "nope.json").string() + " -o " + exr.string(), d);
+    CHECK(m.status == 2);
+    CHECK(m.err.find("nope.json") != std::string::npos);
+    CHECK(slurp(exr) == "previous");
+    // An output folder that does not exist is refused before rendering.
+    const Run o = run("render " + kSource + "/scenes/dunes.json -o " + (d / "no/such/x.exr").string(),
+                      d);
+    CHECK(o.status == 2);
+    CHECK(lines(o.err) == 1);
+}
+
+TEST_CASE("cli: render writes the EXR channels and header attributes", "[cli][exr]") {
+    const fs::path d = tempDir("exr");
+    const fs::path exr = d / "small.exr";
+    const Run r = run("render " + kSource + "/scenes/dunes.json --width 64 --height 36 -o " +
+                          exr.string() + " --quiet",
+                      d);
+    REQUIRE(r.status == 0);
+    CHECK(r.out.empty());
+    REQUIRE(fs::exists(exr));
+    REQUIRE(fs::exists(d / "small.png"));
+    auto in = OIIO::ImageInput::open(exr.string());
+    REQUIRE(in);
+    const OIIO::ImageSpec& spec = in->spec();
+    CHECK(spec.width == 64);
+    CHECK(spec.height == 36);
+    CHECK(spec.format == OIIO::TypeDesc::FLOAT);
+    CHECK(spec.get_string_attribute("compression") == "zip");
+    for (const char* name : {"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G",
+                             "albedo.B", "roughness", "metalness", "uv.U", "uv.V", "diffuse.R",
+                             "diffuse.G", "diffuse.B", "glint.R", "rim.R", "ocean.R", "Nshade.X",
+                             "Nshade.Y", "Nshade.Z"}) {
+        CAPTURE(name);
+        CHECK(spec.channelindex(name) >= 0);
+    }
+    CHECK(spec.channelindex("sparkle.R") < 0); // off in the default scene: no buffer, no channel
+    CHECK(spec.get_string_attribute("sandref:version") == SANDREF_VERSION);
+    CHECK(spec.get_string_attribute("sandref:sceneSha256").size() == 64);
+    CHECK(spec.get_string_attribute("sandref:settings").find("\"camera\"") != std::string::npos);
+    CHECK(spec.find_attribute("worldToCamera") != nullptr);
+    CHECK(spec.find_attribute("worldToNDC") != nullptr);
+    CHECK(spec.find_attribute("renderTimeSeconds") != nullptr);
+    // No temporary files are left behind.
+    int files = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) {
+        ++files;
+    }
+    CHECK(files == 4); // small.exr, small.png, stdout.txt, stderr.txt
+}

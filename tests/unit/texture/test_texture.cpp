@@ -1,0 +1,171 @@
+// Texel formats, decode tables, FNV-1a checksums and the box-filtered mip rule.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "sandref/texture/texture.h"
+
+using namespace sandref;
+
+namespace {
+
+// sRGB EOTF evaluated independently in long double (Khronos Data Format spec).
+long double srgbEotf(long double c) {
+    return c <= 0.04045L ? c / 12.92L : std::pow((c + 0.055L) / 1.055L, 2.4L);
+}
+
+Texture oneLevel(TexelFormat f, ColorSpace cs, int w, int h, std::vector<std::uint8_t> bytes) {
+    Texture t;
+    t.format = f;
+    t.colorSpace = cs;
+    t.levels.push_back(TextureLevel{w, h, std::move(bytes)});
+    return t;
+}
+
+std::vector<std::uint8_t> floatBytes(const std::vector<float>& v) {
+    std::vector<std::uint8_t> b(v.size() * sizeof(float));
+    std::memcpy(b.data(), v.data(), b.size());
+    return b;
+}
+
+} // namespace
+
+TEST_CASE("bytesPerTexel: sizes of the four formats", "[texture]") {
+    CHECK(bytesPerTexel(TexelFormat::R8) == 1);
+    CHECK(bytesPerTexel(TexelFormat::RGBA8) == 4);
+    CHECK(bytesPerTexel(TexelFormat::RGBA16) == 8);
+    CHECK(bytesPerTexel(TexelFormat::RGBA32F) == 16);
+}
+
+TEST_CASE("checksum: FNV-1a 64 test vectors, levels concatenated in order", "[texture]") {
+    Texture t;
+    // Published FNV-1a 64 vectors: "" -> offset basis, "a", "foobar".
+    CHECK(t.checksum() == 0xcbf29ce484222325ull);
+    t.levels.push_back(TextureLevel{1, 1, {'a'}});
+    CHECK(t.checksum() == 0xaf63dc4c8601ec8cull);
+    t.levels[0] = TextureLevel{3, 1, {'f', 'o', 'o'}};
+    t.levels.push_back(TextureLevel{3, 1, {'b', 'a', 'r'}});
+    CHECK(t.checksum() == 0x85944171f73967e8ull);
+    CHECK(t.bytes() == 6);
+}
+
+TEST_CASE("srgb8ToLinearTable: matches the EOTF for all 256 codes", "[texture][srgb]") {
+    const auto& table = srgb8ToLinearTable();
+    for (int c = 0; c < 256; ++c) {
+        const float expected = static_cast<float>(srgbEotf(c / 255.0L));
+        // Both are one rounding of the same real number; double vs long double may differ
+        // only when that number lies within 2^-53 of a float rounding boundary.
+        CHECK_THAT(table[static_cast<std::size_t>(c)], Catch::Matchers::WithinULP(expected, 1));
+        if (c > 0) {
+            CHECK(table[static_cast<std::size_t>(c)] > table[static_cast<std::size_t>(c - 1)]);
+        }
+    }
+    CHECK(table[0] == 0.0f);
+    CHECK(table[255] == 1.0f);
+    // Code 10 is on the linear segment: 10/255/12.92.
+    CHECK_THAT(table[10], Catch::Matchers::WithinULP(static_cast<float>(10.0 / 255.0 / 12.92), 1));
+}
+
+TEST_CASE("linearToSrgb8: inverts the decode table for every code", "[texture][srgb]") {
+    const auto& table = srgb8ToLinearTable();
+    for (int c = 0; c < 256; ++c) {
+        CHECK(static_cast<int>(
+                  linearToSrgb8(static_cast<double>(table[static_cast<std::size_t>(c)]))) == c);
+    }
+    CHECK(linearToSrgb8(-1.0) == 0);
+    CHECK(linearToSrgb8(2.0) == 255);
+    CHECK(linearToSrgb8(std::nan("")) == 0);
+}
+
+TEST_CASE("unorm8ToFloatTable: c / 255 for every code", "[texture]") {
+    const auto& table = unorm8ToFloatTable();
+    for (int c = 0; c < 256; ++c) {
+        CHECK(table[static_cast<std::size_t>(c)] == static_cast<float>(c) / 255.0f);
+    }
+}
+
+TEST_CASE("fetch: decodes each format and clamps indices", "[texture]") {
+    SECTION("R8 reads (r, 0, 0, 1)") {
+        const Texture t = oneLevel(TexelFormat::R8, ColorSpace::Linear, 2, 1, {51, 255});
+        CHECK(t.fetch(0, 0, 0) == Vec4(0.2f, 0.0f, 0.0f, 1.0f));
+        CHECK(t.fetch(0, 7, -3) == Vec4(1.0f, 0.0f, 0.0f, 1.0f)); // clamped to (1, 0)
+    }
+    SECTION("RGBA8 sRGB decodes RGB, not alpha") {
+        const Texture t = oneLevel(TexelFormat::RGBA8, ColorSpace::SRGB, 1, 1, {128, 0, 255, 128});
+        const Vec4 v = t.fetch(0, 0, 0);
+        CHECK(v.x == srgb8ToLinearTable()[128]);
+        CHECK(v.y == 0.0f);
+        CHECK(v.z == 1.0f);
+        CHECK(v.w == 128.0f / 255.0f);
+    }
+    SECTION("RGBA16 is little-endian UNORM") {
+        const Texture t = oneLevel(TexelFormat::RGBA16, ColorSpace::Linear, 1, 1,
+                                   {0x00, 0x80, 0xFF, 0xFF, 0x00, 0x00, 0x01, 0x00});
+        const Vec4 v = t.fetch(0, 0, 0);
+        CHECK(v.x == 32768.0f / 65535.0f);
+        CHECK(v.y == 1.0f);
+        CHECK(v.z == 0.0f);
+        CHECK(v.w == 1.0f / 65535.0f);
+    }
+    SECTION("RGBA32F is raw floats") {
+        const Texture t = oneLevel(TexelFormat::RGBA32F, ColorSpace::Linear, 1, 1,
+                                   floatBytes({-2.5f, 1e30f, 0.125f, 7.0f}));
+        CHECK(t.fetch(0, 0, 0) == Vec4(-2.5f, 1e30f, 0.125f, 7.0f));
+    }
+}
+
+TEST_CASE("mipLevelCount: GL floor(size/2) chain down to 1x1", "[texture][mip]") {
+    CHECK(mipLevelCount(1024, 1024) == 11);
+    CHECK(mipLevelCount(1, 1) == 1);
+    CHECK(mipLevelCount(5, 3) == 3);  // 5x3 -> 2x1 -> 1x1
+    CHECK(mipLevelCount(16, 1) == 5); // 16, 8, 4, 2, 1
+}
+
+TEST_CASE("buildBoxMips: hand-computed 2x2 averages per format", "[texture][mip]") {
+    SECTION("UNORM8 rounds the exact mean half up") {
+        Texture t =
+            oneLevel(TexelFormat::RGBA8, ColorSpace::Linear, 2, 2,
+                     {0, 10, 255, 1, /**/ 1, 10, 255, 1, /**/ 2, 11, 0, 1, /**/ 3, 11, 0, 2});
+        buildBoxMips(t);
+        REQUIRE(t.levels.size() == 2);
+        REQUIRE(t.levels[1].width == 1);
+        // (0+1+2+3)/4 = 1.5 -> 2; 42/4 = 10.5 -> 11; 510/4 = 127.5 -> 128; 5/4 = 1.25 -> 1.
+        CHECK(t.levels[1].bytes == std::vector<std::uint8_t>{2, 11, 128, 1});
+    }
+    SECTION("sRGB averages in linear space") {
+        Texture t = oneLevel(
+            TexelFormat::RGBA8, ColorSpace::SRGB, 2, 2,
+            {0, 0, 0, 0, /**/ 255, 255, 255, 255, /**/ 0, 100, 0, 0, /**/ 255, 200, 255, 255});
+        buildBoxMips(t);
+        // Linear mean of {0, 1, 0, 1} = 0.5 -> OETF 0.73535 * 255 = 187.52 -> 188, not 128.
+        // Codes {0, 255, 100, 200}: OETF of the mean linear value * 255 = 174.55 -> 175.
+        // Alpha is linear: (0 + 255 + 0 + 255) / 4 = 127.5 -> 128.
+        CHECK(t.levels[1].bytes == std::vector<std::uint8_t>{188, 175, 188, 128});
+    }
+    SECTION("RGBA16 exact mean") {
+        Texture t = oneLevel(TexelFormat::RGBA16, ColorSpace::Linear, 2, 1,
+                             {0xFF, 0xFF, 0, 0, 0, 0, 0, 0, /**/ 0x01, 0x00, 0, 0, 0, 0, 0, 0});
+        buildBoxMips(t);
+        // Width 2 -> 1, height 1 repeats its row: (65535 + 1 + 65535 + 1) / 4 = 32768.
+        CHECK(t.levels[1].bytes == std::vector<std::uint8_t>{0x00, 0x80, 0, 0, 0, 0, 0, 0});
+    }
+    SECTION("RGBA32F float mean") {
+        Texture t = oneLevel(TexelFormat::RGBA32F, ColorSpace::Linear, 2, 2,
+                             floatBytes({1, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, 10, 0, 0, 4}));
+        buildBoxMips(t);
+        CHECK(t.fetch(1, 0, 0) == Vec4(4.0f, 0.0f, 0.0f, 1.0f));
+    }
+    SECTION("odd sizes drop the last column and row") {
+        std::vector<std::uint8_t> b(9);
+        for (int k = 0; k < 9; ++k) {
+            b[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(k * 10); // 3x3 rows 0..2
+        }
+        Texture t = oneLevel(TexelFormat::R8, ColorSpace::Linear, 3, 3, b);
+        buildBoxMips(t);
+        REQUIRE(t.levels.size() == 2);
+        // Texels (0,0), (1,0), (0,1), (1,1): 0, 10, 30, 40 -> 20.
+        CHECK(t.levels[1].bytes == std::vector<std::uint8_t>{20});
+    }
+}
