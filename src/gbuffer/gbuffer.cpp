@@ -9,7 +9,7 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel
     layout = l;
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) *
                           static_cast<std::size_t>(samplesPerPixel);
-    auto plane = [n](std::vector<float>& v, bool on, std::size_t comps, float fill) {
+    auto plane = [n](Buffer<float>& v, bool on, std::size_t comps, float fill) {
         v.clear();
         v.shrink_to_fit();
         if (on) {

@@ -20,7 +20,7 @@ const char* layerName(ELayer l) noexcept {
 std::vector<ExrChannel> exrChannels(const Scene& scene, const Frame& frame) {
     std::vector<ExrChannel> ch;
     const GBuffer& gb = frame.gbuffer;
-    auto add3 = [&](const std::string& prefix, const std::vector<float>& v, const char* a,
+    auto add3 = [&](const std::string& prefix, const Buffer<float>& v, const char* a,
                     const char* b, const char* c) {
         if (!v.empty()) {
             ch.push_back({prefix + a, v.data(), 3});
@@ -102,7 +102,7 @@ void writeExr(const std::string& path, const Scene& scene, const Frame& frame) {
     spec.attribute("worldToNDC", OIIO::TypeMatrix44, glm::value_ptr(w2ndc));
 
     // Interleave the channels scanline by scanline.
-    std::vector<float> pixels(static_cast<std::size_t>(W) * static_cast<std::size_t>(H) *
+    Buffer<float> pixels(static_cast<std::size_t>(W) * static_cast<std::size_t>(H) *
                               static_cast<std::size_t>(nch));
     for (std::size_t p = 0, n = static_cast<std::size_t>(W) * H; p < n; ++p) {
         for (std::size_t c = 0; c < ch.size(); ++c) {

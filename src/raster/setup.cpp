@@ -278,7 +278,7 @@ void emitTriangle(const ScreenVertex *sv, const ClipVertex *cv, const int (&idx)
     return v;
 }
 
-void setupOne(const DrawInput &in, const std::vector<VertexInfo> &verts, std::uint32_t tri,
+void setupOne(const DrawInput &in, const Buffer<VertexInfo> &verts, std::uint32_t tri,
               CullMode cull, const GuardScale &g, const Viewport &vp, ChunkOutput &out) {
     const std::size_t base = static_cast<std::size_t>(tri) * 3;
     const std::uint32_t vi[3] = {in.indices[base], in.indices[base + 1], in.indices[base + 2]};
@@ -358,7 +358,7 @@ void setupTriangles(const DrawInput &input, std::vector<SetupTriangle> &out,
                        (input.height + 2.0 * kGuardBandPx) / input.height};
     const Viewport vp{static_cast<double>(input.width), static_cast<double>(input.height),
                       kGuardBandPx + 64.0};
-    std::vector<VertexInfo> verts(input.clipPositions.size());
+    Buffer<VertexInfo> verts(input.clipPositions.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, verts.size(), 4096),
                       [&](const tbb::blocked_range<std::size_t> &r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {

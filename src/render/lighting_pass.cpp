@@ -114,7 +114,7 @@ void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup
                 out.beauty[4 * i + 2] = r.total.z;
                 out.beauty[4 * i + 3] = 1.0f;
                 for (std::size_t l = 0; l < out.layer.size(); ++l) {
-                    std::vector<float>& plane = out.layer[l];
+                    Buffer<float>& plane = out.layer[l];
                     if (!plane.empty()) {
                         plane[3 * i] = r.layer[l].x;
                         plane[3 * i + 1] = r.layer[l].y;

@@ -128,7 +128,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
 
     t0 = Clock::now();
     const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-    std::vector<float> rgb(3 * n);
+    Buffer<float> rgb(3 * n);
     for (std::size_t i = 0; i < n; ++i) {
         rgb[3 * i] = frame.layers.beauty[4 * i];
         rgb[3 * i + 1] = frame.layers.beauty[4 * i + 1];

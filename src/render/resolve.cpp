@@ -207,20 +207,20 @@ void storePixel(GBuffer& gb, int x, int y, const PixelSurface& s) noexcept {
     const std::size_t i = gb.index(x, y);
     gb.depth[i] = s.depth;
     gb.material[i] = s.material;
-    auto put3 = [i](std::vector<float>& v, const Vec3& a) {
+    auto put3 = [i](Buffer<float>& v, const Vec3& a) {
         if (!v.empty()) {
             v[3 * i] = a.x;
             v[3 * i + 1] = a.y;
             v[3 * i + 2] = a.z;
         }
     };
-    auto put2 = [i](std::vector<float>& v, const Vec2& a) {
+    auto put2 = [i](Buffer<float>& v, const Vec2& a) {
         if (!v.empty()) {
             v[2 * i] = a.x;
             v[2 * i + 1] = a.y;
         }
     };
-    auto put1 = [i](std::vector<float>& v, float a) {
+    auto put1 = [i](Buffer<float>& v, float a) {
         if (!v.empty()) {
             v[i] = a;
         }

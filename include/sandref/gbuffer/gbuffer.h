@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sandref/core/buffer.h"
 #include "sandref/core/types.h"
 
 namespace sandref {
@@ -28,21 +29,21 @@ struct GBufferLayout {
 struct GBuffer {
     int width = 0, height = 0, samples = 1;
     GBufferLayout layout;
-    std::vector<float> depth;            // window depth, 1.0 = nothing drawn (always present)
-    std::vector<std::uint16_t> material; // material id, 0xFFFF = none (always present)
-    std::vector<float> viewDepth;
-    std::vector<float> position;   // 3 per sample
-    std::vector<float> geoNormal;  // 3 per sample
-    std::vector<float> normal;     // 3 per sample
-    std::vector<float> albedo;     // 3 per sample
-    std::vector<float> sandMask;   // G0.a (allocated with albedo)
-    std::vector<float> roughness;
-    std::vector<float> metalness;
-    std::vector<float> uv;         // 2 per sample: mapping coordinate in metres (WorldXZ) or
+    Buffer<float> depth;            // window depth, 1.0 = nothing drawn (always present)
+    Buffer<std::uint16_t> material; // material id, 0xFFFF = none (always present)
+    Buffer<float> viewDepth;
+    Buffer<float> position;   // 3 per sample
+    Buffer<float> geoNormal;  // 3 per sample
+    Buffer<float> normal;     // 3 per sample
+    Buffer<float> albedo;     // 3 per sample
+    Buffer<float> sandMask;   // G0.a (allocated with albedo)
+    Buffer<float> roughness;
+    Buffer<float> metalness;
+    Buffer<float> uv;         // 2 per sample: mapping coordinate in metres (WorldXZ) or
                                    // uv * uvScale (MeshUV)
-    std::vector<float> duvdx;      // 2 per sample, quad derivative along +x
-    std::vector<float> duvdy;      // 2 per sample, quad derivative along +y (down the image)
-    std::vector<float> sparkle;
+    Buffer<float> duvdx;      // 2 per sample, quad derivative along +x
+    Buffer<float> duvdy;      // 2 per sample, quad derivative along +y (down the image)
+    Buffer<float> sparkle;
 
     static constexpr std::uint16_t kNoMaterial = 0xFFFF;
 

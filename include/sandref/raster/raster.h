@@ -12,6 +12,7 @@
 #include <span>
 #include <vector>
 
+#include "sandref/core/buffer.h"
 #include "sandref/core/types.h"
 
 namespace sandref::raster {
@@ -83,8 +84,8 @@ inline constexpr int kMaxViewportPx = 1 << 14;
 
 struct VisBuffer {
     int width = 0, height = 0;
-    std::vector<float> depth;           // cleared to 1.0
-    std::vector<std::uint32_t> triangle; // index into RasterResult::triangles, or kNoTriangle
+    Buffer<float> depth;           // cleared to 1.0
+    Buffer<std::uint32_t> triangle; // index into RasterResult::triangles, or kNoTriangle
 };
 
 struct RasterStats {

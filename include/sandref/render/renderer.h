@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "sandref/core/buffer.h"
 #include "sandref/core/types.h"
 #include "sandref/gbuffer/gbuffer.h"
 #include "sandref/mesh/mesh.h"
@@ -96,15 +97,15 @@ struct RenderStats {
 // Accumulation buffers: beauty (RGBA, A = coverage) and one RGB plane per enabled layer.
 struct LayerBuffers {
     int width = 0, height = 0;
-    std::vector<float> beauty; // 4 per pixel
-    std::array<std::vector<float>, static_cast<int>(ELayer::Count)> layer; // 3 per pixel or empty
+    Buffer<float> beauty; // 4 per pixel
+    std::array<Buffer<float>, static_cast<int>(ELayer::Count)> layer; // 3 per pixel or empty
 };
 
 struct Frame {
     GBuffer gbuffer;
     LayerBuffers layers;
-    std::vector<float> display;       // 3 per pixel, post-processed, before the sRGB OETF
-    std::vector<std::uint8_t> srgb8;  // 3 per pixel, the PNG
+    Buffer<float> display;       // 3 per pixel, post-processed, before the sRGB OETF
+    Buffer<std::uint8_t> srgb8;  // 3 per pixel, the PNG
     CameraSetup camera;
     RenderStats stats;
 };

@@ -92,7 +92,10 @@ TEST_CASE("cli: every bad scene exits 2 with one line and writes nothing", "[cli
         const Run r = run("render " + e.path().string() + " -o " + exr.string(), d);
         CHECK(r.status == 2);
         CHECK(lines(r.err) == 1);
-        CHECK(r.err.find(e.path().filename().string()) != std::string::npos); // names the file
+        // Names the file with the problem: the scene, or the OBJ file it references.
+        const bool objContent = e.path().filename().string().rfind("obj_", 0) == 0;
+        CHECK(r.err.find(objContent ? std::string(".obj:") : e.path().filename().string()) !=
+              std::string::npos);
         CHECK_FALSE(fs::exists(exr));
         CHECK_FALSE(fs::exists(d / "bad.png"));
     }

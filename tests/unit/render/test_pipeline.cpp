@@ -15,11 +15,15 @@ namespace {
 
 // A flat 20 m x 20 m sand plane seen from straight above, 33x33 pixels so that the centre
 // pixel's ray is exactly the view axis; one light straight overhead.
-std::string flatScene(const std::string& extraMaterial = "", const std::string& extraRender = "") {
+constexpr const char* kTopDown =
+    R"("eye": [0, 10, 0], "target": [0, 0, 0], "up": [0, 0, -1])";
+
+std::string flatScene(const std::string& extraMaterial = "", const std::string& extraRender = "",
+                      const std::string& camera = kTopDown) {
     return R"({
   "format": "sandref-scene", "version": 1,
   "render": { "width": 33, "height": 33, "tileSize": 16 )" + extraRender + R"( },
-  "camera": { "eye": [0, 10, 0], "target": [0, 0, 0], "up": [0, 0, -1], "fovYDeg": 30,
+  "camera": { )" + camera + R"(, "fovYDeg": 30,
               "near": 0.5, "far": 100 },
   "lights": [ { "type": "directional", "direction": [0, 1, 0], "color": [1, 1, 1], "intensity": 1 } ],
   "materials": { "sand": { "albedoLinear": [1, 1, 1] )" + extraMaterial + R"( } },
@@ -91,9 +95,8 @@ TEST_CASE("pipeline: a disabled layer allocates nothing and generates no texture
 
 TEST_CASE("pipeline: tiles without geometry are not shaded", "[render][skip]") {
     // Camera looking at the horizon from low down: the upper half of the image is sky.
-    std::string s = flatScene("", "");
-    s.replace(s.find("\"eye\": [0, 10, 0], \"target\": [0, 0, 0], \"up\": [0, 0, -1]"), 53,
-              "\"eye\": [0, 1, 9], \"target\": [0, 1, 0], \"up\": [0, 1, 0]   ");
+    const std::string s =
+        flatScene("", "", R"("eye": [0, 1, 9], "target": [0, 1, 0], "up": [0, 1, 0])");
     const Frame f = render(parseScene(s, "horizon.json"));
     // 33x33 with 16-pixel tiles: 3x3 tiles; the top row sees only sky.
     CHECK(f.stats.tilesShaded < 9u);

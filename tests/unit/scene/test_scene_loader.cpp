@@ -19,7 +19,6 @@ namespace {
 
 const std::string kDataDir = std::string(SANDREF_SOURCE_DIR) + "/tests/data/scene/";
 constexpr double kFloatTol = 1e-6;  // float fields parsed from short decimals
-constexpr double kExactTol = 1e-15; // values computed in double
 
 // The message of the InputError that f() throws ("" when it does not throw).
 template <typename F> std::string errorOf(F&& f) {
@@ -33,7 +32,8 @@ template <typename F> std::string errorOf(F&& f) {
 
 std::string minimal(const std::string& extra = "") {
     return R"({ "format": "sandref-scene", "version": 1, )" + extra +
-           R"( "materials": { "sand": {} }, "meshes": [ { "heightField": {}, "material": "sand" } ] })";
+           R"( "materials": { "sand": {} }, )"
+           R"("meshes": [ { "heightField": {}, "material": "sand" } ] })";
 }
 
 double srgbEotf(double c) {
