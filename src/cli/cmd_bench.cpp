@@ -1,5 +1,8 @@
 // `sandref bench`: renders in memory several times and prints the median of each stage.
 #include <algorithm>
+#include <optional>
+
+#include <tbb/global_control.h>
 #include <cstdio>
 #include <vector>
 
@@ -22,11 +25,24 @@ int runBench(const SceneOptions& so, int runs) {
     const Scene scene = so.load();
     RenderOptions opts;
     opts.threads = so.threads;
-    (void)render(scene, opts); // warm-up: page faults, TBB thread start
+    std::optional<tbb::global_control> limit;
+    if (so.threads > 0) {
+        limit.emplace(tbb::global_control::max_allowed_parallelism,
+                      static_cast<std::size_t>(so.threads));
+    }
+    // Cold: one frame into fresh memory (what a single `sandref render` pays).
+    RenderStats coldStats;
+    PreparedFrame pf = prepareFrame(scene, coldStats);
+    Frame f = renderPrepared(scene, pf, opts, coldStats);
+    const StageTimes cold = f.stats.ms;
+    // Warm: later frames reuse the buffers of the previous one, as an interactive or batch
+    // user would; these are the figures the performance goals refer to.
     std::vector<double> load, tex, setup, bin, rast, gbuf, light, post, total, gpass;
     RenderStats last;
     for (int i = 0; i < runs; ++i) {
-        const Frame f = render(scene, opts);
+        RenderStats st;
+        pf = prepareFrame(scene, st, std::move(pf));
+        f = renderPrepared(scene, pf, opts, st, std::move(f));
         const StageTimes& m = f.stats.ms;
         load.push_back(m.load);
         tex.push_back(m.textures);
@@ -41,12 +57,16 @@ int runBench(const SceneOptions& so, int runs) {
         last = f.stats;
     }
     const double g = median(gpass);
+    std::printf("cold frame ms: setup+binning+raster %.2f  gbuffer-resolve %.2f  lighting %.2f  "
+                "post %.2f  total %.2f\n",
+                cold.setup + cold.binning + cold.raster, cold.gbuffer, cold.lighting, cold.post,
+                cold.total);
     std::printf("scene %s  %dx%d  threads %d  runs %d  triangles %llu (setup %llu, binned %llu)\n",
                 scene.file.c_str(), scene.render.width, scene.render.height, last.threads, runs,
                 static_cast<unsigned long long>(last.raster.trianglesIn),
                 static_cast<unsigned long long>(last.raster.setup),
                 static_cast<unsigned long long>(last.raster.binned));
-    std::printf("median ms: load %.2f  textures %.2f  setup %.2f  binning %.2f  raster %.2f  "
+    std::printf("warm median ms: load %.2f  textures %.2f  setup %.2f  binning %.2f  raster %.2f  "
                 "gbuffer-resolve %.2f  lighting %.2f  post %.2f  total %.2f\n",
                 median(load), median(tex), median(setup), median(bin), median(rast), median(gbuf),
                 median(light), median(post), median(total));

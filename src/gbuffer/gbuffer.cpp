@@ -10,10 +10,11 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) *
                           static_cast<std::size_t>(samplesPerPixel);
     auto plane = [n](Buffer<float>& v, bool on, std::size_t comps, float fill) {
-        v.clear();
-        v.shrink_to_fit();
         if (on) {
-            v.assign(n * comps, fill);
+            v.assign(n * comps, fill); // reuses an earlier frame's memory when it is large enough
+        } else {
+            v.clear();
+            v.shrink_to_fit(); // a plane this frame does not need holds no memory
         }
     };
     plane(depth, true, 1, 1.0f);
@@ -27,8 +28,8 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel
     plane(roughness, l.roughness, 1, 0.0f);
     plane(metalness, l.metalness, 1, 0.0f);
     plane(uv, l.uv, 2, 0.0f);
-    plane(duvdx, l.uv, 2, 0.0f);
-    plane(duvdy, l.uv, 2, 0.0f);
+    plane(duvdx, l.uvDerivatives, 2, 0.0f);
+    plane(duvdy, l.uvDerivatives, 2, 0.0f);
     plane(sparkle, l.sparkle, 1, 0.0f);
 }
 

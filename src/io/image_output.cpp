@@ -1,6 +1,8 @@
 #include "sandref/io/image_output.h"
 
 #include <glm/gtc/type_ptr.hpp>
+#include <algorithm>
+
 #include <OpenImageIO/imageio.h>
 
 namespace sandref {
@@ -67,6 +69,9 @@ std::vector<ExrChannel> exrChannels(const Scene& scene, const Frame& frame) {
 }
 
 void writeExr(const std::string& path, const Scene& scene, const Frame& frame) {
+    // OpenEXR compresses blocks of 16 scanlines in parallel on its own thread pool.
+    OIIO::attribute("threads", std::max(1, frame.stats.threads));
+    OIIO::attribute("exr_threads", std::max(1, frame.stats.threads));
     const std::vector<ExrChannel> ch = exrChannels(scene, frame);
     if (ch.empty()) {
         throw RenderError(path + ": no output channels requested (render.outputs is empty)");

@@ -71,16 +71,20 @@ float evalDepth(const SetupTriangle &tri, int px, int py) noexcept {
 }
 
 PixelEval evalPixel(const SetupTriangle &tri, int px, int py) noexcept {
-    // Exact 24.8 edge functions at the pixel centre (|E| < 2^51, exact in int64 and in double).
-    const std::int64_t cx = std::int64_t{px} * kSubpixelScale + kSubpixelScale / 2;
-    const std::int64_t cy = std::int64_t{py} * kSubpixelScale + kSubpixelScale / 2;
+    PixelEval r = evalWeights(tri, px, py);
+    r.depth = evalDepth(tri, px, py);
+    return r;
+}
+
+PixelEval evalWeights(const SetupTriangle &tri, int px, int py) noexcept {
+    // Screen-space barycentrics from the double planes (fixed order, no contraction), rounded
+    // to float once. Within a triangle's bounds the planes reproduce E_i / area2 to a few
+    // double ulps, far below float resolution.
+    const double dx = static_cast<double>(px - tri.pixelBounds.x0);
+    const double dy = static_cast<double>(py - tri.pixelBounds.y0);
     float l[3];
     for (int i = 0; i < 3; ++i) {
-        const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
-        const std::int64_t e = (std::int64_t{tri.x[i2]} - tri.x[i1]) * (cy - tri.y[i1]) -
-                               (std::int64_t{tri.y[i2]} - tri.y[i1]) * (cx - tri.x[i1]);
-        // One correctly rounded double quotient, then one rounding to float.
-        l[i] = static_cast<float>(static_cast<double>(e) / static_cast<double>(tri.area2));
+        l[i] = static_cast<float>((tri.lc[i] + tri.la[i] * dx) + tri.lb[i] * dy);
     }
     // Perspective correction in float, in this order: s_i = l_i invW_i, sum = (s0 + s1) + s2.
     const float s0 = l[0] * tri.invW[0], s1 = l[1] * tri.invW[1], s2 = l[2] * tri.invW[2];
@@ -96,7 +100,6 @@ PixelEval evalPixel(const SetupTriangle &tri, int px, int py) noexcept {
     PixelEval r;
     r.weights = (tri.srcWeights[0] * b0 + tri.srcWeights[1] * b1) + tri.srcWeights[2] * b2;
     r.invW = sum;
-    r.depth = evalDepth(tri, px, py);
     return r;
 }
 

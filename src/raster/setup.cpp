@@ -246,6 +246,20 @@ void emitTriangle(const ScreenVertex *sv, const ClipVertex *cv, const int (&idx)
     const double scale = 256.0 / static_cast<double>(t.area2);
     t.zdx = (a1 * dz1 + a2 * dz2) * scale;
     t.zdy = (b1 * dz1 + b2 * dz2) * scale;
+    // Barycentric planes (see SetupTriangle::lc): exact int64 edge function at the anchor
+    // pixel's centre, divided once; steps of one pixel are 256 fixed-point units.
+    const std::int64_t ax = std::int64_t{pb.x0} * kSubpixelScale + kSubpixelScale / 2;
+    const std::int64_t ay = std::int64_t{pb.y0} * kSubpixelScale + kSubpixelScale / 2;
+    const double area = static_cast<double>(t.area2);
+    for (int i = 0; i < 3; ++i) {
+        const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+        const std::int64_t ex = std::int64_t{t.x[i2]} - t.x[i1];
+        const std::int64_t ey = std::int64_t{t.y[i2]} - t.y[i1];
+        const std::int64_t e = ex * (ay - t.y[i1]) - ey * (ax - t.x[i1]);
+        t.lc[i] = static_cast<double>(e) / area;
+        t.la[i] = static_cast<double>(-ey * kSubpixelScale) / area;
+        t.lb[i] = static_cast<double>(ex * kSubpixelScale) / area;
+    }
     out.tris.push_back(t);
 }
 

@@ -141,10 +141,10 @@ TextureSet prepareTextures(const Scene& scene, const FrameNeeds& needs) {
                                    return loadTextureFile(std::get<0>(k), std::get<1>(k), std::get<2>(k));
                                });
         }
-        // Normal perturbations matter only to sand materials with a specular layer, the
-        // diffuse models and rim (all read N), so they are generated whenever the block is
-        // on for a sand material.
-        if (p.sand && m.glitter.enabled && m.glitter.strength > 0.0f) {
+        // The glitter normal map belongs to the glint layer (spec 5: glints are the glitter
+        // normals): with glint off it is neither generated nor applied. Detail maps follow the
+        // material's detail block, the sparkle map the sparkle layer.
+        if (p.sand && p.glint.enabled && m.glitter.enabled && m.glitter.strength > 0.0f) {
             mt.glitter = shared(glitter, set, m.glitter.map, makeGlitterMap);
         }
         if (p.sand && m.detail.enabled && m.detail.strength > 0.0f) {

@@ -25,8 +25,9 @@ double msSince(Clock::time_point t0) {
 
 } // namespace
 
-PreparedFrame prepareFrame(const Scene& scene, RenderStats& st) {
+PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& recycle) {
     PreparedFrame pf;
+    pf.raster = std::move(recycle.raster);
     const int W = scene.render.width, H = scene.render.height, tile = scene.render.tileSize;
     auto t0 = Clock::now();
     pf.geometry = prepareGeometry(scene);
@@ -56,7 +57,7 @@ PreparedFrame prepareFrame(const Scene& scene, RenderStats& st) {
     const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
     pf.tileHasCoverage.assign(static_cast<std::size_t>(tilesX * tilesY), 0);
     // The rasterizer calls back only for tiles that received triangles.
-    pf.raster = raster::rasterize(input, [&](const Rect& r) {
+    raster::rasterizeInto(input, pf.raster, [&](const Rect& r) {
         pf.tileHasCoverage[static_cast<std::size_t>((r.y0 / tile) * tilesX + r.x0 / tile)] = 1;
     });
     st.raster = pf.raster.stats;
@@ -81,11 +82,11 @@ Frame render(const Scene& scene, const RenderOptions& options) {
 }
 
 Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOptions& options,
-                     RenderStats stats) {
+                     RenderStats stats, Frame&& recycle) {
     const auto tStart = Clock::now();
     const double before = stats.ms.load + stats.ms.textures + stats.ms.setup + stats.ms.binning +
                           stats.ms.raster;
-    Frame frame;
+    Frame frame = std::move(recycle);
     frame.stats = stats;
     RenderStats& st = frame.stats;
     st.threads = static_cast<int>(

@@ -42,7 +42,7 @@ QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, in
         ctx.scene->materials[ctx.geometry->triangleMaterial[st.sourceTriangle]];
     const int qx = x & ~1, qy = y & ~1;
     auto at = [&](int px, int py) {
-        return mappingCoordinate(*ctx.geometry, m, idx, raster::evalPixel(st, px, py).weights);
+        return mappingCoordinate(*ctx.geometry, m, idx, raster::evalWeights(st, px, py).weights);
     };
     QuadDerivatives d;
     if (ctx.derivatives == Derivatives::Coarse) {

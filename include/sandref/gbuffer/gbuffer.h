@@ -22,7 +22,9 @@ struct GBufferLayout {
     bool albedo = true;       // linear albedo (G0.rgb)
     bool roughness = false;   // G2.r
     bool metalness = false;
-    bool uv = false;          // mapping coordinates and their quad derivatives
+    bool uv = false;          // mapping coordinates
+    bool uvDerivatives = false; // their quad derivatives (the geometry pass computes them for
+                                // texture lookups either way; stored for replay / inspection)
     bool sparkle = false;     // sparkle value P (G2.b)
 };
 

@@ -59,6 +59,14 @@ inline constexpr T kSlerpAntipodalDot = T(-0.9999);
 template <typename T>
 [[nodiscard]] inline Vec3T<T> slerp(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
     t = sat(t); // spec 8.2: t outside [0, 1] would extrapolate past the endpoints
+    // Exact endpoints (spec 8.2 tests t = 0 -> a, t = 1 -> b): the formula below only reaches
+    // them to rounding, and strength 0 / 1 (the defaults) are the common case.
+    if (t == T(0)) {
+        return a;
+    }
+    if (t == T(1)) {
+        return b;
+    }
     const T d = dot3(a, b);
     if (d > kSlerpNlerpDot<T>) {
         return safeNormalize(mix3(a, b, t), a); // sin(Omega) ~ 0: nlerp is as accurate
@@ -92,8 +100,8 @@ template <typename T>
                                                    const Vec3T<T>& nGlitter, T s, T ps, T kd,
                                                    T kg) noexcept {
     const Vec3T<T> z(T(0), T(0), T(1));
-    Vec3T<T> nd = slerp(nSmall, nWavy, powSafe(sat(s), ps));
-    nd = slerp(z, nd, kd);
+    // k_d = 0 (detail off): n_d = slerp(z, ., 0) = z, so the detail blend is skipped entirely.
+    const Vec3T<T> nd = kd == T(0) ? z : slerp(z, slerp(nSmall, nWavy, powSafe(sat(s), ps)), kd);
     const Vec3T<T> ng = slerp(z, nGlitter, kg);
     return rnm(nd, ng);
 }

@@ -58,6 +58,11 @@ struct SetupTriangle {
     Rect pixelBounds;                 // pixels whose centres lie in the snapped bounding box,
                                       // clipped to the viewport (never empty)
     double zdx = 0.0, zdy = 0.0;      // window-depth gradient per pixel step (see evalDepth)
+    // Screen-space barycentric planes anchored at pixelBounds' top-left pixel (ax, ay):
+    // l_i(px, py) = (lc[i] + la[i] * (px - ax)) + lb[i] * (py - ay), where lc is the exact
+    // integer edge function at the anchor's centre divided once by area2, and la/lb are the
+    // per-pixel steps 256 * dE/dx / area2, 256 * dE/dy / area2 (double).
+    double lc[3]{}, la[3]{}, lb[3]{};
 };
 
 // Per-pixel result of evaluating a set-up triangle at a pixel centre (inside or outside it:
@@ -68,9 +73,12 @@ struct PixelEval {
     float invW = 0.0f;  // perspective-correct 1/w (view depth = 1 / invW)
 };
 
-// Evaluates `tri` at the centre of pixel (px, py) (y-down): exact integer edge functions at
-// the centre, screen-space barycentrics, then perspective correction.
+// Evaluates `tri` at the centre of pixel (px, py) (y-down): screen-space barycentrics from the
+// triangle's double plane equations (see SetupTriangle::lc), then perspective correction.
 [[nodiscard]] PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept;
+// evalPixel without the depth (helper-pixel attribute evaluation); weights and invW are
+// bit-identical to evalPixel's.
+[[nodiscard]] PixelEval evalWeights(const SetupTriangle& tri, int px, int py) noexcept;
 
 // Window depth of `tri`'s plane at the centre of pixel (px, py), clamped to [0, 1]. This is the
 // value the depth test uses and the one evalPixel returns, bit for bit.

@@ -161,12 +161,16 @@ struct PreparedFrame {
 };
 
 // Runs the stages up to and including rasterization; fills the matching fields of `stats`.
-[[nodiscard]] PreparedFrame prepareFrame(const Scene& scene, RenderStats& stats);
+// `recycle` (optional) donates the buffers of an earlier frame of the same size, so repeated
+// renders (benchmarks, interactive use) do not pay first-touch page faults again.
+[[nodiscard]] PreparedFrame prepareFrame(const Scene& scene, RenderStats& stats,
+                                         PreparedFrame&& recycle = {});
 
 [[nodiscard]] Frame render(const Scene& scene, const RenderOptions& options = {});
 // The stages after prepareFrame (G-buffer resolve, lighting, post); render() is
-// prepareFrame + renderPrepared.
+// prepareFrame + renderPrepared. `recycle` donates an earlier frame's buffers.
 [[nodiscard]] Frame renderPrepared(const Scene& scene, const PreparedFrame& pf,
-                                   const RenderOptions& options, RenderStats stats);
+                                   const RenderOptions& options, RenderStats stats,
+                                   Frame&& recycle = {});
 
 } // namespace sandref

@@ -255,3 +255,24 @@ TEMPLATE_TEST_CASE("decodeNormal: 2c - 1 then safeNormalize with +z fallback",
     CHECK_THAT(len(decodeNormal8<T>(3, 250, 17)), Catch::Matchers::WithinAbs(1.0, kUnitTol<T>));
     CHECK(decodeNormal(Vec3T<T>(std::numeric_limits<T>::quiet_NaN())) == z);
 }
+
+TEMPLATE_TEST_CASE("slerp: endpoints are returned exactly", "[lighting][normals]", float, double) {
+    using T = TestType;
+    const Vec3T<T> a(T(0.6), T(0), T(0.8));
+    const Vec3T<T> b(T(0), T(0.28), T(0.96));
+    CHECK(slerp(a, b, T(0)) == a);
+    CHECK(slerp(a, b, T(1)) == b);
+    CHECK(slerp(a, b, T(-2)) == a); // clamped
+    CHECK(slerp(a, b, T(7)) == b);
+}
+
+TEMPLATE_TEST_CASE("composeShadingNormal: k_d = 0 ignores the detail maps", "[lighting][normals]",
+                   float, double) {
+    using T = TestType;
+    const Vec3T<T> small(T(0.6), T(0), T(0.8)), wavy(T(0), T(0.6), T(0.8));
+    const Vec3T<T> glitter(T(0), T(0.28), T(0.96));
+    const Vec3T<T> z(T(0), T(0), T(1));
+    // Detail off: the result is RNM(z, glitter) whatever the detail inputs are.
+    CHECK(composeShadingNormal(small, wavy, glitter, T(0.7), T(1), T(0), T(1)) == rnm(z, glitter));
+    CHECK(composeShadingNormal(z, z, glitter, T(0.2), T(3), T(0), T(1)) == rnm(z, glitter));
+}
