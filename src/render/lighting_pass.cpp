@@ -13,11 +13,21 @@
 namespace sandref {
 
 void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
-                          bool wantLayerPlanes) {
+                          bool wantLayerPlanes, const Vec3& background) {
     out.width = width;
     out.height = height;
     const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    out.beauty.assign(4 * n, 0.0f);
+    // Beauty starts as the background (alpha 0); the lighting pass overwrites covered pixels.
+    out.beauty.resize(4 * n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 65536),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              out.beauty[4 * i] = background.x;
+                              out.beauty[4 * i + 1] = background.y;
+                              out.beauty[4 * i + 2] = background.z;
+                              out.beauty[4 * i + 3] = 0.0f;
+                          }
+                      });
     for (int l = 0; l < static_cast<int>(ELayer::Count); ++l) {
         out.layer[static_cast<std::size_t>(l)].clear();
         if (wantLayerPlanes && needs.layer[static_cast<std::size_t>(l)]) {
@@ -68,17 +78,6 @@ void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup
     const int W = gb.width, H = gb.height;
     const int tilesX = (W + tileSize - 1) / tileSize;
     const int tilesY = (H + tileSize - 1) / tileSize;
-    const Vec3 bg = scene.render.background;
-    // Background everywhere first (alpha 0); covered pixels are overwritten below.
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, static_cast<std::size_t>(W) * H, 65536),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              out.beauty[4 * i] = bg.x;
-                              out.beauty[4 * i + 1] = bg.y;
-                              out.beauty[4 * i + 2] = bg.z;
-                              out.beauty[4 * i + 3] = 0.0f;
-                          }
-                      });
     std::atomic<std::uint64_t> shaded{0}, evals{0}, skippedAll{0}, bad{0}, tiles{0};
     const Vec3 ambient = scene.ambient;
     tbb::parallel_for(0, tilesX * tilesY, [&](int t) {

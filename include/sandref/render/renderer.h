@@ -139,9 +139,10 @@ struct ResolveContext {
 void resolveTile(const ResolveContext& ctx, const Rect& rect, GBuffer& gb);
 
 // Lighting pass over covered pixels of the tiles marked in `tileHasCoverage` (row-major tiles of
-// tileSize); fills `out` (allocated by the caller through allocateLayerBuffers).
+// tileSize); fills `out` (allocated by the caller through allocateLayerBuffers, which sets the
+// beauty plane to the background with alpha 0 and the layer planes to 0).
 void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
-                          bool wantLayerPlanes);
+                          bool wantLayerPlanes, const Vec3& background);
 void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup& cam,
                   const GBuffer& gb, int tileSize, const std::vector<std::uint8_t>& tileHasCoverage,
                   LayerBuffers& out, RenderStats& stats);
