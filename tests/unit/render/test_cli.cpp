@@ -8,6 +8,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
@@ -167,4 +168,63 @@ TEST_CASE("cli: render writes the EXR channels and header attributes", "[cli][ex
         ++files;
     }
     CHECK(files == 4); // small.exr, small.png, stdout.txt, stderr.txt
+}
+
+TEST_CASE("cli: probe reports the pixel's values, consistent with the render", "[cli][probe]") {
+    const fs::path d = tempDir("probe");
+    const std::string scene = kSource + "/scenes/dunes.json --width 96 --height 54";
+    const Run r = run("probe " + scene + " 48 40 --json", d);
+    REQUIRE(r.status == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    REQUIRE(j.at("covered").get<bool>());
+    const auto& total = j.at("lighting").at("total");
+    const auto& acc = j.at("post").at("accumulation");
+    // The probe re-evaluates the pixel with the trace on: it must reproduce the lighting pass.
+    for (int c = 0; c < 3; ++c) {
+        CHECK(total.at(c).get<double>() == acc.at(c).get<double>());
+    }
+    CHECK(acc.at(3).get<double>() == 1.0);
+    double sum[3];
+    for (int c = 0; c < 3; ++c) {
+        sum[c] = j.at("lighting").at("ambient").at(c).get<double>();
+    }
+    for (const char* layer : {"diffuse", "ocean", "glint", "sparkle", "rim"}) {
+        for (int c = 0; c < 3; ++c) {
+            sum[c] += j.at("lighting").at("layers").at(layer).at(c).get<double>();
+        }
+    }
+    for (int c = 0; c < 3; ++c) { // Lo = ambient + sum of layers, to float rounding
+        CHECK(sum[c] == Approx(total.at(c).get<double>()).epsilon(1e-6));
+    }
+    CHECK(j.at("lighting").at("lights").size() == 1);
+    CHECK(j.at("gbuffer").contains("normalMaps")); // the glitter map is on in the default scene
+    CHECK(j.at("post").at("mode") == "compose");
+    // Sky pixel: not covered, background.
+    const Run sky = run("probe " + scene + " 48 2 --json", d);
+    REQUIRE(sky.status == 0);
+    CHECK_FALSE(nlohmann::json::parse(sky.out).at("covered").get<bool>());
+    // Text form and a pixel outside the image.
+    const Run text = run("probe " + scene + " 48 40", d);
+    CHECK(text.status == 0);
+    CHECK(text.out.find("shadingNormal") != std::string::npos);
+    const Run out = run("probe " + scene + " 96 0", d);
+    CHECK(out.status == 2);
+    CHECK(lines(out.err) == 1);
+}
+
+TEST_CASE("cli: textures exports every texture and mip level with a manifest", "[cli][textures]") {
+    const fs::path d = tempDir("textures");
+    const fs::path outDir = d / "tex";
+    const Run r = run("textures " + kSource + "/scenes/all-layers.json --out " + outDir.string(), d);
+    REQUIRE(r.status == 0);
+    REQUIRE(fs::exists(outDir / "manifest.json"));
+    const auto m = nlohmann::json::parse(slurp(outDir / "manifest.json"));
+    // all-layers uses the glitter map, the sparkle map and both detail maps.
+    std::size_t files = 0;
+    for (const auto& e : fs::directory_iterator(outDir)) {
+        files += e.path().extension() == ".png" ? 1u : 0u;
+    }
+    CHECK(files == 11u + 10u + 10u + 10u); // 1024^2 -> 1 (11 levels), three 512^2 chains
+    CHECK(m.dump().find("glitter") != std::string::npos);
+    CHECK(m.dump().find("sparkle") != std::string::npos);
 }
