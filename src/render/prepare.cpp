@@ -129,30 +129,37 @@ TextureSet prepareTextures(const Scene& scene, const FrameNeeds& needs) {
     std::vector<std::pair<SparkleMapParams, const Texture*>> sparkle;
     std::vector<std::pair<DetailMapParams, const Texture*>> detail;
     std::vector<std::pair<std::tuple<std::string, ColorSpace, bool>, const Texture*>> files;
+    const auto fromFile = [&](const TextureFile& f, bool mips) {
+        return shared(files, set, std::make_tuple(f.path, f.colorSpace, mips), [](const auto& k) {
+            return loadTextureFile(std::get<0>(k), std::get<1>(k), std::get<2>(k));
+        });
+    };
+    const auto mipsFor = [](const SamplerDesc& sd) { return sd.filter == Filter::Trilinear; };
     for (std::size_t i = 0; i < scene.materials.size(); ++i) {
         const Material& m = scene.materials[i];
         const ShadingParams& p = needs.shading[i];
         MaterialTextures mt;
         if (m.albedoTexture) {
-            const bool mips = m.albedoTexture->sampler.filter == Filter::Trilinear;
-            mt.albedo = shared(files, set,
-                               std::make_tuple(m.albedoTexture->path, m.albedoTexture->colorSpace, mips),
-                               [](const auto& k) {
-                                   return loadTextureFile(std::get<0>(k), std::get<1>(k), std::get<2>(k));
-                               });
+            mt.albedo = fromFile(*m.albedoTexture, mipsFor(m.albedoTexture->sampler));
         }
         // The glitter normal map belongs to the glint layer (spec 5: glints are the glitter
         // normals): with glint off it is neither generated nor applied. Detail maps follow the
         // material's detail block, the sparkle map the sparkle layer.
         if (p.sand && p.glint.enabled && m.glitter.enabled && m.glitter.strength > 0.0f) {
-            mt.glitter = shared(glitter, set, m.glitter.map, makeGlitterMap);
+            mt.glitter = m.glitter.file ? fromFile(*m.glitter.file, mipsFor(m.glitter.sampler))
+                                        : shared(glitter, set, m.glitter.map, makeGlitterMap);
         }
         if (p.sand && m.detail.enabled && m.detail.strength > 0.0f) {
-            mt.wavy = shared(detail, set, m.detail.wavy, makeDetailMap);
-            mt.small = shared(detail, set, m.detail.small, makeDetailMap);
+            const bool mips = mipsFor(m.detail.sampler);
+            mt.wavy = m.detail.wavyFile ? fromFile(*m.detail.wavyFile, mips)
+                                        : shared(detail, set, m.detail.wavy, makeDetailMap);
+            mt.small = m.detail.smallFile ? fromFile(*m.detail.smallFile, mips)
+                                          : shared(detail, set, m.detail.small, makeDetailMap);
         }
         if (p.sand && p.sparkle.enabled) {
-            mt.sparkle = shared(sparkle, set, m.sparkleMap.map, makeSparkleMap);
+            mt.sparkle = m.sparkleMap.file
+                             ? fromFile(*m.sparkleMap.file, mipsFor(m.sparkleMap.sampler))
+                             : shared(sparkle, set, m.sparkleMap.map, makeSparkleMap);
         }
         set.perMaterial.push_back(mt);
     }

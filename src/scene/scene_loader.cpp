@@ -672,8 +672,10 @@ void readDetailMap(ObjectReader& parent, std::string_view key, DetailMapParams& 
     o.number("amplitude", p.amplitude, kNonNegative);
 }
 
-void readTextureFile(const Context& ctx, ObjectReader& parent, TextureFile& t) {
-    ObjectReader o = parent.child("albedoTexture", {"path", "colorSpace", "sampler"});
+void readTextureFile(const Context& ctx, ObjectReader& parent, std::string_view key,
+                     TextureFile& t, bool withSampler) {
+    ObjectReader o = withSampler ? parent.child(key, {"path", "colorSpace", "sampler"})
+                                 : parent.child(key, {"path", "colorSpace"});
     const Json& p = o.require("path");
     if (!p.is_string() || p.get<std::string>().empty()) {
         ctx.fail(o.at("path"), std::string("expected a non-empty string, got ") + typeName(p));
@@ -686,7 +688,19 @@ void readTextureFile(const Context& ctx, ObjectReader& parent, TextureFile& t) {
     }
     t.path = resolved.string();
     o.enumeration("colorSpace", t.colorSpace, kColorSpaces);
-    readSampler(o, t.sampler);
+    if (withSampler) {
+        readSampler(o, t.sampler);
+    }
+}
+
+// A data map read from a file ("file": {"path", "colorSpace"}); linear unless stated.
+void readMapFile(const Context& ctx, ObjectReader& parent, std::string_view key,
+                 std::optional<TextureFile>& f) {
+    if (parent.has(key)) {
+        f.emplace();
+        f->colorSpace = ColorSpace::Linear;
+        readTextureFile(ctx, parent, key, *f, false);
+    }
 }
 
 void readMaterial(const Context& ctx, const Json& j, const std::string& path, Json& out,
@@ -707,7 +721,7 @@ void readMaterial(const Context& ctx, const Json& j, const std::string& path, Js
     o.out("albedoLinear") = colorJson(m.albedo);
     if (o.has("albedoTexture")) {
         m.albedoTexture.emplace();
-        readTextureFile(ctx, o, *m.albedoTexture);
+        readTextureFile(ctx, o, "albedoTexture", *m.albedoTexture, true);
     }
     o.number("roughness", m.roughness, kUnit);
     o.number("metalness", m.metalness, kUnit);
@@ -737,7 +751,8 @@ void readMaterial(const Context& ctx, const Json& j, const std::string& path, Js
     o.boolean("maskSpecByNdotL", s.maskSpecByNdotL);
     {
         ObjectReader g = o.child("glitter", {"enabled", "strength", "size", "seed", "tile", "sigma",
-                                             "sharpMips", "sampler"});
+                                             "sharpMips", "file", "sampler"});
+        readMapFile(ctx, g, "file", m.glitter.file);
         g.boolean("enabled", m.glitter.enabled);
         g.number("strength", m.glitter.strength, kUnit);
         g.powerOfTwo("size", m.glitter.map.size, kMaxMapSize);
@@ -749,7 +764,8 @@ void readMaterial(const Context& ctx, const Json& j, const std::string& path, Js
     }
     {
         ObjectReader sp =
-            o.child("sparkleMap", {"size", "seed", "tile", "density", "radius", "sampler"});
+            o.child("sparkleMap", {"size", "seed", "tile", "density", "radius", "file", "sampler"});
+        readMapFile(ctx, sp, "file", m.sparkleMap.file);
         sp.powerOfTwo("size", m.sparkleMap.map.size, kMaxMapSize);
         sp.seed("seed", m.sparkleMap.map.seed);
         sp.number("tile", m.sparkleMap.map.tile, kPositive);
@@ -759,7 +775,10 @@ void readMaterial(const Context& ctx, const Json& j, const std::string& path, Js
     }
     {
         ObjectReader d = o.child(
-            "detail", {"enabled", "strength", "steepnessPower", "wavy", "small", "sampler"});
+            "detail", {"enabled", "strength", "steepnessPower", "wavy", "small", "wavyFile",
+                       "smallFile", "sampler"});
+        readMapFile(ctx, d, "wavyFile", m.detail.wavyFile);
+        readMapFile(ctx, d, "smallFile", m.detail.smallFile);
         d.boolean("enabled", m.detail.enabled);
         d.number("strength", m.detail.strength, kUnit);
         d.number("steepnessPower", m.detail.steepnessPower, Range{0.1, 16.0});

@@ -84,6 +84,9 @@ struct DetailParams {
     float steepnessPower = 1.0f; // p_s, [0.1, 16]
     DetailMapParams wavy{DetailKind::Wavy, 512, 0xD371, 8.0f, 1.0f};
     DetailMapParams small{DetailKind::Small, 512, 0x5111, 1.0f, 1.0f};
+    // Normal maps read from image files instead of being generated (linear by default);
+    // the tile sizes above still apply. Only the path and colour space of these are used.
+    std::optional<TextureFile> wavyFile, smallFile;
     SamplerDesc sampler;
 };
 
@@ -91,11 +94,13 @@ struct GlitterParams {
     bool enabled = true;     // the glitter normal perturbation (feeds the glint layer)
     float strength = 1.0f;   // k_g
     GlitterMapParams map;
+    std::optional<TextureFile> file; // a normal map image instead of the generated map
     SamplerDesc sampler;
 };
 
 struct SparkleMapUse {
     SparkleMapParams map;
+    std::optional<TextureFile> file; // a sparkle image (red channel) instead of the generated map
     SamplerDesc sampler;
 };
 

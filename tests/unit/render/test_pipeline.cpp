@@ -140,3 +140,26 @@ TEST_CASE("pipeline: default scene is bit-identical for 1 vs 2 threads and tiles
         }
     }
 }
+
+TEST_CASE("pipeline: data maps can come from image files", "[render][textures]") {
+    // A 2x2 PNG fixture used as the glitter normal map (linear) of a flat plane: the generated
+    // map is not made, the file is loaded once, and the shading normal follows its texels.
+    const std::string scenePath = std::string(SANDREF_SOURCE_DIR) + "/tests/data/scene/inline.json";
+    const Scene s = parseScene(flatScene(R"(, "glitter": { "file": { "path": "textures/stone.png" } })"),
+                               scenePath);
+    REQUIRE(s.materials[0].glitter.file.has_value());
+    CHECK(s.materials[0].glitter.file->colorSpace == ColorSpace::Linear);
+    const Frame f = render(s);
+    CHECK(f.stats.texturesGenerated == 1);
+    // The fixture's texels are not (0.5, 0.5, 1): the shading normal leaves the plane normal.
+    std::size_t tilted = 0;
+    for (std::size_t i = 0; i < f.gbuffer.material.size(); ++i) {
+        tilted += f.gbuffer.normal[3 * i + 1] < 0.9999f ? 1u : 0u;
+    }
+    CHECK(tilted > 0u);
+    // A missing file is bad input naming the JSON path.
+    CHECK_THROWS_WITH(
+        parseScene(flatScene(R"(, "glitter": { "file": { "path": "textures/none.png" } })"),
+                   scenePath),
+        Catch::Contains("materials.sand.glitter.file.path"));
+}
