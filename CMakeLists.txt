@@ -94,6 +94,12 @@ if(cli_srcs)
   set_target_properties(sandref_cli PROPERTIES OUTPUT_NAME sandref)
 endif()
 
+# Stage micro-benchmarks (tools/bench runs the whole-frame benchmark through `sandref bench`).
+add_executable(bench_raster ${PROJECT_SOURCE_DIR}/tools/bench_raster.cpp)
+target_link_libraries(bench_raster PRIVATE sandref_raster sandref_options)
+add_executable(bench_lighting ${PROJECT_SOURCE_DIR}/tools/bench_lighting.cpp)
+target_link_libraries(bench_lighting PRIVATE sandref_lighting sandref_options)
+
 if(SANDREF_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)
   include(CTest)

@@ -1,8 +1,6 @@
 // Micro-benchmark of shadePixel<float> (default layers, one light) and of the Compose pass.
-// Not built by CMake; build by hand from the repository root, with the project's flags, e.g.
-//   c++ -std=c++20 -O3 -DNDEBUG -ffp-contract=off -fno-fast-math -DGLM_FORCE_XYZW_ONLY
-//       -Iinclude tools/bench_lighting.cpp src/post/compose.cpp -ltbb -o bench_lighting
-// and run it on an otherwise idle core (taskset -c 0 ./bench_lighting).
+// Built with the project (target bench_lighting); run it on an otherwise idle core:
+//   taskset -c 0 build/release/bench_lighting
 #include <time.h>
 
 #include <array>

@@ -1,8 +1,6 @@
 // Rasterizer benchmark: a 256x256-cell wavy terrain (131072 triangles) seen by a perspective
-// camera at 1920x1080; prints the median of 7 runs of each stage. Not built by CMake; from the
-// repository root, after building sandref_raster in build/<dir>:
-//   g++ -std=c++20 -O2 -ffp-contract=off -DGLM_FORCE_XYZW_ONLY -Iinclude tools/bench_raster.cpp \
-//       build/<dir>/libsandref_raster.a build/<dir>/libsandref_core.a -ltbb -o bench_raster
+// camera at 1920x1080; prints the median of 7 runs of each stage. Built with the project:
+//   cmake --build --preset release --target bench_raster && build/release/bench_raster
 // Options: bench_raster [tileSize] [threads]  (defaults 64 and all cores).
 #include <algorithm>
 #include <chrono>
