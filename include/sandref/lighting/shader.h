@@ -119,6 +119,20 @@ constexpr int layerIndex(ELayer l) noexcept {
 // total += diffuse, += ocean, += glint, += sparkle, each contribution formed as
 // E * (A * D), E * ((k*C) * S) and E * (((k*C) * P) * S). A masked (m_j = 0) or disabled term
 // adds nothing; that equals adding +0 exactly.
+// A specular term's contribution E * w, added to its layer and to the total when the light
+// passes the mask (lit); returns what was added (0 when masked).
+template <typename T>
+inline Vec3T<T> addContribution(ShadeResult<T>& r, int layer, bool lit, const Vec3T<T>& E,
+                                const Vec3T<T>& w) noexcept {
+    if (!lit) {
+        return Vec3T<T>(T(0));
+    }
+    const Vec3T<T> c = E * w;
+    r.layer[layer] += c;
+    r.total += c;
+    return c;
+}
+
 template <typename T, bool kTrace>
 [[nodiscard]] inline ShadeResult<T> shadePixelImpl(const ShadeInput<T>& in,
                                                    const ShadingParams& p,
@@ -279,40 +293,24 @@ template <typename T, bool kTrace>
             if (oceanOn) {
                 const T S = oceanSpecular(base, hv.valid, eOc);
                 const Vec3T<T> w = kcOc * S;
-                if (lit) {
-                    const Vec3T<T> c = E * w;
-                    r.layer[kOcean] += c;
-                    r.total += c;
-                    if constexpr (kTrace) {
-                        if (lt) {
-                            lt->ocean = c;
-                        }
-                    }
-                }
+                const Vec3T<T> c = addContribution(r, kOcean, lit, E, w);
                 if constexpr (kTrace) {
                     if (lt) {
                         lt->oceanRaw = S;
                         lt->oceanWeighted = w;
+                        lt->ocean = c;
                     }
                 }
             }
             if (glintOn) {
                 const T S = glintSpecular(base, hv.valid, eGl);
                 const Vec3T<T> w = kcGl * S;
-                if (lit) {
-                    const Vec3T<T> c = E * w;
-                    r.layer[kGlint] += c;
-                    r.total += c;
-                    if constexpr (kTrace) {
-                        if (lt) {
-                            lt->glint = c;
-                        }
-                    }
-                }
+                const Vec3T<T> c = addContribution(r, kGlint, lit, E, w);
                 if constexpr (kTrace) {
                     if (lt) {
                         lt->glintRaw = S;
                         lt->glintWeighted = w;
+                        lt->glint = c;
                     }
                 }
             }
@@ -322,22 +320,14 @@ template <typename T, bool kTrace>
             const T VoR = dot3(V, R);
             const T S = sparkleSpecular(VoR, eSp);
             const Vec3T<T> w = kcSpP * S;
-            if (lit) {
-                const Vec3T<T> c = E * w;
-                r.layer[kSparkle] += c;
-                r.total += c;
-                if constexpr (kTrace) {
-                    if (lt) {
-                        lt->sparkle = c;
-                    }
-                }
-            }
+            const Vec3T<T> c = addContribution(r, kSparkle, lit, E, w);
             if constexpr (kTrace) {
                 if (lt) {
                     lt->R = R;
                     lt->VoR = VoR;
                     lt->sparkleRaw = S;
                     lt->sparkleWeighted = w;
+                    lt->sparkle = c;
                 }
             }
         }
