@@ -42,11 +42,15 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 add_library(sandref_options INTERFACE)
 target_compile_options(sandref_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
-  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
+  -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
   -ffp-contract=off -fno-fast-math
   # g++ 12 reports -Wrestrict false positives inside std::string concatenation at -O3
   # (GCC bug 105651); the warning is kept off rather than rewriting every string expression.
   -Wno-restrict)
+if(NOT SANDREF_SANITIZE)
+  # With -fsanitize=thread g++ 12 reports null dereferences inside libstdc++'s std::string.
+  target_compile_options(sandref_options INTERFACE -Wnull-dereference)
+endif()
 if(SANDREF_WARNINGS_AS_ERRORS)
   target_compile_options(sandref_options INTERFACE -Werror)
 endif()

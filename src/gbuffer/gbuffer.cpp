@@ -1,5 +1,11 @@
 #include "sandref/gbuffer/gbuffer.h"
 
+#include <algorithm>
+#include <utility>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace sandref {
 
 void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel) {
@@ -9,16 +15,24 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel
     layout = l;
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) *
                           static_cast<std::size_t>(samplesPerPixel);
-    auto plane = [n](Buffer<float>& v, bool on, std::size_t comps, float fill) {
+    // Planes in use are resized (keeping an earlier frame's memory) and then filled in
+    // parallel: at 1080p the planes hold ~100 MB, a single-threaded fill cost ~10 ms.
+    struct Fill {
+        float* data;
+        std::size_t comps;
+        float value;
+    };
+    std::vector<Fill> fills;
+    auto plane = [n, &fills](Buffer<float>& v, bool on, std::size_t comps, float fill) {
         if (on) {
-            v.assign(n * comps, fill); // reuses an earlier frame's memory when it is large enough
+            v.resize(n * comps);
+            fills.push_back({v.data(), comps, fill});
         } else {
             v.clear();
             v.shrink_to_fit(); // a plane this frame does not need holds no memory
         }
     };
     plane(depth, true, 1, 1.0f);
-    material.assign(n, kNoMaterial);
     plane(viewDepth, l.viewDepth, 1, 0.0f);
     plane(position, l.position, 3, 0.0f);
     plane(geoNormal, l.geoNormal, 3, 0.0f);
@@ -31,6 +45,17 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel
     plane(duvdx, l.uvDerivatives, 2, 0.0f);
     plane(duvdy, l.uvDerivatives, 2, 0.0f);
     plane(sparkle, l.sparkle, 1, 0.0f);
+    material.resize(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 65536),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          std::fill(material.begin() + static_cast<std::ptrdiff_t>(r.begin()),
+                                    material.begin() + static_cast<std::ptrdiff_t>(r.end()),
+                                    kNoMaterial);
+                          for (const Fill& f : fills) {
+                              std::fill(f.data + f.comps * r.begin(), f.data + f.comps * r.end(),
+                                        f.value);
+                          }
+                      });
 }
 
 std::size_t GBuffer::bytes() const noexcept {

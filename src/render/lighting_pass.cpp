@@ -1,5 +1,6 @@
 // Deferred lighting pass: G-buffer -> accumulation buffers (beauty + one plane per layer).
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 
@@ -17,8 +18,21 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
     out.width = width;
     out.height = height;
     const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    // Beauty starts as the background (alpha 0); the lighting pass overwrites covered pixels.
+    // Beauty starts as the background (alpha 0), layer planes as 0; the lighting pass
+    // overwrites covered pixels. resize() keeps an earlier frame's memory; every value is then
+    // written by the parallel fill below, so nothing of that frame survives.
     out.beauty.resize(4 * n);
+    std::array<float*, static_cast<int>(ELayer::Count)> planes{};
+    for (std::size_t l = 0; l < out.layer.size(); ++l) {
+        Buffer<float>& plane = out.layer[l];
+        if (wantLayerPlanes && needs.layer[l]) {
+            plane.resize(3 * n);
+            planes[l] = plane.data();
+        } else {
+            plane.clear();
+            plane.shrink_to_fit(); // a layer this frame does not need holds no memory
+        }
+    }
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 65536),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -27,13 +41,12 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
                               out.beauty[4 * i + 2] = background.z;
                               out.beauty[4 * i + 3] = 0.0f;
                           }
+                          for (float* plane : planes) {
+                              if (plane != nullptr) {
+                                  std::fill(plane + 3 * r.begin(), plane + 3 * r.end(), 0.0f);
+                              }
+                          }
                       });
-    for (int l = 0; l < static_cast<int>(ELayer::Count); ++l) {
-        out.layer[static_cast<std::size_t>(l)].clear();
-        if (wantLayerPlanes && needs.layer[static_cast<std::size_t>(l)]) {
-            out.layer[static_cast<std::size_t>(l)].assign(3 * n, 0.0f);
-        }
-    }
 }
 
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
