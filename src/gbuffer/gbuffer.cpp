@@ -1,4 +1,5 @@
 #include "sandref/gbuffer/gbuffer.h"
+#include "sandref/core/parallel.h"
 
 #include <algorithm>
 #include <utility>
@@ -46,7 +47,7 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel
     plane(duvdy, l.uvDerivatives, 2, 0.0f);
     plane(sparkle, l.sparkle, 1, 0.0f);
     material.resize(n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 65536),
+    parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           std::fill(material.begin() + static_cast<std::ptrdiff_t>(r.begin()),
                                     material.begin() + static_cast<std::ptrdiff_t>(r.end()),

@@ -14,6 +14,7 @@
 #include "mesh_internal.h"
 #include "sandref/mesh/mesh.h"
 #include "sandref/texture/procedural.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref {
 namespace {
@@ -163,7 +164,7 @@ Mesh buildHeightField(const HeightFieldDesc& desc, const Transform& xf, int mate
     // Heights on the grid plus a one-cell border, so central differences need no special case.
     const int ex = nx + 2, ez = nz + 2;
     std::vector<double> h(static_cast<std::size_t>(ex) * static_cast<std::size_t>(ez));
-    tbb::parallel_for(tbb::blocked_range<int>(0, ez), [&](const tbb::blocked_range<int>& rows) {
+    parallelFor(tbb::blocked_range<int>(0, ez), [&](const tbb::blocked_range<int>& rows) {
         for (int j = rows.begin(); j < rows.end(); ++j) {
             for (int i = 0; i < ex; ++i) {
                 h[static_cast<std::size_t>(j) * static_cast<std::size_t>(ex) +
@@ -184,7 +185,7 @@ Mesh buildHeightField(const HeightFieldDesc& desc, const Transform& xf, int mate
     mesh.normals.resize(count);
     mesh.tangents.resize(count);
     mesh.uvs.resize(count);
-    tbb::parallel_for(tbb::blocked_range<int>(0, nz), [&](const tbb::blocked_range<int>& rows) {
+    parallelFor(tbb::blocked_range<int>(0, nz), [&](const tbb::blocked_range<int>& rows) {
         for (int j = rows.begin(); j < rows.end(); ++j) {
             for (int i = 0; i < nx; ++i) {
                 const std::size_t v = static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +

@@ -1,5 +1,6 @@
 // Image-level post-processing: bloom and the per-pixel Compose/Copy pass (spec section 11).
 #include "sandref/post/compose.h"
+#include "sandref/core/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,7 @@ std::size_t pixelIndex(int x, int y, int w) noexcept {
 // Runs body(y) for every row y in [0, h), rows in parallel.
 template <typename F>
 void forEachRow(int h, const F& body) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
+    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
         for (int y = r.begin(); y != r.end(); ++y) {
             body(y);
         }

@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include "raster_internal.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref::raster::detail {
 namespace {
@@ -73,7 +74,7 @@ void binTriangles(const DrawInput &input, const std::vector<SetupTriangle> &tris
     // 1. Each chunk lists its (tile, triangle) pairs in triangle order and counts them per tile.
     std::vector<std::vector<BinEntry>> entries(numChunks);
     std::vector<std::uint32_t> counts(numChunks * numTiles, 0);
-    tbb::parallel_for(std::size_t{0}, numChunks, [&](std::size_t c) {
+    parallelFor(std::size_t{0}, numChunks, [&](std::size_t c) {
         const std::size_t first = c * kBinChunk;
         const std::size_t last = std::min(tris.size(), first + kBinChunk);
         entries[c].reserve((last - first) * 2);
@@ -100,7 +101,7 @@ void binTriangles(const DrawInput &input, const std::vector<SetupTriangle> &tris
 
     // 3. Scatter: every chunk writes its own disjoint slots.
     bins.items.resize(running);
-    tbb::parallel_for(std::size_t{0}, numChunks, [&](std::size_t c) {
+    parallelFor(std::size_t{0}, numChunks, [&](std::size_t c) {
         std::uint32_t *cursor = counts.data() + c * numTiles;
         for (const BinEntry &b : entries[c]) {
             bins.items[cursor[b.tile]++] = b.tri;

@@ -11,6 +11,7 @@
 
 #include "raster_internal.h"
 #include "sandref/core/error.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref::raster {
 namespace {
@@ -151,7 +152,7 @@ void rasterizeInto(const DrawInput &input, RasterResult &res,
     vis.triangle.resize(numPixels);
     std::atomic<std::uint64_t> covered{0}; // integer sum: order-independent
     const int ts = input.tileSize;
-    tbb::parallel_for(std::size_t{0}, numTiles, [&](std::size_t t) {
+    parallelFor(std::size_t{0}, numTiles, [&](std::size_t t) {
         const int tx = static_cast<int>(t % static_cast<std::size_t>(bins.tilesX));
         const int ty = static_cast<int>(t / static_cast<std::size_t>(bins.tilesX));
         const Rect tile{tx * ts, ty * ts, std::min(input.width, (tx + 1) * ts),

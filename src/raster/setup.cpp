@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "raster_internal.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref::raster::detail {
 namespace {
@@ -373,14 +374,14 @@ void setupTriangles(const DrawInput &input, std::vector<SetupTriangle> &out,
     const Viewport vp{static_cast<double>(input.width), static_cast<double>(input.height),
                       kGuardBandPx + 64.0};
     Buffer<VertexInfo> verts(input.clipPositions.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, verts.size(), 4096),
+    parallelFor(tbb::blocked_range<std::size_t>(0, verts.size(), 4096),
                       [&](const tbb::blocked_range<std::size_t> &r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
                               verts[i] = classifyVertex(input.clipPositions[i], g, vp);
                           }
                       });
     std::vector<ChunkOutput> outs(chunks.size());
-    tbb::parallel_for(std::size_t{0}, chunks.size(), [&](std::size_t c) {
+    parallelFor(std::size_t{0}, chunks.size(), [&](std::size_t c) {
         ChunkOutput o; // task-local: neighbouring chunks' counters would share cache lines
         o.tris.reserve(chunks[c].count + 16);
         for (std::uint32_t i = 0; i < chunks[c].count; ++i) {
@@ -403,7 +404,7 @@ void setupTriangles(const DrawInput &input, std::vector<SetupTriangle> &out,
         counters.degenerate += outs[c].counters.degenerate;
         counters.dropped += outs[c].counters.dropped;
     }
-    tbb::parallel_for(std::size_t{0}, outs.size(), [&](std::size_t c) {
+    parallelFor(std::size_t{0}, outs.size(), [&](std::size_t c) {
         std::copy(outs[c].tris.begin(), outs[c].tris.end(),
                   out.begin() + static_cast<std::ptrdiff_t>(offset[c]));
     });

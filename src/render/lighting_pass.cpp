@@ -10,6 +10,7 @@
 #include "sandref/lighting/shader.h"
 #include "sandref/render/lighting_detail.h"
 #include "sandref/render/renderer.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref {
 
@@ -33,7 +34,7 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
             plane.shrink_to_fit(); // a layer this frame does not need holds no memory
         }
     }
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 65536),
+    parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
                               out.beauty[4 * i] = background.x;
@@ -93,7 +94,7 @@ void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup
     const int tilesY = (H + tileSize - 1) / tileSize;
     std::atomic<std::uint64_t> shaded{0}, evals{0}, skippedAll{0}, bad{0}, tiles{0};
     const Vec3 ambient = scene.ambient;
-    tbb::parallel_for(0, tilesX * tilesY, [&](int t) {
+    parallelFor(0, tilesX * tilesY, [&](int t) {
         if (!tileHasCoverage[static_cast<std::size_t>(t)]) {
             return; // empty tiles are not shaded
         }

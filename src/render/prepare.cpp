@@ -12,6 +12,7 @@
 #include "sandref/render/renderer.h"
 #include "sandref/texture/procedural.h"
 #include "sandref/texture/texture_io.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref {
 
@@ -184,7 +185,7 @@ CameraSetup makeCameraSetup(const Camera& camera, int width, int height) {
 
 std::vector<Vec4> transformVertices(const Geometry& geo, const CameraSetup& cam) {
     std::vector<Vec4> clip(geo.positions.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, clip.size(), 16384),
+    parallelFor(tbb::blocked_range<std::size_t>(0, clip.size(), 16384),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
                               clip[i] = Vec4(cam.viewProj * DVec4(DVec3(geo.positions[i]), 1.0));

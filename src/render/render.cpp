@@ -12,6 +12,7 @@
 #include "sandref/post/color.h"
 #include "sandref/post/compose.h"
 #include "sandref/render/renderer.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref {
 
@@ -102,7 +103,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     const int nTiles = tilesX * tilesY;
     std::atomic<int> done{0};
     const ResolveContext ctx = pf.resolveContext(scene);
-    tbb::parallel_for(0, nTiles, [&](int t) {
+    parallelFor(0, nTiles, [&](int t) {
         if (pf.tileHasCoverage[static_cast<std::size_t>(t)]) {
             const Rect r{(t % tilesX) * tile, (t / tilesX) * tile,
                          std::min(W, (t % tilesX + 1) * tile), std::min(H, (t / tilesX + 1) * tile)};

@@ -14,6 +14,7 @@
 #include <tbb/parallel_for.h>
 
 #include "sandref/core/error.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref {
 
@@ -38,7 +39,7 @@ void checkRange(const char* what, const char* name, float v, float lo, float hi)
 
 template <typename F>
 void parallelRows(int height, F&& rowFn) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& r) {
+    parallelFor(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& r) {
         for (int j = r.begin(); j != r.end(); ++j) {
             rowFn(j);
         }

@@ -1,5 +1,6 @@
 // Texel formats, decoding tables, checksums and box-filtered mip chains (shading spec 9, 9.3).
 #include "sandref/texture/texture.h"
+#include "sandref/core/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -143,7 +144,7 @@ TextureLevel boxFilterLevel(const TextureLevel& src, TexelFormat f, ColorSpace c
                 static_cast<std::size_t>(x)) *
                    static_cast<std::size_t>(bpt);
     };
-    tbb::parallel_for(
+    parallelFor(
         tbb::blocked_range<int>(0, dst.height), [&](const tbb::blocked_range<int>& r) {
             for (int y = r.begin(); y != r.end(); ++y) {
                 for (int x = 0; x < dst.width; ++x) {

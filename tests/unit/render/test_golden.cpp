@@ -59,9 +59,10 @@ std::string group(const std::string& channel) {
 
 void compareGolden(const std::string& sceneName) {
     const fs::path src(SANDREF_SOURCE_DIR);
-    const Scene scene = loadScene((src / "scenes" / (sceneName + ".json")).string(),
-                                  {{"render.width", std::to_string(kGoldenWidth)},
-                                   {"render.height", std::to_string(kGoldenHeight)}});
+    Scene scene = loadScene((src / "scenes" / (sceneName + ".json")).string(),
+                            {{"render.width", std::to_string(kGoldenWidth)},
+                             {"render.height", std::to_string(kGoldenHeight)}});
+    scene.file = "scenes/" + sceneName + ".json"; // the header names the scene relative to the repo
     const Frame frame = render(scene);
     const fs::path golden = src / "reference_images" / "golden" / (sceneName + ".exr");
     if (const char* bless = std::getenv("SANDREF_BLESS"); bless && std::string(bless) == "1") {
