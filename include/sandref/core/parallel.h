@@ -18,18 +18,23 @@
 
 namespace sandref {
 
+#if SANDREF_TSAN_ANNOTATIONS
+// The synchronisation object of the annotations. A global, so that a task can acquire it
+// before reading anything else (its closure included).
+inline char tsanToken = 0;
+#endif
+
 // parallelFor(range, body): body(const Range&) for sub-ranges of a tbb::blocked_range.
 template <typename Value, typename Body>
 void parallelFor(const tbb::blocked_range<Value>& range, const Body& body) {
 #if SANDREF_TSAN_ANNOTATIONS
-    char token = 0;
-    __tsan_release(&token); // everything before the loop happens before every task
+    __tsan_release(&tsanToken); // everything before the loop happens before every task
     tbb::parallel_for(range, [&](const tbb::blocked_range<Value>& r) {
-        __tsan_acquire(&token);
+        __tsan_acquire(&tsanToken);
         body(r);
-        __tsan_release(&token); // every task happens before the code after the loop
+        __tsan_release(&tsanToken); // every task happens before the code after the loop
     });
-    __tsan_acquire(&token);
+    __tsan_acquire(&tsanToken);
 #else
     tbb::parallel_for(range, body);
 #endif
@@ -39,14 +44,12 @@ void parallelFor(const tbb::blocked_range<Value>& range, const Body& body) {
 template <typename Index, typename Body>
 void parallelFor(Index first, Index last, const Body& body) {
 #if SANDREF_TSAN_ANNOTATIONS
-    char token = 0;
-    __tsan_release(&token);
-    tbb::parallel_for(first, last, [&](Index i) {
-        __tsan_acquire(&token);
-        body(i);
-        __tsan_release(&token);
+    // Through the range form, so that the acquire precedes every read of the closure.
+    parallelFor(tbb::blocked_range<Index>(first, last), [&](const tbb::blocked_range<Index>& r) {
+        for (Index i = r.begin(); i != r.end(); ++i) {
+            body(i);
+        }
     });
-    __tsan_acquire(&token);
 #else
     tbb::parallel_for(first, last, body);
 #endif
