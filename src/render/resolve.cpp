@@ -173,6 +173,15 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
     return s;
 }
 
+bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri, const GBuffer& gb) noexcept {
+    if (gb.layout.uvDerivatives) {
+        return true;
+    }
+    const std::uint32_t src = ctx.raster->triangles[tri].sourceTriangle;
+    const MaterialTextures& t = ctx.textures->perMaterial[ctx.geometry->triangleMaterial[src]];
+    return t.albedo || t.glitter || t.wavy || t.small || t.sparkle;
+}
+
 void resolveTile(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
     const raster::VisBuffer& vis = ctx.raster->vis;
     const bool coarse = ctx.derivatives == Derivatives::Coarse;
@@ -194,7 +203,11 @@ void resolveTile(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
                     continue;
                 }
                 if (!coarse || tri != cachedTri) {
-                    cached = quadDerivatives(ctx, tri, x, y);
+                    // Derivatives feed texture lookups and the derivative planes only: a
+                    // material without textures in a frame that stores no derivatives skips
+                    // the helper-pixel evaluations.
+                    cached = needsDerivatives(ctx, tri, gb) ? quadDerivatives(ctx, tri, x, y)
+                                                            : QuadDerivatives{};
                     cachedTri = coarse ? tri : raster::kNoTriangle;
                 }
                 storePixel(gb, x, y, resolvePixel(ctx, tri, x, y, cached, nullptr));

@@ -42,6 +42,10 @@ struct ResolveTrace {
                                         ResolveTrace* trace) noexcept;
 [[nodiscard]] PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
                                         const QuadDerivatives& d, ResolveTrace* trace) noexcept;
+// Whether the quad derivatives of `tri`'s pixels are used: by a texture of its material or by
+// the G-buffer's derivative planes.
+[[nodiscard]] bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri,
+                                    const GBuffer& gb) noexcept;
 // Writes one pixel's surface into the G-buffer planes that are allocated.
 void storePixel(GBuffer& gb, int x, int y, const PixelSurface& s) noexcept;
 
