@@ -24,6 +24,13 @@ template <typename T>
     return static_cast<std::uint8_t>(code > T(255) ? T(255) : code); // oetf(1) may round up
 }
 
+// encodeSrgb8Value without pow: the 255 decision thresholds t[k] = the smallest float with
+// encodeSrgb8Value(t[k]) >= k (found once by bisection over float bit patterns), then a binary
+// search. Bit-identical to encodeSrgb8Value for every float, because that function is monotone
+// over [0, 1] (tested exhaustively).
+[[nodiscard]] const std::array<float, 256>& srgb8EncodeThresholds() noexcept;
+[[nodiscard]] std::uint8_t encodeSrgb8Table(float x) noexcept;
+
 // Encodes `pixels` RGB triples (3 floats each, display-referred linear) to 3 bytes each.
 // Parallel over pixels; every byte depends only on its own input, so the result does not depend
 // on the thread count.
