@@ -35,23 +35,35 @@ const std::array<float, 256>& srgb8EncodeThresholds() noexcept {
     return kThresholds;
 }
 
-std::uint8_t encodeSrgb8Table(float x) noexcept {
+namespace {
+
+// t points at thresholds[1]; see encodeSrgb8Table.
+inline std::uint8_t encodeWithThresholds(const float* t, float x) noexcept {
     if (!(x > 0.0f)) {
         return 0; // negative, zero and NaN, as encodeSrgb8Value
     }
-    const std::array<float, 256>& t = srgb8EncodeThresholds();
-    // The code is the number of thresholds t[1..255] at or below x.
-    const auto it = std::upper_bound(t.begin() + 1, t.end(), x);
-    return static_cast<std::uint8_t>(it - (t.begin() + 1));
+    // The code is the number of thresholds t[1..255] at or below x: a branch-free binary search
+    // (HDR noise makes the codes of neighbouring values unpredictable for a branching one).
+    unsigned idx = 0;
+    for (unsigned step = 128; step > 0; step >>= 1) {
+        idx += t[idx + step - 1] <= x ? step : 0u;
+    }
+    return static_cast<std::uint8_t>(idx);
+}
+
+} // namespace
+
+std::uint8_t encodeSrgb8Table(float x) noexcept {
+    return encodeWithThresholds(srgb8EncodeThresholds().data() + 1, x);
 }
 
 void encodeSrgb8(const float* rgb, std::size_t pixels, std::uint8_t* out) {
-    (void)srgb8EncodeThresholds(); // built once, before the parallel loop
+    const float* t = srgb8EncodeThresholds().data() + 1; // built once, before the loop
     const std::size_t n = pixels * 3;
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              out[i] = encodeSrgb8Table(rgb[i]);
+                              out[i] = encodeWithThresholds(t, rgb[i]);
                           }
                       });
 }
