@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 
 #include "lighting_test_util.h"
+#include "sandref/core/parallel.h"
 #include "sandref/post/color.h"
 
 using namespace sandref;
@@ -109,7 +110,7 @@ TEST_CASE("encodeSrgb8Table: equals the pow-based encoder for every float in [0,
     // encoder being monotone there), plus values outside the range and NaN.
     const std::uint32_t one = std::bit_cast<std::uint32_t>(1.0f);
     std::atomic<std::uint64_t> mismatches{0};
-    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, std::uint64_t{one} + 1, 1u << 20),
+    parallelFor(tbb::blocked_range<std::uint64_t>(0, std::uint64_t{one} + 1, 1u << 20),
                       [&](const tbb::blocked_range<std::uint64_t>& r) {
                           std::uint64_t bad = 0;
                           for (std::uint64_t u = r.begin(); u != r.end(); ++u) {
