@@ -1,17 +1,14 @@
 // sRGB transfer functions, the 256-entry decode table and the 8-bit encoder (spec section 11,
 // rasterizer-notes 4.11).
-#include <atomic>
 #include <bit>
 #include <cstdint>
 #include <limits>
+#include <thread>
 #include <vector>
 
-#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 
 #include "lighting_test_util.h"
-#include "sandref/core/parallel.h"
 #include "sandref/post/color.h"
 
 using namespace sandref;
@@ -109,17 +106,22 @@ TEST_CASE("encodeSrgb8Table: equals the pow-based encoder for every float in [0,
     // Exhaustive over the ~1.07e9 floats of [0, 1] (the table's correctness rests on the
     // encoder being monotone there), plus values outside the range and NaN.
     const std::uint32_t one = std::bit_cast<std::uint32_t>(1.0f);
-    std::atomic<std::uint64_t> mismatches{0};
-    parallelFor(tbb::blocked_range<std::uint64_t>(0, std::uint64_t{one} + 1, 1u << 20),
-                      [&](const tbb::blocked_range<std::uint64_t>& r) {
-                          std::uint64_t bad = 0;
-                          for (std::uint64_t u = r.begin(); u != r.end(); ++u) {
-                              const float x = std::bit_cast<float>(static_cast<std::uint32_t>(u));
-                              bad += encodeSrgb8Table(x) != encodeSrgb8Value(x) ? 1u : 0u;
-                          }
-                          mismatches += bad;
-                      });
-    CHECK(mismatches.load() == 0u);
+    // Two plain threads (their join is visible to ThreadSanitizer, unlike TBB's work stealing).
+    const auto count = [](std::uint64_t begin, std::uint64_t end, std::uint64_t* bad) {
+        std::uint64_t n = 0;
+        for (std::uint64_t u = begin; u < end; ++u) {
+            const float x = std::bit_cast<float>(static_cast<std::uint32_t>(u));
+            n += encodeSrgb8Table(x) != encodeSrgb8Value(x) ? 1u : 0u;
+        }
+        *bad = n;
+    };
+    const std::uint64_t total = std::uint64_t{one} + 1, half = total / 2;
+    std::uint64_t bad0 = 0, bad1 = 0;
+    std::thread worker(count, half, total, &bad1);
+    count(0, half, &bad0);
+    worker.join();
+    const std::uint64_t mismatches = bad0 + bad1;
+    CHECK(mismatches == 0u);
     for (float x : {-1.0f, -0.0f, 1.0000001f, 4.0f, std::numeric_limits<float>::infinity(),
                     -std::numeric_limits<float>::infinity(),
                     std::numeric_limits<float>::quiet_NaN()}) {
