@@ -132,20 +132,16 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
         }
         out["gbuffer"] = g;
 
-        // Lighting, exactly as the lighting pass computes it, with the trace on.
-        const Vec3 P = reconstructPosition(pf.camera, x, y, s.depth);
-        ShadeInput<float> in;
-        in.V = safeNormalize(pf.camera.eye - P, -pf.camera.forward);
-        in.N = s.normal;
-        in.albedo = s.albedo;
-        in.roughness = s.roughness;
-        in.sparkle = s.sparkle;
+        // Lighting from the frame's G-buffer, exactly as the lighting pass computes it, with the
+        // trace on.
+        Vec3 P;
+        const ShadeInput<float> in = shadeInputAt(pf.camera, frame.gbuffer, x, y, P);
         std::vector<LightSample<float>> lights(scene.lights.size());
         std::uint64_t skipped = 0;
         const std::size_t nl = gatherLights(scene, P, lights.data(), skipped);
         ShadeTrace<float> tr;
         const ShadeResult<float> r = shadePixel<float>(
-            in, pf.needs.shading[s.material], scene.ambient,
+            in, pf.needs.shading[frame.gbuffer.material[frame.gbuffer.index(x, y)]], scene.ambient,
             std::span<const LightSample<float>>(lights.data(), nl), &tr);
         ordered_json l;
         l["P"] = vec(P);

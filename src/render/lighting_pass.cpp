@@ -60,6 +60,19 @@ Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noex
     return Vec3{p.x, p.y, p.z} / p.w;
 }
 
+ShadeInput<float> shadeInputAt(const CameraSetup& cam, const GBuffer& gb, int x, int y,
+                               Vec3& P) noexcept {
+    const std::size_t i = gb.index(x, y);
+    P = reconstructPosition(cam, x, y, gb.depth[i]);
+    ShadeInput<float> in;
+    in.V = viewVector(cam.eye, P, cam.forward);
+    in.N = Vec3{gb.normal[3 * i], gb.normal[3 * i + 1], gb.normal[3 * i + 2]};
+    in.albedo = Vec3{gb.albedo[3 * i], gb.albedo[3 * i + 1], gb.albedo[3 * i + 2]};
+    in.roughness = gb.roughness.empty() ? 1.0f : gb.roughness[i];
+    in.sparkle = gb.sparkle.empty() ? 0.0f : gb.sparkle[i];
+    return in;
+}
+
 std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
                          std::uint64_t& skipped) noexcept {
     std::size_t n = 0;
@@ -109,13 +122,8 @@ void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup
                 if (!gb.covered(i)) {
                     continue;
                 }
-                const Vec3 P = reconstructPosition(cam, x, y, gb.depth[i]);
-                ShadeInput<float> in;
-                in.V = safeNormalize(cam.eye - P, -cam.forward);
-                in.N = Vec3{gb.normal[3 * i], gb.normal[3 * i + 1], gb.normal[3 * i + 2]};
-                in.albedo = Vec3{gb.albedo[3 * i], gb.albedo[3 * i + 1], gb.albedo[3 * i + 2]};
-                in.roughness = gb.roughness.empty() ? 1.0f : gb.roughness[i];
-                in.sparkle = gb.sparkle.empty() ? 0.0f : gb.sparkle[i];
+                Vec3 P;
+                const ShadeInput<float> in = shadeInputAt(cam, gb, x, y, P);
                 const std::size_t nl = gatherLights(scene, P, lights.data(), nSkipped);
                 nEvals += nl;
                 const ShadeResult<float> r = shadePixel<float>(

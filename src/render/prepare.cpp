@@ -63,7 +63,7 @@ Geometry prepareGeometry(const Scene& scene) {
 FrameNeeds analyseNeeds(const Scene& scene) {
     FrameNeeds needs;
     const auto on = [&](ELayer l) { return scene.layerEnabled(l); };
-    bool anyGlitter = false, anyDetail = false, anySparkle = false, anyTexture = false;
+    bool anySparkle = false;
     for (const Material& m : scene.materials) {
         ShadingParams p = m.shading;
         p.glint.enabled = p.glint.enabled && on(ELayer::Glint);
@@ -78,13 +78,8 @@ FrameNeeds analyseNeeds(const Scene& scene) {
             needs.layer[static_cast<int>(ELayer::Ocean)] |= p.ocean.enabled;
             needs.layer[static_cast<int>(ELayer::Sparkle)] |= p.sparkle.enabled;
             needs.layer[static_cast<int>(ELayer::Rim)] |= p.rim.enabled;
-            // The glitter normal only matters to the layers that read N's fine structure; it
-            // is generated when the glitter block is on and any sand layer is on.
-            anyGlitter |= m.glitter.enabled;
-            anyDetail |= m.detail.enabled;
             anySparkle |= p.sparkle.enabled;
         }
-        anyTexture |= m.albedoTexture.has_value();
     }
     GBufferLayout& l = needs.gbuffer;
     l.normal = true;
@@ -100,9 +95,6 @@ FrameNeeds analyseNeeds(const Scene& scene) {
     l.uv = scene.outputWanted(EOutput::UV);
     l.sparkle = anySparkle;
     l.position = false; // the lighting pass reconstructs P from depth (spec 2)
-    (void)anyGlitter;
-    (void)anyDetail;
-    (void)anyTexture;
     return needs;
 }
 

@@ -57,11 +57,6 @@ QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, in
 }
 
 PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
-                          ResolveTrace* trace) noexcept {
-    return resolvePixel(ctx, tri, x, y, quadDerivatives(ctx, tri, x, y), trace);
-}
-
-PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
                           const QuadDerivatives& d, ResolveTrace* trace) noexcept {
     const Geometry& geo = *ctx.geometry;
     const raster::SetupTriangle& st = ctx.raster->triangles[tri];
@@ -128,7 +123,7 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
         const Vec3 nt = composeShadingNormal(nSmall, nWavy, nGlitter, steep, m.detail.steepnessPower,
                                              tex.wavy ? m.detail.strength : 0.0f,
                                              tex.glitter ? m.glitter.strength : 0.0f);
-        s.normal = safeNormalize(T * nt.x + B * nt.y + Ngeo * nt.z, Ngeo);
+        s.normal = applyTangentFrame(nt, T, B, Ngeo);
         if (trace) {
             trace->T = T;
             trace->B = B;

@@ -39,8 +39,6 @@ struct ResolveTrace {
 [[nodiscard]] QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x,
                                               int y) noexcept;
 [[nodiscard]] PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
-                                        ResolveTrace* trace) noexcept;
-[[nodiscard]] PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
                                         const QuadDerivatives& d, ResolveTrace* trace) noexcept;
 // Whether the quad derivatives of `tri`'s pixels are used: by a texture of its material or by
 // the G-buffer's derivative planes.
