@@ -4,7 +4,10 @@
 #include <cstdio>
 #include <iostream>
 
+#include <optional>
+
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 
 #include "cli_common.h"
 #include "sandref/core/error.h"
@@ -57,13 +60,17 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
                          ") is outside the " + std::to_string(scene.render.width) + "x" +
                          std::to_string(scene.render.height) + " image");
     }
+    std::optional<tbb::global_control> limit; // renderPrepared leaves the thread count to us
+    if (so.threads > 0) {
+        limit.emplace(tbb::global_control::max_allowed_parallelism,
+                      static_cast<std::size_t>(so.threads));
+    }
     RenderStats stats;
     const PreparedFrame pf = prepareFrame(scene, stats);
     ComposeProbe cp;
     cp.x = x;
     cp.y = y;
     RenderOptions opts;
-    opts.threads = so.threads;
     opts.composeProbe = &cp;
     const Frame frame = renderPrepared(scene, pf, opts, stats);
     const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(scene.render.width) +

@@ -111,7 +111,7 @@ struct Frame {
 };
 
 struct RenderOptions {
-    int threads = 0;        // 0 = all cores
+    int threads = 0;        // 0 = all cores (applied by render(); renderPrepared leaves it to the caller)
     // Called from worker threads with the fraction of tiles done (resolve + lighting); must be
     // thread-safe. Null: no progress reports.
     std::function<void(double)> progress;
