@@ -1,11 +1,34 @@
 #!/usr/bin/env bash
-# Configures (once) and builds one CMake preset: tools/build.sh [release|debug|asan|tsan]
+# Configures (when needed) and builds one CMake preset: tools/build.sh [release|debug|asan|tsan|fuzz]
+#
+# It configures whenever the build folder has no generated build file, or the last configure did
+# not finish (a failed or interrupted configure leaves no stamp), so it recovers by itself. On a
+# failure it prints one line naming the step, then that step's output. Success prints nothing on
+# stdout; one progress line goes to stderr.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 preset="${1:-release}"
 cd "$root"
 source tools/deps.sh
-if [ ! -f "build/$preset/CMakeCache.txt" ]; then
-  cmake --preset "$preset" >/dev/null
+dir="build/$preset"
+stamp="$dir/.sandref-configured"
+mkdir -p "$dir"
+if [ ! -f "$dir/build.ninja" ] || [ ! -f "$stamp" ]; then
+  rm -f "$stamp"
+  if ! cmake --preset "$preset" >"$dir/configure.log" 2>&1; then
+    echo "sandref: error: configuring preset '$preset' failed (cmake --preset $preset); its output follows" >&2
+    cat "$dir/configure.log" >&2
+    exit 1
+  fi
+  touch "$stamp"
 fi
-cmake --build --preset "$preset"
+echo "sandref: building preset '$preset' (log: $dir/build.log)" >&2
+if ! cmake --build --preset "$preset" >"$dir/build.log" 2>&1; then
+  # A build can fail in CMake's automatic re-configure; make the next run configure again.
+  if grep -q "CMake Error\|Configuring incomplete" "$dir/build.log"; then
+    rm -f "$stamp"
+  fi
+  echo "sandref: error: building preset '$preset' failed (cmake --build --preset $preset); its output follows" >&2
+  cat "$dir/build.log" >&2
+  exit 1
+fi

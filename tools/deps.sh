@@ -1,19 +1,63 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages sandref needs, if any is missing. Sourced by tools/render,
-# tools/test and tools/bench. Needs root (or sudo) only when something is missing.
+# Installs the Debian 12 packages sandref needs, if any is missing. Sourced by tools/build.sh (and
+# so by tools/render, tools/test, tools/bench). Works on a machine that has only Debian's base
+# system: every package a find_package() config checks, and every tool a script or test calls,
+# is listed here. Needs root, or sudo, only when something is missing.
 set -euo pipefail
-SANDREF_PACKAGES=(cmake ninja-build g++ pkg-config libglm-dev libopenimageio-dev libtinyobjloader-dev
-  catch2 libtbb-dev nlohmann-json3-dev libcli11-dev libssl-dev)
-missing=()
-for p in "${SANDREF_PACKAGES[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
+SANDREF_PACKAGES=(
+  # toolchain and build
+  cmake ninja-build g++ pkg-config
+  # libraries, found with find_package()
+  libglm-dev libopenimageio-dev libtinyobjloader-dev catch2 libtbb-dev nlohmann-json3-dev
+  libcli11-dev libssl-dev
+  # Debian's OpenImageIOTargets.cmake checks that the imported tools (iconvert, idiff, oiiotool,
+  # ...) exist, so configuring fails without them
+  openimageio-tools
+  # libFuzzer targets and their runtime (the fuzz preset, tools/fuzz, .ci/run)
+  clang-14 libclang-rt-14-dev
+)
+sandref_missing_packages() {
+  local p
+  for p in "$@"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+      echo "$p"
+    fi
+  done
+}
+sandref_install_packages() {
+  local missing
+  mapfile -t missing < <(sandref_missing_packages "$@")
+  ((${#missing[@]})) || return 0
+  echo "sandref: installing missing Debian packages: ${missing[*]}" >&2
+  local sudo=()
+  if [ "$(id -u)" != 0 ]; then
+    if ! command -v sudo >/dev/null 2>&1; then
+      echo "sandref: error: packages are missing and this is not root and sudo is not installed;" \
+        "run as root: apt-get install ${missing[*]}" >&2
+      return 1
+    fi
+    sudo=(sudo)
   fi
-done
-if ((${#missing[@]})); then
-  echo "sandref: installing missing packages: ${missing[*]}" >&2
-  sudo=""
-  if [ "$(id -u)" != 0 ]; then sudo=sudo; fi
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+  local log
+  log="$(mktemp "${TMPDIR:-/tmp}/sandref-apt.XXXXXX")"
+  if ! "${sudo[@]}" apt-get update >"$log" 2>&1; then
+    echo "sandref: error: 'apt-get update' failed; its output follows" >&2
+    cat "$log" >&2
+    rm -f "$log"
+    return 1
+  fi
+  if ! "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+    "${missing[@]}" >"$log" 2>&1; then
+    echo "sandref: error: 'apt-get install ${missing[*]}' failed; its output follows" >&2
+    cat "$log" >&2
+    rm -f "$log"
+    return 1
+  fi
+  rm -f "$log"
+  mapfile -t missing < <(sandref_missing_packages "$@")
+  if ((${#missing[@]})); then
+    echo "sandref: error: still missing after apt-get install: ${missing[*]}" >&2
+    return 1
+  fi
+}
+sandref_install_packages "${SANDREF_PACKAGES[@]}"
