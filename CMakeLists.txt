@@ -83,13 +83,14 @@ endfunction()
 
 sandref_module(sandref_core DIRS core gbuffer DEPS glm::glm TBB::tbb)
 sandref_module(sandref_raster DIRS raster DEPS sandref_core)
-sandref_module(sandref_texture DIRS texture DEPS sandref_core OpenImageIO::OpenImageIO
+sandref_module(sandref_image DIRS image DEPS sandref_core OpenImageIO::OpenImageIO)
+sandref_module(sandref_texture DIRS texture DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json)
 sandref_module(sandref_lighting DIRS lighting post DEPS sandref_core)
 sandref_module(sandref_scene DIRS scene mesh DEPS sandref_core nlohmann_json::nlohmann_json
   tinyobjloader::tinyobjloader OpenSSL::Crypto)
 sandref_module(sandref_renderer DIRS render io DEPS sandref_raster sandref_texture sandref_lighting
-  sandref_scene OpenImageIO::OpenImageIO)
+  sandref_scene sandref_image OpenImageIO::OpenImageIO)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 if(cli_srcs)
@@ -117,6 +118,7 @@ if(SANDREF_BUILD_TESTS)
       add_executable(test_${module} ${srcs})
       target_link_libraries(test_${module} PRIVATE ${ARGN} sandref_catch_main sandref_options)
       target_compile_definitions(test_${module} PRIVATE SANDREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+      target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
       if(TARGET sandref_cli)
         target_compile_definitions(test_${module} PRIVATE SANDREF_CLI="$<TARGET_FILE:sandref_cli>")
       endif()
@@ -125,6 +127,7 @@ if(SANDREF_BUILD_TESTS)
     endif()
   endfunction()
   sandref_tests(core sandref_core)
+  sandref_tests(image sandref_image)
   sandref_tests(raster sandref_raster)
   sandref_tests(texture sandref_texture)
   sandref_tests(lighting sandref_lighting)

@@ -1,6 +1,7 @@
 // Pieces shared by the subcommands of the `sandref` command line tool.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,11 +20,17 @@ inline constexpr int kExitBadInput = 2;
 struct SceneOptions {
     std::string scene;
     std::vector<std::string> sets; // "path=value"
-    int width = 0, height = 0, tile = 0, threads = 0;
+    // Shorthands for --set render.width=... etc.; validated by the scene loader like the scene
+    // values they override (so --width 0 is an error, not ignored).
+    std::optional<long long> width, height, tile;
+    int threads = 0;
+    std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
     bool noPost = false;
     void addTo(CLI::App& app, bool withThreads = true);
-    // Loads the scene with --set and the shorthand options applied as overrides.
-    [[nodiscard]] Scene load() const;
+    // Loads the scene with --set and the shorthand options applied as overrides. With
+    // `checkFrameMemory`, also refuses (InputError) a frame whose estimated memory exceeds the
+    // limit, before anything is allocated (docs/reliability.md).
+    [[nodiscard]] Scene load(bool checkFrameMemory = true) const;
 };
 
 int runRender(const SceneOptions& so, const std::string& exr, const std::string& png, bool stats,

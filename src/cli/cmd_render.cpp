@@ -10,6 +10,7 @@
 
 #include "cli_common.h"
 #include "sandref/core/error.h"
+#include "sandref/core/output_files.h"
 #include "sandref/io/image_output.h"
 #include "sandref/render/renderer.h"
 #include "sandref/texture/texture_io.h"
@@ -20,11 +21,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void checkOutputFolder(const std::string& path) {
-    fs::path dir = fs::path(path).parent_path();
-    std::error_code ec;
-    if (!dir.empty() && !fs::is_directory(dir, ec)) {
-        throw InputError(path + ": output folder '" + dir.string() + "' does not exist");
+// The layered output must be OpenEXR and the preview PNG: checked before rendering, so a wrong
+// name fails at once rather than after the whole frame.
+void checkExtension(const std::string& path, const char* ext, const char* what) {
+    std::string e = fs::path(path).extension().string();
+    for (char& c : e) {
+        c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    }
+    if (e != ext) {
+        throw InputError(path + ": " + what + " must be a " + ext + " file");
     }
 }
 
@@ -92,8 +97,13 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
         exrArg.empty() ? fs::path(so.scene).stem().string() + ".exr" : exrArg;
     const std::string png =
         pngArg.empty() ? fs::path(exr).replace_extension(".png").string() : pngArg;
-    checkOutputFolder(exr);
-    checkOutputFolder(png);
+    checkExtension(exr, ".exr", "the layered output (-o)");
+    checkExtension(png, ".png", "the preview image (--png)");
+    // Both temporaries exist before the render starts: a folder that cannot take them, or two
+    // names for one file, fail now. Nothing replaces an old file until both are written.
+    OutputSet outs;
+    const std::string exrTmp = outs.add(exr);
+    const std::string pngTmp = outs.add(png);
 
     RenderOptions opts;
     opts.threads = so.threads;
@@ -103,8 +113,9 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
     }
     Frame frame = render(scene, opts);
     const auto t0 = std::chrono::steady_clock::now();
-    writeExr(exr, scene, frame);
-    writePng(png, frame);
+    writeExrFile(exrTmp, exr, scene, frame);
+    writePngFile(pngTmp, png, frame);
+    outs.commit();
     frame.stats.ms.output =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (stats) {
@@ -118,7 +129,7 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
 }
 
 int runTextures(const SceneOptions& so, const std::string& dir) {
-    const Scene scene = so.load();
+    const Scene scene = so.load(/*checkFrameMemory=*/false);
     const FrameNeeds needs = analyseNeeds(scene);
     const TextureSet set = prepareTextures(scene, needs);
     std::error_code ec;

@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "sandref/core/error.h"
+#include "sandref/render/memory.h"
 
 namespace sandref::cli {
 
@@ -14,13 +15,15 @@ void SceneOptions::addTo(CLI::App& app, bool withThreads) {
     app.add_option("--height", height, "Image height in pixels (overrides render.height)");
     app.add_option("--tile", tile, "Tile size in pixels, 8..256 (overrides render.tileSize)");
     app.add_flag("--no-post", noPost, "Copy pass instead of Compose (render.compose.enabled=false)");
+    app.add_option("--max-memory", maxMemory,
+                   "Refuse a frame estimated to need more (512M, 8G, bytes; default: 3/4 of RAM)");
     if (withThreads) {
         app.add_option("--threads", threads, "Worker threads (0 = all cores)")
             ->check(CLI::Range(0, 1024));
     }
 }
 
-Scene SceneOptions::load() const {
+Scene SceneOptions::load(bool checkFrameMemory) const {
     std::vector<Override> ov;
     for (const std::string& s : sets) {
         const auto eq = s.find('=');
@@ -29,19 +32,27 @@ Scene SceneOptions::load() const {
         }
         ov.push_back({s.substr(0, eq), s.substr(eq + 1)});
     }
-    if (width > 0) {
-        ov.push_back({"render.width", std::to_string(width)});
+    if (width) {
+        ov.push_back({"render.width", std::to_string(*width)});
     }
-    if (height > 0) {
-        ov.push_back({"render.height", std::to_string(height)});
+    if (height) {
+        ov.push_back({"render.height", std::to_string(*height)});
     }
-    if (tile > 0) {
-        ov.push_back({"render.tileSize", std::to_string(tile)});
+    if (tile) {
+        ov.push_back({"render.tileSize", std::to_string(*tile)});
     }
     if (noPost) {
         ov.push_back({"render.compose.enabled", "false"});
     }
-    return loadScene(scene, ov);
+    const std::uint64_t limit =
+        maxMemory.empty() ? defaultMemoryLimit() : parseMemorySize(maxMemory, "--max-memory");
+    Scene s = loadScene(scene, ov);
+    if (checkFrameMemory) {
+        checkMemory(s, estimateMemory(s, analyseNeeds(s)), limit,
+                    maxMemory.empty() ? "3/4 of physical memory; raise it with --max-memory"
+                                      : "--max-memory " + maxMemory);
+    }
+    return s;
 }
 
 } // namespace sandref::cli

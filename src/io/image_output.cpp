@@ -5,7 +5,15 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "sandref/core/error.h"
+#include "sandref/core/output_files.h"
+#include "sandref/image/image_write.h"
+
 namespace sandref {
+
+namespace {
+constexpr int kExrBandRows = 128;
+} // namespace
 
 const char* layerName(ELayer l) noexcept {
     switch (l) {
@@ -68,13 +76,11 @@ std::vector<ExrChannel> exrChannels(const Scene& scene, const Frame& frame) {
     return ch;
 }
 
-void writeExr(const std::string& path, const Scene& scene, const Frame& frame) {
-    // OpenEXR compresses blocks of 16 scanlines in parallel on its own thread pool.
-    OIIO::attribute("threads", std::max(1, frame.stats.threads));
-    OIIO::attribute("exr_threads", std::max(1, frame.stats.threads));
+void writeExrFile(const std::string& file, const std::string& display, const Scene& scene,
+                  const Frame& frame) {
     const std::vector<ExrChannel> ch = exrChannels(scene, frame);
     if (ch.empty()) {
-        throw RenderError(path + ": no output channels requested (render.outputs is empty)");
+        throw RenderError(display + ": no output channels requested (render.outputs is empty)");
     }
     const int W = frame.layers.width, H = frame.layers.height;
     const int nch = static_cast<int>(ch.size());
@@ -106,37 +112,53 @@ void writeExr(const std::string& path, const Scene& scene, const Frame& frame) {
     spec.attribute("worldToCamera", OIIO::TypeMatrix44, glm::value_ptr(w2c));
     spec.attribute("worldToNDC", OIIO::TypeMatrix44, glm::value_ptr(w2ndc));
 
-    // Interleave the channels scanline by scanline.
-    Buffer<float> pixels(static_cast<std::size_t>(W) * static_cast<std::size_t>(H) *
-                              static_cast<std::size_t>(nch));
-    for (std::size_t p = 0, n = static_cast<std::size_t>(W) * H; p < n; ++p) {
-        for (std::size_t c = 0; c < ch.size(); ++c) {
-            pixels[p * ch.size() + c] = ch[c].plane[p * static_cast<std::size_t>(ch[c].stride)];
+    // OpenEXR compresses blocks of 16 scanlines in parallel on its own thread pool.
+    OIIO::attribute("threads", std::max(1, frame.stats.threads));
+    OIIO::attribute("exr_threads", std::max(1, frame.stats.threads));
+    // Interleave a band of scanlines at a time (never the whole image: at 1080p with every
+    // channel a full copy would be ~250 MB). A band is a multiple of ZIP's 16-line blocks.
+    const int band = std::min(H, kExrBandRows);
+    const std::size_t rowValues = static_cast<std::size_t>(W) * ch.size();
+    Buffer<float> pixels(rowValues * static_cast<std::size_t>(band));
+    writeImageChecked(file, display, "EXR", spec, [&](OIIO::ImageOutput& out) {
+        for (int y0 = 0; y0 < H; y0 += band) {
+            const int y1 = std::min(H, y0 + band);
+            const std::size_t p0 = static_cast<std::size_t>(y0) * static_cast<std::size_t>(W);
+            const std::size_t p1 = static_cast<std::size_t>(y1) * static_cast<std::size_t>(W);
+            for (std::size_t p = p0; p < p1; ++p) {
+                float* dst = pixels.data() + (p - p0) * ch.size();
+                for (std::size_t c = 0; c < ch.size(); ++c) {
+                    dst[c] = ch[c].plane[p * static_cast<std::size_t>(ch[c].stride)];
+                }
+            }
+            if (!out.write_scanlines(y0, y1, 0, OIIO::TypeDesc::FLOAT, pixels.data())) {
+                return false;
+            }
         }
-    }
-    writeAtomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create(tmp);
-        if (!out || !out->open(tmp, spec) ||
-            !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close()) {
-            const std::string msg = out ? out->geterror() : OIIO::geterror();
-            throw RenderError(path + ": cannot write EXR: " + msg);
-        }
+        return true;
     });
 }
 
-void writePng(const std::string& path, const Frame& frame) {
+void writePngFile(const std::string& file, const std::string& display, const Frame& frame) {
     const int W = frame.layers.width, H = frame.layers.height;
     OIIO::ImageSpec spec(W, H, 3, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");
     spec.attribute("Software", std::string("sandref ") + SANDREF_VERSION);
-    writeAtomically(path, [&](const std::string& tmp) {
-        auto out = OIIO::ImageOutput::create(tmp);
-        if (!out || !out->open(tmp, spec) ||
-            !out->write_image(OIIO::TypeDesc::UINT8, frame.srgb8.data()) || !out->close()) {
-            const std::string msg = out ? out->geterror() : OIIO::geterror();
-            throw RenderError(path + ": cannot write PNG: " + msg);
-        }
+    writeImageChecked(file, display, "PNG", spec, [&](OIIO::ImageOutput& out) {
+        return out.write_image(OIIO::TypeDesc::UINT8, frame.srgb8.data());
     });
+}
+
+void writeExr(const std::string& path, const Scene& scene, const Frame& frame) {
+    OutputSet outs;
+    writeExrFile(outs.add(path), path, scene, frame);
+    outs.commit();
+}
+
+void writePng(const std::string& path, const Frame& frame) {
+    OutputSet outs;
+    writePngFile(outs.add(path), path, frame);
+    outs.commit();
 }
 
 } // namespace sandref

@@ -16,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "sandref/core/error.h"
+#include "sandref/core/output_files.h"
+#include "sandref/image/image_write.h"
 
 namespace sandref {
 
@@ -137,7 +139,9 @@ void copyFlipped(const std::uint8_t* src, std::uint8_t* dst, int h, std::size_t 
     }
 }
 
-void writeLevel(const TextureLevel& lv, const Texture& tex, const fs::path& finalPath) {
+// Writes one level to `file` (a temporary of the export's OutputSet); errors name `display`.
+void writeLevel(const TextureLevel& lv, const Texture& tex, const std::string& file,
+                const std::string& display) {
     int channels = 4;
     OIIO::TypeDesc type = OIIO::TypeDesc::UINT8;
     switch (tex.format) {
@@ -163,19 +167,9 @@ void writeLevel(const TextureLevel& lv, const Texture& tex, const fs::path& fina
     if (type == OIIO::TypeDesc::FLOAT) {
         spec.attribute("compression", "zip"); // lossless
     }
-    fs::path tmp = finalPath;
-    tmp.replace_extension(".tmp" + finalPath.extension().string());
-    auto out = OIIO::ImageOutput::create(tmp.string());
-    if (!out || !out->open(tmp.string(), spec) || !out->write_image(type, buf.data()) ||
-        !out->close()) {
-        const std::string why = out ? out->geterror() : OIIO::geterror();
-        throw RenderError(finalPath.string() + ": cannot write texture: " + trimmed(why));
-    }
-    std::error_code ec;
-    fs::rename(tmp, finalPath, ec);
-    if (ec) {
-        throw RenderError(finalPath.string() + ": cannot write texture: " + ec.message());
-    }
+    writeImageChecked(file, display, "texture", spec, [&](OIIO::ImageOutput& out) {
+        return out.write_image(type, buf.data());
+    });
 }
 
 } // namespace
@@ -242,6 +236,9 @@ void exportTextures(const std::vector<const Texture*>& textures, const std::stri
     if (ec) {
         throw RenderError(dir + ": cannot create texture export folder: " + ec.message());
     }
+    // All or nothing: every level and the manifest go to temporaries first and replace the old
+    // files together (sandref/core/output_files.h).
+    OutputSet outs;
     Json list = Json::array();
     std::set<std::string> used;
     for (const Texture* tex : textures) {
@@ -257,7 +254,8 @@ void exportTextures(const std::vector<const Texture*>& textures, const std::stri
         for (std::size_t l = 0; l < tex->levels.size(); ++l) {
             const TextureLevel& lv = tex->levels[l];
             const std::string file = base + "_mip" + std::to_string(l) + ext;
-            writeLevel(lv, *tex, fs::path(dir) / file);
+            const std::string target = (fs::path(dir) / file).string();
+            writeLevel(lv, *tex, outs.add(target), target);
             levels.push_back({{"level", l},
                               {"file", file},
                               {"width", lv.width},
@@ -284,19 +282,9 @@ void exportTextures(const std::vector<const Texture*>& textures, const std::stri
                      "bottom row of the file"},
         {"checksum", "64-bit FNV-1a over the texel bytes (RGBA16 little-endian)"},
         {"textures", list}};
-    const fs::path finalPath = fs::path(dir) / "manifest.json";
-    const fs::path tmp = fs::path(dir) / "manifest.json.tmp";
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        f << manifest.dump(2) << '\n';
-        if (!f) {
-            throw RenderError(tmp.string() + ": cannot write texture manifest");
-        }
-    }
-    fs::rename(tmp, finalPath, ec);
-    if (ec) {
-        throw RenderError(finalPath.string() + ": cannot write texture manifest: " + ec.message());
-    }
+    const std::string manifestPath = (fs::path(dir) / "manifest.json").string();
+    writeFileChecked(outs.add(manifestPath), manifest.dump(2) + "\n", "texture manifest");
+    outs.commit();
 }
 
 std::vector<Texture> importTextures(const std::string& dir) {

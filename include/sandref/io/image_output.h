@@ -1,6 +1,6 @@
 // EXR and PNG output through OpenImageIO. Files are written under a temporary name in the
-// destination folder and renamed into place, so a failed write never leaves a partial file or
-// clobbers an existing one.
+// destination folder and renamed into place (sandref/core/output_files.h), so a failed write
+// never leaves a partial file or clobbers an existing one.
 #pragma once
 
 #include <string>
@@ -26,17 +26,15 @@ struct ExrChannel {
 
 // FLOAT + ZIP, single part, scanline; header attributes: sandref:version, sandref:scene,
 // sandref:sceneSha256, sandref:settings (resolved scene JSON), renderTimeSeconds,
-// worldToCamera, worldToNDC, Software. Throws RenderError on failure.
+// worldToCamera, worldToNDC, Software. writeExrFile writes `file` directly (a temporary of an
+// OutputSet) and names `display` in errors; writeExr writes `path` all or nothing on its own.
+// Both throw RenderError on failure (every write checked, docs/reliability.md).
+void writeExrFile(const std::string& file, const std::string& display, const Scene& scene,
+                  const Frame& frame);
 void writeExr(const std::string& path, const Scene& scene, const Frame& frame);
 
-// 8-bit sRGB RGB PNG of frame.srgb8. Throws RenderError on failure.
+// 8-bit sRGB RGB PNG of frame.srgb8, in the same two forms.
+void writePngFile(const std::string& file, const std::string& display, const Frame& frame);
 void writePng(const std::string& path, const Frame& frame);
 
-// Writes `bytes` of an image through a temporary file in the same folder, then renames it.
-// `write(tmpPath)` must create the file; on any exception the temporary file is removed.
-template <typename F>
-void writeAtomically(const std::string& path, F&& write);
-
 } // namespace sandref
-
-#include "sandref/io/image_output_impl.h"

@@ -19,8 +19,10 @@ namespace sandref {
 // Writes every level of every texture into dir (PNG for 8-bit, EXR for float, 16-bit PNG for
 // RGBA16) with manifest.json listing names, formats, sizes, colour spaces and checksums.
 // Files are named <name>_mip<l>.<ext> (characters outside [A-Za-z0-9._-] in the name become
-// '_'), rows written top-down (the loader's convention), each file written to a temporary name
-// and renamed. Creates dir if needed. Throws RenderError when a file cannot be written.
+// '_'), rows written top-down (the loader's convention). All or nothing: every file goes to a
+// temporary name first and they replace the old files together only when all were written
+// (sandref/core/output_files.h). Creates dir if needed. Throws RenderError when a file cannot be
+// written, InputError when two outputs would be the same file.
 void exportTextures(const std::vector<const Texture*>& textures, const std::string& dir);
 
 // Reads back what exportTextures wrote: every texture of dir/manifest.json with its exact

@@ -9,54 +9,11 @@
 #include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
+
+#include "support/cli.h"
 
 namespace fs = std::filesystem;
-
-namespace {
-
-struct Run {
-    int status = -1;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
-fs::path tempDir(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("sandref-cli-" + name);
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
-
-Run run(const std::string& args, const fs::path& dir) {
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = std::string(SANDREF_CLI) + " " + args + " >" + out.string() + " 2>" +
-                            err.string() + " </dev/null";
-    const int raw = std::system(cmd.c_str());
-    Run r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-}
-
-std::size_t lines(const std::string& s) {
-    std::size_t n = 0;
-    for (char c : s) {
-        n += c == '\n' ? 1u : 0u;
-    }
-    return n;
-}
-
-const std::string kSource = SANDREF_SOURCE_DIR;
-
-} // namespace
+using namespace sandref::test;
 
 TEST_CASE("cli: --version and --help exit 0", "[cli]") {
     const fs::path d = tempDir("version");
