@@ -77,11 +77,16 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
     // Geometric (vertex) normal; back faces of two-sided materials see the flipped normal, as
     // a GPU shader using gl_FrontFacing would.
     const float facing = st.frontFacing ? 1.0f : -1.0f;
-    Vec3 Ngeo = safeNormalize(interp(geo.normals, idx, ev.weights), Vec3{0.0f, 1.0f, 0.0f}) * facing;
+    const Vec3 nInterp = interp(geo.normals, idx, ev.weights);
+    // Zero (or cancelling) vertex normals leave no direction to shade with. The shading normal
+    // is then stored as zero, so the lighting pass applies spec 3 (N zero -> (0, 1, 0)) and
+    // counts the pixel in RenderStats::badNormals; there is no frame to perturb either.
+    const bool hasNormal = lengthSq(nInterp) > kNormalizeEps<float>;
+    Vec3 Ngeo = safeNormalize(nInterp, Vec3{0.0f, 1.0f, 0.0f}) * (hasNormal ? facing : 1.0f);
     s.geoNormal = Ngeo;
-    s.normal = Ngeo;
+    s.normal = hasNormal ? Ngeo : Vec3{0.0f};
 
-    const bool perturb = tex.glitter || tex.wavy;
+    const bool perturb = hasNormal && (tex.glitter || tex.wavy);
     if (perturb) {
         // Tangent frame (spec 8.1): interpolated T, Gram-Schmidt against N, B follows +v.
         const Vec4 t4 = interp(geo.tangents, idx, ev.weights);

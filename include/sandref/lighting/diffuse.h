@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <limits>
 #include <numbers>
 
 #include "sandref/lighting/common.h"
@@ -73,7 +74,10 @@ template <typename T>
     T tanB;
     if (ci > cr) { // theta_i < theta_r: alpha = theta_r, beta = theta_i
         sinA = sr;
-        tanB = si / ci;
+        // A denormal ci (light grazing the surface) would overflow si / ci to infinity, and
+        // 0 * inf is NaN where cosPhi = 0; the smallest normal number bounds tanB and changes
+        // no result for ci at or above it.
+        tanB = si / std::max(ci, std::numeric_limits<T>::min());
     } else {       // alpha = theta_i, beta = theta_r; 1e-4 keeps grazing V finite (spec 3)
         sinA = si;
         tanB = sr / std::max(cr, T(1e-4));
