@@ -134,3 +134,5 @@ if(SANDREF_BUILD_TESTS)
     add_dependencies(test_render sandref_cli)
   endif()
 endif()
+
+add_subdirectory(fuzz)
