@@ -1,33 +1,40 @@
-// Scene file loader: JSON with comments -> Scene (docs/scene-format.md). Every value is read
-// through the small ObjectReader below, which validates it, reports errors as
-// "<file>:<line>: <json path>: <what>", and writes the value finally used into the resolved
-// JSON, so Scene::resolvedJson lists every default exactly as the renderer sees it.
+// Scene file loader: JSON with comments -> Scene (docs/scene-format.md). The bytes are read
+// once, by detail::readJson (json_reader.h), which also records where every value starts; the
+// --set overrides (overrides.h) edit that document; then every value is read through the small
+// ObjectReader below, which validates it, reports errors as "<file>:<line>: <json path>:
+// <what>" (context.h), and writes the value finally used into the resolved JSON, so
+// Scene::resolvedJson lists every default exactly as the renderer sees it.
 #include "sandref/scene/scene_loader.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <map>
 #include <numbers>
 #include <sstream>
 #include <string_view>
-#include <variant>
+#include <system_error>
+#include <unordered_map>
 
-#include <nlohmann/json.hpp>
-#include <openssl/evp.h>
-
-#include "json_lines.h"
+#include "context.h"
+#include "json_reader.h"
+#include "overrides.h"
 #include "sandref/core/error.h"
+#include "sha256.h"
+#include "suggest.h"
 
 namespace sandref {
 namespace {
 
-using Json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
+using detail::Context;
 using detail::joinIndex;
 using detail::joinKey;
+using detail::Json;
+using detail::suggestion;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kMaxImageSide = 16384;            // largest render width / height
@@ -35,6 +42,18 @@ constexpr int kMaxMapSize = 8192;               // largest procedural map side
 constexpr int kMaxHeightFieldRes = 4096;        // cells per axis
 constexpr double kMaxHeightFieldVerts = 16.8e6; // keeps vertex indices and memory sane
 constexpr double kParallelSinTol = 1e-6;        // |sin| below which camera up counts as parallel
+constexpr std::size_t kMaxMaterials = 0xFFFF;   // G-buffer ids are 16-bit; 0xFFFF = no material
+
+// What float arithmetic can carry (docs/scene-format.md, "Number ranges"). Every number the
+// loader stores lies within +-kMaxMagnitude, so squares, lengths and dot products of such
+// values (<= 3e36) stay finite in float (max 3.4e38); a number that must be > 0 is at least
+// kMinPositive, so it does not round to 0 in float and its reciprocal obeys the same bound.
+constexpr double kMaxMagnitude = 1e18;
+constexpr double kMinPositive = 1e-18;
+// Colours (every linear [r, g, b]) are multiplied by intensities (<= 1e6), point-light
+// attenuation (<= 1e4), layer strengths (<= 100) and exposure (<= 64), and summed over lights
+// and bloom: at 1e6 that product is ~6e23, far below float's 3.4e38.
+constexpr double kMaxColor = 1e6;
 
 // ----------------------------------------------------------------------------------------
 // Small text helpers.
@@ -87,121 +106,51 @@ const char* typeName(const Json& j) {
     }
 }
 
-char lower(char c) {
-    return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
-}
-
-// Optimal-string-alignment distance (Levenshtein plus adjacent transpositions), case-blind:
-// "exponnet" is one step from "exponent".
-std::size_t editDistance(std::string_view a, std::string_view b) {
-    const std::size_t n = a.size(), m = b.size();
-    std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-    for (std::size_t i = 0; i <= n; ++i) {
-        d[i][0] = i;
-    }
-    for (std::size_t j = 0; j <= m; ++j) {
-        d[0][j] = j;
-    }
-    for (std::size_t i = 1; i <= n; ++i) {
-        for (std::size_t j = 1; j <= m; ++j) {
-            const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
-            d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-            if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
-                lower(a[i - 2]) == lower(b[j - 1])) {
-                d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-            }
-        }
-    }
-    return d[n][m];
-}
-
-// " (did you mean 'x'?)" for the closest candidate within a quarter of the word's length.
-std::string suggestion(std::string_view word, const std::vector<std::string_view>& candidates) {
-    std::size_t best = std::numeric_limits<std::size_t>::max();
-    std::string_view bestName;
-    for (const std::string_view c : candidates) {
-        const std::size_t dist = editDistance(word, c);
-        if (dist < best) {
-            best = dist;
-            bestName = c;
-        }
-    }
-    const std::size_t allowed = 1 + word.size() / 4; // typos, not unrelated words
-    if (bestName.empty() || best > allowed) {
-        return "";
-    }
-    return " (did you mean '" + std::string(bestName) + "'?)";
-}
-
 bool isCommentKey(std::string_view key) {
     return key == "comment" || (!key.empty() && key[0] == '_');
 }
 
 // ----------------------------------------------------------------------------------------
-// Where an error is reported: file and line, or the --set override that supplied the value.
+// Files. Only the non-throwing std::filesystem calls: a path problem (a symlink loop, a name
+// too long, a folder that cannot be searched) is an input error with its reason, not an
+// exception text.
 
-class Context {
-public:
-    std::string file;
-    std::filesystem::path baseDir;
-    std::unordered_map<std::string, int> lines;
-    std::vector<std::string> overridePaths;
-    std::map<std::string, std::string> createdBy; // object key created by an override -> it
+std::string errnoMessage() {
+    const int e = errno;
+    return e != 0 ? std::generic_category().message(e) : std::string("cannot open");
+}
 
-    [[noreturn]] void fail(const std::string& path, const std::string& what) const {
-        const std::string* op = coveringOverride(path);
-        if (op != nullptr) {
-            const std::string place = "--set " + *op;
-            throw InputError(
-                formatInputError("", 0, place, path == *op ? what : path + ": " + what));
-        }
-        throw InputError(
-            formatInputError(file, lineOf(path), path.empty() ? "top level" : path, what));
+std::string tooLarge(const std::string& file, std::size_t maxBytes) {
+    return formatInputError(file, 0, "",
+                            "scene file too large (more than " + std::to_string(maxBytes) +
+                                " bytes)");
+}
+
+// The path, relative to the scene file's folder, of a file that exists and opens for reading,
+// resolved; otherwise fails at `key` with "cannot read '<given>': <reason>".
+std::string readableFile(const Context& ctx, const std::string& key, const std::string& given) {
+    const fs::path resolved = (ctx.baseDir / given).lexically_normal();
+    const auto cannot = [&](const std::string& why) {
+        ctx.fail(key, "cannot read '" + given + "': " + why);
+    };
+    std::error_code ec;
+    const fs::file_status st = fs::status(resolved, ec);
+    if (ec) {
+        cannot(ec.message());
     }
-
-    [[noreturn]] void unknownKey(const std::string& path, const std::string& hint) const {
-        const auto it = createdBy.find(path);
-        if (it != createdBy.end()) {
-            const std::string& op = it->second;
-            const std::string key = path.substr(
-                path.find_last_of(".]") == std::string::npos ? 0 : path.find_last_of(".]") + 1);
-            throw InputError(formatInputError("", 0, "--set",
-                                              op + ": unknown key" +
-                                                  (path == op ? "" : " '" + key + "'") + hint));
-        }
-        fail(path, "unknown key" + hint);
+    if (fs::is_directory(st)) {
+        cannot("is a directory");
     }
-
-private:
-    // The override whose path is `path` or an ancestor of it (the longest one).
-    [[nodiscard]] const std::string* coveringOverride(const std::string& path) const {
-        const std::string* best = nullptr;
-        for (const std::string& op : overridePaths) {
-            const bool covers =
-                path == op || (path.size() > op.size() && path.compare(0, op.size(), op) == 0 &&
-                               (path[op.size()] == '.' || path[op.size()] == '['));
-            if (covers && (best == nullptr || op.size() > best->size())) {
-                best = &op;
-            }
-        }
-        return best;
+    if (!fs::is_regular_file(st)) {
+        cannot("not a regular file");
     }
-
-    // The line of the path, or of its closest ancestor that the file spells out.
-    [[nodiscard]] int lineOf(std::string path) const {
-        while (true) {
-            const auto it = lines.find(path);
-            if (it != lines.end()) {
-                return it->second;
-            }
-            if (path.empty()) {
-                return 1;
-            }
-            const std::size_t cut = path.find_last_of(".[");
-            path = cut == std::string::npos ? std::string() : path.substr(0, cut);
-        }
+    errno = 0;
+    const std::ifstream probe(resolved, std::ios::binary);
+    if (!probe) {
+        cannot(errnoMessage());
     }
-};
+    return resolved.string();
+}
 
 // ----------------------------------------------------------------------------------------
 // Value readers.
@@ -226,7 +175,10 @@ std::string describe(const Range& r) {
            formatNumber(r.hi) + (r.hiOpen ? ")" : "]");
 }
 
-double readNumber(const Context& ctx, const Json& j, const std::string& path, const Range& r) {
+// A number in the range r, and within what float arithmetic can carry: |x| <= `magnitude`
+// where r leaves that side open, and x >= kMinPositive where r only says > 0.
+double readNumber(const Context& ctx, const Json& j, const std::string& path, const Range& r,
+                  double magnitude = kMaxMagnitude) {
     if (!j.is_number()) {
         ctx.fail(path, std::string("expected a number, got ") + typeName(j));
     }
@@ -238,6 +190,16 @@ double readNumber(const Context& ctx, const Json& j, const std::string& path, co
     const bool above = r.hiOpen ? !(x < r.hi) : !(x <= r.hi);
     if (below || above) {
         ctx.fail(path, describe(r) + " (got " + formatNumber(x) + ")");
+    }
+    if (x > magnitude) {
+        ctx.fail(path, "must be <= " + formatNumber(magnitude) + " (got " + formatNumber(x) + ")");
+    }
+    if (x < -magnitude) {
+        ctx.fail(path, "must be >= " + formatNumber(-magnitude) + " (got " + formatNumber(x) + ")");
+    }
+    if (r.loOpen && r.lo == 0.0 && x < kMinPositive) {
+        ctx.fail(path,
+                 "must be >= " + formatNumber(kMinPositive) + " (got " + formatNumber(x) + ")");
     }
     return x;
 }
@@ -291,7 +253,7 @@ std::uint32_t readSeed(const Context& ctx, const Json& j, const std::string& pat
 
 template <int N>
 glm::vec<N, double> readVector(const Context& ctx, const Json& j, const std::string& path,
-                               const Range& r) {
+                               const Range& r, double magnitude = kMaxMagnitude) {
     if (!j.is_array() || j.size() != N) {
         ctx.fail(path, "expected an array of " + std::to_string(N) + " numbers, got " +
                            (j.is_array() ? "an array of " + std::to_string(j.size())
@@ -300,7 +262,7 @@ glm::vec<N, double> readVector(const Context& ctx, const Json& j, const std::str
     glm::vec<N, double> v(0.0);
     for (int i = 0; i < N; ++i) {
         v[i] = readNumber(ctx, j[static_cast<std::size_t>(i)],
-                          joinIndex(path, static_cast<std::size_t>(i)), r);
+                          joinIndex(path, static_cast<std::size_t>(i)), r, magnitude);
     }
     return v;
 }
@@ -434,7 +396,7 @@ public:
 
     void color(std::string_view key, Vec3& v) {
         if (const Json* j = find(key)) {
-            v = Vec3(readVector<3>(ctx_, *j, at(key), kNonNegative));
+            v = Vec3(readVector<3>(ctx_, *j, at(key), kNonNegative, kMaxColor));
         }
         out(key) = colorJson(v);
     }
@@ -682,11 +644,7 @@ void readTextureFile(const Context& ctx, ObjectReader& parent, std::string_view 
     }
     const std::string given = p.get<std::string>();
     o.out("path") = given;
-    const std::filesystem::path resolved = (ctx.baseDir / given).lexically_normal();
-    if (!std::filesystem::is_regular_file(resolved)) {
-        ctx.fail(o.at("path"), "cannot open texture file '" + given + "'");
-    }
-    t.path = resolved.string();
+    t.path = readableFile(ctx, o.at("path"), given);
     o.enumeration("colorSpace", t.colorSpace, kColorSpaces);
     if (withSampler) {
         readSampler(o, t.sampler);
@@ -824,8 +782,14 @@ void readTransform(ObjectReader& parent, Transform& t) {
     }
 }
 
+// Material names -> index, and the names in file order (for suggestions).
+struct MaterialIndex {
+    std::unordered_map<std::string_view, int> byName;
+    std::vector<std::string_view> names;
+};
+
 void readMesh(const Context& ctx, const Json& j, const std::string& path, Json& out,
-              const std::vector<Material>& materials, MeshDesc& m) {
+              const MaterialIndex& materials, MeshDesc& m) {
     ObjectReader o(ctx, j, path, out, {"name", "obj", "heightField", "transform", "material"});
     o.string("name", m.name);
     if (o.has("obj") && o.has("heightField")) {
@@ -838,11 +802,7 @@ void readMesh(const Context& ctx, const Json& j, const std::string& path, Json& 
         }
         m.kind = MeshKind::Obj;
         const std::string given = obj->get<std::string>();
-        const std::filesystem::path resolved = (ctx.baseDir / given).lexically_normal();
-        if (!std::filesystem::is_regular_file(resolved)) {
-            ctx.fail(o.at("obj"), "cannot open OBJ file '" + given + "'");
-        }
-        m.objPath = resolved.string();
+        m.objPath = readableFile(ctx, o.at("obj"), given);
         o.out("obj") = given;
     } else if (o.has("heightField")) {
         m.kind = MeshKind::HeightField;
@@ -856,16 +816,12 @@ void readMesh(const Context& ctx, const Json& j, const std::string& path, Json& 
         ctx.fail(o.at("material"), std::string("expected a material name, got ") + typeName(mat));
     }
     const std::string name = mat.get<std::string>();
-    const auto it = std::find_if(materials.begin(), materials.end(),
-                                 [&](const Material& x) { return x.name == name; });
-    if (it == materials.end()) {
-        std::vector<std::string_view> names;
-        for (const Material& x : materials) {
-            names.push_back(x.name);
-        }
-        ctx.fail(o.at("material"), "unknown material '" + name + "'" + suggestion(name, names));
+    const auto it = materials.byName.find(name);
+    if (it == materials.byName.end()) {
+        ctx.fail(o.at("material"),
+                 "unknown material '" + name + "'" + suggestion(name, materials.names));
     }
-    m.material = static_cast<int>(it - materials.begin());
+    m.material = it->second;
     o.out("material") = name;
 }
 
@@ -917,6 +873,17 @@ void readScene(const Context& ctx, const Json& root, Scene& scene, Json& out) {
             ctx.fail("materials", std::string("expected an object keyed by material name, got ") +
                                       typeName(*mats));
         }
+        std::size_t count = 0;
+        for (const auto& item : mats->items()) {
+            count += isCommentKey(item.key()) ? 0 : 1;
+        }
+        if (count > kMaxMaterials) {
+            ctx.fail("materials", "too many materials (" + std::to_string(count) + " > " +
+                                      std::to_string(kMaxMaterials) + ")");
+        }
+        // Keys are unique (the reader rejects duplicates; overrides edit existing keys), so
+        // members are appended directly: ordered_json's operator[] would search them each time.
+        auto& matsMembers = matsOut.get_ref<Json::object_t&>();
         for (const auto& item : mats->items()) {
             const std::string& name = item.key();
             if (isCommentKey(name)) {
@@ -928,9 +895,15 @@ void readScene(const Context& ctx, const Json& root, Scene& scene, Json& out) {
             }
             Material m;
             m.name = name;
-            readMaterial(ctx, item.value(), path, matsOut[name], m);
+            matsMembers.emplace_back(name, Json());
+            readMaterial(ctx, item.value(), path, matsMembers.back().second, m);
             scene.materials.push_back(std::move(m));
         }
+    }
+    MaterialIndex materialIndex;
+    for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+        materialIndex.byName.emplace(scene.materials[i].name, static_cast<int>(i));
+        materialIndex.names.push_back(scene.materials[i].name);
     }
 
     const Json& meshes = top.require("meshes");
@@ -942,179 +915,83 @@ void readScene(const Context& ctx, const Json& root, Scene& scene, Json& out) {
     for (std::size_t i = 0; i < meshes.size(); ++i) {
         MeshDesc m;
         meshesOut.push_back(Json::object());
-        readMesh(ctx, meshes[i], joinIndex("meshes", i), meshesOut.back(), scene.materials, m);
+        readMesh(ctx, meshes[i], joinIndex("meshes", i), meshesOut.back(), materialIndex, m);
         scene.meshes.push_back(std::move(m));
     }
 }
 
-// ----------------------------------------------------------------------------------------
-// --set overrides.
-
-using PathStep = std::variant<std::string, std::size_t>;
-
-std::vector<PathStep> parseOverridePath(const std::string& path) {
-    const std::string bad = formatInputError("", 0, "--set", path + ": malformed path");
-    std::vector<PathStep> steps;
-    std::size_t i = 0;
-    while (i < path.size()) {
-        if (path[i] == '[') {
-            const std::size_t close = path.find(']', i);
-            if (close == std::string::npos || close == i + 1) {
-                throw InputError(bad);
-            }
-            std::size_t index = 0;
-            const auto r = std::from_chars(path.data() + i + 1, path.data() + close, index);
-            if (r.ec != std::errc() || r.ptr != path.data() + close) {
-                throw InputError(bad);
-            }
-            steps.emplace_back(index);
-            i = close + 1;
-            if (i < path.size() && path[i] == '.') {
-                ++i;
-                if (i == path.size()) {
-                    throw InputError(bad);
-                }
-            }
-        } else {
-            const std::size_t end = path.find_first_of(".[", i);
-            const std::string key =
-                path.substr(i, end == std::string::npos ? std::string::npos : end - i);
-            if (key.empty()) {
-                throw InputError(bad);
-            }
-            steps.emplace_back(key);
-            i = end == std::string::npos ? path.size() : end;
-            if (i < path.size() && path[i] == '.') {
-                ++i;
-                if (i == path.size()) {
-                    throw InputError(bad);
-                }
-            }
-        }
-    }
-    if (steps.empty()) {
-        throw InputError(bad);
-    }
-    return steps;
-}
-
-void applyOverride(Json& root, const Override& ov, Context& ctx) {
-    const std::vector<PathStep> steps = parseOverridePath(ov.path);
-    Json value;
-    try {
-        value = Json::parse(ov.value, nullptr, true, true);
-    } catch (const Json::parse_error&) {
-        value = ov.value; // a bare word is a string
-    } catch (const Json::out_of_range&) {
-        throw InputError(
-            formatInputError("", 0, "--set " + ov.path, "number out of range: " + ov.value));
-    }
-    Json* node = &root;
-    std::string path;
-    for (std::size_t s = 0; s < steps.size(); ++s) {
-        const bool last = s + 1 == steps.size();
-        if (const auto* key = std::get_if<std::string>(&steps[s])) {
-            if (!node->is_object()) {
-                throw InputError(formatInputError(
-                    "", 0, "--set",
-                    ov.path + ": '" + (path.empty() ? "top level" : path) + "' is not an object"));
-            }
-            path = joinKey(path, *key);
-            if (!node->contains(*key)) {
-                ctx.createdBy.emplace(path, ov.path);
-                (*node)[*key] = last ? Json() : Json::object();
-            }
-            node = &(*node)[*key];
-        } else {
-            const std::size_t index = std::get<std::size_t>(steps[s]);
-            if (!node->is_array()) {
-                throw InputError(
-                    formatInputError("", 0, "--set", ov.path + ": '" + path + "' is not an array"));
-            }
-            if (index >= node->size()) {
-                throw InputError(formatInputError("", 0, "--set",
-                                                  ov.path + ": index " + std::to_string(index) +
-                                                      " out of range (" +
-                                                      std::to_string(node->size()) + " elements)"));
-            }
-            path = joinIndex(path, index);
-            node = &(*node)[index];
-        }
-    }
-    *node = std::move(value);
-    ctx.overridePaths.push_back(path);
-}
-
-std::string sha256Hex(std::string_view bytes) {
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned int len = 0;
-    EVP_MD_CTX* md = EVP_MD_CTX_new();
-    const bool ok = md != nullptr && EVP_DigestInit_ex(md, EVP_sha256(), nullptr) == 1 &&
-                    EVP_DigestUpdate(md, bytes.data(), bytes.size()) == 1 &&
-                    EVP_DigestFinal_ex(md, digest, &len) == 1;
-    EVP_MD_CTX_free(md);
-    if (!ok) {
-        throw RenderError("SHA-256: OpenSSL digest failed");
-    }
-    static constexpr char kHex[] = "0123456789abcdef";
-    std::string hex;
-    for (unsigned int i = 0; i < len; ++i) {
-        hex += kHex[digest[i] >> 4];
-        hex += kHex[digest[i] & 15u];
-    }
-    return hex;
-}
-
 } // namespace
 
+namespace detail {
+
+std::string readSceneFile(const std::string& path, std::size_t maxBytes) {
+    const auto cannot = [&](const std::string& why) {
+        throw InputError(formatInputError(path, 0, "", "cannot read scene file: " + why));
+    };
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (ec) {
+        cannot(ec.message());
+    }
+    if (fs::is_directory(st)) {
+        cannot("is a directory");
+    }
+    // Not only regular files: a pipe (`<(...)`) is a fine scene file; /dev/zero stops at the
+    // limit like any other endless input.
+    errno = 0;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        cannot(errnoMessage());
+    }
+    std::string bytes;
+    constexpr std::size_t kChunk = std::size_t{1} << 16;
+    while (bytes.size() <= maxBytes) {
+        const std::size_t want = std::min(kChunk, maxBytes + 1 - bytes.size());
+        const std::size_t old = bytes.size();
+        bytes.resize(old + want);
+        errno = 0;
+        in.read(bytes.data() + old, static_cast<std::streamsize>(want));
+        const auto got = static_cast<std::size_t>(in.gcount());
+        bytes.resize(old + got);
+        if (got < want) {
+            if (in.bad() || !in.eof()) {
+                cannot(errnoMessage());
+            }
+            break;
+        }
+    }
+    if (bytes.size() > maxBytes) {
+        throw InputError(tooLarge(path, maxBytes));
+    }
+    return bytes;
+}
+
 Scene parseScene(const std::string& text, const std::string& fileName,
-                 const std::vector<Override>& overrides) {
-    if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+                 const std::vector<Override>& overrides, std::size_t maxBytes) {
+    if (text.size() > maxBytes) {
+        throw InputError(tooLarge(fileName, maxBytes));
+    }
+    // One view of the bytes: a UTF-8 byte-order mark is not part of the JSON text.
+    std::string_view json(text);
+    if (json.substr(0, 3) == "\xEF\xBB\xBF") {
+        json.remove_prefix(3);
+    }
+    if (json.find_first_not_of(" \t\r\n") == std::string_view::npos) {
         throw InputError(formatInputError(fileName, 0, "", "empty scene file"));
     }
-    Json root;
-    try {
-        root = Json::parse(text, nullptr, true, /*ignore_comments=*/true);
-    } catch (const Json::parse_error& e) {
-        // e.byte is the 1-based offset of the last character read: report its line and column.
-        const std::size_t end = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
-        int line = 1;
-        std::size_t lineStart = 0;
-        for (std::size_t i = 0; i < end; ++i) {
-            if (text[i] == '\n') {
-                ++line;
-                lineStart = i + 1;
-            }
-        }
-        const std::size_t column = end - lineStart + 1;
-        std::string what = e.what();
-        const std::size_t cut = what.find(": ", what.find("parse error"));
-        what = cut == std::string::npos ? what : what.substr(cut + 2);
-        std::replace(what.begin(), what.end(), '\n', ' ');
-        throw InputError(fileName + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                         ": " + what);
-    } catch (const Json::out_of_range&) {
-        // A number beyond the double range (1e999): nlohmann gives no position, the scanner does.
-        const detail::JsonLines scanned = detail::scanJsonLines(text);
-        if (scanned.overflowPath.empty()) {
-            throw InputError(formatInputError(fileName, 0, "", "number out of range"));
-        }
-        throw InputError(formatInputError(fileName, scanned.overflowLine, scanned.overflowPath,
-                                          "number out of range: " + scanned.overflowToken));
-    }
-    if (!root.is_object()) {
-        throw InputError(formatInputError(
-            fileName, 1, "top level", std::string("expected an object, got ") + typeName(root)));
+    JsonDocument doc;
+    JsonError error;
+    if (!readJson(json, doc, error)) {
+        throw InputError(describeJsonError(error, fileName));
     }
     Context ctx;
     ctx.file = fileName;
-    ctx.baseDir = std::filesystem::path(fileName).parent_path();
-    detail::JsonLines scanned = detail::scanJsonLines(text);
-    if (!scanned.duplicatePath.empty()) {
-        throw InputError(formatInputError(fileName, scanned.duplicateLine, scanned.duplicatePath,
-                                          "duplicate key"));
+    ctx.baseDir = fs::path(fileName).parent_path();
+    ctx.lines = std::move(doc.lines);
+    Json& root = doc.root;
+    if (!root.is_object()) {
+        ctx.fail("", std::string("expected an object, got ") + typeName(root));
     }
-    ctx.lines = std::move(scanned.lines);
     for (const Override& ov : overrides) {
         applyOverride(root, ov, ctx);
     }
@@ -1123,19 +1000,20 @@ Scene parseScene(const std::string& text, const std::string& fileName,
     Json out;
     readScene(ctx, root, scene, out);
     scene.file = fileName;
-    scene.sha256 = sha256Hex(text);
+    scene.sha256 = sha256Hex(text); // the file's bytes, byte-order mark included
     scene.resolvedJson = out.dump();
     return scene;
 }
 
+} // namespace detail
+
+Scene parseScene(const std::string& text, const std::string& fileName,
+                 const std::vector<Override>& overrides) {
+    return detail::parseScene(text, fileName, overrides, kMaxSceneFileBytes);
+}
+
 Scene loadScene(const std::string& path, const std::vector<Override>& overrides) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw InputError(formatInputError(path, 0, "", "cannot open scene file"));
-    }
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    return parseScene(bytes.str(), path, overrides);
+    return parseScene(detail::readSceneFile(path, kMaxSceneFileBytes), path, overrides);
 }
 
 } // namespace sandref

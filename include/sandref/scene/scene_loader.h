@@ -1,6 +1,7 @@
 // Scene file (JSON with comments) -> Scene. See docs/scene-format.md.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -16,9 +17,26 @@ struct Override {
     std::string value;
 };
 
+// The largest scene file: 16 MiB. loadScene reads at most one byte more, so endless input
+// (/dev/zero, a pipe that never closes its end) stops there.
+inline constexpr std::size_t kMaxSceneFileBytes = std::size_t{16} << 20;
+
 // Throws InputError naming the file, the line and the JSON path of the first problem.
 [[nodiscard]] Scene loadScene(const std::string& path, const std::vector<Override>& overrides = {});
 [[nodiscard]] Scene parseScene(const std::string& text, const std::string& fileName,
                                const std::vector<Override>& overrides = {});
+
+namespace detail {
+
+// loadScene's read of the file, with the size limit as a parameter (tests use small ones):
+// the file's bytes, or InputError "<path>: cannot read scene file: <reason>" / "<path>: scene
+// file too large (more than <maxBytes> bytes)".
+[[nodiscard]] std::string readSceneFile(const std::string& path, std::size_t maxBytes);
+
+// parseScene with the size limit as a parameter.
+[[nodiscard]] Scene parseScene(const std::string& text, const std::string& fileName,
+                               const std::vector<Override>& overrides, std::size_t maxBytes);
+
+} // namespace detail
 
 } // namespace sandref

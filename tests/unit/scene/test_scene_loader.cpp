@@ -309,7 +309,7 @@ TEST_CASE("loadScene: every bad scene gives its one-line expected message", "[sc
 
 TEST_CASE("loadScene: a missing file names the file", "[scene]") {
     CHECK(errorOf([] { (void)loadScene("no/such/scene.json"); }) ==
-          "no/such/scene.json: cannot open scene file");
+          "no/such/scene.json: cannot read scene file: No such file or directory");
 }
 
 TEST_CASE("pointLightAttenuation: inverse square inside a smooth range window", "[scene]") {

@@ -1,0 +1,43 @@
+#include "context.h"
+
+#include "sandref/core/error.h"
+
+namespace sandref::detail {
+
+void Context::fail(const std::string& path, const std::string& what) const {
+    const std::string* op = coveringOverride(path);
+    if (op != nullptr) {
+        const std::string place = "--set " + *op;
+        throw InputError(formatInputError("", 0, place, path == *op ? what : path + ": " + what));
+    }
+    throw InputError(
+        formatInputError(file, lines.lineOf(path), path.empty() ? "top level" : path, what));
+}
+
+void Context::unknownKey(const std::string& path, const std::string& hint) const {
+    const auto it = createdBy.find(path);
+    if (it != createdBy.end()) {
+        const std::string& op = it->second;
+        const std::size_t cut = path.find_last_of(".]");
+        const std::string key = path.substr(cut == std::string::npos ? 0 : cut + 1);
+        throw InputError(formatInputError(
+            "", 0, "--set", op + ": unknown key" + (path == op ? "" : " '" + key + "'") + hint));
+    }
+    fail(path, "unknown key" + hint);
+}
+
+// The override whose path is `path` or an ancestor of it (the longest one).
+const std::string* Context::coveringOverride(const std::string& path) const {
+    const std::string* best = nullptr;
+    for (const std::string& op : overridePaths) {
+        const bool covers =
+            path == op || (path.size() > op.size() && path.compare(0, op.size(), op) == 0 &&
+                           (path[op.size()] == '.' || path[op.size()] == '['));
+        if (covers && (best == nullptr || op.size() > best->size())) {
+            best = &op;
+        }
+    }
+    return best;
+}
+
+} // namespace sandref::detail
