@@ -29,7 +29,8 @@ std::vector<sandref::Override> takeOverrides(std::string_view& text) {
         if (eq == std::string_view::npos || eq == 0) {
             break;
         }
-        overrides.push_back({std::string(line.substr(0, eq)), std::string(line.substr(eq + 1))});
+        overrides.push_back(
+            {std::string(line.substr(0, eq)), std::string(line.substr(eq + 1)), std::string()});
         text = end == std::string_view::npos ? std::string_view() : text.substr(end + 1);
     }
     return overrides;

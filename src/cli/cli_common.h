@@ -20,9 +20,10 @@ inline constexpr int kExitBadInput = 2;
 struct SceneOptions {
     std::string scene;
     std::vector<std::string> sets; // "path=value"
-    // Shorthands for --set render.width=... etc.; validated by the scene loader like the scene
-    // values they override (so --width 0 is an error, not ignored).
-    std::optional<long long> width, height, tile;
+    // Shorthands for --set render.width=... etc., passed on as the text given, so the scene
+    // loader validates them exactly like the values they override (--width 0, --width abc
+    // and --width 1e30 are errors naming --width, never ignored or clipped).
+    std::optional<std::string> width, height, tile;
     int threads = 0;
     std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
     bool noPost = false;

@@ -30,19 +30,19 @@ Scene SceneOptions::load(bool checkFrameMemory) const {
         if (eq == std::string::npos || eq == 0) {
             throw InputError("--set " + s + ": expected path=value");
         }
-        ov.push_back({s.substr(0, eq), s.substr(eq + 1)});
+        ov.push_back({s.substr(0, eq), s.substr(eq + 1), ""});
     }
     if (width) {
-        ov.push_back({"render.width", std::to_string(*width)});
+        ov.push_back({"render.width", *width, "--width"});
     }
     if (height) {
-        ov.push_back({"render.height", std::to_string(*height)});
+        ov.push_back({"render.height", *height, "--height"});
     }
     if (tile) {
-        ov.push_back({"render.tileSize", std::to_string(*tile)});
+        ov.push_back({"render.tileSize", *tile, "--tile"});
     }
     if (noPost) {
-        ov.push_back({"render.compose.enabled", "false"});
+        ov.push_back({"render.compose.enabled", "false", "--no-post"});
     }
     const std::uint64_t limit =
         maxMemory.empty() ? defaultMemoryLimit() : parseMemorySize(maxMemory, "--max-memory");

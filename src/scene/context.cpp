@@ -7,7 +7,8 @@ namespace sandref::detail {
 void Context::fail(const std::string& path, const std::string& what) const {
     const std::string* op = coveringOverride(path);
     if (op != nullptr) {
-        const std::string place = "--set " + *op;
+        const auto named = overrideOption.find(*op);
+        const std::string place = named != overrideOption.end() ? named->second : "--set " + *op;
         throw InputError(formatInputError("", 0, place, path == *op ? what : path + ": " + what));
     }
     throw InputError(

@@ -17,6 +17,7 @@ public:
     std::filesystem::path baseDir;
     SourceLines lines;
     std::vector<std::string> overridePaths;       // resolved paths that overrides set
+    std::map<std::string, std::string> overrideOption; // resolved path -> option ("--width")
     std::map<std::string, std::string> createdBy; // object key created by an override -> it
 
     // Throws InputError "<file>:<line>: <path>: <what>", or "--set <override>: ..." when an

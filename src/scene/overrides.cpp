@@ -66,7 +66,7 @@ Json parseValue(const Override& ov, std::size_t steps) {
     if (readJson(ov.value, doc, err, kMaxJsonDepth - static_cast<int>(steps))) {
         return std::move(doc.root);
     }
-    const std::string place = "--set " + ov.path;
+    const std::string place = ov.option.empty() ? "--set " + ov.path : ov.option;
     switch (err.kind) {
     case JsonError::Kind::Syntax: return Json(ov.value); // a bare word is a string
     case JsonError::Kind::NumberOverflow:
@@ -119,6 +119,9 @@ void applyOverride(Json& root, const Override& ov, Context& ctx) {
     }
     *node = std::move(value);
     ctx.overridePaths.push_back(path);
+    if (!ov.option.empty()) {
+        ctx.overrideOption[path] = ov.option;
+    }
 }
 
 } // namespace sandref::detail

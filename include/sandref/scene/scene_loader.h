@@ -15,6 +15,9 @@ namespace sandref {
 struct Override {
     std::string path;
     std::string value;
+    // The command-line option that supplied it when that was not --set ("--width"): errors
+    // about the value then name that option.
+    std::string option = {};
 };
 
 // The largest scene file: 16 MiB. loadScene reads at most one byte more, so endless input

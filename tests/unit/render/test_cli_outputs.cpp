@@ -65,11 +65,15 @@ TEST_CASE("cli outputs: shorthand options are validated like the values they ove
         std::string args, message;
     };
     const Case cases[] = {
-        {"--width -1", "--set render.width: must be in [1, 16384] (got -1)"},
-        {"--width 0", "--set render.width: must be in [1, 16384] (got 0)"},
-        {"--height -5", "--set render.height: must be in [1, 16384] (got -5)"},
-        {"--tile 0", "--set render.tileSize: must be in [8, 256] (got 0)"},
-        {"--tile -8", "--set render.tileSize: must be in [8, 256] (got -8)"},
+        {"--width -1", "--width: must be in [1, 16384] (got -1)"},
+        {"--width 0", "--width: must be in [1, 16384] (got 0)"},
+        {"--height -5", "--height: must be in [1, 16384] (got -5)"},
+        {"--tile 0", "--tile: must be in [8, 256] (got 0)"},
+        {"--tile -8", "--tile: must be in [8, 256] (got -8)"},
+        {"--width 99999999999999999999", "--width: must be in [1, 16384] (got 1e+20)"},
+        {"--width 2.5", "--width: expected an integer, got 2.5"},
+        {"--height abc", "--height: expected an integer, got string"},
+        {"--tile 1e400", "--tile: number out of range: 1e400"},
     };
     for (const Case& c : cases) {
         INFO(c.args);
