@@ -8,25 +8,14 @@
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
 #include "support/cli.h"
+#include "support/errors.h"
 
 namespace fs = std::filesystem;
 using namespace sandref;
 using sandref::test::listFolder;
 using sandref::test::slurp;
 using sandref::test::tempDir;
-
-namespace {
-
-std::string errorOf(const auto& f) {
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "";
-}
-
-} // namespace
+using sandref::test::anyErrorOf;
 
 TEST_CASE("OutputSet: commit replaces every target together", "[core][outputs]") {
     const fs::path d = tempDir("outset-commit");
@@ -52,7 +41,7 @@ TEST_CASE("OutputSet: commit replaces every target together", "[core][outputs]")
 TEST_CASE("OutputSet: an abandoned set removes its temporaries", "[core][outputs]") {
     const fs::path d = tempDir("outset-abandon");
     std::ofstream(d / "a.txt") << "old a";
-    const std::string msg = errorOf([&] {
+    const std::string msg = anyErrorOf([&] {
         OutputSet outs;
         writeFileChecked(outs.add((d / "a.txt").string()), "new a", "test file");
         (void)outs.add((d / "b.txt").string());
@@ -74,7 +63,7 @@ TEST_CASE("OutputSet: a failed rename puts back every file already replaced", "[
     // Something removes the second temporary before the commit: its rename(2) fails after the
     // first target was already replaced.
     fs::remove(tb);
-    const std::string msg = errorOf([&] { outs.commit(); });
+    const std::string msg = anyErrorOf([&] { outs.commit(); });
     CHECK(msg == (d / "b.txt").string() + ": cannot write output file: No such file or directory");
     CHECK(slurp(d / "a.txt") == "old a");
     CHECK(slurp(d / "b.txt") == "old b");
@@ -85,13 +74,13 @@ TEST_CASE("OutputSet: refuses folders, missing folders and one file twice", "[co
     const fs::path d = tempDir("outset-refuse");
     fs::create_directory(d / "dir.txt");
     OutputSet outs;
-    CHECK(errorOf([&] { (void)outs.add((d / "dir.txt").string()); }) ==
+    CHECK(anyErrorOf([&] { (void)outs.add((d / "dir.txt").string()); }) ==
           (d / "dir.txt").string() + ": is a folder");
-    CHECK(errorOf([&] { (void)outs.add((d / "no" / "x.txt").string()); }) ==
+    CHECK(anyErrorOf([&] { (void)outs.add((d / "no" / "x.txt").string()); }) ==
           (d / "no" / "x.txt").string() + ": output folder '" + (d / "no").string() +
               "' does not exist");
     (void)outs.add((d / "x.txt").string());
-    CHECK(errorOf([&] { (void)outs.add((d / "." / "x.txt").string()); }) ==
+    CHECK(anyErrorOf([&] { (void)outs.add((d / "." / "x.txt").string()); }) ==
           (d / "." / "x.txt").string() + ": names the same file as the output '" +
               (d / "x.txt").string() + "'");
     CHECK(outs.size() == 1);

@@ -11,27 +11,16 @@
 
 #include "sandref/core/error.h"
 #include "sandref/scene/scene_loader.h"
+#include "support/errors.h"
 
 using namespace sandref;
 namespace fs = std::filesystem;
 
+using sandref::test::errorOf;
+
 namespace {
 
-template <typename F> std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
-
-// A valid one-line scene with `extra` members after "version".
-std::string minimal(const std::string& extra = "") {
-    return R"({ "format": "sandref-scene", "version": 1, )" + extra +
-           R"( "materials": { "sand": {} }, )"
-           R"("meshes": [ { "heightField": {}, "material": "sand" } ] })";
-}
+using sandref::test::minimalScene;
 
 std::string nestedArrays(std::size_t levels) {
     return std::string(levels, '[') + std::string(levels, ']');
@@ -69,12 +58,12 @@ private:
 
 TEST_CASE("parseScene: nesting is limited to 64 levels, comment keys included", "[scene]") {
     // The top-level object is level 1: 63 arrays inside a comment key make 64 levels.
-    CHECK(errorOf([] { (void)parseScene(minimal(R"("comment": )" + nestedArrays(63) + ","),
+    CHECK(errorOf([] { (void)parseScene(minimalScene(R"("comment": )" + nestedArrays(63) + ","),
                                         "mem.json"); }) == "");
-    CHECK(errorOf([] { (void)parseScene(minimal(R"("_x": )" + nestedArrays(63) + ","),
+    CHECK(errorOf([] { (void)parseScene(minimalScene(R"("_x": )" + nestedArrays(63) + ","),
                                         "mem.json"); }) == "");
     // One deeper: reported at the bracket that opens level 65, before anything is read.
-    const std::string deep = minimal(R"("comment": )" + nestedArrays(64) + ",");
+    const std::string deep = minimalScene(R"("comment": )" + nestedArrays(64) + ",");
     const std::size_t col = deep.find('[') + 64; // 1-based column of the 64th '['
     CHECK(errorOf([&] { (void)parseScene(deep, "mem.json"); }) ==
           "mem.json:1:" + std::to_string(col) + ": nesting deeper than 64 levels");
@@ -87,7 +76,7 @@ TEST_CASE("parseScene: nesting is limited to 64 levels, comment keys included", 
     CHECK(errorOf([&] { (void)parseScene(objects, "mem.json"); }) ==
           "mem.json:4:" + std::to_string(5 * 63 + 1) + ": nesting deeper than 64 levels");
     // 100 000 levels (which used to overflow the stack): the same message, at once.
-    const std::string hostile = minimal(R"("comment": )" + nestedArrays(100000) + ",");
+    const std::string hostile = minimalScene(R"("comment": )" + nestedArrays(100000) + ",");
     CHECK(errorOf([&] { (void)parseScene(hostile, "mem.json"); }) ==
           "mem.json:1:" + std::to_string(col) + ": nesting deeper than 64 levels");
     // An unterminated one too (the reader stops at level 65, not at the end of the text).
@@ -96,7 +85,7 @@ TEST_CASE("parseScene: nesting is limited to 64 levels, comment keys included", 
 }
 
 TEST_CASE("loadScene: --set values obey the same nesting limit as the file", "[scene]") {
-    const std::string text = minimal();
+    const std::string text = minimalScene();
     const auto err = [&](const std::string& path, const std::string& value) {
         return errorOf([&] { (void)parseScene(text, "mem.json", {{path, value}}); });
     };
@@ -116,7 +105,7 @@ TEST_CASE("loadScene: --set values obey the same nesting limit as the file", "[s
 
 TEST_CASE("loadScene: a scene file is at most 16 MiB", "[scene]") {
     TempDir dir;
-    const std::string scene = minimal();
+    const std::string scene = minimalScene();
     // The limit as a parameter: a file of exactly the limit is read, one byte more is not.
     dir.write("fits.json", scene);
     CHECK(detail::readSceneFile(dir.file("fits.json"), scene.size()) == scene);
@@ -164,8 +153,8 @@ TEST_CASE("parseScene: a UTF-8 byte-order mark is skipped once", "[scene]") {
     CHECK(errorOf([&] { (void)parseScene(bom + " \n", "mem.json"); }) ==
           "mem.json: empty scene file");
     // The digest is of the file's bytes, mark included; the scene is the same.
-    const Scene with = parseScene(bom + minimal(), "mem.json");
-    const Scene without = parseScene(minimal(), "mem.json");
+    const Scene with = parseScene(bom + minimalScene(), "mem.json");
+    const Scene without = parseScene(minimalScene(), "mem.json");
     CHECK(with.sha256 != without.sha256);
     CHECK(with.resolvedJson == without.resolvedJson);
 }
@@ -183,7 +172,7 @@ TEST_CASE("parseScene: a number out of range is reported where it is, whatever f
           "mem.json:1: a[0][1][1]: number out of range: 2E+400");
     CHECK(err("1e999 xx") == "mem.json:1: top level: number out of range: 1e999");
     // A number too long for a 64-bit integer is still a finite double, then validated.
-    CHECK(err(minimal(R"("ambient": [123456789012345678901234567890, 0, 0],)")) ==
+    CHECK(err(minimalScene(R"("ambient": [123456789012345678901234567890, 0, 0],)")) ==
           "mem.json:1: ambient[0]: must be <= 1000000 (got 1.2345678901234568e+29)");
 }
 
@@ -248,7 +237,7 @@ TEST_CASE("loadScene: unreadable paths name the key and the reason", "[scene]") 
 
 TEST_CASE("parseScene: colours and float fields stay within what float can carry", "[scene]") {
     const auto err = [](const std::string& extra) {
-        return errorOf([&] { (void)parseScene(minimal(extra), "mem.json"); });
+        return errorOf([&] { (void)parseScene(minimalScene(extra), "mem.json"); });
     };
     // Colours: at most 1e6 (1e39 is a finite double but infinite as a float).
     CHECK(err(R"("ambient": [1e39, 0, 0],)") ==
@@ -275,7 +264,7 @@ TEST_CASE("parseScene: colours and float fields stay within what float can carry
           "mem.json:1: lights[0].direction[0]: must be <= 1e+18 (got 1e+200)");
     // The bounds themselves are accepted and stay finite in float.
     const Scene s = parseScene(
-        minimal(R"("ambient": [1e6, 1e6, 1e6], "lights": [{"type": "point", "range": 1e18,)"
+        minimalScene(R"("ambient": [1e6, 1e6, 1e6], "lights": [{"type": "point", "range": 1e18,)"
                 R"( "position": [1e18, -1e18, 0], "color": [1e6, 0, 0]}],)"),
         "mem.json");
     CHECK(std::isfinite(s.ambient.x));
@@ -285,7 +274,7 @@ TEST_CASE("parseScene: colours and float fields stay within what float can carry
 }
 
 TEST_CASE("loadScene: --set with a 100 KB path is answered at once", "[scene]") {
-    const std::string text = minimal();
+    const std::string text = minimalScene();
     const auto err = [&](const std::string& path, const std::string& value) {
         return errorOf([&] { (void)parseScene(text, "mem.json", {{path, value}}); });
     };

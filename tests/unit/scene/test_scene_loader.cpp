@@ -12,29 +12,18 @@
 #include "sandref/core/error.h"
 #include "sandref/mesh/mesh.h"
 #include "sandref/scene/scene_loader.h"
+#include "support/errors.h"
 
 using namespace sandref;
 
+using sandref::test::errorOf;
+
 namespace {
+
+using sandref::test::minimalScene;
 
 const std::string kDataDir = std::string(SANDREF_SOURCE_DIR) + "/tests/data/scene/";
 constexpr double kFloatTol = 1e-6;  // float fields parsed from short decimals
-
-// The message of the InputError that f() throws ("" when it does not throw).
-template <typename F> std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
-
-std::string minimal(const std::string& extra = "") {
-    return R"({ "format": "sandref-scene", "version": 1, )" + extra +
-           R"( "materials": { "sand": {} }, )"
-           R"("meshes": [ { "heightField": {}, "material": "sand" } ] })";
-}
 
 double srgbEotf(double c) {
     return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
@@ -161,7 +150,7 @@ TEST_CASE("parseScene: a complete scene sets every field", "[scene]") {
 }
 
 TEST_CASE("parseScene: absent keys take the documented defaults", "[scene]") {
-    const Scene s = parseScene(minimal(), "mem.json");
+    const Scene s = parseScene(minimalScene(), "mem.json");
     const Camera cam;
     CHECK(s.camera.eye == cam.eye);
     CHECK(s.camera.fovYDeg == 45.0);
@@ -185,13 +174,13 @@ TEST_CASE("parseScene: absent keys take the documented defaults", "[scene]") {
     CHECK(m.detail.wavy == DetailMapParams{DetailKind::Wavy, 512, 0xD371, 8.0f, 1.0f});
     CHECK(m.detail.small == DetailMapParams{DetailKind::Small, 512, 0x5111, 1.0f, 1.0f});
     CHECK(s.meshes[0].heightField.resX == 256);
-    CHECK(parseScene(minimal(R"("lights": [],)"), "mem.json").lights.empty());
+    CHECK(parseScene(minimalScene(R"("lights": [],)"), "mem.json").lights.empty());
 }
 
 TEST_CASE("parseScene: comments and comment keys are ignored", "[scene]") {
     const Scene s =
         parseScene("// line comment\n/* block\n comment */" +
-                       minimal(R"("comment": "x", "_todo": 1, "camera": { "_why": "test" },)"),
+                       minimalScene(R"("comment": "x", "_todo": 1, "camera": { "_why": "test" },)"),
                    "mem.json");
     CHECK(s.camera.fovYDeg == 45.0);
 }
@@ -211,7 +200,7 @@ TEST_CASE("parseScene: resolvedJson re-parses to the same scene", "[scene]") {
 }
 
 TEST_CASE("parseScene: sha256 is the hex digest of the file bytes", "[scene]") {
-    const std::string text = minimal();
+    const std::string text = minimalScene();
     const Scene s = parseScene(text, "mem.json");
     // Reference digest of the same bytes from coreutils: printf '%s' "<text>" | sha256sum
     CHECK(s.sha256 == "d98e8409654b6c05f7d01927b14c7b01dbb62e7aaa07b18edc41aa4e5a5c548e");
