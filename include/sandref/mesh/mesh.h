@@ -2,6 +2,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "sandref/core/types.h"
@@ -31,8 +33,19 @@ struct Mesh {
 
 // Loads an OBJ through tinyobjloader, triangulated, transformed to world space; computes
 // normals when missing and tangents from UVs when present. Throws InputError on broken files,
-// NaN/Inf data or indices out of range, naming the file (and the line where known).
+// NaN/Inf data or indices out of range, naming the file (and the line where known):
+// "<file>:<line>: <what>", "<file>: cannot read OBJ file: <reason>" when the file cannot be
+// read. Reads the file and calls parseObj.
 [[nodiscard]] Mesh loadObj(const std::string& path, const Transform& xf, int material);
+
+// The same as loadObj on a file's bytes held in memory (`name` stands for the file in
+// messages). A line ends at LF, CRLF or a lone CR; '#' starts a comment to the end of its line;
+// NUL bytes are refused. Limits: 256 MiB of text, 16 million triangles, 16 million each of
+// v / vt / vn statements, 48 million vertex references in f / l / p statements. Every index
+// tinyobjloader returns is checked against the arrays it returned before any is used, so no
+// input can make it read out of bounds.
+[[nodiscard]] Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& xf,
+                            int material);
 
 // Builds every mesh of a scene in scene order (height fields generated, OBJ files loaded), so
 // broken OBJ files are reported before rendering starts. Mesh i has scene.meshes[i].material.
