@@ -126,6 +126,19 @@ std::size_t Texture::bytes() const noexcept {
     return n;
 }
 
+float boxMean4(float a, float b, float c, float d) noexcept {
+    const float m = ((a + b) + (c + d)) * 0.25f; // fixed order
+    if (std::isfinite(m) || !(std::isfinite(a) && std::isfinite(b) && std::isfinite(c) &&
+                              std::isfinite(d))) {
+        return m;
+    }
+    // The sums overflowed (finite inputs near the float maximum): quarter first. Scaling by a
+    // power of two is exact and commutes with rounding, so this is the value the line above
+    // would give with an unbounded exponent, and it cannot overflow: each partial sum is at
+    // most half, then all, of the largest float.
+    return (a * 0.25f + b * 0.25f) + (c * 0.25f + d * 0.25f);
+}
+
 TextureLevel boxFilterLevel(const TextureLevel& src, TexelFormat f, ColorSpace cs) {
     TextureLevel dst;
     dst.width = std::max(1, src.width / 2);
@@ -192,7 +205,7 @@ TextureLevel boxFilterLevel(const TextureLevel& src, TexelFormat f, ColorSpace c
                             for (int k = 0; k < 4; ++k) {
                                 std::memcpy(&v[k], t[k] + 4 * c, sizeof(float));
                             }
-                            const float m = ((v[0] + v[1]) + (v[2] + v[3])) * 0.25f; // fixed order
+                            const float m = boxMean4(v[0], v[1], v[2], v[3]);
                             std::memcpy(out + 4 * c, &m, sizeof(float));
                         }
                         break;

@@ -66,8 +66,14 @@ struct Texture {
 // its texel; an odd axis drops its last source column/row, as a plain 2x2 box does).
 // UNORM channels: exact average of the four codes rounded half up, i.e. round((c0+c1+c2+c3)/4);
 // sRGB RGB channels: average of the four table-decoded values in linear space (double), then
-// the exact OETF and rounding; RGBA32F: ((t0 + t1) + (t2 + t3)) * 0.25 in float.
+// the exact OETF and rounding; RGBA32F: boxMean4 below.
 void buildBoxMips(Texture& tex);
+// The RGBA32F box mean ((a + b) + (c + d)) * 0.25 in float, overflow-safe: where the sums
+// overflow for finite inputs (values near 3.4e38) it is computed as (a/4 + b/4) + (c/4 + d/4):
+// quartering is exact there, so that is the value the first form would have with an unbounded
+// exponent, and it is always finite. Everywhere else the first form is the result, bit for bit
+// (ordinary textures keep their exact mips). Non-finite inputs propagate as in the first form.
+[[nodiscard]] float boxMean4(float a, float b, float c, float d) noexcept;
 // One box-filtered level from `src` by the rule above.
 [[nodiscard]] TextureLevel boxFilterLevel(const TextureLevel& src, TexelFormat f, ColorSpace cs);
 

@@ -2,8 +2,12 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <limits>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "sandref/texture/texture.h"
 
@@ -168,4 +172,76 @@ TEST_CASE("buildBoxMips: hand-computed 2x2 averages per format", "[texture][mip]
         // Texels (0,0), (1,0), (0,1), (1,1): 0, 10, 30, 40 -> 20.
         CHECK(t.levels[1].bytes == std::vector<std::uint8_t>{20});
     }
+}
+
+TEST_CASE("buildBoxMips: RGBA32F means never overflow to Inf", "[texture][mip]") {
+    const float big = 3.4e38f, top = std::numeric_limits<float>::max();
+    // 8x4: every channel holds one value; levels 8x4 -> 4x2 -> 2x1 -> 1x1.
+    std::vector<float> px;
+    for (int k = 0; k < 32; ++k) {
+        px.insert(px.end(), {big, -big, top, k % 2 == 0 ? top : -top});
+    }
+    Texture t = oneLevel(TexelFormat::RGBA32F, ColorSpace::Linear, 8, 4, floatBytes(px));
+    buildBoxMips(t);
+    REQUIRE(t.levels.size() == 4);
+    for (int l = 1; l < 4; ++l) {
+        INFO("level " << l);
+        for (int j = 0; j < t.levels[static_cast<std::size_t>(l)].height; ++j) {
+            for (int i = 0; i < t.levels[static_cast<std::size_t>(l)].width; ++i) {
+                // The exact means: 3.4e38, -3.4e38, the largest float, and 0 (columns alternate).
+                CHECK(t.fetch(l, i, j) == Vec4(big, -big, top, 0.0f));
+            }
+        }
+    }
+    // The fallback and the ordinary form, one by one.
+    CHECK(boxMean4(top, top, top, top) == top);
+    CHECK(boxMean4(-top, -top, -top, -top) == -top);
+    CHECK(boxMean4(top, top, top, 0.0f) == static_cast<float>(0.75 * static_cast<double>(top)));
+    CHECK(boxMean4(top, top, -top, -top) == 0.0f); // (inf) + (-inf) would be NaN
+    CHECK(boxMean4(top, 1e-45f, top, -2.0f) == top * 0.5f);
+    CHECK(std::isinf(boxMean4(std::numeric_limits<float>::infinity(), 0, 0, 0))); // Inf stays
+    CHECK(std::isnan(boxMean4(std::numeric_limits<float>::quiet_NaN(), top, top, top)));
+}
+
+TEST_CASE("buildBoxMips: ordinary float texels keep their exact mips", "[texture][mip]") {
+    // Bit for bit the ordinary ((t0 + t1) + (t2 + t3)) * 0.25 for values whose sums stay finite:
+    // normal, subnormal, zero, signed zero, large (1e38, the sum of four still finite).
+    std::mt19937 rng(7u);
+    const auto next = [&] {
+        const std::uint32_t bits = rng();
+        float v = static_cast<float>(static_cast<std::int32_t>(bits)) * (1.0f / 2147483648.0f);
+        switch (bits % 6) {
+        case 0: return v * 1e30f;
+        case 1: return v * 8.0e37f; // |sum of four| < 3.2e38
+        case 2: return v * 1e-40f;  // subnormal
+        case 3: return (bits & 64u) != 0 ? -0.0f : 0.0f;
+        default: return v * 1000.0f;
+        }
+    };
+    for (int k = 0; k < 200000; ++k) {
+        const float a = next(), b = next(), c = next(), d = next();
+        const float ordinary = ((a + b) + (c + d)) * 0.25f;
+        const float got = boxMean4(a, b, c, d);
+        REQUIRE(std::memcmp(&got, &ordinary, sizeof got) == 0);
+    }
+    // A whole chain, pinned: the FNV-1a checksum the code gave before the overflow fallback.
+    Texture t;
+    t.format = TexelFormat::RGBA32F;
+    const int w = 37, h = 23;
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(w) * h * 16);
+    std::mt19937 gen(12345);
+    for (std::size_t k = 0; k < bytes.size() / 4; ++k) {
+        float v = static_cast<float>(static_cast<std::int32_t>(gen())) * (1000.0f / 2147483648.0f);
+        if (k % 7 == 0) {
+            v *= 1e30f;
+        }
+        if (k % 11 == 0) {
+            v *= 1e-40f;
+        }
+        std::memcpy(bytes.data() + 4 * k, &v, 4);
+    }
+    t.levels.push_back(TextureLevel{w, h, bytes});
+    buildBoxMips(t);
+    CHECK(t.levels.size() == 6);
+    CHECK(t.checksum() == 0x98adde277d7e999bull);
 }
