@@ -2,18 +2,31 @@
 // export of every mip level plus a JSON manifest (read back exactly by importTextures).
 #include "sandref/texture/texture_io.h"
 
+#include <algorithm>
+#include <array>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <mutex>
 #include <set>
 #include <system_error>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#include <sanitizer/common_interface_defs.h>
+#endif
 
 #include "sandref/core/error.h"
 
@@ -25,6 +38,9 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
 constexpr int kMaxTextureSide = 16384; // larger files are treated as corrupt input
+// width * height * channels (as stored in the file) at most: 2^28 samples, e.g. 8192 x 8192
+// RGBA or 16384 x 16384 grey; refused before any pixel buffer is allocated.
+constexpr std::uint64_t kMaxTextureSamples = std::uint64_t{1} << 28;
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
     throw InputError(path + ": cannot read texture: " + (why.empty() ? "unknown error" : why));
@@ -37,6 +53,213 @@ std::string trimmed(std::string s) {
     return s;
 }
 
+// What the libraries said, as one line: OpenImageIO's message lines, then any line a library
+// printed to stderr that does not repeat them (libpng prints "libpng error: X" itself, and
+// OpenImageIO reports "PNG read error: X" as well), joined with "; ", control characters
+// replaced, at most about 1000 characters.
+std::string libraryMessage(const std::string& reported, const std::string& printed) {
+    std::string out;
+    const auto lines = [](const std::string& text, auto&& f) {
+        std::size_t pos = 0;
+        while (pos < text.size()) {
+            std::size_t end = text.find_first_of("\r\n", pos);
+            if (end == std::string::npos) {
+                end = text.size();
+            }
+            std::string line = text.substr(pos, end - pos);
+            pos = end + 1;
+            while (!line.empty() && line.back() == ' ') {
+                line.pop_back();
+            }
+            if (!line.empty()) {
+                f(line);
+            }
+        }
+    };
+    const auto add = [&](const std::string& line) {
+        if (out.find(line) != std::string::npos || out.size() > 1000) {
+            return;
+        }
+        out += (out.empty() ? "" : "; ") + line;
+    };
+    lines(reported, add);
+    lines(printed, [&](const std::string& line) {
+        std::string core = line;
+        for (const char* prefix : {"libpng error: ", "libpng warning: "}) {
+            if (core.rfind(prefix, 0) == 0) {
+                core = core.substr(std::strlen(prefix));
+            }
+        }
+        if (out.find(core) == std::string::npos) {
+            add(line);
+        }
+    });
+    for (char& c : out) {
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
+            c = '?';
+        }
+    }
+    return out;
+}
+
+// Redirects file descriptor 2 into an anonymous memory file while a library decodes an image,
+// so that messages a library prints itself (libpng's default error handler writes to stderr
+// even when OpenImageIO reports the same error) end up in sandref's one error line instead.
+// Captures are serialised by a mutex; output of other threads during the short window would
+// be captured too (textures are loaded one at a time, before rendering starts). Sanitizer
+// reports keep going to the real stderr. If any step fails, nothing is redirected.
+class StderrCapture {
+public:
+    StderrCapture() : lock_(mutex()) {
+        std::fflush(stderr);
+        std::cerr.flush();
+        std::clog.flush();
+        sink_ = ::memfd_create("sandref-stderr", MFD_CLOEXEC);
+        if (sink_ < 0) {
+            sink_ = ::open("/dev/null", O_WRONLY | O_CLOEXEC); // silence without the text
+        }
+        if (sink_ < 0) {
+            return;
+        }
+        saved_ = ::fcntl(2, F_DUPFD_CLOEXEC, 3);
+        if (saved_ < 0 || ::dup2(sink_, 2) < 0) {
+            if (saved_ >= 0) {
+                ::close(saved_);
+            }
+            ::close(sink_);
+            saved_ = sink_ = -1;
+            return;
+        }
+        setSanitizerReportFd(saved_);
+    }
+    StderrCapture(const StderrCapture&) = delete;
+    StderrCapture& operator=(const StderrCapture&) = delete;
+    ~StderrCapture() { (void)finish(); }
+
+    // Restores stderr and returns what was written to it (at most 64 KiB).
+    std::string finish() {
+        std::string text;
+        if (saved_ < 0) {
+            return text;
+        }
+        std::fflush(stderr);
+        std::cerr.flush();
+        ::dup2(saved_, 2);
+        ::close(saved_);
+        saved_ = -1;
+        setSanitizerReportFd(2);
+        if (::lseek(sink_, 0, SEEK_SET) == 0) {
+            char buf[4096];
+            ssize_t n = 0;
+            while (text.size() < 65536 && (n = ::read(sink_, buf, sizeof buf)) > 0) {
+                text.append(buf, static_cast<std::size_t>(n));
+            }
+        }
+        ::close(sink_);
+        sink_ = -1;
+        return text;
+    }
+
+private:
+    static std::mutex& mutex() {
+        static std::mutex m;
+        return m;
+    }
+    static void setSanitizerReportFd(int fd) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+        __sanitizer_set_report_fd(reinterpret_cast<void*>(static_cast<std::intptr_t>(fd)));
+#else
+        (void)fd;
+#endif
+    }
+    std::unique_lock<std::mutex> lock_;
+    int saved_ = -1, sink_ = -1;
+};
+
+std::uint32_t bigEndian32(const unsigned char* p) {
+    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+           std::uint32_t{p[3]};
+}
+
+constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+
+// Walks a PNG file's chunk headers up to IEND. A file that ends early never reaches libpng:
+// when libpng's read hits the end of the file, OpenImageIO 2.4 longjmps over a std::string (a
+// leak the ASan build reports). Everything else (CRCs, the compressed data) is libpng's to
+// judge. Returns "" or what is wrong.
+std::string checkPngChunks(std::istream& in, std::uintmax_t size) {
+    std::uintmax_t pos = sizeof kPngSignature;
+    for (;;) {
+        unsigned char head[8];
+        if (size - pos < 8 || !in.seekg(static_cast<std::streamoff>(pos)) ||
+            !in.read(reinterpret_cast<char*>(head), 8)) {
+            return "PNG file truncated: it ends before the IEND chunk";
+        }
+        pos += 8;
+        const std::uint32_t length = bigEndian32(head);
+        std::string type;
+        for (int k = 4; k < 8; ++k) {
+            const unsigned char c = head[k];
+            if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'))) {
+                return "PNG file damaged: invalid chunk type at byte " + std::to_string(pos - 4);
+            }
+            type += static_cast<char>(c);
+        }
+        if (length > 0x7FFFFFFFu) {
+            return "PNG file damaged: chunk " + type + " has an invalid length";
+        }
+        const std::uintmax_t rest = std::uintmax_t{length} + 4; // data and CRC
+        if (size - pos < rest) {
+            return "PNG file truncated: it ends inside chunk " + type + " (" +
+                   std::to_string(rest - (size - pos)) + " bytes missing)";
+        }
+        pos += rest;
+        if (type == "IEND") {
+            return "";
+        }
+    }
+}
+
+// Checks done before any library sees the file: it exists, is a non-empty regular file, and
+// a PNG (by its signature, whatever the name) is complete up to its IEND chunk.
+void checkFile(const std::string& path) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (st.type() == fs::file_type::not_found) {
+        fail(path, std::make_error_code(std::errc::no_such_file_or_directory).message());
+    }
+    if (ec) {
+        fail(path, ec.message());
+    }
+    if (fs::is_directory(st)) {
+        fail(path, "is a directory");
+    }
+    if (!fs::is_regular_file(st)) {
+        fail(path, "not a regular file");
+    }
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (ec) {
+        fail(path, ec.message());
+    }
+    if (size == 0) {
+        fail(path, "empty file (0 bytes)");
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        const int e = errno;
+        fail(path, e != 0 ? std::generic_category().message(e) : std::string("cannot open"));
+    }
+    unsigned char sig[sizeof kPngSignature] = {};
+    if (size >= sizeof kPngSignature &&
+        in.read(reinterpret_cast<char*>(sig), sizeof sig) &&
+        std::memcmp(sig, kPngSignature, sizeof sig) == 0) {
+        const std::string why = checkPngChunks(in, size);
+        if (!why.empty()) {
+            fail(path, why);
+        }
+    }
+}
+
 // One image file's pixels in its own channel count, rows as stored (top-down).
 struct RawImage {
     int width = 0, height = 0, channels = 0;
@@ -44,26 +267,45 @@ struct RawImage {
     std::vector<std::uint8_t> data; // width * height * channels * type.size()
 };
 
-// Reads channels [0, min(nch, maxChannels)) as `want` (UINT8 / UINT16 / FLOAT), or, when
-// `want` is UNKNOWN, as UINT8 for 8-bit files and FLOAT otherwise.
-RawImage readImage(const std::string& path, OIIO::TypeDesc want, int maxChannels) {
+// The OpenImageIO part of readImage: returns "" or OpenImageIO's message (every pending error
+// is retrieved, so none is left behind). Throws only std::bad_alloc.
+std::string decode(const std::string& path, OIIO::TypeDesc want, int maxChannels, RawImage& img) {
+    (void)OIIO::geterror(); // a stale message from elsewhere must not become this file's
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); // keep PNG bytes exactly as stored
     auto in = OIIO::ImageInput::open(path, &config);
     if (!in) {
-        fail(path, trimmed(OIIO::geterror()));
+        const std::string why = OIIO::geterror();
+        return why.empty() ? "not an image file OpenImageIO can read" : why;
     }
+    const auto done = [&](std::string why) {
+        const std::string pending = in->geterror();
+        in->close();
+        (void)in->geterror();
+        return why.empty() ? pending : why;
+    };
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
-        fail(path, "empty image (" + std::to_string(spec.width) + "x" +
-                       std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) +
-                       " channels)");
+        return done("empty image (" + std::to_string(spec.width) + "x" +
+                    std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) +
+                    " channels)");
     }
-    if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide || spec.depth > 1) {
-        fail(path, "size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                       " exceeds 16384 texels on a side");
+    if (spec.depth > 1) {
+        return done("volume images are not supported (depth " + std::to_string(spec.depth) + ")");
     }
-    RawImage img;
+    if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide) {
+        return done("size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                    " exceeds 16384 texels on a side");
+    }
+    const std::uint64_t samples = static_cast<std::uint64_t>(spec.width) *
+                                  static_cast<std::uint64_t>(spec.height) *
+                                  static_cast<std::uint64_t>(spec.nchannels);
+    if (samples > kMaxTextureSamples) {
+        return done("size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                    " with " + std::to_string(spec.nchannels) + " channels is " +
+                    std::to_string(samples) + " samples, more than the limit of " +
+                    std::to_string(kMaxTextureSamples) + " (8192x8192 RGBA)");
+    }
     img.width = spec.width;
     img.height = spec.height;
     img.channels = std::min(spec.nchannels, maxChannels);
@@ -73,10 +315,29 @@ RawImage readImage(const std::string& path, OIIO::TypeDesc want, int maxChannels
     img.type = want;
     img.data.resize(static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height) *
                     static_cast<std::size_t>(img.channels) * want.size());
-    if (!in->read_image(0, 0, 0, img.channels, want, img.data.data())) {
-        fail(path, trimmed(in->geterror()));
+    // read_image can succeed with errors pending (a truncated TIFF strip): those count too.
+    if (!in->read_image(0, 0, 0, img.channels, want, img.data.data()) || in->has_error()) {
+        const std::string why = in->geterror();
+        return done(why.empty() ? "cannot decode the image data" : why);
     }
-    in->close();
+    return done("");
+}
+
+// Reads channels [0, min(nch, maxChannels)) as `want` (UINT8 / UINT16 / FLOAT), or, when
+// `want` is UNKNOWN, as UINT8 for 8-bit files and FLOAT otherwise. Throws InputError with what
+// the libraries said; nothing they print reaches stderr.
+RawImage readImage(const std::string& path, OIIO::TypeDesc want, int maxChannels) {
+    checkFile(path);
+    RawImage img;
+    std::string why, printed;
+    {
+        StderrCapture capture;
+        why = decode(path, want, maxChannels, img);
+        printed = capture.finish();
+    }
+    if (!why.empty()) {
+        fail(path, libraryMessage(why, printed));
+    }
     return img;
 }
 
@@ -221,8 +482,11 @@ Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps) {
                                 img.data.data() + 4 * (s + static_cast<std::size_t>(map[c])),
                                 sizeof(float));
                     if (!std::isfinite(px[c])) {
-                        fail(path, "non-finite texel value at (" + std::to_string(i) + ", " +
-                                       std::to_string(fileRow) + ") (file row, top = 0)");
+                        fail(path, std::string("non-finite value ") +
+                                       (std::isnan(px[c]) ? "nan" : px[c] > 0 ? "inf" : "-inf") +
+                                       " in channel " + std::to_string(map[c]) + " of texel (" +
+                                       std::to_string(i) + ", " + std::to_string(fileRow) +
+                                       ") (column, row from the top of the file)");
                     }
                 }
                 std::memcpy(lv.bytes.data() + 16 * d, px, sizeof px);

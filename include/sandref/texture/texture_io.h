@@ -9,7 +9,12 @@
 namespace sandref {
 
 // Reads PNG/EXR/TIFF/...: 8-bit files become RGBA8 (bytes kept), others RGBA32F; builds a
-// box-filtered mip chain (in linear space for sRGB data). Throws InputError naming the file.
+// box-filtered mip chain (in linear space for sRGB data). Throws InputError naming the file,
+// one line: "<file>: cannot read texture: <reason>", the reason in OpenImageIO's (or the format
+// library's) words where it comes from them; nothing the libraries print reaches stderr.
+// Refused: missing/empty/non-regular files, truncated PNGs, damaged or undecodable data,
+// more than 16384 texels on a side or 2^28 samples (width x height x channels, checked from the
+// header before allocating), volume images, NaN/Inf texels in float files (with their place).
 // 1-3 channel files are expanded to RGBA: grey -> (g, g, g, 1), grey+alpha -> (g, g, g, a),
 // RGB -> (r, g, b, 1); channels past the fourth are ignored. Row order: the file's top row
 // becomes the last texture row, so v = 0 is the bottom of the image file (as OBJ/OpenGL).

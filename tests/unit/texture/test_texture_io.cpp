@@ -1,11 +1,15 @@
 // Texture files: loading (row order, channel expansion, errors) and the export round trip.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -65,6 +69,121 @@ bool sameTexture(const Texture& a, const Texture& b) {
     return a.checksum() == b.checksum();
 }
 
+
+// Everything written to file descriptor 2 while f runs (the test's own view of stderr: a
+// library that prints past sandref's capture shows up here).
+template <typename F> std::string stderrDuring(F&& f) {
+    std::fflush(stderr);
+    std::FILE* tmp = std::tmpfile();
+    REQUIRE(tmp != nullptr);
+    const int saved = ::dup(2);
+    REQUIRE(saved >= 0);
+    REQUIRE(::dup2(::fileno(tmp), 2) >= 0);
+    try {
+        f();
+    } catch (...) {
+        std::fflush(stderr);
+        ::dup2(saved, 2);
+        ::close(saved);
+        std::fclose(tmp);
+        throw;
+    }
+    std::fflush(stderr);
+    ::dup2(saved, 2);
+    ::close(saved);
+    std::string text;
+    std::rewind(tmp);
+    char buf[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof buf, tmp)) > 0) {
+        text.append(buf, n);
+    }
+    std::fclose(tmp);
+    return text;
+}
+
+// loadTextureFile's InputError message for path ("" if it loads), and that stderr stayed empty.
+std::string loadError(const std::string& path) {
+    std::string msg = "(loaded)";
+    const std::string printed = stderrDuring([&] {
+        try {
+            (void)loadTextureFile(path, ColorSpace::Linear, false);
+        } catch (const InputError& e) {
+            msg = e.what();
+        }
+    });
+    INFO(msg);
+    CHECK(printed.empty());
+    CHECK(msg.find('\n') == std::string::npos); // one line
+    return msg;
+}
+
+std::uint32_t crc32(const std::string& bytes) {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (const char ch : bytes) {
+        c ^= static_cast<unsigned char>(ch);
+        for (int k = 0; k < 8; ++k) {
+            c = (c & 1u) != 0 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+        }
+    }
+    return c ^ 0xFFFFFFFFu;
+}
+
+std::string be32(std::uint32_t v) {
+    return {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+            static_cast<char>(v)};
+}
+
+std::string pngChunk(const std::string& type, const std::string& data) {
+    return be32(static_cast<std::uint32_t>(data.size())) + type + data + be32(crc32(type + data));
+}
+
+// An 8-bit RGBA PNG written byte by byte: IHDR, one IDAT of stored (uncompressed) deflate
+// blocks, IEND, so that every byte of it is known. `adlerDelta` damages the zlib checksum.
+std::string makePng(std::uint32_t w, std::uint32_t h, std::uint32_t adlerDelta = 0,
+                    std::uint32_t fileW = 0, std::uint32_t fileH = 0) {
+    std::string raw;
+    for (std::uint32_t y = 0; y < h; ++y) {
+        raw += '\0'; // filter type None
+        for (std::uint32_t x = 0; x < 4 * w; ++x) {
+            raw += static_cast<char>((x * 7 + y * 13) & 0xFF);
+        }
+    }
+    std::string z = "\x78\x01";
+    for (std::size_t pos = 0; pos < raw.size() || pos == 0; pos += 65535) {
+        const std::size_t n = std::min<std::size_t>(65535, raw.size() - pos);
+        const bool last = pos + n >= raw.size();
+        z += static_cast<char>(last ? 1 : 0);
+        z += static_cast<char>(n & 0xFF);
+        z += static_cast<char>(n >> 8);
+        z += static_cast<char>(~n & 0xFF);
+        z += static_cast<char>((~n >> 8) & 0xFF);
+        z += raw.substr(pos, n);
+        if (last) {
+            break;
+        }
+    }
+    std::uint32_t a = 1, b = 0;
+    for (const char ch : raw) {
+        a = (a + static_cast<unsigned char>(ch)) % 65521u;
+        b = (b + a) % 65521u;
+    }
+    z += be32(((b << 16) | a) + adlerDelta);
+    const std::string ihdr = be32(fileW != 0 ? fileW : w) + be32(fileH != 0 ? fileH : h) +
+                             std::string("\x08\x06\x00\x00\x00", 5);
+    return std::string("\x89PNG\r\n\x1a\n", 8) + pngChunk("IHDR", ihdr) + pngChunk("IDAT", z) +
+           pngChunk("IEND", "");
+}
+
+void writeBytes(const std::string& path, const std::string& bytes) {
+    std::ofstream(path, std::ios::binary) << bytes;
+}
+
+std::string readBytes(const std::string& path) {
+    std::ostringstream s;
+    s << std::ifstream(path, std::ios::binary).rdbuf();
+    return s.str();
+}
 } // namespace
 
 TEST_CASE("loadTextureFile: RGBA8 PNG bytes kept, file top row becomes the last row",
@@ -141,7 +260,6 @@ TEST_CASE("loadTextureFile: bad files raise InputError naming the file", "[textu
         std::ifstream(dir.file("full.png"), std::ios::binary)
             .read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
         // Overwrite the middle of the compressed data (same length; it no longer inflates).
-        // A truncated file is not used: OpenImageIO 2.4 leaks a string on that error path.
         for (std::size_t k = bytes.size() / 2; k < bytes.size() / 2 + 64; ++k) {
             bytes[k] = static_cast<char>(0xA5);
         }
@@ -153,6 +271,123 @@ TEST_CASE("loadTextureFile: bad files raise InputError naming the file", "[textu
         px[5] = std::numeric_limits<float>::quiet_NaN();
         writeImage(dir.file("nan.exr"), 2, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
         expectError(dir.file("nan.exr"));
+    }
+}
+
+TEST_CASE("loadTextureFile: broken files give one line with the library's words, stderr empty",
+          "[texture][io]") {
+    const TempDir dir("broken");
+    const auto path = [&](const std::string& name) { return dir.file(name); };
+    const auto prefix = [&](const std::string& name) {
+        return path(name) + ": cannot read texture: ";
+    };
+    // The hand-made PNG itself is fine.
+    const std::string png = makePng(16, 8);
+    writeBytes(path("ok.png"), png);
+    CHECK(loadError(path("ok.png")) == "(loaded)");
+    const Texture ok = loadTextureFile(path("ok.png"), ColorSpace::Linear, false);
+    CHECK(ok.levels[0].bytes[4 * 16 * 7 + 1] == 7); // file row 0 is texture row 7: (x 1) * 7
+
+    SECTION("truncated PNG (libpng would read past the end)") {
+        const std::size_t idat = png.find("IDAT");
+        std::uint32_t len = 0; // the big-endian length before the chunk type
+        for (std::size_t k = idat - 4; k < idat; ++k) {
+            len = (len << 8) | static_cast<unsigned char>(png[k]);
+        }
+        writeBytes(path("cut.png"), png.substr(0, idat + 4 + len / 2));
+        CHECK(loadError(path("cut.png")) ==
+              prefix("cut.png") + "PNG file truncated: it ends inside chunk IDAT (" +
+                  std::to_string(len - len / 2 + 4) + " bytes missing)");
+        writeBytes(path("noend.png"), png.substr(0, png.size() - 12)); // IEND cut off
+        CHECK(loadError(path("noend.png")) ==
+              prefix("noend.png") + "PNG file truncated: it ends before the IEND chunk");
+        writeBytes(path("sig.png"), png.substr(0, 8));
+        CHECK(loadError(path("sig.png")) ==
+              prefix("sig.png") + "PNG file truncated: it ends before the IEND chunk");
+    }
+    SECTION("PNG with a wrong CRC (libpng finds it, and prints it too)") {
+        std::string bad = png;
+        bad[png.find("IEND") - 5] ^= 0x5A; // the last byte of IDAT's CRC (then IEND's length)
+        writeBytes(path("crc.png"), bad);
+        CHECK(loadError(path("crc.png")) ==
+              prefix("crc.png") + "PNG read error: IDAT: CRC error; PNG library error");
+        bad = png;
+        bad[png.find("IEND") - 1] ^= 0x5A; // IEND's length: now past the end of the file
+        writeBytes(path("len.png"), bad);
+        CHECK(loadError(path("len.png")) ==
+              prefix("len.png") +
+                  "PNG file truncated: it ends inside chunk IEND (90 bytes missing)");
+        bad = png;
+        bad[png.find("IDAT")] = '1';
+        writeBytes(path("type.png"), bad);
+        CHECK(loadError(path("type.png")) ==
+              prefix("type.png") + "PNG file damaged: invalid chunk type at byte 37");
+    }
+    SECTION("PNG whose image data do not inflate (CRCs intact: libpng finds it)") {
+        writeBytes(path("adler.png"), makePng(16, 8, 1));
+        // libpng prints "libpng error: IDAT: incorrect data check" itself; that line is
+        // captured and, repeating OpenImageIO's, left out.
+        CHECK(loadError(path("adler.png")) ==
+              prefix("adler.png") +
+                  "PNG read error: IDAT: incorrect data check; PNG library error");
+    }
+    SECTION("zero bytes, text, a folder, nothing") {
+        writeBytes(path("zero.png"), "");
+        CHECK(loadError(path("zero.png")) == prefix("zero.png") + "empty file (0 bytes)");
+        writeBytes(path("text.png"), "just some text, not an image\n");
+        CHECK(loadError(path("text.png")) == prefix("text.png") + "Not a PNG file");
+        fs::create_directories(path("folder.png"));
+        CHECK(loadError(path("folder.png")) == prefix("folder.png") + "is a directory");
+        CHECK(loadError(path("none.png")) == prefix("none.png") + "No such file or directory");
+    }
+    SECTION("EXR with a broken header") {
+        std::vector<float> px(2 * 2 * 4, 0.5f);
+        writeImage(path("h.exr"), 2, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
+        std::string exr = readBytes(path("h.exr"));
+        const std::string key("channels\0chlist\0", 16);
+        const std::size_t at = exr.find(key);
+        REQUIRE(at != std::string::npos);
+        exr.replace(at + key.size(), 4, std::string("\xFB\xFF\xFF\xFF", 4)); // size -5
+        writeBytes(path("h.exr"), exr);
+        CHECK(loadError(path("h.exr")) ==
+              prefix("h.exr") + "OpenEXR exception: Cannot read image file \"" + path("h.exr") +
+                  "\". Invalid size field in header attribute");
+        writeBytes(path("short.exr"), exr.substr(0, 40));
+        CHECK(loadError(path("short.exr")) ==
+              prefix("short.exr") + "OpenEXR exception: Cannot read image file \"" +
+                  path("short.exr") + "\". Unexpected end of file.");
+    }
+    SECTION("a truncated TIFF (OpenImageIO reports success with errors pending)") {
+        std::vector<std::uint8_t> px(64 * 64 * 3, 77);
+        writeImage(path("t.tif"), 64, 64, 3, OIIO::TypeDesc::UINT8, px.data());
+        const std::string tif = readBytes(path("t.tif"));
+        writeBytes(path("t.tif"), tif.substr(0, tif.size() / 2));
+        const std::string msg = loadError(path("t.tif"));
+        CHECK(msg.rfind(prefix("t.tif"), 0) == 0);
+        CHECK(msg.size() > prefix("t.tif").size() + 10);
+    }
+    SECTION("absurd sizes are refused before any pixel buffer exists") {
+        writeBytes(path("wide.png"), makePng(1, 1, 0, 100000, 1));
+        CHECK(loadError(path("wide.png")) ==
+              prefix("wide.png") + "size 100000x1 exceeds 16384 texels on a side");
+        writeBytes(path("big.png"), makePng(1, 1, 0, 16384, 16384));
+        CHECK(loadError(path("big.png")) ==
+              prefix("big.png") + "size 16384x16384 with 4 channels is 1073741824 samples, "
+                                  "more than the limit of 268435456 (8192x8192 RGBA)");
+    }
+    SECTION("NaN and Inf texels in float files, with their position") {
+        std::vector<float> px(3 * 2 * 4, 0.25f);
+        px[4 * 4 + 2] = std::numeric_limits<float>::quiet_NaN(); // file row 1, column 1, B
+        writeImage(path("nan.exr"), 3, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
+        CHECK(loadError(path("nan.exr")) ==
+              prefix("nan.exr") + "non-finite value nan in channel 2 of texel (1, 1) (column, "
+                                  "row from the top of the file)");
+        px[4 * 4 + 2] = 0.0f;
+        px[2 * 4 + 3] = -std::numeric_limits<float>::infinity(); // row 0, column 2, alpha
+        writeImage(path("inf.exr"), 3, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
+        CHECK(loadError(path("inf.exr")) ==
+              prefix("inf.exr") + "non-finite value -inf in channel 3 of texel (2, 0) (column, "
+                                  "row from the top of the file)");
     }
 }
 
