@@ -5,18 +5,14 @@
 #include <string_view>
 
 #include "check.h"
-#include "memfile.h"
 #include "sandref/core/error.h"
 #include "sandref/mesh/mesh.h"
 
 namespace {
 
-// The one place that hands the bytes to the reader. The reader takes a path today, so the
-// bytes go through an in-memory file; once a reader of bytes exists this becomes
-// `return sandref::parseObj(bytes, "fuzz.obj", xf, 0);`.
+// The one place that hands the bytes to the reader: parseObj is loadObj after the file was read.
 sandref::Mesh readObj(std::string_view bytes, const sandref::Transform& xf) {
-    static sandref::fuzz::MemFile file("fuzz.obj");
-    return sandref::loadObj(file.write(bytes), xf, 0);
+    return sandref::parseObj(bytes, "fuzz.obj", xf, 0);
 }
 
 // What loadObj promises about an accepted file (include/sandref/mesh/mesh.h).

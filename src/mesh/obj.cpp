@@ -11,11 +11,9 @@
 // every array) before a single element is read, so no disagreement between the two can reach
 // the copy loop.
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <istream>
 #include <limits>
 #include <streambuf>
@@ -27,6 +25,7 @@
 
 #include "mesh_internal.h"
 #include "sandref/core/error.h"
+#include "sandref/core/files.h"
 #include "sandref/mesh/mesh.h"
 
 namespace sandref {
@@ -509,45 +508,16 @@ Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& 
 }
 
 Mesh loadObj(const std::string& path, const Transform& xf, int material) {
-    namespace fs = std::filesystem;
-    const auto cannotRead = [&](const std::string& why) {
-        fail(path, 0, "cannot read OBJ file: " + why);
-    };
-    std::error_code ec;
-    const fs::file_status st = fs::status(path, ec);
-    if (st.type() == fs::file_type::not_found) {
-        cannotRead(std::make_error_code(std::errc::no_such_file_or_directory).message());
+    const FileBytes f = readFileBounded(path, kMaxObjBytes, /*regularOnly=*/true);
+    if (!f.problem.empty()) {
+        fail(path, 0, "cannot read OBJ file: " + f.problem);
     }
-    if (ec) {
-        cannotRead(ec.message());
-    }
-    if (fs::is_directory(st)) {
-        cannotRead("is a directory");
-    }
-    if (!fs::is_regular_file(st)) {
-        cannotRead("not a regular file");
-    }
-    const std::uintmax_t size = fs::file_size(path, ec);
-    if (ec) {
-        cannotRead(ec.message());
-    }
-    if (size > kMaxObjBytes) {
+    if (f.tooLarge) {
         fail(path, 0,
-             "file too large (" + std::to_string(size) + " bytes > " +
+             "file too large (" + std::to_string(f.size) + " bytes > " +
                  std::to_string(kMaxObjBytes) + ")");
     }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        const int e = errno;
-        cannotRead(e != 0 ? std::generic_category().message(e) : std::string("cannot open"));
-    }
-    std::string bytes(static_cast<std::size_t>(size), '\0');
-    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (static_cast<std::uintmax_t>(in.gcount()) != size || in.bad()) {
-        cannotRead("read error after " + std::to_string(in.gcount()) + " of " +
-                   std::to_string(size) + " bytes");
-    }
-    return parseObj(bytes, path, xf, material);
+    return parseObj(f.bytes, path, xf, material);
 }
 
 } // namespace sandref

@@ -11,6 +11,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "sandref/core/error.h"
+#include "sandref/texture/texture_io.h"
 
 namespace sandref {
 
@@ -42,6 +43,10 @@ std::uint64_t mapBytes(std::uint64_t side, std::uint64_t bytesPerTexel, bool mip
 
 // A texture file as its header describes it, stored as RGBA (8-bit or float per channel).
 std::uint64_t fileTextureBytes(const TextureFile& f) {
+    if (!isTextureFileName(f.path)) {
+        return 0; // refused with its own message when the textures are loaded
+    }
+    OIIO::attribute("try_all_readers", 0);
     auto in = OIIO::ImageInput::open(f.path);
     if (!in) {
         (void)OIIO::geterror(); // the loader reports unreadable files with its own message

@@ -7,11 +7,9 @@
 #include "sandref/scene/scene_loader.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -23,6 +21,7 @@
 #include "json_reader.h"
 #include "overrides.h"
 #include "sandref/core/error.h"
+#include "sandref/core/files.h"
 #include "sha256.h"
 #include "suggest.h"
 
@@ -115,11 +114,6 @@ bool isCommentKey(std::string_view key) {
 // too long, a folder that cannot be searched) is an input error with its reason, not an
 // exception text.
 
-std::string errnoMessage() {
-    const int e = errno;
-    return e != 0 ? std::generic_category().message(e) : std::string("cannot open");
-}
-
 std::string tooLarge(const std::string& file, std::size_t maxBytes) {
     return formatInputError(file, 0, "",
                             "scene file too large (more than " + std::to_string(maxBytes) +
@@ -130,24 +124,9 @@ std::string tooLarge(const std::string& file, std::size_t maxBytes) {
 // resolved; otherwise fails at `key` with "cannot read '<given>': <reason>".
 std::string readableFile(const Context& ctx, const std::string& key, const std::string& given) {
     const fs::path resolved = (ctx.baseDir / given).lexically_normal();
-    const auto cannot = [&](const std::string& why) {
-        ctx.fail(key, "cannot read '" + given + "': " + why);
-    };
-    std::error_code ec;
-    const fs::file_status st = fs::status(resolved, ec);
-    if (ec) {
-        cannot(ec.message());
-    }
-    if (fs::is_directory(st)) {
-        cannot("is a directory");
-    }
-    if (!fs::is_regular_file(st)) {
-        cannot("not a regular file");
-    }
-    errno = 0;
-    const std::ifstream probe(resolved, std::ios::binary);
-    if (!probe) {
-        cannot(errnoMessage());
+    const std::string problem = fileProblem(resolved.string(), /*regularOnly=*/true);
+    if (!problem.empty()) {
+        ctx.fail(key, "cannot read '" + given + "': " + problem);
     }
     return resolved.string();
 }
@@ -925,45 +904,16 @@ void readScene(const Context& ctx, const Json& root, Scene& scene, Json& out) {
 namespace detail {
 
 std::string readSceneFile(const std::string& path, std::size_t maxBytes) {
-    const auto cannot = [&](const std::string& why) {
-        throw InputError(formatInputError(path, 0, "", "cannot read scene file: " + why));
-    };
-    std::error_code ec;
-    const fs::file_status st = fs::status(path, ec);
-    if (ec) {
-        cannot(ec.message());
-    }
-    if (fs::is_directory(st)) {
-        cannot("is a directory");
-    }
     // Not only regular files: a pipe (`<(...)`) is a fine scene file; /dev/zero stops at the
     // limit like any other endless input.
-    errno = 0;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        cannot(errnoMessage());
+    FileBytes f = readFileBounded(path, maxBytes, /*regularOnly=*/false);
+    if (!f.problem.empty()) {
+        throw InputError(formatInputError(path, 0, "", "cannot read scene file: " + f.problem));
     }
-    std::string bytes;
-    constexpr std::size_t kChunk = std::size_t{1} << 16;
-    while (bytes.size() <= maxBytes) {
-        const std::size_t want = std::min(kChunk, maxBytes + 1 - bytes.size());
-        const std::size_t old = bytes.size();
-        bytes.resize(old + want);
-        errno = 0;
-        in.read(bytes.data() + old, static_cast<std::streamsize>(want));
-        const auto got = static_cast<std::size_t>(in.gcount());
-        bytes.resize(old + got);
-        if (got < want) {
-            if (in.bad() || !in.eof()) {
-                cannot(errnoMessage());
-            }
-            break;
-        }
-    }
-    if (bytes.size() > maxBytes) {
+    if (f.tooLarge) {
         throw InputError(tooLarge(path, maxBytes));
     }
-    return bytes;
+    return std::move(f.bytes);
 }
 
 Scene parseScene(const std::string& text, const std::string& fileName,

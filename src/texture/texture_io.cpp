@@ -16,6 +16,7 @@
 #include <iostream>
 #include <mutex>
 #include <set>
+#include <string_view>
 #include <system_error>
 
 #include <fcntl.h>
@@ -29,6 +30,7 @@
 #endif
 
 #include "sandref/core/error.h"
+#include "sandref/core/files.h"
 #include "sandref/core/output_files.h"
 #include "sandref/image/image_write.h"
 
@@ -46,13 +48,6 @@ constexpr std::uint64_t kMaxTextureSamples = std::uint64_t{1} << 28;
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
     throw InputError(path + ": cannot read texture: " + (why.empty() ? "unknown error" : why));
-}
-
-std::string trimmed(std::string s) {
-    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) {
-        s.pop_back();
-    }
-    return s;
 }
 
 // What the libraries said, as one line: OpenImageIO's message lines, then any line a library
@@ -225,20 +220,15 @@ std::string checkPngChunks(std::istream& in, std::uintmax_t size) {
 // Checks done before any library sees the file: it exists, is a non-empty regular file, and
 // a PNG (by its signature, whatever the name) is complete up to its IEND chunk.
 void checkFile(const std::string& path) {
+    const std::string problem = fileProblem(path, /*regularOnly=*/true);
+    if (!problem.empty()) {
+        fail(path, problem);
+    }
+    if (!isTextureFileName(path)) {
+        fail(path, "unsupported format '" + fs::path(path).extension().string() + "' (" +
+                       std::string(kTextureFormats) + ")");
+    }
     std::error_code ec;
-    const fs::file_status st = fs::status(path, ec);
-    if (st.type() == fs::file_type::not_found) {
-        fail(path, std::make_error_code(std::errc::no_such_file_or_directory).message());
-    }
-    if (ec) {
-        fail(path, ec.message());
-    }
-    if (fs::is_directory(st)) {
-        fail(path, "is a directory");
-    }
-    if (!fs::is_regular_file(st)) {
-        fail(path, "not a regular file");
-    }
     const std::uintmax_t size = fs::file_size(path, ec);
     if (ec) {
         fail(path, ec.message());
@@ -273,6 +263,9 @@ struct RawImage {
 // is retrieved, so none is left behind). Throws only std::bad_alloc.
 std::string decode(const std::string& path, OIIO::TypeDesc want, int maxChannels, RawImage& img) {
     (void)OIIO::geterror(); // a stale message from elsewhere must not become this file's
+    // Only the reader the extension names: when it fails, OpenImageIO would otherwise hand the
+    // bytes to every other reader it has, some of which are not meant for hostile input.
+    OIIO::attribute("try_all_readers", 0);
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); // keep PNG bytes exactly as stored
     auto in = OIIO::ImageInput::open(path, &config);
@@ -434,6 +427,16 @@ void writeLevel(const TextureLevel& lv, const Texture& tex, const std::string& f
 }
 
 } // namespace
+
+bool isTextureFileName(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    for (char& c : ext) {
+        c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    }
+    static constexpr std::array<std::string_view, 9> kAllowed = {
+        ".png", ".jpg", ".jpeg", ".exr", ".tga", ".tif", ".tiff", ".hdr", ".bmp"};
+    return std::find(kAllowed.begin(), kAllowed.end(), ext) != kAllowed.end();
+}
 
 Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps) {
     const RawImage img = readImage(path, OIIO::TypeDesc::UNKNOWN, 4);

@@ -19,6 +19,12 @@ namespace sandref {
 // RGB -> (r, g, b, 1); channels past the fourth are ignored. Row order: the file's top row
 // becomes the last texture row, so v = 0 is the bottom of the image file (as OBJ/OpenGL).
 // Alpha is read unassociated (PNG bytes are kept as stored, never premultiplied).
+// The image formats a texture file may have, by extension (case-blind): the ones whose readers
+// are fuzzed and kept for untrusted files. Anything else is refused before a decoder runs.
+inline constexpr const char* kTextureFormats =
+    "PNG, JPEG, OpenEXR, TGA, TIFF, Radiance HDR or BMP: .png .jpg .jpeg .exr .tga .tif .tiff .hdr .bmp";
+[[nodiscard]] bool isTextureFileName(const std::string& path);
+
 [[nodiscard]] Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps);
 
 // Writes every level of every texture into dir (PNG for 8-bit, EXR for float, 16-bit PNG for

@@ -10,10 +10,12 @@
 
 #include <tbb/global_control.h>
 
+#include "support/errors.h"
 #include "sandref/core/error.h"
 #include "sandref/mesh/mesh.h"
 
 using namespace sandref;
+using sandref::test::errorOf;
 
 namespace {
 
@@ -22,15 +24,6 @@ const std::string kPillar = std::string(SANDREF_SOURCE_DIR) + "/scenes/meshes/pi
 constexpr double kUnitTol = 1e-5;        // float-stored unit vectors
 constexpr double kExactTol = 1e-6;       // float results of exact closed forms
 constexpr double kReposeLimitDeg = 35.0; // the angle of repose of dry sand is about 30-34 deg
-
-template <typename F> std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
 
 DVec3 geometricNormal(const Mesh& m, std::size_t t) {
     const DVec3 p0(m.positions[m.indices[3 * t]]), p1(m.positions[m.indices[3 * t + 1]]),

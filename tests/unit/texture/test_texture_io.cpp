@@ -340,6 +340,17 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
         CHECK(loadError(path("folder.png")) == prefix("folder.png") + "is a directory");
         CHECK(loadError(path("none.png")) == prefix("none.png") + "No such file or directory");
     }
+    SECTION("formats outside the list are refused before any decoder runs") {
+        writeBytes(path("t.rla"), "anything at all");
+        CHECK(loadError(path("t.rla")) ==
+              prefix("t.rla") + "unsupported format '.rla' (" + kTextureFormats + ")");
+        writeBytes(path("noext"), "anything at all");
+        CHECK(loadError(path("noext")) ==
+              prefix("noext") + "unsupported format '' (" + kTextureFormats + ")");
+        CHECK(isTextureFileName("a/b.PNG"));
+        CHECK(isTextureFileName("x.JpEg"));
+        CHECK_FALSE(isTextureFileName("x.png.rla"));
+    }
     SECTION("EXR with a broken header") {
         std::vector<float> px(2 * 2 * 4, 0.5f);
         writeImage(path("h.exr"), 2, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
