@@ -217,8 +217,64 @@ std::string checkPngChunks(std::istream& in, std::uintmax_t size) {
     }
 }
 
-// Checks done before any library sees the file: it exists, is a non-empty regular file, and
-// a PNG (by its signature, whatever the name) is complete up to its IEND chunk.
+// The attributes of an OpenEXR file's (first) header, walked as the format lays them out: after
+// the magic number and version, (name\0, type\0, int32 size, size bytes) until an empty name.
+// OpenEXR trusts a declared size and fills a string of it before noticing the file ends, which
+// for a hostile 2 GB size stalls for seconds; refuse a size past the end of the file first.
+std::string checkExrHeader(std::istream& in, std::uintmax_t size) {
+    std::uintmax_t pos = 8; // magic number and version field (read by the caller: 4 + 4)
+    in.seekg(static_cast<std::streamoff>(pos));
+    const auto readName = [&](std::string& name) {
+        name.clear();
+        for (char c = 0; in.get(c);) {
+            ++pos;
+            if (c == '\0') {
+                return true;
+            }
+            if (name.size() == 255) {
+                return false;
+            }
+            name += c;
+        }
+        return false;
+    };
+    std::string name, type;
+    for (int attributes = 0; attributes < 4096; ++attributes) {
+        if (!readName(name)) {
+            return "OpenEXR header damaged: an attribute name is unterminated or too long";
+        }
+        if (name.empty()) {
+            return ""; // end of the header
+        }
+        if (!readName(type)) {
+            return "OpenEXR header damaged: attribute '" + name + "' has no type";
+        }
+        unsigned char b[4] = {};
+        if (!in.read(reinterpret_cast<char*>(b), 4)) {
+            return "OpenEXR header damaged: attribute '" + name + "' has no size";
+        }
+        pos += 4;
+        const auto n = static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) |
+                                                 (static_cast<std::uint32_t>(b[1]) << 8) |
+                                                 (static_cast<std::uint32_t>(b[2]) << 16) |
+                                                 (static_cast<std::uint32_t>(b[3]) << 24));
+        if (n < 0) {
+            return "OpenEXR header damaged: attribute '" + name + "' has a negative size (" +
+                   std::to_string(n) + ")";
+        }
+        if (static_cast<std::uintmax_t>(n) > size - pos) {
+            return "OpenEXR header damaged: attribute '" + name + "' declares " +
+                   std::to_string(n) + " bytes, past the end of the file";
+        }
+        pos += static_cast<std::uintmax_t>(n);
+        in.seekg(static_cast<std::streamoff>(pos));
+    }
+    return "OpenEXR header damaged: more than 4096 attributes";
+}
+
+// Checks done before any library sees the file: it exists, is a non-empty regular file with a
+// supported extension, a PNG (by its signature, whatever the name) is complete up to its IEND
+// chunk, and an OpenEXR header declares no attribute larger than the file.
 void checkFile(const std::string& path) {
     const std::string problem = fileProblem(path, /*regularOnly=*/true);
     if (!problem.empty()) {
@@ -246,6 +302,14 @@ void checkFile(const std::string& path) {
         in.read(reinterpret_cast<char*>(sig), sizeof sig) &&
         std::memcmp(sig, kPngSignature, sizeof sig) == 0) {
         const std::string why = checkPngChunks(in, size);
+        if (!why.empty()) {
+            fail(path, why);
+        }
+    }
+    static constexpr unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+    if (size >= 8 && std::memcmp(sig, kExrMagic, sizeof kExrMagic) == 0) {
+        in.clear();
+        const std::string why = checkExrHeader(in, size);
         if (!why.empty()) {
             fail(path, why);
         }

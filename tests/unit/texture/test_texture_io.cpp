@@ -354,19 +354,30 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
     SECTION("EXR with a broken header") {
         std::vector<float> px(2 * 2 * 4, 0.5f);
         writeImage(path("h.exr"), 2, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
-        std::string exr = readBytes(path("h.exr"));
+        const std::string original = readBytes(path("h.exr"));
         const std::string key("channels\0chlist\0", 16);
-        const std::size_t at = exr.find(key);
+        const std::size_t at = original.find(key);
         REQUIRE(at != std::string::npos);
-        exr.replace(at + key.size(), 4, std::string("\xFB\xFF\xFF\xFF", 4)); // size -5
-        writeBytes(path("h.exr"), exr);
-        CHECK(loadError(path("h.exr")) ==
-              prefix("h.exr") + "OpenEXR exception: Cannot read image file \"" + path("h.exr") +
-                  "\". Invalid size field in header attribute");
-        writeBytes(path("short.exr"), exr.substr(0, 40));
+        const auto withSize = [&](const char* le4) {
+            std::string e = original;
+            e.replace(at + key.size(), 4, std::string(le4, 4));
+            return e;
+        };
+        writeBytes(path("neg.exr"), withSize("\xFB\xFF\xFF\xFF")); // -5
+        CHECK(loadError(path("neg.exr")) ==
+              prefix("neg.exr") + "OpenEXR header damaged: attribute 'channels' has a negative "
+                                  "size (-5)");
+        // A size past the end of the file: OpenEXR would first fill a string that long.
+        writeBytes(path("big.exr"), withSize("\x00\x00\x00\x7F"));
+        CHECK(loadError(path("big.exr")) ==
+              prefix("big.exr") + "OpenEXR header damaged: attribute 'channels' declares " +
+                  std::to_string(0x7F000000) + " bytes, past the end of the file");
+        // Cut 12 bytes into the channel list (4 channels of 18 bytes and a terminator: 73).
+        writeBytes(path("short.exr"), original.substr(0, at + key.size() + 4 + 12));
         CHECK(loadError(path("short.exr")) ==
-              prefix("short.exr") + "OpenEXR exception: Cannot read image file \"" +
-                  path("short.exr") + "\". Unexpected end of file.");
+              prefix("short.exr") +
+                  "OpenEXR header damaged: attribute 'channels' declares 73 bytes, past the end "
+                  "of the file");
     }
     SECTION("a truncated TIFF (OpenImageIO reports success with errors pending)") {
         std::vector<std::uint8_t> px(64 * 64 * 3, 77);
