@@ -69,11 +69,9 @@ public:
         ++*this;
         return old;
     }
+    // C++20 derives != from ==, which is all the parser's input adapter compares with.
     friend bool operator==(const CountingIterator& a, const CountingIterator& b) {
         return a.p_ == b.p_;
-    }
-    friend bool operator!=(const CountingIterator& a, const CountingIterator& b) {
-        return a.p_ != b.p_;
     }
 
 private:
