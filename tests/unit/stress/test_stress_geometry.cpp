@@ -37,6 +37,22 @@ Vec3 randomNormal(Random& rng, int i) {
     return i % 5 == 0 ? Vec3{0.0f} : randomDirection(rng);
 }
 
+// Nothing reached the tiles: no triangle set up or binned, no pixel covered or shaded.
+void checkNothingDrawn(const Frame& f) {
+    CHECK(f.stats.raster.setup == 0u);
+    CHECK(f.stats.raster.binned == 0u);
+    CHECK(f.stats.raster.pixelsCovered == 0u);
+    CHECK(f.stats.pixelsShaded == 0u);
+}
+
+// Adds `count` triangles whose corners all lie in view between zNear and zFar.
+void addTrianglesInView(Soup& soup, Random& rng, int count, double zNear, double zFar) {
+    for (int t = 0; t < count; ++t) {
+        soup.triangle(pointInView(rng, zNear, zFar), pointInView(rng, zNear, zFar),
+                      pointInView(rng, zNear, zFar), randomNormal(rng, t));
+    }
+}
+
 } // namespace
 
 TEST_CASE("stress: random soups from 1e-6 m to 1e6 m around and in front of the camera",
@@ -71,10 +87,7 @@ TEST_CASE("stress: random soups from 1e-6 m to 1e6 m around and in front of the 
 TEST_CASE("stress: random soups in view, one-sided, with back faces culled", "[stress][soup]") {
     Random rng(42);
     Soup soup;
-    for (int t = 0; t < 300; ++t) {
-        soup.triangle(pointInView(rng, 1.0, 500.0), pointInView(rng, 1.0, 500.0),
-                      pointInView(rng, 1.0, 500.0), randomNormal(rng, t));
-    }
+    addTrianglesInView(soup, rng, 300, 1.0, 500.0);
     const Frame f = renderChecked(baseScene(), makeGeometry(soup, false));
     const raster::RasterStats& r = f.stats.raster;
     // Every vertex is inside the view volume, so nothing is clipped, dropped or rejected whole,
@@ -102,11 +115,8 @@ TEST_CASE("stress: coincident vertices are degenerate and draw nothing", "[stres
     const raster::RasterStats& r = f.stats.raster;
     CHECK(r.trianglesIn == 200u);
     CHECK(r.degenerate == 200u);
-    CHECK(r.setup == 0u);
-    CHECK(r.binned == 0u);
     CHECK(r.tilesNonEmpty == 0u);
-    CHECK(r.pixelsCovered == 0u);
-    CHECK(f.stats.pixelsShaded == 0u);
+    checkNothingDrawn(f);
 }
 
 TEST_CASE("stress: slivers with near-collinear vertices", "[stress][sliver]") {
@@ -147,10 +157,7 @@ TEST_CASE("stress: a soup entirely behind the camera is rejected whole", "[stres
     CHECK(r.trianglesIn == 150u);
     CHECK(r.outside == 150u);
     CHECK(r.clipped == 0u);
-    CHECK(r.setup == 0u);
-    CHECK(r.binned == 0u);
-    CHECK(r.pixelsCovered == 0u);
-    CHECK(f.stats.pixelsShaded == 0u);
+    checkNothingDrawn(f);
     CHECK(f.stats.tilesShaded == 0u);
     std::size_t background = 0;
     for (std::size_t i = 0; i < f.layers.beauty.size(); i += 4) {
@@ -200,10 +207,7 @@ TEST_CASE("stress: triangles crossing and beyond the far plane", "[stress][clip]
         }
         soup.triangle(a, b, c, randomNormal(rng, t));
     }
-    for (int t = 0; t < 50; ++t) { // entirely beyond far
-        soup.triangle(pointInView(rng, 1.5e3, 1e6), pointInView(rng, 1.5e3, 1e6),
-                      pointInView(rng, 1.5e3, 1e6), randomNormal(rng, t));
-    }
+    addTrianglesInView(soup, rng, 50, 1.5e3, 1e6); // entirely beyond far
     const Frame f = renderChecked(baseScene(), makeGeometry(soup, true));
     const raster::RasterStats& r = f.stats.raster;
     CHECK(r.trianglesIn == 150u);

@@ -74,6 +74,17 @@ void setBounds(Material& m, bool high, DiffuseModel model, bool mask) {
     m.sparkleMap.map.radius = 4.0f;
 }
 
+// A point light at the loader's largest intensity (1e6 W/sr).
+Light pointLight(const Vec3& at, Falloff falloff, float range) {
+    Light l;
+    l.type = LightType::Point;
+    l.position = at;
+    l.intensity = 1e6f;
+    l.falloff = falloff;
+    l.range = range;
+    return l;
+}
+
 } // namespace
 
 TEST_CASE("stress: grazing view and grazing light with parameters at their bounds",
@@ -178,13 +189,7 @@ TEST_CASE("stress: point lights on the surface, at a vertex and with range 0",
         for (const float range : {0.0f, 1e-30f, 5.0f}) {
             for (const Vec3& at : {vertex, Vec3{0.0f}, Vec3{0.0f, 1e-6f, 0.0f},
                                    Vec3{2.5f, 1e-20f, 0.0f}}) {
-                Light l;
-                l.type = LightType::Point;
-                l.position = at;
-                l.intensity = 1e6f;
-                l.falloff = falloff;
-                l.range = range;
-                scene.lights.push_back(l);
+                scene.lights.push_back(pointLight(at, falloff, range));
             }
         }
     }
@@ -200,13 +205,7 @@ TEST_CASE("stress: gatherLights at distance 0 and range 0", "[stress][lights]") 
     const Vec3 P{1.5f, -2.0f, 3.25f};
     for (const Falloff falloff : {Falloff::InverseSquare, Falloff::None}) {
         for (const float range : {0.0f, 1.0f}) {
-            Light l;
-            l.type = LightType::Point;
-            l.position = P;
-            l.intensity = 1e6f;
-            l.falloff = falloff;
-            l.range = range;
-            scene.lights.push_back(l);
+            scene.lights.push_back(pointLight(P, falloff, range));
         }
     }
     Light near = scene.lights[0];
