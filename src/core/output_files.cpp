@@ -269,14 +269,12 @@ void OutputSet::commit() {
     }
     cleanBackups();
     mEntries.clear();
-    mDone = true;
 }
 
 void OutputSet::abandon() noexcept {
+    // A temporary already renamed over its target no longer exists under its name.
     for (Entry& e : mEntries) {
-        if (e.slot >= 0 || !mDone) {
-            ::unlink(e.temp.c_str());
-        }
+        ::unlink(e.temp.c_str());
         releaseSlot(e.slot);
         e.slot = -1;
     }

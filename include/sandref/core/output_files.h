@@ -41,8 +41,7 @@ private:
         std::string target, temp;
         int slot = -1; // index in the signal-cleanup registry
     };
-    std::vector<Entry> mEntries;
-    bool mDone = false;
+    std::vector<Entry> mEntries; // emptied by commit() and abandon()
 };
 
 // Checks, before any work is done, that `path` can become an output: its folder exists and is a
