@@ -62,48 +62,40 @@ if(SANDREF_SANITIZE)
   target_link_options(sandref_options INTERFACE -fsanitize=${SANDREF_SANITIZE})
 endif()
 
-# One static library per module, layered: core <- raster, texture, lighting, scene <- sandref.
-function(sandref_module name)
-  cmake_parse_arguments(M "" "" "DIRS;DEPS" ${ARGN})
-  set(srcs)
-  foreach(d ${M_DIRS})
-    file(GLOB_RECURSE s CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${d}/*.cpp)
-    list(APPEND srcs ${s})
-  endforeach()
-  if(srcs)
-    add_library(${name} STATIC ${srcs})
-    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
-    target_link_libraries(${name} PUBLIC ${M_DEPS} sandref_options)
-  else() # header-only so far
-    add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR}/include)
-    target_link_libraries(${name} INTERFACE ${M_DEPS} sandref_options)
-  endif()
-endfunction()
-
-sandref_module(sandref_core DIRS core gbuffer DEPS glm::glm TBB::tbb)
-sandref_module(sandref_raster DIRS raster DEPS sandref_core)
-sandref_module(sandref_image DIRS image DEPS sandref_core OpenImageIO::OpenImageIO)
-sandref_module(sandref_texture DIRS texture DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
-  nlohmann_json::nlohmann_json)
-sandref_module(sandref_lighting DIRS lighting post DEPS sandref_core)
-sandref_module(sandref_scene DIRS scene mesh DEPS sandref_core nlohmann_json::nlohmann_json
-  tinyobjloader::tinyobjloader OpenSSL::Crypto)
-sandref_module(sandref_renderer DIRS render io DEPS sandref_raster sandref_texture sandref_lighting
-  sandref_scene sandref_image OpenImageIO::OpenImageIO)
+# The modules, bottom to top (docs/architecture.md). Each DEPS list is checked against the
+# module's #includes (cmake/SandrefModules.cmake), so the layering cannot drift.
+include(cmake/SandrefModules.cmake)
+sandref_module(core DEPS glm::glm TBB::tbb)
+sandref_module(gbuffer DEPS sandref_core TBB::tbb)
+sandref_module(raster DEPS sandref_core TBB::tbb)
+sandref_module(image DEPS sandref_core OpenImageIO::OpenImageIO)
+sandref_module(shading DEPS sandref_core)
+sandref_module(texture DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
+  nlohmann_json::nlohmann_json TBB::tbb)
+sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_shading sandref_texture
+  nlohmann_json::nlohmann_json OpenSSL::Crypto)
+sandref_module(mesh DEPS sandref_core sandref_raster sandref_scene tinyobjloader::tinyobjloader
+  glm::glm TBB::tbb)
+sandref_module(surface DEPS sandref_core sandref_gbuffer sandref_mesh sandref_raster sandref_scene
+  sandref_shading sandref_texture)
+sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
+  sandref_scene sandref_shading sandref_surface sandref_texture OpenImageIO::OpenImageIO
+  glm::glm TBB::tbb)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
-if(cli_srcs)
-  add_executable(sandref_cli ${cli_srcs})
-  target_link_libraries(sandref_cli PRIVATE sandref_renderer CLI11::CLI11 sandref_options)
-  set_target_properties(sandref_cli PROPERTIES OUTPUT_NAME sandref)
-endif()
+file(GLOB cli_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.h)
+set(cli_deps sandref_core sandref_passes sandref_scene sandref_shading
+  sandref_surface sandref_texture CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+add_executable(sandref_cli ${cli_srcs})
+target_link_libraries(sandref_cli PRIVATE ${cli_deps} sandref_options)
+set_target_properties(sandref_cli PROPERTIES OUTPUT_NAME sandref)
+sandref_check_layering(cli "${cli_deps}" ${cli_srcs} ${cli_hdrs})
 
 # Stage micro-benchmarks (tools/bench runs the whole-frame benchmark through `sandref bench`).
 add_executable(bench_raster ${PROJECT_SOURCE_DIR}/tools/bench_raster.cpp)
 target_link_libraries(bench_raster PRIVATE sandref_raster sandref_options)
 add_executable(bench_lighting ${PROJECT_SOURCE_DIR}/tools/bench_lighting.cpp)
-target_link_libraries(bench_lighting PRIVATE sandref_lighting sandref_options)
+target_link_libraries(bench_lighting PRIVATE sandref_passes sandref_options)
 
 if(SANDREF_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)
@@ -127,16 +119,23 @@ if(SANDREF_BUILD_TESTS)
     endif()
   endfunction()
   sandref_tests(core sandref_core)
+  sandref_tests(gbuffer sandref_gbuffer)
   sandref_tests(image sandref_image)
   sandref_tests(raster sandref_raster)
+  sandref_tests(shading sandref_shading sandref_passes)
   sandref_tests(texture sandref_texture)
-  sandref_tests(lighting sandref_lighting)
-  sandref_tests(scene sandref_scene)
-  sandref_tests(render sandref_renderer)
-  sandref_tests(stress sandref_renderer)
-  if(TARGET test_render AND TARGET sandref_cli)
-    add_dependencies(test_render sandref_cli)
-  endif()
+  sandref_tests(scene sandref_scene sandref_mesh)
+  sandref_tests(mesh sandref_mesh)
+  sandref_tests(surface sandref_surface)
+  sandref_tests(passes sandref_passes)
+  sandref_tests(cli sandref_passes)
+  sandref_tests(stress sandref_passes)
+  # Tests that run the command-line tool need it built first.
+  foreach(t test_cli test_passes test_stress)
+    if(TARGET ${t})
+      add_dependencies(${t} sandref_cli)
+    endif()
+  endforeach()
 endif()
 
 add_subdirectory(fuzz)

@@ -10,9 +10,9 @@
 option(SANDREF_FUZZ "Build the libFuzzer targets (needs clang; see fuzz/README.md)" OFF)
 
 set(SANDREF_FUZZ_TARGETS scene obj texture)
-# The module library each reader lives in (the OBJ reader is part of sandref_scene).
+# The module library each reader lives in.
 set(sandref_fuzz_lib_scene sandref_scene)
-set(sandref_fuzz_lib_obj sandref_scene)
+set(sandref_fuzz_lib_obj sandref_mesh)
 set(sandref_fuzz_lib_texture sandref_texture)
 
 if(SANDREF_FUZZ)
@@ -35,7 +35,7 @@ if(SANDREF_FUZZ)
 
   # The renderer, the CLI and the benchmarks are not needed to fuzz the readers: keep them out
   # of the default build (they can still be built by name).
-  foreach(t sandref_raster sandref_lighting sandref_renderer sandref_cli bench_raster
+  foreach(t sandref_raster sandref_shading sandref_surface sandref_passes sandref_cli bench_raster
       bench_lighting)
     if(TARGET ${t})
       get_target_property(_type ${t} TYPE)

@@ -11,8 +11,9 @@
 
 #include <tbb/global_control.h>
 
-#include "sandref/lighting/shader.h"
-#include "sandref/post/compose.h"
+#include "sandref/shading/shader.h"
+#include "sandref/passes/post.h"
+#include "sandref/shading/compose.h"
 
 using namespace sandref;
 

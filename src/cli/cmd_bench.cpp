@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cli_common.h"
-#include "sandref/render/renderer.h"
+#include "sandref/passes/frame.h"
 
 namespace sandref::cli {
 

@@ -11,11 +11,11 @@
 
 #include "cli_common.h"
 #include "sandref/core/error.h"
-#include "sandref/io/image_output.h"
-#include "sandref/lighting/shader.h"
-#include "sandref/render/lighting_detail.h"
-#include "sandref/render/renderer.h"
-#include "sandref/render/resolve_detail.h"
+#include "sandref/passes/frame_output.h"
+#include "sandref/shading/shader.h"
+#include "sandref/passes/lighting.h"
+#include "sandref/passes/frame.h"
+#include "sandref/surface/surface.h"
 
 namespace sandref::cli {
 

@@ -11,8 +11,8 @@
 #include "cli_common.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
-#include "sandref/io/image_output.h"
-#include "sandref/render/renderer.h"
+#include "sandref/passes/frame_output.h"
+#include "sandref/passes/frame.h"
 #include "sandref/texture/texture_io.h"
 
 namespace sandref::cli {

@@ -4,7 +4,7 @@
 
 #include "cli_common.h"
 #include "sandref/core/error.h"
-#include "sandref/render/memory.h"
+#include "sandref/passes/memory.h"
 
 namespace sandref::cli {
 

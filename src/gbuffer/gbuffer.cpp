@@ -9,13 +9,11 @@
 
 namespace sandref {
 
-void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel) {
+void GBuffer::allocate(int w, int h, const GBufferLayout& l) {
     width = w;
     height = h;
-    samples = samplesPerPixel;
     layout = l;
-    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) *
-                          static_cast<std::size_t>(samplesPerPixel);
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     // Planes in use are resized (keeping an earlier frame's memory) and then filled in
     // parallel: at 1080p the planes hold ~100 MB, a single-threaded fill cost ~10 ms.
     struct Fill {
@@ -24,47 +22,33 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel
         float value;
     };
     std::vector<Fill> fills;
-    auto plane = [n, &fills](Buffer<float>& v, bool on, std::size_t comps, float fill) {
+    forEachFloatPlane(*this, l, [n, &fills](Buffer<float>& v, bool on, std::size_t comps, float empty) {
         if (on) {
             v.resize(n * comps);
-            fills.push_back({v.data(), comps, fill});
+            fills.push_back({v.data(), comps, empty});
         } else {
             v.clear();
             v.shrink_to_fit(); // a plane this frame does not need holds no memory
         }
-    };
-    plane(depth, true, 1, 1.0f);
-    plane(viewDepth, l.viewDepth, 1, 0.0f);
-    plane(position, l.position, 3, 0.0f);
-    plane(geoNormal, l.geoNormal, 3, 0.0f);
-    plane(normal, l.normal, 3, 0.0f);
-    plane(albedo, l.albedo, 3, 0.0f);
-    plane(sandMask, l.albedo, 1, 0.0f);
-    plane(roughness, l.roughness, 1, 0.0f);
-    plane(metalness, l.metalness, 1, 0.0f);
-    plane(uv, l.uv, 2, 0.0f);
-    plane(duvdx, l.uvDerivatives, 2, 0.0f);
-    plane(duvdy, l.uvDerivatives, 2, 0.0f);
-    plane(sparkle, l.sparkle, 1, 0.0f);
+    });
     material.resize(n);
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          std::fill(material.begin() + static_cast<std::ptrdiff_t>(r.begin()),
-                                    material.begin() + static_cast<std::ptrdiff_t>(r.end()),
-                                    kNoMaterial);
-                          for (const Fill& f : fills) {
-                              std::fill(f.data + f.comps * r.begin(), f.data + f.comps * r.end(),
-                                        f.value);
-                          }
-                      });
+                [&](const tbb::blocked_range<std::size_t>& r) {
+                    std::fill(material.begin() + static_cast<std::ptrdiff_t>(r.begin()),
+                              material.begin() + static_cast<std::ptrdiff_t>(r.end()),
+                              kNoMaterial);
+                    for (const Fill& f : fills) {
+                        std::fill(f.data + f.comps * r.begin(), f.data + f.comps * r.end(),
+                                  f.value);
+                    }
+                });
 }
 
 std::size_t GBuffer::bytes() const noexcept {
     std::size_t b = material.size() * sizeof(std::uint16_t);
-    for (const auto* v : {&depth, &viewDepth, &position, &geoNormal, &normal, &albedo, &sandMask,
-                          &roughness, &metalness, &uv, &duvdx, &duvdy, &sparkle}) {
-        b += v->size() * sizeof(float);
-    }
+    forEachFloatPlane(*this, layout, [&b](const Buffer<float>& v, bool, std::size_t, float) {
+        b += v.size() * sizeof(float);
+    });
     return b;
 }
 

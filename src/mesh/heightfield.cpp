@@ -13,7 +13,7 @@
 
 #include "mesh_internal.h"
 #include "sandref/mesh/mesh.h"
-#include "sandref/texture/procedural.h"
+#include "sandref/core/hash.h"
 #include "sandref/core/parallel.h"
 
 namespace sandref {

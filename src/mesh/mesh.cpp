@@ -104,17 +104,4 @@ void transformMesh(Mesh& mesh, const Transform& xf) {
 
 } // namespace detail
 
-std::vector<Mesh> buildMeshes(const Scene& scene) {
-    std::vector<Mesh> meshes;
-    meshes.reserve(scene.meshes.size());
-    for (const MeshDesc& d : scene.meshes) {
-        if (d.kind == MeshKind::HeightField) {
-            meshes.push_back(buildHeightField(d.heightField, d.transform, d.material));
-        } else {
-            meshes.push_back(loadObj(d.objPath, d.transform, d.material));
-        }
-    }
-    return meshes;
-}
-
 } // namespace sandref

@@ -1,7 +1,6 @@
 // The software G-buffer: float32 planes in structure-of-arrays form. Only the planes a scene
 // needs are allocated (an empty vector means "not present"). Pixel (x, y) (row 0 at the top)
-// of sample s lives at index (y * width + x) * samples + s; match mode uses samples = 1, the
-// per-sample dimension is there for a converged "truth" mode.
+// lives at index y * width + x; a plane of n components holds them interleaved per pixel.
 #pragma once
 
 #include <cstddef>
@@ -15,7 +14,6 @@ namespace sandref {
 
 // Which planes to allocate.
 struct GBufferLayout {
-    bool position = false;    // world position xyz (otherwise reconstructed from depth)
     bool viewDepth = false;   // positive view-space depth, metres (EXR "Z")
     bool geoNormal = false;   // interpolated geometric (vertex) normal, world space
     bool normal = true;       // final shading normal N (G1), world space, unit; zero where the
@@ -30,35 +28,49 @@ struct GBufferLayout {
 };
 
 struct GBuffer {
-    int width = 0, height = 0, samples = 1;
+    int width = 0, height = 0;
     GBufferLayout layout;
     Buffer<float> depth;            // window depth, 1.0 = nothing drawn (always present)
     Buffer<std::uint16_t> material; // material id, 0xFFFF = none (always present)
     Buffer<float> viewDepth;
-    Buffer<float> position;   // 3 per sample
-    Buffer<float> geoNormal;  // 3 per sample
-    Buffer<float> normal;     // 3 per sample
-    Buffer<float> albedo;     // 3 per sample
-    Buffer<float> sandMask;   // G0.a (allocated with albedo)
+    Buffer<float> geoNormal;  // 3 per pixel
+    Buffer<float> normal;     // 3 per pixel
+    Buffer<float> albedo;     // 3 per pixel
     Buffer<float> roughness;
     Buffer<float> metalness;
-    Buffer<float> uv;         // 2 per sample: mapping coordinate in metres (WorldXZ) or
+    Buffer<float> uv;         // 2 per pixel: mapping coordinate in metres (WorldXZ) or
                                    // uv * uvScale (MeshUV)
-    Buffer<float> duvdx;      // 2 per sample, quad derivative along +x
-    Buffer<float> duvdy;      // 2 per sample, quad derivative along +y (down the image)
+    Buffer<float> duvdx;      // 2 per pixel, quad derivative along +x
+    Buffer<float> duvdy;      // 2 per pixel, quad derivative along +y (down the image)
     Buffer<float> sparkle;
 
     static constexpr std::uint16_t kNoMaterial = 0xFFFF;
 
-    void allocate(int w, int h, const GBufferLayout& l, int samplesPerPixel = 1);
-    [[nodiscard]] std::size_t index(int x, int y, int s = 0) const noexcept {
-        return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                static_cast<std::size_t>(x)) * static_cast<std::size_t>(samples) +
-               static_cast<std::size_t>(s);
+    void allocate(int w, int h, const GBufferLayout& l);
+    [[nodiscard]] std::size_t index(int x, int y) const noexcept {
+        return static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+               static_cast<std::size_t>(x);
     }
     [[nodiscard]] bool covered(std::size_t i) const noexcept { return material[i] != kNoMaterial; }
     // Bytes allocated by all planes (reported by --stats).
     [[nodiscard]] std::size_t bytes() const noexcept;
+
+    // The float planes, listed once: f(plane, wanted by layout l, components per pixel, the
+    // value of a pixel nothing covers).
+    template <typename Self, typename F>
+    static void forEachFloatPlane(Self& g, const GBufferLayout& l, F&& f) {
+        f(g.depth, true, 1, 1.0f); // window depth of the far plane
+        f(g.viewDepth, l.viewDepth, 1, 0.0f);
+        f(g.geoNormal, l.geoNormal, 3, 0.0f);
+        f(g.normal, l.normal, 3, 0.0f);
+        f(g.albedo, l.albedo, 3, 0.0f);
+        f(g.roughness, l.roughness, 1, 0.0f);
+        f(g.metalness, l.metalness, 1, 0.0f);
+        f(g.uv, l.uv, 2, 0.0f);
+        f(g.duvdx, l.uvDerivatives, 2, 0.0f);
+        f(g.duvdy, l.uvDerivatives, 2, 0.0f);
+        f(g.sparkle, l.sparkle, 1, 0.0f);
+    }
 };
 
 } // namespace sandref

@@ -47,10 +47,6 @@ struct Mesh {
 [[nodiscard]] Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& xf,
                             int material);
 
-// Builds every mesh of a scene in scene order (height fields generated, OBJ files loaded), so
-// broken OBJ files are reported before rendering starts. Mesh i has scene.meshes[i].material.
-[[nodiscard]] std::vector<Mesh> buildMeshes(const Scene& scene);
-
 // Model matrix of a Transform (M = T * Rz * Ry * Rx * S).
 [[nodiscard]] DMat4 modelMatrix(const Transform& xf);
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "sandref/core/types.h"
-#include "sandref/lighting/params.h"
-#include "sandref/post/params.h"
+#include "sandref/shading/params.h"
+#include "sandref/shading/compose_params.h"
 #include "sandref/texture/params.h"
 
 namespace sandref {

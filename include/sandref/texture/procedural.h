@@ -4,17 +4,11 @@
 
 #include <cstdint>
 
+#include "sandref/core/hash.h"
 #include "sandref/texture/params.h"
 #include "sandref/texture/texture.h"
 
 namespace sandref {
-
-// Spec 9.0.
-[[nodiscard]] constexpr std::uint32_t pcgHash(std::uint32_t x) noexcept {
-    const std::uint32_t s = x * 747796405u + 2891336453u;
-    const std::uint32_t w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
-    return (w >> 22u) ^ w;
-}
 
 // Spec 9.0: uniform in [0, 1) from the top 24 bits of a hash.
 [[nodiscard]] constexpr double U01(std::uint32_t h) noexcept {

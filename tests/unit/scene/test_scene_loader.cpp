@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sandref/core/error.h"
-#include "sandref/mesh/mesh.h"
+#include "sandref/mesh/geometry.h"
 #include "sandref/scene/scene_loader.h"
 #include "support/errors.h"
 
@@ -275,7 +275,7 @@ TEST_CASE("loadScene: every bad scene gives its one-line expected message", "[sc
         const std::string name = line.substr(0, sep);
         const std::string expected = line.substr(sep + 4);
         listed.insert(name);
-        std::string msg = errorOf([&] { (void)buildMeshes(loadScene(kDataDir + "bad/" + name)); });
+        std::string msg = errorOf([&] { (void)buildGeometry(loadScene(kDataDir + "bad/" + name)); });
         // Report paths relative to the data folder, as expected.txt spells them.
         for (std::size_t p = msg.find(kDataDir); p != std::string::npos; p = msg.find(kDataDir)) {
             msg.erase(p, kDataDir.size());
@@ -338,5 +338,5 @@ TEST_CASE("docs/scene-format.md: the annotated example is a valid scene", "[scen
     CHECK(s.materials.size() == 2);
     CHECK(s.meshes.size() == 2);
     CHECK(s.meshes[1].material == 1);
-    CHECK(buildMeshes(s)[1].triangleCount() == 512u);
+    CHECK(buildGeometry(s).draws[1].triangleCount == 512u);
 }

@@ -18,7 +18,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "sandref/render/renderer.h"
+#include "sandref/passes/frame.h"
 
 namespace sandref::stress {
 
@@ -61,7 +61,7 @@ struct Soup {
 };
 
 // The soup as one mesh of material 0: no tangent frame (w = 0, the resolve then uses its
-// world-planar frame) and zero UVs, as prepareGeometry stores an OBJ without them.
+// world-planar frame) and zero UVs, as buildGeometry stores an OBJ without them.
 [[nodiscard]] inline Geometry makeGeometry(const Soup& soup, bool twoSided) {
     Geometry g;
     g.positions = soup.positions;

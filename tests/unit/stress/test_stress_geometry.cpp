@@ -255,7 +255,7 @@ TEST_CASE("stress: a random soup through a temporary OBJ file", "[stress][obj]")
     mesh.kind = MeshKind::Obj;
     mesh.objPath = obj.path();
     scene.meshes.push_back(mesh);
-    const Geometry geo = prepareGeometry(scene);
+    const Geometry geo = buildGeometry(scene);
     REQUIRE(geo.triangleCount() == 100u);
     RenderOptions one;
     one.threads = 1;

@@ -7,7 +7,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "sandref/render/lighting_detail.h"
+#include "sandref/passes/lighting.h"
 #include "stress_util.h"
 
 using namespace sandref;

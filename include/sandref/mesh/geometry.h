@@ -1,0 +1,34 @@
+// Every mesh of a scene built and concatenated in world space: the rasterizer's and the
+// geometry pass's vertex input.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "sandref/core/types.h"
+#include "sandref/mesh/mesh.h"
+#include "sandref/raster/raster.h"
+#include "sandref/scene/scene.h"
+
+namespace sandref {
+
+struct Geometry {
+    std::vector<Vec3> positions;
+    std::vector<Vec3> normals;  // unit; +Y where a mesh has none
+    std::vector<Vec4> tangents; // xyz = T, w = handedness (B = w * cross(N, T)); w = 0: no frame
+    std::vector<Vec2> uvs;      // mesh UVs (zero where the mesh has none)
+    std::vector<std::uint32_t> indices;
+    std::vector<std::uint16_t> triangleMaterial; // per triangle
+    std::vector<raster::DrawRange> draws;        // one per mesh, in scene order
+    [[nodiscard]] std::size_t triangleCount() const noexcept { return indices.size() / 3; }
+};
+
+// One mesh of the scene: the height field generated, or the OBJ file loaded.
+[[nodiscard]] Mesh buildMesh(const MeshDesc& desc);
+
+// Every mesh in scene order (draws[i] is scene.meshes[i]), so broken OBJ files are reported
+// before rendering starts. Throws InputError when the total passes 2^32 vertices.
+[[nodiscard]] Geometry buildGeometry(const Scene& scene);
+
+} // namespace sandref

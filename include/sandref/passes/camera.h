@@ -1,0 +1,27 @@
+// The camera of a frame in the matrices the passes use, and the vertex transform.
+#pragma once
+
+#include <vector>
+
+#include "sandref/core/types.h"
+#include "sandref/mesh/geometry.h"
+#include "sandref/scene/scene.h"
+
+namespace sandref {
+
+struct CameraSetup {
+    DMat4 view{1.0};         // world -> camera (right-handed, camera looks down -z)
+    DMat4 proj{1.0};         // camera -> clip (OpenGL, z_ndc in [-1, 1])
+    DMat4 viewProj{1.0};     // world -> clip
+    Mat4 invViewProjF{1.0f}; // float inverse used for the spec's position reconstruction
+    Vec3 eye{0.0f};
+    Vec3 forward{0.0f, 0.0f, -1.0f};
+    int width = 0, height = 0;
+};
+
+[[nodiscard]] CameraSetup makeCameraSetup(const Camera& camera, int width, int height);
+
+// Clip-space positions of every vertex (computed in double, rounded to float once).
+[[nodiscard]] std::vector<Vec4> transformVertices(const Geometry& geo, const CameraSetup& cam);
+
+} // namespace sandref

@@ -1,0 +1,120 @@
+// The frame pipeline. Every stage takes plain values and returns plain values
+// (docs/architecture.md):
+//
+//   Scene --buildGeometry (mesh)--> Geometry        --analyseNeeds (scene)--> FrameNeeds
+//         --prepareTextures--> TextureSet           --makeCameraSetup--> CameraSetup
+//   (Geometry, CameraSetup) --raster::rasterize--> visibility, per tile --resolveTile--> GBuffer
+//   (GBuffer, Scene, CameraSetup) --lightingPass--> LayerBuffers (beauty + one plane per layer)
+//   LayerBuffers.beauty --postProcess--> display RGB --encodeSrgb8--> PNG bytes
+//
+// render() runs all of them; the stages are public so tests and `sandref probe` can run any of
+// them alone.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sandref/core/buffer.h"
+#include "sandref/core/types.h"
+#include "sandref/gbuffer/gbuffer.h"
+#include "sandref/mesh/geometry.h"
+#include "sandref/passes/camera.h"
+#include "sandref/passes/post.h"
+#include "sandref/raster/raster.h"
+#include "sandref/scene/needs.h"
+#include "sandref/scene/scene.h"
+#include "sandref/surface/surface.h"
+#include "sandref/texture/texture_set.h"
+
+namespace sandref {
+
+struct StageTimes {
+    double load = 0.0, textures = 0.0, setup = 0.0, binning = 0.0, raster = 0.0, gbuffer = 0.0,
+           lighting = 0.0, post = 0.0, output = 0.0, total = 0.0; // milliseconds
+};
+
+struct RenderStats {
+    raster::RasterStats raster;
+    StageTimes ms;
+    std::uint64_t pixelsShaded = 0;     // covered pixels through the lighting pass
+    std::uint64_t tilesShaded = 0;      // tiles with coverage (others skipped)
+    std::uint64_t lightEvaluations = 0; // (pixel, light) pairs shaded
+    std::uint64_t lightsSkipped = 0;    // (pixel, light) pairs skipped: out of range / zero
+    std::uint64_t badNormals = 0;       // zero/NaN G-buffer normals replaced by +Y (spec 3)
+    std::size_t gbufferBytes = 0;
+    std::size_t layerBufferBytes = 0;
+    std::size_t textureBytes = 0;
+    int texturesGenerated = 0;
+    int threads = 0;
+};
+
+// Accumulation buffers: beauty (RGBA, A = coverage) and one RGB plane per enabled layer.
+struct LayerBuffers {
+    int width = 0, height = 0;
+    Buffer<float> beauty; // 4 per pixel
+    std::array<Buffer<float>, static_cast<int>(ELayer::Count)> layer; // 3 per pixel or empty
+};
+
+struct Frame {
+    GBuffer gbuffer;
+    LayerBuffers layers;
+    Buffer<float> display;       // 3 per pixel, post-processed, before the sRGB OETF
+    Buffer<std::uint8_t> srgb8;  // 3 per pixel, the PNG
+    CameraSetup camera;
+    RenderStats stats;
+};
+
+struct RenderOptions {
+    int threads = 0;        // 0 = all cores (applied by render(); renderPrepared leaves it to the caller)
+    // Called from worker threads with the fraction of tiles done (resolve + lighting); must be
+    // thread-safe. Null: no progress reports.
+    std::function<void(double)> progress;
+    ComposeProbe* composeProbe = nullptr; // records one pixel's Compose steps (sandref probe)
+};
+
+// The textures every material needs (FrameNeeds), generated or read from files.
+[[nodiscard]] TextureSet prepareTextures(const Scene& scene, const FrameNeeds& needs);
+
+// Fills the G-buffer inside `rect` from the visibility buffer (the geometry pass's fragment
+// work per pixel is surface/surface.h).
+void resolveTile(const ResolveContext& ctx, const Rect& rect, GBuffer& gb);
+
+// Lighting pass over covered pixels of the tiles marked in `tileHasCoverage` (row-major tiles of
+// tileSize); fills `out` (allocated by the caller through allocateLayerBuffers, which sets the
+// beauty plane to the background with alpha 0 and the layer planes to 0).
+void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
+                          bool wantLayerPlanes, const Vec3& background);
+void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup& cam,
+                  const GBuffer& gb, int tileSize, const std::vector<std::uint8_t>& tileHasCoverage,
+                  LayerBuffers& out, RenderStats& stats);
+
+// Everything before the G-buffer resolve: geometry, textures, camera, visibility.
+struct PreparedFrame {
+    Geometry geometry;
+    FrameNeeds needs;
+    TextureSet textures;
+    CameraSetup camera;
+    raster::RasterResult raster;
+    std::vector<std::uint8_t> tileHasCoverage; // row-major tiles of render.tileSize
+    [[nodiscard]] ResolveContext resolveContext(const Scene& scene) const noexcept {
+        return ResolveContext{&scene, &geometry, &textures, &needs, &raster,
+                              scene.render.derivatives};
+    }
+};
+
+// Runs the stages up to and including rasterization; fills the matching fields of `stats`.
+// `recycle` (optional) donates the buffers of an earlier frame of the same size, so repeated
+// renders (benchmarks, interactive use) do not pay first-touch page faults again.
+[[nodiscard]] PreparedFrame prepareFrame(const Scene& scene, RenderStats& stats,
+                                         PreparedFrame&& recycle = {});
+
+[[nodiscard]] Frame render(const Scene& scene, const RenderOptions& options = {});
+// The stages after prepareFrame (G-buffer resolve, lighting, post); render() is
+// prepareFrame + renderPrepared. `recycle` donates an earlier frame's buffers.
+[[nodiscard]] Frame renderPrepared(const Scene& scene, const PreparedFrame& pf,
+                                   const RenderOptions& options, RenderStats stats,
+                                   Frame&& recycle = {});
+
+} // namespace sandref

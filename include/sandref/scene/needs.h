@@ -1,0 +1,25 @@
+// What a frame needs: the one place where the scene's layer switches (render.layers) and
+// requested outputs (render.outputs) are turned into per-material shading parameters and the
+// G-buffer planes to allocate. Every later stage reads FrameNeeds, never the switches.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "sandref/gbuffer/gbuffer.h"
+#include "sandref/scene/scene.h"
+#include "sandref/shading/params.h"
+
+namespace sandref {
+
+struct FrameNeeds {
+    // Per material: its ShadingParams with the frame's layer switches applied (a layer that is
+    // off for the frame is off in every material).
+    std::vector<ShadingParams> shading;
+    std::array<bool, static_cast<int>(ELayer::Count)> layer{}; // on in at least one material
+    GBufferLayout gbuffer;
+};
+
+[[nodiscard]] FrameNeeds analyseNeeds(const Scene& scene);
+
+} // namespace sandref

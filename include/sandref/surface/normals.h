@@ -1,0 +1,124 @@
+// Normal operations of the geometry pass (shading spec section 8): the tangent frame of a
+// height-field terrain, slerp, reoriented normal mapping, the detail/glitter composition and
+// the decode of normal-map texels. Tangent-space normals are z-up; every result is unit length.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "sandref/shading/common.h"
+
+namespace sandref {
+
+template <typename T>
+struct TangentFrame {
+    Vec3T<T> tangent{T(1), T(0), T(0)};   // T, follows +u (+x on flat ground)
+    Vec3T<T> bitangent{T(0), T(0), T(1)}; // B, follows +v (+z)
+    Vec3T<T> normal{T(0), T(1), T(0)};    // N_geo
+};
+
+// Spec 8.1: frame of the terrain y = h(x, z) from the central-difference slopes hx, hz.
+// N_geo = normalize(-hx, 1, -hz); T = Gram-Schmidt of (1, hx, 0) against N_geo;
+// B = cross(N_geo, T), negated when it does not follow +v (the frame is left-handed on flat
+// ground, which is what an OpenGL-convention normal map expects).
+template <typename T>
+[[nodiscard]] inline TangentFrame<T> tangentFrameFromSlopes(T hx, T hz) noexcept {
+    TangentFrame<T> f;
+    f.normal = safeNormalize(Vec3T<T>(-hx, T(1), -hz), Vec3T<T>(T(0), T(1), T(0)));
+    const Vec3T<T> du(T(1), hx, T(0));
+    f.tangent = safeNormalize(du - f.normal * dot3(f.normal, du), Vec3T<T>(T(1), T(0), T(0)));
+    f.bitangent = cross3(f.normal, f.tangent);
+    if (dot3(f.bitangent, Vec3T<T>(T(0), hz, T(1))) < T(0)) {
+        f.bitangent = -f.bitangent;
+    }
+    return f;
+}
+
+// Spec 8.1: n_world = safeNormalize(n_t.x T + n_t.y B + n_t.z N, N).
+template <typename T>
+[[nodiscard]] inline Vec3T<T> applyTangentFrame(const Vec3T<T>& nt, const Vec3T<T>& t,
+                                                const Vec3T<T>& b, const Vec3T<T>& n) noexcept {
+    return safeNormalize(nt.x * t + nt.y * b + nt.z * n, n);
+}
+
+template <typename T>
+[[nodiscard]] inline Vec3T<T> applyTangentFrame(const Vec3T<T>& nt,
+                                                const TangentFrame<T>& f) noexcept {
+    return applyTangentFrame(nt, f.tangent, f.bitangent, f.normal);
+}
+
+// Thresholds of spec 8.2: nlerp above a.b = 0.9995 (Omega < 1.81 degrees, where nlerp and slerp
+// differ by < 6e-7 rad) and the antipodal rule below a.b = -0.9999.
+template <typename T>
+inline constexpr T kSlerpNlerpDot = T(0.9995);
+template <typename T>
+inline constexpr T kSlerpAntipodalDot = T(-0.9999);
+
+// Shoemake 1985, "Animating Rotation with Quaternion Curves": spherical linear interpolation of
+// unit vectors (spec 8.2), Omega = atan2(|a x b|, a.b); t is clamped to [0, 1].
+template <typename T>
+[[nodiscard]] inline Vec3T<T> slerp(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
+    t = sat(t); // spec 8.2: t outside [0, 1] would extrapolate past the endpoints
+    // Exact endpoints (spec 8.2 tests t = 0 -> a, t = 1 -> b): the formula below only reaches
+    // them to rounding, and strength 0 / 1 (the defaults) are the common case.
+    if (t == T(0)) {
+        return a;
+    }
+    if (t == T(1)) {
+        return b;
+    }
+    const T d = dot3(a, b);
+    if (d > kSlerpNlerpDot<T>) {
+        return safeNormalize(mix3(a, b, t), a); // sin(Omega) ~ 0: nlerp is as accurate
+    }
+    if (d < kSlerpAntipodalDot<T>) {
+        return t < T(0.5) ? a : b; // the great circle is undefined; take the nearer endpoint
+    }
+    const T omega = std::atan2(std::sqrt(lengthSq(cross3(a, b))), d);
+    const T s = std::sin(omega);
+    return (std::sin((T(1) - t) * omega) * a + std::sin(t * omega) * b) / s;
+}
+
+// Barre-Brisebois & Hill 2012, "Blending in Detail": reoriented normal mapping (spec 8.3).
+// Rotates `detail` by the rotation taking +z to `base`.
+template <typename T>
+[[nodiscard]] inline Vec3T<T> rnm(const Vec3T<T>& base, const Vec3T<T>& detail) noexcept {
+    const Vec3T<T> t = base + Vec3T<T>(T(0), T(0), T(1));
+    if (t.z < T(1e-4)) {
+        return base; // base ~ -z: the rotation is undefined, keep the base (spec 8.3)
+    }
+    const Vec3T<T> u(-detail.x, -detail.y, detail.z);
+    return safeNormalize(t * dot3(t, u) / t.z - u, base);
+}
+
+// Spec 8.3: the tangent-space shading normal from the three detail maps.
+//   n_d = slerp(n_small, n_wavy, powSafe(sat(s), p_s))   flat -> wavy, steep -> small
+//   n_d = slerp(+z, n_d, k_d);  n_g = slerp(+z, n_glitter, k_g);  result = RNM(n_d, n_g)
+// s = dot(N_geo, up) (steepness, 1 = flat); the world normal is applyTangentFrame(result, ...).
+template <typename T>
+[[nodiscard]] inline Vec3T<T> composeShadingNormal(const Vec3T<T>& nSmall, const Vec3T<T>& nWavy,
+                                                   const Vec3T<T>& nGlitter, T s, T ps, T kd,
+                                                   T kg) noexcept {
+    const Vec3T<T> z(T(0), T(0), T(1));
+    // k_d = 0 (detail off): n_d = slerp(z, ., 0) = z, so the detail blend is skipped entirely.
+    const Vec3T<T> nd = kd == T(0) ? z : slerp(z, slerp(nSmall, nWavy, powSafe(sat(s), ps)), kd);
+    const Vec3T<T> ng = slerp(z, nGlitter, kg);
+    return rnm(nd, ng);
+}
+
+// Decode of a filtered UNORM normal texel c in [0, 1]^3: safeNormalize(2c - 1, +z)
+// (spec 9.1; a box-filtered mip can average to zero length, hence the fallback).
+template <typename T>
+[[nodiscard]] inline Vec3T<T> decodeNormal(const Vec3T<T>& c) noexcept {
+    return safeNormalize(T(2) * c - Vec3T<T>(T(1)), Vec3T<T>(T(0), T(0), T(1)));
+}
+
+// Decode of an 8-bit texel: c/255 (the UNORM value a texture fetch returns), then decodeNormal.
+template <typename T>
+[[nodiscard]] inline Vec3T<T> decodeNormal8(std::uint8_t r, std::uint8_t g,
+                                            std::uint8_t b) noexcept {
+    const T k = T(255);
+    return decodeNormal(Vec3T<T>(T(r) / k, T(g) / k, T(b) / k));
+}
+
+} // namespace sandref

@@ -1,0 +1,56 @@
+// Scene meshes -> one Geometry (mesh/geometry.h).
+#include "sandref/mesh/geometry.h"
+
+#include "sandref/core/error.h"
+
+namespace sandref {
+
+Mesh buildMesh(const MeshDesc& desc) {
+    return desc.kind == MeshKind::HeightField
+               ? buildHeightField(desc.heightField, desc.transform, desc.material)
+               : loadObj(desc.objPath, desc.transform, desc.material);
+}
+
+Geometry buildGeometry(const Scene& scene) {
+    Geometry geo;
+    for (const MeshDesc& desc : scene.meshes) {
+        const Mesh mesh = buildMesh(desc);
+        const auto base = static_cast<std::uint32_t>(geo.positions.size());
+        const std::size_t n = mesh.positions.size();
+        if (geo.positions.size() + n > 0xFFFFFFF0u) {
+            throw InputError(scene.file + ": meshes: more than 2^32 vertices in total");
+        }
+        geo.positions.insert(geo.positions.end(), mesh.positions.begin(), mesh.positions.end());
+        if (mesh.normals.size() == n) {
+            geo.normals.insert(geo.normals.end(), mesh.normals.begin(), mesh.normals.end());
+        } else {
+            geo.normals.resize(geo.positions.size(), Vec3{0.0f, 1.0f, 0.0f});
+        }
+        if (mesh.tangents.size() == n) {
+            geo.tangents.insert(geo.tangents.end(), mesh.tangents.begin(), mesh.tangents.end());
+        } else {
+            geo.tangents.resize(geo.positions.size(), Vec4{0.0f}); // w = 0 marks "no frame"
+        }
+        if (mesh.uvs.size() == n) {
+            geo.uvs.insert(geo.uvs.end(), mesh.uvs.begin(), mesh.uvs.end());
+        } else {
+            geo.uvs.resize(geo.positions.size(), Vec2{0.0f});
+        }
+        raster::DrawRange draw;
+        draw.firstTriangle = static_cast<std::uint32_t>(geo.triangleCount());
+        draw.triangleCount = static_cast<std::uint32_t>(mesh.triangleCount());
+        draw.cull = scene.materials[static_cast<std::size_t>(desc.material)].twoSided
+                        ? raster::CullMode::None
+                        : raster::CullMode::Back;
+        geo.indices.reserve(geo.indices.size() + mesh.indices.size());
+        for (std::uint32_t idx : mesh.indices) {
+            geo.indices.push_back(base + idx);
+        }
+        geo.triangleMaterial.insert(geo.triangleMaterial.end(), mesh.triangleCount(),
+                                    static_cast<std::uint16_t>(desc.material));
+        geo.draws.push_back(draw);
+    }
+    return geo;
+}
+
+} // namespace sandref

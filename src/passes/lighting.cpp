@@ -1,0 +1,161 @@
+// Deferred lighting pass: G-buffer -> accumulation buffers (beauty + one plane per layer).
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+
+#include <tbb/parallel_for.h>
+
+#include "sandref/shading/common.h"
+#include "sandref/shading/shader.h"
+#include "sandref/passes/lighting.h"
+#include "sandref/passes/frame.h"
+#include "sandref/core/parallel.h"
+
+namespace sandref {
+
+void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
+                          bool wantLayerPlanes, const Vec3& background) {
+    out.width = width;
+    out.height = height;
+    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    // Beauty starts as the background (alpha 0), layer planes as 0; the lighting pass
+    // overwrites covered pixels. resize() keeps an earlier frame's memory; every value is then
+    // written by the parallel fill below, so nothing of that frame survives.
+    out.beauty.resize(4 * n);
+    std::array<float*, static_cast<int>(ELayer::Count)> planes{};
+    for (std::size_t l = 0; l < out.layer.size(); ++l) {
+        Buffer<float>& plane = out.layer[l];
+        if (wantLayerPlanes && needs.layer[l]) {
+            plane.resize(3 * n);
+            planes[l] = plane.data();
+        } else {
+            plane.clear();
+            plane.shrink_to_fit(); // a layer this frame does not need holds no memory
+        }
+    }
+    parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              out.beauty[4 * i] = background.x;
+                              out.beauty[4 * i + 1] = background.y;
+                              out.beauty[4 * i + 2] = background.z;
+                              out.beauty[4 * i + 3] = 0.0f;
+                          }
+                          for (float* plane : planes) {
+                              if (plane != nullptr) {
+                                  std::fill(plane + 3 * r.begin(), plane + 3 * r.end(), 0.0f);
+                              }
+                          }
+                      });
+}
+
+Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
+    // Spec 2: ndc from the pixel centre (OpenGL window y runs up; image rows run down).
+    const float W = static_cast<float>(cam.width), H = static_cast<float>(cam.height);
+    const float nx = 2.0f * (static_cast<float>(x) + 0.5f) / W - 1.0f;
+    const float ny = 1.0f - 2.0f * (static_cast<float>(y) + 0.5f) / H;
+    const float nz = 2.0f * depth - 1.0f;
+    const Vec4 p = cam.invViewProjF * Vec4{nx, ny, nz, 1.0f};
+    return Vec3{p.x, p.y, p.z} / p.w;
+}
+
+ShadeInput<float> shadeInputAt(const CameraSetup& cam, const GBuffer& gb, int x, int y,
+                               Vec3& P) noexcept {
+    const std::size_t i = gb.index(x, y);
+    P = reconstructPosition(cam, x, y, gb.depth[i]);
+    ShadeInput<float> in;
+    in.V = viewVector(cam.eye, P, cam.forward);
+    in.N = Vec3{gb.normal[3 * i], gb.normal[3 * i + 1], gb.normal[3 * i + 2]};
+    in.albedo = Vec3{gb.albedo[3 * i], gb.albedo[3 * i + 1], gb.albedo[3 * i + 2]};
+    in.roughness = gb.roughness.empty() ? 1.0f : gb.roughness[i];
+    in.sparkle = gb.sparkle.empty() ? 0.0f : gb.sparkle[i];
+    return in;
+}
+
+std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
+                         std::uint64_t& skipped) noexcept {
+    std::size_t n = 0;
+    for (const Light& light : scene.lights) {
+        if (light.type == LightType::Directional) {
+            const Vec3 E = light.color * light.intensity;
+            if (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f) {
+                ++skipped;
+                continue;
+            }
+            out[n++] = LightSample<float>{light.direction, E};
+        } else {
+            const Vec3 d = light.position - P;
+            const float dist = std::sqrt(glm::dot(d, d));
+            const float att = pointLightAttenuation(light, dist);
+            const Vec3 E = light.color * (light.intensity * att);
+            if (!(dist > 0.0f) || (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f)) {
+                ++skipped; // out of range, zero intensity, or the light sits on the surface
+                continue;
+            }
+            out[n++] = LightSample<float>{d / dist, E};
+        }
+    }
+    return n;
+}
+
+void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup& cam,
+                  const GBuffer& gb, int tileSize, const std::vector<std::uint8_t>& tileHasCoverage,
+                  LayerBuffers& out, RenderStats& stats) {
+    const int W = gb.width, H = gb.height;
+    const int tilesX = (W + tileSize - 1) / tileSize;
+    const int tilesY = (H + tileSize - 1) / tileSize;
+    std::atomic<std::uint64_t> shaded{0}, evals{0}, skippedAll{0}, bad{0}, tiles{0};
+    const Vec3 ambient = scene.ambient;
+    parallelFor(0, tilesX * tilesY, [&](int t) {
+        if (!tileHasCoverage[static_cast<std::size_t>(t)]) {
+            return; // empty tiles are not shaded
+        }
+        const int tx = t % tilesX, ty = t / tilesX;
+        const int x0 = tx * tileSize, y0 = ty * tileSize;
+        const int x1 = std::min(W, x0 + tileSize), y1 = std::min(H, y0 + tileSize);
+        std::vector<LightSample<float>> lights(scene.lights.size());
+        std::uint64_t nShaded = 0, nEvals = 0, nSkipped = 0, nBad = 0;
+        for (int y = y0; y < y1; ++y) {
+            for (int x = x0; x < x1; ++x) {
+                const std::size_t i = gb.index(x, y);
+                if (!gb.covered(i)) {
+                    continue;
+                }
+                Vec3 P;
+                const ShadeInput<float> in = shadeInputAt(cam, gb, x, y, P);
+                const std::size_t nl = gatherLights(scene, P, lights.data(), nSkipped);
+                nEvals += nl;
+                const ShadeResult<float> r = shadePixel<float>(
+                    in, needs.shading[gb.material[i]], ambient,
+                    std::span<const LightSample<float>>(lights.data(), nl), nullptr);
+                nBad += r.normalFallback ? 1u : 0u;
+                out.beauty[4 * i] = r.total.x;
+                out.beauty[4 * i + 1] = r.total.y;
+                out.beauty[4 * i + 2] = r.total.z;
+                out.beauty[4 * i + 3] = 1.0f;
+                for (std::size_t l = 0; l < out.layer.size(); ++l) {
+                    Buffer<float>& plane = out.layer[l];
+                    if (!plane.empty()) {
+                        plane[3 * i] = r.layer[l].x;
+                        plane[3 * i + 1] = r.layer[l].y;
+                        plane[3 * i + 2] = r.layer[l].z;
+                    }
+                }
+                ++nShaded;
+            }
+        }
+        shaded += nShaded;
+        evals += nEvals;
+        skippedAll += nSkipped;
+        bad += nBad;
+        ++tiles;
+    });
+    stats.pixelsShaded = shaded.load();
+    stats.lightEvaluations = evals.load();
+    stats.lightsSkipped = skippedAll.load();
+    stats.badNormals = bad.load();
+    stats.tilesShaded = tiles.load();
+}
+
+} // namespace sandref

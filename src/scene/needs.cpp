@@ -1,0 +1,45 @@
+// Scene -> FrameNeeds (scene/needs.h).
+#include "sandref/scene/needs.h"
+
+#include <algorithm>
+
+namespace sandref {
+
+FrameNeeds analyseNeeds(const Scene& scene) {
+    FrameNeeds needs;
+    const auto on = [&](ELayer l) { return scene.layerEnabled(l); };
+    bool anySparkle = false;
+    for (const Material& m : scene.materials) {
+        ShadingParams p = m.shading;
+        p.glint.enabled = p.glint.enabled && on(ELayer::Glint);
+        p.ocean.enabled = p.ocean.enabled && on(ELayer::Ocean);
+        p.sparkle.enabled = p.sparkle.enabled && on(ELayer::Sparkle);
+        p.rim.enabled = p.rim.enabled && on(ELayer::Rim);
+        p.diffuse.enabled = p.diffuse.enabled && on(ELayer::Diffuse);
+        needs.shading.push_back(p);
+        needs.layer[static_cast<int>(ELayer::Diffuse)] |= p.diffuse.enabled;
+        if (p.sand) {
+            needs.layer[static_cast<int>(ELayer::Glint)] |= p.glint.enabled;
+            needs.layer[static_cast<int>(ELayer::Ocean)] |= p.ocean.enabled;
+            needs.layer[static_cast<int>(ELayer::Sparkle)] |= p.sparkle.enabled;
+            needs.layer[static_cast<int>(ELayer::Rim)] |= p.rim.enabled;
+            anySparkle |= p.sparkle.enabled;
+        }
+    }
+    GBufferLayout& l = needs.gbuffer;
+    l.normal = true;
+    l.albedo = true;
+    l.viewDepth = scene.outputWanted(EOutput::Depth);
+    l.geoNormal = scene.outputWanted(EOutput::Normal);
+    l.roughness = scene.outputWanted(EOutput::Roughness) ||
+                  std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) {
+                      return m.shading.diffuse.model == DiffuseModel::OrenNayar ||
+                             m.shading.diffuse.model == DiffuseModel::OrenNayarContrast;
+                  });
+    l.metalness = scene.outputWanted(EOutput::Metalness);
+    l.uv = scene.outputWanted(EOutput::UV);
+    l.sparkle = anySparkle;
+    return needs;
+}
+
+} // namespace sandref

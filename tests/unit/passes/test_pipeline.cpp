@@ -1,0 +1,165 @@
+// Whole-pipeline tests: analytic pixels, layer bookkeeping, skipping of unneeded work,
+// determinism across threads and tile sizes.
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "sandref/passes/frame.h"
+#include "sandref/scene/scene_loader.h"
+
+using namespace sandref;
+
+namespace {
+
+// A flat 20 m x 20 m sand plane seen from straight above, 33x33 pixels so that the centre
+// pixel's ray is exactly the view axis; one light straight overhead.
+constexpr const char* kTopDown =
+    R"("eye": [0, 10, 0], "target": [0, 0, 0], "up": [0, 0, -1])";
+
+std::string flatScene(const std::string& extraMaterial = "", const std::string& extraRender = "",
+                      const std::string& camera = kTopDown) {
+    return R"({
+  "format": "sandref-scene", "version": 1,
+  "render": { "width": 33, "height": 33, "tileSize": 16 )" + extraRender + R"( },
+  "camera": { )" + camera + R"(, "fovYDeg": 30,
+              "near": 0.5, "far": 100 },
+  "lights": [ { "type": "directional", "direction": [0, 1, 0], "color": [1, 1, 1], "intensity": 1 } ],
+  "materials": { "sand": { "albedoLinear": [1, 1, 1] )" + extraMaterial + R"( } },
+  "meshes": [ { "heightField": { "sizeX": 20, "sizeZ": 20, "resX": 4, "resZ": 4, "duneHeight": 0,
+                                 "ripple": 0 }, "material": "sand" } ]
+})";
+}
+
+constexpr float kPipelineTol = 2e-4f; // float reconstruction of P and V, e = 512 lobe
+
+std::size_t centre(const Frame& f) {
+    return static_cast<std::size_t>(16 * f.layers.width + 16);
+}
+
+} // namespace
+
+TEST_CASE("pipeline: N = L = V gives the spec 12.1 case 1 value", "[render][analytic]") {
+    // Glitter off (k_g = 0 path: no map), so N is the plane normal; defaults otherwise.
+    const Scene scene = parseScene(flatScene(R"(, "glitter": { "enabled": false })"), "flat.json");
+    const Frame f = render(scene);
+    const std::size_t i = centre(f);
+    // diffuse 1 + ocean 0.6 + glint 2.0 + rim 0 = 3.6 per channel.
+    CHECK(f.layers.beauty[4 * i] == Approx(3.6f).epsilon(kPipelineTol));
+    CHECK(f.layers.beauty[4 * i + 1] == Approx(3.6f).epsilon(kPipelineTol));
+    CHECK(f.layers.beauty[4 * i + 3] == 1.0f);
+    const auto layer = [&](ELayer l) { return f.layers.layer[static_cast<std::size_t>(l)][3 * i]; };
+    CHECK(layer(ELayer::Diffuse) == Approx(1.0f).epsilon(kPipelineTol));
+    CHECK(layer(ELayer::Ocean) == Approx(0.6f).epsilon(kPipelineTol));
+    CHECK(layer(ELayer::Glint) == Approx(2.0f).epsilon(kPipelineTol));
+    CHECK(layer(ELayer::Rim) == Approx(0.0f).margin(1e-6f));
+    CHECK(f.layers.layer[static_cast<std::size_t>(ELayer::Sparkle)].empty()); // off by default
+    // Every pixel sees the plane: the whole image is covered and shaded.
+    CHECK(f.stats.pixelsShaded == 33u * 33u);
+    CHECK(f.stats.texturesGenerated == 0);
+}
+
+TEST_CASE("pipeline: light below the surface leaves ambient and rim only", "[render][analytic]") {
+    std::string s = flatScene(R"(, "glitter": { "enabled": false })");
+    s.replace(s.find("\"direction\": [0, 1, 0]"), 22, "\"direction\": [0, -1, 0]");
+    s.replace(s.find("\"format\""), 8, "\"ambient\": [0.25, 0.5, 1], \"format\"");
+    const Frame f = render(parseScene(s, "below.json"));
+    const std::size_t i = centre(f);
+    // A = 1, so ambient = C_amb; rim = 0.5 * (1 - N.V)^5 * C_rim = 0 at N.V = 1.
+    CHECK(f.layers.beauty[4 * i] == Approx(0.25f).margin(1e-6f));
+    CHECK(f.layers.beauty[4 * i + 1] == Approx(0.5f).margin(1e-6f));
+    CHECK(f.layers.beauty[4 * i + 2] == Approx(1.0f).margin(1e-6f));
+}
+
+TEST_CASE("pipeline: a disabled layer allocates nothing and generates no texture", "[render][skip]") {
+    const Scene all = parseScene(flatScene(), "all.json");
+    const Frame fa = render(all);
+    CHECK(fa.stats.texturesGenerated == 1); // the glitter map
+    const Scene noGlint = parseScene(
+        flatScene(R"(, "glitter": { "enabled": false })",
+                  R"(, "layers": { "glint": false, "ocean": false, "rim": false })"),
+        "diffuse-only.json");
+    const Frame fd = render(noGlint);
+    CHECK(fd.stats.texturesGenerated == 0);
+    CHECK(fd.layers.layer[static_cast<std::size_t>(ELayer::Glint)].empty());
+    CHECK(fd.layers.layer[static_cast<std::size_t>(ELayer::Ocean)].empty());
+    CHECK(fd.layers.layer[static_cast<std::size_t>(ELayer::Rim)].empty());
+    CHECK_FALSE(fd.layers.layer[static_cast<std::size_t>(ELayer::Diffuse)].empty());
+    CHECK(fd.stats.layerBufferBytes < fa.stats.layerBufferBytes);
+    // Diffuse only: beauty equals the diffuse layer exactly (no ambient, no other term).
+    const std::size_t i = centre(fd);
+    CHECK(fd.layers.beauty[4 * i] ==
+          fd.layers.layer[static_cast<std::size_t>(ELayer::Diffuse)][3 * i]);
+}
+
+TEST_CASE("pipeline: tiles without geometry are not shaded", "[render][skip]") {
+    // Camera looking at the horizon from low down: the upper half of the image is sky.
+    const std::string s =
+        flatScene("", "", R"("eye": [0, 1, 9], "target": [0, 1, 0], "up": [0, 1, 0])");
+    const Frame f = render(parseScene(s, "horizon.json"));
+    // 33x33 with 16-pixel tiles: 3x3 tiles; the top row sees only sky.
+    CHECK(f.stats.tilesShaded < 9u);
+    CHECK(f.stats.pixelsShaded < 33u * 33u);
+    CHECK(f.stats.pixelsShaded == f.stats.raster.pixelsCovered);
+    std::size_t covered = 0;
+    for (std::size_t i = 0; i < f.gbuffer.material.size(); ++i) {
+        covered += f.gbuffer.covered(i) ? 1u : 0u;
+        if (!f.gbuffer.covered(i)) {
+            REQUIRE(f.layers.beauty[4 * i + 3] == 0.0f); // background, alpha 0
+        }
+    }
+    CHECK(covered == f.stats.pixelsShaded);
+}
+
+TEST_CASE("pipeline: default scene is bit-identical for 1 vs 2 threads and tiles 16/64/128",
+          "[render][determinism]") {
+    const std::string path = std::string(SANDREF_SOURCE_DIR) + "/scenes/dunes.json";
+    auto renderWith = [&](int threads, int tile) {
+        Scene scene = loadScene(path, {{"render.width", "384"},
+                                       {"render.height", "216"},
+                                       {"render.tileSize", std::to_string(tile)}});
+        RenderOptions o;
+        o.threads = threads;
+        return render(scene, o);
+    };
+    const Frame ref = renderWith(1, 64);
+    REQUIRE(ref.stats.pixelsShaded > 0);
+    for (auto [threads, tile] : {std::pair{2, 64}, std::pair{2, 16}, std::pair{1, 128},
+                                 std::pair{2, 128}}) {
+        CAPTURE(threads, tile);
+        const Frame f = renderWith(threads, tile);
+        REQUIRE(f.layers.beauty.size() == ref.layers.beauty.size());
+        CHECK(std::memcmp(f.layers.beauty.data(), ref.layers.beauty.data(),
+                          ref.layers.beauty.size() * sizeof(float)) == 0);
+        CHECK(std::memcmp(f.gbuffer.normal.data(), ref.gbuffer.normal.data(),
+                          ref.gbuffer.normal.size() * sizeof(float)) == 0);
+        CHECK(f.srgb8 == ref.srgb8);
+        for (std::size_t l = 0; l < ref.layers.layer.size(); ++l) {
+            CHECK(f.layers.layer[l] == ref.layers.layer[l]);
+        }
+    }
+}
+
+TEST_CASE("pipeline: data maps can come from image files", "[render][textures]") {
+    // A 2x2 PNG fixture used as the glitter normal map (linear) of a flat plane: the generated
+    // map is not made, the file is loaded once, and the shading normal follows its texels.
+    const std::string scenePath = std::string(SANDREF_SOURCE_DIR) + "/tests/data/scene/inline.json";
+    const Scene s = parseScene(flatScene(R"(, "glitter": { "file": { "path": "textures/stone.png" } })"),
+                               scenePath);
+    REQUIRE(s.materials[0].glitter.file.has_value());
+    CHECK(s.materials[0].glitter.file->colorSpace == ColorSpace::Linear);
+    const Frame f = render(s);
+    CHECK(f.stats.texturesGenerated == 1);
+    // The fixture's texels are not (0.5, 0.5, 1): the shading normal leaves the plane normal.
+    std::size_t tilted = 0;
+    for (std::size_t i = 0; i < f.gbuffer.material.size(); ++i) {
+        tilted += f.gbuffer.normal[3 * i + 1] < 0.9999f ? 1u : 0u;
+    }
+    CHECK(tilted > 0u);
+    // A missing file is bad input naming the JSON path.
+    CHECK_THROWS_WITH(
+        parseScene(flatScene(R"(, "glitter": { "file": { "path": "textures/none.png" } })"),
+                   scenePath),
+        Catch::Contains("materials.sand.glitter.file.path"));
+}
