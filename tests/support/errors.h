@@ -28,11 +28,4 @@ template <typename F> std::string anyErrorOf(F&& f) {
     return "";
 }
 
-// The smallest valid scene, one line, with `extra` members after "version".
-inline std::string minimalScene(const std::string& extra = "") {
-    return R"({ "format": "sandref-scene", "version": 1, )" + extra +
-           R"( "materials": { "sand": {} }, )"
-           R"("meshes": [ { "heightField": {}, "material": "sand" } ] })";
-}
-
 } // namespace sandref::test

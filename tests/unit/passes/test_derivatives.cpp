@@ -9,19 +9,26 @@
 #include "sandref/passes/frame.h"
 #include "sandref/surface/surface.h"
 #include "sandref/scene/scene_loader.h"
+#include "support/scenes.h"
 
 using namespace sandref;
 
 namespace {
 
+// A 400 m flat plane at 64x48 pixels under the default sun, glitter off.
 std::string planeScene(const std::string& camera, const std::string& derivatives) {
-    return R"({ "format": "sandref-scene", "version": 1,
-      "render": { "width": 64, "height": 48, "tileSize": 16, "derivatives": ")" + derivatives +
-           R"(" },
-      "camera": { )" + camera + R"(, "fovYDeg": 50, "near": 0.5, "far": 200 },
-      "materials": { "sand": { "glitter": { "enabled": false } } },
-      "meshes": [ { "heightField": { "sizeX": 400, "sizeZ": 400, "resX": 2, "resZ": 2,
-                                     "duneHeight": 0, "ripple": 0 }, "material": "sand" } ] })";
+    test::FlatPlane p;
+    p.width = 64;
+    p.height = 48;
+    p.renderExtra = R"(, "derivatives": ")" + derivatives + "\"";
+    p.camera = camera;
+    p.fovYDeg = 50.0;
+    p.far = 200.0;
+    p.lights.clear();
+    p.material = R"("glitter": { "enabled": false })";
+    p.size = 400.0;
+    p.res = 2;
+    return test::flatPlaneScene(p);
 }
 
 // The world point on y = 0 seen through the centre of pixel (px, py), computed in double.

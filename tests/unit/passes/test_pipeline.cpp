@@ -8,28 +8,22 @@
 
 #include "sandref/passes/frame.h"
 #include "sandref/scene/scene_loader.h"
+#include "support/scenes.h"
 
 using namespace sandref;
 
 namespace {
 
 // A flat 20 m x 20 m sand plane seen from straight above, 33x33 pixels so that the centre
-// pixel's ray is exactly the view axis; one light straight overhead.
-constexpr const char* kTopDown =
-    R"("eye": [0, 10, 0], "target": [0, 0, 0], "up": [0, 0, -1])";
-
+// pixel's ray is exactly the view axis; one light straight overhead. `extraMaterial` and
+// `extraRender` are members (each starting with ", ") added to the material and "render".
 std::string flatScene(const std::string& extraMaterial = "", const std::string& extraRender = "",
-                      const std::string& camera = kTopDown) {
-    return R"({
-  "format": "sandref-scene", "version": 1,
-  "render": { "width": 33, "height": 33, "tileSize": 16 )" + extraRender + R"( },
-  "camera": { )" + camera + R"(, "fovYDeg": 30,
-              "near": 0.5, "far": 100 },
-  "lights": [ { "type": "directional", "direction": [0, 1, 0], "color": [1, 1, 1], "intensity": 1 } ],
-  "materials": { "sand": { "albedoLinear": [1, 1, 1] )" + extraMaterial + R"( } },
-  "meshes": [ { "heightField": { "sizeX": 20, "sizeZ": 20, "resX": 4, "resZ": 4, "duneHeight": 0,
-                                 "ripple": 0 }, "material": "sand" } ]
-})";
+                      const std::string& camera = test::kTopDownCamera) {
+    test::FlatPlane p;
+    p.material += extraMaterial;
+    p.renderExtra = extraRender;
+    p.camera = camera;
+    return test::flatPlaneScene(p);
 }
 
 constexpr float kPipelineTol = 2e-4f; // float reconstruction of P and V, e = 512 lobe

@@ -12,6 +12,7 @@
 #include "sandref/core/error.h"
 #include "sandref/scene/scene_loader.h"
 #include "support/errors.h"
+#include "support/scenes.h"
 
 using namespace sandref;
 namespace fs = std::filesystem;

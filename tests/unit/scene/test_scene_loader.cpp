@@ -13,6 +13,7 @@
 #include "sandref/mesh/geometry.h"
 #include "sandref/scene/scene_loader.h"
 #include "support/errors.h"
+#include "support/scenes.h"
 
 using namespace sandref;
 
