@@ -15,6 +15,8 @@ SANDREF_PACKAGES=(
   openimageio-tools
   # libFuzzer targets and their runtime (the fuzz preset, tools/fuzz, .ci/run)
   clang-14 libclang-rt-14-dev
+  # the C++ layout check (tools/format, .ci/run)
+  clang-format-14
 )
 sandref_missing_packages() {
   local p
