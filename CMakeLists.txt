@@ -81,10 +81,12 @@ sandref_module(surface DEPS sandref_core sandref_gbuffer sandref_mesh sandref_ra
 sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
   sandref_scene sandref_shading sandref_surface sandref_texture OpenImageIO::OpenImageIO
   glm::glm TBB::tbb)
+sandref_module(compare DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
+  nlohmann_json::nlohmann_json)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 file(GLOB cli_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.h)
-set(cli_deps sandref_core sandref_passes sandref_scene sandref_shading
+set(cli_deps sandref_compare sandref_core sandref_passes sandref_scene sandref_shading
   sandref_surface sandref_texture CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 add_executable(sandref_cli ${cli_srcs})
 target_link_libraries(sandref_cli PRIVATE ${cli_deps} sandref_options)
@@ -122,13 +124,14 @@ if(SANDREF_BUILD_TESTS)
   sandref_tests(gbuffer sandref_gbuffer)
   sandref_tests(image sandref_image)
   sandref_tests(raster sandref_raster)
-  sandref_tests(shading sandref_shading sandref_passes)
+  sandref_tests(shading sandref_shading sandref_passes sandref_compare)
   sandref_tests(texture sandref_texture)
   sandref_tests(scene sandref_scene sandref_mesh)
   sandref_tests(mesh sandref_mesh)
   sandref_tests(surface sandref_surface)
-  sandref_tests(passes sandref_passes)
-  sandref_tests(cli sandref_passes)
+  sandref_tests(passes sandref_passes sandref_compare)
+  sandref_tests(compare sandref_compare)
+  sandref_tests(cli sandref_passes sandref_compare)
   sandref_tests(stress sandref_passes)
   # Tests that run the command-line tool need it built first.
   foreach(t test_cli test_passes test_stress)

@@ -1,6 +1,7 @@
 // Pieces shared by the subcommands of the `sandref` command line tool.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,5 +40,7 @@ int runRender(const SceneOptions& so, const std::string& exr, const std::string&
 int runTextures(const SceneOptions& so, const std::string& dir);
 int runProbe(const SceneOptions& so, int x, int y, bool json);
 int runBench(const SceneOptions& so, int runs);
+// Registers `sandref diff`; after parsing, `run` compares the images and returns the exit status.
+CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run);
 
 } // namespace sandref::cli

@@ -1,4 +1,4 @@
-// sandref: command line entry point. Subcommands: render, textures, probe, bench.
+// sandref: command line entry point. Subcommands: render, textures, probe, bench, diff.
 #include <cstdio>
 #include <iostream>
 
@@ -94,6 +94,9 @@ int main(int argc, char** argv) {
     bench->add_option("--runs", runs, "Number of timed runs (after one warm-up)")
         ->check(CLI::Range(1, 1000));
 
+    std::function<int()> runDiff;
+    CLI::App* diff = addDiffCommand(app, runDiff);
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -118,6 +121,9 @@ int main(int argc, char** argv) {
         }
         if (bench->parsed()) {
             return runBench(soBench, runs);
+        }
+        if (diff->parsed()) {
+            return runDiff();
         }
     } catch (const InputError& e) {
         std::cerr << "sandref: error: " << e.what() << '\n';

@@ -1,0 +1,177 @@
+// Comparing two images layer by layer (docs/compare.md): channel matching, per-layer error
+// statistics, FLIP, and idiff's pass/fail rule with per-layer thresholds.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sandref/compare/flip.h"
+#include "sandref/compare/image_io.h"
+
+namespace sandref::compare {
+
+// The thresholds of one layer. A value *fails* when |test - ref| > fail AND
+// |test - ref| > failrelative * |ref|; a layer fails when more than failpercent % of its values
+// fail, when one value differs by more than hardfail, when either image has a NaN or Inf in it,
+// or when a FLIP limit is exceeded. The warn* options are the same test for a warning, which is
+// reported but never changes the outcome. Defaults are idiff's.
+struct Thresholds {
+    double fail = 1e-6;
+    double failrelative = 0.0;
+    double failpercent = 0.0;
+    double hardfail = std::numeric_limits<double>::infinity();
+    double warn = 1e-6;
+    double warnrelative = 0.0;
+    double warnpercent = 0.0;
+    double hardwarn = std::numeric_limits<double>::infinity();
+    // hardfail and hardwarn are multiplied by max(1, |ref|): a limit on the relative error of
+    // large values (radiance, depth) and on the absolute error of small ones.
+    bool hardScalesWithReference = false;
+    // A value also passes when a test pixel within `shift` pixels (a square window) matches it.
+    int shift = 0;
+    std::optional<double> flipMean, flipMax;
+};
+
+// The per-value tolerance of two implementations or machines on the same frame: libm
+// differences in pow / exp2 / log2, amplified by lobe exponents up to 512 (docs/shading.md,
+// "Tolerances"). Shared by the golden-image test and the shading tests.
+inline constexpr double kPixelAbsTol = 1e-4;
+inline constexpr double kPixelRelTol = 2e-3;
+
+// The golden-image profile: a fresh render against reference_images/golden. At most 0.2 % of a
+// layer's values may fail, and no value may be off by more than half its magnitude.
+inline constexpr Thresholds kGoldenTolerance = [] {
+    Thresholds t;
+    t.fail = t.warn = kPixelAbsTol;
+    t.failrelative = t.warnrelative = kPixelRelTol;
+    t.failpercent = t.warnpercent = 0.2;
+    t.hardfail = t.hardwarn = 0.5;
+    t.hardScalesWithReference = true;
+    return t;
+}();
+
+// Thresholds given in part (a tolerance file's entry, the options given on a command line).
+struct ThresholdPatch {
+    std::optional<double> fail, failrelative, failpercent, hardfail;
+    std::optional<double> warn, warnrelative, warnpercent, hardwarn;
+    std::optional<bool> hardScalesWithReference;
+    std::optional<int> shift;
+    std::optional<double> flipMean, flipMax;
+    void applyTo(Thresholds& t) const;
+};
+
+// A tolerance file: {"default": {...}, "layers": {"<layer>": {...}}}, each entry with the keys
+// fail, failrelative, failpercent, hardfail, warn, warnrelative, warnpercent, hardwarn,
+// hardscale (bool), shift, flip-mean, flip-max.
+struct ToleranceFile {
+    ThresholdPatch defaults;
+    std::map<std::string, ThresholdPatch> layers;
+};
+// Throws InputError "<path>: <json path>: <problem>".
+[[nodiscard]] ToleranceFile readToleranceFile(const std::string& path);
+
+enum class FlipMode { Off, Auto, Ldr, Hdr };
+
+struct FlipSettings {
+    FlipMode mode = FlipMode::Auto; // Auto: LDR-FLIP when both files are display-encoded
+    float ppd = kDefaultPpd;
+    ToneMapper toneMapper = ToneMapper::Aces;
+    std::optional<float> exposureStart, exposureStop; // HDR-FLIP; both or neither
+    int exposures = 0;                                 // 0: max(2, ceil(stop - start))
+};
+
+struct CompareOptions {
+    // Layers to compare (names as layerOf() gives them); empty = every channel.
+    std::vector<std::string> layers;
+    // Test channel -> reference channel, for test images that name channels differently.
+    std::vector<std::pair<std::string, std::string>> channelMap;
+    Thresholds thresholds;                        // every layer's
+    std::map<std::string, ThresholdPatch> layerThresholds; // applied on top, per layer
+    FlipSettings flip;
+    bool keepMaps = false; // fill Report::errorMap / flipMap
+};
+
+// The layer a channel belongs to: the name up to its last dot ("diffuse.R" -> "diffuse");
+// R, G, B and A -> "beauty"; any other name without a dot is a layer of its own ("Z").
+[[nodiscard]] std::string layerOf(const std::string& channel);
+
+// "A=B,C=D" -> {{A,B},{C,D}}; a text without '=' is a JSON file {"A": "B", ...}. Throws
+// InputError naming the option (or file) and the problem.
+[[nodiscard]] std::vector<std::pair<std::string, std::string>> parseChannelMap(
+    const std::string& text);
+
+struct ValueAt {
+    int x = -1, y = -1;
+    std::string channel; // the reference's name
+    float ref = 0.0f, test = 0.0f;
+    double error = 0.0; // |test - ref|
+};
+
+enum class Status { Pass, Warn, Fail };
+[[nodiscard]] const char* statusName(Status s) noexcept;
+
+struct FlipStats {
+    bool hdr = false;
+    ExposureRange range; // HDR only
+    FlipPooled pooled;
+};
+
+struct LayerStats {
+    std::string name;
+    std::vector<std::string> channels;     // reference names
+    std::vector<std::string> testChannels; // the test file's names for them
+    std::size_t values = 0, failed = 0, warned = 0;
+    std::size_t nanRef = 0, infRef = 0, nanTest = 0, infTest = 0;
+    double meanAbs = 0.0, rmse = 0.0;
+    std::optional<double> psnr; // colour layers: on the tone-mapped 8-bit-range values
+    ValueAt max;
+    bool hardFailed = false, hardWarned = false;
+    std::optional<FlipStats> flip; // layers with R, G, B channels
+    Thresholds thresholds;
+    Status status = Status::Pass;
+    std::vector<std::string> reasons; // why it failed or warned, one line each
+    std::vector<std::string> notes;   // what was not computed, and why
+};
+
+struct Report {
+    std::string ref, test;
+    int width = 0, height = 0;
+    std::vector<LayerStats> layers;
+    LayerStats overall; // every compared value; status = the worst layer's
+    Status status = Status::Pass;
+    // With keepMaps: per pixel, the largest |test - ref| over the compared channels; the FLIP
+    // map of the first layer that has one ("beauty" when compared).
+    std::vector<float> errorMap, flipMap;
+    std::string flipMapLayer;
+    // Signed differences test - ref, per compared channel, pixel by pixel (with keepMaps).
+    std::vector<std::string> diffChannels;
+    std::vector<float> diff;
+};
+
+// Compares `test` with `ref`. Throws InputError (naming the file) on a size mismatch, a channel
+// that one image lacks, an unknown layer or an HDR-FLIP exposure range that cannot be derived.
+[[nodiscard]] Report compareImages(const Image& ref, const Image& test, const CompareOptions& opt);
+
+// Outputs (docs/compare.md, "Outputs"). Each writes `file` (a temporary of an OutputSet) and
+// names `display` in errors.
+// Heat map of Report::errorMap from 0 to `maxValue` (<= 0: the largest error) with a colour bar.
+void writeErrorHeatmap(const std::string& file, const std::string& display, const Report& r,
+                       double maxValue);
+// Heat map of Report::flipMap on [0, 1] with a colour bar.
+void writeFlipHeatmap(const std::string& file, const std::string& display, const Report& r);
+// EXR (FLOAT, ZIP) of the signed differences, channels named as in the reference.
+void writeDiffExr(const std::string& file, const std::string& display, const Report& r);
+// The JSON report (schema in docs/compare.md).
+[[nodiscard]] std::string reportJson(const Report& r);
+// The short table printed on stdout.
+[[nodiscard]] std::string reportTable(const Report& r);
+
+// The colour ramp of the heat maps at t in [0, 1], 8-bit sRGB.
+void heatColor(double t, unsigned char rgb[3]);
+
+} // namespace sandref::compare

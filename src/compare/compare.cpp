@@ -1,0 +1,482 @@
+#include "sandref/compare/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "sandref/core/error.h"
+#include "sandref/core/parallel.h"
+#include "sandref/core/srgb.h"
+
+namespace sandref::compare {
+
+const char* statusName(Status s) noexcept {
+    switch (s) {
+    case Status::Pass: return "PASS";
+    case Status::Warn: return "WARNING";
+    case Status::Fail: return "FAIL";
+    }
+    return "?";
+}
+
+std::string layerOf(const std::string& channel) {
+    const auto dot = channel.rfind('.');
+    if (dot != std::string::npos) {
+        return channel.substr(0, dot);
+    }
+    if (channel == "R" || channel == "G" || channel == "B" || channel == "A") {
+        return "beauty";
+    }
+    return channel;
+}
+
+namespace {
+
+std::string fmt(double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return b;
+}
+
+// One layer's channels: indices into the reference and the test image.
+struct LayerPlan {
+    std::string name;
+    std::vector<int> ref, test;
+};
+
+std::vector<LayerPlan> planLayers(const Image& ref, const Image& test, const CompareOptions& opt) {
+    // The test's channel names as the reference calls them.
+    std::vector<std::string> testNames = test.channels;
+    for (const auto& [from, to] : opt.channelMap) {
+        const int i = test.channelIndex(from);
+        if (i < 0) {
+            throw InputError(test.file + ": --map names channel '" + from +
+                             "', which the test image does not have");
+        }
+        testNames[static_cast<std::size_t>(i)] = to;
+    }
+    for (const std::string& l : opt.layers) {
+        const bool found = std::any_of(ref.channels.begin(), ref.channels.end(),
+                                       [&](const std::string& c) { return layerOf(c) == l; });
+        if (!found) {
+            std::string have;
+            std::vector<std::string> seen;
+            for (const std::string& c : ref.channels) {
+                if (std::find(seen.begin(), seen.end(), layerOf(c)) == seen.end()) {
+                    seen.push_back(layerOf(c));
+                    have += (have.empty() ? "" : ", ") + layerOf(c);
+                }
+            }
+            throw InputError(ref.file + ": has no layer '" + l + "' (its layers: " + have + ")");
+        }
+    }
+    std::vector<LayerPlan> plans;
+    for (std::size_t c = 0; c < ref.channels.size(); ++c) {
+        const std::string& name = ref.channels[c];
+        const std::string layer = layerOf(name);
+        if (!opt.layers.empty() &&
+            std::find(opt.layers.begin(), opt.layers.end(), layer) == opt.layers.end()) {
+            continue;
+        }
+        const auto t = std::find(testNames.begin(), testNames.end(), name);
+        if (t == testNames.end()) {
+            throw InputError(test.file + ": has no channel '" + name + "' (the reference " +
+                             ref.file + " has it; select layers with --layers or rename "
+                                        "channels with --map)");
+        }
+        auto it = std::find_if(plans.begin(), plans.end(),
+                               [&](const LayerPlan& p) { return p.name == layer; });
+        if (it == plans.end()) {
+            plans.push_back({layer, {}, {}});
+            it = plans.end() - 1;
+        }
+        it->ref.push_back(static_cast<int>(c));
+        it->test.push_back(static_cast<int>(t - testNames.begin()));
+    }
+    if (opt.layers.empty()) {
+        for (std::size_t i = 0; i < testNames.size(); ++i) {
+            if (ref.channelIndex(testNames[i]) < 0) {
+                throw InputError(test.file + ": has channel '" + test.channels[i] +
+                                 "', which the reference " + ref.file +
+                                 " does not have (select layers with --layers)");
+            }
+        }
+    }
+    return plans;
+}
+
+// Per-row sums of one layer, reduced row by row in order so that results do not depend on the
+// thread count.
+struct Acc {
+    double sumAbs = 0.0, sumSq = 0.0, sumSqLdr = 0.0;
+    std::size_t finite = 0, failed = 0, warned = 0;
+    std::size_t nanRef = 0, infRef = 0, nanTest = 0, infTest = 0;
+    bool hardFailed = false, hardWarned = false;
+    ValueAt max;
+    int maxChannel = -1;
+
+    void add(const Acc& o) {
+        sumAbs += o.sumAbs;
+        sumSq += o.sumSq;
+        sumSqLdr += o.sumSqLdr;
+        finite += o.finite;
+        failed += o.failed;
+        warned += o.warned;
+        nanRef += o.nanRef;
+        infRef += o.infRef;
+        nanTest += o.nanTest;
+        infTest += o.infTest;
+        hardFailed = hardFailed || o.hardFailed;
+        hardWarned = hardWarned || o.hardWarned;
+        if (o.maxChannel >= 0 && (maxChannel < 0 || o.max.error > max.error)) {
+            max = o.max;
+            maxChannel = o.maxChannel;
+        }
+    }
+};
+
+inline bool exceeds(double d, double absTol, double relTol, float ref) {
+    return d > absTol && d > relTol * static_cast<double>(std::fabs(ref));
+}
+
+// The display value used for PSNR: encoded files as they are, linear values clamped and
+// sRGB-encoded (the PNG tone map of `sandref render` without Compose).
+inline double ldrValue(float v, bool encoded) {
+    const float c = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f;
+    return encoded ? static_cast<double>(c) : static_cast<double>(srgbOetf(c));
+}
+
+bool isColorLayer(const Image& ref, const LayerPlan& plan, int rgb[3]) {
+    const std::string prefix = plan.name == "beauty" ? "" : plan.name + ".";
+    const char* names[3] = {"R", "G", "B"};
+    for (int k = 0; k < 3; ++k) {
+        rgb[k] = -1;
+        for (std::size_t i = 0; i < plan.ref.size(); ++i) {
+            if (ref.channels[static_cast<std::size_t>(plan.ref[i])] == prefix + names[k]) {
+                rgb[k] = static_cast<int>(i);
+            }
+        }
+        if (rgb[k] < 0) {
+            return false;
+        }
+    }
+    return true;
+}
+
+std::vector<float> rgbPlane(const Image& img, const LayerPlan& plan, const std::vector<int>& idx,
+                            const int rgb[3], bool decode) {
+    const std::size_t n = img.pixels(), nch = img.channels.size();
+    std::vector<float> out(3 * n);
+    for (std::size_t p = 0; p < n; ++p) {
+        for (int k = 0; k < 3; ++k) {
+            float v = img.values[p * nch + static_cast<std::size_t>(idx[static_cast<std::size_t>(rgb[k])])];
+            if (!std::isfinite(v)) {
+                v = 0.0f; // NaN/Inf fail the layer anyway; FLIP shows the rest of the image
+            }
+            out[3 * p + static_cast<std::size_t>(k)] = decode ? srgbEotf(v) : v;
+        }
+    }
+    (void)plan;
+    return out;
+}
+
+void computeFlip(const Image& ref, const Image& test, const LayerPlan& plan, const int rgb[3],
+                 const CompareOptions& opt, LayerStats& ls, std::vector<float>* map) {
+    const FlipSettings& fs = opt.flip;
+    const bool hdr = fs.mode == FlipMode::Hdr ||
+                     (fs.mode == FlipMode::Auto && !(ref.encoded && test.encoded));
+    const std::vector<float> r = rgbPlane(ref, plan, plan.ref, rgb, ref.encoded);
+    const std::vector<float> t = rgbPlane(test, plan, plan.test, rgb, test.encoded);
+    FlipStats st;
+    st.hdr = hdr;
+    std::vector<float> m;
+    if (hdr) {
+        ExposureRange range;
+        if (fs.exposureStart && fs.exposureStop) {
+            range.start = *fs.exposureStart;
+            range.stop = *fs.exposureStop;
+        } else {
+            const auto a = autoExposureRange(r.data(), ref.pixels(), fs.toneMapper);
+            if (!a) {
+                const std::string why = "HDR-FLIP needs an exposure range: the reference's median "
+                                        "or largest luminance is 0 (a black background); give "
+                                        "--flip-exposure START:STOP";
+                if (ls.thresholds.flipMean || ls.thresholds.flipMax) {
+                    throw InputError(ref.file + ": layer '" + plan.name + "': " + why);
+                }
+                ls.notes.push_back("FLIP not computed: " + why);
+                return;
+            }
+            range = *a;
+        }
+        range.count = fs.exposures > 0
+                          ? fs.exposures
+                          : static_cast<int>(std::max(2.0f, std::ceil(range.stop - range.start)));
+        st.range = range;
+        m = hdrFlip(r.data(), t.data(), ref.width, ref.height, fs.ppd, range, fs.toneMapper);
+    } else {
+        m = ldrFlip(r.data(), t.data(), ref.width, ref.height, fs.ppd);
+    }
+    st.pooled = poolFlip(m);
+    ls.flip = st;
+    if (map) {
+        *map = std::move(m);
+    }
+}
+
+void decide(LayerStats& ls) {
+    const Thresholds& th = ls.thresholds;
+    auto pct = [&](std::size_t k) {
+        return ls.values == 0 ? 0.0 : 100.0 * static_cast<double>(k) / static_cast<double>(ls.values);
+    };
+    const std::size_t bad = ls.nanRef + ls.infRef + ls.nanTest + ls.infTest;
+    if (bad > 0) {
+        ls.reasons.push_back(std::to_string(ls.nanTest) + " NaN and " + std::to_string(ls.infTest) +
+                             " Inf values in the test, " + std::to_string(ls.nanRef) + " and " +
+                             std::to_string(ls.infRef) + " in the reference");
+    }
+    // Compared as counts (100 * failed > failpercent * values) so that a boundary given in
+    // whole percent is exact.
+    if (100.0 * static_cast<double>(ls.failed) > th.failpercent * static_cast<double>(ls.values)) {
+        ls.reasons.push_back(std::to_string(ls.failed) + " of " + std::to_string(ls.values) +
+                             " values (" + fmt(pct(ls.failed)) + " %) fail, more than --failpercent " +
+                             fmt(th.failpercent));
+    }
+    if (ls.hardFailed) {
+        ls.reasons.push_back("a value differs by more than --hardfail " + fmt(th.hardfail) +
+                             (th.hardScalesWithReference ? " * max(1, |ref|)" : ""));
+    }
+    if (ls.flip && th.flipMean && ls.flip->pooled.mean > *th.flipMean) {
+        ls.reasons.push_back("FLIP mean " + fmt(ls.flip->pooled.mean) + " exceeds --flip-mean " +
+                             fmt(*th.flipMean));
+    }
+    if (ls.flip && th.flipMax && static_cast<double>(ls.flip->pooled.max) > *th.flipMax) {
+        ls.reasons.push_back("FLIP max " + fmt(static_cast<double>(ls.flip->pooled.max)) +
+                             " exceeds --flip-max " + fmt(*th.flipMax));
+    }
+    if (!ls.reasons.empty()) {
+        ls.status = Status::Fail;
+        return;
+    }
+    if (100.0 * static_cast<double>(ls.warned) > th.warnpercent * static_cast<double>(ls.values)) {
+        ls.reasons.push_back(std::to_string(ls.warned) + " of " + std::to_string(ls.values) +
+                             " values (" + fmt(pct(ls.warned)) + " %) exceed --warn, more than " +
+                             "--warnpercent " + fmt(th.warnpercent));
+    }
+    if (ls.hardWarned) {
+        ls.reasons.push_back("a value differs by more than --hardwarn " + fmt(th.hardwarn));
+    }
+    ls.status = ls.reasons.empty() ? Status::Pass : Status::Warn;
+}
+
+void finish(LayerStats& ls, const Acc& a, const std::vector<std::string>& names) {
+    ls.failed = a.failed;
+    ls.warned = a.warned;
+    ls.nanRef = a.nanRef;
+    ls.infRef = a.infRef;
+    ls.nanTest = a.nanTest;
+    ls.infTest = a.infTest;
+    ls.hardFailed = a.hardFailed;
+    ls.hardWarned = a.hardWarned;
+    if (a.finite > 0) {
+        ls.meanAbs = a.sumAbs / static_cast<double>(a.finite);
+        ls.rmse = std::sqrt(a.sumSq / static_cast<double>(a.finite));
+    }
+    ls.max = a.max;
+    if (a.maxChannel >= 0) {
+        ls.max.channel = names[static_cast<std::size_t>(a.maxChannel)];
+    }
+}
+
+} // namespace
+
+void ThresholdPatch::applyTo(Thresholds& t) const {
+    auto set = [](auto& dst, const auto& src) {
+        if (src) {
+            dst = *src;
+        }
+    };
+    set(t.fail, fail);
+    set(t.failrelative, failrelative);
+    set(t.failpercent, failpercent);
+    set(t.hardfail, hardfail);
+    set(t.warn, warn);
+    set(t.warnrelative, warnrelative);
+    set(t.warnpercent, warnpercent);
+    set(t.hardwarn, hardwarn);
+    set(t.hardScalesWithReference, hardScalesWithReference);
+    set(t.shift, shift);
+    if (flipMean) {
+        t.flipMean = flipMean;
+    }
+    if (flipMax) {
+        t.flipMax = flipMax;
+    }
+}
+
+Report compareImages(const Image& ref, const Image& test, const CompareOptions& opt) {
+    if (ref.width != test.width || ref.height != test.height) {
+        throw InputError(test.file + ": is " + std::to_string(test.width) + "x" +
+                         std::to_string(test.height) + " but the reference " + ref.file + " is " +
+                         std::to_string(ref.width) + "x" + std::to_string(ref.height));
+    }
+    const std::vector<LayerPlan> plans = planLayers(ref, test, opt);
+    Report rep;
+    rep.ref = ref.file;
+    rep.test = test.file;
+    rep.width = ref.width;
+    rep.height = ref.height;
+    const int W = ref.width, H = ref.height;
+    const std::size_t n = ref.pixels(), rch = ref.channels.size(), tch = test.channels.size();
+    if (opt.keepMaps) {
+        rep.errorMap.assign(n, 0.0f);
+    }
+    Acc all;
+    std::vector<std::string> allNames;
+    for (const LayerPlan& plan : plans) {
+        LayerStats ls;
+        ls.name = plan.name;
+        ls.thresholds = opt.thresholds;
+        if (const auto it = opt.layerThresholds.find(plan.name); it != opt.layerThresholds.end()) {
+            it->second.applyTo(ls.thresholds);
+        }
+        const Thresholds th = ls.thresholds;
+        for (std::size_t k = 0; k < plan.ref.size(); ++k) {
+            ls.channels.push_back(ref.channels[static_cast<std::size_t>(plan.ref[k])]);
+            ls.testChannels.push_back(test.channels[static_cast<std::size_t>(plan.test[k])]);
+        }
+        const std::size_t nc = plan.ref.size();
+        ls.values = n * nc;
+        int rgb[3];
+        const bool color = isColorLayer(ref, plan, rgb);
+        std::vector<Acc> rows(static_cast<std::size_t>(H));
+        parallelFor(0, H, [&](int y) {
+            Acc& a = rows[static_cast<std::size_t>(y)];
+            for (int x = 0; x < W; ++x) {
+                const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
+                                      static_cast<std::size_t>(x);
+                for (std::size_t k = 0; k < nc; ++k) {
+                    const auto ci = static_cast<std::size_t>(plan.ref[k]);
+                    const auto ti = static_cast<std::size_t>(plan.test[k]);
+                    const float r = ref.values[p * rch + ci], v = test.values[p * tch + ti];
+                    const bool rf = std::isfinite(r), vf = std::isfinite(v);
+                    a.nanRef += std::isnan(r) ? 1u : 0u;
+                    a.infRef += std::isinf(r) ? 1u : 0u;
+                    a.nanTest += std::isnan(v) ? 1u : 0u;
+                    a.infTest += std::isinf(v) ? 1u : 0u;
+                    if (!rf || !vf) {
+                        ++a.failed;
+                        ++a.warned;
+                        if (opt.keepMaps) {
+                            rep.errorMap[p] = std::numeric_limits<float>::infinity();
+                        }
+                        continue;
+                    }
+                    const double d0 = static_cast<double>(std::fabs(v - r));
+                    a.sumAbs += d0;
+                    a.sumSq += d0 * d0;
+                    if (color) {
+                        const double e = ldrValue(v, test.encoded) - ldrValue(r, ref.encoded);
+                        a.sumSqLdr += e * e;
+                    }
+                    ++a.finite;
+                    if (a.maxChannel < 0 || d0 > a.max.error) {
+                        a.max = {x, y, "", r, v, d0};
+                        a.maxChannel = static_cast<int>(k);
+                    }
+                    if (opt.keepMaps) {
+                        rep.errorMap[p] = std::max(rep.errorMap[p], static_cast<float>(d0));
+                    }
+                    // With a shift radius, the best-matching test value in the window around the
+                    // pixel stands for it (the window includes the pixel itself).
+                    double d = d0;
+                    if (th.shift > 0 && exceeds(d, std::min(th.fail, th.warn),
+                                                std::min(th.failrelative, th.warnrelative), r)) {
+                        for (int dy = -th.shift; dy <= th.shift; ++dy) {
+                            for (int dx = -th.shift; dx <= th.shift; ++dx) {
+                                const int xx = x + dx, yy = y + dy;
+                                if (xx < 0 || yy < 0 || xx >= W || yy >= H) {
+                                    continue;
+                                }
+                                const std::size_t q = static_cast<std::size_t>(yy) *
+                                                          static_cast<std::size_t>(W) +
+                                                      static_cast<std::size_t>(xx);
+                                const float vq = test.values[q * tch + ti];
+                                if (std::isfinite(vq)) {
+                                    d = std::min(d, static_cast<double>(std::fabs(vq - r)));
+                                }
+                            }
+                        }
+                    }
+                    const double scale =
+                        th.hardScalesWithReference ? std::max(1.0, static_cast<double>(std::fabs(r))) : 1.0;
+                    a.failed += exceeds(d, th.fail, th.failrelative, r) ? 1u : 0u;
+                    a.warned += exceeds(d, th.warn, th.warnrelative, r) ? 1u : 0u;
+                    a.hardFailed = a.hardFailed || d > th.hardfail * scale;
+                    a.hardWarned = a.hardWarned || d > th.hardwarn * scale;
+                }
+            }
+        });
+        Acc la;
+        for (const Acc& a : rows) {
+            la.add(a);
+        }
+        finish(ls, la, ls.channels);
+        if (color && la.finite > 0) {
+            const double mse = la.sumSqLdr / static_cast<double>(la.finite);
+            ls.psnr = mse > 0.0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
+        }
+        if (color && opt.flip.mode != FlipMode::Off) {
+            std::vector<float> fm;
+            const bool want = opt.keepMaps && (rep.flipMap.empty() || plan.name == "beauty");
+            computeFlip(ref, test, plan, rgb, opt, ls, want ? &fm : nullptr);
+            if (want && !fm.empty()) {
+                rep.flipMap = std::move(fm);
+                rep.flipMapLayer = plan.name;
+            }
+        }
+        decide(ls);
+        // The overall maximum names its channel; keep the channel's index in allNames.
+        if (la.maxChannel >= 0) {
+            la.maxChannel += static_cast<int>(allNames.size());
+        }
+        allNames.insert(allNames.end(), ls.channels.begin(), ls.channels.end());
+        all.add(la);
+        rep.overall.values += ls.values;
+        if (ls.status == Status::Fail || (ls.status == Status::Warn && rep.status == Status::Pass)) {
+            rep.status = ls.status;
+        }
+        rep.layers.push_back(std::move(ls));
+    }
+    rep.overall.name = "overall";
+    rep.overall.channels = allNames;
+    finish(rep.overall, all, allNames);
+    rep.overall.status = rep.status;
+    rep.overall.thresholds = opt.thresholds;
+    for (const LayerStats& ls : rep.layers) {
+        for (const std::string& why : ls.reasons) {
+            rep.overall.reasons.push_back(ls.name + ": " + why);
+        }
+    }
+    if (opt.keepMaps) {
+        for (const LayerStats& ls : rep.layers) {
+            rep.diffChannels.insert(rep.diffChannels.end(), ls.channels.begin(), ls.channels.end());
+        }
+        const std::size_t dc = rep.diffChannels.size();
+        rep.diff.assign(n * dc, 0.0f);
+        std::vector<std::pair<std::size_t, std::size_t>> idx; // (ref, test) channel per output
+        for (const LayerPlan& plan : plans) {
+            for (std::size_t k = 0; k < plan.ref.size(); ++k) {
+                idx.emplace_back(static_cast<std::size_t>(plan.ref[k]), static_cast<std::size_t>(plan.test[k]));
+            }
+        }
+        parallelFor(std::size_t(0), n, [&](std::size_t p) {
+            for (std::size_t c = 0; c < dc; ++c) {
+                rep.diff[p * dc + c] = test.values[p * tch + idx[c].second] - ref.values[p * rch + idx[c].first];
+            }
+        });
+    }
+    return rep;
+}
+
+} // namespace sandref::compare

@@ -1,0 +1,526 @@
+// FLIP from the published description (docs/compare.md, "How FLIP is computed"). Arithmetic is
+// float, as in the reference implementation, so that means agree to about six decimals; every
+// output pixel depends only on its inputs, never on the thread count.
+#include "sandref/compare/flip.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "sandref/core/parallel.h"
+#include "sandref/core/srgb.h"
+
+namespace sandref::compare {
+
+namespace {
+
+constexpr float kPi = std::numbers::pi_v<float>;
+
+// Exponent of the colour distance, the remap's knee (fraction of cmax) and its value there.
+constexpr float kQc = 0.7f, kPc = 0.4f, kPt = 0.95f;
+// Feature detector: Gaussian width in degrees, exponent of the feature difference.
+constexpr float kFeatureWidthDeg = 0.082f, kQf = 0.5f;
+
+// Contrast sensitivity: each channel's filter is a sum of Gaussians a * sqrt(pi/b) *
+// exp(-pi^2 x^2 / b), x in degrees. Yy and Cx have one, Cz two.
+struct Csf {
+    float a1, b1, a2, b2;
+};
+constexpr Csf kCsfY{1.0f, 0.0047f, 0.0f, 1.0f};
+constexpr Csf kCsfCx{1.0f, 0.0053f, 0.0f, 1.0f};
+constexpr Csf kCsfCz{34.1f, 0.04f, 13.5f, 0.025f};
+constexpr float kCsfMaxB = 0.04f; // the widest Gaussian sets the filter radius
+
+using Mat3 = std::array<std::array<double, 3>, 3>;
+
+// Linear Rec.709 RGB -> XYZ, derived from the primaries and the D65 white point at
+// (0.31271, 0.32902), the white of the published constants (Xn = 0.950428545, Zn = 1.088900371).
+Mat3 rgbToXyzMatrix() {
+    const double xy[3][2] = {{0.64, 0.33}, {0.30, 0.60}, {0.15, 0.06}};
+    const double wx = 0.31271, wy = 0.32902;
+    const double W[3] = {wx / wy, 1.0, (1.0 - wx - wy) / wy};
+    Mat3 P{}; // columns: the primaries' XYZ at Y = 1
+    for (int c = 0; c < 3; ++c) {
+        P[0][c] = xy[c][0] / xy[c][1];
+        P[1][c] = 1.0;
+        P[2][c] = (1.0 - xy[c][0] - xy[c][1]) / xy[c][1];
+    }
+    // Scale each column so that RGB (1, 1, 1) maps onto the white: solve P s = W (Cramer).
+    auto det = [](const Mat3& m) {
+        return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+               m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+               m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    };
+    const double d = det(P);
+    Mat3 M{};
+    for (int c = 0; c < 3; ++c) {
+        Mat3 Q = P;
+        for (int r = 0; r < 3; ++r) {
+            Q[r][c] = W[r];
+        }
+        const double s = det(Q) / d;
+        for (int r = 0; r < 3; ++r) {
+            M[r][c] = P[r][c] * s;
+        }
+    }
+    return M;
+}
+
+Mat3 inverse(const Mat3& m) {
+    const double d = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                     m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                     m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    Mat3 r{};
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            // cofactor of (j, i) over the determinant
+            const int r0 = (j + 1) % 3, r1 = (j + 2) % 3, c0 = (i + 1) % 3, c1 = (i + 2) % 3;
+            r[i][j] = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / d;
+        }
+    }
+    return r;
+}
+
+struct Color {
+    float m[3][3];  // RGB -> XYZ
+    float mi[3][3]; // XYZ -> RGB
+    float white[3]; // XYZ of RGB white (Yn = 1)
+};
+
+const Color& color() {
+    static const Color c = [] {
+        Color k{};
+        const Mat3 M = rgbToXyzMatrix(), Mi = inverse(M);
+        for (int r = 0; r < 3; ++r) {
+            double sum = 0.0;
+            for (int j = 0; j < 3; ++j) {
+                k.m[r][j] = static_cast<float>(M[r][j]);
+                k.mi[r][j] = static_cast<float>(Mi[r][j]);
+                sum += M[r][j];
+            }
+            k.white[r] = static_cast<float>(sum);
+        }
+        return k;
+    }();
+    return c;
+}
+
+inline void mul(const float m[3][3], const float v[3], float out[3]) {
+    for (int r = 0; r < 3; ++r) {
+        out[r] = m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2];
+    }
+}
+
+inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+
+// Linear RGB -> YyCxCz, the linearised CIELAB (no cube root).
+inline void rgbToYcc(const float rgb[3], float out[3]) {
+    const Color& k = color();
+    float xyz[3];
+    mul(k.m, rgb, xyz);
+    const float x = xyz[0] / k.white[0], y = xyz[1] / k.white[1], z = xyz[2] / k.white[2];
+    out[0] = 116.0f * y - 16.0f;
+    out[1] = 500.0f * (x - y);
+    out[2] = 200.0f * (y - z);
+}
+
+inline void yccToRgb(const float ycc[3], float out[3]) {
+    const Color& k = color();
+    const float y = (ycc[0] + 16.0f) / 116.0f;
+    const float xyz[3] = {(y + ycc[1] / 500.0f) * k.white[0], y * k.white[1],
+                          (y - ycc[2] / 200.0f) * k.white[2]};
+    mul(k.mi, xyz, out);
+}
+
+inline float labF(float t) {
+    constexpr float d = 6.0f / 29.0f;
+    return t > d * d * d ? std::cbrt(t) : t / (3.0f * d * d) + 4.0f / 29.0f;
+}
+
+// Linear RGB -> CIELAB with the Hunt adjustment (a*, b* scaled by 0.01 L*).
+inline void rgbToLabHunt(const float rgb[3], float out[3]) {
+    const Color& k = color();
+    float xyz[3];
+    mul(k.m, rgb, xyz);
+    const float fx = labF(xyz[0] / k.white[0]), fy = labF(xyz[1] / k.white[1]),
+                fz = labF(xyz[2] / k.white[2]);
+    const float L = 116.0f * fy - 16.0f;
+    out[0] = L;
+    out[1] = 0.01f * L * (500.0f * (fx - fy));
+    out[2] = 0.01f * L * (200.0f * (fy - fz));
+}
+
+inline float hyab(const float a[3], const float b[3]) {
+    const float da = a[1] - b[1], db = a[2] - b[2];
+    return std::fabs(a[0] - b[0]) + std::sqrt(da * da + db * db);
+}
+
+// The largest colour distance: Hunt-adjusted pure green against pure blue.
+float maxColorDistance() {
+    static const float cmax = [] {
+        const float g[3] = {0.0f, 1.0f, 0.0f}, b[3] = {0.0f, 0.0f, 1.0f};
+        float lg[3], lb[3];
+        rgbToLabHunt(g, lg);
+        rgbToLabHunt(b, lb);
+        return std::pow(hyab(lg, lb), kQc);
+    }();
+    return cmax;
+}
+
+// HyAB^qc remapped onto [0, 1]: linear to pt at pc * cmax, then linear to 1 at cmax.
+inline float remapColor(float d) {
+    const float cmax = maxColorDistance(), knee = kPc * cmax;
+    if (d < knee) {
+        return d * (kPt / knee);
+    }
+    return kPt + ((d - knee) / (cmax - knee)) * (1.0f - kPt);
+}
+
+inline float colorErrorOfFiltered(const float yccRef[3], const float yccTest[3]) {
+    float r[3], t[3], lr[3], lt[3];
+    yccToRgb(yccRef, r);
+    yccToRgb(yccTest, t);
+    for (int c = 0; c < 3; ++c) {
+        r[c] = clamp01(r[c]);
+        t[c] = clamp01(t[c]);
+    }
+    rgbToLabHunt(r, lr);
+    rgbToLabHunt(t, lt);
+    return remapColor(std::pow(hyab(lr, lt), kQc));
+}
+
+// A 1D kernel of 2 * radius + 1 taps.
+using Kernel = std::vector<float>;
+
+// Separable CSF factors: the 2D filter sum_i a_i sqrt(pi/b_i) exp(-pi^2 r^2 / b_i) is the sum
+// over i of g_i(x) g_i(y) with g_i = sqrt(a_i sqrt(pi/b_i)) exp(-pi^2 x^2 / b_i). The factors are
+// scaled together so that the 2D filter sums to 1: by 1 / sqrt(sum_i (sum g_i)^2).
+void csfKernels(const Csf& c, float ppd, int radius, Kernel& k1, Kernel& k2) {
+    const int n = 2 * radius + 1;
+    k1.assign(static_cast<std::size_t>(n), 0.0f);
+    k2.assign(static_cast<std::size_t>(n), 0.0f);
+    double s1 = 0.0, s2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const float x = static_cast<float>(i - radius) / ppd;
+        const float x2 = x * x;
+        const float g1 = std::sqrt(c.a1 * std::sqrt(kPi / c.b1)) * std::exp(-kPi * kPi * x2 / c.b1);
+        const float g2 = c.a2 == 0.0f ? 0.0f
+                                      : std::sqrt(c.a2 * std::sqrt(kPi / c.b2)) *
+                                            std::exp(-kPi * kPi * x2 / c.b2);
+        k1[static_cast<std::size_t>(i)] = g1;
+        k2[static_cast<std::size_t>(i)] = g2;
+        s1 += static_cast<double>(g1);
+        s2 += static_cast<double>(g2);
+    }
+    const auto norm = static_cast<float>(1.0 / std::sqrt(s1 * s1 + s2 * s2));
+    for (int i = 0; i < n; ++i) {
+        k1[static_cast<std::size_t>(i)] *= norm;
+        k2[static_cast<std::size_t>(i)] *= norm;
+    }
+}
+
+// Feature kernels: Gaussian G (unit sum), its first derivative -x G and second derivative
+// (x^2/s^2 - 1) G, each derivative's positive weights scaled to sum to 1 and negative ones to -1.
+void featureKernels(float sigma, int radius, Kernel& g, Kernel& dg, Kernel& ddg) {
+    const std::size_t n = static_cast<std::size_t>(2 * radius + 1);
+    g.assign(n, 0.0f);
+    dg.assign(n, 0.0f);
+    ddg.assign(n, 0.0f);
+    double gs = 0.0, dpos = 0.0, dneg = 0.0, ddpos = 0.0, ddneg = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const float x = static_cast<float>(static_cast<int>(i) - radius);
+        const float gv = std::exp(-(x * x) / (2.0f * sigma * sigma));
+        g[i] = gv;
+        dg[i] = -x * gv;
+        ddg[i] = (x * x / (sigma * sigma) - 1.0f) * gv;
+        gs += static_cast<double>(gv);
+        (dg[i] > 0.0f ? dpos : dneg) += std::fabs(static_cast<double>(dg[i]));
+        (ddg[i] > 0.0f ? ddpos : ddneg) += std::fabs(static_cast<double>(ddg[i]));
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        g[i] = static_cast<float>(static_cast<double>(g[i]) / gs);
+        dg[i] = static_cast<float>(static_cast<double>(dg[i]) / (dg[i] > 0.0f ? dpos : dneg));
+        ddg[i] = static_cast<float>(static_cast<double>(ddg[i]) / (ddg[i] > 0.0f ? ddpos : ddneg));
+    }
+}
+
+inline int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// Filters `planes` (count planes of w*h) along x with kernel set `ks` (one kernel per output
+// plane, reading plane src[i]), clamp-to-edge; rows in parallel.
+struct Pass {
+    const float* src;
+    const Kernel* k;
+    float* dst;
+};
+
+void filterRows(const std::vector<Pass>& passes, int w, int h) {
+    parallelFor(0, h, [&](int y) {
+        const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+        for (const Pass& p : passes) {
+            const int r = static_cast<int>(p.k->size() / 2);
+            for (int x = 0; x < w; ++x) {
+                float s = 0.0f;
+                for (int i = -r; i <= r; ++i) {
+                    const int xx = clampi(x + i, 0, w - 1);
+                    s += (*p.k)[static_cast<std::size_t>(i + r)] * p.src[row + static_cast<std::size_t>(xx)];
+                }
+                p.dst[row + static_cast<std::size_t>(x)] = s;
+            }
+        }
+    });
+}
+
+void filterCols(const std::vector<Pass>& passes, int w, int h) {
+    parallelFor(0, h, [&](int y) {
+        for (const Pass& p : passes) {
+            const int r = static_cast<int>(p.k->size() / 2);
+            for (int x = 0; x < w; ++x) {
+                float s = 0.0f;
+                for (int i = -r; i <= r; ++i) {
+                    const int yy = clampi(y + i, 0, h - 1);
+                    s += (*p.k)[static_cast<std::size_t>(i + r)] *
+                         p.src[static_cast<std::size_t>(yy) * static_cast<std::size_t>(w) +
+                               static_cast<std::size_t>(x)];
+                }
+                p.dst[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                      static_cast<std::size_t>(x)] = s;
+            }
+        }
+    });
+}
+
+using Plane = std::vector<float>;
+
+// One image's planes after the colour and feature filters.
+struct Filtered {
+    Plane y, cx, cz;          // CSF-filtered YyCxCz
+    Plane edge, point;        // feature magnitudes
+};
+
+Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput) {
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    Plane Y(n), Cx(n), Cz(n);
+    parallelFor(std::size_t(0), n, [&](std::size_t p) {
+        float c[3] = {rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]};
+        if (clampInput) {
+            for (float& v : c) {
+                v = clamp01(v);
+            }
+        }
+        float ycc[3];
+        rgbToYcc(c, ycc);
+        Y[p] = ycc[0];
+        Cx[p] = ycc[1];
+        Cz[p] = ycc[2];
+    });
+
+    const int radius = static_cast<int>(std::ceil(3.0f * std::sqrt(kCsfMaxB / (2.0f * kPi * kPi)) * ppd));
+    Kernel kY, kY2, kCx, kCx2, kCz1, kCz2;
+    csfKernels(kCsfY, ppd, radius, kY, kY2);
+    csfKernels(kCsfCx, ppd, radius, kCx, kCx2);
+    csfKernels(kCsfCz, ppd, radius, kCz1, kCz2);
+
+    Filtered f;
+    f.y.resize(n);
+    f.cx.resize(n);
+    f.cz.resize(n);
+    Plane tY(n), tCx(n), tCz1(n), tCz2(n), cz2(n);
+    filterRows({{Y.data(), &kY, tY.data()}, {Cx.data(), &kCx, tCx.data()},
+                {Cz.data(), &kCz1, tCz1.data()}, {Cz.data(), &kCz2, tCz2.data()}}, w, h);
+    filterCols({{tY.data(), &kY, f.y.data()}, {tCx.data(), &kCx, f.cx.data()},
+                {tCz1.data(), &kCz1, f.cz.data()}, {tCz2.data(), &kCz2, cz2.data()}}, w, h);
+    for (std::size_t p = 0; p < n; ++p) {
+        f.cz[p] += cz2[p];
+    }
+
+    // Features on the unfiltered achromatic channel, normalised to [0, 1]: (Yy + 16) / 116.
+    Plane gray(n);
+    for (std::size_t p = 0; p < n; ++p) {
+        gray[p] = (Y[p] + 16.0f) / 116.0f;
+    }
+    const float sigma = 0.5f * kFeatureWidthDeg * ppd;
+    const int fr = static_cast<int>(std::ceil(3.0f * sigma));
+    Kernel g, dg, ddg;
+    featureKernels(sigma, fr, g, dg, ddg);
+    Plane rg(n), rd(n), rdd(n), ex(n), ey(n), px(n), py(n);
+    filterRows({{gray.data(), &g, rg.data()}, {gray.data(), &dg, rd.data()},
+                {gray.data(), &ddg, rdd.data()}}, w, h);
+    filterCols({{rd.data(), &g, ex.data()}, {rg.data(), &dg, ey.data()},
+                {rdd.data(), &g, px.data()}, {rg.data(), &ddg, py.data()}}, w, h);
+    f.edge.resize(n);
+    f.point.resize(n);
+    for (std::size_t p = 0; p < n; ++p) {
+        f.edge[p] = std::sqrt(ex[p] * ex[p] + ey[p] * ey[p]);
+        f.point[p] = std::sqrt(px[p] * px[p] + py[p] * py[p]);
+    }
+    return f;
+}
+
+std::vector<float> flipOfLinear(const float* refRgb, const float* testRgb, int w, int h,
+                                float ppd) {
+    const Filtered r = filterImage(refRgb, w, h, ppd, true);
+    const Filtered t = filterImage(testRgb, w, h, ppd, true);
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    std::vector<float> out(n);
+    const float invSqrt2 = 1.0f / std::sqrt(2.0f);
+    parallelFor(std::size_t(0), n, [&](std::size_t p) {
+        const float a[3] = {r.y[p], r.cx[p], r.cz[p]}, b[3] = {t.y[p], t.cx[p], t.cz[p]};
+        const float dc = colorErrorOfFiltered(a, b);
+        const float de = std::fabs(r.edge[p] - t.edge[p]), dp = std::fabs(r.point[p] - t.point[p]);
+        const float df = std::pow(invSqrt2 * std::max(de, dp), kQf);
+        out[p] = std::pow(dc, 1.0f - df);
+    });
+    return out;
+}
+
+// Tone curves as rationals (c0 x^2 + c1 x + c2) / (c3 x^2 + c4 x + c5). ACES: Narkowicz's fit
+// x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14) applied to 0.6 x, cancelling the fit's own
+// pre-exposure. Reinhard: x / (1 + x), applied to luminance.
+constexpr float kAces[6] = {0.6f * 0.6f * 2.51f, 0.6f * 0.03f, 0.0f,
+                            0.6f * 0.6f * 2.43f, 0.6f * 0.59f, 0.14f};
+constexpr float kReinhard[6] = {0.0f, 1.0f, 0.0f, 0.0f, 1.0f, 1.0f};
+
+inline float luminance(const float* rgb) {
+    return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2];
+}
+
+void toneMap(const float* in, float* out, std::size_t pixels, float exposure, ToneMapper tm) {
+    const float m = std::exp2(exposure);
+    parallelFor(std::size_t(0), pixels, [&](std::size_t p) {
+        float c[3] = {in[3 * p] * m, in[3 * p + 1] * m, in[3 * p + 2] * m};
+        if (tm == ToneMapper::Reinhard) {
+            const float s = 1.0f / (1.0f + luminance(c));
+            for (float& v : c) {
+                v *= s;
+            }
+        } else {
+            const float* k = kAces;
+            for (float& v : c) {
+                v = (v * v * k[0] + v * k[1] + k[2]) / (v * v * k[3] + v * k[4] + k[5]);
+            }
+        }
+        for (int i = 0; i < 3; ++i) {
+            out[3 * p + static_cast<std::size_t>(i)] = clamp01(c[i]);
+        }
+    });
+}
+
+} // namespace
+
+std::vector<float> ldrFlip(const float* refRgb, const float* testRgb, int width, int height,
+                           float ppd) {
+    return flipOfLinear(refRgb, testRgb, width, height, ppd);
+}
+
+std::optional<ExposureRange> autoExposureRange(const float* refRgb, std::size_t pixels,
+                                               ToneMapper tm) {
+    // x where the tone curve reaches 0.85: the larger root of
+    // (c0 - t c3) x^2 + (c1 - t c4) x + (c2 - t c5) = 0.
+    const float* k = tm == ToneMapper::Aces ? kAces : kReinhard;
+    const float t = 0.85f;
+    const float a = k[0] - t * k[3], b = k[1] - t * k[4], c = k[2] - t * k[5];
+    float xMax = 0.0f;
+    if (a == 0.0f) {
+        xMax = -c / b;
+    } else {
+        const float h = -0.5f * (b / a);
+        xMax = h + std::sqrt(h * h - c / a);
+    }
+    std::vector<float> lum(pixels);
+    float yMax = -std::numeric_limits<float>::infinity();
+    for (std::size_t p = 0; p < pixels; ++p) {
+        lum[p] = luminance(refRgb + 3 * p);
+        yMax = std::max(yMax, lum[p]);
+    }
+    if (pixels == 0) {
+        return std::nullopt;
+    }
+    // The upper median, zeros included.
+    const auto mid = lum.begin() + static_cast<std::ptrdiff_t>(pixels / 2);
+    std::nth_element(lum.begin(), mid, lum.end());
+    const float yMedian = *mid;
+    ExposureRange r;
+    r.start = std::log2(xMax / yMax);
+    r.stop = std::log2(xMax / yMedian);
+    if (!(yMax > 0.0f) || !(yMedian > 0.0f) || !std::isfinite(r.start) || !std::isfinite(r.stop)) {
+        return std::nullopt;
+    }
+    r.count = static_cast<int>(std::max(2.0f, std::ceil(r.stop - r.start)));
+    return r;
+}
+
+std::vector<float> hdrFlip(const float* refRgb, const float* testRgb, int width, int height,
+                           float ppd, const ExposureRange& range, ToneMapper tm,
+                           std::vector<float>* exposureIndex) {
+    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    std::vector<float> best(n, 0.0f), r(3 * n), t(3 * n);
+    if (exposureIndex) {
+        exposureIndex->assign(n, 0.0f);
+    }
+    const int count = std::max(2, range.count);
+    const float step = (range.stop - range.start) / static_cast<float>(count - 1);
+    for (int i = 0; i < count; ++i) {
+        const float c = range.start + static_cast<float>(i) * step;
+        toneMap(refRgb, r.data(), n, c, tm);
+        toneMap(testRgb, t.data(), n, c, tm);
+        const std::vector<float> e = flipOfLinear(r.data(), t.data(), width, height, ppd);
+        const float idx = static_cast<float>(i) / static_cast<float>(count - 1);
+        for (std::size_t p = 0; p < n; ++p) {
+            if (e[p] > best[p]) {
+                best[p] = e[p];
+                if (exposureIndex) {
+                    (*exposureIndex)[p] = idx;
+                }
+            }
+        }
+    }
+    return best;
+}
+
+FlipPooled poolFlip(const std::vector<float>& map) {
+    FlipPooled out;
+    if (map.empty()) {
+        return out;
+    }
+    std::vector<float> s(map);
+    std::sort(s.begin(), s.end());
+    double total = 0.0;
+    for (float v : s) {
+        total += static_cast<double>(v);
+    }
+    // The mean sums in the map's own order; sorted sums would round differently from a
+    // row-by-row mean only in the last bits, but one order is kept everywhere.
+    double sum = 0.0;
+    for (float v : map) {
+        sum += static_cast<double>(v);
+    }
+    out.mean = sum / static_cast<double>(map.size());
+    out.min = s.front();
+    out.max = s.back();
+    auto weighted = [&](double q) {
+        double run = 0.0;
+        for (float v : s) {
+            run += static_cast<double>(v);
+            if (run > q * total) {
+                return v;
+            }
+        }
+        return 0.0f; // every error is 0
+    };
+    out.weightedQ1 = weighted(0.25);
+    out.weightedMedian = weighted(0.5);
+    out.weightedQ3 = weighted(0.75);
+    return out;
+}
+
+float flipColorError(const float ref[3], const float test[3]) {
+    float a[3] = {clamp01(ref[0]), clamp01(ref[1]), clamp01(ref[2])};
+    float b[3] = {clamp01(test[0]), clamp01(test[1]), clamp01(test[2])};
+    float la[3], lb[3];
+    rgbToLabHunt(a, la);
+    rgbToLabHunt(b, lb);
+    return remapColor(std::pow(hyab(la, lb), kQc));
+}
+
+} // namespace sandref::compare

@@ -1,0 +1,275 @@
+// The comparison's outputs: heat maps, the signed-difference EXR, the JSON report and the table.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+#include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
+
+#include "sandref/compare/compare.h"
+#include "sandref/core/srgb.h"
+#include "sandref/image/image_write.h"
+
+namespace sandref::compare {
+
+namespace {
+
+// The heat-map ramp, defined in CIELAB so that it is perceptually ordered: lightness rises
+// linearly from 6 to 96 (so the ramp reads correctly in greyscale too), the hue turns from
+// violet through red and orange to yellow, and the chroma swells in the middle. Colours outside
+// the sRGB gamut keep their lightness and hue and lose chroma until they fit.
+std::array<std::array<unsigned char, 3>, 256> buildRamp() {
+    // CIELAB (D65 white) -> linear sRGB.
+    auto labToRgb = [](double L, double a, double b, double rgb[3]) {
+        const double fy = (L + 16.0) / 116.0, fx = fy + a / 500.0, fz = fy - b / 200.0;
+        auto inv = [](double f) {
+            constexpr double d = 6.0 / 29.0;
+            return f > d ? f * f * f : 3.0 * d * d * (f - 4.0 / 29.0);
+        };
+        const double X = 0.95047 * inv(fx), Y = inv(fy), Z = 1.08883 * inv(fz);
+        rgb[0] = 3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z;
+        rgb[1] = -0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z;
+        rgb[2] = 0.0556434 * X - 0.2040259 * Y + 1.0572252 * Z;
+    };
+    auto inGamut = [](const double rgb[3]) {
+        return std::all_of(rgb, rgb + 3, [](double v) { return v >= -1e-9 && v <= 1.0 + 1e-9; });
+    };
+    std::array<std::array<unsigned char, 3>, 256> ramp{};
+    for (int i = 0; i < 256; ++i) {
+        const double t = i / 255.0;
+        const double L = 6.0 + 90.0 * t;
+        const double hue = (300.0 + 150.0 * t) * std::numbers::pi / 180.0;
+        double lo = 0.0, hi = 12.0 + 240.0 * t * (1.0 - t);
+        double rgb[3];
+        labToRgb(L, hi * std::cos(hue), hi * std::sin(hue), rgb);
+        if (!inGamut(rgb)) {
+            for (int it = 0; it < 40; ++it) { // bisection on the chroma
+                const double c = 0.5 * (lo + hi);
+                labToRgb(L, c * std::cos(hue), c * std::sin(hue), rgb);
+                (inGamut(rgb) ? lo : hi) = c;
+            }
+            labToRgb(L, lo * std::cos(hue), lo * std::sin(hue), rgb);
+        }
+        for (int k = 0; k < 3; ++k) {
+            ramp[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] =
+                encodeSrgb8Value(rgb[k]);
+        }
+    }
+    return ramp;
+}
+
+// Writes `values` (width x height, mapped to [0, 1] by `scale`) as an 8-bit sRGB PNG with a
+// colour bar below the image: a band as wide as the image running from 0 (left) to the top of
+// the scale (right), separated from the image by two black rows.
+void writeHeatmap(const std::string& file, const std::string& display, const char* what,
+                  const std::vector<float>& values, int width, int height, double scale) {
+    const int bar = std::max(6, height / 12), gap = 2;
+    const int H = height + gap + bar;
+    std::vector<unsigned char> px(static_cast<std::size_t>(width) * static_cast<std::size_t>(H) * 3, 0);
+    auto put = [&](int x, int y, double t) {
+        unsigned char c[3];
+        heatColor(t, c);
+        const std::size_t o = (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                               static_cast<std::size_t>(x)) * 3;
+        std::copy(c, c + 3, px.begin() + static_cast<std::ptrdiff_t>(o));
+    };
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            const float v = values[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                                   static_cast<std::size_t>(x)];
+            // NaN and Inf show at the top of the scale: they always fail.
+            put(x, y, std::isfinite(v) ? static_cast<double>(v) / scale : 1.0);
+        }
+    }
+    for (int y = height + gap; y < H; ++y) {
+        for (int x = 0; x < width; ++x) {
+            put(x, y, width > 1 ? static_cast<double>(x) / (width - 1) : 1.0);
+        }
+    }
+    OIIO::ImageSpec spec(width, H, 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    spec.attribute("Software", std::string("sandref ") + SANDREF_VERSION);
+    spec.attribute("sandref:scaleMax", static_cast<float>(scale));
+    writeImageChecked(file, display, what, spec, [&](OIIO::ImageOutput& out) {
+        return out.write_image(OIIO::TypeDesc::UINT8, px.data());
+    });
+}
+
+using nlohmann::ordered_json;
+
+ordered_json num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+
+ordered_json thresholdsJson(const Thresholds& t) {
+    ordered_json j;
+    j["fail"] = num(t.fail);
+    j["failrelative"] = num(t.failrelative);
+    j["failpercent"] = num(t.failpercent);
+    j["hardfail"] = num(t.hardfail);
+    j["warn"] = num(t.warn);
+    j["warnrelative"] = num(t.warnrelative);
+    j["warnpercent"] = num(t.warnpercent);
+    j["hardwarn"] = num(t.hardwarn);
+    j["hardscale"] = t.hardScalesWithReference;
+    j["shift"] = t.shift;
+    j["flip-mean"] = t.flipMean ? num(*t.flipMean) : ordered_json(nullptr);
+    j["flip-max"] = t.flipMax ? num(*t.flipMax) : ordered_json(nullptr);
+    return j;
+}
+
+ordered_json statsJson(const LayerStats& s, bool withThresholds) {
+    ordered_json j;
+    j["name"] = s.name;
+    j["channels"] = s.channels;
+    if (withThresholds) {
+        j["testChannels"] = s.testChannels;
+    }
+    j["status"] = statusName(s.status);
+    j["values"] = s.values;
+    j["meanAbsError"] = s.meanAbs;
+    j["rmse"] = s.rmse;
+    j["psnr"] = s.psnr ? num(*s.psnr) : ordered_json(nullptr);
+    j["max"] = {{"error", s.max.error}, {"x", s.max.x}, {"y", s.max.y},
+                {"channel", s.max.channel}, {"ref", num(static_cast<double>(s.max.ref))},
+                {"test", num(static_cast<double>(s.max.test))}};
+    j["nan"] = {{"ref", s.nanRef}, {"test", s.nanTest}};
+    j["inf"] = {{"ref", s.infRef}, {"test", s.infTest}};
+    j["failed"] = s.failed;
+    j["failedFraction"] = s.values ? static_cast<double>(s.failed) / static_cast<double>(s.values) : 0.0;
+    j["warned"] = s.warned;
+    j["hardFailed"] = s.hardFailed;
+    if (s.flip) {
+        const FlipStats& f = *s.flip;
+        ordered_json fj;
+        fj["mode"] = f.hdr ? "hdr" : "ldr";
+        fj["mean"] = f.pooled.mean;
+        fj["weightedMedian"] = f.pooled.weightedMedian;
+        fj["weightedQ1"] = f.pooled.weightedQ1;
+        fj["weightedQ3"] = f.pooled.weightedQ3;
+        fj["min"] = f.pooled.min;
+        fj["max"] = f.pooled.max;
+        if (f.hdr) {
+            fj["exposure"] = {{"start", f.range.start}, {"stop", f.range.stop}, {"count", f.range.count}};
+        }
+        j["flip"] = fj;
+    } else {
+        j["flip"] = nullptr;
+    }
+    if (withThresholds) {
+        j["thresholds"] = thresholdsJson(s.thresholds);
+    }
+    j["reasons"] = s.reasons;
+    j["notes"] = s.notes;
+    return j;
+}
+
+std::string g(double v) {
+    if (std::isinf(v)) {
+        return "inf";
+    }
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return b;
+}
+
+} // namespace
+
+void heatColor(double t, unsigned char rgb[3]) {
+    static const auto ramp = buildRamp();
+    const double c = std::isnan(t) ? 1.0 : std::clamp(t, 0.0, 1.0);
+    const auto& e = ramp[static_cast<std::size_t>(std::lround(c * 255.0))];
+    rgb[0] = e[0];
+    rgb[1] = e[1];
+    rgb[2] = e[2];
+}
+
+void writeErrorHeatmap(const std::string& file, const std::string& display, const Report& r,
+                       double maxValue) {
+    double scale = maxValue > 0.0 ? maxValue : r.overall.max.error;
+    if (!(scale > 0.0) || !std::isfinite(scale)) {
+        scale = 1.0; // identical images: an all-dark map
+    }
+    writeHeatmap(file, display, "heat map", r.errorMap, r.width, r.height, scale);
+}
+
+void writeFlipHeatmap(const std::string& file, const std::string& display, const Report& r) {
+    std::vector<float> m = r.flipMap;
+    if (m.empty()) {
+        m.assign(static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height), 0.0f);
+    }
+    writeHeatmap(file, display, "FLIP map", m, r.width, r.height, 1.0);
+}
+
+void writeDiffExr(const std::string& file, const std::string& display, const Report& r) {
+    OIIO::ImageSpec spec(r.width, r.height, static_cast<int>(r.diffChannels.size()),
+                         OIIO::TypeDesc::FLOAT);
+    spec.channelnames = r.diffChannels;
+    spec.alpha_channel = -1;
+    spec.z_channel = -1;
+    spec.attribute("compression", "zip");
+    spec.attribute("Software", std::string("sandref ") + SANDREF_VERSION);
+    spec.attribute("sandref:diff", "test - reference");
+    writeImageChecked(file, display, "difference EXR", spec, [&](OIIO::ImageOutput& out) {
+        return out.write_image(OIIO::TypeDesc::FLOAT, r.diff.data());
+    });
+}
+
+std::string reportJson(const Report& r) {
+    ordered_json j;
+    j["format"] = "sandref-diff";
+    j["version"] = 1;
+    j["reference"] = r.ref;
+    j["test"] = r.test;
+    j["width"] = r.width;
+    j["height"] = r.height;
+    j["status"] = statusName(r.status);
+    j["overall"] = statsJson(r.overall, false);
+    ordered_json layers = ordered_json::array();
+    for (const LayerStats& l : r.layers) {
+        layers.push_back(statsJson(l, true));
+    }
+    j["layers"] = layers;
+    return j.dump(2) + "\n";
+}
+
+std::string reportTable(const Report& r) {
+    std::ostringstream o;
+    char line[256];
+    std::snprintf(line, sizeof line, "%-12s %10s %10s %10s %10s %-22s %8s %8s  %s\n", "layer",
+                  "values", "mean|d|", "rmse", "max|d|", "at (x,y) channel", "fail %", "FLIP",
+                  "status");
+    o << line;
+    auto row = [&](const LayerStats& s) {
+        const std::string at = s.max.x < 0 ? "-"
+                                           : "(" + std::to_string(s.max.x) + "," +
+                                                 std::to_string(s.max.y) + ") " + s.max.channel;
+        const double pct = s.values ? 100.0 * static_cast<double>(s.failed) / static_cast<double>(s.values) : 0.0;
+        const std::string flip = s.flip ? g(s.flip->pooled.mean) : "-";
+        std::snprintf(line, sizeof line, "%-12s %10zu %10s %10s %10s %-22s %8s %8s  %s\n",
+                      s.name.c_str(), s.values, g(s.meanAbs).c_str(), g(s.rmse).c_str(),
+                      g(s.max.error).c_str(), at.c_str(), g(pct).c_str(), flip.c_str(),
+                      statusName(s.status));
+        o << line;
+    };
+    for (const LayerStats& l : r.layers) {
+        row(l);
+    }
+    row(r.overall);
+    for (const LayerStats& l : r.layers) {
+        for (const std::string& n : l.notes) {
+            o << "note: " << l.name << ": " << n << '\n';
+        }
+    }
+    for (const LayerStats& l : r.layers) {
+        for (const std::string& why : l.reasons) {
+            o << (l.status == Status::Fail ? "fail: " : "warning: ") << l.name << ": " << why
+              << '\n';
+        }
+    }
+    o << statusName(r.status) << '\n';
+    return o.str();
+}
+
+} // namespace sandref::compare
