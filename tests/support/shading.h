@@ -11,6 +11,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "sandref/compare/compare.h"
 #include "sandref/core/types.h"
 
 namespace sandref::test {
@@ -65,10 +66,9 @@ Catch::Matchers::Floating::WithinAbsMatcher lobeValue(double expected, double e,
 // The per-value comparison of whole pixels between two implementations or machines (float
 // against the double oracle, a golden image against a fresh render; docs/shading.md,
 // "Tolerances"): a value fails when it differs by more than kPixelAbsTol AND by more than
-// kPixelRelTol * |reference|. They absorb libm differences in pow / exp2 / log2, amplified by
-// lobe exponents up to 512.
-inline constexpr double kPixelAbsTol = 1e-4;
-inline constexpr double kPixelRelTol = 2e-3;
+// kPixelRelTol * |reference|. Defined once, by the compare library (docs/compare.md).
+inline constexpr double kPixelAbsTol = compare::kPixelAbsTol;
+inline constexpr double kPixelRelTol = compare::kPixelRelTol;
 
 // +Y, the up direction of every test scene.
 template <typename T>
