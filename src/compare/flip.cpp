@@ -248,11 +248,40 @@ inline int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v
 
 // Filters `planes` (count planes of w*h) along x with kernel set `ks` (one kernel per output
 // plane, reading plane src[i]), clamp-to-edge; rows in parallel.
+// How a kernel is applied. The derivative kernels sum to 0 only up to rounding, and the
+// feature term takes a square root, which turns a residue of 1e-9 on a flat region into an error
+// of 1e-4; so the first derivative (odd) is applied to differences of mirrored taps and the
+// second (sum 0) to differences from the centre tap, making a constant's features exactly 0.
+enum class Form { Plain, Odd, ZeroSum };
+
 struct Pass {
     const float* src;
     const Kernel* k;
     float* dst;
+    Form form = Form::Plain;
 };
+
+// One output value of `k` over the taps `at(i)`, i in [-r, r].
+template <typename At>
+inline float apply(const Pass& p, int r, const At& at) {
+    const Kernel& k = *p.k;
+    float s = 0.0f;
+    if (p.form == Form::Odd) {
+        for (int i = 1; i <= r; ++i) {
+            s += k[static_cast<std::size_t>(r + i)] * (at(i) - at(-i));
+        }
+    } else if (p.form == Form::ZeroSum) {
+        const float c = at(0);
+        for (int i = -r; i <= r; ++i) {
+            s += k[static_cast<std::size_t>(i + r)] * (at(i) - c);
+        }
+    } else {
+        for (int i = -r; i <= r; ++i) {
+            s += k[static_cast<std::size_t>(i + r)] * at(i);
+        }
+    }
+    return s;
+}
 
 void filterRows(const std::vector<Pass>& passes, int w, int h) {
     parallelFor(0, h, [&](int y) {
@@ -260,12 +289,9 @@ void filterRows(const std::vector<Pass>& passes, int w, int h) {
         for (const Pass& p : passes) {
             const int r = static_cast<int>(p.k->size() / 2);
             for (int x = 0; x < w; ++x) {
-                float s = 0.0f;
-                for (int i = -r; i <= r; ++i) {
-                    const int xx = clampi(x + i, 0, w - 1);
-                    s += (*p.k)[static_cast<std::size_t>(i + r)] * p.src[row + static_cast<std::size_t>(xx)];
-                }
-                p.dst[row + static_cast<std::size_t>(x)] = s;
+                p.dst[row + static_cast<std::size_t>(x)] = apply(p, r, [&](int i) {
+                    return p.src[row + static_cast<std::size_t>(clampi(x + i, 0, w - 1))];
+                });
             }
         }
     });
@@ -276,15 +302,12 @@ void filterCols(const std::vector<Pass>& passes, int w, int h) {
         for (const Pass& p : passes) {
             const int r = static_cast<int>(p.k->size() / 2);
             for (int x = 0; x < w; ++x) {
-                float s = 0.0f;
-                for (int i = -r; i <= r; ++i) {
-                    const int yy = clampi(y + i, 0, h - 1);
-                    s += (*p.k)[static_cast<std::size_t>(i + r)] *
-                         p.src[static_cast<std::size_t>(yy) * static_cast<std::size_t>(w) +
-                               static_cast<std::size_t>(x)];
-                }
                 p.dst[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                      static_cast<std::size_t>(x)] = s;
+                      static_cast<std::size_t>(x)] = apply(p, r, [&](int i) {
+                    return p.src[static_cast<std::size_t>(clampi(y + i, 0, h - 1)) *
+                                     static_cast<std::size_t>(w) +
+                                 static_cast<std::size_t>(x)];
+                });
             }
         }
     });
@@ -344,10 +367,10 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
     Kernel g, dg, ddg;
     featureKernels(sigma, fr, g, dg, ddg);
     Plane rg(n), rd(n), rdd(n), ex(n), ey(n), px(n), py(n);
-    filterRows({{gray.data(), &g, rg.data()}, {gray.data(), &dg, rd.data()},
-                {gray.data(), &ddg, rdd.data()}}, w, h);
-    filterCols({{rd.data(), &g, ex.data()}, {rg.data(), &dg, ey.data()},
-                {rdd.data(), &g, px.data()}, {rg.data(), &ddg, py.data()}}, w, h);
+    filterRows({{gray.data(), &g, rg.data()}, {gray.data(), &dg, rd.data(), Form::Odd},
+                {gray.data(), &ddg, rdd.data(), Form::ZeroSum}}, w, h);
+    filterCols({{rd.data(), &g, ex.data()}, {rg.data(), &dg, ey.data(), Form::Odd},
+                {rdd.data(), &g, px.data()}, {rg.data(), &ddg, py.data(), Form::ZeroSum}}, w, h);
     f.edge.resize(n);
     f.point.resize(n);
     for (std::size_t p = 0; p < n; ++p) {
