@@ -1,7 +1,9 @@
 // `sandref diff REF TEST`: compares two images with the compare library (docs/compare.md) and
 // exits 0 (pass or warning), 1 (fail) or 2 (unreadable input, size or channel mismatch, usage).
+#include <cctype>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include <tbb/global_control.h>

@@ -1,6 +1,7 @@
 // `sandref diff`: exit statuses, one-line errors, and outputs written all or nothing.
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -58,8 +59,11 @@ TEST_CASE("cli diff: unreadable input, size and channel mismatch exit 2", "[cli]
     CHECK(size.status == 2);
     CHECK(lines(size.err) == 1);
     CHECK_THAT(size.err, Contains("small.exr: is 8x8 but the reference"));
-    const Run chan = run("diff " + kData + "hdr_ref.exr " + kGolden + " --layers beauty", d);
+    writeRgb(d / "rgb.exr", 192, 108, [](int, int, int) { return 0.5f; });
+    const Run chan = run("diff " + kGolden + " " + (d / "rgb.exr").string(), d);
     CHECK(chan.status == 2);
+    CHECK(lines(chan.err) == 1);
+    CHECK_THAT(chan.err, Contains("rgb.exr: has no channel 'A'"));
     const Run layer = run("diff " + kGolden + " " + kGolden + " --layers nosuch", d);
     CHECK(layer.status == 2);
     CHECK_THAT(layer.err, Contains("has no layer 'nosuch'"));
