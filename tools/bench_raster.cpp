@@ -7,12 +7,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <memory>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
-#include <tbb/global_control.h>
 
+#include "sandref/core/parallel.h"
 #include "sandref/raster/raster.h"
 
 using namespace sandref;
@@ -32,11 +31,7 @@ double median(std::vector<double> v) {
 
 int main(int argc, char **argv) {
     const int tileSize = argc > 1 ? std::atoi(argv[1]) : 64;
-    std::unique_ptr<tbb::global_control> limit;
-    if (argc > 2) {
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                      static_cast<std::size_t>(std::atoi(argv[2])));
-    }
+    const ThreadLimit limit(argc > 2 ? std::atoi(argv[2]) : 0);
     // Terrain over [-64, 64]^2 metres, heights from a few sine waves.
     const float extent = 128.0f;
     std::vector<Vec3> world;

@@ -1,12 +1,10 @@
 // `sandref bench`: renders in memory several times and prints the median of each stage.
 #include <algorithm>
-#include <optional>
-
-#include <tbb/global_control.h>
 #include <cstdio>
 #include <vector>
 
 #include "cli_common.h"
+#include "sandref/core/parallel.h"
 #include "sandref/passes/frame.h"
 
 namespace sandref::cli {
@@ -23,13 +21,9 @@ double median(std::vector<double> v) {
 
 int runBench(const SceneOptions& so, int runs) {
     const Scene scene = so.load();
-    RenderOptions opts;
-    opts.threads = so.threads;
-    std::optional<tbb::global_control> limit;
-    if (so.threads > 0) {
-        limit.emplace(tbb::global_control::max_allowed_parallelism,
-                      static_cast<std::size_t>(so.threads));
-    }
+    // renderPrepared leaves the thread count to its caller: one limit for every run.
+    const ThreadLimit limit(so.threads);
+    const RenderOptions opts;
     // Cold: one frame into fresh memory (what a single `sandref render` pays).
     RenderStats coldStats;
     PreparedFrame pf = prepareFrame(scene, coldStats);

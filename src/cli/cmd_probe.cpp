@@ -4,13 +4,11 @@
 #include <cstdio>
 #include <iostream>
 
-#include <optional>
-
 #include <nlohmann/json.hpp>
-#include <tbb/global_control.h>
 
 #include "cli_common.h"
 #include "sandref/core/error.h"
+#include "sandref/core/parallel.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/shading/shader.h"
 #include "sandref/passes/lighting.h"
@@ -60,11 +58,7 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
                          ") is outside the " + std::to_string(scene.render.width) + "x" +
                          std::to_string(scene.render.height) + " image");
     }
-    std::optional<tbb::global_control> limit; // renderPrepared leaves the thread count to us
-    if (so.threads > 0) {
-        limit.emplace(tbb::global_control::max_allowed_parallelism,
-                      static_cast<std::size_t>(so.threads));
-    }
+    const ThreadLimit limit(so.threads); // renderPrepared leaves the thread count to us
     RenderStats stats;
     const PreparedFrame pf = prepareFrame(scene, stats);
     ComposeProbe cp;

@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "sandref/core/error.h"
+#include "sandref/core/parallel.h"
 #include "sandref/passes/memory.h"
 
 namespace sandref::cli {
@@ -19,7 +20,7 @@ void SceneOptions::addTo(CLI::App& app, bool withThreads) {
                    "Refuse a frame estimated to need more (512M, 8G, bytes; default: 3/4 of RAM)");
     if (withThreads) {
         app.add_option("--threads", threads, "Worker threads (0 = all cores)")
-            ->check(CLI::Range(0, 1024));
+            ->check(CLI::Range(0, kMaxThreads));
     }
 }
 

@@ -11,6 +11,7 @@
 #include "sandref/passes/lighting.h"
 #include "sandref/passes/frame.h"
 #include "sandref/core/parallel.h"
+#include "sandref/core/tiles.h"
 
 namespace sandref {
 
@@ -103,17 +104,14 @@ void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup
                   const GBuffer& gb, int tileSize, const std::vector<std::uint8_t>& tileHasCoverage,
                   LayerBuffers& out, RenderStats& stats) {
     const int W = gb.width, H = gb.height;
-    const int tilesX = (W + tileSize - 1) / tileSize;
-    const int tilesY = (H + tileSize - 1) / tileSize;
+    const TileGrid grid(W, H, tileSize);
     std::atomic<std::uint64_t> shaded{0}, evals{0}, skippedAll{0}, bad{0}, tiles{0};
     const Vec3 ambient = scene.ambient;
-    parallelFor(0, tilesX * tilesY, [&](int t) {
+    grid.parallelForEach([&](int t, const Rect& tile) {
         if (!tileHasCoverage[static_cast<std::size_t>(t)]) {
             return; // empty tiles are not shaded
         }
-        const int tx = t % tilesX, ty = t / tilesX;
-        const int x0 = tx * tileSize, y0 = ty * tileSize;
-        const int x1 = std::min(W, x0 + tileSize), y1 = std::min(H, y0 + tileSize);
+        const auto [x0, y0, x1, y1] = tile;
         std::vector<LightSample<float>> lights(scene.lights.size());
         std::uint64_t nShaded = 0, nEvals = 0, nSkipped = 0, nBad = 0;
         for (int y = y0; y < y1; ++y) {

@@ -3,13 +3,9 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
-#include <optional>
-
-#include <tbb/global_control.h>
-#include <tbb/info.h>
-#include <tbb/parallel_for.h>
 
 #include "sandref/core/srgb.h"
+#include "sandref/core/tiles.h"
 #include "sandref/shading/compose.h"
 #include "sandref/passes/frame.h"
 #include "sandref/core/parallel.h"
@@ -55,11 +51,11 @@ PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& 
     input.clipPositions = clip;
     input.indices = pf.geometry.indices;
     input.draws = pf.geometry.draws;
-    const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
-    pf.tileHasCoverage.assign(static_cast<std::size_t>(tilesX * tilesY), 0);
+    const TileGrid grid(W, H, tile);
+    pf.tileHasCoverage.assign(static_cast<std::size_t>(grid.count()), 0);
     // The rasterizer calls back only for tiles that received triangles.
     raster::rasterizeInto(input, pf.raster, [&](const Rect& r) {
-        pf.tileHasCoverage[static_cast<std::size_t>((r.y0 / tile) * tilesX + r.x0 / tile)] = 1;
+        pf.tileHasCoverage[static_cast<std::size_t>(grid.indexAt(r.x0, r.y0))] = 1;
     });
     st.raster = pf.raster.stats;
     st.ms.setup = transformMs + pf.raster.stats.setupMs;
@@ -70,11 +66,7 @@ PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& 
 
 Frame render(const Scene& scene, const RenderOptions& options) {
     const auto tStart = Clock::now();
-    std::optional<tbb::global_control> limit;
-    if (options.threads > 0) {
-        limit.emplace(tbb::global_control::max_allowed_parallelism,
-                      static_cast<std::size_t>(options.threads));
-    }
+    const ThreadLimit limit(options.threads);
     RenderStats stats;
     const PreparedFrame pf = prepareFrame(scene, stats);
     Frame frame = renderPrepared(scene, pf, options, stats);
@@ -90,8 +82,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     Frame frame = std::move(recycle);
     frame.stats = stats;
     RenderStats& st = frame.stats;
-    st.threads = static_cast<int>(
-        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    st.threads = activeThreadCount();
     const int W = scene.render.width, H = scene.render.height, tile = scene.render.tileSize;
     frame.camera = pf.camera;
 
@@ -99,14 +90,12 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     auto t0 = Clock::now();
     GBuffer& gb = frame.gbuffer;
     gb.allocate(W, H, pf.needs.gbuffer);
-    const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
-    const int nTiles = tilesX * tilesY;
+    const TileGrid grid(W, H, tile);
+    const int nTiles = grid.count();
     std::atomic<int> done{0};
     const ResolveContext ctx = pf.resolveContext(scene);
-    parallelFor(0, nTiles, [&](int t) {
+    grid.parallelForEach([&](int t, const Rect& r) {
         if (pf.tileHasCoverage[static_cast<std::size_t>(t)]) {
-            const Rect r{(t % tilesX) * tile, (t / tilesX) * tile,
-                         std::min(W, (t % tilesX + 1) * tile), std::min(H, (t / tilesX + 1) * tile)};
             resolveTile(ctx, r, gb);
         }
         if (options.progress) {

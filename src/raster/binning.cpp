@@ -33,27 +33,29 @@ struct BinEntry {
 }
 
 void binChunk(const DrawInput &in, const std::vector<SetupTriangle> &tris, std::size_t first,
-              std::size_t last, int tilesX, std::vector<BinEntry> &out) {
-    const int ts = in.tileSize;
+              std::size_t last, const TileGrid &grid, std::vector<BinEntry> &out) {
     for (std::size_t i = first; i < last; ++i) {
         const SetupTriangle &t = tris[i];
         const Rect &pb = t.pixelBounds;
-        const int tx0 = pb.x0 / ts, tx1 = (pb.x1 - 1) / ts;
-        const int ty0 = pb.y0 / ts, ty1 = (pb.y1 - 1) / ts;
+        const int tx0 = grid.column(pb.x0), tx1 = grid.column(pb.x1 - 1);
+        const int ty0 = grid.row(pb.y0), ty1 = grid.row(pb.y1 - 1);
         const auto id = static_cast<std::uint32_t>(i);
         if (tx0 == tx1 && ty0 == ty1) {
             // Small-triangle fast path: the bounds lie in one tile, which must get it (the
             // bounds are non-empty, the per-pixel test decides the rest).
-            out.push_back({static_cast<std::uint32_t>(ty0 * tilesX + tx0), id});
+            out.push_back({static_cast<std::uint32_t>(grid.index(tx0, ty0)), id});
             continue;
         }
         const EdgeSet e = makeEdges(t, in.fillRule);
         for (int ty = ty0; ty <= ty1; ++ty) {
             for (int tx = tx0; tx <= tx1; ++tx) {
-                const Rect r{std::max(pb.x0, tx * ts), std::max(pb.y0, ty * ts),
-                             std::min(pb.x1, (tx + 1) * ts), std::min(pb.y1, (ty + 1) * ts)};
+                // The part of the bounds inside this tile (the bounds lie inside the viewport,
+                // so cutting the tile to the image first changes nothing).
+                const Rect tile = grid.rect(tx, ty);
+                const Rect r{std::max(pb.x0, tile.x0), std::max(pb.y0, tile.y0),
+                             std::min(pb.x1, tile.x1), std::min(pb.y1, tile.y1)};
                 if (touches(e, r)) {
-                    out.push_back({static_cast<std::uint32_t>(ty * tilesX + tx), id});
+                    out.push_back({static_cast<std::uint32_t>(grid.index(tx, ty)), id});
                 }
             }
         }
@@ -63,12 +65,8 @@ void binChunk(const DrawInput &in, const std::vector<SetupTriangle> &tris, std::
 } // namespace
 
 void binTriangles(const DrawInput &input, const std::vector<SetupTriangle> &tris, TileBins &bins) {
-    const int ts = input.tileSize;
-    bins.tileSize = ts;
-    bins.tilesX = (input.width + ts - 1) / ts;
-    bins.tilesY = (input.height + ts - 1) / ts;
-    const std::size_t numTiles =
-        static_cast<std::size_t>(bins.tilesX) * static_cast<std::size_t>(bins.tilesY);
+    bins.grid = TileGrid(input.width, input.height, input.tileSize);
+    const auto numTiles = static_cast<std::size_t>(bins.grid.count());
     const std::size_t numChunks = (tris.size() + kBinChunk - 1) / kBinChunk;
 
     // 1. Each chunk lists its (tile, triangle) pairs in triangle order and counts them per tile.
@@ -78,7 +76,7 @@ void binTriangles(const DrawInput &input, const std::vector<SetupTriangle> &tris
         const std::size_t first = c * kBinChunk;
         const std::size_t last = std::min(tris.size(), first + kBinChunk);
         entries[c].reserve((last - first) * 2);
-        binChunk(input, tris, first, last, bins.tilesX, entries[c]);
+        binChunk(input, tris, first, last, bins.grid, entries[c]);
         std::uint32_t *cnt = counts.data() + c * numTiles;
         for (const BinEntry &b : entries[c]) {
             ++cnt[b.tile];

@@ -7,11 +7,8 @@
 #include <chrono>
 #include <string>
 
-#include <tbb/parallel_for.h>
-
 #include "raster_internal.h"
 #include "sandref/core/error.h"
-#include "sandref/core/parallel.h"
 
 namespace sandref::raster {
 namespace {
@@ -133,8 +130,7 @@ void rasterizeInto(const DrawInput &input, RasterResult &res,
     detail::TileBins bins;
     detail::binTriangles(input, res.triangles, bins);
     st.binned = bins.items.size();
-    const std::size_t numTiles =
-        static_cast<std::size_t>(bins.tilesX) * static_cast<std::size_t>(bins.tilesY);
+    const auto numTiles = static_cast<std::size_t>(bins.grid.count());
     for (std::size_t t = 0; t < numTiles; ++t) {
         st.tilesNonEmpty += bins.start[t + 1] > bins.start[t] ? 1 : 0;
     }
@@ -151,12 +147,8 @@ void rasterizeInto(const DrawInput &input, RasterResult &res,
     vis.depth.resize(numPixels);
     vis.triangle.resize(numPixels);
     std::atomic<std::uint64_t> covered{0}; // integer sum: order-independent
-    const int ts = input.tileSize;
-    parallelFor(std::size_t{0}, numTiles, [&](std::size_t t) {
-        const int tx = static_cast<int>(t % static_cast<std::size_t>(bins.tilesX));
-        const int ty = static_cast<int>(t / static_cast<std::size_t>(bins.tilesX));
-        const Rect tile{tx * ts, ty * ts, std::min(input.width, (tx + 1) * ts),
-                        std::min(input.height, (ty + 1) * ts)};
+    bins.grid.parallelForEach([&](int i, const Rect &tile) {
+        const auto t = static_cast<std::size_t>(i);
         for (int y = tile.y0; y < tile.y1; ++y) {
             const std::size_t row =
                 static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sandref/core/tiles.h"
 #include "sandref/raster/raster.h"
 
 namespace sandref::raster::detail {
@@ -91,8 +92,8 @@ void setupTriangles(const DrawInput &input, std::vector<SetupTriangle> &out,
 // Stage 2: per-tile lists of set-up triangle indices in submission order, as one flat array
 // `items` with tile t owning items[start[t], start[t + 1]).
 struct TileBins {
-    int tilesX = 0, tilesY = 0, tileSize = 0;
-    std::vector<std::uint32_t> start; // tilesX * tilesY + 1 offsets
+    TileGrid grid;
+    std::vector<std::uint32_t> start; // grid.count() + 1 offsets
     std::vector<std::uint32_t> items;
 };
 

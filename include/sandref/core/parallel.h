@@ -4,9 +4,15 @@
 // write before a loop and every read after it would be reported as a race. Under TSan the
 // wrapper states those two orderings with __tsan_release/__tsan_acquire; otherwise it is
 // exactly tbb::parallel_for.
+//
+// ThreadLimit is the one place a thread count (`--threads`, RenderOptions::threads) is checked
+// and handed to TBB.
 #pragma once
 
+#include <optional>
+
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #if defined(__SANITIZE_THREAD__)
@@ -54,5 +60,27 @@ void parallelFor(Index first, Index last, const Body& body) {
     tbb::parallel_for(first, last, body);
 #endif
 }
+
+// The largest thread count ThreadLimit accepts (and `--threads` offers).
+inline constexpr int kMaxThreads = 1024;
+
+// Limits TBB's worker threads for the lifetime of the object: `threads` in [1, kMaxThreads]
+// caps parallelism at that count, 0 leaves TBB's default (all cores). Anything else throws
+// InputError before the limit changes. Limits nest: TBB applies the smallest one alive.
+class ThreadLimit {
+public:
+    explicit ThreadLimit(int threads);
+    ThreadLimit(const ThreadLimit&) = delete;
+    ThreadLimit& operator=(const ThreadLimit&) = delete;
+
+    // The number of threads parallel loops may use now (activeThreadCount()).
+    [[nodiscard]] int count() const;
+
+private:
+    std::optional<tbb::global_control> mControl;
+};
+
+// The number of threads TBB's parallel loops may use at this moment, under every limit alive.
+[[nodiscard]] int activeThreadCount();
 
 } // namespace sandref

@@ -13,11 +13,12 @@
 #include <string>
 #include <vector>
 
-#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
 
+#include "sandref/core/parallel.h"
+#include "sandref/core/tiles.h"
 #include "sandref/passes/frame.h"
 
 namespace sandref::stress {
@@ -112,8 +113,7 @@ struct Soup {
                                           int tileSize) {
     Scene s = scene;
     s.render.tileSize = tileSize;
-    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                    static_cast<std::size_t>(threads));
+    const ThreadLimit limit(threads);
     PreparedFrame pf;
     pf.geometry = geo;
     pf.needs = analyseNeeds(s);
@@ -127,12 +127,10 @@ struct Soup {
     in.clipPositions = clip;
     in.indices = pf.geometry.indices;
     in.draws = pf.geometry.draws;
-    const int tilesX = (in.width + tileSize - 1) / tileSize;
-    const int tilesY = (in.height + tileSize - 1) / tileSize;
-    pf.tileHasCoverage.assign(static_cast<std::size_t>(tilesX * tilesY), 0);
+    const TileGrid grid(in.width, in.height, tileSize);
+    pf.tileHasCoverage.assign(static_cast<std::size_t>(grid.count()), 0);
     raster::rasterizeInto(in, pf.raster, [&](const Rect& r) {
-        pf.tileHasCoverage[static_cast<std::size_t>((r.y0 / tileSize) * tilesX +
-                                                    r.x0 / tileSize)] = 1;
+        pf.tileHasCoverage[static_cast<std::size_t>(grid.indexAt(r.x0, r.y0))] = 1;
     });
     RenderStats stats;
     stats.raster = pf.raster.stats;
