@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -44,6 +45,19 @@ void parallelRows(int height, F&& rowFn) {
             rowFn(j);
         }
     });
+}
+
+// The description every generated map starts from: named after its generator, linear data, and
+// the generator's parameters for the export manifest (texture_io.h); the levels come later.
+Texture generatedTexture(const std::string& generator, TexelFormat format,
+                         std::vector<std::pair<std::string, double>> params) {
+    Texture tex;
+    tex.name = generator;
+    tex.generator = generator;
+    tex.generatorParams = std::move(params);
+    tex.format = format;
+    tex.colorSpace = ColorSpace::Linear;
+    return tex;
 }
 
 TextureLevel makeLevel(int w, int h, TexelFormat f) {
@@ -267,17 +281,14 @@ void heightGrid(const Field& field, int w, std::vector<double>& hgt) {
 Texture makeGlitterMap(const GlitterMapParams& p) {
     checkSize("glitter map", p.size);
     checkRange("glitter map", "sigma", p.sigma, 0.02f, 1.0f);
-    Texture tex;
-    tex.name = "glitter";
-    tex.generator = "glitter";
-    tex.generatorParams = {{"size", p.size},
-                           {"seed", p.seed},
-                           {"tile", p.tile},
-                           {"sigma", p.sigma},
-                           {"sharpMips", p.sharpMips ? 1.0 : 0.0}};
     // Spec 9.1: 8-bit slope steps (0.0078) become visible for small sigma.
-    tex.format = p.sigma < 0.1f ? TexelFormat::RGBA16 : TexelFormat::RGBA8;
-    tex.colorSpace = ColorSpace::Linear;
+    const TexelFormat format = p.sigma < 0.1f ? TexelFormat::RGBA16 : TexelFormat::RGBA8;
+    Texture tex = generatedTexture("glitter", format,
+                                   {{"size", p.size},
+                                    {"seed", p.seed},
+                                    {"tile", p.tile},
+                                    {"sigma", p.sigma},
+                                    {"sharpMips", p.sharpMips ? 1.0 : 0.0}});
     const double sigma = static_cast<double>(p.sigma);
     if (p.sharpMips) {
         const int n = mipLevelCount(p.size, p.size);
@@ -296,16 +307,12 @@ Texture makeSparkleMap(const SparkleMapParams& p) {
     checkSize("sparkle map", p.size);
     checkRange("sparkle map", "density", p.density, 0.0f, 0.05f);
     checkRange("sparkle map", "radius", p.radius, 0.0f, 4.0f);
-    Texture tex;
-    tex.name = "sparkle";
-    tex.generator = "sparkle";
-    tex.generatorParams = {{"size", p.size},
-                           {"seed", p.seed},
-                           {"tile", p.tile},
-                           {"density", p.density},
-                           {"radius", p.radius}};
-    tex.format = TexelFormat::R8;
-    tex.colorSpace = ColorSpace::Linear;
+    Texture tex = generatedTexture("sparkle", TexelFormat::R8,
+                                   {{"size", p.size},
+                                    {"seed", p.seed},
+                                    {"tile", p.tile},
+                                    {"density", p.density},
+                                    {"radius", p.radius}});
     const int w = p.size;
     const double rho = static_cast<double>(p.density);
     // Spec 9.2, pass 1: centre amplitudes (0 where there is no centre).
@@ -345,14 +352,10 @@ Texture makeSparkleMap(const SparkleMapParams& p) {
 Texture makeDetailMap(const DetailMapParams& p) {
     checkSize("detail map", p.size);
     checkRange("detail map", "amplitude", p.amplitude, 0.0f, 16.0f);
-    Texture tex;
     const bool wavy = p.kind == DetailKind::Wavy;
-    tex.name = wavy ? "detail-wavy" : "detail-small";
-    tex.generator = tex.name;
-    tex.generatorParams = {
-        {"size", p.size}, {"seed", p.seed}, {"tile", p.tile}, {"amplitude", p.amplitude}};
-    tex.format = TexelFormat::RGBA8;
-    tex.colorSpace = ColorSpace::Linear;
+    Texture tex = generatedTexture(
+        wavy ? "detail-wavy" : "detail-small", TexelFormat::RGBA8,
+        {{"size", p.size}, {"seed", p.seed}, {"tile", p.tile}, {"amplitude", p.amplitude}});
     const int w = p.size;
     std::vector<double> hgt;
     if (wavy) {

@@ -1,61 +1,18 @@
 // GPU-rule sampling (rasterizer notes section 4 items 7-11, shading spec 9.3-9.4): integer-index
 // wrap modes, nearest/bilinear at level 0, trilinear with the exact-length LOD, the
 // EXT_texture_filter_anisotropic example scheme, and texel-exact nearest-lod0.
-// The texel decoder is a template on the format so the inner loops carry no per-texel switch.
+// The texel decoder (texel_decode.h) is a template on the format so the inner loops carry no
+// per-texel switch.
 #include "sandref/texture/sampler.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
+
+#include "texel_decode.h"
 
 namespace sandref {
 
 namespace {
-
-const float* const kUnorm8 = unorm8ToFloatTable().data();
-const float* const kSrgb8 = srgb8ToLinearTable().data();
-
-// Texel decoders, one per (format, sRGB) pair; `p` points at the texel's first byte.
-template <TexelFormat F, bool Srgb>
-struct Decode;
-
-template <bool Srgb>
-struct Decode<TexelFormat::R8, Srgb> {
-    static constexpr int kBytes = 1;
-    static Vec4 load(const std::uint8_t* p) noexcept {
-        return Vec4((Srgb ? kSrgb8 : kUnorm8)[p[0]], 0.0f, 0.0f, 1.0f);
-    }
-};
-
-template <bool Srgb>
-struct Decode<TexelFormat::RGBA8, Srgb> {
-    static constexpr int kBytes = 4;
-    static Vec4 load(const std::uint8_t* p) noexcept {
-        const float* t = Srgb ? kSrgb8 : kUnorm8; // sRGB decode per texel, before filtering
-        return Vec4(t[p[0]], t[p[1]], t[p[2]], kUnorm8[p[3]]);
-    }
-};
-
-template <bool Srgb>
-struct Decode<TexelFormat::RGBA16, Srgb> {
-    static constexpr int kBytes = 8;
-    static Vec4 load(const std::uint8_t* p) noexcept {
-        const auto c = [p](int k) {
-            return static_cast<float>(p[2 * k] | (p[2 * k + 1] << 8)) / 65535.0f; // UNORM16
-        };
-        return Vec4(c(0), c(1), c(2), c(3));
-    }
-};
-
-template <bool Srgb>
-struct Decode<TexelFormat::RGBA32F, Srgb> {
-    static constexpr int kBytes = 16;
-    static Vec4 load(const std::uint8_t* p) noexcept {
-        Vec4 v;
-        std::memcpy(&v[0], p, sizeof(float) * 4);
-        return v;
-    }
-};
 
 // Everything one level needs, computed once per sample() call, not per probe or texel.
 struct LevelRef {
@@ -127,11 +84,12 @@ Vec4 mixVec(const Vec4& a, const Vec4& b, float t) noexcept {
 template <class D>
 struct Sampler {
     const SamplerDesc& s;
+    D decode{};
 
     Vec4 texel(const LevelRef& L, int i, int j) const noexcept {
         const std::size_t idx = static_cast<std::size_t>(j) * static_cast<std::size_t>(L.w) +
                                 static_cast<std::size_t>(i);
-        return D::load(L.data + idx * static_cast<std::size_t>(D::kBytes));
+        return decode(L.data + idx * static_cast<std::size_t>(D::kBytes));
     }
 
     // Rasterizer notes 4.7: i = floor(u W), wrapped.
@@ -214,9 +172,9 @@ struct Sampler {
 template <TexelFormat F>
 Vec4 sampleFormat(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 dx, Vec2 dy) noexcept {
     if (tex.colorSpace == ColorSpace::SRGB) {
-        return Sampler<Decode<F, true>>{s}.run(tex, uv, dx, dy);
+        return Sampler<detail::TexelDecoder<F, true>>{s}.run(tex, uv, dx, dy);
     }
-    return Sampler<Decode<F, false>>{s}.run(tex, uv, dx, dy);
+    return Sampler<detail::TexelDecoder<F, false>>{s}.run(tex, uv, dx, dy);
 }
 
 } // namespace

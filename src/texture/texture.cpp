@@ -9,7 +9,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "texel_decode.h"
+
 namespace sandref {
+
+using detail::load16;
 
 int bytesPerTexel(TexelFormat f) noexcept {
     switch (f) {
@@ -35,14 +39,6 @@ const char* colorSpaceName(ColorSpace cs) noexcept {
     return cs == ColorSpace::SRGB ? "srgb" : "linear";
 }
 
-namespace {
-
-std::uint16_t load16(const std::uint8_t* p) noexcept {
-    return static_cast<std::uint16_t>(p[0] | (p[1] << 8)); // little-endian by definition
-}
-
-} // namespace
-
 const std::array<float, 256>& unorm8ToFloatTable() noexcept {
     static const std::array<float, 256> table = [] {
         std::array<float, 256> t{};
@@ -53,12 +49,6 @@ const std::array<float, 256>& unorm8ToFloatTable() noexcept {
         return t;
     }();
     return table;
-}
-
-std::uint8_t linearToSrgb8(double linear) noexcept {
-    // Clamp first: the OETF is only defined on [0, 1] (and NaN maps to 0 via !(x > 0)).
-    const double l = !(linear > 0.0) ? 0.0 : std::min(linear, 1.0);
-    return static_cast<std::uint8_t>(std::lround(255.0 * srgbOetf(l)));
 }
 
 int mipLevelCount(int width, int height) noexcept {
@@ -86,25 +76,7 @@ Vec4 Texture::fetch(int level, int i, int j) const noexcept {
     const std::size_t idx = static_cast<std::size_t>(j) * static_cast<std::size_t>(lv.width) +
                             static_cast<std::size_t>(i);
     const std::uint8_t* p = lv.bytes.data() + idx * static_cast<std::size_t>(bytesPerTexel(format));
-    const auto& unorm = unorm8ToFloatTable();
-    const auto& rgb8 = colorSpace == ColorSpace::SRGB ? srgb8ToLinearTable() : unorm;
-    switch (format) {
-    case TexelFormat::R8: return Vec4(rgb8[p[0]], 0.0f, 0.0f, 1.0f);
-    case TexelFormat::RGBA8: return Vec4(rgb8[p[0]], rgb8[p[1]], rgb8[p[2]], unorm[p[3]]);
-    case TexelFormat::RGBA16: {
-        Vec4 v;
-        for (int c = 0; c < 4; ++c) {
-            v[c] = static_cast<float>(load16(p + 2 * c)) / 65535.0f; // UNORM16 decode
-        }
-        return v;
-    }
-    case TexelFormat::RGBA32F: {
-        Vec4 v;
-        std::memcpy(&v[0], p, sizeof(float) * 4);
-        return v;
-    }
-    }
-    return Vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    return detail::decodeTexel(format, colorSpace, p);
 }
 
 std::uint64_t Texture::checksum() const noexcept {
@@ -181,7 +153,7 @@ TextureLevel boxFilterLevel(const TextureLevel& src, TexelFormat f, ColorSpace c
                                                     static_cast<double>(srgbTable[t[1][c]])) +
                                                    (static_cast<double>(srgbTable[t[2][c]]) +
                                                     static_cast<double>(srgbTable[t[3][c]]));
-                                out[c] = linearToSrgb8(0.25 * sum);
+                                out[c] = encodeSrgb8Value(0.25 * sum);
                             } else {
                                 // Exact: the mean of four codes is sum/4; +2 rounds halves up.
                                 const int sum = t[0][c] + t[1][c] + t[2][c] + t[3][c];

@@ -26,11 +26,9 @@ enum class TexelFormat : std::uint8_t {
 [[nodiscard]] const char* texelFormatName(TexelFormat f) noexcept;
 [[nodiscard]] const char* colorSpaceName(ColorSpace cs) noexcept;
 
-// The exact sRGB decode table srgb8ToLinearTable() lives in core/srgb.h.
+// sRGB decoding and encoding (srgb8ToLinearTable, encodeSrgb8Value) live in core/srgb.h.
 // UNORM8 decode table: entry c is the float nearest to c / 255.
 [[nodiscard]] const std::array<float, 256>& unorm8ToFloatTable() noexcept;
-// Exact sRGB OETF (double) followed by round-to-nearest to an 8-bit code; input clamped to [0, 1].
-[[nodiscard]] std::uint8_t linearToSrgb8(double linear) noexcept;
 
 // Mip chain sizes, GL rule: each level is max(1, floor(size / 2)) per axis, down to 1x1.
 [[nodiscard]] int mipLevelCount(int width, int height) noexcept;
@@ -66,7 +64,7 @@ struct Texture {
 // its texel; an odd axis drops its last source column/row, as a plain 2x2 box does).
 // UNORM channels: exact average of the four codes rounded half up, i.e. round((c0+c1+c2+c3)/4);
 // sRGB RGB channels: average of the four table-decoded values in linear space (double), then
-// the exact OETF and rounding; RGBA32F: boxMean4 below.
+// encodeSrgb8Value<double> (the exact OETF, rounded half up); RGBA32F: boxMean4 below.
 void buildBoxMips(Texture& tex);
 // The RGBA32F box mean ((a + b) + (c + d)) * 0.25 in float, overflow-safe: where the sums
 // overflow for finite inputs (values near 3.4e38) it is computed as (a/4 + b/4) + (c/4 + d/4):

@@ -72,15 +72,16 @@ TEST_CASE("srgb8ToLinearTable: matches the EOTF for all 256 codes", "[texture][s
     CHECK_THAT(table[10], Catch::Matchers::WithinULP(static_cast<float>(10.0 / 255.0 / 12.92), 1));
 }
 
-TEST_CASE("linearToSrgb8: inverts the decode table for every code", "[texture][srgb]") {
+TEST_CASE("encodeSrgb8Value<double>, the sRGB mip encoder: inverts the decode table",
+          "[texture][srgb]") {
     const auto& table = srgb8ToLinearTable();
     for (int c = 0; c < 256; ++c) {
         CHECK(static_cast<int>(
-                  linearToSrgb8(static_cast<double>(table[static_cast<std::size_t>(c)]))) == c);
+                  encodeSrgb8Value(static_cast<double>(table[static_cast<std::size_t>(c)]))) == c);
     }
-    CHECK(linearToSrgb8(-1.0) == 0);
-    CHECK(linearToSrgb8(2.0) == 255);
-    CHECK(linearToSrgb8(std::nan("")) == 0);
+    CHECK(encodeSrgb8Value(-1.0) == 0);
+    CHECK(encodeSrgb8Value(2.0) == 255);
+    CHECK(encodeSrgb8Value(std::nan("")) == 0);
 }
 
 TEST_CASE("unorm8ToFloatTable: c / 255 for every code", "[texture]") {
