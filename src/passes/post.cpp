@@ -32,6 +32,34 @@ void forEachRow(int h, const F& body) {
     });
 }
 
+// One pass of the separable blur: out = scale * sum over k = -r..r of kernel[|k|] * in at the
+// neighbour k pixels along x (Horizontal) or y, taps summed in that order, edge pixels
+// repeated (clamp to edge). Rows in parallel; every output pixel depends only on `in`.
+template <bool Horizontal>
+void blurPass(const std::vector<float>& kernel, int w, int h, const float* in, float scale,
+              float* out) {
+    const int r = static_cast<int>(kernel.size()) - 1;
+    forEachRow(h, [&](int y) {
+        for (int x = 0; x < w; ++x) {
+            float acc[3] = {0.0f, 0.0f, 0.0f};
+            for (int k = -r; k <= r; ++k) {
+                const int xs = Horizontal ? std::clamp(x + k, 0, w - 1) : x;
+                const int ys = Horizontal ? y : std::clamp(y + k, 0, h - 1);
+                const float wk = kernel[static_cast<std::size_t>(k < 0 ? -k : k)];
+                const std::size_t j = pixelIndex(xs, ys, w);
+                acc[0] += wk * in[j];
+                acc[1] += wk * in[j + 1];
+                acc[2] += wk * in[j + 2];
+            }
+            // 1 * a == a for every float: the unscaled first pass is the plain sum.
+            const std::size_t i = pixelIndex(x, y, w);
+            out[i] = scale * acc[0];
+            out[i + 1] = scale * acc[1];
+            out[i + 2] = scale * acc[2];
+        }
+    });
+}
+
 } // namespace
 
 std::vector<float> bloomKernel(float sigma) {
@@ -59,7 +87,6 @@ void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* b
     std::vector<float> bright(n);
     std::vector<float> tmp(n);
     const std::vector<float> kernel = bloomKernel(b.radius);
-    const int r = static_cast<int>(kernel.size()) - 1;
 
     forEachRow(h, [&](int y) {
         for (int x = 0; x < w; ++x) {
@@ -71,42 +98,9 @@ void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* b
             bright[i + 2] = c.z;
         }
     });
-    // Horizontal pass; taps summed from -r to +r, edge pixels repeated (clamp to edge).
-    forEachRow(h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            float acc[3] = {0.0f, 0.0f, 0.0f};
-            for (int k = -r; k <= r; ++k) {
-                const int xs = std::clamp(x + k, 0, w - 1);
-                const float wk = kernel[static_cast<std::size_t>(k < 0 ? -k : k)];
-                const std::size_t j = pixelIndex(xs, y, w);
-                acc[0] += wk * bright[j];
-                acc[1] += wk * bright[j + 1];
-                acc[2] += wk * bright[j + 2];
-            }
-            const std::size_t i = pixelIndex(x, y, w);
-            tmp[i] = acc[0];
-            tmp[i + 1] = acc[1];
-            tmp[i + 2] = acc[2];
-        }
-    });
-    // Vertical pass, then the strength.
-    forEachRow(h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            float acc[3] = {0.0f, 0.0f, 0.0f};
-            for (int k = -r; k <= r; ++k) {
-                const int ys = std::clamp(y + k, 0, h - 1);
-                const float wk = kernel[static_cast<std::size_t>(k < 0 ? -k : k)];
-                const std::size_t j = pixelIndex(x, ys, w);
-                acc[0] += wk * tmp[j];
-                acc[1] += wk * tmp[j + 1];
-                acc[2] += wk * tmp[j + 2];
-            }
-            const std::size_t i = pixelIndex(x, y, w);
-            bloomOut[i] = b.strength * acc[0];
-            bloomOut[i + 1] = b.strength * acc[1];
-            bloomOut[i + 2] = b.strength * acc[2];
-        }
-    });
+    // Horizontal pass into tmp, then the vertical pass with the strength.
+    blurPass<true>(kernel, w, h, bright.data(), 1.0f, tmp.data());
+    blurPass<false>(kernel, w, h, tmp.data(), b.strength, bloomOut);
 }
 
 void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float* rgbOut,
