@@ -1,21 +1,17 @@
-// EXR and PNG output through OpenImageIO. Files are written under a temporary name in the
-// destination folder and renamed into place (sandref/core/output_files.h), so a failed write
-// never leaves a partial file or clobbers an existing one.
+// A rendered frame as EXR and PNG files: which channels and header attributes a frame and its
+// scene give; the files themselves are written by the image module (sandref/image/image_files.h).
+// Files are written under a temporary name in the destination folder and renamed into place
+// (sandref/core/output_files.h), so a failed write never leaves a partial file or clobbers an
+// existing one.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "sandref/image/image_files.h"
 #include "sandref/passes/frame.h"
 
 namespace sandref {
-
-// One named EXR channel and where its values come from (plane with `stride` floats per pixel).
-struct ExrChannel {
-    std::string name;
-    const float* plane = nullptr;
-    int stride = 1;
-};
 
 // The channels a frame provides, in write order: R,G,B,A, Z, N.*, albedo.*, roughness,
 // metalness, uv.*, <layer>.R/G/B, Nshade.* (each only when allocated and requested).
@@ -24,11 +20,16 @@ struct ExrChannel {
 // Layer names as used in EXR channels and on the command line.
 [[nodiscard]] const char* layerName(ELayer l) noexcept;
 
-// FLOAT + ZIP, single part, scanline; header attributes: sandref:version, sandref:scene,
+// The header attributes of a frame's EXR, in write order: sandref:version, sandref:scene,
 // sandref:sceneSha256, sandref:settings (resolved scene JSON), renderTimeSeconds,
-// worldToCamera, worldToNDC, Software. writeExrFile writes `file` directly (a temporary of an
-// OutputSet) and names `display` in errors; writeExr writes `path` all or nothing on its own.
-// Both throw RenderError on failure (every write checked, docs/reliability.md).
+// worldToCamera, worldToNDC.
+[[nodiscard]] std::vector<ExrAttribute> exrAttributes(const Scene& scene, const Frame& frame);
+
+// exrChannels and exrAttributes through the image module's writeExrFile (FLOAT + ZIP, single
+// part, scanline, plus the Software attribute), compressed on frame.stats.threads threads.
+// writeExrFile writes `file` directly (a temporary of an OutputSet) and names `display` in
+// errors; writeExr writes `path` all or nothing on its own. Both throw RenderError on failure
+// (every write checked, docs/reliability.md), and when the scene requests no channels.
 void writeExrFile(const std::string& file, const std::string& display, const Scene& scene,
                   const Frame& frame);
 void writeExr(const std::string& path, const Scene& scene, const Frame& frame);
