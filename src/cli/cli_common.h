@@ -27,7 +27,7 @@ struct SceneOptions {
     int threads = 0;
     std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
     bool noPost = false;
-    void addTo(CLI::App& app, bool withThreads = true);
+    void addTo(CLI::App& app);
     // Loads the scene with --set and the shorthand options applied as overrides. With
     // `checkFrameMemory`, also refuses (InputError) a frame whose estimated memory exceeds the
     // limit, before anything is allocated (docs/reliability.md).

@@ -11,6 +11,7 @@
 #include "cli_common.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
+#include "sandref/core/parallel.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/passes/frame.h"
 #include "sandref/texture/texture_io.h"
@@ -130,6 +131,7 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
 
 int runTextures(const SceneOptions& so, const std::string& dir) {
     const Scene scene = so.load(/*checkFrameMemory=*/false);
+    const ThreadLimit limit(so.threads); // texture generation and mip filtering run in parallel
     const FrameNeeds needs = analyseNeeds(scene);
     const TextureSet set = prepareTextures(scene, needs);
     std::error_code ec;

@@ -9,7 +9,7 @@
 
 namespace sandref::cli {
 
-void SceneOptions::addTo(CLI::App& app, bool withThreads) {
+void SceneOptions::addTo(CLI::App& app) {
     app.add_option("scene", scene, "Scene file (JSON)")->required();
     app.add_option("--set", sets, "Override a scene field: path=value (repeatable)");
     app.add_option("--width", width, "Image width in pixels (overrides render.width)");
@@ -18,10 +18,8 @@ void SceneOptions::addTo(CLI::App& app, bool withThreads) {
     app.add_flag("--no-post", noPost, "Copy pass instead of Compose (render.compose.enabled=false)");
     app.add_option("--max-memory", maxMemory,
                    "Refuse a frame estimated to need more (512M, 8G, bytes; default: 3/4 of RAM)");
-    if (withThreads) {
-        app.add_option("--threads", threads, "Worker threads (0 = all cores)")
-            ->check(CLI::Range(0, kMaxThreads));
-    }
+    app.add_option("--threads", threads, "Worker threads (0 = all cores)")
+        ->check(CLI::Range(0, kMaxThreads));
 }
 
 Scene SceneOptions::load(bool checkFrameMemory) const {
