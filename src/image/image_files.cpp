@@ -14,9 +14,6 @@ namespace sandref {
 
 namespace {
 
-// Scanlines interleaved per write_scanlines call (see writeExrFile).
-constexpr int kExrBandRows = 128;
-
 const std::string& softwareName() {
     static const std::string name = std::string("sandref ") + SANDREF_VERSION;
     return name;

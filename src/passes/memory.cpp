@@ -11,6 +11,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "sandref/core/error.h"
+#include "sandref/image/image_files.h"
 #include "sandref/texture/texture_io.h"
 
 namespace sandref {
@@ -87,7 +88,8 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
     const std::uint64_t postFloats = 6 + (scene.render.compose.bloom.enabled ? 9 : 0);
     m.post = px * (postFloats * kFloat + 3);
     std::uint64_t channels = 4 + 1 + 3 + 3 + 1 + 1 + 2 + 3 + 5 * 3; // at most every channel
-    m.output = static_cast<std::uint64_t>(scene.render.width) * 128 * channels * kFloat;
+    m.output =
+        static_cast<std::uint64_t>(scene.render.width) * kExrBandRows * channels * kFloat;
     for (const MeshDesc& d : scene.meshes) {
         if (d.kind == MeshKind::HeightField) {
             const std::uint64_t verts = static_cast<std::uint64_t>(d.heightField.resX + 1) *

@@ -29,6 +29,10 @@ struct ExrAttribute {
     std::variant<std::string, float, ExrMatrix> value;
 };
 
+// writeExrFile interleaves and writes this many scanlines at a time (a multiple of ZIP's 16-line
+// blocks), so it holds width * kExrBandRows * channels floats, never a copy of the whole image.
+inline constexpr int kExrBandRows = 128;
+
 // Writes `channels` (in this order) as FLOAT + ZIP, single part, scanline, with `attributes` and
 // "Software" = "sandref <version>" in the header. A channel named "A" is the alpha channel, one
 // named "Z" the depth channel. OpenEXR compresses on `threads` threads (values below 1 mean 1).
