@@ -6,9 +6,9 @@
 #include <memory>
 #include <optional>
 
-#include <tbb/global_control.h>
 
 #include "cli_common.h"
+#include "sandref/core/parallel.h"
 #include "sandref/compare/compare.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
@@ -81,11 +81,7 @@ compare::FlipSettings flipSettings(const DiffArgs& a) {
 }
 
 int runDiff(const DiffArgs& a) {
-    std::optional<tbb::global_control> limit;
-    if (a.threads > 0) {
-        limit.emplace(tbb::global_control::max_allowed_parallelism,
-                      static_cast<std::size_t>(a.threads));
-    }
+    const ThreadLimit limit(a.threads);
     compare::CompareOptions opt;
     opt.layers = a.layers;
     if (!a.map.empty()) {
@@ -218,7 +214,7 @@ CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run) {
     d->add_option("--diff-exr", a->diffExr, "EXR of the signed differences test - ref");
     d->add_option("--json", a->json, "JSON report");
     d->add_flag("-q,--quiet", a->quiet, "Print no table (errors only)");
-    d->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
+    d->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, kMaxThreads));
     run = [a] { return runDiff(*a); };
     return d;
 }
