@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace sandref::test {
 
@@ -25,8 +26,10 @@ inline std::string slurp(const std::filesystem::path& p) {
 }
 
 // An empty folder of the test's own under the system's temporary folder.
+// The process id keeps two test runs on one machine (two build trees) out of each other's way.
 inline std::filesystem::path tempDir(const std::string& name) {
-    const std::filesystem::path d = std::filesystem::temp_directory_path() / ("sandref-test-" + name);
+    const std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                    ("sandref-test-" + name + "-" + std::to_string(::getpid()));
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     return d;
