@@ -141,17 +141,13 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
 
         // Lighting from the frame's G-buffer, exactly as the lighting pass computes it, with the
         // trace on.
-        Vec3 P;
-        const ShadeInput<float> in = shadeInputAt(pf.camera, frame.gbuffer, x, y, P);
         std::vector<LightSample<float>> lights(scene.lights.size());
-        std::uint64_t skipped = 0;
-        const std::size_t nl = gatherLights(scene, P, lights.data(), skipped);
         ShadeTrace<float> tr;
-        const ShadeResult<float> r = shadePixel<float>(
-            in, pf.needs.shading[frame.gbuffer.material[frame.gbuffer.index(x, y)]], scene.ambient,
-            std::span<const LightSample<float>>(lights.data(), nl), &tr);
+        const ShadedPixel sp =
+            shadeGBufferPixel(scene, pf.needs, pf.camera, frame.gbuffer, x, y, lights, &tr);
+        const ShadeResult<float>& r = sp.result;
         ordered_json l;
-        l["P"] = vec(P);
+        l["P"] = vec(sp.P);
         l["V"] = vec(tr.V);
         l["N"] = vec(tr.N);
         l["normalFallback"] = tr.normalFallback;
@@ -159,20 +155,21 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
         l["ambient"] = vec(tr.ambient);
         l["rimRaw"] = tr.rimRaw;
         l["rim"] = vec(tr.rim);
-        l["lightsReaching"] = nl;
-        l["lightsSkipped"] = skipped;
+        l["lightsReaching"] = sp.lightsReaching;
+        l["lightsSkipped"] = sp.lightsSkipped;
         ordered_json la = ordered_json::array();
         for (int k = 0; k < tr.tracedLights; ++k) {
-            const LightTrace<float>& t = tr.lights[k];
+            const LightTerms<float>& t = tr.lights[k];
             la.push_back(ordered_json{
                 {"L", vec(t.L)}, {"E", vec(t.E)}, {"NoL", t.NoL}, {"mask", t.mask},
                 {"H", vec(t.H)}, {"hValid", t.hValid}, {"NoH", t.NoH}, {"R", vec(t.R)},
-                {"VoR", t.VoR}, {"diffuseRaw", t.diffuseRaw}, {"diffuse", vec(t.diffuse)},
-                {"oceanRaw", t.oceanRaw}, {"oceanWeighted", vec(t.oceanWeighted)},
-                {"ocean", vec(t.ocean)}, {"glintRaw", t.glintRaw},
-                {"glintWeighted", vec(t.glintWeighted)}, {"glint", vec(t.glint)},
-                {"sparkleRaw", t.sparkleRaw}, {"sparkleWeighted", vec(t.sparkleWeighted)},
-                {"sparkle", vec(t.sparkle)}});
+                {"VoR", t.VoR}, {"diffuseRaw", t.diffuse.raw},
+                {"diffuse", vec(t.diffuse.contribution)}, {"oceanRaw", t.ocean.raw},
+                {"oceanWeighted", vec(t.ocean.weighted)}, {"ocean", vec(t.ocean.contribution)},
+                {"glintRaw", t.glint.raw}, {"glintWeighted", vec(t.glint.weighted)},
+                {"glint", vec(t.glint.contribution)}, {"sparkleRaw", t.sparkle.raw},
+                {"sparkleWeighted", vec(t.sparkle.weighted)},
+                {"sparkle", vec(t.sparkle.contribution)}});
         }
         l["lights"] = la;
         if (tr.lightCount > tr.tracedLights) {

@@ -60,6 +60,9 @@ Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noex
     return Vec3{p.x, p.y, p.z} / p.w;
 }
 
+namespace {
+
+// The G-buffer inputs of covered pixel (x, y); P receives the reconstructed position.
 ShadeInput<float> shadeInputAt(const CameraSetup& cam, const GBuffer& gb, int x, int y,
                                Vec3& P) noexcept {
     const std::size_t i = gb.index(x, y);
@@ -72,6 +75,8 @@ ShadeInput<float> shadeInputAt(const CameraSetup& cam, const GBuffer& gb, int x,
     in.sparkle = gb.sparkle.empty() ? 0.0f : gb.sparkle[i];
     return in;
 }
+
+} // namespace
 
 std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
                          std::uint64_t& skipped) noexcept {
@@ -86,7 +91,7 @@ std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* 
             out[n++] = LightSample<float>{light.direction, E};
         } else {
             const Vec3 d = light.position - P;
-            const float dist = std::sqrt(glm::dot(d, d));
+            const float dist = std::sqrt(lengthSq(d));
             const float att = pointLightAttenuation(light, dist);
             const Vec3 E = light.color * (light.intensity * att);
             if (!(dist > 0.0f) || (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f)) {
@@ -99,6 +104,20 @@ std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* 
     return n;
 }
 
+ShadedPixel shadeGBufferPixel(const Scene& scene, const FrameNeeds& needs,
+                              const CameraSetup& cam, const GBuffer& gb, int x, int y,
+                              std::span<LightSample<float>> lights,
+                              ShadeTrace<float>* trace) noexcept {
+    ShadedPixel sp;
+    const ShadeInput<float> in = shadeInputAt(cam, gb, x, y, sp.P);
+    sp.lightsReaching = gatherLights(scene, sp.P, lights.data(), sp.lightsSkipped);
+    sp.result = shadePixel<float>(in, needs.shading[gb.material[gb.index(x, y)]], scene.ambient,
+                                  std::span<const LightSample<float>>(lights.data(),
+                                                                      sp.lightsReaching),
+                                  trace);
+    return sp;
+}
+
 void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup& cam,
                   const GBuffer& gb, int tileSize, const std::vector<std::uint8_t>& tileHasCoverage,
                   LayerBuffers& out, RenderStats& stats) {
@@ -106,7 +125,6 @@ void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup
     const int tilesX = (W + tileSize - 1) / tileSize;
     const int tilesY = (H + tileSize - 1) / tileSize;
     std::atomic<std::uint64_t> shaded{0}, evals{0}, skippedAll{0}, bad{0}, tiles{0};
-    const Vec3 ambient = scene.ambient;
     parallelFor(0, tilesX * tilesY, [&](int t) {
         if (!tileHasCoverage[static_cast<std::size_t>(t)]) {
             return; // empty tiles are not shaded
@@ -122,13 +140,11 @@ void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup
                 if (!gb.covered(i)) {
                     continue;
                 }
-                Vec3 P;
-                const ShadeInput<float> in = shadeInputAt(cam, gb, x, y, P);
-                const std::size_t nl = gatherLights(scene, P, lights.data(), nSkipped);
-                nEvals += nl;
-                const ShadeResult<float> r = shadePixel<float>(
-                    in, needs.shading[gb.material[i]], ambient,
-                    std::span<const LightSample<float>>(lights.data(), nl), nullptr);
+                const ShadedPixel sp =
+                    shadeGBufferPixel(scene, needs, cam, gb, x, y, lights, nullptr);
+                const ShadeResult<float>& r = sp.result;
+                nEvals += sp.lightsReaching;
+                nSkipped += sp.lightsSkipped;
                 nBad += r.normalFallback ? 1u : 0u;
                 out.beauty[4 * i] = r.total.x;
                 out.beauty[4 * i + 1] = r.total.y;

@@ -31,11 +31,15 @@ FrameNeeds analyseNeeds(const Scene& scene) {
     l.albedo = true;
     l.viewDepth = scene.outputWanted(EOutput::Depth);
     l.geoNormal = scene.outputWanted(EOutput::Normal);
+    // Roughness feeds only the Oren-Nayar sigma of sand pixels whose diffuse layer runs, so the
+    // plane follows the shading parameters with the switches applied, not the material's own.
+    const auto usesRoughness = [](const ShadingParams& p) {
+        return p.sand && p.diffuse.enabled &&
+               (p.diffuse.model == DiffuseModel::OrenNayar ||
+                p.diffuse.model == DiffuseModel::OrenNayarContrast);
+    };
     l.roughness = scene.outputWanted(EOutput::Roughness) ||
-                  std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) {
-                      return m.shading.diffuse.model == DiffuseModel::OrenNayar ||
-                             m.shading.diffuse.model == DiffuseModel::OrenNayarContrast;
-                  });
+                  std::any_of(needs.shading.begin(), needs.shading.end(), usesRoughness);
     l.metalness = scene.outputWanted(EOutput::Metalness);
     l.uv = scene.outputWanted(EOutput::UV);
     l.sparkle = anySparkle;

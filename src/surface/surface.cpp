@@ -6,9 +6,9 @@
 // are simply extrapolated there, as a GPU does. dFdx/dFdy are differences between those
 // evaluations: coarse (one pair per quad: top-right minus top-left, bottom-left minus top-left)
 // or fine (per row / per column).
-#include <algorithm>
 #include <cmath>
 
+#include "sandref/core/math.h"
 #include "sandref/shading/common.h"
 #include "sandref/surface/normals.h"
 #include "sandref/surface/surface.h"
@@ -94,12 +94,12 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
         Vec3 T, B;
         if (handed != 0.0f) {
             const Vec3 t = Vec3{t4.x, t4.y, t4.z} * facing;
-            T = safeNormalize(t - Ngeo * glm::dot(Ngeo, t), Vec3{1.0f, 0.0f, 0.0f});
-            B = glm::cross(Ngeo, T) * (handed * facing);
+            T = safeNormalize(t - Ngeo * dot3(Ngeo, t), Vec3{1.0f, 0.0f, 0.0f});
+            B = cross3(Ngeo, T) * (handed * facing);
         } else {
             // No UV frame (OBJ without UVs): world-planar frame, T along +x, B along +z.
             T = safeNormalize(Vec3{1.0f, 0.0f, 0.0f} - Ngeo * Ngeo.x, Vec3{0.0f, 0.0f, 1.0f});
-            B = glm::cross(Ngeo, T);
+            B = cross3(Ngeo, T);
             if (B.z < 0.0f) {
                 B = -B;
             }
@@ -124,7 +124,7 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
             nSmall = fetchNormal(tex.small, m.detail.small.tile, m.detail.sampler,
                                  trace ? &trace->smallLod : nullptr);
         }
-        const float steep = std::clamp(Ngeo.y, 0.0f, 1.0f);
+        const float steep = sat(Ngeo.y); // s = dot(N_geo, up), spec 8.3
         const Vec3 nt = composeShadingNormal(nSmall, nWavy, nGlitter, steep, m.detail.steepnessPower,
                                              tex.wavy ? m.detail.strength : 0.0f,
                                              tex.glitter ? m.glitter.strength : 0.0f);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "sandref/core/math.h"
 #include "sandref/core/types.h"
 #include "sandref/shading/params.h"
 #include "sandref/shading/compose_params.h"
@@ -57,8 +58,7 @@ struct Light {
         if (light.falloff == Falloff::InverseSquare) {
             const float r = distance / light.range;
             const float r2 = r * r;
-            float w = 1.0f - r2 * r2;
-            w = w < 0.0f ? 0.0f : (w > 1.0f ? 1.0f : w); // sat(): no light beyond range
+            const float w = sat(1.0f - r2 * r2); // no light beyond range
             a *= w * w;
         } else if (distance > light.range) {
             a = 0.0f;

@@ -1,12 +1,14 @@
 // Helpers shared by every lighting layer (shading spec section 1). Each one is implemented
 // literally as the spec states it, so the CPU float path and a GPU shader compute the same
 // operations; vector sums are written out so their float order is fixed (no FMA: the build uses
-// -ffp-contract=off).
+// -ffp-contract=off). sat(x) is core/math.h's, shared with the post-processing steps and the
+// light attenuation.
 #pragma once
 
 #include <cmath>
 #include <limits>
 
+#include "sandref/core/math.h"
 #include "sandref/core/types.h"
 
 namespace sandref {
@@ -39,13 +41,6 @@ template <typename T>
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> mix3(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
     return a + t * (b - a);
-}
-
-// sat(x) = clamp(x, 0, 1). Written with comparisons so a NaN input gives 0 (std::clamp would
-// pass NaN through); for every other input this is exactly clamp(x, 0, 1).
-template <typename T>
-[[nodiscard]] constexpr T sat(T x) noexcept {
-    return x > T(0) ? (x < T(1) ? x : T(1)) : T(0);
 }
 
 // Spec 1: `!(dot(v,v) > 1e-12)` (also true for NaN) -> fb, else v * (1 / sqrt(dot(v,v))).
@@ -130,18 +125,6 @@ template <typename T>
         return HalfVector<T>{};
     }
     return HalfVector<T>{s * (T(1) / std::sqrt(d)), true};
-}
-
-// Blinn-Phong lobe shared by the ocean (spec 7) and glint (spec 5) layers:
-// valid ? powSafe(max(N.H, 0), e) : 0. The base is max(N.H, 0), pre-logged.
-template <typename T>
-[[nodiscard]] inline T blinnPhongLobe(const PowBase<T>& NoHClamped, bool hValid, T e) noexcept {
-    return hValid ? powSafe(NoHClamped, clampLobeExponent(e)) : T(0);
-}
-
-template <typename T>
-[[nodiscard]] inline T blinnPhongLobe(T NoH, bool hValid, T e) noexcept {
-    return blinnPhongLobe(makePowBase(NoH > T(0) ? NoH : T(0)), hValid, e);
 }
 
 // V = safeNormalize(camPos - P, -camForward) (spec 2, lighting-pass inputs; spec 3, V zero).

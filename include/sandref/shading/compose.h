@@ -10,20 +10,11 @@
 #include <cstddef>
 #include <vector>
 
+#include "sandref/core/math.h"
 #include "sandref/core/types.h"
 #include "sandref/shading/compose_params.h"
 
 namespace sandref {
-
-template <typename T>
-[[nodiscard]] constexpr T clamp01(T x) noexcept {
-    return x > T(0) ? (x < T(1) ? x : T(1)) : T(0); // NaN -> 0 keeps the 8-bit encode defined
-}
-
-template <typename T>
-[[nodiscard]] constexpr Vec3T<T> clamp01(const Vec3T<T>& c) noexcept {
-    return Vec3T<T>(clamp01(c.x), clamp01(c.y), clamp01(c.z));
-}
 
 // c1 = 1 - exp(-Ex * c) per channel (spec 11, exposure tone map).
 template <typename T>
@@ -36,8 +27,7 @@ template <typename T>
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> applyContrast(const Vec3T<T>& c, T k) noexcept {
     const T h = T(0.5);
-    return Vec3T<T>(clamp01((c.x - h) * k + h), clamp01((c.y - h) * k + h),
-                    clamp01((c.z - h) * k + h));
+    return Vec3T<T>(sat((c.x - h) * k + h), sat((c.y - h) * k + h), sat((c.z - h) * k + h));
 }
 
 // Small constant of spec 11 in s = (max - min) / (v + 1e-10): avoids 0/0 for black.
@@ -115,10 +105,10 @@ template <typename T>
 
 // c4 = clamp((c3 - Y) Sat + Y, 0, 1) (spec 11); Sat > 1 can push channels out of [0, 1].
 template <typename T>
-[[nodiscard]] constexpr Vec3T<T> applySaturation(const Vec3T<T>& c, T sat) noexcept {
+[[nodiscard]] constexpr Vec3T<T> applySaturation(const Vec3T<T>& c, T saturation) noexcept {
     const T y = luminance709(c);
-    return Vec3T<T>(clamp01((c.x - y) * sat + y), clamp01((c.y - y) * sat + y),
-                    clamp01((c.z - y) * sat + y));
+    return Vec3T<T>(sat((c.x - y) * saturation + y), sat((c.y - y) * saturation + y),
+                    sat((c.z - y) * saturation + y));
 }
 
 // Every intermediate value of one composed pixel, for `sandref probe`.
@@ -160,10 +150,11 @@ template <typename T>
     return c5;
 }
 
-// The Copy pass (spec 11): clamp(c, 0, 1), to be followed by the sRGB encode.
+// The Copy pass (spec 11): clamp(c, 0, 1), to be followed by the sRGB encode (sat: NaN -> 0
+// keeps the 8-bit encode defined).
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> copyPixel(const Vec3T<T>& c) noexcept {
-    return clamp01(c);
+    return sat(c);
 }
 
 // Bloom source: max(c - threshold, 0) per channel (a soft bright pass, continuous in c).

@@ -8,7 +8,11 @@
 
 namespace sandref {
 
-// The lighting layers, in the fixed summation order of spec section 2.
+// The lighting layers. This order indexes the layer planes (ShadeResult::layer,
+// LayerBuffers::layer) and is the order of the EXR layer channels and of the probe's "layers".
+// It is not the summation order, which is rim first: Lo = ambient + rim, then for each light
+// diffuse, ocean, glint, sparkle (docs/shading.md, "Final combination"). The enum lists those
+// per-light terms in their summation order and the once-per-pixel rim after them.
 enum class ELayer : std::uint8_t { Diffuse, Ocean, Glint, Sparkle, Rim, Count };
 
 enum class DiffuseModel : std::uint8_t { Contrast, Lambert, OrenNayar, OrenNayarContrast };
@@ -21,7 +25,7 @@ struct DiffuseParams {
     float sigmaMax = 1.0f; // Oren-Nayar slope deviation at roughness 1, radians, [0, pi/2]
 };
 
-// Blinn-Phong / Phong style lobe shared by glint, ocean and sparkle.
+// Parameters of a specular lobe (shading/lobes.h): glint and ocean (Blinn-Phong), sparkle (Phong).
 struct LobeParams {
     bool enabled = true;
     float exponent = 32.0f;

@@ -2,8 +2,13 @@
 // Everything here is a pure function of its arguments, templated on the scalar type so the
 // same code runs as the float32 "match" path and as a double-precision oracle.
 //
+// The kernel is written once, as the formula: per-pixel values (PixelTerms), per-light terms
+// (LightTerms: raw, weighted, contribution), and a sum that adds the contributions in the fixed
+// order. The trace for `sandref probe` records those same structs through a recorder policy at
+// two marked hook points; the render path's recorder is empty and compiles away.
+//
 // The definition of shadePixel lives in this header (so it inlines into the lighting loop);
-// src/lighting/shader.cpp also instantiates it explicitly for float and double.
+// src/shading/shader.cpp also instantiates it explicitly for float and double.
 #pragma once
 
 #include <algorithm>
@@ -13,11 +18,9 @@
 #include "sandref/core/types.h"
 #include "sandref/shading/common.h"
 #include "sandref/shading/diffuse.h"
-#include "sandref/shading/glint.h"
-#include "sandref/shading/ocean.h"
+#include "sandref/shading/lobes.h"
 #include "sandref/shading/params.h"
 #include "sandref/shading/rim.h"
-#include "sandref/shading/sparkle.h"
 
 namespace sandref {
 
@@ -47,38 +50,43 @@ struct ShadeResult {
     bool normalFallback = false; // N was zero/NaN and (0,1,0) was used (spec 3: count these)
 };
 
-// Lights recorded individually by ShadeTrace (later lights are shaded but not recorded).
-inline constexpr int kMaxTraceLights = 8;
-
-// Intermediate values of one light. "Raw" is the bare term (D, S_oc, S_gl, S_sp), "weighted"
-// the term after its own parameters (k*C*S, or k*C*P*S for sparkles), and the plain name the
-// contribution added to Lo (times E, after the mask). Raw lobe values are recorded even where
-// the mask removes them, so a probe shows what the mask did.
+// One term of the sum. "Raw" is the bare term (D, F_rim, S_oc, S_gl, S_sp), "weighted" the term
+// after its own parameters (A*D, k*C*F, k*C*S, or k*C*P*S for sparkles) and "contribution" what
+// Lo receives (times E for a light's term). `added` is false where the term ran no code (its
+// layer is disabled) or its light is masked; the contribution is then 0 and Lo does not see it.
 template <typename T>
-struct LightTrace {
+struct Term {
+    T raw = T(0);
+    Vec3T<T> weighted{T(0)};
+    Vec3T<T> contribution{T(0)};
+    bool added = false;
+};
+
+// Every value the combination computes for one light. The sum adds the four contributions; the
+// trace records the struct as it is. Values of a lobe that did not run stay 0.
+template <typename T>
+struct LightTerms {
     Vec3T<T> L{T(0)};
     Vec3T<T> E{T(0)};
     T NoL = T(0);
-    T mask = T(0);              // m_j (1 when maskSpecByNdotL is off)
+    T mask = T(0);              // m_j (1 when maskSpecByNdotL is off; 0 for non-sand pixels)
     Vec3T<T> H{T(0)};
     bool hValid = false;        // |L+V|^2 > 1e-12
     T NoH = T(0);
     Vec3T<T> R{T(0)};           // reflect(-L, N)
     T VoR = T(0);
-    T diffuseRaw = T(0);        // D
-    Vec3T<T> diffuse{T(0)};     // E * (A * D)
-    T oceanRaw = T(0);
-    Vec3T<T> oceanWeighted{T(0)};
-    Vec3T<T> ocean{T(0)};
-    T glintRaw = T(0);
-    Vec3T<T> glintWeighted{T(0)};
-    Vec3T<T> glint{T(0)};
-    T sparkleRaw = T(0);
-    Vec3T<T> sparkleWeighted{T(0)};
-    Vec3T<T> sparkle{T(0)};
+    Term<T> diffuse;            // raw D, contribution E * (A * D)
+    Term<T> ocean;              // contribution E * ((k_oc*C_oc) * S_oc)
+    Term<T> glint;              // contribution E * ((k_gl*C_gl) * S_gl)
+    Term<T> sparkle;            // contribution E * (((k_sp*C_sp) * P) * S_sp)
 };
 
+// Lights recorded individually by ShadeTrace (later lights are shaded but not recorded).
+inline constexpr int kMaxTraceLights = 8;
+
 // Optional record of every intermediate value, for `sandref probe` (filled when non-null).
+// Raw lobe values of a masked light are recorded too (its contributions stay 0), so a probe
+// shows what the mask did.
 template <typename T>
 struct ShadeTrace {
     Vec3T<T> Nin{T(0)};          // the G-buffer normal as given
@@ -95,7 +103,7 @@ struct ShadeTrace {
     Vec3T<T> ambient{T(0)};      // A * C_amb
     int lightCount = 0;          // lights shaded
     int tracedLights = 0;        // min(lightCount, kMaxTraceLights)
-    LightTrace<T> lights[kMaxTraceLights]{};
+    LightTerms<T> lights[kMaxTraceLights]{};
     Vec3T<T> layer[static_cast<int>(ELayer::Count)]{};
     Vec3T<T> total{T(0)};
 };
@@ -112,235 +120,225 @@ constexpr int layerIndex(ELayer l) noexcept {
     return static_cast<int>(l);
 }
 
-// The whole combination of spec 2. kTrace selects at compile time whether intermediate values
-// are recorded, so the plain path carries no trace code at all.
-//
-// Float order (fixed, spec 2): total = ambient; total += rim; then for each light in order:
-// total += diffuse, += ocean, += glint, += sparkle, each contribution formed as
-// E * (A * D), E * ((k*C) * S) and E * (((k*C) * P) * S). A masked (m_j = 0) or disabled term
-// adds nothing; that equals adding +0 exactly.
-// A specular term's contribution E * w, added to its layer and to the total when the light
-// passes the mask (lit); returns what was added (0 when masked).
+// The per-pixel values of the combination: the normal and view terms, ambient and rim, and the
+// constants of the light loop (each layer's switch, exponent and k*C, formed once per pixel).
 template <typename T>
-inline Vec3T<T> addContribution(ShadeResult<T>& r, int layer, bool lit, const Vec3T<T>& E,
-                                const Vec3T<T>& w) noexcept {
-    if (!lit) {
-        return Vec3T<T>(T(0));
+struct PixelTerms {
+    Vec3T<T> Nin{T(0)};
+    Vec3T<T> N{T(0)};
+    bool normalFallback = false;
+    Vec3T<T> V{T(0)};
+    Vec3T<T> A{T(0)};
+    bool sand = true;
+    T NoV = T(0);                // sand pixels only
+    Vec3T<T> ambient{T(0)};      // A * C_amb
+    Term<T> rim;                 // raw F_rim; contribution k_rim * C_rim * F_rim
+    bool diffuseOn = false;
+    DiffuseModel model = DiffuseModel::Contrast;
+    T ys = T(0);
+    T gain = T(0);
+    T sigma = T(0);
+    OrenNayarCoeffs<T> orenNayar{};
+    bool maskSpec = true;
+    bool oceanOn = false;
+    bool glintOn = false;
+    bool sparkleOn = false;
+    T eOc = T(0);
+    T eGl = T(0);
+    T eSp = T(0);
+    Vec3T<T> kcOc{T(0)};
+    Vec3T<T> kcGl{T(0)};
+    Vec3T<T> kcSpP{T(0)};        // (k_sp * C_sp) * P
+};
+
+template <typename T>
+[[nodiscard]] inline PixelTerms<T> pixelTerms(const ShadeInput<T>& in, const ShadingParams& p,
+                                              const Vec3T<T>& ambient) noexcept {
+    PixelTerms<T> px;
+    px.Nin = in.N;
+    px.normalFallback = !(lengthSq(in.N) > kNormalizeEps<T>); // the test safeNormalize makes
+    px.N = safeNormalize(in.N, Vec3T<T>(T(0), T(1), T(0)));   // spec 2/3: (0,1,0) fallback
+    px.V = in.V;
+    px.A = in.albedo;
+    px.sand = p.sand;
+    px.ambient = in.albedo * ambient;
+    px.diffuseOn = p.diffuse.enabled;
+    px.model = p.diffuse.model;
+    if (!p.sand) {
+        return px; // spec 2: pixels with M = 0 get plain Lambert and nothing else
     }
-    const Vec3T<T> c = E * w;
-    r.layer[layer] += c;
-    r.total += c;
-    return c;
+    px.NoV = dot3(px.N, px.V);
+    if (p.rim.enabled) { // spec 6: once per pixel, no albedo, no light colour
+        px.rim.raw = rimFresnel(px.NoV, T(p.rim.power));
+        px.rim.weighted = (T(p.rim.strength) * Vec3T<T>(p.rim.color)) * px.rim.raw;
+        px.rim.contribution = px.rim.weighted;
+        px.rim.added = true;
+    }
+    px.ys = T(p.diffuse.ys);
+    px.gain = T(p.diffuse.gain);
+    if (px.diffuseOn &&
+        (px.model == DiffuseModel::OrenNayar || px.model == DiffuseModel::OrenNayarContrast)) {
+        px.sigma = in.roughness * T(p.diffuse.sigmaMax); // spec 4.2: sigma = rho_r sigma_max
+        px.orenNayar = orenNayarCoeffs(px.sigma);
+    }
+    px.maskSpec = p.maskSpecByNdotL;
+    px.oceanOn = p.ocean.enabled;
+    px.glintOn = p.glint.enabled;
+    px.sparkleOn = p.sparkle.enabled;
+    px.eOc = T(p.ocean.exponent);
+    px.eGl = T(p.glint.exponent);
+    px.eSp = T(p.sparkle.exponent);
+    px.kcOc = T(p.ocean.strength) * Vec3T<T>(p.ocean.color);
+    px.kcGl = T(p.glint.strength) * Vec3T<T>(p.glint.color);
+    px.kcSpP = (T(p.sparkle.strength) * Vec3T<T>(p.sparkle.color)) * in.sparkle;
+    return px;
 }
 
-template <typename T, bool kTrace>
-[[nodiscard]] inline ShadeResult<T> shadePixelImpl(const ShadeInput<T>& in,
-                                                   const ShadingParams& p,
-                                                   const Vec3T<T>& ambient,
-                                                   std::span<const LightSample<T>> lights,
-                                                   ShadeTrace<T>* trace) noexcept {
-    constexpr int kDiffuse = layerIndex(ELayer::Diffuse);
-    constexpr int kOcean = layerIndex(ELayer::Ocean);
-    constexpr int kGlint = layerIndex(ELayer::Glint);
-    constexpr int kSparkle = layerIndex(ELayer::Sparkle);
-    constexpr int kRim = layerIndex(ELayer::Rim);
-
-    ShadeResult<T> r;
-    const Vec3T<T> up(T(0), T(1), T(0));
-    r.normalFallback = !(lengthSq(in.N) > kNormalizeEps<T>); // the test safeNormalize makes
-    const Vec3T<T> N = safeNormalize(in.N, up);               // spec 2/3: (0,1,0) fallback
-    const Vec3T<T>& V = in.V;
-    const Vec3T<T>& A = in.albedo;
-    r.ambient = A * ambient;
-    r.total = r.ambient;
-    if constexpr (kTrace) {
-        *trace = ShadeTrace<T>{};
-        trace->Nin = in.N;
-        trace->N = N;
-        trace->normalFallback = r.normalFallback;
-        trace->V = V;
-        trace->sand = p.sand;
-        trace->model = p.diffuse.model;
-        trace->ambient = r.ambient;
-        trace->lightCount = static_cast<int>(lights.size());
+// A light's term from its raw value: weighted = k * raw, contribution = E * weighted when the
+// term is added (its light passes the mask).
+template <typename T>
+[[nodiscard]] inline Term<T> lightTerm(T raw, const Vec3T<T>& k, const Vec3T<T>& E,
+                                       bool added) noexcept {
+    Term<T> t;
+    t.raw = raw;
+    t.weighted = k * raw;
+    t.added = added;
+    if (added) {
+        t.contribution = E * t.weighted;
     }
+    return t;
+}
 
-    if (!p.sand) { // spec 2: pixels with M = 0 get plain Lambert and nothing else
-        if (p.diffuse.enabled) {
-            std::size_t j = 0;
-            for (const LightSample<T>& ls : lights) {
-                const T NoL = dot3(N, ls.L);
-                const T D = lambert(NoL);
-                const Vec3T<T> c = ls.E * (A * D);
-                r.layer[kDiffuse] += c;
-                r.total += c;
-                if constexpr (kTrace) {
-                    if (j < static_cast<std::size_t>(kMaxTraceLights)) {
-                        LightTrace<T>& lt = trace->lights[j];
-                        lt.L = ls.L;
-                        lt.E = ls.E;
-                        lt.NoL = NoL;
-                        lt.diffuseRaw = D;
-                        lt.diffuse = c;
-                    }
-                }
-                ++j;
-            }
+// The bracket of spec 2 for light j: A*D_j + m_j * (ocean + glint + sparkle), term by term.
+// A disabled layer runs no code; a masked light (m_j = 0) runs no specular code either, unless
+// `rawWhenMasked` asks for its raw lobe values (then they are computed but not added).
+template <typename T>
+[[nodiscard]] inline LightTerms<T> lightTerms(const PixelTerms<T>& px, const LightSample<T>& ls,
+                                              bool rawWhenMasked) noexcept {
+    LightTerms<T> t;
+    t.L = ls.L;
+    t.E = ls.E;
+    t.NoL = dot3(px.N, ls.L);
+    if (!px.sand) { // spec 2: plain Lambert
+        if (px.diffuseOn) {
+            t.diffuse = lightTerm(lambert(t.NoL), px.A, ls.E, true);
         }
-        if constexpr (kTrace) {
-            trace->tracedLights = static_cast<int>(
-                std::min(lights.size(), static_cast<std::size_t>(kMaxTraceLights)));
-            for (int l = 0; l < static_cast<int>(ELayer::Count); ++l) {
-                trace->layer[l] = r.layer[l];
-            }
-            trace->total = r.total;
+        return t;
+    }
+    if (px.diffuseOn) {
+        const T D = evalDiffuse(px.model, px.N, ls.L, px.V, t.NoL, px.ys, px.gain, px.orenNayar);
+        t.diffuse = lightTerm(D, px.A, ls.E, true);
+    }
+    const bool lit = !px.maskSpec || t.NoL > T(0); // m_j = (N.L > 0) when maskSpecByNdotL
+    t.mask = lit ? T(1) : T(0);
+    if (!(lit || rawWhenMasked)) {
+        return t;
+    }
+    if (px.oceanOn || px.glintOn) {
+        const HalfVector<T> hv = halfVector(ls.L, px.V);
+        t.H = hv.H;
+        t.hValid = hv.valid;
+        t.NoH = hv.valid ? dot3(px.N, hv.H) : T(0);
+        const PowBase<T> base = lobeBase(t.NoH); // ocean and glint share log2(max(N.H, 0))
+        if (px.oceanOn) {
+            t.ocean = lightTerm(blinnPhongLobe(base, hv.valid, px.eOc), px.kcOc, ls.E, lit);
         }
-        return r;
-    }
-
-    const T NoV = dot3(N, V);
-    if constexpr (kTrace) {
-        trace->NoV = NoV;
-    }
-    if (p.rim.enabled) { // spec 6: once per pixel, no albedo, no light colour
-        const T F = rimFresnel(NoV, T(p.rim.power));
-        const Vec3T<T> c = (T(p.rim.strength) * Vec3T<T>(p.rim.color)) * F;
-        r.layer[kRim] = c;
-        r.total += c;
-        if constexpr (kTrace) {
-            trace->rimRaw = F;
-            trace->rim = c;
+        if (px.glintOn) {
+            t.glint = lightTerm(blinnPhongLobe(base, hv.valid, px.eGl), px.kcGl, ls.E, lit);
         }
     }
+    if (px.sparkleOn) {
+        t.R = reflectLight(ls.L, px.N, t.NoL);
+        t.VoR = dot3(px.V, t.R);
+        t.sparkle = lightTerm(specularLobe(t.VoR, px.eSp), px.kcSpP, ls.E, lit);
+    }
+    return t;
+}
 
-    // Per-pixel constants of the light loop.
-    const bool diffuseOn = p.diffuse.enabled;
-    const DiffuseModel model = p.diffuse.model;
-    const T ys = T(p.diffuse.ys);
-    const T gain = T(p.diffuse.gain);
-    OrenNayarCoeffs<T> on{};
-    if (diffuseOn &&
-        (model == DiffuseModel::OrenNayar || model == DiffuseModel::OrenNayarContrast)) {
-        const T sigma = in.roughness * T(p.diffuse.sigmaMax); // spec 4.2: sigma = rho_r sigma_max
-        on = orenNayarCoeffs(sigma);
-        if constexpr (kTrace) {
-            trace->sigma = sigma;
-            trace->orenNayar = on;
+// Adds a light's term to its layer and to Lo (nothing when the term was not added: a disabled
+// or masked term contributes exactly 0).
+template <typename T>
+inline void accumulate(ShadeResult<T>& r, ELayer layer, const Term<T>& t) noexcept {
+    if (t.added) {
+        r.layer[layerIndex(layer)] += t.contribution;
+        r.total += t.contribution;
+    }
+}
+
+// The render path's recorder: no trace, and nothing of it in the compiled kernel.
+struct NoTrace {
+    static constexpr bool kRawWhenMasked = false;
+    template <typename T>
+    void light(std::size_t, const LightTerms<T>&) const noexcept {}
+    template <typename T>
+    void pixel(const PixelTerms<T>&, std::size_t, const ShadeResult<T>&) const noexcept {}
+};
+
+// The probe's recorder: copies the kernel's structs into a ShadeTrace (reset by the caller).
+template <typename T>
+struct TraceRecorder {
+    static constexpr bool kRawWhenMasked = true;
+    ShadeTrace<T>* trace = nullptr;
+
+    void light(std::size_t j, const LightTerms<T>& t) const noexcept {
+        if (j < static_cast<std::size_t>(kMaxTraceLights)) {
+            trace->lights[j] = t;
         }
     }
-    const bool oceanOn = p.ocean.enabled;
-    const bool glintOn = p.glint.enabled;
-    const bool sparkleOn = p.sparkle.enabled;
-    const bool blinnOn = oceanOn || glintOn;
-    const T eOc = clampLobeExponent(T(p.ocean.exponent));
-    const T eGl = clampLobeExponent(T(p.glint.exponent));
-    const T eSp = clampLobeExponent(T(p.sparkle.exponent));
-    const Vec3T<T> kcOc = T(p.ocean.strength) * Vec3T<T>(p.ocean.color);
-    const Vec3T<T> kcGl = T(p.glint.strength) * Vec3T<T>(p.glint.color);
-    const Vec3T<T> kcSpP = (T(p.sparkle.strength) * Vec3T<T>(p.sparkle.color)) * in.sparkle;
-
-    std::size_t j = 0;
-    for (const LightSample<T>& ls : lights) {
-        const Vec3T<T>& L = ls.L;
-        const Vec3T<T>& E = ls.E;
-        const T NoL = dot3(N, L);
-        [[maybe_unused]] LightTrace<T>* lt = nullptr;
-        if constexpr (kTrace) {
-            if (j < static_cast<std::size_t>(kMaxTraceLights)) {
-                lt = &trace->lights[j];
-                lt->L = L;
-                lt->E = E;
-                lt->NoL = NoL;
-            }
-        }
-        ++j;
-
-        if (diffuseOn) {
-            const T D = evalDiffuse(model, N, L, V, NoL, ys, gain, on);
-            const Vec3T<T> c = E * (A * D);
-            r.layer[kDiffuse] += c;
-            r.total += c;
-            if constexpr (kTrace) {
-                if (lt) {
-                    lt->diffuseRaw = D;
-                    lt->diffuse = c;
-                }
-            }
-        }
-
-        // m_j = (N.L > 0) when maskSpecByNdotL (spec 2); a masked light runs no specular code
-        // unless a trace wants the raw values.
-        const bool lit = !p.maskSpecByNdotL || NoL > T(0);
-        if constexpr (kTrace) {
-            if (lt) {
-                lt->mask = lit ? T(1) : T(0);
-            }
-        }
-        if (!(lit || kTrace)) {
-            continue;
-        }
-        if (blinnOn) {
-            const HalfVector<T> hv = halfVector(L, V);
-            const T NoH = hv.valid ? dot3(N, hv.H) : T(0);
-            const PowBase<T> base = makePowBase(NoH > T(0) ? NoH : T(0)); // shared log2(N.H)
-            if constexpr (kTrace) {
-                if (lt) {
-                    lt->H = hv.H;
-                    lt->hValid = hv.valid;
-                    lt->NoH = NoH;
-                }
-            }
-            if (oceanOn) {
-                const T S = oceanSpecular(base, hv.valid, eOc);
-                const Vec3T<T> w = kcOc * S;
-                const Vec3T<T> c = addContribution(r, kOcean, lit, E, w);
-                if constexpr (kTrace) {
-                    if (lt) {
-                        lt->oceanRaw = S;
-                        lt->oceanWeighted = w;
-                        lt->ocean = c;
-                    }
-                }
-            }
-            if (glintOn) {
-                const T S = glintSpecular(base, hv.valid, eGl);
-                const Vec3T<T> w = kcGl * S;
-                const Vec3T<T> c = addContribution(r, kGlint, lit, E, w);
-                if constexpr (kTrace) {
-                    if (lt) {
-                        lt->glintRaw = S;
-                        lt->glintWeighted = w;
-                        lt->glint = c;
-                    }
-                }
-            }
-        }
-        if (sparkleOn) {
-            const Vec3T<T> R = reflectLight(L, N, NoL);
-            const T VoR = dot3(V, R);
-            const T S = sparkleSpecular(VoR, eSp);
-            const Vec3T<T> w = kcSpP * S;
-            const Vec3T<T> c = addContribution(r, kSparkle, lit, E, w);
-            if constexpr (kTrace) {
-                if (lt) {
-                    lt->R = R;
-                    lt->VoR = VoR;
-                    lt->sparkleRaw = S;
-                    lt->sparkleWeighted = w;
-                    lt->sparkle = c;
-                }
-            }
-        }
-    }
-
-    if constexpr (kTrace) {
+    void pixel(const PixelTerms<T>& px, std::size_t lightCount,
+               const ShadeResult<T>& r) const noexcept {
+        trace->Nin = px.Nin;
+        trace->N = px.N;
+        trace->normalFallback = px.normalFallback;
+        trace->V = px.V;
+        trace->NoV = px.NoV;
+        trace->sand = px.sand;
+        trace->model = px.model;
+        trace->sigma = px.sigma;
+        trace->orenNayar = px.orenNayar;
+        trace->rimRaw = px.rim.raw;
+        trace->rim = px.rim.contribution;
+        trace->ambient = px.ambient;
+        trace->lightCount = static_cast<int>(lightCount);
         trace->tracedLights = static_cast<int>(
-            std::min(lights.size(), static_cast<std::size_t>(kMaxTraceLights)));
+            std::min(lightCount, static_cast<std::size_t>(kMaxTraceLights)));
         for (int l = 0; l < static_cast<int>(ELayer::Count); ++l) {
             trace->layer[l] = r.layer[l];
         }
         trace->total = r.total;
     }
+};
+
+// The combination of spec 2:
+//   Lo = A*C_amb + k_rim*C_rim*F_rim + sum_j E_j * [A*D_j + m_j*(ocean + glint + sparkle)_j]
+// Float order (fixed, docs/shading.md "Final combination"): total = ambient; total += rim; then
+// for each light in order total += diffuse, += ocean, += glint, += sparkle.
+template <typename T, typename Recorder>
+[[nodiscard]] inline ShadeResult<T> shadePixelImpl(const ShadeInput<T>& in,
+                                                   const ShadingParams& p,
+                                                   const Vec3T<T>& ambient,
+                                                   std::span<const LightSample<T>> lights,
+                                                   const Recorder& rec) noexcept {
+    const PixelTerms<T> px = pixelTerms(in, p, ambient);
+    ShadeResult<T> r;
+    r.normalFallback = px.normalFallback;
+    r.ambient = px.ambient;
+    r.total = px.ambient;
+    if (px.rim.added) {
+        r.layer[layerIndex(ELayer::Rim)] = px.rim.contribution;
+        r.total += px.rim.contribution;
+    }
+    if (px.sand || px.diffuseOn) { // a non-sand pixel's only light term is its Lambert diffuse
+        for (std::size_t j = 0; j < lights.size(); ++j) {
+            const LightTerms<T> t = lightTerms(px, lights[j], Recorder::kRawWhenMasked);
+            accumulate(r, ELayer::Diffuse, t.diffuse);
+            accumulate(r, ELayer::Ocean, t.ocean);
+            accumulate(r, ELayer::Glint, t.glint);
+            accumulate(r, ELayer::Sparkle, t.sparkle);
+            rec.light(j, t); // trace hook 1 of 2: the light's terms
+        }
+    }
+    rec.pixel(px, lights.size(), r); // trace hook 2 of 2: the pixel's values and the sum
     return r;
 }
 
@@ -351,9 +349,10 @@ ShadeResult<T> shadePixel(const ShadeInput<T>& in, const ShadingParams& p,
                           const Vec3T<T>& ambient, std::span<const LightSample<T>> lights,
                           ShadeTrace<T>* trace) noexcept {
     if (trace != nullptr) {
-        return detail::shadePixelImpl<T, true>(in, p, ambient, lights, trace);
+        *trace = ShadeTrace<T>{};
+        return detail::shadePixelImpl(in, p, ambient, lights, detail::TraceRecorder<T>{trace});
     }
-    return detail::shadePixelImpl<T, false>(in, p, ambient, lights, nullptr);
+    return detail::shadePixelImpl(in, p, ambient, lights, detail::NoTrace{});
 }
 
 } // namespace sandref

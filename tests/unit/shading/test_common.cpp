@@ -17,6 +17,10 @@ TEMPLATE_TEST_CASE("sat: clamps to [0, 1] and maps NaN to 0", "[lighting][common
     CHECK(sat(T(7)) == T(1));
     CHECK(sat(std::numeric_limits<T>::quiet_NaN()) == T(0));
     CHECK(sat(std::numeric_limits<T>::infinity()) == T(1));
+    CHECK(sat(-std::numeric_limits<T>::infinity()) == T(0));
+    // Per channel, the same values.
+    const Vec3T<T> v = sat(Vec3T<T>(T(-2), T(0.25), std::numeric_limits<T>::quiet_NaN()));
+    CHECK(v == Vec3T<T>(T(0), T(0.25), T(0)));
 }
 
 TEMPLATE_TEST_CASE("safeNormalize: zero, tiny and NaN vectors give the fallback",
@@ -140,15 +144,6 @@ TEMPLATE_TEST_CASE("halfVector: valid unit H, invalid when L + V ~ 0", "[lightin
     // |L+V|^2 = 1e-14 < 1e-12: still treated as opposite.
     const HalfVector<T> near = halfVector(L, Vec3T<T>(T(1e-7), T(-1), T(0)));
     CHECK_FALSE(near.valid);
-}
-
-TEMPLATE_TEST_CASE("blinnPhongLobe: zero when H is invalid even for e = 0",
-                   "[lighting][common][edge]", float, double) {
-    using T = TestType;
-    CHECK(blinnPhongLobe(T(1), false, T(0)) == T(0));
-    CHECK(blinnPhongLobe(T(1), true, T(0)) == T(1));
-    CHECK(blinnPhongLobe(T(-0.5), true, T(0)) == T(1)); // e = 0: constant 1 (spec 3)
-    CHECK(blinnPhongLobe(T(-0.5), true, T(8)) == T(0)); // clamped dot
 }
 
 TEMPLATE_TEST_CASE("viewVector: towards the camera, -camForward when the camera is on the point",

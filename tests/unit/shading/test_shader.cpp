@@ -423,21 +423,56 @@ TEMPLATE_TEST_CASE("shadePixel: the trace records the values it shaded with",
         CHECK(tr.NoV == dot3(N, in.V));
         CHECK(tr.lightCount == 1);
         CHECK(tr.tracedLights == 1);
-        const LightTrace<T>& lt = tr.lights[0];
+        const LightTerms<T>& lt = tr.lights[0];
         CHECK(lt.NoL == dot3(N, L));
         CHECK(lt.mask == (lt.NoL > T(0) ? T(1) : T(0)));
-        CHECK(lt.diffuseRaw == orenNayar(N, L, in.V, orenNayarCoeffs(in.roughness * T(1))));
-        CHECK(lt.oceanRaw == oceanSpecular(lt.NoH, lt.hValid, T(32)));
-        CHECK(lt.glintRaw == glintSpecular(lt.NoH, lt.hValid, T(512)));
-        CHECK(lt.sparkleRaw == sparkleSpecular(lt.VoR, T(32)));
+        CHECK(lt.diffuse.raw == orenNayar(N, L, in.V, orenNayarCoeffs(in.roughness * T(1))));
+        CHECK(lt.ocean.raw == blinnPhongLobe(lt.NoH, lt.hValid, T(32)));
+        CHECK(lt.glint.raw == blinnPhongLobe(lt.NoH, lt.hValid, T(512)));
+        CHECK(lt.sparkle.raw == specularLobe(lt.VoR, T(32)));
         CHECK(tr.rimRaw == rimFresnel(tr.NoV, T(5)));
         for (int l = 0; l < kNumLayers; ++l) {
             CHECK(tr.layer[l] == plain.layer[l]);
         }
-        CHECK(lt.diffuse == plain.layer[int(ELayer::Diffuse)]);
-        CHECK(lt.ocean == plain.layer[int(ELayer::Ocean)]);
-        CHECK(lt.glint == plain.layer[int(ELayer::Glint)]);
-        CHECK(lt.sparkle == plain.layer[int(ELayer::Sparkle)]);
+        CHECK(lt.diffuse.contribution == plain.layer[int(ELayer::Diffuse)]);
+        CHECK(lt.ocean.contribution == plain.layer[int(ELayer::Ocean)]);
+        CHECK(lt.glint.contribution == plain.layer[int(ELayer::Glint)]);
+        CHECK(lt.sparkle.contribution == plain.layer[int(ELayer::Sparkle)]);
+        for (int l = 0; l < kNumLayers; ++l) {
+            CHECK(traced.layer[l] == plain.layer[l]);
+        }
+    }
+}
+
+TEMPLATE_TEST_CASE("shadePixel: the trace of a masked light keeps its raw lobes, adds nothing",
+                   "[lighting][shader][trace]", float, double) {
+    using T = TestType;
+    ShadeInput<T> in;
+    in.V = dirElevAz<T>(60.0);
+    in.sparkle = T(1);
+    ShadingParams p;
+    p.sparkle.enabled = true;
+    p.ocean.exponent = 0.0f; // constant lobes: nonzero raw values wherever H exists
+    p.glint.exponent = 0.0f;
+    p.sparkle.exponent = 0.0f;
+    const Vec3T<T> L = dirElevAz<T>(-10.0, 180.0); // below the horizon: N.L < 0, masked
+    ShadeTrace<T> tr;
+    const ShadeResult<T> traced = shadeOne(in, p, L, Vec3T<T>(T(0)), &tr);
+    const ShadeResult<T> plain = shadeOne(in, p, L);
+    CHECK(traced.total == plain.total);
+    const LightTerms<T>& lt = tr.lights[0];
+    CHECK(lt.mask == T(0));
+    CHECK(lt.hValid);
+    for (const Term<T>* t : {&lt.ocean, &lt.glint, &lt.sparkle}) {
+        CHECK(t->raw == T(1));
+        CHECK_FALSE(t->added);
+        CHECK(t->contribution == Vec3T<T>(T(0)));
+    }
+    CHECK(lt.ocean.weighted == T(0.6f) * Vec3T<T>(T(1)));
+    CHECK(lt.glint.weighted == T(2.0f) * Vec3T<T>(T(1)));
+    CHECK(lt.sparkle.weighted == T(3.0f) * Vec3T<T>(T(1)));
+    for (ELayer l : {ELayer::Diffuse, ELayer::Ocean, ELayer::Glint, ELayer::Sparkle}) {
+        CHECK(plain.layer[int(l)] == Vec3T<T>(T(0)));
     }
 }
 
