@@ -319,7 +319,9 @@ template <typename T, typename Recorder>
                                                    const Vec3T<T>& ambient,
                                                    std::span<const LightSample<T>> lights,
                                                    const Recorder& rec) noexcept {
-    const PixelTerms<T> px = pixelTerms(in, p, ambient);
+    // Not const: GCC then scalarises the struct into registers; as a const object initialised
+    // from the call it is kept in memory and zero-filled for every pixel (about 15% slower).
+    PixelTerms<T> px = pixelTerms(in, p, ambient);
     ShadeResult<T> r;
     r.normalFallback = px.normalFallback;
     r.ambient = px.ambient;
