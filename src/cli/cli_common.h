@@ -39,5 +39,6 @@ int runRender(const SceneOptions& so, const std::string& exr, const std::string&
 int runTextures(const SceneOptions& so, const std::string& dir);
 int runProbe(const SceneOptions& so, int x, int y, bool json);
 int runBench(const SceneOptions& so, int runs);
+int runParams(bool markdown);
 
 } // namespace sandref::cli

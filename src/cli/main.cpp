@@ -1,4 +1,4 @@
-// sandref: command line entry point. Subcommands: render, textures, probe, bench.
+// sandref: command line entry point. Subcommands: render, textures, probe, bench, params.
 #include <cstdio>
 #include <iostream>
 
@@ -94,6 +94,10 @@ int main(int argc, char** argv) {
     bench->add_option("--runs", runs, "Number of timed runs (after one warm-up)")
         ->check(CLI::Range(1, 1000));
 
+    bool markdown = false;
+    CLI::App* params = app.add_subcommand("params", "List every scene parameter with its range");
+    params->add_flag("--markdown", markdown, "Print the tables of docs/scene-format.md");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -118,6 +122,9 @@ int main(int argc, char** argv) {
         }
         if (bench->parsed()) {
             return runBench(soBench, runs);
+        }
+        if (params->parsed()) {
+            return runParams(markdown);
         }
     } catch (const InputError& e) {
         std::cerr << "sandref: error: " << e.what() << '\n';

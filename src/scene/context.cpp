@@ -4,6 +4,17 @@
 
 namespace sandref::detail {
 
+std::string echoPath(const std::string& s) {
+    if (s.size() <= kMaxEchoedPath) {
+        return s;
+    }
+    std::size_t cut = kMaxEchoedPath;
+    while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) {
+        --cut; // s[cut] continues a UTF-8 sequence: cut before the sequence starts
+    }
+    return s.substr(0, cut) + "\u2026";
+}
+
 void Context::fail(const std::string& path, const std::string& what) const {
     const std::string* op = coveringOverride(path);
     if (op != nullptr) {
@@ -21,8 +32,9 @@ void Context::unknownKey(const std::string& path, const std::string& hint) const
         const std::string& op = it->second;
         const std::size_t cut = path.find_last_of(".]");
         const std::string key = path.substr(cut == std::string::npos ? 0 : cut + 1);
-        throw InputError(formatInputError(
-            "", 0, "--set", op + ": unknown key" + (path == op ? "" : " '" + key + "'") + hint));
+        const std::string named = path == op ? "" : " '" + echoPath(key) + "'";
+        throw InputError(
+            formatInputError("", 0, "--set", echoPath(op) + ": unknown key" + named + hint));
     }
     fail(path, "unknown key" + hint);
 }

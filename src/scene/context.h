@@ -2,6 +2,7 @@
 // --set override that supplied the value.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -10,6 +11,13 @@
 #include "json_reader.h"
 
 namespace sandref::detail {
+
+// The longest override path (in bytes) an unknown-key message repeats: a 100 KB path is named
+// by its first 200 bytes and "…", so the message stays one readable line.
+inline constexpr std::size_t kMaxEchoedPath = 200;
+
+// `s`, or its first kMaxEchoedPath bytes (never splitting a UTF-8 sequence) and "…".
+[[nodiscard]] std::string echoPath(const std::string& s);
 
 class Context {
 public:

@@ -147,7 +147,8 @@ template <class V> void visitCompose(V& v, ComposeParams& p) {
     v.boolean("enabled", p.enabled, "false: the Copy pass (clamp and sRGB encode) instead");
     v.number("exposure", p.exposure, Range{0.0, 64.0, true, false}, "Ex, exposure scale");
     v.number("contrast", p.contrast, Range{0.0, 4.0}, "K, contrast");
-    v.number("hueShift", p.hueShift, Range{-1.0, 1.0}, "delta h, hue rotation in turns");
+    v.number("hueShift", p.hueShift, Range{-1.0, 1.0},
+             "delta h, hue rotation in turns of the colour circle");
     v.number("saturation", p.saturation, Range{0.0, 4.0}, "Sat, saturation scale");
     v.color("filter", p.filter, "F, colour filter");
     v.object("bloom", [&](auto& b) {
@@ -259,7 +260,7 @@ template <class V> void visitMaterial(V& v, Material& m) {
     v.color("albedoLinear", m.albedo, kUnit, "base colour, linear; used without a texture");
     v.optional("albedoTexture", m.albedoTexture, TextureFile{}, "base colour image",
                [&](auto& c, TextureFile& t) { visitTextureFile(c, t, true); });
-    v.number("roughness", m.roughness, kUnit, "roughness (Oren-Nayar slope scale)");
+    v.number("roughness", m.roughness, kUnit, "scales sigmaMax in the Oren-Nayar models");
     v.number("metalness", m.metalness, kUnit, "stored and written out; unused by the sand layers");
     v.boolean("twoSided", m.twoSided, "shade back faces too");
     ShadingParams& s = m.shading;
@@ -273,7 +274,7 @@ template <class V> void visitMaterial(V& v, Material& m) {
         d.number("ys", s.diffuse.ys, kUnit, "scale of N.y in the contrast model");
         d.number("gain", s.diffuse.gain, Range{0.0, 16.0}, "g, gain of the contrast model");
         d.number("sigmaMax", s.diffuse.sigmaMax, Range{0.0, std::numbers::pi / 2.0},
-                 "Oren-Nayar slope deviation at roughness 1, radians");
+                 "Oren-Nayar slope deviation at roughness 1, radians (pi/2 at most)");
     });
     visitLobe(v, "glint", s.glint, kMaxLobeExponent<double>, 100.0);
     v.object("rim", [&](auto& r) {
@@ -306,7 +307,7 @@ template <class V> void visitMaterial(V& v, Material& m) {
         p.seed("seed", m.sparkleMap.map.seed, "seed of the generated map");
         p.number("tile", m.sparkleMap.map.tile, kPositive, "metres per texture repeat");
         p.number("density", m.sparkleMap.map.density, Range{0.0, 0.05},
-                 "rho, fraction of texels that sparkle");
+                 "rho, probability that a texel is a sparkle centre");
         p.number("radius", m.sparkleMap.map.radius, Range{0.0, 4.0}, "r, sparkle radius in texels");
         visitMapFile(p, "file", m.sparkleMap.file,
                      "an image whose red channel is the sparkle value, not the generated map");
@@ -317,7 +318,7 @@ template <class V> void visitMaterial(V& v, Material& m) {
         d.boolean("enabled", m.detail.enabled, "detail normal maps on or off");
         d.number("strength", m.detail.strength, kUnit, "k_d, weight of the detail normals");
         d.number("steepnessPower", m.detail.steepnessPower, Range{0.1, 16.0},
-                 "p_s, how strongly steep slopes lose detail");
+                 "p_s, steepness power of the small / wavy blend");
         visitDetailMap(d, "wavy", m.detail.wavy);
         visitDetailMap(d, "small", m.detail.small);
         visitMapFile(d, "wavyFile", m.detail.wavyFile,
@@ -330,8 +331,10 @@ template <class V> void visitMaterial(V& v, Material& m) {
 
 template <class V> void visitHeightField(V& v, HeightFieldDesc& h) {
     // 1000 km keeps float positions usable.
-    v.number("sizeX", h.sizeX, Range{0.0, 1e6, true, false}, "extent along x, metres");
-    v.number("sizeZ", h.sizeZ, Range{0.0, 1e6, true, false}, "extent along z, metres");
+    v.number("sizeX", h.sizeX, Range{0.0, 1e6, true, false},
+             "extent along x, metres, centred on the local origin");
+    v.number("sizeZ", h.sizeZ, Range{0.0, 1e6, true, false},
+             "extent along z, metres, centred on the local origin");
     v.integer("resX", h.resX, 1, kMaxHeightFieldRes, "cells along x");
     v.integer("resZ", h.resZ, 1, kMaxHeightFieldRes, "cells along z; (resX+1)*(resZ+1) <= 16.8e6");
     v.rule([&](ObjectReader& o) {
@@ -346,7 +349,8 @@ template <class V> void visitHeightField(V& v, HeightFieldDesc& h) {
     // 10 cm .. 100 km keeps the noise lattice coordinates far inside integer range.
     v.number("duneWavelength", h.duneWavelength, Range{0.1, 1e5},
              "typical crest spacing, metres");
-    v.vector("wind", h.wind, "prevailing wind (x, z); non-zero; crests run across it");
+    v.vector("wind", h.wind,
+             "prevailing wind (x, z); non-zero; crests run across it, slip faces downwind");
     v.rule([&](ObjectReader& o) {
         if (glm::length(h.wind) == 0.0) {
             o.fail("wind", "must be a non-zero vector");
@@ -354,7 +358,8 @@ template <class V> void visitHeightField(V& v, HeightFieldDesc& h) {
     });
     // Metres; larger is no longer a ripple.
     v.number("ripple", h.ripple, Range{0.0, 10.0},
-             "amplitude of geometric ripples 1.5 m apart along the wind, metres");
+             "amplitude of geometric ripples 1.5 m apart along the wind, metres (needs cells "
+             "well under 0.4 m)");
 }
 
 template <class V> void visitTransform(V& v, Transform& t) {

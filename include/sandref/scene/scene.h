@@ -1,6 +1,8 @@
 // The in-memory scene: plain values produced by loadScene() (scene_loader.h) and consumed by
 // the renderer. Units and conventions are those of core/types.h; docs/scene-format.md
 // documents the JSON that maps onto these structs field by field.
+// Defaults are the member initialisers; each field's key, range and description are in the
+// scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).
 #pragma once
 
 #include <array>
@@ -79,9 +81,9 @@ struct TextureFile {
 enum class Mapping : std::uint8_t { WorldXZ, MeshUV };
 
 struct DetailParams {
-    bool enabled = false;       // spec: off by default
+    bool enabled = false;
     float strength = 1.0f;      // k_d
-    float steepnessPower = 1.0f; // p_s, [0.1, 16]
+    float steepnessPower = 1.0f; // p_s
     DetailMapParams wavy{DetailKind::Wavy, 512, 0xD371, 8.0f, 1.0f};
     DetailMapParams small{DetailKind::Small, 512, 0x5111, 1.0f, 1.0f};
     // Normal maps read from image files instead of being generated (linear by default);
@@ -108,8 +110,8 @@ struct Material {
     std::string name;
     Vec3 albedo{0.86f, 0.64f, 0.42f}; // linear RGB, used when there is no texture
     std::optional<TextureFile> albedoTexture;
-    float roughness = 1.0f; // [0, 1]
-    float metalness = 0.0f; // [0, 1] (stored, unused by the sand layers)
+    float roughness = 1.0f;
+    float metalness = 0.0f; // stored, unused by the sand layers
     bool twoSided = false;
     Mapping mapping = Mapping::WorldXZ;
     float uvScale = 1.0f;   // metres per UV unit for Mapping::MeshUV
@@ -157,7 +159,7 @@ enum class EOutput : std::uint8_t {
 struct RenderSettings {
     int width = 1280;
     int height = 720;
-    int tileSize = 64;                  // [8, 256]
+    int tileSize = 64;
     std::array<bool, static_cast<int>(ELayer::Count)> layers{true, true, true, true, true};
     std::array<bool, static_cast<int>(EOutput::Count)> outputs{true, true, true, true, true,
                                                                 true, true, true, true};

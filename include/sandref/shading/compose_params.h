@@ -1,4 +1,6 @@
 // Post-processing parameters (shading spec section 11).
+// Defaults are the member initialisers; each field's key, range and description are in the
+// scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).
 #pragma once
 
 #include "sandref/core/types.h"
@@ -14,11 +16,11 @@ struct BloomParams {
 
 struct ComposeParams {
     bool enabled = true;   // false: Copy pass (clamp + sRGB encode)
-    float exposure = 1.0f; // Ex, (0, 64]
-    float contrast = 1.0f; // K, [0, 4]
-    float hueShift = 0.0f; // delta h, [-1, 1]
-    float saturation = 1.0f; // Sat, [0, 4]
-    Vec3 filter{1.0f};     // F, >= 0
+    float exposure = 1.0f; // Ex
+    float contrast = 1.0f; // K
+    float hueShift = 0.0f; // delta h
+    float saturation = 1.0f; // Sat
+    Vec3 filter{1.0f};     // F
     BloomParams bloom;
 };
 

@@ -1,5 +1,7 @@
 // Parameter blocks of the lighting layers (shading spec section 2.1). Plain values; the scene
-// loader fills them from a material's JSON blocks and validates the ranges given there.
+// loader fills them from a material's JSON blocks.
+// Defaults are the member initialisers; each field's key, range and description are in the
+// scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).
 #pragma once
 
 #include <cstdint>
@@ -16,9 +18,9 @@ enum class DiffuseModel : std::uint8_t { Contrast, Lambert, OrenNayar, OrenNayar
 struct DiffuseParams {
     bool enabled = true;   // false: the diffuse layer contributes exactly 0 and runs no code
     DiffuseModel model = DiffuseModel::Contrast;
-    float ys = 0.3f;       // scale of N.y in the contrast model, [0, 1]
-    float gain = 4.0f;     // g, [0, 16]
-    float sigmaMax = 1.0f; // Oren-Nayar slope deviation at roughness 1, radians, [0, pi/2]
+    float ys = 0.3f;       // scale of N.y in the contrast model
+    float gain = 4.0f;     // g
+    float sigmaMax = 1.0f; // Oren-Nayar slope deviation at roughness 1, radians
 };
 
 // Blinn-Phong / Phong style lobe shared by glint, ocean and sparkle.
@@ -31,8 +33,8 @@ struct LobeParams {
 
 struct RimParams {
     bool enabled = true;
-    float power = 5.0f;    // p_rim, [0, 64]
-    float strength = 0.5f; // k_rim, [0, 10]
+    float power = 5.0f;    // p_rim
+    float strength = 0.5f; // k_rim
     Vec3 color{1.0f, 0.9f, 0.8f};
 };
 
@@ -40,10 +42,10 @@ struct RimParams {
 struct ShadingParams {
     bool sand = true; // sand mask M: false -> plain Lambert (spec section 2)
     DiffuseParams diffuse;
-    LobeParams glint{true, 512.0f, 2.0f, Vec3{1.0f}};   // e_gl [0,16384], k_gl [0,100]
+    LobeParams glint{true, 512.0f, 2.0f, Vec3{1.0f}};   // e_gl, k_gl, C_gl
     RimParams rim;
-    LobeParams ocean{true, 32.0f, 0.6f, Vec3{1.0f}};    // e_oc [0,1024], k_oc [0,10]
-    LobeParams sparkle{false, 32.0f, 3.0f, Vec3{1.0f}}; // e_sp [0,4096], k_sp [0,100]
+    LobeParams ocean{true, 32.0f, 0.6f, Vec3{1.0f}};    // e_oc, k_oc, C_oc
+    LobeParams sparkle{false, 32.0f, 3.0f, Vec3{1.0f}}; // e_sp, k_sp, C_sp
     bool maskSpecByNdotL = true;
 };
 

@@ -1,4 +1,6 @@
 // Sampler settings and the parameters of the procedural maps (shading spec section 9).
+// Defaults are the member initialisers; each field's key, range and description are in the
+// scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).
 #pragma once
 
 #include <cstdint>
@@ -18,7 +20,7 @@ struct SamplerDesc {
     Wrap wrapU = Wrap::Repeat;
     Wrap wrapV = Wrap::Repeat;
     Filter filter = Filter::Trilinear;
-    int maxAniso = 16;    // 1 disables anisotropic filtering; [1, 16]
+    int maxAniso = 16;    // 1 disables anisotropic filtering
     float lodBias = 0.0f; // added to lambda before clamping
     // Optional GPU-like quantisation (rasterizer notes 4.7/4.8): bilinear weights rounded to
     // subTexelBits fraction bits and the trilinear level fraction to mipFractionBits bits;
@@ -29,21 +31,21 @@ struct SamplerDesc {
 
 // Glitter normal map, spec 9.1 and 9.3 (independently generated "sharp" mips).
 struct GlitterMapParams {
-    int size = 1024;           // W_g, power of two
+    int size = 1024;           // W_g
     std::uint32_t seed = 0x6C17;
     float tile = 2.0f;         // metres per texture repeat
-    float sigma = 0.25f;       // RMS slope per axis, [0.02, 1]
+    float sigma = 0.25f;       // RMS slope per axis
     bool sharpMips = true;     // false: box-filtered mips (for comparison)
     bool operator==(const GlitterMapParams&) const = default;
 };
 
 // Sparkle map, spec 9.2 (box-filtered mips).
 struct SparkleMapParams {
-    int size = 512;            // W_s, power of two
+    int size = 512;            // W_s
     std::uint32_t seed = 0x5A17;
     float tile = 4.0f;         // metres
-    float density = 0.003f;    // rho, [0, 0.05]
-    float radius = 0.0f;       // r in texels, [0, 4]
+    float density = 0.003f;    // rho
+    float radius = 0.0f;       // r in texels
     bool operator==(const SparkleMapParams&) const = default;
 };
 
@@ -53,9 +55,9 @@ enum class DetailKind : std::uint8_t { Wavy, Small };
 
 struct DetailMapParams {
     DetailKind kind = DetailKind::Wavy;
-    int size = 512;            // texels, power of two
+    int size = 512;            // texels
     std::uint32_t seed = 0xD371;
-    float tile = 8.0f;         // metres (wavy 8, small 1)
+    float tile = 8.0f;         // metres
     float amplitude = 1.0f;    // slope scale of the height function
     bool operator==(const DetailMapParams&) const = default;
 };

@@ -278,10 +278,12 @@ TEST_CASE("loadScene: --set with a 100 KB path is answered at once", "[scene]") 
     const auto err = [&](const std::string& path, const std::string& value) {
         return errorOf([&] { (void)parseScene(text, "mem.json", {{path, value}}); });
     };
-    // One 100 KB key: no suggestion is searched for a word that long.
+    // One 100 KB key: no suggestion is searched for a word that long, and the message names
+    // the path by its first 200 bytes.
     const std::string key(100000, 'a');
-    CHECK(err(key, "1") == "--set: " + key + ": unknown key");
-    CHECK(err("camera." + key, "1") == "--set: camera." + key + ": unknown key");
+    CHECK(err(key, "1") == "--set: " + key.substr(0, 200) + "\u2026: unknown key");
+    CHECK(err("camera." + key, "1") ==
+          "--set: camera." + key.substr(0, 193) + "\u2026: unknown key");
     // 50 000 steps: refused before any object is created.
     std::string dotted = "a";
     while (dotted.size() < 100000) {
@@ -304,6 +306,29 @@ TEST_CASE("loadScene: --set with a 100 KB path is answered at once", "[scene]") 
     // A 100 KB value of an enumeration: named, without a suggestion search.
     CHECK(err("render.derivatives", key) ==
           "--set render.derivatives: unknown value '" + key + "' (expected one of coarse, fine)");
+}
+
+TEST_CASE("loadScene: --set unknown-key messages repeat at most 200 bytes of a path", "[scene]") {
+    const std::string text = minimalScene();
+    const auto err = [&](const std::string& path, const std::string& value) {
+        return errorOf([&] { (void)parseScene(text, "mem.json", {{path, value}}); });
+    };
+    // 200 bytes are repeated whole; one more and the path is cut there.
+    const std::string fits(200, 'b');
+    CHECK(err(fits, "1") == "--set: " + fits + ": unknown key");
+    CHECK(err(fits + "c", "1") == "--set: " + fits + "\u2026: unknown key");
+    // A missing object on the way: both the path and the unknown key are cut.
+    const std::string longKey(300, 'k');
+    CHECK(err(longKey + ".x", "1") == "--set: " + longKey.substr(0, 200) +
+                                          "\u2026: unknown key '" + longKey.substr(0, 200) +
+                                          "\u2026'");
+    // Short paths as before, with the suggestion.
+    CHECK(err("cmaera.fovYDeg", "50") ==
+          "--set: cmaera.fovYDeg: unknown key 'cmaera' (did you mean 'camera'?)");
+    // A cut never splits a UTF-8 sequence: "\u00e9" is the 200th and 201st bytes, so the cut
+    // comes before it.
+    const std::string accented = std::string(199, 'a') + "\u00e9" + std::string(100, 'z');
+    CHECK(err(accented, "1") == "--set: " + std::string(199, 'a') + "\u2026: unknown key");
 }
 
 TEST_CASE("parseScene: material ids fit the G-buffer's 16 bits", "[scene]") {
