@@ -31,7 +31,7 @@
 namespace sandref::detail {
 
 // ----------------------------------------------------------------------------------------
-// Limits (also listed, with these descriptions, in the "limits" table of the docs).
+// Limits. Their descriptions for the docs are the limits list of schema.cpp.
 
 inline constexpr int kMaxImageSide = 16384;            // largest render width / height
 inline constexpr int kMaxMapSize = 8192;               // largest procedural map side
@@ -109,7 +109,7 @@ inline std::string outputsText(const RenderSettings& r) {
 // ----------------------------------------------------------------------------------------
 // Sections.
 
-template <class V> void visitSampler(V& v, SamplerDesc& s) {
+template <typename V> void visitSampler(V& v, SamplerDesc& s) {
     v.enumeration("wrapU", s.wrapU, kWraps, "addressing outside [0, 1] along u");
     v.enumeration("wrapV", s.wrapV, kWraps, "addressing outside [0, 1] along v");
     v.enumeration("filter", s.filter, kFilters,
@@ -125,7 +125,7 @@ template <class V> void visitSampler(V& v, SamplerDesc& s) {
 }
 
 // An image file; maps of data (normals, sparkle) are read without the sampler of their own.
-template <class V> void visitTextureFile(V& v, TextureFile& t, bool withSampler) {
+template <typename V> void visitTextureFile(V& v, TextureFile& t, bool withSampler) {
     v.file("path", t.path, Need::Required, "image file (PNG, EXR, TIFF)");
     v.enumeration("colorSpace", t.colorSpace, kColorSpaces, "how the file's values are encoded");
     if (withSampler) {
@@ -134,7 +134,7 @@ template <class V> void visitTextureFile(V& v, TextureFile& t, bool withSampler)
 }
 
 // A normal or sparkle map read from a file instead of being generated: linear unless stated.
-template <class V>
+template <typename V>
 void visitMapFile(V& v, std::string_view key, std::optional<TextureFile>& f,
                   std::string_view doc) {
     TextureFile initial;
@@ -143,7 +143,7 @@ void visitMapFile(V& v, std::string_view key, std::optional<TextureFile>& f,
                [&](auto& c, TextureFile& t) { visitTextureFile(c, t, false); });
 }
 
-template <class V> void visitCompose(V& v, ComposeParams& p) {
+template <typename V> void visitCompose(V& v, ComposeParams& p) {
     v.boolean("enabled", p.enabled, "false: the Copy pass (clamp and sRGB encode) instead");
     v.number("exposure", p.exposure, Range{0.0, 64.0, true, false}, "Ex, exposure scale");
     v.number("contrast", p.contrast, Range{0.0, 4.0}, "K, contrast");
@@ -161,7 +161,7 @@ template <class V> void visitCompose(V& v, ComposeParams& p) {
     });
 }
 
-template <class V> void visitRender(V& v, RenderSettings& r) {
+template <typename V> void visitRender(V& v, RenderSettings& r) {
     v.integer("width", r.width, 1, kMaxImageSide, "image width in pixels");
     v.integer("height", r.height, 1, kMaxImageSide, "image height in pixels");
     v.integer("tileSize", r.tileSize, 8, 256, "side of a render tile in pixels");
@@ -182,7 +182,7 @@ template <class V> void visitRender(V& v, RenderSettings& r) {
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }
 
-template <class V> void visitCamera(V& v, Camera& c) {
+template <typename V> void visitCamera(V& v, Camera& c) {
     v.vector("eye", c.eye, "camera position");
     v.vector("target", c.target, "point looked at; must differ from eye");
     v.vector("up", c.up, "up direction; non-zero, not parallel to target - eye");
@@ -208,7 +208,7 @@ template <class V> void visitCamera(V& v, Camera& c) {
     });
 }
 
-template <class V> void visitDirectionalLight(V& v, Light& l) {
+template <typename V> void visitDirectionalLight(V& v, Light& l) {
     v.custom(Spec{"type", "string", "required", "directional", "the kind of light"},
              [](ObjectReader& o) { o.out("type") = "directional"; });
     v.direction("direction", l.direction,
@@ -217,7 +217,7 @@ template <class V> void visitDirectionalLight(V& v, Light& l) {
     v.number("intensity", l.intensity, Range{0.0, 100.0}, "I_L, irradiance scale");
 }
 
-template <class V> void visitPointLight(V& v, Light& l) {
+template <typename V> void visitPointLight(V& v, Light& l) {
     v.custom(Spec{"type", "string", "required", "point", "the kind of light"},
              [](ObjectReader& o) { o.out("type") = "point"; });
     v.vector("position", l.position, "position of the light");
@@ -229,7 +229,7 @@ template <class V> void visitPointLight(V& v, Light& l) {
 }
 
 // The Blinn-Phong / Phong lobes share their keys; ranges and defaults are the lobe's own.
-template <class V>
+template <typename V>
 void visitLobe(V& v, std::string_view key, LobeParams& p, double maxExponent,
                double maxStrength) {
     v.object(key, [&](auto& o) {
@@ -240,7 +240,7 @@ void visitLobe(V& v, std::string_view key, LobeParams& p, double maxExponent,
     });
 }
 
-template <class V> void visitDetailMap(V& v, std::string_view key, DetailMapParams& p) {
+template <typename V> void visitDetailMap(V& v, std::string_view key, DetailMapParams& p) {
     v.object(key, [&](auto& o) {
         o.powerOfTwo("size", p.size, kMaxMapSize, "texels per side");
         o.seed("seed", p.seed, "seed of the generated map");
@@ -249,7 +249,7 @@ template <class V> void visitDetailMap(V& v, std::string_view key, DetailMapPara
     });
 }
 
-template <class V> void visitMaterial(V& v, Material& m) {
+template <typename V> void visitMaterial(V& v, Material& m) {
     v.rule([](ObjectReader& o) {
         if (o.has("albedo") && o.has("albedoLinear")) {
             o.fail("albedoLinear", "give either 'albedo' (sRGB) or 'albedoLinear', not both");
@@ -329,7 +329,7 @@ template <class V> void visitMaterial(V& v, Material& m) {
     });
 }
 
-template <class V> void visitHeightField(V& v, HeightFieldDesc& h) {
+template <typename V> void visitHeightField(V& v, HeightFieldDesc& h) {
     // 1000 km keeps float positions usable.
     v.number("sizeX", h.sizeX, Range{0.0, 1e6, true, false},
              "extent along x, metres, centred on the local origin");
@@ -362,7 +362,7 @@ template <class V> void visitHeightField(V& v, HeightFieldDesc& h) {
              "well under 0.4 m)");
 }
 
-template <class V> void visitTransform(V& v, Transform& t) {
+template <typename V> void visitTransform(V& v, Transform& t) {
     v.vector("translate", t.translate, "translation");
     v.vector("rotateDeg", t.rotateDeg, "degrees about fixed X, then Y, then Z");
     v.vector("scale", t.scale, "scale per axis; no component 0 (a mirror is allowed)");
@@ -377,7 +377,7 @@ template <class V> void visitTransform(V& v, Transform& t) {
 }
 
 // `materials` is null where no scene is read (the lister).
-template <class V> void visitMesh(V& v, MeshDesc& m, const MaterialIndex* materials) {
+template <typename V> void visitMesh(V& v, MeshDesc& m, const MaterialIndex* materials) {
     v.string("name", m.name, "label only");
     v.rule([](ObjectReader& o) {
         if (o.has("obj") && o.has("heightField")) {
@@ -398,7 +398,7 @@ template <class V> void visitMesh(V& v, MeshDesc& m, const MaterialIndex* materi
              [&](ObjectReader& o) { readMaterialName(o, *materials, m); });
 }
 
-template <class V> void visitScene(V& v, Scene& s) {
+template <typename V> void visitScene(V& v, Scene& s) {
     v.custom(Spec{"format", "string", "required", "\"sandref-scene\"", "the file format"},
              [](ObjectReader& o) { readFormat(o); });
     v.custom(Spec{"version", "integer", "required", "1", "version of the format"},
