@@ -42,5 +42,6 @@ int runProbe(const SceneOptions& so, int x, int y, bool json);
 int runBench(const SceneOptions& so, int runs);
 // Registers `sandref diff`; after parsing, `run` compares the images and returns the exit status.
 CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run);
+int runParams(bool markdown);
 
 } // namespace sandref::cli

@@ -1,4 +1,5 @@
-// sandref: command line entry point. Subcommands: render, textures, probe, bench, diff.
+// sandref: command line entry point. Subcommands: render, textures, probe, bench, diff,
+// params.
 #include <cstdio>
 #include <iostream>
 
@@ -95,6 +96,9 @@ int main(int argc, char** argv) {
 
     std::function<int()> runDiff;
     CLI::App* diff = addDiffCommand(app, runDiff);
+    bool markdown = false;
+    CLI::App* params = app.add_subcommand("params", "List every scene parameter with its range");
+    params->add_flag("--markdown", markdown, "Print the tables of docs/scene-format.md");
 
     try {
         app.parse(argc, argv);
@@ -123,6 +127,9 @@ int main(int argc, char** argv) {
         }
         if (diff->parsed()) {
             return runDiff();
+        }
+        if (params->parsed()) {
+            return runParams(markdown);
         }
     } catch (const InputError& e) {
         std::cerr << "sandref: error: " << e.what() << '\n';
