@@ -10,6 +10,7 @@
 #include "sandref/scene/params.h"
 #include "sandref/scene/scene_loader.h"
 #include "support/errors.h"
+#include "support/scenes.h"
 
 using namespace sandref;
 
