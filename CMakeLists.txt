@@ -133,6 +133,7 @@ if(SANDREF_BUILD_TESTS)
   sandref_tests(compare sandref_compare)
   sandref_tests(cli sandref_passes sandref_compare)
   sandref_tests(stress sandref_passes)
+  sandref_tests(docs)
   # Tests that run the command-line tool need it built first.
   foreach(t test_cli test_passes test_stress)
     if(TARGET ${t})

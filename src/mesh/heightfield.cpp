@@ -35,7 +35,7 @@ constexpr double kSecondTrainWavelength = 0.77; // ... and its relative spacing
 constexpr double kSmoothMaxWidth = 0.25;        // smooth-max blend width, in dune heights
 constexpr double kRippleWavelength = 1.5;       // geometric ripple spacing along the wind, metres
 
-// A uniform value in [-1, 1] for lattice point (i, j) of one noise field (spec 9.0 hashing).
+// A uniform value in [-1, 1] for lattice point (i, j) of one noise field (spec §9.0 hashing).
 double lattice(std::uint32_t field, std::int64_t i, std::int64_t j) {
     const std::uint32_t h = pcgHash(
         field ^ pcgHash(static_cast<std::uint32_t>(i) + pcgHash(static_cast<std::uint32_t>(j))));
@@ -191,7 +191,7 @@ Mesh buildHeightField(const HeightFieldDesc& desc, const Transform& xf, int mate
                 const std::size_t v = static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +
                                       static_cast<std::size_t>(i);
                 const double x = x0 + i * dx, z = z0 + j * dz;
-                // Spec 8.1: central differences with the grid spacing.
+                // Spec §8.1: central differences with the grid spacing.
                 const double hx = (at(i + 1, j) - at(i - 1, j)) / (2.0 * dx);
                 const double hz = (at(i, j + 1) - at(i, j - 1)) / (2.0 * dz);
                 const DVec3 n = glm::normalize(DVec3(-hx, 1.0, -hz));

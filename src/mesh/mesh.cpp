@@ -19,7 +19,7 @@ DMat4 modelMatrix(const Transform& xf) {
 
 namespace {
 
-// Spec 1 safeNormalize, in double.
+// Spec §1 safeNormalize, in double.
 DVec3 safeNormalize(const DVec3& v, const DVec3& fallback) {
     const double d = glm::dot(v, v);
     return d > 1e-24 ? v / std::sqrt(d) : fallback; // tiny threshold: double precision inputs

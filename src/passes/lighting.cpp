@@ -52,7 +52,7 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
 }
 
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
-    // Spec 2: ndc from the pixel centre (OpenGL window y runs up; image rows run down).
+    // Spec §2: ndc from the pixel centre (OpenGL window y runs up; image rows run down).
     const float W = static_cast<float>(cam.width), H = static_cast<float>(cam.height);
     const float nx = 2.0f * (static_cast<float>(x) + 0.5f) / W - 1.0f;
     const float ny = 1.0f - 2.0f * (static_cast<float>(y) + 0.5f) / H;

@@ -115,7 +115,7 @@ void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float
         bloomImage(p.bloom, w, h, rgbIn, bloom.data());
     }
     const bool withBloom = !bloom.empty();
-    // The input of the per-pixel step: accumulation value plus bloom (spec 11: bloom first).
+    // The input of the per-pixel step: accumulation value plus bloom (spec §11: bloom first).
     const auto inputAt = [&](std::size_t i) {
         const Vec3 c(rgbIn[i], rgbIn[i + 1], rgbIn[i + 2]);
         return withBloom ? c + Vec3(bloom[i], bloom[i + 1], bloom[i + 2]) : c;

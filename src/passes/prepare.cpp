@@ -52,7 +52,7 @@ TextureSet prepareTextures(const Scene& scene, const FrameNeeds& needs) {
         if (m.albedoTexture) {
             mt.albedo = fromFile(*m.albedoTexture, mipsFor(m.albedoTexture->sampler));
         }
-        // The glitter normal map belongs to the glint layer (spec 5: glints are the glitter
+        // The glitter normal map belongs to the glint layer (spec §5: glints are the glitter
         // normals): with glint off it is neither generated nor applied. Detail maps follow the
         // material's detail block, the sparkle map the sparkle layer.
         if (p.sand && p.glint.enabled && m.glitter.enabled && m.glitter.strength > 0.0f) {

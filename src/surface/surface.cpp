@@ -79,7 +79,7 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
     const float facing = st.frontFacing ? 1.0f : -1.0f;
     const Vec3 nInterp = interp(geo.normals, idx, ev.weights);
     // Zero (or cancelling) vertex normals leave no direction to shade with. The shading normal
-    // is then stored as zero, so the lighting pass applies spec 3 (N zero -> (0, 1, 0)) and
+    // is then stored as zero, so the lighting pass applies spec §3 (N zero -> (0, 1, 0)) and
     // counts the pixel in RenderStats::badNormals; there is no frame to perturb either.
     const bool hasNormal = lengthSq(nInterp) > kNormalizeEps<float>;
     Vec3 Ngeo = safeNormalize(nInterp, Vec3{0.0f, 1.0f, 0.0f}) * (hasNormal ? facing : 1.0f);
@@ -88,7 +88,7 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
 
     const bool perturb = hasNormal && (tex.glitter || tex.wavy);
     if (perturb) {
-        // Tangent frame (spec 8.1): interpolated T, Gram-Schmidt against N, B follows +v.
+        // Tangent frame (spec §8.1): interpolated T, Gram-Schmidt against N, B follows +v.
         const Vec4 t4 = interp(geo.tangents, idx, ev.weights);
         const float handed = geo.tangents[idx[0]].w;
         Vec3 T, B;
@@ -124,7 +124,7 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
             nSmall = fetchNormal(tex.small, m.detail.small.tile, m.detail.sampler,
                                  trace ? &trace->smallLod : nullptr);
         }
-        const float steep = sat(Ngeo.y); // s = dot(N_geo, up), spec 8.3
+        const float steep = sat(Ngeo.y); // s = dot(N_geo, up), spec §8.3
         const Vec3 nt = composeShadingNormal(nSmall, nWavy, nGlitter, steep, m.detail.steepnessPower,
                                              tex.wavy ? m.detail.strength : 0.0f,
                                              tex.glitter ? m.glitter.strength : 0.0f);

@@ -1,4 +1,4 @@
-// Procedural maps of shading spec 9.0-9.3 and 8.3: glitter normals (Box-Muller Gaussian slopes,
+// Procedural maps of spec §9.0-§9.3 and 8.3: glitter normals (Box-Muller Gaussian slopes,
 // sharp mips), sparkle particles, and tileable detail height fields turned into normal maps.
 // Every texel depends only on its own hashes, so rows are generated in parallel and the bytes
 // are identical for any thread count. Floating-point work is done in double.
@@ -76,7 +76,7 @@ std::size_t texelOffset(int i, int j, int w, int bpt) {
            static_cast<std::size_t>(bpt);
 }
 
-// Spec 9.1 packing of a unit normal: c = round(scale * (0.5 n + 0.5)), alpha = scale.
+// Spec §9.1 packing of a unit normal: c = round(scale * (0.5 n + 0.5)), alpha = scale.
 void packNormal8(std::uint8_t* out, const DVec3& n) {
     for (int c = 0; c < 3; ++c) {
         out[c] = static_cast<std::uint8_t>(std::lround(255.0 * (0.5 * n[c] + 0.5)));
@@ -98,7 +98,7 @@ DVec3 normalFromSlopes(double x, double y) {
     return DVec3(x / len, y / len, 1.0 / len);
 }
 
-// Spec 9.1: one glitter level of size w with seed s.
+// Spec §9.1: one glitter level of size w with seed s.
 TextureLevel glitterLevel(int w, std::uint32_t s, double sigma, TexelFormat f) {
     TextureLevel lv = makeLevel(w, w, f);
     const int bpt = bytesPerTexel(f);
@@ -122,14 +122,14 @@ TextureLevel glitterLevel(int w, std::uint32_t s, double sigma, TexelFormat f) {
     return lv;
 }
 
-// ---- Tileable noise for the detail maps (spec 8.3 [CHOICE], documented in docs/textures.md) ----
+// ---- Tileable noise for the detail maps (spec §8.3 [CHOICE], documented in docs/textures.md) ----
 
 // Quintic fade 6t^5 - 15t^4 + 10t^3: C2 continuity, so central-difference normals are smooth.
 double fade(double t) {
     return t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
 }
 
-// A periodic lattice of g x g cells over the unit tile; lattice values come from the spec 9.0
+// A periodic lattice of g x g cells over the unit tile; lattice values come from the spec §9.0
 // hash with k = cj * g + ci, so the noise repeats exactly once per tile.
 struct Lattice {
     int g = 1;
@@ -281,7 +281,7 @@ void heightGrid(const Field& field, int w, std::vector<double>& hgt) {
 Texture makeGlitterMap(const GlitterMapParams& p) {
     checkSize("glitter map", p.size);
     checkRange("glitter map", "sigma", p.sigma, 0.02f, 1.0f);
-    // Spec 9.1: 8-bit slope steps (0.0078) become visible for small sigma.
+    // Spec §9.1: 8-bit slope steps (0.0078) become visible for small sigma.
     const TexelFormat format = p.sigma < 0.1f ? TexelFormat::RGBA16 : TexelFormat::RGBA8;
     Texture tex = generatedTexture("glitter", format,
                                    {{"size", p.size},
@@ -315,7 +315,7 @@ Texture makeSparkleMap(const SparkleMapParams& p) {
                                     {"radius", p.radius}});
     const int w = p.size;
     const double rho = static_cast<double>(p.density);
-    // Spec 9.2, pass 1: centre amplitudes (0 where there is no centre).
+    // Spec §9.2, pass 1: centre amplitudes (0 where there is no centre).
     std::vector<double> amp(static_cast<std::size_t>(w) * static_cast<std::size_t>(w), 0.0);
     parallelRows(w, [&](int j) {
         for (int i = 0; i < w; ++i) {
@@ -374,7 +374,7 @@ Texture makeDetailMap(const DetailMapParams& p) {
             const int im = (i + w - 1) % w, ip = (i + 1) % w;
             const double gx = hgt[texelOffset(ip, j, w, 1)] - hgt[texelOffset(im, j, w, 1)];
             const double gy = hgt[texelOffset(i, jp, w, 1)] - hgt[texelOffset(i, jm, w, 1)];
-            // Height-field normal (-dh/dx, -dh/dy, 1), normalised (spec 8.1 tangent space).
+            // Height-field normal (-dh/dx, -dh/dy, 1), normalised (spec §8.1 tangent space).
             packNormal8(lv.bytes.data() + texelOffset(i, j, w, 4),
                         normalFromSlopes(-scale * gx, -scale * gy));
         }

@@ -1,4 +1,4 @@
-// GPU-rule sampling (rasterizer notes section 4 items 7-11, shading spec 9.3-9.4): integer-index
+// GPU-rule sampling (raster spec §4.7-§4.11, spec §9.3-§9.4): integer-index
 // wrap modes, nearest/bilinear at level 0, trilinear with the exact-length LOD, the
 // EXT_texture_filter_anisotropic example scheme, and texel-exact nearest-lod0.
 // The texel decoder (texel_decode.h) is a template on the format so the inner loops carry no
@@ -49,7 +49,7 @@ int floorToInt(float x) noexcept {
     return static_cast<float>(t) > x ? t - 1 : t;
 }
 
-// Rasterizer notes 4.7: wrap modes act on integer texel indices (Vulkan's formulas).
+// raster spec §4.7: wrap modes act on integer texel indices (Vulkan's formulas).
 int wrapIndex(int i, int size, bool pow2, Wrap mode) noexcept {
     switch (mode) {
     case Wrap::Repeat:
@@ -92,14 +92,14 @@ struct Sampler {
         return decode(L.data + idx * static_cast<std::size_t>(D::kBytes));
     }
 
-    // Rasterizer notes 4.7: i = floor(u W), wrapped.
+    // raster spec §4.7: i = floor(u W), wrapped.
     Vec4 nearest(const LevelRef& L, Vec2 uv) const noexcept {
         const int i = wrapIndex(floorToInt(uv.x * L.fw), L.w, L.pow2W, s.wrapU);
         const int j = wrapIndex(floorToInt(uv.y * L.fh), L.h, L.pow2H, s.wrapV);
         return texel(L, i, j);
     }
 
-    // Rasterizer notes 4.7: i0 = floor(u W - 0.5), i1 = i0 + 1, alpha = frac(u W - 0.5).
+    // raster spec §4.7: i0 = floor(u W - 0.5), i1 = i0 + 1, alpha = frac(u W - 0.5).
     Vec4 bilinear(const LevelRef& L, Vec2 uv) const noexcept {
         const float x = uv.x * L.fw - 0.5f;
         const float y = uv.y * L.fh - 0.5f;
@@ -119,7 +119,7 @@ struct Sampler {
         return mixVec(row0, row1, b);
     }
 
-    // Rasterizer notes 4.8-4.10: trilinear probes at the level pair of lambda.
+    // raster spec §4.8-§4.10: trilinear probes at the level pair of lambda.
     Vec4 trilinear(const Texture& tex, const LodInfo& lod, Vec2 uv) const noexcept {
         const int last = static_cast<int>(tex.levels.size()) - 1;
         int l0 = static_cast<int>(lod.lambda); // lambda >= 0: truncation is floor
@@ -156,7 +156,7 @@ struct Sampler {
         case Filter::Bilinear: return bilinear(levelRef(tex.levels[0]), uv);
         case Filter::Trilinear: return trilinear(tex, computeLod(tex, s, duvdx, duvdy), uv);
         case Filter::NearestLod0: {
-            // Spec 9.4: i = min(floor((u - floor(u)) W), W - 1), all in float32.
+            // Spec §9.4: i = min(floor((u - floor(u)) W), W - 1), all in float32.
             const LevelRef L = levelRef(tex.levels[0]);
             const float fu = uv.x - std::floor(uv.x); // std::floor: exact for any |u|
             const float fv = uv.y - std::floor(uv.y);
@@ -186,7 +186,7 @@ LodInfo computeLod(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Vec2 du
     }
     const float w = static_cast<float>(tex.levels[0].width);
     const float h = static_cast<float>(tex.levels[0].height);
-    // Rasterizer notes 4.8: rho = exact length of the scaled derivative vector (GL's ideal).
+    // raster spec §4.8: rho = exact length of the scaled derivative vector (GL's ideal).
     const float ax = duvdx.x * w, ay = duvdx.y * h;
     const float bx = duvdy.x * w, by = duvdy.y * h;
     const float px = std::sqrt(ax * ax + ay * ay);

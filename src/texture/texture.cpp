@@ -1,4 +1,4 @@
-// Texel formats, decoding tables, checksums and box-filtered mip chains (shading spec 9, 9.3).
+// Texel formats, decoding tables, checksums and box-filtered mip chains (spec §9, 9.3).
 #include "sandref/texture/texture.h"
 #include "sandref/core/parallel.h"
 
@@ -147,7 +147,7 @@ TextureLevel boxFilterLevel(const TextureLevel& src, TexelFormat f, ColorSpace c
                         const int channels = f == TexelFormat::R8 ? 1 : 4;
                         for (int c = 0; c < channels; ++c) {
                             if (srgb && c < 3) {
-                                // Average in linear space (spec 1: sRGB data are filtered
+                                // Average in linear space (spec §1: sRGB data are filtered
                                 // linearly).
                                 const double sum = (static_cast<double>(srgbTable[t[0][c]]) +
                                                     static_cast<double>(srgbTable[t[1][c]])) +

@@ -1,5 +1,5 @@
 // Shared helpers of the shading, surface and frame tests: tolerances tied to the digits the
-// shading spec prints, the per-pixel comparison tolerance of docs/shading.md, direction builders
+// spec (docs/spec/shading.md) prints, the per-pixel comparison tolerance of docs/shading.md, direction builders
 // from angles, and a seeded random unit-vector source.
 #pragma once
 
@@ -46,7 +46,7 @@ Catch::Matchers::Floating::WithinAbsMatcher nearlyExact(double expected) {
     return Catch::Matchers::WithinAbs(expected, kRelTol<T> * std::max(1.0, std::abs(expected)));
 }
 
-// A lobe x^e turns a relative input error d into e*d (spec 12.3): the tolerance of a lobe value
+// A lobe x^e turns a relative input error d into e*d (spec §12.3): the tolerance of a lobe value
 // is kLobeUlps rounding errors of the base (dot products and the normalisation of H), times e.
 inline constexpr double kLobeUlps = 4.0;
 

@@ -1,4 +1,4 @@
-// sRGB transfer functions (shading spec section 11; Khronos Data Format Specification) and the
+// sRGB transfer functions (spec (docs/spec/shading.md) section 11; Khronos Data Format Specification) and the
 // exact 8-bit conversions built on them. The one place sRGB is defined: texture sampling
 // (decode before filtering), the scene loader (sRGB albedo), texture export and the output
 // passes (encode) all use these.
@@ -30,7 +30,7 @@ template <typename T>
 }
 
 // The exact 256-entry decode table: srgbEotf<double>(code / 255) rounded to float once
-// (GPUs decode 8-bit sRGB essentially exactly; rasterizer-notes 4.11).
+// (GPUs decode 8-bit sRGB essentially exactly; raster spec §4.11).
 [[nodiscard]] const std::array<float, 256>& srgb8ToLinearTable() noexcept;
 
 [[nodiscard]] inline float srgb8ToLinear(std::uint8_t code) noexcept {

@@ -17,7 +17,7 @@ struct GBufferLayout {
     bool viewDepth = false;   // positive view-space depth, metres (EXR "Z")
     bool geoNormal = false;   // interpolated geometric (vertex) normal, world space
     bool normal = true;       // final shading normal N (G1), world space, unit; zero where the
-                              // vertex normals give no direction (shaded as +Y, spec 3)
+                              // vertex normals give no direction (shaded as +Y, spec §3)
     bool albedo = true;       // linear albedo (G0.rgb)
     bool roughness = false;   // G2.r
     bool metalness = false;

@@ -42,7 +42,7 @@ struct RenderStats {
     std::uint64_t tilesShaded = 0;      // tiles with coverage (others skipped)
     std::uint64_t lightEvaluations = 0; // (pixel, light) pairs shaded
     std::uint64_t lightsSkipped = 0;    // (pixel, light) pairs skipped: out of range / zero
-    std::uint64_t badNormals = 0;       // zero/NaN G-buffer normals replaced by +Y (spec 3)
+    std::uint64_t badNormals = 0;       // zero/NaN G-buffer normals replaced by +Y (spec §3)
     std::size_t gbufferBytes = 0;
     std::size_t layerBufferBytes = 0;
     std::size_t textureBytes = 0;

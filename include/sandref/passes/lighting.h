@@ -10,7 +10,7 @@
 
 namespace sandref {
 
-// World position from window depth by the spec's reconstruction (section 2), in float.
+// World position from window depth by the reconstruction of spec §2, in float.
 [[nodiscard]] Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept;
 
 // The lights that reach P (zero irradiance and out-of-range lights are skipped and counted).
@@ -27,7 +27,7 @@ struct ShadedPixel {
 };
 
 // The lighting pass's work for covered pixel (x, y), the one definition the pass and the probe
-// share: P from the G-buffer depth, V = viewVector (spec 2), N, albedo, roughness and sparkle
+// share: P from the G-buffer depth, V = viewVector (spec §2), N, albedo, roughness and sparkle
 // from their planes (1 and 0 where a plane is not allocated), the lights that reach P, and
 // shadePixel with the material's ShadingParams of `needs`. `lights` is scratch space for
 // scene.lights.size() samples; `trace` (may be null) receives shadePixel's trace.

@@ -1,4 +1,4 @@
-// Helpers shared by every lighting layer (shading spec section 1). Each one is implemented
+// Helpers shared by every lighting layer (spec (docs/spec/shading.md) section 1). Each one is implemented
 // literally as the spec states it, so the CPU float path and a GPU shader compute the same
 // operations; vector sums are written out so their float order is fixed (no FMA: the build uses
 // -ffp-contract=off). sat(x) is core/math.h's, shared with the post-processing steps and the
@@ -13,11 +13,11 @@
 
 namespace sandref {
 
-// Squared length below which a vector counts as zero (spec 1, safeNormalize).
+// Squared length below which a vector counts as zero (spec §1, safeNormalize).
 template <typename T>
 inline constexpr T kNormalizeEps = T(1e-12);
 
-// Hard limit of every lobe exponent (spec 3, "huge exponent").
+// Hard limit of every lobe exponent (spec §3, "huge exponent").
 template <typename T>
 inline constexpr T kMaxLobeExponent = T(16384);
 
@@ -37,13 +37,13 @@ template <typename T>
     return Vec3T<T>(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
 }
 
-// mix(a, b, t) = a + t(b - a) (spec 1 notation).
+// mix(a, b, t) = a + t(b - a) (spec §1 notation).
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> mix3(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
     return a + t * (b - a);
 }
 
-// Spec 1: `!(dot(v,v) > 1e-12)` (also true for NaN) -> fb, else v * (1 / sqrt(dot(v,v))).
+// Spec §1: `!(dot(v,v) > 1e-12)` (also true for NaN) -> fb, else v * (1 / sqrt(dot(v,v))).
 // An exact square root and division, never an approximate reciprocal square root.
 template <typename T>
 [[nodiscard]] inline Vec3T<T> safeNormalize(const Vec3T<T>& v, const Vec3T<T>& fb) noexcept {
@@ -69,7 +69,7 @@ template <typename T>
     return PowBase<T>{positive ? std::log2(x) : T(0), positive};
 }
 
-// Spec 1: x <= 0 -> (e == 0 ? 1 : 0), else exp2(e * log2(x)); defines 0^0 = 1. A NaN base is
+// Spec §1: x <= 0 -> (e == 0 ? 1 : 0), else exp2(e * log2(x)); defines 0^0 = 1. A NaN base is
 // treated like x <= 0 so the result stays finite.
 // Exponent y at or below which exp2(y) rounds to exactly +0 (2^(min_exponent - digits - 1) is
 // half the smallest denormal and rounds to even, i.e. to 0): float -150, double -1075.
@@ -103,14 +103,14 @@ template <typename T>
     return std::acos(x > T(-1) ? (x < T(1) ? x : T(1)) : T(-1));
 }
 
-// Clamp of a lobe exponent to [0, 16384] (spec 3; a NaN exponent becomes 0).
+// Clamp of a lobe exponent to [0, 16384] (spec §3; a NaN exponent becomes 0).
 template <typename T>
 [[nodiscard]] constexpr T clampLobeExponent(T e) noexcept {
     return e > T(0) ? (e < kMaxLobeExponent<T> ? e : kMaxLobeExponent<T>) : T(0);
 }
 
 // H = normalize(L + V) and whether it exists: the Blinn-Phong lobes are 0 when
-// |L + V|^2 <= 1e-12 (spec 3, "L + V ~ 0").
+// |L + V|^2 <= 1e-12 (spec §3, "L + V ~ 0").
 template <typename T>
 struct HalfVector {
     Vec3T<T> H{T(0)};
@@ -121,13 +121,13 @@ template <typename T>
 [[nodiscard]] inline HalfVector<T> halfVector(const Vec3T<T>& L, const Vec3T<T>& V) noexcept {
     const Vec3T<T> s = L + V;
     const T d = lengthSq(s);
-    if (!(d > kNormalizeEps<T>)) { // the same test as safeNormalize (spec 1 and 3)
+    if (!(d > kNormalizeEps<T>)) { // the same test as safeNormalize (spec §1 and 3)
         return HalfVector<T>{};
     }
     return HalfVector<T>{s * (T(1) / std::sqrt(d)), true};
 }
 
-// V = safeNormalize(camPos - P, -camForward) (spec 2, lighting-pass inputs; spec 3, V zero).
+// V = safeNormalize(camPos - P, -camForward) (spec §2, lighting-pass inputs; spec §3, V zero).
 template <typename T>
 [[nodiscard]] inline Vec3T<T> viewVector(const Vec3T<T>& camPos, const Vec3T<T>& posWorld,
                                          const Vec3T<T>& camForward) noexcept {

@@ -1,4 +1,4 @@
-// Post-processing (shading spec section 11): the per-pixel Compose steps in the order of the ITU
+// Post-processing (spec (docs/spec/shading.md) section 11): the per-pixel Compose steps in the order of the ITU
 // course framework's PostFX exercise (bloom, exposure tone map, contrast, hue shift, saturation,
 // colour filter) and the Copy pass used when post-processing is off, as pure per-pixel terms.
 // The image-level pass (bloom blur, the loop over pixels) is passes/post.h. Outputs are
@@ -16,25 +16,25 @@
 
 namespace sandref {
 
-// c1 = 1 - exp(-Ex * c) per channel (spec 11, exposure tone map).
+// c1 = 1 - exp(-Ex * c) per channel (spec §11, exposure tone map).
 template <typename T>
 [[nodiscard]] inline Vec3T<T> toneMap(const Vec3T<T>& c, T exposure) noexcept {
     return Vec3T<T>(T(1) - std::exp(-(exposure * c.x)), T(1) - std::exp(-(exposure * c.y)),
                     T(1) - std::exp(-(exposure * c.z)));
 }
 
-// c2 = clamp((c1 - 0.5) K + 0.5, 0, 1) (spec 11); the clamp keeps the HSV step in its domain.
+// c2 = clamp((c1 - 0.5) K + 0.5, 0, 1) (spec §11); the clamp keeps the HSV step in its domain.
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> applyContrast(const Vec3T<T>& c, T k) noexcept {
     const T h = T(0.5);
     return Vec3T<T>(sat((c.x - h) * k + h), sat((c.y - h) * k + h), sat((c.z - h) * k + h));
 }
 
-// Small constant of spec 11 in s = (max - min) / (v + 1e-10): avoids 0/0 for black.
+// Small constant of spec §11 in s = (max - min) / (v + 1e-10): avoids 0/0 for black.
 template <typename T>
 inline constexpr T kHsvEps = T(1e-10);
 
-// Hexcone RGB -> HSV (spec 11): v = max, s = (max - min)/(v + 1e-10), h in [0, 1).
+// Hexcone RGB -> HSV (spec §11): v = max, s = (max - min)/(v + 1e-10), h in [0, 1).
 // Hue: sector of the largest channel, (difference of the other two) / (max - min), over 6.
 template <typename T>
 [[nodiscard]] inline Vec3T<T> rgbToHsv(const Vec3T<T>& c) noexcept {
@@ -62,7 +62,7 @@ template <typename T>
     return Vec3T<T>(h, s, mx);
 }
 
-// Hexcone HSV -> RGB (spec 11): sector i = floor(6h), fraction f = 6h - i.
+// Hexcone HSV -> RGB (spec §11): sector i = floor(6h), fraction f = 6h - i.
 template <typename T>
 [[nodiscard]] inline Vec3T<T> hsvToRgb(const Vec3T<T>& hsv) noexcept {
     const T h6 = hsv.x * T(6);
@@ -87,7 +87,7 @@ template <typename T>
     }
 }
 
-// c3 = HSV^-1(fract(h + dh + 1), s, v) (spec 11). The +1 keeps the argument of fract positive
+// c3 = HSV^-1(fract(h + dh + 1), s, v) (spec §11). The +1 keeps the argument of fract positive
 // for dh in [-1, 1].
 template <typename T>
 [[nodiscard]] inline Vec3T<T> hueShift(const Vec3T<T>& c, T dh) noexcept {
@@ -97,13 +97,13 @@ template <typename T>
     return hsvToRgb(hsv);
 }
 
-// Rec. 709 luminance Y = 0.2126 r + 0.7152 g + 0.0722 b (spec 11).
+// Rec. 709 luminance Y = 0.2126 r + 0.7152 g + 0.0722 b (spec §11).
 template <typename T>
 [[nodiscard]] constexpr T luminance709(const Vec3T<T>& c) noexcept {
     return T(0.2126) * c.x + T(0.7152) * c.y + T(0.0722) * c.z;
 }
 
-// c4 = clamp((c3 - Y) Sat + Y, 0, 1) (spec 11); Sat > 1 can push channels out of [0, 1].
+// c4 = clamp((c3 - Y) Sat + Y, 0, 1) (spec §11); Sat > 1 can push channels out of [0, 1].
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> applySaturation(const Vec3T<T>& c, T saturation) noexcept {
     const T y = luminance709(c);
@@ -127,7 +127,7 @@ struct ComposeTrace {
     Vec3T<T> c5{T(0)};     // colour filter: the display-referred linear output
 };
 
-// The per-pixel Compose chain c -> c5 of spec 11 (bloom is added by the caller beforehand).
+// The per-pixel Compose chain c -> c5 of spec §11 (bloom is added by the caller beforehand).
 template <typename T>
 [[nodiscard]] inline Vec3T<T> composePixel(const Vec3T<T>& c, const ComposeParams& p,
                                            ComposeTrace<T>* trace = nullptr) noexcept {
@@ -150,7 +150,7 @@ template <typename T>
     return c5;
 }
 
-// The Copy pass (spec 11): clamp(c, 0, 1), to be followed by the sRGB encode (sat: NaN -> 0
+// The Copy pass (spec §11): clamp(c, 0, 1), to be followed by the sRGB encode (sat: NaN -> 0
 // keeps the 8-bit encode defined).
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> copyPixel(const Vec3T<T>& c) noexcept {

@@ -1,4 +1,4 @@
-// Layer 1: diffuse (shading spec section 4). Every function takes world-space unit vectors
+// Layer 1: diffuse (spec (docs/spec/shading.md) section 4). Every function takes world-space unit vectors
 // N, L (towards the light) and V (towards the camera) and returns the scalar D that multiplies
 // E * albedo in the final combination.
 #pragma once
@@ -12,13 +12,13 @@
 
 namespace sandref {
 
-// Lambert: sat(N.L) (spec 2: the plain path of non-sand pixels; spec 4.1 with ys = g = 1).
+// Lambert: sat(N.L) (spec §2: the plain path of non-sand pixels; spec §4.1 with ys = g = 1).
 template <typename T>
 [[nodiscard]] constexpr T lambert(T NoL) noexcept {
     return sat(NoL);
 }
 
-// Edwards 2013, "Sand Rendering in Journey", diffuse contrast (spec 4.1):
+// Edwards 2013, "Sand Rendering in Journey", diffuse contrast (spec §4.1):
 // D = sat(g * dot((N.x, ys*N.y, N.z), L)); the scaled normal is not re-normalised.
 template <typename T>
 [[nodiscard]] constexpr T diffuseContrast(const Vec3T<T>& N, const Vec3T<T>& L, T ys,
@@ -26,7 +26,7 @@ template <typename T>
     return sat(g * (N.x * L.x + ys * N.y * L.y + N.z * L.z));
 }
 
-// Oren & Nayar 1994, qualitative model coefficients (spec 4.2):
+// Oren & Nayar 1994, qualitative model coefficients (spec §4.2):
 // A = 1 - 0.5 s2/(s2 + 0.33), B = 0.45 s2/(s2 + 0.09), s2 = sigma^2.
 template <typename T>
 struct OrenNayarCoeffs {
@@ -40,12 +40,12 @@ template <typename T>
     return OrenNayarCoeffs<T>{T(1) - T(0.5) * s2 / (s2 + T(0.33)), T(0.45) * s2 / (s2 + T(0.09))};
 }
 
-// Projected lengths below which the azimuth is undefined (spec 4.2: V or L parallel to N).
+// Projected lengths below which the azimuth is undefined (spec §4.2: V or L parallel to N).
 template <typename T>
 inline constexpr T kOrenNayarProjEps = T(1e-4);
 
 // cos(phi_r - phi_i) from the tangent-plane projections of L and V; 0 when either projection is
-// shorter than 1e-4 (the slide's normalize(0) would be NaN, spec 4.2).
+// shorter than 1e-4 (the slide's normalize(0) would be NaN, spec §4.2).
 template <typename T>
 [[nodiscard]] inline T orenNayarCosPhi(const Vec3T<T>& N, const Vec3T<T>& L, const Vec3T<T>& V,
                                        T NoL, T NoV) noexcept {
@@ -59,15 +59,15 @@ template <typename T>
     return T(0);
 }
 
-// The division-free evaluation of spec 4.2 with cos(theta_i) given as `ci` (N.L for the plain
+// The division-free evaluation of spec §4.2 with cos(theta_i) given as `ci` (N.L for the plain
 // model, the contrast value for orenNayarContrast) and the azimuth cosine precomputed.
 template <typename T>
 [[nodiscard]] inline T orenNayarCore(T ci, T crRaw, T cosPhi,
                                      const OrenNayarCoeffs<T>& c) noexcept {
     if (!(ci > T(0))) {
-        return T(0); // light below the horizon (spec 4.2)
+        return T(0); // light below the horizon (spec §4.2)
     }
-    const T cr = crRaw > T(0) ? crRaw : T(0); // a perturbed normal may face away from V (spec 3)
+    const T cr = crRaw > T(0) ? crRaw : T(0); // a perturbed normal may face away from V (spec §3)
     const T si = std::sqrt(std::max(T(0), T(1) - ci * ci)); // rounding may push ci^2 above 1
     const T sr = std::sqrt(std::max(T(0), T(1) - cr * cr));
     T sinA;
@@ -78,7 +78,7 @@ template <typename T>
         // 0 * inf is NaN where cosPhi = 0; the smallest normal number bounds tanB and changes
         // no result for ci at or above it.
         tanB = si / std::max(ci, std::numeric_limits<T>::min());
-    } else {       // alpha = theta_i, beta = theta_r; 1e-4 keeps grazing V finite (spec 3)
+    } else {       // alpha = theta_i, beta = theta_r; 1e-4 keeps grazing V finite (spec §3)
         sinA = si;
         tanB = sr / std::max(cr, T(1e-4));
     }
@@ -86,7 +86,7 @@ template <typename T>
     return ci * (c.A + c.B * cosPhiPos * sinA * tanB);
 }
 
-// Oren-Nayar, qualitative model, division-free form (spec 4.2), sigma in radians.
+// Oren-Nayar, qualitative model, division-free form (spec §4.2), sigma in radians.
 template <typename T>
 [[nodiscard]] inline T orenNayar(const Vec3T<T>& N, const Vec3T<T>& L, const Vec3T<T>& V,
                                  const OrenNayarCoeffs<T>& c) noexcept {
@@ -104,7 +104,7 @@ template <typename T>
     return orenNayar(N, L, V, orenNayarCoeffs(sigma));
 }
 
-// Variant orenNayarContrast (spec 4.2, end): cos(theta_i) := the contrast value D of spec 4.1
+// Variant orenNayarContrast (spec §4.2, end): cos(theta_i) := the contrast value D of spec §4.1
 // wherever theta_i enters (leading factor, sin, tan, the alpha/beta choice); the azimuth and
 // cos(theta_r) come from the unmodified N.
 template <typename T>
@@ -119,7 +119,7 @@ template <typename T>
     return orenNayarCore(ci, NoV, orenNayarCosPhi(N, L, V, NoL, NoV), c);
 }
 
-// Full Oren-Nayar model (Oren & Nayar 1994, with the interreflection term; spec 4.2), from the
+// Full Oren-Nayar model (Oren & Nayar 1994, with the interreflection term; spec §4.2), from the
 // angles via acos/tan. Reference and tests only: the render path never calls it.
 template <typename T>
 [[nodiscard]] inline T orenNayarFull(const Vec3T<T>& N, const Vec3T<T>& L, const Vec3T<T>& V,
@@ -152,7 +152,7 @@ template <typename T>
     return l1 + l2;
 }
 
-// Dispatcher over DiffuseModel for a sand pixel; sigma = roughness * sigmaMax (spec 4.2).
+// Dispatcher over DiffuseModel for a sand pixel; sigma = roughness * sigmaMax (spec §4.2).
 // `c` must be orenNayarCoeffs(sigma) (computed once per pixel by the caller).
 template <typename T>
 [[nodiscard]] inline T evalDiffuse(DiffuseModel model, const Vec3T<T>& N, const Vec3T<T>& L,

@@ -1,10 +1,10 @@
-// Layers 2, 4 and 5: the specular lobes of glint (shading spec section 5), ocean (section 7)
+// Layers 2, 4 and 5: the specular lobes of glint (spec (docs/spec/shading.md) section 5), ocean (section 7)
 // and sparkles (section 10). All three are one lobe, powSafe(max(c, 0), e) with the exponent
-// clamped to [0, 16384] (spec 3); they differ only in the cosine c it is raised from and in
+// clamped to [0, 16384] (spec §3); they differ only in the cosine c it is raised from and in
 // their parameters (docs/shading.md, layers 2, 4 and 5):
-//   glint, ocean  Blinn-Phong, c = N.H, 0 where H does not exist (spec 3, "L + V ~ 0")
+//   glint, ocean  Blinn-Phong, c = N.H, 0 where H does not exist (spec §3, "L + V ~ 0")
 //   sparkle       Phong, c = V.R with R = reflect(-L, N); R always exists
-// The glitter perturbation of the glint is already inside the G-buffer normal N (spec 8), so
+// The glitter perturbation of the glint is already inside the G-buffer normal N (spec §8), so
 // glint and ocean are the same function with their own exponents (narrow e_gl, broad e_oc).
 #pragma once
 
@@ -25,14 +25,14 @@ template <typename T>
     return powSafe(base, clampLobeExponent(e));
 }
 
-// S_sp = powSafe(max(V.R, 0), e_sp) (spec 10). A Phong lobe needs no "L + V ~ 0" rule: V = -L
+// S_sp = powSafe(max(V.R, 0), e_sp) (spec §10). A Phong lobe needs no "L + V ~ 0" rule: V = -L
 // gives V.R = 1 - 2 (N.L)^2, which is finite. Contribution E * k_sp * C_sp * P * S_sp * m.
 template <typename T>
 [[nodiscard]] inline T specularLobe(T c, T e) noexcept {
     return specularLobe(lobeBase(c), e);
 }
 
-// S_gl, S_oc = valid(H) ? powSafe(max(N.H, 0), e) : 0 (spec 5 and 7), also 0 for e = 0 where H
+// S_gl, S_oc = valid(H) ? powSafe(max(N.H, 0), e) : 0 (spec §5 and 7), also 0 for e = 0 where H
 // does not exist. Contributions E * k_gl * C_gl * S_gl * m and E * k_oc * C_oc * S_oc * m.
 template <typename T>
 [[nodiscard]] inline T blinnPhongLobe(const PowBase<T>& NoH, bool hValid, T e) noexcept {
@@ -44,7 +44,7 @@ template <typename T>
     return blinnPhongLobe(lobeBase(NoH), hValid, e);
 }
 
-// R = reflect(-L, N) = -L + 2 (N.L) N for a unit N (spec 10), the direction of the sparkle
+// R = reflect(-L, N) = -L + 2 (N.L) N for a unit N (spec §10), the direction of the sparkle
 // lobe.
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> reflectLight(const Vec3T<T>& L, const Vec3T<T>& N,

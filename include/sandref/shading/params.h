@@ -1,4 +1,4 @@
-// Parameter blocks of the lighting layers (shading spec section 2.1). Plain values; the scene
+// Parameter blocks of the lighting layers (spec (docs/spec/shading.md) section 2.1). Plain values; the scene
 // loader fills them from a material's JSON blocks.
 // Defaults are the member initialisers; each field's key, range and description are in the
 // scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).

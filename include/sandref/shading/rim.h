@@ -1,4 +1,4 @@
-// Layer 3: rim lighting (shading spec section 6). Schlick 1994, "An Inexpensive BRDF Model for
+// Layer 3: rim lighting (spec (docs/spec/shading.md) section 6). Schlick 1994, "An Inexpensive BRDF Model for
 // Physically-based Rendering", with F0 = 0 and a free exponent, as in Lettier's "Fresnel factor".
 // Used as a silhouette weight, not as an energy-conserving Fresnel term.
 #pragma once
@@ -7,8 +7,8 @@
 
 namespace sandref {
 
-// F_rim = powSafe(1 - sat(N.V), p_rim) (spec 6). sat: a perturbed normal may face away from
-// the camera; then the rim is full (spec 3, N.V < 0). Contribution k_rim * C_rim * F_rim, once
+// F_rim = powSafe(1 - sat(N.V), p_rim) (spec §6). sat: a perturbed normal may face away from
+// the camera; then the rim is full (spec §3, N.V < 0). Contribution k_rim * C_rim * F_rim, once
 // per pixel, not multiplied by albedo or light colour.
 template <typename T>
 [[nodiscard]] inline T rimFresnel(T NoV, T power) noexcept {

@@ -1,4 +1,4 @@
-// Per-pixel combination of the lighting layers (shading spec section 2, "Final combination").
+// Per-pixel combination of the lighting layers (spec (docs/spec/shading.md) section 2, "Final combination").
 // Everything here is a pure function of its arguments, templated on the scalar type so the
 // same code runs as the float32 "match" path and as a double-precision oracle.
 //
@@ -47,7 +47,7 @@ struct ShadeResult {
     Vec3T<T> ambient{T(0)};
     Vec3T<T> layer[static_cast<int>(ELayer::Count)]{}; // each already includes E and k*C
     Vec3T<T> total{T(0)};                              // Lo
-    bool normalFallback = false; // N was zero/NaN and (0,1,0) was used (spec 3: count these)
+    bool normalFallback = false; // N was zero/NaN and (0,1,0) was used (spec §3: count these)
 };
 
 // One term of the sum. "Raw" is the bare term (D, F_rim, S_oc, S_gl, S_sp), "weighted" the term
@@ -157,7 +157,7 @@ template <typename T>
     PixelTerms<T> px;
     px.Nin = in.N;
     px.normalFallback = !(lengthSq(in.N) > kNormalizeEps<T>); // the test safeNormalize makes
-    px.N = safeNormalize(in.N, Vec3T<T>(T(0), T(1), T(0)));   // spec 2/3: (0,1,0) fallback
+    px.N = safeNormalize(in.N, Vec3T<T>(T(0), T(1), T(0)));   // spec §2/3: (0,1,0) fallback
     px.V = in.V;
     px.A = in.albedo;
     px.sand = p.sand;
@@ -165,10 +165,10 @@ template <typename T>
     px.diffuseOn = p.diffuse.enabled;
     px.model = p.diffuse.model;
     if (!p.sand) {
-        return px; // spec 2: pixels with M = 0 get plain Lambert and nothing else
+        return px; // spec §2: pixels with M = 0 get plain Lambert and nothing else
     }
     px.NoV = dot3(px.N, px.V);
-    if (p.rim.enabled) { // spec 6: once per pixel, no albedo, no light colour
+    if (p.rim.enabled) { // spec §6: once per pixel, no albedo, no light colour
         px.rim.raw = rimFresnel(px.NoV, T(p.rim.power));
         px.rim.weighted = (T(p.rim.strength) * Vec3T<T>(p.rim.color)) * px.rim.raw;
         px.rim.contribution = px.rim.weighted;
@@ -178,7 +178,7 @@ template <typename T>
     px.gain = T(p.diffuse.gain);
     if (px.diffuseOn &&
         (px.model == DiffuseModel::OrenNayar || px.model == DiffuseModel::OrenNayarContrast)) {
-        px.sigma = in.roughness * T(p.diffuse.sigmaMax); // spec 4.2: sigma = rho_r sigma_max
+        px.sigma = in.roughness * T(p.diffuse.sigmaMax); // spec §4.2: sigma = rho_r sigma_max
         px.orenNayar = orenNayarCoeffs(px.sigma);
     }
     px.maskSpec = p.maskSpecByNdotL;
@@ -209,7 +209,7 @@ template <typename T>
     return t;
 }
 
-// The bracket of spec 2 for light j: A*D_j + m_j * (ocean + glint + sparkle), term by term.
+// The bracket of spec §2 for light j: A*D_j + m_j * (ocean + glint + sparkle), term by term.
 // A disabled layer runs no code; a masked light (m_j = 0) runs no specular code either, unless
 // `rawWhenMasked` asks for its raw lobe values (then they are computed but not added).
 template <typename T>
@@ -219,7 +219,7 @@ template <typename T>
     t.L = ls.L;
     t.E = ls.E;
     t.NoL = dot3(px.N, ls.L);
-    if (!px.sand) { // spec 2: plain Lambert
+    if (!px.sand) { // spec §2: plain Lambert
         if (px.diffuseOn) {
             t.diffuse = lightTerm(lambert(t.NoL), px.A, ls.E, true);
         }
@@ -309,7 +309,7 @@ struct TraceRecorder {
     }
 };
 
-// The combination of spec 2:
+// The combination of spec §2:
 //   Lo = A*C_amb + k_rim*C_rim*F_rim + sum_j E_j * [A*D_j + m_j*(ocean + glint + sparkle)_j]
 // Float order (fixed, docs/shading.md "Final combination"): total = ambient; total += rim; then
 // for each light in order total += diffuse, += ocean, += glint, += sparkle.

@@ -1,4 +1,4 @@
-// Normal operations of the geometry pass (shading spec section 8): the tangent frame of a
+// Normal operations of the geometry pass (spec (docs/spec/shading.md) section 8): the tangent frame of a
 // height-field terrain, slerp, reoriented normal mapping, the detail/glitter composition and
 // the decode of normal-map texels. Tangent-space normals are z-up; every result is unit length.
 #pragma once
@@ -17,7 +17,7 @@ struct TangentFrame {
     Vec3T<T> normal{T(0), T(1), T(0)};    // N_geo
 };
 
-// Spec 8.1: frame of the terrain y = h(x, z) from the central-difference slopes hx, hz.
+// Spec §8.1: frame of the terrain y = h(x, z) from the central-difference slopes hx, hz.
 // N_geo = normalize(-hx, 1, -hz); T = Gram-Schmidt of (1, hx, 0) against N_geo;
 // B = cross(N_geo, T), negated when it does not follow +v (the frame is left-handed on flat
 // ground, which is what an OpenGL-convention normal map expects).
@@ -34,7 +34,7 @@ template <typename T>
     return f;
 }
 
-// Spec 8.1: n_world = safeNormalize(n_t.x T + n_t.y B + n_t.z N, N).
+// Spec §8.1: n_world = safeNormalize(n_t.x T + n_t.y B + n_t.z N, N).
 template <typename T>
 [[nodiscard]] inline Vec3T<T> applyTangentFrame(const Vec3T<T>& nt, const Vec3T<T>& t,
                                                 const Vec3T<T>& b, const Vec3T<T>& n) noexcept {
@@ -47,7 +47,7 @@ template <typename T>
     return applyTangentFrame(nt, f.tangent, f.bitangent, f.normal);
 }
 
-// Thresholds of spec 8.2: nlerp above a.b = 0.9995 (Omega < 1.81 degrees, where nlerp and slerp
+// Thresholds of spec §8.2: nlerp above a.b = 0.9995 (Omega < 1.81 degrees, where nlerp and slerp
 // differ by < 6e-7 rad) and the antipodal rule below a.b = -0.9999.
 template <typename T>
 inline constexpr T kSlerpNlerpDot = T(0.9995);
@@ -55,11 +55,11 @@ template <typename T>
 inline constexpr T kSlerpAntipodalDot = T(-0.9999);
 
 // Shoemake 1985, "Animating Rotation with Quaternion Curves": spherical linear interpolation of
-// unit vectors (spec 8.2), Omega = atan2(|a x b|, a.b); t is clamped to [0, 1].
+// unit vectors (spec §8.2), Omega = atan2(|a x b|, a.b); t is clamped to [0, 1].
 template <typename T>
 [[nodiscard]] inline Vec3T<T> slerp(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
-    t = sat(t); // spec 8.2: t outside [0, 1] would extrapolate past the endpoints
-    // Exact endpoints (spec 8.2 tests t = 0 -> a, t = 1 -> b): the formula below only reaches
+    t = sat(t); // spec §8.2: t outside [0, 1] would extrapolate past the endpoints
+    // Exact endpoints (spec §8.2 tests t = 0 -> a, t = 1 -> b): the formula below only reaches
     // them to rounding, and strength 0 / 1 (the defaults) are the common case.
     if (t == T(0)) {
         return a;
@@ -79,19 +79,19 @@ template <typename T>
     return (std::sin((T(1) - t) * omega) * a + std::sin(t * omega) * b) / s;
 }
 
-// Barre-Brisebois & Hill 2012, "Blending in Detail": reoriented normal mapping (spec 8.3).
+// Barre-Brisebois & Hill 2012, "Blending in Detail": reoriented normal mapping (spec §8.3).
 // Rotates `detail` by the rotation taking +z to `base`.
 template <typename T>
 [[nodiscard]] inline Vec3T<T> rnm(const Vec3T<T>& base, const Vec3T<T>& detail) noexcept {
     const Vec3T<T> t = base + Vec3T<T>(T(0), T(0), T(1));
     if (t.z < T(1e-4)) {
-        return base; // base ~ -z: the rotation is undefined, keep the base (spec 8.3)
+        return base; // base ~ -z: the rotation is undefined, keep the base (spec §8.3)
     }
     const Vec3T<T> u(-detail.x, -detail.y, detail.z);
     return safeNormalize(t * dot3(t, u) / t.z - u, base);
 }
 
-// Spec 8.3: the tangent-space shading normal from the three detail maps.
+// Spec §8.3: the tangent-space shading normal from the three detail maps.
 //   n_d = slerp(n_small, n_wavy, powSafe(sat(s), p_s))   flat -> wavy, steep -> small
 //   n_d = slerp(+z, n_d, k_d);  n_g = slerp(+z, n_glitter, k_g);  result = RNM(n_d, n_g)
 // s = dot(N_geo, up) (steepness, 1 = flat); the world normal is applyTangentFrame(result, ...).
@@ -107,7 +107,7 @@ template <typename T>
 }
 
 // Decode of a filtered UNORM normal texel c in [0, 1]^3: safeNormalize(2c - 1, +z)
-// (spec 9.1; a box-filtered mip can average to zero length, hence the fallback).
+// (spec §9.1; a box-filtered mip can average to zero length, hence the fallback).
 template <typename T>
 [[nodiscard]] inline Vec3T<T> decodeNormal(const Vec3T<T>& c) noexcept {
     return safeNormalize(T(2) * c - Vec3T<T>(T(1)), Vec3T<T>(T(0), T(0), T(1)));

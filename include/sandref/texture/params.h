@@ -1,4 +1,4 @@
-// Sampler settings and the parameters of the procedural maps (shading spec section 9).
+// Sampler settings and the parameters of the procedural maps (spec (docs/spec/shading.md) section 9).
 // Defaults are the member initialisers; each field's key, range and description are in the
 // scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).
 #pragma once
@@ -22,14 +22,14 @@ struct SamplerDesc {
     Filter filter = Filter::Trilinear;
     int maxAniso = 16;    // 1 disables anisotropic filtering
     float lodBias = 0.0f; // added to lambda before clamping
-    // Optional GPU-like quantisation (rasterizer notes 4.7/4.8): bilinear weights rounded to
+    // Optional GPU-like quantisation (raster spec §4.7/§4.8): bilinear weights rounded to
     // subTexelBits fraction bits and the trilinear level fraction to mipFractionBits bits;
     // 0 (default) = unquantised float.
     int subTexelBits = 0;
     int mipFractionBits = 0;
 };
 
-// Glitter normal map, spec 9.1 and 9.3 (independently generated "sharp" mips).
+// Glitter normal map, spec §9.1 and 9.3 (independently generated "sharp" mips).
 struct GlitterMapParams {
     int size = 1024;           // W_g
     std::uint32_t seed = 0x6C17;
@@ -39,7 +39,7 @@ struct GlitterMapParams {
     bool operator==(const GlitterMapParams&) const = default;
 };
 
-// Sparkle map, spec 9.2 (box-filtered mips).
+// Sparkle map, spec §9.2 (box-filtered mips).
 struct SparkleMapParams {
     int size = 512;            // W_s
     std::uint32_t seed = 0x5A17;
@@ -49,7 +49,7 @@ struct SparkleMapParams {
     bool operator==(const SparkleMapParams&) const = default;
 };
 
-// Detail normal map generated from a height function (spec 8.3): "wavy" (wind ripples) or
+// Detail normal map generated from a height function (spec §8.3): "wavy" (wind ripples) or
 // "small" (fine detail). Box-filtered mips.
 enum class DetailKind : std::uint8_t { Wavy, Small };
 

@@ -1,4 +1,4 @@
-// Deterministic procedural textures (shading spec section 9): PCG hashing, Box-Muller
+// Deterministic procedural textures (spec (docs/spec/shading.md) section 9): PCG hashing, Box-Muller
 // Gaussian slopes, generated in parallel with TBB, bit-reproducible for any thread count.
 #pragma once
 
@@ -10,16 +10,16 @@
 
 namespace sandref {
 
-// Spec 9.0: uniform in [0, 1) from the top 24 bits of a hash.
+// Spec §9.0: uniform in [0, 1) from the top 24 bits of a hash.
 [[nodiscard]] constexpr double U01(std::uint32_t h) noexcept {
     return static_cast<double>(h >> 8u) * 0x1p-24;
 }
-// Spec 9.0: uniform in (0, 1], safe as the argument of log().
+// Spec §9.0: uniform in (0, 1], safe as the argument of log().
 [[nodiscard]] constexpr double U01pos(std::uint32_t h) noexcept {
     return static_cast<double>((h >> 8u) + 1u) * 0x1p-24;
 }
 
-// Spec 9.0: first hash h1 of texel (i, j) of a W-wide map with seed S:
+// Spec §9.0: first hash h1 of texel (i, j) of a W-wide map with seed S:
 // k = j*W + i (uint32 wrap), h1 = pcg(k XOR pcg(S)); further hashes chain h(n+1) = pcg(h(n)).
 [[nodiscard]] constexpr std::uint32_t texelHash(std::uint32_t seed, int i, int j, int w) noexcept {
     const std::uint32_t k = static_cast<std::uint32_t>(j) * static_cast<std::uint32_t>(w) +
@@ -27,7 +27,7 @@ namespace sandref {
     return pcgHash(k ^ pcgHash(seed));
 }
 
-// Spec 9.3: seed of sharp-mip level l of the glitter map (uint32 wrap-around).
+// Spec §9.3: seed of sharp-mip level l of the glitter map (uint32 wrap-around).
 [[nodiscard]] constexpr std::uint32_t glitterLevelSeed(std::uint32_t seed, int level) noexcept {
     return seed + static_cast<std::uint32_t>(level) * 0x9E3779B9u;
 }

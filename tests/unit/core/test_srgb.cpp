@@ -1,5 +1,5 @@
 // sRGB transfer functions, the 256-entry decode table and the 8-bit encoder (spec section 11,
-// rasterizer-notes 4.11).
+// raster spec §4.11).
 #include <bit>
 #include <cstdint>
 #include <limits>

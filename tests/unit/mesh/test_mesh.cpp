@@ -98,7 +98,7 @@ TEST_CASE("buildHeightField: flat ground has the spec 8.1 tangent frame", "[mesh
         REQUIRE(t == Vec3(1.0f, 0.0f, 0.0f));
         REQUIRE(m.tangents[i].w == -1.0f); // cross(N, T) = -z, B must follow +z
         REQUIRE(b == Vec3(0.0f, 0.0f, 1.0f));
-        // Spec 8.1 examples: n_t -> n_t.x T + n_t.y B + n_t.z N
+        // Spec §8.1 examples: n_t -> n_t.x T + n_t.y B + n_t.z N
         const auto world = [&](Vec3 nt) { return nt.x * t + nt.y * b + nt.z * n; };
         REQUIRE(world(Vec3(0.6f, 0.0f, 0.8f)) == Vec3(0.6f, 0.8f, 0.0f));
         REQUIRE(world(Vec3(0.0f, 0.6f, 0.8f)) == Vec3(0.0f, 0.8f, 0.6f));

@@ -45,7 +45,7 @@ TEMPLATE_TEST_CASE("safeNormalize: result is v * (1/sqrt(dot)) and has unit leng
     const Vec3T<T> v(T(3), T(4), T(12)); // length 13
     const Vec3T<T> n = safeNormalize(v, Vec3T<T>(T(0), T(1), T(0)));
     const T inv = T(1) / std::sqrt(T(169));
-    CHECK(n.x == T(3) * inv); // the literal formula of spec 1, bit for bit
+    CHECK(n.x == T(3) * inv); // the literal formula of spec §1, bit for bit
     CHECK(n.y == T(4) * inv);
     CHECK(n.z == T(12) * inv);
     RandomDirs<T> rd(11);
@@ -75,7 +75,7 @@ TEMPLATE_TEST_CASE("powSafe: equals exp2(e*log2(x)) and matches pow", "[lighting
     CHECK(powSafe(T(0.75), T(2)) == std::exp2(T(2) * std::log2(T(0.75))));
     // Against std::pow in double: the exp2/log2 form loses about e*|log2 x| ULPs of x^e.
     // Results below the smallest normal number are denormal or 0 and only absolutely close
-    // (spec 3: differences below 1e-37 are below every tolerance).
+    // (spec §3: differences below 1e-37 are below every tolerance).
     const double kPowRel = std::is_same_v<T, float> ? 2e-5 : 1e-13;
     const double kDenormAbs = double(std::numeric_limits<T>::min());
     for (double x = 0.05; x < 1.0; x += 0.05) {

@@ -13,7 +13,7 @@ using namespace sandref::test;
 
 namespace {
 
-// Spec 11: "with dh = 0 the HSV round trip is identity only to ~1e-6".
+// Spec §11: "with dh = 0 the HSV round trip is identity only to ~1e-6".
 constexpr double kHsvRoundTrip = 1e-6;
 
 // Sums of normalised float Gaussian weights (up to ~50 taps) deviate from 1 by float rounding.

@@ -1,5 +1,5 @@
-// Layers 2-5 lobes: glint (spec 5), rim (spec 6), ocean (spec 7), sparkle (spec 10), with the
-// L + V ~ 0, exponent and clamping rules of spec 3. Glint and ocean are blinnPhongLobe with their
+// Layers 2-5 lobes: glint (spec §5), rim (spec §6), ocean (spec §7), sparkle (spec §10), with the
+// L + V ~ 0, exponent and clamping rules of spec §3. Glint and ocean are blinnPhongLobe with their
 // own exponents, the sparkle is specularLobe of V.R (shading/lobes.h).
 #include "support/shading.h"
 #include "sandref/shading/lobes.h"
@@ -65,7 +65,7 @@ TEMPLATE_TEST_CASE("blinnPhongLobe: zero when H is invalid even for e = 0",
     using T = TestType;
     CHECK(blinnPhongLobe(T(1), false, T(0)) == T(0));
     CHECK(blinnPhongLobe(T(1), true, T(0)) == T(1));
-    CHECK(blinnPhongLobe(T(-0.5), true, T(0)) == T(1)); // e = 0: constant 1 (spec 3)
+    CHECK(blinnPhongLobe(T(-0.5), true, T(0)) == T(1)); // e = 0: constant 1 (spec §3)
     CHECK(blinnPhongLobe(T(-0.5), true, T(8)) == T(0)); // clamped dot
 }
 
@@ -89,7 +89,7 @@ TEMPLATE_TEST_CASE("rimFresnel: spec 6 table", "[lighting][rim][spec]", float, d
     using T = TestType;
     CHECK(rimFresnel(T(1), T(5)) == T(0));
     CHECK(rimFresnel(T(0), T(5)) == T(1));
-    CHECK(rimFresnel(T(-0.4), T(5)) == T(1)); // facing away: full rim (spec 3)
+    CHECK(rimFresnel(T(-0.4), T(5)) == T(1)); // facing away: full rim (spec §3)
     CHECK(rimFresnel(T(0.5), T(1)) == T(0.5));
     CHECK(rimFresnel(T(0.5), T(2)) == T(0.25));
     CHECK(rimFresnel(T(0.5), T(5)) == T(0.03125));
@@ -148,7 +148,7 @@ TEMPLATE_TEST_CASE("lobes: finite, non-negative and equal to a pow-based double 
                    "[lighting][glint][ocean][rim][sparkle][reference]", float, double) {
     using T = TestType;
     RandomDirs<T> rd(23);
-    const double kTiny = 1e-30; // results this small are below every comparison (spec 3)
+    const double kTiny = 1e-30; // results this small are below every comparison (spec §3)
     for (int i = 0; i < 20000; ++i) {
         const Vec3T<T> N = rd.next(), L = rd.next(), V = rd.next();
         const double e = double(rd.uniform(0.0, 600.0));
@@ -177,7 +177,7 @@ TEMPLATE_TEST_CASE("lobes: finite, non-negative and equal to a pow-based double 
         const double spRef =
             std::pow(std::max(v.x * r.x + v.y * r.y + v.z * r.z, 0.0), double(T(e)));
         // The bases carry absolute rounding errors of a few ULPs of 1, so the relative error of
-        // x^e is e * that / x (spec 12.3): the tolerance divides by the base.
+        // x^e is e * that / x (spec §12.3): the tolerance divides by the base.
         const double vrD = v.x * r.x + v.y * r.y + v.z * r.z;
         const double glTol = lobeRelTol<T>(e / std::max(nhD, 1e-3));
         const double spTol = lobeRelTol<T>(e / std::max(vrD, 1e-3));

@@ -1,5 +1,5 @@
-// shadePixel: the final combination of spec section 2, the whole-pipeline cases 1-3 of spec 12.1
-// and the edge-case rules of spec 3 seen through the full pixel.
+// shadePixel: the final combination of spec section 2, the whole-pipeline cases 1-3 of spec §12.1
+// and the edge-case rules of spec §3 seen through the full pixel.
 #include <array>
 #include <vector>
 
@@ -66,7 +66,7 @@ Catch::Matchers::Floating::WithinAbsMatcher pixelValue(double expected, double e
 }
 
 // Float path vs double oracle on the same inputs: the per-pixel tolerance (kPixelAbsTol,
-// kPixelRelTol) of spec 12.3 for pixels with a lobe exponent above 64 (the glint has 512).
+// kPixelRelTol) of spec §12.3 for pixels with a lobe exponent above 64 (the glint has 512).
 
 template <typename T>
 ShadeInput<T> randomInput(RandomDirs<T>& rd) {
@@ -335,7 +335,7 @@ TEMPLATE_TEST_CASE("shadePixel: sparkle value 0 gives no sparkle for any geometr
         in.sparkle = T(0);
         CHECK(shadeOne(in, p, rd.next()).layer[int(ELayer::Sparkle)] == Vec3T<T>(T(0)));
     }
-    // Spec 10: V = R gives S_sp = 1, the layer is E k_sp C_sp P.
+    // Spec §10: V = R gives S_sp = 1, the layer is E k_sp C_sp P.
     ShadeInput<T> in;
     in.sparkle = T(0.5);
     in.V = Vec3T<T>(-dirElevAz<T>(30.0).x, dirElevAz<T>(30.0).y, T(0));

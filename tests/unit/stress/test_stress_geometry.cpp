@@ -230,7 +230,7 @@ TEST_CASE("stress: zero vertex normals are counted as bad normals", "[stress][no
         const Frame f = renderChecked(scene, makeGeometry(soup, false));
         CHECK(f.stats.raster.setup == 2u);
         CHECK(f.stats.pixelsShaded == 64u * 48u);
-        // Spec 3: a zero normal shades as (0, 1, 0) and is counted, once per shaded pixel.
+        // Spec §3: a zero normal shades as (0, 1, 0) and is counted, once per shaded pixel.
         CHECK(f.stats.badNormals == 64u * 48u);
     }
     Soup cancel;

@@ -1,5 +1,5 @@
 // Normal operations of spec section 8: tangent frame (8.1), slerp (8.2), RNM and the detail
-// composition (8.3), texel decode (9.1), and whole-pipeline case 4 of spec 12.1.
+// composition (8.3), texel decode (9.1), and whole-pipeline case 4 of spec §12.1.
 #include "support/shading.h"
 #include "sandref/surface/normals.h"
 
@@ -33,7 +33,7 @@ inline constexpr double kSlerpAbs = 1e-6;
 template <>
 inline constexpr double kSlerpAbs<double> = 1e-12;
 
-// Spec 8.2: at the nlerp threshold nlerp and slerp differ by < 6e-7 rad.
+// Spec §8.2: at the nlerp threshold nlerp and slerp differ by < 6e-7 rad.
 constexpr double kNlerpMaxAngle = 6e-7;
 
 } // namespace
@@ -201,7 +201,7 @@ TEMPLATE_TEST_CASE("composeShadingNormal: strengths and steepness select the map
           4 * kSlerpAbs<T>);
     CHECK(angleBetween(composeShadingNormal(small, wavy, glit, T(0), T(1), T(1), T(0)), small) <
           4 * kSlerpAbs<T>);
-    // Glitter alone: RNM(z, g) = g; on top of wavy it is the spec 8.3 table value.
+    // Glitter alone: RNM(z, g) = g; on top of wavy it is the spec §8.3 table value.
     CHECK(angleBetween(composeShadingNormal(small, wavy, glit, T(1), T(1), T(0), T(1)), glit) <
           4 * kSlerpAbs<T>);
     checkVec(composeShadingNormal(small, wavy, glit, T(1), T(1), T(1), T(1)), 0.48, 0.6, 0.64);

@@ -1,4 +1,4 @@
-// Procedural maps (spec 9.0-9.3, 8.3): hash values, statistics, checksums, tiling.
+// Procedural maps (spec §9.0-§9.3, 8.3): hash values, statistics, checksums, tiling.
 #include <catch2/catch.hpp>
 
 #include <chrono>
@@ -15,7 +15,7 @@ using namespace sandref;
 
 namespace {
 
-constexpr double kStdRelTol = 0.03;    // spec 9.1 / 9.3: sigma within 3 %
+constexpr double kStdRelTol = 0.03;    // spec §9.1 / 9.3: sigma within 3 %
 constexpr double kMeanStdErrors = 5.0; // |mean| below 5 standard errors of the mean
 constexpr double kUnitTol = 0.012;     // |n| of an 8-bit normal: 3 components off by <= 1/255
 constexpr double kSeamRatio = 1.25;    // seam differences at most 25 % above interior ones
@@ -71,7 +71,7 @@ std::vector<std::uint64_t> defaultChecksums() {
             makeDetailMap(kSmall).checksum()};
 }
 
-// Independent 64-bit evaluation of spec 9.0, reduced mod 2^32 after each step.
+// Independent 64-bit evaluation of spec §9.0, reduced mod 2^32 after each step.
 std::uint32_t pcgBy64(std::uint64_t x) {
     constexpr std::uint64_t kMod = 1ull << 32;
     const std::uint64_t s = (x * 747796405ull + 2891336453ull) % kMod;
