@@ -1,4 +1,4 @@
-// Image-level post-processing: bloom and the per-pixel Compose/Copy pass (spec section 11).
+// Image-level post-processing: bloom and the per-pixel Compose/Copy pass (spec §11).
 #include "sandref/passes/post.h"
 #include "sandref/core/parallel.h"
 

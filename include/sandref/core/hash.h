@@ -1,4 +1,4 @@
-// The PCG integer hash every procedural generator draws from (spec (docs/spec/shading.md) section 9.0): the
+// The PCG integer hash every procedural generator draws from (spec §9.0): the
 // glitter, sparkle and detail maps (texture/procedural.h) and the dune height field
 // (mesh/heightfield.cpp).
 #pragma once

@@ -1,4 +1,4 @@
-// sRGB transfer functions (spec (docs/spec/shading.md) section 11; Khronos Data Format Specification) and the
+// sRGB transfer functions (spec §11; Khronos Data Format Specification) and the
 // exact 8-bit conversions built on them. The one place sRGB is defined: texture sampling
 // (decode before filtering), the scene loader (sRGB albedo), texture export and the output
 // passes (encode) all use these.

@@ -25,7 +25,7 @@ struct Mesh {
 };
 
 // Builds the dune height field's mesh in world space (transform applied), with central
-// difference normals and the tangent frame of spec section 8.1.
+// difference normals and the tangent frame of spec §8.1.
 [[nodiscard]] Mesh buildHeightField(const HeightFieldDesc& desc, const Transform& xf, int material);
 
 // The dune height function h(x, z) in the height field's local metres.

@@ -1,4 +1,4 @@
-// The post-processing pass over a whole image (spec (docs/spec/shading.md) section 11): the bloom blur and
+// The post-processing pass over a whole image (spec §11): the bloom blur and
 // Compose (or Copy) per pixel, with the terms of shading/compose.h.
 #pragma once
 

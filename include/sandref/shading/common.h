@@ -1,4 +1,4 @@
-// Helpers shared by every lighting layer (spec (docs/spec/shading.md) section 1). Each one is implemented
+// Helpers shared by every lighting layer (spec §1). Each one is implemented
 // literally as the spec states it, so the CPU float path and a GPU shader compute the same
 // operations; vector sums are written out so their float order is fixed (no FMA: the build uses
 // -ffp-contract=off). sat(x) is core/math.h's, shared with the post-processing steps and the

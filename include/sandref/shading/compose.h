@@ -1,4 +1,4 @@
-// Post-processing (spec (docs/spec/shading.md) section 11): the per-pixel Compose steps in the order of the ITU
+// Post-processing (spec §11): the per-pixel Compose steps in the order of the ITU
 // course framework's PostFX exercise (bloom, exposure tone map, contrast, hue shift, saturation,
 // colour filter) and the Copy pass used when post-processing is off, as pure per-pixel terms.
 // The image-level pass (bloom blur, the loop over pixels) is passes/post.h. Outputs are

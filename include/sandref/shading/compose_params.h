@@ -1,4 +1,4 @@
-// Post-processing parameters (spec (docs/spec/shading.md) section 11).
+// Post-processing parameters (spec §11).
 // Defaults are the member initialisers; each field's key, range and description are in the
 // scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).
 #pragma once

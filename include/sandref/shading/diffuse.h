@@ -1,4 +1,4 @@
-// Layer 1: diffuse (spec (docs/spec/shading.md) section 4). Every function takes world-space unit vectors
+// Layer 1: diffuse (spec §4). Every function takes world-space unit vectors
 // N, L (towards the light) and V (towards the camera) and returns the scalar D that multiplies
 // E * albedo in the final combination.
 #pragma once

@@ -1,5 +1,5 @@
-// Layers 2, 4 and 5: the specular lobes of glint (spec (docs/spec/shading.md) section 5), ocean (section 7)
-// and sparkles (section 10). All three are one lobe, powSafe(max(c, 0), e) with the exponent
+// Layers 2, 4 and 5: the specular lobes of glint (spec §5), ocean (§7)
+// and sparkles (§10). All three are one lobe, powSafe(max(c, 0), e) with the exponent
 // clamped to [0, 16384] (spec §3); they differ only in the cosine c it is raised from and in
 // their parameters (docs/shading.md, layers 2, 4 and 5):
 //   glint, ocean  Blinn-Phong, c = N.H, 0 where H does not exist (spec §3, "L + V ~ 0")

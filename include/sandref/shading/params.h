@@ -1,4 +1,4 @@
-// Parameter blocks of the lighting layers (spec (docs/spec/shading.md) section 2.1). Plain values; the scene
+// Parameter blocks of the lighting layers (spec §2.1). Plain values; the scene
 // loader fills them from a material's JSON blocks.
 // Defaults are the member initialisers; each field's key, range and description are in the
 // scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).
@@ -44,7 +44,7 @@ struct RimParams {
 
 // Every lighting parameter of one material.
 struct ShadingParams {
-    bool sand = true; // sand mask M: false -> plain Lambert (spec section 2)
+    bool sand = true; // sand mask M: false -> plain Lambert (spec §2)
     DiffuseParams diffuse;
     LobeParams glint{true, 512.0f, 2.0f, Vec3{1.0f}};   // e_gl, k_gl, C_gl
     RimParams rim;

@@ -1,4 +1,4 @@
-// Layer 3: rim lighting (spec (docs/spec/shading.md) section 6). Schlick 1994, "An Inexpensive BRDF Model for
+// Layer 3: rim lighting (spec §6). Schlick 1994, "An Inexpensive BRDF Model for
 // Physically-based Rendering", with F0 = 0 and a free exponent, as in Lettier's "Fresnel factor".
 // Used as a silhouette weight, not as an energy-conserving Fresnel term.
 #pragma once

@@ -1,4 +1,4 @@
-// Per-pixel combination of the lighting layers (spec (docs/spec/shading.md) section 2, "Final combination").
+// Per-pixel combination of the lighting layers (spec §2, "Final combination").
 // Everything here is a pure function of its arguments, templated on the scalar type so the
 // same code runs as the float32 "match" path and as a double-precision oracle.
 //

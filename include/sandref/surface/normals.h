@@ -1,4 +1,4 @@
-// Normal operations of the geometry pass (spec (docs/spec/shading.md) section 8): the tangent frame of a
+// Normal operations of the geometry pass (spec §8): the tangent frame of a
 // height-field terrain, slerp, reoriented normal mapping, the detail/glitter composition and
 // the decode of normal-map texels. Tangent-space normals are z-up; every result is unit length.
 #pragma once

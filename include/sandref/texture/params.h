@@ -1,4 +1,4 @@
-// Sampler settings and the parameters of the procedural maps (spec (docs/spec/shading.md) section 9).
+// Sampler settings and the parameters of the procedural maps (spec §9).
 // Defaults are the member initialisers; each field's key, range and description are in the
 // scene loader's parameter table (src/scene/schema.h; docs/scene-format.md, section 4).
 #pragma once
@@ -11,7 +11,7 @@ namespace sandref {
 enum class Wrap : std::uint8_t { Repeat, ClampToEdge, MirroredRepeat };
 
 // Nearest and Bilinear sample level 0 only (no mipmaps); Trilinear uses the mip chain with
-// LOD from the quad derivatives; NearestLod0 is the texel-exact mode of spec section 9.4.
+// LOD from the quad derivatives; NearestLod0 is the texel-exact mode of spec §9.4.
 enum class Filter : std::uint8_t { Nearest, Bilinear, Trilinear, NearestLod0 };
 
 enum class ColorSpace : std::uint8_t { Linear, SRGB };

@@ -1,4 +1,4 @@
-// Deterministic procedural textures (spec (docs/spec/shading.md) section 9): PCG hashing, Box-Muller
+// Deterministic procedural textures (spec §9): PCG hashing, Box-Muller
 // Gaussian slopes, generated in parallel with TBB, bit-reproducible for any thread count.
 #pragma once
 

@@ -1,4 +1,4 @@
-// sRGB transfer functions, the 256-entry decode table and the 8-bit encoder (spec section 11,
+// sRGB transfer functions, the 256-entry decode table and the 8-bit encoder (spec §11,
 // raster spec §4.11).
 #include <bit>
 #include <cstdint>

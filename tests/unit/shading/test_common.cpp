@@ -1,4 +1,4 @@
-// Spec section 1 helpers and the edge-case rules of section 3 that live in them.
+// Spec §1 helpers and the edge-case rules of section 3 that live in them.
 #include <limits>
 
 #include "support/shading.h"

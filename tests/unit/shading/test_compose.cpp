@@ -1,4 +1,4 @@
-// Post-processing (spec section 11): the Compose steps, HSV, Copy, bloom and the image driver.
+// Post-processing (spec §11): the Compose steps, HSV, Copy, bloom and the image driver.
 #include <vector>
 
 #include <tbb/global_control.h>

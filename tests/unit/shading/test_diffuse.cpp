@@ -1,4 +1,4 @@
-// Layer 1, diffuse (spec section 4): the contrast model, Lambert, the division-free qualitative
+// Layer 1, diffuse (spec §4): the contrast model, Lambert, the division-free qualitative
 // Oren-Nayar, its contrast variant and the full model.
 #include "support/shading.h"
 #include "sandref/shading/diffuse.h"

@@ -1,4 +1,4 @@
-// shadePixel: the final combination of spec section 2, the whole-pipeline cases 1-3 of spec §12.1
+// shadePixel: the final combination of spec §2, the whole-pipeline cases 1-3 of spec §12.1
 // and the edge-case rules of spec §3 seen through the full pixel.
 #include <array>
 #include <vector>

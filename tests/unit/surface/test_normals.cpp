@@ -1,4 +1,4 @@
-// Normal operations of spec section 8: tangent frame (8.1), slerp (8.2), RNM and the detail
+// Normal operations of spec §8: tangent frame (8.1), slerp (8.2), RNM and the detail
 // composition (8.3), texel decode (9.1), and whole-pipeline case 4 of spec §12.1.
 #include "support/shading.h"
 #include "sandref/surface/normals.h"
