@@ -170,8 +170,8 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
             l["lightsNotListed"] = tr.lightCount - tr.tracedLights;
         }
         ordered_json layers;
-        for (int k = 0; k < static_cast<int>(ELayer::Count); ++k) {
-            layers[layerName(static_cast<ELayer>(k))] = vec(r.layer[k]);
+        for (int k = 0; k < static_cast<int>(Layer::Count); ++k) {
+            layers[layerName(static_cast<Layer>(k))] = vec(r.layer[k]);
         }
         l["layers"] = layers;
         l["total"] = vec(r.total);

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "sandref/core/error.h"
+#include "sandref/core/math.h"
 #include "sandref/core/parallel.h"
 #include "sandref/core/srgb.h"
 
@@ -142,7 +143,7 @@ inline bool exceeds(double d, double absTol, double relTol, float ref) {
 // The display value used for PSNR: encoded files as they are, linear values clamped and
 // sRGB-encoded (the PNG tone map of `sandref render` without Compose).
 inline double ldrValue(float v, bool encoded) {
-    const float c = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f;
+    const float c = sat(v);
     return encoded ? static_cast<double>(c) : static_cast<double>(srgbOetf(c));
 }
 

@@ -9,14 +9,14 @@
 
 namespace sandref {
 
-const char* layerName(ELayer l) noexcept {
+const char* layerName(Layer l) noexcept {
     switch (l) {
-    case ELayer::Diffuse: return "diffuse";
-    case ELayer::Ocean: return "ocean";
-    case ELayer::Glint: return "glint";
-    case ELayer::Sparkle: return "sparkle";
-    case ELayer::Rim: return "rim";
-    case ELayer::Count: break;
+    case Layer::Diffuse: return "diffuse";
+    case Layer::Ocean: return "ocean";
+    case Layer::Glint: return "glint";
+    case Layer::Sparkle: return "sparkle";
+    case Layer::Rim: return "rim";
+    case Layer::Count: break;
     }
     return "?";
 }
@@ -32,39 +32,39 @@ std::vector<ExrChannel> exrChannels(const Scene& scene, const Frame& frame) {
             ch.push_back({prefix + c, v.data() + 2, 3});
         }
     };
-    if (scene.outputWanted(EOutput::Beauty)) {
+    if (scene.outputWanted(Output::Beauty)) {
         const float* b = frame.layers.beauty.data();
         ch.push_back({"R", b, 4});
         ch.push_back({"G", b + 1, 4});
         ch.push_back({"B", b + 2, 4});
         ch.push_back({"A", b + 3, 4});
     }
-    if (scene.outputWanted(EOutput::Depth) && !gb.viewDepth.empty()) {
+    if (scene.outputWanted(Output::Depth) && !gb.viewDepth.empty()) {
         ch.push_back({"Z", gb.viewDepth.data(), 1});
     }
-    if (scene.outputWanted(EOutput::Normal)) {
+    if (scene.outputWanted(Output::Normal)) {
         add3("N.", gb.geoNormal, "X", "Y", "Z");
     }
-    if (scene.outputWanted(EOutput::Albedo)) {
+    if (scene.outputWanted(Output::Albedo)) {
         add3("albedo.", gb.albedo, "R", "G", "B");
     }
-    if (scene.outputWanted(EOutput::Roughness) && !gb.roughness.empty()) {
+    if (scene.outputWanted(Output::Roughness) && !gb.roughness.empty()) {
         ch.push_back({"roughness", gb.roughness.data(), 1});
     }
-    if (scene.outputWanted(EOutput::Metalness) && !gb.metalness.empty()) {
+    if (scene.outputWanted(Output::Metalness) && !gb.metalness.empty()) {
         ch.push_back({"metalness", gb.metalness.data(), 1});
     }
-    if (scene.outputWanted(EOutput::UV) && !gb.uv.empty()) {
+    if (scene.outputWanted(Output::UV) && !gb.uv.empty()) {
         ch.push_back({"uv.U", gb.uv.data(), 2});
         ch.push_back({"uv.V", gb.uv.data() + 1, 2});
     }
-    if (scene.outputWanted(EOutput::Layers)) {
-        for (int l = 0; l < static_cast<int>(ELayer::Count); ++l) {
-            add3(std::string(layerName(static_cast<ELayer>(l))) + ".",
+    if (scene.outputWanted(Output::Layers)) {
+        for (int l = 0; l < static_cast<int>(Layer::Count); ++l) {
+            add3(std::string(layerName(static_cast<Layer>(l))) + ".",
                  frame.layers.layer[static_cast<std::size_t>(l)], "R", "G", "B");
         }
     }
-    if (scene.outputWanted(EOutput::ShadingNormal)) {
+    if (scene.outputWanted(Output::ShadingNormal)) {
         add3("Nshade.", gb.normal, "X", "Y", "Z");
     }
     return ch;

@@ -24,7 +24,7 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
     // overwrites covered pixels. resize() keeps an earlier frame's memory; every value is then
     // written by the parallel fill below, so nothing of that frame survives.
     out.beauty.resize(4 * n);
-    std::array<float*, static_cast<int>(ELayer::Count)> planes{};
+    std::array<float*, static_cast<int>(Layer::Count)> planes{};
     for (std::size_t l = 0; l < out.layer.size(); ++l) {
         Buffer<float>& plane = out.layer[l];
         if (wantLayerPlanes && needs.layer[l]) {

@@ -77,7 +77,7 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
                              static_cast<std::uint64_t>(scene.render.height);
     m.gbuffer = px * (gbufferFloats(needs.gbuffer) * kFloat + sizeof(std::uint16_t));
     std::uint64_t layerFloats = 4;
-    if (scene.outputWanted(EOutput::Layers)) {
+    if (scene.outputWanted(Output::Layers)) {
         for (bool on : needs.layer) {
             layerFloats += on ? 3 : 0;
         }

@@ -106,7 +106,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     st.gbufferBytes = gb.bytes();
 
     t0 = Clock::now();
-    allocateLayerBuffers(frame.layers, W, H, pf.needs, scene.outputWanted(EOutput::Layers),
+    allocateLayerBuffers(frame.layers, W, H, pf.needs, scene.outputWanted(Output::Layers),
                          scene.render.background);
     lightingPass(scene, pf.needs, frame.camera, gb, tile, pf.tileHasCoverage, frame.layers, st);
     st.ms.lighting = msSince(t0);

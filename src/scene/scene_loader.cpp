@@ -53,7 +53,7 @@ void readOutputs(ObjectReader& o, RenderSettings& r) {
         }
         r.outputs.fill(false);
         for (std::size_t i = 0; i < outs->size(); ++i) {
-            const EOutput e = readEnum(o.ctx(), (*outs)[i], joinIndex(path, i), kOutputs);
+            const Output e = readEnum(o.ctx(), (*outs)[i], joinIndex(path, i), kOutputs);
             if (r.outputs[static_cast<int>(e)]) {
                 o.ctx().fail(joinIndex(path, i),
                              "'" + std::string(enumName(kOutputs, e)) + "' listed twice");

@@ -40,6 +40,9 @@ inline constexpr double kMaxHeightFieldVerts = 16.8e6; // keeps vertex indices a
 inline constexpr double kParallelSinTol = 1e-6;        // |sin| below which up counts as parallel
 inline constexpr std::size_t kMaxMaterials = 0xFFFF;   // G-buffer ids are 16-bit; 0xFFFF = none
 
+// A procedural map parameter's range (texture/params.h) as the loader's closed Range.
+constexpr Range mapRange(const MapParamRange& r) noexcept { return Range{r.lo, r.hi}; }
+
 // ----------------------------------------------------------------------------------------
 // Enumerations as spelled in the file.
 
@@ -65,15 +68,15 @@ inline const EnumTable<Falloff> kFalloffs{{"inverseSquare", Falloff::InverseSqua
                                           {"none", Falloff::None}};
 inline const EnumTable<Derivatives> kDerivatives{{"coarse", Derivatives::Coarse},
                                                  {"fine", Derivatives::Fine}};
-inline const EnumTable<EOutput> kOutputs{{"beauty", EOutput::Beauty},
-                                         {"depth", EOutput::Depth},
-                                         {"normal", EOutput::Normal},
-                                         {"albedo", EOutput::Albedo},
-                                         {"roughness", EOutput::Roughness},
-                                         {"metalness", EOutput::Metalness},
-                                         {"uv", EOutput::UV},
-                                         {"layers", EOutput::Layers},
-                                         {"shadingNormal", EOutput::ShadingNormal}};
+inline const EnumTable<Output> kOutputs{{"beauty", Output::Beauty},
+                                         {"depth", Output::Depth},
+                                         {"normal", Output::Normal},
+                                         {"albedo", Output::Albedo},
+                                         {"roughness", Output::Roughness},
+                                         {"metalness", Output::Metalness},
+                                         {"uv", Output::UV},
+                                         {"layers", Output::Layers},
+                                         {"shadingNormal", Output::ShadingNormal}};
 
 // ----------------------------------------------------------------------------------------
 // Keys read by custom code (scene_loader.cpp).
@@ -166,12 +169,12 @@ template <typename V> void visitRender(V& v, RenderSettings& r) {
     v.integer("height", r.height, 1, kMaxImageSide, "image height in pixels");
     v.integer("tileSize", r.tileSize, 8, 256, "side of a render tile in pixels");
     v.object("layers", [&](auto& l) {
-        const auto layer = [&](ELayer e) -> bool& { return r.layers[static_cast<int>(e)]; };
-        l.boolean("diffuse", layer(ELayer::Diffuse), "false: the diffuse layer is left out");
-        l.boolean("ocean", layer(ELayer::Ocean), "false: the ocean layer is left out");
-        l.boolean("glint", layer(ELayer::Glint), "false: the glint layer is left out");
-        l.boolean("sparkle", layer(ELayer::Sparkle), "false: the sparkle layer is left out");
-        l.boolean("rim", layer(ELayer::Rim), "false: the rim layer is left out");
+        const auto layer = [&](Layer e) -> bool& { return r.layers[static_cast<int>(e)]; };
+        l.boolean("diffuse", layer(Layer::Diffuse), "false: the diffuse layer is left out");
+        l.boolean("ocean", layer(Layer::Ocean), "false: the ocean layer is left out");
+        l.boolean("glint", layer(Layer::Glint), "false: the glint layer is left out");
+        l.boolean("sparkle", layer(Layer::Sparkle), "false: the sparkle layer is left out");
+        l.boolean("rim", layer(Layer::Rim), "false: the rim layer is left out");
     });
     v.custom(Spec{"outputs", "array of names", outputsText(r), enumList(kOutputs),
                   "EXR channel groups written; each at most once, unlisted ones are off"},
@@ -245,7 +248,7 @@ template <typename V> void visitDetailMap(V& v, std::string_view key, DetailMapP
         o.powerOfTwo("size", p.size, kMaxMapSize, "texels per side");
         o.seed("seed", p.seed, "seed of the generated map");
         o.number("tile", p.tile, kPositive, "metres per texture repeat");
-        o.number("amplitude", p.amplitude, kNonNegative, "slope scale of the height function");
+        o.number("amplitude", p.amplitude, mapRange(kDetailAmplitudeRange), "slope scale of the height function");
     });
 }
 
@@ -294,7 +297,7 @@ template <typename V> void visitMaterial(V& v, Material& m) {
         g.powerOfTwo("size", m.glitter.map.size, kMaxMapSize, "W_g, texels per side");
         g.seed("seed", m.glitter.map.seed, "seed of the generated map");
         g.number("tile", m.glitter.map.tile, kPositive, "metres per texture repeat");
-        g.number("sigma", m.glitter.map.sigma, Range{0.02, 1.0}, "RMS slope per axis");
+        g.number("sigma", m.glitter.map.sigma, mapRange(kGlitterSigmaRange), "RMS slope per axis");
         g.boolean("sharpMips", m.glitter.map.sharpMips,
                   "independently generated mips; false: box-filtered");
         visitMapFile(g, "file", m.glitter.file,
@@ -306,9 +309,9 @@ template <typename V> void visitMaterial(V& v, Material& m) {
         p.powerOfTwo("size", m.sparkleMap.map.size, kMaxMapSize, "W_s, texels per side");
         p.seed("seed", m.sparkleMap.map.seed, "seed of the generated map");
         p.number("tile", m.sparkleMap.map.tile, kPositive, "metres per texture repeat");
-        p.number("density", m.sparkleMap.map.density, Range{0.0, 0.05},
+        p.number("density", m.sparkleMap.map.density, mapRange(kSparkleDensityRange),
                  "rho, probability that a texel is a sparkle centre");
-        p.number("radius", m.sparkleMap.map.radius, Range{0.0, 4.0}, "r, sparkle radius in texels");
+        p.number("radius", m.sparkleMap.map.radius, mapRange(kSparkleRadiusRange), "r, sparkle radius in texels");
         visitMapFile(p, "file", m.sparkleMap.file,
                      "an image whose red channel is the sparkle value, not the generated map");
         p.object("sampler", [&](auto& c) { visitSampler(c, m.sparkleMap.sampler); },
@@ -336,12 +339,13 @@ template <typename V> void visitHeightField(V& v, HeightFieldDesc& h) {
     v.number("sizeZ", h.sizeZ, Range{0.0, 1e6, true, false},
              "extent along z, metres, centred on the local origin");
     v.integer("resX", h.resX, 1, kMaxHeightFieldRes, "cells along x");
-    v.integer("resZ", h.resZ, 1, kMaxHeightFieldRes, "cells along z; (resX+1)*(resZ+1) <= 16.8e6");
+    v.integer("resZ", h.resZ, 1, kMaxHeightFieldRes, "cells along z; (resX+1)*(resZ+1) <= kMaxHeightFieldVerts");
     v.rule([&](ObjectReader& o) {
         const double verts = (h.resX + 1.0) * (h.resZ + 1.0);
         if (verts > kMaxHeightFieldVerts) {
             o.ctx().fail(o.path(),
-                         "too many vertices (" + formatNumber(verts) + " > 16.8 million)");
+                         "too many vertices (" + formatNumber(verts) + " > " +
+                             formatNumber(kMaxHeightFieldVerts / 1e6) + " million)");
         }
     });
     v.seed("seed", h.seed, "seed of the dunes");

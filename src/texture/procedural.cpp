@@ -31,7 +31,8 @@ void checkSize(const char* what, int size) {
     }
 }
 
-void checkRange(const char* what, const char* name, float v, float lo, float hi) {
+void checkRange(const char* what, const char* name, float v, const MapParamRange& r) {
+    const float lo = static_cast<float>(r.lo), hi = static_cast<float>(r.hi);
     if (!(v >= lo && v <= hi)) { // written so that NaN fails too
         throw InputError(std::string(what) + ": " + name + " = " + std::to_string(v) +
                          " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -280,7 +281,7 @@ void heightGrid(const Field& field, int w, std::vector<double>& hgt) {
 
 Texture makeGlitterMap(const GlitterMapParams& p) {
     checkSize("glitter map", p.size);
-    checkRange("glitter map", "sigma", p.sigma, 0.02f, 1.0f);
+    checkRange("glitter map", "sigma", p.sigma, kGlitterSigmaRange);
     // Spec §9.1: 8-bit slope steps (0.0078) become visible for small sigma.
     const TexelFormat format = p.sigma < 0.1f ? TexelFormat::RGBA16 : TexelFormat::RGBA8;
     Texture tex = generatedTexture("glitter", format,
@@ -305,8 +306,8 @@ Texture makeGlitterMap(const GlitterMapParams& p) {
 
 Texture makeSparkleMap(const SparkleMapParams& p) {
     checkSize("sparkle map", p.size);
-    checkRange("sparkle map", "density", p.density, 0.0f, 0.05f);
-    checkRange("sparkle map", "radius", p.radius, 0.0f, 4.0f);
+    checkRange("sparkle map", "density", p.density, kSparkleDensityRange);
+    checkRange("sparkle map", "radius", p.radius, kSparkleRadiusRange);
     Texture tex = generatedTexture("sparkle", TexelFormat::R8,
                                    {{"size", p.size},
                                     {"seed", p.seed},
@@ -351,7 +352,7 @@ Texture makeSparkleMap(const SparkleMapParams& p) {
 
 Texture makeDetailMap(const DetailMapParams& p) {
     checkSize("detail map", p.size);
-    checkRange("detail map", "amplitude", p.amplitude, 0.0f, 16.0f);
+    checkRange("detail map", "amplitude", p.amplitude, kDetailAmplitudeRange);
     const bool wavy = p.kind == DetailKind::Wavy;
     Texture tex = generatedTexture(
         wavy ? "detail-wavy" : "detail-small", TexelFormat::RGBA8,

@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "sandref/core/math.h"
+
 namespace sandref {
 
 // sRGB EOTF (decode, encoded value -> linear): c <= 0.04045 ? c/12.92 : ((c+0.055)/1.055)^2.4.
@@ -41,8 +43,7 @@ template <typename T>
 // HDR and negative values inside the code range; NaN maps to 0.
 template <typename T>
 [[nodiscard]] inline std::uint8_t encodeSrgb8Value(T x) noexcept {
-    const T c = x > T(0) ? (x < T(1) ? x : T(1)) : T(0);
-    const T code = std::floor(T(255) * srgbOetf(c) + T(0.5));
+    const T code = std::floor(T(255) * srgbOetf(sat(x)) + T(0.5));
     return static_cast<std::uint8_t>(code > T(255) ? T(255) : code); // oetf(1) may round up
 }
 

@@ -54,7 +54,7 @@ struct RenderStats {
 struct LayerBuffers {
     int width = 0, height = 0;
     Buffer<float> beauty; // 4 per pixel
-    std::array<Buffer<float>, static_cast<int>(ELayer::Count)> layer; // 3 per pixel or empty
+    std::array<Buffer<float>, static_cast<int>(Layer::Count)> layer; // 3 per pixel or empty
 };
 
 struct Frame {

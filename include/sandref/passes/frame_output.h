@@ -18,7 +18,7 @@ namespace sandref {
 [[nodiscard]] std::vector<ExrChannel> exrChannels(const Scene& scene, const Frame& frame);
 
 // Layer names as used in EXR channels and on the command line.
-[[nodiscard]] const char* layerName(ELayer l) noexcept;
+[[nodiscard]] const char* layerName(Layer l) noexcept;
 
 // The header attributes of a frame's EXR, in write order: sandref:version, sandref:scene,
 // sandref:sceneSha256, sandref:settings (resolved scene JSON), renderTimeSeconds,

@@ -16,7 +16,7 @@ struct FrameNeeds {
     // Per material: its ShadingParams with the frame's layer switches applied (a layer that is
     // off for the frame is off in every material).
     std::vector<ShadingParams> shading;
-    std::array<bool, static_cast<int>(ELayer::Count)> layer{}; // on in at least one material
+    std::array<bool, static_cast<int>(Layer::Count)> layer{}; // on in at least one material
     GBufferLayout gbuffer;
 };
 

@@ -152,7 +152,7 @@ struct MeshDesc {
 enum class Derivatives : std::uint8_t { Coarse, Fine };
 
 // Output channel groups (EXR). Beauty = R,G,B,A.
-enum class EOutput : std::uint8_t {
+enum class Output : std::uint8_t {
     Beauty, Depth, Normal, Albedo, Roughness, Metalness, UV, Layers, ShadingNormal, Count
 };
 
@@ -160,8 +160,8 @@ struct RenderSettings {
     int width = 1280;
     int height = 720;
     int tileSize = 64;
-    std::array<bool, static_cast<int>(ELayer::Count)> layers{true, true, true, true, true};
-    std::array<bool, static_cast<int>(EOutput::Count)> outputs{true, true, true, true, true,
+    std::array<bool, static_cast<int>(Layer::Count)> layers{true, true, true, true, true};
+    std::array<bool, static_cast<int>(Output::Count)> outputs{true, true, true, true, true,
                                                                 true, true, true, true};
     Derivatives derivatives = Derivatives::Coarse;
     Vec3 background{0.0f};              // linear radiance where nothing is drawn
@@ -180,10 +180,10 @@ struct Scene {
     std::vector<MeshDesc> meshes;
     RenderSettings render;
 
-    [[nodiscard]] bool layerEnabled(ELayer l) const noexcept {
+    [[nodiscard]] bool layerEnabled(Layer l) const noexcept {
         return render.layers[static_cast<int>(l)];
     }
-    [[nodiscard]] bool outputWanted(EOutput o) const noexcept {
+    [[nodiscard]] bool outputWanted(Output o) const noexcept {
         return render.outputs[static_cast<int>(o)];
     }
 };

@@ -15,7 +15,7 @@ namespace sandref {
 // It is not the summation order, which is rim first: Lo = ambient + rim, then for each light
 // diffuse, ocean, glint, sparkle (docs/shading.md, "Final combination"). The enum lists those
 // per-light terms in their summation order and the once-per-pixel rim after them.
-enum class ELayer : std::uint8_t { Diffuse, Ocean, Glint, Sparkle, Rim, Count };
+enum class Layer : std::uint8_t { Diffuse, Ocean, Glint, Sparkle, Rim, Count };
 
 enum class DiffuseModel : std::uint8_t { Contrast, Lambert, OrenNayar, OrenNayarContrast };
 

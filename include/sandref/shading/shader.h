@@ -45,7 +45,7 @@ struct LightSample {
 template <typename T>
 struct ShadeResult {
     Vec3T<T> ambient{T(0)};
-    Vec3T<T> layer[static_cast<int>(ELayer::Count)]{}; // each already includes E and k*C
+    Vec3T<T> layer[static_cast<int>(Layer::Count)]{}; // each already includes E and k*C
     Vec3T<T> total{T(0)};                              // Lo
     bool normalFallback = false; // N was zero/NaN and (0,1,0) was used (spec §3: count these)
 };
@@ -104,7 +104,7 @@ struct ShadeTrace {
     int lightCount = 0;          // lights shaded
     int tracedLights = 0;        // min(lightCount, kMaxTraceLights)
     LightTerms<T> lights[kMaxTraceLights]{};
-    Vec3T<T> layer[static_cast<int>(ELayer::Count)]{};
+    Vec3T<T> layer[static_cast<int>(Layer::Count)]{};
     Vec3T<T> total{T(0)};
 };
 
@@ -116,7 +116,7 @@ template <typename T>
 
 namespace detail {
 
-constexpr int layerIndex(ELayer l) noexcept {
+constexpr int layerIndex(Layer l) noexcept {
     return static_cast<int>(l);
 }
 
@@ -258,7 +258,7 @@ template <typename T>
 // Adds a light's term to its layer and to Lo (nothing when the term was not added: a disabled
 // or masked term contributes exactly 0).
 template <typename T>
-inline void accumulate(ShadeResult<T>& r, ELayer layer, const Term<T>& t) noexcept {
+inline void accumulate(ShadeResult<T>& r, Layer layer, const Term<T>& t) noexcept {
     if (t.added) {
         r.layer[layerIndex(layer)] += t.contribution;
         r.total += t.contribution;
@@ -302,7 +302,7 @@ struct TraceRecorder {
         trace->lightCount = static_cast<int>(lightCount);
         trace->tracedLights = static_cast<int>(
             std::min(lightCount, static_cast<std::size_t>(kMaxTraceLights)));
-        for (int l = 0; l < static_cast<int>(ELayer::Count); ++l) {
+        for (int l = 0; l < static_cast<int>(Layer::Count); ++l) {
             trace->layer[l] = r.layer[l];
         }
         trace->total = r.total;
@@ -327,16 +327,16 @@ template <typename T, typename Recorder>
     r.ambient = px.ambient;
     r.total = px.ambient;
     if (px.rim.added) {
-        r.layer[layerIndex(ELayer::Rim)] = px.rim.contribution;
+        r.layer[layerIndex(Layer::Rim)] = px.rim.contribution;
         r.total += px.rim.contribution;
     }
     if (px.sand || px.diffuseOn) { // a non-sand pixel's only light term is its Lambert diffuse
         for (std::size_t j = 0; j < lights.size(); ++j) {
             const LightTerms<T> t = lightTerms(px, lights[j], Recorder::kRawWhenMasked);
-            accumulate(r, ELayer::Diffuse, t.diffuse);
-            accumulate(r, ELayer::Ocean, t.ocean);
-            accumulate(r, ELayer::Glint, t.glint);
-            accumulate(r, ELayer::Sparkle, t.sparkle);
+            accumulate(r, Layer::Diffuse, t.diffuse);
+            accumulate(r, Layer::Ocean, t.ocean);
+            accumulate(r, Layer::Glint, t.glint);
+            accumulate(r, Layer::Sparkle, t.sparkle);
             rec.light(j, t); // trace hook 1 of 2: the light's terms
         }
     }

@@ -8,6 +8,18 @@
 
 namespace sandref {
 
+// The ranges of the procedural maps' parameters, defined once: the generators
+// (texture/procedural.h) refuse values outside them and the scene loader's parameter table
+// reads the same constants. Bounds are closed; a float parameter is compared with the bound
+// rounded to float, so every value the loader accepts is accepted by the generator.
+struct MapParamRange {
+    double lo, hi;
+};
+inline constexpr MapParamRange kGlitterSigmaRange{0.02, 1.0};   // RMS slope per axis
+inline constexpr MapParamRange kSparkleDensityRange{0.0, 0.05}; // centres per texel
+inline constexpr MapParamRange kSparkleRadiusRange{0.0, 4.0};   // texels
+inline constexpr MapParamRange kDetailAmplitudeRange{0.0, 16.0}; // slope scale
+
 enum class Wrap : std::uint8_t { Repeat, ClampToEdge, MirroredRepeat };
 
 // Nearest and Bilinear sample level 0 only (no mipmaps); Trilinear uses the mip chain with

@@ -43,12 +43,12 @@ TEST_CASE("pipeline: N = L = V gives the spec 12.1 case 1 value", "[render][anal
     CHECK(f.layers.beauty[4 * i] == Approx(3.6f).epsilon(kPipelineTol));
     CHECK(f.layers.beauty[4 * i + 1] == Approx(3.6f).epsilon(kPipelineTol));
     CHECK(f.layers.beauty[4 * i + 3] == 1.0f);
-    const auto layer = [&](ELayer l) { return f.layers.layer[static_cast<std::size_t>(l)][3 * i]; };
-    CHECK(layer(ELayer::Diffuse) == Approx(1.0f).epsilon(kPipelineTol));
-    CHECK(layer(ELayer::Ocean) == Approx(0.6f).epsilon(kPipelineTol));
-    CHECK(layer(ELayer::Glint) == Approx(2.0f).epsilon(kPipelineTol));
-    CHECK(layer(ELayer::Rim) == Approx(0.0f).margin(1e-6f));
-    CHECK(f.layers.layer[static_cast<std::size_t>(ELayer::Sparkle)].empty()); // off by default
+    const auto layer = [&](Layer l) { return f.layers.layer[static_cast<std::size_t>(l)][3 * i]; };
+    CHECK(layer(Layer::Diffuse) == Approx(1.0f).epsilon(kPipelineTol));
+    CHECK(layer(Layer::Ocean) == Approx(0.6f).epsilon(kPipelineTol));
+    CHECK(layer(Layer::Glint) == Approx(2.0f).epsilon(kPipelineTol));
+    CHECK(layer(Layer::Rim) == Approx(0.0f).margin(1e-6f));
+    CHECK(f.layers.layer[static_cast<std::size_t>(Layer::Sparkle)].empty()); // off by default
     // Every pixel sees the plane: the whole image is covered and shaded.
     CHECK(f.stats.pixelsShaded == 33u * 33u);
     CHECK(f.stats.texturesGenerated == 0);
@@ -76,15 +76,15 @@ TEST_CASE("pipeline: a disabled layer allocates nothing and generates no texture
         "diffuse-only.json");
     const Frame fd = render(noGlint);
     CHECK(fd.stats.texturesGenerated == 0);
-    CHECK(fd.layers.layer[static_cast<std::size_t>(ELayer::Glint)].empty());
-    CHECK(fd.layers.layer[static_cast<std::size_t>(ELayer::Ocean)].empty());
-    CHECK(fd.layers.layer[static_cast<std::size_t>(ELayer::Rim)].empty());
-    CHECK_FALSE(fd.layers.layer[static_cast<std::size_t>(ELayer::Diffuse)].empty());
+    CHECK(fd.layers.layer[static_cast<std::size_t>(Layer::Glint)].empty());
+    CHECK(fd.layers.layer[static_cast<std::size_t>(Layer::Ocean)].empty());
+    CHECK(fd.layers.layer[static_cast<std::size_t>(Layer::Rim)].empty());
+    CHECK_FALSE(fd.layers.layer[static_cast<std::size_t>(Layer::Diffuse)].empty());
     CHECK(fd.stats.layerBufferBytes < fa.stats.layerBufferBytes);
     // Diffuse only: beauty equals the diffuse layer exactly (no ambient, no other term).
     const std::size_t i = centre(fd);
     CHECK(fd.layers.beauty[4 * i] ==
-          fd.layers.layer[static_cast<std::size_t>(ELayer::Diffuse)][3 * i]);
+          fd.layers.layer[static_cast<std::size_t>(Layer::Diffuse)][3 * i]);
 }
 
 TEST_CASE("pipeline: tiles without geometry are not shaded", "[render][skip]") {

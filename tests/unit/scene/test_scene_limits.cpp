@@ -11,6 +11,7 @@
 
 #include "sandref/core/error.h"
 #include "sandref/scene/scene_loader.h"
+#include "sandref/texture/procedural.h"
 #include "support/errors.h"
 #include "support/scenes.h"
 
@@ -342,4 +343,30 @@ TEST_CASE("parseScene: material ids fit the G-buffer's 16 bits", "[scene]") {
         R"(, "comment": "comment keys do not count"}, "meshes": [] })";
     CHECK(errorOf([&] { (void)parseScene(text, "mem.json"); }) ==
           "mem.json:2: materials: too many materials (65536 > 65535)");
+}
+
+TEST_CASE("parseScene: procedural map ranges are the generators' own (texture/params.h)",
+          "[scene]") {
+    // The loader refuses what the generator would refuse, with the file and JSON path, so a
+    // scene that loads never fails later in texture generation.
+    const auto withDetail = [](const std::string& amplitude) {
+        return R"({ "format": "sandref-scene", "version": 1, "materials": { "sand": { "detail":
+            { "enabled": true, "wavy": { "amplitude": )" +
+               amplitude + R"( } } } }, "meshes": [ { "heightField": {}, "material": "sand" } ] })";
+    };
+    CHECK(errorOf([&] { (void)parseScene(withDetail("16"), "mem.json"); }) == "");
+    CHECK(errorOf([&] { (void)parseScene(withDetail("16.5"), "mem.json"); }) ==
+          "mem.json:2: materials.sand.detail.wavy.amplitude: must be in [0, 16] (got 16.5)");
+    // Every bound the loader accepts (stored as float) is accepted by the generator too.
+    const Scene s = parseScene(
+        R"({ "format": "sandref-scene", "version": 1, "materials": { "sand": {
+            "glitter": { "size": 4, "sigma": 0.02 },
+            "sparkleMap": { "size": 4, "density": 0.05, "radius": 4 } } },
+            "meshes": [ { "heightField": {}, "material": "sand" } ] })",
+        "mem.json");
+    CHECK(errorOf([&] { (void)makeGlitterMap(s.materials[0].glitter.map); }) == "");
+    CHECK(errorOf([&] { (void)makeSparkleMap(s.materials[0].sparkleMap.map); }) == "");
+    GlitterMapParams below = s.materials[0].glitter.map;
+    below.sigma = std::nextafter(below.sigma, 0.0f);
+    CHECK(errorOf([&] { (void)makeGlitterMap(below); }) != "");
 }

@@ -40,14 +40,14 @@ TEST_CASE("parseScene: a complete scene sets every field", "[scene]") {
     CHECK(s.render.width == 640);
     CHECK(s.render.height == 360);
     CHECK(s.render.tileSize == 32);
-    CHECK(s.layerEnabled(ELayer::Diffuse));
-    CHECK_FALSE(s.layerEnabled(ELayer::Ocean));
-    CHECK_FALSE(s.layerEnabled(ELayer::Rim));
-    CHECK(s.outputWanted(EOutput::Beauty));
-    CHECK(s.outputWanted(EOutput::Depth));
-    CHECK(s.outputWanted(EOutput::ShadingNormal));
-    CHECK_FALSE(s.outputWanted(EOutput::Normal));
-    CHECK_FALSE(s.outputWanted(EOutput::UV));
+    CHECK(s.layerEnabled(Layer::Diffuse));
+    CHECK_FALSE(s.layerEnabled(Layer::Ocean));
+    CHECK_FALSE(s.layerEnabled(Layer::Rim));
+    CHECK(s.outputWanted(Output::Beauty));
+    CHECK(s.outputWanted(Output::Depth));
+    CHECK(s.outputWanted(Output::ShadingNormal));
+    CHECK_FALSE(s.outputWanted(Output::Normal));
+    CHECK_FALSE(s.outputWanted(Output::UV));
     CHECK(s.render.derivatives == Derivatives::Fine);
     CHECK(s.render.background.z == Approx(0.3).margin(kFloatTol));
     CHECK_FALSE(s.render.compose.enabled);
@@ -158,8 +158,8 @@ TEST_CASE("parseScene: absent keys take the documented defaults", "[scene]") {
     CHECK(s.render.width == 1280);
     CHECK(s.render.height == 720);
     CHECK(s.render.tileSize == 64);
-    for (int o = 0; o < static_cast<int>(EOutput::Count); ++o) {
-        CHECK(s.outputWanted(static_cast<EOutput>(o)));
+    for (int o = 0; o < static_cast<int>(Output::Count); ++o) {
+        CHECK(s.outputWanted(static_cast<Output>(o)));
     }
     // No "lights" key: the spec's default sun, 25 degrees up towards -z.
     REQUIRE(s.lights.size() == 1);

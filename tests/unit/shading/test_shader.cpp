@@ -11,7 +11,7 @@ using namespace sandref::test;
 
 namespace {
 
-constexpr int kNumLayers = static_cast<int>(ELayer::Count);
+constexpr int kNumLayers = static_cast<int>(Layer::Count);
 
 
 template <typename T>
@@ -32,14 +32,14 @@ ShadingParams allOff() {
     return p;
 }
 
-void enableOnly(ShadingParams& p, ELayer l) {
+void enableOnly(ShadingParams& p, Layer l) {
     p = [&] {
         ShadingParams q = p;
-        q.diffuse.enabled = l == ELayer::Diffuse;
-        q.ocean.enabled = l == ELayer::Ocean;
-        q.glint.enabled = l == ELayer::Glint;
-        q.sparkle.enabled = l == ELayer::Sparkle;
-        q.rim.enabled = l == ELayer::Rim;
+        q.diffuse.enabled = l == Layer::Diffuse;
+        q.ocean.enabled = l == Layer::Ocean;
+        q.glint.enabled = l == Layer::Glint;
+        q.sparkle.enabled = l == Layer::Sparkle;
+        q.rim.enabled = l == Layer::Rim;
         return q;
     }();
 }
@@ -86,11 +86,11 @@ TEMPLATE_TEST_CASE("shadePixel: pipeline case 1, N = L = V = up gives 3.6",
     using T = TestType;
     ShadeInput<T> in; // A = 1, P = 0, N = V = up
     const ShadeResult<T> r = shadeOne(in, ShadingParams{}, up<T>());
-    checkRgb(r.layer[int(ELayer::Diffuse)], pixelValue<T>(1.0));
-    checkRgb(r.layer[int(ELayer::Ocean)], pixelValue<T>(0.6));
-    checkRgb(r.layer[int(ELayer::Glint)], pixelValue<T>(2.0));
-    CHECK(r.layer[int(ELayer::Rim)] == Vec3T<T>(T(0)));
-    CHECK(r.layer[int(ELayer::Sparkle)] == Vec3T<T>(T(0)));
+    checkRgb(r.layer[int(Layer::Diffuse)], pixelValue<T>(1.0));
+    checkRgb(r.layer[int(Layer::Ocean)], pixelValue<T>(0.6));
+    checkRgb(r.layer[int(Layer::Glint)], pixelValue<T>(2.0));
+    CHECK(r.layer[int(Layer::Rim)] == Vec3T<T>(T(0)));
+    CHECK(r.layer[int(Layer::Sparkle)] == Vec3T<T>(T(0)));
     checkRgb(r.total, pixelValue<T>(3.6));
     CHECK_FALSE(r.normalFallback);
 }
@@ -102,12 +102,12 @@ TEMPLATE_TEST_CASE("shadePixel: pipeline case 2, sun at 30 degrees gives 0.60601
     ShadeTrace<T> tr;
     const ShadeResult<T> r = shadeOne(in, ShadingParams{}, dirElevAz<T>(30.0), Vec3T<T>(T(0)), &tr);
     CHECK_THAT(double(tr.lights[0].NoH), specValue<T>(0.8660254));
-    checkRgb(r.layer[int(ELayer::Diffuse)], pixelValue<T>(0.6));
+    checkRgb(r.layer[int(Layer::Diffuse)], pixelValue<T>(0.6));
     // 0.6 * 0.75^16 = 0.00601355766...: the spec truncates it to 0.0060135 (and the total to
     // 0.6060135), so both are compared to one digit fewer than printed.
-    checkRgb(r.layer[int(ELayer::Ocean)], pixelValue<T>(0.0060135, 32, 4));
-    CHECK(double(r.layer[int(ELayer::Glint)].x) < 1e-30); // 2 * 0.75^256 ~ 2e-32
-    CHECK(r.layer[int(ELayer::Rim)] == Vec3T<T>(T(0)));
+    checkRgb(r.layer[int(Layer::Ocean)], pixelValue<T>(0.0060135, 32, 4));
+    CHECK(double(r.layer[int(Layer::Glint)].x) < 1e-30); // 2 * 0.75^256 ~ 2e-32
+    CHECK(r.layer[int(Layer::Rim)] == Vec3T<T>(T(0)));
     checkRgb(r.total, pixelValue<T>(0.6060135, 32, 6));
 }
 
@@ -122,14 +122,14 @@ TEMPLATE_TEST_CASE("shadePixel: pipeline case 3, N.L < 0 leaves ambient and rim"
     p.sparkle.enabled = true;
     const Vec3T<T> amb(T(0.1), T(0.2), T(0.3));
     const ShadeResult<T> r = shadeOne(in, p, dirElevAz<T>(-20.0), amb);
-    for (ELayer l : {ELayer::Diffuse, ELayer::Ocean, ELayer::Glint, ELayer::Sparkle}) {
+    for (Layer l : {Layer::Diffuse, Layer::Ocean, Layer::Glint, Layer::Sparkle}) {
         CHECK(r.layer[int(l)] == Vec3T<T>(T(0)));
     }
     const double f = std::pow(1.0 - std::sin(deg(50.0)), 5.0);
     const double rim[3] = {0.5 * 1.0 * f, 0.5 * 0.9 * f, 0.5 * 0.8 * f};
     const double a[3] = {0.05, 0.12, 0.21};
     for (int k = 0; k < 3; ++k) {
-        CHECK_THAT(double(r.layer[int(ELayer::Rim)][k]), pixelValue<T>(rim[k], 5, 15));
+        CHECK_THAT(double(r.layer[int(Layer::Rim)][k]), pixelValue<T>(rim[k], 5, 15));
         CHECK_THAT(double(r.ambient[k]), pixelValue<T>(a[k], 0, 15));
         CHECK_THAT(double(r.total[k]), pixelValue<T>(a[k] + rim[k], 5, 15));
     }
@@ -147,7 +147,7 @@ TEMPLATE_TEST_CASE("shadePixel: a single enabled layer gives exactly that layer"
         const ShadeResult<T> all = shadeOne(in, full, L);
         for (int k = 0; k < kNumLayers; ++k) {
             ShadingParams p = full;
-            enableOnly(p, ELayer(k));
+            enableOnly(p, Layer(k));
             const ShadeResult<T> one = shadeOne(in, p, L);
             CHECK(one.total == one.layer[k]);
             CHECK(one.layer[k] == all.layer[k]); // layers do not depend on each other
@@ -183,11 +183,11 @@ TEMPLATE_TEST_CASE("shadePixel: total is the fixed-order sum of the layers",
         const ShadeResult<T> r = shadeOne(in, p, rd.next(), amb);
         // One light: ambient, rim, diffuse, ocean, glint, sparkle, added in that order.
         Vec3T<T> s = r.ambient;
-        s += r.layer[int(ELayer::Rim)];
-        s += r.layer[int(ELayer::Diffuse)];
-        s += r.layer[int(ELayer::Ocean)];
-        s += r.layer[int(ELayer::Glint)];
-        s += r.layer[int(ELayer::Sparkle)];
+        s += r.layer[int(Layer::Rim)];
+        s += r.layer[int(Layer::Diffuse)];
+        s += r.layer[int(Layer::Ocean)];
+        s += r.layer[int(Layer::Glint)];
+        s += r.layer[int(Layer::Sparkle)];
         CHECK(r.total == s);
     }
 }
@@ -206,17 +206,17 @@ TEMPLATE_TEST_CASE("shadePixel: light colour scales only the light terms, albedo
     const std::array<LightSample<T>, 1> red{LightSample<T>{L, Vec3T<T>(T(2), T(0), T(0))}};
     const ShadeResult<T> w = shadePixel<T>(in, p, Vec3T<T>(T(0)), white);
     const ShadeResult<T> rr = shadePixel<T>(in, p, Vec3T<T>(T(0)), red);
-    for (ELayer l : {ELayer::Diffuse, ELayer::Ocean, ELayer::Glint, ELayer::Sparkle}) {
+    for (Layer l : {Layer::Diffuse, Layer::Ocean, Layer::Glint, Layer::Sparkle}) {
         CHECK(rr.layer[int(l)].x == T(2) * w.layer[int(l)].x);
         CHECK(rr.layer[int(l)].y == T(0));
     }
-    CHECK(rr.layer[int(ELayer::Rim)] == w.layer[int(ELayer::Rim)]);
+    CHECK(rr.layer[int(Layer::Rim)] == w.layer[int(Layer::Rim)]);
     ShadeInput<T> dark = in;
     dark.albedo = Vec3T<T>(T(0));
     const ShadeResult<T> d = shadePixel<T>(dark, p, Vec3T<T>(T(0)), white);
-    CHECK(d.layer[int(ELayer::Diffuse)] == Vec3T<T>(T(0)));
-    CHECK(d.layer[int(ELayer::Ocean)] == w.layer[int(ELayer::Ocean)]);
-    CHECK(d.layer[int(ELayer::Glint)] == w.layer[int(ELayer::Glint)]);
+    CHECK(d.layer[int(Layer::Diffuse)] == Vec3T<T>(T(0)));
+    CHECK(d.layer[int(Layer::Ocean)] == w.layer[int(Layer::Ocean)]);
+    CHECK(d.layer[int(Layer::Glint)] == w.layer[int(Layer::Glint)]);
 }
 
 TEMPLATE_TEST_CASE("shadePixel: lights are summed in index order", "[lighting][shader]", float,
@@ -233,7 +233,7 @@ TEMPLATE_TEST_CASE("shadePixel: lights are summed in index order", "[lighting][s
         const ShadeResult<T> r2 = shadePixel<T>(in, p, Vec3T<T>(T(0)), both);
         const ShadeResult<T> ra = shadePixel<T>(in, p, Vec3T<T>(T(0)), la);
         const ShadeResult<T> rb = shadePixel<T>(in, p, Vec3T<T>(T(0)), lb);
-        for (ELayer l : {ELayer::Diffuse, ELayer::Ocean, ELayer::Glint}) {
+        for (Layer l : {Layer::Diffuse, Layer::Ocean, Layer::Glint}) {
             CHECK(r2.layer[int(l)] == ra.layer[int(l)] + rb.layer[int(l)]);
         }
     }
@@ -253,9 +253,9 @@ TEMPLATE_TEST_CASE("shadePixel: non-sand pixels get plain Lambert only",
         const ShadeResult<T> r = shadeOne(in, p, L, amb);
         const Vec3T<T> d = Vec3T<T>(T(1)) * (in.albedo * sat(dot3(safeNormalize(in.N, up<T>()),
                                                                   L)));
-        CHECK(r.layer[int(ELayer::Diffuse)] == d);
+        CHECK(r.layer[int(Layer::Diffuse)] == d);
         CHECK(r.total == in.albedo * amb + d);
-        for (ELayer l : {ELayer::Ocean, ELayer::Glint, ELayer::Sparkle, ELayer::Rim}) {
+        for (Layer l : {Layer::Ocean, Layer::Glint, Layer::Sparkle, Layer::Rim}) {
             CHECK(r.layer[int(l)] == Vec3T<T>(T(0)));
         }
     }
@@ -269,12 +269,12 @@ TEMPLATE_TEST_CASE("shadePixel: maskSpecByNdotL removes specular from the back-l
     const Vec3T<T> L = dirElevAz<T>(-10.0); // N.L < 0, but H is 45 degrees from N
     ShadingParams p;
     const ShadeResult<T> masked = shadeOne(in, p, L);
-    CHECK(masked.layer[int(ELayer::Ocean)] == Vec3T<T>(T(0)));
+    CHECK(masked.layer[int(Layer::Ocean)] == Vec3T<T>(T(0)));
     p.maskSpecByNdotL = false;
     const ShadeResult<T> open = shadeOne(in, p, L);
     const double expected = 0.6 * std::pow(std::cos(deg(45.0)), 32.0);
-    CHECK_THAT(double(open.layer[int(ELayer::Ocean)].x), pixelValue<T>(expected, 32, 15));
-    CHECK(open.layer[int(ELayer::Diffuse)] == Vec3T<T>(T(0))); // sat(N.L) stays 0
+    CHECK_THAT(double(open.layer[int(Layer::Ocean)].x), pixelValue<T>(expected, 32, 15));
+    CHECK(open.layer[int(Layer::Diffuse)] == Vec3T<T>(T(0))); // sat(N.L) stays 0
 }
 
 TEMPLATE_TEST_CASE("shadePixel: zero and NaN normals shade as (0,1,0) and are flagged",
@@ -306,9 +306,9 @@ TEMPLATE_TEST_CASE("shadePixel: L + V ~ 0 turns off ocean and glint, even with e
     p.ocean.exponent = 0.0f;
     p.glint.exponent = 0.0f;
     const ShadeResult<T> r = shadeOne(in, p, L);
-    CHECK(r.layer[int(ELayer::Ocean)] == Vec3T<T>(T(0)));
-    CHECK(r.layer[int(ELayer::Glint)] == Vec3T<T>(T(0)));
-    CHECK(r.layer[int(ELayer::Rim)].x == T(0.5)); // N.V < 0: full rim
+    CHECK(r.layer[int(Layer::Ocean)] == Vec3T<T>(T(0)));
+    CHECK(r.layer[int(Layer::Glint)] == Vec3T<T>(T(0)));
+    CHECK(r.layer[int(Layer::Rim)].x == T(0.5)); // N.V < 0: full rim
 }
 
 TEMPLATE_TEST_CASE("shadePixel: exponent 0 makes a lobe a masked constant",
@@ -319,9 +319,9 @@ TEMPLATE_TEST_CASE("shadePixel: exponent 0 makes a lobe a masked constant",
     ShadingParams p;
     p.ocean.exponent = 0.0f;
     const ShadeResult<T> lit = shadeOne(in, p, dirElevAz<T>(5.0, 300.0));
-    checkRgb(lit.layer[int(ELayer::Ocean)], pixelValue<T>(0.6));
+    checkRgb(lit.layer[int(Layer::Ocean)], pixelValue<T>(0.6));
     const ShadeResult<T> back = shadeOne(in, p, dirElevAz<T>(-5.0, 300.0));
-    CHECK(back.layer[int(ELayer::Ocean)] == Vec3T<T>(T(0)));
+    CHECK(back.layer[int(Layer::Ocean)] == Vec3T<T>(T(0)));
 }
 
 TEMPLATE_TEST_CASE("shadePixel: sparkle value 0 gives no sparkle for any geometry",
@@ -333,14 +333,14 @@ TEMPLATE_TEST_CASE("shadePixel: sparkle value 0 gives no sparkle for any geometr
     for (int i = 0; i < 500; ++i) {
         ShadeInput<T> in = randomInput(rd);
         in.sparkle = T(0);
-        CHECK(shadeOne(in, p, rd.next()).layer[int(ELayer::Sparkle)] == Vec3T<T>(T(0)));
+        CHECK(shadeOne(in, p, rd.next()).layer[int(Layer::Sparkle)] == Vec3T<T>(T(0)));
     }
     // Spec §10: V = R gives S_sp = 1, the layer is E k_sp C_sp P.
     ShadeInput<T> in;
     in.sparkle = T(0.5);
     in.V = Vec3T<T>(-dirElevAz<T>(30.0).x, dirElevAz<T>(30.0).y, T(0));
     const ShadeResult<T> r = shadeOne(in, p, dirElevAz<T>(30.0));
-    checkRgb(r.layer[int(ELayer::Sparkle)], pixelValue<T>(1.5, 32));
+    checkRgb(r.layer[int(Layer::Sparkle)], pixelValue<T>(1.5, 32));
 }
 
 TEMPLATE_TEST_CASE("shadePixel: finite, non-negative for random inputs and every model",
@@ -434,10 +434,10 @@ TEMPLATE_TEST_CASE("shadePixel: the trace records the values it shaded with",
         for (int l = 0; l < kNumLayers; ++l) {
             CHECK(tr.layer[l] == plain.layer[l]);
         }
-        CHECK(lt.diffuse.contribution == plain.layer[int(ELayer::Diffuse)]);
-        CHECK(lt.ocean.contribution == plain.layer[int(ELayer::Ocean)]);
-        CHECK(lt.glint.contribution == plain.layer[int(ELayer::Glint)]);
-        CHECK(lt.sparkle.contribution == plain.layer[int(ELayer::Sparkle)]);
+        CHECK(lt.diffuse.contribution == plain.layer[int(Layer::Diffuse)]);
+        CHECK(lt.ocean.contribution == plain.layer[int(Layer::Ocean)]);
+        CHECK(lt.glint.contribution == plain.layer[int(Layer::Glint)]);
+        CHECK(lt.sparkle.contribution == plain.layer[int(Layer::Sparkle)]);
         for (int l = 0; l < kNumLayers; ++l) {
             CHECK(traced.layer[l] == plain.layer[l]);
         }
@@ -471,7 +471,7 @@ TEMPLATE_TEST_CASE("shadePixel: the trace of a masked light keeps its raw lobes,
     CHECK(lt.ocean.weighted == T(0.6f) * Vec3T<T>(T(1)));
     CHECK(lt.glint.weighted == T(2.0f) * Vec3T<T>(T(1)));
     CHECK(lt.sparkle.weighted == T(3.0f) * Vec3T<T>(T(1)));
-    for (ELayer l : {ELayer::Diffuse, ELayer::Ocean, ELayer::Glint, ELayer::Sparkle}) {
+    for (Layer l : {Layer::Diffuse, Layer::Ocean, Layer::Glint, Layer::Sparkle}) {
         CHECK(plain.layer[int(l)] == Vec3T<T>(T(0)));
     }
 }

@@ -253,7 +253,7 @@ TEST_CASE("stress: Oren-Nayar with N.L a denormal and V in the tangent plane",
         const LightSample<float> light{L, Vec3{1.0f}};
         const ShadeResult<float> r =
             shadePixel<float>(in, p, Vec3{0.0f}, std::span<const LightSample<float>>(&light, 1));
-        for (int l = 0; l < static_cast<int>(ELayer::Count); ++l) {
+        for (int l = 0; l < static_cast<int>(Layer::Count); ++l) {
             CAPTURE(l);
             CHECK(std::isfinite(r.layer[l].x));
             CHECK(r.layer[l].x >= 0.0f);
