@@ -1,4 +1,7 @@
 // Tolerance files and channel maps: the two inputs of a comparison that are files of their own.
+#include <utility>
+#include <algorithm>
+#include <string_view>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -51,26 +54,22 @@ ThresholdPatch readPatch(const std::string& path, const std::string& where, cons
             }
             return v;
         };
-        if (k == "fail") {
-            p.fail = number();
-        } else if (k == "failrelative") {
-            p.failrelative = number();
-        } else if (k == "failpercent") {
-            p.failpercent = number();
-        } else if (k == "hardfail") {
-            p.hardfail = number();
-        } else if (k == "warn") {
-            p.warn = number();
-        } else if (k == "warnrelative") {
-            p.warnrelative = number();
-        } else if (k == "warnpercent") {
-            p.warnpercent = number();
-        } else if (k == "hardwarn") {
-            p.hardwarn = number();
-        } else if (k == "flip-mean") {
-            p.flipMean = number();
-        } else if (k == "flip-max") {
-            p.flipMax = number();
+        // The thresholds that are plain numbers, by their key.
+        static constexpr std::pair<std::string_view, std::optional<double> ThresholdPatch::*>
+            kNumbers[] = {{"fail", &ThresholdPatch::fail},
+                          {"failrelative", &ThresholdPatch::failrelative},
+                          {"failpercent", &ThresholdPatch::failpercent},
+                          {"hardfail", &ThresholdPatch::hardfail},
+                          {"warn", &ThresholdPatch::warn},
+                          {"warnrelative", &ThresholdPatch::warnrelative},
+                          {"warnpercent", &ThresholdPatch::warnpercent},
+                          {"hardwarn", &ThresholdPatch::hardwarn},
+                          {"flip-mean", &ThresholdPatch::flipMean},
+                          {"flip-max", &ThresholdPatch::flipMax}};
+        const auto* num = std::find_if(std::begin(kNumbers), std::end(kNumbers),
+                                       [&k](const auto& e) { return e.first == k; });
+        if (num != std::end(kNumbers)) {
+            p.*(num->second) = number();
         } else if (k == "hardscale") {
             if (!it->is_boolean()) {
                 throw InputError(path + ": " + at + ": expected true or false");

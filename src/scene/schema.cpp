@@ -168,7 +168,7 @@ std::vector<SceneParam> listMesh(ListMode mode, const std::string& prefix) {
 }
 
 // The limits every scene obeys: where a range above says "1e+18", "65535", ... it is one of
-// these.
+// these. A table, one row per limit: its rows look alike by design.
 std::vector<SceneParam> limits() {
     const auto limit = [](std::string name, std::string value, std::string doc) {
         return SceneParam{std::move(name), "", std::move(value), "", std::move(doc)};

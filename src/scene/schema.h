@@ -44,7 +44,8 @@ inline constexpr std::size_t kMaxMaterials = 0xFFFF;   // G-buffer ids are 16-bi
 constexpr Range mapRange(const MapParamRange& r) noexcept { return Range{r.lo, r.hi}; }
 
 // ----------------------------------------------------------------------------------------
-// Enumerations as spelled in the file.
+// Enumerations as spelled in the file. Tables, one row per value: their rows look alike by
+// design (a duplicate-code scan lists them as pairs).
 
 inline const EnumTable<Wrap> kWraps{{"repeat", Wrap::Repeat},
                                     {"clampToEdge", Wrap::ClampToEdge},
