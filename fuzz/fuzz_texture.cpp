@@ -27,9 +27,9 @@ namespace {
 
 // Formats this OpenImageIO reads from plain bytes. Left out: readers that are slow to start
 // (ffmpeg, raw, dicom, openvdb) and "null", which makes up images from the file name.
-constexpr std::array<const char*, 16> kExtensions = {
-    ".png", ".exr", ".tga", ".hdr", ".jpg", ".tif", ".bmp", ".ppm",
-    ".dds", ".gif", ".psd", ".sgi", ".ico", ".rla", ".iff", ".dpx"};
+constexpr std::array<const char*, 16> kExtensions = {".png", ".exr", ".tga", ".hdr", ".jpg", ".tif",
+                                                     ".bmp", ".ppm", ".dds", ".gif", ".psd", ".sgi",
+                                                     ".ico", ".rla", ".iff", ".dpx"};
 
 // A /proc/self/fd path has no extension, so each extension gets a symbolic link, made once
 // in a private temporary folder, that points at the memfd; the folder is removed at exit.

@@ -34,8 +34,8 @@ public:
         }
         std::size_t done = 0;
         while (done < bytes.size()) {
-            const ssize_t n = pwrite(fd_, bytes.data() + done, bytes.size() - done,
-                                     static_cast<off_t>(done));
+            const ssize_t n =
+                pwrite(fd_, bytes.data() + done, bytes.size() - done, static_cast<off_t>(done));
             if (n < 0 && errno == EINTR) {
                 continue;
             }

@@ -11,9 +11,9 @@
 
 #include <tbb/global_control.h>
 
-#include "sandref/shading/shader.h"
 #include "sandref/passes/post.h"
 #include "sandref/shading/compose.h"
+#include "sandref/shading/shader.h"
 
 using namespace sandref;
 

@@ -29,7 +29,7 @@ double median(std::vector<double> v) {
 
 } // namespace
 
-int main(int argc, char **argv) {
+int main(int argc, char** argv) {
     const int tileSize = argc > 1 ? std::atoi(argv[1]) : 64;
     const ThreadLimit limit(argc > 2 ? std::atoi(argv[2]) : 0);
     // Terrain over [-64, 64]^2 metres, heights from a few sine waves.
@@ -61,7 +61,7 @@ int main(int argc, char **argv) {
     const glm::mat4 mvp = proj * view;
     std::vector<Vec4> clip;
     clip.reserve(world.size());
-    for (const Vec3 &p : world) {
+    for (const Vec3& p : world) {
         clip.push_back(mvp * Vec4(p, 1.0f));
     }
     const raster::DrawRange draw{0, static_cast<std::uint32_t>(indices.size() / 3),

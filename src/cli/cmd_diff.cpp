@@ -6,12 +6,11 @@
 #include <memory>
 #include <optional>
 
-
 #include "cli_common.h"
-#include "sandref/core/parallel.h"
 #include "sandref/compare/compare.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref::cli {
 
@@ -53,8 +52,8 @@ compare::FlipSettings flipSettings(const DiffArgs& a) {
         f.mode = compare::FlipMode::Off;
     }
     f.ppd = a.ppd;
-    f.toneMapper = a.toneMapper == "reinhard" ? compare::ToneMapper::Reinhard
-                                              : compare::ToneMapper::Aces;
+    f.toneMapper =
+        a.toneMapper == "reinhard" ? compare::ToneMapper::Reinhard : compare::ToneMapper::Aces;
     if (!a.exposure.empty()) {
         const auto colon = a.exposure.find(':');
         float start = 0.0f, stop = 0.0f;
@@ -68,8 +67,8 @@ compare::FlipSettings flipSettings(const DiffArgs& a) {
         } catch (const std::exception&) {
             n1 = 0;
         }
-        if (n1 == 0 || n1 != colon || n2 != a.exposure.size() - colon - 1 || !std::isfinite(start) ||
-            !std::isfinite(stop) || !(start < stop)) {
+        if (n1 == 0 || n1 != colon || n2 != a.exposure.size() - colon - 1 ||
+            !std::isfinite(start) || !std::isfinite(stop) || !(start < stop)) {
             throw InputError("--flip-exposure " + a.exposure +
                              ": expected START:STOP in stops, START < STOP (e.g. -12:2)");
         }
@@ -121,7 +120,8 @@ int runDiff(const DiffArgs& a) {
         checkOutputPath(o.path);
         for (const std::string& in : {a.ref, a.test}) {
             if (sameOutputFile(o.path, in)) {
-                throw InputError(o.path + ": names the input '" + in + "'; it would be overwritten");
+                throw InputError(o.path + ": names the input '" + in +
+                                 "'; it would be overwritten");
             }
         }
     }
@@ -174,18 +174,19 @@ void optionalNumber(CLI::App& app, const char* name, std::optional<T>& dst, cons
 CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run) {
     auto a = std::make_shared<DiffArgs>();
     CLI::App* d = app.add_subcommand("diff", "Compare two images layer by layer (docs/compare.md)");
-    d->add_option("ref", a->ref, "Reference image (EXR, PNG, anything OpenImageIO reads)")->required();
+    d->add_option("ref", a->ref, "Reference image (EXR, PNG, anything OpenImageIO reads)")
+        ->required();
     d->add_option("test", a->test, "Test image")->required();
     d->add_option("--layers", a->layers, "Layers to compare, e.g. beauty,diffuse,Z (default: all)")
         ->delimiter(',');
     d->add_option("--map", a->map, "Rename test channels: TEST=REF,... or a JSON file");
     d->add_flag("--flip-y", a->flipY, "Flip the test image vertically (OpenGL readback)");
     optionalNumber(*d, "--fail", a->cli.fail, "A value fails above this absolute error (1e-6)");
-    optionalNumber(*d, "--failrelative", a->cli.failrelative,
-                   "... and above this times |ref| (0)");
+    optionalNumber(*d, "--failrelative", a->cli.failrelative, "... and above this times |ref| (0)");
     optionalNumber(*d, "--failpercent", a->cli.failpercent,
                    "A layer fails when more than this % of its values fail (0)");
-    optionalNumber(*d, "--hardfail", a->cli.hardfail, "A layer fails when one value exceeds this (inf)");
+    optionalNumber(*d, "--hardfail", a->cli.hardfail,
+                   "A layer fails when one value exceeds this (inf)");
     optionalNumber(*d, "--warn", a->cli.warn, "Warning threshold (1e-6)");
     optionalNumber(*d, "--warnrelative", a->cli.warnrelative, "Relative warning threshold (0)");
     optionalNumber(*d, "--warnpercent", a->cli.warnpercent, "Warning percentage (0)");
@@ -194,8 +195,10 @@ CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run) {
          "--shift", [a](const int& v) { a->cli.shift = v; },
          "A value passes when a test pixel within N pixels matches it (0)")
         ->check(CLI::Range(0, 64));
-    optionalNumber(*d, "--flip-mean", a->cli.flipMean, "Fail when a layer's mean FLIP exceeds this");
-    optionalNumber(*d, "--flip-max", a->cli.flipMax, "Fail when a layer's largest FLIP exceeds this");
+    optionalNumber(*d, "--flip-mean", a->cli.flipMean,
+                   "Fail when a layer's mean FLIP exceeds this");
+    optionalNumber(*d, "--flip-max", a->cli.flipMax,
+                   "Fail when a layer's largest FLIP exceeds this");
     d->add_option("--tolerances", a->tolerances, "JSON file of default and per-layer thresholds");
     d->add_option("--flip", a->flipMode, "FLIP on colour layers: auto, ldr, hdr or off")
         ->check(CLI::IsMember({"auto", "ldr", "hdr", "off"}));
@@ -203,18 +206,21 @@ CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run) {
         ->check(CLI::Range(1.0, 1000.0));
     d->add_option("--flip-exposure", a->exposure,
                   "HDR-FLIP exposure range START:STOP in stops (default: from the reference)");
-    d->add_option("--flip-exposures", a->exposures, "HDR-FLIP exposure count (default: from the range)")
+    d->add_option("--flip-exposures", a->exposures,
+                  "HDR-FLIP exposure count (default: from the range)")
         ->check(CLI::Range(2, 64));
     d->add_option("--tone-mapper", a->toneMapper, "HDR-FLIP tone mapper: aces or reinhard")
         ->check(CLI::IsMember({"aces", "reinhard"}));
     d->add_option("--heatmap", a->heatmap, "PNG heat map of the largest |test - ref| per pixel");
     d->add_option("--heatmap-max", a->heatmapMax, "Error at the top of the heat map (default: max)")
         ->check(CLI::NonNegativeNumber);
-    d->add_option("--flip-map", a->flipMap, "PNG heat map of FLIP (beauty, else the first colour layer)");
+    d->add_option("--flip-map", a->flipMap,
+                  "PNG heat map of FLIP (beauty, else the first colour layer)");
     d->add_option("--diff-exr", a->diffExr, "EXR of the signed differences test - ref");
     d->add_option("--json", a->json, "JSON report");
     d->add_flag("-q,--quiet", a->quiet, "Print no table (errors only)");
-    d->add_option("--threads", a->threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, kMaxThreads));
+    d->add_option("--threads", a->threads, "Worker threads (0 = all cores)")
+        ->check(CLI::Range(0, kMaxThreads));
     run = [a] { return runDiff(*a); };
     return d;
 }

@@ -9,10 +9,10 @@
 #include "cli_common.h"
 #include "sandref/core/error.h"
 #include "sandref/core/parallel.h"
-#include "sandref/passes/frame_output.h"
-#include "sandref/shading/shader.h"
-#include "sandref/passes/lighting.h"
 #include "sandref/passes/frame.h"
+#include "sandref/passes/frame_output.h"
+#include "sandref/passes/lighting.h"
+#include "sandref/shading/shader.h"
 #include "sandref/surface/surface.h"
 
 namespace sandref::cli {
@@ -31,15 +31,19 @@ ordered_json vec(const glm::vec<N, T, glm::defaultp>& v) {
 }
 
 ordered_json lod(const LodInfo& l) {
-    return ordered_json{{"rhoMax", l.rhoMax}, {"rhoMin", l.rhoMin}, {"probes", l.probes},
-                        {"lambda", l.lambda}, {"majorAxis", vec(l.majorAxis)}};
+    return ordered_json{{"rhoMax", l.rhoMax},
+                        {"rhoMin", l.rhoMin},
+                        {"probes", l.probes},
+                        {"lambda", l.lambda},
+                        {"majorAxis", vec(l.majorAxis)}};
 }
 
 // Prints nested JSON as indented "key: value" lines.
 void printText(const ordered_json& j, int indent) {
     for (auto it = j.begin(); it != j.end(); ++it) {
         const std::string pad(static_cast<std::size_t>(indent), ' ');
-        const std::string key = j.is_array() ? "[" + std::to_string(it - j.begin()) + "]" : it.key();
+        const std::string key =
+            j.is_array() ? "[" + std::to_string(it - j.begin()) + "]" : it.key();
         if (it->is_object() || (it->is_array() && !it->empty() && it->front().is_structured())) {
             std::cout << pad << key << ":\n";
             printText(*it, indent + 2);
@@ -67,8 +71,9 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
     RenderOptions opts;
     opts.composeProbe = &cp;
     const Frame frame = renderPrepared(scene, pf, opts, stats);
-    const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(scene.render.width) +
-                          static_cast<std::size_t>(x);
+    const std::size_t p =
+        static_cast<std::size_t>(y) * static_cast<std::size_t>(scene.render.width) +
+        static_cast<std::size_t>(x);
 
     ordered_json out;
     out["scene"] = scene.file;
@@ -90,8 +95,8 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
         g["sourceTriangle"] = rt.sourceTriangle;
         g["frontFacing"] = rt.frontFacing;
         g["material"] = scene.materials[s.material].name;
-        g["windowVertices24.8"] = ordered_json::array(
-            {{st.x[0], st.y[0]}, {st.x[1], st.y[1]}, {st.x[2], st.y[2]}});
+        g["windowVertices24.8"] =
+            ordered_json::array({{st.x[0], st.y[0]}, {st.x[1], st.y[1]}, {st.x[2], st.y[2]}});
         g["weights"] = vec(rt.eval.weights);
         g["depth"] = s.depth;
         g["viewDepth"] = s.viewDepth;
@@ -154,16 +159,26 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
         ordered_json la = ordered_json::array();
         for (int k = 0; k < tr.tracedLights; ++k) {
             const LightTerms<float>& t = tr.lights[k];
-            la.push_back(ordered_json{
-                {"L", vec(t.L)}, {"E", vec(t.E)}, {"NoL", t.NoL}, {"mask", t.mask},
-                {"H", vec(t.H)}, {"hValid", t.hValid}, {"NoH", t.NoH}, {"R", vec(t.R)},
-                {"VoR", t.VoR}, {"diffuseRaw", t.diffuse.raw},
-                {"diffuse", vec(t.diffuse.contribution)}, {"oceanRaw", t.ocean.raw},
-                {"oceanWeighted", vec(t.ocean.weighted)}, {"ocean", vec(t.ocean.contribution)},
-                {"glintRaw", t.glint.raw}, {"glintWeighted", vec(t.glint.weighted)},
-                {"glint", vec(t.glint.contribution)}, {"sparkleRaw", t.sparkle.raw},
-                {"sparkleWeighted", vec(t.sparkle.weighted)},
-                {"sparkle", vec(t.sparkle.contribution)}});
+            la.push_back(ordered_json{{"L", vec(t.L)},
+                                      {"E", vec(t.E)},
+                                      {"NoL", t.NoL},
+                                      {"mask", t.mask},
+                                      {"H", vec(t.H)},
+                                      {"hValid", t.hValid},
+                                      {"NoH", t.NoH},
+                                      {"R", vec(t.R)},
+                                      {"VoR", t.VoR},
+                                      {"diffuseRaw", t.diffuse.raw},
+                                      {"diffuse", vec(t.diffuse.contribution)},
+                                      {"oceanRaw", t.ocean.raw},
+                                      {"oceanWeighted", vec(t.ocean.weighted)},
+                                      {"ocean", vec(t.ocean.contribution)},
+                                      {"glintRaw", t.glint.raw},
+                                      {"glintWeighted", vec(t.glint.weighted)},
+                                      {"glint", vec(t.glint.contribution)},
+                                      {"sparkleRaw", t.sparkle.raw},
+                                      {"sparkleWeighted", vec(t.sparkle.weighted)},
+                                      {"sparkle", vec(t.sparkle.contribution)}});
         }
         l["lights"] = la;
         if (tr.lightCount > tr.tracedLights) {

@@ -12,8 +12,8 @@
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
 #include "sandref/core/parallel.h"
-#include "sandref/passes/frame_output.h"
 #include "sandref/passes/frame.h"
+#include "sandref/passes/frame_output.h"
 #include "sandref/texture/texture_io.h"
 
 namespace sandref::cli {
@@ -46,7 +46,8 @@ public:
         mLast = now;
         const int width = 40;
         const int filled = static_cast<int>(fraction * width + 0.5);
-        std::fprintf(stderr, "\r[%s%s] %3d%%", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+        std::fprintf(stderr, "\r[%s%s] %3d%%",
+                     std::string(static_cast<std::size_t>(filled), '#').c_str(),
                      std::string(static_cast<std::size_t>(width - filled), ' ').c_str(),
                      static_cast<int>(fraction * 100.0 + 0.5));
         if (fraction >= 1.0) {
@@ -67,13 +68,14 @@ void printStats(const Frame& f) {
                  "gbuffer %.2f  lighting %.2f  post %.2f  output %.2f  total %.2f\n",
                  s.ms.load, s.ms.textures, s.ms.setup, s.ms.binning, s.ms.raster, s.ms.gbuffer,
                  s.ms.lighting, s.ms.post, s.ms.output, s.ms.total);
-    std::fprintf(stderr,
-                 "triangles: in %llu  culled %llu  clipped %llu  outside %llu  degenerate %llu  "
-                 "dropped %llu  setup %llu  binned %llu\n",
-                 static_cast<unsigned long long>(r.trianglesIn), static_cast<unsigned long long>(r.culled),
-                 static_cast<unsigned long long>(r.clipped), static_cast<unsigned long long>(r.outside),
-                 static_cast<unsigned long long>(r.degenerate), static_cast<unsigned long long>(r.dropped),
-                 static_cast<unsigned long long>(r.setup), static_cast<unsigned long long>(r.binned));
+    std::fprintf(
+        stderr,
+        "triangles: in %llu  culled %llu  clipped %llu  outside %llu  degenerate %llu  "
+        "dropped %llu  setup %llu  binned %llu\n",
+        static_cast<unsigned long long>(r.trianglesIn), static_cast<unsigned long long>(r.culled),
+        static_cast<unsigned long long>(r.clipped), static_cast<unsigned long long>(r.outside),
+        static_cast<unsigned long long>(r.degenerate), static_cast<unsigned long long>(r.dropped),
+        static_cast<unsigned long long>(r.setup), static_cast<unsigned long long>(r.binned));
     std::fprintf(stderr,
                  "pixels: covered %llu  shaded %llu  tiles shaded %llu  light evaluations %llu  "
                  "lights skipped %llu  bad normals %llu\n",
@@ -83,7 +85,9 @@ void printStats(const Frame& f) {
                  static_cast<unsigned long long>(s.lightEvaluations),
                  static_cast<unsigned long long>(s.lightsSkipped),
                  static_cast<unsigned long long>(s.badNormals));
-    std::fprintf(stderr, "memory (MiB): gbuffer %.1f  layers %.1f  textures %.1f (%d generated/loaded)  threads %d\n",
+    std::fprintf(stderr,
+                 "memory (MiB): gbuffer %.1f  layers %.1f  textures %.1f (%d generated/loaded)  "
+                 "threads %d\n",
                  static_cast<double>(s.gbufferBytes) / 1048576.0,
                  static_cast<double>(s.layerBufferBytes) / 1048576.0,
                  static_cast<double>(s.textureBytes) / 1048576.0, s.texturesGenerated, s.threads);
@@ -94,8 +98,7 @@ void printStats(const Frame& f) {
 int runRender(const SceneOptions& so, const std::string& exrArg, const std::string& pngArg,
               bool stats, bool quiet) {
     const Scene scene = so.load();
-    const std::string exr =
-        exrArg.empty() ? fs::path(so.scene).stem().string() + ".exr" : exrArg;
+    const std::string exr = exrArg.empty() ? fs::path(so.scene).stem().string() + ".exr" : exrArg;
     const std::string png =
         pngArg.empty() ? fs::path(exr).replace_extension(".png").string() : pngArg;
     checkExtension(exr, ".exr", "the layered output (-o)");

@@ -16,7 +16,8 @@ void SceneOptions::addTo(CLI::App& app) {
     app.add_option("--width", width, "Image width in pixels (overrides render.width)");
     app.add_option("--height", height, "Image height in pixels (overrides render.height)");
     app.add_option("--tile", tile, "Tile size in pixels, 8..256 (overrides render.tileSize)");
-    app.add_flag("--no-post", noPost, "Copy pass instead of Compose (render.compose.enabled=false)");
+    app.add_flag("--no-post", noPost,
+                 "Copy pass instead of Compose (render.compose.enabled=false)");
     app.add_option("--max-memory", maxMemory,
                    "Refuse a frame estimated to need more (512M, 8G, bytes; default: 3/4 of RAM)");
     app.add_option("--threads", threads, "Worker threads (0 = all cores)")
@@ -76,7 +77,8 @@ int main(int argc, char** argv) {
     render->add_flag("--stats", stats, "Print per-stage timings and counters to stderr");
     render->add_flag("-q,--quiet", quiet, "Print errors only");
 
-    CLI::App* textures = app.add_subcommand("textures", "Export every texture and mip level a scene uses");
+    CLI::App* textures =
+        app.add_subcommand("textures", "Export every texture and mip level a scene uses");
     SceneOptions soTex;
     soTex.addTo(*textures);
     textures->add_option("--out", outDir, "Output folder (created if missing)")->required();
@@ -88,7 +90,8 @@ int main(int argc, char** argv) {
     probe->add_option("y", py, "Pixel row (0 = top)")->required();
     probe->add_flag("--json", json, "Print JSON instead of text");
 
-    CLI::App* bench = app.add_subcommand("bench", "Render repeatedly in memory and print median stage times");
+    CLI::App* bench =
+        app.add_subcommand("bench", "Render repeatedly in memory and print median stage times");
     SceneOptions soBench;
     soBench.addTo(*bench);
     bench->add_option("--runs", runs, "Number of timed runs (after one warm-up)")

@@ -82,8 +82,9 @@ std::vector<LayerPlan> planLayers(const Image& ref, const Image& test, const Com
         const auto t = std::find(testNames.begin(), testNames.end(), name);
         if (t == testNames.end()) {
             throw InputError(test.file + ": has no channel '" + name + "' (the reference " +
-                             ref.file + " has it; select layers with --layers or rename "
-                                        "channels with --map)");
+                             ref.file +
+                             " has it; select layers with --layers or rename "
+                             "channels with --map)");
         }
         auto it = std::find_if(plans.begin(), plans.end(),
                                [&](const LayerPlan& p) { return p.name == layer; });
@@ -170,7 +171,8 @@ std::vector<float> rgbPlane(const Image& img, const LayerPlan& plan, const std::
     std::vector<float> out(3 * n);
     for (std::size_t p = 0; p < n; ++p) {
         for (int k = 0; k < 3; ++k) {
-            float v = img.values[p * nch + static_cast<std::size_t>(idx[static_cast<std::size_t>(rgb[k])])];
+            float v = img.values[p * nch +
+                                 static_cast<std::size_t>(idx[static_cast<std::size_t>(rgb[k])])];
             if (!std::isfinite(v)) {
                 v = 0.0f; // NaN/Inf fail the layer anyway; FLIP shows the rest of the image
             }
@@ -184,8 +186,8 @@ std::vector<float> rgbPlane(const Image& img, const LayerPlan& plan, const std::
 void computeFlip(const Image& ref, const Image& test, const LayerPlan& plan, const int rgb[3],
                  const CompareOptions& opt, LayerStats& ls, std::vector<float>* map) {
     const FlipSettings& fs = opt.flip;
-    const bool hdr = fs.mode == FlipMode::Hdr ||
-                     (fs.mode == FlipMode::Auto && !(ref.encoded && test.encoded));
+    const bool hdr =
+        fs.mode == FlipMode::Hdr || (fs.mode == FlipMode::Auto && !(ref.encoded && test.encoded));
     const std::vector<float> r = rgbPlane(ref, plan, plan.ref, rgb, ref.encoded);
     const std::vector<float> t = rgbPlane(test, plan, plan.test, rgb, test.encoded);
     FlipStats st;
@@ -228,7 +230,8 @@ void computeFlip(const Image& ref, const Image& test, const LayerPlan& plan, con
 void decide(LayerStats& ls) {
     const Thresholds& th = ls.thresholds;
     auto pct = [&](std::size_t k) {
-        return ls.values == 0 ? 0.0 : 100.0 * static_cast<double>(k) / static_cast<double>(ls.values);
+        return ls.values == 0 ? 0.0
+                              : 100.0 * static_cast<double>(k) / static_cast<double>(ls.values);
     };
     const std::size_t bad = ls.nanRef + ls.infRef + ls.nanTest + ls.infTest;
     if (bad > 0) {
@@ -240,8 +243,8 @@ void decide(LayerStats& ls) {
     // whole percent is exact.
     if (100.0 * static_cast<double>(ls.failed) > th.failpercent * static_cast<double>(ls.values)) {
         ls.reasons.push_back(std::to_string(ls.failed) + " of " + std::to_string(ls.values) +
-                             " values (" + fmt(pct(ls.failed)) + " %) fail, more than --failpercent " +
-                             fmt(th.failpercent));
+                             " values (" + fmt(pct(ls.failed)) +
+                             " %) fail, more than --failpercent " + fmt(th.failpercent));
     }
     if (ls.hardFailed) {
         ls.reasons.push_back("a value differs by more than --hardfail " + fmt(th.hardfail) +
@@ -399,9 +402,9 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
                                 if (xx < 0 || yy < 0 || xx >= W || yy >= H) {
                                     continue;
                                 }
-                                const std::size_t q = static_cast<std::size_t>(yy) *
-                                                          static_cast<std::size_t>(W) +
-                                                      static_cast<std::size_t>(xx);
+                                const std::size_t q =
+                                    static_cast<std::size_t>(yy) * static_cast<std::size_t>(W) +
+                                    static_cast<std::size_t>(xx);
                                 const float vq = test.values[q * tch + ti];
                                 if (std::isfinite(vq)) {
                                     d = std::min(d, static_cast<double>(std::fabs(vq - r)));
@@ -409,8 +412,9 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
                             }
                         }
                     }
-                    const double scale =
-                        th.hardScalesWithReference ? std::max(1.0, static_cast<double>(std::fabs(r))) : 1.0;
+                    const double scale = th.hardScalesWithReference
+                                             ? std::max(1.0, static_cast<double>(std::fabs(r)))
+                                             : 1.0;
                     a.failed += exceeds(d, th.fail, th.failrelative, r) ? 1u : 0u;
                     a.warned += exceeds(d, th.warn, th.warnrelative, r) ? 1u : 0u;
                     a.hardFailed = a.hardFailed || d > th.hardfail * scale;
@@ -425,7 +429,8 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
         finish(ls, la, ls.channels);
         if (color && la.finite > 0) {
             const double mse = la.sumSqLdr / static_cast<double>(la.finite);
-            ls.psnr = mse > 0.0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
+            ls.psnr =
+                mse > 0.0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
         }
         if (color && opt.flip.mode != FlipMode::Off) {
             std::vector<float> fm;
@@ -444,7 +449,8 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
         allNames.insert(allNames.end(), ls.channels.begin(), ls.channels.end());
         all.add(la);
         rep.overall.values += ls.values;
-        if (ls.status == Status::Fail || (ls.status == Status::Warn && rep.status == Status::Pass)) {
+        if (ls.status == Status::Fail ||
+            (ls.status == Status::Warn && rep.status == Status::Pass)) {
             rep.status = ls.status;
         }
         rep.layers.push_back(std::move(ls));
@@ -468,12 +474,14 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
         std::vector<std::pair<std::size_t, std::size_t>> idx; // (ref, test) channel per output
         for (const LayerPlan& plan : plans) {
             for (std::size_t k = 0; k < plan.ref.size(); ++k) {
-                idx.emplace_back(static_cast<std::size_t>(plan.ref[k]), static_cast<std::size_t>(plan.test[k]));
+                idx.emplace_back(static_cast<std::size_t>(plan.ref[k]),
+                                 static_cast<std::size_t>(plan.test[k]));
             }
         }
         parallelFor(std::size_t(0), n, [&](std::size_t p) {
             for (std::size_t c = 0; c < dc; ++c) {
-                rep.diff[p * dc + c] = test.values[p * tch + idx[c].second] - ref.values[p * rch + idx[c].first];
+                rep.diff[p * dc + c] =
+                    test.values[p * tch + idx[c].second] - ref.values[p * rch + idx[c].first];
             }
         });
     }

@@ -111,7 +111,9 @@ inline void mul(const float m[3][3], const float v[3], float out[3]) {
     }
 }
 
-inline float clamp01(float v) { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+inline float clamp01(float v) {
+    return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v);
+}
 
 // Linear RGB -> YyCxCz, the linearised CIELAB (no cube root).
 inline void rgbToYcc(const float rgb[3], float out[3]) {
@@ -244,7 +246,9 @@ void featureKernels(float sigma, int radius, Kernel& g, Kernel& dg, Kernel& ddg)
     }
 }
 
-inline int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+inline int clampi(int v, int lo, int hi) {
+    return v < lo ? lo : (v > hi ? hi : v);
+}
 
 // Filters `planes` (count planes of w*h) along x with kernel set `ks` (one kernel per output
 // plane, reading plane src[i]), clamp-to-edge; rows in parallel.
@@ -317,8 +321,8 @@ using Plane = std::vector<float>;
 
 // One image's planes after the colour and feature filters.
 struct Filtered {
-    Plane y, cx, cz;          // CSF-filtered YyCxCz
-    Plane edge, point;        // feature magnitudes
+    Plane y, cx, cz;   // CSF-filtered YyCxCz
+    Plane edge, point; // feature magnitudes
 };
 
 Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput) {
@@ -338,7 +342,8 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
         Cz[p] = ycc[2];
     });
 
-    const int radius = static_cast<int>(std::ceil(3.0f * std::sqrt(kCsfMaxB / (2.0f * kPi * kPi)) * ppd));
+    const int radius =
+        static_cast<int>(std::ceil(3.0f * std::sqrt(kCsfMaxB / (2.0f * kPi * kPi)) * ppd));
     Kernel kY, kY2, kCx, kCx2, kCz1, kCz2;
     csfKernels(kCsfY, ppd, radius, kY, kY2);
     csfKernels(kCsfCx, ppd, radius, kCx, kCx2);
@@ -349,10 +354,16 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
     f.cx.resize(n);
     f.cz.resize(n);
     Plane tY(n), tCx(n), tCz1(n), tCz2(n), cz2(n);
-    filterRows({{Y.data(), &kY, tY.data()}, {Cx.data(), &kCx, tCx.data()},
-                {Cz.data(), &kCz1, tCz1.data()}, {Cz.data(), &kCz2, tCz2.data()}}, w, h);
-    filterCols({{tY.data(), &kY, f.y.data()}, {tCx.data(), &kCx, f.cx.data()},
-                {tCz1.data(), &kCz1, f.cz.data()}, {tCz2.data(), &kCz2, cz2.data()}}, w, h);
+    filterRows({{Y.data(), &kY, tY.data()},
+                {Cx.data(), &kCx, tCx.data()},
+                {Cz.data(), &kCz1, tCz1.data()},
+                {Cz.data(), &kCz2, tCz2.data()}},
+               w, h);
+    filterCols({{tY.data(), &kY, f.y.data()},
+                {tCx.data(), &kCx, f.cx.data()},
+                {tCz1.data(), &kCz1, f.cz.data()},
+                {tCz2.data(), &kCz2, cz2.data()}},
+               w, h);
     for (std::size_t p = 0; p < n; ++p) {
         f.cz[p] += cz2[p];
     }
@@ -367,10 +378,15 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
     Kernel g, dg, ddg;
     featureKernels(sigma, fr, g, dg, ddg);
     Plane rg(n), rd(n), rdd(n), ex(n), ey(n), px(n), py(n);
-    filterRows({{gray.data(), &g, rg.data()}, {gray.data(), &dg, rd.data(), Form::Odd},
-                {gray.data(), &ddg, rdd.data(), Form::ZeroSum}}, w, h);
-    filterCols({{rd.data(), &g, ex.data()}, {rg.data(), &dg, ey.data(), Form::Odd},
-                {rdd.data(), &g, px.data()}, {rg.data(), &ddg, py.data(), Form::ZeroSum}}, w, h);
+    filterRows({{gray.data(), &g, rg.data()},
+                {gray.data(), &dg, rd.data(), Form::Odd},
+                {gray.data(), &ddg, rdd.data(), Form::ZeroSum}},
+               w, h);
+    filterCols({{rd.data(), &g, ex.data()},
+                {rg.data(), &dg, ey.data(), Form::Odd},
+                {rdd.data(), &g, px.data()},
+                {rg.data(), &ddg, py.data(), Form::ZeroSum}},
+               w, h);
     f.edge.resize(n);
     f.point.resize(n);
     for (std::size_t p = 0; p < n; ++p) {

@@ -65,7 +65,8 @@ Image readImage(const std::string& path) {
 void flipVertically(Image& img) {
     const std::size_t row = static_cast<std::size_t>(img.width) * img.channels.size();
     for (int y = 0; y < img.height / 2; ++y) {
-        auto a = img.values.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y));
+        auto a =
+            img.values.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y));
         auto b = img.values.begin() +
                  static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(img.height - 1 - y));
         std::swap_ranges(a, a + static_cast<std::ptrdiff_t>(row), b);

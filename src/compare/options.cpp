@@ -1,8 +1,8 @@
 // Tolerance files and channel maps: the two inputs of a comparison that are files of their own.
-#include <utility>
 #include <algorithm>
-#include <string_view>
 #include <cmath>
+#include <string_view>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -36,7 +36,8 @@ nlohmann::json readJson(const std::string& path) {
     }
 }
 
-ThresholdPatch readPatch(const std::string& path, const std::string& where, const nlohmann::json& j) {
+ThresholdPatch readPatch(const std::string& path, const std::string& where,
+                         const nlohmann::json& j) {
     if (!j.is_object()) {
         throw InputError(path + ": " + where + ": expected an object");
     }

@@ -68,12 +68,14 @@ void writeHeatmap(const std::string& file, const std::string& display, const cha
                   const std::vector<float>& values, int width, int height, double scale) {
     const int bar = std::max(6, height / 12), gap = 2;
     const int H = height + gap + bar;
-    std::vector<unsigned char> px(static_cast<std::size_t>(width) * static_cast<std::size_t>(H) * 3, 0);
+    std::vector<unsigned char> px(static_cast<std::size_t>(width) * static_cast<std::size_t>(H) * 3,
+                                  0);
     auto put = [&](int x, int y, double t) {
         unsigned char c[3];
         heatColor(t, c);
         const std::size_t o = (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                               static_cast<std::size_t>(x)) * 3;
+                               static_cast<std::size_t>(x)) *
+                              3;
         std::copy(c, c + 3, px.begin() + static_cast<std::ptrdiff_t>(o));
     };
     for (int y = 0; y < height; ++y) {
@@ -100,7 +102,9 @@ void writeHeatmap(const std::string& file, const std::string& display, const cha
 
 using nlohmann::ordered_json;
 
-ordered_json num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+ordered_json num(double v) {
+    return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr);
+}
 
 ordered_json thresholdsJson(const Thresholds& t) {
     ordered_json j;
@@ -131,13 +135,17 @@ ordered_json statsJson(const LayerStats& s, bool withThresholds) {
     j["meanAbsError"] = s.meanAbs;
     j["rmse"] = s.rmse;
     j["psnr"] = s.psnr ? num(*s.psnr) : ordered_json(nullptr);
-    j["max"] = {{"error", s.max.error}, {"x", s.max.x}, {"y", s.max.y},
-                {"channel", s.max.channel}, {"ref", num(static_cast<double>(s.max.ref))},
+    j["max"] = {{"error", s.max.error},
+                {"x", s.max.x},
+                {"y", s.max.y},
+                {"channel", s.max.channel},
+                {"ref", num(static_cast<double>(s.max.ref))},
                 {"test", num(static_cast<double>(s.max.test))}};
     j["nan"] = {{"ref", s.nanRef}, {"test", s.nanTest}};
     j["inf"] = {{"ref", s.infRef}, {"test", s.infTest}};
     j["failed"] = s.failed;
-    j["failedFraction"] = s.values ? static_cast<double>(s.failed) / static_cast<double>(s.values) : 0.0;
+    j["failedFraction"] =
+        s.values ? static_cast<double>(s.failed) / static_cast<double>(s.values) : 0.0;
     j["warned"] = s.warned;
     j["hardFailed"] = s.hardFailed;
     if (s.flip) {
@@ -151,7 +159,8 @@ ordered_json statsJson(const LayerStats& s, bool withThresholds) {
         fj["min"] = f.pooled.min;
         fj["max"] = f.pooled.max;
         if (f.hdr) {
-            fj["exposure"] = {{"start", f.range.start}, {"stop", f.range.stop}, {"count", f.range.count}};
+            fj["exposure"] = {
+                {"start", f.range.start}, {"stop", f.range.stop}, {"count", f.range.count}};
         }
         j["flip"] = fj;
     } else {
@@ -245,7 +254,8 @@ std::string reportTable(const Report& r) {
         const std::string at = s.max.x < 0 ? "-"
                                            : "(" + std::to_string(s.max.x) + "," +
                                                  std::to_string(s.max.y) + ") " + s.max.channel;
-        const double pct = s.values ? 100.0 * static_cast<double>(s.failed) / static_cast<double>(s.values) : 0.0;
+        const double pct =
+            s.values ? 100.0 * static_cast<double>(s.failed) / static_cast<double>(s.values) : 0.0;
         const std::string flip = s.flip ? g(s.flip->pooled.mean) : "-";
         std::snprintf(line, sizeof line, "%-12s %10zu %10s %10s %10s %-22s %8s %8s  %s\n",
                       s.name.c_str(), s.values, g(s.meanAbs).c_str(), g(s.rmse).c_str(),

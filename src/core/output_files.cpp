@@ -104,8 +104,9 @@ std::string createUnique(const std::string& target, const char* tag, int& fdOut)
     const fs::path dir = folderOf(target);
     int lastErr = 0;
     for (int n = 0; n < 1000; ++n) {
-        const fs::path name = dir / ("." + t.stem().string() + "." + tag + std::to_string(::getpid()) +
-                                     "-" + std::to_string(n) + t.extension().string());
+        const fs::path name =
+            dir / ("." + t.stem().string() + "." + tag + std::to_string(::getpid()) + "-" +
+                   std::to_string(n) + t.extension().string());
         const int fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
         if (fd >= 0) {
             fdOut = fd;
@@ -134,9 +135,9 @@ void checkOutputPath(const std::string& path) {
     std::error_code ec;
     const fs::file_status ds = fs::status(dir, ec);
     if (ec || !fs::is_directory(ds)) {
-        throw InputError(path + ": output folder '" + dir.string() + "' does not exist" +
-                         (ec && ec != std::errc::no_such_file_or_directory ? " (" + ec.message() + ")"
-                                                                            : ""));
+        throw InputError(
+            path + ": output folder '" + dir.string() + "' does not exist" +
+            (ec && ec != std::errc::no_such_file_or_directory ? " (" + ec.message() + ")" : ""));
     }
     const fs::file_status ts = fs::status(path, ec);
     if (!ec && fs::is_directory(ts)) {
@@ -254,8 +255,8 @@ void OutputSet::commit() {
         ::close(fd);
         ::unlink(name.c_str());
         if (::link(mEntries[i].target.c_str(), name.c_str()) != 0) {
-            rollBack(mEntries[i].target + ": cannot keep the old file while replacing it: " +
-                     reason(errno));
+            rollBack(mEntries[i].target +
+                     ": cannot keep the old file while replacing it: " + reason(errno));
         }
         backups[i].path = name;
     }

@@ -74,11 +74,11 @@ void encodeSrgb8(const float* rgb, std::size_t pixels, std::uint8_t* out) {
     const float* t = srgb8EncodeThresholds().data() + 1; // built once, before the loop
     const std::size_t n = pixels * 3;
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 4096),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              out[i] = encodeWithThresholds(t, rgb[i]);
-                          }
-                      });
+                [&](const tbb::blocked_range<std::size_t>& r) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        out[i] = encodeWithThresholds(t, rgb[i]);
+                    }
+                });
 }
 
 } // namespace sandref

@@ -22,21 +22,21 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l) {
         float value;
     };
     std::vector<Fill> fills;
-    forEachFloatPlane(*this, l, [n, &fills](Buffer<float>& v, bool on, std::size_t comps, float empty) {
-        if (on) {
-            v.resize(n * comps);
-            fills.push_back({v.data(), comps, empty});
-        } else {
-            v.clear();
-            v.shrink_to_fit(); // a plane this frame does not need holds no memory
-        }
-    });
+    forEachFloatPlane(*this, l,
+                      [n, &fills](Buffer<float>& v, bool on, std::size_t comps, float empty) {
+                          if (on) {
+                              v.resize(n * comps);
+                              fills.push_back({v.data(), comps, empty});
+                          } else {
+                              v.clear();
+                              v.shrink_to_fit(); // a plane this frame does not need holds no memory
+                          }
+                      });
     material.resize(n);
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
                 [&](const tbb::blocked_range<std::size_t>& r) {
                     std::fill(material.begin() + static_cast<std::ptrdiff_t>(r.begin()),
-                              material.begin() + static_cast<std::ptrdiff_t>(r.end()),
-                              kNoMaterial);
+                              material.begin() + static_cast<std::ptrdiff_t>(r.end()), kNoMaterial);
                     for (const Fill& f : fills) {
                         std::fill(f.data + f.comps * r.begin(), f.data + f.comps * r.end(),
                                   f.value);

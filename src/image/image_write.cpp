@@ -19,8 +19,7 @@ namespace {
 // An OpenImageIO output proxy over a file descriptor that checks every write.
 class CheckedFileProxy final : public OIIO::Filesystem::IOProxy {
 public:
-    CheckedFileProxy(const std::string& path, int fd)
-        : IOProxy(path, Write), mFd(fd) {}
+    CheckedFileProxy(const std::string& path, int fd) : IOProxy(path, Write), mFd(fd) {}
     ~CheckedFileProxy() override { closeFile(); }
     CheckedFileProxy(const CheckedFileProxy&) = delete;
     CheckedFileProxy& operator=(const CheckedFileProxy&) = delete;
@@ -50,8 +49,8 @@ public:
         const char* p = static_cast<const char*>(buf);
         size_t done = 0;
         while (done < size) {
-            const ssize_t n = ::pwrite(mFd, p + done, size - done, static_cast<off_t>(offset) +
-                                                                    static_cast<off_t>(done));
+            const ssize_t n = ::pwrite(mFd, p + done, size - done,
+                                       static_cast<off_t>(offset) + static_cast<off_t>(done));
             if (n < 0 && errno == EINTR) {
                 continue;
             }

@@ -12,9 +12,9 @@
 #include <tbb/parallel_for.h>
 
 #include "mesh_internal.h"
-#include "sandref/mesh/mesh.h"
 #include "sandref/core/hash.h"
 #include "sandref/core/parallel.h"
+#include "sandref/mesh/mesh.h"
 
 namespace sandref {
 namespace {

@@ -33,7 +33,7 @@ namespace {
 
 constexpr std::size_t kMaxObjBytes = std::size_t{256} << 20; // 256 MiB
 constexpr long long kMaxTriangles = 16'000'000;              // 32-bit indices with ample margin
-constexpr long long kMaxElements = 16'000'000;   // each of v, vt and vn statements
+constexpr long long kMaxElements = 16'000'000;               // each of v, vt and vn statements
 constexpr long long kMaxReferences = 48'000'000; // index references in all f, l and p statements
 constexpr std::size_t kMaxCorners = 255;         // vertices in one f, l or p statement
 
@@ -112,7 +112,8 @@ private:
 
 // Calls f(line number, first word, the rest) for every non-empty line of normalised text,
 // until f returns false.
-template <typename F> void forEachStatement(const std::string& text, F&& f) {
+template <typename F>
+void forEachStatement(const std::string& text, F&& f) {
     int line = 0;
     std::size_t pos = 0;
     while (pos < text.size()) {
@@ -200,8 +201,9 @@ void checkIndex(const std::string& file, int line, const char* stmt, std::string
              std::string(stmt) + ": bad " + kind + " index '" + std::string(text) + "'");
     }
     if (!huge && i == 0) {
-        fail(file, line, std::string(stmt) + ": " + kind + " index 0 is invalid (OBJ indices " +
-                             "start at 1; negative ones count back from the last)");
+        fail(file, line,
+             std::string(stmt) + ": " + kind + " index 0 is invalid (OBJ indices " +
+                 "start at 1; negative ones count back from the last)");
     }
     const long long resolved = huge ? 0 : (i > 0 ? i : count + i + 1);
     if (resolved < 1 || resolved > count) {
@@ -239,8 +241,8 @@ void checkCorners(const std::string& file, int line, const char* stmt, Words w,
         if (s1 == std::string_view::npos) {
             continue;
         }
-        const std::string_view vt = ref.substr(
-            s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
+        const std::string_view vt =
+            ref.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
         if (!vt.empty()) {
             checkIndex(file, line, stmt, vt, n.vt, "texture coordinate", "texture coordinates");
         }
@@ -334,12 +336,11 @@ void validateLoaded(const std::string& file, const std::string& text, const Scan
              "tinyobjloader read " + std::to_string(attrib.vertices.size()) + " vertex, " +
                  std::to_string(attrib.normals.size()) + " normal and " +
                  std::to_string(attrib.texcoords.size()) +
-                 " texture coordinate values, but the file has " + std::to_string(n.v) +
-                 " v, " + std::to_string(n.vn) + " vn and " + std::to_string(n.vt) +
-                 " vt statements");
+                 " texture coordinate values, but the file has " + std::to_string(n.v) + " v, " +
+                 std::to_string(n.vn) + " vn and " + std::to_string(n.vt) + " vt statements");
     }
-    const auto finite = [&](const std::vector<tinyobj::real_t>& a, std::size_t per,
-                            const char* cmd, const char* what) {
+    const auto finite = [&](const std::vector<tinyobj::real_t>& a, std::size_t per, const char* cmd,
+                            const char* what) {
         for (std::size_t k = 0; k < a.size(); ++k) {
             if (!std::isfinite(a[k])) {
                 fail(file, lineOfStatement(text, cmd, k / per),
@@ -411,8 +412,7 @@ struct CornerHash {
 
 } // namespace
 
-Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& xf,
-              int material) {
+Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& xf, int material) {
     if (bytes.size() > kMaxObjBytes) {
         fail(name, 0,
              "file too large (" + std::to_string(bytes.size()) + " bytes > " +

@@ -24,8 +24,8 @@ const char* layerName(Layer l) noexcept {
 std::vector<ExrChannel> exrChannels(const Scene& scene, const Frame& frame) {
     std::vector<ExrChannel> ch;
     const GBuffer& gb = frame.gbuffer;
-    auto add3 = [&](const std::string& prefix, const Buffer<float>& v, const char* a,
-                    const char* b, const char* c) {
+    auto add3 = [&](const std::string& prefix, const Buffer<float>& v, const char* a, const char* b,
+                    const char* c) {
         if (!v.empty()) {
             ch.push_back({prefix + a, v.data(), 3});
             ch.push_back({prefix + b, v.data() + 1, 3});

@@ -6,12 +6,12 @@
 
 #include <tbb/parallel_for.h>
 
-#include "sandref/shading/common.h"
-#include "sandref/shading/shader.h"
-#include "sandref/passes/lighting.h"
-#include "sandref/passes/frame.h"
 #include "sandref/core/parallel.h"
 #include "sandref/core/tiles.h"
+#include "sandref/passes/frame.h"
+#include "sandref/passes/lighting.h"
+#include "sandref/shading/common.h"
+#include "sandref/shading/shader.h"
 
 namespace sandref {
 
@@ -36,19 +36,19 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
         }
     }
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              out.beauty[4 * i] = background.x;
-                              out.beauty[4 * i + 1] = background.y;
-                              out.beauty[4 * i + 2] = background.z;
-                              out.beauty[4 * i + 3] = 0.0f;
-                          }
-                          for (float* plane : planes) {
-                              if (plane != nullptr) {
-                                  std::fill(plane + 3 * r.begin(), plane + 3 * r.end(), 0.0f);
-                              }
-                          }
-                      });
+                [&](const tbb::blocked_range<std::size_t>& r) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        out.beauty[4 * i] = background.x;
+                        out.beauty[4 * i + 1] = background.y;
+                        out.beauty[4 * i + 2] = background.z;
+                        out.beauty[4 * i + 3] = 0.0f;
+                    }
+                    for (float* plane : planes) {
+                        if (plane != nullptr) {
+                            std::fill(plane + 3 * r.begin(), plane + 3 * r.end(), 0.0f);
+                        }
+                    }
+                });
 }
 
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
@@ -105,17 +105,15 @@ std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* 
     return n;
 }
 
-ShadedPixel shadeGBufferPixel(const Scene& scene, const FrameNeeds& needs,
-                              const CameraSetup& cam, const GBuffer& gb, int x, int y,
-                              std::span<LightSample<float>> lights,
+ShadedPixel shadeGBufferPixel(const Scene& scene, const FrameNeeds& needs, const CameraSetup& cam,
+                              const GBuffer& gb, int x, int y, std::span<LightSample<float>> lights,
                               ShadeTrace<float>* trace) noexcept {
     ShadedPixel sp;
     const ShadeInput<float> in = shadeInputAt(cam, gb, x, y, sp.P);
     sp.lightsReaching = gatherLights(scene, sp.P, lights.data(), sp.lightsSkipped);
-    sp.result = shadePixel<float>(in, needs.shading[gb.material[gb.index(x, y)]], scene.ambient,
-                                  std::span<const LightSample<float>>(lights.data(),
-                                                                      sp.lightsReaching),
-                                  trace);
+    sp.result = shadePixel<float>(
+        in, needs.shading[gb.material[gb.index(x, y)]], scene.ambient,
+        std::span<const LightSample<float>>(lights.data(), sp.lightsReaching), trace);
     return sp;
 }
 

@@ -24,8 +24,9 @@ constexpr std::uint64_t kFloat = sizeof(float);
 std::uint64_t gbufferFloats(const GBufferLayout& l) {
     std::uint64_t n = 0;
     const GBuffer none;
-    GBuffer::forEachFloatPlane(none, l, [&n](const Buffer<float>&, bool on, std::size_t comps,
-                                             float) { n += on ? comps : 0; });
+    GBuffer::forEachFloatPlane(
+        none, l,
+        [&n](const Buffer<float>&, bool on, std::size_t comps, float) { n += on ? comps : 0; });
     return n;
 }
 
@@ -47,10 +48,10 @@ std::uint64_t fileTextureBytes(const TextureFile& f) {
         return 0;
     }
     const OIIO::ImageSpec& s = in->spec();
-    const std::uint64_t texel = s.format.basetype == OIIO::TypeDesc::FLOAT ||
-                                        s.format.basetype == OIIO::TypeDesc::HALF
-                                    ? 4 * kFloat
-                                    : 4;
+    const std::uint64_t texel =
+        s.format.basetype == OIIO::TypeDesc::FLOAT || s.format.basetype == OIIO::TypeDesc::HALF
+            ? 4 * kFloat
+            : 4;
     const std::uint64_t w = static_cast<std::uint64_t>(std::max(0, s.width));
     const std::uint64_t h = static_cast<std::uint64_t>(std::max(0, s.height));
     in->close();
@@ -88,8 +89,7 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
     const std::uint64_t postFloats = 6 + (scene.render.compose.bloom.enabled ? 9 : 0);
     m.post = px * (postFloats * kFloat + 3);
     std::uint64_t channels = 4 + 1 + 3 + 3 + 1 + 1 + 2 + 3 + 5 * 3; // at most every channel
-    m.output =
-        static_cast<std::uint64_t>(scene.render.width) * kExrBandRows * channels * kFloat;
+    m.output = static_cast<std::uint64_t>(scene.render.width) * kExrBandRows * channels * kFloat;
     for (const MeshDesc& d : scene.meshes) {
         if (d.kind == MeshKind::HeightField) {
             const std::uint64_t verts = static_cast<std::uint64_t>(d.heightField.resX + 1) *
@@ -116,14 +116,16 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
             m.textures += mat.detail.wavyFile
                               ? fileTextureBytes(*mat.detail.wavyFile)
                               : mapBytes(static_cast<std::uint64_t>(mat.detail.wavy.size), 4, true);
-            m.textures += mat.detail.smallFile
-                              ? fileTextureBytes(*mat.detail.smallFile)
-                              : mapBytes(static_cast<std::uint64_t>(mat.detail.small.size), 4, true);
+            m.textures +=
+                mat.detail.smallFile
+                    ? fileTextureBytes(*mat.detail.smallFile)
+                    : mapBytes(static_cast<std::uint64_t>(mat.detail.small.size), 4, true);
         }
         if (p.sand && p.sparkle.enabled) {
-            m.textures += mat.sparkleMap.file
-                              ? fileTextureBytes(*mat.sparkleMap.file)
-                              : mapBytes(static_cast<std::uint64_t>(mat.sparkleMap.map.size), 1, true);
+            m.textures +=
+                mat.sparkleMap.file
+                    ? fileTextureBytes(*mat.sparkleMap.file)
+                    : mapBytes(static_cast<std::uint64_t>(mat.sparkleMap.map.size), 1, true);
         }
     }
     return m;
@@ -161,10 +163,14 @@ std::uint64_t parseMemorySize(const std::string& text, const std::string& option
     double scale = 1.0;
     if (unit.size() == 1) {
         switch (unit[0]) {
-        case 'k': case 'K': scale = 1024.0; break;
-        case 'm': case 'M': scale = 1024.0 * 1024.0; break;
-        case 'g': case 'G': scale = 1024.0 * 1024.0 * 1024.0; break;
-        case 't': case 'T': scale = 1024.0 * 1024.0 * 1024.0 * 1024.0; break;
+        case 'k':
+        case 'K': scale = 1024.0; break;
+        case 'm':
+        case 'M': scale = 1024.0 * 1024.0; break;
+        case 'g':
+        case 'G': scale = 1024.0 * 1024.0 * 1024.0; break;
+        case 't':
+        case 'T': scale = 1024.0 * 1024.0 * 1024.0 * 1024.0; break;
         default: throw InputError(bad);
         }
     } else if (!unit.empty()) {

@@ -19,7 +19,8 @@ constexpr int kMaxBloomHalfWidth = 4096;
 
 std::size_t pixelIndex(int x, int y, int w) noexcept {
     return (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-            static_cast<std::size_t>(x)) * 3;
+            static_cast<std::size_t>(x)) *
+           3;
 }
 
 // Runs body(y) for every row y in [0, h), rows in parallel.
@@ -91,8 +92,7 @@ void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* b
     forEachRow(h, [&](int y) {
         for (int x = 0; x < w; ++x) {
             const std::size_t i = pixelIndex(x, y, w);
-            const Vec3 c = bloomBrightPass(Vec3(rgbIn[i], rgbIn[i + 1], rgbIn[i + 2]),
-                                           b.threshold);
+            const Vec3 c = bloomBrightPass(Vec3(rgbIn[i], rgbIn[i + 1], rgbIn[i + 2]), b.threshold);
             bright[i] = c.x;
             bright[i + 1] = c.y;
             bright[i + 2] = c.z;

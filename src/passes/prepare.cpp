@@ -8,11 +8,11 @@
 #include <tbb/parallel_for.h>
 
 #include "sandref/core/error.h"
+#include "sandref/core/parallel.h"
 #include "sandref/passes/camera.h"
 #include "sandref/passes/frame.h"
 #include "sandref/texture/procedural.h"
 #include "sandref/texture/texture_io.h"
-#include "sandref/core/parallel.h"
 
 namespace sandref {
 
@@ -93,11 +93,11 @@ CameraSetup makeCameraSetup(const Camera& camera, int width, int height) {
 std::vector<Vec4> transformVertices(const Geometry& geo, const CameraSetup& cam) {
     std::vector<Vec4> clip(geo.positions.size());
     parallelFor(tbb::blocked_range<std::size_t>(0, clip.size(), 16384),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              clip[i] = Vec4(cam.viewProj * DVec4(DVec3(geo.positions[i]), 1.0));
-                          }
-                      });
+                [&](const tbb::blocked_range<std::size_t>& r) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        clip[i] = Vec4(cam.viewProj * DVec4(DVec3(geo.positions[i]), 1.0));
+                    }
+                });
     return clip;
 }
 

@@ -4,11 +4,11 @@
 #include <chrono>
 #include <memory>
 
+#include "sandref/core/parallel.h"
 #include "sandref/core/srgb.h"
 #include "sandref/core/tiles.h"
-#include "sandref/shading/compose.h"
 #include "sandref/passes/frame.h"
-#include "sandref/core/parallel.h"
+#include "sandref/shading/compose.h"
 
 namespace sandref {
 
@@ -77,8 +77,8 @@ Frame render(const Scene& scene, const RenderOptions& options) {
 Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOptions& options,
                      RenderStats stats, Frame&& recycle) {
     const auto tStart = Clock::now();
-    const double before = stats.ms.load + stats.ms.textures + stats.ms.setup + stats.ms.binning +
-                          stats.ms.raster;
+    const double before =
+        stats.ms.load + stats.ms.textures + stats.ms.setup + stats.ms.binning + stats.ms.raster;
     Frame frame = std::move(recycle);
     frame.stats = stats;
     RenderStats& st = frame.stats;

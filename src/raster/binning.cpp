@@ -21,7 +21,7 @@ struct BinEntry {
 // centres of `r` (a tile clipped to the triangle's pixel bounds). Separating axes: the box axes
 // are settled by the bounds, so one test per triangle edge at the box corner that maximises it
 // (Abrash's trivial-reject corner) is exact.
-[[nodiscard]] bool touches(const EdgeSet &e, const Rect &r) noexcept {
+[[nodiscard]] bool touches(const EdgeSet& e, const Rect& r) noexcept {
     for (int i = 0; i < 3; ++i) {
         const int cx = e.a[i] > 0 ? r.x1 - 1 : r.x0;
         const int cy = e.b[i] > 0 ? r.y1 - 1 : r.y0;
@@ -32,11 +32,11 @@ struct BinEntry {
     return true;
 }
 
-void binChunk(const DrawInput &in, const std::vector<SetupTriangle> &tris, std::size_t first,
-              std::size_t last, const TileGrid &grid, std::vector<BinEntry> &out) {
+void binChunk(const DrawInput& in, const std::vector<SetupTriangle>& tris, std::size_t first,
+              std::size_t last, const TileGrid& grid, std::vector<BinEntry>& out) {
     for (std::size_t i = first; i < last; ++i) {
-        const SetupTriangle &t = tris[i];
-        const Rect &pb = t.pixelBounds;
+        const SetupTriangle& t = tris[i];
+        const Rect& pb = t.pixelBounds;
         const int tx0 = grid.column(pb.x0), tx1 = grid.column(pb.x1 - 1);
         const int ty0 = grid.row(pb.y0), ty1 = grid.row(pb.y1 - 1);
         const auto id = static_cast<std::uint32_t>(i);
@@ -64,7 +64,7 @@ void binChunk(const DrawInput &in, const std::vector<SetupTriangle> &tris, std::
 
 } // namespace
 
-void binTriangles(const DrawInput &input, const std::vector<SetupTriangle> &tris, TileBins &bins) {
+void binTriangles(const DrawInput& input, const std::vector<SetupTriangle>& tris, TileBins& bins) {
     bins.grid = TileGrid(input.width, input.height, input.tileSize);
     const auto numTiles = static_cast<std::size_t>(bins.grid.count());
     const std::size_t numChunks = (tris.size() + kBinChunk - 1) / kBinChunk;
@@ -77,8 +77,8 @@ void binTriangles(const DrawInput &input, const std::vector<SetupTriangle> &tris
         const std::size_t last = std::min(tris.size(), first + kBinChunk);
         entries[c].reserve((last - first) * 2);
         binChunk(input, tris, first, last, bins.grid, entries[c]);
-        std::uint32_t *cnt = counts.data() + c * numTiles;
-        for (const BinEntry &b : entries[c]) {
+        std::uint32_t* cnt = counts.data() + c * numTiles;
+        for (const BinEntry& b : entries[c]) {
             ++cnt[b.tile];
         }
     });
@@ -100,8 +100,8 @@ void binTriangles(const DrawInput &input, const std::vector<SetupTriangle> &tris
     // 3. Scatter: every chunk writes its own disjoint slots.
     bins.items.resize(running);
     parallelFor(std::size_t{0}, numChunks, [&](std::size_t c) {
-        std::uint32_t *cursor = counts.data() + c * numTiles;
-        for (const BinEntry &b : entries[c]) {
+        std::uint32_t* cursor = counts.data() + c * numTiles;
+        for (const BinEntry& b : entries[c]) {
             bins.items[cursor[b.tile]++] = b.tri;
         }
     });

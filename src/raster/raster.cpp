@@ -19,7 +19,7 @@ using Clock = std::chrono::steady_clock;
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-void validate(const DrawInput &in) {
+void validate(const DrawInput& in) {
     if (in.width < 1 || in.height < 1 || in.width > kMaxViewportPx || in.height > kMaxViewportPx) {
         throw RenderError("rasterize: viewport " + std::to_string(in.width) + "x" +
                           std::to_string(in.height) + " outside [1, " +
@@ -37,12 +37,12 @@ void validate(const DrawInput &in) {
     // Draw ranges must tile [0, numTris) exactly once (in any order).
     std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;
     ranges.reserve(in.draws.size());
-    for (const DrawRange &d : in.draws) {
+    for (const DrawRange& d : in.draws) {
         ranges.emplace_back(d.firstTriangle, std::uint64_t{d.firstTriangle} + d.triangleCount);
     }
     std::sort(ranges.begin(), ranges.end());
     std::uint64_t next = 0;
-    for (const auto &[first, last] : ranges) {
+    for (const auto& [first, last] : ranges) {
         if (first != next) {
             throw RenderError("rasterize: draw ranges do not cover every triangle exactly once");
         }
@@ -64,17 +64,17 @@ void validate(const DrawInput &in) {
 
 } // namespace
 
-float evalDepth(const SetupTriangle &tri, int px, int py) noexcept {
+float evalDepth(const SetupTriangle& tri, int px, int py) noexcept {
     return detail::depthInRow(tri, detail::depthRow(tri, py), px);
 }
 
-PixelEval evalPixel(const SetupTriangle &tri, int px, int py) noexcept {
+PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept {
     PixelEval r = evalWeights(tri, px, py);
     r.depth = evalDepth(tri, px, py);
     return r;
 }
 
-PixelEval evalWeights(const SetupTriangle &tri, int px, int py) noexcept {
+PixelEval evalWeights(const SetupTriangle& tri, int px, int py) noexcept {
     // Screen-space barycentrics from the double planes (fixed order, no contraction), rounded
     // to float once. Within a triangle's bounds the planes reproduce E_i / area2 to a few
     // double ulps, far below float resolution.
@@ -101,18 +101,17 @@ PixelEval evalWeights(const SetupTriangle &tri, int px, int py) noexcept {
     return r;
 }
 
-RasterResult rasterize(const DrawInput &input,
-                       const std::function<void(const Rect &)> &onTileDone) {
+RasterResult rasterize(const DrawInput& input, const std::function<void(const Rect&)>& onTileDone) {
     RasterResult res;
     rasterizeInto(input, res, onTileDone);
     return res;
 }
 
-void rasterizeInto(const DrawInput &input, RasterResult &res,
-                   const std::function<void(const Rect &)> &onTileDone) {
+void rasterizeInto(const DrawInput& input, RasterResult& res,
+                   const std::function<void(const Rect&)>& onTileDone) {
     validate(input);
     res.stats = RasterStats{};
-    RasterStats &st = res.stats;
+    RasterStats& st = res.stats;
     st.trianglesIn = input.indices.size() / 3;
 
     auto t0 = Clock::now();
@@ -137,7 +136,7 @@ void rasterizeInto(const DrawInput &input, RasterResult &res,
     st.binningMs = msSince(t0);
 
     t0 = Clock::now();
-    VisBuffer &vis = res.vis;
+    VisBuffer& vis = res.vis;
     vis.width = input.width;
     vis.height = input.height;
     const std::size_t numPixels =
@@ -147,7 +146,7 @@ void rasterizeInto(const DrawInput &input, RasterResult &res,
     vis.depth.resize(numPixels);
     vis.triangle.resize(numPixels);
     std::atomic<std::uint64_t> covered{0}; // integer sum: order-independent
-    bins.grid.parallelForEach([&](int i, const Rect &tile) {
+    bins.grid.parallelForEach([&](int i, const Rect& tile) {
         const auto t = static_cast<std::size_t>(i);
         for (int y = tile.y0; y < tile.y1; ++y) {
             const std::size_t row =

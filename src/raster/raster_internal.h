@@ -33,7 +33,7 @@ struct EdgeSet {
     return rule == FillRule::TopLeft ? b > 0 : b < 0;
 }
 
-[[nodiscard]] inline EdgeSet makeEdges(const SetupTriangle &t, FillRule rule) noexcept {
+[[nodiscard]] inline EdgeSet makeEdges(const SetupTriangle& t, FillRule rule) noexcept {
     EdgeSet e{};
     for (int i = 0; i < 3; ++i) {
         const int i1 = (i + 1) % 3;
@@ -51,7 +51,7 @@ struct EdgeSet {
     return e;
 }
 
-[[nodiscard]] inline std::int64_t edgeAt(const EdgeSet &e, int i, int px, int py) noexcept {
+[[nodiscard]] inline std::int64_t edgeAt(const EdgeSet& e, int i, int px, int py) noexcept {
     return e.a[i] * px + e.b[i] * py + e.c[i];
 }
 
@@ -64,19 +64,19 @@ struct EdgeSet {
 // Depth plane, evaluated in double in this fixed order (the tile loop and evalDepth share it):
 //   row = z0 + zdy * (py - y0);  depth = float(clamp(row + zdx * (px - x0), 0, 1)).
 // Both differences are exact, so the only roundings are the two products and two sums.
-[[nodiscard]] inline double depthRow(const SetupTriangle &t, int py) noexcept {
+[[nodiscard]] inline double depthRow(const SetupTriangle& t, int py) noexcept {
     return static_cast<double>(t.z[0]) + t.zdy * (static_cast<double>(py) - pixelCoord(t.y[0]));
 }
 
 // `dx` must equal px - x0 (exact either way).
-[[nodiscard]] inline float depthFromOffset(const SetupTriangle &t, double row, double dx) noexcept {
+[[nodiscard]] inline float depthFromOffset(const SetupTriangle& t, double row, double dx) noexcept {
     const double d = row + t.zdx * dx;
     // Window depth is defined on [0, 1]; rounding (or extrapolation at helper pixels) may step
     // just outside, and GL clamps window z to the depth range.
     return static_cast<float>(std::clamp(d, 0.0, 1.0));
 }
 
-[[nodiscard]] inline float depthInRow(const SetupTriangle &t, double row, int px) noexcept {
+[[nodiscard]] inline float depthInRow(const SetupTriangle& t, double row, int px) noexcept {
     return depthFromOffset(t, row, static_cast<double>(px) - pixelCoord(t.x[0]));
 }
 
@@ -86,8 +86,8 @@ struct SetupCounters {
 };
 
 // Stage 1: clip, project, snap, cull and set up every triangle of `input` in submission order.
-void setupTriangles(const DrawInput &input, std::vector<SetupTriangle> &out,
-                    SetupCounters &counters);
+void setupTriangles(const DrawInput& input, std::vector<SetupTriangle>& out,
+                    SetupCounters& counters);
 
 // Stage 2: per-tile lists of set-up triangle indices in submission order, as one flat array
 // `items` with tile t owning items[start[t], start[t + 1]).
@@ -97,11 +97,11 @@ struct TileBins {
     std::vector<std::uint32_t> items;
 };
 
-void binTriangles(const DrawInput &input, const std::vector<SetupTriangle> &tris, TileBins &bins);
+void binTriangles(const DrawInput& input, const std::vector<SetupTriangle>& tris, TileBins& bins);
 
 // Stage 3: rasterizes the triangles of one tile (list in submission order) into vis.
 // Returns the number of pixels of the tile that end up covered.
-std::uint64_t rasterizeTile(const Rect &tile, const std::uint32_t *ids, std::size_t count,
-                            const std::vector<SetupTriangle> &tris, FillRule rule, VisBuffer &vis);
+std::uint64_t rasterizeTile(const Rect& tile, const std::uint32_t* ids, std::size_t count,
+                            const std::vector<SetupTriangle>& tris, FillRule rule, VisBuffer& vis);
 
 } // namespace sandref::raster::detail

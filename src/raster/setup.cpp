@@ -35,25 +35,19 @@ struct GuardScale {
     double gx, gy; // guard-band planes are x = +-gx * w, y = +-gy * w
 };
 
-[[nodiscard]] double planeDistance(const DVec4 &p, int plane, const GuardScale &g) noexcept {
+[[nodiscard]] double planeDistance(const DVec4& p, int plane, const GuardScale& g) noexcept {
     switch (plane) {
-    case kNear:
-        return p.z + p.w; // GL near plane: z >= -w
-    case kFar:
-        return p.w - p.z; // far plane: z <= w
-    case kGuardLeft:
-        return p.x + g.gx * p.w;
-    case kGuardRight:
-        return g.gx * p.w - p.x;
-    case kGuardBottom:
-        return p.y + g.gy * p.w;
-    default:
-        return g.gy * p.w - p.y; // kGuardTop
+    case kNear: return p.z + p.w; // GL near plane: z >= -w
+    case kFar: return p.w - p.z;  // far plane: z <= w
+    case kGuardLeft: return p.x + g.gx * p.w;
+    case kGuardRight: return g.gx * p.w - p.x;
+    case kGuardBottom: return p.y + g.gy * p.w;
+    default: return g.gy * p.w - p.y; // kGuardTop
     }
 }
 
 // Strict lexicographic order on positions, so an edge is always cut from the same endpoint.
-[[nodiscard]] bool lexLess(const DVec4 &a, const DVec4 &b) noexcept {
+[[nodiscard]] bool lexLess(const DVec4& a, const DVec4& b) noexcept {
     if (a.x != b.x)
         return a.x < b.x;
     if (a.y != b.y)
@@ -65,11 +59,11 @@ struct GuardScale {
 
 // Intersection of edge (u, v) with a plane, computed from the lexicographically smaller
 // endpoint: two triangles sharing the edge (in either direction) get a bit-identical vertex.
-[[nodiscard]] ClipVertex intersect(const ClipVertex &u, const ClipVertex &v, int plane,
-                                   const GuardScale &g) noexcept {
+[[nodiscard]] ClipVertex intersect(const ClipVertex& u, const ClipVertex& v, int plane,
+                                   const GuardScale& g) noexcept {
     const bool swap = lexLess(v.p, u.p);
-    const ClipVertex &a = swap ? v : u;
-    const ClipVertex &b = swap ? u : v;
+    const ClipVertex& a = swap ? v : u;
+    const ClipVertex& b = swap ? u : v;
     const double da = planeDistance(a.p, plane, g);
     const double db = planeDistance(b.p, plane, g);
     const double t = da / (da - db); // da, db have opposite signs, so the divisor is non-zero
@@ -80,24 +74,12 @@ struct GuardScale {
     // plane coordinate cancels catastrophically (a vertex meant for x = -G*w can land at x = 0),
     // while the other coordinates only carry the relative error of t.
     switch (plane) {
-    case kNear:
-        r.p.z = -r.p.w;
-        break;
-    case kFar:
-        r.p.z = r.p.w;
-        break;
-    case kGuardLeft:
-        r.p.x = -g.gx * r.p.w;
-        break;
-    case kGuardRight:
-        r.p.x = g.gx * r.p.w;
-        break;
-    case kGuardBottom:
-        r.p.y = -g.gy * r.p.w;
-        break;
-    default:
-        r.p.y = g.gy * r.p.w;
-        break;
+    case kNear: r.p.z = -r.p.w; break;
+    case kFar: r.p.z = r.p.w; break;
+    case kGuardLeft: r.p.x = -g.gx * r.p.w; break;
+    case kGuardRight: r.p.x = g.gx * r.p.w; break;
+    case kGuardBottom: r.p.y = -g.gy * r.p.w; break;
+    default: r.p.y = g.gy * r.p.w; break;
     }
     return r;
 }
@@ -108,11 +90,11 @@ struct Polygon {
 };
 
 // Clips `poly` against one plane (Sutherland-Hodgman). Points on the plane are inside.
-void clipPolygon(Polygon &poly, int plane, const GuardScale &g) noexcept {
+void clipPolygon(Polygon& poly, int plane, const GuardScale& g) noexcept {
     Polygon out;
     for (int i = 0; i < poly.n; ++i) {
-        const ClipVertex &cur = poly.v[static_cast<std::size_t>(i)];
-        const ClipVertex &next = poly.v[static_cast<std::size_t>((i + 1) % poly.n)];
+        const ClipVertex& cur = poly.v[static_cast<std::size_t>(i)];
+        const ClipVertex& next = poly.v[static_cast<std::size_t>((i + 1) % poly.n)];
         const bool curIn = planeDistance(cur.p, plane, g) >= 0.0;
         const bool nextIn = planeDistance(next.p, plane, g) >= 0.0;
         if (curIn)
@@ -149,7 +131,7 @@ struct Viewport {
     return static_cast<std::int32_t>(r);
 }
 
-[[nodiscard]] ScreenVertex project(const DVec4 &p, const Viewport &vp) noexcept {
+[[nodiscard]] ScreenVertex project(const DVec4& p, const Viewport& vp) noexcept {
     ScreenVertex s;
     if (!(p.w > 0.0)) {
         return s; // only the clip-space origin survives every plane with w <= 0
@@ -185,11 +167,11 @@ struct ChunkOutput {
 };
 
 // Builds one set-up triangle from polygon vertices i0, i1, i2 (or counts why it was rejected).
-void emitTriangle(const ScreenVertex *sv, const ClipVertex *cv, const int (&idx)[3],
-                  std::uint32_t source, CullMode cull, int width, int height, ChunkOutput &out) {
-    const ScreenVertex &s0 = sv[idx[0]];
-    const ScreenVertex &s1 = sv[idx[1]];
-    const ScreenVertex &s2 = sv[idx[2]];
+void emitTriangle(const ScreenVertex* sv, const ClipVertex* cv, const int (&idx)[3],
+                  std::uint32_t source, CullMode cull, int width, int height, ChunkOutput& out) {
+    const ScreenVertex& s0 = sv[idx[0]];
+    const ScreenVertex& s1 = sv[idx[1]];
+    const ScreenVertex& s2 = sv[idx[2]];
     if (!s0.valid || !s1.valid || !s2.valid) {
         ++out.counters.degenerate; // a vertex has no projection: nothing to rasterize
         return;
@@ -227,7 +209,7 @@ void emitTriangle(const ScreenVertex *sv, const ClipVertex *cv, const int (&idx)
     // Front faces are stored with vertices 1 and 2 swapped so that area2 > 0 for every triangle.
     const int order[3] = {idx[0], front ? idx[2] : idx[1], front ? idx[1] : idx[2]};
     for (int k = 0; k < 3; ++k) {
-        const ScreenVertex &s = sv[order[k]];
+        const ScreenVertex& s = sv[order[k]];
         t.x[k] = s.x;
         t.y[k] = s.y;
         t.z[k] = s.z;
@@ -265,7 +247,7 @@ void emitTriangle(const ScreenVertex *sv, const ClipVertex *cv, const int (&idx)
 }
 
 // Outcodes against the view volume, for the trivial reject.
-[[nodiscard]] unsigned viewOutcode(const Vec4 &p) noexcept {
+[[nodiscard]] unsigned viewOutcode(const Vec4& p) noexcept {
     unsigned c = 0;
     c |= (p.x < -p.w) ? 1u : 0u;
     c |= (p.x > p.w) ? 2u : 0u;
@@ -276,7 +258,7 @@ void emitTriangle(const ScreenVertex *sv, const ClipVertex *cv, const int (&idx)
     return c;
 }
 
-[[nodiscard]] VertexInfo classifyVertex(const Vec4 &q, const GuardScale &g, const Viewport &vp) {
+[[nodiscard]] VertexInfo classifyVertex(const Vec4& q, const GuardScale& g, const Viewport& vp) {
     VertexInfo v;
     v.finite = std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
     if (!v.finite) {
@@ -293,11 +275,11 @@ void emitTriangle(const ScreenVertex *sv, const ClipVertex *cv, const int (&idx)
     return v;
 }
 
-void setupOne(const DrawInput &in, const Buffer<VertexInfo> &verts, std::uint32_t tri,
-              CullMode cull, const GuardScale &g, const Viewport &vp, ChunkOutput &out) {
+void setupOne(const DrawInput& in, const Buffer<VertexInfo>& verts, std::uint32_t tri,
+              CullMode cull, const GuardScale& g, const Viewport& vp, ChunkOutput& out) {
     const std::size_t base = static_cast<std::size_t>(tri) * 3;
     const std::uint32_t vi[3] = {in.indices[base], in.indices[base + 1], in.indices[base + 2]};
-    const VertexInfo *info[3] = {&verts[vi[0]], &verts[vi[1]], &verts[vi[2]]};
+    const VertexInfo* info[3] = {&verts[vi[0]], &verts[vi[1]], &verts[vi[2]]};
     if (!info[0]->finite || !info[1]->finite || !info[2]->finite) {
         ++out.counters.dropped;
         return;
@@ -355,14 +337,14 @@ void setupOne(const DrawInput &in, const Buffer<VertexInfo> &verts, std::uint32_
 
 } // namespace
 
-void setupTriangles(const DrawInput &input, std::vector<SetupTriangle> &out,
-                    SetupCounters &counters) {
+void setupTriangles(const DrawInput& input, std::vector<SetupTriangle>& out,
+                    SetupCounters& counters) {
     struct Chunk {
         std::uint32_t first, count;
         CullMode cull;
     };
     std::vector<Chunk> chunks;
-    for (const DrawRange &d : input.draws) {
+    for (const DrawRange& d : input.draws) {
         for (std::uint32_t i = 0; i < d.triangleCount; i += kSetupChunk) {
             chunks.push_back(
                 {d.firstTriangle + i, std::min(kSetupChunk, d.triangleCount - i), d.cull});
@@ -375,11 +357,11 @@ void setupTriangles(const DrawInput &input, std::vector<SetupTriangle> &out,
                       kGuardBandPx + 64.0};
     Buffer<VertexInfo> verts(input.clipPositions.size());
     parallelFor(tbb::blocked_range<std::size_t>(0, verts.size(), 4096),
-                      [&](const tbb::blocked_range<std::size_t> &r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              verts[i] = classifyVertex(input.clipPositions[i], g, vp);
-                          }
-                      });
+                [&](const tbb::blocked_range<std::size_t>& r) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        verts[i] = classifyVertex(input.clipPositions[i], g, vp);
+                    }
+                });
     std::vector<ChunkOutput> outs(chunks.size());
     parallelFor(std::size_t{0}, chunks.size(), [&](std::size_t c) {
         ChunkOutput o; // task-local: neighbouring chunks' counters would share cache lines
@@ -390,7 +372,7 @@ void setupTriangles(const DrawInput &input, std::vector<SetupTriangle> &out,
         outs[c] = std::move(o);
     });
     std::size_t total = 0;
-    for (const ChunkOutput &o : outs) {
+    for (const ChunkOutput& o : outs) {
         total += o.tris.size();
     }
     out.clear();

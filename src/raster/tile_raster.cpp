@@ -15,18 +15,21 @@ constexpr int kBlock = 8; // block side for the trivial accept / reject
 // so |e| <= (|a| * W + |b| * H) / 256 + 1 <= 2 * 2^36 / 2^8 + 1 = 2^29 + 1 < 2^31.
 constexpr std::int64_t kMaxSpan32 = std::int64_t{1} << 18;
 
-template <typename I> struct Edges3 { I a[3], b[3]; };
+template <typename I>
+struct Edges3 {
+    I a[3], b[3];
+};
 
 // Writes the pixels of one block row segment; kTest = false for blocks inside every edge.
 template <typename I, bool kTest>
-void shadeBlock(const SetupTriangle &t, std::uint32_t id, const Edges3<I> &ed, const I (&e0)[3],
-                int bx, int by, int bw, int bh, int stride, float *depth, std::uint32_t *tri) {
+void shadeBlock(const SetupTriangle& t, std::uint32_t id, const Edges3<I>& ed, const I (&e0)[3],
+                int bx, int by, int bw, int bh, int stride, float* depth, std::uint32_t* tri) {
     I row[3] = {e0[0], e0[1], e0[2]};
     for (int y = 0; y < bh; ++y) {
         const int py = by + y;
         const double zRow = depthRow(t, py);
-        float *dRow = depth + static_cast<std::ptrdiff_t>(py) * stride;
-        std::uint32_t *tRow = tri + static_cast<std::ptrdiff_t>(py) * stride;
+        float* dRow = depth + static_cast<std::ptrdiff_t>(py) * stride;
+        std::uint32_t* tRow = tri + static_cast<std::ptrdiff_t>(py) * stride;
         I e[3] = {row[0], row[1], row[2]};
         // px - x0 stepped by exact additions: a multiple of 1/256 below 2^17 in magnitude, so
         // every value equals the direct difference depthInRow forms (same product, same sum).
@@ -55,8 +58,8 @@ void shadeBlock(const SetupTriangle &t, std::uint32_t id, const Edges3<I> &ed, c
 }
 
 template <typename I>
-void rasterTriangle(const SetupTriangle &t, std::uint32_t id, const EdgeSet &es, const Rect &r,
-                    int stride, float *depth, std::uint32_t *tri) {
+void rasterTriangle(const SetupTriangle& t, std::uint32_t id, const EdgeSet& es, const Rect& r,
+                    int stride, float* depth, std::uint32_t* tri) {
     Edges3<I> ed{};
     for (int i = 0; i < 3; ++i) {
         ed.a[i] = static_cast<I>(es.a[i]);
@@ -92,15 +95,15 @@ void rasterTriangle(const SetupTriangle &t, std::uint32_t id, const EdgeSet &es,
 
 } // namespace
 
-std::uint64_t rasterizeTile(const Rect &tile, const std::uint32_t *ids, std::size_t count,
-                            const std::vector<SetupTriangle> &tris, FillRule rule, VisBuffer &vis) {
-    float *depth = vis.depth.data();
-    std::uint32_t *triBuf = vis.triangle.data();
+std::uint64_t rasterizeTile(const Rect& tile, const std::uint32_t* ids, std::size_t count,
+                            const std::vector<SetupTriangle>& tris, FillRule rule, VisBuffer& vis) {
+    float* depth = vis.depth.data();
+    std::uint32_t* triBuf = vis.triangle.data();
     const int stride = vis.width;
     for (std::size_t k = 0; k < count; ++k) {
         const std::uint32_t id = ids[k];
-        const SetupTriangle &t = tris[id];
-        const Rect &pb = t.pixelBounds;
+        const SetupTriangle& t = tris[id];
+        const Rect& pb = t.pixelBounds;
         const Rect r{std::max(pb.x0, tile.x0), std::max(pb.y0, tile.y0), std::min(pb.x1, tile.x1),
                      std::min(pb.y1, tile.y1)};
         if (r.empty()) {
@@ -119,7 +122,7 @@ std::uint64_t rasterizeTile(const Rect &tile, const std::uint32_t *ids, std::siz
     }
     std::uint64_t covered = 0;
     for (int y = tile.y0; y < tile.y1; ++y) {
-        const std::uint32_t *row = triBuf + static_cast<std::ptrdiff_t>(y) * stride;
+        const std::uint32_t* row = triBuf + static_cast<std::ptrdiff_t>(y) * stride;
         for (int x = tile.x0; x < tile.x1; ++x) {
             covered += row[x] != kNoTriangle ? 1u : 0u;
         }

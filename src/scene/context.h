@@ -24,9 +24,9 @@ public:
     std::string file;
     std::filesystem::path baseDir;
     SourceLines lines;
-    std::vector<std::string> overridePaths;       // resolved paths that overrides set
+    std::vector<std::string> overridePaths;            // resolved paths that overrides set
     std::map<std::string, std::string> overrideOption; // resolved path -> option ("--width")
-    std::map<std::string, std::string> createdBy; // object key created by an override -> it
+    std::map<std::string, std::string> createdBy;      // object key created by an override -> it
 
     // Throws InputError "<file>:<line>: <path>: <what>", or "--set <override>: ..." when an
     // override supplied the value at `path` or one of its ancestors.

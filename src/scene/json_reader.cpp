@@ -56,9 +56,8 @@ public:
             pos_->lineStart = pos_->bytes + 1;
         } else if (c != ' ' && c != '\t' && c != '\r') {
             pos_->lastLine = pos_->line;
-            pos_->lastColumn = static_cast<int>(
-                std::min<std::size_t>(pos_->bytes - pos_->lineStart + 1,
-                                      std::numeric_limits<int>::max()));
+            pos_->lastColumn = static_cast<int>(std::min<std::size_t>(
+                pos_->bytes - pos_->lineStart + 1, std::numeric_limits<int>::max()));
         }
         ++pos_->bytes;
         ++p_;
@@ -342,7 +341,7 @@ private:
     int maxDepth_;
     std::vector<Frame> frames_; // [0, depth_) are open; the rest are kept for their buffers
     int depth_ = 0;
-    Json* member_ = nullptr;     // the value slot of the key just read
+    Json* member_ = nullptr; // the value slot of the key just read
     std::uint32_t memberNode_ = 0;
     bool failed_ = false;
     JsonError error_;
@@ -399,8 +398,7 @@ std::string describeJsonError(const JsonError& e, const std::string& fileName) {
     case JsonError::Kind::NumberOverflow:
         return place + " " + (e.path.empty() ? "top level" : e.path) +
                ": number out of range: " + e.what;
-    case JsonError::Kind::DuplicateKey:
-        return place + " " + e.path + ": duplicate key";
+    case JsonError::Kind::DuplicateKey: return place + " " + e.path + ": duplicate key";
     case JsonError::Kind::Syntax: break;
     }
     return place + std::to_string(e.column) + ": " + e.what;

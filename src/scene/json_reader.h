@@ -41,7 +41,7 @@ private:
         std::uint32_t line = 0;
         std::uint32_t keyOffset = 0; // member of an object: its key in keys_
         std::uint32_t keyLength = 0;
-        std::uint32_t first = 0;     // container: children are children_[first, first + count)
+        std::uint32_t first = 0; // container: children are children_[first, first + count)
         std::uint32_t count = 0;
         Kind kind = Kind::Scalar;
     };

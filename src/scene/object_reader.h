@@ -48,23 +48,72 @@ class KeyCollector {
 public:
     std::vector<std::string_view> keys;
 
-    template <typename... A> void boolean(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void integer(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void powerOfTwo(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void seed(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void number(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void color(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void srgbColor(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void vector(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void direction(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void enumeration(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void string(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void file(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void object(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void objectIfGiven(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename... A> void optional(std::string_view k, A&&...) { keys.push_back(k); }
-    template <typename F> void custom(const Spec& s, F&&) { keys.push_back(s.key); }
-    template <typename F> void rule(F&&) {}
+    template <typename... A>
+    void boolean(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void integer(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void powerOfTwo(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void seed(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void number(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void color(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void srgbColor(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void vector(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void direction(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void enumeration(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void string(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void file(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void object(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void objectIfGiven(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename... A>
+    void optional(std::string_view k, A&&...) {
+        keys.push_back(k);
+    }
+    template <typename F>
+    void custom(const Spec& s, F&&) {
+        keys.push_back(s.key);
+    }
+    template <typename F>
+    void rule(F&&) {}
 };
 
 class ObjectReader {
@@ -238,7 +287,8 @@ public:
     }
 
     // A nested object (an empty one when absent, so every default is still written out).
-    template <typename F> void object(std::string_view key, F&& visit, Table = {}) {
+    template <typename F>
+    void object(std::string_view key, F&& visit, Table = {}) {
         const Json* v = find(key);
         read(ctx_, v != nullptr ? *v : emptyObject(), at(key), out(key), visit);
     }
@@ -261,9 +311,15 @@ public:
         }
     }
 
-    template <typename F> void custom(const Spec&, F&& read) { read(*this); }
+    template <typename F>
+    void custom(const Spec&, F&& read) {
+        read(*this);
+    }
     // A check across several keys, or a value derived from them, at its place in the order.
-    template <typename F> void rule(F&& check) { check(*this); }
+    template <typename F>
+    void rule(F&& check) {
+        check(*this);
+    }
 
 private:
     ObjectReader(const Context& ctx, const Json& j, std::string path, Json& out,
@@ -275,8 +331,7 @@ private:
         out_ = Json::object();
         for (const auto& item : j_.items()) {
             const std::string& key = item.key();
-            if (isCommentKey(key) ||
-                std::find(keys_.begin(), keys_.end(), key) != keys_.end()) {
+            if (isCommentKey(key) || std::find(keys_.begin(), keys_.end(), key) != keys_.end()) {
                 continue;
             }
             ctx_.unknownKey(joinKey(path_, key), suggestion(key, keys_));

@@ -124,8 +124,8 @@ void readMaterials(ObjectReader& o, Scene& s) {
         return;
     }
     if (!mats->is_object()) {
-        o.fail("materials", std::string("expected an object keyed by material name, got ") +
-                                typeName(*mats));
+        o.fail("materials",
+               std::string("expected an object keyed by material name, got ") + typeName(*mats));
     }
     std::size_t count = 0;
     for (const auto& item : mats->items()) {
@@ -194,9 +194,8 @@ void readMeshes(ObjectReader& o, Scene& s) {
 namespace {
 
 std::string tooLarge(const std::string& file, std::size_t maxBytes) {
-    return formatInputError(file, 0, "",
-                            "scene file too large (more than " + std::to_string(maxBytes) +
-                                " bytes)");
+    return formatInputError(
+        file, 0, "", "scene file too large (more than " + std::to_string(maxBytes) + " bytes)");
 }
 
 } // namespace

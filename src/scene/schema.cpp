@@ -17,7 +17,8 @@ std::string floatText(float f) {
     return formatNumber(floatJson(f).get<double>());
 }
 
-template <int N, typename T> std::string vectorText(const glm::vec<N, T>& v) {
+template <int N, typename T>
+std::string vectorText(const glm::vec<N, T>& v) {
     std::string s = "[";
     for (int i = 0; i < N; ++i) {
         const double x = static_cast<double>(v[i]);
@@ -96,7 +97,8 @@ public:
             "a readable file, relative to the scene file's folder", doc);
     }
 
-    template <typename F> void object(std::string_view key, F&& visit, Table t = {}) {
+    template <typename F>
+    void object(std::string_view key, F&& visit, Table t = {}) {
         if (mode_ == ListMode::Tables && !t.name.empty()) {
             row(key, "object", "", "", "the `" + std::string(t.name) + "` table");
             return;
@@ -106,8 +108,8 @@ public:
     template <typename F>
     void objectIfGiven(std::string_view key, std::string_view doc, F&& visit, Table t = {}) {
         if (mode_ == ListMode::Tables && !t.name.empty()) {
-            row(key, "object", "absent", "", std::string(doc) + "; the `" + std::string(t.name) +
-                                                  "` table");
+            row(key, "object", "absent", "",
+                std::string(doc) + "; the `" + std::string(t.name) + "` table");
             return;
         }
         row(key, "object", "absent", "", doc);
@@ -120,10 +122,12 @@ public:
         T value = initial;
         nested(key, [&](auto& o) { visit(o, value); });
     }
-    template <typename F> void custom(const Spec& s, F&&) {
+    template <typename F>
+    void custom(const Spec& s, F&&) {
         row(s.key, s.type, s.defaultValue, s.range, s.doc);
     }
-    template <typename F> void rule(F&&) {}
+    template <typename F>
+    void rule(F&&) {}
 
 private:
     void row(std::string_view key, std::string type, std::string def, std::string range,
@@ -131,7 +135,8 @@ private:
         rows_.push_back({prefix_ + std::string(key), std::move(type), std::move(def),
                          std::move(range), std::string(doc)});
     }
-    template <typename F> void nested(std::string_view key, F&& visit) {
+    template <typename F>
+    void nested(std::string_view key, F&& visit) {
         ParamLister child(mode_, prefix_ + std::string(key) + ".", rows_);
         visit(child);
     }
@@ -214,8 +219,8 @@ std::string cell(const std::string& s) {
 std::string markdown(const std::vector<SceneParam>& rows) {
     std::string md = "| Key | Type | Default | Range | Description |\n|---|---|---|---|---|\n";
     for (const SceneParam& p : rows) {
-        md += "| `" + cell(p.path) + "` | " + cell(p.type) + " | " + cell(p.defaultValue) +
-              " | " + cell(p.range) + " | " + cell(p.doc) + " |\n";
+        md += "| `" + cell(p.path) + "` | " + cell(p.type) + " | " + cell(p.defaultValue) + " | " +
+              cell(p.range) + " | " + cell(p.doc) + " |\n";
     }
     return md;
 }
@@ -250,20 +255,17 @@ std::vector<SceneParamTable> sceneParamTables() {
     const ListMode t = ListMode::Tables;
     return {
         {"top", markdown(listScene(t))},
-        {"render", markdown(list<RenderSettings>(t, "", [](auto& v, RenderSettings& r) {
-             visitRender(v, r);
-         }))},
+        {"render", markdown(list<RenderSettings>(
+                       t, "", [](auto& v, RenderSettings& r) { visitRender(v, r); }))},
         {"camera", markdown(list<Camera>(t, "", [](auto& v, Camera& c) { visitCamera(v, c); }))},
         {"light-directional", markdown(listDirectional(t, ""))},
         {"light-point", markdown(listPoint(t, ""))},
         {"material", markdown(listMaterial(t, ""))},
-        {"sampler", markdown(list<SamplerDesc>(t, "", [](auto& v, SamplerDesc& s) {
-             visitSampler(v, s);
-         }))},
+        {"sampler",
+         markdown(list<SamplerDesc>(t, "", [](auto& v, SamplerDesc& s) { visitSampler(v, s); }))},
         {"mesh", markdown(listMesh(t, ""))},
-        {"heightField", markdown(list<HeightFieldDesc>(t, "", [](auto& v, HeightFieldDesc& h) {
-             visitHeightField(v, h);
-         }))},
+        {"heightField", markdown(list<HeightFieldDesc>(
+                            t, "", [](auto& v, HeightFieldDesc& h) { visitHeightField(v, h); }))},
         {"limits", limitsMarkdown()},
     };
 }

@@ -41,7 +41,9 @@ inline constexpr double kParallelSinTol = 1e-6;        // |sin| below which up c
 inline constexpr std::size_t kMaxMaterials = 0xFFFF;   // G-buffer ids are 16-bit; 0xFFFF = none
 
 // A procedural map parameter's range (texture/params.h) as the loader's closed Range.
-constexpr Range mapRange(const MapParamRange& r) noexcept { return Range{r.lo, r.hi}; }
+constexpr Range mapRange(const MapParamRange& r) noexcept {
+    return Range{r.lo, r.hi};
+}
 
 // ----------------------------------------------------------------------------------------
 // Enumerations as spelled in the file. Tables, one row per value: their rows look alike by
@@ -70,14 +72,14 @@ inline const EnumTable<Falloff> kFalloffs{{"inverseSquare", Falloff::InverseSqua
 inline const EnumTable<Derivatives> kDerivatives{{"coarse", Derivatives::Coarse},
                                                  {"fine", Derivatives::Fine}};
 inline const EnumTable<Output> kOutputs{{"beauty", Output::Beauty},
-                                         {"depth", Output::Depth},
-                                         {"normal", Output::Normal},
-                                         {"albedo", Output::Albedo},
-                                         {"roughness", Output::Roughness},
-                                         {"metalness", Output::Metalness},
-                                         {"uv", Output::UV},
-                                         {"layers", Output::Layers},
-                                         {"shadingNormal", Output::ShadingNormal}};
+                                        {"depth", Output::Depth},
+                                        {"normal", Output::Normal},
+                                        {"albedo", Output::Albedo},
+                                        {"roughness", Output::Roughness},
+                                        {"metalness", Output::Metalness},
+                                        {"uv", Output::UV},
+                                        {"layers", Output::Layers},
+                                        {"shadingNormal", Output::ShadingNormal}};
 
 // ----------------------------------------------------------------------------------------
 // Keys read by custom code (scene_loader.cpp).
@@ -113,7 +115,8 @@ inline std::string outputsText(const RenderSettings& r) {
 // ----------------------------------------------------------------------------------------
 // Sections.
 
-template <typename V> void visitSampler(V& v, SamplerDesc& s) {
+template <typename V>
+void visitSampler(V& v, SamplerDesc& s) {
     v.enumeration("wrapU", s.wrapU, kWraps, "addressing outside [0, 1] along u");
     v.enumeration("wrapV", s.wrapV, kWraps, "addressing outside [0, 1] along v");
     v.enumeration("filter", s.filter, kFilters,
@@ -129,25 +132,27 @@ template <typename V> void visitSampler(V& v, SamplerDesc& s) {
 }
 
 // An image file; maps of data (normals, sparkle) are read without the sampler of their own.
-template <typename V> void visitTextureFile(V& v, TextureFile& t, bool withSampler) {
+template <typename V>
+void visitTextureFile(V& v, TextureFile& t, bool withSampler) {
     v.file("path", t.path, Need::Required, "image file (PNG, EXR, TIFF)");
     v.enumeration("colorSpace", t.colorSpace, kColorSpaces, "how the file's values are encoded");
     if (withSampler) {
-        v.object("sampler", [&](auto& c) { visitSampler(c, t.sampler); }, Table{"sampler"});
+        v.object(
+            "sampler", [&](auto& c) { visitSampler(c, t.sampler); }, Table{"sampler"});
     }
 }
 
 // A normal or sparkle map read from a file instead of being generated: linear unless stated.
 template <typename V>
-void visitMapFile(V& v, std::string_view key, std::optional<TextureFile>& f,
-                  std::string_view doc) {
+void visitMapFile(V& v, std::string_view key, std::optional<TextureFile>& f, std::string_view doc) {
     TextureFile initial;
     initial.colorSpace = ColorSpace::Linear;
     v.optional(key, f, initial, doc,
                [&](auto& c, TextureFile& t) { visitTextureFile(c, t, false); });
 }
 
-template <typename V> void visitCompose(V& v, ComposeParams& p) {
+template <typename V>
+void visitCompose(V& v, ComposeParams& p) {
     v.boolean("enabled", p.enabled, "false: the Copy pass (clamp and sRGB encode) instead");
     v.number("exposure", p.exposure, Range{0.0, 64.0, true, false}, "Ex, exposure scale");
     v.number("contrast", p.contrast, Range{0.0, 4.0}, "K, contrast");
@@ -165,7 +170,8 @@ template <typename V> void visitCompose(V& v, ComposeParams& p) {
     });
 }
 
-template <typename V> void visitRender(V& v, RenderSettings& r) {
+template <typename V>
+void visitRender(V& v, RenderSettings& r) {
     v.integer("width", r.width, 1, kMaxImageSide, "image width in pixels");
     v.integer("height", r.height, 1, kMaxImageSide, "image height in pixels");
     v.integer("tileSize", r.tileSize, 8, 256, "side of a render tile in pixels");
@@ -186,7 +192,8 @@ template <typename V> void visitRender(V& v, RenderSettings& r) {
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }
 
-template <typename V> void visitCamera(V& v, Camera& c) {
+template <typename V>
+void visitCamera(V& v, Camera& c) {
     v.vector("eye", c.eye, "camera position");
     v.vector("target", c.target, "point looked at; must differ from eye");
     v.vector("up", c.up, "up direction; non-zero, not parallel to target - eye");
@@ -205,14 +212,14 @@ template <typename V> void visitCamera(V& v, Camera& c) {
         if (glm::length(c.up) == 0.0) {
             o.fail("up", "must not be zero");
         }
-        if (glm::length(glm::cross(glm::normalize(c.up), glm::normalize(view))) <
-            kParallelSinTol) {
+        if (glm::length(glm::cross(glm::normalize(c.up), glm::normalize(view))) < kParallelSinTol) {
             o.fail("up", "must not be parallel to the view direction");
         }
     });
 }
 
-template <typename V> void visitDirectionalLight(V& v, Light& l) {
+template <typename V>
+void visitDirectionalLight(V& v, Light& l) {
     v.custom(Spec{"type", "string", "required", "directional", "the kind of light"},
              [](ObjectReader& o) { o.out("type") = "directional"; });
     v.direction("direction", l.direction,
@@ -221,7 +228,8 @@ template <typename V> void visitDirectionalLight(V& v, Light& l) {
     v.number("intensity", l.intensity, Range{0.0, 100.0}, "I_L, irradiance scale");
 }
 
-template <typename V> void visitPointLight(V& v, Light& l) {
+template <typename V>
+void visitPointLight(V& v, Light& l) {
     v.custom(Spec{"type", "string", "required", "point", "the kind of light"},
              [](ObjectReader& o) { o.out("type") = "point"; });
     v.vector("position", l.position, "position of the light");
@@ -234,8 +242,7 @@ template <typename V> void visitPointLight(V& v, Light& l) {
 
 // The Blinn-Phong / Phong lobes share their keys; ranges and defaults are the lobe's own.
 template <typename V>
-void visitLobe(V& v, std::string_view key, LobeParams& p, double maxExponent,
-               double maxStrength) {
+void visitLobe(V& v, std::string_view key, LobeParams& p, double maxExponent, double maxStrength) {
     v.object(key, [&](auto& o) {
         o.boolean("enabled", p.enabled, "false: the lobe contributes 0 and runs no code");
         o.number("exponent", p.exponent, Range{0.0, maxExponent}, "e, the lobe's exponent");
@@ -244,16 +251,19 @@ void visitLobe(V& v, std::string_view key, LobeParams& p, double maxExponent,
     });
 }
 
-template <typename V> void visitDetailMap(V& v, std::string_view key, DetailMapParams& p) {
+template <typename V>
+void visitDetailMap(V& v, std::string_view key, DetailMapParams& p) {
     v.object(key, [&](auto& o) {
         o.powerOfTwo("size", p.size, kMaxMapSize, "texels per side");
         o.seed("seed", p.seed, "seed of the generated map");
         o.number("tile", p.tile, kPositive, "metres per texture repeat");
-        o.number("amplitude", p.amplitude, mapRange(kDetailAmplitudeRange), "slope scale of the height function");
+        o.number("amplitude", p.amplitude, mapRange(kDetailAmplitudeRange),
+                 "slope scale of the height function");
     });
 }
 
-template <typename V> void visitMaterial(V& v, Material& m) {
+template <typename V>
+void visitMaterial(V& v, Material& m) {
     v.rule([](ObjectReader& o) {
         if (o.has("albedo") && o.has("albedoLinear")) {
             o.fail("albedoLinear", "give either 'albedo' (sRGB) or 'albedoLinear', not both");
@@ -303,8 +313,8 @@ template <typename V> void visitMaterial(V& v, Material& m) {
                   "independently generated mips; false: box-filtered");
         visitMapFile(g, "file", m.glitter.file,
                      "a normal-map image instead of the generated map; tile and sampler apply");
-        g.object("sampler", [&](auto& c) { visitSampler(c, m.glitter.sampler); },
-                 Table{"sampler"});
+        g.object(
+            "sampler", [&](auto& c) { visitSampler(c, m.glitter.sampler); }, Table{"sampler"});
     });
     v.object("sparkleMap", [&](auto& p) {
         p.powerOfTwo("size", m.sparkleMap.map.size, kMaxMapSize, "W_s, texels per side");
@@ -312,11 +322,12 @@ template <typename V> void visitMaterial(V& v, Material& m) {
         p.number("tile", m.sparkleMap.map.tile, kPositive, "metres per texture repeat");
         p.number("density", m.sparkleMap.map.density, mapRange(kSparkleDensityRange),
                  "rho, probability that a texel is a sparkle centre");
-        p.number("radius", m.sparkleMap.map.radius, mapRange(kSparkleRadiusRange), "r, sparkle radius in texels");
+        p.number("radius", m.sparkleMap.map.radius, mapRange(kSparkleRadiusRange),
+                 "r, sparkle radius in texels");
         visitMapFile(p, "file", m.sparkleMap.file,
                      "an image whose red channel is the sparkle value, not the generated map");
-        p.object("sampler", [&](auto& c) { visitSampler(c, m.sparkleMap.sampler); },
-                 Table{"sampler"});
+        p.object(
+            "sampler", [&](auto& c) { visitSampler(c, m.sparkleMap.sampler); }, Table{"sampler"});
     });
     v.object("detail", [&](auto& d) {
         d.boolean("enabled", m.detail.enabled, "detail normal maps on or off");
@@ -329,31 +340,32 @@ template <typename V> void visitMaterial(V& v, Material& m) {
                      "a normal-map image instead of the wavy map; wavy.tile applies");
         visitMapFile(d, "smallFile", m.detail.smallFile,
                      "a normal-map image instead of the small map; small.tile applies");
-        d.object("sampler", [&](auto& c) { visitSampler(c, m.detail.sampler); }, Table{"sampler"});
+        d.object(
+            "sampler", [&](auto& c) { visitSampler(c, m.detail.sampler); }, Table{"sampler"});
     });
 }
 
-template <typename V> void visitHeightField(V& v, HeightFieldDesc& h) {
+template <typename V>
+void visitHeightField(V& v, HeightFieldDesc& h) {
     // 1000 km keeps float positions usable.
     v.number("sizeX", h.sizeX, Range{0.0, 1e6, true, false},
              "extent along x, metres, centred on the local origin");
     v.number("sizeZ", h.sizeZ, Range{0.0, 1e6, true, false},
              "extent along z, metres, centred on the local origin");
     v.integer("resX", h.resX, 1, kMaxHeightFieldRes, "cells along x");
-    v.integer("resZ", h.resZ, 1, kMaxHeightFieldRes, "cells along z; (resX+1)*(resZ+1) <= kMaxHeightFieldVerts");
+    v.integer("resZ", h.resZ, 1, kMaxHeightFieldRes,
+              "cells along z; (resX+1)*(resZ+1) <= kMaxHeightFieldVerts");
     v.rule([&](ObjectReader& o) {
         const double verts = (h.resX + 1.0) * (h.resZ + 1.0);
         if (verts > kMaxHeightFieldVerts) {
-            o.ctx().fail(o.path(),
-                         "too many vertices (" + formatNumber(verts) + " > " +
-                             formatNumber(kMaxHeightFieldVerts / 1e6) + " million)");
+            o.ctx().fail(o.path(), "too many vertices (" + formatNumber(verts) + " > " +
+                                       formatNumber(kMaxHeightFieldVerts / 1e6) + " million)");
         }
     });
     v.seed("seed", h.seed, "seed of the dunes");
     v.number("duneHeight", h.duneHeight, Range{0.0, 1000.0}, "crest height scale, metres");
     // 10 cm .. 100 km keeps the noise lattice coordinates far inside integer range.
-    v.number("duneWavelength", h.duneWavelength, Range{0.1, 1e5},
-             "typical crest spacing, metres");
+    v.number("duneWavelength", h.duneWavelength, Range{0.1, 1e5}, "typical crest spacing, metres");
     v.vector("wind", h.wind,
              "prevailing wind (x, z); non-zero; crests run across it, slip faces downwind");
     v.rule([&](ObjectReader& o) {
@@ -367,7 +379,8 @@ template <typename V> void visitHeightField(V& v, HeightFieldDesc& h) {
              "well under 0.4 m)");
 }
 
-template <typename V> void visitTransform(V& v, Transform& t) {
+template <typename V>
+void visitTransform(V& v, Transform& t) {
     v.vector("translate", t.translate, "translation");
     v.vector("rotateDeg", t.rotateDeg, "degrees about fixed X, then Y, then Z");
     v.vector("scale", t.scale, "scale per axis; no component 0 (a mirror is allowed)");
@@ -382,7 +395,8 @@ template <typename V> void visitTransform(V& v, Transform& t) {
 }
 
 // `materials` is null where no scene is read (the lister).
-template <typename V> void visitMesh(V& v, MeshDesc& m, const MaterialIndex* materials) {
+template <typename V>
+void visitMesh(V& v, MeshDesc& m, const MaterialIndex* materials) {
     v.string("name", m.name, "label only");
     v.rule([](ObjectReader& o) {
         if (o.has("obj") && o.has("heightField")) {
@@ -393,23 +407,25 @@ template <typename V> void visitMesh(V& v, MeshDesc& m, const MaterialIndex* mat
         }
     });
     v.file("obj", m.objPath, Need::Optional, "OBJ file; exactly one of obj and heightField");
-    v.objectIfGiven("heightField", "procedural dunes; exactly one of obj and heightField",
-                    [&](auto& h) { visitHeightField(h, m.heightField); }, Table{"heightField"});
-    v.rule([&](ObjectReader& o) {
-        m.kind = o.has("obj") ? MeshKind::Obj : MeshKind::HeightField;
-    });
+    v.objectIfGiven(
+        "heightField", "procedural dunes; exactly one of obj and heightField",
+        [&](auto& h) { visitHeightField(h, m.heightField); }, Table{"heightField"});
+    v.rule([&](ObjectReader& o) { m.kind = o.has("obj") ? MeshKind::Obj : MeshKind::HeightField; });
     v.object("transform", [&](auto& t) { visitTransform(t, m.transform); });
     v.custom(Spec{"material", "string", "required", "a key of materials", "the mesh's material"},
              [&](ObjectReader& o) { readMaterialName(o, *materials, m); });
 }
 
-template <typename V> void visitScene(V& v, Scene& s) {
+template <typename V>
+void visitScene(V& v, Scene& s) {
     v.custom(Spec{"format", "string", "required", "\"sandref-scene\"", "the file format"},
              [](ObjectReader& o) { readFormat(o); });
     v.custom(Spec{"version", "integer", "required", "1", "version of the format"},
              [&](ObjectReader& o) { readVersion(o, s); });
-    v.object("render", [&](auto& r) { visitRender(r, s.render); }, Table{"render"});
-    v.object("camera", [&](auto& c) { visitCamera(c, s.camera); }, Table{"camera"});
+    v.object(
+        "render", [&](auto& r) { visitRender(r, s.render); }, Table{"render"});
+    v.object(
+        "camera", [&](auto& c) { visitCamera(c, s.camera); }, Table{"camera"});
     v.color("ambient", s.ambient, "ambient light, linear");
     v.custom(Spec{"lights", "array of lights", "one directional light", "",
                   "absent: one default directional light (the sun); []: no lights"},

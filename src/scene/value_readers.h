@@ -83,9 +83,11 @@ template <int N>
 }
 
 // An enumeration as spelled in the file: names in the order error messages list them.
-template <typename E> using EnumTable = std::vector<std::pair<std::string_view, E>>;
+template <typename E>
+using EnumTable = std::vector<std::pair<std::string_view, E>>;
 
-template <typename E> [[nodiscard]] std::string_view enumName(const EnumTable<E>& table, E v) {
+template <typename E>
+[[nodiscard]] std::string_view enumName(const EnumTable<E>& table, E v) {
     for (const auto& [name, value] : table) {
         if (value == v) {
             return name;
@@ -95,7 +97,8 @@ template <typename E> [[nodiscard]] std::string_view enumName(const EnumTable<E>
 }
 
 // "a, b, c": the names of an enumeration, for messages and the parameter tables.
-template <typename E> [[nodiscard]] std::string enumList(const EnumTable<E>& table) {
+template <typename E>
+[[nodiscard]] std::string enumList(const EnumTable<E>& table) {
     std::string list;
     for (const auto& entry : table) {
         list += (list.empty() ? "" : ", ") + std::string(entry.first);

@@ -9,8 +9,7 @@ template ShadeResult<float> shadePixel<float>(const ShadeInput<float>&, const Sh
                                               const Vec3&, std::span<const LightSample<float>>,
                                               ShadeTrace<float>*) noexcept;
 template ShadeResult<double> shadePixel<double>(const ShadeInput<double>&, const ShadingParams&,
-                                                const DVec3&,
-                                                std::span<const LightSample<double>>,
+                                                const DVec3&, std::span<const LightSample<double>>,
                                                 ShadeTrace<double>*) noexcept;
 
 } // namespace sandref

@@ -35,11 +35,11 @@ Vec2 mappingCoordinate(const Geometry& geo, const Material& m, const std::uint32
     return interp(geo.uvs, idx, w) * m.uvScale;
 }
 
-QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x, int y) noexcept {
+QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x,
+                                int y) noexcept {
     const raster::SetupTriangle& st = ctx.raster->triangles[tri];
     const std::uint32_t* idx = &ctx.geometry->indices[3u * st.sourceTriangle];
-    const Material& m =
-        ctx.scene->materials[ctx.geometry->triangleMaterial[st.sourceTriangle]];
+    const Material& m = ctx.scene->materials[ctx.geometry->triangleMaterial[st.sourceTriangle]];
     const int qx = x & ~1, qy = y & ~1;
     auto at = [&](int px, int py) {
         return mappingCoordinate(*ctx.geometry, m, idx, raster::evalWeights(st, px, py).weights);
@@ -125,9 +125,9 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
                                  trace ? &trace->smallLod : nullptr);
         }
         const float steep = sat(Ngeo.y); // s = dot(N_geo, up), spec §8.3
-        const Vec3 nt = composeShadingNormal(nSmall, nWavy, nGlitter, steep, m.detail.steepnessPower,
-                                             tex.wavy ? m.detail.strength : 0.0f,
-                                             tex.glitter ? m.glitter.strength : 0.0f);
+        const Vec3 nt = composeShadingNormal(
+            nSmall, nWavy, nGlitter, steep, m.detail.steepnessPower,
+            tex.wavy ? m.detail.strength : 0.0f, tex.glitter ? m.glitter.strength : 0.0f);
         s.normal = applyTangentFrame(nt, T, B, Ngeo);
         if (trace) {
             trace->T = T;
@@ -142,20 +142,20 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
 
     if (tex.albedo) {
         const float inv = 1.0f / m.uvScale;
-        const Vec4 a = sample(*tex.albedo, m.albedoTexture->sampler, s.uv * inv, s.duvdx * inv,
-                              s.duvdy * inv);
+        const Vec4 a =
+            sample(*tex.albedo, m.albedoTexture->sampler, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
         s.albedo = Vec3{a.x, a.y, a.z};
         if (trace) {
-            trace->albedoLod = computeLod(*tex.albedo, m.albedoTexture->sampler, s.duvdx * inv,
-                                          s.duvdy * inv);
+            trace->albedoLod =
+                computeLod(*tex.albedo, m.albedoTexture->sampler, s.duvdx * inv, s.duvdy * inv);
         }
     } else {
         s.albedo = m.albedo;
     }
     if (tex.sparkle) {
         const float inv = 1.0f / m.sparkleMap.map.tile;
-        s.sparkle = sample(*tex.sparkle, m.sparkleMap.sampler, s.uv * inv, s.duvdx * inv,
-                           s.duvdy * inv).x;
+        s.sparkle =
+            sample(*tex.sparkle, m.sparkleMap.sampler, s.uv * inv, s.duvdx * inv, s.duvdy * inv).x;
         if (trace) {
             trace->sparkleLod =
                 computeLod(*tex.sparkle, m.sparkleMap.sampler, s.duvdx * inv, s.duvdy * inv);

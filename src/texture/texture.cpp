@@ -100,8 +100,8 @@ std::size_t Texture::bytes() const noexcept {
 
 float boxMean4(float a, float b, float c, float d) noexcept {
     const float m = ((a + b) + (c + d)) * 0.25f; // fixed order
-    if (std::isfinite(m) || !(std::isfinite(a) && std::isfinite(b) && std::isfinite(c) &&
-                              std::isfinite(d))) {
+    if (std::isfinite(m) ||
+        !(std::isfinite(a) && std::isfinite(b) && std::isfinite(c) && std::isfinite(d))) {
         return m;
     }
     // The sums overflowed (finite inputs near the float maximum): quarter first. Scaling by a
@@ -129,62 +129,59 @@ TextureLevel boxFilterLevel(const TextureLevel& src, TexelFormat f, ColorSpace c
                 static_cast<std::size_t>(x)) *
                    static_cast<std::size_t>(bpt);
     };
-    parallelFor(
-        tbb::blocked_range<int>(0, dst.height), [&](const tbb::blocked_range<int>& r) {
-            for (int y = r.begin(); y != r.end(); ++y) {
-                for (int x = 0; x < dst.width; ++x) {
-                    const std::uint8_t* t[4] = {texel(2 * x, 2 * y), texel(2 * x + 1, 2 * y),
-                                                texel(2 * x, 2 * y + 1),
-                                                texel(2 * x + 1, 2 * y + 1)};
-                    std::uint8_t* out =
-                        dst.bytes.data() +
-                        (static_cast<std::size_t>(y) * static_cast<std::size_t>(dst.width) +
-                         static_cast<std::size_t>(x)) *
-                            static_cast<std::size_t>(bpt);
-                    switch (f) {
-                    case TexelFormat::R8:
-                    case TexelFormat::RGBA8: {
-                        const int channels = f == TexelFormat::R8 ? 1 : 4;
-                        for (int c = 0; c < channels; ++c) {
-                            if (srgb && c < 3) {
-                                // Average in linear space (spec §1: sRGB data are filtered
-                                // linearly).
-                                const double sum = (static_cast<double>(srgbTable[t[0][c]]) +
-                                                    static_cast<double>(srgbTable[t[1][c]])) +
-                                                   (static_cast<double>(srgbTable[t[2][c]]) +
-                                                    static_cast<double>(srgbTable[t[3][c]]));
-                                out[c] = encodeSrgb8Value(0.25 * sum);
-                            } else {
-                                // Exact: the mean of four codes is sum/4; +2 rounds halves up.
-                                const int sum = t[0][c] + t[1][c] + t[2][c] + t[3][c];
-                                out[c] = static_cast<std::uint8_t>((sum + 2) / 4);
-                            }
+    parallelFor(tbb::blocked_range<int>(0, dst.height), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y != r.end(); ++y) {
+            for (int x = 0; x < dst.width; ++x) {
+                const std::uint8_t* t[4] = {texel(2 * x, 2 * y), texel(2 * x + 1, 2 * y),
+                                            texel(2 * x, 2 * y + 1), texel(2 * x + 1, 2 * y + 1)};
+                std::uint8_t* out = dst.bytes.data() + (static_cast<std::size_t>(y) *
+                                                            static_cast<std::size_t>(dst.width) +
+                                                        static_cast<std::size_t>(x)) *
+                                                           static_cast<std::size_t>(bpt);
+                switch (f) {
+                case TexelFormat::R8:
+                case TexelFormat::RGBA8: {
+                    const int channels = f == TexelFormat::R8 ? 1 : 4;
+                    for (int c = 0; c < channels; ++c) {
+                        if (srgb && c < 3) {
+                            // Average in linear space (spec §1: sRGB data are filtered
+                            // linearly).
+                            const double sum = (static_cast<double>(srgbTable[t[0][c]]) +
+                                                static_cast<double>(srgbTable[t[1][c]])) +
+                                               (static_cast<double>(srgbTable[t[2][c]]) +
+                                                static_cast<double>(srgbTable[t[3][c]]));
+                            out[c] = encodeSrgb8Value(0.25 * sum);
+                        } else {
+                            // Exact: the mean of four codes is sum/4; +2 rounds halves up.
+                            const int sum = t[0][c] + t[1][c] + t[2][c] + t[3][c];
+                            out[c] = static_cast<std::uint8_t>((sum + 2) / 4);
                         }
-                        break;
                     }
-                    case TexelFormat::RGBA16:
-                        for (int c = 0; c < 4; ++c) {
-                            const int sum = load16(t[0] + 2 * c) + load16(t[1] + 2 * c) +
-                                            load16(t[2] + 2 * c) + load16(t[3] + 2 * c);
-                            const int v = (sum + 2) / 4; // exact mean, halves rounded up
-                            out[2 * c] = static_cast<std::uint8_t>(v & 0xFF);
-                            out[2 * c + 1] = static_cast<std::uint8_t>(v >> 8);
-                        }
-                        break;
-                    case TexelFormat::RGBA32F:
-                        for (int c = 0; c < 4; ++c) {
-                            float v[4];
-                            for (int k = 0; k < 4; ++k) {
-                                std::memcpy(&v[k], t[k] + 4 * c, sizeof(float));
-                            }
-                            const float m = boxMean4(v[0], v[1], v[2], v[3]);
-                            std::memcpy(out + 4 * c, &m, sizeof(float));
-                        }
-                        break;
+                    break;
+                }
+                case TexelFormat::RGBA16:
+                    for (int c = 0; c < 4; ++c) {
+                        const int sum = load16(t[0] + 2 * c) + load16(t[1] + 2 * c) +
+                                        load16(t[2] + 2 * c) + load16(t[3] + 2 * c);
+                        const int v = (sum + 2) / 4; // exact mean, halves rounded up
+                        out[2 * c] = static_cast<std::uint8_t>(v & 0xFF);
+                        out[2 * c + 1] = static_cast<std::uint8_t>(v >> 8);
                     }
+                    break;
+                case TexelFormat::RGBA32F:
+                    for (int c = 0; c < 4; ++c) {
+                        float v[4];
+                        for (int k = 0; k < 4; ++k) {
+                            std::memcpy(&v[k], t[k] + 4 * c, sizeof(float));
+                        }
+                        const float m = boxMean4(v[0], v[1], v[2], v[3]);
+                        std::memcpy(out + 4 * c, &m, sizeof(float));
+                    }
+                    break;
                 }
             }
-        });
+        }
+    });
     return dst;
 }
 

@@ -254,10 +254,9 @@ std::string checkExrHeader(std::istream& in, std::uintmax_t size) {
             return "OpenEXR header damaged: attribute '" + name + "' has no size";
         }
         pos += 4;
-        const auto n = static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) |
-                                                 (static_cast<std::uint32_t>(b[1]) << 8) |
-                                                 (static_cast<std::uint32_t>(b[2]) << 16) |
-                                                 (static_cast<std::uint32_t>(b[3]) << 24));
+        const auto n = static_cast<std::int32_t>(
+            static_cast<std::uint32_t>(b[0]) | (static_cast<std::uint32_t>(b[1]) << 8) |
+            (static_cast<std::uint32_t>(b[2]) << 16) | (static_cast<std::uint32_t>(b[3]) << 24));
         if (n < 0) {
             return "OpenEXR header damaged: attribute '" + name + "' has a negative size (" +
                    std::to_string(n) + ")";
@@ -298,8 +297,7 @@ void checkFile(const std::string& path) {
         fail(path, e != 0 ? std::generic_category().message(e) : std::string("cannot open"));
     }
     unsigned char sig[sizeof kPngSignature] = {};
-    if (size >= sizeof kPngSignature &&
-        in.read(reinterpret_cast<char*>(sig), sizeof sig) &&
+    if (size >= sizeof kPngSignature && in.read(reinterpret_cast<char*>(sig), sizeof sig) &&
         std::memcmp(sig, kPngSignature, sizeof sig) == 0) {
         const std::string why = checkPngChunks(in, size);
         if (!why.empty()) {
@@ -485,9 +483,8 @@ void writeLevel(const TextureLevel& lv, const Texture& tex, const std::string& f
     if (type == OIIO::TypeDesc::FLOAT) {
         spec.attribute("compression", "zip"); // lossless
     }
-    writeImageChecked(file, display, "texture", spec, [&](OIIO::ImageOutput& out) {
-        return out.write_image(type, buf.data());
-    });
+    writeImageChecked(file, display, "texture", spec,
+                      [&](OIIO::ImageOutput& out) { return out.write_image(type, buf.data()); });
 }
 
 } // namespace
@@ -544,7 +541,9 @@ Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps) {
                                 sizeof(float));
                     if (!std::isfinite(px[c])) {
                         fail(path, std::string("non-finite value ") +
-                                       (std::isnan(px[c]) ? "nan" : px[c] > 0 ? "inf" : "-inf") +
+                                       (std::isnan(px[c]) ? "nan"
+                                        : px[c] > 0       ? "inf"
+                                                          : "-inf") +
                                        " in channel " + std::to_string(map[c]) + " of texel (" +
                                        std::to_string(i) + ", " + std::to_string(fileRow) +
                                        ") (column, row from the top of the file)");

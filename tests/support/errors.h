@@ -9,7 +9,8 @@ namespace sandref::test {
 
 // The message of the InputError that f() throws ("" when it does not throw). Any other
 // exception escapes, so the test fails loudly instead of comparing a wrong message.
-template <typename F> std::string errorOf(F&& f) {
+template <typename F>
+std::string errorOf(F&& f) {
     try {
         f();
     } catch (const InputError& e) {
@@ -19,7 +20,8 @@ template <typename F> std::string errorOf(F&& f) {
 }
 
 // The same for any std::exception (RenderError included).
-template <typename F> std::string anyErrorOf(F&& f) {
+template <typename F>
+std::string anyErrorOf(F&& f) {
     try {
         f();
     } catch (const std::exception& e) {

@@ -30,8 +30,8 @@ struct FlatPlane {
     double fovYDeg = 30.0, near = 0.5, far = 100.0;
     std::string lights = kOverheadLight; // the "lights" array; empty: the default sun
     std::string material = R"("albedoLinear": [1, 1, 1])"; // members of material "sand"
-    double size = 20.0;                  // metres per side
-    int res = 4;                         // cells per side
+    double size = 20.0;                                    // metres per side
+    int res = 4;                                           // cells per side
 };
 
 inline std::string flatPlaneScene(const FlatPlane& p) {
@@ -45,10 +45,10 @@ inline std::string flatPlaneScene(const FlatPlane& p) {
     if (!p.lights.empty()) {
         s += R"("lights": )" + p.lights + ", ";
     }
-    s += R"("materials": { "sand": { )" + p.material + R"( } }, "meshes": [ { "heightField": { "sizeX": )" +
-         num(p.size) + R"(, "sizeZ": )" + num(p.size) + R"(, "resX": )" + std::to_string(p.res) +
-         R"(, "resZ": )" + std::to_string(p.res) +
-         R"(, "duneHeight": 0, "ripple": 0 }, "material": "sand" } ] })";
+    s += R"("materials": { "sand": { )" + p.material +
+         R"( } }, "meshes": [ { "heightField": { "sizeX": )" + num(p.size) + R"(, "sizeZ": )" +
+         num(p.size) + R"(, "resX": )" + std::to_string(p.res) + R"(, "resZ": )" +
+         std::to_string(p.res) + R"(, "duneHeight": 0, "ripple": 0 }, "material": "sand" } ] })";
     return s;
 }
 

@@ -1,6 +1,6 @@
 // Shared helpers of the shading, surface and frame tests: tolerances tied to the digits the
-// spec (docs/spec/shading.md) prints, the per-pixel comparison tolerance of docs/shading.md, direction builders
-// from angles, and a seeded random unit-vector source.
+// spec (docs/spec/shading.md) prints, the per-pixel comparison tolerance of docs/shading.md,
+// direction builders from angles, and a seeded random unit-vector source.
 #pragma once
 
 #include <algorithm>
@@ -57,8 +57,7 @@ double lobeRelTol(double e) {
 
 // Matcher for a lobe value printed with `digits` significant digits, exponent e.
 template <typename T>
-Catch::Matchers::Floating::WithinAbsMatcher lobeValue(double expected, double e,
-                                                      int digits = 7) {
+Catch::Matchers::Floating::WithinAbsMatcher lobeValue(double expected, double e, int digits = 7) {
     return Catch::Matchers::WithinAbs(expected, halfUnitInLastDigit(expected, digits) +
                                                     lobeRelTol<T>(e) * std::abs(expected));
 }
@@ -76,7 +75,9 @@ constexpr Vec3T<T> up() {
     return Vec3T<T>(T(0), T(1), T(0));
 }
 
-inline double deg(double d) { return d * std::numbers::pi / 180.0; }
+inline double deg(double d) {
+    return d * std::numbers::pi / 180.0;
+}
 
 // Unit vector at elevation `elevDeg` above the x-z plane, azimuth `azDeg` from +x towards +z,
 // evaluated in double and rounded to T once.

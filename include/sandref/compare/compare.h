@@ -82,7 +82,7 @@ struct FlipSettings {
     float ppd = kDefaultPpd;
     ToneMapper toneMapper = ToneMapper::Aces;
     std::optional<float> exposureStart, exposureStop; // HDR-FLIP; both or neither
-    int exposures = 0;                                 // 0: max(2, ceil(stop - start))
+    int exposures = 0;                                // 0: max(2, ceil(stop - start))
 };
 
 struct CompareOptions {
@@ -90,7 +90,7 @@ struct CompareOptions {
     std::vector<std::string> layers;
     // Test channel -> reference channel, for test images that name channels differently.
     std::vector<std::pair<std::string, std::string>> channelMap;
-    Thresholds thresholds;                        // every layer's
+    Thresholds thresholds;                                 // every layer's
     std::map<std::string, ThresholdPatch> layerThresholds; // applied on top, per layer
     FlipSettings flip;
     bool keepMaps = false; // fill Report::errorMap / flipMap
@@ -102,8 +102,8 @@ struct CompareOptions {
 
 // "A=B,C=D" -> {{A,B},{C,D}}; a text without '=' is a JSON file {"A": "B", ...}. Throws
 // InputError naming the option (or file) and the problem.
-[[nodiscard]] std::vector<std::pair<std::string, std::string>> parseChannelMap(
-    const std::string& text);
+[[nodiscard]] std::vector<std::pair<std::string, std::string>>
+parseChannelMap(const std::string& text);
 
 struct ValueAt {
     int x = -1, y = -1;

@@ -12,7 +12,8 @@ namespace sandref::compare {
 
 // Pixels per degree of visual angle for a 0.7 m wide, 3840 pixel wide screen seen from 0.7 m:
 // distance * (pixels / width) * pi / 180, FLIP's default viewing condition (~67.02).
-inline constexpr float kDefaultPpd = static_cast<float>(0.7 * (3840.0 / 0.7) * std::numbers::pi / 180.0);
+inline constexpr float kDefaultPpd =
+    static_cast<float>(0.7 * (3840.0 / 0.7) * std::numbers::pi / 180.0);
 
 enum class ToneMapper { Aces, Reinhard };
 
@@ -45,7 +46,8 @@ struct FlipPooled {
 // receives the normalised index (0..1) of the exposure that gave the maximum.
 [[nodiscard]] std::vector<float> hdrFlip(const float* refRgb, const float* testRgb, int width,
                                          int height, float ppd, const ExposureRange& range,
-                                         ToneMapper tm, std::vector<float>* exposureIndex = nullptr);
+                                         ToneMapper tm,
+                                         std::vector<float>* exposureIndex = nullptr);
 
 // Mean, min, max and the error-weighted quartiles: the errors are sorted and each weighted by
 // itself; the p-quantile is the first error where the running sum exceeds p * total.

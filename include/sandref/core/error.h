@@ -20,7 +20,7 @@ public:
 };
 
 // Builds "file:line: where: what", leaving out the parts that are empty (line <= 0).
-[[nodiscard]] std::string formatInputError(const std::string& file, int line, const std::string& where,
-                                           const std::string& what);
+[[nodiscard]] std::string formatInputError(const std::string& file, int line,
+                                           const std::string& where, const std::string& what);
 
 } // namespace sandref

@@ -15,9 +15,9 @@ namespace sandref {
 [[nodiscard]] std::string fileProblem(const std::string& path, bool regularOnly);
 
 struct FileBytes {
-    std::string bytes;      // the file's bytes (empty on a problem or when too large)
-    std::string problem;    // "" = read completely; otherwise why not (as fileProblem)
-    bool tooLarge = false;  // more than maxBytes (only maxBytes + 1 bytes were read)
+    std::string bytes;       // the file's bytes (empty on a problem or when too large)
+    std::string problem;     // "" = read completely; otherwise why not (as fileProblem)
+    bool tooLarge = false;   // more than maxBytes (only maxBytes + 1 bytes were read)
     std::uintmax_t size = 0; // the size a regular file reports, else the bytes read
 };
 

@@ -14,17 +14,17 @@ namespace sandref {
 
 // Which planes to allocate.
 struct GBufferLayout {
-    bool viewDepth = false;   // positive view-space depth, metres (EXR "Z")
-    bool geoNormal = false;   // interpolated geometric (vertex) normal, world space
-    bool normal = true;       // final shading normal N (G1), world space, unit; zero where the
-                              // vertex normals give no direction (shaded as +Y, spec §3)
-    bool albedo = true;       // linear albedo (G0.rgb)
-    bool roughness = false;   // G2.r
+    bool viewDepth = false; // positive view-space depth, metres (EXR "Z")
+    bool geoNormal = false; // interpolated geometric (vertex) normal, world space
+    bool normal = true;     // final shading normal N (G1), world space, unit; zero where the
+                            // vertex normals give no direction (shaded as +Y, spec §3)
+    bool albedo = true;     // linear albedo (G0.rgb)
+    bool roughness = false; // G2.r
     bool metalness = false;
-    bool uv = false;          // mapping coordinates
+    bool uv = false;            // mapping coordinates
     bool uvDerivatives = false; // their quad derivatives (the geometry pass computes them for
                                 // texture lookups either way; stored for replay / inspection)
-    bool sparkle = false;     // sparkle value P (G2.b)
+    bool sparkle = false;       // sparkle value P (G2.b)
 };
 
 struct GBuffer {
@@ -33,15 +33,15 @@ struct GBuffer {
     Buffer<float> depth;            // window depth, 1.0 = nothing drawn (always present)
     Buffer<std::uint16_t> material; // material id, 0xFFFF = none (always present)
     Buffer<float> viewDepth;
-    Buffer<float> geoNormal;  // 3 per pixel
-    Buffer<float> normal;     // 3 per pixel
-    Buffer<float> albedo;     // 3 per pixel
+    Buffer<float> geoNormal; // 3 per pixel
+    Buffer<float> normal;    // 3 per pixel
+    Buffer<float> albedo;    // 3 per pixel
     Buffer<float> roughness;
     Buffer<float> metalness;
-    Buffer<float> uv;         // 2 per pixel: mapping coordinate in metres (WorldXZ) or
-                                   // uv * uvScale (MeshUV)
-    Buffer<float> duvdx;      // 2 per pixel, quad derivative along +x
-    Buffer<float> duvdy;      // 2 per pixel, quad derivative along +y (down the image)
+    Buffer<float> uv;    // 2 per pixel: mapping coordinate in metres (WorldXZ) or
+                         // uv * uvScale (MeshUV)
+    Buffer<float> duvdx; // 2 per pixel, quad derivative along +x
+    Buffer<float> duvdy; // 2 per pixel, quad derivative along +y (down the image)
     Buffer<float> sparkle;
 
     static constexpr std::uint16_t kNoMaterial = 0xFFFF;

@@ -53,21 +53,21 @@ struct RenderStats {
 // Accumulation buffers: beauty (RGBA, A = coverage) and one RGB plane per enabled layer.
 struct LayerBuffers {
     int width = 0, height = 0;
-    Buffer<float> beauty; // 4 per pixel
+    Buffer<float> beauty;                                            // 4 per pixel
     std::array<Buffer<float>, static_cast<int>(Layer::Count)> layer; // 3 per pixel or empty
 };
 
 struct Frame {
     GBuffer gbuffer;
     LayerBuffers layers;
-    Buffer<float> display;       // 3 per pixel, post-processed, before the sRGB OETF
-    Buffer<std::uint8_t> srgb8;  // 3 per pixel, the PNG
+    Buffer<float> display;      // 3 per pixel, post-processed, before the sRGB OETF
+    Buffer<std::uint8_t> srgb8; // 3 per pixel, the PNG
     CameraSetup camera;
     RenderStats stats;
 };
 
 struct RenderOptions {
-    int threads = 0;        // 0 = all cores (applied by render(); renderPrepared leaves it to the caller)
+    int threads = 0; // 0 = all cores (applied by render(); renderPrepared leaves it to the caller)
     // Called from worker threads with the fraction of tiles done (resolve + lighting); must be
     // thread-safe. Null: no progress reports.
     std::function<void(double)> progress;
@@ -99,8 +99,8 @@ struct PreparedFrame {
     raster::RasterResult raster;
     std::vector<std::uint8_t> tileHasCoverage; // row-major tiles of render.tileSize
     [[nodiscard]] ResolveContext resolveContext(const Scene& scene) const noexcept {
-        return ResolveContext{&scene, &geometry, &textures, &needs, &raster,
-                              scene.render.derivatives};
+        return ResolveContext{&scene, &geometry, &textures,
+                              &needs, &raster,   scene.render.derivatives};
     }
 };
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <span>
 
-#include "sandref/shading/shader.h"
 #include "sandref/passes/frame.h"
+#include "sandref/shading/shader.h"
 
 namespace sandref {
 
@@ -32,8 +32,8 @@ struct ShadedPixel {
 // shadePixel with the material's ShadingParams of `needs`. `lights` is scratch space for
 // scene.lights.size() samples; `trace` (may be null) receives shadePixel's trace.
 [[nodiscard]] ShadedPixel shadeGBufferPixel(const Scene& scene, const FrameNeeds& needs,
-                                            const CameraSetup& cam, const GBuffer& gb, int x,
-                                            int y, std::span<LightSample<float>> lights,
+                                            const CameraSetup& cam, const GBuffer& gb, int x, int y,
+                                            std::span<LightSample<float>> lights,
                                             ShadeTrace<float>* trace) noexcept;
 
 } // namespace sandref

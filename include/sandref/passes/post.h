@@ -21,7 +21,7 @@ void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* b
 // A pixel whose Compose (or Copy) steps postProcess should record.
 struct ComposeProbe {
     int x = 0, y = 0;
-    bool filled = false;   // set when (x, y) was inside the image
+    bool filled = false; // set when (x, y) was inside the image
     ComposeTrace<float> trace;
 };
 

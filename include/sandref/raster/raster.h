@@ -36,11 +36,11 @@ struct DrawRange {
 struct DrawInput {
     int width = 0;
     int height = 0;
-    int tileSize = 64;                    // [8, 256]
+    int tileSize = 64; // [8, 256]
     FillRule fillRule = FillRule::TopLeft;
-    std::span<const Vec4> clipPositions;  // per vertex
+    std::span<const Vec4> clipPositions;    // per vertex
     std::span<const std::uint32_t> indices; // 3 per triangle
-    std::span<const DrawRange> draws;     // cover every triangle exactly once
+    std::span<const DrawRange> draws;       // cover every triangle exactly once
 };
 
 // A triangle after clipping and setup. Vertex k of the set-up triangle is the combination
@@ -52,12 +52,12 @@ struct SetupTriangle {
     float z[3]{};                     // window depth in [0, 1]
     float invW[3]{};                  // 1 / w_clip
     Vec3 srcWeights[3]{};
-    std::int64_t area2 = 0;           // twice the signed area in fixed point, > 0 (vertices
-                                      // reordered so that every triangle winds one way)
+    std::int64_t area2 = 0; // twice the signed area in fixed point, > 0 (vertices
+                            // reordered so that every triangle winds one way)
     bool frontFacing = true;
-    Rect pixelBounds;                 // pixels whose centres lie in the snapped bounding box,
-                                      // clipped to the viewport (never empty)
-    double zdx = 0.0, zdy = 0.0;      // window-depth gradient per pixel step (see evalDepth)
+    Rect pixelBounds;            // pixels whose centres lie in the snapped bounding box,
+                                 // clipped to the viewport (never empty)
+    double zdx = 0.0, zdy = 0.0; // window-depth gradient per pixel step (see evalDepth)
     // Screen-space barycentric planes anchored at pixelBounds' top-left pixel (ax, ay):
     // l_i(px, py) = (lc[i] + la[i] * (px - ax)) + lb[i] * (py - ay), where lc is the exact
     // integer edge function at the anchor's centre divided once by area2, and la/lb are the
@@ -92,19 +92,19 @@ inline constexpr int kMaxViewportPx = 1 << 14;
 
 struct VisBuffer {
     int width = 0, height = 0;
-    Buffer<float> depth;           // cleared to 1.0
+    Buffer<float> depth;            // cleared to 1.0
     Buffer<std::uint32_t> triangle; // index into RasterResult::triangles, or kNoTriangle
 };
 
 struct RasterStats {
     std::uint64_t trianglesIn = 0;
-    std::uint64_t culled = 0;       // back faces
-    std::uint64_t clipped = 0;      // triangles that needed near/far (or guard-band) clipping
-    std::uint64_t outside = 0;      // entirely outside the view volume or the viewport
-    std::uint64_t degenerate = 0;   // zero snapped area
-    std::uint64_t dropped = 0;      // NaN/Inf vertex positions
-    std::uint64_t setup = 0;        // set-up triangles produced (after clipping)
-    std::uint64_t binned = 0;       // (triangle, tile) bin entries
+    std::uint64_t culled = 0;        // back faces
+    std::uint64_t clipped = 0;       // triangles that needed near/far (or guard-band) clipping
+    std::uint64_t outside = 0;       // entirely outside the view volume or the viewport
+    std::uint64_t degenerate = 0;    // zero snapped area
+    std::uint64_t dropped = 0;       // NaN/Inf vertex positions
+    std::uint64_t setup = 0;         // set-up triangles produced (after clipping)
+    std::uint64_t binned = 0;        // (triangle, tile) bin entries
     std::uint64_t pixelsCovered = 0; // samples that passed coverage and depth (last writer)
     std::uint64_t tilesNonEmpty = 0;
     double setupMs = 0.0, binningMs = 0.0, rasterMs = 0.0;

@@ -13,8 +13,8 @@
 
 #include "sandref/core/math.h"
 #include "sandref/core/types.h"
-#include "sandref/shading/params.h"
 #include "sandref/shading/compose_params.h"
+#include "sandref/shading/params.h"
 #include "sandref/texture/params.h"
 
 namespace sandref {
@@ -42,7 +42,7 @@ struct Light {
     Vec3 color{1.0f, 0.95f, 0.85f};                // linear RGB
     float intensity = 1.0f; // directional: irradiance scale; point: radiant intensity (W/sr)
     Falloff falloff = Falloff::InverseSquare;
-    float range = 0.0f;     // point: 0 = unlimited; otherwise no light beyond range
+    float range = 0.0f; // point: 0 = unlimited; otherwise no light beyond range
 };
 
 // Distance attenuation of a point light at distance d metres (docs/scene-format.md, "Lights"):
@@ -82,7 +82,7 @@ enum class Mapping : std::uint8_t { WorldXZ, MeshUV };
 
 struct DetailParams {
     bool enabled = false;
-    float strength = 1.0f;      // k_d
+    float strength = 1.0f;       // k_d
     float steepnessPower = 1.0f; // p_s
     DetailMapParams wavy{DetailKind::Wavy, 512, 0xD371, 8.0f, 1.0f};
     DetailMapParams small{DetailKind::Small, 512, 0x5111, 1.0f, 1.0f};
@@ -93,8 +93,8 @@ struct DetailParams {
 };
 
 struct GlitterParams {
-    bool enabled = true;     // the glitter normal perturbation (feeds the glint layer)
-    float strength = 1.0f;   // k_g
+    bool enabled = true;   // the glitter normal perturbation (feeds the glint layer)
+    float strength = 1.0f; // k_g
     GlitterMapParams map;
     std::optional<TextureFile> file; // a normal map image instead of the generated map
     SamplerDesc sampler;
@@ -114,7 +114,7 @@ struct Material {
     float metalness = 0.0f; // stored, unused by the sand layers
     bool twoSided = false;
     Mapping mapping = Mapping::WorldXZ;
-    float uvScale = 1.0f;   // metres per UV unit for Mapping::MeshUV
+    float uvScale = 1.0f; // metres per UV unit for Mapping::MeshUV
     ShadingParams shading;
     GlitterParams glitter;
     SparkleMapUse sparkleMap;
@@ -126,10 +126,10 @@ struct HeightFieldDesc {
     double sizeX = 200.0, sizeZ = 200.0; // metres
     int resX = 256, resZ = 256;          // grid cells (vertices = res + 1 per axis)
     std::uint32_t seed = 1;
-    double duneHeight = 6.0;   // crest height scale, metres
+    double duneHeight = 6.0;      // crest height scale, metres
     double duneWavelength = 40.0; // typical crest spacing, metres
-    DVec2 wind{1.0, 0.3};      // prevailing wind direction (XZ), sets crest orientation
-    double ripple = 0.0;       // optional small ripple amplitude in the geometry, metres
+    DVec2 wind{1.0, 0.3};         // prevailing wind direction (XZ), sets crest orientation
+    double ripple = 0.0;          // optional small ripple amplitude in the geometry, metres
 };
 
 enum class MeshKind : std::uint8_t { Obj, HeightField };
@@ -141,19 +141,28 @@ struct Transform {
 };
 
 struct MeshDesc {
-    std::string name;    // optional label from the scene file (empty when not given)
+    std::string name; // optional label from the scene file (empty when not given)
     MeshKind kind = MeshKind::HeightField;
     std::string objPath; // resolved
     HeightFieldDesc heightField;
     Transform transform;
-    int material = 0;    // index into Scene::materials
+    int material = 0; // index into Scene::materials
 };
 
 enum class Derivatives : std::uint8_t { Coarse, Fine };
 
 // Output channel groups (EXR). Beauty = R,G,B,A.
 enum class Output : std::uint8_t {
-    Beauty, Depth, Normal, Albedo, Roughness, Metalness, UV, Layers, ShadingNormal, Count
+    Beauty,
+    Depth,
+    Normal,
+    Albedo,
+    Roughness,
+    Metalness,
+    UV,
+    Layers,
+    ShadingNormal,
+    Count
 };
 
 struct RenderSettings {
@@ -162,16 +171,16 @@ struct RenderSettings {
     int tileSize = 64;
     std::array<bool, static_cast<int>(Layer::Count)> layers{true, true, true, true, true};
     std::array<bool, static_cast<int>(Output::Count)> outputs{true, true, true, true, true,
-                                                                true, true, true, true};
+                                                              true, true, true, true};
     Derivatives derivatives = Derivatives::Coarse;
-    Vec3 background{0.0f};              // linear radiance where nothing is drawn
+    Vec3 background{0.0f}; // linear radiance where nothing is drawn
     ComposeParams compose;
 };
 
 struct Scene {
     int version = 1;
-    std::string file;      // the scene file as given
-    std::string sha256;    // hex SHA-256 of the file's bytes
+    std::string file;         // the scene file as given
+    std::string sha256;       // hex SHA-256 of the file's bytes
     std::string resolvedJson; // the whole scene after defaults and --set overrides, as JSON
     Camera camera;
     std::vector<Light> lights;

@@ -74,8 +74,8 @@ template <typename T>
 // Exponent y at or below which exp2(y) rounds to exactly +0 (2^(min_exponent - digits - 1) is
 // half the smallest denormal and rounds to even, i.e. to 0): float -150, double -1075.
 template <typename T>
-inline constexpr T kExp2ZeroBelow =
-    T(std::numeric_limits<T>::min_exponent - std::numeric_limits<T>::digits - 1);
+inline constexpr T kExp2ZeroBelow = T(std::numeric_limits<T>::min_exponent -
+                                      std::numeric_limits<T>::digits - 1);
 
 template <typename T>
 [[nodiscard]] inline T powSafe(const PowBase<T>& x, T e) noexcept {

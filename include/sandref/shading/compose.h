@@ -114,17 +114,17 @@ template <typename T>
 // Every intermediate value of one composed pixel, for `sandref probe`.
 template <typename T>
 struct ComposeTrace {
-    bool compose = true;   // false: the Copy pass ran (c1..c4 stay 0, c5 = clamp(c, 0, 1))
-    Vec3T<T> cIn{T(0)};    // accumulation-buffer value
-    Vec3T<T> bloom{T(0)};  // strength * blurred bright pass (0 without bloom)
-    Vec3T<T> c{T(0)};      // cIn + bloom
-    Vec3T<T> c1{T(0)};     // tone mapped
-    Vec3T<T> c2{T(0)};     // contrast
-    Vec3T<T> hsv{T(0)};    // HSV(c2)
-    Vec3T<T> c3{T(0)};     // hue shifted
-    T Y = T(0);            // luminance of c3
-    Vec3T<T> c4{T(0)};     // saturation
-    Vec3T<T> c5{T(0)};     // colour filter: the display-referred linear output
+    bool compose = true;  // false: the Copy pass ran (c1..c4 stay 0, c5 = clamp(c, 0, 1))
+    Vec3T<T> cIn{T(0)};   // accumulation-buffer value
+    Vec3T<T> bloom{T(0)}; // strength * blurred bright pass (0 without bloom)
+    Vec3T<T> c{T(0)};     // cIn + bloom
+    Vec3T<T> c1{T(0)};    // tone mapped
+    Vec3T<T> c2{T(0)};    // contrast
+    Vec3T<T> hsv{T(0)};   // HSV(c2)
+    Vec3T<T> c3{T(0)};    // hue shifted
+    T Y = T(0);           // luminance of c3
+    Vec3T<T> c4{T(0)};    // saturation
+    Vec3T<T> c5{T(0)};    // colour filter: the display-referred linear output
 };
 
 // The per-pixel Compose chain c -> c5 of spec §11 (bloom is added by the caller beforehand).

@@ -11,16 +11,16 @@ struct BloomParams {
     bool enabled = false;
     float threshold = 1.0f; // linear radiance above which light blooms
     float strength = 0.1f;
-    float radius = 8.0f;    // Gaussian sigma in pixels (at the output resolution)
+    float radius = 8.0f; // Gaussian sigma in pixels (at the output resolution)
 };
 
 struct ComposeParams {
-    bool enabled = true;   // false: Copy pass (clamp + sRGB encode)
-    float exposure = 1.0f; // Ex
-    float contrast = 1.0f; // K
-    float hueShift = 0.0f; // delta h
+    bool enabled = true;     // false: Copy pass (clamp + sRGB encode)
+    float exposure = 1.0f;   // Ex
+    float contrast = 1.0f;   // K
+    float hueShift = 0.0f;   // delta h
     float saturation = 1.0f; // Sat
-    Vec3 filter{1.0f};     // F
+    Vec3 filter{1.0f};       // F
     BloomParams bloom;
 };
 

@@ -78,7 +78,7 @@ template <typename T>
         // 0 * inf is NaN where cosPhi = 0; the smallest normal number bounds tanB and changes
         // no result for ci at or above it.
         tanB = si / std::max(ci, std::numeric_limits<T>::min());
-    } else {       // alpha = theta_i, beta = theta_r; 1e-4 keeps grazing V finite (spec §3)
+    } else { // alpha = theta_i, beta = theta_r; 1e-4 keeps grazing V finite (spec §3)
         sinA = si;
         tanB = sr / std::max(cr, T(1e-4));
     }
@@ -140,15 +140,15 @@ template <typename T>
     const T twoBetaOverPi = T(2) * beta / pi;
     const T c1 = T(1) - T(0.5) * s2 / (s2 + T(0.33));
     const T bTerm = T(0.45) * s2 / (s2 + T(0.09));
-    const T c2 = cosPhi >= T(0) ? bTerm * std::sin(alpha)
-                                : bTerm * (std::sin(alpha) - twoBetaOverPi * twoBetaOverPi *
-                                                                 twoBetaOverPi);
+    const T c2 = cosPhi >= T(0)
+                     ? bTerm * std::sin(alpha)
+                     : bTerm * (std::sin(alpha) - twoBetaOverPi * twoBetaOverPi * twoBetaOverPi);
     const T ab = T(4) * alpha * beta / (pi * pi);
     const T c3 = T(0.125) * s2 / (s2 + T(0.09)) * ab * ab;
     const T l1 = ci * (c1 + cosPhi * c2 * std::tan(beta) +
                        (T(1) - std::abs(cosPhi)) * c3 * std::tan((alpha + beta) / T(2)));
-    const T l2 = T(0.17) * rho * ci * s2 / (s2 + T(0.13)) *
-                 (T(1) - cosPhi * twoBetaOverPi * twoBetaOverPi);
+    const T l2 =
+        T(0.17) * rho * ci * s2 / (s2 + T(0.13)) * (T(1) - cosPhi * twoBetaOverPi * twoBetaOverPi);
     return l1 + l2;
 }
 

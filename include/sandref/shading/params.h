@@ -20,7 +20,7 @@ enum class Layer : std::uint8_t { Diffuse, Ocean, Glint, Sparkle, Rim, Count };
 enum class DiffuseModel : std::uint8_t { Contrast, Lambert, OrenNayar, OrenNayarContrast };
 
 struct DiffuseParams {
-    bool enabled = true;   // false: the diffuse layer contributes exactly 0 and runs no code
+    bool enabled = true; // false: the diffuse layer contributes exactly 0 and runs no code
     DiffuseModel model = DiffuseModel::Contrast;
     float ys = 0.3f;       // scale of N.y in the contrast model
     float gain = 4.0f;     // g
@@ -46,7 +46,7 @@ struct RimParams {
 struct ShadingParams {
     bool sand = true; // sand mask M: false -> plain Lambert (spec §2)
     DiffuseParams diffuse;
-    LobeParams glint{true, 512.0f, 2.0f, Vec3{1.0f}};   // e_gl, k_gl, C_gl
+    LobeParams glint{true, 512.0f, 2.0f, Vec3{1.0f}}; // e_gl, k_gl, C_gl
     RimParams rim;
     LobeParams ocean{true, 32.0f, 0.6f, Vec3{1.0f}};    // e_oc, k_oc, C_oc
     LobeParams sparkle{false, 32.0f, 3.0f, Vec3{1.0f}}; // e_sp, k_sp, C_sp

@@ -31,7 +31,7 @@ struct ShadeInput {
     Vec3T<T> V{T(0), T(1), T(0)}; // towards the camera, unit
     Vec3T<T> albedo{T(1)};        // linear
     T roughness = T(1);
-    T sparkle = T(0);             // P
+    T sparkle = T(0); // P
 };
 
 // One light as seen from the pixel: direction towards it (unit) and E = C_L * I_L * attenuation.
@@ -46,7 +46,7 @@ template <typename T>
 struct ShadeResult {
     Vec3T<T> ambient{T(0)};
     Vec3T<T> layer[static_cast<int>(Layer::Count)]{}; // each already includes E and k*C
-    Vec3T<T> total{T(0)};                              // Lo
+    Vec3T<T> total{T(0)};                             // Lo
     bool normalFallback = false; // N was zero/NaN and (0,1,0) was used (spec §3: count these)
 };
 
@@ -69,16 +69,16 @@ struct LightTerms {
     Vec3T<T> L{T(0)};
     Vec3T<T> E{T(0)};
     T NoL = T(0);
-    T mask = T(0);              // m_j (1 when maskSpecByNdotL is off; 0 for non-sand pixels)
+    T mask = T(0); // m_j (1 when maskSpecByNdotL is off; 0 for non-sand pixels)
     Vec3T<T> H{T(0)};
-    bool hValid = false;        // |L+V|^2 > 1e-12
+    bool hValid = false; // |L+V|^2 > 1e-12
     T NoH = T(0);
-    Vec3T<T> R{T(0)};           // reflect(-L, N)
+    Vec3T<T> R{T(0)}; // reflect(-L, N)
     T VoR = T(0);
-    Term<T> diffuse;            // raw D, contribution E * (A * D)
-    Term<T> ocean;              // contribution E * ((k_oc*C_oc) * S_oc)
-    Term<T> glint;              // contribution E * ((k_gl*C_gl) * S_gl)
-    Term<T> sparkle;            // contribution E * (((k_sp*C_sp) * P) * S_sp)
+    Term<T> diffuse; // raw D, contribution E * (A * D)
+    Term<T> ocean;   // contribution E * ((k_oc*C_oc) * S_oc)
+    Term<T> glint;   // contribution E * ((k_gl*C_gl) * S_gl)
+    Term<T> sparkle; // contribution E * (((k_sp*C_sp) * P) * S_sp)
 };
 
 // Lights recorded individually by ShadeTrace (later lights are shaded but not recorded).
@@ -89,30 +89,29 @@ inline constexpr int kMaxTraceLights = 8;
 // shows what the mask did.
 template <typename T>
 struct ShadeTrace {
-    Vec3T<T> Nin{T(0)};          // the G-buffer normal as given
-    Vec3T<T> N{T(0)};            // after safeNormalize
+    Vec3T<T> Nin{T(0)}; // the G-buffer normal as given
+    Vec3T<T> N{T(0)};   // after safeNormalize
     bool normalFallback = false;
     Vec3T<T> V{T(0)};
     T NoV = T(0);
     bool sand = true;
     DiffuseModel model = DiffuseModel::Contrast;
-    T sigma = T(0);              // roughness * sigmaMax
+    T sigma = T(0); // roughness * sigmaMax
     OrenNayarCoeffs<T> orenNayar{};
-    T rimRaw = T(0);             // F_rim
-    Vec3T<T> rim{T(0)};          // k_rim * C_rim * F_rim
-    Vec3T<T> ambient{T(0)};      // A * C_amb
-    int lightCount = 0;          // lights shaded
-    int tracedLights = 0;        // min(lightCount, kMaxTraceLights)
+    T rimRaw = T(0);        // F_rim
+    Vec3T<T> rim{T(0)};     // k_rim * C_rim * F_rim
+    Vec3T<T> ambient{T(0)}; // A * C_amb
+    int lightCount = 0;     // lights shaded
+    int tracedLights = 0;   // min(lightCount, kMaxTraceLights)
     LightTerms<T> lights[kMaxTraceLights]{};
     Vec3T<T> layer[static_cast<int>(Layer::Count)]{};
     Vec3T<T> total{T(0)};
 };
 
 template <typename T>
-[[nodiscard]] ShadeResult<T> shadePixel(const ShadeInput<T>& in, const ShadingParams& p,
-                                        const Vec3T<T>& ambient,
-                                        std::span<const LightSample<T>> lights,
-                                        ShadeTrace<T>* trace = nullptr) noexcept;
+[[nodiscard]] ShadeResult<T>
+shadePixel(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
+           std::span<const LightSample<T>> lights, ShadeTrace<T>* trace = nullptr) noexcept;
 
 namespace detail {
 
@@ -130,9 +129,9 @@ struct PixelTerms {
     Vec3T<T> V{T(0)};
     Vec3T<T> A{T(0)};
     bool sand = true;
-    T NoV = T(0);                // sand pixels only
-    Vec3T<T> ambient{T(0)};      // A * C_amb
-    Term<T> rim;                 // raw F_rim; contribution k_rim * C_rim * F_rim
+    T NoV = T(0);           // sand pixels only
+    Vec3T<T> ambient{T(0)}; // A * C_amb
+    Term<T> rim;            // raw F_rim; contribution k_rim * C_rim * F_rim
     bool diffuseOn = false;
     DiffuseModel model = DiffuseModel::Contrast;
     T ys = T(0);
@@ -148,7 +147,7 @@ struct PixelTerms {
     T eSp = T(0);
     Vec3T<T> kcOc{T(0)};
     Vec3T<T> kcGl{T(0)};
-    Vec3T<T> kcSpP{T(0)};        // (k_sp * C_sp) * P
+    Vec3T<T> kcSpP{T(0)}; // (k_sp * C_sp) * P
 };
 
 template <typename T>
@@ -300,8 +299,8 @@ struct TraceRecorder {
         trace->rim = px.rim.contribution;
         trace->ambient = px.ambient;
         trace->lightCount = static_cast<int>(lightCount);
-        trace->tracedLights = static_cast<int>(
-            std::min(lightCount, static_cast<std::size_t>(kMaxTraceLights)));
+        trace->tracedLights =
+            static_cast<int>(std::min(lightCount, static_cast<std::size_t>(kMaxTraceLights)));
         for (int l = 0; l < static_cast<int>(Layer::Count); ++l) {
             trace->layer[l] = r.layer[l];
         }
@@ -314,11 +313,9 @@ struct TraceRecorder {
 // Float order (fixed, docs/shading.md "Final combination"): total = ambient; total += rim; then
 // for each light in order total += diffuse, += ocean, += glint, += sparkle.
 template <typename T, typename Recorder>
-[[nodiscard]] inline ShadeResult<T> shadePixelImpl(const ShadeInput<T>& in,
-                                                   const ShadingParams& p,
-                                                   const Vec3T<T>& ambient,
-                                                   std::span<const LightSample<T>> lights,
-                                                   const Recorder& rec) noexcept {
+[[nodiscard]] inline ShadeResult<T>
+shadePixelImpl(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
+               std::span<const LightSample<T>> lights, const Recorder& rec) noexcept {
     // Not const: GCC then scalarises the struct into registers; as a const object initialised
     // from the call it is kept in memory and zero-filled for every pixel (about 15% slower).
     PixelTerms<T> px = pixelTerms(in, p, ambient);
@@ -347,9 +344,8 @@ template <typename T, typename Recorder>
 } // namespace detail
 
 template <typename T>
-ShadeResult<T> shadePixel(const ShadeInput<T>& in, const ShadingParams& p,
-                          const Vec3T<T>& ambient, std::span<const LightSample<T>> lights,
-                          ShadeTrace<T>* trace) noexcept {
+ShadeResult<T> shadePixel(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
+                          std::span<const LightSample<T>> lights, ShadeTrace<T>* trace) noexcept {
     if (trace != nullptr) {
         *trace = ShadeTrace<T>{};
         return detail::shadePixelImpl(in, p, ambient, lights, detail::TraceRecorder<T>{trace});

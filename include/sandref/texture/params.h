@@ -15,9 +15,9 @@ namespace sandref {
 struct MapParamRange {
     double lo, hi;
 };
-inline constexpr MapParamRange kGlitterSigmaRange{0.02, 1.0};   // RMS slope per axis
-inline constexpr MapParamRange kSparkleDensityRange{0.0, 0.05}; // centres per texel
-inline constexpr MapParamRange kSparkleRadiusRange{0.0, 4.0};   // texels
+inline constexpr MapParamRange kGlitterSigmaRange{0.02, 1.0};    // RMS slope per axis
+inline constexpr MapParamRange kSparkleDensityRange{0.0, 0.05};  // centres per texel
+inline constexpr MapParamRange kSparkleRadiusRange{0.0, 4.0};    // texels
 inline constexpr MapParamRange kDetailAmplitudeRange{0.0, 16.0}; // slope scale
 
 enum class Wrap : std::uint8_t { Repeat, ClampToEdge, MirroredRepeat };
@@ -43,21 +43,21 @@ struct SamplerDesc {
 
 // Glitter normal map, spec §9.1 and 9.3 (independently generated "sharp" mips).
 struct GlitterMapParams {
-    int size = 1024;           // W_g
+    int size = 1024; // W_g
     std::uint32_t seed = 0x6C17;
-    float tile = 2.0f;         // metres per texture repeat
-    float sigma = 0.25f;       // RMS slope per axis
-    bool sharpMips = true;     // false: box-filtered mips (for comparison)
+    float tile = 2.0f;     // metres per texture repeat
+    float sigma = 0.25f;   // RMS slope per axis
+    bool sharpMips = true; // false: box-filtered mips (for comparison)
     bool operator==(const GlitterMapParams&) const = default;
 };
 
 // Sparkle map, spec §9.2 (box-filtered mips).
 struct SparkleMapParams {
-    int size = 512;            // W_s
+    int size = 512; // W_s
     std::uint32_t seed = 0x5A17;
-    float tile = 4.0f;         // metres
-    float density = 0.003f;    // rho
-    float radius = 0.0f;       // r in texels
+    float tile = 4.0f;      // metres
+    float density = 0.003f; // rho
+    float radius = 0.0f;    // r in texels
     bool operator==(const SparkleMapParams&) const = default;
 };
 
@@ -67,10 +67,10 @@ enum class DetailKind : std::uint8_t { Wavy, Small };
 
 struct DetailMapParams {
     DetailKind kind = DetailKind::Wavy;
-    int size = 512;            // texels
+    int size = 512; // texels
     std::uint32_t seed = 0xD371;
-    float tile = 8.0f;         // metres
-    float amplitude = 1.0f;    // slope scale of the height function
+    float tile = 8.0f;      // metres
+    float amplitude = 1.0f; // slope scale of the height function
     bool operator==(const DetailMapParams&) const = default;
 };
 

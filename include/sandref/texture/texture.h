@@ -15,10 +15,10 @@
 namespace sandref {
 
 enum class TexelFormat : std::uint8_t {
-    R8,      // 1 byte, UNORM
-    RGBA8,   // 4 bytes, UNORM (sRGB-decoded on fetch when colorSpace == SRGB)
-    RGBA16,  // 4 x uint16 little-endian, UNORM
-    RGBA32F  // 4 x float
+    R8,     // 1 byte, UNORM
+    RGBA8,  // 4 bytes, UNORM (sRGB-decoded on fetch when colorSpace == SRGB)
+    RGBA16, // 4 x uint16 little-endian, UNORM
+    RGBA32F // 4 x float
 };
 
 [[nodiscard]] int bytesPerTexel(TexelFormat f) noexcept;
@@ -39,7 +39,7 @@ struct TextureLevel {
 };
 
 struct Texture {
-    std::string name;  // e.g. "glitter", "sparkle", "detail-wavy", or the file name
+    std::string name; // e.g. "glitter", "sparkle", "detail-wavy", or the file name
     TexelFormat format = TexelFormat::RGBA8;
     ColorSpace colorSpace = ColorSpace::Linear;
     std::vector<TextureLevel> levels; // level 0 first, down to 1x1 (or just level 0)

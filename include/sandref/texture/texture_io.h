@@ -22,7 +22,8 @@ namespace sandref {
 // The image formats a texture file may have, by extension (case-blind): the ones whose readers
 // are fuzzed and kept for untrusted files. Anything else is refused before a decoder runs.
 inline constexpr const char* kTextureFormats =
-    "PNG, JPEG, OpenEXR, TGA, TIFF, Radiance HDR or BMP: .png .jpg .jpeg .exr .tga .tif .tiff .hdr .bmp";
+    "PNG, JPEG, OpenEXR, TGA, TIFF, Radiance HDR or BMP: .png .jpg .jpeg .exr .tga .tif .tiff .hdr "
+    ".bmp";
 [[nodiscard]] bool isTextureFileName(const std::string& path);
 
 [[nodiscard]] Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps);

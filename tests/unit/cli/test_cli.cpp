@@ -63,9 +63,7 @@ TEST_CASE("cli: every bad scene exits 2 with one line and writes nothing", "[cli
 TEST_CASE("cli: a failed render does not clobber an existing output", "[cli][bad-input]") {
     const fs::path d = tempDir("clobber");
     const fs::path exr = d / "keep.exr";
-    {
-        std::ofstream(exr) << "previous";
-    }
+    { std::ofstream(exr) << "previous"; }
     fs::path bad;
     for (const auto& e : fs::directory_iterator(fs::path(kSource) / "tests/data/scene/bad")) {
         if (e.path().extension() == ".json" && (bad.empty() || e.path() < bad)) {
@@ -82,8 +80,8 @@ TEST_CASE("cli: a failed render does not clobber an existing output", "[cli][bad
     CHECK(m.err.find("nope.json") != std::string::npos);
     CHECK(slurp(exr) == "previous");
     // An output folder that does not exist is refused before rendering.
-    const Run o = run("render " + kSource + "/scenes/dunes.json -o " + (d / "no/such/x.exr").string(),
-                      d);
+    const Run o =
+        run("render " + kSource + "/scenes/dunes.json -o " + (d / "no/such/x.exr").string(), d);
     CHECK(o.status == 2);
     CHECK(lines(o.err) == 1);
 }
@@ -105,10 +103,11 @@ TEST_CASE("cli: render writes the EXR channels and header attributes", "[cli][ex
     CHECK(spec.height == 36);
     CHECK(spec.format == OIIO::TypeDesc::FLOAT);
     CHECK(spec.get_string_attribute("compression") == "zip");
-    for (const char* name : {"R", "G", "B", "A", "Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G",
-                             "albedo.B", "roughness", "metalness", "uv.U", "uv.V", "diffuse.R",
-                             "diffuse.G", "diffuse.B", "glint.R", "rim.R", "ocean.R", "Nshade.X",
-                             "Nshade.Y", "Nshade.Z"}) {
+    for (const char* name :
+         {"R",         "G",     "B",        "A",         "Z",         "N.X",
+          "N.Y",       "N.Z",   "albedo.R", "albedo.G",  "albedo.B",  "roughness",
+          "metalness", "uv.U",  "uv.V",     "diffuse.R", "diffuse.G", "diffuse.B",
+          "glint.R",   "rim.R", "ocean.R",  "Nshade.X",  "Nshade.Y",  "Nshade.Z"}) {
         CAPTURE(name);
         CHECK(spec.channelindex(name) >= 0);
     }
@@ -172,7 +171,8 @@ TEST_CASE("cli: probe reports the pixel's values, consistent with the render", "
 TEST_CASE("cli: textures exports every texture and mip level with a manifest", "[cli][textures]") {
     const fs::path d = tempDir("textures");
     const fs::path outDir = d / "tex";
-    const Run r = run("textures " + kSource + "/scenes/all-layers.json --out " + outDir.string(), d);
+    const Run r =
+        run("textures " + kSource + "/scenes/all-layers.json --out " + outDir.string(), d);
     REQUIRE(r.status == 0);
     REQUIRE(fs::exists(outDir / "manifest.json"));
     const auto m = nlohmann::json::parse(slurp(outDir / "manifest.json"));

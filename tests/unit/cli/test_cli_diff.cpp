@@ -53,7 +53,8 @@ TEST_CASE("cli diff: unreadable input, size and channel mismatch exit 2", "[cli]
     const fs::path d = tempDir("diff-bad");
     const Run missing = run("diff " + kGolden + " " + (d / "none.exr").string(), d);
     CHECK(missing.status == 2);
-    CHECK(missing.err == "sandref: error: " + (d / "none.exr").string() + ": No such file or directory\n");
+    CHECK(missing.err ==
+          "sandref: error: " + (d / "none.exr").string() + ": No such file or directory\n");
     writeRgb(d / "small.exr", 8, 8, [](int, int, int) { return 0.5f; });
     const Run size = run("diff " + kGolden + " " + (d / "small.exr").string(), d);
     CHECK(size.status == 2);
@@ -94,7 +95,8 @@ TEST_CASE("cli diff: a one-pixel edge shift needs --shift 1", "[cli][diff]") {
     CHECK(run("diff " + pair + " --shift 1 --flip-mean 0.06", d).status == 0);
 }
 
-TEST_CASE("cli diff: outputs are written on a failure, and nothing on an input error", "[cli][diff]") {
+TEST_CASE("cli diff: outputs are written on a failure, and nothing on an input error",
+          "[cli][diff]") {
     const fs::path d = tempDir("diff-out");
     const std::string outs = " --heatmap " + (d / "h.png").string() + " --flip-map " +
                              (d / "f.png").string() + " --diff-exr " + (d / "d.exr").string() +

@@ -28,7 +28,8 @@ void writeText(const fs::path& p, const std::string& text) {
 
 } // namespace
 
-TEST_CASE("cli outputs: a PNG as the layered output is refused before rendering", "[cli][outputs]") {
+TEST_CASE("cli outputs: a PNG as the layered output is refused before rendering",
+          "[cli][outputs]") {
     const fs::path d = tempDir("out-ext");
     const Run r = run("render " + kDunes + kSmall + "-o " + (d / "x.png").string(), d);
     CHECK(r.status == 2);
@@ -102,10 +103,11 @@ TEST_CASE("cli outputs: a write that fails for lack of room replaces nothing", "
     const fs::path d = tempDir("out-full");
     writeText(d / "a.exr", "old exr");
     writeText(d / "a.png", "old png");
-    const Run r = run("render " + kDunes + kSmall + "-o " + (d / "a.exr").string(), d, "ulimit -f 16;");
+    const Run r =
+        run("render " + kDunes + kSmall + "-o " + (d / "a.exr").string(), d, "ulimit -f 16;");
     CHECK(r.status == 1);
-    CHECK(r.err == "sandref: error: " + (d / "a.exr").string() +
-                       ": cannot write EXR: File too large\n");
+    CHECK(r.err ==
+          "sandref: error: " + (d / "a.exr").string() + ": cannot write EXR: File too large\n");
     CHECK(slurp(d / "a.exr") == "old exr");
     CHECK(slurp(d / "a.png") == "old png");
     CHECK(listFolder(d) == std::vector<std::string>{"a.exr", "a.png"});
@@ -169,7 +171,8 @@ TEST_CASE("cli outputs: a frame beyond the memory limit is refused before alloca
     CHECK(lines(r.err) == 1);
     CHECK(r.err.rfind("sandref: error: " + kDunes + ": the render needs about ", 0) == 0);
     CHECK(r.err.find("more than the memory limit 8.0 GiB (--max-memory 8G)") != std::string::npos);
-    const Run bad = run("render " + kDunes + " --max-memory 12parsecs -o " + (d / "a.exr").string(), d);
+    const Run bad =
+        run("render " + kDunes + " --max-memory 12parsecs -o " + (d / "a.exr").string(), d);
     CHECK(bad.status == 2);
     CHECK(bad.err == "sandref: error: --max-memory: expected a size like 512M, 8G or a number of "
                      "bytes (got '12parsecs')\n");

@@ -31,7 +31,9 @@ Image flat(int w, int h, std::vector<std::string> channels, float value, const c
 
 float& at(Image& img, int x, int y, int c) {
     return img.values[(static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) +
-                       static_cast<std::size_t>(x)) * img.channels.size() + static_cast<std::size_t>(c)];
+                       static_cast<std::size_t>(x)) *
+                          img.channels.size() +
+                      static_cast<std::size_t>(c)];
 }
 
 CompareOptions noFlip() {
@@ -132,7 +134,7 @@ TEST_CASE("compare: a value fails above the absolute AND the relative threshold"
     CHECK(run(0.5f + 0.0101f, 0.01, 0.0) == 1); // just above
     // idiff's documented case: -fail 0.01 -failrelative 0.5 passes 0.5 -> 0.7 (0.2 <= 0.25).
     CHECK(run(0.7f, 0.01, 0.5) == 0);
-    CHECK(run(0.8f, 0.01, 0.5) == 1); // 0.3 > 0.01 and > 0.25
+    CHECK(run(0.8f, 0.01, 0.5) == 1);            // 0.3 > 0.01 and > 0.25
     CHECK(run(0.5f + 0.005f, 0.01, 0.001) == 0); // relative exceeded, absolute not
 }
 
@@ -210,11 +212,13 @@ TEST_CASE("compare: size and channel mismatches are input errors naming the file
                     InputError);
     CHECK_THROWS_WITH(compareImages(a, flat(8, 8, {"R", "G", "B"}, 0.5f, "t.exr"), noFlip()),
                       Contains("t.exr: has no channel 'Z'"));
-    CHECK_THROWS_WITH(compareImages(a, flat(8, 8, {"R", "G", "B", "Z", "X"}, 0.5f, "t.exr"), noFlip()),
-                      Contains("t.exr: has channel 'X'"));
+    CHECK_THROWS_WITH(
+        compareImages(a, flat(8, 8, {"R", "G", "B", "Z", "X"}, 0.5f, "t.exr"), noFlip()),
+        Contains("t.exr: has channel 'X'"));
     CompareOptions o = noFlip();
     o.layers = {"glint"};
-    CHECK_THROWS_WITH(compareImages(a, a, o), "ref.exr: has no layer 'glint' (its layers: beauty, Z)");
+    CHECK_THROWS_WITH(compareImages(a, a, o),
+                      "ref.exr: has no layer 'glint' (its layers: beauty, Z)");
 }
 
 TEST_CASE("compare: --layers selects layers and --map renames test channels", "[compare]") {
@@ -226,7 +230,8 @@ TEST_CASE("compare: --layers selects layers and --map renames test channels", "[
     const Report r = compareImages(a, b, o);
     REQUIRE(r.layers.size() == 1);
     CHECK(r.layers[0].name == "diffuse");
-    CHECK(r.layers[0].testChannels == std::vector<std::string>{"Diffuse.r", "Diffuse.g", "Diffuse.b"});
+    CHECK(r.layers[0].testChannels ==
+          std::vector<std::string>{"Diffuse.r", "Diffuse.g", "Diffuse.b"});
     CHECK(r.status == Status::Pass);
     CHECK_THROWS_WITH(parseChannelMap("a=b,c"), "--map a=b,c: 'c': expected TEST=REF");
     CHECK_THROWS_WITH(parseChannelMap("a=b,a=c"), "--map a=b,a=c: channel 'a' is mapped twice");
@@ -247,7 +252,8 @@ TEST_CASE("compare: flipping a bottom-up image restores its rows", "[compare]") 
     CHECK(b.values == a.values);
 }
 
-TEST_CASE("compare: a one-pixel edge shift fails without --shift 1 and passes with it", "[compare]") {
+TEST_CASE("compare: a one-pixel edge shift fails without --shift 1 and passes with it",
+          "[compare]") {
     Image a = flat(32, 16, {"R", "G", "B"}, 0.0f);
     Image b = a;
     for (int y = 0; y < 16; ++y) {

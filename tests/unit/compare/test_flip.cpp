@@ -96,7 +96,8 @@ Image constant(const V3& rgb, const char* file) {
 // LDR-FLIP of two constant images (linear values), every pixel checked.
 void checkConstantPair(const V3& ref, const V3& test, double expected) {
     const Image a = constant(ref, "ref"), b = constant(test, "test");
-    const std::vector<float> map = ldrFlip(a.values.data(), b.values.data(), a.width, a.height, kDefaultPpd);
+    const std::vector<float> map =
+        ldrFlip(a.values.data(), b.values.data(), a.width, a.height, kDefaultPpd);
     // float arithmetic through the filters and colour transforms: a few float ULPs of values ~100
     for (float v : map) {
         REQUIRE_THAT(static_cast<double>(v), WithinAbs(expected, 2e-6));
@@ -107,7 +108,8 @@ void checkConstantPair(const V3& ref, const V3& test, double expected) {
     REQUIRE(r.layers[0].flip);
     CHECK(!r.layers[0].flip->hdr);
     CHECK_THAT(r.layers[0].flip->pooled.mean, WithinAbs(expected, 2e-6));
-    CHECK_THAT(static_cast<double>(r.layers[0].flip->pooled.weightedMedian), WithinAbs(expected, 2e-6));
+    CHECK_THAT(static_cast<double>(r.layers[0].flip->pooled.weightedMedian),
+               WithinAbs(expected, 2e-6));
 }
 
 } // namespace
@@ -157,7 +159,8 @@ FlipStats flipOf(const std::string& ref, const std::string& test, const CompareO
 
 } // namespace
 
-TEST_CASE("flip: agrees with NVIDIA's tool on a crop of its reference image (LDR)", "[compare][flip]") {
+TEST_CASE("flip: agrees with NVIDIA's tool on a crop of its reference image (LDR)",
+          "[compare][flip]") {
     // crop_ref.png: 128x96 crop of images/reference.png; crop_test.png: blurred 3x3 plus
     // Gaussian noise (oiiotool --blur 3x3 --noise:type=gaussian:stddev=0.04:seed=7).
     const FlipStats f = flipOf("crop_ref.png", "crop_test.png");
@@ -176,7 +179,8 @@ TEST_CASE("flip: agrees with NVIDIA's tool on a one-pixel edge shift (LDR)", "[c
     CHECK_THAT(static_cast<double>(f.pooled.max), WithinAbs(0.772917, kAgreement));
 }
 
-TEST_CASE("flip: agrees with NVIDIA's tool in HDR with its automatic exposures", "[compare][flip]") {
+TEST_CASE("flip: agrees with NVIDIA's tool in HDR with its automatic exposures",
+          "[compare][flip]") {
     // 64x48 crops of the pair above, linearised and scaled by 4 (float EXR).
     const FlipStats f = flipOf("hdr_ref.exr", "hdr_test.exr");
     CHECK(f.hdr);
@@ -187,14 +191,16 @@ TEST_CASE("flip: agrees with NVIDIA's tool in HDR with its automatic exposures",
     CHECK_THAT(static_cast<double>(f.pooled.max), WithinAbs(0.692677, kAgreement));
 }
 
-TEST_CASE("flip: a black background needs and accepts an explicit exposure range", "[compare][flip]") {
+TEST_CASE("flip: a black background needs and accepts an explicit exposure range",
+          "[compare][flip]") {
     // 48x32 black with a 6x6 square of (6, 5, 3), moved by one pixel in the test; NVIDIA's
     // tool run with -cstart -3 -cstop 1.
     CompareOptions o;
     o.thresholds.flipMean = 0.5;
     const std::string d = std::string(SANDREF_SOURCE_DIR) + "/tests/data/compare/";
-    CHECK_THROWS_WITH(compareImages(readImage(d + "dark_ref.exr"), readImage(d + "dark_test.exr"), o),
-                      Catch::Matchers::Contains("give --flip-exposure START:STOP"));
+    CHECK_THROWS_WITH(
+        compareImages(readImage(d + "dark_ref.exr"), readImage(d + "dark_test.exr"), o),
+        Catch::Matchers::Contains("give --flip-exposure START:STOP"));
     o.flip.exposureStart = -3.0f;
     o.flip.exposureStop = 1.0f;
     const FlipStats f = flipOf("dark_ref.exr", "dark_test.exr", o);
@@ -206,9 +212,9 @@ TEST_CASE("flip: a black background needs and accepts an explicit exposure range
 TEST_CASE("flip: weighted quartiles of a known map", "[compare][flip]") {
     // Sorted 0.1, 0.2, 0.3, 0.4: total 1.0; running sums 0.1, 0.3, 0.6, 1.0.
     const FlipPooled p = poolFlip({0.4f, 0.1f, 0.3f, 0.2f});
-    CHECK(p.weightedQ1 == 0.2f);   // first running sum above 0.25
+    CHECK(p.weightedQ1 == 0.2f);     // first running sum above 0.25
     CHECK(p.weightedMedian == 0.3f); // above 0.5
-    CHECK(p.weightedQ3 == 0.4f);   // above 0.75
+    CHECK(p.weightedQ3 == 0.4f);     // above 0.75
     CHECK(p.min == 0.1f);
     CHECK(p.max == 0.4f);
     CHECK_THAT(p.mean, WithinAbs(0.25, 1e-8));

@@ -12,10 +12,10 @@
 
 namespace fs = std::filesystem;
 using namespace sandref;
+using sandref::test::anyErrorOf;
 using sandref::test::listFolder;
 using sandref::test::slurp;
 using sandref::test::tempDir;
-using sandref::test::anyErrorOf;
 
 TEST_CASE("OutputSet: commit replaces every target together", "[core][outputs]") {
     const fs::path d = tempDir("outset-commit");

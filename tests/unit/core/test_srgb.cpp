@@ -8,8 +8,8 @@
 
 #include <tbb/global_control.h>
 
-#include "support/shading.h"
 #include "sandref/core/srgb.h"
+#include "support/shading.h"
 
 using namespace sandref;
 using namespace sandref::test;
@@ -41,25 +41,23 @@ TEST_CASE("srgb8ToLinearTable: every code equals the double formula rounded once
     }
 }
 
-TEMPLATE_TEST_CASE("srgbEotf and srgbOetf: known values, continuity, inverse pair",
-                   "[post][color]", float, double) {
+TEMPLATE_TEST_CASE("srgbEotf and srgbOetf: known values, continuity, inverse pair", "[post][color]",
+                   float, double) {
     using T = TestType;
     CHECK(srgbEotf(T(0)) == T(0));
     CHECK_THAT(double(srgbEotf(T(1))), nearlyExact<T>(1.0));
     CHECK_THAT(double(srgbOetf(T(1))), nearlyExact<T>(1.0));
     CHECK(srgbOetf(T(0)) == T(0));
-    CHECK_THAT(double(srgbOetf(T(0.5))), specValue<T>(1.055 * std::pow(0.5, 1 / 2.4) - 0.055,
-                                                      15));
+    CHECK_THAT(double(srgbOetf(T(0.5))), specValue<T>(1.055 * std::pow(0.5, 1 / 2.4) - 0.055, 15));
     // The linear and power segments join continuously.
-    CHECK_THAT(0.04045 / 12.92, Catch::Matchers::WithinAbs(std::pow((0.04045 + 0.055) / 1.055, 2.4),
-                                                           kJoinGap));
+    CHECK_THAT(0.04045 / 12.92,
+               Catch::Matchers::WithinAbs(std::pow((0.04045 + 0.055) / 1.055, 2.4), kJoinGap));
     CHECK_THAT(12.92 * 0.0031308,
-               Catch::Matchers::WithinAbs(1.055 * std::pow(0.0031308, 1 / 2.4) - 0.055,
-                                          kJoinGap));
+               Catch::Matchers::WithinAbs(1.055 * std::pow(0.0031308, 1 / 2.4) - 0.055, kJoinGap));
     for (int i = 0; i <= 1000; ++i) {
         const T x = T(i) / T(1000);
-        CHECK_THAT(double(srgbEotf(srgbOetf(x))), Catch::Matchers::WithinAbs(double(x),
-                                                                            4 * kRelTol<T>));
+        CHECK_THAT(double(srgbEotf(srgbOetf(x))),
+                   Catch::Matchers::WithinAbs(double(x), 4 * kRelTol<T>));
     }
 }
 
@@ -122,9 +120,9 @@ TEST_CASE("encodeSrgb8Table: equals the pow-based encoder for every float in [0,
     worker.join();
     const std::uint64_t mismatches = bad0 + bad1;
     CHECK(mismatches == 0u);
-    for (float x : {-1.0f, -0.0f, 1.0000001f, 4.0f, std::numeric_limits<float>::infinity(),
-                    -std::numeric_limits<float>::infinity(),
-                    std::numeric_limits<float>::quiet_NaN()}) {
+    for (float x :
+         {-1.0f, -0.0f, 1.0000001f, 4.0f, std::numeric_limits<float>::infinity(),
+          -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()}) {
         CHECK(encodeSrgb8Table(x) == encodeSrgb8Value(x));
     }
     CHECK(encodeSrgb8Table(1.0f) == 255);

@@ -92,8 +92,7 @@ TEST_CASE("TileGrid: a tile larger than the image is the whole image", "[core][t
     checkCoversOnce(h);
 }
 
-TEST_CASE("TileGrid: parallelForEach visits every tile once with its rectangle",
-          "[core][tiles]") {
+TEST_CASE("TileGrid: parallelForEach visits every tile once with its rectangle", "[core][tiles]") {
     const TileGrid g(70, 45, 8);
     std::vector<std::atomic<int>> visits(static_cast<std::size_t>(g.count()));
     std::atomic<bool> rectsMatch{true};

@@ -29,9 +29,8 @@ TEST_CASE("writeExrFile: channels in order, strided planes, attributes and compr
         }
         depth[static_cast<std::size_t>(p)] = -static_cast<float>(p);
     }
-    const std::vector<ExrChannel> ch = {{"G", rgba.data() + 1, 4},
-                                        {"A", rgba.data() + 3, 4},
-                                        {"Z", depth.data(), 1}};
+    const std::vector<ExrChannel> ch = {
+        {"G", rgba.data() + 1, 4}, {"A", rgba.data() + 3, 4}, {"Z", depth.data(), 1}};
     ExrMatrix m{};
     for (std::size_t i = 0; i < m.size(); ++i) {
         m[i] = static_cast<float>(i) - 3.5f;
@@ -68,8 +67,7 @@ TEST_CASE("writeExrFile: channels in order, strided planes, attributes and compr
     }
 }
 
-TEST_CASE("writeExrFile: more rows than one band; no channels is an error",
-          "[image][outputs]") {
+TEST_CASE("writeExrFile: more rows than one band; no channels is an error", "[image][outputs]") {
     const fs::path d = sandref::test::tempDir("image-files-bands");
     const std::string path = (d / "tall.exr").string();
     const int w = 3, h = 300; // bands of 128 rows: 128, 128, 44

@@ -10,9 +10,9 @@
 
 #include <tbb/global_control.h>
 
-#include "support/errors.h"
 #include "sandref/core/error.h"
 #include "sandref/mesh/mesh.h"
+#include "support/errors.h"
 
 using namespace sandref;
 using sandref::test::errorOf;
@@ -356,8 +356,10 @@ TEST_CASE("parseObj: LF, CRLF, lone CR and mixed line ends are one rule", "[mesh
     CHECK(ref.triangleCount() == 3u);
     CHECK(ref.material == 4);
     for (const std::string eol : {"\n", "\r\n", "\r", "mixed"}) {
-        INFO("line end "
-             << (eol == "\n" ? "LF" : eol == "\r" ? "CR" : eol == "\r\n" ? "CRLF" : eol));
+        INFO("line end " << (eol == "\n"     ? "LF"
+                             : eol == "\r"   ? "CR"
+                             : eol == "\r\n" ? "CRLF"
+                                             : eol));
         const std::string text = withEol(kQuadAndTriangle, eol);
         const Mesh m = parseObj(text, "m.obj", Transform{}, 4);
         CHECK(m.positions.size() == 7u);
@@ -435,8 +437,8 @@ TEST_CASE("parseObj: negative, zero and huge indices", "[mesh][obj]") {
     for (const std::string big : {"4294967295", "4294967297", "2147483648", "-2147483649",
                                   "9223372036854775807", "99999999999999999999999999"}) {
         INFO(big);
-        CHECK(objError(tri + "f 1 2 " + big) == "m.obj:6: face refers to vertex " + big +
-                                                    ", but 3 vertices are defined before it");
+        CHECK(objError(tri + "f 1 2 " + big) ==
+              "m.obj:6: face refers to vertex " + big + ", but 3 vertices are defined before it");
         CHECK(objError(tri + "f 1/" + big + " 2/1 3/1") ==
               "m.obj:6: face refers to texture coordinate " + big +
                   ", but 1 texture coordinate is defined before it");
@@ -465,9 +467,8 @@ TEST_CASE("parseObj: faces need 3 to 255 well-formed corners", "[mesh][obj]") {
     CHECK(objError(tri + "f 1 2 3\nl 1 2\np 3").empty()); // accepted, not rendered
     for (const std::string corner : {"1/", "1//", "1/1/", "1/1/1/1", "1/1/1/"}) {
         INFO(corner);
-        CHECK(objError(tri + "f 2 3 " + corner) ==
-              "m.obj:6: face: malformed corner '" + corner +
-                  "' (expected v, v/vt, v/vt/vn or v//vn)");
+        CHECK(objError(tri + "f 2 3 " + corner) == "m.obj:6: face: malformed corner '" + corner +
+                                                       "' (expected v, v/vt, v/vt/vn or v//vn)");
     }
     // "1/ 2 3": tinyobjloader would read " 2" as the texture coordinate of corner 1.
     CHECK(objError(tri + "f 1/ 2 3") ==
@@ -494,8 +495,8 @@ TEST_CASE("parseObj: NaN, Inf and out-of-range numbers in v, vn and vt", "[mesh]
     const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 0 -1\n";
     const std::string face = "f 1/1/1 2/1/1 3/1/1\n";
     const std::string vtvn = "vt 0 0\nvn 0 1 0\n";
-    for (const std::string bad : {"nan", "-nan", "NaN", "inf", "-inf", "infinity", "1e999",
-                                  "-1e400"}) {
+    for (const std::string bad :
+         {"nan", "-nan", "NaN", "inf", "-inf", "infinity", "1e999", "-1e400"}) {
         INFO(bad);
         CHECK(objError("v 0 0 0\nv 1 " + bad + " 0\nv 0 0 -1\n" + vtvn + face) ==
               "m.obj:2: vertex: non-finite value '" + bad + "'");
@@ -545,7 +546,6 @@ TEST_CASE("parseObj: size and count limits are stated errors", "[mesh][obj]") {
     CHECK(objError(many) ==
           "m.obj:160005: more than 16000000 triangles (the limit of an OBJ file)");
 }
-
 
 TEST_CASE("computeTangents: empty without uvs, unit and orthogonal with them", "[mesh]") {
     Mesh m;

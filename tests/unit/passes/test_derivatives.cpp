@@ -7,8 +7,8 @@
 #include <catch2/catch.hpp>
 
 #include "sandref/passes/frame.h"
-#include "sandref/surface/surface.h"
 #include "sandref/scene/scene_loader.h"
+#include "sandref/surface/surface.h"
 #include "support/scenes.h"
 
 using namespace sandref;
@@ -65,10 +65,10 @@ void checkDerivatives(const Scene& scene, bool coarse) {
             const QuadDerivatives d = quadDerivatives(ctx, tri, x, y);
             const int qx = x & ~1, qy = y & ~1;
             const int rowY = coarse ? qy : y, colX = coarse ? qx : x;
-            const DVec2 dx = groundAt(scene.camera, W, H, qx + 1, rowY) -
-                             groundAt(scene.camera, W, H, qx, rowY);
-            const DVec2 dy = groundAt(scene.camera, W, H, colX, qy + 1) -
-                             groundAt(scene.camera, W, H, colX, qy);
+            const DVec2 dx =
+                groundAt(scene.camera, W, H, qx + 1, rowY) - groundAt(scene.camera, W, H, qx, rowY);
+            const DVec2 dy =
+                groundAt(scene.camera, W, H, colX, qy + 1) - groundAt(scene.camera, W, H, colX, qy);
             INFO("pixel " << x << "," << y);
             const double sx = glm::length(dx), sy = glm::length(dy);
             CHECK(std::abs(double(d.dx.x) - dx.x) <= kDerivRelTol * sx);

@@ -9,8 +9,8 @@
 #include <catch2/catch.hpp>
 
 #include "sandref/compare/compare.h"
-#include "sandref/passes/frame_output.h"
 #include "sandref/passes/frame.h"
+#include "sandref/passes/frame_output.h"
 #include "sandref/scene/scene_loader.h"
 
 namespace fs = std::filesystem;
@@ -66,8 +66,18 @@ void compareGolden(const std::string& sceneName) {
 
 } // namespace
 
-TEST_CASE("golden: dunes", "[golden]") { compareGolden("dunes"); }
-TEST_CASE("golden: snow", "[golden]") { compareGolden("snow"); }
-TEST_CASE("golden: night", "[golden]") { compareGolden("night"); }
-TEST_CASE("golden: all-layers", "[golden]") { compareGolden("all-layers"); }
-TEST_CASE("golden: pillar", "[golden]") { compareGolden("pillar"); }
+TEST_CASE("golden: dunes", "[golden]") {
+    compareGolden("dunes");
+}
+TEST_CASE("golden: snow", "[golden]") {
+    compareGolden("snow");
+}
+TEST_CASE("golden: night", "[golden]") {
+    compareGolden("night");
+}
+TEST_CASE("golden: all-layers", "[golden]") {
+    compareGolden("all-layers");
+}
+TEST_CASE("golden: pillar", "[golden]") {
+    compareGolden("pillar");
+}

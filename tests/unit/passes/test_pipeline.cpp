@@ -66,14 +66,15 @@ TEST_CASE("pipeline: light below the surface leaves ambient and rim only", "[ren
     CHECK(f.layers.beauty[4 * i + 2] == Approx(1.0f).margin(1e-6f));
 }
 
-TEST_CASE("pipeline: a disabled layer allocates nothing and generates no texture", "[render][skip]") {
+TEST_CASE("pipeline: a disabled layer allocates nothing and generates no texture",
+          "[render][skip]") {
     const Scene all = parseScene(flatScene(), "all.json");
     const Frame fa = render(all);
     CHECK(fa.stats.texturesGenerated == 1); // the glitter map
-    const Scene noGlint = parseScene(
-        flatScene(R"(, "glitter": { "enabled": false })",
-                  R"(, "layers": { "glint": false, "ocean": false, "rim": false })"),
-        "diffuse-only.json");
+    const Scene noGlint =
+        parseScene(flatScene(R"(, "glitter": { "enabled": false })",
+                             R"(, "layers": { "glint": false, "ocean": false, "rim": false })"),
+                   "diffuse-only.json");
     const Frame fd = render(noGlint);
     CHECK(fd.stats.texturesGenerated == 0);
     CHECK(fd.layers.layer[static_cast<std::size_t>(Layer::Glint)].empty());
@@ -119,8 +120,8 @@ TEST_CASE("pipeline: default scene is bit-identical for 1 vs 2 threads and tiles
     };
     const Frame ref = renderWith(1, 64);
     REQUIRE(ref.stats.pixelsShaded > 0);
-    for (auto [threads, tile] : {std::pair{2, 64}, std::pair{2, 16}, std::pair{1, 128},
-                                 std::pair{2, 128}}) {
+    for (auto [threads, tile] :
+         {std::pair{2, 64}, std::pair{2, 16}, std::pair{1, 128}, std::pair{2, 128}}) {
         CAPTURE(threads, tile);
         const Frame f = renderWith(threads, tile);
         REQUIRE(f.layers.beauty.size() == ref.layers.beauty.size());
@@ -139,8 +140,8 @@ TEST_CASE("pipeline: data maps can come from image files", "[render][textures]")
     // A 2x2 PNG fixture used as the glitter normal map (linear) of a flat plane: the generated
     // map is not made, the file is loaded once, and the shading normal follows its texels.
     const std::string scenePath = std::string(SANDREF_SOURCE_DIR) + "/tests/data/scene/inline.json";
-    const Scene s = parseScene(flatScene(R"(, "glitter": { "file": { "path": "textures/stone.png" } })"),
-                               scenePath);
+    const Scene s = parseScene(
+        flatScene(R"(, "glitter": { "file": { "path": "textures/stone.png" } })"), scenePath);
     REQUIRE(s.materials[0].glitter.file.has_value());
     CHECK(s.materials[0].glitter.file->colorSpace == ColorSpace::Linear);
     const Frame f = render(s);

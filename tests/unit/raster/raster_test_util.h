@@ -73,8 +73,8 @@ struct Scene {
     }
     const std::int64_t sign = area > 0 ? 1 : -1;
     for (int i = 0; i < 3; ++i) {
-        const FixedVertex &a = v[i];
-        const FixedVertex &b = v[(i + 1) % 3];
+        const FixedVertex& a = v[i];
+        const FixedVertex& b = v[(i + 1) % 3];
         // Orientation of (a, b, p) and its derivatives along x and y, made positive inside.
         const std::int64_t e = sign * ((b.x - a.x) * (cy - a.y) - (b.y - a.y) * (cx - a.x));
         const std::int64_t dEdx = sign * (-(b.y - a.y));
@@ -98,7 +98,7 @@ struct Scene {
 // Per-pixel count of how many triangles of `scene` cover it, rasterizing each triangle alone
 // (the visibility buffer keeps one writer, so overlaps are only visible this way).
 [[nodiscard]] inline std::vector<int>
-coverageCounts(const Scene &scene, FillRule rule = FillRule::TopLeft, int tileSize = 32) {
+coverageCounts(const Scene& scene, FillRule rule = FillRule::TopLeft, int tileSize = 32) {
     std::vector<int> count(static_cast<std::size_t>(scene.width) * scene.height, 0);
     for (std::uint32_t t = 0; t < scene.triangleCount(); ++t) {
         Scene one;

@@ -21,7 +21,7 @@ constexpr double kDepthTol = 2.5e-7;
 // NDC reconstructed from interpolated clip positions: float weights times float positions.
 constexpr double kNdcTol = 1e-5;
 
-DVec4 interpolate(const Scene &s, std::uint32_t sourceTri, const Vec3 &w) {
+DVec4 interpolate(const Scene& s, std::uint32_t sourceTri, const Vec3& w) {
     const std::size_t b = static_cast<std::size_t>(sourceTri) * 3;
     return DVec4(s.clip[s.indices[b]]) * double(w.x) +
            DVec4(s.clip[s.indices[b + 1]]) * double(w.y) +
@@ -47,7 +47,7 @@ TEST_CASE("interpolation: perspective-correct weights reproduce the pixel ray",
     s.singleDraw();
     const RasterResult r = rasterize(s.input());
     REQUIRE(r.triangles.size() == 1);
-    const SetupTriangle &t = r.triangles[0];
+    const SetupTriangle& t = r.triangles[0];
     int checked = 0;
     for (int y = 0; y < s.height; ++y) {
         for (int x = 0; x < s.width; ++x) {
@@ -145,7 +145,7 @@ TEST_CASE("evalPixel: helper pixels outside the triangle extrapolate the planes"
     s.singleDraw();
     const RasterResult r = rasterize(s.input());
     REQUIRE(r.triangles.size() == 1);
-    const SetupTriangle &t = r.triangles[0];
+    const SetupTriangle& t = r.triangles[0];
     // w = 1 everywhere, so weights are the affine barycentrics of the pixel centre: at (40, 5)
     // they are (1 - u - v, u, v) with u = (40 - 10)/20, v = (5 - 10)/20.
     const PixelEval e = evalPixel(t, 40, 5);
@@ -171,7 +171,7 @@ TEST_CASE("clipping: a quad crossing the near plane has no cracks and exact clip
                            {1000.0f, -1.0f, 10.0f},
                            {-1000.0f, -1.0f, -40.0f},
                            {1000.0f, -1.0f, -40.0f}};
-    for (const Vec3 &p : world)
+    for (const Vec3& p : world)
         s.clip.push_back(proj * Vec4(p, 1.0f));
     // Shared diagonal (0, 3) runs from behind the camera to the far edge, crossing z = -near.
     s.addTriangle(0, 3, 2);
@@ -205,9 +205,9 @@ TEST_CASE("clipping: a quad crossing the near plane has no cracks and exact clip
 
     // Every set-up vertex is the srcWeights combination of its source triangle's clip vertices.
     int onNear = 0;
-    for (const SetupTriangle &t : all.triangles) {
+    for (const SetupTriangle& t : all.triangles) {
         for (int k = 0; k < 3; ++k) {
-            const Vec3 &w = t.srcWeights[k];
+            const Vec3& w = t.srcWeights[k];
             REQUIRE_THAT(double(w.x + w.y + w.z), Catch::WithinAbs(1.0, kWeightTol));
             const DVec4 p = interpolate(s, t.sourceTriangle, w);
             REQUIRE(p.w > 0.0);

@@ -25,7 +25,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // A triangle given directly in clip space (w = 1 unless stated).
-void addClipTriangle(Scene &s, Vec4 a, Vec4 b, Vec4 c) {
+void addClipTriangle(Scene& s, Vec4 a, Vec4 b, Vec4 c) {
     s.clip.insert(s.clip.end(), {a, b, c});
     const auto n = static_cast<std::uint32_t>(s.clip.size());
     s.addTriangle(n - 3, n - 2, n - 1);
@@ -45,8 +45,8 @@ bool triangleMeetsSquare(const FixedVertex (&v)[3], std::int64_t cx, std::int64_
         (v[1].x - v[0].x) * (v[2].y - v[0].y) - (v[1].y - v[0].y) * (v[2].x - v[0].x);
     const std::int64_t sign = area > 0 ? 1 : -1;
     for (int i = 0; i < 3; ++i) {
-        const FixedVertex &a = v[i];
-        const FixedVertex &b = v[(i + 1) % 3];
+        const FixedVertex& a = v[i];
+        const FixedVertex& b = v[(i + 1) % 3];
         bool anyInside = false;
         for (const std::int64_t qx : {cx - h, cx + h})
             for (const std::int64_t qy : {cy - h, cy + h})
@@ -57,7 +57,7 @@ bool triangleMeetsSquare(const FixedVertex (&v)[3], std::int64_t cx, std::int64_
     return true;
 }
 
-std::uint64_t countCovered(const RasterResult &r) {
+std::uint64_t countCovered(const RasterResult& r) {
     return static_cast<std::uint64_t>(
         std::count_if(r.vis.triangle.begin(), r.vis.triangle.end(),
                       [](std::uint32_t t) { return t != kNoTriangle; }));
@@ -162,7 +162,7 @@ TEST_CASE("robustness: huge coordinates beyond the guard band are clipped, not o
         CHECK(r.stats.pixelsCovered == 96u * 64u);
         REQUIRE(countCovered(r) == 96u * 64u);
         CHECK(r.stats.tilesNonEmpty == 6u * 4u);
-        for (const SetupTriangle &t : r.triangles) {
+        for (const SetupTriangle& t : r.triangles) {
             for (int k = 0; k < 3; ++k) {
                 // Snapped positions stay inside the guard band (plus the rounding margin).
                 REQUIRE(std::abs(t.x[k]) <= (kGuardBandPx + 96 + 64) * kSubpixelScale);
@@ -246,7 +246,7 @@ TEST_CASE("binning: a triangle lands in every tile it covers and only near ones"
         std::mutex m;
         std::set<std::pair<int, int>> done;
         bool repeated = false; // Catch2 assertions are not thread-safe: check after the call
-        const RasterResult r = rasterize(s.input(kTile), [&](const Rect &rect) {
+        const RasterResult r = rasterize(s.input(kTile), [&](const Rect& rect) {
             std::lock_guard<std::mutex> lock(m);
             repeated |= !done.insert({rect.x0 / kTile, rect.y0 / kTile}).second;
         });
@@ -285,14 +285,14 @@ TEST_CASE("binning: a tile inside the bounding box but beyond the hypotenuse is 
     s.singleDraw();
     std::vector<Rect> rects;
     std::mutex m;
-    const RasterResult r = rasterize(s.input(16), [&](const Rect &rect) {
+    const RasterResult r = rasterize(s.input(16), [&](const Rect& rect) {
         std::lock_guard<std::mutex> lock(m);
         rects.push_back(rect);
     });
     CHECK(r.stats.binned == 3);
     CHECK(r.stats.tilesNonEmpty == 3);
     REQUIRE(rects.size() == 3);
-    for (const Rect &rect : rects)
+    for (const Rect& rect : rects)
         CHECK_FALSE((rect.x0 == 16 && rect.y0 == 16));
 }
 
@@ -311,7 +311,7 @@ TEST_CASE("tiles: onTileDone sees the tile's final visibility, empty tiles are n
     std::mutex m;
     std::vector<std::pair<Rect, std::vector<std::uint32_t>>> seen;
     RasterResult r;
-    rasterizeInto(s.input(32), r, [&](const Rect &rect) {
+    rasterizeInto(s.input(32), r, [&](const Rect& rect) {
         std::vector<std::uint32_t> ids;
         for (int y = rect.y0; y < rect.y1; ++y)
             for (int x = rect.x0; x < rect.x1; ++x)
@@ -321,7 +321,7 @@ TEST_CASE("tiles: onTileDone sees the tile's final visibility, empty tiles are n
     });
     CHECK(seen.size() == r.stats.tilesNonEmpty);
     std::set<std::pair<int, int>> reported;
-    for (const auto &[rect, ids] : seen) {
+    for (const auto& [rect, ids] : seen) {
         reported.insert({rect.x0, rect.y0});
         CHECK(rect.x1 == std::min(100, rect.x0 + 32));
         CHECK(rect.y1 == std::min(70, rect.y0 + 32));
@@ -336,7 +336,7 @@ TEST_CASE("tiles: onTileDone sees the tile's final visibility, empty tiles are n
             REQUIRE(r.vis.triangle[y * 100 + x] == kNoTriangle);
             REQUIRE(r.vis.depth[y * 100 + x] == 1.0f);
         }
-    for (const auto &[x0, y0] : reported)
+    for (const auto& [x0, y0] : reported)
         CHECK(x0 < 64);
 }
 
@@ -389,8 +389,8 @@ TEST_CASE("determinism: identical output for every tile size and thread count",
             CHECK(r.stats.setup == ref.stats.setup);
             REQUIRE(r.triangles.size() == ref.triangles.size());
             for (std::size_t k = 0; k < r.triangles.size(); ++k) {
-                const SetupTriangle &a = r.triangles[k];
-                const SetupTriangle &b = ref.triangles[k];
+                const SetupTriangle& a = r.triangles[k];
+                const SetupTriangle& b = ref.triangles[k];
                 REQUIRE(a.sourceTriangle == b.sourceTriangle);
                 REQUIRE(std::equal(a.x, a.x + 3, b.x));
                 REQUIRE(std::equal(a.y, a.y + 3, b.y));

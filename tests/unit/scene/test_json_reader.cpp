@@ -39,17 +39,17 @@ TEST_CASE("readJson: builds the same document as nlohmann's parser", "[scene]") 
 }
 
 TEST_CASE("readJson: records the line of every key and array element", "[scene]") {
-    const std::string text = "// header\n"         // 1
-                             "{\n"                 // 2
-                             "  \"lights\": [\n"   // 3
-                             "    { \"type\": 1,\n" // 4
+    const std::string text = "// header\n"                // 1
+                             "{\n"                        // 2
+                             "  \"lights\": [\n"          // 3
+                             "    { \"type\": 1,\n"       // 4
                              "      \"direction\": [0,\n" // 5
-                             "        1e-3\n"      // 6: a number followed by a newline
-                             "        , 2] },\n"   // 7
-                             "    /* c */ 5\n"     // 8
-                             "  ],\n"              // 9
+                             "        1e-3\n"             // 6: a number followed by a newline
+                             "        , 2] },\n"          // 7
+                             "    /* c */ 5\n"            // 8
+                             "  ],\n"                     // 9
                              "  \"a.b\": { \"c\": 1 },\n" // 10: a key with a dot
-                             "  \"a\": { \"b\": 2 }\n"   // 11
+                             "  \"a\": { \"b\": 2 }\n"    // 11
                              "}\n";
     const Read r = read(text);
     REQUIRE(r.ok);
@@ -92,8 +92,10 @@ TEST_CASE("readJson: a key given twice is reported at the second one", "[scene]"
 }
 
 TEST_CASE("readJson: nesting beyond the limit is refused before it is built", "[scene]") {
-    const auto nest = [](int n) { return std::string(static_cast<std::size_t>(n), '[') +
-                                         std::string(static_cast<std::size_t>(n), ']'); };
+    const auto nest = [](int n) {
+        return std::string(static_cast<std::size_t>(n), '[') +
+               std::string(static_cast<std::size_t>(n), ']');
+    };
     CHECK(read(nest(kMaxJsonDepth)).ok);
     CHECK(read(nest(kMaxJsonDepth + 1)).message == "t.json:1:65: nesting deeper than 64 levels");
     CHECK(read(nest(3), 3).ok);
@@ -112,9 +114,10 @@ TEST_CASE("readJson: syntax errors and overflowing numbers give their place", "[
           "expected '}'");
     CHECK(read("").message.rfind("t.json:1:1: syntax error", 0) == 0);
     CHECK(read("{} x").message.rfind("t.json:1:4: syntax error", 0) == 0);
-    CHECK(read("\"\xff\"").message.rfind("t.json:1:2: syntax error while parsing value - "
-                                         "invalid string: ill-formed UTF-8 byte",
-                                         0) == 0);
+    CHECK(read("\"\xff\"")
+              .message.rfind("t.json:1:2: syntax error while parsing value - "
+                             "invalid string: ill-formed UTF-8 byte",
+                             0) == 0);
     const Read o = read("{\"a\": [1,\n 1e400 \"broken");
     REQUIRE(o.error.kind == JsonError::Kind::NumberOverflow);
     CHECK(o.error.path == "a[1]");
@@ -142,8 +145,8 @@ TEST_CASE("editDistance and suggestion: bounded in length and distance", "[scene
     CHECK(editDistance("exponnet", "exponent", 3) == 1); // one transposition
     CHECK(editDistance("Bilinar", "bilinear", 3) == 1);  // case-blind
     CHECK(editDistance("", "abc", 3) == 3);
-    CHECK(editDistance("abc", "", 2) == 3);              // over the limit: limit + 1
-    CHECK(editDistance("abcdef", "ab", 3) == 4);         // lengths differ by more than the limit
+    CHECK(editDistance("abc", "", 2) == 3);      // over the limit: limit + 1
+    CHECK(editDistance("abcdef", "ab", 3) == 4); // lengths differ by more than the limit
     CHECK(editDistance("kitten", "sitting", 5) == 3);
     const std::string huge(100000, 'a');
     CHECK(editDistance(huge, huge, 10) == 11); // longer than kMaxSuggestLength: not compared

@@ -33,8 +33,8 @@ class TempDir {
 public:
     TempDir() {
         static int counter = 0;
-        const std::string name = "sandref_scene_test_" + std::to_string(::getpid()) + "_" +
-                                 std::to_string(++counter);
+        const std::string name =
+            "sandref_scene_test_" + std::to_string(::getpid()) + "_" + std::to_string(++counter);
         path_ = fs::temp_directory_path() / name;
         fs::create_directories(path_);
     }
@@ -60,10 +60,12 @@ private:
 
 TEST_CASE("parseScene: nesting is limited to 64 levels, comment keys included", "[scene]") {
     // The top-level object is level 1: 63 arrays inside a comment key make 64 levels.
-    CHECK(errorOf([] { (void)parseScene(minimalScene(R"("comment": )" + nestedArrays(63) + ","),
-                                        "mem.json"); }) == "");
-    CHECK(errorOf([] { (void)parseScene(minimalScene(R"("_x": )" + nestedArrays(63) + ","),
-                                        "mem.json"); }) == "");
+    CHECK(errorOf([] {
+              (void)parseScene(minimalScene(R"("comment": )" + nestedArrays(63) + ","), "mem.json");
+          }) == "");
+    CHECK(errorOf([] {
+              (void)parseScene(minimalScene(R"("_x": )" + nestedArrays(63) + ","), "mem.json");
+          }) == "");
     // One deeper: reported at the bracket that opens level 65, before anything is read.
     const std::string deep = minimalScene(R"("comment": )" + nestedArrays(64) + ",");
     const std::size_t col = deep.find('[') + 64; // 1-based column of the 64th '['
@@ -101,8 +103,7 @@ TEST_CASE("loadScene: --set values obey the same nesting limit as the file", "[s
     // A value that is JSON but bad is an error, not a bare word.
     CHECK(err("camera", R"({"near": 1, "near": 2})") == "--set camera: camera.near: duplicate key");
     CHECK(err("camera.near", "1e999") == "--set camera.near: number out of range: 1e999");
-    CHECK(err("camera.eye", "[0, -1e999, 0]") ==
-          "--set camera.eye: number out of range: -1e999");
+    CHECK(err("camera.eye", "[0, -1e999, 0]") == "--set camera.eye: number out of range: -1e999");
 }
 
 TEST_CASE("loadScene: a scene file is at most 16 MiB", "[scene]") {
@@ -114,10 +115,8 @@ TEST_CASE("loadScene: a scene file is at most 16 MiB", "[scene]") {
     CHECK(errorOf([&] { (void)detail::readSceneFile(dir.file("fits.json"), scene.size() - 1); }) ==
           dir.file("fits.json") + ": scene file too large (more than " +
               std::to_string(scene.size() - 1) + " bytes)");
-    CHECK(errorOf([&] {
-              (void)detail::parseScene(scene + " ", "mem.json", {}, scene.size());
-          }) == "mem.json: scene file too large (more than " + std::to_string(scene.size()) +
-                     " bytes)");
+    CHECK(errorOf([&] { (void)detail::parseScene(scene + " ", "mem.json", {}, scene.size()); }) ==
+          "mem.json: scene file too large (more than " + std::to_string(scene.size()) + " bytes)");
     CHECK(errorOf([&] { (void)detail::parseScene(scene, "mem.json", {}, scene.size()); }) == "");
 
     // The real limit through loadScene: a valid scene padded with spaces to 16 MiB + 1 byte.
@@ -267,7 +266,7 @@ TEST_CASE("parseScene: colours and float fields stay within what float can carry
     // The bounds themselves are accepted and stay finite in float.
     const Scene s = parseScene(
         minimalScene(R"("ambient": [1e6, 1e6, 1e6], "lights": [{"type": "point", "range": 1e18,)"
-                R"( "position": [1e18, -1e18, 0], "color": [1e6, 0, 0]}],)"),
+                     R"( "position": [1e18, -1e18, 0], "color": [1e6, 0, 0]}],)"),
         "mem.json");
     CHECK(std::isfinite(s.ambient.x));
     CHECK(std::isfinite(s.lights[0].range));
@@ -321,9 +320,8 @@ TEST_CASE("loadScene: --set unknown-key messages repeat at most 200 bytes of a p
     CHECK(err(fits + "c", "1") == "--set: " + fits + "\u2026: unknown key");
     // A missing object on the way: both the path and the unknown key are cut.
     const std::string longKey(300, 'k');
-    CHECK(err(longKey + ".x", "1") == "--set: " + longKey.substr(0, 200) +
-                                          "\u2026: unknown key '" + longKey.substr(0, 200) +
-                                          "\u2026'");
+    CHECK(err(longKey + ".x", "1") == "--set: " + longKey.substr(0, 200) + "\u2026: unknown key '" +
+                                          longKey.substr(0, 200) + "\u2026'");
     // Short paths as before, with the suggestion.
     CHECK(err("cmaera.fovYDeg", "50") ==
           "--set: cmaera.fovYDeg: unknown key 'cmaera' (did you mean 'camera'?)");
@@ -338,9 +336,8 @@ TEST_CASE("parseScene: material ids fit the G-buffer's 16 bits", "[scene]") {
     for (int i = 0; i < 65536; ++i) {
         mats += (i == 0 ? "" : ",") + ("\"m" + std::to_string(i) + "\": {}");
     }
-    const std::string text =
-        "{ \"format\": \"sandref-scene\", \"version\": 1,\n\"materials\": {" + mats +
-        R"(, "comment": "comment keys do not count"}, "meshes": [] })";
+    const std::string text = "{ \"format\": \"sandref-scene\", \"version\": 1,\n\"materials\": {" +
+                             mats + R"(, "comment": "comment keys do not count"}, "meshes": [] })";
     CHECK(errorOf([&] { (void)parseScene(text, "mem.json"); }) ==
           "mem.json:2: materials: too many materials (65536 > 65535)");
 }

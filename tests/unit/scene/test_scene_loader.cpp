@@ -24,7 +24,7 @@ namespace {
 using sandref::test::minimalScene;
 
 const std::string kDataDir = std::string(SANDREF_SOURCE_DIR) + "/tests/data/scene/";
-constexpr double kFloatTol = 1e-6;  // float fields parsed from short decimals
+constexpr double kFloatTol = 1e-6; // float fields parsed from short decimals
 
 double srgbEotf(double c) {
     return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
@@ -276,7 +276,8 @@ TEST_CASE("loadScene: every bad scene gives its one-line expected message", "[sc
         const std::string name = line.substr(0, sep);
         const std::string expected = line.substr(sep + 4);
         listed.insert(name);
-        std::string msg = errorOf([&] { (void)buildGeometry(loadScene(kDataDir + "bad/" + name)); });
+        std::string msg =
+            errorOf([&] { (void)buildGeometry(loadScene(kDataDir + "bad/" + name)); });
         // Report paths relative to the data folder, as expected.txt spells them.
         for (std::size_t p = msg.find(kDataDir); p != std::string::npos; p = msg.find(kDataDir)) {
             msg.erase(p, kDataDir.size());

@@ -1,14 +1,13 @@
 // Spec §1 helpers and the edge-case rules of section 3 that live in them.
 #include <limits>
 
-#include "support/shading.h"
 #include "sandref/shading/common.h"
+#include "support/shading.h"
 
 using namespace sandref;
 using namespace sandref::test;
 
-TEMPLATE_TEST_CASE("sat: clamps to [0, 1] and maps NaN to 0", "[lighting][common]", float,
-                   double) {
+TEMPLATE_TEST_CASE("sat: clamps to [0, 1] and maps NaN to 0", "[lighting][common]", float, double) {
     using T = TestType;
     CHECK(sat(T(-2)) == T(0));
     CHECK(sat(T(0)) == T(0));
@@ -56,8 +55,8 @@ TEMPLATE_TEST_CASE("safeNormalize: result is v * (1/sqrt(dot)) and has unit leng
     }
 }
 
-TEMPLATE_TEST_CASE("powSafe: 0^0 = 1, 0^e = 0, negative bases and e = 0", "[lighting][common][edge]",
-                   float, double) {
+TEMPLATE_TEST_CASE("powSafe: 0^0 = 1, 0^e = 0, negative bases and e = 0",
+                   "[lighting][common][edge]", float, double) {
     using T = TestType;
     CHECK(powSafe(T(0), T(0)) == T(1));
     CHECK(powSafe(T(0), T(5)) == T(0));
@@ -98,11 +97,11 @@ TEMPLATE_TEST_CASE("powSafe: a huge exponent underflows to exactly 0 below 1, ne
     const T r = powSafe(T(0.9999), e); // 0.9999^16384 ~ 0.194
     CHECK(std::isfinite(r));
     CHECK_THAT(double(r), Catch::Matchers::WithinRel(std::pow(double(T(0.9999)), 16384.0),
-                                                    std::is_same_v<T, float> ? 2e-3 : 1e-10));
+                                                     std::is_same_v<T, float> ? 2e-3 : 1e-10));
 }
 
-TEMPLATE_TEST_CASE("powSafe: the pre-logged base gives bit-identical results",
-                   "[lighting][common]", float, double) {
+TEMPLATE_TEST_CASE("powSafe: the pre-logged base gives bit-identical results", "[lighting][common]",
+                   float, double) {
     using T = TestType;
     RandomDirs<T> rd(3);
     for (int i = 0; i < 500; ++i) {

@@ -3,10 +3,10 @@
 
 #include <tbb/global_control.h>
 
-#include "support/shading.h"
 #include "sandref/core/srgb.h"
 #include "sandref/passes/post.h"
 #include "sandref/shading/compose.h"
+#include "support/shading.h"
 
 using namespace sandref;
 using namespace sandref::test;
@@ -132,8 +132,8 @@ TEMPLATE_TEST_CASE("applySaturation: 0 gives Rec. 709 grey, 1 is identity, clamp
     CHECK_THAT(double(luminance709(Vec3T<T>(T(1)))), nearlyExact<T>(1.0));
 }
 
-TEMPLATE_TEST_CASE("composePixel: the filter multiplies the final colour", "[post][compose]",
-                   float, double) {
+TEMPLATE_TEST_CASE("composePixel: the filter multiplies the final colour", "[post][compose]", float,
+                   double) {
     using T = TestType;
     ComposeParams p;
     const Vec3T<T> c(T(0.7), T(1.2), T(0.1));
@@ -163,14 +163,12 @@ TEST_CASE("bloomKernel: normalised, 3 sigma wide, {1} without blur", "[post][blo
         }
         CHECK_THAT(sum, Catch::Matchers::WithinAbs(1.0, kKernelSum));
         // Ratio of neighbouring weights is exp(-(2k+1)/(2 s^2)).
-        CHECK_THAT(double(k[1] / k[0]),
-                   Catch::Matchers::WithinRel(std::exp(-1.0 / (2.0 * double(s) * double(s))),
-                                              1e-6));
+        CHECK_THAT(double(k[1] / k[0]), Catch::Matchers::WithinRel(
+                                            std::exp(-1.0 / (2.0 * double(s) * double(s))), 1e-6));
     }
 }
 
-TEST_CASE("postProcess: without bloom each pixel is composePixel or copyPixel",
-          "[post][compose]") {
+TEST_CASE("postProcess: without bloom each pixel is composePixel or copyPixel", "[post][compose]") {
     const int w = 37, h = 23;
     const std::vector<float> in = testImage(w, h);
     std::vector<float> out(in.size());

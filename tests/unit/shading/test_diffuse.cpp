@@ -1,13 +1,12 @@
 // Layer 1, diffuse (spec §4): the contrast model, Lambert, the division-free qualitative
 // Oren-Nayar, its contrast variant and the full model.
-#include "support/shading.h"
 #include "sandref/shading/diffuse.h"
+#include "support/shading.h"
 
 using namespace sandref;
 using namespace sandref::test;
 
 namespace {
-
 
 // Oren-Nayar bound: f <= 1 for sigma in [0, pi/2] (A cos + B sin^2 <= 1), plus rounding.
 constexpr double kBoundSlack = 1e-6;
@@ -26,17 +25,15 @@ TEMPLATE_TEST_CASE("diffuseContrast: spec 4.1 table", "[lighting][diffuse][spec]
     const T ys = T(0.3), g = T(4);
     CHECK_THAT(double(diffuseContrast(up<T>(), up<T>(), ys, g)), nearlyExact<T>(1.0)); // raw 1.2
     CHECK_THAT(double(diffuseContrast(up<T>(), dirElevAz<T>(30), ys, g)), specValue<T>(0.6));
-    CHECK_THAT(double(diffuseContrast(up<T>(), dirElevAz<T>(10), ys, g)),
-               specValue<T>(0.2083778));
-    CHECK_THAT(double(diffuseContrast(dirElevAz<T>(45), up<T>(), ys, g)),
-               specValue<T>(0.8485281));
+    CHECK_THAT(double(diffuseContrast(up<T>(), dirElevAz<T>(10), ys, g)), specValue<T>(0.2083778));
+    CHECK_THAT(double(diffuseContrast(dirElevAz<T>(45), up<T>(), ys, g)), specValue<T>(0.8485281));
     CHECK(diffuseContrast(Vec3T<T>(T(1), T(0), T(0)), dirElevAz<T>(30), ys, g) == T(1));
     // Raw value -2.0252 saturates to exactly 0.
     CHECK(diffuseContrast(dirElevAz<T>(45, 180), dirElevAz<T>(30), ys, g) == T(0));
 }
 
-TEMPLATE_TEST_CASE("diffuseContrast: equals Lambert at ys = 1, g = 1", "[lighting][diffuse]",
-                   float, double) {
+TEMPLATE_TEST_CASE("diffuseContrast: equals Lambert at ys = 1, g = 1", "[lighting][diffuse]", float,
+                   double) {
     using T = TestType;
     RandomDirs<T> rd(41);
     for (int i = 0; i < 2000; ++i) {
@@ -132,9 +129,8 @@ TEMPLATE_TEST_CASE("orenNayar: agrees with an angle-based double evaluation over
                     // The qualitative model written from its angles (Oren & Nayar 1994).
                     const double thI = deg(ti), thR = deg(tr);
                     const double alpha = std::max(thI, thR), beta = std::min(thI, thR);
-                    const double ref = std::cos(thI) *
-                                       (A + B * std::max(0.0, std::cos(deg(dphi))) *
-                                                std::sin(alpha) * std::tan(beta));
+                    const double ref = std::cos(thI) * (A + B * std::max(0.0, std::cos(deg(dphi))) *
+                                                                std::sin(alpha) * std::tan(beta));
                     const Vec3T<T> L = dirElevAz<T>(90.0 - ti, 0.0);
                     const Vec3T<T> V = dirElevAz<T>(90.0 - tr, double(dphi));
                     CHECK_THAT(double(orenNayar(N, L, V, T(sigma))),

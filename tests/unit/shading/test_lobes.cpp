@@ -1,15 +1,14 @@
 // Layers 2-5 lobes: glint (spec §5), rim (spec §6), ocean (spec §7), sparkle (spec §10), with the
 // L + V ~ 0, exponent and clamping rules of spec §3. Glint and ocean are blinnPhongLobe with their
 // own exponents, the sparkle is specularLobe of V.R (shading/lobes.h).
-#include "support/shading.h"
 #include "sandref/shading/lobes.h"
 #include "sandref/shading/rim.h"
+#include "support/shading.h"
 
 using namespace sandref;
 using namespace sandref::test;
 
 namespace {
-
 
 template <typename T>
 T noh(const Vec3T<T>& N, const Vec3T<T>& L, const Vec3T<T>& V, bool* valid) {
@@ -23,7 +22,8 @@ constexpr double kHalfWidthSlack = 0.01;
 
 } // namespace
 
-TEMPLATE_TEST_CASE("blinnPhongLobe: glint, spec 5 table", "[lighting][glint][spec]", float, double) {
+TEMPLATE_TEST_CASE("blinnPhongLobe: glint, spec 5 table", "[lighting][glint][spec]", float,
+                   double) {
     using T = TestType;
     bool valid = false;
     const T n1 = noh(up<T>(), up<T>(), up<T>(), &valid);
@@ -49,14 +49,14 @@ TEMPLATE_TEST_CASE("blinnPhongLobe: zero when L + V ~ 0, for every exponent",
     }
 }
 
-TEMPLATE_TEST_CASE("blinnPhongLobe: exponent clamped to 16384",
-                   "[lighting][glint][ocean][edge]", float, double) {
+TEMPLATE_TEST_CASE("blinnPhongLobe: exponent clamped to 16384", "[lighting][glint][ocean][edge]",
+                   float, double) {
     using T = TestType;
     const T x = T(0.99999);
     CHECK(blinnPhongLobe(x, true, T(1e7)) == blinnPhongLobe(x, true, T(16384)));
     CHECK(blinnPhongLobe(lobeBase(x), true, T(1e7)) == blinnPhongLobe(x, true, T(16384)));
-    CHECK(blinnPhongLobe(x, true, T(1e7)) > T(0)); // 0.99999^16384 ~ 0.85, not underflowed
-    CHECK(blinnPhongLobe(T(0.5), true, T(-3)) == T(1)); // negative -> 0 -> constant 1
+    CHECK(blinnPhongLobe(x, true, T(1e7)) > T(0));         // 0.99999^16384 ~ 0.85, not underflowed
+    CHECK(blinnPhongLobe(T(0.5), true, T(-3)) == T(1));    // negative -> 0 -> constant 1
     CHECK(blinnPhongLobe(T(0.5), true, T(16384)) == T(0)); // huge e, x < 1: exactly 0
 }
 

@@ -3,8 +3,8 @@
 #include <array>
 #include <vector>
 
-#include "support/shading.h"
 #include "sandref/shading/shader.h"
+#include "support/shading.h"
 
 using namespace sandref;
 using namespace sandref::test;
@@ -12,7 +12,6 @@ using namespace sandref::test;
 namespace {
 
 constexpr int kNumLayers = static_cast<int>(Layer::Count);
-
 
 template <typename T>
 ShadeResult<T> shadeOne(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& L,
@@ -61,8 +60,7 @@ Catch::Matchers::Floating::WithinAbsMatcher pixelValue(double expected, double e
                                                        int digits = 7) {
     return Catch::Matchers::WithinAbs(expected,
                                       halfUnitInLastDigit(expected, digits) +
-                                          (lobeRelTol<T>(e) + kFloatParamRel) *
-                                              std::abs(expected));
+                                          (lobeRelTol<T>(e) + kFloatParamRel) * std::abs(expected));
 }
 
 // Float path vs double oracle on the same inputs: the per-pixel tolerance (kPixelAbsTol,
@@ -171,8 +169,8 @@ TEMPLATE_TEST_CASE("shadePixel: all layers disabled leaves exactly the ambient",
     CHECK(r.ambient == in.albedo * amb);
 }
 
-TEMPLATE_TEST_CASE("shadePixel: total is the fixed-order sum of the layers",
-                   "[lighting][shader]", float, double) {
+TEMPLATE_TEST_CASE("shadePixel: total is the fixed-order sum of the layers", "[lighting][shader]",
+                   float, double) {
     using T = TestType;
     RandomDirs<T> rd(67);
     ShadingParams p;
@@ -239,8 +237,8 @@ TEMPLATE_TEST_CASE("shadePixel: lights are summed in index order", "[lighting][s
     }
 }
 
-TEMPLATE_TEST_CASE("shadePixel: non-sand pixels get plain Lambert only",
-                   "[lighting][shader]", float, double) {
+TEMPLATE_TEST_CASE("shadePixel: non-sand pixels get plain Lambert only", "[lighting][shader]",
+                   float, double) {
     using T = TestType;
     RandomDirs<T> rd(73);
     ShadingParams p;
@@ -251,8 +249,8 @@ TEMPLATE_TEST_CASE("shadePixel: non-sand pixels get plain Lambert only",
         const Vec3T<T> L = rd.next();
         const Vec3T<T> amb(T(0.1));
         const ShadeResult<T> r = shadeOne(in, p, L, amb);
-        const Vec3T<T> d = Vec3T<T>(T(1)) * (in.albedo * sat(dot3(safeNormalize(in.N, up<T>()),
-                                                                  L)));
+        const Vec3T<T> d =
+            Vec3T<T>(T(1)) * (in.albedo * sat(dot3(safeNormalize(in.N, up<T>()), L)));
         CHECK(r.layer[int(Layer::Diffuse)] == d);
         CHECK(r.total == in.albedo * amb + d);
         for (Layer l : {Layer::Ocean, Layer::Glint, Layer::Sparkle, Layer::Rim}) {

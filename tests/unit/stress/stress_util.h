@@ -32,9 +32,7 @@ public:
     double unit() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
     double range(double lo, double hi) { return lo + (hi - lo) * unit(); }
     // Magnitude spread evenly over the decades between lo and hi (both > 0).
-    double logRange(double lo, double hi) {
-        return std::exp(range(std::log(lo), std::log(hi)));
-    }
+    double logRange(double lo, double hi) { return std::exp(range(std::log(lo), std::log(hi))); }
     double sign() { return unit() < 0.5 ? -1.0 : 1.0; }
 
 private:
@@ -206,11 +204,11 @@ inline void checkFrame(const Frame& f, const Scene& scene, std::uint64_t triangl
     CHECK(countBadValues(f.display) == 0u);
 
     const raster::RasterStats& r = f.stats.raster;
-    const std::uint64_t pixels =
-        static_cast<std::uint64_t>(scene.render.width) * static_cast<std::uint64_t>(scene.render.height);
+    const std::uint64_t pixels = static_cast<std::uint64_t>(scene.render.width) *
+                                 static_cast<std::uint64_t>(scene.render.height);
     const int tile = scene.render.tileSize;
-    const std::uint64_t tiles = static_cast<std::uint64_t>(((scene.render.width + tile - 1) / tile) *
-                                                           ((scene.render.height + tile - 1) / tile));
+    const std::uint64_t tiles = static_cast<std::uint64_t>(
+        ((scene.render.width + tile - 1) / tile) * ((scene.render.height + tile - 1) / tile));
     CHECK(r.trianglesIn == trianglesIn);
     CHECK(r.clipped + r.dropped <= r.trianglesIn);
     // Every source triangle is dropped, rejected whole, or yields at least one piece counted

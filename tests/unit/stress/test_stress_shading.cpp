@@ -173,8 +173,7 @@ TEST_CASE("stress: flat detail maps and glitter strength bounds", "[stress][norm
     }
 }
 
-TEST_CASE("stress: point lights on the surface, at a vertex and with range 0",
-          "[stress][lights]") {
+TEST_CASE("stress: point lights on the surface, at a vertex and with range 0", "[stress][lights]") {
     // A ground grid seen from above; point lights exactly at a grid vertex, just above the
     // surface, far away, with range 0 (unlimited) and a tiny range, at the loader's maximum
     // intensity, both falloffs.
@@ -187,8 +186,8 @@ TEST_CASE("stress: point lights on the surface, at a vertex and with range 0",
     const Vec3 vertex = ground.positions[0];
     for (const Falloff falloff : {Falloff::InverseSquare, Falloff::None}) {
         for (const float range : {0.0f, 1e-30f, 5.0f}) {
-            for (const Vec3& at : {vertex, Vec3{0.0f}, Vec3{0.0f, 1e-6f, 0.0f},
-                                   Vec3{2.5f, 1e-20f, 0.0f}}) {
+            for (const Vec3& at :
+                 {vertex, Vec3{0.0f}, Vec3{0.0f, 1e-6f, 0.0f}, Vec3{2.5f, 1e-20f, 0.0f}}) {
                 scene.lights.push_back(pointLight(at, falloff, range));
             }
         }
@@ -232,8 +231,8 @@ TEST_CASE("stress: Oren-Nayar with N.L a denormal and V in the tangent plane",
     // plane at right angles to L, so cos(phi) = 0 and cos(theta_r) = 0.
     const Vec3 N{0.0f, 1.0f, 0.0f};
     const Vec3 V{0.0f, 0.0f, 1.0f};
-    for (const float tiny : {std::numeric_limits<float>::denorm_min(), 1e-39f,
-                             std::numeric_limits<float>::min()}) {
+    for (const float tiny :
+         {std::numeric_limits<float>::denorm_min(), 1e-39f, std::numeric_limits<float>::min()}) {
         CAPTURE(tiny);
         const Vec3 L{1.0f, tiny, 0.0f}; // unit to float precision
         REQUIRE(dot3(N, L) == tiny);

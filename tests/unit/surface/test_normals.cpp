@@ -1,7 +1,7 @@
 // Normal operations of spec §8: tangent frame (8.1), slerp (8.2), RNM and the detail
 // composition (8.3), texel decode (9.1), and whole-pipeline case 4 of spec §12.1.
-#include "support/shading.h"
 #include "sandref/surface/normals.h"
+#include "support/shading.h"
 
 using namespace sandref;
 using namespace sandref::test;
@@ -112,8 +112,8 @@ TEMPLATE_TEST_CASE("slerp: endpoints, midpoint, clamped t and antipodal rule",
         CHECK(angleBetween(s0, a) < kSlerpAbs<T>);
         CHECK(angleBetween(s1, b) < kSlerpAbs<T>);
         const Vec3T<T> m = slerp(a, b, T(0.5));
-        CHECK_THAT(angleBetween(m, a), Catch::Matchers::WithinAbs(angleBetween(m, b),
-                                                                  2 * kSlerpAbs<T>));
+        CHECK_THAT(angleBetween(m, a),
+                   Catch::Matchers::WithinAbs(angleBetween(m, b), 2 * kSlerpAbs<T>));
         CHECK(slerp(a, b, T(-2)) == s0);
         CHECK(slerp(a, b, T(5)) == s1);
     }
@@ -146,8 +146,8 @@ TEMPLATE_TEST_CASE("slerp: unit length and agreement with the acos definition",
     }
 }
 
-TEMPLATE_TEST_CASE("slerp: nlerp branch stays within 6e-7 rad of true slerp",
-                   "[lighting][normals]", float, double) {
+TEMPLATE_TEST_CASE("slerp: nlerp branch stays within 6e-7 rad of true slerp", "[lighting][normals]",
+                   float, double) {
     using T = TestType;
     const DVec3 a(0.0, 0.0, 1.0);
     for (double om : {1e-4, 1e-3, 0.01, 0.0316}) { // a.b = cos(0.0316) = 0.99950, the threshold
@@ -164,8 +164,7 @@ TEMPLATE_TEST_CASE("rnm: spec 8.3 identities and table", "[lighting][normals][sp
                    double) {
     using T = TestType;
     const Vec3T<T> z(T(0), T(0), T(1));
-    checkVec(rnm(Vec3T<T>(T(0.6), T(0), T(0.8)), Vec3T<T>(T(0), T(0.6), T(0.8))), 0.48, 0.6,
-             0.64);
+    checkVec(rnm(Vec3T<T>(T(0.6), T(0), T(0.8)), Vec3T<T>(T(0), T(0.6), T(0.8))), 0.48, 0.6, 0.64);
     RandomDirs<T> rd(47);
     for (int i = 0; i < 1000; ++i) {
         Vec3T<T> b = rd.next(), d = rd.next();
@@ -179,8 +178,8 @@ TEMPLATE_TEST_CASE("rnm: spec 8.3 identities and table", "[lighting][normals][sp
             const Vec3T<T> r = rnm(b, d);
             CHECK_THAT(len(r), Catch::Matchers::WithinAbs(1.0, kUnitTol<T>));
             // A rotation taking z to b keeps the angle of d to z as the angle of r to b.
-            CHECK_THAT(double(dot3(r, b)), Catch::Matchers::WithinAbs(double(d.z),
-                                                                      100 * kUnitTol<T>));
+            CHECK_THAT(double(dot3(r, b)),
+                       Catch::Matchers::WithinAbs(double(d.z), 100 * kUnitTol<T>));
         }
     }
     const Vec3T<T> down(T(0), T(0), T(-1));
@@ -207,8 +206,8 @@ TEMPLATE_TEST_CASE("composeShadingNormal: strengths and steepness select the map
     checkVec(composeShadingNormal(small, wavy, glit, T(1), T(1), T(1), T(1)), 0.48, 0.6, 0.64);
     // k scales the tilt angle exactly: slerp(z, n, k) is k * angle(n) from z.
     const Vec3T<T> half = composeShadingNormal(small, wavy, glit, T(1), T(1), T(0.5), T(0));
-    CHECK_THAT(angleBetween(half, z), Catch::Matchers::WithinAbs(0.5 * std::acos(0.8),
-                                                                 4 * kSlerpAbs<T>));
+    CHECK_THAT(angleBetween(half, z),
+               Catch::Matchers::WithinAbs(0.5 * std::acos(0.8), 4 * kSlerpAbs<T>));
     RandomDirs<T> rd(53);
     for (int i = 0; i < 1000; ++i) {
         Vec3T<T> a = rd.next(), b = rd.next(), c = rd.next();
@@ -227,8 +226,8 @@ TEMPLATE_TEST_CASE("pipeline case 4: k_g = k_d = 0 gives N_geo to 1 ULP",
     RandomDirs<T> rd(59);
     for (int i = 0; i < 500; ++i) {
         const TangentFrame<T> f = tangentFrameFromSlopes(rd.uniform(-2, 2), rd.uniform(-2, 2));
-        const Vec3T<T> nt = composeShadingNormal(rd.next(), rd.next(), rd.next(), f.normal.y,
-                                                 T(1), T(0), T(0));
+        const Vec3T<T> nt =
+            composeShadingNormal(rd.next(), rd.next(), rd.next(), f.normal.y, T(1), T(0), T(0));
         const Vec3T<T> n = applyTangentFrame(nt, f);
         // The tangent normal is exactly +z; the world normal is N_geo times 1/sqrt(|N_geo|^2),
         // a factor within one ULP of 1, so each component moves by at most one ULP of 1.

@@ -69,10 +69,10 @@ bool sameTexture(const Texture& a, const Texture& b) {
     return a.checksum() == b.checksum();
 }
 
-
 // Everything written to file descriptor 2 while f runs (the test's own view of stderr: a
 // library that prints past sandref's capture shows up here).
-template <typename F> std::string stderrDuring(F&& f) {
+template <typename F>
+std::string stderrDuring(F&& f) {
     std::fflush(stderr);
     std::FILE* tmp = std::tmpfile();
     REQUIRE(tmp != nullptr);
