@@ -3,9 +3,10 @@
 // keep every such citation pointing at something that exists in the repository.
 #include <catch2/catch.hpp>
 
+#include <cctype>
+
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -38,15 +39,31 @@ std::vector<fs::path> sourceFiles() {
     return files;
 }
 
+// The section number "4", "4.1", ... at text[pos], or "" (plain scanning: <regex> trips a
+// false -Wmaybe-uninitialized in GCC 12's sanitizer builds).
+std::string sectionAt(const std::string& text, std::size_t pos) {
+    std::size_t end = pos;
+    while (end < text.size() &&
+           (std::isdigit(static_cast<unsigned char>(text[end])) != 0 ||
+            (text[end] == '.' && end + 1 < text.size() &&
+             std::isdigit(static_cast<unsigned char>(text[end + 1])) != 0 && end > pos))) {
+        ++end;
+    }
+    return text.substr(pos, end - pos);
+}
+
 // Section numbers of a page: "## 4. Diffuse" -> "4", "### 4.1 Contrast" -> "4.1".
 std::set<std::string> sectionsOf(const fs::path& page) {
     std::set<std::string> s;
     std::istringstream in(readText(page));
-    const std::regex heading(R"(^#+ (\d+(?:\.\d+)*)\.? )");
     for (std::string line; std::getline(in, line);) {
-        std::smatch m;
-        if (std::regex_search(line, m, heading)) {
-            s.insert(m[1]);
+        const std::size_t hashes = line.find_first_not_of('#');
+        if (hashes == 0 || hashes == std::string::npos || line[hashes] != ' ') {
+            continue;
+        }
+        const std::string n = sectionAt(line, hashes + 1);
+        if (!n.empty()) {
+            s.insert(n);
         }
     }
     return s;
@@ -56,22 +73,36 @@ struct Citation {
     std::string file, section;
 };
 
-// Every "<prefix>§N" (and the second end of "§N-§M") in `files`; `rasterToo` selects the
-// "raster spec" citations, otherwise the plain "spec" ones.
+// Every "spec §N" (and the second end of "§N-§M") in `files`: those preceded by "raster " when
+// `raster`, the others otherwise.
 std::vector<Citation> citations(const std::vector<fs::path>& files, bool raster) {
     std::vector<Citation> out;
-    const std::regex cite(R"((raster )?[Ss]pec §(\d+(?:\.\d+)*)(?:-§(\d+(?:\.\d+)*))?)");
+    const std::string mark = "pec \xC2\xA7"; // "spec §" or "Spec §" (UTF-8 section sign)
+    const std::string rasterPrefix = "raster ";
     for (const fs::path& f : files) {
         const std::string text = readText(f);
-        for (auto it = std::sregex_iterator(text.begin(), text.end(), cite);
-             it != std::sregex_iterator(); ++it) {
-            if ((*it)[1].matched != raster) {
+        const std::string rel = fs::relative(f, kRoot).string();
+        for (std::size_t p = text.find(mark); p != std::string::npos; p = text.find(mark, p + 1)) {
+            if (p == 0 || (text[p - 1] != 's' && text[p - 1] != 'S')) {
                 continue;
             }
-            const std::string rel = fs::relative(f, kRoot).string();
-            out.push_back({rel, (*it)[2]});
-            if ((*it)[3].matched) {
-                out.push_back({rel, (*it)[3]});
+            const std::size_t s = p - 1;
+            const bool isRaster =
+                s >= rasterPrefix.size() &&
+                text.compare(s - rasterPrefix.size(), rasterPrefix.size(), rasterPrefix) == 0;
+            if (isRaster != raster) {
+                continue;
+            }
+            std::size_t q = p + mark.size();
+            const std::string first = sectionAt(text, q);
+            if (first.empty()) {
+                continue; // "spec §N" as a pattern in prose (this file), not a citation
+            }
+            out.push_back({rel, first});
+            q += first.size();
+            const std::string range = "-\xC2\xA7";
+            if (text.compare(q, range.size(), range) == 0) {
+                out.push_back({rel, sectionAt(text, q + range.size())});
             }
         }
     }
@@ -105,14 +136,27 @@ TEST_CASE("citations: every \"raster spec §N\" is a section of docs/spec/raster
 }
 
 TEST_CASE("citations: every docs/<page>.md the code names exists", "[docs]") {
-    const std::regex page(R"(docs/[A-Za-z0-9_/-]+\.md)");
+    const auto pageChar = [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '/' || c == '-';
+    };
     std::size_t n = 0;
     for (const fs::path& f : sourceFiles()) {
         const std::string text = readText(f);
-        for (auto it = std::sregex_iterator(text.begin(), text.end(), page);
-             it != std::sregex_iterator(); ++it) {
-            INFO(fs::relative(f, kRoot).string() << " names " << it->str());
-            CHECK(fs::is_regular_file(kRoot / it->str()));
+        for (std::size_t p = text.find("docs/"); p != std::string::npos;
+             p = text.find("docs/", p + 1)) {
+            if (p > 0 && pageChar(text[p - 1])) {
+                continue; // part of a longer path, e.g. "shared/docs/"
+            }
+            std::size_t e = p + 5;
+            while (e < text.size() && pageChar(text[e])) {
+                ++e;
+            }
+            if (text.compare(e, 3, ".md") != 0) {
+                continue;
+            }
+            const std::string page = text.substr(p, e + 3 - p);
+            INFO(fs::relative(f, kRoot).string() << " names " << page);
+            CHECK(fs::is_regular_file(kRoot / page));
             ++n;
         }
     }
