@@ -98,8 +98,12 @@ fs::path folderOf(const std::string& path) {
     return dir.empty() ? fs::path(".") : dir;
 }
 
-// ".<stem>.<tag><pid>-<n><ext>" in the folder of `target`, created exclusively.
-std::string createUnique(const std::string& target, const char* tag, int& fdOut) {
+// ".<stem>.<tag><pid>-<n><ext>" in the folder of `target`, created exclusively. With `slot`,
+// each name is claimed for the signal handler before the file is created (and released when
+// the name is taken), so there is no moment in which the file exists but a signal would leave
+// it behind.
+std::string createUnique(const std::string& target, const char* tag, int& fdOut,
+                         int* slot = nullptr) {
     const fs::path t(target);
     const fs::path dir = folderOf(target);
     int lastErr = 0;
@@ -107,12 +111,19 @@ std::string createUnique(const std::string& target, const char* tag, int& fdOut)
         const fs::path name =
             dir / ("." + t.stem().string() + "." + tag + std::to_string(::getpid()) + "-" +
                    std::to_string(n) + t.extension().string());
+        if (slot != nullptr) {
+            *slot = claimSlot(name.string());
+        }
         const int fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
         if (fd >= 0) {
             fdOut = fd;
             return name.string();
         }
         lastErr = errno;
+        if (slot != nullptr) {
+            releaseSlot(*slot);
+            *slot = -1;
+        }
         if (lastErr != EEXIST) {
             break;
         }
@@ -204,8 +215,7 @@ std::string OutputSet::add(const std::string& path) {
     int fd = -1;
     Entry e;
     e.target = path;
-    e.temp = createUnique(path, "tmp", fd);
-    e.slot = claimSlot(e.temp);
+    e.temp = createUnique(path, "tmp", fd, &e.slot);
     ::close(fd);
     mEntries.push_back(e);
     return e.temp;
