@@ -52,13 +52,22 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
 }
 
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
-    // Spec §2: ndc from the pixel centre (OpenGL window y runs up; image rows run down).
+    // Spec §2: ndc of the pixel centre with the row py counted bottom-up (GL window rows; image
+    // rows y run down), each operation in the written order.
     const float W = static_cast<float>(cam.width), H = static_cast<float>(cam.height);
-    const float nx = 2.0f * (static_cast<float>(x) + 0.5f) / W - 1.0f;
-    const float ny = 1.0f - 2.0f * (static_cast<float>(y) + 0.5f) / H;
+    const float px = static_cast<float>(x);
+    const float py = static_cast<float>(cam.height - 1 - y);
+    const float nx = (2.0f * (px + 0.5f)) / W - 1.0f;
+    const float ny = (2.0f * (py + 0.5f)) / H - 1.0f;
     const float nz = 2.0f * depth - 1.0f;
-    const Vec4 p = cam.invViewProjF * Vec4{nx, ny, nz, 1.0f};
-    return Vec3{p.x, p.y, p.z} / p.w;
+    // Spec §2: h = ((M[0] ndc.x + M[1] ndc.y) + M[2] ndc.z) + M[3], column by column, per
+    // component. GLM's mat4 * vec4 adds the products pairwise, which rounds differently.
+    const Mat4& M = cam.invViewProjF;
+    Vec4 h{0.0f};
+    for (int c = 0; c < 4; ++c) {
+        h[c] = ((M[0][c] * nx + M[1][c] * ny) + M[2][c] * nz) + M[3][c];
+    }
+    return Vec3{h.x / h.w, h.y / h.w, h.z / h.w};
 }
 
 namespace {
@@ -84,7 +93,7 @@ std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* 
     std::size_t n = 0;
     for (const Light& light : scene.lights) {
         if (light.type == LightType::Directional) {
-            const Vec3 E = light.color * light.intensity;
+            const Vec3 E = light.color * light.intensity; // spec §2: C I per channel
             if (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f) {
                 ++skipped;
                 continue;
@@ -94,7 +103,7 @@ std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* 
             const Vec3 d = light.position - P;
             const float dist = std::sqrt(lengthSq(d));
             const float att = pointLightAttenuation(light, dist);
-            const Vec3 E = light.color * (light.intensity * att);
+            const Vec3 E = (light.color * light.intensity) * att; // spec §2: C I first
             if (!(dist > 0.0f) || (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f)) {
                 ++skipped; // out of range, zero intensity, or the light sits on the surface
                 continue;

@@ -38,6 +38,10 @@ std::string rangeText(const Range& r, double magnitude = kMaxMagnitude) {
            (r.hiOpen && !hiInf ? ")" : "]");
 }
 
+// The rows of the table `name` of docs/scene-format.md: its keys with the defaults of its
+// default-constructed struct (defined below, after the lister).
+std::vector<SceneParam> tableRows(std::string_view name, ListMode mode);
+
 class ParamLister {
 public:
     ParamLister(ListMode mode, std::string prefix, std::vector<SceneParam>& rows)
@@ -100,7 +104,8 @@ public:
     template <typename F>
     void object(std::string_view key, F&& visit, Table t = {}) {
         if (mode_ == ListMode::Tables && !t.name.empty()) {
-            row(key, "object", "", "", "the `" + std::string(t.name) + "` table");
+            row(key, "object", "", "",
+                "the `" + std::string(t.name) + "` table" + ownDefaults(t.name, visit));
             return;
         }
         nested(key, visit);
@@ -109,7 +114,8 @@ public:
     void objectIfGiven(std::string_view key, std::string_view doc, F&& visit, Table t = {}) {
         if (mode_ == ListMode::Tables && !t.name.empty()) {
             row(key, "object", "absent", "",
-                std::string(doc) + "; the `" + std::string(t.name) + "` table");
+                std::string(doc) + "; the `" + std::string(t.name) + "` table" +
+                    ownDefaults(t.name, visit));
             return;
         }
         row(key, "object", "absent", "", doc);
@@ -130,6 +136,24 @@ public:
     void rule(F&&) {}
 
 private:
+    // Where an object's defaults differ from those its table lists (the sparkle map's sampler,
+    // spec §9.3), the row pointing to the table names them: ", with the default `key` = value".
+    template <typename F>
+    static std::string ownDefaults(std::string_view table, F&& visit) {
+        std::vector<SceneParam> own;
+        ParamLister lister(ListMode::Full, "", own);
+        visit(lister);
+        std::string text;
+        int n = 0;
+        for (const SceneParam& t : tableRows(table, ListMode::Full)) {
+            for (const SceneParam& o : own) {
+                if (o.path == t.path && o.defaultValue != t.defaultValue) {
+                    text += (n++ == 0 ? "" : ", ") + ("`" + o.path + "` = " + o.defaultValue);
+                }
+            }
+        }
+        return n == 0 ? "" : (n == 1 ? ", with the default " : ", with the defaults ") + text;
+    }
     void row(std::string_view key, std::string type, std::string def, std::string range,
              std::string_view doc) {
         rows_.push_back({prefix_ + std::string(key), std::move(type), std::move(def),
@@ -154,6 +178,24 @@ std::vector<SceneParam> list(ListMode mode, const std::string& prefix, F&& visit
     T value{};
     visit(lister, value);
     return rows;
+}
+
+std::vector<SceneParam> tableRows(std::string_view name, ListMode mode) {
+    if (name == "sampler") {
+        return list<SamplerDesc>(mode, "", [](auto& v, SamplerDesc& s) { visitSampler(v, s); });
+    }
+    if (name == "heightField") {
+        return list<HeightFieldDesc>(mode, "",
+                                     [](auto& v, HeightFieldDesc& h) { visitHeightField(v, h); });
+    }
+    if (name == "render") {
+        return list<RenderSettings>(mode, "",
+                                    [](auto& v, RenderSettings& r) { visitRender(v, r); });
+    }
+    if (name == "camera") {
+        return list<Camera>(mode, "", [](auto& v, Camera& c) { visitCamera(v, c); });
+    }
+    return {};
 }
 
 std::vector<SceneParam> listScene(ListMode mode) {
@@ -255,17 +297,14 @@ std::vector<SceneParamTable> sceneParamTables() {
     const ListMode t = ListMode::Tables;
     return {
         {"top", markdown(listScene(t))},
-        {"render", markdown(list<RenderSettings>(
-                       t, "", [](auto& v, RenderSettings& r) { visitRender(v, r); }))},
-        {"camera", markdown(list<Camera>(t, "", [](auto& v, Camera& c) { visitCamera(v, c); }))},
+        {"render", markdown(tableRows("render", t))},
+        {"camera", markdown(tableRows("camera", t))},
         {"light-directional", markdown(listDirectional(t, ""))},
         {"light-point", markdown(listPoint(t, ""))},
         {"material", markdown(listMaterial(t, ""))},
-        {"sampler",
-         markdown(list<SamplerDesc>(t, "", [](auto& v, SamplerDesc& s) { visitSampler(v, s); }))},
+        {"sampler", markdown(tableRows("sampler", t))},
         {"mesh", markdown(listMesh(t, ""))},
-        {"heightField", markdown(list<HeightFieldDesc>(
-                            t, "", [](auto& v, HeightFieldDesc& h) { visitHeightField(v, h); }))},
+        {"heightField", markdown(tableRows("heightField", t))},
         {"limits", limitsMarkdown()},
     };
 }

@@ -103,7 +103,9 @@ struct GlitterParams {
 struct SparkleMapUse {
     SparkleMapParams map;
     std::optional<TextureFile> file; // a sparkle image (red channel) instead of the generated map
-    SamplerDesc sampler;
+    // Spec §9.3: trilinear without anisotropy; its isolated texels would smear along the major
+    // axis of an anisotropic footprint.
+    SamplerDesc sampler{.filter = Filter::Trilinear, .maxAniso = 1};
 };
 
 struct Material {

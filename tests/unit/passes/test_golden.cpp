@@ -1,6 +1,6 @@
 // Golden images: every shipped scene rendered small and compared, layer by layer, with the
 // EXRs in reference_images/golden/. Re-bless after an intended change with
-//   SANDREF_BLESS=1 build/release/test_render "[golden]"
+//   SANDREF_BLESS=1 build/release/test_passes "[golden]"
 // (or tools/bless), then look at the new images before committing them.
 #include <cstdlib>
 #include <filesystem>

@@ -178,6 +178,36 @@ TEST_CASE("parseScene: absent keys take the documented defaults", "[scene]") {
     CHECK(parseScene(minimalScene(R"("lights": [],)"), "mem.json").lights.empty());
 }
 
+TEST_CASE("parseScene: default samplers are those of spec §9.3", "[scene][sampler]") {
+    const Scene s = parseScene(minimalScene(), "mem.json");
+    const Material& m = s.materials[0];
+    // The sparkle map: trilinear without anisotropy (its isolated texels would smear).
+    CHECK(m.sparkleMap.sampler.filter == Filter::Trilinear);
+    CHECK(m.sparkleMap.sampler.maxAniso == 1);
+    CHECK(SparkleMapUse{}.sampler.maxAniso == 1);
+    // Glitter and detail maps: trilinear, anisotropic up to 16.
+    CHECK(m.glitter.sampler.filter == Filter::Trilinear);
+    CHECK(m.glitter.sampler.maxAniso == 16);
+    CHECK(m.detail.sampler.filter == Filter::Trilinear);
+    CHECK(m.detail.sampler.maxAniso == 16);
+    // The resolved scene (the EXR's sandref:settings) says so.
+    const nlohmann::json sand = nlohmann::json::parse(s.resolvedJson).at("materials").at("sand");
+    CHECK(sand.at("sparkleMap").at("sampler").at("filter") == "trilinear");
+    CHECK(sand.at("sparkleMap").at("sampler").at("maxAniso") == 1);
+    CHECK(sand.at("glitter").at("sampler").at("maxAniso") == 16);
+    CHECK(sand.at("detail").at("sampler").at("maxAniso") == 16);
+    // A sparkle sampler that sets other keys keeps the default maxAniso; one that sets it wins.
+    const std::string partial =
+        R"({ "format": "sandref-scene", "version": 1, "materials": { "sand": {
+             "sparkleMap": { "sampler": { "lodBias": 0.5 } } } },
+             "meshes": [ { "heightField": {}, "material": "sand" } ] })";
+    CHECK(parseScene(partial, "mem.json").materials[0].sparkleMap.sampler.maxAniso == 1);
+    CHECK(loadScene(kDataDir + "complete.json").materials[0].sparkleMap.sampler.maxAniso == 1);
+    const Scene aniso = parseScene(minimalScene(), "mem.json",
+                                   {{"materials.sand.sparkleMap.sampler.maxAniso", "8"}});
+    CHECK(aniso.materials[0].sparkleMap.sampler.maxAniso == 8);
+}
+
 TEST_CASE("parseScene: comments and comment keys are ignored", "[scene]") {
     const Scene s =
         parseScene("// line comment\n/* block\n comment */" +
