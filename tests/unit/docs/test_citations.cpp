@@ -145,7 +145,7 @@ TEST_CASE("citations: every docs/<page>.md the code names exists", "[docs]") {
         for (std::size_t p = text.find("docs/"); p != std::string::npos;
              p = text.find("docs/", p + 1)) {
             if (p > 0 && pageChar(text[p - 1])) {
-                continue; // part of a longer path, e.g. "shared/docs/"
+                continue; // part of a longer path such as "other/docs/"
             }
             std::size_t e = p + 5;
             while (e < text.size() && pageChar(text[e])) {
