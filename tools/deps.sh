@@ -17,6 +17,9 @@ SANDREF_PACKAGES=(
   clang-14 libclang-rt-14-dev
   # the C++ layout check (tools/format, .ci/run)
   clang-format-14
+  # sandref-gl, the OpenGL 4.5 port: EGL (surfaceless platform), libepoxy for the GL entry
+  # points, and Mesa's EGL driver and llvmpipe so that it runs without a GPU
+  libegl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri
 )
 sandref_missing_packages() {
   local p
