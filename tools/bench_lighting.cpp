@@ -41,6 +41,8 @@ int main() {
         in.roughness = u(rng);
     }
     const ShadingParams params; // defaults: contrast diffuse, ocean, glint, rim; no sparkle
+    // Resolved once, as the lighting pass resolves each material once per frame.
+    const MaterialTerms<float> terms = materialTerms<float>(params);
     const std::array<LightSample<float>, 1> sun{
         LightSample<float>{Vec3(0.0f, 0.4226183f, -0.9063078f), Vec3(1.0f, 0.95f, 0.85f)}};
 
@@ -49,7 +51,7 @@ int main() {
     for (int rep = 0; rep < 5; ++rep) {
         const double t0 = threadCpuNs();
         for (const ShadeInput<float>& in : inputs) {
-            sink += shadePixel<float>(in, params, Vec3(0.0f), sun).total;
+            sink += shadePixel<float>(in, terms, Vec3(0.0f), sun).total;
         }
         best = std::min(best, threadCpuNs() - t0);
     }
@@ -61,7 +63,7 @@ int main() {
     for (int rep = 0; rep < 5; ++rep) {
         const double t0 = threadCpuNs();
         for (std::size_t k = 0; k < kPixels; ++k) {
-            sink += shadePixel<float>(inputs[k % kHot], params, Vec3(0.0f), sun).total;
+            sink += shadePixel<float>(inputs[k % kHot], terms, Vec3(0.0f), sun).total;
         }
         best = std::min(best, threadCpuNs() - t0);
     }

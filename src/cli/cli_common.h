@@ -32,13 +32,21 @@ struct SceneOptions {
     // Loads the scene with --set and the shorthand options applied as overrides. With
     // `checkFrameMemory`, also refuses (InputError) a frame whose estimated memory exceeds the
     // limit, before anything is allocated (docs/reliability.md).
-    [[nodiscard]] Scene load(bool checkFrameMemory = true) const;
+    // `extra` overrides are applied after the options' own.
+    [[nodiscard]] Scene load(bool checkFrameMemory = true,
+                             const std::vector<Override>& extra = {}) const;
 };
 
 int runRender(const SceneOptions& so, const std::string& exr, const std::string& png, bool stats,
               bool quiet);
 int runTextures(const SceneOptions& so, const std::string& dir);
 int runProbe(const SceneOptions& so, int x, int y, bool json);
+struct GBufferImportOptions;
+// `sandref relight` (cmd_relight.cpp) and `sandref probe --gbuffer` (cmd_probe_gbuffer.cpp).
+int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBufferImportOptions& gi,
+               const std::string& exr, const std::string& png, bool stats, bool quiet);
+int runProbeGBuffer(const SceneOptions& so, const std::string& gbuffer,
+                    const GBufferImportOptions& gi, int x, int y, bool json);
 int runBench(const SceneOptions& so, int runs);
 // Registers `sandref diff`; after parsing, `run` compares the images and returns the exit status.
 CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run);

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "probe_report.h"
 #include "sandref/core/error.h"
 #include "sandref/core/parallel.h"
 #include "sandref/passes/frame.h"
@@ -21,36 +22,12 @@ namespace {
 
 using nlohmann::ordered_json;
 
-template <int N, typename T>
-ordered_json vec(const glm::vec<N, T, glm::defaultp>& v) {
-    ordered_json a = ordered_json::array();
-    for (int i = 0; i < N; ++i) {
-        a.push_back(v[i]);
-    }
-    return a;
-}
-
 ordered_json lod(const LodInfo& l) {
     return ordered_json{{"rhoMax", l.rhoMax},
                         {"rhoMin", l.rhoMin},
                         {"probes", l.probes},
                         {"lambda", l.lambda},
                         {"majorAxis", vec(l.majorAxis)}};
-}
-
-// Prints nested JSON as indented "key: value" lines.
-void printText(const ordered_json& j, int indent) {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-        const std::string pad(static_cast<std::size_t>(indent), ' ');
-        const std::string key =
-            j.is_array() ? "[" + std::to_string(it - j.begin()) + "]" : it.key();
-        if (it->is_object() || (it->is_array() && !it->empty() && it->front().is_structured())) {
-            std::cout << pad << key << ":\n";
-            printText(*it, indent + 2);
-        } else {
-            std::cout << pad << key << ": " << it->dump() << '\n';
-        }
-    }
 }
 
 } // namespace
@@ -140,79 +117,10 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
 
         // Lighting from the frame's G-buffer, exactly as the lighting pass computes it, with the
         // trace on.
-        std::vector<LightSample<float>> lights(scene.lights.size());
-        ShadeTrace<float> tr;
-        const ShadedPixel sp =
-            shadeGBufferPixel(scene, pf.needs, pf.camera, frame.gbuffer, x, y, lights, &tr);
-        const ShadeResult<float>& r = sp.result;
-        ordered_json l;
-        l["P"] = vec(sp.P);
-        l["V"] = vec(tr.V);
-        l["N"] = vec(tr.N);
-        l["normalFallback"] = tr.normalFallback;
-        l["NoV"] = tr.NoV;
-        l["ambient"] = vec(tr.ambient);
-        l["rimRaw"] = tr.rimRaw;
-        l["rim"] = vec(tr.rim);
-        l["lightsReaching"] = sp.lightsReaching;
-        l["lightsSkipped"] = sp.lightsSkipped;
-        ordered_json la = ordered_json::array();
-        for (int k = 0; k < tr.tracedLights; ++k) {
-            const LightTerms<float>& t = tr.lights[k];
-            la.push_back(ordered_json{{"L", vec(t.L)},
-                                      {"E", vec(t.E)},
-                                      {"NoL", t.NoL},
-                                      {"mask", t.mask},
-                                      {"H", vec(t.H)},
-                                      {"hValid", t.hValid},
-                                      {"NoH", t.NoH},
-                                      {"R", vec(t.R)},
-                                      {"VoR", t.VoR},
-                                      {"diffuseRaw", t.diffuse.raw},
-                                      {"diffuse", vec(t.diffuse.contribution)},
-                                      {"oceanRaw", t.ocean.raw},
-                                      {"oceanWeighted", vec(t.ocean.weighted)},
-                                      {"ocean", vec(t.ocean.contribution)},
-                                      {"glintRaw", t.glint.raw},
-                                      {"glintWeighted", vec(t.glint.weighted)},
-                                      {"glint", vec(t.glint.contribution)},
-                                      {"sparkleRaw", t.sparkle.raw},
-                                      {"sparkleWeighted", vec(t.sparkle.weighted)},
-                                      {"sparkle", vec(t.sparkle.contribution)}});
-        }
-        l["lights"] = la;
-        if (tr.lightCount > tr.tracedLights) {
-            l["lightsNotListed"] = tr.lightCount - tr.tracedLights;
-        }
-        ordered_json layers;
-        for (int k = 0; k < static_cast<int>(Layer::Count); ++k) {
-            layers[layerName(static_cast<Layer>(k))] = vec(r.layer[k]);
-        }
-        l["layers"] = layers;
-        l["total"] = vec(r.total);
-        out["lighting"] = l;
+        out["lighting"] = lightingReport(makeLightingFrame(scene, pf.needs, pf.camera),
+                                         gbufferView(frame.gbuffer), x, y);
     }
-    ordered_json c;
-    c["accumulation"] = {frame.layers.beauty[4 * p], frame.layers.beauty[4 * p + 1],
-                         frame.layers.beauty[4 * p + 2], frame.layers.beauty[4 * p + 3]};
-    c["mode"] = scene.render.compose.enabled ? "compose" : "copy";
-    if (cp.filled) {
-        const ComposeTrace<float>& t = cp.trace;
-        c["bloom"] = vec(t.bloom);
-        c["inputWithBloom"] = vec(t.c);
-        if (scene.render.compose.enabled) {
-            c["toneMapped"] = vec(t.c1);
-            c["contrast"] = vec(t.c2);
-            c["hsv"] = vec(t.hsv);
-            c["hueShifted"] = vec(t.c3);
-            c["luminance"] = t.Y;
-            c["saturated"] = vec(t.c4);
-            c["filtered"] = vec(t.c5);
-        }
-    }
-    c["display"] = {frame.display[3 * p], frame.display[3 * p + 1], frame.display[3 * p + 2]};
-    c["srgb8"] = {frame.srgb8[3 * p], frame.srgb8[3 * p + 1], frame.srgb8[3 * p + 2]};
-    out["post"] = c;
+    out["post"] = postReport(scene, frame, cp, x, y);
 
     if (asJson) {
         std::cout << out.dump(2) << '\n';

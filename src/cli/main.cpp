@@ -1,9 +1,10 @@
-// sandref: command line entry point. Subcommands: render, textures, probe, bench, diff,
+// sandref: command line entry point. Subcommands: render, relight, textures, probe, bench, diff,
 // params.
 #include <cstdio>
 #include <iostream>
 
 #include "cli_common.h"
+#include "gbuffer_import.h"
 #include "sandref/core/error.h"
 #include "sandref/core/parallel.h"
 #include "sandref/passes/memory.h"
@@ -24,7 +25,7 @@ void SceneOptions::addTo(CLI::App& app) {
         ->check(CLI::Range(0, kMaxThreads));
 }
 
-Scene SceneOptions::load(bool checkFrameMemory) const {
+Scene SceneOptions::load(bool checkFrameMemory, const std::vector<Override>& extra) const {
     std::vector<Override> ov;
     for (const std::string& s : sets) {
         const auto eq = s.find('=');
@@ -45,6 +46,7 @@ Scene SceneOptions::load(bool checkFrameMemory) const {
     if (noPost) {
         ov.push_back({"render.compose.enabled", "false", "--no-post"});
     }
+    ov.insert(ov.end(), extra.begin(), extra.end());
     const std::uint64_t limit =
         maxMemory.empty() ? defaultMemoryLimit() : parseMemorySize(maxMemory, "--max-memory");
     Scene s = loadScene(scene, ov);
@@ -77,6 +79,21 @@ int main(int argc, char** argv) {
     render->add_flag("--stats", stats, "Print per-stage timings and counters to stderr");
     render->add_flag("-q,--quiet", quiet, "Print errors only");
 
+    CLI::App* relight = app.add_subcommand(
+        "relight", "Run the lighting pass and post on a stored G-buffer (docs/relight.md)");
+    std::string gbufferFile, relightExr, relightPng;
+    relight->add_option("gbuffer", gbufferFile, "G-buffer (EXR: sandref render's or a GPU dump)")
+        ->required();
+    SceneOptions soRelight;
+    soRelight.addTo(*relight);
+    GBufferImportOptions giRelight;
+    giRelight.addTo(*relight);
+    relight->add_option("-o,--output", relightExr,
+                        "EXR output (default: <G-buffer name>-relit.exr)");
+    relight->add_option("--png", relightPng, "PNG output (default: the EXR path with .png)");
+    relight->add_flag("--stats", stats, "Print timings and counters to stderr");
+    relight->add_flag("-q,--quiet", quiet, "Print errors only");
+
     CLI::App* textures =
         app.add_subcommand("textures", "Export every texture and mip level a scene uses");
     SceneOptions soTex;
@@ -89,6 +106,11 @@ int main(int argc, char** argv) {
     probe->add_option("x", px, "Pixel column (0 = left)")->required();
     probe->add_option("y", py, "Pixel row (0 = top)")->required();
     probe->add_flag("--json", json, "Print JSON instead of text");
+    std::string probeGBuffer;
+    probe->add_option("--gbuffer", probeGBuffer,
+                      "Probe a pixel of this stored G-buffer (as sandref relight reads it)");
+    GBufferImportOptions giProbe;
+    giProbe.addTo(*probe);
 
     CLI::App* bench =
         app.add_subcommand("bench", "Render repeatedly in memory and print median stage times");
@@ -122,7 +144,14 @@ int main(int argc, char** argv) {
         if (textures->parsed()) {
             return runTextures(soTex, outDir);
         }
+        if (relight->parsed()) {
+            return runRelight(soRelight, gbufferFile, giRelight, relightExr, relightPng, stats,
+                              quiet);
+        }
         if (probe->parsed()) {
+            if (!probeGBuffer.empty()) {
+                return runProbeGBuffer(soProbe, probeGBuffer, giProbe, px, py, json);
+            }
             return runProbe(soProbe, px, py, json);
         }
         if (bench->parsed()) {

@@ -67,6 +67,26 @@ std::vector<ExrChannel> exrChannels(const Scene& scene, const Frame& frame) {
     if (scene.outputWanted(Output::ShadingNormal)) {
         add3("Nshade.", gb.normal, "X", "Y", "Z");
     }
+    // The G-buffer contract's remaining planes (spec §2; docs/gpu-porting.md §2). An empty plane
+    // (a replayed frame has no G-buffer of its own) gives no channel.
+    if (scene.outputWanted(Output::WindowDepth) && !gb.depth.empty()) {
+        ch.push_back({"windowDepth", gb.depth.data(), 1});
+    }
+    if (scene.outputWanted(Output::Position)) {
+        add3("P.", frame.layers.position, "X", "Y", "Z");
+    }
+    if (scene.outputWanted(Output::Material) && !gb.materialId.empty()) {
+        ch.push_back({"materialId", gb.materialId.data(), 1});
+    }
+    if (scene.outputWanted(Output::SparkleValue) && !gb.sparkle.empty()) {
+        ch.push_back({"sparkleValue", gb.sparkle.data(), 1});
+    }
+    if (scene.outputWanted(Output::SandMask) && !gb.sandMask.empty()) {
+        ch.push_back({"sandMask", gb.sandMask.data(), 1});
+    }
+    if (scene.outputWanted(Output::Compose)) {
+        add3("compose.", frame.display, "R", "G", "B");
+    }
     return ch;
 }
 

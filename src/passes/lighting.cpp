@@ -1,4 +1,4 @@
-// Deferred lighting pass: G-buffer -> accumulation buffers (beauty + one plane per layer).
+// Deferred lighting pass: G-buffer view -> accumulation buffers (beauty + one plane per layer).
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -16,7 +16,7 @@
 namespace sandref {
 
 void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
-                          bool wantLayerPlanes, const Vec3& background) {
+                          bool wantLayerPlanes, bool wantPosition, const Vec3& background) {
     out.width = width;
     out.height = height;
     const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
@@ -35,8 +35,18 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
             plane.shrink_to_fit(); // a layer this frame does not need holds no memory
         }
     }
+    if (wantPosition) {
+        out.position.resize(3 * n);
+    } else {
+        out.position.clear();
+        out.position.shrink_to_fit();
+    }
+    float* position = wantPosition ? out.position.data() : nullptr;
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
                 [&](const tbb::blocked_range<std::size_t>& r) {
+                    if (position != nullptr) {
+                        std::fill(position + 3 * r.begin(), position + 3 * r.end(), 0.0f);
+                    }
                     for (std::size_t i = r.begin(); i != r.end(); ++i) {
                         out.beauty[4 * i] = background.x;
                         out.beauty[4 * i + 1] = background.y;
@@ -70,30 +80,66 @@ Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noex
     return Vec3{h.x / h.w, h.y / h.w, h.z / h.w};
 }
 
-namespace {
-
-// The G-buffer inputs of covered pixel (x, y); P receives the reconstructed position.
-ShadeInput<float> shadeInputAt(const CameraSetup& cam, const GBuffer& gb, int x, int y,
-                               Vec3& P) noexcept {
-    const std::size_t i = gb.index(x, y);
-    P = reconstructPosition(cam, x, y, gb.depth[i]);
-    ShadeInput<float> in;
-    in.V = viewVector(cam.eye, P, cam.forward);
-    in.N = Vec3{gb.normal[3 * i], gb.normal[3 * i + 1], gb.normal[3 * i + 2]};
-    in.albedo = Vec3{gb.albedo[3 * i], gb.albedo[3 * i + 1], gb.albedo[3 * i + 2]};
-    in.roughness = gb.roughness.empty() ? 1.0f : gb.roughness[i];
-    in.sparkle = gb.sparkle.empty() ? 0.0f : gb.sparkle[i];
-    return in;
+GBufferView gbufferView(const GBuffer& gb) noexcept {
+    GBufferView v;
+    v.width = gb.width;
+    v.height = gb.height;
+    v.material = gb.material.data();
+    const auto one = [](const Buffer<float>& b) {
+        return GBufferChannel{b.empty() ? nullptr : b.data(), 1};
+    };
+    const auto three = [](const Buffer<float>& b) {
+        std::array<GBufferChannel, 3> c{};
+        if (!b.empty()) {
+            for (std::size_t k = 0; k < 3; ++k) {
+                c[k] = GBufferChannel{b.data() + k, 3};
+            }
+        }
+        return c;
+    };
+    v.windowDepth = one(gb.depth);
+    v.normal = three(gb.normal);
+    v.albedo = three(gb.albedo);
+    v.roughness = one(gb.roughness);
+    v.sparkle = one(gb.sparkle);
+    return v;
 }
 
-} // namespace
+std::vector<FrameLight> frameLights(const Scene& scene) {
+    std::vector<FrameLight> out;
+    out.reserve(scene.lights.size());
+    for (const Light& light : scene.lights) {
+        out.push_back(FrameLight{light, light.color * light.intensity}); // spec §2: C I
+    }
+    return out;
+}
 
-std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
+LightingFrame makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
+                                const CameraSetup& cam) {
+    LightingFrame lf;
+    lf.camera = cam;
+    lf.ambient = scene.ambient;
+    lf.lights = frameLights(scene);
+    for (const ShadingParams& p : needs.shading) {
+        MaterialConstants mc;
+        mc.sand = p.sand;
+        ShadingParams asMask = p;
+        for (int m = 0; m < 2; ++m) {
+            asMask.sand = m == 1;
+            mc.terms[static_cast<std::size_t>(m)] = materialTerms<float>(asMask);
+        }
+        lf.materials.push_back(mc);
+    }
+    return lf;
+}
+
+std::size_t gatherLights(std::span<const FrameLight> lights, const Vec3& P, LightSample<float>* out,
                          std::uint64_t& skipped) noexcept {
     std::size_t n = 0;
-    for (const Light& light : scene.lights) {
+    for (const FrameLight& fl : lights) {
+        const Light& light = fl.light;
         if (light.type == LightType::Directional) {
-            const Vec3 E = light.color * light.intensity; // spec §2: C I per channel
+            const Vec3& E = fl.CI; // spec §2: C I per channel
             if (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f) {
                 ++skipped;
                 continue;
@@ -103,7 +149,7 @@ std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* 
             const Vec3 d = light.position - P;
             const float dist = std::sqrt(lengthSq(d));
             const float att = pointLightAttenuation(light, dist);
-            const Vec3 E = (light.color * light.intensity) * att; // spec §2: C I first
+            const Vec3 E = fl.CI * att; // spec §2: C I first
             if (!(dist > 0.0f) || (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f)) {
                 ++skipped; // out of range, zero intensity, or the light sits on the surface
                 continue;
@@ -114,39 +160,64 @@ std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* 
     return n;
 }
 
-ShadedPixel shadeGBufferPixel(const Scene& scene, const FrameNeeds& needs, const CameraSetup& cam,
-                              const GBuffer& gb, int x, int y, std::span<LightSample<float>> lights,
+std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
+                         std::uint64_t& skipped) {
+    const std::vector<FrameLight> lights = frameLights(scene);
+    return gatherLights(lights, P, out, skipped);
+}
+
+namespace {
+
+Vec3 channels3(const std::array<GBufferChannel, 3>& c, std::size_t i, float absent) noexcept {
+    if (!c[0].present()) {
+        return Vec3{absent};
+    }
+    return Vec3{c[0].at(i), c[1].at(i), c[2].at(i)};
+}
+
+} // namespace
+
+ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, int x, int y,
+                              std::span<LightSample<float>> lights,
                               ShadeTrace<float>* trace) noexcept {
     ShadedPixel sp;
-    const ShadeInput<float> in = shadeInputAt(cam, gb, x, y, sp.P);
-    sp.lightsReaching = gatherLights(scene, sp.P, lights.data(), sp.lightsSkipped);
+    const std::size_t i = gb.index(x, y);
+    const CameraSetup& cam = lf.camera;
+    // Spec §2 / §12.3: a stored world position is used as it is; otherwise P is reconstructed
+    // from the window depth.
+    sp.P = gb.hasPosition() ? channels3(gb.position, i, 0.0f)
+                            : reconstructPosition(cam, x, y, gb.windowDepth.at(i));
+    ShadeInput<float> in;
+    in.V = viewVector(cam.eye, sp.P, cam.forward);
+    in.N = channels3(gb.normal, i, 0.0f);
+    in.albedo = channels3(gb.albedo, i, 1.0f);
+    in.roughness = gb.roughness.present() ? gb.roughness.at(i) : 1.0f;
+    in.sparkle = gb.sparkle.present() ? gb.sparkle.at(i) : 0.0f;
+    const MaterialConstants& mc = lf.materials[gb.material[i]];
+    sp.sand = gb.sandMask.present() ? gb.sandMask.at(i) >= 0.5f : mc.sand;
+    sp.lightsReaching = gatherLights(lf.lights, sp.P, lights.data(), sp.lightsSkipped);
     sp.result = shadePixel<float>(
-        in, needs.shading[gb.material[gb.index(x, y)]], scene.ambient,
+        in, mc.terms[sp.sand ? 1 : 0], lf.ambient,
         std::span<const LightSample<float>>(lights.data(), sp.lightsReaching), trace);
     return sp;
 }
 
-void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup& cam,
-                  const GBuffer& gb, int tileSize, const std::vector<std::uint8_t>& tileHasCoverage,
-                  LayerBuffers& out, RenderStats& stats) {
+void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,
+                  RenderStats& stats) {
     const int W = gb.width, H = gb.height;
     const TileGrid grid(W, H, tileSize);
     std::atomic<std::uint64_t> shaded{0}, evals{0}, skippedAll{0}, bad{0}, tiles{0};
-    grid.parallelForEach([&](int t, const Rect& tile) {
-        if (!tileHasCoverage[static_cast<std::size_t>(t)]) {
-            return; // empty tiles are not shaded
-        }
+    grid.parallelForEach([&](int, const Rect& tile) {
         const auto [x0, y0, x1, y1] = tile;
-        std::vector<LightSample<float>> lights(scene.lights.size());
+        std::vector<LightSample<float>> lights(lf.lights.size());
         std::uint64_t nShaded = 0, nEvals = 0, nSkipped = 0, nBad = 0;
         for (int y = y0; y < y1; ++y) {
             for (int x = x0; x < x1; ++x) {
                 const std::size_t i = gb.index(x, y);
-                if (!gb.covered(i)) {
-                    continue;
+                if (gb.material[i] == GBuffer::kNoMaterial) {
+                    continue; // coverage comes from the G-buffer: no material, nothing drawn
                 }
-                const ShadedPixel sp =
-                    shadeGBufferPixel(scene, needs, cam, gb, x, y, lights, nullptr);
+                const ShadedPixel sp = shadeGBufferPixel(lf, gb, x, y, lights, nullptr);
                 const ShadeResult<float>& r = sp.result;
                 nEvals += sp.lightsReaching;
                 nSkipped += sp.lightsSkipped;
@@ -163,8 +234,16 @@ void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup
                         plane[3 * i + 2] = r.layer[l].z;
                     }
                 }
+                if (!out.position.empty()) {
+                    out.position[3 * i] = sp.P.x;
+                    out.position[3 * i + 1] = sp.P.y;
+                    out.position[3 * i + 2] = sp.P.z;
+                }
                 ++nShaded;
             }
+        }
+        if (nShaded == 0) {
+            return; // a tile without coverage: nothing shaded, not counted
         }
         shaded += nShaded;
         evals += nEvals;

@@ -77,7 +77,7 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
     const std::uint64_t px = static_cast<std::uint64_t>(scene.render.width) *
                              static_cast<std::uint64_t>(scene.render.height);
     m.gbuffer = px * (gbufferFloats(needs.gbuffer) * kFloat + sizeof(std::uint16_t));
-    std::uint64_t layerFloats = 4;
+    std::uint64_t layerFloats = scene.outputWanted(Output::Position) ? 4 + 3 : 4;
     if (scene.outputWanted(Output::Layers)) {
         for (bool on : needs.layer) {
             layerFloats += on ? 3 : 0;
@@ -88,7 +88,9 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
     // beauty RGB copy + display + (bloom: bright, tmp, bloom) + the 8-bit image
     const std::uint64_t postFloats = 6 + (scene.render.compose.bloom.enabled ? 9 : 0);
     m.post = px * (postFloats * kFloat + 3);
-    std::uint64_t channels = 4 + 1 + 3 + 3 + 1 + 1 + 2 + 3 + 5 * 3; // at most every channel
+    // At most every channel: beauty, Z, N, albedo, roughness, metalness, uv, Nshade, the layers,
+    // windowDepth, P, materialId, sparkleValue, sandMask, compose.
+    std::uint64_t channels = 4 + 1 + 3 + 3 + 1 + 1 + 2 + 3 + 5 * 3 + 1 + 3 + 1 + 1 + 1 + 3;
     m.output = static_cast<std::uint64_t>(scene.render.width) * kExrBandRows * channels * kFloat;
     for (const MeshDesc& d : scene.meshes) {
         if (d.kind == MeshKind::HeightField) {

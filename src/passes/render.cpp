@@ -8,7 +8,10 @@
 #include "sandref/core/srgb.h"
 #include "sandref/core/tiles.h"
 #include "sandref/passes/frame.h"
+#include "sandref/passes/lighting.h"
 #include "sandref/shading/compose.h"
+
+#include <tbb/blocked_range.h>
 
 namespace sandref {
 
@@ -20,7 +23,63 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// The output-only planes derived from the material id (gbuffer/gbuffer.h): the id as a float
+// and the sand mask M of the material.
+void fillMaterialPlanes(const FrameNeeds& needs, GBuffer& gb) {
+    const std::size_t n = gb.material.size();
+    parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
+                [&](const tbb::blocked_range<std::size_t>& r) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const std::uint16_t m = gb.material[i];
+                        if (m == GBuffer::kNoMaterial) {
+                            continue; // the planes hold -1 and 0 from the allocation
+                        }
+                        if (!gb.materialId.empty()) {
+                            gb.materialId[i] = static_cast<float>(m);
+                        }
+                        if (!gb.sandMask.empty()) {
+                            gb.sandMask[i] = needs.shading[m].sand ? 1.0f : 0.0f;
+                        }
+                    }
+                });
+}
+
 } // namespace
+
+void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& gb,
+                const RenderOptions& options, Frame& frame) {
+    RenderStats& st = frame.stats;
+    const int W = gb.width, H = gb.height;
+    auto t0 = Clock::now();
+    allocateLayerBuffers(frame.layers, W, H, needs, scene.outputWanted(Output::Layers),
+                         scene.outputWanted(Output::Position), scene.render.background);
+    lightingPass(makeLightingFrame(scene, needs, frame.camera), gb, scene.render.tileSize,
+                 frame.layers, st);
+    st.ms.lighting = msSince(t0);
+    if (options.progress) {
+        options.progress(1.0);
+    }
+    st.layerBufferBytes = 0;
+    for (const auto& p : frame.layers.layer) {
+        st.layerBufferBytes += p.size() * sizeof(float);
+    }
+    st.layerBufferBytes +=
+        (frame.layers.beauty.size() + frame.layers.position.size()) * sizeof(float);
+
+    t0 = Clock::now();
+    const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+    Buffer<float> rgb(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+        rgb[3 * i] = frame.layers.beauty[4 * i];
+        rgb[3 * i + 1] = frame.layers.beauty[4 * i + 1];
+        rgb[3 * i + 2] = frame.layers.beauty[4 * i + 2];
+    }
+    frame.display.assign(3 * n, 0.0f);
+    postProcess(scene.render.compose, W, H, rgb.data(), frame.display.data(), options.composeProbe);
+    frame.srgb8.assign(3 * n, 0);
+    encodeSrgb8(frame.display.data(), n, frame.srgb8.data());
+    st.ms.post = msSince(t0);
+}
 
 PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& recycle) {
     PreparedFrame pf;
@@ -102,35 +161,13 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
             options.progress(0.5 * (done.fetch_add(1) + 1) / nTiles);
         }
     });
+    if (!gb.materialId.empty() || !gb.sandMask.empty()) {
+        fillMaterialPlanes(pf.needs, gb);
+    }
     st.ms.gbuffer = msSince(t0);
     st.gbufferBytes = gb.bytes();
 
-    t0 = Clock::now();
-    allocateLayerBuffers(frame.layers, W, H, pf.needs, scene.outputWanted(Output::Layers),
-                         scene.render.background);
-    lightingPass(scene, pf.needs, frame.camera, gb, tile, pf.tileHasCoverage, frame.layers, st);
-    st.ms.lighting = msSince(t0);
-    if (options.progress) {
-        options.progress(1.0);
-    }
-    for (const auto& p : frame.layers.layer) {
-        st.layerBufferBytes += p.size() * sizeof(float);
-    }
-    st.layerBufferBytes += frame.layers.beauty.size() * sizeof(float);
-
-    t0 = Clock::now();
-    const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-    Buffer<float> rgb(3 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-        rgb[3 * i] = frame.layers.beauty[4 * i];
-        rgb[3 * i + 1] = frame.layers.beauty[4 * i + 1];
-        rgb[3 * i + 2] = frame.layers.beauty[4 * i + 2];
-    }
-    frame.display.assign(3 * n, 0.0f);
-    postProcess(scene.render.compose, W, H, rgb.data(), frame.display.data(), options.composeProbe);
-    frame.srgb8.assign(3 * n, 0);
-    encodeSrgb8(frame.display.data(), n, frame.srgb8.data());
-    st.ms.post = msSince(t0);
+    shadeFrame(scene, pf.needs, gbufferView(gb), options, frame);
     st.ms.total = before + msSince(tStart);
     return frame;
 }

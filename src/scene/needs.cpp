@@ -38,11 +38,17 @@ FrameNeeds analyseNeeds(const Scene& scene) {
                (p.diffuse.model == DiffuseModel::OrenNayar ||
                 p.diffuse.model == DiffuseModel::OrenNayarContrast);
     };
-    l.roughness = scene.outputWanted(Output::Roughness) ||
-                  std::any_of(needs.shading.begin(), needs.shading.end(), usesRoughness);
+    needs.shadingReadsRoughness =
+        std::any_of(needs.shading.begin(), needs.shading.end(), usesRoughness);
+    needs.shadingReadsSparkle = anySparkle;
+    l.roughness = scene.outputWanted(Output::Roughness) || needs.shadingReadsRoughness;
     l.metalness = scene.outputWanted(Output::Metalness);
     l.uv = scene.outputWanted(Output::UV);
-    l.sparkle = anySparkle;
+    // The sparkle value is sampled only where a sand material's sparkle layer runs (0
+    // elsewhere); the plane is also kept for the sparkleValue output.
+    l.sparkle = anySparkle || scene.outputWanted(Output::SparkleValue);
+    l.materialId = scene.outputWanted(Output::Material);
+    l.sandMask = scene.outputWanted(Output::SandMask);
     return needs;
 }
 

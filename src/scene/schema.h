@@ -79,7 +79,13 @@ inline const EnumTable<Output> kOutputs{{"beauty", Output::Beauty},
                                         {"metalness", Output::Metalness},
                                         {"uv", Output::UV},
                                         {"layers", Output::Layers},
-                                        {"shadingNormal", Output::ShadingNormal}};
+                                        {"shadingNormal", Output::ShadingNormal},
+                                        {"windowDepth", Output::WindowDepth},
+                                        {"position", Output::Position},
+                                        {"material", Output::Material},
+                                        {"sparkleValue", Output::SparkleValue},
+                                        {"sandMask", Output::SandMask},
+                                        {"compose", Output::Compose}};
 
 // ----------------------------------------------------------------------------------------
 // Keys read by custom code (scene_loader.cpp).

@@ -11,5 +11,12 @@ template ShadeResult<float> shadePixel<float>(const ShadeInput<float>&, const Sh
 template ShadeResult<double> shadePixel<double>(const ShadeInput<double>&, const ShadingParams&,
                                                 const DVec3&, std::span<const LightSample<double>>,
                                                 ShadeTrace<double>*) noexcept;
+template ShadeResult<float> shadePixel<float>(const ShadeInput<float>&, const MaterialTerms<float>&,
+                                              const Vec3&, std::span<const LightSample<float>>,
+                                              ShadeTrace<float>*) noexcept;
+template ShadeResult<double> shadePixel<double>(const ShadeInput<double>&,
+                                                const MaterialTerms<double>&, const DVec3&,
+                                                std::span<const LightSample<double>>,
+                                                ShadeTrace<double>*) noexcept;
 
 } // namespace sandref

@@ -25,6 +25,10 @@ struct GBufferLayout {
     bool uvDerivatives = false; // their quad derivatives (the geometry pass computes them for
                                 // texture lookups either way; stored for replay / inspection)
     bool sparkle = false;       // sparkle value P (G2.b)
+    // Output-only planes derived from the material id after the resolve (the lighting pass reads
+    // the id and the material's sand flag, not these):
+    bool materialId = false; // the id as a float, -1 where nothing is drawn (EXR "materialId")
+    bool sandMask = false;   // M (G0.a): 1 sand/snow material, 0 other or nothing drawn
 };
 
 struct GBuffer {
@@ -43,6 +47,8 @@ struct GBuffer {
     Buffer<float> duvdx; // 2 per pixel, quad derivative along +x
     Buffer<float> duvdy; // 2 per pixel, quad derivative along +y (down the image)
     Buffer<float> sparkle;
+    Buffer<float> materialId;
+    Buffer<float> sandMask;
 
     static constexpr std::uint16_t kNoMaterial = 0xFFFF;
 
@@ -70,6 +76,8 @@ struct GBuffer {
         f(g.duvdx, l.uvDerivatives, 2, 0.0f);
         f(g.duvdy, l.uvDerivatives, 2, 0.0f);
         f(g.sparkle, l.sparkle, 1, 0.0f);
+        f(g.materialId, l.materialId, 1, -1.0f);
+        f(g.sandMask, l.sandMask, 1, 0.0f);
     }
 };
 

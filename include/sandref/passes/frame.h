@@ -4,7 +4,8 @@
 //   Scene --buildGeometry (mesh)--> Geometry        --analyseNeeds (scene)--> FrameNeeds
 //         --prepareTextures--> TextureSet           --makeCameraSetup--> CameraSetup
 //   (Geometry, CameraSetup) --raster::rasterize--> visibility, per tile --resolveTile--> GBuffer
-//   (GBuffer, Scene, CameraSetup) --lightingPass--> LayerBuffers (beauty + one plane per layer)
+//   (GBufferView, LightingFrame) --lightingPass--> LayerBuffers (beauty + one plane per layer)
+//   (passes/lighting.h; the view is the frame's G-buffer, or a stored one for `sandref relight`)
 //   LayerBuffers.beauty --postProcess--> display RGB --encodeSrgb8--> PNG bytes
 //
 // render() runs all of them; the stages are public so tests and `sandref probe` can run any of
@@ -55,12 +56,14 @@ struct LayerBuffers {
     int width = 0, height = 0;
     Buffer<float> beauty;                                            // 4 per pixel
     std::array<Buffer<float>, static_cast<int>(Layer::Count)> layer; // 3 per pixel or empty
+    Buffer<float> position; // 3 per pixel: the world position the lighting pass used, or empty
 };
 
 struct Frame {
     GBuffer gbuffer;
     LayerBuffers layers;
-    Buffer<float> display;      // 3 per pixel, post-processed, before the sRGB OETF
+    Buffer<float> display;      // 3 per pixel, post-processed (Compose or Copy), linear, before
+                                // encode8 (the sRGB OETF and 8-bit rounding, spec §11)
     Buffer<std::uint8_t> srgb8; // 3 per pixel, the PNG
     CameraSetup camera;
     RenderStats stats;
@@ -80,15 +83,6 @@ struct RenderOptions {
 // Fills the G-buffer inside `rect` from the visibility buffer (the geometry pass's fragment
 // work per pixel is surface/surface.h).
 void resolveTile(const ResolveContext& ctx, const Rect& rect, GBuffer& gb);
-
-// Lighting pass over covered pixels of the tiles marked in `tileHasCoverage` (row-major tiles of
-// tileSize); fills `out` (allocated by the caller through allocateLayerBuffers, which sets the
-// beauty plane to the background with alpha 0 and the layer planes to 0).
-void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
-                          bool wantLayerPlanes, const Vec3& background);
-void lightingPass(const Scene& scene, const FrameNeeds& needs, const CameraSetup& cam,
-                  const GBuffer& gb, int tileSize, const std::vector<std::uint8_t>& tileHasCoverage,
-                  LayerBuffers& out, RenderStats& stats);
 
 // Everything before the G-buffer resolve: geometry, textures, camera, visibility.
 struct PreparedFrame {

@@ -14,7 +14,8 @@
 namespace sandref {
 
 // The channels a frame provides, in write order: R,G,B,A, Z, N.*, albedo.*, roughness,
-// metalness, uv.*, <layer>.R/G/B, Nshade.* (each only when allocated and requested).
+// metalness, uv.*, <layer>.R/G/B, Nshade.*, windowDepth, P.*, materialId, sparkleValue,
+// sandMask, compose.R/G/B (each only when allocated and requested).
 [[nodiscard]] std::vector<ExrChannel> exrChannels(const Scene& scene, const Frame& frame);
 
 // Layer names as used in EXR channels and on the command line.

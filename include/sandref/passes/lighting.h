@@ -1,39 +1,125 @@
-// Per-pixel pieces of the lighting pass, shared with `sandref probe`.
+// The deferred lighting pass, apart from the scene and the rasterizer: it reads a G-buffer view
+// (planes of the frame's own G-buffer, or of a stored one for `sandref relight`), a lighting
+// frame (camera, ambient, lights) and per-material constants, and nothing else. The per-pixel
+// work, shadeGBufferPixel, is the one definition the pass and `sandref probe` share.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "sandref/passes/frame.h"
 #include "sandref/shading/shader.h"
 
 namespace sandref {
 
+// One channel of a G-buffer plane: pixel i (row-major, top row first) holds data[i * stride].
+// A null `data` means the channel is absent.
+struct GBufferChannel {
+    const float* data = nullptr;
+    std::size_t stride = 1;
+    [[nodiscard]] bool present() const noexcept { return data != nullptr; }
+    [[nodiscard]] float at(std::size_t i) const noexcept { return data[i * stride]; }
+};
+
+// The G-buffer as the lighting pass reads it (spec §2, "G-buffer" and "Per-pixel inputs"). Each
+// plane is one channel per component; a plane is present when all its channels are, and an
+// absent plane takes the default named beside it.
+struct GBufferView {
+    int width = 0, height = 0;
+    // Material index per pixel, GBuffer::kNoMaterial where nothing is drawn. Required: coverage
+    // comes from it (a pixel is shaded exactly when it names a material).
+    const std::uint16_t* material = nullptr;
+    GBufferChannel windowDepth;             // d; P is reconstructed from it (spec §2) ...
+    std::array<GBufferChannel, 3> position; // ... unless the world position is stored
+    std::array<GBufferChannel, 3> normal;   // N (G1); absent: (0, 0, 0), shaded as +Y (spec §3)
+    std::array<GBufferChannel, 3> albedo;   // A (G0.rgb); absent: (1, 1, 1)
+    GBufferChannel roughness;               // rho_r (G2.r); absent: 1
+    GBufferChannel sparkle;                 // P (G2.b); absent: 0
+    GBufferChannel sandMask;                // M (G0.a), sand when >= 0.5; absent: the material's
+    [[nodiscard]] bool hasPosition() const noexcept {
+        return position[0].present() && position[1].present() && position[2].present();
+    }
+    [[nodiscard]] std::size_t index(int x, int y) const noexcept {
+        return static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+               static_cast<std::size_t>(x);
+    }
+};
+
+// The frame's own G-buffer as a view (every allocated plane; the position is reconstructed).
+[[nodiscard]] GBufferView gbufferView(const GBuffer& gb) noexcept;
+
+// A light with its per-frame constant: C * I (spec §2), formed once per frame.
+struct FrameLight {
+    Light light;
+    Vec3 CI{0.0f};
+};
+
+// A material's constants for the pixels of either mask value: terms[0] shades M = 0 (plain
+// Lambert), terms[1] M = 1 (sand), both resolved once from the frame's ShadingParams.
+struct MaterialConstants {
+    bool sand = true; // the material's own flag: M where the G-buffer stores no mask
+    std::array<MaterialTerms<float>, 2> terms;
+};
+
+// Everything the lighting pass reads besides the G-buffer.
+struct LightingFrame {
+    CameraSetup camera;
+    Vec3 ambient{0.0f};
+    std::vector<FrameLight> lights;
+    std::vector<MaterialConstants> materials; // scene order, from FrameNeeds::shading
+};
+
+[[nodiscard]] std::vector<FrameLight> frameLights(const Scene& scene);
+[[nodiscard]] LightingFrame makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
+                                              const CameraSetup& cam);
+
 // World position from window depth by the reconstruction of spec §2, in float.
 [[nodiscard]] Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept;
 
 // The lights that reach P (zero irradiance and out-of-range lights are skipped and counted).
-// `out` must hold scene.lights.size() entries; returns how many were written.
-std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
+// `out` must hold lights.size() entries; returns how many were written.
+std::size_t gatherLights(std::span<const FrameLight> lights, const Vec3& P, LightSample<float>* out,
                          std::uint64_t& skipped) noexcept;
+// The same for the scene's lights (their C * I formed for this call).
+std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
+                         std::uint64_t& skipped);
 
 // One covered G-buffer pixel, shaded.
 struct ShadedPixel {
-    Vec3 P{0.0f};                    // world position reconstructed from the depth
+    Vec3 P{0.0f};                    // world position: stored, or reconstructed from the depth
+    bool sand = true;                // M the pixel was shaded with
     std::size_t lightsReaching = 0;  // lights gathered and shaded
     std::uint64_t lightsSkipped = 0; // lights that do not reach P
     ShadeResult<float> result;
 };
 
 // The lighting pass's work for covered pixel (x, y), the one definition the pass and the probe
-// share: P from the G-buffer depth, V = viewVector (spec §2), N, albedo, roughness and sparkle
-// from their planes (1 and 0 where a plane is not allocated), the lights that reach P, and
-// shadePixel with the material's ShadingParams of `needs`. `lights` is scratch space for
-// scene.lights.size() samples; `trace` (may be null) receives shadePixel's trace.
-[[nodiscard]] ShadedPixel shadeGBufferPixel(const Scene& scene, const FrameNeeds& needs,
-                                            const CameraSetup& cam, const GBuffer& gb, int x, int y,
-                                            std::span<LightSample<float>> lights,
+// share: P from the view's position plane when present, else reconstructed from its window depth
+// (spec §2); V = viewVector; N, albedo, roughness, sparkle and M from their planes (the defaults
+// of GBufferView where absent); the lights that reach P; and shadePixel with the material's
+// constants. `lights` is scratch space for lf.lights.size() samples; `trace` (may be null)
+// receives shadePixel's trace.
+[[nodiscard]] ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, int x,
+                                            int y, std::span<LightSample<float>> lights,
                                             ShadeTrace<float>* trace) noexcept;
+
+// Lighting pass over every covered pixel of `gb` (tiles of tileSize in parallel; a tile without
+// coverage costs one scan of its material ids); fills `out`, allocated by the caller through
+// allocateLayerBuffers, which sets the beauty plane to the background with alpha 0 and the layer
+// and position planes to 0.
+void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
+                          bool wantLayerPlanes, bool wantPosition, const Vec3& background);
+void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,
+                  RenderStats& stats);
+
+// The lighting pass and post on a G-buffer view: what renderPrepared runs after its resolve, and
+// what `sandref relight` runs on a stored G-buffer. Fills frame.layers (the layer and position
+// planes that scene.render.outputs ask for), frame.display (Compose or Copy, before encode8),
+// frame.srgb8 and the lighting and post figures of frame.stats; frame.camera must be set.
+void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& gb,
+                const RenderOptions& options, Frame& frame);
 
 } // namespace sandref

@@ -18,6 +18,11 @@ struct FrameNeeds {
     std::vector<ShadingParams> shading;
     std::array<bool, static_cast<int>(Layer::Count)> layer{}; // on in at least one material
     GBufferLayout gbuffer;
+    // What the lighting pass reads besides N, albedo, position and material (a stored G-buffer
+    // must hold these, `sandref relight`): roughness for an Oren-Nayar sand material whose
+    // diffuse layer runs, the sparkle value for a sand material whose sparkle layer runs.
+    bool shadingReadsRoughness = false;
+    bool shadingReadsSparkle = false;
 };
 
 [[nodiscard]] FrameNeeds analyseNeeds(const Scene& scene);

@@ -164,16 +164,29 @@ enum class Output : std::uint8_t {
     UV,
     Layers,
     ShadingNormal,
+    WindowDepth,  // windowDepth: GL window depth d, 1 where nothing is drawn
+    Position,     // P.X/Y/Z: the world position the lighting pass used
+    Material,     // materialId: material index (scene order), -1 where nothing is drawn
+    SparkleValue, // sparkleValue: the sampled sparkle value P (G2.b)
+    SandMask,     // sandMask: 1 sand/snow material, 0 other or nothing drawn
+    Compose,      // compose.R/G/B: the display values after Compose (or Copy), before encode8
     Count
 };
+
+[[nodiscard]] constexpr std::array<bool, static_cast<int>(Output::Count)> allOutputs() noexcept {
+    std::array<bool, static_cast<int>(Output::Count)> a{};
+    for (bool& b : a) {
+        b = true;
+    }
+    return a;
+}
 
 struct RenderSettings {
     int width = 1280;
     int height = 720;
     int tileSize = 64;
     std::array<bool, static_cast<int>(Layer::Count)> layers{true, true, true, true, true};
-    std::array<bool, static_cast<int>(Output::Count)> outputs{true, true, true, true, true,
-                                                              true, true, true, true};
+    std::array<bool, static_cast<int>(Output::Count)> outputs = allOutputs();
     Derivatives derivatives = Derivatives::Coarse;
     Vec3 background{0.0f}; // linear radiance where nothing is drawn
     ComposeParams compose;

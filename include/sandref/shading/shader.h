@@ -108,6 +108,63 @@ struct ShadeTrace {
     Vec3T<T> total{T(0)};
 };
 
+// The constants of the combination that depend on the material alone: each layer's switch and
+// exponent and the products k*C (spec §2: "k*C formed once"), resolved once per material and
+// frame by materialTerms, not per pixel. The lighting pass keeps one per material; shadePixel's
+// ShadingParams overload resolves them for its one call.
+template <typename T>
+struct MaterialTerms {
+    bool sand = true;
+    bool diffuseOn = false;
+    DiffuseModel model = DiffuseModel::Contrast;
+    T ys = T(0);
+    T gain = T(0);
+    T sigmaMax = T(0);
+    bool rimOn = false;
+    T rimPower = T(0);
+    Vec3T<T> kcRim{T(0)}; // k_rim * C_rim
+    bool maskSpec = true;
+    bool oceanOn = false;
+    bool glintOn = false;
+    bool sparkleOn = false;
+    T eOc = T(0);
+    T eGl = T(0);
+    T eSp = T(0);
+    Vec3T<T> kcOc{T(0)};
+    Vec3T<T> kcGl{T(0)};
+    Vec3T<T> kcSp{T(0)}; // k_sp * C_sp (times the pixel's P in PixelTerms)
+};
+
+template <typename T>
+[[nodiscard]] inline MaterialTerms<T> materialTerms(const ShadingParams& p) noexcept {
+    MaterialTerms<T> m;
+    m.sand = p.sand;
+    m.diffuseOn = p.diffuse.enabled;
+    m.model = p.diffuse.model;
+    m.ys = T(p.diffuse.ys);
+    m.gain = T(p.diffuse.gain);
+    m.sigmaMax = T(p.diffuse.sigmaMax);
+    m.rimOn = p.rim.enabled;
+    m.rimPower = T(p.rim.power);
+    m.kcRim = T(p.rim.strength) * Vec3T<T>(p.rim.color);
+    m.maskSpec = p.maskSpecByNdotL;
+    m.oceanOn = p.ocean.enabled;
+    m.glintOn = p.glint.enabled;
+    m.sparkleOn = p.sparkle.enabled;
+    m.eOc = T(p.ocean.exponent);
+    m.eGl = T(p.glint.exponent);
+    m.eSp = T(p.sparkle.exponent);
+    m.kcOc = T(p.ocean.strength) * Vec3T<T>(p.ocean.color);
+    m.kcGl = T(p.glint.strength) * Vec3T<T>(p.glint.color);
+    m.kcSp = T(p.sparkle.strength) * Vec3T<T>(p.sparkle.color);
+    return m;
+}
+
+template <typename T>
+[[nodiscard]] ShadeResult<T>
+shadePixel(const ShadeInput<T>& in, const MaterialTerms<T>& m, const Vec3T<T>& ambient,
+           std::span<const LightSample<T>> lights, ShadeTrace<T>* trace = nullptr) noexcept;
+// The same with the material's terms resolved from `p` for this one call.
 template <typename T>
 [[nodiscard]] ShadeResult<T>
 shadePixel(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
@@ -120,7 +177,8 @@ constexpr int layerIndex(Layer l) noexcept {
 }
 
 // The per-pixel values of the combination: the normal and view terms, ambient and rim, and the
-// constants of the light loop (each layer's switch, exponent and k*C, formed once per pixel).
+// constants of the light loop (each layer's switch, exponent and k*C, copied from the material's
+// MaterialTerms; only (k_sp*C_sp)*P depends on the pixel).
 template <typename T>
 struct PixelTerms {
     Vec3T<T> Nin{T(0)};
@@ -151,7 +209,7 @@ struct PixelTerms {
 };
 
 template <typename T>
-[[nodiscard]] inline PixelTerms<T> pixelTerms(const ShadeInput<T>& in, const ShadingParams& p,
+[[nodiscard]] inline PixelTerms<T> pixelTerms(const ShadeInput<T>& in, const MaterialTerms<T>& m,
                                               const Vec3T<T>& ambient) noexcept {
     PixelTerms<T> px;
     px.Nin = in.N;
@@ -159,37 +217,37 @@ template <typename T>
     px.N = safeNormalize(in.N, Vec3T<T>(T(0), T(1), T(0)));   // spec §2/3: (0,1,0) fallback
     px.V = in.V;
     px.A = in.albedo;
-    px.sand = p.sand;
+    px.sand = m.sand;
     px.ambient = in.albedo * ambient;
-    px.diffuseOn = p.diffuse.enabled;
-    px.model = p.diffuse.model;
-    if (!p.sand) {
+    px.diffuseOn = m.diffuseOn;
+    px.model = m.model;
+    if (!m.sand) {
         return px; // spec §2: pixels with M = 0 get plain Lambert and nothing else
     }
     px.NoV = dot3(px.N, px.V);
-    if (p.rim.enabled) { // spec §6: once per pixel, no albedo, no light colour
-        px.rim.raw = rimFresnel(px.NoV, T(p.rim.power));
-        px.rim.weighted = (T(p.rim.strength) * Vec3T<T>(p.rim.color)) * px.rim.raw;
+    if (m.rimOn) { // spec §6: once per pixel, no albedo, no light colour
+        px.rim.raw = rimFresnel(px.NoV, m.rimPower);
+        px.rim.weighted = m.kcRim * px.rim.raw;
         px.rim.contribution = px.rim.weighted;
         px.rim.added = true;
     }
-    px.ys = T(p.diffuse.ys);
-    px.gain = T(p.diffuse.gain);
+    px.ys = m.ys;
+    px.gain = m.gain;
     if (px.diffuseOn &&
         (px.model == DiffuseModel::OrenNayar || px.model == DiffuseModel::OrenNayarContrast)) {
-        px.sigma = in.roughness * T(p.diffuse.sigmaMax); // spec §4.2: sigma = rho_r sigma_max
+        px.sigma = in.roughness * m.sigmaMax; // spec §4.2: sigma = rho_r sigma_max
         px.orenNayar = orenNayarCoeffs(px.sigma);
     }
-    px.maskSpec = p.maskSpecByNdotL;
-    px.oceanOn = p.ocean.enabled;
-    px.glintOn = p.glint.enabled;
-    px.sparkleOn = p.sparkle.enabled;
-    px.eOc = T(p.ocean.exponent);
-    px.eGl = T(p.glint.exponent);
-    px.eSp = T(p.sparkle.exponent);
-    px.kcOc = T(p.ocean.strength) * Vec3T<T>(p.ocean.color);
-    px.kcGl = T(p.glint.strength) * Vec3T<T>(p.glint.color);
-    px.kcSpP = (T(p.sparkle.strength) * Vec3T<T>(p.sparkle.color)) * in.sparkle;
+    px.maskSpec = m.maskSpec;
+    px.oceanOn = m.oceanOn;
+    px.glintOn = m.glintOn;
+    px.sparkleOn = m.sparkleOn;
+    px.eOc = m.eOc;
+    px.eGl = m.eGl;
+    px.eSp = m.eSp;
+    px.kcOc = m.kcOc;
+    px.kcGl = m.kcGl;
+    px.kcSpP = m.kcSp * in.sparkle;
     return px;
 }
 
@@ -314,11 +372,11 @@ struct TraceRecorder {
 // for each light in order total += diffuse, += ocean, += glint, += sparkle.
 template <typename T, typename Recorder>
 [[nodiscard]] inline ShadeResult<T>
-shadePixelImpl(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
+shadePixelImpl(const ShadeInput<T>& in, const MaterialTerms<T>& m, const Vec3T<T>& ambient,
                std::span<const LightSample<T>> lights, const Recorder& rec) noexcept {
     // Not const: GCC then scalarises the struct into registers; as a const object initialised
     // from the call it is kept in memory and zero-filled for every pixel (about 15% slower).
-    PixelTerms<T> px = pixelTerms(in, p, ambient);
+    PixelTerms<T> px = pixelTerms(in, m, ambient);
     ShadeResult<T> r;
     r.normalFallback = px.normalFallback;
     r.ambient = px.ambient;
@@ -344,13 +402,20 @@ shadePixelImpl(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& 
 } // namespace detail
 
 template <typename T>
-ShadeResult<T> shadePixel(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
-                          std::span<const LightSample<T>> lights, ShadeTrace<T>* trace) noexcept {
+ShadeResult<T> shadePixel(const ShadeInput<T>& in, const MaterialTerms<T>& m,
+                          const Vec3T<T>& ambient, std::span<const LightSample<T>> lights,
+                          ShadeTrace<T>* trace) noexcept {
     if (trace != nullptr) {
         *trace = ShadeTrace<T>{};
-        return detail::shadePixelImpl(in, p, ambient, lights, detail::TraceRecorder<T>{trace});
+        return detail::shadePixelImpl(in, m, ambient, lights, detail::TraceRecorder<T>{trace});
     }
-    return detail::shadePixelImpl(in, p, ambient, lights, detail::NoTrace{});
+    return detail::shadePixelImpl(in, m, ambient, lights, detail::NoTrace{});
+}
+
+template <typename T>
+ShadeResult<T> shadePixel(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
+                          std::span<const LightSample<T>> lights, ShadeTrace<T>* trace) noexcept {
+    return shadePixel(in, materialTerms<T>(p), ambient, lights, trace);
 }
 
 } // namespace sandref

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -45,9 +46,27 @@ void compareGolden(const std::string& sceneName) {
     const compare::Image ref = compare::readImage(golden.string());
     const fs::path tmp = fs::temp_directory_path() / ("sandref-golden-" + sceneName + ".exr");
     writeExr(tmp.string(), scene, frame);
-    const compare::Image out = compare::readImage(tmp.string());
+    const compare::Image rendered = compare::readImage(tmp.string());
     fs::remove(tmp);
-    REQUIRE(out.channels == ref.channels);
+    // The channels the golden file holds are compared; a render may write more (outputs added
+    // after the file was blessed), never fewer.
+    compare::Image out;
+    out.file = rendered.file;
+    out.width = rendered.width;
+    out.height = rendered.height;
+    out.channels = ref.channels;
+    std::vector<int> from;
+    for (const std::string& c : ref.channels) {
+        INFO(sceneName << ": golden channel " << c);
+        from.push_back(rendered.channelIndex(c));
+        REQUIRE(from.back() >= 0);
+    }
+    for (std::size_t p = 0; p < rendered.pixels(); ++p) {
+        for (const int k : from) {
+            out.values.push_back(
+                rendered.values[p * rendered.channels.size() + static_cast<std::size_t>(k)]);
+        }
+    }
     compare::CompareOptions opt;
     opt.thresholds = compare::kGoldenTolerance;
     opt.flip.mode = compare::FlipMode::Off;

@@ -1,0 +1,104 @@
+// `sandref relight GBUFFER.exr SCENE`: the CPU lighting pass and post on a stored G-buffer, with
+// the scene's camera, lights and materials (docs/relight.md).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "cli_common.h"
+#include "gbuffer_import.h"
+#include "sandref/core/error.h"
+#include "sandref/core/output_files.h"
+#include "sandref/core/parallel.h"
+#include "sandref/passes/frame.h"
+#include "sandref/passes/frame_output.h"
+#include "sandref/passes/lighting.h"
+
+namespace sandref::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void checkExtension(const std::string& path, const char* ext, const char* what) {
+    std::string e = fs::path(path).extension().string();
+    for (char& c : e) {
+        c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    }
+    if (e != ext) {
+        throw InputError(path + ": " + what + " must be a " + ext + " file");
+    }
+}
+
+} // namespace
+
+int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBufferImportOptions& gi,
+               const std::string& exrArg, const std::string& pngArg, bool stats, bool quiet) {
+    const auto tStart = Clock::now();
+    const std::string exr =
+        exrArg.empty() ? fs::path(gbuffer).stem().string() + "-relit.exr" : exrArg;
+    const std::string png =
+        pngArg.empty() ? fs::path(exr).replace_extension(".png").string() : pngArg;
+    checkExtension(exr, ".exr", "the layered output (-o)");
+    checkExtension(png, ".png", "the preview image (--png)");
+    for (const std::string& out : {exr, png}) {
+        checkOutputPath(out);
+        if (sameOutputFile(out, gbuffer)) {
+            throw InputError(out + ": names the input '" + gbuffer + "'; it would be overwritten");
+        }
+    }
+    const ThreadLimit limit(so.threads);
+    OutputSet outs;
+    const std::string exrTmp = outs.add(exr);
+    const std::string pngTmp = outs.add(png);
+
+    auto t0 = Clock::now();
+    compare::Image image = readGBufferFile(gbuffer, gi);
+    const Scene scene = loadReplayScene(so, image);
+    const FrameNeeds needs = analyseNeeds(scene);
+    const ImportedGBuffer g = importGBuffer(std::move(image), scene, needs, gi);
+    const double readMs = msSince(t0);
+
+    Frame frame;
+    frame.stats.threads = activeThreadCount();
+    frame.stats.ms.load = readMs;
+    frame.camera = makeCameraSetup(scene.camera, scene.render.width, scene.render.height);
+    shadeFrame(scene, needs, g.view, RenderOptions{}, frame);
+    frame.stats.ms.total = msSince(tStart);
+
+    t0 = Clock::now();
+    writeExrFile(exrTmp, exr, scene, frame);
+    writePngFile(pngTmp, png, frame);
+    outs.commit();
+    frame.stats.ms.output = msSince(t0);
+    if (stats) {
+        const RenderStats& s = frame.stats;
+        std::fprintf(stderr,
+                     "stages (ms): read %.2f  lighting %.2f  post %.2f  output %.2f  total %.2f\n",
+                     s.ms.load, s.ms.lighting, s.ms.post, s.ms.output, msSince(tStart));
+        std::fprintf(stderr,
+                     "pixels: shaded %llu  tiles shaded %llu  light evaluations %llu  lights "
+                     "skipped %llu  bad normals %llu  position %s  threads %d\n",
+                     static_cast<unsigned long long>(s.pixelsShaded),
+                     static_cast<unsigned long long>(s.tilesShaded),
+                     static_cast<unsigned long long>(s.lightEvaluations),
+                     static_cast<unsigned long long>(s.lightsSkipped),
+                     static_cast<unsigned long long>(s.badNormals),
+                     g.storedPosition ? "stored" : "reconstructed", s.threads);
+    }
+    if (!quiet) {
+        std::cout << "wrote " << exr << " and " << png << " (" << scene.render.width << "x"
+                  << scene.render.height << ", position "
+                  << (g.storedPosition ? "stored" : "reconstructed") << ", " << msSince(tStart)
+                  << " ms)\n";
+    }
+    return kExitOk;
+}
+
+} // namespace sandref::cli

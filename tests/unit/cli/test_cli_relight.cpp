@@ -1,0 +1,452 @@
+// `sandref relight` and `sandref probe --gbuffer`: the lighting pass and post on a stored
+// G-buffer reproduce `sandref render` bit for bit (every shipped scene, stored and reconstructed
+// positions), the GPU input variants (renamed channels, unorm normals, bottom-up rows, half
+// channels, no material id) give exactly the expected images, and every missing or bad input is
+// one error line, exit status 2, no output file.
+#include <bit>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "sandref/compare/image_io.h"
+#include "support/cli.h"
+
+namespace fs = std::filesystem;
+using namespace sandref;
+using namespace sandref::test;
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+
+namespace {
+
+constexpr const char* kSize = " --width 160 --height 90";
+
+std::string scenePath(const std::string& name) {
+    return kSource + "/scenes/" + name + ".json";
+}
+
+// Renders `scene` at 160x90 into dir/render.exr (every output: the default).
+fs::path renderSmall(const std::string& scene, const fs::path& dir) {
+    const fs::path exr = dir / "render.exr";
+    const Run r = run("render " + scenePath(scene) + kSize + " -q -o " + exr.string() + " --png " +
+                          (dir / "render.png").string(),
+                      dir);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    return exr;
+}
+
+Run relight(const fs::path& gbuffer, const std::string& scene, const fs::path& out,
+            const std::string& extra, const fs::path& dir) {
+    return run("relight " + gbuffer.string() + " " + scenePath(scene) + " -o " + out.string() +
+                   " --png " + fs::path(out).replace_extension(".png").string() + " " + extra,
+               dir);
+}
+
+// Values that differ in their bits, channel `name` of a against b.
+std::size_t bitDifferences(const compare::Image& a, const compare::Image& b,
+                           const std::string& name) {
+    const int ia = a.channelIndex(name), ib = b.channelIndex(name);
+    REQUIRE(ia >= 0);
+    REQUIRE(ib >= 0);
+    REQUIRE(a.pixels() == b.pixels());
+    std::size_t diff = 0;
+    for (std::size_t p = 0; p < a.pixels(); ++p) {
+        const float va = a.values[p * a.channels.size() + static_cast<std::size_t>(ia)];
+        const float vb = b.values[p * b.channels.size() + static_cast<std::size_t>(ib)];
+        diff += std::bit_cast<std::uint32_t>(va) != std::bit_cast<std::uint32_t>(vb) ? 1u : 0u;
+    }
+    return diff;
+}
+
+bool isLightingChannel(const std::string& c) {
+    for (const char* p : {"diffuse.", "ocean.", "glint.", "sparkle.", "rim.", "compose.", "P."}) {
+        if (c.starts_with(p)) {
+            return true;
+        }
+    }
+    return c == "R" || c == "G" || c == "B" || c == "A";
+}
+
+// Every channel of the relit file equals the same channel of the render, bit for bit; the relit
+// file holds exactly the lighting pass's channels (beauty, layers, compose, P) of the render.
+void requireSameLighting(const fs::path& rendered, const fs::path& relit) {
+    const compare::Image a = compare::readImage(rendered.string());
+    const compare::Image b = compare::readImage(relit.string());
+    std::vector<std::string> expected;
+    for (const std::string& c : a.channels) {
+        if (isLightingChannel(c)) {
+            expected.push_back(c);
+        }
+    }
+    CHECK(b.channels == expected);
+    CHECK(expected.size() >= 4u + 3u + 3u + 3u);
+    for (const std::string& c : b.channels) {
+        INFO(relit.string() << " channel " << c);
+        CHECK(bitDifferences(a, b, c) == 0u);
+    }
+    // The PNG is the same 8-bit image.
+    CHECK(slurp(fs::path(rendered).replace_extension(".png")).size() > 0);
+    const compare::Image pa = compare::readImage(fs::path(rendered).replace_extension(".png"));
+    const compare::Image pb = compare::readImage(fs::path(relit).replace_extension(".png"));
+    CHECK(pa.values == pb.values);
+}
+
+// Writes `img` as an EXR, channel by channel through `edit`: it may rename a channel (return
+// the new name), drop it (return ""), and change its values (in place).
+void writeEdited(const compare::Image& img, const fs::path& path,
+                 const std::function<std::string(const std::string&, std::vector<float>&)>& edit,
+                 bool half = false, bool flipRows = false) {
+    std::vector<std::string> names;
+    std::vector<std::vector<float>> planes;
+    const std::size_t nc = img.channels.size();
+    for (std::size_t c = 0; c < nc; ++c) {
+        std::vector<float> v(img.pixels());
+        for (std::size_t p = 0; p < img.pixels(); ++p) {
+            v[p] = img.values[p * nc + c];
+        }
+        const std::string name = edit(img.channels[c], v);
+        if (!name.empty()) {
+            names.push_back(name);
+            planes.push_back(std::move(v));
+        }
+    }
+    std::vector<float> inter(img.pixels() * names.size());
+    for (int y = 0; y < img.height; ++y) {
+        const int sy = flipRows ? img.height - 1 - y : y;
+        for (int x = 0; x < img.width; ++x) {
+            const std::size_t dst = static_cast<std::size_t>(y * img.width + x);
+            const std::size_t src = static_cast<std::size_t>(sy * img.width + x);
+            for (std::size_t c = 0; c < names.size(); ++c) {
+                inter[dst * names.size() + c] = planes[c][src];
+            }
+        }
+    }
+    OIIO::ImageSpec spec(img.width, img.height, static_cast<int>(names.size()),
+                         half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+    spec.channelnames = names;
+    spec.alpha_channel = -1;
+    spec.z_channel = -1;
+    auto out = OIIO::ImageOutput::create(path.string());
+    REQUIRE(out);
+    REQUIRE(out->open(path.string(), spec));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, inter.data()));
+    REQUIRE(out->close());
+}
+
+std::string keep(const std::string& c, std::vector<float>&) {
+    return c;
+}
+
+} // namespace
+
+TEST_CASE("relight: every shipped scene reproduces render bit for bit", "[cli][relight]") {
+    for (const char* scene : {"dunes", "snow", "night", "all-layers", "pillar"}) {
+        INFO(scene);
+        const fs::path d = tempDir(std::string("relight-") + scene);
+        const fs::path gb = renderSmall(scene, d);
+        // Stored P.* (preferred when present) ...
+        const Run stored = relight(gb, scene, d / "stored.exr", "-q", d);
+        INFO(stored.err);
+        REQUIRE(stored.status == 0);
+        requireSameLighting(gb, d / "stored.exr");
+        // ... and P reconstructed from windowDepth (spec §2) give the same images.
+        const Run rec = relight(gb, scene, d / "rec.exr", "--position reconstruct", d);
+        INFO(rec.err);
+        REQUIRE(rec.status == 0);
+        CHECK_THAT(rec.out, Contains("position reconstructed"));
+        requireSameLighting(gb, d / "rec.exr");
+        const Run st = relight(gb, scene, d / "stored2.exr", "", d);
+        CHECK_THAT(st.out, Contains("position stored"));
+        fs::remove_all(d);
+    }
+}
+
+TEST_CASE("relight: P.* dropped from the file reconstructs from windowDepth", "[cli][relight]") {
+    const fs::path d = tempDir("relight-nop");
+    const fs::path gb = renderSmall("pillar", d);
+    const compare::Image img = compare::readImage(gb.string());
+    writeEdited(img, d / "nop.exr", [](const std::string& c, std::vector<float>&) {
+        return c.starts_with("P.") ? std::string() : c;
+    });
+    const Run r = relight(d / "nop.exr", "pillar", d / "out.exr", "", d);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    CHECK_THAT(r.out, Contains("position reconstructed"));
+    requireSameLighting(gb, d / "out.exr");
+    // --position stored now has nothing to read.
+    const Run s = relight(d / "nop.exr", "pillar", d / "s.exr", "--position stored", d);
+    CHECK(s.status == 2);
+    CHECK(s.err == "sandref: error: " + (d / "nop.exr").string() +
+                       ": no channel 'P.X': the world position (--position stored)\n");
+    CHECK_FALSE(fs::exists(d / "s.exr"));
+}
+
+TEST_CASE("relight: GPU channel names through --map", "[cli][relight]") {
+    const fs::path d = tempDir("relight-map");
+    const fs::path gb = renderSmall("pillar", d);
+    const compare::Image img = compare::readImage(gb.string());
+    const std::map<std::string, std::string> rename{
+        {"Nshade.X", "gN.x"},     {"Nshade.Y", "gN.y"},     {"Nshade.Z", "gN.z"},
+        {"albedo.R", "g0.r"},     {"albedo.G", "g0.g"},     {"albedo.B", "g0.b"},
+        {"roughness", "g2.r"},    {"sparkleValue", "g2.b"}, {"sandMask", "g0.a"},
+        {"windowDepth", "depth"}, {"materialId", "matId"}};
+    writeEdited(img, d / "gpu.exr", [&](const std::string& c, std::vector<float>&) {
+        if (c.starts_with("P.")) {
+            return std::string(); // a GPU dump without positions
+        }
+        const auto it = rename.find(c);
+        return it == rename.end() ? c : it->second;
+    });
+    std::string map;
+    for (const auto& [ours, theirs] : rename) {
+        map += (map.empty() ? "" : ",") + ours + "=" + theirs;
+    }
+    const Run r = relight(d / "gpu.exr", "pillar", d / "out.exr", "--map " + map, d);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    requireSameLighting(gb, d / "out.exr");
+    // The same map as a JSON file (sandref diff's syntax).
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [ours, theirs] : rename) {
+        j[ours] = theirs;
+    }
+    std::ofstream(d / "map.json") << j.dump();
+    const Run rj =
+        relight(d / "gpu.exr", "pillar", d / "outj.exr", "--map " + (d / "map.json").string(), d);
+    REQUIRE(rj.status == 0);
+    requireSameLighting(gb, d / "outj.exr");
+    // Without the map the normal is missing.
+    const Run miss = relight(d / "gpu.exr", "pillar", d / "miss.exr", "", d);
+    CHECK(miss.status == 2);
+    CHECK(miss.err == "sandref: error: " + (d / "gpu.exr").string() +
+                          ": no channel 'Nshade.X': the shading normal\n");
+    // A map onto a name the file does not have names both.
+    const Run bad = relight(d / "gpu.exr", "pillar", d / "bad.exr",
+                            "--map Nshade.X=nx,Nshade.Y=gN.y,Nshade.Z=gN.z", d);
+    CHECK(bad.status == 2);
+    CHECK(bad.err == "sandref: error: " + (d / "gpu.exr").string() +
+                         ": no channel 'nx' (read for Nshade.X through --map): the shading "
+                         "normal\n");
+    CHECK(listFolder(d) == std::vector<std::string>{"gpu.exr", "map.json", "out.exr", "out.png",
+                                                    "outj.exr", "outj.png", "render.exr",
+                                                    "render.png"});
+}
+
+TEST_CASE("relight: unorm normals decode as 2c - 1", "[cli][relight]") {
+    const fs::path d = tempDir("relight-unorm");
+    const fs::path gb = renderSmall("dunes", d);
+    const compare::Image img = compare::readImage(gb.string());
+    // The unorm file, and the signed file that holds exactly what decoding it gives.
+    writeEdited(img, d / "unorm.exr", [](const std::string& c, std::vector<float>& v) {
+        if (c.starts_with("Nshade.")) {
+            for (float& f : v) {
+                f = f * 0.5f + 0.5f;
+            }
+        }
+        return c;
+    });
+    writeEdited(img, d / "signed.exr", [](const std::string& c, std::vector<float>& v) {
+        if (c.starts_with("Nshade.")) {
+            for (float& f : v) {
+                f = 2.0f * (f * 0.5f + 0.5f) - 1.0f;
+            }
+        }
+        return c;
+    });
+    const Run u = relight(d / "unorm.exr", "dunes", d / "u.exr", "--normal-encoding unorm", d);
+    INFO(u.err);
+    REQUIRE(u.status == 0);
+    REQUIRE(relight(d / "signed.exr", "dunes", d / "s.exr", "", d).status == 0);
+    requireSameLighting(d / "s.exr", d / "u.exr");
+    // Read as signed, the unorm normals shade differently (the option is not a no-op).
+    REQUIRE(relight(d / "unorm.exr", "dunes", d / "wrong.exr", "", d).status == 0);
+    const compare::Image a = compare::readImage((d / "s.exr").string());
+    const compare::Image b = compare::readImage((d / "wrong.exr").string());
+    CHECK(bitDifferences(a, b, "R") > 1000u);
+}
+
+TEST_CASE("relight: bottom-up rows with --flip-y", "[cli][relight]") {
+    const fs::path d = tempDir("relight-flip");
+    const fs::path gb = renderSmall("night", d);
+    const compare::Image img = compare::readImage(gb.string());
+    writeEdited(img, d / "gl.exr", keep, false, /*flipRows=*/true);
+    const Run r = relight(d / "gl.exr", "night", d / "out.exr", "--flip-y", d);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    requireSameLighting(gb, d / "out.exr"); // the output is top-down again
+}
+
+TEST_CASE("relight: half channels read as their float values", "[cli][relight]") {
+    const fs::path d = tempDir("relight-half");
+    const fs::path gb = renderSmall("snow", d);
+    const compare::Image img = compare::readImage(gb.string());
+    writeEdited(img, d / "half.exr", keep, /*half=*/true);
+    // The same values as float: what OpenImageIO converts the half file to.
+    const compare::Image h = compare::readImage((d / "half.exr").string());
+    writeEdited(h, d / "float.exr", keep);
+    const Run rh = relight(d / "half.exr", "snow", d / "h.exr", "", d);
+    INFO(rh.err);
+    REQUIRE(rh.status == 0);
+    REQUIRE(relight(d / "float.exr", "snow", d / "f.exr", "", d).status == 0);
+    requireSameLighting(d / "f.exr", d / "h.exr");
+    // Half positions are coarse: the half file shades differently from the float render.
+    const compare::Image a = compare::readImage(gb.string());
+    const compare::Image b = compare::readImage((d / "h.exr").string());
+    CHECK(bitDifferences(a, b, "R") > 0u);
+}
+
+TEST_CASE("relight: a single-material scene needs no material id", "[cli][relight]") {
+    const fs::path d = tempDir("relight-noid");
+    const fs::path gb = renderSmall("dunes", d);
+    const compare::Image img = compare::readImage(gb.string());
+    // Coverage from windowDepth < 1 ...
+    writeEdited(img, d / "noid.exr", [](const std::string& c, std::vector<float>&) {
+        return c == "materialId" || c == "sandMask" ? std::string() : c;
+    });
+    const Run r = relight(d / "noid.exr", "dunes", d / "out.exr", "", d);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    requireSameLighting(gb, d / "out.exr");
+    // ... or, with neither id nor depth, from A.
+    writeEdited(img, d / "alpha.exr", [](const std::string& c, std::vector<float>&) {
+        return c == "materialId" || c == "sandMask" || c == "windowDepth" ? std::string() : c;
+    });
+    const Run ra = relight(d / "alpha.exr", "dunes", d / "outa.exr", "", d);
+    INFO(ra.err);
+    REQUIRE(ra.status == 0);
+    requireSameLighting(gb, d / "outa.exr");
+}
+
+TEST_CASE("relight: missing and bad input is one line, status 2, no output", "[cli][relight]") {
+    const fs::path d = tempDir("relight-errors");
+    const fs::path gb = renderSmall("pillar", d);
+    const compare::Image img = compare::readImage(gb.string());
+    const auto without = [&](const std::string& name, const std::string& drop) {
+        const fs::path p = d / name;
+        writeEdited(img, p, [&](const std::string& c, std::vector<float>&) {
+            return c.starts_with(drop) ? std::string() : c;
+        });
+        return p;
+    };
+    const auto expectError = [&](const Run& r, const std::string& message) {
+        CHECK(r.status == 2);
+        CHECK(r.err == "sandref: error: " + message + "\n");
+        CHECK(r.out.empty());
+        CHECK_FALSE(fs::exists(d / "out.exr"));
+        CHECK_FALSE(fs::exists(d / "out.png"));
+    };
+    const fs::path noNy = without("no-ny.exr", "Nshade.Y");
+    expectError(relight(noNy, "pillar", d / "out.exr", "", d),
+                noNy.string() + ": no channel 'Nshade.Y': the shading normal");
+    const fs::path noAlbedo = without("no-albedo.exr", "albedo.");
+    expectError(relight(noAlbedo, "pillar", d / "out.exr", "", d),
+                noAlbedo.string() + ": no channel 'albedo.R': the albedo");
+    const fs::path noId = without("no-id.exr", "materialId");
+    expectError(relight(noId, "pillar", d / "out.exr", "", d),
+                noId.string() +
+                    ": no channel 'materialId': the material index (the scene has 2 materials)");
+    const fs::path noDepth = without("no-depth.exr", "windowDepth");
+    expectError(relight(noDepth, "pillar", d / "out.exr", "--position reconstruct", d),
+                noDepth.string() +
+                    ": no channel 'windowDepth': the window depth, needed to reconstruct the "
+                    "position (no P.X, P.Y, P.Z, or --position reconstruct)");
+    const fs::path partial = without("partial.exr", "P.Z");
+    expectError(relight(partial, "pillar", d / "out.exr", "", d),
+                partial.string() + ": no channel 'P.Z': the world position (--position stored)");
+    // pillar's stone is Oren-Nayar? Its sand material reads no roughness; dunes' glitter none.
+    // A material id that is not an index.
+    const fs::path badId = d / "bad-id.exr";
+    writeEdited(img, badId, [](const std::string& c, std::vector<float>& v) {
+        if (c == "materialId") {
+            for (float& f : v) {
+                f = f >= 0.0f ? 7.0f : f;
+            }
+        }
+        return c;
+    });
+    {
+        const Run r = relight(badId, "pillar", d / "out.exr", "", d);
+        CHECK(r.status == 2);
+        CHECK_THAT(r.err, StartsWith("sandref: error: " + badId.string() +
+                                     ": channel 'materialId', pixel ("));
+        CHECK_THAT(r.err, Contains("is not -1 or a material index 0..1"));
+    }
+    // A sand mask that contradicts the material.
+    const fs::path badMask = d / "bad-mask.exr";
+    writeEdited(img, badMask, [](const std::string& c, std::vector<float>& v) {
+        if (c == "sandMask") {
+            for (float& f : v) {
+                f = 1.0f;
+            }
+        }
+        return c;
+    });
+    {
+        const Run r = relight(badMask, "pillar", d / "out.exr", "", d);
+        CHECK(r.status == 2);
+        CHECK_THAT(r.err, Contains("channel 'sandMask', pixel ("));
+        CHECK_THAT(r.err, Contains("1 but material 'stone' is not sand"));
+    }
+    // A size other than the file's.
+    expectError(relight(gb, "pillar", d / "out.exr", "--width 320 --height 180", d),
+                gb.string() + ": the G-buffer is 160x90, the render size given is 320x180");
+    // An 8-bit image is no G-buffer; a missing file is unreadable.
+    expectError(relight(d / "render.png", "pillar", d / "out.exr", "", d),
+                (d / "render.png").string() +
+                    ": stores integer pixels; a G-buffer must be a float (or half) image such as "
+                    "an EXR");
+    expectError(relight(d / "none.exr", "pillar", d / "out.exr", "", d),
+                (d / "none.exr").string() + ": No such file or directory");
+    // An output that names the input.
+    expectError(relight(gb, "pillar", gb, "", d),
+                gb.string() + ": names the input '" + gb.string() + "'; it would be overwritten");
+    // An old output is left as it was.
+    std::ofstream(d / "old.exr") << "old";
+    const Run r = relight(noNy, "pillar", d / "old.exr", "", d);
+    CHECK(r.status == 2);
+    CHECK(slurp(d / "old.exr") == "old");
+}
+
+TEST_CASE("probe --gbuffer prints the values of the rendered frame's probe", "[cli][probe]") {
+    const fs::path d = tempDir("probe-gbuffer");
+    for (const char* scene : {"pillar", "night"}) {
+        INFO(scene);
+        const fs::path gb = renderSmall(scene, d);
+        for (const auto& [x, y] : {std::pair{80, 60}, std::pair{30, 70}, std::pair{5, 3}}) {
+            INFO("pixel " << x << ", " << y);
+            const std::string at = " " + std::to_string(x) + " " + std::to_string(y);
+            const Run a = run("probe " + scenePath(scene) + at + kSize + " --json", d);
+            const Run b = run("probe " + scenePath(scene) + at + " --gbuffer " + gb.string() +
+                                  " --json",
+                              d);
+            INFO(a.err << b.err);
+            REQUIRE(a.status == 0);
+            REQUIRE(b.status == 0);
+            const nlohmann::json ja = nlohmann::json::parse(a.out);
+            const nlohmann::json jb = nlohmann::json::parse(b.out);
+            CHECK(ja["covered"] == jb["covered"]);
+            CHECK(ja["post"] == jb["post"]);
+            if (ja["covered"].get<bool>()) {
+                CHECK(ja["lighting"] == jb["lighting"]);
+                for (const char* k : {"material", "depth", "shadingNormal", "albedo"}) {
+                    CHECK(ja["gbuffer"][k] == jb["gbuffer"][k]);
+                }
+                CHECK(jb["gbuffer"]["positionSource"] == "stored");
+            }
+        }
+    }
+    // The pixel must lie inside the G-buffer.
+    const Run out = run("probe " + scenePath("night") + " 160 0 --gbuffer " +
+                            (d / "render.exr").string(),
+                        d);
+    CHECK(out.status == 2);
+    CHECK(out.err == "sandref: error: probe: pixel (160, 0) is outside the 160x90 image\n");
+}
