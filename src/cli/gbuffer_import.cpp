@@ -84,8 +84,8 @@ Scene loadReplayScene(const SceneOptions& so, const compare::Image& image) {
     if (sized) {
         Scene scene = so.load();
         if (scene.render.width != image.width || scene.render.height != image.height) {
-            throw InputError(image.file + ": the G-buffer is " + std::to_string(image.width) +
-                             "x" + std::to_string(image.height) + ", the render size given is " +
+            throw InputError(image.file + ": the G-buffer is " + std::to_string(image.width) + "x" +
+                             std::to_string(image.height) + ", the render size given is " +
                              std::to_string(scene.render.width) + "x" +
                              std::to_string(scene.render.height));
         }
@@ -129,7 +129,7 @@ ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene, const Fr
         return channel(k);
     };
     // Three channels: all required, or all or none when optional.
-    const auto three = [&](const std::string& prefix, const char* const (&names)[3], bool required,
+    const auto three = [&](const std::string& prefix, const char* const(&names)[3], bool required,
                            const std::string& what) {
         std::array<GBufferChannel, 3> c{};
         int found = 0;
@@ -189,11 +189,12 @@ ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene, const Fr
                 continue;
             }
             if (!(f >= 0.0f && f < static_cast<float>(materials) && std::floor(f) == f)) {
-                throw InputError(img.file + ": channel '" + ch.fileName("materialId") + "', " +
-                                 pixelText(static_cast<int>(i % static_cast<std::size_t>(v.width)),
-                                           static_cast<int>(i / static_cast<std::size_t>(v.width))) +
-                                 ": " + std::to_string(f) + " is not -1 or a material index 0.." +
-                                 std::to_string(materials - 1));
+                throw InputError(
+                    img.file + ": channel '" + ch.fileName("materialId") + "', " +
+                    pixelText(static_cast<int>(i % static_cast<std::size_t>(v.width)),
+                              static_cast<int>(i / static_cast<std::size_t>(v.width))) +
+                    ": " + std::to_string(f) + " is not -1 or a material index 0.." +
+                    std::to_string(materials - 1));
             }
             g.material[i] = static_cast<std::uint16_t>(f);
         }
@@ -232,9 +233,9 @@ ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene, const Fr
                 throw InputError(
                     img.file + ": channel '" + ch.fileName("sandMask") + "', " +
                     pixelText(static_cast<int>(i % static_cast<std::size_t>(v.width)),
-                              static_cast<int>(i / static_cast<std::size_t>(v.width))) + ": " +
-                    (sand ? "1" : "0") + " but material '" + scene.materials[m].name + "' is " +
-                    (needs.shading[m].sand ? "" : "not ") + "sand");
+                              static_cast<int>(i / static_cast<std::size_t>(v.width))) +
+                    ": " + (sand ? "1" : "0") + " but material '" + scene.materials[m].name +
+                    "' is " + (needs.shading[m].sand ? "" : "not ") + "sand");
             }
         }
     }

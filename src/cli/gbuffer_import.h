@@ -21,10 +21,10 @@ namespace sandref::cli {
 enum class PositionSource : std::uint8_t { Auto, Stored, Reconstruct };
 
 struct GBufferImportOptions {
-    std::string map;                    // --map OURS=THEIRS,... or a JSON file (as sandref diff)
+    std::string map;                       // --map OURS=THEIRS,... or a JSON file (as sandref diff)
     std::string normalEncoding = "signed"; // signed (n) or unorm (n * 0.5 + 0.5)
-    bool flipY = false;                 // the file's row 0 is the bottom of the picture
-    std::string position = "auto";      // auto, stored or reconstruct
+    bool flipY = false;                    // the file's row 0 is the bottom of the picture
+    std::string position = "auto";         // auto, stored or reconstruct
     void addTo(CLI::App& app);
 };
 

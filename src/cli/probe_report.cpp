@@ -68,8 +68,9 @@ ordered_json lightingReport(const LightingFrame& lf, const GBufferView& gb, int 
 
 ordered_json postReport(const Scene& scene, const Frame& frame, const ComposeProbe& cp, int x,
                         int y) {
-    const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(frame.layers.width) +
-                          static_cast<std::size_t>(x);
+    const std::size_t p =
+        static_cast<std::size_t>(y) * static_cast<std::size_t>(frame.layers.width) +
+        static_cast<std::size_t>(x);
     ordered_json c;
     c["accumulation"] = {frame.layers.beauty[4 * p], frame.layers.beauty[4 * p + 1],
                          frame.layers.beauty[4 * p + 2], frame.layers.beauty[4 * p + 3]};
@@ -91,7 +92,6 @@ ordered_json postReport(const Scene& scene, const Frame& frame, const ComposePro
     c["display"] = {frame.display[3 * p], frame.display[3 * p + 1], frame.display[3 * p + 2]};
     c["srgb8"] = {frame.srgb8[3 * p], frame.srgb8[3 * p + 1], frame.srgb8[3 * p + 2]};
     return c;
-
 }
 
 // Prints nested JSON as indented "key: value" lines.

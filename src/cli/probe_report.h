@@ -25,12 +25,12 @@ nlohmann::ordered_json vec(const glm::vec<N, T, glm::defaultp>& v) {
 // Shades covered pixel (x, y) of `gb` with shadeGBufferPixel, the trace on, and returns every
 // value: P, V, N, rim, each light's vectors, dot products and terms, the layers and the total.
 [[nodiscard]] nlohmann::ordered_json lightingReport(const LightingFrame& lf, const GBufferView& gb,
-                                                   int x, int y);
+                                                    int x, int y);
 
 // The accumulation value of pixel (x, y), the Compose (or Copy) steps recorded in `cp`, the
 // display value and its 8-bit code.
 [[nodiscard]] nlohmann::ordered_json postReport(const Scene& scene, const Frame& frame,
-                                               const ComposeProbe& cp, int x, int y);
+                                                const ComposeProbe& cp, int x, int y);
 
 // Prints nested JSON as indented "key: value" lines.
 void printText(const nlohmann::ordered_json& j, int indent);

@@ -223,14 +223,16 @@ TEST_CASE("relight: GPU channel names through --map", "[cli][relight]") {
         relight(d / "gpu.exr", "pillar", d / "outj.exr", "--map " + (d / "map.json").string(), d);
     REQUIRE(rj.status == 0);
     requireSameLighting(gb, d / "outj.exr");
-    // Without the map the normal is missing.
+    // Without the map the first channel looked for (the depth, as the file has no P.*) is
+    // missing.
     const Run miss = relight(d / "gpu.exr", "pillar", d / "miss.exr", "", d);
     CHECK(miss.status == 2);
     CHECK(miss.err == "sandref: error: " + (d / "gpu.exr").string() +
-                          ": no channel 'Nshade.X': the shading normal\n");
+                          ": no channel 'windowDepth': the window depth, needed to reconstruct "
+                          "the position (no P.X, P.Y, P.Z, or --position reconstruct)\n");
     // A map onto a name the file does not have names both.
     const Run bad = relight(d / "gpu.exr", "pillar", d / "bad.exr",
-                            "--map Nshade.X=nx,Nshade.Y=gN.y,Nshade.Z=gN.z", d);
+                            "--map windowDepth=depth,Nshade.X=nx,Nshade.Y=gN.y,Nshade.Z=gN.z", d);
     CHECK(bad.status == 2);
     CHECK(bad.err == "sandref: error: " + (d / "gpu.exr").string() +
                          ": no channel 'nx' (read for Nshade.X through --map): the shading "
@@ -424,9 +426,8 @@ TEST_CASE("probe --gbuffer prints the values of the rendered frame's probe", "[c
             INFO("pixel " << x << ", " << y);
             const std::string at = " " + std::to_string(x) + " " + std::to_string(y);
             const Run a = run("probe " + scenePath(scene) + at + kSize + " --json", d);
-            const Run b = run("probe " + scenePath(scene) + at + " --gbuffer " + gb.string() +
-                                  " --json",
-                              d);
+            const Run b =
+                run("probe " + scenePath(scene) + at + " --gbuffer " + gb.string() + " --json", d);
             INFO(a.err << b.err);
             REQUIRE(a.status == 0);
             REQUIRE(b.status == 0);
@@ -444,9 +445,8 @@ TEST_CASE("probe --gbuffer prints the values of the rendered frame's probe", "[c
         }
     }
     // The pixel must lie inside the G-buffer.
-    const Run out = run("probe " + scenePath("night") + " 160 0 --gbuffer " +
-                            (d / "render.exr").string(),
-                        d);
+    const Run out =
+        run("probe " + scenePath("night") + " 160 0 --gbuffer " + (d / "render.exr").string(), d);
     CHECK(out.status == 2);
     CHECK(out.err == "sandref: error: probe: pixel (160, 0) is outside the 160x90 image\n");
 }
