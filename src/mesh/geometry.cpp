@@ -14,7 +14,11 @@ Mesh buildMesh(const MeshDesc& desc) {
 Geometry buildGeometry(const Scene& scene) {
     Geometry geo;
     for (const MeshDesc& desc : scene.meshes) {
-        const Mesh mesh = buildMesh(desc);
+        Mesh mesh = buildMesh(desc);
+        if (mesh.tangents.empty() &&
+            scene.materials[static_cast<std::size_t>(desc.material)].mapping == Mapping::MeshUV) {
+            computeTangents(mesh); // UV tangents (spec §8.1) for a height field on meshUV
+        }
         const auto base = static_cast<std::uint32_t>(geo.positions.size());
         const std::size_t n = mesh.positions.size();
         if (geo.positions.size() + n > 0xFFFFFFF0u) {

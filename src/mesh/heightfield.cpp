@@ -183,7 +183,6 @@ Mesh buildHeightField(const HeightFieldDesc& desc, const Transform& xf, int mate
     const std::size_t count = static_cast<std::size_t>(nx) * static_cast<std::size_t>(nz);
     mesh.positions.resize(count);
     mesh.normals.resize(count);
-    mesh.tangents.resize(count);
     mesh.uvs.resize(count);
     parallelFor(tbb::blocked_range<int>(0, nz), [&](const tbb::blocked_range<int>& rows) {
         for (int j = rows.begin(); j < rows.end(); ++j) {
@@ -195,14 +194,8 @@ Mesh buildHeightField(const HeightFieldDesc& desc, const Transform& xf, int mate
                 const double hx = (at(i + 1, j) - at(i - 1, j)) / (2.0 * dx);
                 const double hz = (at(i, j + 1) - at(i, j - 1)) / (2.0 * dz);
                 const DVec3 n = glm::normalize(DVec3(-hx, 1.0, -hz));
-                const DVec3 a(1.0, hx, 0.0);
-                DVec3 t = a - n * glm::dot(n, a);
-                t = glm::dot(t, t) > 1e-12 ? glm::normalize(t)
-                                           : DVec3(1.0, 0.0, 0.0); // safeNormalize
-                const double w = glm::dot(glm::cross(n, t), DVec3(0.0, hz, 1.0)) < 0.0 ? -1.0 : 1.0;
                 mesh.positions[v] = Vec3(DVec3(x, at(i, j), z));
                 mesh.normals[v] = Vec3(n);
-                mesh.tangents[v] = Vec4(Vec3(t), static_cast<float>(w));
                 mesh.uvs[v] = Vec2(DVec2(x, z));
             }
         }

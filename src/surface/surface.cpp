@@ -88,21 +88,21 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
 
     const bool perturb = hasNormal && (tex.glitter || tex.wavy);
     if (perturb) {
-        // Tangent frame (spec §8.1): interpolated T, Gram-Schmidt against N, B follows +v.
-        const Vec4 t4 = interp(geo.tangents, idx, ev.weights);
+        // Tangent frame (spec §8.1). The frame follows the material's mapping: meshUV uses the
+        // mesh's UV tangents (interpolated, Gram-Schmidt against N, B = cross(N, T) w); worldXZ,
+        // and meshUV on a mesh without a UV frame, use the per-pixel world-planar frame of the
+        // front-face normal, negated on back faces.
         const float handed = geo.tangents[idx[0]].w;
         Vec3 T, B;
-        if (handed != 0.0f) {
+        if (m.mapping == Mapping::MeshUV && handed != 0.0f) {
+            const Vec4 t4 = interp(geo.tangents, idx, ev.weights);
             const Vec3 t = Vec3{t4.x, t4.y, t4.z} * facing;
             T = safeNormalize(t - Ngeo * dot3(Ngeo, t), Vec3{1.0f, 0.0f, 0.0f});
             B = cross3(Ngeo, T) * (handed * facing);
         } else {
-            // No UV frame (OBJ without UVs): world-planar frame, T along +x, B along +z.
-            T = safeNormalize(Vec3{1.0f, 0.0f, 0.0f} - Ngeo * Ngeo.x, Vec3{0.0f, 0.0f, 1.0f});
-            B = cross3(Ngeo, T);
-            if (B.z < 0.0f) {
-                B = -B;
-            }
+            const TangentFrame<float> f = worldPlanarFrame(Ngeo * facing);
+            T = f.tangent * facing;
+            B = f.bitangent * facing;
         }
         const Vec3 up{0.0f, 0.0f, 1.0f};
         Vec3 nGlitter = up, nWavy = up, nSmall = up;

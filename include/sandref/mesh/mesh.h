@@ -25,7 +25,9 @@ struct Mesh {
 };
 
 // Builds the dune height field's mesh in world space (transform applied), with central
-// difference normals and the tangent frame of spec §8.1.
+// difference normals (spec §8.1) and uvs = local (x, z). No tangents: a worldXZ material
+// evaluates its frame per pixel from the normal (spec §8.1); buildGeometry computes UV
+// tangents for a height field only when its material maps by meshUV.
 [[nodiscard]] Mesh buildHeightField(const HeightFieldDesc& desc, const Transform& xf, int material);
 
 // The dune height function h(x, z) in the height field's local metres.

@@ -34,6 +34,23 @@ template <typename T>
     return f;
 }
 
+// Spec §8.1: the per-pixel world-planar frame of a `worldXZ` material from the front-face
+// geometric normal n (unit), in the binding division-free float form:
+//   t_u = (n.y, -n.x, 0);  T = safeNormalize(t_u, (1, 0, 0))    (dot(n, t_u) is exactly +-0)
+//   B = cross(n, T), negated when dot(B, (0, -n.z, n.y)) < 0    (B follows +v = +z)
+// Back faces negate T, B and N of this frame (the caller does).
+template <typename T>
+[[nodiscard]] inline TangentFrame<T> worldPlanarFrame(const Vec3T<T>& n) noexcept {
+    TangentFrame<T> f;
+    f.normal = n;
+    f.tangent = safeNormalize(Vec3T<T>(n.y, -n.x, T(0)), Vec3T<T>(T(1), T(0), T(0)));
+    f.bitangent = cross3(n, f.tangent);
+    if (dot3(f.bitangent, Vec3T<T>(T(0), -n.z, n.y)) < T(0)) {
+        f.bitangent = -f.bitangent;
+    }
+    return f;
+}
+
 // Spec §8.1: n_world = safeNormalize(n_t.x T + n_t.y B + n_t.z N, N).
 template <typename T>
 [[nodiscard]] inline Vec3T<T> applyTangentFrame(const Vec3T<T>& nt, const Vec3T<T>& t,

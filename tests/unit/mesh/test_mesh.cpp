@@ -51,7 +51,7 @@ TEST_CASE("buildHeightField: vertex and triangle counts are exact", "[mesh]") {
     const Mesh m = buildHeightField(d, Transform{}, 3);
     CHECK(m.positions.size() == 8u * 6u);
     CHECK(m.normals.size() == 48u);
-    CHECK(m.tangents.size() == 48u);
+    CHECK(m.tangents.empty()); // worldXZ frames are evaluated per pixel (spec §8.1)
     CHECK(m.uvs.size() == 48u);
     CHECK(m.triangleCount() == 7u * 5u * 2u);
     CHECK(m.material == 3);
@@ -72,9 +72,6 @@ TEST_CASE("buildHeightField: finite positions, unit normals, CCW seen from above
     for (std::size_t i = 0; i < m.positions.size(); ++i) {
         REQUIRE(std::isfinite(m.positions[i].y));
         REQUIRE(glm::length(m.normals[i]) == Approx(1.0).margin(kUnitTol));
-        REQUIRE(glm::length(Vec3(m.tangents[i])) == Approx(1.0).margin(kUnitTol));
-        REQUIRE(std::abs(static_cast<double>(glm::dot(Vec3(m.tangents[i]), m.normals[i]))) <
-                kUnitTol);
     }
     std::size_t up = 0;
     for (std::size_t t = 0; t < m.triangleCount(); ++t) {
@@ -83,39 +80,35 @@ TEST_CASE("buildHeightField: finite positions, unit normals, CCW seen from above
     CHECK(up == m.triangleCount());
 }
 
-TEST_CASE("buildHeightField: flat ground has the spec 8.1 tangent frame", "[mesh]") {
+TEST_CASE("buildHeightField: flat ground has normals (0, 1, 0) at every vertex", "[mesh]") {
     HeightFieldDesc d;
     d.duneHeight = 0.0;
     d.resX = 4;
     d.resZ = 4;
     const Mesh m = buildHeightField(d, Transform{}, 0);
     for (std::size_t i = 0; i < m.positions.size(); ++i) {
-        const Vec3 n = m.normals[i];
-        const Vec3 t(m.tangents[i]);
-        const Vec3 b = m.tangents[i].w * glm::cross(n, t);
         REQUIRE(m.positions[i].y == 0.0f);
-        REQUIRE(n == Vec3(0.0f, 1.0f, 0.0f));
-        REQUIRE(t == Vec3(1.0f, 0.0f, 0.0f));
-        REQUIRE(m.tangents[i].w == -1.0f); // cross(N, T) = -z, B must follow +z
-        REQUIRE(b == Vec3(0.0f, 0.0f, 1.0f));
-        // Spec §8.1 examples: n_t -> n_t.x T + n_t.y B + n_t.z N
-        const auto world = [&](Vec3 nt) { return nt.x * t + nt.y * b + nt.z * n; };
-        REQUIRE(world(Vec3(0.6f, 0.0f, 0.8f)) == Vec3(0.6f, 0.8f, 0.0f));
-        REQUIRE(world(Vec3(0.0f, 0.6f, 0.8f)) == Vec3(0.0f, 0.8f, 0.6f));
+        REQUIRE(m.normals[i] == Vec3(0.0f, 1.0f, 0.0f));
     }
 }
 
-TEST_CASE("buildHeightField: B = w cross(N, T) follows +v on dunes", "[mesh]") {
+TEST_CASE("buildHeightField: normals are the central differences of spec 8.1", "[mesh]") {
     HeightFieldDesc d;
-    d.resX = 64;
-    d.resZ = 64;
+    d.resX = 32;
+    d.resZ = 24;
     const Mesh m = buildHeightField(d, Transform{}, 0);
-    for (std::size_t i = 0; i < m.positions.size(); ++i) {
-        const DVec3 n(m.normals[i]);
-        const DVec3 b =
-            static_cast<double>(m.tangents[i].w) * glm::cross(n, DVec3(Vec3(m.tangents[i])));
-        const double hz = -n.z / n.y; // from N = normalize(-hx, 1, -hz)
-        REQUIRE(glm::dot(b, DVec3(0.0, hz, 1.0)) > 0.0);
+    const double dx = d.sizeX / d.resX, dz = d.sizeZ / d.resZ;
+    const std::size_t nx = static_cast<std::size_t>(d.resX) + 1;
+    for (std::size_t i = 0; i < m.positions.size(); i += 29) {
+        // The grid coordinates as the builder computes them, in double.
+        const double x = -0.5 * d.sizeX + static_cast<double>(i % nx) * dx;
+        const double z = -0.5 * d.sizeZ + static_cast<double>(i / nx) * dz;
+        const double hx = (duneHeight(d, x + dx, z) - duneHeight(d, x - dx, z)) / (2.0 * dx);
+        const double hz = (duneHeight(d, x, z + dz) - duneHeight(d, x, z - dz)) / (2.0 * dz);
+        const DVec3 n = glm::normalize(DVec3(-hx, 1.0, -hz));
+        REQUIRE(m.normals[i].x == Approx(n.x).margin(1e-6));
+        REQUIRE(m.normals[i].y == Approx(n.y).margin(1e-6));
+        REQUIRE(m.normals[i].z == Approx(n.z).margin(1e-6));
     }
 }
 
@@ -175,10 +168,9 @@ TEST_CASE("duneHeight: deterministic per seed, different between seeds", "[mesh]
     const Mesh many = buildHeightField(d, Transform{}, 0);
     CHECK(single.positions == many.positions);
     CHECK(single.normals == many.normals);
-    CHECK(single.tangents == many.tangents);
 }
 
-TEST_CASE("buildHeightField: the transform moves positions, normals and tangents", "[mesh]") {
+TEST_CASE("buildHeightField: the transform moves positions and normals", "[mesh]") {
     HeightFieldDesc d;
     d.resX = 16;
     d.resZ = 16;
@@ -195,7 +187,6 @@ TEST_CASE("buildHeightField: the transform moves positions, normals and tangents
         // A rotation about +y takes (nx, ny, nz) to (nz, ny, -nx).
         CHECK(world.normals[i].x == Approx(local.normals[i].z).margin(kUnitTol));
         CHECK(world.normals[i].z == Approx(-local.normals[i].x).margin(kUnitTol));
-        CHECK(world.tangents[i].w == local.tangents[i].w);
     }
     // A mirror keeps front faces counter-clockwise seen from above.
     Transform mirror;
@@ -204,7 +195,6 @@ TEST_CASE("buildHeightField: the transform moves positions, normals and tangents
     for (std::size_t t = 0; t < mirrored.triangleCount(); ++t) {
         REQUIRE(geometricNormal(mirrored, t).y > 0.0);
     }
-    CHECK(mirrored.tangents[0].w == -local.tangents[0].w);
 }
 
 TEST_CASE("modelMatrix: scale, then X, Y, Z rotations, then translation", "[mesh]") {

@@ -89,6 +89,55 @@ TEMPLATE_TEST_CASE("tangentFrameFromSlopes: orthonormal, oriented with u, v and 
     }
 }
 
+TEMPLATE_TEST_CASE("worldPlanarFrame: the spec 8.1 examples (flat ground, 45 degree slope)",
+                   "[lighting][normals][spec]", float, double) {
+    using T = TestType;
+    const TangentFrame<T> flat = worldPlanarFrame(Vec3T<T>(T(0), T(1), T(0)));
+    CHECK(flat.tangent == Vec3T<T>(T(1), T(0), T(0)));
+    CHECK(flat.bitangent == Vec3T<T>(T(0), T(0), T(1))); // cross = -z, flipped to follow +v
+    CHECK(flat.normal == Vec3T<T>(T(0), T(1), T(0)));
+    checkVec(applyTangentFrame(Vec3T<T>(T(0.6), T(0), T(0.8)), flat), 0.6, 0.8, 0);
+    checkVec(applyTangentFrame(Vec3T<T>(T(0), T(0.6), T(0.8)), flat), 0, 0.8, 0.6);
+    const double r = std::sqrt(0.5);
+    const TangentFrame<T> slope = worldPlanarFrame(Vec3T<T>(T(-r), T(r), T(0)));
+    checkVec(slope.tangent, r, r, 0);
+    checkVec(slope.bitangent, 0, 0, 1);
+}
+
+TEMPLATE_TEST_CASE("worldPlanarFrame: tilted planes with N.x N.z != 0 against the analytic frame",
+                   "[lighting][normals][spec]", float, double) {
+    // Plane y = a x + b z: dP/du = (1, a, 0), dP/dv = (0, b, 1), N = normalize(-a, 1, -b).
+    // T = normalize(dP/du) exactly (it is orthogonal to N); B = cross(N, T) on the +v side.
+    using T = TestType;
+    for (const auto& [a, b] : {std::pair{0.3, -0.45}, {-1.2, 0.8}, {2.5, 1.5}, {-0.05, -3.0}}) {
+        INFO("a " << a << " b " << b);
+        const DVec3 n = glm::normalize(DVec3(-a, 1.0, -b));
+        const DVec3 t = glm::normalize(DVec3(1.0, a, 0.0));
+        DVec3 bt = glm::cross(n, t);
+        if (glm::dot(bt, DVec3(0.0, b, 1.0)) < 0.0) {
+            bt = -bt;
+        }
+        const TangentFrame<T> f = worldPlanarFrame(Vec3T<T>(n));
+        for (int k = 0; k < 3; ++k) {
+            CHECK_THAT(double(f.tangent[k]), Catch::Matchers::WithinAbs(t[k], kUnitTol<T>));
+            CHECK_THAT(double(f.bitangent[k]), Catch::Matchers::WithinAbs(bt[k], kUnitTol<T>));
+        }
+        CHECK(f.tangent.z == T(0)); // t_u = (N.y, -N.x, 0): no Gram-Schmidt residue
+        // It is the slope form of spec 8.1 at hx = -N.x/N.y, hz = -N.z/N.y.
+        const TangentFrame<T> s = tangentFrameFromSlopes(T(a), T(b));
+        CHECK_THAT(double(f.tangent.x),
+                   Catch::Matchers::WithinAbs(double(s.tangent.x), kUnitTol<T>));
+        CHECK_THAT(double(f.tangent.y),
+                   Catch::Matchers::WithinAbs(double(s.tangent.y), kUnitTol<T>));
+        CHECK_THAT(double(f.bitangent.x),
+                   Catch::Matchers::WithinAbs(double(s.bitangent.x), kUnitTol<T>));
+        CHECK_THAT(double(f.bitangent.z),
+                   Catch::Matchers::WithinAbs(double(s.bitangent.z), kUnitTol<T>));
+    }
+    // N = +-z (no x/y extent): t_u = 0 falls back to +x.
+    CHECK(worldPlanarFrame(Vec3T<T>(T(0), T(0), T(1))).tangent == Vec3T<T>(T(1), T(0), T(0)));
+}
+
 TEMPLATE_TEST_CASE("slerp: spec 8.2 table", "[lighting][normals][spec]", float, double) {
     using T = TestType;
     const Vec3T<T> z(T(0), T(0), T(1)), x(T(1), T(0), T(0));
