@@ -24,7 +24,7 @@ struct SceneOptions {
     // Shorthands for --set render.width=... etc., passed on as the text given, so the scene
     // loader validates them exactly like the values they override (--width 0, --width abc
     // and --width 1e30 are errors naming --width, never ignored or clipped).
-    std::optional<std::string> width, height, tile;
+    std::optional<std::string> width, height, tile, sampling;
     int threads = 0;
     std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
     bool noPost = false;

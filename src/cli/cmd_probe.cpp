@@ -12,6 +12,7 @@
 #include "sandref/passes/frame.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/passes/lighting.h"
+#include "sandref/passes/pixel_frame.h"
 #include "sandref/shading/shader.h"
 #include "sandref/surface/surface.h"
 
@@ -62,15 +63,13 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
                          ") is outside the " + std::to_string(scene.render.width) + "x" +
                          std::to_string(scene.render.height) + " image");
     }
-    const ThreadLimit limit(so.threads); // renderPrepared leaves the thread count to us
-    RenderStats stats;
-    const PreparedFrame pf = prepareFrame(scene, stats);
+    const ThreadLimit limit(so.threads); // renderPixel leaves the thread count to us
     ComposeProbe cp;
     cp.x = x;
     cp.y = y;
-    RenderOptions opts;
-    opts.composeProbe = &cp;
-    const Frame frame = renderPrepared(scene, pf, opts, stats);
+    // Only what the pixel's quad needs, bit-identical to the full frame (passes/pixel_frame.h).
+    const PixelFrame frame = renderPixel(scene, x, y, &cp);
+    const PreparedFrame& pf = frame.prepared;
     const std::size_t p =
         static_cast<std::size_t>(y) * static_cast<std::size_t>(scene.render.width) +
         static_cast<std::size_t>(x);
@@ -193,8 +192,7 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
         out["lighting"] = l;
     }
     ordered_json c;
-    c["accumulation"] = {frame.layers.beauty[4 * p], frame.layers.beauty[4 * p + 1],
-                         frame.layers.beauty[4 * p + 2], frame.layers.beauty[4 * p + 3]};
+    c["accumulation"] = {frame.beauty[0], frame.beauty[1], frame.beauty[2], frame.beauty[3]};
     c["mode"] = scene.render.compose.enabled ? "compose" : "copy";
     if (cp.filled) {
         const ComposeTrace<float>& t = cp.trace;
@@ -210,8 +208,8 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
             c["filtered"] = vec(t.c5);
         }
     }
-    c["display"] = {frame.display[3 * p], frame.display[3 * p + 1], frame.display[3 * p + 2]};
-    c["srgb8"] = {frame.srgb8[3 * p], frame.srgb8[3 * p + 1], frame.srgb8[3 * p + 2]};
+    c["display"] = {frame.display[0], frame.display[1], frame.display[2]};
+    c["srgb8"] = {frame.srgb8[0], frame.srgb8[1], frame.srgb8[2]};
     out["post"] = c;
 
     if (asJson) {

@@ -16,6 +16,9 @@ void SceneOptions::addTo(CLI::App& app) {
     app.add_option("--width", width, "Image width in pixels (overrides render.width)");
     app.add_option("--height", height, "Image height in pixels (overrides render.height)");
     app.add_option("--tile", tile, "Tile size in pixels, 8..256 (overrides render.tileSize)");
+    app.add_option("--sampling", sampling,
+                   "Every map's sampler at once: perMap, nearestLod0, trilinear, aniso16 "
+                   "(overrides render.sampling)");
     app.add_flag("--no-post", noPost,
                  "Copy pass instead of Compose (render.compose.enabled=false)");
     app.add_option("--max-memory", maxMemory,
@@ -41,6 +44,9 @@ Scene SceneOptions::load(bool checkFrameMemory) const {
     }
     if (tile) {
         ov.push_back({"render.tileSize", *tile, "--tile"});
+    }
+    if (sampling) {
+        ov.push_back({"render.sampling", *sampling, "--sampling"});
     }
     if (noPost) {
         ov.push_back({"render.compose.enabled", "false", "--no-post"});

@@ -12,6 +12,8 @@ namespace sandref {
 void GBuffer::allocate(int w, int h, const GBufferLayout& l) {
     width = w;
     height = h;
+    originX = 0;
+    originY = 0;
     layout = l;
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     // Planes in use are resized (keeping an earlier frame's memory) and then filled in

@@ -8,6 +8,8 @@
 #include "sandref/core/srgb.h"
 #include "sandref/core/tiles.h"
 #include "sandref/passes/frame.h"
+#include "sandref/passes/lighting.h"
+#include "sandref/passes/pixel_frame.h"
 #include "sandref/shading/compose.h"
 
 namespace sandref {
@@ -20,26 +22,11 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-} // namespace
-
-PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& recycle) {
-    PreparedFrame pf;
-    pf.raster = std::move(recycle.raster);
+// The camera, vertex transform and rasterization of prepareFrame, inside `scissor` (empty: the
+// whole image).
+void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, const Rect& scissor) {
     const int W = scene.render.width, H = scene.render.height, tile = scene.render.tileSize;
     auto t0 = Clock::now();
-    pf.geometry = buildGeometry(scene);
-    st.ms.load = msSince(t0);
-
-    t0 = Clock::now();
-    pf.needs = analyseNeeds(scene);
-    pf.textures = prepareTextures(scene, pf.needs);
-    st.ms.textures = msSince(t0);
-    st.texturesGenerated = static_cast<int>(pf.textures.owned.size());
-    for (const auto& t : pf.textures.owned) {
-        st.textureBytes += t->bytes();
-    }
-
-    t0 = Clock::now();
     pf.camera = makeCameraSetup(scene.camera, W, H);
     const std::vector<Vec4> clip = transformVertices(pf.geometry, pf.camera);
     const double transformMs = msSince(t0);
@@ -48,6 +35,13 @@ PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& 
     input.width = W;
     input.height = H;
     input.tileSize = tile;
+    input.fillRule = scene.render.fillRule == FillRuleMode::BottomLeft
+                         ? raster::FillRule::BottomLeft
+                         : raster::FillRule::TopLeft;
+    input.interpolation = scene.render.interpolation == InterpolationMode::Unsnapped
+                              ? raster::Interpolation::Unsnapped
+                              : raster::Interpolation::Snapped;
+    input.scissor = scissor;
     input.clipPositions = clip;
     input.indices = pf.geometry.indices;
     input.draws = pf.geometry.draws;
@@ -61,7 +55,131 @@ PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& 
     st.ms.setup = transformMs + pf.raster.stats.setupMs;
     st.ms.binning = pf.raster.stats.binningMs;
     st.ms.raster = pf.raster.stats.rasterMs;
+}
+
+} // namespace
+
+PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& recycle) {
+    PreparedFrame pf;
+    pf.raster = std::move(recycle.raster);
+    auto t0 = Clock::now();
+    pf.geometry = buildGeometry(scene);
+    st.ms.load = msSince(t0);
+
+    t0 = Clock::now();
+    pf.needs = analyseNeeds(scene);
+    pf.textures = prepareTextures(scene, pf.needs);
+    st.ms.textures = msSince(t0);
+    st.texturesGenerated = static_cast<int>(pf.textures.owned.size());
+    for (const auto& t : pf.textures.owned) {
+        st.textureBytes += t->bytes();
+    }
+
+    rasterizeFrame(scene, pf, st, Rect{});
     return pf;
+}
+
+PreparedFrame prepareFrameFor(const Scene& scene, const Rect& scissor, RenderStats& st) {
+    PreparedFrame pf;
+    auto t0 = Clock::now();
+    pf.geometry = buildGeometry(scene);
+    st.ms.load = msSince(t0);
+    pf.needs = analyseNeeds(scene);
+    rasterizeFrame(scene, pf, st, scissor);
+
+    // Textures only for the materials visible inside the scissor: the others' needs are
+    // switched off for texture preparation only (their maps are never sampled).
+    t0 = Clock::now();
+    std::vector<bool> visible(scene.materials.size(), false);
+    const raster::VisBuffer& vis = pf.raster.vis;
+    for (int y = std::max(0, scissor.y0); y < std::min(vis.height, scissor.y1); ++y) {
+        for (int x = std::max(0, scissor.x0); x < std::min(vis.width, scissor.x1); ++x) {
+            const std::uint32_t t = vis.triangle[static_cast<std::size_t>(y) * vis.width + x];
+            if (t != raster::kNoTriangle) {
+                visible[pf.geometry.triangleMaterial[pf.raster.triangles[t].sourceTriangle]] = true;
+            }
+        }
+    }
+    FrameNeeds texNeeds = pf.needs;
+    for (std::size_t i = 0; i < visible.size(); ++i) {
+        if (!visible[i]) {
+            texNeeds.shading[i].sand = false;
+            texNeeds.shading[i].glint.enabled = false;
+            texNeeds.shading[i].sparkle.enabled = false;
+        }
+    }
+    Scene texScene;
+    const Scene* forTextures = &scene;
+    if (std::find(visible.begin(), visible.end(), false) != visible.end()) {
+        // Albedo textures are read whatever the needs say: drop them for invisible materials.
+        texScene.materials = scene.materials;
+        for (std::size_t i = 0; i < visible.size(); ++i) {
+            if (!visible[i]) {
+                texScene.materials[i].albedoTexture.reset();
+            }
+        }
+        forTextures = &texScene;
+    }
+    pf.textures = prepareTextures(*forTextures, texNeeds);
+    st.ms.textures = msSince(t0);
+    st.texturesGenerated = static_cast<int>(pf.textures.owned.size());
+    for (const auto& t : pf.textures.owned) {
+        st.textureBytes += t->bytes();
+    }
+    return pf;
+}
+
+PixelFrame renderPixel(const Scene& scene, int x, int y, ComposeProbe* probe) {
+    PixelFrame f;
+    const int W = scene.render.width, H = scene.render.height;
+    const std::size_t p =
+        static_cast<std::size_t>(y) * static_cast<std::size_t>(W) + static_cast<std::size_t>(x);
+    if (scene.render.compose.bloom.enabled) {
+        RenderStats stats;
+        f.prepared = prepareFrame(scene, stats);
+        RenderOptions opts;
+        opts.composeProbe = probe;
+        Frame frame = renderPrepared(scene, f.prepared, opts, stats);
+        for (int c = 0; c < 4; ++c) {
+            f.beauty[static_cast<std::size_t>(c)] = frame.layers.beauty[4 * p + c];
+        }
+        for (int c = 0; c < 3; ++c) {
+            f.display[static_cast<std::size_t>(c)] = frame.display[3 * p + c];
+            f.srgb8[static_cast<std::size_t>(c)] = frame.srgb8[3 * p + c];
+        }
+        f.gbuffer = std::move(frame.gbuffer);
+        return f;
+    }
+    // The pixel's quad: its other pixels are the helper pixels of its derivatives.
+    const int qx = x & ~1, qy = y & ~1;
+    const Rect quad{qx, qy, std::min(qx + 2, W), std::min(qy + 2, H)};
+    RenderStats stats;
+    f.prepared = prepareFrameFor(scene, quad, stats);
+    const PreparedFrame& pf = f.prepared;
+    // A G-buffer window holding the quad only, with the frame's planes.
+    f.gbuffer.allocate(quad.width(), quad.height(), pf.needs.gbuffer);
+    f.gbuffer.originX = quad.x0;
+    f.gbuffer.originY = quad.y0;
+    resolveTile(pf.resolveContext(scene), quad, f.gbuffer);
+
+    const Vec3 bg = scene.render.background;
+    f.beauty = {bg.x, bg.y, bg.z, 0.0f};
+    if (f.gbuffer.covered(f.gbuffer.index(x, y))) {
+        std::vector<LightSample<float>> lights(scene.lights.size());
+        const ShadedPixel sp =
+            shadeGBufferPixel(scene, pf.needs, pf.camera, f.gbuffer, x, y, lights, nullptr);
+        f.beauty = {sp.result.total.x, sp.result.total.y, sp.result.total.z, 1.0f};
+    }
+    // Compose and Copy are per pixel without bloom: a 1x1 image gives the frame's values.
+    const float rgb[3] = {f.beauty[0], f.beauty[1], f.beauty[2]};
+    ComposeProbe one;
+    postProcess(scene.render.compose, 1, 1, rgb, f.display.data(), probe ? &one : nullptr);
+    if (probe != nullptr) {
+        probe->filled = one.filled;
+        probe->trace = one.trace;
+    }
+    encodeSrgb8(f.display.data(), 1, f.srgb8.data());
+    return f;
 }
 
 Frame render(const Scene& scene, const RenderOptions& options) {

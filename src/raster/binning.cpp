@@ -34,9 +34,19 @@ struct BinEntry {
 
 void binChunk(const DrawInput& in, const std::vector<SetupTriangle>& tris, std::size_t first,
               std::size_t last, const TileGrid& grid, std::vector<BinEntry>& out) {
+    const Rect& sc = in.scissor;
+    const bool scissored = !sc.empty();
     for (std::size_t i = first; i < last; ++i) {
         const SetupTriangle& t = tris[i];
-        const Rect& pb = t.pixelBounds;
+        Rect pb = t.pixelBounds;
+        if (scissored) {
+            // Only the part inside the scissor is rasterized: bin by that part.
+            pb = Rect{std::max(pb.x0, sc.x0), std::max(pb.y0, sc.y0), std::min(pb.x1, sc.x1),
+                      std::min(pb.y1, sc.y1)};
+            if (pb.empty()) {
+                continue;
+            }
+        }
         const int tx0 = grid.column(pb.x0), tx1 = grid.column(pb.x1 - 1);
         const int ty0 = grid.row(pb.y0), ty1 = grid.row(pb.y1 - 1);
         const auto id = static_cast<std::uint32_t>(i);

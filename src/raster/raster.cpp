@@ -163,7 +163,11 @@ void rasterizeInto(const DrawInput& input, RasterResult& res,
         if (count == 0) {
             return; // empty tile: cleared, not rasterized, not reported
         }
-        covered += detail::rasterizeTile(tile, bins.items.data() + first, count, res.triangles,
+        const Rect& sc = input.scissor;
+        const Rect r = sc.empty() ? tile
+                                  : Rect{std::max(tile.x0, sc.x0), std::max(tile.y0, sc.y0),
+                                         std::min(tile.x1, sc.x1), std::min(tile.y1, sc.y1)};
+        covered += detail::rasterizeTile(r, bins.items.data() + first, count, res.triangles,
                                          input.fillRule, vis);
         if (onTileDone) {
             onTileDone(tile);

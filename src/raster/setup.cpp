@@ -108,6 +108,7 @@ void clipPolygon(Polygon& poly, int plane, const GuardScale& g) noexcept {
 // A polygon vertex after the divide and the snap.
 struct ScreenVertex {
     std::int32_t x = 0, y = 0;
+    float fx = 0.0f, fy = 0.0f; // unsnapped window position, rounded to float (pixels)
     float z = 0.0f, invW = 0.0f;
     bool valid = false; // false for w <= 0 (a vertex at the clip-space origin)
 };
@@ -142,8 +143,12 @@ struct Viewport {
     const double xn = p.x * rw;
     const double yn = p.y * rw;
     const double zn = p.z * rw;
-    s.x = snap((xn * 0.5 + 0.5) * vp.width, vp.width, vp.limit);
-    s.y = snap((0.5 - yn * 0.5) * vp.height, vp.height, vp.limit);
+    const double wx = (xn * 0.5 + 0.5) * vp.width;
+    const double wy = (0.5 - yn * 0.5) * vp.height;
+    s.x = snap(wx, vp.width, vp.limit);
+    s.y = snap(wy, vp.height, vp.limit);
+    s.fx = static_cast<float>(wx);
+    s.fy = static_cast<float>(wy);
     // Window depth d = z_ndc / 2 + 1/2; clipping keeps it in [0, 1] up to rounding.
     s.z = static_cast<float>(std::clamp(zn * 0.5 + 0.5, 0.0, 1.0));
     s.invW = static_cast<float>(rw);
@@ -166,9 +171,37 @@ struct ChunkOutput {
     SetupCounters counters;
 };
 
+// Unsnapped attribute planes (raster spec §4.4, SetupTriangle::lc): the edge functions of the
+// float window positions, in double, at the anchor pixel's centre and per pixel step, divided by
+// their twice-area. A triangle whose float positions have no area (a sliver the snap widened)
+// keeps the snapped planes.
+void unsnappedPlanes(const ScreenVertex* sv, const int (&order)[3], SetupTriangle& t) noexcept {
+    double X[3], Y[3];
+    for (int k = 0; k < 3; ++k) {
+        X[k] = static_cast<double>(sv[order[k]].fx);
+        Y[k] = static_cast<double>(sv[order[k]].fy);
+    }
+    const double area = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+    if (!(area != 0.0) || !std::isfinite(area)) {
+        return;
+    }
+    const double ax = static_cast<double>(t.pixelBounds.x0) + 0.5;
+    const double ay = static_cast<double>(t.pixelBounds.y0) + 0.5;
+    for (int i = 0; i < 3; ++i) {
+        const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+        const double ex = X[i2] - X[i1];
+        const double ey = Y[i2] - Y[i1];
+        const double e = ex * (ay - Y[i1]) - ey * (ax - X[i1]);
+        t.lc[i] = e / area;
+        t.la[i] = -ey / area;
+        t.lb[i] = ex / area;
+    }
+}
+
 // Builds one set-up triangle from polygon vertices i0, i1, i2 (or counts why it was rejected).
 void emitTriangle(const ScreenVertex* sv, const ClipVertex* cv, const int (&idx)[3],
-                  std::uint32_t source, CullMode cull, int width, int height, ChunkOutput& out) {
+                  std::uint32_t source, CullMode cull, Interpolation interp, int width, int height,
+                  ChunkOutput& out) {
     const ScreenVertex& s0 = sv[idx[0]];
     const ScreenVertex& s1 = sv[idx[1]];
     const ScreenVertex& s2 = sv[idx[2]];
@@ -243,6 +276,9 @@ void emitTriangle(const ScreenVertex* sv, const ClipVertex* cv, const int (&idx)
         t.la[i] = static_cast<double>(-ey * kSubpixelScale) / area;
         t.lb[i] = static_cast<double>(ex * kSubpixelScale) / area;
     }
+    if (interp == Interpolation::Unsnapped) {
+        unsnappedPlanes(sv, order, t);
+    }
     out.tris.push_back(t);
 }
 
@@ -295,7 +331,7 @@ void setupOne(const DrawInput& in, const Buffer<VertexInfo>& verts, std::uint32_
                                                 {DVec4(0.0), DVec3(0.0, 0.0, 1.0)}};
         const ScreenVertex sv[3] = {info[0]->screen, info[1]->screen, info[2]->screen};
         const int idx[3] = {0, 1, 2};
-        emitTriangle(sv, kIdentity, idx, tri, cull, in.width, in.height, out);
+        emitTriangle(sv, kIdentity, idx, tri, cull, in.interpolation, in.width, in.height, out);
         return;
     }
     Polygon poly;
@@ -331,7 +367,8 @@ void setupOne(const DrawInput& in, const Buffer<VertexInfo>& verts, std::uint32_
     // one clipped triangle meet without cracks.
     for (int k = 1; k + 1 < poly.n; ++k) {
         const int idx[3] = {0, k, k + 1};
-        emitTriangle(sv.data(), poly.v.data(), idx, tri, cull, in.width, in.height, out);
+        emitTriangle(sv.data(), poly.v.data(), idx, tri, cull, in.interpolation, in.width,
+                     in.height, out);
     }
 }
 

@@ -115,6 +115,26 @@ void readLights(ObjectReader& o, Scene& s) {
     }
 }
 
+// render.sampling (read before the materials): every map's sampler at once, through
+// effectiveSampler (scene.h); the resolved JSON shows the samplers the frame uses.
+void applySampling(Sampling sampling, Material& m, Json& out) {
+    if (sampling == Sampling::PerMap) {
+        return;
+    }
+    const auto set = [sampling](SamplerDesc& sd, MapRole role, Json& j) {
+        sd = effectiveSampler(sampling, role, sd);
+        j["filter"] = std::string(enumName(kFilters, sd.filter));
+        j["maxAniso"] = sd.maxAniso;
+        j["lodBias"] = floatJson(sd.lodBias);
+    };
+    set(m.glitter.sampler, MapRole::Glitter, out["glitter"]["sampler"]);
+    set(m.sparkleMap.sampler, MapRole::Sparkle, out["sparkleMap"]["sampler"]);
+    set(m.detail.sampler, MapRole::Detail, out["detail"]["sampler"]);
+    if (m.albedoTexture) {
+        set(m.albedoTexture->sampler, MapRole::Albedo, out["albedoTexture"]["sampler"]);
+    }
+}
+
 void readMaterials(ObjectReader& o, Scene& s) {
     const Context& ctx = o.ctx();
     Json& matsOut = o.out("materials");
@@ -152,6 +172,7 @@ void readMaterials(ObjectReader& o, Scene& s) {
         matsMembers.emplace_back(name, Json());
         ObjectReader::read(ctx, item.value(), path, matsMembers.back().second,
                            [&](auto& v) { visitMaterial(v, m); });
+        applySampling(s.render.sampling, m, matsMembers.back().second);
         s.materials.push_back(std::move(m));
     }
 }

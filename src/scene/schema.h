@@ -71,6 +71,14 @@ inline const EnumTable<Falloff> kFalloffs{{"inverseSquare", Falloff::InverseSqua
                                           {"none", Falloff::None}};
 inline const EnumTable<Derivatives> kDerivatives{{"coarse", Derivatives::Coarse},
                                                  {"fine", Derivatives::Fine}};
+inline const EnumTable<InterpolationMode> kInterpolations{
+    {"snapped", InterpolationMode::Snapped}, {"unsnapped", InterpolationMode::Unsnapped}};
+inline const EnumTable<FillRuleMode> kFillRules{{"topLeft", FillRuleMode::TopLeft},
+                                                {"bottomLeft", FillRuleMode::BottomLeft}};
+inline const EnumTable<Sampling> kSamplings{{"perMap", Sampling::PerMap},
+                                            {"nearestLod0", Sampling::NearestLod0},
+                                            {"trilinear", Sampling::Trilinear},
+                                            {"aniso16", Sampling::Aniso16}};
 inline const EnumTable<Output> kOutputs{{"beauty", Output::Beauty},
                                         {"depth", Output::Depth},
                                         {"normal", Output::Normal},
@@ -188,6 +196,12 @@ void visitRender(V& v, RenderSettings& r) {
              [&](ObjectReader& o) { readOutputs(o, r); });
     v.enumeration("derivatives", r.derivatives, kDerivatives,
                   "screen-space derivatives of the 2x2 quads");
+    v.enumeration("interpolation", r.interpolation, kInterpolations,
+                  "vertex positions of the attribute barycentrics (coverage always snapped)");
+    v.enumeration("fillRule", r.fillRule, kFillRules,
+                  "owner of samples on a shared edge, in y-down image space");
+    v.enumeration("sampling", r.sampling, kSamplings,
+                  "every map's filter, maxAniso and lodBias at once; perMap: each map's sampler");
     v.color("background", r.background, "linear radiance where nothing is drawn");
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }

@@ -29,6 +29,10 @@ struct GBufferLayout {
 
 struct GBuffer {
     int width = 0, height = 0;
+    // Image position of the stored window's top-left pixel. A frame's G-buffer holds the whole
+    // image (origin 0, 0); one may hold only a window of it (`sandref probe` keeps the probed
+    // pixel's 2x2 quad, passes/pixel_frame.h). index() takes image coordinates either way.
+    int originX = 0, originY = 0;
     GBufferLayout layout;
     Buffer<float> depth;            // window depth, 1.0 = nothing drawn (always present)
     Buffer<std::uint16_t> material; // material id, 0xFFFF = none (always present)
@@ -48,8 +52,8 @@ struct GBuffer {
 
     void allocate(int w, int h, const GBufferLayout& l);
     [[nodiscard]] std::size_t index(int x, int y) const noexcept {
-        return static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-               static_cast<std::size_t>(x);
+        return static_cast<std::size_t>(y - originY) * static_cast<std::size_t>(width) +
+               static_cast<std::size_t>(x - originX);
     }
     [[nodiscard]] bool covered(std::size_t i) const noexcept { return material[i] != kNoMaterial; }
     // Bytes allocated by all planes (reported by --stats).

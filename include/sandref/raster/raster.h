@@ -24,6 +24,10 @@ inline constexpr std::uint32_t kNoTriangle = 0xFFFFFFFFu;
 enum class CullMode : std::uint8_t { None, Back };
 // Which edges own the samples that lie exactly on them (y-down screen space).
 enum class FillRule : std::uint8_t { TopLeft, BottomLeft };
+// Which vertex positions the attribute barycentrics come from (raster spec §4.4): the snapped
+// 24.8 positions coverage uses, or the unsnapped window positions rounded to float (llvmpipe's
+// attribute planes). Coverage and depth always use the snapped integers.
+enum class Interpolation : std::uint8_t { Snapped, Unsnapped };
 
 // A run of triangles drawn with one cull mode (one mesh / material).
 struct DrawRange {
@@ -38,6 +42,11 @@ struct DrawInput {
     int height = 0;
     int tileSize = 64; // [8, 256]
     FillRule fillRule = FillRule::TopLeft;
+    Interpolation interpolation = Interpolation::Snapped;
+    // Pixels rasterized; empty = the whole viewport. Setup is the same either way (every
+    // triangle, same ids, same planes); binning and coverage skip what lies outside, which stays
+    // cleared (depth 1, kNoTriangle). Inside it the visibility is bit-identical to a full frame's.
+    Rect scissor{};
     std::span<const Vec4> clipPositions;    // per vertex
     std::span<const std::uint32_t> indices; // 3 per triangle
     std::span<const DrawRange> draws;       // cover every triangle exactly once
@@ -59,9 +68,11 @@ struct SetupTriangle {
                                  // clipped to the viewport (never empty)
     double zdx = 0.0, zdy = 0.0; // window-depth gradient per pixel step (see evalDepth)
     // Screen-space barycentric planes anchored at pixelBounds' top-left pixel (ax, ay):
-    // l_i(px, py) = (lc[i] + la[i] * (px - ax)) + lb[i] * (py - ay), where lc is the exact
-    // integer edge function at the anchor's centre divided once by area2, and la/lb are the
-    // per-pixel steps 256 * dE/dx / area2, 256 * dE/dy / area2 (double).
+    // l_i(px, py) = (lc[i] + la[i] * (px - ax)) + lb[i] * (py - ay). Snapped interpolation:
+    // lc is the exact integer edge function at the anchor's centre divided once by area2, and
+    // la/lb are the per-pixel steps 256 * dE/dx / area2, 256 * dE/dy / area2 (double).
+    // Unsnapped: the same edge functions in double from the float window positions, in pixels
+    // (see DrawInput::interpolation).
     double lc[3]{}, la[3]{}, lb[3]{};
 };
 

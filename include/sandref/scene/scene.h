@@ -153,6 +153,39 @@ struct MeshDesc {
 
 enum class Derivatives : std::uint8_t { Coarse, Fine };
 
+// Which vertex positions feed the attribute barycentrics (raster spec §4.4, spec §12.3):
+// the snapped 24.8 positions coverage uses, or the unsnapped float window positions.
+enum class InterpolationMode : std::uint8_t { Snapped, Unsnapped };
+// Which edges own the samples exactly on them (raster spec §4.2), in y-down image space.
+enum class FillRuleMode : std::uint8_t { TopLeft, BottomLeft };
+
+// One switch for every map's sampler (docs/scene-format.md, "Sampling"): PerMap keeps each
+// map's own sampler; the others set filter, maxAniso and lodBias of every map at once,
+// following the per-map rules of spec §9.3 (the sparkle map never filters anisotropically).
+// Wrap modes and the quantisation bits stay per map.
+enum class Sampling : std::uint8_t { PerMap, NearestLod0, Trilinear, Aniso16 };
+enum class MapRole : std::uint8_t { Glitter, Sparkle, Detail, Albedo };
+
+// The sampler a map of `role` uses under `sampling`, given its own settings `perMap`:
+//   perMap       perMap unchanged
+//   nearestLod0  filter nearestLod0, maxAniso 1, lodBias 0 (every map)
+//   trilinear    filter trilinear, maxAniso 1, lodBias 0 (every map)
+//   aniso16      filter trilinear, lodBias 0; maxAniso 16 for glitter, detail and albedo,
+//                1 for the sparkle map (spec §9.3)
+[[nodiscard]] inline SamplerDesc effectiveSampler(Sampling sampling, MapRole role,
+                                                  SamplerDesc perMap) noexcept {
+    if (sampling == Sampling::PerMap) {
+        return perMap;
+    }
+    perMap.lodBias = 0.0f;
+    perMap.maxAniso = 1;
+    perMap.filter = sampling == Sampling::NearestLod0 ? Filter::NearestLod0 : Filter::Trilinear;
+    if (sampling == Sampling::Aniso16 && role != MapRole::Sparkle) {
+        perMap.maxAniso = 16;
+    }
+    return perMap;
+}
+
 // Output channel groups (EXR). Beauty = R,G,B,A.
 enum class Output : std::uint8_t {
     Beauty,
@@ -175,6 +208,9 @@ struct RenderSettings {
     std::array<bool, static_cast<int>(Output::Count)> outputs{true, true, true, true, true,
                                                               true, true, true, true};
     Derivatives derivatives = Derivatives::Coarse;
+    InterpolationMode interpolation = InterpolationMode::Snapped;
+    FillRuleMode fillRule = FillRuleMode::TopLeft;
+    Sampling sampling = Sampling::PerMap;
     Vec3 background{0.0f}; // linear radiance where nothing is drawn
     ComposeParams compose;
 };

@@ -1,10 +1,14 @@
 // The command line tool end to end: exit codes, one-line errors, no partial or clobbered
 // output, EXR channels and header attributes.
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
@@ -184,4 +188,165 @@ TEST_CASE("cli: textures exports every texture and mip level with a manifest", "
     CHECK(files == 11u + 10u + 10u + 10u); // 1024^2 -> 1 (11 levels), three 512^2 chains
     CHECK(m.dump().find("glitter") != std::string::npos);
     CHECK(m.dump().find("sparkle") != std::string::npos);
+}
+
+namespace {
+
+// Every channel of an EXR, as floats.
+std::vector<float> exrPixels(const fs::path& exr, int& channels) {
+    auto in = OIIO::ImageInput::open(exr.string());
+    REQUIRE(in);
+    const OIIO::ImageSpec spec = in->spec();
+    channels = spec.nchannels;
+    std::vector<float> px(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+    REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+    return px;
+}
+
+} // namespace
+
+TEST_CASE("cli: --sampling nearestLod0 renders as the per-map --set overrides do",
+          "[cli][sampling]") {
+    const fs::path d = tempDir("sampling");
+    const std::string scene = kSource + "/scenes/all-layers.json --width 64 --height 36 --quiet";
+    const std::string m = "materials.sand.";
+    const Run a =
+        run("render " + scene + " --sampling nearestLod0 -o " + (d / "a.exr").string(), d);
+    const Run b = run("render " + scene + " --set " + m + "glitter.sampler.filter=nearestLod0" +
+                          " --set " + m + "sparkleMap.sampler.filter=nearestLod0" + " --set " + m +
+                          "detail.sampler.filter=nearestLod0 -o " + (d / "b.exr").string(),
+                      d);
+    const Run c = run("render " + scene + " -o " + (d / "c.exr").string(), d);
+    REQUIRE(a.status == 0);
+    REQUIRE(b.status == 0);
+    REQUIRE(c.status == 0);
+    int ca = 0, cb = 0, cc = 0;
+    const std::vector<float> pa = exrPixels(d / "a.exr", ca);
+    const std::vector<float> pb = exrPixels(d / "b.exr", cb);
+    const std::vector<float> pc = exrPixels(d / "c.exr", cc);
+    REQUIRE(ca == cb);
+    REQUIRE(pa.size() == pb.size());
+    CHECK(std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(float)) == 0);
+    CHECK(pa != pc); // the default samplers filter: the switch did change the image
+    const Run bad = run("render " + scene + " --sampling sharp -o " + (d / "x.exr").string(), d);
+    CHECK(bad.status == 2);
+    CHECK(lines(bad.err) == 1);
+    CHECK(bad.err.find("--sampling") != std::string::npos);
+    CHECK_FALSE(fs::exists(d / "x.exr"));
+}
+
+namespace {
+
+// One image read whole, channels by name.
+struct Image {
+    OIIO::ImageSpec spec;
+    std::vector<float> px;
+    explicit Image(const fs::path& file) {
+        auto in = OIIO::ImageInput::open(file.string());
+        REQUIRE(in);
+        spec = in->spec();
+        px.resize(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+        REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+    }
+    [[nodiscard]] float at(int x, int y, const std::string& channel) const {
+        const int c = spec.channelindex(channel);
+        REQUIRE(c >= 0);
+        return px[(static_cast<std::size_t>(y) * spec.width + x) * spec.nchannels + c];
+    }
+};
+
+// Probes (x, y) and checks every value the EXR and the PNG also hold, bit for bit.
+nlohmann::json probeMatches(const std::string& scene, const Image& exr, const Image& png, int x,
+                            int y, const fs::path& d) {
+    const Run r =
+        run("probe " + scene + " " + std::to_string(x) + " " + std::to_string(y) + " --json", d);
+    REQUIRE(r.status == 0);
+    const auto j = nlohmann::json::parse(r.out);
+    INFO("pixel " << x << "," << y);
+    const auto f = [](const nlohmann::json& v) { return static_cast<float>(v.get<double>()); };
+    const auto& acc = j.at("post").at("accumulation");
+    const char* rgba[] = {"R", "G", "B", "A"};
+    for (int c = 0; c < 4; ++c) {
+        CHECK(f(acc.at(c)) == exr.at(x, y, rgba[c]));
+    }
+    const auto& srgb = j.at("post").at("srgb8");
+    for (int c = 0; c < 3; ++c) {
+        // The PNG holds 8-bit codes, read back as code / 255.
+        CHECK(srgb.at(c).get<int>() ==
+              static_cast<int>(std::lround(png.at(x, y, rgba[c]) * 255.0f)));
+    }
+    if (j.at("covered").get<bool>()) {
+        const auto& g = j.at("gbuffer");
+        CHECK(f(g.at("viewDepth")) == exr.at(x, y, "Z"));
+        const char* xyz[] = {"X", "Y", "Z"};
+        for (int c = 0; c < 3; ++c) {
+            CHECK(f(g.at("geoNormal").at(c)) == exr.at(x, y, std::string("N.") + xyz[c]));
+            CHECK(f(g.at("shadingNormal").at(c)) == exr.at(x, y, std::string("Nshade.") + xyz[c]));
+            CHECK(f(g.at("albedo").at(c)) == exr.at(x, y, std::string("albedo.") + "RGB"[c]));
+        }
+        for (const auto& [layer, v] : j.at("lighting").at("layers").items()) {
+            if (exr.spec.channelindex(layer + ".R") >= 0) {
+                for (int c = 0; c < 3; ++c) {
+                    CHECK(f(v.at(c)) == exr.at(x, y, layer + "." + "RGB"[c]));
+                }
+            }
+        }
+    } else {
+        CHECK(exr.at(x, y, "A") == 0.0f);
+    }
+    return j;
+}
+
+} // namespace
+
+TEST_CASE("cli: probe values equal the full render's at edges, the horizon and point lights",
+          "[cli][probe]") {
+    const fs::path d = tempDir("probe-exact");
+    // dunes (one sun), night (point lights), pillar (an OBJ on meshUV), all-layers (bloom: the
+    // probe renders the whole frame); odd and even pixels, image corners.
+    for (const char* name : {"dunes", "night", "pillar", "all-layers"}) {
+        INFO("scene " << name);
+        const std::string scene =
+            kSource + "/scenes/" + name + ".json --width 96 --height 54 --tile 16";
+        const fs::path exr = d / (std::string(name) + ".exr");
+        const Run r = run("render " + scene + " -o " + exr.string() + " --quiet", d);
+        REQUIRE(r.status == 0);
+        const Image e(exr), p(d / (std::string(name) + ".png"));
+        int covered = 0, edges = 0;
+        std::int64_t lastTri = -1;
+        // A run of neighbours along one row (triangle edges cross it), then scattered pixels.
+        for (int x = 42; x < 50; ++x) {
+            const auto j = probeMatches(scene, e, p, x, 41, d);
+            const std::int64_t tri = j.at("covered").get<bool>()
+                                         ? j.at("gbuffer").at("setupTriangle").get<std::int64_t>()
+                                         : -2;
+            edges += lastTri != -1 && tri != lastTri ? 1 : 0;
+            lastTri = tri;
+            covered += j.at("covered").get<bool>() ? 1 : 0;
+        }
+        for (const auto& [x, y] : {std::pair{0, 0}, {95, 53}, {13, 27}, {60, 20}, {77, 50}}) {
+            covered += probeMatches(scene, e, p, x, y, d).at("covered").get<bool>() ? 1 : 0;
+        }
+        CHECK(covered > 6);
+        CHECK(edges > 0); // the row crosses at least one triangle edge
+    }
+    // The horizon of the default scene: a column from sky into sand, so some quads are only
+    // partly covered.
+    const std::string dunes = kSource + "/scenes/dunes.json --width 96 --height 54 --tile 16";
+    const Image e(d / "dunes.exr"), p(d / "dunes.png");
+    int sky = 0, sand = 0;
+    for (int y = 0; y < 54; y += 3) {
+        (e.at(30, y, "A") == 0.0f ? sky : sand) += 1;
+    }
+    REQUIRE(sky > 0);
+    REQUIRE(sand > 0);
+    for (int y = 1; y < 54; ++y) {
+        if (e.at(30, y, "A") != e.at(30, y - 1, "A")) {
+            for (int k = -2; k <= 1; ++k) {
+                if (y + k >= 0 && y + k < 54) {
+                    (void)probeMatches(dunes, e, p, 30 + (k & 1), y + k, d);
+                }
+            }
+        }
+    }
 }

@@ -1,5 +1,6 @@
 // Interpolation: perspective-correct weights, window depth, the depth test, helper pixels and
 // near-plane clipping.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -239,4 +240,126 @@ TEST_CASE("clipping: a quad crossing the near plane has no cracks and exact clip
             REQUIRE_THAT(p.y / p.w, Catch::WithinAbs(pixelNdcY(y, s.height), 1e-4));
         }
     }
+}
+
+namespace {
+
+// Triangles with vertices off the 1/256 grid (so snapping moves them) and w = 1, in a 64x64
+// window; front and back faces.
+Scene offGridScene() {
+    Scene s;
+    s.width = 64;
+    s.height = 64;
+    const double v[][2] = {{3.3141, 5.7182},   {58.913, 9.4417},  {20.6667, 60.1234},
+                           {61.077, 40.333},   {33.3333, 2.171},  {7.777, 44.444},
+                           {30.0101, 30.5055}, {45.4545, 55.5151}};
+    for (const auto& p : v) {
+        // Window -> NDC in double, rounded to float once: the rasterizer's window position is
+        // then this float's image, which the expected values below start from.
+        s.clip.emplace_back(static_cast<float>(p[0] / 32.0 - 1.0),
+                            static_cast<float>(1.0 - p[1] / 32.0), 0.25f, 1.0f);
+    }
+    s.addTriangle(0, 1, 2);
+    s.addTriangle(3, 4, 5);
+    s.addTriangle(6, 7, 3);
+    s.addTriangle(5, 2, 6);
+    s.singleDraw(CullMode::None);
+    return s;
+}
+
+// The window position the rasterizer computes from a clip position (raster spec §2, in double),
+// rounded to float: the unsnapped vertex of raster spec §4.4.
+DVec2 floatWindow(const Vec4& c, int W, int H) {
+    const double rw = 1.0 / static_cast<double>(c.w);
+    const double x = (static_cast<double>(c.x) * rw * 0.5 + 0.5) * W;
+    const double y = (0.5 - static_cast<double>(c.y) * rw * 0.5) * H;
+    return DVec2(static_cast<float>(x), static_cast<float>(y));
+}
+
+// Unsnapped barycentrics with w = 1 are screen barycentrics divided by their float sum: a few
+// float roundings of values of order 1 (the double plane itself is exact to ~1e-15).
+constexpr double kUnsnappedTol = 4e-7;
+
+} // namespace
+
+TEST_CASE("interpolation: unsnapped changes attributes only, never coverage or depth",
+          "[raster][interp]") {
+    Scene s = offGridScene();
+    DrawInput snapped = s.input(16);
+    DrawInput unsnapped = snapped;
+    unsnapped.interpolation = Interpolation::Unsnapped;
+    const RasterResult a = rasterize(snapped);
+    const RasterResult b = rasterize(unsnapped);
+    REQUIRE(a.triangles.size() == b.triangles.size());
+    CHECK(a.vis.triangle == b.vis.triangle);
+    CHECK(std::memcmp(a.vis.depth.data(), b.vis.depth.data(), a.vis.depth.size() * sizeof(float)) ==
+          0);
+    CHECK(a.stats.pixelsCovered == b.stats.pixelsCovered);
+    CHECK(a.stats.pixelsCovered > 1500);
+    for (std::size_t t = 0; t < a.triangles.size(); ++t) {
+        CHECK(std::memcmp(a.triangles[t].x, b.triangles[t].x, sizeof a.triangles[t].x) == 0);
+        CHECK(std::memcmp(a.triangles[t].y, b.triangles[t].y, sizeof a.triangles[t].y) == 0);
+        CHECK(a.triangles[t].zdx == b.triangles[t].zdx);
+        CHECK(a.triangles[t].zdy == b.triangles[t].zdy);
+    }
+    // The same with perspective (w != 1) and near-plane clipping.
+    for (std::size_t i = 0; i < s.clip.size(); ++i) {
+        const float w = 0.5f + 0.37f * static_cast<float>(i);
+        s.clip[i] *= w;
+    }
+    s.clip[1].z = -1.5f * s.clip[1].w; // beyond the near plane
+    const DrawInput ps = s.input(16);
+    DrawInput pu = ps;
+    pu.interpolation = Interpolation::Unsnapped;
+    const RasterResult c = rasterize(ps);
+    const RasterResult d = rasterize(pu);
+    CHECK(c.stats.clipped > 0);
+    CHECK(c.vis.triangle == d.vis.triangle);
+    CHECK(std::memcmp(c.vis.depth.data(), d.vis.depth.data(), c.vis.depth.size() * sizeof(float)) ==
+          0);
+}
+
+TEST_CASE("interpolation: unsnapped barycentrics are those of the float window positions",
+          "[raster][interp]") {
+    const Scene s = offGridScene();
+    DrawInput in = s.input(16);
+    in.interpolation = Interpolation::Unsnapped;
+    const RasterResult r = rasterize(in);
+    const RasterResult snapped = rasterize(s.input(16));
+    int checked = 0, snappedFar = 0;
+    for (int y = 0; y < s.height; ++y) {
+        for (int x = 0; x < s.width; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * s.width + x;
+            const std::uint32_t tri = r.vis.triangle[i];
+            if (tri == kNoTriangle) {
+                continue;
+            }
+            const SetupTriangle& t = r.triangles[tri];
+            const std::size_t base = static_cast<std::size_t>(t.sourceTriangle) * 3;
+            DVec2 p[3];
+            for (int k = 0; k < 3; ++k) {
+                p[k] = floatWindow(s.clip[s.indices[base + k]], s.width, s.height);
+            }
+            // Analytic barycentrics of the pixel centre against the float vertices, in double.
+            const DVec2 c(x + 0.5, y + 0.5);
+            const auto cross2 = [](DVec2 u, DVec2 v) { return u.x * v.y - u.y * v.x; };
+            const double area = cross2(p[1] - p[0], p[2] - p[0]);
+            const double l[3] = {cross2(p[1] - c, p[2] - c) / area,
+                                 cross2(p[2] - c, p[0] - c) / area,
+                                 cross2(p[0] - c, p[1] - c) / area};
+            const Vec3 w = evalWeights(t, x, y).weights;
+            const Vec3 ws = evalWeights(snapped.triangles[tri], x, y).weights;
+            INFO("pixel " << x << "," << y);
+            double snappedErr = 0.0;
+            for (int k = 0; k < 3; ++k) {
+                REQUIRE_THAT(double(w[k]), Catch::WithinAbs(l[k], kUnsnappedTol));
+                snappedErr = std::max(snappedErr, std::abs(double(ws[k]) - l[k]));
+            }
+            snappedFar += snappedErr > 10.0 * kUnsnappedTol ? 1 : 0;
+            ++checked;
+        }
+    }
+    CHECK(checked > 1500);
+    // The snapped convention is measurably different on these vertices (the test can tell).
+    CHECK(snappedFar > checked / 2);
 }
