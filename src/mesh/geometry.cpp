@@ -31,9 +31,10 @@ Geometry buildGeometry(const Scene& scene) {
             geo.normals.resize(geo.positions.size(), Vec3{0.0f, 1.0f, 0.0f});
         }
         if (mesh.tangents.size() == n) {
+            geo.tangents.resize(base, Vec4{0.0f}); // earlier meshes: w = 0 marks "no frame"
             geo.tangents.insert(geo.tangents.end(), mesh.tangents.begin(), mesh.tangents.end());
-        } else {
-            geo.tangents.resize(geo.positions.size(), Vec4{0.0f}); // w = 0 marks "no frame"
+        } else if (!geo.tangents.empty()) {
+            geo.tangents.resize(geo.positions.size(), Vec4{0.0f});
         }
         if (mesh.uvs.size() == n) {
             geo.uvs.insert(geo.uvs.end(), mesh.uvs.begin(), mesh.uvs.end());

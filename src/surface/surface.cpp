@@ -92,9 +92,10 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
         // mesh's UV tangents (interpolated, Gram-Schmidt against N, B = cross(N, T) w); worldXZ,
         // and meshUV on a mesh without a UV frame, use the per-pixel world-planar frame of the
         // front-face normal, negated on back faces.
-        const float handed = geo.tangents[idx[0]].w;
+        const float handed =
+            m.mapping == Mapping::MeshUV && !geo.tangents.empty() ? geo.tangents[idx[0]].w : 0.0f;
         Vec3 T, B;
-        if (m.mapping == Mapping::MeshUV && handed != 0.0f) {
+        if (handed != 0.0f) {
             const Vec4 t4 = interp(geo.tangents, idx, ev.weights);
             const Vec3 t = Vec3{t4.x, t4.y, t4.z} * facing;
             T = safeNormalize(t - Ngeo * dot3(Ngeo, t), Vec3{1.0f, 0.0f, 0.0f});

@@ -15,9 +15,11 @@ namespace sandref {
 
 struct Geometry {
     std::vector<Vec3> positions;
-    std::vector<Vec3> normals;  // unit; +Y where a mesh has none
-    std::vector<Vec4> tangents; // xyz = T, w = handedness (B = w * cross(N, T)); w = 0: no frame
-    std::vector<Vec2> uvs;      // mesh UVs (zero where the mesh has none)
+    std::vector<Vec3> normals; // unit; +Y where a mesh has none
+    // UV tangents of meshUV meshes: xyz = T, w = handedness (B = w * cross(N, T)); w = 0: no UV
+    // frame. Empty when no mesh has one (worldXZ frames are evaluated per pixel, spec §8.1).
+    std::vector<Vec4> tangents;
+    std::vector<Vec2> uvs; // mesh UVs (zero where the mesh has none)
     std::vector<std::uint32_t> indices;
     std::vector<std::uint16_t> triangleMaterial; // per triangle
     std::vector<raster::DrawRange> draws;        // one per mesh, in scene order

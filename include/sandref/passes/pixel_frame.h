@@ -24,8 +24,8 @@ namespace sandref {
 struct PixelFrame {
     PreparedFrame prepared;
     GBuffer gbuffer; // the pixel's quad (a window: GBuffer::originX/Y); the whole frame with bloom
-    std::array<float, 4> beauty{};    // the EXR's R, G, B, A
-    std::array<float, 3> display{};   // after post, before the sRGB OETF
+    std::array<float, 4> beauty{};  // the EXR's R, G, B, A
+    std::array<float, 3> display{}; // after post, before the sRGB OETF
     std::array<std::uint8_t, 3> srgb8{};
 };
 

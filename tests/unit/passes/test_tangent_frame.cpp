@@ -128,7 +128,8 @@ TEST_CASE("tangent frame: a height field uses the spec 8.1 world-planar frame pe
             tilted += s.geoNormal.x * s.geoNormal.z != 0.0f ? 1 : 0;
         });
     CHECK(covered > 64 * 40 / 2);
-    CHECK(tilted > covered / 2); // the frame is exercised where N.x N.z != 0
+    CHECK(tilted > covered / 2);                  // the frame is exercised where N.x N.z != 0
+    CHECK(buildGeometry(scene).tangents.empty()); // no per-vertex frame is stored
 }
 
 TEST_CASE("tangent frame: an OBJ on worldXZ uses the world-planar frame, with or without UVs",
@@ -173,4 +174,5 @@ TEST_CASE("tangent frame: meshUV keeps the mesh's UV tangents", "[render][tangen
         });
     CHECK(covered > 300);
     CHECK(differing == covered);
+    CHECK(buildGeometry(scene).tangents.size() == 4u); // the quad's UV tangents
 }
