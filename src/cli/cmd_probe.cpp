@@ -13,6 +13,7 @@
 #include "sandref/passes/frame.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/passes/lighting.h"
+#include "sandref/passes/pixel_frame.h"
 #include "sandref/shading/shader.h"
 #include "sandref/surface/surface.h"
 
@@ -39,15 +40,13 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
                          ") is outside the " + std::to_string(scene.render.width) + "x" +
                          std::to_string(scene.render.height) + " image");
     }
-    const ThreadLimit limit(so.threads); // renderPrepared leaves the thread count to us
-    RenderStats stats;
-    const PreparedFrame pf = prepareFrame(scene, stats);
+    const ThreadLimit limit(so.threads); // renderPixel leaves the thread count to us
     ComposeProbe cp;
     cp.x = x;
     cp.y = y;
-    RenderOptions opts;
-    opts.composeProbe = &cp;
-    const Frame frame = renderPrepared(scene, pf, opts, stats);
+    // Only what the pixel's quad needs, bit-identical to the full frame (passes/pixel_frame.h).
+    const PixelFrame frame = renderPixel(scene, x, y, &cp);
+    const PreparedFrame& pf = frame.prepared;
     const std::size_t p =
         static_cast<std::size_t>(y) * static_cast<std::size_t>(scene.render.width) +
         static_cast<std::size_t>(x);
@@ -120,7 +119,7 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
         out["lighting"] = lightingReport(makeLightingFrame(scene, pf.needs, pf.camera),
                                          gbufferView(frame.gbuffer), x, y);
     }
-    out["post"] = postReport(scene, frame, cp, x, y);
+    out["post"] = postReport(scene, frame.beauty, frame.display, frame.srgb8, cp);
 
     if (asJson) {
         std::cout << out.dump(2) << '\n';

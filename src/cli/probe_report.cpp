@@ -66,14 +66,11 @@ ordered_json lightingReport(const LightingFrame& lf, const GBufferView& gb, int 
     return l;
 }
 
-ordered_json postReport(const Scene& scene, const Frame& frame, const ComposeProbe& cp, int x,
-                        int y) {
-    const std::size_t p =
-        static_cast<std::size_t>(y) * static_cast<std::size_t>(frame.layers.width) +
-        static_cast<std::size_t>(x);
+ordered_json postReport(const Scene& scene, const std::array<float, 4>& accumulation,
+                        const std::array<float, 3>& display,
+                        const std::array<std::uint8_t, 3>& srgb8, const ComposeProbe& cp) {
     ordered_json c;
-    c["accumulation"] = {frame.layers.beauty[4 * p], frame.layers.beauty[4 * p + 1],
-                         frame.layers.beauty[4 * p + 2], frame.layers.beauty[4 * p + 3]};
+    c["accumulation"] = accumulation;
     c["mode"] = scene.render.compose.enabled ? "compose" : "copy";
     if (cp.filled) {
         const ComposeTrace<float>& t = cp.trace;
@@ -89,9 +86,24 @@ ordered_json postReport(const Scene& scene, const Frame& frame, const ComposePro
             c["filtered"] = vec(t.c5);
         }
     }
-    c["display"] = {frame.display[3 * p], frame.display[3 * p + 1], frame.display[3 * p + 2]};
-    c["srgb8"] = {frame.srgb8[3 * p], frame.srgb8[3 * p + 1], frame.srgb8[3 * p + 2]};
+    c["display"] = display;
+    c["srgb8"] = srgb8;
     return c;
+}
+
+ordered_json postReport(const Scene& scene, const Frame& frame, const ComposeProbe& cp, int x,
+                        int y) {
+    const std::size_t p =
+        static_cast<std::size_t>(y) * static_cast<std::size_t>(frame.layers.width) +
+        static_cast<std::size_t>(x);
+    const std::array<float, 4> acc = {frame.layers.beauty[4 * p], frame.layers.beauty[4 * p + 1],
+                                      frame.layers.beauty[4 * p + 2],
+                                      frame.layers.beauty[4 * p + 3]};
+    const std::array<float, 3> display = {frame.display[3 * p], frame.display[3 * p + 1],
+                                          frame.display[3 * p + 2]};
+    const std::array<std::uint8_t, 3> srgb8 = {frame.srgb8[3 * p], frame.srgb8[3 * p + 1],
+                                               frame.srgb8[3 * p + 2]};
+    return postReport(scene, acc, display, srgb8, cp);
 }
 
 // Prints nested JSON as indented "key: value" lines.

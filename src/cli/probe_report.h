@@ -3,7 +3,9 @@
 // pixel, the post-processing steps, and the text printer.
 #pragma once
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
 
 #include <nlohmann/json.hpp>
 
@@ -27,8 +29,14 @@ nlohmann::ordered_json vec(const glm::vec<N, T, glm::defaultp>& v) {
 [[nodiscard]] nlohmann::ordered_json lightingReport(const LightingFrame& lf, const GBufferView& gb,
                                                     int x, int y);
 
-// The accumulation value of pixel (x, y), the Compose (or Copy) steps recorded in `cp`, the
-// display value and its 8-bit code.
+// A pixel's accumulation value, the Compose (or Copy) steps recorded in `cp`, the display value
+// and its 8-bit code.
+[[nodiscard]] nlohmann::ordered_json postReport(const Scene& scene,
+                                                const std::array<float, 4>& accumulation,
+                                                const std::array<float, 3>& display,
+                                                const std::array<std::uint8_t, 3>& srgb8,
+                                                const ComposeProbe& cp);
+// The same for pixel (x, y) of a whole frame.
 [[nodiscard]] nlohmann::ordered_json postReport(const Scene& scene, const Frame& frame,
                                                 const ComposeProbe& cp, int x, int y);
 

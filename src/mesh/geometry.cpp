@@ -14,7 +14,11 @@ Mesh buildMesh(const MeshDesc& desc) {
 Geometry buildGeometry(const Scene& scene) {
     Geometry geo;
     for (const MeshDesc& desc : scene.meshes) {
-        const Mesh mesh = buildMesh(desc);
+        Mesh mesh = buildMesh(desc);
+        if (mesh.tangents.empty() &&
+            scene.materials[static_cast<std::size_t>(desc.material)].mapping == Mapping::MeshUV) {
+            computeTangents(mesh); // UV tangents (spec §8.1) for a height field on meshUV
+        }
         const auto base = static_cast<std::uint32_t>(geo.positions.size());
         const std::size_t n = mesh.positions.size();
         if (geo.positions.size() + n > 0xFFFFFFF0u) {
@@ -27,9 +31,10 @@ Geometry buildGeometry(const Scene& scene) {
             geo.normals.resize(geo.positions.size(), Vec3{0.0f, 1.0f, 0.0f});
         }
         if (mesh.tangents.size() == n) {
+            geo.tangents.resize(base, Vec4{0.0f}); // earlier meshes: w = 0 marks "no frame"
             geo.tangents.insert(geo.tangents.end(), mesh.tangents.begin(), mesh.tangents.end());
-        } else {
-            geo.tangents.resize(geo.positions.size(), Vec4{0.0f}); // w = 0 marks "no frame"
+        } else if (!geo.tangents.empty()) {
+            geo.tangents.resize(geo.positions.size(), Vec4{0.0f});
         }
         if (mesh.uvs.size() == n) {
             geo.uvs.insert(geo.uvs.end(), mesh.uvs.begin(), mesh.uvs.end());

@@ -84,6 +84,8 @@ GBufferView gbufferView(const GBuffer& gb) noexcept {
     GBufferView v;
     v.width = gb.width;
     v.height = gb.height;
+    v.originX = gb.originX;
+    v.originY = gb.originY;
     v.material = gb.material.data();
     const auto one = [](const Buffer<float>& b) {
         return GBufferChannel{b.empty() ? nullptr : b.data(), 1};

@@ -29,6 +29,9 @@ struct GBufferChannel {
 // absent plane takes the default named beside it.
 struct GBufferView {
     int width = 0, height = 0;
+    // Image coordinates of the view's first pixel: non-zero for a window (the probe's quad,
+    // passes/pixel_frame.h); index() takes image coordinates either way.
+    int originX = 0, originY = 0;
     // Material index per pixel, GBuffer::kNoMaterial where nothing is drawn. Required: coverage
     // comes from it (a pixel is shaded exactly when it names a material).
     const std::uint16_t* material = nullptr;
@@ -43,8 +46,8 @@ struct GBufferView {
         return position[0].present() && position[1].present() && position[2].present();
     }
     [[nodiscard]] std::size_t index(int x, int y) const noexcept {
-        return static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-               static_cast<std::size_t>(x);
+        return static_cast<std::size_t>(y - originY) * static_cast<std::size_t>(width) +
+               static_cast<std::size_t>(x - originX);
     }
 };
 
