@@ -84,6 +84,40 @@ sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_me
 sandref_module(compare DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json)
 
+# The OpenGL 4.5 port (docs/gl-port.md), built when libepoxy and EGL are found (tools/deps.sh
+# installs them): module gl and the sandref-gl tool. Its shaders (shaders/) are embedded into
+# the library at build time, so the tool reads no file besides the scene.
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(SANDREF_GLAPI IMPORTED_TARGET epoxy egl)
+endif()
+if(SANDREF_GLAPI_FOUND)
+  set(SANDREF_EXTERNAL_epoxy PkgConfig::SANDREF_GLAPI)
+  set(gl_shaders common.glsl fullscreen.vert geometry.vert geometry.frag lighting.frag
+    bloom.frag compose.frag)
+  list(TRANSFORM gl_shaders PREPEND ${PROJECT_SOURCE_DIR}/shaders/)
+  string(REPLACE ";" "|" gl_shader_arg "${gl_shaders}")
+  set(gl_header ${PROJECT_BINARY_DIR}/generated/sandref_gl_shaders.h)
+  add_custom_command(OUTPUT ${gl_header}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${gl_header} -DSHADERS=${gl_shader_arg}
+            -P ${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake
+    DEPENDS ${gl_shaders} ${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake
+    COMMENT "Embedding shaders/ into sandref_gl_shaders.h" VERBATIM)
+  sandref_module(gl DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_passes
+    sandref_scene sandref_texture PkgConfig::SANDREF_GLAPI)
+  target_sources(sandref_gl PRIVATE ${gl_header})
+  target_include_directories(sandref_gl PRIVATE ${PROJECT_BINARY_DIR}/generated)
+  set(gl_cli_srcs ${PROJECT_SOURCE_DIR}/src/gl_cli/main.cpp)
+  set(gl_cli_deps sandref_core sandref_gl sandref_image sandref_passes sandref_scene
+    CLI11::CLI11)
+  add_executable(sandref_gl_cli ${gl_cli_srcs})
+  target_link_libraries(sandref_gl_cli PRIVATE ${gl_cli_deps} sandref_options)
+  set_target_properties(sandref_gl_cli PROPERTIES OUTPUT_NAME sandref-gl)
+  sandref_check_layering(gl_cli "${gl_cli_deps}" ${gl_cli_srcs})
+else()
+  message(STATUS "libepoxy or EGL not found (pkg-config epoxy egl): sandref-gl is not built")
+endif()
+
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 file(GLOB cli_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.h)
 set(cli_deps sandref_compare sandref_core sandref_passes sandref_scene sandref_shading
@@ -134,6 +168,19 @@ if(SANDREF_BUILD_TESTS)
   sandref_tests(cli sandref_passes sandref_compare)
   sandref_tests(stress sandref_passes)
   sandref_tests(docs)
+  # The GL port's tests. Where no EGL/GL 4.5 context can be started they print
+  # SANDREF_GL_SKIP and ctest reports them as skipped, never as passed.
+  if(TARGET sandref_gl)
+    file(GLOB gl_test_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/unit/gl/*.cpp)
+    add_executable(test_gl ${gl_test_srcs})
+    target_link_libraries(test_gl PRIVATE sandref_gl sandref_passes sandref_compare
+      sandref_catch_main sandref_options)
+    target_compile_definitions(test_gl PRIVATE SANDREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      SANDREF_CLI="$<TARGET_FILE:sandref_cli>")
+    target_include_directories(test_gl PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+    catch_discover_tests(test_gl TEST_PREFIX "gl: " WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+      PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SANDREF_GL_SKIP")
+  endif()
   # Tests that run the command-line tool need it built first.
   foreach(t test_cli test_passes test_stress)
     if(TARGET ${t})

@@ -79,13 +79,18 @@ Vec4 Texture::fetch(int level, int i, int j) const noexcept {
     return detail::decodeTexel(format, colorSpace, p);
 }
 
+std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes, std::uint64_t h) noexcept {
+    for (const std::uint8_t b : bytes) {
+        h ^= b;
+        h *= 0x100000001b3ull; // FNV-1a 64-bit prime
+    }
+    return h;
+}
+
 std::uint64_t Texture::checksum() const noexcept {
-    std::uint64_t h = 0xcbf29ce484222325ull; // FNV-1a 64-bit offset basis
+    std::uint64_t h = kFnv1a64Basis;
     for (const TextureLevel& lv : levels) {
-        for (const std::uint8_t b : lv.bytes) {
-            h ^= b;
-            h *= 0x100000001b3ull; // FNV-1a 64-bit prime
-        }
+        h = fnv1a64(lv.bytes, h);
     }
     return h;
 }

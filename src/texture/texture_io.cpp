@@ -399,9 +399,7 @@ RawImage readImage(const std::string& path, OIIO::TypeDesc want, int maxChannels
 }
 
 std::uint64_t fnv1a(const std::vector<std::uint8_t>& bytes) {
-    Texture t;
-    t.levels.push_back(TextureLevel{0, 0, bytes});
-    return t.checksum();
+    return fnv1a64(bytes);
 }
 
 std::string hex64(std::uint64_t v) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,6 +33,13 @@ enum class TexelFormat : std::uint8_t {
 
 // Mip chain sizes, GL rule: each level is max(1, floor(size / 2)) per axis, down to 1x1.
 [[nodiscard]] int mipLevelCount(int width, int height) noexcept;
+
+// 64-bit FNV-1a (offset basis 0xcbf29ce484222325, prime 0x100000001b3, XOR then multiply) of
+// `bytes`, continuing from `h`: the checksum of one level as the export manifest gives it
+// (spec §9; a GPU port compares what it uploaded with it).
+inline constexpr std::uint64_t kFnv1a64Basis = 0xcbf29ce484222325ull;
+[[nodiscard]] std::uint64_t fnv1a64(std::span<const std::uint8_t> bytes,
+                                    std::uint64_t h = kFnv1a64Basis) noexcept;
 
 struct TextureLevel {
     int width = 0, height = 0;

@@ -1,0 +1,62 @@
+// The GL port of sandref's pipeline: the same scene, geometry, textures and camera as
+// `sandref render` (scene, mesh, texture and passes modules), rendered by a geometry pass into
+// an RGBA32F G-buffer, a full-screen lighting pass and the Compose/Copy pass (shaders/), and
+// read back into a passes::Frame so the reference's EXR writer names the channels.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sandref/gl/context.h"
+#include "sandref/image/image_files.h"
+#include "sandref/passes/frame.h"
+#include "sandref/scene/scene.h"
+
+namespace sandref::gl {
+
+// Milliseconds per stage, each measured up to a glFinish.
+struct GlTimes {
+    double prepare = 0.0;  // geometry, textures and camera on the host (reference modules)
+    double upload = 0.0;   // vertex buffers, textures and their checksums
+    double geometry = 0.0; // geometry pass
+    double lighting = 0.0; // lighting pass
+    double post = 0.0;     // bloom and Compose/Copy
+    double readback = 0.0; // glReadPixels of every target
+    double total = 0.0;
+};
+
+// A frame rendered by the GL port.
+struct GlFrame {
+    Frame frame; // gbuffer, layers, display (Compose floats), srgb8, camera, stats.ms.total
+    // Planes of the G-buffer schema, one value per pixel, rows top-down.
+    Buffer<float> windowDepth;  // 1 where nothing is drawn
+    Buffer<float> position;     // 3 per pixel: P_w the lighting pass used; 0 where nothing drawn
+    Buffer<float> materialId;   // material index as float; -1 where nothing drawn
+    Buffer<float> sparkleValue; // 0 where none
+    Buffer<float> sandMask;     // 1 sand, 0 other or nothing drawn
+    GlTimes ms;
+};
+
+// Window conventions of the port. The defaults make llvmpipe's coverage equal the reference's
+// (raster spec §4.2): with GL_UPPER_LEFT (glClipControl) window row 0 is the top of the
+// picture, so the driver's top-left rule is top-left in image space, 2x2 quads pair the
+// reference's rows, and glReadPixels returns the rows top-down. With GL_LOWER_LEFT the rows are
+// flipped after the read-back.
+struct GlOptions {
+    bool upperLeftOrigin = true;
+    bool frontFaceCcw = true; // front faces counter-clockwise in NDC (raster spec §1)
+};
+
+// Renders `scene` at scene.render.width x height on the current context. Throws InputError for
+// bad scene input (as the reference does), RenderError for GL failures.
+[[nodiscard]] GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt = {});
+
+// The channels of the render EXR: the reference's (passes/frame_output.h exrChannels) followed
+// by windowDepth, P.X/Y/Z, materialId, sparkleValue, sandMask and compose.R/G/B.
+[[nodiscard]] std::vector<ExrChannel> renderChannels(const Scene& scene, const GlFrame& f);
+
+// The G-buffer EXR of --dump-gbuffer: windowDepth, P.*, materialId, Nshade.*, albedo.*,
+// roughness, metalness, sparkleValue, sandMask, A.
+[[nodiscard]] std::vector<ExrChannel> gbufferChannels(const GlFrame& f);
+
+} // namespace sandref::gl

@@ -1,0 +1,161 @@
+// sandref-gl: the OpenGL 4.5 port of sandref's pipeline (docs/gl-port.md).
+//
+//   sandref-gl render SCENE [-o out.exr] [--png out.png] [--width W --height H]
+//                     [--set path=value]... [--no-post] [--dump-gbuffer FILE] [--stats] [-q]
+//
+// Exit status: 0 success, 1 render or output failure, 2 bad input or usage, 3 EGL or an
+// OpenGL 4.5 core context could not be started.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "sandref/core/error.h"
+#include "sandref/core/output_files.h"
+#include "sandref/gl/context.h"
+#include "sandref/gl/renderer.h"
+#include "sandref/image/image_files.h"
+#include "sandref/passes/frame_output.h"
+#include "sandref/scene/scene_loader.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace sandref;
+
+constexpr int kExitOk = 0;
+constexpr int kExitRenderFailure = 1;
+constexpr int kExitBadInput = 2;
+constexpr int kExitNoGl = 3;
+
+// The option conventions of `sandref render` (src/cli/cli_common.h): --set overrides and the
+// --width / --height / --no-post shorthands, validated by the scene loader like the values
+// they override.
+struct Options {
+    std::string scene, exr, png, gbuffer;
+    std::vector<std::string> sets;
+    std::optional<std::string> width, height;
+    bool noPost = false, stats = false, quiet = false;
+};
+
+Scene loadWithOverrides(const Options& o) {
+    std::vector<Override> ov;
+    for (const std::string& s : o.sets) {
+        const auto eq = s.find('=');
+        if (eq == std::string::npos || eq == 0) {
+            throw InputError("--set " + s + ": expected path=value");
+        }
+        ov.push_back({s.substr(0, eq), s.substr(eq + 1), ""});
+    }
+    if (o.width) {
+        ov.push_back({"render.width", *o.width, "--width"});
+    }
+    if (o.height) {
+        ov.push_back({"render.height", *o.height, "--height"});
+    }
+    if (o.noPost) {
+        ov.push_back({"render.compose.enabled", "false", "--no-post"});
+    }
+    return loadScene(o.scene, ov);
+}
+
+void checkExtension(const std::string& path, const char* ext, const char* what) {
+    std::string e = fs::path(path).extension().string();
+    for (char& c : e) {
+        c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    }
+    if (e != ext) {
+        throw InputError(path + ": " + what + " must be a " + ext + " file");
+    }
+}
+
+int runRender(const Options& o) {
+    const Scene scene = loadWithOverrides(o);
+    const std::string exr = o.exr.empty() ? fs::path(o.scene).stem().string() + ".exr" : o.exr;
+    const std::string png =
+        o.png.empty() ? fs::path(exr).replace_extension(".png").string() : o.png;
+    checkExtension(exr, ".exr", "the layered output (-o)");
+    checkExtension(png, ".png", "the preview image (--png)");
+    if (!o.gbuffer.empty()) {
+        checkExtension(o.gbuffer, ".exr", "the G-buffer dump (--dump-gbuffer)");
+    }
+    OutputSet outs;
+    const std::string exrTmp = outs.add(exr);
+    const std::string pngTmp = outs.add(png);
+    const std::string gbTmp = o.gbuffer.empty() ? std::string() : outs.add(o.gbuffer);
+
+    const gl::Context ctx; // GlUnavailable: exit status 3
+    gl::GlFrame g = gl::renderGl(ctx, scene);
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<ExrAttribute> attrs = exrAttributes(scene, g.frame);
+    const int W = scene.render.width, H = scene.render.height;
+    writeExrFile(exrTmp, exr, W, H, gl::renderChannels(scene, g), attrs, g.frame.stats.threads);
+    writePngFile(pngTmp, png, g.frame);
+    if (!gbTmp.empty()) {
+        writeExrFile(gbTmp, o.gbuffer, W, H, gl::gbufferChannels(g), attrs, g.frame.stats.threads);
+    }
+    outs.commit();
+    const double outputMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (o.stats) {
+        const gl::GlTimes& t = g.ms;
+        std::fprintf(stderr,
+                     "stages (ms): prepare %.2f  upload %.2f  geometry %.2f  lighting %.2f  "
+                     "post %.2f  readback %.2f  output %.2f  total %.2f\n",
+                     t.prepare, t.upload, t.geometry, t.lighting, t.post, t.readback, outputMs,
+                     t.total);
+        std::fprintf(stderr, "device: %s (%s), max anisotropy %d\n", ctx.info().renderer.c_str(),
+                     ctx.info().version.c_str(), ctx.info().maxAnisotropy);
+    }
+    if (!o.quiet) {
+        std::cout << "wrote " << exr << " and " << png
+                  << (o.gbuffer.empty() ? std::string() : " and " + o.gbuffer) << " (" << W << "x"
+                  << H << ", " << g.ms.total << " ms)\n";
+    }
+    return kExitOk;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"sandref-gl: the OpenGL 4.5 port of sandref's sand pipeline"};
+    app.set_version_flag("--version", std::string("sandref-gl ") + SANDREF_VERSION);
+    app.require_subcommand(1);
+    Options o;
+    CLI::App* render = app.add_subcommand("render", "Render a scene to EXR (all layers) and PNG");
+    render->add_option("scene", o.scene, "Scene file (JSON)")->required();
+    render->add_option("-o,--output", o.exr, "EXR output (default: <scene name>.exr)");
+    render->add_option("--png", o.png, "PNG output (default: the EXR path with .png)");
+    render->add_option("--set", o.sets, "Override a scene field: path=value (repeatable)");
+    render->add_option("--width", o.width, "Image width in pixels (overrides render.width)");
+    render->add_option("--height", o.height, "Image height in pixels (overrides render.height)");
+    render->add_flag("--no-post", o.noPost,
+                     "Copy pass instead of Compose (render.compose.enabled=false)");
+    render->add_option("--dump-gbuffer", o.gbuffer, "Also write the G-buffer as EXR");
+    render->add_flag("--stats", o.stats, "Print per-stage timings to stderr");
+    render->add_flag("-q,--quiet", o.quiet, "Print errors only");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "sandref-gl: error: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    try {
+        return runRender(o);
+    } catch (const gl::GlUnavailable& e) {
+        std::cerr << "sandref-gl: no OpenGL: " << e.what() << "\n";
+        return kExitNoGl;
+    } catch (const InputError& e) {
+        std::cerr << "sandref-gl: error: " << e.what() << "\n";
+        return kExitBadInput;
+    } catch (const std::exception& e) {
+        std::cerr << "sandref-gl: error: " << e.what() << "\n";
+        return kExitRenderFailure;
+    }
+}
