@@ -114,6 +114,9 @@ if(SANDREF_GLAPI_FOUND)
   target_link_libraries(sandref_gl_cli PRIVATE ${gl_cli_deps} sandref_options)
   set_target_properties(sandref_gl_cli PROPERTIES OUTPUT_NAME sandref-gl)
   sandref_check_layering(gl_cli "${gl_cli_deps}" ${gl_cli_srcs})
+  # The full-render figures of docs/gl-port.md ("Measuring", tools/gl-measure).
+  add_executable(gl_measure ${PROJECT_SOURCE_DIR}/tools/gl_measure.cpp)
+  target_link_libraries(gl_measure PRIVATE sandref_compare sandref_options)
 else()
   message(STATUS "libepoxy or EGL not found (pkg-config epoxy egl): sandref-gl is not built")
 endif()
@@ -179,7 +182,8 @@ if(SANDREF_BUILD_TESTS)
       SANDREF_CLI="$<TARGET_FILE:sandref_cli>")
     target_include_directories(test_gl PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     catch_discover_tests(test_gl TEST_PREFIX "gl: " WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-      PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SANDREF_GL_SKIP")
+      PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SANDREF_GL_SKIP"
+      ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/unit/gl/lsan.supp:print_suppressions=0")
   endif()
   # Tests that run the command-line tool need it built first.
   foreach(t test_cli test_passes test_stress)

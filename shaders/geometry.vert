@@ -1,8 +1,8 @@
 // Geometry pass, vertex stage. The clip position comes from the host, computed in double from
 // the double view-projection matrix and rounded to float once (raster spec §2), so the snapped
 // window positions, and with them coverage, are the reference's. The other attributes are the
-// world-space vertex data of the scene's meshes, interpolated perspective-correctly (raster
-// spec §4.4).
+// world-space vertex data of the scene's meshes, interpolated perspective-correctly
+// (raster spec §4.4).
 layout(location = 0) in vec4 aClip;
 layout(location = 1) in vec3 aPosition;
 layout(location = 2) in vec3 aNormal;

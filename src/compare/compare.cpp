@@ -488,4 +488,36 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
     return rep;
 }
 
+CoveredReport compareCovered(const Image& ref, Image test, const CompareOptions& opt) {
+    const int ar = ref.channelIndex("A");
+    const int at = test.channelIndex("A");
+    if (ar < 0 || at < 0) {
+        throw InputError((ar < 0 ? ref.file : test.file) +
+                         ": has no channel A, so its coverage is unknown");
+    }
+    if (ref.width != test.width || ref.height != test.height) {
+        return {compareImages(ref, test, opt), 0}; // throws the size mismatch
+    }
+    const std::size_t nr = ref.channels.size(), nt = test.channels.size();
+    std::vector<int> fromRef(nt); // the reference's index of each test channel (by name), or -1
+    for (std::size_t c = 0; c < nt; ++c) {
+        fromRef[c] = ref.channelIndex(test.channels[c]);
+    }
+    CoveredReport out;
+    for (std::size_t p = 0; p < ref.pixels(); ++p) {
+        if (ref.values[p * nr + static_cast<std::size_t>(ar)] == 1.0f &&
+            test.values[p * nt + static_cast<std::size_t>(at)] == 1.0f) {
+            ++out.covered;
+            continue;
+        }
+        for (std::size_t c = 0; c < nt; ++c) {
+            if (fromRef[c] >= 0) {
+                test.values[p * nt + c] = ref.values[p * nr + static_cast<std::size_t>(fromRef[c])];
+            }
+        }
+    }
+    out.report = compareImages(ref, test, opt);
+    return out;
+}
+
 } // namespace sandref::compare

@@ -311,6 +311,7 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
         p.flags[0] = matId;
         p.flags[1] = m.mapping == Mapping::WorldXZ ? 0 : 1;
         p.flags[2] = scene.render.derivatives == Derivatives::Fine ? 1 : 0;
+        p.flags[3] = opt.tangentFrame == GlOptions::TangentFrame::Reference ? 1 : 0;
         glNamedBufferSubData(drawUbo, 0, sizeof p, &p);
         const std::array<std::pair<const Texture*, const SamplerDesc*>, 5> maps{{
             {mt.glitter, &m.glitter.sampler},

@@ -1,7 +1,8 @@
 // sandref-gl: the OpenGL 4.5 port of sandref's pipeline (docs/gl-port.md).
 //
 //   sandref-gl render SCENE [-o out.exr] [--png out.png] [--width W --height H]
-//                     [--set path=value]... [--no-post] [--dump-gbuffer FILE] [--stats] [-q]
+//                     [--set path=value]... [--no-post] [--dump-gbuffer FILE]
+//                     [--tangent-frame spec|reference] [--stats] [-q]
 //
 // Exit status: 0 success, 1 render or output failure, 2 bad input or usage, 3 EGL or an
 // OpenGL 4.5 core context could not be started.
@@ -38,6 +39,7 @@ struct Options {
     std::vector<std::string> sets;
     std::optional<std::string> width, height;
     bool noPost = false, stats = false, quiet = false;
+    std::string frame = "spec";
 };
 
 Scene loadWithOverrides(const Options& o) {
@@ -87,7 +89,10 @@ int runRender(const Options& o) {
     const std::string gbTmp = o.gbuffer.empty() ? std::string() : outs.add(o.gbuffer);
 
     const gl::Context ctx; // GlUnavailable: exit status 3
-    gl::GlFrame g = gl::renderGl(ctx, scene);
+    gl::GlOptions glOpt;
+    glOpt.tangentFrame = o.frame == "reference" ? gl::GlOptions::TangentFrame::Reference
+                                                : gl::GlOptions::TangentFrame::Spec;
+    gl::GlFrame g = gl::renderGl(ctx, scene, glOpt);
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<ExrAttribute> attrs = exrAttributes(scene, g.frame);
     const int W = scene.render.width, H = scene.render.height;
@@ -134,6 +139,11 @@ int main(int argc, char** argv) {
     render->add_flag("--no-post", o.noPost,
                      "Copy pass instead of Compose (render.compose.enabled=false)");
     render->add_option("--dump-gbuffer", o.gbuffer, "Also write the G-buffer as EXR");
+    render
+        ->add_option("--tangent-frame", o.frame,
+                     "spec: the frame of spec 8.1 (default); reference: sandref's current "
+                     "interpolated vertex tangents (spec 14, D6-D8)")
+        ->check(CLI::IsMember({"spec", "reference"}));
     render->add_flag("--stats", o.stats, "Print per-stage timings to stderr");
     render->add_flag("-q,--quiet", o.quiet, "Print errors only");
     try {

@@ -157,6 +157,17 @@ struct Report {
 // that one image lacks, an unknown layer or an HDR-FLIP exposure range that cannot be derived.
 [[nodiscard]] Report compareImages(const Image& ref, const Image& test, const CompareOptions& opt);
 
+// Spec §12.3, full renders: compares only the pixels both images cover (channel "A" equal to 1
+// in both); every other pixel of `test` takes the reference's values (channels matched by name)
+// first, so it neither fails nor adds to an error sum. `covered` is the number of pixels compared;
+// a layer's fraction of failing values over them is failed / (covered * channels). Throws
+// InputError as compareImages, and when either image has no channel "A".
+struct CoveredReport {
+    Report report;
+    std::size_t covered = 0;
+};
+[[nodiscard]] CoveredReport compareCovered(const Image& ref, Image test, const CompareOptions& opt);
+
 // Outputs (docs/compare.md, "Outputs"). Each writes `file` (a temporary of an OutputSet) and
 // names `display` in errors.
 // Heat map of Report::errorMap from 0 to `maxValue` (<= 0: the largest error) with a colour bar.

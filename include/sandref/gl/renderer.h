@@ -4,6 +4,7 @@
 // read back into a passes::Frame so the reference's EXR writer names the channels.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,11 @@ struct GlFrame {
 struct GlOptions {
     bool upperLeftOrigin = true;
     bool frontFaceCcw = true; // front faces counter-clockwise in NDC (raster spec §1)
+    // The tangent frame of the normal maps: spec §8.1 (the per-pixel world-planar frame for
+    // worldXZ materials), or the reference's current one (interpolated vertex tangents whenever
+    // the mesh has them, spec §14 D6-D8), to compare with today's sandref like for like.
+    enum class TangentFrame : std::uint8_t { Spec, Reference };
+    TangentFrame tangentFrame = TangentFrame::Spec;
 };
 
 // Renders `scene` at scene.render.width x height on the current context. Throws InputError for

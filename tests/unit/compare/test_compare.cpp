@@ -329,3 +329,28 @@ TEST_CASE("compare: the golden profile is the shared per-value tolerance", "[com
     CHECK(kGoldenTolerance.hardfail == 0.5);
     CHECK(kGoldenTolerance.hardScalesWithReference);
 }
+
+TEST_CASE("compare: compareCovered judges only the pixels both images cover", "[compare]") {
+    // 4x1 pixels, channels A and Z. Pixel 0: both cover, Z differs by 1 (fails). Pixel 1: both
+    // cover, equal. Pixel 2: only the reference covers, Z differs by 5. Pixel 3: neither, Z
+    // differs by 7. Only pixel 0's difference counts.
+    Image ref = flat(4, 1, {"A", "Z"}, 1.0f, "ref.exr");
+    Image test = ref;
+    test.file = "test.exr";
+    at(test, 0, 0, 1) = 2.0f;
+    at(test, 2, 0, 0) = 0.0f;
+    at(test, 2, 0, 1) = 6.0f;
+    at(ref, 3, 0, 0) = 0.0f;
+    at(test, 3, 0, 0) = 0.0f;
+    at(test, 3, 0, 1) = 8.0f;
+    CompareOptions o = noFlip();
+    o.layers = {"Z"};
+    const CoveredReport r = compareCovered(ref, test, o);
+    CHECK(r.covered == 2);
+    REQUIRE(r.report.layers.size() == 1);
+    CHECK(r.report.layers[0].failed == 1);
+    CHECK(r.report.layers[0].max.error == 1.0);
+    CHECK(r.report.layers[0].max.x == 0);
+    CHECK_THROWS_AS(compareCovered(flat(1, 1, {"Z"}, 0.0f), flat(1, 1, {"Z"}, 0.0f), o),
+                    InputError);
+}

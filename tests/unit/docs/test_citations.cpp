@@ -25,13 +25,15 @@ std::string readText(const fs::path& p) {
     return ss.str();
 }
 
-// The C++ sources and headers of the project (fuzz harnesses, tests and tools included).
+// The C++ sources and headers of the project (fuzz harnesses, tests and tools included) and the
+// GL port's shaders (shaders/*.glsl, .vert, .frag).
 std::vector<fs::path> sourceFiles() {
     std::vector<fs::path> files;
-    for (const char* dir : {"src", "include", "tests", "tools", "fuzz"}) {
+    for (const char* dir : {"src", "include", "tests", "tools", "fuzz", "shaders"}) {
         for (const auto& e : fs::recursive_directory_iterator(kRoot / dir)) {
             const std::string ext = e.path().extension().string();
-            if (e.is_regular_file() && (ext == ".h" || ext == ".cpp")) {
+            if (e.is_regular_file() && (ext == ".h" || ext == ".cpp" || ext == ".glsl" ||
+                                        ext == ".vert" || ext == ".frag")) {
                 files.push_back(e.path());
             }
         }

@@ -18,11 +18,13 @@
 
 #include "sandref/compare/compare.h"
 #include "sandref/core/error.h"
+#include "sandref/core/srgb.h"
 #include "sandref/gl/context.h"
 #include "sandref/gl/renderer.h"
 #include "sandref/gl/textures.h"
 #include "sandref/passes/frame.h"
 #include "sandref/passes/frame_output.h"
+#include "sandref/passes/post.h"
 #include "sandref/scene/scene_loader.h"
 #include "sandref/texture/texture_io.h"
 #include "support/cli.h"
@@ -122,9 +124,9 @@ struct LayerOutliers {
 };
 
 // Compares the layer channels (beauty, diffuse, ocean, glint, sparkle, rim) of two frames of
-// `scene` with the compare library, over the pixels both cover, each layer with its per-pixel
-// tolerance of spec §12.3: diffuse, rim, ocean and sparkle strict (their exponents are <= 64 in
-// the shipped scenes), glint loose, the beauty loose where a glint layer runs. The compare
+// `scene` with the compare library over the pixels both cover (spec §12.3), each layer with its
+// per-pixel tolerance of spec §12.3: diffuse, rim, ocean and sparkle strict (their exponents are <=
+// 64 in the shipped scenes), glint loose, the beauty loose where a glint layer runs. The compare
 // library fails a value only beyond both parts (|d| > abs and |d| > rel |ref|), which is at most
 // 2x stricter than abs + rel |ref|.
 std::vector<LayerOutliers> compareLayers(const std::string& name, const Scene& scene,
@@ -132,24 +134,8 @@ std::vector<LayerOutliers> compareLayers(const std::string& name, const Scene& s
                                          const std::vector<ExrChannel>& testChannels) {
     const int W = scene.render.width, H = scene.render.height;
     const compare::Image ri = toImage(name + " (reference)", W, H, refChannels);
-    compare::Image ti = toImage(name + " (gl)", W, H, testChannels);
-    // Only pixels both cover are compared (spec §12.3); elsewhere the test takes the
-    // reference's values.
-    const int a = ri.channelIndex("A");
-    REQUIRE(a >= 0);
+    const compare::Image ti = toImage(name + " (gl)", W, H, testChannels);
     REQUIRE(ti.channels == ri.channels);
-    const std::size_t nc = ri.channels.size();
-    std::size_t both = 0;
-    for (std::size_t p = 0; p < ri.pixels(); ++p) {
-        if (ri.values[p * nc + static_cast<std::size_t>(a)] == 1.0f &&
-            ti.values[p * nc + static_cast<std::size_t>(a)] == 1.0f) {
-            ++both;
-        } else {
-            std::copy_n(ri.values.begin() + static_cast<std::ptrdiff_t>(p * nc), nc,
-                        ti.values.begin() + static_cast<std::ptrdiff_t>(p * nc));
-        }
-    }
-    REQUIRE(both > 0);
     bool glintOn = false;
     for (const ShadingParams& sp : analyseNeeds(scene).shading) {
         glintOn |= sp.sand && sp.glint.enabled;
@@ -169,10 +155,11 @@ std::vector<LayerOutliers> compareLayers(const std::string& name, const Scene& s
         t.failpercent = t.warnpercent = 100.0; // the fraction is judged by the caller
         opt.layerThresholds[l] = t;
     }
-    const compare::Report r = compare::compareImages(ri, ti, opt);
+    const compare::CoveredReport r = compare::compareCovered(ri, ti, opt);
+    REQUIRE(r.covered > 0);
     std::vector<LayerOutliers> out;
-    for (const compare::LayerStats& ls : r.layers) {
-        const double values = static_cast<double>(both * ls.channels.size());
+    for (const compare::LayerStats& ls : r.report.layers) {
+        const double values = static_cast<double>(r.covered * ls.channels.size());
         LayerOutliers o;
         o.layer = ls.name;
         o.outliers = static_cast<double>(ls.failed) / values;
@@ -376,5 +363,53 @@ TEST_CASE("full renders with nearestLod0 lookups agree with the reference within
                      "only (render.interpolation = unsnapped is not a scene key yet, spec §14 D9); "
                      "the figures above are measured, not judged"
                   << std::endl;
+    }
+}
+
+TEST_CASE("Compose and Copy on the same accumulation buffer agree with the reference's",
+          "[gl][compose]") {
+    SANDREF_REQUIRE_GL(ctx);
+    // Spec §12.3, Compose: both implementations on the *same* accumulation buffer (the GL
+    // beauty), float results compared before quantisation; the 8-bit codes may differ by one
+    // near a code boundary. dunes: Compose with exposure, contrast and saturation; all-layers:
+    // with bloom; snow with --no-post: Copy.
+    const std::pair<const char*, bool> cases[] = {
+        {"dunes", true}, {"all-layers", true}, {"snow", false}};
+    for (const auto& [name, post] : cases) {
+        INFO(name);
+        std::vector<Override> ov = smallSize();
+        if (!post) {
+            ov.push_back({"render.compose.enabled", "false", ""});
+        }
+        const Scene scene = loadScene(scenePath(name), ov);
+        const gl::GlFrame g = gl::renderGl(*ctx, scene);
+        const int W = scene.render.width, H = scene.render.height;
+        const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+        std::vector<float> rgb(3 * n), cpu(3 * n);
+        for (std::size_t i = 0; i < n; ++i) {
+            for (std::size_t c = 0; c < 3; ++c) {
+                rgb[3 * i + c] = g.frame.layers.beauty[4 * i + c];
+            }
+        }
+        postProcess(scene.render.compose, W, H, rgb.data(), cpu.data());
+        std::vector<std::uint8_t> cpu8(3 * n);
+        encodeSrgb8(cpu.data(), n, cpu8.data());
+        std::size_t beyond = 0, codesOff = 0;
+        int maxCodeDiff = 0;
+        double maxErr = 0.0;
+        for (std::size_t k = 0; k < 3 * n; ++k) {
+            const double ref = static_cast<double>(cpu[k]);
+            const double d = std::fabs(static_cast<double>(g.frame.display[k]) - ref);
+            maxErr = std::max(maxErr, d);
+            beyond += d > 1e-5 + 1e-4 * std::fabs(ref) ? 1u : 0u;
+            const int dc = static_cast<int>(cpu8[k]) - static_cast<int>(g.frame.srgb8[k]);
+            codesOff += dc != 0 ? 1u : 0u;
+            maxCodeDiff = std::max(maxCodeDiff, std::abs(dc));
+        }
+        std::printf("%s Compose: %zu of %zu values beyond the strict tolerance, max |d| %.3g, "
+                    "%zu 8-bit codes differ by one\n",
+                    name, beyond, 3 * n, maxErr, codesOff);
+        CHECK(beyond == 0);
+        CHECK(maxCodeDiff <= 1);
     }
 }
