@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <thread>
 
@@ -193,6 +194,31 @@ std::vector<std::uint8_t> readBytes(GLuint fbo, int index, int w, int h, bool ro
     return out;
 }
 
+// Moves every vertex in front of the camera onto the 24.8 sub-pixel grid of raster spec §4.3
+// (round half away from zero, in y-down image space, as the reference snaps), keeping z and w.
+// The driver then interpolates attributes from positions that already are the snapped ones, so
+// its attribute convention becomes the reference's (spec §12.3) while coverage is unchanged.
+// Vertices behind the eye or beyond the reference's guard band (2^14 pixels) are left as they
+// are: clipping, not snapping, decides there.
+void snapToSubpixelGrid(std::vector<Vec4>& clip, int width, int height) {
+    const double W = width, H = height, guard = 16384.0;
+    for (Vec4& v : clip) {
+        const double w = v.w;
+        if (!(w > 0.0)) {
+            continue;
+        }
+        const double xw = (static_cast<double>(v.x) / w * 0.5 + 0.5) * W;
+        const double yw = (0.5 - static_cast<double>(v.y) / w * 0.5) * H;
+        if (!(std::fabs(xw) < guard && std::fabs(yw) < guard)) {
+            continue;
+        }
+        const double xs = std::round(256.0 * xw) / 256.0;
+        const double ys = std::round(256.0 * yw) / 256.0;
+        v.x = static_cast<float>((xs / W * 2.0 - 1.0) * w);
+        v.y = static_cast<float>((1.0 - ys / H * 2.0) * w);
+    }
+}
+
 } // namespace
 
 GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
@@ -206,7 +232,10 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     const FrameNeeds needs = analyseNeeds(scene);
     const TextureSet texSet = prepareTextures(scene, needs);
     const CameraSetup cam = makeCameraSetup(scene.camera, W, H);
-    const std::vector<Vec4> clip = transformVertices(geo, cam);
+    std::vector<Vec4> clip = transformVertices(geo, cam);
+    if (opt.snappedAttributes) {
+        snapToSubpixelGrid(clip, W, H);
+    }
     out.ms.prepare = msSince(t0);
 
     t0 = Clock::now();

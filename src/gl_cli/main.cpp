@@ -40,6 +40,7 @@ struct Options {
     std::optional<std::string> width, height;
     bool noPost = false, stats = false, quiet = false;
     std::string frame = "spec";
+    bool snapped = false;
 };
 
 Scene loadWithOverrides(const Options& o) {
@@ -92,6 +93,7 @@ int runRender(const Options& o) {
     gl::GlOptions glOpt;
     glOpt.tangentFrame = o.frame == "reference" ? gl::GlOptions::TangentFrame::Reference
                                                 : gl::GlOptions::TangentFrame::Spec;
+    glOpt.snappedAttributes = o.snapped;
     gl::GlFrame g = gl::renderGl(ctx, scene, glOpt);
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<ExrAttribute> attrs = exrAttributes(scene, g.frame);
@@ -144,6 +146,9 @@ int main(int argc, char** argv) {
                      "spec: the frame of spec 8.1 (default); reference: sandref's current "
                      "interpolated vertex tangents (spec 14, D6-D8)")
         ->check(CLI::IsMember({"spec", "reference"}));
+    render->add_flag("--snapped-attributes", o.snapped,
+                     "Move vertices onto the 24.8 grid before upload, so attributes are "
+                     "interpolated from the snapped positions, as sandref does (spec 12.3)");
     render->add_flag("--stats", o.stats, "Print per-stage timings to stderr");
     render->add_flag("-q,--quiet", o.quiet, "Print errors only");
     try {

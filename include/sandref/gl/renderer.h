@@ -51,6 +51,10 @@ struct GlOptions {
     // the mesh has them, spec §14 D6-D8), to compare with today's sandref like for like.
     enum class TangentFrame : std::uint8_t { Spec, Reference };
     TangentFrame tangentFrame = TangentFrame::Spec;
+    // Attribute convention (spec §12.3): false uploads the clip positions as computed, and the
+    // driver interpolates from them (llvmpipe: unsnapped); true moves them onto the 24.8 grid
+    // first, so the driver interpolates from the snapped positions the reference uses.
+    bool snappedAttributes = false;
 };
 
 // Renders `scene` at scene.render.width x height on the current context. Throws InputError for

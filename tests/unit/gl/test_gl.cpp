@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -332,36 +333,97 @@ TEST_CASE("lighting replay: the reference's lighting pass on the GL G-buffer agr
     }
 }
 
-TEST_CASE("full renders with nearestLod0 lookups agree with the reference within spec 12.3",
-          "[gl][compare]") {
-    SANDREF_REQUIRE_GL(ctx);
-    // Spec §12.3, full renders: with the same interpolation convention and nearestLod0 lookups at
-    // most 0.5 % of covered values beyond the per-pixel tolerance and a mean absolute error
-    // below 1e-4, per layer. The convention must be llvmpipe's (unsnapped); until the reference
-    // offers it (spec §14, D9) the figures are measured and printed and the test is skipped.
-    const bool unsnapped = referenceHasUnsnapped();
+// The port on the reference's conventions, for like-for-like full renders (spec §12.3): llvmpipe
+// interpolates attributes from the unsnapped vertices; until the reference offers that
+// convention (spec §14, D9) the port moves its vertices onto the reference's 24.8 grid instead.
+// The tangent frame is the reference's current one (spec §14, D6-D8); once the reference follows
+// spec §8.1, this becomes TangentFrame::Spec.
+gl::GlOptions matchReference(bool referenceUnsnapped) {
+    gl::GlOptions o;
+    o.snappedAttributes = !referenceUnsnapped;
+    o.tangentFrame = gl::GlOptions::TangentFrame::Reference;
+    return o;
+}
+
+// Full renders of every shipped scene at 160x90 on both sides with `extra` overrides; the
+// figures of every layer, printed.
+std::vector<std::pair<std::string, LayerOutliers>>
+fullRenderFigures(gl::Context& ctx, bool unsnapped,
+                  const std::function<std::vector<Override>(const std::string&)>& overrides) {
+    std::vector<std::pair<std::string, LayerOutliers>> all;
     for (const char* name : kScenes) {
-        std::vector<Override> ov = nearestLod0(scenePath(name));
+        std::vector<Override> ov = overrides(scenePath(name));
         if (unsnapped) {
             ov.push_back(kUnsnapped);
         }
         const Scene scene = loadScene(scenePath(name), ov);
         const Frame ref = render(scene);
-        const gl::GlFrame g = gl::renderGl(*ctx, scene);
+        const gl::GlFrame g = gl::renderGl(ctx, scene, matchReference(unsnapped));
         for (const LayerOutliers& o :
              compareLayers(name, scene, exrChannels(scene, ref), exrChannels(scene, g.frame))) {
-            if (unsnapped) {
-                INFO(name << " " << o.layer << ": " << 100.0 * o.outliers
-                          << " % of covered values beyond tolerance, mean abs error " << o.meanAbs);
-                CHECK(o.outliers <= 0.005);
-                CHECK(o.meanAbs < 1e-4);
+            all.emplace_back(name, o);
+        }
+    }
+    return all;
+}
+
+TEST_CASE("full renders without normal maps agree with the reference within spec 12.3",
+          "[gl][compare]") {
+    SANDREF_REQUIRE_GL(ctx);
+    // Spec §12.3, full renders: at most 0.5 % of covered values beyond the per-pixel tolerance
+    // and a mean absolute error below 1e-4, per layer. Without glitter, detail and sparkle maps
+    // no texel is chosen, so this judges the rest of the geometry pass (interpolated normals,
+    // depth) and the lighting on every shipped scene. Point lights are switched off (intensity
+    // 0): both sides reconstruct the position from their own window depth, which differs by an
+    // ulp or so, and at night's 50 m with near = 0.5 m that moves P by a few 1e-4 m, enough for
+    // the strict row under the lanterns (2.2 % of night's diffuse values; spec §12.3 describes
+    // the effect and its remedy, stored positions, which the reference lacks: spec §14 D3).
+    const auto noMaps = [](const std::string& path) {
+        std::vector<Override> ov = smallSize();
+        const Scene s = loadScene(path, ov);
+        for (const Material& m : s.materials) {
+            ov.push_back({"materials." + m.name + ".glitter.enabled", "false", ""});
+            ov.push_back({"materials." + m.name + ".detail.enabled", "false", ""});
+        }
+        for (std::size_t i = 0; i < s.lights.size(); ++i) {
+            if (s.lights[i].type == LightType::Point) {
+                ov.push_back({"lights[" + std::to_string(i) + "].intensity", "0", ""});
             }
+        }
+        ov.push_back({"render.layers.sparkle", "false", ""});
+        return ov;
+    };
+    for (const auto& [name, o] : fullRenderFigures(*ctx, referenceHasUnsnapped(), noMaps)) {
+        INFO(name << " " << o.layer << ": " << 100.0 * o.outliers
+                  << " % of covered values beyond tolerance, mean abs error " << o.meanAbs);
+        CHECK(o.outliers <= 0.005);
+        CHECK(o.meanAbs < 1e-4);
+    }
+}
+
+TEST_CASE("full renders with nearestLod0 lookups agree with the reference within spec 12.3",
+          "[gl][compare]") {
+    SANDREF_REQUIRE_GL(ctx);
+    // The same rule with every map sampled nearestLod0 (spec §9.4). The comparison is judged
+    // only on the reference's unsnapped convention, the one llvmpipe itself uses; with the
+    // port's vertices moved onto the snapped grid instead, the float interpolation of world
+    // coordinates on either side still picks a neighbouring 2 mm glitter texel in a few tenths of
+    // a percent of the pixels, whose whole-texel errors keep the mean error above 1e-4
+    // (docs/gl-port.md, "Measuring"). Until then the figures are printed and the test is
+    // reported as skipped.
+    const bool unsnapped = referenceHasUnsnapped();
+    for (const auto& [name, o] : fullRenderFigures(*ctx, unsnapped, nearestLod0)) {
+        if (unsnapped) {
+            INFO(name << " " << o.layer << ": " << 100.0 * o.outliers
+                      << " % of covered values beyond tolerance, mean abs error " << o.meanAbs);
+            CHECK(o.outliers <= 0.005);
+            CHECK(o.meanAbs < 1e-4);
         }
     }
     if (!unsnapped) {
-        std::cout << "SANDREF_GL_SKIP: the reference interpolates attributes from snapped vertices "
-                     "only (render.interpolation = unsnapped is not a scene key yet, spec §14 D9); "
-                     "the figures above are measured, not judged"
+        std::cout << "SANDREF_GL_SKIP: render.interpolation = unsnapped is not a scene key yet "
+                     "(spec §14 D9); the figures above (port on the snapped grid) are measured, "
+                     "not judged"
                   << std::endl;
     }
 }
