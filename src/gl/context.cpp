@@ -7,6 +7,7 @@
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
 
+#include "gl_internal.h"
 #include "sandref/core/error.h"
 
 namespace sandref::gl {
@@ -116,7 +117,20 @@ Context::Context() {
     glGetError(); // an unknown enum on an old driver is not an error of ours
 }
 
+unsigned Context::program(int index) const {
+    unsigned& p = mPrograms.at(static_cast<std::size_t>(index));
+    if (p == 0) {
+        p = buildProgram(static_cast<Program>(index));
+    }
+    return p;
+}
+
 Context::~Context() {
+    for (unsigned p : mPrograms) {
+        if (p != 0) {
+            glDeleteProgram(p);
+        }
+    }
     if (mDisplay != nullptr) {
         eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         if (mContext != nullptr) {

@@ -97,16 +97,13 @@ void put3(float* dst, const Vec3& v, float w = 0.0f) {
 
 // GL objects of one frame, deleted together.
 struct Objects {
-    std::vector<GLuint> buffers, textures, framebuffers, samplers, programs, vertexArrays;
+    std::vector<GLuint> buffers, textures, framebuffers, samplers, vertexArrays;
     ~Objects() {
         glDeleteBuffers(static_cast<GLsizei>(buffers.size()), buffers.data());
         glDeleteTextures(static_cast<GLsizei>(textures.size()), textures.data());
         glDeleteFramebuffers(static_cast<GLsizei>(framebuffers.size()), framebuffers.data());
         glDeleteSamplers(static_cast<GLsizei>(samplers.size()), samplers.data());
         glDeleteVertexArrays(static_cast<GLsizei>(vertexArrays.size()), vertexArrays.data());
-        for (GLuint p : programs) {
-            glDeleteProgram(p);
-        }
     }
     GLuint buffer(const void* data, std::size_t bytes) {
         GLuint b = 0;
@@ -290,8 +287,7 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     const GLuint gDepth = obj.texture(GL_DEPTH_COMPONENT32F, W, H);
     const GLuint gFbo =
         obj.framebuffer({gAlbedo, gNormal, gSurface, gGeo, gMapping}, gDepth, "G-buffer");
-    const GLuint geomProg = buildProgram(Program::Geometry);
-    obj.programs.push_back(geomProg);
+    const GLuint geomProg = ctx.program(static_cast<int>(Program::Geometry));
 
     glViewport(0, 0, W, H);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, gFbo);
@@ -378,8 +374,7 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
         t = obj.texture(GL_RGBA32F, W, H);
     }
     const GLuint lFbo = obj.framebuffer({lTex.begin(), lTex.end()}, 0, "lighting targets");
-    const GLuint lightProg = buildProgram(Program::Lighting);
-    obj.programs.push_back(lightProg);
+    const GLuint lightProg = ctx.program(static_cast<int>(Program::Lighting));
     const Vec3& bg = scene.render.background;
     const float background[4] = {bg.x, bg.y, bg.z, 0.0f};
     glClearNamedFramebufferfv(lFbo, GL_COLOR, 0, background);
@@ -453,8 +448,7 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     const ComposeParams& cp = scene.render.compose;
     GLuint bloomTex = 0;
     if (cp.bloom.enabled) {
-        const GLuint bloomProg = buildProgram(Program::Bloom);
-        obj.programs.push_back(bloomProg);
+        const GLuint bloomProg = ctx.program(static_cast<int>(Program::Bloom));
         const std::vector<float> kernel = bloomKernel(cp.bloom.radius);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2,
                          obj.buffer(kernel.data(), kernel.size() * sizeof(float)));
@@ -484,8 +478,7 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     const GLuint displayTex = obj.texture(GL_RGBA32F, W, H);
     const GLuint srgbTex = obj.texture(GL_RGBA8, W, H);
     const GLuint cFbo = obj.framebuffer({displayTex, srgbTex}, 0, "Compose targets");
-    const GLuint composeProg = buildProgram(Program::Compose);
-    obj.programs.push_back(composeProg);
+    const GLuint composeProg = ctx.program(static_cast<int>(Program::Compose));
     ComposeBlock cb{};
     cb.tone[0] = cp.exposure;
     cb.tone[1] = cp.contrast;

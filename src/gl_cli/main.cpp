@@ -2,7 +2,8 @@
 //
 //   sandref-gl render SCENE [-o out.exr] [--png out.png] [--width W --height H]
 //                     [--set path=value]... [--no-post] [--dump-gbuffer FILE]
-//                     [--tangent-frame spec|reference] [--stats] [-q]
+//                     [--tangent-frame spec|reference] [--snapped-attributes] [--runs N]
+//                     [--stats] [-q]
 //
 // Exit status: 0 success, 1 render or output failure, 2 bad input or usage, 3 EGL or an
 // OpenGL 4.5 core context could not be started.
@@ -41,6 +42,7 @@ struct Options {
     bool noPost = false, stats = false, quiet = false;
     std::string frame = "spec";
     bool snapped = false;
+    int runs = 1;
 };
 
 Scene loadWithOverrides(const Options& o) {
@@ -94,7 +96,18 @@ int runRender(const Options& o) {
     glOpt.tangentFrame = o.frame == "reference" ? gl::GlOptions::TangentFrame::Reference
                                                 : gl::GlOptions::TangentFrame::Spec;
     glOpt.snappedAttributes = o.snapped;
-    gl::GlFrame g = gl::renderGl(ctx, scene, glOpt);
+    gl::GlFrame g;
+    for (int run = 0; run < o.runs; ++run) {
+        g = gl::renderGl(ctx, scene, glOpt);
+        if (o.stats && o.runs > 1) {
+            const gl::GlTimes& t = g.ms;
+            std::fprintf(stderr,
+                         "run %d (ms): prepare %.2f  upload %.2f  geometry %.2f  lighting %.2f  "
+                         "post %.2f  readback %.2f  total %.2f\n",
+                         run + 1, t.prepare, t.upload, t.geometry, t.lighting, t.post, t.readback,
+                         t.total);
+        }
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<ExrAttribute> attrs = exrAttributes(scene, g.frame);
     const int W = scene.render.width, H = scene.render.height;
@@ -150,6 +163,11 @@ int main(int argc, char** argv) {
                      "Move vertices onto the 24.8 grid before upload, so attributes are "
                      "interpolated from the snapped positions, as sandref does (spec 12.3)");
     render->add_flag("--stats", o.stats, "Print per-stage timings to stderr");
+    render
+        ->add_option("--runs", o.runs,
+                     "Render the frame this many times on one context (the first pays for "
+                     "shader compilation); the files hold the last")
+        ->check(CLI::Range(1, 100));
     render->add_flag("-q,--quiet", o.quiet, "Print errors only");
     try {
         app.parse(argc, argv);

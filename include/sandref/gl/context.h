@@ -4,6 +4,7 @@
 // framebuffer objects. GL and EGL entry points come from libepoxy.
 #pragma once
 
+#include <array>
 #include <stdexcept>
 #include <string>
 
@@ -33,10 +34,15 @@ public:
 
     [[nodiscard]] const ContextInfo& info() const noexcept { return mInfo; }
 
+    // The GL program `index` (src/gl/gl_internal.h, Program), compiled and linked on first use
+    // and kept until the context ends, so later frames pay no shader compilation.
+    [[nodiscard]] unsigned program(int index) const;
+
 private:
     void* mDisplay = nullptr;
     void* mContext = nullptr;
     ContextInfo mInfo;
+    mutable std::array<unsigned, 4> mPrograms{};
 };
 
 // Throws RenderError "<what>: GL error 0x...." when glGetError reports one.
