@@ -20,6 +20,7 @@
 #include "sandref/passes/frame_output.h"
 #include "sandref/passes/post.h"
 #include "sandref/scene/needs.h"
+#include "sandref/texture/texture_io.h"
 
 namespace sandref::gl {
 
@@ -216,6 +217,45 @@ void snapToSubpixelGrid(std::vector<Vec4>& clip, int width, int height) {
     }
 }
 
+// Replaces the texels of every texture of `set` by the level files of the export in `dir`
+// (GlOptions::textureDir).
+void useExportedTextures(TextureSet& set, const std::string& dir) {
+    const std::string manifest = dir + "/manifest.json";
+    std::vector<Texture> exported = importTextures(dir);
+    for (const auto& owned : set.owned) {
+        Texture& tex = *owned;
+        const auto it = std::find_if(exported.begin(), exported.end(),
+                                     [&](const Texture& e) { return e.name == tex.name; });
+        if (it == exported.end()) {
+            throw InputError(manifest + ": has no texture \"" + tex.name +
+                             "\", which the scene needs");
+        }
+        bool same = it->format == tex.format && it->colorSpace == tex.colorSpace &&
+                    it->levels.size() == tex.levels.size();
+        for (std::size_t l = 0; same && l < tex.levels.size(); ++l) {
+            same = it->levels[l].width == tex.levels[l].width &&
+                   it->levels[l].height == tex.levels[l].height;
+        }
+        // The generator parameters (seed, size, sigma, ...) as the scene gives them, by name
+        // (the manifest lists them in its own order and writes float parameters in their
+        // shortest decimal form, so they are compared as float).
+        same = same && it->generator == tex.generator &&
+               it->generatorParams.size() == tex.generatorParams.size();
+        for (const auto& [key, value] : tex.generatorParams) {
+            const auto p = std::find_if(it->generatorParams.begin(), it->generatorParams.end(),
+                                        [&](const auto& e) { return e.first == key; });
+            same = same && p != it->generatorParams.end() &&
+                   static_cast<float>(p->second) == static_cast<float>(value);
+        }
+        if (!same) {
+            throw InputError(manifest + ": texture \"" + tex.name +
+                             "\" was exported with another generator, parameters, format, "
+                             "colour space or level sizes than the scene's");
+        }
+        tex.levels = std::move(it->levels);
+    }
+}
+
 } // namespace
 
 GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
@@ -227,7 +267,10 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     auto t0 = Clock::now();
     const Geometry geo = buildGeometry(scene);
     const FrameNeeds needs = analyseNeeds(scene);
-    const TextureSet texSet = prepareTextures(scene, needs);
+    TextureSet texSet = prepareTextures(scene, needs);
+    if (!opt.textureDir.empty()) {
+        useExportedTextures(texSet, opt.textureDir);
+    }
     const CameraSetup cam = makeCameraSetup(scene.camera, W, H);
     std::vector<Vec4> clip = transformVertices(geo, cam);
     if (opt.snappedAttributes) {

@@ -1,7 +1,7 @@
 // sandref-gl: the OpenGL 4.5 port of sandref's pipeline (docs/gl-port.md).
 //
 //   sandref-gl render SCENE [-o out.exr] [--png out.png] [--width W --height H]
-//                     [--set path=value]... [--no-post] [--dump-gbuffer FILE]
+//                     [--set path=value]... [--no-post] [--dump-gbuffer FILE] [--textures DIR]
 //                     [--tangent-frame spec|reference] [--snapped-attributes] [--runs N]
 //                     [--stats] [-q]
 //
@@ -43,6 +43,7 @@ struct Options {
     std::string frame = "spec";
     bool snapped = false;
     int runs = 1;
+    std::string textures;
 };
 
 Scene loadWithOverrides(const Options& o) {
@@ -96,6 +97,7 @@ int runRender(const Options& o) {
     glOpt.tangentFrame = o.frame == "reference" ? gl::GlOptions::TangentFrame::Reference
                                                 : gl::GlOptions::TangentFrame::Spec;
     glOpt.snappedAttributes = o.snapped;
+    glOpt.textureDir = o.textures;
     gl::GlFrame g;
     for (int run = 0; run < o.runs; ++run) {
         g = gl::renderGl(ctx, scene, glOpt);
@@ -154,6 +156,9 @@ int main(int argc, char** argv) {
     render->add_flag("--no-post", o.noPost,
                      "Copy pass instead of Compose (render.compose.enabled=false)");
     render->add_option("--dump-gbuffer", o.gbuffer, "Also write the G-buffer as EXR");
+    render->add_option("--textures", o.textures,
+                       "Upload the texels of a `sandref textures` export (manifest checked) "
+                       "instead of generating them");
     render
         ->add_option("--tangent-frame", o.frame,
                      "spec: the frame of spec 8.1 (default); reference: sandref's current "

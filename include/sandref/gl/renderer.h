@@ -55,6 +55,12 @@ struct GlOptions {
     // driver interpolates from them (llvmpipe: unsnapped); true moves them onto the 24.8 grid
     // first, so the driver interpolates from the snapped positions the reference uses.
     bool snappedAttributes = false;
+    // A folder written by `sandref textures` (manifest.json and the level files). When set, the
+    // texels uploaded are read from its files (rows reversed to texture order and every level's
+    // checksum checked against the manifest, texture/texture_io.h importTextures) instead of
+    // the texture module's memory; each texture the frame needs must be there with the same
+    // format and level sizes (InputError otherwise).
+    std::string textureDir;
 };
 
 // Renders `scene` at scene.render.width x height on the current context. Throws InputError for

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -474,4 +475,44 @@ TEST_CASE("Compose and Copy on the same accumulation buffer agree with the refer
         CHECK(beyond == 0);
         CHECK(maxCodeDiff <= 1);
     }
+}
+
+TEST_CASE("textures read from a `sandref textures` export render the same frame",
+          "[gl][textures]") {
+    SANDREF_REQUIRE_GL(ctx);
+    // GlOptions::textureDir uploads the export's files (rows reversed, checksums checked) in
+    // place of the texture module's memory: the frame is bit for bit the same. An export made
+    // for other generator parameters is refused.
+    const Scene scene = loadScene(scenePath("all-layers"), smallSize());
+    const TextureSet set = prepareTextures(scene, analyseNeeds(scene));
+    std::vector<const Texture*> list;
+    for (const auto& t : set.owned) {
+        list.push_back(t.get());
+    }
+    const auto dir = test::tempDir("gl-export");
+    exportTextures(list, dir.string());
+    const gl::GlFrame a = gl::renderGl(*ctx, scene);
+    gl::GlOptions fromFiles;
+    fromFiles.textureDir = dir.string();
+    const gl::GlFrame b = gl::renderGl(*ctx, scene, fromFiles);
+    const std::vector<ExrChannel> ca = gl::renderChannels(scene, a);
+    const std::vector<ExrChannel> cb = gl::renderChannels(scene, b);
+    REQUIRE(ca.size() == cb.size());
+    const std::size_t n = 160u * 90u;
+    std::size_t differ = 0;
+    for (std::size_t c = 0; c < ca.size(); ++c) {
+        for (std::size_t p = 0; p < n; ++p) {
+            const float va = ca[c].plane[p * static_cast<std::size_t>(ca[c].stride)];
+            const float vb = cb[c].plane[p * static_cast<std::size_t>(cb[c].stride)];
+            differ += std::memcmp(&va, &vb, sizeof va) != 0 ? 1u : 0u;
+        }
+    }
+    CHECK(differ == 0);
+    const Scene other =
+        loadScene(scenePath("all-layers"), {{"render.width", "160", ""},
+                                            {"render.height", "90", ""},
+                                            {"materials.sand.glitter.seed", "5", ""}});
+    CHECK_THROWS_WITH(gl::renderGl(*ctx, other, fromFiles),
+                      Catch::Matchers::Contains("texture \"glitter\" was exported with another"));
+    std::filesystem::remove_all(dir);
 }
