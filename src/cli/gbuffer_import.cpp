@@ -10,18 +10,24 @@
 
 namespace sandref::cli {
 
-void GBufferImportOptions::addTo(CLI::App& app) {
-    app.add_option("--map", map,
-                   "Read channels under other names: OURS=THEIRS,... or a JSON file "
-                   "(as sandref diff --map)");
-    app.add_option("--normal-encoding", normalEncoding,
-                   "Shading normals stored as signed n, or unorm n * 0.5 + 0.5")
-        ->check(CLI::IsMember({"signed", "unorm"}));
-    app.add_flag("--flip-y", flipY, "The file's first row is the bottom of the picture (GL)");
-    app.add_option("--position", position,
-                   "World position: auto (P.* when present, else from windowDepth), stored (P.*) "
-                   "or reconstruct (from windowDepth)")
-        ->check(CLI::IsMember({"auto", "stored", "reconstruct"}));
+void GBufferImportOptions::addTo(CLI::App& app, CLI::Option* needed) {
+    CLI::Option* const opts[] = {
+        app.add_option("--map", map,
+                       "Read channels under other names: OURS=THEIRS,... or a JSON file "
+                       "(as sandref diff --map)"),
+        app.add_option("--normal-encoding", normalEncoding,
+                       "Shading normals stored as signed n, or unorm n * 0.5 + 0.5")
+            ->check(CLI::IsMember({"signed", "unorm"})),
+        app.add_flag("--flip-y", flipY, "The file's first row is the bottom of the picture (GL)"),
+        app.add_option("--position", position,
+                       "World position: auto (P.* when present, else from windowDepth), stored "
+                       "(P.*) or reconstruct (from windowDepth)")
+            ->check(CLI::IsMember({"auto", "stored", "reconstruct"}))};
+    if (needed != nullptr) {
+        for (CLI::Option* o : opts) {
+            o->needs(needed);
+        }
+    }
 }
 
 namespace {

@@ -25,7 +25,9 @@ struct GBufferImportOptions {
     std::string normalEncoding = "signed"; // signed (n) or unorm (n * 0.5 + 0.5)
     bool flipY = false;                    // the file's row 0 is the bottom of the picture
     std::string position = "auto";         // auto, stored or reconstruct
-    void addTo(CLI::App& app);
+    // Adds the options to `app`; when `needed` is given (probe's --gbuffer), each of them is
+    // refused without it instead of being ignored.
+    void addTo(CLI::App& app, CLI::Option* needed = nullptr);
 };
 
 struct ImportedGBuffer {

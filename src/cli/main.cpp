@@ -113,10 +113,11 @@ int main(int argc, char** argv) {
     probe->add_option("y", py, "Pixel row (0 = top)")->required();
     probe->add_flag("--json", json, "Print JSON instead of text");
     std::string probeGBuffer;
-    probe->add_option("--gbuffer", probeGBuffer,
-                      "Probe a pixel of this stored G-buffer (as sandref relight reads it)");
+    CLI::Option* probeGBufferOpt =
+        probe->add_option("--gbuffer", probeGBuffer,
+                          "Probe a pixel of this stored G-buffer (as sandref relight reads it)");
     GBufferImportOptions giProbe;
-    giProbe.addTo(*probe);
+    giProbe.addTo(*probe, probeGBufferOpt);
 
     CLI::App* bench =
         app.add_subcommand("bench", "Render repeatedly in memory and print median stage times");
