@@ -81,6 +81,8 @@ sandref_module(surface DEPS sandref_core sandref_gbuffer sandref_mesh sandref_ra
 sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
   sandref_scene sandref_shading sandref_surface sandref_texture OpenImageIO::OpenImageIO
   glm::glm TBB::tbb)
+# The scene options of both command-line tools (sandref and sandref-gl): one definition.
+sandref_module(cliopts DEPS sandref_core sandref_passes sandref_scene CLI11::CLI11)
 sandref_module(compare DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json)
 
@@ -108,7 +110,7 @@ if(SANDREF_GLAPI_FOUND)
   target_sources(sandref_gl PRIVATE ${gl_header})
   target_include_directories(sandref_gl PRIVATE ${PROJECT_BINARY_DIR}/generated)
   set(gl_cli_srcs ${PROJECT_SOURCE_DIR}/src/gl_cli/main.cpp)
-  set(gl_cli_deps sandref_core sandref_gl sandref_image sandref_passes sandref_scene
+  set(gl_cli_deps sandref_cliopts sandref_core sandref_gl sandref_image sandref_passes
     CLI11::CLI11)
   add_executable(sandref_gl_cli ${gl_cli_srcs})
   target_link_libraries(sandref_gl_cli PRIVATE ${gl_cli_deps} sandref_options)
@@ -123,7 +125,7 @@ endif()
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 file(GLOB cli_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.h)
-set(cli_deps sandref_compare sandref_core sandref_passes sandref_scene sandref_shading
+set(cli_deps sandref_cliopts sandref_compare sandref_core sandref_passes sandref_scene sandref_shading
   sandref_surface sandref_texture CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(sandref_cli ${cli_srcs})
 target_link_libraries(sandref_cli PRIVATE ${cli_deps} sandref_options)
@@ -179,7 +181,8 @@ if(SANDREF_BUILD_TESTS)
     target_link_libraries(test_gl PRIVATE sandref_gl sandref_passes sandref_compare
       sandref_catch_main sandref_options)
     target_compile_definitions(test_gl PRIVATE SANDREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      SANDREF_CLI="$<TARGET_FILE:sandref_cli>")
+      SANDREF_CLI="$<TARGET_FILE:sandref_cli>" SANDREF_GL_CLI="$<TARGET_FILE:sandref_gl_cli>")
+    add_dependencies(test_gl sandref_cli sandref_gl_cli)
     target_include_directories(test_gl PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     catch_discover_tests(test_gl TEST_PREFIX "gl: " WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
       PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SANDREF_GL_SKIP"

@@ -35,8 +35,7 @@ layout(std140, binding = 0) uniform DrawParams {
     vec4 uNormals;   // k_g, k_d, p_s, metalness
     vec4 uMapping;   // x = uvScale, y = 1/uvScale (albedo texture), z = sand mask
     ivec4 uMaps;     // filters of glitter, detail (wavy and small), sparkle, albedo texture
-    ivec4 uFlags;    // x = material id, y = mapping (0 worldXZ, 1 meshUV), z = fine derivatives,
-                     // w = 1: the frame of sandref today (spec §14, D6-D8) instead of spec §8.1
+    ivec4 uFlags;    // x = material id, y = mapping (0 worldXZ, 1 meshUV), z = fine derivatives
 };
 
 // Spec §9.4: texel (i, j) of level 0 with repeat semantics whatever the wrap mode.
@@ -140,43 +139,27 @@ void main() {
         // frame in its division-free form; meshUV: the interpolated UV tangent.
         vec3 T;
         vec3 B;
-        if (uFlags.w != 0) {
-            // The reference's current frame (spec §14, D6-D8): the interpolated vertex tangent
-            // whenever the mesh has one, whatever the mapping; else T along +x, B along +z.
-            float facing = front ? 1.0 : -1.0;
-            if (vTangent.w != 0.0) {
-                precise vec3 t = vTangent.xyz * facing;
-                precise vec3 gs = t - nGeo * dot3(nGeo, t);
-                T = safeNormalize(gs, vec3(1.0, 0.0, 0.0));
-                precise vec3 b = cross3(nGeo, T) * ((vTangent.w < 0.0 ? -1.0 : 1.0) * facing);
-                B = b;
-            } else {
-                precise vec3 tx = vec3(1.0, 0.0, 0.0) - nGeo * nGeo.x;
-                T = safeNormalize(tx, vec3(0.0, 0.0, 1.0));
-                B = cross3(nGeo, T);
-                if (B.z < 0.0) {
-                    B = -B;
-                }
-            }
-        } else {
-            if (uFlags.y == 0 || vTangent.w == 0.0) {
-                vec3 tu = vec3(nFront.y, -nFront.x, 0.0);
-                T = safeNormalize(tu, vec3(1.0, 0.0, 0.0));
-                B = cross3(nFront, T);
-                if (dot3(B, vec3(0.0, -nFront.z, nFront.y)) < 0.0) {
-                    B = -B;
-                }
-            } else {
-                vec3 t = vTangent.xyz;
-                precise vec3 gs = t - nFront * dot3(nFront, t);
-                T = safeNormalize(gs, vec3(1.0, 0.0, 0.0));
-                precise vec3 b = cross3(nFront, T) * (vTangent.w < 0.0 ? -1.0 : 1.0);
-                B = b;
-            }
-            if (!front) {
-                T = -T;
+        // The same float order as the reference's worldPlanarFrame (surface/normals.h) and
+        // resolvePixel (src/surface/surface.cpp): T = safeNormalize((n.y, -n.x, 0), x),
+        // B = cross3(n, T), flipped when dot3(B, (0, -n.z, n.y)) < 0; meshUV with UV tangents:
+        // T = safeNormalize(t - n dot3(n, t), x), B = cross3(n, T) w.
+        if (uFlags.y == 0 || vTangent.w == 0.0) {
+            vec3 tu = vec3(nFront.y, -nFront.x, 0.0);
+            T = safeNormalize(tu, vec3(1.0, 0.0, 0.0));
+            B = cross3(nFront, T);
+            if (dot3(B, vec3(0.0, -nFront.z, nFront.y)) < 0.0) {
                 B = -B;
             }
+        } else {
+            vec3 t = vTangent.xyz;
+            precise vec3 gs = t - nFront * dot3(nFront, t);
+            T = safeNormalize(gs, vec3(1.0, 0.0, 0.0));
+            precise vec3 b = cross3(nFront, T) * (vTangent.w < 0.0 ? -1.0 : 1.0);
+            B = b;
+        }
+        if (!front) {
+            T = -T;
+            B = -B;
         }
         const vec3 up = vec3(0.0, 0.0, 1.0);
         vec3 nGlitter = up;

@@ -1,12 +1,14 @@
 // gl_measure REF.exr TEST.exr: the full-render figures of spec §12.3 for two renders of one
-// scene (docs/gl-port.md, "Measuring"): per layer, the fraction of the values of pixels both
-// images cover that lie beyond the strict (1e-5 + 1e-4 |ref|) and the loose (1e-4 + 2e-3 |ref|)
-// per-pixel tolerance, and the mean absolute error over those values.
+// scene (docs/gpu-agreement.md), by the code the GL tests use (compare/agreement.h): coverage
+// differences, and per layer over the pixels both images cover the fraction of values beyond
+// the per-pixel tolerance (strict 1e-5 + 1e-4 |ref|; glint, and the beauty of sand pixels, loose
+// 1e-4 + 2e-3 |ref|), the largest error, and the mean absolute error over every value and over
+// the values within the tolerance.
 #include <cstdio>
 #include <exception>
 #include <string>
 
-#include "sandref/compare/compare.h"
+#include "sandref/compare/agreement.h"
 #include "sandref/compare/image_io.h"
 
 int main(int argc, char** argv) {
@@ -18,32 +20,14 @@ int main(int argc, char** argv) {
     try {
         const Image ref = readImage(argv[1]);
         const Image test = readImage(argv[2]);
-        CompareOptions opt;
-        opt.flip.mode = FlipMode::Off;
-        for (const char* l : {"beauty", "diffuse", "ocean", "glint", "sparkle", "rim"}) {
-            if (std::string(l) == "beauty" || ref.channelIndex(std::string(l) + ".R") >= 0) {
-                opt.layers.emplace_back(l);
-            }
-        }
-        const auto run = [&](double abs, double rel) {
-            CompareOptions o = opt;
-            o.thresholds.fail = o.thresholds.warn = abs;
-            o.thresholds.failrelative = o.thresholds.warnrelative = rel;
-            o.thresholds.failpercent = o.thresholds.warnpercent = 100.0;
-            return compareCovered(ref, test, o);
-        };
-        const CoveredReport strict = run(1e-5, 1e-4);
-        const CoveredReport loose = run(1e-4, 2e-3);
-        std::printf("covered pixels (both): %zu of %zu\n", strict.covered, ref.pixels());
-        std::printf("%-8s %10s %10s %12s\n", "layer", "strict %", "loose %", "mean|d|");
-        for (std::size_t i = 0; i < strict.report.layers.size(); ++i) {
-            const LayerStats& s = strict.report.layers[i];
-            const LayerStats& l = loose.report.layers[i];
-            const double values = static_cast<double>(strict.covered * s.channels.size());
-            std::printf("%-8s %10.4f %10.4f %12.4g\n", s.name.c_str(),
-                        100.0 * static_cast<double>(s.failed) / values,
-                        100.0 * static_cast<double>(l.failed) / values,
-                        s.meanAbs * static_cast<double>(s.values) / values);
+        const Agreement a = measureAgreement(ref, test, layerRules(ref));
+        std::printf("coverage differs: %zu of %zu pixels; covered by both: %zu\n",
+                    a.coverageDiffers, a.pixels, a.coveredBoth);
+        std::printf("%-8s %10s %12s %12s %12s\n", "layer", "beyond %", "max|d|", "mean|d|",
+                    "mean|d| in");
+        for (const LayerAgreement& l : a.layers) {
+            std::printf("%-8s %10.4f %12.4g %12.4g %12.4g\n", l.name.c_str(),
+                        100.0 * l.outlierFraction(), l.maxAbs, l.meanAbs, l.meanAbsInliers);
         }
         return 0;
     } catch (const std::exception& e) {

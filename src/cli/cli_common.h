@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sandref/cliopts/scene_options.h"
 #include "sandref/scene/scene_loader.h"
 
 namespace sandref::cli {
@@ -17,25 +18,8 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitRenderFailure = 1;
 inline constexpr int kExitBadInput = 2;
 
-// Options every scene-reading subcommand accepts.
-struct SceneOptions {
-    std::string scene;
-    std::vector<std::string> sets; // "path=value"
-    // Shorthands for --set render.width=... etc., passed on as the text given, so the scene
-    // loader validates them exactly like the values they override (--width 0, --width abc
-    // and --width 1e30 are errors naming --width, never ignored or clipped).
-    std::optional<std::string> width, height, tile, sampling;
-    int threads = 0;
-    std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
-    bool noPost = false;
-    void addTo(CLI::App& app);
-    // Loads the scene with --set and the shorthand options applied as overrides. With
-    // `checkFrameMemory`, also refuses (InputError) a frame whose estimated memory exceeds the
-    // limit, before anything is allocated (docs/reliability.md).
-    // `extra` overrides are applied after the options' own.
-    [[nodiscard]] Scene load(bool checkFrameMemory = true,
-                             const std::vector<Override>& extra = {}) const;
-};
+// Options every scene-reading subcommand accepts (shared with sandref-gl).
+using sandref::SceneOptions;
 
 int runRender(const SceneOptions& so, const std::string& exr, const std::string& png, bool stats,
               bool quiet);

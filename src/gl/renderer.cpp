@@ -294,8 +294,12 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     attribute(0, clip.data(), nv, 4);
     attribute(1, geo.positions.data(), nv, 3);
     attribute(2, geo.normals.data(), nv, 3);
-    attribute(3, geo.tangents.data(), nv, 4);
-    attribute(4, geo.uvs.data(), nv, 2);
+    // Meshes without UVs (height fields on worldXZ) have no tangents or UVs: zeros (w = 0 is
+    // "no UV frame" to the geometry shader).
+    const std::vector<Vec4> noTangents(geo.tangents.size() == nv ? 0 : nv, Vec4{0.0f});
+    const std::vector<Vec2> noUvs(geo.uvs.size() == nv ? 0 : nv, Vec2{0.0f});
+    attribute(3, geo.tangents.size() == nv ? geo.tangents.data() : noTangents.data(), nv, 4);
+    attribute(4, geo.uvs.size() == nv ? geo.uvs.data() : noUvs.data(), nv, 2);
     glVertexArrayElementBuffer(
         vao, obj.buffer(geo.indices.data(), geo.indices.size() * sizeof(std::uint32_t)));
 
@@ -379,7 +383,6 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
         p.flags[0] = matId;
         p.flags[1] = m.mapping == Mapping::WorldXZ ? 0 : 1;
         p.flags[2] = scene.render.derivatives == Derivatives::Fine ? 1 : 0;
-        p.flags[3] = opt.tangentFrame == GlOptions::TangentFrame::Reference ? 1 : 0;
         glNamedBufferSubData(drawUbo, 0, sizeof p, &p);
         const std::array<std::pair<const Texture*, const SamplerDesc*>, 5> maps{{
             {mt.glitter, &m.glitter.sampler},
@@ -565,6 +568,7 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     GBufferLayout all;
     all.viewDepth = all.geoNormal = all.normal = all.albedo = true;
     all.roughness = all.metalness = all.uv = all.sparkle = true;
+    all.materialId = all.sandMask = true;
     GBuffer& gb = f.gbuffer;
     gb.allocate(W, H, all);
     f.layers.width = W;
@@ -578,11 +582,9 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     }
     f.display.assign(3 * n, 0.0f);
     f.srgb8.assign(3 * n, 0);
-    out.windowDepth.assign(n, 1.0f);
-    out.position.assign(3 * n, 0.0f);
-    out.materialId.assign(n, -1.0f);
-    out.sparkleValue.assign(n, 0.0f);
-    out.sandMask.assign(n, 0.0f);
+    f.layers.position.assign(3 * n, 0.0f);
+    std::fill(gb.materialId.begin(), gb.materialId.end(), -1.0f);
+    std::fill(gb.sandMask.begin(), gb.sandMask.end(), 0.0f);
     for (std::size_t i = 0; i < n; ++i) {
         for (int c = 0; c < 4; ++c) {
             f.layers.beauty[4 * i + static_cast<std::size_t>(c)] =
@@ -598,26 +600,24 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
             f.display[3 * i + k] = display[4 * i + k];
             f.srgb8[3 * i + k] = srgb[4 * i + k];
         }
-        out.windowDepth[i] = depth[i];
         gb.depth[i] = depth[i];
         const float id = g1[4 * i + 3];
         if (!(id >= 0.0f)) {
             continue; // nothing drawn: every plane keeps its empty value
         }
         gb.material[i] = static_cast<std::uint16_t>(id);
-        out.materialId[i] = id;
+        gb.materialId[i] = id;
         for (int c = 0; c < 3; ++c) {
             const std::size_t k = static_cast<std::size_t>(c);
             gb.albedo[3 * i + k] = g0[4 * i + k];
             gb.normal[3 * i + k] = g1[4 * i + k];
             gb.geoNormal[3 * i + k] = g3[4 * i + k];
-            out.position[3 * i + k] = lit[6][4 * i + k];
+            f.layers.position[3 * i + k] = lit[6][4 * i + k];
         }
-        out.sandMask[i] = g0[4 * i + 3];
+        gb.sandMask[i] = g0[4 * i + 3];
         gb.roughness[i] = g2[4 * i];
         gb.metalness[i] = g2[4 * i + 1];
         gb.sparkle[i] = g2[4 * i + 2];
-        out.sparkleValue[i] = g2[4 * i + 2];
         gb.viewDepth[i] = g2[4 * i + 3];
         gb.uv[2 * i] = g4[4 * i];
         gb.uv[2 * i + 1] = g4[4 * i + 1];
@@ -628,31 +628,25 @@ GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt) {
     return out;
 }
 
-std::vector<ExrChannel> renderChannels(const Scene& scene, const GlFrame& g) {
-    std::vector<ExrChannel> ch = exrChannels(scene, g.frame);
-    ch.push_back({"windowDepth", g.windowDepth.data(), 1});
-    ch.push_back({"P.X", g.position.data(), 3});
-    ch.push_back({"P.Y", g.position.data() + 1, 3});
-    ch.push_back({"P.Z", g.position.data() + 2, 3});
-    ch.push_back({"materialId", g.materialId.data(), 1});
-    ch.push_back({"sparkleValue", g.sparkleValue.data(), 1});
-    ch.push_back({"sandMask", g.sandMask.data(), 1});
-    ch.push_back({"compose.R", g.frame.display.data(), 3});
-    ch.push_back({"compose.G", g.frame.display.data() + 1, 3});
-    ch.push_back({"compose.B", g.frame.display.data() + 2, 3});
-    return ch;
-}
-
 std::vector<ExrChannel> gbufferChannels(const GlFrame& g) {
     const GBuffer& gb = g.frame.gbuffer;
-    return {{"windowDepth", g.windowDepth.data(), 1}, {"P.X", g.position.data(), 3},
-            {"P.Y", g.position.data() + 1, 3},        {"P.Z", g.position.data() + 2, 3},
-            {"materialId", g.materialId.data(), 1},   {"Nshade.X", gb.normal.data(), 3},
-            {"Nshade.Y", gb.normal.data() + 1, 3},    {"Nshade.Z", gb.normal.data() + 2, 3},
-            {"albedo.R", gb.albedo.data(), 3},        {"albedo.G", gb.albedo.data() + 1, 3},
-            {"albedo.B", gb.albedo.data() + 2, 3},    {"roughness", gb.roughness.data(), 1},
-            {"metalness", gb.metalness.data(), 1},    {"sparkleValue", g.sparkleValue.data(), 1},
-            {"sandMask", g.sandMask.data(), 1},       {"A", g.frame.layers.beauty.data() + 3, 4}};
+    const Buffer<float>& P = g.frame.layers.position;
+    return {{"windowDepth", gb.depth.data(), 1},
+            {"P.X", P.data(), 3},
+            {"P.Y", P.data() + 1, 3},
+            {"P.Z", P.data() + 2, 3},
+            {"materialId", gb.materialId.data(), 1},
+            {"Nshade.X", gb.normal.data(), 3},
+            {"Nshade.Y", gb.normal.data() + 1, 3},
+            {"Nshade.Z", gb.normal.data() + 2, 3},
+            {"albedo.R", gb.albedo.data(), 3},
+            {"albedo.G", gb.albedo.data() + 1, 3},
+            {"albedo.B", gb.albedo.data() + 2, 3},
+            {"roughness", gb.roughness.data(), 1},
+            {"metalness", gb.metalness.data(), 1},
+            {"sparkleValue", gb.sparkle.data(), 1},
+            {"sandMask", gb.sandMask.data(), 1},
+            {"A", g.frame.layers.beauty.data() + 3, 4}};
 }
 
 } // namespace sandref::gl

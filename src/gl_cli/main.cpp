@@ -1,9 +1,8 @@
 // sandref-gl: the OpenGL 4.5 port of sandref's pipeline (docs/gl-port.md).
 //
 //   sandref-gl render SCENE [-o out.exr] [--png out.png] [--width W --height H]
-//                     [--set path=value]... [--no-post] [--dump-gbuffer FILE] [--textures DIR]
-//                     [--tangent-frame spec|reference] [--snapped-attributes] [--runs N]
-//                     [--stats] [-q]
+//                     [--set path=value]... [--sampling MODE] [--no-post] [--dump-gbuffer FILE]
+//                     [--textures DIR] [--snapped-attributes] [--runs N] [--stats] [-q]
 //
 // Exit status: 0 success, 1 render or output failure, 2 bad input or usage, 3 EGL or an
 // OpenGL 4.5 core context could not be started.
@@ -14,13 +13,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sandref/cliopts/scene_options.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
 #include "sandref/gl/context.h"
 #include "sandref/gl/renderer.h"
 #include "sandref/image/image_files.h"
 #include "sandref/passes/frame_output.h"
-#include "sandref/scene/scene_loader.h"
 
 namespace {
 
@@ -32,40 +31,16 @@ constexpr int kExitRenderFailure = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitNoGl = 3;
 
-// The option conventions of `sandref render` (src/cli/cli_common.h): --set overrides and the
-// --width / --height / --no-post shorthands, validated by the scene loader like the values
-// they override.
+// The scene options are `sandref render`'s (sandref/cliopts/scene_options.h, one definition for
+// both tools), without the CPU renderer's --tile, --threads and --max-memory.
 struct Options {
-    std::string scene, exr, png, gbuffer;
-    std::vector<std::string> sets;
-    std::optional<std::string> width, height;
-    bool noPost = false, stats = false, quiet = false;
-    std::string frame = "spec";
+    SceneOptions scene;
+    std::string exr, png, gbuffer;
+    bool stats = false, quiet = false;
     bool snapped = false;
     int runs = 1;
     std::string textures;
 };
-
-Scene loadWithOverrides(const Options& o) {
-    std::vector<Override> ov;
-    for (const std::string& s : o.sets) {
-        const auto eq = s.find('=');
-        if (eq == std::string::npos || eq == 0) {
-            throw InputError("--set " + s + ": expected path=value");
-        }
-        ov.push_back({s.substr(0, eq), s.substr(eq + 1), ""});
-    }
-    if (o.width) {
-        ov.push_back({"render.width", *o.width, "--width"});
-    }
-    if (o.height) {
-        ov.push_back({"render.height", *o.height, "--height"});
-    }
-    if (o.noPost) {
-        ov.push_back({"render.compose.enabled", "false", "--no-post"});
-    }
-    return loadScene(o.scene, ov);
-}
 
 void checkExtension(const std::string& path, const char* ext, const char* what) {
     std::string e = fs::path(path).extension().string();
@@ -78,8 +53,9 @@ void checkExtension(const std::string& path, const char* ext, const char* what) 
 }
 
 int runRender(const Options& o) {
-    const Scene scene = loadWithOverrides(o);
-    const std::string exr = o.exr.empty() ? fs::path(o.scene).stem().string() + ".exr" : o.exr;
+    const Scene scene = o.scene.load(false);
+    const std::string exr =
+        o.exr.empty() ? fs::path(o.scene.scene).stem().string() + ".exr" : o.exr;
     const std::string png =
         o.png.empty() ? fs::path(exr).replace_extension(".png").string() : o.png;
     checkExtension(exr, ".exr", "the layered output (-o)");
@@ -94,8 +70,6 @@ int runRender(const Options& o) {
 
     const gl::Context ctx; // GlUnavailable: exit status 3
     gl::GlOptions glOpt;
-    glOpt.tangentFrame = o.frame == "reference" ? gl::GlOptions::TangentFrame::Reference
-                                                : gl::GlOptions::TangentFrame::Spec;
     glOpt.snappedAttributes = o.snapped;
     glOpt.textureDir = o.textures;
     gl::GlFrame g;
@@ -113,7 +87,7 @@ int runRender(const Options& o) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<ExrAttribute> attrs = exrAttributes(scene, g.frame);
     const int W = scene.render.width, H = scene.render.height;
-    writeExrFile(exrTmp, exr, W, H, gl::renderChannels(scene, g), attrs, g.frame.stats.threads);
+    writeExrFile(exrTmp, exr, W, H, exrChannels(scene, g.frame), attrs, g.frame.stats.threads);
     writePngFile(pngTmp, png, g.frame);
     if (!gbTmp.empty()) {
         writeExrFile(gbTmp, o.gbuffer, W, H, gl::gbufferChannels(g), attrs, g.frame.stats.threads);
@@ -147,26 +121,17 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     Options o;
     CLI::App* render = app.add_subcommand("render", "Render a scene to EXR (all layers) and PNG");
-    render->add_option("scene", o.scene, "Scene file (JSON)")->required();
+    o.scene.addTo(*render, false);
     render->add_option("-o,--output", o.exr, "EXR output (default: <scene name>.exr)");
     render->add_option("--png", o.png, "PNG output (default: the EXR path with .png)");
-    render->add_option("--set", o.sets, "Override a scene field: path=value (repeatable)");
-    render->add_option("--width", o.width, "Image width in pixels (overrides render.width)");
-    render->add_option("--height", o.height, "Image height in pixels (overrides render.height)");
-    render->add_flag("--no-post", o.noPost,
-                     "Copy pass instead of Compose (render.compose.enabled=false)");
     render->add_option("--dump-gbuffer", o.gbuffer, "Also write the G-buffer as EXR");
     render->add_option("--textures", o.textures,
                        "Upload the texels of a `sandref textures` export (manifest checked) "
                        "instead of generating them");
-    render
-        ->add_option("--tangent-frame", o.frame,
-                     "spec: the frame of spec 8.1 (default); reference: sandref's current "
-                     "interpolated vertex tangents (spec 14, D6-D8)")
-        ->check(CLI::IsMember({"spec", "reference"}));
     render->add_flag("--snapped-attributes", o.snapped,
                      "Move vertices onto the 24.8 grid before upload, so attributes are "
-                     "interpolated from the snapped positions, as sandref does (spec 12.3)");
+                     "interpolated from the snapped positions, as sandref's default "
+                     "render.interpolation = snapped does (spec 12.3)");
     render->add_flag("--stats", o.stats, "Print per-stage timings to stderr");
     render
         ->add_option("--runs", o.runs,

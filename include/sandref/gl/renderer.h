@@ -27,14 +27,14 @@ struct GlTimes {
 };
 
 // A frame rendered by the GL port.
+// `frame` is laid out as the reference's: gbuffer (every plane, with the schema planes depth =
+// windowDepth (1 where nothing is drawn), materialId (-1), sandMask and sparkle), layers (beauty,
+// the enabled layer planes and position: the P_w the GL lighting pass used, 0 where nothing is
+// drawn), display (Compose's or Copy's float output c5, linear, before encode8), srgb8, camera
+// and stats.ms.total; passes/frame_output.h exrChannels names its channels as for
+// `sandref render`.
 struct GlFrame {
-    Frame frame; // gbuffer, layers, display (Compose floats), srgb8, camera, stats.ms.total
-    // Planes of the G-buffer schema, one value per pixel, rows top-down.
-    Buffer<float> windowDepth;  // 1 where nothing is drawn
-    Buffer<float> position;     // 3 per pixel: P_w the lighting pass used; 0 where nothing drawn
-    Buffer<float> materialId;   // material index as float; -1 where nothing drawn
-    Buffer<float> sparkleValue; // 0 where none
-    Buffer<float> sandMask;     // 1 sand, 0 other or nothing drawn
+    Frame frame;
     GlTimes ms;
 };
 
@@ -46,14 +46,10 @@ struct GlFrame {
 struct GlOptions {
     bool upperLeftOrigin = true;
     bool frontFaceCcw = true; // front faces counter-clockwise in NDC (raster spec §1)
-    // The tangent frame of the normal maps: spec §8.1 (the per-pixel world-planar frame for
-    // worldXZ materials), or the reference's current one (interpolated vertex tangents whenever
-    // the mesh has them, spec §14 D6-D8), to compare with today's sandref like for like.
-    enum class TangentFrame : std::uint8_t { Spec, Reference };
-    TangentFrame tangentFrame = TangentFrame::Spec;
     // Attribute convention (spec §12.3): false uploads the clip positions as computed, and the
-    // driver interpolates from them (llvmpipe: unsnapped); true moves them onto the 24.8 grid
-    // first, so the driver interpolates from the snapped positions the reference uses.
+    // driver interpolates from them (llvmpipe: unsnapped, the reference's
+    // render.interpolation = unsnapped); true moves them onto the 24.8 grid first, so the driver
+    // interpolates from the snapped positions, the reference's default convention.
     bool snappedAttributes = false;
     // A folder written by `sandref textures` (manifest.json and the level files). When set, the
     // texels uploaded are read from its files (rows reversed to texture order and every level's
@@ -67,12 +63,8 @@ struct GlOptions {
 // bad scene input (as the reference does), RenderError for GL failures.
 [[nodiscard]] GlFrame renderGl(const Context& ctx, const Scene& scene, const GlOptions& opt = {});
 
-// The channels of the render EXR: the reference's (passes/frame_output.h exrChannels) followed
-// by windowDepth, P.X/Y/Z, materialId, sparkleValue, sandMask and compose.R/G/B.
-[[nodiscard]] std::vector<ExrChannel> renderChannels(const Scene& scene, const GlFrame& f);
-
-// The G-buffer EXR of --dump-gbuffer: windowDepth, P.*, materialId, Nshade.*, albedo.*,
-// roughness, metalness, sparkleValue, sandMask, A.
+// The G-buffer EXR of --dump-gbuffer, in the channel schema of docs/relight.md: windowDepth,
+// P.*, materialId, Nshade.*, albedo.*, roughness, metalness, sparkleValue, sandMask, A.
 [[nodiscard]] std::vector<ExrChannel> gbufferChannels(const GlFrame& f);
 
 } // namespace sandref::gl

@@ -1,0 +1,39 @@
+// The scene options of the command-line tools, one definition for `sandref` (src/cli) and
+// `sandref-gl` (src/gl_cli): the scene file, --set overrides and the shorthands (--width,
+// --height, --sampling, --no-post, and for the CPU renderer --tile, --threads, --max-memory),
+// turned into scene-loader overrides so the loader validates them like the values they override.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "sandref/scene/scene_loader.h"
+
+namespace sandref {
+
+struct SceneOptions {
+    std::string scene;
+    std::vector<std::string> sets; // "path=value"
+    // Shorthands for --set render.width=... etc., passed on as the text given, so the scene
+    // loader validates them exactly like the values they override (--width 0, --width abc
+    // and --width 1e30 are errors naming --width, never ignored or clipped).
+    std::optional<std::string> width, height, tile, sampling;
+    int threads = 0;
+    std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
+    bool noPost = false;
+    // Registers the options on `app`. `cpuOptions` adds the CPU renderer's --tile, --threads and
+    // --max-memory (sandref-gl leaves them out: the driver tiles, and the frame is on the GPU).
+    void addTo(CLI::App& app, bool cpuOptions = true);
+    // --set and the shorthand options as overrides, in the order given above; `extra` follows.
+    [[nodiscard]] std::vector<Override> overrides(const std::vector<Override>& extra = {}) const;
+    // Loads the scene with overrides(extra) applied. With `checkFrameMemory`, also refuses
+    // (InputError) a frame whose estimated memory exceeds the limit, before anything is
+    // allocated (docs/reliability.md).
+    [[nodiscard]] Scene load(bool checkFrameMemory = true,
+                             const std::vector<Override>& extra = {}) const;
+};
+
+} // namespace sandref

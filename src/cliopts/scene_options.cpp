@@ -1,0 +1,74 @@
+#include "sandref/cliopts/scene_options.h"
+
+#include <cstdint>
+
+#include "sandref/core/error.h"
+#include "sandref/core/parallel.h"
+#include "sandref/passes/memory.h"
+#include "sandref/scene/needs.h"
+
+namespace sandref {
+
+void SceneOptions::addTo(CLI::App& app, bool cpuOptions) {
+    app.add_option("scene", scene, "Scene file (JSON)")->required();
+    app.add_option("--set", sets, "Override a scene field: path=value (repeatable)");
+    app.add_option("--width", width, "Image width in pixels (overrides render.width)");
+    app.add_option("--height", height, "Image height in pixels (overrides render.height)");
+    if (cpuOptions) {
+        app.add_option("--tile", tile, "Tile size in pixels, 8..256 (overrides render.tileSize)");
+    }
+    app.add_option("--sampling", sampling,
+                   "Every map's sampler at once: perMap, nearestLod0, trilinear, aniso16 "
+                   "(overrides render.sampling)");
+    app.add_flag("--no-post", noPost,
+                 "Copy pass instead of Compose (render.compose.enabled=false)");
+    if (cpuOptions) {
+        app.add_option("--max-memory", maxMemory,
+                       "Refuse a frame estimated to need more (512M, 8G, bytes; default: 3/4 of "
+                       "RAM)");
+        app.add_option("--threads", threads, "Worker threads (0 = all cores)")
+            ->check(CLI::Range(0, kMaxThreads));
+    }
+}
+
+std::vector<Override> SceneOptions::overrides(const std::vector<Override>& extra) const {
+    std::vector<Override> ov;
+    for (const std::string& s : sets) {
+        const auto eq = s.find('=');
+        if (eq == std::string::npos || eq == 0) {
+            throw InputError("--set " + s + ": expected path=value");
+        }
+        ov.push_back({s.substr(0, eq), s.substr(eq + 1), ""});
+    }
+    if (width) {
+        ov.push_back({"render.width", *width, "--width"});
+    }
+    if (height) {
+        ov.push_back({"render.height", *height, "--height"});
+    }
+    if (tile) {
+        ov.push_back({"render.tileSize", *tile, "--tile"});
+    }
+    if (sampling) {
+        ov.push_back({"render.sampling", *sampling, "--sampling"});
+    }
+    if (noPost) {
+        ov.push_back({"render.compose.enabled", "false", "--no-post"});
+    }
+    ov.insert(ov.end(), extra.begin(), extra.end());
+    return ov;
+}
+
+Scene SceneOptions::load(bool checkFrameMemory, const std::vector<Override>& extra) const {
+    const std::uint64_t limit =
+        maxMemory.empty() ? defaultMemoryLimit() : parseMemorySize(maxMemory, "--max-memory");
+    Scene s = loadScene(scene, overrides(extra));
+    if (checkFrameMemory) {
+        checkMemory(s, estimateMemory(s, analyseNeeds(s)), limit,
+                    maxMemory.empty() ? "3/4 of physical memory; raise it with --max-memory"
+                                      : "--max-memory " + maxMemory);
+    }
+    return s;
+}
+
+} // namespace sandref
