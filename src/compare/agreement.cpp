@@ -56,9 +56,8 @@ Agreement measureAgreement(const Image& ref, const Image& test,
             const int cr = channel(ref, name), ct = channel(test, name);
             for (const std::size_t p : both) {
                 const double r = at(ref, rc, p, cr), t = at(test, tc, p, ct);
-                const Tolerance& tol = mask >= 0 && at(ref, rc, p, mask) >= 0.5
-                                           ? kLooseTolerance
-                                           : rule.tolerance;
+                const Tolerance& tol =
+                    mask >= 0 && at(ref, rc, p, mask) >= 0.5 ? kLooseTolerance : rule.tolerance;
                 const double d = std::fabs(t - r);
                 ++la.values;
                 sum += d;

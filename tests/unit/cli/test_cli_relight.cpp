@@ -450,8 +450,8 @@ TEST_CASE("probe --gbuffer prints the values of the rendered frame's probe", "[c
     CHECK(out.status == 2);
     CHECK(out.err == "sandref: error: probe: pixel (160, 0) is outside the 160x90 image\n");
     // The G-buffer options mean nothing without --gbuffer: refused, not ignored.
-    for (const char* opt : {"--flip-y", "--normal-encoding unorm", "--position stored",
-                            "--map windowDepth=depth"}) {
+    for (const char* opt :
+         {"--flip-y", "--normal-encoding unorm", "--position stored", "--map windowDepth=depth"}) {
         INFO(opt);
         const Run r = run("probe " + scenePath("night") + " 10 10 " + opt + kSize, d);
         CHECK(r.status == 2);
