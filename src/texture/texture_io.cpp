@@ -608,7 +608,8 @@ void exportTextures(const std::vector<const Texture*>& textures, const std::stri
         {"version", 1},
         {"rowOrder", "files store the top row first; texture row 0 (v in [0, 1/H)) is the "
                      "bottom row of the file"},
-        {"checksum", "64-bit FNV-1a over the texel bytes (RGBA16 little-endian)"},
+        {"checksum", "64-bit FNV-1a over the texel bytes in upload order: texture row 0 first, "
+                     "as glTexImage2D reads them (RGBA16 little-endian)"},
         {"textures", list}};
     const std::string manifestPath = (fs::path(dir) / "manifest.json").string();
     writeFileChecked(outs.add(manifestPath), manifest.dump(2) + "\n", "texture manifest");
