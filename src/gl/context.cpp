@@ -3,6 +3,11 @@
 
 #include <cstdio>
 #include <cstring>
+#include <string>
+#include <vector>
+
+#include <dlfcn.h>
+#include <link.h>
 
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
@@ -45,6 +50,29 @@ void checkGl(const char* what) {
         throw RenderError(std::string(what) + ": " + buf);
     }
 }
+
+namespace {
+
+// Keeps every shared object loaded now (the EGL vendor library and the driver it opened
+// included) mapped until the process ends. A driver unloaded by eglTerminate leaves the
+// allocations it never frees without a module name, and a leak checker can then neither
+// attribute nor suppress them (docs/gl-port.md, "Tests"). The handles are kept on purpose.
+void pinLoadedObjects() {
+    std::vector<std::string> names;
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, std::size_t, void* out) -> int {
+            if (info->dlpi_name != nullptr && info->dlpi_name[0] != '\0') {
+                static_cast<std::vector<std::string>*>(out)->emplace_back(info->dlpi_name);
+            }
+            return 0;
+        },
+        &names);
+    for (const std::string& n : names) {
+        (void)dlopen(n.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+    }
+}
+
+} // namespace
 
 Context::Context() {
     // Client extensions: the platform display entry point and the surfaceless platform.
@@ -115,6 +143,7 @@ Context::Context() {
     mInfo.maxAnisotropy = static_cast<int>(aniso);
     glGetIntegerv(GL_MAX_DRAW_BUFFERS, &mInfo.maxDrawBuffers);
     glGetError(); // an unknown enum on an old driver is not an error of ours
+    pinLoadedObjects();
 }
 
 unsigned Context::program(int index) const {
