@@ -121,11 +121,7 @@ int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
     }
     out["post"] = postReport(scene, frame.beauty, frame.display, frame.srgb8, cp);
 
-    if (asJson) {
-        std::cout << out.dump(2) << '\n';
-    } else {
-        printText(out, 0);
-    }
+    printReport(out, asJson);
     return kExitOk;
 }
 

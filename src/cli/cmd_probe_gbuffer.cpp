@@ -80,11 +80,7 @@ int runProbeGBuffer(const SceneOptions& so, const std::string& gbuffer,
         out["lighting"] = lightingReport(makeLightingFrame(scene, needs, frame.camera), v, x, y);
     }
     out["post"] = postReport(scene, frame, cp, x, y);
-    if (asJson) {
-        std::cout << out.dump(2) << '\n';
-    } else {
-        printText(out, 0);
-    }
+    printReport(out, asJson);
     return kExitOk;
 }
 

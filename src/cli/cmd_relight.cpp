@@ -26,16 +26,6 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-void checkExtension(const std::string& path, const char* ext, const char* what) {
-    std::string e = fs::path(path).extension().string();
-    for (char& c : e) {
-        c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
-    }
-    if (e != ext) {
-        throw InputError(path + ": " + what + " must be a " + ext + " file");
-    }
-}
-
 } // namespace
 
 int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBufferImportOptions& gi,
@@ -45,8 +35,8 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
         exrArg.empty() ? fs::path(gbuffer).stem().string() + "-relit.exr" : exrArg;
     const std::string png =
         pngArg.empty() ? fs::path(exr).replace_extension(".png").string() : pngArg;
-    checkExtension(exr, ".exr", "the layered output (-o)");
-    checkExtension(png, ".png", "the preview image (--png)");
+    checkOutputExtension(exr, ".exr", "the layered output (-o)");
+    checkOutputExtension(png, ".png", "the preview image (--png)");
     for (const std::string& out : {exr, png}) {
         checkOutputPath(out);
         if (sameOutputFile(out, gbuffer)) {

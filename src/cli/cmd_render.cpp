@@ -22,18 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The layered output must be OpenEXR and the preview PNG: checked before rendering, so a wrong
-// name fails at once rather than after the whole frame.
-void checkExtension(const std::string& path, const char* ext, const char* what) {
-    std::string e = fs::path(path).extension().string();
-    for (char& c : e) {
-        c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
-    }
-    if (e != ext) {
-        throw InputError(path + ": " + what + " must be a " + ext + " file");
-    }
-}
-
 // A progress bar on stderr, redrawn at most every 100 ms from any worker thread.
 class ProgressBar {
 public:
@@ -101,8 +89,8 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
     const std::string exr = exrArg.empty() ? fs::path(so.scene).stem().string() + ".exr" : exrArg;
     const std::string png =
         pngArg.empty() ? fs::path(exr).replace_extension(".png").string() : pngArg;
-    checkExtension(exr, ".exr", "the layered output (-o)");
-    checkExtension(png, ".png", "the preview image (--png)");
+    checkOutputExtension(exr, ".exr", "the layered output (-o)");
+    checkOutputExtension(png, ".png", "the preview image (--png)");
     // Both temporaries exist before the render starts: a folder that cannot take them, or two
     // names for one file, fail now. Nothing replaces an old file until both are written.
     OutputSet outs;

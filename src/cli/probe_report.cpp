@@ -121,4 +121,12 @@ void printText(const ordered_json& j, int indent) {
     }
 }
 
+void printReport(const ordered_json& report, bool asJson) {
+    if (asJson) {
+        std::cout << report.dump(2) << '\n';
+    } else {
+        printText(report, 0);
+    }
+}
+
 } // namespace sandref::cli

@@ -42,5 +42,7 @@ nlohmann::ordered_json vec(const glm::vec<N, T, glm::defaultp>& v) {
 
 // Prints nested JSON as indented "key: value" lines.
 void printText(const nlohmann::ordered_json& j, int indent);
+// Prints a probe's report to stdout: JSON with `asJson`, else as text.
+void printReport(const nlohmann::ordered_json& report, bool asJson);
 
 } // namespace sandref::cli

@@ -1,6 +1,7 @@
 #include "sandref/cliopts/scene_options.h"
 
 #include <cstdint>
+#include <filesystem>
 
 #include "sandref/core/error.h"
 #include "sandref/core/parallel.h"
@@ -69,6 +70,16 @@ Scene SceneOptions::load(bool checkFrameMemory, const std::vector<Override>& ext
                                       : "--max-memory " + maxMemory);
     }
     return s;
+}
+
+void checkOutputExtension(const std::string& path, const char* ext, const char* what) {
+    std::string e = std::filesystem::path(path).extension().string();
+    for (char& c : e) {
+        c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    }
+    if (e != ext) {
+        throw InputError(path + ": " + what + " must be a " + ext + " file");
+    }
 }
 
 } // namespace sandref

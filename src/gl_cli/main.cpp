@@ -42,26 +42,16 @@ struct Options {
     std::string textures;
 };
 
-void checkExtension(const std::string& path, const char* ext, const char* what) {
-    std::string e = fs::path(path).extension().string();
-    for (char& c : e) {
-        c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
-    }
-    if (e != ext) {
-        throw InputError(path + ": " + what + " must be a " + ext + " file");
-    }
-}
-
 int runRender(const Options& o) {
     const Scene scene = o.scene.load(false);
     const std::string exr =
         o.exr.empty() ? fs::path(o.scene.scene).stem().string() + ".exr" : o.exr;
     const std::string png =
         o.png.empty() ? fs::path(exr).replace_extension(".png").string() : o.png;
-    checkExtension(exr, ".exr", "the layered output (-o)");
-    checkExtension(png, ".png", "the preview image (--png)");
+    checkOutputExtension(exr, ".exr", "the layered output (-o)");
+    checkOutputExtension(png, ".png", "the preview image (--png)");
     if (!o.gbuffer.empty()) {
-        checkExtension(o.gbuffer, ".exr", "the G-buffer dump (--dump-gbuffer)");
+        checkOutputExtension(o.gbuffer, ".exr", "the G-buffer dump (--dump-gbuffer)");
     }
     OutputSet outs;
     const std::string exrTmp = outs.add(exr);

@@ -36,4 +36,9 @@ struct SceneOptions {
                              const std::vector<Override>& extra = {}) const;
 };
 
+// Output files are named by their kind: refuses (InputError "<path>: <what> must be a <ext>
+// file") a path whose extension, compared case-insensitively, is not `ext` (".exr", ".png").
+// Checked before rendering, so that a wrong name fails at once rather than after the frame.
+void checkOutputExtension(const std::string& path, const char* ext, const char* what);
+
 } // namespace sandref
