@@ -201,7 +201,7 @@ std::vector<std::uint8_t> readBytes(GLuint fbo, int index, int w, int h, bool ro
 void snapToSubpixelGrid(std::vector<Vec4>& clip, int width, int height) {
     const double W = width, H = height, guard = 16384.0;
     for (Vec4& v : clip) {
-        const double w = v.w;
+        const double w = static_cast<double>(v.w);
         if (!(w > 0.0)) {
             continue;
         }
@@ -241,7 +241,9 @@ void useExportedTextures(TextureSet& set, const std::string& dir) {
         // shortest decimal form, so they are compared as float).
         same = same && it->generator == tex.generator &&
                it->generatorParams.size() == tex.generatorParams.size();
-        for (const auto& [key, value] : tex.generatorParams) {
+        for (const auto& param : tex.generatorParams) {
+            const std::string& key = param.first;
+            const auto value = param.second;
             const auto p = std::find_if(it->generatorParams.begin(), it->generatorParams.end(),
                                         [&](const auto& e) { return e.first == key; });
             same = same && p != it->generatorParams.end() &&
