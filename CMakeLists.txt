@@ -36,6 +36,8 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# Google Highway: the SIMD kernels, compiled per target and dispatched at run time (core/simd.h).
+find_package(hwy 1.0 REQUIRED)
 
 # Flags for the project's own code: strict warnings, IEEE arithmetic without contraction
 # (no FMA fusing, no fast-math, no -march=native), so images are reproducible bit for bit.
@@ -65,7 +67,7 @@ endif()
 # The modules, bottom to top (docs/architecture.md). Each DEPS list is checked against the
 # module's #includes (cmake/SandrefModules.cmake), so the layering cannot drift.
 include(cmake/SandrefModules.cmake)
-sandref_module(core DEPS glm::glm TBB::tbb)
+sandref_module(core DEPS glm::glm hwy::hwy TBB::tbb)
 sandref_module(gbuffer DEPS sandref_core TBB::tbb)
 sandref_module(raster DEPS sandref_core TBB::tbb)
 sandref_module(image DEPS sandref_core OpenImageIO::OpenImageIO)

@@ -11,6 +11,7 @@ set(SANDREF_EXTERNAL_nlohmann nlohmann_json::nlohmann_json)
 set(SANDREF_EXTERNAL_openssl OpenSSL::Crypto)
 set(SANDREF_EXTERNAL_CLI CLI11::CLI11)
 set(SANDREF_EXTERNAL_tiny_obj_loader tinyobjloader::tinyobjloader)
+set(SANDREF_EXTERNAL_hwy hwy::hwy)
 
 # The module targets and external targets that `files` include, sorted, without `self`.
 function(sandref_included_targets out self)
@@ -45,6 +46,9 @@ function(sandref_module name)
   set(target sandref_${name})
   add_library(${target} STATIC ${srcs})
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  # Highway's per-target compilation re-includes a source file by its path from the root
+  # (HWY_TARGET_INCLUDE "src/<module>/<file>.cpp").
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${target} PUBLIC ${M_DEPS} sandref_options)
   sandref_check_layering(${name} "${M_DEPS}" ${srcs} ${hdrs})
 endfunction()

@@ -10,6 +10,10 @@ SANDREF_PACKAGES=(
   # libraries, found with find_package()
   libglm-dev libopenimageio-dev libtinyobjloader-dev catch2 libtbb-dev nlohmann-json3-dev
   libcli11-dev libssl-dev
+  # Google Highway, the SIMD kernels with run-time dispatch (core/simd.h)
+  libhwy-dev
+  # the plots of docs/performance.md (tools/perf-plot)
+  python3-matplotlib
   # Debian's OpenImageIOTargets.cmake checks that the imported tools (iconvert, idiff, oiiotool,
   # ...) exist, so configuring fails without them
   openimageio-tools
