@@ -5,6 +5,7 @@
 
 #include "sandref/core/error.h"
 #include "sandref/core/parallel.h"
+#include "sandref/core/simd.h"
 #include "sandref/passes/memory.h"
 #include "sandref/scene/needs.h"
 
@@ -29,6 +30,10 @@ void SceneOptions::addTo(CLI::App& app, bool cpuOptions) {
                        "RAM)");
         app.add_option("--threads", threads, "Worker threads (0 = all cores)")
             ->check(CLI::Range(0, kMaxThreads));
+        app.add_option("--simd", simd,
+                       "Force one SIMD target for the vector kernels (auto, AVX3, AVX2, SSE4, "
+                       "SSSE3, SCALAR; default: $SANDREF_SIMD, else the best this CPU runs). "
+                       "Images are bit-identical on every target");
     }
 }
 
@@ -63,6 +68,11 @@ std::vector<Override> SceneOptions::overrides(const std::vector<Override>& extra
 Scene SceneOptions::load(bool checkFrameMemory, const std::vector<Override>& extra) const {
     const std::uint64_t limit =
         maxMemory.empty() ? defaultMemoryLimit() : parseMemorySize(maxMemory, "--max-memory");
+    if (simd.empty()) {
+        applySimdEnvironment();
+    } else {
+        forceSimdTarget(simd);
+    }
     Scene s = loadScene(scene, overrides(extra));
     if (checkFrameMemory) {
         checkMemory(s, estimateMemory(s, analyseNeeds(s)), limit,

@@ -2,7 +2,7 @@
 // picks which of them runs (docs/performance.md, "SIMD").
 //
 // Every kernel with a vector version is compiled once per Highway target (SSSE3, SSE4, AVX2,
-// AVX-512 on x86-64, and EMU128, Highway's portable one-lane-at-a-time fallback) and dispatched
+// AVX-512 on x86-64, and SCALAR, Highway's portable one-lane fallback) and dispatched
 // at run time to the best target this CPU supports. Every target computes the same IEEE
 // operations in the same order (no fused multiply-add, no approximate reciprocal, reductions in
 // one fixed order), so an image is bit-identical whichever target runs; the tests force each
@@ -18,7 +18,7 @@ namespace sandref {
 
 struct SimdTarget {
     std::int64_t bit = 0; // Highway's target bit (HWY_AVX2, ...)
-    std::string name;     // "AVX2", "EMU128", ...; lower case is accepted too
+    std::string name;     // "AVX2", "SCALAR", ...; lower case is accepted too
 };
 
 // The targets compiled into this build that this CPU can run, best first.
