@@ -1,7 +1,8 @@
 // The scene options of the command-line tools, one definition for `sandref` (src/cli) and
 // `sandref-gl` (src/gl_cli): the scene file, --set overrides and the shorthands (--width,
-// --height, --sampling, --no-post, and for the CPU renderer --tile, --threads, --max-memory, --simd),
-// turned into scene-loader overrides so the loader validates them like the values they override.
+// --height, --sampling, --no-post, and for the CPU renderer --tile, --threads, --max-memory,
+// --simd), turned into scene-loader overrides so the loader validates them like the values they
+// override.
 #pragma once
 
 #include <optional>
@@ -22,7 +23,7 @@ struct SceneOptions {
     // and --width 1e30 are errors naming --width, never ignored or clipped).
     std::optional<std::string> width, height, tile, sampling;
     int threads = 0;
-    std::string simd; // --simd (core/simd.h); empty: $SANDREF_SIMD or the best target
+    std::string simd;      // --simd (core/simd.h); empty: $SANDREF_SIMD or the best target
     std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
     bool noPost = false;
     // Registers the options on `app`. `cpuOptions` adds the CPU renderer's --tile, --threads and

@@ -10,8 +10,8 @@ namespace sandref {
 [[nodiscard]] float exp2Float(float x) noexcept;
 [[nodiscard]] float log2Float(float x) noexcept;
 
-// out[i] = exp2Float(in[i]) / log2Float(in[i]) for i < n, on the dispatched SIMD target (core/simd.h):
-// for tests and benchmarks of the vector code.
+// out[i] = exp2Float(in[i]) / log2Float(in[i]) for i < n, on the dispatched SIMD target
+// (core/simd.h): for tests and benchmarks of the vector code.
 void exp2FloatBatch(const float* in, float* out, std::size_t n);
 void log2FloatBatch(const float* in, float* out, std::size_t n);
 

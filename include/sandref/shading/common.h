@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "sandref/core/exp2log2.h"
 #include "sandref/core/math.h"
 #include "sandref/core/types.h"
 
@@ -54,6 +55,29 @@ template <typename T>
     return v * (T(1) / std::sqrt(d));
 }
 
+// exp2 and log2 of the shading terms: for float sandref's own (core/exp2log2.h), the same bits
+// on every SIMD target and in the scalar path; for double the C library's.
+[[nodiscard]] inline float exp2T(float x) noexcept {
+    return exp2Float(x);
+}
+[[nodiscard]] inline float log2T(float x) noexcept {
+    return log2Float(x);
+}
+[[nodiscard]] inline double exp2T(double x) noexcept {
+    return std::exp2(x);
+}
+[[nodiscard]] inline double log2T(double x) noexcept {
+    return std::log2(x);
+}
+// e^x; for float exp2(x log2 e), which is how GPUs evaluate exp (the product's rounding adds
+// up to |x| 2^-24 relative error, inside GLSL's 3 + 2|x| ULP).
+[[nodiscard]] inline float expT(float x) noexcept {
+    return exp2Float(x * 1.44269504088896341f);
+}
+[[nodiscard]] inline double expT(double x) noexcept {
+    return std::exp(x);
+}
+
 // x raised to a power through exp2(e * log2(x)), with log2(x) computed once so several lobes
 // that share the same base (ocean and glint share N.H) cost one log2. powSafe(x, e) below is
 // defined through this type, so both forms give bit-identical results.
@@ -66,7 +90,7 @@ struct PowBase {
 template <typename T>
 [[nodiscard]] inline PowBase<T> makePowBase(T x) noexcept {
     const bool positive = x > T(0);
-    return PowBase<T>{positive ? std::log2(x) : T(0), positive};
+    return PowBase<T>{positive ? log2T(x) : T(0), positive};
 }
 
 // Spec §1: x <= 0 -> (e == 0 ? 1 : 0), else exp2(e * log2(x)); defines 0^0 = 1. A NaN base is
@@ -83,13 +107,13 @@ template <typename T>
         return e == T(0) ? T(1) : T(0);
     }
     const T y = e * x.log2x;
-    // exp2 would return exactly 0 here too, but through the library's slow underflow path
-    // (narrow lobes underflow for most pixels); results are bit-identical. Denormal results
-    // above this bound are kept (no flush to zero).
+    // exp2 returns exactly 0 here too (the C library's through its slow underflow path; narrow
+    // lobes underflow for most pixels); results are bit-identical. Denormal results above this
+    // bound are kept (no flush to zero).
     if (y <= kExp2ZeroBelow<T>) {
         return T(0);
     }
-    return std::exp2(y);
+    return exp2T(y);
 }
 
 template <typename T>

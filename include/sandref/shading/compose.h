@@ -12,6 +12,7 @@
 
 #include "sandref/core/math.h"
 #include "sandref/core/types.h"
+#include "sandref/shading/common.h"
 #include "sandref/shading/compose_params.h"
 
 namespace sandref {
@@ -19,8 +20,8 @@ namespace sandref {
 // c1 = 1 - exp(-Ex * c) per channel (spec §11, exposure tone map).
 template <typename T>
 [[nodiscard]] inline Vec3T<T> toneMap(const Vec3T<T>& c, T exposure) noexcept {
-    return Vec3T<T>(T(1) - std::exp(-(exposure * c.x)), T(1) - std::exp(-(exposure * c.y)),
-                    T(1) - std::exp(-(exposure * c.z)));
+    return Vec3T<T>(T(1) - expT(-(exposure * c.x)), T(1) - expT(-(exposure * c.y)),
+                    T(1) - expT(-(exposure * c.z)));
 }
 
 // c2 = clamp((c1 - 0.5) K + 0.5, 0, 1) (spec §11); the clamp keeps the HSV step in its domain.

@@ -31,10 +31,25 @@ std::vector<float> bitSweep() {
     for (std::uint64_t u = 0; u <= 0xffffffffULL; u += 4099) {
         v.push_back(std::bit_cast<float>(static_cast<std::uint32_t>(u)));
     }
-    for (const float f : {0.0f, -0.0f, 1.0f, 2.0f, 0.5f, -150.0f, -149.0f, -149.5f, -126.0f,
-                          127.0f, 127.99999f, 128.0f, 129.0f, -151.0f, 1.41421356f, 0.70710677f,
+    for (const float f : {0.0f,
+                          -0.0f,
+                          1.0f,
+                          2.0f,
+                          0.5f,
+                          -150.0f,
+                          -149.0f,
+                          -149.5f,
+                          -126.0f,
+                          127.0f,
+                          127.99999f,
+                          128.0f,
+                          129.0f,
+                          -151.0f,
+                          1.41421356f,
+                          0.70710677f,
                           std::numeric_limits<float>::denorm_min(),
-                          std::numeric_limits<float>::min(), std::numeric_limits<float>::max(),
+                          std::numeric_limits<float>::min(),
+                          std::numeric_limits<float>::max(),
                           std::numeric_limits<float>::infinity(),
                           -std::numeric_limits<float>::infinity(),
                           std::numeric_limits<float>::quiet_NaN()}) {
@@ -85,7 +100,8 @@ TEST_CASE("exp2Float: special values and exact powers of two", "[simd]") {
     }
     CHECK(exp2Float(128.0f) == std::numeric_limits<float>::infinity());
     CHECK(exp2Float(1e30f) == std::numeric_limits<float>::infinity());
-    CHECK(exp2Float(std::numeric_limits<float>::infinity()) == std::numeric_limits<float>::infinity());
+    CHECK(exp2Float(std::numeric_limits<float>::infinity()) ==
+          std::numeric_limits<float>::infinity());
     CHECK(exp2Float(-150.0f) == 0.0f); // 2^-150 is half the smallest denormal: rounds to even, 0
     CHECK(exp2Float(-1e30f) == 0.0f);
     CHECK(exp2Float(-std::numeric_limits<float>::infinity()) == 0.0f);
@@ -99,7 +115,8 @@ TEST_CASE("log2Float: special values and exact powers of two", "[simd]") {
     }
     CHECK(log2Float(0.0f) == -std::numeric_limits<float>::infinity());
     CHECK(log2Float(-0.0f) == -std::numeric_limits<float>::infinity());
-    CHECK(log2Float(std::numeric_limits<float>::infinity()) == std::numeric_limits<float>::infinity());
+    CHECK(log2Float(std::numeric_limits<float>::infinity()) ==
+          std::numeric_limits<float>::infinity());
     CHECK(std::isnan(log2Float(-1.0f)));
     CHECK(std::isnan(log2Float(-std::numeric_limits<float>::denorm_min())));
     CHECK(std::isnan(log2Float(-std::numeric_limits<float>::infinity())));
