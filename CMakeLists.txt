@@ -36,6 +36,9 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# EXR and PNG output (module image); OpenImageIO reads images through a plugin loaded on demand.
+find_package(OpenEXR 3 REQUIRED)
+find_package(PNG REQUIRED)
 # Google Highway: the SIMD kernels, compiled per target and dispatched at run time (core/simd.h).
 find_package(hwy 1.0 REQUIRED)
 
@@ -70,23 +73,33 @@ include(cmake/SandrefModules.cmake)
 sandref_module(core DEPS glm::glm hwy::hwy TBB::tbb)
 sandref_module(gbuffer DEPS sandref_core TBB::tbb)
 sandref_module(raster DEPS sandref_core TBB::tbb)
-sandref_module(image DEPS sandref_core OpenImageIO::OpenImageIO)
+sandref_module(image DEPS sandref_core OpenEXR::OpenEXR PNG::PNG)
+target_link_libraries(sandref_image PRIVATE ${CMAKE_DL_LIBS})
+# The image reader plugin (include/sandref/image/image_read.h): the only code that links
+# OpenImageIO, loaded the first time an image file is read.
+add_library(sandref_image_oiio MODULE ${PROJECT_SOURCE_DIR}/src/image_oiio/oiio_reader.cpp)
+set_target_properties(sandref_image_oiio PROPERTIES PREFIX "lib"
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_include_directories(sandref_image_oiio PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(sandref_image_oiio PRIVATE OpenImageIO::OpenImageIO sandref_options)
+sandref_check_layering(image_oiio "OpenImageIO::OpenImageIO;sandref_image"
+  ${PROJECT_SOURCE_DIR}/src/image_oiio/oiio_reader.cpp)
+add_dependencies(sandref_image sandref_image_oiio)
+target_compile_definitions(sandref_image PRIVATE
+  SANDREF_PLUGIN_BUILD_DIR="$<TARGET_FILE_DIR:sandref_image_oiio>")
 sandref_module(shading DEPS sandref_core)
-sandref_module(texture DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
-  nlohmann_json::nlohmann_json TBB::tbb)
-sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_shading sandref_texture
+sandref_module(texture DEPS sandref_core sandref_image nlohmann_json::nlohmann_json TBB::tbb)
+sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_image sandref_shading sandref_texture
   nlohmann_json::nlohmann_json OpenSSL::Crypto)
 sandref_module(mesh DEPS sandref_core sandref_raster sandref_scene tinyobjloader::tinyobjloader
   glm::glm TBB::tbb)
 sandref_module(surface DEPS sandref_core sandref_gbuffer sandref_mesh sandref_raster sandref_scene
   sandref_shading sandref_texture)
 sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
-  sandref_scene sandref_shading sandref_surface sandref_texture OpenImageIO::OpenImageIO
-  glm::glm TBB::tbb)
+  sandref_scene sandref_shading sandref_surface sandref_texture glm::glm TBB::tbb)
 # The scene options of both command-line tools (sandref and sandref-gl): one definition.
 sandref_module(cliopts DEPS sandref_core sandref_passes sandref_scene CLI11::CLI11)
-sandref_module(compare DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
-  nlohmann_json::nlohmann_json)
+sandref_module(compare DEPS sandref_core sandref_image nlohmann_json::nlohmann_json)
 
 # The OpenGL 4.5 port (docs/gl-port.md), built when libepoxy and EGL are found (tools/deps.sh
 # installs them): module gl and the sandref-gl tool. Its shaders (shaders/) are embedded into
@@ -163,16 +176,16 @@ if(SANDREF_BUILD_TESTS)
   endfunction()
   sandref_tests(core sandref_core)
   sandref_tests(gbuffer sandref_gbuffer)
-  sandref_tests(image sandref_image)
+  sandref_tests(image sandref_image OpenImageIO::OpenImageIO)
   sandref_tests(raster sandref_raster)
   sandref_tests(shading sandref_shading sandref_passes sandref_compare)
-  sandref_tests(texture sandref_texture)
+  sandref_tests(texture sandref_texture OpenImageIO::OpenImageIO)
   sandref_tests(scene sandref_scene sandref_mesh)
   sandref_tests(mesh sandref_mesh)
   sandref_tests(surface sandref_surface)
   sandref_tests(passes sandref_passes sandref_compare)
   sandref_tests(compare sandref_compare)
-  sandref_tests(cli sandref_passes sandref_compare)
+  sandref_tests(cli sandref_passes sandref_compare OpenImageIO::OpenImageIO)
   sandref_tests(stress sandref_passes)
   sandref_tests(docs)
   # The GL port's tests. Where no EGL/GL 4.5 context can be started they print

@@ -12,6 +12,8 @@ set(SANDREF_EXTERNAL_openssl OpenSSL::Crypto)
 set(SANDREF_EXTERNAL_CLI CLI11::CLI11)
 set(SANDREF_EXTERNAL_tiny_obj_loader tinyobjloader::tinyobjloader)
 set(SANDREF_EXTERNAL_hwy hwy::hwy)
+set(SANDREF_EXTERNAL_OpenEXR OpenEXR::OpenEXR)
+set(SANDREF_EXTERNAL_png PNG::PNG)
 
 # The module targets and external targets that `files` include, sorted, without `self`.
 function(sandref_included_targets out self)

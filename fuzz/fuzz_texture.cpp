@@ -16,8 +16,6 @@
 #include <string>
 #include <string_view>
 
-#include <OpenImageIO/imageio.h>
-
 #include "check.h"
 #include "memfile.h"
 #include "sandref/core/error.h"
@@ -36,10 +34,6 @@ constexpr std::array<const char*, 16> kExtensions = {".png", ".exr", ".tga", ".h
 class TextureFile {
 public:
     TextureFile() {
-        // Only the reader the extension names: by default OpenImageIO retries a file it could
-        // not open with every reader it has, which makes each input about fifty times slower
-        // and blurs which format the input was steered to.
-        OIIO::attribute("try_all_readers", 0);
         const char* tmp = std::getenv("TMPDIR");
         std::string dir = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") +
                           "/sandref-fuzz-texture.XXXXXX";

@@ -3,8 +3,11 @@
 #include <cstdio>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include "cli_common.h"
 #include "sandref/core/parallel.h"
+#include "sandref/core/simd.h"
 #include "sandref/passes/frame.h"
 
 namespace sandref::cli {
@@ -68,6 +71,11 @@ int runBench(const SceneOptions& so, int runs) {
                 "pixels shaded %llu\n",
                 g, static_cast<double>(last.raster.trianglesIn) / (g * 1e3),
                 static_cast<unsigned long long>(last.pixelsShaded));
+    // The process's peak resident memory: the cold frame's buffers, reused by the warm ones.
+    rusage ru{};
+    ::getrusage(RUSAGE_SELF, &ru);
+    std::printf("peak memory %.1f MiB  simd %s\n", static_cast<double>(ru.ru_maxrss) / 1024.0,
+                activeSimdTarget().c_str());
     return kExitOk;
 }
 

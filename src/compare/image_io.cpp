@@ -1,11 +1,11 @@
 #include "sandref/compare/image_io.h"
 
 #include <algorithm>
-
-#include <OpenImageIO/imageio.h>
+#include <cstring>
 
 #include "sandref/core/error.h"
 #include "sandref/core/files.h"
+#include "sandref/image/image_read.h"
 
 namespace sandref::compare {
 
@@ -33,32 +33,32 @@ Image readImage(const std::string& path) {
     if (const std::string p = fileProblem(path, true); !p.empty()) {
         throw InputError(path + ": " + p);
     }
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        throw InputError(path + ": cannot read image: " + oneLine(OIIO::geterror()));
-    }
-    if (in->seek_subimage(1, 0)) {
-        throw InputError(path + ": has several parts (subimages); only single-part images can be "
-                                "compared");
-    }
-    in->seek_subimage(0, 0);
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth != 1) {
-        throw InputError(path + ": has no 2D pixels to compare");
+    ImageReadOptions opt;
+    opt.onlyNamedReader = false; // any image a GPU port wrote, whatever its extension says
+    opt.type = SampleType::Float;
+    DecodedImage d;
+    std::string refused; // the header's problem, when it is ours and not the decoder's
+    const std::string why = decodeImageFile(path, opt, d, [&](const ImageFileInfo& info) {
+        if (info.multiPart) {
+            refused = "has several parts (subimages); only single-part images can be compared";
+        } else if (info.width <= 0 || info.height <= 0 || info.channels <= 0 || info.depth != 1) {
+            refused = "has no 2D pixels to compare";
+        }
+        return refused;
+    });
+    if (!why.empty()) {
+        throw InputError(path + ": " +
+                         (refused.empty() ? "cannot read image: " + oneLine(why) : refused));
     }
     Image img;
     img.file = path;
-    img.width = spec.width;
-    img.height = spec.height;
-    img.channels = spec.channelnames;
-    // Integer formats hold display-encoded values; OIIO maps them onto [0, 1] when reading
-    // them as float.
-    img.encoded = !spec.format.is_floating_point();
+    img.width = d.info.width;
+    img.height = d.info.height;
+    img.channels = d.info.channelNames;
+    // Integer formats hold display-encoded values; the reader maps them onto [0, 1] as float.
+    img.encoded = !d.info.floating;
     img.values.resize(img.pixels() * img.channels.size());
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.values.data())) {
-        throw InputError(path + ": cannot read image: " + oneLine(in->geterror()));
-    }
-    in->close();
+    std::memcpy(img.values.data(), d.data.data(), img.values.size() * sizeof(float));
     return img;
 }
 

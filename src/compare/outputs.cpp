@@ -6,12 +6,11 @@
 #include <numbers>
 #include <sstream>
 
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include "sandref/compare/compare.h"
 #include "sandref/core/srgb.h"
-#include "sandref/image/image_write.h"
+#include "sandref/image/image_files.h"
 
 namespace sandref::compare {
 
@@ -91,13 +90,16 @@ void writeHeatmap(const std::string& file, const std::string& display, const cha
             put(x, y, width > 1 ? static_cast<double>(x) / (width - 1) : 1.0);
         }
     }
-    OIIO::ImageSpec spec(width, H, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    spec.attribute("Software", std::string("sandref ") + SANDREF_VERSION);
-    spec.attribute("sandref:scaleMax", static_cast<float>(scale));
-    writeImageChecked(file, display, what, spec, [&](OIIO::ImageOutput& out) {
-        return out.write_image(OIIO::TypeDesc::UINT8, px.data());
-    });
+    char scaleText[32];
+    std::snprintf(scaleText, sizeof scaleText, "%.9g", scale);
+    const PngText text[1] = {{"sandref:scaleMax", scaleText}};
+    PngImage img;
+    img.width = width;
+    img.height = H;
+    img.pixels = px.data();
+    img.text = text;
+    img.what = what;
+    writePngFile(file, display, img);
 }
 
 using nlohmann::ordered_json;
@@ -212,17 +214,13 @@ void writeFlipHeatmap(const std::string& file, const std::string& display, const
 }
 
 void writeDiffExr(const std::string& file, const std::string& display, const Report& r) {
-    OIIO::ImageSpec spec(r.width, r.height, static_cast<int>(r.diffChannels.size()),
-                         OIIO::TypeDesc::FLOAT);
-    spec.channelnames = r.diffChannels;
-    spec.alpha_channel = -1;
-    spec.z_channel = -1;
-    spec.attribute("compression", "zip");
-    spec.attribute("Software", std::string("sandref ") + SANDREF_VERSION);
-    spec.attribute("sandref:diff", "test - reference");
-    writeImageChecked(file, display, "difference EXR", spec, [&](OIIO::ImageOutput& out) {
-        return out.write_image(OIIO::TypeDesc::FLOAT, r.diff.data());
-    });
+    const int n = static_cast<int>(r.diffChannels.size());
+    std::vector<ExrChannel> ch;
+    for (int c = 0; c < n; ++c) {
+        ch.push_back({r.diffChannels[static_cast<std::size_t>(c)], r.diff.data() + c, n});
+    }
+    const ExrAttribute attrs[1] = {{"sandref:diff", std::string("test - reference")}};
+    writeExrFile(file, display, r.width, r.height, ch, attrs, 1);
 }
 
 std::string reportJson(const Report& r) {

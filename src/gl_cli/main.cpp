@@ -77,10 +77,12 @@ int runRender(const Options& o) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<ExrAttribute> attrs = exrAttributes(scene, g.frame);
     const int W = scene.render.width, H = scene.render.height;
-    writeExrFile(exrTmp, exr, W, H, exrChannels(scene, g.frame), attrs, g.frame.stats.threads);
+    writeExrFile(exrTmp, exr, W, H, exrChannels(scene, g.frame), attrs, g.frame.stats.threads,
+                 scene.render.exrCompression);
     writePngFile(pngTmp, png, g.frame);
     if (!gbTmp.empty()) {
-        writeExrFile(gbTmp, o.gbuffer, W, H, gl::gbufferChannels(g), attrs, g.frame.stats.threads);
+        writeExrFile(gbTmp, o.gbuffer, W, H, gl::gbufferChannels(g), attrs, g.frame.stats.threads,
+                     scene.render.exrCompression);
     }
     outs.commit();
     const double outputMs =

@@ -1,14 +1,28 @@
-// EXR and PNG writers on top of writeImageChecked.
+// EXR (OpenEXR) and PNG (libpng) writers over a CheckedFile.
 #include "sandref/image/image_files.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <csetjmp>
 #include <cstddef>
+#include <exception>
+#include <system_error>
+#include <vector>
 
-#include <OpenImageIO/imageio.h>
+#include <OpenEXR/IexBaseExc.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFloatAttribute.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfMatrixAttribute.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
+#include <png.h>
 
-#include "sandref/core/buffer.h"
+#include "checked_file.h"
 #include "sandref/core/error.h"
-#include "sandref/image/image_write.h"
 
 namespace sandref {
 
@@ -19,80 +33,239 @@ const std::string& softwareName() {
     return name;
 }
 
-void setAttribute(OIIO::ImageSpec& spec, const ExrAttribute& a) {
-    if (const auto* s = std::get_if<std::string>(&a.value)) {
-        spec.attribute(a.name, *s);
-    } else if (const auto* f = std::get_if<float>(&a.value)) {
-        spec.attribute(a.name, *f);
-    } else if (const auto* m = std::get_if<ExrMatrix>(&a.value)) {
-        spec.attribute(a.name, OIIO::TypeMatrix44, m->data());
+std::string oneLine(std::string s) {
+    for (char& c : s) {
+        if (c == '\n' || c == '\r') {
+            c = ' ';
+        }
     }
+    while (!s.empty() && s.back() == ' ') {
+        s.pop_back();
+    }
+    return s;
+}
+
+// Throws "<display>: cannot write <what>: <reason>", the system's reason first (a full disk
+// also makes the encoder fail, with a vaguer message).
+[[noreturn]] void fail(const std::string& display, const char* what, int err,
+                       const std::string& encoderMsg) {
+    const std::string why = err != 0 ? std::error_code(err, std::generic_category()).message()
+                            : encoderMsg.empty() ? std::string("the encoder failed")
+                                                 : oneLine(encoderMsg);
+    throw RenderError(display + ": cannot write " + what + ": " + why);
+}
+
+// OpenEXR's output stream over a CheckedFile.
+class ExrStream final : public Imf::OStream {
+public:
+    ExrStream(const std::string& path, detail::CheckedFile& f)
+        : Imf::OStream(path.c_str()), mFile(f) {}
+    void write(const char c[], int n) override {
+        if (n < 0 || !mFile.pwrite(c, static_cast<std::size_t>(n), mPos)) {
+            throw Iex::IoExc("write failed");
+        }
+        mPos += static_cast<std::uint64_t>(n);
+    }
+    std::uint64_t tellp() override { return mPos; }
+    void seekp(std::uint64_t pos) override { mPos = pos; }
+
+private:
+    detail::CheckedFile& mFile;
+    std::uint64_t mPos = 0;
+};
+
+Imf::Compression imfCompression(ExrCompression c) {
+    switch (c) {
+    case ExrCompression::Zip: return Imf::ZIP_COMPRESSION;
+    case ExrCompression::Zips: return Imf::ZIPS_COMPRESSION;
+    case ExrCompression::Piz: return Imf::PIZ_COMPRESSION;
+    case ExrCompression::None: return Imf::NO_COMPRESSION;
+    }
+    return Imf::ZIP_COMPRESSION;
+}
+
+void insertAttribute(Imf::Header& h, const ExrAttribute& a) {
+    if (const auto* s = std::get_if<std::string>(&a.value)) {
+        h.insert(a.name, Imf::StringAttribute(*s));
+    } else if (const auto* f = std::get_if<float>(&a.value)) {
+        h.insert(a.name, Imf::FloatAttribute(*f));
+    } else if (const auto* m = std::get_if<ExrMatrix>(&a.value)) {
+        float rows[4][4];
+        for (int r = 0; r < 4; ++r) {
+            for (int c = 0; c < 4; ++c) {
+                rows[r][c] = (*m)[static_cast<std::size_t>(4 * r + c)];
+            }
+        }
+        h.insert(a.name, Imf::M44fAttribute(Imath::M44f(rows)));
+    }
+}
+
+// libpng reports errors through a callback that must not return: it records the message and
+// jumps back to writePngRows.
+struct PngState {
+    detail::CheckedFile* file = nullptr;
+    std::uint64_t pos = 0;
+    char message[256] = {};
+};
+
+void pngWrite(png_structp png, png_bytep data, png_size_t n) {
+    auto* s = static_cast<PngState*>(png_get_io_ptr(png));
+    if (!s->file->pwrite(data, n, s->pos)) {
+        png_error(png, "write failed");
+    }
+    s->pos += n;
+}
+
+void pngFlush(png_structp) {}
+
+void pngError(png_structp png, png_const_charp msg) {
+    auto* s = static_cast<PngState*>(png_get_error_ptr(png));
+    std::snprintf(s->message, sizeof s->message, "%s", msg != nullptr ? msg : "libpng error");
+    std::longjmp(png_jmpbuf(png), 1);
+}
+
+void pngWarning(png_structp, png_const_charp) {}
+
+// The libpng calls, with nothing but trivially destructible locals, since an error longjmps out
+// of them. Returns false on an error (state.message says which).
+bool writePngRows(PngState& state, const PngImage& img, png_bytep* rows, png_text* text,
+                  int ntext) {
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, pngError, pngWarning);
+    if (png == nullptr) {
+        std::snprintf(state.message, sizeof state.message, "out of memory");
+        return false;
+    }
+    png_infop info = png_create_info_struct(png);
+    if (info == nullptr || setjmp(png_jmpbuf(png)) != 0) {
+        png_destroy_write_struct(&png, info != nullptr ? &info : nullptr);
+        if (state.message[0] == '\0') {
+            std::snprintf(state.message, sizeof state.message, "out of memory");
+        }
+        return false;
+    }
+    png_set_write_fn(png, &state, pngWrite, pngFlush);
+    static constexpr int kColorType[4] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA,
+                                          PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGB_ALPHA};
+    png_set_IHDR(png, info, static_cast<png_uint_32>(img.width),
+                 static_cast<png_uint_32>(img.height), img.bitDepth, kColorType[img.channels - 1],
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    if (img.srgb) {
+        png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    }
+    png_set_text(png, info, text, ntext);
+    // zlib level 3 with the Sub and Up filters only: a 1080p frame in a fraction of the default
+    // settings' time, a few percent larger (docs/performance.md, "Start-up and output").
+    png_set_compression_level(png, 3);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB | PNG_FILTER_UP);
+    png_write_info(png, info);
+    if (img.bitDepth == 16) {
+        png_set_swap(png); // native little-endian samples; PNG stores big-endian
+    }
+    png_write_image(png, rows);
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    return true;
 }
 
 } // namespace
 
+const char* exrCompressionName(ExrCompression c) noexcept {
+    switch (c) {
+    case ExrCompression::Zip: return "zip";
+    case ExrCompression::Zips: return "zips";
+    case ExrCompression::Piz: return "piz";
+    case ExrCompression::None: return "none";
+    }
+    return "zip";
+}
+
 void writeExrFile(const std::string& file, const std::string& display, int width, int height,
                   std::span<const ExrChannel> channels, std::span<const ExrAttribute> attributes,
-                  int threads) {
+                  int threads, ExrCompression compression) {
     if (channels.empty()) {
         throw RenderError(display + ": no channels to write");
     }
-    const int nch = static_cast<int>(channels.size());
-    OIIO::ImageSpec spec(width, height, nch, OIIO::TypeDesc::FLOAT);
-    spec.channelnames.clear();
-    for (const ExrChannel& c : channels) {
-        spec.channelnames.push_back(c.name);
-    }
-    spec.alpha_channel = -1;
-    spec.z_channel = -1;
-    for (int i = 0; i < nch; ++i) {
-        if (channels[static_cast<std::size_t>(i)].name == "A") {
-            spec.alpha_channel = i;
-        } else if (channels[static_cast<std::size_t>(i)].name == "Z") {
-            spec.z_channel = i;
-        }
-    }
-    spec.attribute("compression", "zip");
-    spec.attribute("Software", softwareName());
+    Imf::Header header(width, height);
+    header.compression() = imfCompression(compression);
+    header.zipCompressionLevel() = kExrZipLevel;
+    header.insert("Software", Imf::StringAttribute(softwareName()));
     for (const ExrAttribute& a : attributes) {
-        setAttribute(spec, a);
+        insertAttribute(header, a);
     }
-
-    // OpenEXR compresses blocks of 16 scanlines in parallel on its own thread pool.
-    OIIO::attribute("threads", std::max(1, threads));
-    OIIO::attribute("exr_threads", std::max(1, threads));
-    // Interleave a band of scanlines at a time (never the whole image: at 1080p with every
-    // channel a full copy would be ~250 MB). A band is a multiple of ZIP's 16-line blocks.
-    const int band = std::min(height, kExrBandRows);
-    const std::size_t rowValues = static_cast<std::size_t>(width) * channels.size();
-    Buffer<float> pixels(rowValues * static_cast<std::size_t>(band));
-    writeImageChecked(file, display, "EXR", spec, [&](OIIO::ImageOutput& out) {
-        for (int y0 = 0; y0 < height; y0 += band) {
-            const int y1 = std::min(height, y0 + band);
-            const std::size_t p0 = static_cast<std::size_t>(y0) * static_cast<std::size_t>(width);
-            const std::size_t p1 = static_cast<std::size_t>(y1) * static_cast<std::size_t>(width);
-            for (std::size_t p = p0; p < p1; ++p) {
-                float* dst = pixels.data() + (p - p0) * channels.size();
-                for (std::size_t c = 0; c < channels.size(); ++c) {
-                    dst[c] = channels[c].plane[p * static_cast<std::size_t>(channels[c].stride)];
-                }
-            }
-            if (!out.write_scanlines(y0, y1, 0, OIIO::TypeDesc::FLOAT, pixels.data())) {
-                return false;
+    Imf::FrameBuffer fb;
+    for (const ExrChannel& c : channels) {
+        header.channels().insert(c.name, Imf::Channel(Imf::FLOAT));
+        const std::size_t xs = sizeof(float) * static_cast<std::size_t>(c.stride);
+        // OpenEXR only reads through the slice when writing.
+        fb.insert(c.name,
+                  Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(c.plane)), xs,
+                             xs * static_cast<std::size_t>(width)));
+    }
+    // OpenEXR compresses blocks of scanlines in parallel on its own thread pool.
+    const int want = std::max(1, threads);
+    if (Imf::globalThreadCount() != want) {
+        Imf::setGlobalThreadCount(want);
+    }
+    detail::CheckedFile out(file);
+    std::string encoderMsg;
+    if (out.error() == 0) {
+        try {
+            ExrStream stream(file, out);
+            Imf::OutputFile exr(stream, header, want);
+            exr.setFrameBuffer(fb);
+            exr.writePixels(height);
+        } catch (const std::exception& e) {
+            encoderMsg = e.what();
+            if (encoderMsg.empty()) {
+                encoderMsg = "the encoder failed";
             }
         }
-        return true;
-    });
+    }
+    const int err = out.closeFile();
+    if (err != 0 || !encoderMsg.empty()) {
+        fail(display, "EXR", err, encoderMsg);
+    }
+}
+
+void writePngFile(const std::string& file, const std::string& display, const PngImage& image) {
+    if (image.width <= 0 || image.height <= 0 || image.channels < 1 || image.channels > 4 ||
+        (image.bitDepth != 8 && image.bitDepth != 16) || image.pixels == nullptr) {
+        throw RenderError(display + ": cannot write " + image.what + ": invalid image");
+    }
+    const std::size_t rowBytes = static_cast<std::size_t>(image.width) *
+                                 static_cast<std::size_t>(image.channels) *
+                                 static_cast<std::size_t>(image.bitDepth / 8);
+    std::vector<png_bytep> rows(static_cast<std::size_t>(image.height));
+    for (std::size_t y = 0; y < rows.size(); ++y) {
+        rows[y] = const_cast<png_bytep>(static_cast<const png_byte*>(image.pixels) + y * rowBytes);
+    }
+    std::vector<PngText> all{{"Software", softwareName()}};
+    all.insert(all.end(), image.text.begin(), image.text.end());
+    std::vector<png_text> text(all.size());
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        text[i].compression = PNG_TEXT_COMPRESSION_NONE;
+        text[i].key = const_cast<char*>(all[i].key.c_str());
+        text[i].text = const_cast<char*>(all[i].value.c_str());
+        text[i].text_length = all[i].value.size();
+    }
+    detail::CheckedFile out(file);
+    PngState state;
+    state.file = &out;
+    bool ok = out.error() == 0 &&
+              writePngRows(state, image, rows.data(), text.data(), static_cast<int>(text.size()));
+    const int err = out.closeFile();
+    if (err != 0 || !ok) {
+        fail(display, image.what, err, state.message);
+    }
 }
 
 void writePngFile(const std::string& file, const std::string& display, int width, int height,
                   const std::uint8_t* rgb) {
-    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    spec.attribute("Software", softwareName());
-    writeImageChecked(file, display, "PNG", spec, [&](OIIO::ImageOutput& out) {
-        return out.write_image(OIIO::TypeDesc::UINT8, rgb);
-    });
+    PngImage img;
+    img.width = width;
+    img.height = height;
+    img.pixels = rgb;
+    writePngFile(file, display, img);
 }
 
 } // namespace sandref

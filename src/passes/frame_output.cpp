@@ -115,7 +115,7 @@ void writeExrFile(const std::string& file, const std::string& display, const Sce
         throw RenderError(display + ": no output channels requested (render.outputs is empty)");
     }
     writeExrFile(file, display, frame.layers.width, frame.layers.height, ch,
-                 exrAttributes(scene, frame), frame.stats.threads);
+                 exrAttributes(scene, frame), frame.stats.threads, scene.render.exrCompression);
 }
 
 void writePngFile(const std::string& file, const std::string& display, const Frame& frame) {

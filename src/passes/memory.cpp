@@ -8,10 +8,9 @@
 
 #include <unistd.h>
 
-#include <OpenImageIO/imageio.h>
-
 #include "sandref/core/error.h"
 #include "sandref/image/image_files.h"
+#include "sandref/image/image_read.h"
 #include "sandref/texture/texture_io.h"
 
 namespace sandref {
@@ -41,20 +40,13 @@ std::uint64_t fileTextureBytes(const TextureFile& f) {
     if (!isTextureFileName(f.path)) {
         return 0; // refused with its own message when the textures are loaded
     }
-    OIIO::attribute("try_all_readers", 0);
-    auto in = OIIO::ImageInput::open(f.path);
-    if (!in) {
-        (void)OIIO::geterror(); // the loader reports unreadable files with its own message
-        return 0;
+    ImageFileInfo s;
+    if (!readImageFileInfo(f.path, true, s).empty()) {
+        return 0; // the loader reports unreadable files with its own message
     }
-    const OIIO::ImageSpec& s = in->spec();
-    const std::uint64_t texel =
-        s.format.basetype == OIIO::TypeDesc::FLOAT || s.format.basetype == OIIO::TypeDesc::HALF
-            ? 4 * kFloat
-            : 4;
+    const std::uint64_t texel = s.stored == SampleType::UInt8 ? 4 : 4 * kFloat;
     const std::uint64_t w = static_cast<std::uint64_t>(std::max(0, s.width));
     const std::uint64_t h = static_cast<std::uint64_t>(std::max(0, s.height));
-    in->close();
     return w * h * texel * 4 / 3 + texel;
 }
 
@@ -91,7 +83,9 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
     // At most every channel: beauty, Z, N, albedo, roughness, metalness, uv, Nshade, the layers,
     // windowDepth, P, materialId, sparkleValue, sandMask, compose.
     std::uint64_t channels = 4 + 1 + 3 + 3 + 1 + 1 + 2 + 3 + 5 * 3 + 1 + 3 + 1 + 1 + 1 + 3;
-    m.output = static_cast<std::uint64_t>(scene.render.width) * kExrBandRows * channels * kFloat;
+    // OpenEXR compresses straight from the planes; it holds a few 16-row blocks of every channel
+    // (uncompressed and compressed) per thread in flight.
+    m.output = static_cast<std::uint64_t>(scene.render.width) * 16 * 4 * channels * kFloat;
     for (const MeshDesc& d : scene.meshes) {
         if (d.kind == MeshKind::HeightField) {
             const std::uint64_t verts = static_cast<std::uint64_t>(d.heightField.resX + 1) *

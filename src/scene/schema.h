@@ -73,6 +73,10 @@ inline const EnumTable<Derivatives> kDerivatives{{"coarse", Derivatives::Coarse}
                                                  {"fine", Derivatives::Fine}};
 inline const EnumTable<InterpolationMode> kInterpolations{
     {"snapped", InterpolationMode::Snapped}, {"unsnapped", InterpolationMode::Unsnapped}};
+inline const EnumTable<ExrCompression> kExrCompressions{{"zip", ExrCompression::Zip},
+                                                        {"zips", ExrCompression::Zips},
+                                                        {"piz", ExrCompression::Piz},
+                                                        {"none", ExrCompression::None}};
 inline const EnumTable<FillRuleMode> kFillRules{{"topLeft", FillRuleMode::TopLeft},
                                                 {"bottomLeft", FillRuleMode::BottomLeft}};
 inline const EnumTable<Sampling> kSamplings{{"perMap", Sampling::PerMap},
@@ -208,6 +212,8 @@ void visitRender(V& v, RenderSettings& r) {
                   "owner of samples on a shared edge, in y-down image space");
     v.enumeration("sampling", r.sampling, kSamplings,
                   "every map's filter, maxAniso and lodBias at once; perMap: each map's sampler");
+    v.enumeration("exrCompression", r.exrCompression, kExrCompressions,
+                  "lossless EXR compression: ZIP of 16-row blocks, ZIP per row, PIZ, or none");
     v.color("background", r.background, "linear radiance where nothing is drawn");
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }

@@ -23,7 +23,6 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #include <sanitizer/common_interface_defs.h>
@@ -32,7 +31,8 @@
 #include "sandref/core/error.h"
 #include "sandref/core/files.h"
 #include "sandref/core/output_files.h"
-#include "sandref/image/image_write.h"
+#include "sandref/image/image_files.h"
+#include "sandref/image/image_read.h"
 
 namespace sandref {
 
@@ -314,82 +314,45 @@ void checkFile(const std::string& path) {
     }
 }
 
-// One image file's pixels in its own channel count, rows as stored (top-down).
-struct RawImage {
-    int width = 0, height = 0, channels = 0;
-    OIIO::TypeDesc type = OIIO::TypeDesc::UINT8;
-    std::vector<std::uint8_t> data; // width * height * channels * type.size()
-};
-
-// The OpenImageIO part of readImage: returns "" or OpenImageIO's message (every pending error
-// is retrieved, so none is left behind). Throws only std::bad_alloc.
-std::string decode(const std::string& path, OIIO::TypeDesc want, int maxChannels, RawImage& img) {
-    (void)OIIO::geterror(); // a stale message from elsewhere must not become this file's
-    // Only the reader the extension names: when it fails, OpenImageIO would otherwise hand the
-    // bytes to every other reader it has, some of which are not meant for hostile input.
-    OIIO::attribute("try_all_readers", 0);
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1); // keep PNG bytes exactly as stored
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) {
-        const std::string why = OIIO::geterror();
-        return why.empty() ? "not an image file OpenImageIO can read" : why;
+// The OpenImageIO reader's size checks, run on the header before any pixel is decoded.
+std::string checkHeader(const ImageFileInfo& info) {
+    if (info.width <= 0 || info.height <= 0 || info.channels <= 0) {
+        return "empty image (" + std::to_string(info.width) + "x" + std::to_string(info.height) +
+               ", " + std::to_string(info.channels) + " channels)";
     }
-    const auto done = [&](std::string why) {
-        const std::string pending = in->geterror();
-        in->close();
-        (void)in->geterror();
-        return why.empty() ? pending : why;
-    };
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
-        return done("empty image (" + std::to_string(spec.width) + "x" +
-                    std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) +
-                    " channels)");
+    if (info.depth > 1) {
+        return "volume images are not supported (depth " + std::to_string(info.depth) + ")";
     }
-    if (spec.depth > 1) {
-        return done("volume images are not supported (depth " + std::to_string(spec.depth) + ")");
+    if (info.width > kMaxTextureSide || info.height > kMaxTextureSide) {
+        return "size " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+               " exceeds 16384 texels on a side";
     }
-    if (spec.width > kMaxTextureSide || spec.height > kMaxTextureSide) {
-        return done("size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                    " exceeds 16384 texels on a side");
-    }
-    const std::uint64_t samples = static_cast<std::uint64_t>(spec.width) *
-                                  static_cast<std::uint64_t>(spec.height) *
-                                  static_cast<std::uint64_t>(spec.nchannels);
+    const std::uint64_t samples = static_cast<std::uint64_t>(info.width) *
+                                  static_cast<std::uint64_t>(info.height) *
+                                  static_cast<std::uint64_t>(info.channels);
     if (samples > kMaxTextureSamples) {
-        return done("size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                    " with " + std::to_string(spec.nchannels) + " channels is " +
-                    std::to_string(samples) + " samples, more than the limit of " +
-                    std::to_string(kMaxTextureSamples) + " (8192x8192 RGBA)");
+        return "size " + std::to_string(info.width) + "x" + std::to_string(info.height) + " with " +
+               std::to_string(info.channels) + " channels is " + std::to_string(samples) +
+               " samples, more than the limit of " + std::to_string(kMaxTextureSamples) +
+               " (8192x8192 RGBA)";
     }
-    img.width = spec.width;
-    img.height = spec.height;
-    img.channels = std::min(spec.nchannels, maxChannels);
-    if (want == OIIO::TypeDesc::UNKNOWN) {
-        want = spec.format == OIIO::TypeDesc::UINT8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT;
-    }
-    img.type = want;
-    img.data.resize(static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height) *
-                    static_cast<std::size_t>(img.channels) * want.size());
-    // read_image can succeed with errors pending (a truncated TIFF strip): those count too.
-    if (!in->read_image(0, 0, 0, img.channels, want, img.data.data()) || in->has_error()) {
-        const std::string why = in->geterror();
-        return done(why.empty() ? "cannot decode the image data" : why);
-    }
-    return done("");
+    return "";
 }
 
-// Reads channels [0, min(nch, maxChannels)) as `want` (UINT8 / UINT16 / FLOAT), or, when
-// `want` is UNKNOWN, as UINT8 for 8-bit files and FLOAT otherwise. Throws InputError with what
-// the libraries said; nothing they print reaches stderr.
-RawImage readImage(const std::string& path, OIIO::TypeDesc want, int maxChannels) {
+// Reads channels [0, min(nch, maxChannels)) as `want` (UInt8 / UInt16 / Float), or, for
+// Other, as UInt8 for 8-bit files and Float otherwise. Throws InputError with what the libraries
+// said; nothing they print reaches stderr.
+DecodedImage readImage(const std::string& path, SampleType want, int maxChannels) {
     checkFile(path);
-    RawImage img;
+    DecodedImage img;
+    ImageReadOptions opt;
+    opt.type = want;
+    opt.maxChannels = maxChannels;
+    opt.unassociatedAlpha = true; // keep PNG bytes exactly as stored
     std::string why, printed;
     {
         StderrCapture capture;
-        why = decode(path, want, maxChannels, img);
+        why = decodeImageFile(path, opt, img, checkHeader);
         printed = capture.finish();
     }
     if (!why.empty()) {
@@ -454,35 +417,35 @@ void copyFlipped(const std::uint8_t* src, std::uint8_t* dst, int h, std::size_t 
 }
 
 // Writes one level to `file` (a temporary of the export's OutputSet); errors name `display`.
+// 8- and 16-bit formats become PNG (tagged sRGB for sRGB textures), RGBA32F a float EXR.
 void writeLevel(const TextureLevel& lv, const Texture& tex, const std::string& file,
                 const std::string& display) {
-    int channels = 4;
-    OIIO::TypeDesc type = OIIO::TypeDesc::UINT8;
-    switch (tex.format) {
-    case TexelFormat::R8: channels = 1; break;
-    case TexelFormat::RGBA8: break;
-    case TexelFormat::RGBA16: type = OIIO::TypeDesc::UINT16; break;
-    case TexelFormat::RGBA32F: type = OIIO::TypeDesc::FLOAT; break;
-    }
     const std::size_t rowBytes =
         static_cast<std::size_t>(lv.width) * static_cast<std::size_t>(bytesPerTexel(tex.format));
     std::vector<std::uint8_t> buf(lv.bytes.size());
     copyFlipped(lv.bytes.data(), buf.data(), lv.height, rowBytes);
-    if (tex.format == TexelFormat::RGBA16) { // stored little-endian; OIIO wants native uint16
-        std::vector<std::uint16_t> native(buf.size() / 2);
-        for (std::size_t k = 0; k < native.size(); ++k) {
-            native[k] = static_cast<std::uint16_t>(buf[2 * k] | (buf[2 * k + 1] << 8));
+    if (tex.format == TexelFormat::RGBA32F) {
+        const auto* px = reinterpret_cast<const float*>(buf.data());
+        const ExrChannel ch[4] = {
+            {"R", px, 4}, {"G", px + 1, 4}, {"B", px + 2, 4}, {"A", px + 3, 4}};
+        writeExrFile(file, display, lv.width, lv.height, ch, {}, 1);
+        return;
+    }
+    if (tex.format == TexelFormat::RGBA16) { // stored little-endian; the writer wants native
+        for (std::size_t k = 0; k + 1 < buf.size(); k += 2) {
+            const auto v = static_cast<std::uint16_t>(buf[k] | (buf[k + 1] << 8));
+            std::memcpy(buf.data() + k, &v, 2);
         }
-        std::memcpy(buf.data(), native.data(), buf.size());
     }
-    OIIO::ImageSpec spec(lv.width, lv.height, channels, type);
-    spec.attribute("oiio:UnassociatedAlpha", 1); // bytes as given, no un-premultiplication
-    spec.attribute("oiio:ColorSpace", tex.colorSpace == ColorSpace::SRGB ? "sRGB" : "Linear");
-    if (type == OIIO::TypeDesc::FLOAT) {
-        spec.attribute("compression", "zip"); // lossless
-    }
-    writeImageChecked(file, display, "texture", spec,
-                      [&](OIIO::ImageOutput& out) { return out.write_image(type, buf.data()); });
+    PngImage img;
+    img.width = lv.width;
+    img.height = lv.height;
+    img.channels = tex.format == TexelFormat::R8 ? 1 : 4;
+    img.bitDepth = tex.format == TexelFormat::RGBA16 ? 16 : 8;
+    img.pixels = buf.data();
+    img.srgb = tex.colorSpace == ColorSpace::SRGB;
+    img.what = "texture";
+    writePngFile(file, display, img);
 }
 
 } // namespace
@@ -498,14 +461,14 @@ bool isTextureFileName(const std::string& path) {
 }
 
 Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps) {
-    const RawImage img = readImage(path, OIIO::TypeDesc::UNKNOWN, 4);
+    const DecodedImage img = readImage(path, SampleType::Other, 4);
     Texture tex;
     tex.name = fs::path(path).filename().string();
     tex.generator = "file";
     tex.colorSpace = cs;
-    const bool is8 = img.type == OIIO::TypeDesc::UINT8;
+    const bool is8 = img.type == SampleType::UInt8;
     tex.format = is8 ? TexelFormat::RGBA8 : TexelFormat::RGBA32F;
-    const int w = img.width, h = img.height, nch = img.channels;
+    const int w = img.info.width, h = img.info.height, nch = img.channels;
     TextureLevel lv;
     lv.width = w;
     lv.height = h;
@@ -643,25 +606,25 @@ std::vector<Texture> importTextures(const std::string& dir) {
             for (const auto& [key, value] : params.items()) {
                 tex.generatorParams.emplace_back(key, value.get<double>());
             }
-            const OIIO::TypeDesc type = tex.format == TexelFormat::RGBA16 ? OIIO::TypeDesc::UINT16
-                                        : tex.format == TexelFormat::RGBA32F
-                                            ? OIIO::TypeDesc::FLOAT
-                                            : OIIO::TypeDesc::UINT8;
+            const SampleType type = tex.format == TexelFormat::RGBA16    ? SampleType::UInt16
+                                    : tex.format == TexelFormat::RGBA32F ? SampleType::Float
+                                                                         : SampleType::UInt8;
             const int channels = tex.format == TexelFormat::R8 ? 1 : 4;
             for (const Json& jl : jt.at("levels")) {
                 const std::string file =
                     (fs::path(dir) / jl.at("file").get<std::string>()).string();
-                const RawImage img = readImage(file, type, channels);
-                if (img.width != jl.at("width").get<int>() ||
-                    img.height != jl.at("height").get<int>() || img.channels != channels) {
+                const DecodedImage img = readImage(file, type, channels);
+                const int iw = img.info.width, ih = img.info.height;
+                if (iw != jl.at("width").get<int>() || ih != jl.at("height").get<int>() ||
+                    img.channels != channels) {
                     fail(file, "size or channel count differs from the manifest");
                 }
                 TextureLevel lv;
-                lv.width = img.width;
-                lv.height = img.height;
+                lv.width = iw;
+                lv.height = ih;
                 lv.bytes.resize(img.data.size());
-                copyFlipped(img.data.data(), lv.bytes.data(), img.height,
-                            static_cast<std::size_t>(img.width) *
+                copyFlipped(img.data.data(), lv.bytes.data(), ih,
+                            static_cast<std::size_t>(iw) *
                                 static_cast<std::size_t>(bytesPerTexel(tex.format)));
                 if (tex.format == TexelFormat::RGBA16) { // native uint16 -> little-endian bytes
                     for (std::size_t k = 0; k + 1 < lv.bytes.size(); k += 2) {

@@ -1,6 +1,11 @@
-// EXR and PNG files through OpenImageIO, written with every byte checked (image_write.h). These
-// writers know nothing of frames or scenes: the caller names the channels and header attributes
-// (passes/frame_output.h maps a rendered frame onto them).
+// EXR and PNG files, written with every byte checked (docs/reliability.md): EXR through
+// OpenEXR, PNG through libpng, both straight from the caller's planes. These writers know
+// nothing of frames or scenes: the caller names the channels and header attributes
+// (passes/frame_output.h maps a rendered frame onto them). Reading images of any format is
+// image_read.h.
+//
+// Neither writer loads OpenImageIO, whose start-up (it links a few hundred libraries) would
+// cost more than a whole frame (docs/performance.md, "Start-up and output").
 #pragma once
 
 #include <array>
@@ -29,21 +34,52 @@ struct ExrAttribute {
     std::variant<std::string, float, ExrMatrix> value;
 };
 
-// writeExrFile interleaves and writes this many scanlines at a time (a multiple of ZIP's 16-line
-// blocks), so it holds width * kExrBandRows * channels floats, never a copy of the whole image.
-inline constexpr int kExrBandRows = 128;
+// The lossless EXR compressions sandref writes (render.exrCompression, docs/scene-format.md):
+// ZIP over blocks of 16 scanlines (the default), ZIP per scanline, PIZ wavelet, or none.
+enum class ExrCompression : std::uint8_t { Zip, Zips, Piz, None };
 
-// Writes `channels` (in this order) as FLOAT + ZIP, single part, scanline, with `attributes` and
-// "Software" = "sandref <version>" in the header. A channel named "A" is the alpha channel, one
-// named "Z" the depth channel. OpenEXR compresses on `threads` threads (values below 1 mean 1).
-// Writes `file` directly (typically a temporary of an OutputSet) and names `display` in errors:
-// RenderError "<display>: ..." when `channels` is empty or any write fails.
+// "zip", "zips", "piz", "none".
+[[nodiscard]] const char* exrCompressionName(ExrCompression c) noexcept;
+
+// The zlib level of Zip and Zips: 1, the fastest. At 1080p with every output channel it
+// compresses within 1 % of the library default (4) in less than half the time
+// (docs/performance.md, "Start-up and output"); the file stays lossless either way.
+inline constexpr int kExrZipLevel = 1;
+
+// Writes `channels` (in this order) as 32-bit float, single part, scanline, with `attributes`
+// and "Software" = "sandref <version>" in the header. OpenEXR compresses blocks of scanlines on
+// `threads` threads (values below 1 mean 1). Writes `file` directly (typically a temporary of
+// an OutputSet) and names `display` in errors: RenderError "<display>: ..." when `channels` is
+// empty or any write fails (the system's reason, e.g. "No space left on device", first).
 void writeExrFile(const std::string& file, const std::string& display, int width, int height,
                   std::span<const ExrChannel> channels, std::span<const ExrAttribute> attributes,
-                  int threads);
+                  int threads, ExrCompression compression = ExrCompression::Zip);
 
-// Writes `rgb` (3 bytes per pixel, row-major, top row first, sRGB-encoded) as an 8-bit RGB PNG
-// tagged sRGB, with "Software" = "sandref <version>". Errors as writeExrFile.
+// One PNG tEXt chunk.
+struct PngText {
+    std::string key;
+    std::string value;
+};
+
+// An image for writePngFile: `channels` (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA) samples of
+// `bitDepth` bits (8: bytes, 16: native-endian uint16) per pixel, row-major, top row first,
+// alpha unassociated. `srgb` tags the file sRGB (sRGB, gAMA and cHRM chunks).
+struct PngImage {
+    int width = 0;
+    int height = 0;
+    int channels = 3;
+    int bitDepth = 8;
+    const void* pixels = nullptr;
+    bool srgb = true;
+    std::span<const PngText> text{};
+    const char* what = "PNG"; // what errors say could not be written
+};
+
+// Writes `image` with "Software" = "sandref <version>" and its text chunks. Errors as
+// writeExrFile.
+void writePngFile(const std::string& file, const std::string& display, const PngImage& image);
+
+// An 8-bit sRGB-encoded RGB image (3 bytes per pixel).
 void writePngFile(const std::string& file, const std::string& display, int width, int height,
                   const std::uint8_t* rgb);
 

@@ -13,6 +13,7 @@
 
 #include "sandref/core/math.h"
 #include "sandref/core/types.h"
+#include "sandref/image/image_files.h"
 #include "sandref/shading/compose_params.h"
 #include "sandref/shading/params.h"
 #include "sandref/texture/params.h"
@@ -224,7 +225,8 @@ struct RenderSettings {
     InterpolationMode interpolation = InterpolationMode::Snapped;
     FillRuleMode fillRule = FillRuleMode::TopLeft;
     Sampling sampling = Sampling::PerMap;
-    Vec3 background{0.0f}; // linear radiance where nothing is drawn
+    ExrCompression exrCompression = ExrCompression::Zip; // always lossless
+    Vec3 background{0.0f};                               // linear radiance where nothing is drawn
     ComposeParams compose;
 };
 

@@ -1,20 +1,56 @@
-// writeExrFile / writePngFile: channels, order, strides and header attributes as given.
+// writeExrFile / writePngFile: channels, order, strides and header attributes as given; every
+// compression round-trips; a file that does not fit fails with the system's reason.
 #include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <sys/resource.h>
 
 #include <OpenImageIO/imageio.h>
 
 #include "sandref/core/error.h"
+#include "sandref/core/output_files.h"
 #include "sandref/image/image_files.h"
 #include "support/cli.h"
 #include "support/errors.h"
 
 namespace fs = std::filesystem;
 using namespace sandref;
+
+namespace {
+
+// A noisy 8-bit image that PNG cannot compress much (about 3 bytes per pixel).
+std::vector<unsigned char> noise(int w, int h) {
+    std::vector<unsigned char> px(static_cast<std::size_t>(w * h * 3));
+    unsigned state = 12345u;
+    for (unsigned char& c : px) {
+        state = state * 1664525u + 1013904223u;
+        c = static_cast<unsigned char>(state >> 24);
+    }
+    return px;
+}
+
+// Lowers RLIMIT_FSIZE for the scope (SIGXFSZ ignored, so writes fail with EFBIG instead).
+class FileSizeLimit {
+public:
+    explicit FileSizeLimit(rlim_t bytes) {
+        ignoreFileSizeSignal();
+        ::getrlimit(RLIMIT_FSIZE, &mOld);
+        rlimit r = mOld;
+        r.rlim_cur = bytes;
+        ::setrlimit(RLIMIT_FSIZE, &r);
+    }
+    ~FileSizeLimit() { ::setrlimit(RLIMIT_FSIZE, &mOld); }
+    FileSizeLimit(const FileSizeLimit&) = delete;
+    FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+private:
+    rlimit mOld{};
+};
+
+} // namespace
 
 TEST_CASE("writeExrFile: channels in order, strided planes, attributes and compression",
           "[image][outputs]") {
@@ -67,10 +103,10 @@ TEST_CASE("writeExrFile: channels in order, strided planes, attributes and compr
     }
 }
 
-TEST_CASE("writeExrFile: more rows than one band; no channels is an error", "[image][outputs]") {
+TEST_CASE("writeExrFile: a tall image; no channels is an error", "[image][outputs]") {
     const fs::path d = sandref::test::tempDir("image-files-bands");
     const std::string path = (d / "tall.exr").string();
-    const int w = 3, h = 300; // bands of 128 rows: 128, 128, 44
+    const int w = 3, h = 300; // 18 full blocks of 16 rows and one of 12
     std::vector<float> v(static_cast<std::size_t>(w * h));
     for (std::size_t i = 0; i < v.size(); ++i) {
         v[i] = static_cast<float>(i);
@@ -108,4 +144,111 @@ TEST_CASE("writePngFile: RGB bytes read back exactly, tagged sRGB", "[image][out
     std::vector<std::uint8_t> back(rgb.size());
     REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, back.data()));
     CHECK(back == rgb);
+}
+
+TEST_CASE("writeExrFile: every compression round-trips exactly and is named in the header",
+          "[image][outputs]") {
+    const fs::path d = sandref::test::tempDir("image-files-compression");
+    const int w = 37, h = 41; // not a multiple of any compression's block of rows
+    std::vector<float> v(static_cast<std::size_t>(w * h));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        v[i] = static_cast<float>(i % 977) * 0.37f - 50.0f;
+    }
+    const std::vector<ExrChannel> ch = {{"Y", v.data(), 1}};
+    for (const ExrCompression c :
+         {ExrCompression::Zip, ExrCompression::Zips, ExrCompression::Piz, ExrCompression::None}) {
+        const std::string name = exrCompressionName(c);
+        CAPTURE(name);
+        const std::string path = (d / (name + ".exr")).string();
+        writeExrFile(path, path, w, h, ch, {}, 2, c);
+        auto in = OIIO::ImageInput::open(path);
+        REQUIRE(in);
+        CHECK(in->spec().get_string_attribute("compression") == name);
+        std::vector<float> back(v.size());
+        REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, back.data()));
+        CHECK(back == v);
+    }
+}
+
+TEST_CASE("writePngFile: a PNG that does not fit fails with the system's reason",
+          "[image][outputs]") {
+    const fs::path d = sandref::test::tempDir("image-full");
+    const std::string path = (d / "n.png").string();
+    const std::vector<unsigned char> px = noise(128, 128); // ~49 KB of PNG
+    std::string msg;
+    {
+        const FileSizeLimit limit(8192);
+        try {
+            writePngFile(path, "shown.png", 128, 128, px.data());
+        } catch (const RenderError& e) {
+            msg = e.what();
+        }
+    }
+    CHECK(msg == "shown.png: cannot write PNG: File too large");
+}
+
+TEST_CASE("writePngFile: grey, grey+alpha, RGBA and 16-bit samples read back exactly",
+          "[image][outputs]") {
+    const fs::path d = sandref::test::tempDir("image-png-formats");
+    const int w = 9, h = 5;
+    for (const int bits : {8, 16}) {
+        for (int nch = 1; nch <= 4; ++nch) {
+            CAPTURE(bits, nch);
+            const std::size_t n = static_cast<std::size_t>(w * h * nch);
+            std::vector<std::uint16_t> v16(n);
+            std::vector<std::uint8_t> v8(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                v16[i] = static_cast<std::uint16_t>(i * 4099u);
+                v8[i] = static_cast<std::uint8_t>(i * 37u);
+            }
+            const std::string path =
+                (d / ("p" + std::to_string(bits) + "_" + std::to_string(nch) + ".png")).string();
+            PngImage img;
+            img.width = w;
+            img.height = h;
+            img.channels = nch;
+            img.bitDepth = bits;
+            img.pixels = bits == 8 ? static_cast<const void*>(v8.data()) : v16.data();
+            img.srgb = false;
+            const PngText text[1] = {{"sandref:note", "x"}};
+            img.text = text;
+            writePngFile(path, path, img);
+            OIIO::ImageSpec config;
+            config.attribute("oiio:UnassociatedAlpha", 1);
+            auto in = OIIO::ImageInput::open(path, &config);
+            REQUIRE(in);
+            CHECK(in->spec().nchannels == nch);
+            CHECK(in->spec().get_string_attribute("sandref:note") == "x");
+            if (bits == 8) {
+                std::vector<std::uint8_t> back(n);
+                REQUIRE(in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, back.data()));
+                CHECK(back == v8);
+            } else {
+                std::vector<std::uint16_t> back(n);
+                REQUIRE(in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT16, back.data()));
+                CHECK(back == v16);
+            }
+        }
+    }
+}
+
+TEST_CASE("writeExrFile: an EXR that does not fit fails with the system's reason",
+          "[image][outputs]") {
+    const fs::path d = sandref::test::tempDir("image-exr");
+    const std::string path = (d / "f.exr").string();
+    std::vector<float> px(64 * 64);
+    for (std::size_t i = 0; i < px.size(); ++i) {
+        px[i] = static_cast<float>(i % 977) * 0.37f;
+    }
+    const std::vector<ExrChannel> ch = {{"Y", px.data(), 1}};
+    std::string msg;
+    {
+        const FileSizeLimit limit(4096);
+        try {
+            writeExrFile(path, "f.exr", 64, 64, ch, {}, 1);
+        } catch (const RenderError& e) {
+            msg = e.what();
+        }
+    }
+    CHECK(msg == "f.exr: cannot write EXR: File too large");
 }

@@ -170,5 +170,5 @@ TEST_CASE("sceneParams: every listed default is what the loader uses", "[scene]"
             ++checked;
         }
     }
-    CHECK(checked == 123);
+    CHECK(checked == 124);
 }
