@@ -12,6 +12,8 @@ SANDREF_PACKAGES=(
   libcli11-dev libssl-dev
   # Google Highway, the SIMD kernels with run-time dispatch (core/simd.h)
   libhwy-dev
+  # the EXR and PNG writers (module image)
+  libopenexr-dev libpng-dev
   # the plots of docs/performance.md (tools/perf-plot)
   python3-matplotlib
   # Debian's OpenImageIOTargets.cmake checks that the imported tools (iconvert, idiff, oiiotool,

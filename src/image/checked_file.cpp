@@ -15,7 +15,9 @@ CheckedFile::CheckedFile(const std::string& path) {
     }
 }
 
-CheckedFile::~CheckedFile() { closeFile(); }
+CheckedFile::~CheckedFile() {
+    closeFile();
+}
 
 bool CheckedFile::pwrite(const void* buf, std::size_t size, std::uint64_t offset) {
     if (mErr != 0 || mFd < 0) {

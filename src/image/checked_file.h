@@ -18,7 +18,8 @@ public:
     CheckedFile(const CheckedFile&) = delete;
     CheckedFile& operator=(const CheckedFile&) = delete;
 
-    // Writes `size` bytes at `offset`; false (and error() set) when any byte did not reach the file.
+    // Writes `size` bytes at `offset`; false (and error() set) when any byte did not reach the
+    // file.
     bool pwrite(const void* buf, std::size_t size, std::uint64_t offset);
     // fsync + close; returns the first error seen (0 = none).
     int closeFile();

@@ -115,4 +115,6 @@ const ImageReaderApi kApi{1, &info, &decode};
 
 } // namespace sandref
 
-extern "C" const sandref::ImageReaderApi* sandref_image_reader_api_v1() { return &sandref::kApi; }
+extern "C" const sandref::ImageReaderApi* sandref_image_reader_api_v1() {
+    return &sandref::kApi;
+}

@@ -213,7 +213,7 @@ void visitRender(V& v, RenderSettings& r) {
     v.enumeration("sampling", r.sampling, kSamplings,
                   "every map's filter, maxAniso and lodBias at once; perMap: each map's sampler");
     v.enumeration("exrCompression", r.exrCompression, kExrCompressions,
-                  "lossless EXR compression: ZIP of 16-row blocks, ZIP per row, PIZ, or none");
+                  "lossless EXR compression: PIZ wavelet, ZIP of 16-row blocks, ZIP per row, none");
     v.color("background", r.background, "linear radiance where nothing is drawn");
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }

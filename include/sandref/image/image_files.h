@@ -35,15 +35,16 @@ struct ExrAttribute {
 };
 
 // The lossless EXR compressions sandref writes (render.exrCompression, docs/scene-format.md):
-// ZIP over blocks of 16 scanlines (the default), ZIP per scanline, PIZ wavelet, or none.
+// PIZ wavelet (the renderer's default: at 1080p with every channel it takes less than half
+// ZIP's CPU time and makes an 11 % smaller file), ZIP over blocks of 16 scanlines, ZIP per
+// scanline, or none (docs/performance.md, "Start-up and output").
 enum class ExrCompression : std::uint8_t { Zip, Zips, Piz, None };
 
 // "zip", "zips", "piz", "none".
 [[nodiscard]] const char* exrCompressionName(ExrCompression c) noexcept;
 
-// The zlib level of Zip and Zips: 1, the fastest. At 1080p with every output channel it
-// compresses within 1 % of the library default (4) in less than half the time
-// (docs/performance.md, "Start-up and output"); the file stays lossless either way.
+// The zlib level of Zip and Zips: 1, the fastest (the file is lossless at any level; at 1080p
+// with every channel it is 0.7 % larger than at the library's default level 4).
 inline constexpr int kExrZipLevel = 1;
 
 // Writes `channels` (in this order) as 32-bit float, single part, scanline, with `attributes`
@@ -53,7 +54,7 @@ inline constexpr int kExrZipLevel = 1;
 // empty or any write fails (the system's reason, e.g. "No space left on device", first).
 void writeExrFile(const std::string& file, const std::string& display, int width, int height,
                   std::span<const ExrChannel> channels, std::span<const ExrAttribute> attributes,
-                  int threads, ExrCompression compression = ExrCompression::Zip);
+                  int threads, ExrCompression compression = ExrCompression::Piz);
 
 // One PNG tEXt chunk.
 struct PngText {

@@ -58,9 +58,9 @@ struct DecodedImage {
 // non-empty result stops there and is returned. Returns "" or the library's (or check's)
 // message; errors the library leaves pending count as failures. Throws RenderError only when
 // the reader plugin cannot be loaded.
-[[nodiscard]] std::string decodeImageFile(
-    const std::string& path, const ImageReadOptions& options, DecodedImage& out,
-    const std::function<std::string(const ImageFileInfo&)>& check = {});
+[[nodiscard]] std::string
+decodeImageFile(const std::string& path, const ImageReadOptions& options, DecodedImage& out,
+                const std::function<std::string(const ImageFileInfo&)>& check = {});
 
 // The plugin's entry points (image_read.cpp and the plugin only).
 struct ImageReaderApi {

@@ -90,6 +90,35 @@ TEST_CASE("cli: a failed render does not clobber an existing output", "[cli][bad
     CHECK(lines(o.err) == 1);
 }
 
+TEST_CASE("cli: render.exrCompression picks the EXR's compression; the pixels stay the same",
+          "[cli][exr]") {
+    const fs::path d = tempDir("exr-compression");
+    std::vector<float> first;
+    for (const char* c : {"piz", "zip", "zips", "none"}) {
+        CAPTURE(c);
+        const fs::path exr = d / (std::string(c) + ".exr");
+        const Run r = run("render " + kSource + "/scenes/dunes.json --width 40 --height 24 -o " +
+                              exr.string() + " --quiet --set render.exrCompression=" + c,
+                          d);
+        REQUIRE(r.status == 0);
+        auto in = OIIO::ImageInput::open(exr.string());
+        REQUIRE(in);
+        CHECK(in->spec().get_string_attribute("compression") == c);
+        std::vector<float> px(static_cast<std::size_t>(40 * 24 * in->spec().nchannels));
+        REQUIRE(in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+        if (first.empty()) {
+            first = px;
+        }
+        CHECK(px == first);
+    }
+    const Run bad = run("render " + kSource + "/scenes/dunes.json --width 40 --height 24 -o " +
+                            (d / "x.exr").string() + " --set render.exrCompression=dwaa",
+                        d);
+    CHECK(bad.status == 2);
+    CHECK(lines(bad.err) == 1);
+    CHECK_FALSE(fs::exists(d / "x.exr"));
+}
+
 TEST_CASE("cli: render writes the EXR channels and header attributes", "[cli][exr]") {
     const fs::path d = tempDir("exr");
     const fs::path exr = d / "small.exr";
@@ -106,7 +135,7 @@ TEST_CASE("cli: render writes the EXR channels and header attributes", "[cli][ex
     CHECK(spec.width == 64);
     CHECK(spec.height == 36);
     CHECK(spec.format == OIIO::TypeDesc::FLOAT);
-    CHECK(spec.get_string_attribute("compression") == "zip");
+    CHECK(spec.get_string_attribute("compression") == "piz"); // the default, lossless
     for (const char* name :
          {"R",         "G",     "B",        "A",         "Z",         "N.X",
           "N.Y",       "N.Z",   "albedo.R", "albedo.G",  "albedo.B",  "roughness",

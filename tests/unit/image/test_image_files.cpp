@@ -84,7 +84,7 @@ TEST_CASE("writeExrFile: channels in order, strided planes, attributes and compr
     CHECK(s.channelnames == std::vector<std::string>{"G", "A", "Z"});
     CHECK(s.alpha_channel == 1);
     CHECK(s.z_channel == 2);
-    CHECK(s.get_string_attribute("compression") == "zip");
+    CHECK(s.get_string_attribute("compression") == "piz"); // the default
     CHECK(s.get_string_attribute("Software") == std::string("sandref ") + SANDREF_VERSION);
     CHECK(s.get_string_attribute("sandref:note") == "hello");
     CHECK(s.get_float_attribute("seconds") == 1.5f);
