@@ -13,9 +13,8 @@ namespace sandref::cli {
 using nlohmann::ordered_json;
 
 ordered_json lightingReport(const LightingFrame& lf, const GBufferView& gb, int x, int y) {
-    std::vector<LightSample<float>> lights(lf.lights.size());
     ShadeTrace<float> tr;
-    const ShadedPixel sp = shadeGBufferPixel(lf, gb, x, y, lights, &tr);
+    const ShadedPixel sp = shadeGBufferPixel(lf, gb, x, y, &tr);
     const ShadeResult<float>& r = sp.result;
     ordered_json l;
     l["P"] = vec(sp.P);

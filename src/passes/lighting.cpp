@@ -1,8 +1,14 @@
 // Deferred lighting pass: G-buffer view -> accumulation buffers (beauty + one plane per layer).
+// The per-pixel work is written once on Highway lanes (shading/shade-inl.h and the lane
+// functions below) and compiled for every SIMD target; the pass runs it on full vectors of
+// covered pixels of one material, `sandref probe` and shadeGBufferPixel at one lane
+// (docs/shading.md, "Lanes").
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <span>
+#include <vector>
 
 #include <tbb/parallel_for.h>
 
@@ -13,6 +19,316 @@
 #include "sandref/shading/common.h"
 #include "sandref/shading/shader.h"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/passes/lighting.cpp"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "sandref/shading/shade-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace sandref {
+namespace HWY_NAMESPACE {
+namespace lanes {
+
+// Spec §2: the world position from the window depth per lane, each operation in the written
+// order (the scalar form reconstructPosition is this at one lane). px, py: the pixel's column
+// and its row counted bottom-up (GL window rows), as floats.
+template <class D>
+HWY_INLINE V3T<D> ReconstructPositionL(D d, const CameraSetup& cam, VT<D> px, VT<D> py,
+                                       VT<D> depth) {
+    const VT<D> W = hn::Set(d, static_cast<float>(cam.width));
+    const VT<D> H = hn::Set(d, static_cast<float>(cam.height));
+    const VT<D> half = hn::Set(d, 0.5f), one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
+    const VT<D> nx = hn::Sub(hn::Div(hn::Mul(two, hn::Add(px, half)), W), one);
+    const VT<D> ny = hn::Sub(hn::Div(hn::Mul(two, hn::Add(py, half)), H), one);
+    const VT<D> nz = hn::Sub(hn::Mul(two, depth), one);
+    // h = ((M[0] ndc.x + M[1] ndc.y) + M[2] ndc.z) + M[3], column by column, per component.
+    const Mat4& M = cam.invViewProjF;
+    VT<D> h[4];
+    for (int c = 0; c < 4; ++c) {
+        h[c] = hn::Add(
+            hn::Add(hn::Add(hn::Mul(hn::Set(d, M[0][c]), nx), hn::Mul(hn::Set(d, M[1][c]), ny)),
+                    hn::Mul(hn::Set(d, M[2][c]), nz)),
+            hn::Set(d, M[3][c]));
+    }
+    return V3T<D>{hn::Div(h[0], h[3]), hn::Div(h[1], h[3]), hn::Div(h[2], h[3])};
+}
+
+// A point light's distance attenuation per lane (scene/scene.h, pointLightAttenuation, in
+// the same order; the light's falloff and range are the same for every lane).
+template <class D>
+HWY_INLINE VT<D> AttenuationL(D d, const Light& light, VT<D> dist) {
+    const VT<D> d2 = hn::Mul(dist, dist);
+    const VT<D> minD2 = hn::Set(d, 1e-4f);
+    const VT<D> d2Floored = hn::IfThenElse(hn::Gt(d2, minD2), d2, minD2);
+    const VT<D> one = hn::Set(d, 1.0f);
+    VT<D> a = light.falloff == Falloff::InverseSquare ? hn::Div(one, d2Floored) : one;
+    if (light.range > 0.0f) {
+        if (light.falloff == Falloff::InverseSquare) {
+            const VT<D> r = hn::Div(dist, hn::Set(d, light.range));
+            const VT<D> r2 = hn::Mul(r, r);
+            const VT<D> w = Sat(d, hn::Sub(one, hn::Mul(r2, r2))); // no light beyond range
+            a = hn::Mul(a, hn::Mul(w, w));
+        } else {
+            a = hn::IfThenZeroElse(hn::Gt(dist, hn::Set(d, light.range)), a);
+        }
+    }
+    return a;
+}
+
+// The lights reaching each lane's P, in order: f(L, E, reach) for each light that reaches at
+// least one lane of `valid`. Zero irradiance, out of range, or a light on the surface: the
+// lane is skipped and counted in `skipped`; `reaching` counts the (lane, light) pairs shaded.
+template <class D, class F>
+HWY_INLINE void ForEachLightL(D d, std::span<const FrameLight> lights, const V3T<D>& P, MT<D> valid,
+                              std::uint64_t& reaching, std::uint64_t& skipped, const F& f) {
+    const VT<D> z = hn::Zero(d);
+    const std::uint64_t lanes = hn::CountTrue(d, valid);
+    for (const FrameLight& fl : lights) {
+        const Light& light = fl.light;
+        if (light.type == LightType::Directional) {
+            const Vec3& E = fl.CI; // spec §2: C I per channel
+            if (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f) {
+                skipped += lanes;
+                continue;
+            }
+            reaching += lanes;
+            f(Set3(d, light.direction), Set3(d, E), valid);
+            continue;
+        }
+        const V3T<D> dv = Sub3(Set3(d, light.position), P);
+        const VT<D> dist = hn::Sqrt(Dot3(dv, dv));
+        const VT<D> att = AttenuationL(d, light, dist);
+        const V3T<D> E = MulS(Set3(d, fl.CI), att); // spec §2: C I first
+        const MT<D> black = hn::And(hn::And(hn::Eq(E.x, z), hn::Eq(E.y, z)), hn::Eq(E.z, z));
+        const MT<D> reach = hn::And(valid, hn::AndNot(black, hn::Gt(dist, z)));
+        const std::uint64_t n = hn::CountTrue(d, reach);
+        reaching += n;
+        skipped += lanes - n;
+        if (n != 0) {
+            f(DivS(dv, dist), E, reach);
+        }
+    }
+}
+
+// The pixels of one vector, gathered from the G-buffer view (absent planes take their
+// defaults). A lane past `count` repeats the last pixel and is not counted.
+struct StagedPixels {
+    static constexpr std::size_t kMax = 64; // at least the lanes of every target
+    std::size_t index[kMax];
+    float px[kMax], pyUp[kMax]; // column, row counted bottom-up
+    float depth[kMax];
+    float P[3][kMax];
+    float N[3][kMax];
+    float A[3][kMax];
+    float roughness[kMax], sparkle[kMax];
+};
+
+// Results of one vector, per lane.
+struct StagedResults {
+    float total[3][StagedPixels::kMax];
+    float layer[static_cast<int>(Layer::Count)][3][StagedPixels::kMax];
+    float P[3][StagedPixels::kMax];
+};
+
+struct LaneCounts {
+    std::uint64_t reaching = 0, skipped = 0, bad = 0;
+};
+
+// Copies `count` covered pixels (view indices `idx`, image coordinates xs/ys) into `s`, padded
+// to `lanes`.
+inline void StagePixels(const GBufferView& gb, const CameraSetup& cam, const std::uint32_t* idx,
+                        const std::int32_t* xs, const std::int32_t* ys, std::size_t count,
+                        std::size_t lanes, StagedPixels& s) {
+    const bool hasP = gb.hasPosition();
+    const bool hasN = gb.normal[0].present(), hasA = gb.albedo[0].present();
+    for (std::size_t k = 0; k < lanes; ++k) {
+        const std::size_t j = k < count ? k : count - 1;
+        const std::size_t i = idx[j];
+        s.index[k] = i;
+        s.px[k] = static_cast<float>(xs[j]);
+        s.pyUp[k] = static_cast<float>(cam.height - 1 - ys[j]);
+        for (std::size_t c = 0; c < 3; ++c) {
+            s.P[c][k] = hasP ? gb.position[c].at(i) : 0.0f;
+            s.N[c][k] = hasN ? gb.normal[c].at(i) : 0.0f;
+            s.A[c][k] = hasA ? gb.albedo[c].at(i) : 1.0f;
+        }
+        s.depth[k] = hasP ? 0.0f : gb.windowDepth.at(i);
+        s.roughness[k] = gb.roughness.present() ? gb.roughness.at(i) : 1.0f;
+        s.sparkle[k] = gb.sparkle.present() ? gb.sparkle.at(i) : 0.0f;
+    }
+}
+
+template <class D>
+HWY_INLINE V3T<D> Load3(D d, const float (&a)[3][StagedPixels::kMax]) {
+    return V3T<D>{hn::LoadU(d, a[0]), hn::LoadU(d, a[1]), hn::LoadU(d, a[2])};
+}
+template <class D>
+HWY_INLINE void Store3(D d, const V3T<D>& v, float (&a)[3][StagedPixels::kMax]) {
+    hn::StoreU(v.x, d, a[0]);
+    hn::StoreU(v.y, d, a[1]);
+    hn::StoreU(v.z, d, a[2]);
+}
+
+// The lighting pass's work for one vector of staged pixels of one material with mask value
+// `sand` (the one definition the pass and shadeGBufferPixel share): P stored or reconstructed
+// (spec §2), V = viewVector, the lights that reach P, and the combination of shade-inl.h.
+template <class D, class Recorder>
+HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, const GBufferView& gb,
+                                   const MaterialTerms<float>& m, const StagedPixels& s,
+                                   std::size_t count, const Recorder& rec, V3T<D>& P,
+                                   LaneCounts& counts) {
+    const CameraSetup& cam = lf.camera;
+    const MT<D> valid = hn::FirstN(d, count);
+    P = gb.hasPosition() ? Load3(d, s.P)
+                         : ReconstructPositionL(d, cam, hn::LoadU(d, s.px), hn::LoadU(d, s.pyUp),
+                                                hn::LoadU(d, s.depth));
+    InputL<D> in;
+    // V = safeNormalize(camPos - P, -camForward) (spec §2, spec §3)
+    in.V = SafeNormalize(d, Sub3(Set3(d, cam.eye), P), Set3(d, -cam.forward));
+    in.N = Load3(d, s.N);
+    in.albedo = Load3(d, s.A);
+    in.roughness = hn::LoadU(d, s.roughness);
+    in.sparkle = hn::LoadU(d, s.sparkle);
+    const auto each = [&](const auto& f) {
+        ForEachLightL(d, lf.lights, P, valid, counts.reaching, counts.skipped, f);
+    };
+    const ResultL<D> r = ShadeL(d, in, m, lf.ambient, each, rec);
+    counts.bad += hn::CountTrue(d, hn::And(valid, r.normalFallback));
+    return r;
+}
+
+// Shades the covered pixels of one tile: grouped by (material, M), then full vectors.
+inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& tile,
+                      LayerBuffers& out, std::uint64_t* counts) {
+    using D = hn::ScalableTag<float>;
+    const D d;
+    const std::size_t N = hn::Lanes(d);
+    const auto [x0, y0, x1, y1] = tile;
+    const std::size_t area = static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0);
+    // Covered pixels with their key 2 * material + M, in scan order.
+    std::vector<std::uint32_t> key, idx;
+    std::vector<std::int32_t> xs, ys;
+    key.reserve(area);
+    idx.reserve(area);
+    xs.reserve(area);
+    ys.reserve(area);
+    bool oneKey = true;
+    for (int y = y0; y < y1; ++y) {
+        for (int x = x0; x < x1; ++x) {
+            const std::size_t i = gb.index(x, y);
+            const std::uint16_t mat = gb.material[i];
+            if (mat == GBuffer::kNoMaterial) {
+                continue; // coverage comes from the G-buffer: no material, nothing drawn
+            }
+            const bool sand =
+                gb.sandMask.present() ? gb.sandMask.at(i) >= 0.5f : lf.materials[mat].sand;
+            const std::uint32_t k = 2u * mat + (sand ? 1u : 0u);
+            oneKey = oneKey && (key.empty() || key.front() == k);
+            key.push_back(k);
+            idx.push_back(static_cast<std::uint32_t>(i));
+            xs.push_back(x);
+            ys.push_back(y);
+        }
+    }
+    const std::size_t n = idx.size();
+    if (n == 0) {
+        return;
+    }
+    if (!oneKey) { // group by key; the order within a group stays the scan order
+        std::vector<std::uint32_t> order(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            order[k] = static_cast<std::uint32_t>(k);
+        }
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+        std::vector<std::uint32_t> k2(n), i2(n);
+        std::vector<std::int32_t> x2(n), y2(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            k2[k] = key[order[k]];
+            i2[k] = idx[order[k]];
+            x2[k] = xs[order[k]];
+            y2[k] = ys[order[k]];
+        }
+        key.swap(k2);
+        idx.swap(i2);
+        xs.swap(x2);
+        ys.swap(y2);
+    }
+    std::array<float*, static_cast<int>(Layer::Count)> planes{};
+    for (std::size_t l = 0; l < planes.size(); ++l) {
+        planes[l] = out.layer[l].empty() ? nullptr : out.layer[l].data();
+    }
+    float* beauty = out.beauty.data();
+    float* position = out.position.empty() ? nullptr : out.position.data();
+    LaneCounts lc;
+    StagedPixels s;
+    StagedResults res;
+    std::size_t groupStart = 0;
+    while (groupStart < n) {
+        std::size_t groupEnd = groupStart + 1;
+        while (groupEnd < n && key[groupEnd] == key[groupStart]) {
+            ++groupEnd;
+        }
+        const std::uint32_t k = key[groupStart];
+        const MaterialConstants& mc = lf.materials[k / 2u];
+        const MaterialTerms<float>& m = mc.terms[k % 2u];
+        for (std::size_t c = groupStart; c < groupEnd; c += N) {
+            const std::size_t count = std::min(N, groupEnd - c);
+            StagePixels(gb, lf.camera, &idx[c], &xs[c], &ys[c], count, N, s);
+            V3T<D> P;
+            const ResultL<D> r = ShadeStagedL(d, lf, gb, m, s, count, NoTraceL{}, P, lc);
+            Store3(d, r.total, res.total);
+            for (std::size_t l = 0; l < planes.size(); ++l) {
+                if (planes[l] != nullptr) {
+                    Store3(d, r.layer[l], res.layer[l]);
+                }
+            }
+            if (position != nullptr) {
+                Store3(d, P, res.P);
+            }
+            for (std::size_t j = 0; j < count; ++j) {
+                const std::size_t i = s.index[j];
+                beauty[4 * i] = res.total[0][j];
+                beauty[4 * i + 1] = res.total[1][j];
+                beauty[4 * i + 2] = res.total[2][j];
+                beauty[4 * i + 3] = 1.0f;
+                for (std::size_t l = 0; l < planes.size(); ++l) {
+                    if (planes[l] != nullptr) {
+                        planes[l][3 * i] = res.layer[l][0][j];
+                        planes[l][3 * i + 1] = res.layer[l][1][j];
+                        planes[l][3 * i + 2] = res.layer[l][2][j];
+                    }
+                }
+                if (position != nullptr) {
+                    position[3 * i] = res.P[0][j];
+                    position[3 * i + 1] = res.P[1][j];
+                    position[3 * i + 2] = res.P[2][j];
+                }
+            }
+        }
+        groupStart = groupEnd;
+    }
+    counts[0] += n;
+    counts[1] += lc.reaching;
+    counts[2] += lc.skipped;
+    counts[3] += lc.bad;
+}
+
+} // namespace lanes
+
+void ShadeTileLanes(const LightingFrame& lf, const GBufferView& gb, const Rect& tile,
+                    LayerBuffers& out, std::uint64_t* counts) {
+    lanes::ShadeTile(lf, gb, tile, out, counts);
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace sandref
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
 namespace sandref {
 
 void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
@@ -59,25 +375,6 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
                         }
                     }
                 });
-}
-
-Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
-    // Spec §2: ndc of the pixel centre with the row py counted bottom-up (GL window rows; image
-    // rows y run down), each operation in the written order.
-    const float W = static_cast<float>(cam.width), H = static_cast<float>(cam.height);
-    const float px = static_cast<float>(x);
-    const float py = static_cast<float>(cam.height - 1 - y);
-    const float nx = (2.0f * (px + 0.5f)) / W - 1.0f;
-    const float ny = (2.0f * (py + 0.5f)) / H - 1.0f;
-    const float nz = 2.0f * depth - 1.0f;
-    // Spec §2: h = ((M[0] ndc.x + M[1] ndc.y) + M[2] ndc.z) + M[3], column by column, per
-    // component. GLM's mat4 * vec4 adds the products pairwise, which rounds differently.
-    const Mat4& M = cam.invViewProjF;
-    Vec4 h{0.0f};
-    for (int c = 0; c < 4; ++c) {
-        h[c] = ((M[0][c] * nx + M[1][c] * ny) + M[2][c] * nz) + M[3][c];
-    }
-    return Vec3{h.x / h.w, h.y / h.w, h.z / h.w};
 }
 
 GBufferView gbufferView(const GBuffer& gb) noexcept {
@@ -135,30 +432,31 @@ LightingFrame makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
     return lf;
 }
 
+namespace {
+namespace hn = hwy::HWY_NAMESPACE;
+namespace ln = HWY_NAMESPACE::lanes; // the static target's code, used at one lane
+using D1 = hn::CappedTag<float, 1>;
+} // namespace
+
+HWY_EXPORT(ShadeTileLanes);
+
+Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
+    const D1 d;
+    const ln::V3T<D1> P = ln::ReconstructPositionL(
+        d, cam, hn::Set(d, static_cast<float>(x)),
+        hn::Set(d, static_cast<float>(cam.height - 1 - y)), hn::Set(d, depth));
+    return ln::Lane0<D1>(P);
+}
+
 std::size_t gatherLights(std::span<const FrameLight> lights, const Vec3& P, LightSample<float>* out,
                          std::uint64_t& skipped) noexcept {
+    const D1 d;
+    std::uint64_t reaching = 0;
     std::size_t n = 0;
-    for (const FrameLight& fl : lights) {
-        const Light& light = fl.light;
-        if (light.type == LightType::Directional) {
-            const Vec3& E = fl.CI; // spec §2: C I per channel
-            if (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f) {
-                ++skipped;
-                continue;
-            }
-            out[n++] = LightSample<float>{light.direction, E};
-        } else {
-            const Vec3 d = light.position - P;
-            const float dist = std::sqrt(lengthSq(d));
-            const float att = pointLightAttenuation(light, dist);
-            const Vec3 E = fl.CI * att; // spec §2: C I first
-            if (!(dist > 0.0f) || (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f)) {
-                ++skipped; // out of range, zero intensity, or the light sits on the surface
-                continue;
-            }
-            out[n++] = LightSample<float>{d / dist, E};
-        }
-    }
+    ln::ForEachLightL(d, lights, ln::Set3(d, P), hn::FirstN(d, 1), reaching, skipped,
+                      [&](const ln::V3T<D1>& L, const ln::V3T<D1>& E, ln::MT<D1>) {
+                          out[n++] = LightSample<float>{ln::Lane0<D1>(L), ln::Lane0<D1>(E)};
+                      });
     return n;
 }
 
@@ -168,39 +466,33 @@ std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* 
     return gatherLights(lights, P, out, skipped);
 }
 
-namespace {
-
-Vec3 channels3(const std::array<GBufferChannel, 3>& c, std::size_t i, float absent) noexcept {
-    if (!c[0].present()) {
-        return Vec3{absent};
-    }
-    return Vec3{c[0].at(i), c[1].at(i), c[2].at(i)};
-}
-
-} // namespace
-
 ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, int x, int y,
-                              std::span<LightSample<float>> lights,
                               ShadeTrace<float>* trace) noexcept {
+    const D1 d;
     ShadedPixel sp;
     const std::size_t i = gb.index(x, y);
-    const CameraSetup& cam = lf.camera;
-    // Spec §2 / §12.3: a stored world position is used as it is; otherwise P is reconstructed
-    // from the window depth.
-    sp.P = gb.hasPosition() ? channels3(gb.position, i, 0.0f)
-                            : reconstructPosition(cam, x, y, gb.windowDepth.at(i));
-    ShadeInput<float> in;
-    in.V = viewVector(cam.eye, sp.P, cam.forward);
-    in.N = channels3(gb.normal, i, 0.0f);
-    in.albedo = channels3(gb.albedo, i, 1.0f);
-    in.roughness = gb.roughness.present() ? gb.roughness.at(i) : 1.0f;
-    in.sparkle = gb.sparkle.present() ? gb.sparkle.at(i) : 0.0f;
     const MaterialConstants& mc = lf.materials[gb.material[i]];
     sp.sand = gb.sandMask.present() ? gb.sandMask.at(i) >= 0.5f : mc.sand;
-    sp.lightsReaching = gatherLights(lf.lights, sp.P, lights.data(), sp.lightsSkipped);
-    sp.result = shadePixel<float>(
-        in, mc.terms[sp.sand ? 1 : 0], lf.ambient,
-        std::span<const LightSample<float>>(lights.data(), sp.lightsReaching), trace);
+    const MaterialTerms<float>& m = mc.terms[sp.sand ? 1 : 0];
+    const std::uint32_t idx = static_cast<std::uint32_t>(i);
+    ln::StagedPixels s;
+    ln::StagePixels(gb, lf.camera, &idx, &x, &y, 1, 1, s);
+    ln::LaneCounts counts;
+    ln::V3T<D1> P;
+    ln::ResultL<D1> r;
+    if (trace != nullptr) {
+        *trace = ShadeTrace<float>{};
+        int traced = 0;
+        r = ln::ShadeStagedL(d, lf, gb, m, s, 1, ln::TraceRecorderL<float>{trace, &m, &traced}, P,
+                             counts);
+        ln::SetTraceLightCount(*trace, static_cast<std::size_t>(counts.reaching));
+    } else {
+        r = ln::ShadeStagedL(d, lf, gb, m, s, 1, ln::NoTraceL{}, P, counts);
+    }
+    sp.P = ln::Lane0<D1>(P);
+    sp.lightsReaching = static_cast<std::size_t>(counts.reaching);
+    sp.lightsSkipped = counts.skipped;
+    sp.result = ln::ToShadeResult(d, r);
     return sp;
 }
 
@@ -210,47 +502,15 @@ void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, 
     const TileGrid grid(W, H, tileSize);
     std::atomic<std::uint64_t> shaded{0}, evals{0}, skippedAll{0}, bad{0}, tiles{0};
     grid.parallelForEach([&](int, const Rect& tile) {
-        const auto [x0, y0, x1, y1] = tile;
-        std::vector<LightSample<float>> lights(lf.lights.size());
-        std::uint64_t nShaded = 0, nEvals = 0, nSkipped = 0, nBad = 0;
-        for (int y = y0; y < y1; ++y) {
-            for (int x = x0; x < x1; ++x) {
-                const std::size_t i = gb.index(x, y);
-                if (gb.material[i] == GBuffer::kNoMaterial) {
-                    continue; // coverage comes from the G-buffer: no material, nothing drawn
-                }
-                const ShadedPixel sp = shadeGBufferPixel(lf, gb, x, y, lights, nullptr);
-                const ShadeResult<float>& r = sp.result;
-                nEvals += sp.lightsReaching;
-                nSkipped += sp.lightsSkipped;
-                nBad += r.normalFallback ? 1u : 0u;
-                out.beauty[4 * i] = r.total.x;
-                out.beauty[4 * i + 1] = r.total.y;
-                out.beauty[4 * i + 2] = r.total.z;
-                out.beauty[4 * i + 3] = 1.0f;
-                for (std::size_t l = 0; l < out.layer.size(); ++l) {
-                    Buffer<float>& plane = out.layer[l];
-                    if (!plane.empty()) {
-                        plane[3 * i] = r.layer[l].x;
-                        plane[3 * i + 1] = r.layer[l].y;
-                        plane[3 * i + 2] = r.layer[l].z;
-                    }
-                }
-                if (!out.position.empty()) {
-                    out.position[3 * i] = sp.P.x;
-                    out.position[3 * i + 1] = sp.P.y;
-                    out.position[3 * i + 2] = sp.P.z;
-                }
-                ++nShaded;
-            }
-        }
-        if (nShaded == 0) {
+        std::uint64_t c[4] = {0, 0, 0, 0}; // shaded, light evaluations, skipped, bad normals
+        HWY_DYNAMIC_DISPATCH(ShadeTileLanes)(lf, gb, tile, out, c);
+        if (c[0] == 0) {
             return; // a tile without coverage: nothing shaded, not counted
         }
-        shaded += nShaded;
-        evals += nEvals;
-        skippedAll += nSkipped;
-        bad += nBad;
+        shaded += c[0];
+        evals += c[1];
+        skippedAll += c[2];
+        bad += c[3];
         ++tiles;
     });
     stats.pixelsShaded = shaded.load();
@@ -259,5 +519,5 @@ void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, 
     stats.badNormals = bad.load();
     stats.tilesShaded = tiles.load();
 }
-
 } // namespace sandref
+#endif // HWY_ONCE

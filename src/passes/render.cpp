@@ -224,8 +224,7 @@ PixelFrame renderPixel(const Scene& scene, int x, int y, ComposeProbe* probe) {
     f.beauty = {bg.x, bg.y, bg.z, 0.0f};
     if (f.gbuffer.covered(f.gbuffer.index(x, y))) {
         const LightingFrame lf = makeLightingFrame(scene, pf.needs, pf.camera);
-        std::vector<LightSample<float>> lights(lf.lights.size());
-        const ShadedPixel sp = shadeGBufferPixel(lf, gbufferView(f.gbuffer), x, y, lights, nullptr);
+        const ShadedPixel sp = shadeGBufferPixel(lf, gbufferView(f.gbuffer), x, y, nullptr);
         f.beauty = {sp.result.total.x, sp.result.total.y, sp.result.total.z, 1.0f};
     }
     // Compose and Copy are per pixel without bloom: a 1x1 image gives the frame's values.

@@ -1,9 +1,25 @@
-// Explicit instantiations of the per-pixel combination (the definition is in the header so it
-// can inline into the lighting loop; these make sure both precisions always compile under the
-// project's strict flags and give non-inlining callers one shared copy).
+// shadePixel for float and double: the combination of shading/shade-inl.h at one lane of the
+// static (baseline) Highway target, the same code the lighting pass runs on full vectors.
 #include "sandref/shading/shader.h"
 
+#include <hwy/highway.h>
+
+#include "sandref/shading/shade-inl.h"
+
 namespace sandref {
+
+template <typename T>
+ShadeResult<T> shadePixel(const ShadeInput<T>& in, const MaterialTerms<T>& m,
+                          const Vec3T<T>& ambient, std::span<const LightSample<T>> lights,
+                          ShadeTrace<T>* trace) noexcept {
+    return HWY_NAMESPACE::lanes::ShadePixelOneLane(in, m, ambient, lights, trace);
+}
+
+template <typename T>
+ShadeResult<T> shadePixel(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
+                          std::span<const LightSample<T>> lights, ShadeTrace<T>* trace) noexcept {
+    return shadePixel(in, materialTerms<T>(p), ambient, lights, trace);
+}
 
 template ShadeResult<float> shadePixel<float>(const ShadeInput<float>&, const ShadingParams&,
                                               const Vec3&, std::span<const LightSample<float>>,

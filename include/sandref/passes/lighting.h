@@ -106,8 +106,7 @@ struct ShadedPixel {
 // constants. `lights` is scratch space for lf.lights.size() samples; `trace` (may be null)
 // receives shadePixel's trace.
 [[nodiscard]] ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, int x,
-                                            int y, std::span<LightSample<float>> lights,
-                                            ShadeTrace<float>* trace) noexcept;
+                                            int y, ShadeTrace<float>* trace) noexcept;
 
 // Lighting pass over every covered pixel of `gb` (tiles of tileSize in parallel; a tile without
 // coverage costs one scan of its material ids); fills `out`, allocated by the caller through
