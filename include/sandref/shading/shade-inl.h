@@ -212,8 +212,7 @@ HWY_INLINE OrenNayarL<D> OrenNayarCoeffsL(D d, VT<D> sigma) {
     const VT<D> s2 = hn::Mul(sigma, sigma);
     const VT<D> A = hn::Sub(hn::Set(d, T(1)), hn::Div(hn::Mul(hn::Set(d, T(0.5)), s2),
                                                       hn::Add(s2, hn::Set(d, T(0.33)))));
-    const VT<D> B =
-        hn::Div(hn::Mul(hn::Set(d, T(0.45)), s2), hn::Add(s2, hn::Set(d, T(0.09))));
+    const VT<D> B = hn::Div(hn::Mul(hn::Set(d, T(0.45)), s2), hn::Add(s2, hn::Set(d, T(0.09))));
     return OrenNayarL<D>{A, B};
 }
 
@@ -530,16 +529,20 @@ HWY_INLINE ResultL<D> ShadeL(D d, const InputL<D>& in, const MaterialTerms<hn::T
         r.layer[static_cast<int>(Layer::Rim)] = px.rim.contribution;
         r.total = Add3(r.total, px.rim.contribution);
     }
-    if (m.sand || m.diffuseOn) { // a non-sand pixel's only light term is its Lambert diffuse
-        lights([&](const V3T<D>& L, const V3T<D>& E, MT<D> reach) {
-            const LightL<D> t = LightTermsL(d, px, m, L, E);
-            Accumulate(r, Layer::Diffuse, t.diffuse, reach);
-            Accumulate(r, Layer::Ocean, t.ocean, reach);
-            Accumulate(r, Layer::Glint, t.glint, reach);
-            Accumulate(r, Layer::Sparkle, t.sparkle, reach);
-            rec.light(d, t, reach); // trace hook 1 of 2
-        });
-    }
+    // The lights are gathered (and counted) for every pixel; a non-sand pixel's only light term
+    // is its Lambert diffuse, so without it no light term runs.
+    const bool anyLightTerm = m.sand || m.diffuseOn;
+    lights([&](const V3T<D>& L, const V3T<D>& E, MT<D> reach) {
+        if (!anyLightTerm) {
+            return;
+        }
+        const LightL<D> t = LightTermsL(d, px, m, L, E);
+        Accumulate(r, Layer::Diffuse, t.diffuse, reach);
+        Accumulate(r, Layer::Ocean, t.ocean, reach);
+        Accumulate(r, Layer::Glint, t.glint, reach);
+        Accumulate(r, Layer::Sparkle, t.sparkle, reach);
+        rec.light(d, t, reach); // trace hook 1 of 2
+    });
     rec.pixel(d, px, r); // trace hook 2 of 2
     return r;
 }
@@ -609,8 +612,8 @@ struct TraceRecorderL {
         trace->sand = m->sand;
         trace->model = m->model;
         trace->sigma = hn::GetLane(px.sigma);
-        trace->orenNayar = OrenNayarCoeffs<T>{hn::GetLane(px.orenNayar.A),
-                                              hn::GetLane(px.orenNayar.B)};
+        trace->orenNayar =
+            OrenNayarCoeffs<T>{hn::GetLane(px.orenNayar.A), hn::GetLane(px.orenNayar.B)};
         trace->rimRaw = hn::GetLane(px.rim.raw);
         trace->rim = Lane0<D>(px.rim.contribution);
         trace->ambient = Lane0<D>(px.ambient);
@@ -643,10 +646,9 @@ HWY_INLINE ShadeResult<hn::TFromD<D>> ToShadeResult(D d, const ResultL<D>& rl) {
 
 // shadePixel at one lane: the inputs and gathered lights of shader.h in, ShadeResult out.
 template <typename T>
-HWY_INLINE ShadeResult<T> ShadePixelOneLane(const ShadeInput<T>& in, const MaterialTerms<T>& m,
-                                            const Vec3T<T>& ambient,
-                                            std::span<const LightSample<T>> lights,
-                                            ShadeTrace<T>* trace) {
+HWY_INLINE ShadeResult<T>
+ShadePixelOneLane(const ShadeInput<T>& in, const MaterialTerms<T>& m, const Vec3T<T>& ambient,
+                  std::span<const LightSample<T>> lights, ShadeTrace<T>* trace) {
     using D = hn::CappedTag<T, 1>;
     const D d;
     InputL<D> li;

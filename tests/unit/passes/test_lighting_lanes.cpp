@@ -127,11 +127,11 @@ GBuffer randomGBuffer(std::uint32_t seed, std::size_t materialCount) {
             gb.depth[i] = 0.2f + 0.79f * u01(rng);
             Vec3 n{u(rng), u01(rng), u(rng)};
             switch (kind) {
-            case 4: n = Vec3{0.0f}; break;                      // zero: (0, 1, 0) fallback
-            case 5: n = Vec3{nan, 0.5f, 0.5f}; break;           // NaN guard
-            case 6: n = Vec3{1.0f, 0.0f, 0.0f}; break;          // N.L = 0 for a vertical sun
-            case 7: n = Vec3{0.0f, -1.0f, 0.0f}; break;         // back-facing
-            case 8: n = Vec3{0.0f, 0.0f, 1.0f}; break;          // towards the camera's side
+            case 4: n = Vec3{0.0f}; break;                       // zero: (0, 1, 0) fallback
+            case 5: n = Vec3{nan, 0.5f, 0.5f}; break;            // NaN guard
+            case 6: n = Vec3{1.0f, 0.0f, 0.0f}; break;           // N.L = 0 for a vertical sun
+            case 7: n = Vec3{0.0f, -1.0f, 0.0f}; break;          // back-facing
+            case 8: n = Vec3{0.0f, 0.0f, 1.0f}; break;           // towards the camera's side
             case 9: n = n * 1e-7f; break;                        // below the normalise epsilon
             case 10: n = Vec3{1e-20f, 1.0f, 0.0f} * 3.0f; break; // unnormalised
             default: break;
