@@ -87,7 +87,7 @@ sandref_check_layering(image_oiio "OpenImageIO::OpenImageIO;sandref_image"
 add_dependencies(sandref_image sandref_image_oiio)
 target_compile_definitions(sandref_image PRIVATE
   SANDREF_PLUGIN_BUILD_DIR="$<TARGET_FILE_DIR:sandref_image_oiio>")
-sandref_module(shading DEPS sandref_core)
+sandref_module(shading DEPS sandref_core hwy::hwy)
 sandref_module(texture DEPS sandref_core sandref_image nlohmann_json::nlohmann_json TBB::tbb)
 sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_image sandref_shading sandref_texture
   nlohmann_json::nlohmann_json OpenSSL::Crypto)
@@ -96,7 +96,7 @@ sandref_module(mesh DEPS sandref_core sandref_raster sandref_scene tinyobjloader
 sandref_module(surface DEPS sandref_core sandref_gbuffer sandref_mesh sandref_raster sandref_scene
   sandref_shading sandref_texture)
 sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
-  sandref_scene sandref_shading sandref_surface sandref_texture glm::glm TBB::tbb)
+  sandref_scene sandref_shading sandref_surface sandref_texture glm::glm hwy::hwy TBB::tbb)
 # The scene options of both command-line tools (sandref and sandref-gl): one definition.
 sandref_module(cliopts DEPS sandref_core sandref_passes sandref_scene CLI11::CLI11)
 sandref_module(compare DEPS sandref_core sandref_image nlohmann_json::nlohmann_json)
