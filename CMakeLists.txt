@@ -72,7 +72,7 @@ sandref_module(gbuffer DEPS sandref_core TBB::tbb)
 sandref_module(raster DEPS sandref_core TBB::tbb)
 sandref_module(image DEPS sandref_core OpenImageIO::OpenImageIO)
 sandref_module(shading DEPS sandref_core)
-sandref_module(texture DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
+sandref_module(texture DEPS sandref_core sandref_image hwy::hwy OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json TBB::tbb)
 sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_shading sandref_texture
   nlohmann_json::nlohmann_json OpenSSL::Crypto)

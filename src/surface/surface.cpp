@@ -109,11 +109,12 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
         Vec3 nGlitter = up, nWavy = up, nSmall = up;
         auto fetchNormal = [&](const Texture* t, float tile, const SamplerDesc& sd, LodInfo* lod) {
             const float inv = 1.0f / tile;
-            const Vec4 c = sample(*t, sd, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
+            // A normal map's alpha is unused: sampleRgb leaves it unfiltered.
+            const Vec3 c = sampleRgb(*t, sd, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
             if (lod) {
                 *lod = computeLod(*t, sd, s.duvdx * inv, s.duvdy * inv);
             }
-            return decodeNormal(Vec3{c.x, c.y, c.z});
+            return decodeNormal(c);
         };
         if (tex.glitter) {
             nGlitter = fetchNormal(tex.glitter, m.glitter.map.tile, m.glitter.sampler,

@@ -1,180 +1,375 @@
 // GPU-rule sampling (raster spec §4.7-§4.11, spec §9.3-§9.4): integer-index
 // wrap modes, nearest/bilinear at level 0, trilinear with the exact-length LOD, the
 // EXT_texture_filter_anisotropic example scheme, and texel-exact nearest-lod0.
-// The texel decoder (texel_decode.h) is a template on the format so the inner loops carry no
-// per-texel switch.
+//
+// The filtering (bilinear, trilinear, anisotropic) is written once on Highway vectors and
+// compiled for every SIMD target (docs/performance.md, "Sampler (SIMD)"): the lanes are the
+// anisotropic probes of one lookup, so up to 16 probes at two mip levels are filtered together,
+// with their texels fetched by gathers. Each lane performs exactly the float operations of the
+// one-probe formulas of docs/textures.md in their order (no fused multiply-add), the decoded
+// texels are the decoder's (texel_decode.h) values, and the probes are summed one after another
+// in probe order, so every target, SCALAR included, returns the same bits. sample() dispatches
+// once per lookup; the texel format, colour space and channel count are template parameters,
+// so the inner loops carry no per-texel switch.
 #include "sandref/texture/sampler.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
 
+#include "sampler_common.h"
 #include "texel_decode.h"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/texture/sampler.cpp"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
 namespace sandref {
-
+namespace HWY_NAMESPACE {
 namespace {
+namespace hn = hwy::HWY_NAMESPACE;
 
-// Everything one level needs, computed once per sample() call, not per probe or texel.
-struct LevelRef {
-    const std::uint8_t* data = nullptr;
-    int w = 1, h = 1;
-    float fw = 1.0f, fh = 1.0f;
-    bool pow2W = true, pow2H = true;
-};
+static_assert(std::endian::native == std::endian::little,
+              "texel words are split into channels assuming little-endian loads");
 
-LevelRef levelRef(const TextureLevel& lv) noexcept {
-    LevelRef r;
-    r.data = lv.bytes.data();
-    r.w = lv.width;
-    r.h = lv.height;
-    r.fw = static_cast<float>(lv.width);
-    r.fh = static_cast<float>(lv.height);
-    r.pow2W = (lv.width & (lv.width - 1)) == 0;
-    r.pow2H = (lv.height & (lv.height - 1)) == 0;
-    return r;
+constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+constexpr int kMaxProbes = 16; // SamplerDesc::maxAniso is clamped to [1, 16]
+
+// std::clamp(v, lo, hi) per lane, including its NaN behaviour (NaN passes through).
+template <class V>
+HWY_INLINE V ClampStd(V v, V lo, V hi) {
+    return hn::IfThenElse(hn::Lt(v, lo), lo, hn::IfThenElse(hn::Lt(hi, v), hi, v));
 }
 
-// floor() to int without undefined behaviour: NaN maps to 0 and the range is limited to
-// +-2^30 (beyond 2^24 a float has no fraction left, and 2^30 is a multiple of every
-// power-of-two size, so repeat-wrapped indices stay exact up to there).
-int floorToInt(float x) noexcept {
-    constexpr float kLimit = 1073741824.0f; // 2^30
-    if (!(x == x)) {
-        return 0;
-    }
-    x = std::clamp(x, -kLimit, kLimit);
-    // Truncate, then step down for negative non-integers: floor without a libm call
-    // (baseline x86-64 has no SSE4.1 round instruction).
-    const int t = static_cast<int>(x);
-    return static_cast<float>(t) > x ? t - 1 : t;
+// detail::floorToInt per lane: NaN -> 0, clamp to +-2^30, truncate, step down.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FloorToInt(D d, V x) {
+    const hn::RebindToSigned<D> di;
+    const V lim = hn::Set(d, detail::kFloorLimit);
+    const V xc = ClampStd(hn::IfThenElse(hn::IsNaN(x), hn::Zero(d), x), hn::Neg(lim), lim);
+    const auto t = hn::ConvertTo(di, xc);
+    const auto above = hn::RebindMask(di, hn::Gt(hn::ConvertTo(d, t), xc));
+    return hn::IfThenElse(above, hn::Sub(t, hn::Set(di, 1)), t);
 }
 
-// raster spec §4.7: wrap modes act on integer texel indices (Vulkan's formulas).
-int wrapIndex(int i, int size, bool pow2, Wrap mode) noexcept {
-    switch (mode) {
-    case Wrap::Repeat:
-        if (pow2) {
-            return i & (size - 1); // two's complement makes this the floor-mod for negatives too
-        }
-        return ((i % size) + size) % size;
-    case Wrap::ClampToEdge: return std::clamp(i, 0, size - 1);
-    case Wrap::MirroredRepeat: {
-        // (size - 1) - mirror((i mod 2 size) - size), mirror(a) = a >= 0 ? a : -(1 + a).
-        const int period = 2 * size;
-        const int m = (((i % period) + period) % period) - size;
-        return (size - 1) - (m >= 0 ? m : -(1 + m));
-    }
-    }
-    return 0;
-}
-
-// Optional fixed-point rounding of a weight in [0, 1] (0 bits: unchanged).
-float quantise(float t, int bits) noexcept {
+// Optional fixed-point rounding of a weight in [0, 1] (0 bits: unchanged):
+// std::round(t * 2^bits) / 2^bits, halfway cases away from zero, -0 and NaN kept.
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Quantise(D d, V t, int bits) {
     if (bits <= 0) {
         return t;
     }
-    const float scale = std::ldexp(1.0f, std::min(bits, 23)); // 23: a float's fraction width
-    return std::round(t * scale) / scale;
+    const V scale = hn::Set(d, std::ldexp(1.0f, std::min(bits, 23))); // 23: fraction width
+    const V y = hn::Mul(t, scale);
+    const V f = hn::Floor(y);
+    V r = hn::IfThenElse(hn::Ge(hn::Sub(y, f), hn::Set(d, 0.5f)), hn::Add(f, hn::Set(d, 1.0f)), f);
+    r = hn::IfThenElse(hn::Or(hn::Eq(y, hn::Zero(d)), hn::IsNaN(y)), y, r);
+    return hn::Div(r, scale);
 }
 
-Vec4 mixVec(const Vec4& a, const Vec4& b, float t) noexcept {
-    return a * (1.0f - t) + b * t; // GLSL mix(): exact at t = 0 and t = 1
+// detail::wrapIndex per lane; power-of-two repeat and clamp-to-edge in vector form, the modes
+// with an integer modulo lane by lane through the scalar definition.
+template <class DI, class VI = hn::Vec<DI>>
+HWY_INLINE VI WrapLanes(DI di, VI i, int size, bool pow2, Wrap mode) {
+    if (mode == Wrap::Repeat && pow2) {
+        return hn::And(i, hn::Set(di, size - 1));
+    }
+    if (mode == Wrap::ClampToEdge) {
+        return hn::Min(hn::Max(i, hn::Zero(di)), hn::Set(di, size - 1));
+    }
+    alignas(64) std::int32_t lanes[kMaxLanes];
+    hn::Store(i, di, lanes);
+    for (std::size_t k = 0; k < hn::Lanes(di); ++k) {
+        lanes[k] = detail::wrapIndex(lanes[k], size, pow2, mode);
+    }
+    return hn::Load(di, lanes);
 }
 
-template <class D>
-struct Sampler {
-    const SamplerDesc& s;
-    D decode{};
-
-    Vec4 texel(const LevelRef& L, int i, int j) const noexcept {
-        const std::size_t idx = static_cast<std::size_t>(j) * static_cast<std::size_t>(L.w) +
-                                static_cast<std::size_t>(i);
-        return decode(L.data + idx * static_cast<std::size_t>(D::kBytes));
+// The 32-bit little-endian words at word indices `index` of `bytes`. Every lane's index is a
+// valid one (wrapped), so full-width gathers never read outside the level.
+template <class DI, class VI = hn::Vec<DI>>
+HWY_INLINE VI GatherWords(DI di, const std::uint8_t* bytes, VI index) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+    return hn::GatherIndex(di, reinterpret_cast<const std::int32_t*>(bytes), index);
+#else
+    alignas(64) std::int32_t idx[kMaxLanes];
+    alignas(64) std::int32_t words[kMaxLanes];
+    hn::Store(index, di, idx);
+    for (std::size_t k = 0; k < hn::Lanes(di); ++k) {
+        std::memcpy(&words[k], bytes + 4 * static_cast<std::size_t>(idx[k]), 4);
     }
+    return hn::Load(di, words);
+#endif
+}
 
-    // raster spec §4.7: i = floor(u W), wrapped.
-    Vec4 nearest(const LevelRef& L, Vec2 uv) const noexcept {
-        const int i = wrapIndex(floorToInt(uv.x * L.fw), L.w, L.pow2W, s.wrapU);
-        const int j = wrapIndex(floorToInt(uv.y * L.fh), L.h, L.pow2H, s.wrapV);
-        return texel(L, i, j);
+// 8-bit code -> float: c / 255 correctly rounded (= unorm8ToFloatTable), or the sRGB table.
+template <bool Srgb, class D, class VI>
+HWY_INLINE hn::Vec<D> Decode8(D d, VI code) {
+    if constexpr (Srgb) {
+        return hn::GatherIndex(d, srgb8ToLinearTable().data(), code);
+    } else {
+        return hn::Div(hn::ConvertTo(d, code), hn::Set(d, 255.0f));
     }
+}
 
-    // raster spec §4.7: i0 = floor(u W - 0.5), i1 = i0 + 1, alpha = frac(u W - 0.5).
-    Vec4 bilinear(const LevelRef& L, Vec2 uv) const noexcept {
-        const float x = uv.x * L.fw - 0.5f;
-        const float y = uv.y * L.fh - 0.5f;
-        const int ix = floorToInt(x), iy = floorToInt(y);
-        // x - floor(x) is exact in float; the clamp only matters past +-2^30, where floorToInt
-        // saturates.
-        const float a =
-            quantise(std::clamp(x - static_cast<float>(ix), 0.0f, 1.0f), s.subTexelBits);
-        const float b =
-            quantise(std::clamp(y - static_cast<float>(iy), 0.0f, 1.0f), s.subTexelBits);
-        const int i0 = wrapIndex(ix, L.w, L.pow2W, s.wrapU);
-        const int i1 = wrapIndex(ix + 1, L.w, L.pow2W, s.wrapU);
-        const int j0 = wrapIndex(iy, L.h, L.pow2H, s.wrapV);
-        const int j1 = wrapIndex(iy + 1, L.h, L.pow2H, s.wrapV);
-        const Vec4 row0 = mixVec(texel(L, i0, j0), texel(L, i1, j0), a);
-        const Vec4 row1 = mixVec(texel(L, i0, j1), texel(L, i1, j1), a);
-        return mixVec(row0, row1, b);
-    }
+template <class D, class VI>
+HWY_INLINE hn::Vec<D> Decode16(D d, VI code) {
+    return hn::Div(hn::ConvertTo(d, code), hn::Set(d, 65535.0f)); // UNORM16, as load16 / 65535
+}
 
-    // raster spec §4.8-§4.10: trilinear probes at the level pair of lambda.
-    Vec4 trilinear(const Texture& tex, const LodInfo& lod, Vec2 uv) const noexcept {
-        const int last = static_cast<int>(tex.levels.size()) - 1;
-        int l0 = static_cast<int>(lod.lambda); // lambda >= 0: truncation is floor
-        float frac = quantise(lod.lambda - static_cast<float>(l0), s.mipFractionBits);
-        if (l0 >= last) { // lambda clamped to levels - 1: the smallest level alone
-            l0 = last;
-            frac = 0.0f;
+// The decoded texels (detail::TexelDecoder's values) at texel indices `idx`, channels < kCh.
+template <TexelFormat F, bool Srgb, int kCh, class D, class VI>
+HWY_INLINE void Texels(D d, const std::uint8_t* data, VI idx, hn::Vec<D>* out) {
+    const hn::RebindToSigned<D> di;
+    if constexpr (F == TexelFormat::RGBA8) {
+        const VI w = GatherWords(di, data, idx);
+        const VI m = hn::Set(di, 0xff);
+        out[0] = Decode8<Srgb>(d, hn::And(w, m));
+        out[1] = Decode8<Srgb>(d, hn::And(hn::ShiftRight<8>(w), m));
+        out[2] = Decode8<Srgb>(d, hn::And(hn::ShiftRight<16>(w), m));
+        if constexpr (kCh == 4) {
+            out[3] = Decode8<false>(d, hn::And(hn::ShiftRight<24>(w), m)); // alpha: linear
         }
-        const LevelRef L0 = levelRef(tex.levels[static_cast<std::size_t>(l0)]);
-        const bool blend = frac > 0.0f;
-        const LevelRef L1 =
-            blend ? levelRef(tex.levels[static_cast<std::size_t>(std::min(l0 + 1, last))]) : L0;
-        const auto probe = [&](Vec2 p) {
-            const Vec4 c0 = bilinear(L0, p);
-            return blend ? mixVec(c0, bilinear(L1, p), frac) : c0;
-        };
-        if (lod.probes <= 1) {
-            return probe(uv);
+    } else if constexpr (F == TexelFormat::R8) {
+        alignas(64) std::int32_t lanes[kMaxLanes];
+        hn::Store(idx, di, lanes);
+        for (std::size_t k = 0; k < hn::Lanes(di); ++k) {
+            lanes[k] = data[static_cast<std::size_t>(lanes[k])];
         }
-        // EXT_texture_filter_anisotropic example: average of N probes at
-        // uv + (i / (N + 1) - 1/2) * major, i = 1..N, summed in order i = 1..N.
-        Vec4 sum(0.0f);
-        const float np1 = static_cast<float>(lod.probes + 1);
-        for (int i = 1; i <= lod.probes; ++i) {
-            const float t = static_cast<float>(i) / np1 - 0.5f;
-            sum += probe(uv + t * lod.majorAxis);
+        out[0] = Decode8<Srgb>(d, hn::Load(di, lanes));
+        out[1] = hn::Zero(d);
+        out[2] = hn::Zero(d);
+        if constexpr (kCh == 4) {
+            out[3] = hn::Set(d, 1.0f);
         }
-        return sum / static_cast<float>(lod.probes);
+    } else if constexpr (F == TexelFormat::RGBA16) {
+        const VI w0 = GatherWords(di, data, hn::Add(idx, idx));
+        const VI m = hn::Set(di, 0xffff);
+        out[0] = Decode16(d, hn::And(w0, m));
+        out[1] = Decode16(d, hn::And(hn::ShiftRight<16>(w0), m));
+        const VI w1 = GatherWords(di, data, hn::Add(hn::Add(idx, idx), hn::Set(di, 1)));
+        out[2] = Decode16(d, hn::And(w1, m));
+        if constexpr (kCh == 4) {
+            out[3] = Decode16(d, hn::And(hn::ShiftRight<16>(w1), m));
+        }
+    } else { // RGBA32F
+        const VI base = hn::ShiftLeft<2>(idx);
+        for (int c = 0; c < kCh; ++c) {
+            out[c] = hn::BitCast(d, GatherWords(di, data, hn::Add(base, hn::Set(di, c))));
+        }
     }
+}
 
-    Vec4 run(const Texture& tex, Vec2 uv, Vec2 duvdx, Vec2 duvdy) const noexcept {
-        switch (s.filter) {
-        case Filter::Nearest: return nearest(levelRef(tex.levels[0]), uv);
-        case Filter::Bilinear: return bilinear(levelRef(tex.levels[0]), uv);
-        case Filter::Trilinear: return trilinear(tex, computeLod(tex, s, duvdx, duvdy), uv);
-        case Filter::NearestLod0: {
-            // Spec §9.4: i = min(floor((u - floor(u)) W), W - 1), all in float32.
-            const LevelRef L = levelRef(tex.levels[0]);
-            const float fu = uv.x - std::floor(uv.x); // std::floor: exact for any |u|
-            const float fv = uv.y - std::floor(uv.y);
-            const int i = std::clamp(floorToInt(fu * L.fw), 0, L.w - 1);
-            const int j = std::clamp(floorToInt(fv * L.fh), 0, L.h - 1);
-            return texel(L, i, j);
-        }
-        }
-        return Vec4(0.0f);
+// raster spec §4.7, per lane: x = u W - 0.5, i0 = floor(x), i1 = i0 + 1, a = frac(x), both
+// indices wrapped; mix(mix(t00, t10, a), mix(t01, t11, a), b), mix(p, q, t) = p (1 - t) + q t.
+template <TexelFormat F, bool Srgb, int kCh, class D, class V = hn::Vec<D>>
+HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V u, V v, V* out) {
+    const hn::RebindToSigned<D> di;
+    const V half = hn::Set(d, 0.5f);
+    const V zero = hn::Zero(d);
+    const V one = hn::Set(d, 1.0f);
+    const V x = hn::Sub(hn::Mul(u, hn::Set(d, L.fw)), half);
+    const V y = hn::Sub(hn::Mul(v, hn::Set(d, L.fh)), half);
+    const auto ix = FloorToInt(d, x);
+    const auto iy = FloorToInt(d, y);
+    // x - floor(x) is exact in float; the clamp only matters past +-2^30, where the floor
+    // saturates.
+    const V a = Quantise(d, ClampStd(hn::Sub(x, hn::ConvertTo(d, ix)), zero, one), s.subTexelBits);
+    const V b = Quantise(d, ClampStd(hn::Sub(y, hn::ConvertTo(d, iy)), zero, one), s.subTexelBits);
+    const auto i1 = hn::Add(ix, hn::Set(di, 1));
+    const auto j1 = hn::Add(iy, hn::Set(di, 1));
+    const auto c0 = WrapLanes(di, ix, L.w, L.pow2W, s.wrapU);
+    const auto c1 = WrapLanes(di, i1, L.w, L.pow2W, s.wrapU);
+    const auto w = hn::Set(di, L.w);
+    const auto r0 = hn::Mul(WrapLanes(di, iy, L.h, L.pow2H, s.wrapV), w);
+    const auto r1 = hn::Mul(WrapLanes(di, j1, L.h, L.pow2H, s.wrapV), w);
+    V t00[4], t10[4], t01[4], t11[4];
+    Texels<F, Srgb, kCh>(d, L.data, hn::Add(r0, c0), t00);
+    Texels<F, Srgb, kCh>(d, L.data, hn::Add(r0, c1), t10);
+    Texels<F, Srgb, kCh>(d, L.data, hn::Add(r1, c0), t01);
+    Texels<F, Srgb, kCh>(d, L.data, hn::Add(r1, c1), t11);
+    const V a1 = hn::Sub(one, a);
+    const V b1 = hn::Sub(one, b);
+    for (int c = 0; c < kCh; ++c) {
+        const V row0 = hn::Add(hn::Mul(t00[c], a1), hn::Mul(t10[c], a));
+        const V row1 = hn::Add(hn::Mul(t01[c], a1), hn::Mul(t11[c], a));
+        out[c] = hn::Add(hn::Mul(row0, b1), hn::Mul(row1, b));
     }
+}
+
+// The mip levels of one lookup and their blend (raster spec §4.8-§4.10).
+struct LevelPair {
+    detail::LevelRef l0, l1;
+    bool blend = false;
+    float frac = 0.0f;
 };
 
-template <TexelFormat F>
-Vec4 sampleFormat(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 dx, Vec2 dy) noexcept {
-    if (tex.colorSpace == ColorSpace::SRGB) {
-        return Sampler<detail::TexelDecoder<F, true>>{s}.run(tex, uv, dx, dy);
+// One trilinear probe per lane at (u, v), channel c of lane k stored to out[c][first + k].
+template <TexelFormat F, bool Srgb, int kCh, class D, class V = hn::Vec<D>>
+HWY_INLINE void Probe(D d, const LevelPair& P, const SamplerDesc& s, V u, V v,
+                      float (*out)[kMaxProbes], int first) {
+    V c0[4];
+    Bilinear<F, Srgb, kCh>(d, P.l0, s, u, v, c0);
+    if (P.blend) {
+        V c1[4];
+        Bilinear<F, Srgb, kCh>(d, P.l1, s, u, v, c1);
+        const V f = hn::Set(d, P.frac);
+        const V f1 = hn::Sub(hn::Set(d, 1.0f), f);
+        for (int c = 0; c < kCh; ++c) {
+            c0[c] = hn::Add(hn::Mul(c0[c], f1), hn::Mul(c1[c], f));
+        }
     }
-    return Sampler<detail::TexelDecoder<F, false>>{s}.run(tex, uv, dx, dy);
+    for (int c = 0; c < kCh; ++c) {
+        hn::StoreU(c0[c], d, out[c] + first);
+    }
+}
+
+// EXT_texture_filter_anisotropic example: probes at uv + (i / (N + 1) - 1/2) * major,
+// i = 1..N, Lanes(d) probes at a time (Lanes(d) divides 16, so the stores stay in `out`).
+template <TexelFormat F, bool Srgb, int kCh, class D>
+HWY_INLINE void AnisoProbes(D d, const LevelPair& P, const SamplerDesc& s, Vec2 uv, Vec2 major,
+                            int n, float (*out)[kMaxProbes]) {
+    const hn::RebindToSigned<D> di;
+    const int lanes = static_cast<int>(hn::Lanes(d));
+    const auto np1 = hn::Set(d, static_cast<float>(n + 1));
+    for (int first = 0; first < n; first += lanes) {
+        const auto i = hn::ConvertTo(d, hn::Iota(di, first + 1));
+        const auto t = hn::Sub(hn::Div(i, np1), hn::Set(d, 0.5f));
+        const auto u = hn::Add(hn::Set(d, uv.x), hn::Mul(t, hn::Set(d, major.x)));
+        const auto v = hn::Add(hn::Set(d, uv.y), hn::Mul(t, hn::Set(d, major.y)));
+        Probe<F, Srgb, kCh>(d, P, s, u, v, out, first);
+    }
+}
+
+template <TexelFormat F, bool Srgb, int kCh>
+Vec4 Filtered(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec2 duvdy) {
+    alignas(64) float out[4][kMaxProbes] = {};
+    // One probe: all lanes of a 4-lane vector at uv (full vectors keep every gather lane valid).
+    const hn::CappedTag<float, 4> d4;
+    LevelPair P;
+    if (s.filter == Filter::Bilinear) {
+        P.l0 = detail::levelRef(tex.levels[0]);
+        Probe<F, Srgb, kCh>(d4, P, s, hn::Set(d4, uv.x), hn::Set(d4, uv.y), out, 0);
+        return Vec4(out[0][0], out[1][0], out[2][0], out[3][0]);
+    }
+    // raster spec §4.8-§4.10: trilinear probes at the level pair of lambda.
+    const LodInfo lod = computeLod(tex, s, duvdx, duvdy);
+    const int last = static_cast<int>(tex.levels.size()) - 1;
+    int l0 = static_cast<int>(lod.lambda); // lambda >= 0: truncation is floor
+    const hn::CappedTag<float, 1> d1;
+    float frac = hn::GetLane(
+        Quantise(d1, hn::Set(d1, lod.lambda - static_cast<float>(l0)), s.mipFractionBits));
+    if (l0 >= last) { // lambda clamped to levels - 1: the smallest level alone
+        l0 = last;
+        frac = 0.0f;
+    }
+    P.l0 = detail::levelRef(tex.levels[static_cast<std::size_t>(l0)]);
+    P.blend = frac > 0.0f;
+    P.frac = frac;
+    P.l1 = P.blend ? detail::levelRef(tex.levels[static_cast<std::size_t>(std::min(l0 + 1, last))])
+                   : P.l0;
+    const int n = lod.probes;
+    if (n <= 1) {
+        Probe<F, Srgb, kCh>(d4, P, s, hn::Set(d4, uv.x), hn::Set(d4, uv.y), out, 0);
+        return Vec4(out[0][0], out[1][0], out[2][0], out[3][0]);
+    }
+    if (n <= 4) {
+        AnisoProbes<F, Srgb, kCh>(d4, P, s, uv, lod.majorAxis, n, out);
+    } else if (n <= 8) {
+        AnisoProbes<F, Srgb, kCh>(hn::CappedTag<float, 8>(), P, s, uv, lod.majorAxis, n, out);
+    } else {
+        AnisoProbes<F, Srgb, kCh>(hn::ScalableTag<float>(), P, s, uv, lod.majorAxis, n, out);
+    }
+    // Summed in probe order i = 1..N, then divided by N (the same on every target).
+    Vec4 sum(0.0f);
+    for (int k = 0; k < n; ++k) {
+        sum += Vec4(out[0][k], out[1][k], out[2][k], out[3][k]);
+    }
+    return sum / static_cast<float>(n);
+}
+
+template <TexelFormat F, bool Srgb>
+Vec4 FilteredChannels(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 dx, Vec2 dy,
+                      int channels) {
+    return channels == 3 ? Filtered<F, Srgb, 3>(tex, s, uv, dx, dy)
+                         : Filtered<F, Srgb, 4>(tex, s, uv, dx, dy);
+}
+
+// Bilinear and Trilinear lookups of a texture with at least one non-empty level; channels 3
+// leaves the fourth channel unfiltered (0 in the result), any other value filters all four.
+Vec4 SampleFiltered(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 dx, Vec2 dy,
+                    int channels) {
+    const bool srgb = tex.colorSpace == ColorSpace::SRGB;
+    switch (tex.format) {
+    case TexelFormat::R8:
+        return srgb ? FilteredChannels<TexelFormat::R8, true>(tex, s, uv, dx, dy, channels)
+                    : FilteredChannels<TexelFormat::R8, false>(tex, s, uv, dx, dy, channels);
+    case TexelFormat::RGBA8:
+        return srgb ? FilteredChannels<TexelFormat::RGBA8, true>(tex, s, uv, dx, dy, channels)
+                    : FilteredChannels<TexelFormat::RGBA8, false>(tex, s, uv, dx, dy, channels);
+    case TexelFormat::RGBA16:
+        return FilteredChannels<TexelFormat::RGBA16, false>(tex, s, uv, dx, dy, channels);
+    case TexelFormat::RGBA32F:
+        return FilteredChannels<TexelFormat::RGBA32F, false>(tex, s, uv, dx, dy, channels);
+    }
+    return Vec4(0.0f, 0.0f, 0.0f, 1.0f);
+}
+
+} // namespace
+} // namespace HWY_NAMESPACE
+} // namespace sandref
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sandref {
+
+HWY_EXPORT(SampleFiltered);
+
+namespace {
+
+bool empty(const Texture& tex) noexcept {
+    return tex.levels.empty() || tex.levels[0].width <= 0 || tex.levels[0].height <= 0;
+}
+
+const std::uint8_t* texelAt(const detail::LevelRef& L, int i, int j, TexelFormat f) noexcept {
+    const std::size_t idx =
+        static_cast<std::size_t>(j) * static_cast<std::size_t>(L.w) + static_cast<std::size_t>(i);
+    return L.data + idx * static_cast<std::size_t>(bytesPerTexel(f));
+}
+
+// Nearest (raster spec §4.7: i = floor(u W), wrapped) and nearest-lod0 (spec §9.4:
+// i = min(floor((u - floor(u)) W), W - 1), all in float32): one texel, no filtering.
+Vec4 sampleNearest(const Texture& tex, const SamplerDesc& s, Vec2 uv) noexcept {
+    const detail::LevelRef L = detail::levelRef(tex.levels[0]);
+    int i = 0, j = 0;
+    if (s.filter == Filter::Nearest) {
+        i = detail::wrapIndex(detail::floorToInt(uv.x * L.fw), L.w, L.pow2W, s.wrapU);
+        j = detail::wrapIndex(detail::floorToInt(uv.y * L.fh), L.h, L.pow2H, s.wrapV);
+    } else {
+        const float fu = uv.x - std::floor(uv.x); // std::floor: exact for any |u|
+        const float fv = uv.y - std::floor(uv.y);
+        i = std::clamp(detail::floorToInt(fu * L.fw), 0, L.w - 1);
+        j = std::clamp(detail::floorToInt(fv * L.fh), 0, L.h - 1);
+    }
+    return detail::decodeTexel(tex.format, tex.colorSpace, texelAt(L, i, j, tex.format));
+}
+
+Vec4 sampleChannels(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec2 duvdy,
+                    int channels) noexcept {
+    switch (s.filter) {
+    case Filter::Nearest:
+    case Filter::NearestLod0: return sampleNearest(tex, s, uv);
+    case Filter::Bilinear:
+    case Filter::Trilinear:
+        return HWY_DYNAMIC_DISPATCH(SampleFiltered)(tex, s, uv, duvdx, duvdy, channels);
+    }
+    return Vec4(0.0f);
 }
 
 } // namespace
@@ -229,16 +424,19 @@ LodInfo computeLod(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Vec2 du
 }
 
 Vec4 sample(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec2 duvdy) noexcept {
-    if (tex.levels.empty() || tex.levels[0].width <= 0 || tex.levels[0].height <= 0) {
+    if (empty(tex)) {
         return Vec4(0.0f, 0.0f, 0.0f, 1.0f);
     }
-    switch (tex.format) {
-    case TexelFormat::R8: return sampleFormat<TexelFormat::R8>(tex, s, uv, duvdx, duvdy);
-    case TexelFormat::RGBA8: return sampleFormat<TexelFormat::RGBA8>(tex, s, uv, duvdx, duvdy);
-    case TexelFormat::RGBA16: return sampleFormat<TexelFormat::RGBA16>(tex, s, uv, duvdx, duvdy);
-    case TexelFormat::RGBA32F: return sampleFormat<TexelFormat::RGBA32F>(tex, s, uv, duvdx, duvdy);
+    return sampleChannels(tex, s, uv, duvdx, duvdy, 4);
+}
+
+Vec3 sampleRgb(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec2 duvdy) noexcept {
+    if (empty(tex)) {
+        return Vec3(0.0f);
     }
-    return Vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    const Vec4 c = sampleChannels(tex, s, uv, duvdx, duvdy, 3);
+    return Vec3(c.x, c.y, c.z);
 }
 
 } // namespace sandref
+#endif

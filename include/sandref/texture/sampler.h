@@ -21,7 +21,13 @@ struct LodInfo {
 [[nodiscard]] LodInfo computeLod(const Texture& tex, const SamplerDesc& s, Vec2 duvdx,
                                  Vec2 duvdy) noexcept;
 
+// Filtered lookups run on the SIMD target chosen at run time (core/simd.h); every target
+// returns the same bits (docs/performance.md, "Sampler (SIMD)").
 [[nodiscard]] Vec4 sample(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx,
                           Vec2 duvdy) noexcept;
+
+// The x, y, z of sample(), bit for bit, without filtering the fourth channel (for normal maps).
+[[nodiscard]] Vec3 sampleRgb(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx,
+                             Vec2 duvdy) noexcept;
 
 } // namespace sandref

@@ -1,0 +1,68 @@
+// Per-lookup pieces of the sampler shared by every SIMD target's kernel (src/texture/sampler.cpp
+// is compiled once per target): the level reference, float-to-index floor and the wrap modes.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+
+#include "sandref/texture/params.h"
+#include "sandref/texture/texture.h"
+
+namespace sandref::detail {
+
+// Everything one level needs, computed once per sample() call, not per probe or texel.
+struct LevelRef {
+    const std::uint8_t* data = nullptr;
+    int w = 1, h = 1;
+    float fw = 1.0f, fh = 1.0f;
+    bool pow2W = true, pow2H = true;
+};
+
+[[nodiscard]] inline LevelRef levelRef(const TextureLevel& lv) noexcept {
+    LevelRef r;
+    r.data = lv.bytes.data();
+    r.w = lv.width;
+    r.h = lv.height;
+    r.fw = static_cast<float>(lv.width);
+    r.fh = static_cast<float>(lv.height);
+    r.pow2W = (lv.width & (lv.width - 1)) == 0;
+    r.pow2H = (lv.height & (lv.height - 1)) == 0;
+    return r;
+}
+
+// floor() to int without undefined behaviour: NaN maps to 0 and the range is limited to
+// +-2^30 (beyond 2^24 a float has no fraction left, and 2^30 is a multiple of every
+// power-of-two size, so repeat-wrapped indices stay exact up to there).
+inline constexpr float kFloorLimit = 1073741824.0f; // 2^30
+
+[[nodiscard]] inline int floorToInt(float x) noexcept {
+    if (!(x == x)) {
+        return 0;
+    }
+    x = std::clamp(x, -kFloorLimit, kFloorLimit);
+    // Truncate, then step down for negative non-integers: floor without a libm call
+    // (baseline x86-64 has no SSE4.1 round instruction).
+    const int t = static_cast<int>(x);
+    return static_cast<float>(t) > x ? t - 1 : t;
+}
+
+// raster spec §4.7: wrap modes act on integer texel indices (Vulkan's formulas).
+[[nodiscard]] inline int wrapIndex(int i, int size, bool pow2, Wrap mode) noexcept {
+    switch (mode) {
+    case Wrap::Repeat:
+        if (pow2) {
+            return i & (size - 1); // two's complement makes this the floor-mod for negatives too
+        }
+        return ((i % size) + size) % size;
+    case Wrap::ClampToEdge: return std::clamp(i, 0, size - 1);
+    case Wrap::MirroredRepeat: {
+        // (size - 1) - mirror((i mod 2 size) - size), mirror(a) = a >= 0 ? a : -(1 + a).
+        const int period = 2 * size;
+        const int m = (((i % period) + period) % period) - size;
+        return (size - 1) - (m >= 0 ? m : -(1 + m));
+    }
+    }
+    return 0;
+}
+
+} // namespace sandref::detail

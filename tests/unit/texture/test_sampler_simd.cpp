@@ -1,0 +1,204 @@
+// The sampler's vector kernels: on every SIMD target this CPU runs, random lookups (every
+// format and colour space, wrap mode and filter, anisotropy up to 16, magnified and minified,
+// non-power-of-two sizes, extreme derivatives, NaN/Inf coordinates) return exactly the bits of
+// the SCALAR target (docs/performance.md, "Sampler (SIMD)").
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sandref/core/simd.h"
+#include "sandref/texture/sampler.h"
+#include "sandref/texture/texture.h"
+
+using namespace sandref;
+
+namespace {
+
+std::uint32_t bitsOf(float f) {
+    std::uint32_t u = 0;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+struct Case {
+    std::string name;
+    TexelFormat format;
+    ColorSpace cs;
+    int w, h;
+};
+
+// Random texel bytes at level 0, box-filtered mips; RGBA32F holds random finite floats.
+Texture randomTexture(const Case& c, std::mt19937& rng) {
+    Texture t;
+    t.name = c.name;
+    t.format = c.format;
+    t.colorSpace = c.cs;
+    const std::size_t n = static_cast<std::size_t>(c.w) * static_cast<std::size_t>(c.h);
+    TextureLevel lv{c.w, c.h, std::vector<std::uint8_t>(n * static_cast<std::size_t>(bytesPerTexel(c.format)))};
+    if (c.format == TexelFormat::RGBA32F) {
+        std::uniform_real_distribution<float> val(-4.0f, 4.0f);
+        for (std::size_t k = 0; k < 4 * n; ++k) {
+            const float f = val(rng);
+            std::memcpy(lv.bytes.data() + 4 * k, &f, 4);
+        }
+    } else {
+        for (std::uint8_t& b : lv.bytes) {
+            b = static_cast<std::uint8_t>(rng() & 0xff);
+        }
+    }
+    t.levels.push_back(std::move(lv));
+    buildBoxMips(t);
+    return t;
+}
+
+struct Lookup {
+    SamplerDesc s;
+    Vec2 uv, dx, dy;
+};
+
+float randomCoordinate(std::mt19937& rng) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity();
+    std::uniform_real_distribution<float> unit(-0.25f, 1.25f);
+    switch (rng() % 16) {
+    case 0: return nan;
+    case 1: return inf;
+    case 2: return -inf;
+    case 3: return std::uniform_real_distribution<float>(-3e9f, 3e9f)(rng); // past +-2^30
+    case 4: return std::uniform_real_distribution<float>(-200.0f, 200.0f)(rng);
+    case 5: return -0.0f;
+    case 6: return -1e-9f; // u - floor(u) rounds to 1
+    default: return unit(rng);
+    }
+}
+
+float randomDerivative(std::mt19937& rng) {
+    switch (rng() % 24) {
+    case 0: return 0.0f;
+    case 1: return std::numeric_limits<float>::quiet_NaN();
+    case 2: return std::numeric_limits<float>::infinity();
+    case 3: return 3e38f; // squares overflow
+    default: {
+        // |d| log-uniform over 1e-7 .. 10 (normalised units): magnified to heavily minified.
+        const float e = std::uniform_real_distribution<float>(-7.0f, 1.0f)(rng);
+        const float mag = std::pow(10.0f, e);
+        return (rng() & 1) ? mag : -mag;
+    }
+    }
+}
+
+Lookup randomLookup(std::mt19937& rng) {
+    Lookup l;
+    const Filter filters[] = {Filter::Nearest, Filter::Bilinear, Filter::Trilinear,
+                              Filter::Trilinear, Filter::Trilinear, Filter::NearestLod0};
+    const Wrap wraps[] = {Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat};
+    l.s.filter = filters[rng() % 6];
+    l.s.wrapU = wraps[rng() % 3];
+    l.s.wrapV = wraps[rng() % 3];
+    const int anisos[] = {1, 2, 4, 5, 8, 11, 16, 16, 16, 40};
+    l.s.maxAniso = anisos[rng() % 10];
+    if (rng() % 5 == 0) {
+        l.s.lodBias = std::uniform_real_distribution<float>(-3.0f, 3.0f)(rng);
+    }
+    if (rng() % 6 == 0) {
+        l.s.subTexelBits = static_cast<int>(rng() % 30);
+        l.s.mipFractionBits = static_cast<int>(rng() % 30);
+    }
+    l.uv = Vec2(randomCoordinate(rng), randomCoordinate(rng));
+    l.dx = Vec2(randomDerivative(rng), randomDerivative(rng));
+    if (rng() % 4 == 0) { // a long thin footprint: the minor axis a fraction of the major one
+        const float k = std::uniform_real_distribution<float>(0.0f, 0.2f)(rng);
+        l.dy = Vec2(-l.dx.y * k, l.dx.x * k);
+    } else {
+        l.dy = Vec2(randomDerivative(rng), randomDerivative(rng));
+    }
+    return l;
+}
+
+// sample() and sampleRgb() of every lookup on every texture, as bits.
+std::vector<std::uint32_t> runAll(const std::vector<Texture>& textures,
+                                  const std::vector<Lookup>& lookups) {
+    std::vector<std::uint32_t> out;
+    out.reserve(textures.size() * lookups.size() * 7);
+    for (const Texture& t : textures) {
+        for (const Lookup& l : lookups) {
+            const Vec4 c = sample(t, l.s, l.uv, l.dx, l.dy);
+            const Vec3 rgb = sampleRgb(t, l.s, l.uv, l.dx, l.dy);
+            for (int k = 0; k < 4; ++k) {
+                out.push_back(bitsOf(c[k]));
+            }
+            for (int k = 0; k < 3; ++k) {
+                out.push_back(bitsOf(rgb[k]));
+            }
+        }
+    }
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("sample: every SIMD target returns the SCALAR target's bits", "[texture][sampler][simd]") {
+    std::mt19937 rng(0x5A3F1E);
+    const std::vector<Case> cases = {
+        {"rgba8", TexelFormat::RGBA8, ColorSpace::Linear, 64, 32},
+        {"rgba8-srgb", TexelFormat::RGBA8, ColorSpace::SRGB, 37, 19},
+        {"r8", TexelFormat::R8, ColorSpace::Linear, 13, 7},
+        {"r8-srgb", TexelFormat::R8, ColorSpace::SRGB, 16, 16},
+        {"rgba16", TexelFormat::RGBA16, ColorSpace::Linear, 33, 64},
+        {"rgba32f", TexelFormat::RGBA32F, ColorSpace::Linear, 20, 12},
+        {"rgba8-1x1", TexelFormat::RGBA8, ColorSpace::Linear, 1, 1},
+        {"rgba8-strip", TexelFormat::RGBA8, ColorSpace::Linear, 128, 3},
+    };
+    std::vector<Texture> textures;
+    for (const Case& c : cases) {
+        textures.push_back(randomTexture(c, rng));
+    }
+    std::vector<Lookup> lookups;
+    for (int k = 0; k < 4000; ++k) {
+        lookups.push_back(randomLookup(rng));
+    }
+
+    forceSimdTarget("SCALAR");
+    const std::vector<std::uint32_t> reference = runAll(textures, lookups);
+    // sampleRgb is sample's x, y, z.
+    std::size_t rgbDiff = 0;
+    for (std::size_t k = 0; k < reference.size(); k += 7) {
+        for (std::size_t c = 0; c < 3; ++c) {
+            rgbDiff += reference[k + c] == reference[k + 4 + c] ? 0 : 1;
+        }
+    }
+    CHECK(rgbDiff == 0);
+
+    const std::vector<SimdTarget> targets = availableSimdTargets();
+    REQUIRE(!targets.empty());
+    for (const SimdTarget& t : targets) {
+        INFO("target " << t.name);
+        forceSimdTarget(t.name);
+        REQUIRE(activeSimdTarget() == t.name);
+        const std::vector<std::uint32_t> got = runAll(textures, lookups);
+        REQUIRE(got.size() == reference.size());
+        std::size_t diff = 0;
+        for (std::size_t k = 0; k < got.size(); ++k) {
+            diff += got[k] == reference[k] ? 0 : 1;
+        }
+        CHECK(diff == 0);
+    }
+    forceSimdTarget("auto");
+}
+
+TEST_CASE("sample: 8-bit UNORM decode is the correctly rounded division c / 255",
+          "[texture][sampler][simd]") {
+    // The vector kernel decodes UNORM8 by dividing, the table by its definition; both must agree.
+    const std::array<float, 256>& table = unorm8ToFloatTable();
+    int diff = 0;
+    for (int c = 0; c < 256; ++c) {
+        diff += bitsOf(table[static_cast<std::size_t>(c)]) == bitsOf(static_cast<float>(c) / 255.0f) ? 0 : 1;
+    }
+    CHECK(diff == 0);
+}
