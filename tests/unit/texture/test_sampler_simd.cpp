@@ -40,7 +40,8 @@ Texture randomTexture(const Case& c, std::mt19937& rng) {
     t.format = c.format;
     t.colorSpace = c.cs;
     const std::size_t n = static_cast<std::size_t>(c.w) * static_cast<std::size_t>(c.h);
-    TextureLevel lv{c.w, c.h, std::vector<std::uint8_t>(n * static_cast<std::size_t>(bytesPerTexel(c.format)))};
+    TextureLevel lv{
+        c.w, c.h, std::vector<std::uint8_t>(n * static_cast<std::size_t>(bytesPerTexel(c.format)))};
     if (c.format == TexelFormat::RGBA32F) {
         std::uniform_real_distribution<float> val(-4.0f, 4.0f);
         for (std::size_t k = 0; k < 4 * n; ++k) {
@@ -95,7 +96,7 @@ float randomDerivative(std::mt19937& rng) {
 
 Lookup randomLookup(std::mt19937& rng) {
     Lookup l;
-    const Filter filters[] = {Filter::Nearest, Filter::Bilinear, Filter::Trilinear,
+    const Filter filters[] = {Filter::Nearest,   Filter::Bilinear,  Filter::Trilinear,
                               Filter::Trilinear, Filter::Trilinear, Filter::NearestLod0};
     const Wrap wraps[] = {Wrap::Repeat, Wrap::ClampToEdge, Wrap::MirroredRepeat};
     l.s.filter = filters[rng() % 6];
@@ -143,7 +144,8 @@ std::vector<std::uint32_t> runAll(const std::vector<Texture>& textures,
 
 } // namespace
 
-TEST_CASE("sample: every SIMD target returns the SCALAR target's bits", "[texture][sampler][simd]") {
+TEST_CASE("sample: every SIMD target returns the SCALAR target's bits",
+          "[texture][sampler][simd]") {
     std::mt19937 rng(0x5A3F1E);
     const std::vector<Case> cases = {
         {"rgba8", TexelFormat::RGBA8, ColorSpace::Linear, 64, 32},
@@ -198,7 +200,9 @@ TEST_CASE("sample: 8-bit UNORM decode is the correctly rounded division c / 255"
     const std::array<float, 256>& table = unorm8ToFloatTable();
     int diff = 0;
     for (int c = 0; c < 256; ++c) {
-        diff += bitsOf(table[static_cast<std::size_t>(c)]) == bitsOf(static_cast<float>(c) / 255.0f) ? 0 : 1;
+        diff += bitsOf(table[static_cast<std::size_t>(c)]) == bitsOf(static_cast<float>(c) / 255.0f)
+                    ? 0
+                    : 1;
     }
     CHECK(diff == 0);
 }
