@@ -88,7 +88,8 @@ add_dependencies(sandref_image sandref_image_oiio)
 target_compile_definitions(sandref_image PRIVATE
   SANDREF_PLUGIN_BUILD_DIR="$<TARGET_FILE_DIR:sandref_image_oiio>")
 sandref_module(shading DEPS sandref_core hwy::hwy)
-sandref_module(texture DEPS sandref_core sandref_image nlohmann_json::nlohmann_json TBB::tbb)
+sandref_module(texture DEPS sandref_core sandref_image hwy::hwy nlohmann_json::nlohmann_json
+  TBB::tbb)
 sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_image sandref_shading sandref_texture
   nlohmann_json::nlohmann_json OpenSSL::Crypto)
 sandref_module(mesh DEPS sandref_core sandref_raster sandref_scene tinyobjloader::tinyobjloader
