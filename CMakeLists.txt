@@ -71,7 +71,7 @@ sandref_module(core DEPS glm::glm hwy::hwy TBB::tbb)
 sandref_module(gbuffer DEPS sandref_core TBB::tbb)
 sandref_module(raster DEPS sandref_core TBB::tbb)
 sandref_module(image DEPS sandref_core OpenImageIO::OpenImageIO)
-sandref_module(shading DEPS sandref_core)
+sandref_module(shading DEPS sandref_core hwy::hwy)
 sandref_module(texture DEPS sandref_core sandref_image OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json TBB::tbb)
 sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_shading sandref_texture
@@ -82,7 +82,7 @@ sandref_module(surface DEPS sandref_core sandref_gbuffer sandref_mesh sandref_ra
   sandref_shading sandref_texture)
 sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
   sandref_scene sandref_shading sandref_surface sandref_texture OpenImageIO::OpenImageIO
-  glm::glm TBB::tbb)
+  glm::glm hwy::hwy TBB::tbb)
 # The scene options of both command-line tools (sandref and sandref-gl): one definition.
 sandref_module(cliopts DEPS sandref_core sandref_passes sandref_scene CLI11::CLI11)
 sandref_module(compare DEPS sandref_core sandref_image OpenImageIO::OpenImageIO

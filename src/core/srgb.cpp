@@ -1,7 +1,29 @@
 #include "sandref/core/srgb.h"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/core/srgb.cpp"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "sandref/core/srgb-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace sandref {
+namespace HWY_NAMESPACE {
+
+void EncodeSrgb8Buffer(const float* rgb, std::size_t n, std::uint8_t* out) {
+    EncodeSrgb8Row(rgb, n, out, srgb8EncodeBuckets());
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace sandref
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
 #include <algorithm>
 #include <bit>
+#include <limits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -48,37 +70,48 @@ const std::array<float, 256>& srgb8EncodeThresholds() noexcept {
     return kThresholds;
 }
 
-namespace {
-
-// t points at thresholds[1]; see encodeSrgb8Table.
-inline std::uint8_t encodeWithThresholds(const float* t, float x) noexcept {
-    if (!(x > 0.0f)) {
-        return 0; // negative, zero and NaN, as encodeSrgb8Value
-    }
-    // The code is the number of thresholds t[1..255] at or below x: a branch-free binary search
-    // (HDR noise makes the codes of neighbouring values unpredictable for a branching one).
-    unsigned idx = 0;
-    for (unsigned step = 128; step > 0; step >>= 1) {
-        idx += t[idx + step - 1] <= x ? step : 0u;
-    }
-    return static_cast<std::uint8_t>(idx);
+const Srgb8EncodeBuckets& srgb8EncodeBuckets() noexcept {
+    static const Srgb8EncodeBuckets kBuckets = [] {
+        const std::array<float, 256>& t = srgb8EncodeThresholds();
+        // The code of x by counting the thresholds t[1..255] at or below it (x in [0, 1]).
+        const auto codeOf = [&t](float x) {
+            return static_cast<std::int32_t>(std::upper_bound(t.begin() + 1, t.end(), x) -
+                                             (t.begin() + 1));
+        };
+        Srgb8EncodeBuckets b;
+        const int shift = Srgb8EncodeBuckets::kShift;
+        // The bucket below t[1]'s holds only code 0; every smaller key is clamped to it.
+        b.firstKey = static_cast<std::int32_t>(std::bit_cast<std::uint32_t>(t[1]) >> shift) - 1;
+        b.lastKey = static_cast<std::int32_t>(std::bit_cast<std::uint32_t>(1.0f) >> shift);
+        for (std::int32_t k = b.firstKey; k <= b.lastKey; ++k) {
+            const float first = std::bit_cast<float>(static_cast<std::uint32_t>(k) << shift);
+            const std::int32_t c = codeOf(std::min(first, 1.0f));
+            b.code.push_back(c);
+            b.next.push_back(c < 255 ? t[static_cast<std::size_t>(c) + 1]
+                                     : std::numeric_limits<float>::infinity());
+        }
+        return b;
+    }();
+    return kBuckets;
 }
 
-} // namespace
+HWY_EXPORT(EncodeSrgb8Buffer);
 
 std::uint8_t encodeSrgb8Table(float x) noexcept {
-    return encodeWithThresholds(srgb8EncodeThresholds().data() + 1, x);
+    const hwy::HWY_NAMESPACE::CappedTag<float, 1> d;
+    return static_cast<std::uint8_t>(hwy::HWY_NAMESPACE::GetLane(
+        HWY_NAMESPACE::EncodeSrgb8(d, hwy::HWY_NAMESPACE::Set(d, x), srgb8EncodeBuckets())));
 }
 
 void encodeSrgb8(const float* rgb, std::size_t pixels, std::uint8_t* out) {
-    const float* t = srgb8EncodeThresholds().data() + 1; // built once, before the loop
+    (void)srgb8EncodeBuckets(); // built once, before the loop
     const std::size_t n = pixels * 3;
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 4096),
                 [&](const tbb::blocked_range<std::size_t>& r) {
-                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        out[i] = encodeWithThresholds(t, rgb[i]);
-                    }
+                    HWY_DYNAMIC_DISPATCH(EncodeSrgb8Buffer)
+                    (rgb + r.begin(), r.size(), out + r.begin());
                 });
 }
 
 } // namespace sandref
+#endif

@@ -1,5 +1,93 @@
-// Image-level post-processing: bloom and the per-pixel Compose/Copy pass (spec §11).
+// Image-level post-processing: bloom and the per-pixel Compose/Copy pass (spec §11). The
+// per-pixel pass runs on SIMD vectors (shading/compose-inl.h, core/srgb-inl.h), compiled for
+// every target and dispatched at run time (docs/performance.md, "Post (SIMD)").
 #include "sandref/passes/post.h"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/passes/post.cpp"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "sandref/core/srgb-inl.h"
+#include "sandref/shading/compose-inl.h"
+
+#ifndef SANDREF_PASSES_POST_JOB_
+#define SANDREF_PASSES_POST_JOB_
+namespace sandref {
+// Everything one run of the per-pixel pass reads and writes (rows are independent).
+struct PostJob {
+    const ComposeParams* params;
+    int width;
+    const float* in; // in[stride * pixel + c]
+    std::size_t stride;
+    const float* bloom; // 3 per pixel, or null
+    float* out;         // 3 per pixel
+    std::uint8_t* out8; // 3 per pixel, or null
+};
+} // namespace sandref
+#endif
+
+HWY_BEFORE_NAMESPACE();
+namespace sandref {
+namespace HWY_NAMESPACE {
+
+template <class D, class V = hn::VFromD<D>>
+HWY_INLINE Rgb<V> LoadPixels(D d, const float* p, std::size_t stride) {
+    Rgb<V> c;
+    if (stride == 4) {
+        V a;
+        hn::LoadInterleaved4(d, p, c.r, c.g, c.b, a);
+    } else {
+        hn::LoadInterleaved3(d, p, c.r, c.g, c.b);
+    }
+    return c;
+}
+
+// Pixels [x, x + Lanes(d)) of row y.
+template <class D>
+HWY_INLINE void PostPixels(D d, const PostJob& job, const ComposeConsts<D>& k, std::size_t pix) {
+    using V = hn::VFromD<D>;
+    Rgb<V> c = LoadPixels(d, job.in + pix * job.stride, job.stride);
+    if (job.bloom != nullptr) {
+        const Rgb<V> b = LoadPixels(d, job.bloom + 3 * pix, 3);
+        c = Rgb<V>{hn::Add(c.r, b.r), hn::Add(c.g, b.g), hn::Add(c.b, b.b)};
+    }
+    const Rgb<V> o = job.params->enabled ? ComposePixel(d, k, c) : CopyPixel(d, c);
+    hn::StoreInterleaved3(o.r, o.g, o.b, d, job.out + 3 * pix);
+}
+
+void PostRows(const PostJob& job, int y0, int y1) {
+    using D = hn::ScalableTag<float>;
+    using D1 = hn::CappedTag<float, 1>;
+    const D d;
+    const D1 d1;
+    const ComposeConsts<D> k(d, *job.params);
+    const ComposeConsts<D1> k1(d1, *job.params);
+    const std::size_t N = hn::Lanes(d);
+    const std::size_t w = static_cast<std::size_t>(job.width);
+    const Srgb8EncodeBuckets* buckets = job.out8 != nullptr ? &srgb8EncodeBuckets() : nullptr;
+    for (int y = y0; y < y1; ++y) {
+        const std::size_t row = static_cast<std::size_t>(y) * w;
+        std::size_t x = 0;
+        for (; x + N <= w; x += N) {
+            PostPixels(d, job, k, row + x);
+        }
+        for (; x < w; ++x) {
+            PostPixels(d1, job, k1, row + x);
+        }
+        if (buckets != nullptr) {
+            // The row just written is still in the cache.
+            EncodeSrgb8Row(job.out + 3 * row, 3 * w, job.out8 + 3 * row, *buckets);
+        }
+    }
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace sandref
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
 #include "sandref/core/parallel.h"
 
 #include <algorithm>
@@ -63,6 +151,8 @@ void blurPass(const std::vector<float>& kernel, int w, int h, const float* in, f
 
 } // namespace
 
+HWY_EXPORT(PostRows);
+
 std::vector<float> bloomKernel(float sigma) {
     if (!(sigma > 0.0f)) {
         return {1.0f}; // no blur: the bright pass is added as it is
@@ -84,6 +174,12 @@ std::vector<float> bloomKernel(float sigma) {
 }
 
 void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* bloomOut) {
+    bloomImage(b, w, h, PostInput{rgbIn, 3}, bloomOut);
+}
+
+void bloomImage(const BloomParams& b, int w, int h, const PostInput& input, float* bloomOut) {
+    const float* in = input.data;
+    const std::size_t inStride = input.stride;
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3;
     std::vector<float> bright(n);
     std::vector<float> tmp(n);
@@ -92,7 +188,10 @@ void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* b
     forEachRow(h, [&](int y) {
         for (int x = 0; x < w; ++x) {
             const std::size_t i = pixelIndex(x, y, w);
-            const Vec3 c = bloomBrightPass(Vec3(rgbIn[i], rgbIn[i + 1], rgbIn[i + 2]), b.threshold);
+            const std::size_t j = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                   static_cast<std::size_t>(x)) *
+                                  inStride;
+            const Vec3 c = bloomBrightPass(Vec3(in[j], in[j + 1], in[j + 2]), b.threshold);
             bright[i] = c.x;
             bright[i + 1] = c.y;
             bright[i + 2] = c.z;
@@ -105,6 +204,11 @@ void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* b
 
 void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float* rgbOut,
                  ComposeProbe* probe) {
+    postProcess(p, w, h, PostInput{rgbIn, 3}, rgbOut, nullptr, probe);
+}
+
+void postProcess(const ComposeParams& p, int w, int h, const PostInput& in, float* rgbOut,
+                 std::uint8_t* srgb8Out, ComposeProbe* probe) {
     if (w <= 0 || h <= 0) {
         return;
     }
@@ -112,25 +216,24 @@ void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float
     std::vector<float> bloom;
     if (p.bloom.enabled) {
         bloom.resize(n);
-        bloomImage(p.bloom, w, h, rgbIn, bloom.data());
+        bloomImage(p.bloom, w, h, in, bloom.data());
     }
     const bool withBloom = !bloom.empty();
-    // The input of the per-pixel step: accumulation value plus bloom (spec §11: bloom first).
-    const auto inputAt = [&](std::size_t i) {
-        const Vec3 c(rgbIn[i], rgbIn[i + 1], rgbIn[i + 2]);
-        return withBloom ? c + Vec3(bloom[i], bloom[i + 1], bloom[i + 2]) : c;
-    };
 
-    // The probe is evaluated first, because rgbOut may alias rgbIn.
+    // The probe is evaluated first, because rgbOut may alias the input.
     if (probe != nullptr) {
         probe->filled = probe->x >= 0 && probe->x < w && probe->y >= 0 && probe->y < h;
         if (probe->filled) {
-            const std::size_t i = pixelIndex(probe->x, probe->y, w);
+            const std::size_t pix =
+                static_cast<std::size_t>(probe->y) * static_cast<std::size_t>(w) +
+                static_cast<std::size_t>(probe->x);
+            const float* src = in.data + pix * in.stride;
             ComposeTrace<float>& t = probe->trace;
             t = ComposeTrace<float>{};
-            t.cIn = Vec3(rgbIn[i], rgbIn[i + 1], rgbIn[i + 2]);
-            t.bloom = withBloom ? Vec3(bloom[i], bloom[i + 1], bloom[i + 2]) : Vec3(0.0f);
-            const Vec3 c = inputAt(i);
+            t.cIn = Vec3(src[0], src[1], src[2]);
+            t.bloom = withBloom ? Vec3(bloom[3 * pix], bloom[3 * pix + 1], bloom[3 * pix + 2])
+                                : Vec3(0.0f);
+            const Vec3 c = withBloom ? t.cIn + t.bloom : t.cIn;
             if (p.enabled) {
                 (void)composePixel(c, p, &t);
             } else {
@@ -141,16 +244,15 @@ void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float
         }
     }
 
-    forEachRow(h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            const std::size_t i = pixelIndex(x, y, w);
-            const Vec3 c = inputAt(i);
-            const Vec3 o = p.enabled ? composePixel(c, p) : copyPixel(c);
-            rgbOut[i] = o.x;
-            rgbOut[i + 1] = o.y;
-            rgbOut[i + 2] = o.z;
-        }
+    if (srgb8Out != nullptr) {
+        (void)srgb8EncodeBuckets(); // built once, before the parallel loop
+    }
+    const PostJob job{&p,     w,       in.data, in.stride, withBloom ? bloom.data() : nullptr,
+                      rgbOut, srgb8Out};
+    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
+        HWY_DYNAMIC_DISPATCH(PostRows)(job, r.begin(), r.end());
     });
 }
 
 } // namespace sandref
+#endif

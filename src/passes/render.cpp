@@ -104,16 +104,11 @@ void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& 
 
     t0 = Clock::now();
     const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-    Buffer<float> rgb(3 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-        rgb[3 * i] = frame.layers.beauty[4 * i];
-        rgb[3 * i + 1] = frame.layers.beauty[4 * i + 1];
-        rgb[3 * i + 2] = frame.layers.beauty[4 * i + 2];
-    }
-    frame.display.assign(3 * n, 0.0f);
-    postProcess(scene.render.compose, W, H, rgb.data(), frame.display.data(), options.composeProbe);
-    frame.srgb8.assign(3 * n, 0);
-    encodeSrgb8(frame.display.data(), n, frame.srgb8.data());
+    // Every value of both is written by postProcess: no fill.
+    resizeForOverwrite(frame.display, 3 * n);
+    resizeForOverwrite(frame.srgb8, 3 * n);
+    postProcess(scene.render.compose, W, H, PostInput{frame.layers.beauty.data(), 4},
+                frame.display.data(), frame.srgb8.data(), options.composeProbe);
     st.ms.post = msSince(t0);
 }
 

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace sandref {
@@ -15,6 +17,8 @@ namespace detail {
 void* allocateLarge(std::size_t bytes);
 void freeLarge(void* p) noexcept;
 inline constexpr std::size_t kLargeAllocation = std::size_t{1} << 20; // 1 MiB
+// Set only inside resizeForOverwrite: new trivial elements are left unset instead of zeroed.
+inline thread_local bool tlsSkipValueInit = false;
 } // namespace detail
 
 template <typename T>
@@ -40,6 +44,22 @@ struct LargeAllocator {
             ::operator delete(p);
         }
     }
+    // resize(n) and Buffer(n) value-initialise (zero) new elements, as std::vector does, except
+    // inside resizeForOverwrite.
+    template <typename U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        if constexpr (std::is_trivially_default_constructible_v<U>) {
+            if (detail::tlsSkipValueInit) {
+                ::new (static_cast<void*>(p)) U; // default-initialised: no store at all
+                return;
+            }
+        }
+        ::new (static_cast<void*>(p)) U();
+    }
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
     template <typename U>
     bool operator==(const LargeAllocator<U>&) const noexcept {
         return true;
@@ -49,5 +69,21 @@ struct LargeAllocator {
 // A frame-sized plane: a std::vector with the huge-page allocator.
 template <typename T>
 using Buffer = std::vector<T, LargeAllocator<T>>;
+
+// v.resize(n) for a caller that writes every element before reading it: the new elements of a
+// trivial type are not zeroed (that pass would also fault in fresh pages on one thread), and
+// fresh large allocations are faulted in by all threads (see allocateLarge). Elements kept from
+// before stay as they were.
+template <typename T>
+void resizeForOverwrite(Buffer<T>& v, std::size_t n) {
+    detail::tlsSkipValueInit = true;
+    try {
+        v.resize(n);
+    } catch (...) {
+        detail::tlsSkipValueInit = false;
+        throw;
+    }
+    detail::tlsSkipValueInit = false;
+}
 
 } // namespace sandref

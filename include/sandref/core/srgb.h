@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "sandref/core/math.h"
 
@@ -48,15 +49,30 @@ template <typename T>
 }
 
 // encodeSrgb8Value without pow: the 255 decision thresholds t[k] = the smallest float with
-// encodeSrgb8Value(t[k]) >= k (found once by bisection over float bit patterns), then a binary
-// search. Bit-identical to encodeSrgb8Value for every float, because that function is monotone
-// over [0, 1] (tested exhaustively).
+// encodeSrgb8Value(t[k]) >= k (found once by bisection over float bit patterns). Bit-identical
+// to encodeSrgb8Value for every float, because that function is monotone over [0, 1] (tested
+// exhaustively).
 [[nodiscard]] const std::array<float, 256>& srgb8EncodeThresholds() noexcept;
+
+// The lookup encodeSrgb8Table uses: positive floats grouped by their top bits (exponent and 7
+// mantissa bits, i.e. buckets 2^-7 wide relative to x). A bucket spans at most two codes (the
+// encode changes by less than one code over a relative step of 2^-7), so the code of x is the
+// code of its bucket's first float, plus one when x reaches that code's next threshold.
+struct Srgb8EncodeBuckets {
+    static constexpr int kShift = 16; // bucket key = float bits >> kShift
+    std::int32_t firstKey = 0;        // keys below are clamped to it (all code 0)
+    std::int32_t lastKey = 0;         // the key of 1.0; keys above are clamped to it (code 255)
+    std::vector<std::int32_t> code;   // per bucket: the code of its first float
+    std::vector<float> next;          // per bucket: threshold of code + 1 (+inf after 255)
+};
+[[nodiscard]] const Srgb8EncodeBuckets& srgb8EncodeBuckets() noexcept;
+
+// encodeSrgb8Value through srgb8EncodeBuckets: one lane of the vector encode (core/srgb-inl.h).
 [[nodiscard]] std::uint8_t encodeSrgb8Table(float x) noexcept;
 
-// Encodes `pixels` RGB triples (3 floats each, display-referred linear) to 3 bytes each.
-// Parallel over pixels; every byte depends only on its own input, so the result does not depend
-// on the thread count.
+// Encodes `pixels` RGB triples (3 floats each, display-referred linear) to 3 bytes each, as
+// encodeSrgb8Table on the dispatched SIMD target (core/simd.h). Parallel over pixels; every byte
+// depends only on its own input, so the result does not depend on the thread count or target.
 void encodeSrgb8(const float* rgb, std::size_t pixels, std::uint8_t* out);
 
 } // namespace sandref

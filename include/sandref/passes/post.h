@@ -2,6 +2,8 @@
 // Compose (or Copy) per pixel, with the terms of shading/compose.h.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "sandref/shading/compose.h"
@@ -13,9 +15,19 @@ namespace sandref {
 // pixels, r = ceil(3 sigma); computed in double, rounded to float once. sigma <= 0 gives {1}.
 [[nodiscard]] std::vector<float> bloomKernel(float sigma);
 
-// strength * separable Gaussian blur of the bright pass, w*h RGB triples in and out.
-// Edges clamp to the border pixel. Rows are processed in parallel; every output value is one
-// fixed-order sum, so the result does not depend on the thread count.
+// The pixels postProcess reads: R, G, B of pixel i are data[stride * i + 0..2] (stride 3: RGB
+// triples; 4: RGBA, e.g. the beauty buffer, whose alpha is ignored). Read by bloomImage and
+// postProcess.
+struct PostInput {
+    const float* data = nullptr;
+    std::size_t stride = 3;
+};
+
+// strength * separable Gaussian blur of the bright pass of w*h pixels read from `in`, into w*h
+// RGB triples (bloomOut). Edges clamp to the border pixel. Rows are processed in parallel;
+// every output value is one fixed-order sum, so the result does not depend on the thread count.
+void bloomImage(const BloomParams& b, int w, int h, const PostInput& in, float* bloomOut);
+// The same from w*h RGB triples.
 void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* bloomOut);
 
 // A pixel whose Compose (or Copy) steps postProcess should record.
@@ -31,5 +43,13 @@ struct ComposeProbe {
 // sRGB OETF, and may alias rgbIn.
 void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float* rgbOut,
                  ComposeProbe* probe = nullptr);
+
+// The same from `in` (any stride; rgbOut may alias in.data only for stride 3), and when srgb8Out
+// is not null also the 8-bit encode of rgbOut into it (3 bytes per pixel, encodeSrgb8's values),
+// fused so each row is encoded while it is in the cache. The per-pixel pass runs on the
+// dispatched SIMD target (core/simd.h), rows in parallel; the result is bit-identical for every
+// target and thread count.
+void postProcess(const ComposeParams& p, int w, int h, const PostInput& in, float* rgbOut,
+                 std::uint8_t* srgb8Out, ComposeProbe* probe = nullptr);
 
 } // namespace sandref

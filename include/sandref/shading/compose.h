@@ -3,10 +3,16 @@
 // colour filter) and the Copy pass used when post-processing is off, as pure per-pixel terms.
 // The image-level pass (bloom blur, the loop over pixels) is passes/post.h. Outputs are
 // display-referred linear values; the sRGB encode is a separate step (core/srgb.h).
+//
+// For float, each term is defined once, on SIMD vectors (shading/compose-inl.h); the float
+// functions below run that code at one lane (src/shading/compose.cpp), so they return the bits
+// the image pass computes on every SIMD target. The templates here are the double versions
+// (T = double only), for the tests that check the spec's values at higher precision.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <cstddef>
 #include <vector>
 
@@ -17,15 +23,34 @@
 
 namespace sandref {
 
-// c1 = 1 - exp(-Ex * c) per channel (spec §11, exposure tone map).
+// The scalar templates are for double; float goes through the vector code (see above).
 template <typename T>
+concept ComposeDouble = std::same_as<T, double>;
+
+template <typename T>
+struct ComposeTrace;
+
+// The float terms: one lane of shading/compose-inl.h.
+[[nodiscard]] Vec3 toneMap(const Vec3& c, float exposure) noexcept;
+[[nodiscard]] Vec3 applyContrast(const Vec3& c, float k) noexcept;
+[[nodiscard]] Vec3 rgbToHsv(const Vec3& c) noexcept;
+[[nodiscard]] Vec3 hsvToRgb(const Vec3& hsv) noexcept;
+[[nodiscard]] Vec3 hueShift(const Vec3& c, float dh) noexcept;
+[[nodiscard]] float luminance709(const Vec3& c) noexcept;
+[[nodiscard]] Vec3 applySaturation(const Vec3& c, float saturation) noexcept;
+[[nodiscard]] Vec3 composePixel(const Vec3& c, const ComposeParams& p,
+                                ComposeTrace<float>* trace = nullptr) noexcept;
+[[nodiscard]] Vec3 copyPixel(const Vec3& c) noexcept;
+
+// c1 = 1 - exp(-Ex * c) per channel (spec §11, exposure tone map).
+template <ComposeDouble T>
 [[nodiscard]] inline Vec3T<T> toneMap(const Vec3T<T>& c, T exposure) noexcept {
     return Vec3T<T>(T(1) - expT(-(exposure * c.x)), T(1) - expT(-(exposure * c.y)),
                     T(1) - expT(-(exposure * c.z)));
 }
 
 // c2 = clamp((c1 - 0.5) K + 0.5, 0, 1) (spec §11); the clamp keeps the HSV step in its domain.
-template <typename T>
+template <ComposeDouble T>
 [[nodiscard]] constexpr Vec3T<T> applyContrast(const Vec3T<T>& c, T k) noexcept {
     const T h = T(0.5);
     return Vec3T<T>(sat((c.x - h) * k + h), sat((c.y - h) * k + h), sat((c.z - h) * k + h));
@@ -37,7 +62,7 @@ inline constexpr T kHsvEps = T(1e-10);
 
 // Hexcone RGB -> HSV (spec §11): v = max, s = (max - min)/(v + 1e-10), h in [0, 1).
 // Hue: sector of the largest channel, (difference of the other two) / (max - min), over 6.
-template <typename T>
+template <ComposeDouble T>
 [[nodiscard]] inline Vec3T<T> rgbToHsv(const Vec3T<T>& c) noexcept {
     const T mx = std::max(c.x, std::max(c.y, c.z));
     const T mn = std::min(c.x, std::min(c.y, c.z));
@@ -64,7 +89,7 @@ template <typename T>
 }
 
 // Hexcone HSV -> RGB (spec §11): sector i = floor(6h), fraction f = 6h - i.
-template <typename T>
+template <ComposeDouble T>
 [[nodiscard]] inline Vec3T<T> hsvToRgb(const Vec3T<T>& hsv) noexcept {
     const T h6 = hsv.x * T(6);
     const T i = std::floor(h6);
@@ -90,7 +115,7 @@ template <typename T>
 
 // c3 = HSV^-1(fract(h + dh + 1), s, v) (spec §11). The +1 keeps the argument of fract positive
 // for dh in [-1, 1].
-template <typename T>
+template <ComposeDouble T>
 [[nodiscard]] inline Vec3T<T> hueShift(const Vec3T<T>& c, T dh) noexcept {
     Vec3T<T> hsv = rgbToHsv(c);
     const T x = hsv.x + dh + T(1);
@@ -99,13 +124,13 @@ template <typename T>
 }
 
 // Rec. 709 luminance Y = 0.2126 r + 0.7152 g + 0.0722 b (spec §11).
-template <typename T>
+template <ComposeDouble T>
 [[nodiscard]] constexpr T luminance709(const Vec3T<T>& c) noexcept {
     return T(0.2126) * c.x + T(0.7152) * c.y + T(0.0722) * c.z;
 }
 
 // c4 = clamp((c3 - Y) Sat + Y, 0, 1) (spec §11); Sat > 1 can push channels out of [0, 1].
-template <typename T>
+template <ComposeDouble T>
 [[nodiscard]] constexpr Vec3T<T> applySaturation(const Vec3T<T>& c, T saturation) noexcept {
     const T y = luminance709(c);
     return Vec3T<T>(sat((c.x - y) * saturation + y), sat((c.y - y) * saturation + y),
@@ -129,7 +154,7 @@ struct ComposeTrace {
 };
 
 // The per-pixel Compose chain c -> c5 of spec §11 (bloom is added by the caller beforehand).
-template <typename T>
+template <ComposeDouble T>
 [[nodiscard]] inline Vec3T<T> composePixel(const Vec3T<T>& c, const ComposeParams& p,
                                            ComposeTrace<T>* trace = nullptr) noexcept {
     const Vec3T<T> c1 = toneMap(c, T(p.exposure));
@@ -153,7 +178,7 @@ template <typename T>
 
 // The Copy pass (spec §11): clamp(c, 0, 1), to be followed by the sRGB encode (sat: NaN -> 0
 // keeps the 8-bit encode defined).
-template <typename T>
+template <ComposeDouble T>
 [[nodiscard]] constexpr Vec3T<T> copyPixel(const Vec3T<T>& c) noexcept {
     return sat(c);
 }
