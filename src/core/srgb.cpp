@@ -23,7 +23,6 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 #include <algorithm>
 #include <bit>
-#include <limits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -86,9 +85,14 @@ const Srgb8EncodeBuckets& srgb8EncodeBuckets() noexcept {
         for (std::int32_t k = b.firstKey; k <= b.lastKey; ++k) {
             const float first = std::bit_cast<float>(static_cast<std::uint32_t>(k) << shift);
             const std::int32_t c = codeOf(std::min(first, 1.0f));
-            b.code.push_back(c);
-            b.next.push_back(c < 255 ? t[static_cast<std::size_t>(c) + 1]
-                                     : std::numeric_limits<float>::infinity());
+            std::int32_t next = 0x10000; // code c + 1 starts in a later bucket (or never)
+            if (c < 255) {
+                const auto tb = std::bit_cast<std::uint32_t>(t[static_cast<std::size_t>(c) + 1]);
+                if (static_cast<std::int32_t>(tb >> shift) == k) {
+                    next = static_cast<std::int32_t>(tb & 0xffffu);
+                }
+            }
+            b.entry.push_back(c << Srgb8EncodeBuckets::kCodeShift | next);
         }
         return b;
     }();

@@ -27,14 +27,14 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l) {
     forEachFloatPlane(*this, l,
                       [n, &fills](Buffer<float>& v, bool on, std::size_t comps, float empty) {
                           if (on) {
-                              v.resize(n * comps);
+                              resizeForOverwrite(v, n * comps); // filled below
                               fills.push_back({v.data(), comps, empty});
                           } else {
                               v.clear();
                               v.shrink_to_fit(); // a plane this frame does not need holds no memory
                           }
                       });
-    material.resize(n);
+    resizeForOverwrite(material, n);
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
                 [&](const tbb::blocked_range<std::size_t>& r) {
                     std::fill(material.begin() + static_cast<std::ptrdiff_t>(r.begin()),

@@ -23,12 +23,12 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
     // Beauty starts as the background (alpha 0), layer planes as 0; the lighting pass
     // overwrites covered pixels. resize() keeps an earlier frame's memory; every value is then
     // written by the parallel fill below, so nothing of that frame survives.
-    out.beauty.resize(4 * n);
+    resizeForOverwrite(out.beauty, 4 * n);
     std::array<float*, static_cast<int>(Layer::Count)> planes{};
     for (std::size_t l = 0; l < out.layer.size(); ++l) {
         Buffer<float>& plane = out.layer[l];
         if (wantLayerPlanes && needs.layer[l]) {
-            plane.resize(3 * n);
+            resizeForOverwrite(plane, 3 * n);
             planes[l] = plane.data();
         } else {
             plane.clear();
@@ -36,7 +36,7 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
         }
     }
     if (wantPosition) {
-        out.position.resize(3 * n);
+        resizeForOverwrite(out.position, 3 * n);
     } else {
         out.position.clear();
         out.position.shrink_to_fit();

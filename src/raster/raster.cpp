@@ -143,8 +143,8 @@ void rasterizeInto(const DrawInput& input, RasterResult& res,
         static_cast<std::size_t>(input.width) * static_cast<std::size_t>(input.height);
     // Sized without a serial clear: every tile task clears its own rectangle (in parallel, and
     // while the tile's lines are about to be used anyway).
-    vis.depth.resize(numPixels);
-    vis.triangle.resize(numPixels);
+    resizeForOverwrite(vis.depth, numPixels);
+    resizeForOverwrite(vis.triangle, numPixels);
     std::atomic<std::uint64_t> covered{0}; // integer sum: order-independent
     bins.grid.parallelForEach([&](int i, const Rect& tile) {
         const auto t = static_cast<std::size_t>(i);

@@ -1,7 +1,8 @@
 // Large per-frame buffers. Frame-sized planes (tens of MiB) are allocated 2 MiB-aligned and
 // marked for transparent huge pages: on the virtual machines this project runs on, first-touch
 // page faults of 4 KiB pages cost about 3 ms per MiB, which made zero-filling a G-buffer slower
-// than rendering it. Small allocations go through the ordinary heap.
+// than rendering it. A fresh large allocation is also faulted in at once by every thread
+// (docs/performance.md, "Cold frame"). Small allocations go through the ordinary heap.
 #pragma once
 
 #include <cstddef>
@@ -71,19 +72,18 @@ template <typename T>
 using Buffer = std::vector<T, LargeAllocator<T>>;
 
 // v.resize(n) for a caller that writes every element before reading it: the new elements of a
-// trivial type are not zeroed (that pass would also fault in fresh pages on one thread), and
-// fresh large allocations are faulted in by all threads (see allocateLarge). Elements kept from
-// before stay as they were.
+// trivial type are not zeroed (a serial pass over memory the caller fills anyway). Elements kept
+// from before stay as they were.
 template <typename T>
 void resizeForOverwrite(Buffer<T>& v, std::size_t n) {
-    detail::tlsSkipValueInit = true;
-    try {
-        v.resize(n);
-    } catch (...) {
-        detail::tlsSkipValueInit = false;
-        throw;
-    }
-    detail::tlsSkipValueInit = false;
+    struct Scope {
+        bool before = detail::tlsSkipValueInit;
+        Scope() noexcept { detail::tlsSkipValueInit = true; }
+        ~Scope() { detail::tlsSkipValueInit = before; }
+        Scope(const Scope&) = delete;
+        Scope& operator=(const Scope&) = delete;
+    } scope;
+    v.resize(n);
 }
 
 } // namespace sandref

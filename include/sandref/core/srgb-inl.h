@@ -23,21 +23,20 @@ namespace sandref {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// The codes of x (as int32 lanes): the bucket of x's bit pattern (srgb8EncodeBuckets) gives the
-// code c of the bucket's first float and the threshold of code c + 1; x at or above it is c + 1.
-// x <= 0 and NaN give 0, x >= 1 and +inf 255 (the bucket of 1.0).
+// The codes of x (as int32 lanes): one lookup of x's bucket (srgb8EncodeBuckets) gives the code
+// c of the bucket's first float and where in the bucket code c + 1 starts; x at or above it is
+// c + 1. x <= 0 and NaN give 0, x >= 1 and +inf 255 (the bucket of 1.0).
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE hn::VFromD<hn::RebindToSigned<D>> EncodeSrgb8(D d, V x, const Srgb8EncodeBuckets& t) {
     const hn::RebindToSigned<D> di;
-    auto key = hn::ShiftRight<Srgb8EncodeBuckets::kShift>(hn::BitCast(di, x));
+    const auto bits = hn::BitCast(di, x);
+    auto key = hn::ShiftRight<Srgb8EncodeBuckets::kShift>(bits);
     key = hn::Min(hn::Max(key, hn::Set(di, t.firstKey)), hn::Set(di, t.lastKey));
-    const auto idx = hn::Sub(key, hn::Set(di, t.firstKey));
-    const auto base = hn::GatherIndex(di, t.code.data(), idx);
-    const V next = hn::GatherIndex(d, t.next.data(), idx);
-    const auto up = hn::RebindMask(di, hn::Ge(x, next));
-    // Min: +inf reaches the +inf "threshold" after code 255.
-    const auto code = hn::Min(hn::Add(base, hn::IfThenElseZero(up, hn::Set(di, 1))),
-                              hn::Set(di, 255));
+    const auto e = hn::GatherIndex(di, t.entry.data(), hn::Sub(key, hn::Set(di, t.firstKey)));
+    const auto low = hn::And(bits, hn::Set(di, Srgb8EncodeBuckets::kLowMask));
+    const auto below = hn::Lt(low, hn::And(e, hn::Set(di, Srgb8EncodeBuckets::kNextMask)));
+    const auto code = hn::Add(hn::ShiftRight<Srgb8EncodeBuckets::kCodeShift>(e),
+                              hn::IfThenZeroElse(below, hn::Set(di, 1)));
     return hn::IfThenElseZero(hn::RebindMask(di, hn::Gt(x, hn::Zero(d))), code);
 }
 

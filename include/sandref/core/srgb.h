@@ -57,13 +57,17 @@ template <typename T>
 // The lookup encodeSrgb8Table uses: positive floats grouped by their top bits (exponent and 7
 // mantissa bits, i.e. buckets 2^-7 wide relative to x). A bucket spans at most two codes (the
 // encode changes by less than one code over a relative step of 2^-7), so the code of x is the
-// code of its bucket's first float, plus one when x reaches that code's next threshold.
+// code of its bucket's first float, plus one when x reaches that code's next threshold. One
+// 32-bit entry per bucket holds both: the code above kCodeShift, and the low 16 bits of the next
+// threshold (x's own high bits are the bucket's), or 0x10000 when it lies in a later bucket.
 struct Srgb8EncodeBuckets {
-    static constexpr int kShift = 16; // bucket key = float bits >> kShift
-    std::int32_t firstKey = 0;        // keys below are clamped to it (all code 0)
-    std::int32_t lastKey = 0;         // the key of 1.0; keys above are clamped to it (code 255)
-    std::vector<std::int32_t> code;   // per bucket: the code of its first float
-    std::vector<float> next;          // per bucket: threshold of code + 1 (+inf after 255)
+    static constexpr int kShift = 16;     // bucket key = float bits >> kShift
+    static constexpr int kCodeShift = 17; // entry = code << kCodeShift | next
+    static constexpr std::int32_t kLowMask = 0xffff;
+    static constexpr std::int32_t kNextMask = 0x1ffff;
+    std::int32_t firstKey = 0;       // keys below are clamped to it (all code 0)
+    std::int32_t lastKey = 0;        // the key of 1.0; keys above are clamped to it (code 255)
+    std::vector<std::int32_t> entry; // per bucket, from firstKey to lastKey
 };
 [[nodiscard]] const Srgb8EncodeBuckets& srgb8EncodeBuckets() noexcept;
 

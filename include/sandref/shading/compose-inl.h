@@ -77,11 +77,15 @@ HWY_INLINE Rgb<V> RgbToHsv(D d, const Rgb<V>& c) {
     const V mn = StdMin(c.r, StdMin(c.g, c.b));
     const V dd = hn::Sub(mx, mn);
     const V s = hn::Div(dd, hn::Add(mx, hn::Set(d, static_cast<float>(1e-10))));
-    // Every sector's hue is computed; the masks pick one (a grey lane's 0/0 is never picked).
-    const V hr = hn::Div(hn::Sub(c.g, c.b), dd);
-    const V hg = hn::Add(hn::Div(hn::Sub(c.b, c.r), dd), hn::Set(d, 2.0f));
-    const V hb = hn::Add(hn::Div(hn::Sub(c.r, c.g), dd), hn::Set(d, 4.0f));
-    V h = hn::IfThenElse(hn::Eq(mx, c.r), hr, hn::IfThenElse(hn::Eq(mx, c.g), hg, hb));
+    // The numerator and offset of the largest channel's sector, then one division (a grey
+    // lane's 0/0 is never picked). Red's sector adds no offset: x + 0 would turn -0 into +0.
+    const auto isR = hn::Eq(mx, c.r);
+    const auto isG = hn::AndNot(isR, hn::Eq(mx, c.g));
+    const V num = hn::IfThenElse(isR, hn::Sub(c.g, c.b),
+                                 hn::IfThenElse(isG, hn::Sub(c.b, c.r), hn::Sub(c.r, c.g)));
+    const V q = hn::Div(num, dd);
+    V h =
+        hn::IfThenElse(isR, q, hn::Add(q, hn::IfThenElse(isG, hn::Set(d, 2.0f), hn::Set(d, 4.0f))));
     h = hn::Div(h, hn::Set(d, 6.0f));
     h = hn::IfThenElse(hn::Lt(h, zero), hn::Add(h, one), h);
     h = hn::IfThenElse(hn::Ge(h, one), zero, h); // h + 1 can round up to exactly 1: hue 0
@@ -90,7 +94,7 @@ HWY_INLINE Rgb<V> RgbToHsv(D d, const Rgb<V>& c) {
 }
 
 // Hexcone HSV -> RGB: sector i = floor(6h) mod 6 (6h = 6 is sector 0 again), f = 6h - floor(6h).
-// The sector is computed in float, exact for |6h| < 2^23.
+// The sector is computed in float, exact for |6h| < 2^22.
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE Rgb<V> HsvToRgb(D d, const Rgb<V>& hsv) {
     const V one = hn::Set(d, 1.0f);
@@ -103,8 +107,11 @@ HWY_INLINE Rgb<V> HsvToRgb(D d, const Rgb<V>& hsv) {
     const V p = hn::Mul(v, hn::Sub(one, s));
     const V q = hn::Mul(v, hn::Sub(one, hn::Mul(s, f)));
     const V t = hn::Mul(v, hn::Sub(one, hn::Mul(s, hn::Sub(one, f))));
-    // sector = i mod 6 in [0, 6): the C++ remainder (truncated) plus 6 when it is negative.
-    V sector = hn::Sub(i, hn::Mul(hn::Trunc(hn::Div(i, six)), six));
+    // sector = i mod 6 in [0, 6) (the C++ remainder, plus 6 when negative): i - 6 floor(i / 6),
+    // with i / 6 estimated by a product and the remainder brought back into [0, 6) (exact for
+    // |i| < 2^22).
+    V sector = hn::Sub(i, hn::Mul(hn::Floor(hn::Mul(i, hn::Set(d, 1.0f / 6.0f))), six));
+    sector = hn::IfThenElse(hn::Ge(sector, six), hn::Sub(sector, six), sector);
     sector = hn::IfThenElse(hn::Lt(sector, hn::Zero(d)), hn::Add(sector, six), sector);
     const auto s0 = hn::Eq(sector, hn::Zero(d));
     const auto s1 = hn::Eq(sector, one);
@@ -112,12 +119,10 @@ HWY_INLINE Rgb<V> HsvToRgb(D d, const Rgb<V>& hsv) {
     const auto s3 = hn::Eq(sector, hn::Set(d, 3.0f));
     const auto s4 = hn::Eq(sector, hn::Set(d, 4.0f));
     // Sector: 0 (v,t,p) 1 (q,v,p) 2 (p,v,t) 3 (p,q,v) 4 (t,p,v) otherwise (v,p,q).
-    const V r = hn::IfThenElse(
-        s1, q, hn::IfThenElse(hn::Or(s2, s3), p, hn::IfThenElse(s4, t, v)));
-    const V g = hn::IfThenElse(
-        s0, t, hn::IfThenElse(hn::Or(s1, s2), v, hn::IfThenElse(s3, q, p)));
-    const V b = hn::IfThenElse(
-        hn::Or(s0, s1), p, hn::IfThenElse(s2, t, hn::IfThenElse(hn::Or(s3, s4), v, q)));
+    const V r = hn::IfThenElse(s1, q, hn::IfThenElse(hn::Or(s2, s3), p, hn::IfThenElse(s4, t, v)));
+    const V g = hn::IfThenElse(s0, t, hn::IfThenElse(hn::Or(s1, s2), v, hn::IfThenElse(s3, q, p)));
+    const V b = hn::IfThenElse(hn::Or(s0, s1), p,
+                               hn::IfThenElse(s2, t, hn::IfThenElse(hn::Or(s3, s4), v, q)));
     return Rgb<V>{r, g, b};
 }
 

@@ -98,8 +98,8 @@ Vec3 saturation(const Vec3& c, float s) {
 }
 
 Vec3 compose(const Vec3& c, const ComposeParams& p) {
-    const Vec3 c4 = saturation(
-        hueShift(contrast(toneMap(c, p.exposure), p.contrast), p.hueShift), p.saturation);
+    const Vec3 c4 = saturation(hueShift(contrast(toneMap(c, p.exposure), p.contrast), p.hueShift),
+                               p.saturation);
     return c4 * p.filter;
 }
 
@@ -230,8 +230,8 @@ TEST_CASE("Compose terms (float): the scalar path equals the branching formulas 
         bad += same(hsvToRgb(ref::rgbToHsv(c01)), ref::hsvToRgb(ref::rgbToHsv(c01))) ? 0 : 1;
     }
     // Hues at and next to the sector boundaries, the wrap at 1 included.
-    for (float h : {0.0f, 1.0f / 6.0f, 0.5f, 5.0f / 6.0f, std::nextafter(1.0f, 0.0f), 1.0f, 1.5f,
-                    -0.25f}) {
+    for (float h :
+         {0.0f, 1.0f / 6.0f, 0.5f, 5.0f / 6.0f, std::nextafter(1.0f, 0.0f), 1.0f, 1.5f, -0.25f}) {
         const Vec3 hsv(h, 0.7f, 0.9f);
         bad += same(hsvToRgb(hsv), ref::hsvToRgb(hsv)) ? 0 : 1;
     }
@@ -336,13 +336,15 @@ TEST_CASE("encodeSrgb8: every SIMD target equals the pow-based encode", "[post][
 
 TEST_CASE("srgb8EncodeBuckets: no bucket spans more than two codes", "[post][srgb]") {
     const Srgb8EncodeBuckets& b = srgb8EncodeBuckets();
-    REQUIRE(b.code.size() == std::size_t(b.lastKey - b.firstKey + 1));
-    CHECK(b.code.front() == 0);
-    CHECK(b.code.back() == 255);
+    REQUIRE(b.entry.size() == std::size_t(b.lastKey - b.firstKey + 1));
+    const auto code = [&](std::int32_t k) {
+        return b.entry[std::size_t(k - b.firstKey)] >> Srgb8EncodeBuckets::kCodeShift;
+    };
+    CHECK(code(b.firstKey) == 0);
+    CHECK(code(b.lastKey) == 255);
     for (std::int32_t k = b.firstKey; k < b.lastKey; ++k) {
         // The last float of bucket k encodes at most one code above its first.
         const float last = std::bit_cast<float>((std::uint32_t(k + 1) << b.kShift) - 1u);
-        const std::int32_t c = b.code[std::size_t(k - b.firstKey)];
-        CHECK(int(encodeSrgb8Value(last)) - c <= 1);
+        CHECK(int(encodeSrgb8Value(last)) - code(k) <= 1);
     }
 }
