@@ -1,8 +1,9 @@
 // Large per-frame buffers. Frame-sized planes (tens of MiB) are allocated 2 MiB-aligned and
 // marked for transparent huge pages: on the virtual machines this project runs on, first-touch
 // page faults of 4 KiB pages cost about 3 ms per MiB, which made zero-filling a G-buffer slower
-// than rendering it. A fresh large allocation is also faulted in at once by every thread
-// (docs/performance.md, "Cold frame"). Small allocations go through the ordinary heap.
+// than rendering it. Planes that are filled right away are sized with resizeForOverwrite, so
+// their first touch is the parallel pass that fills them (docs/performance.md, "Cold frame").
+// Small allocations go through the ordinary heap.
 #pragma once
 
 #include <cstddef>
