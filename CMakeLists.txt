@@ -61,6 +61,14 @@ if(SANDREF_WARNINGS_AS_ERRORS)
 endif()
 target_compile_definitions(sandref_options INTERFACE
   SANDREF_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
+# Sanitizer and fuzzing builds compile the SIMD kernels for two targets only (AVX2 and the
+# portable SCALAR one): instrumented, each target costs minutes of compile time in the sampler
+# alone, and these builds look for memory and undefined-behaviour errors, not for differences
+# between targets (the release suite compares every target).
+if(SANDREF_SANITIZE OR SANDREF_FUZZ)
+  target_compile_definitions(sandref_options INTERFACE
+    "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_AVX3_DL)")
+endif()
 if(SANDREF_SANITIZE)
   target_compile_options(sandref_options INTERFACE -fsanitize=${SANDREF_SANITIZE} -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
