@@ -413,6 +413,17 @@ std::vector<FrameLight> frameLights(const Scene& scene) {
     return out;
 }
 
+MaterialConstants materialConstants(const ShadingParams& p) {
+    MaterialConstants mc;
+    mc.sand = p.sand;
+    ShadingParams asMask = p;
+    for (int m = 0; m < 2; ++m) {
+        asMask.sand = m == 1;
+        mc.terms[static_cast<std::size_t>(m)] = materialTerms<float>(asMask);
+    }
+    return mc;
+}
+
 LightingFrame makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
                                 const CameraSetup& cam) {
     LightingFrame lf;
@@ -420,14 +431,7 @@ LightingFrame makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
     lf.ambient = scene.ambient;
     lf.lights = frameLights(scene);
     for (const ShadingParams& p : needs.shading) {
-        MaterialConstants mc;
-        mc.sand = p.sand;
-        ShadingParams asMask = p;
-        for (int m = 0; m < 2; ++m) {
-            asMask.sand = m == 1;
-            mc.terms[static_cast<std::size_t>(m)] = materialTerms<float>(asMask);
-        }
-        lf.materials.push_back(mc);
+        lf.materials.push_back(materialConstants(p));
     }
     return lf;
 }

@@ -67,6 +67,9 @@ struct MaterialConstants {
     std::array<MaterialTerms<float>, 2> terms;
 };
 
+// Both mask values' terms of one material.
+[[nodiscard]] MaterialConstants materialConstants(const ShadingParams& p);
+
 // Everything the lighting pass reads besides the G-buffer.
 struct LightingFrame {
     CameraSetup camera;

@@ -88,14 +88,7 @@ LightingFrame frame(const CameraSetup& cam) {
     far.range = 1.0f;
     lf.lights.push_back(FrameLight{far, Vec3{1.0f}});
     for (const ShadingParams& p : materials()) {
-        MaterialConstants mc;
-        mc.sand = p.sand;
-        ShadingParams asMask = p;
-        for (int m = 0; m < 2; ++m) {
-            asMask.sand = m == 1;
-            mc.terms[static_cast<std::size_t>(m)] = materialTerms<float>(asMask);
-        }
-        lf.materials.push_back(mc);
+        lf.materials.push_back(materialConstants(p));
     }
     return lf;
 }
