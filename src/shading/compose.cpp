@@ -32,22 +32,22 @@ Vec3 values(const RgbV& c) noexcept {
     return Vec3(value(c.r), value(c.g), value(c.b));
 }
 
+// f applied to each channel, in the order r, g, b.
+template <class F>
+RgbV perChannel(const RgbV& c, const F& f) {
+    return RgbV{f(c.r), f(c.g), f(c.b)};
+}
+
 } // namespace
 
 Vec3 toneMap(const Vec3& c, float exposure) noexcept {
-    const D1 d;
     const V1 e = lane(exposure);
-    return Vec3(value(HWY_NAMESPACE::ToneMap(d, lane(c.x), e)),
-                value(HWY_NAMESPACE::ToneMap(d, lane(c.y), e)),
-                value(HWY_NAMESPACE::ToneMap(d, lane(c.z), e)));
+    return values(perChannel(lanes(c), [&](V1 x) { return HWY_NAMESPACE::ToneMap(D1(), x, e); }));
 }
 
 Vec3 applyContrast(const Vec3& c, float k) noexcept {
-    const D1 d;
     const V1 kv = lane(k);
-    return Vec3(value(HWY_NAMESPACE::Contrast(d, lane(c.x), kv)),
-                value(HWY_NAMESPACE::Contrast(d, lane(c.y), kv)),
-                value(HWY_NAMESPACE::Contrast(d, lane(c.z), kv)));
+    return values(perChannel(lanes(c), [&](V1 x) { return HWY_NAMESPACE::Contrast(D1(), x, kv); }));
 }
 
 Vec3 rgbToHsv(const Vec3& c) noexcept {
