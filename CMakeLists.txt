@@ -102,7 +102,7 @@ sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_image sandref_sha
   nlohmann_json::nlohmann_json OpenSSL::Crypto)
 sandref_module(mesh DEPS sandref_core sandref_raster sandref_scene tinyobjloader::tinyobjloader
   glm::glm TBB::tbb)
-sandref_module(surface DEPS sandref_core sandref_gbuffer sandref_mesh sandref_raster sandref_scene
+sandref_module(surface DEPS hwy::hwy sandref_core sandref_gbuffer sandref_mesh sandref_raster sandref_scene
   sandref_shading sandref_texture)
 sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
   sandref_scene sandref_shading sandref_surface sandref_texture glm::glm hwy::hwy TBB::tbb)

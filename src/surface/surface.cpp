@@ -6,15 +6,152 @@
 // are simply extrapolated there, as a GPU does. dFdx/dFdy are differences between those
 // evaluations: coarse (one pair per quad: top-right minus top-left, bottom-left minus top-left)
 // or fine (per row / per column).
+//
+// The work is split in two stages over batches of pixels of one material (resolve_batch.h):
+// a scalar stage per pixel (plane evaluation, interpolation, derivatives, albedo and sparkle
+// lookups) and a vector stage, compiled for every SIMD target, that runs the normal pipeline of
+// spec §8 (surface/normals-inl.h) on full vectors of pixels, with the normal-map lookups
+// between its two halves. resolvePixel is a batch of one, so `sandref probe` and the resolve
+// pass agree bit for bit on every target (docs/performance.md, "Resolve (SIMD)").
+#include "sandref/surface/surface.h"
+
 #include <cmath>
 
+#include "resolve_batch.h"
 #include "sandref/core/math.h"
 #include "sandref/shading/common.h"
-#include "sandref/surface/normals.h"
-#include "sandref/surface/surface.h"
 #include "sandref/texture/sampler.h"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/surface/surface.cpp"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "sandref/surface/normals-inl.h"
+
+HWY_BEFORE_NAMESPACE();
 namespace sandref {
+namespace HWY_NAMESPACE {
+namespace {
+
+using namespace lanes;
+
+template <class D>
+HWY_INLINE V3T<D> Load3(D d, const float* x, const float* y, const float* z, std::size_t i) {
+    return {hn::Load(d, x + i), hn::Load(d, y + i), hn::Load(d, z + i)};
+}
+template <class D>
+HWY_INLINE V3T<D> Load3(D d, const float (*c)[detail::NormalBatch::kSize], std::size_t i) {
+    return Load3(d, c[0], c[1], c[2], i);
+}
+template <class D>
+HWY_INLINE void Store3(D d, const V3T<D>& v, float (*c)[detail::NormalBatch::kSize],
+                       std::size_t i) {
+    hn::Store(v.x, d, c[0] + i);
+    hn::Store(v.y, d, c[1] + i);
+    hn::Store(v.z, d, c[2] + i);
+}
+
+// One normal map's filtered colour for every pixel of the batch that has a direction.
+void SampleMap(const Texture& tex, const SamplerDesc& sd, float tile, detail::NormalBatch& b,
+               float (*out)[detail::NormalBatch::kSize]) {
+    const float inv = 1.0f / tile;
+    for (int k = 0; k < b.count; ++k) {
+        if (b.hasNormal[k] == 0.0f) {
+            continue;
+        }
+        const PixelSurface& s = b.surface[k];
+        // A normal map's alpha is unused: sampleRgb leaves it unfiltered.
+        const Vec3 c = sampleRgb(tex, sd, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
+        out[0][k] = c.x;
+        out[1][k] = c.y;
+        out[2][k] = c.z;
+    }
+}
+
+} // namespace
+
+// The vector stage of one batch: geometric normal, tangent frame, normal-map decode and
+// composition, world shading normal (spec §8.1-§8.3), as resolvePixel documents.
+void ResolveNormals(const detail::NormalJob& job, detail::NormalBatch& b) {
+    using D = hn::ScalableTag<float>;
+    const D d;
+    const std::size_t N = hn::Lanes(d);
+    const std::size_t end = (static_cast<std::size_t>(b.count) + N - 1) / N * N;
+    const V3T<D> up = Set3(d, Vec3(0.0f, 1.0f, 0.0f));
+    const VT<D> one = hn::Set(d, 1.0f);
+    const bool perturb = job.perturb();
+    for (std::size_t i = 0; i < end; i += N) {
+        // Geometric (vertex) normal; back faces of two-sided materials see the flipped normal,
+        // as a GPU shader using gl_FrontFacing would. Zero (or cancelling) vertex normals
+        // leave no direction: the shading normal is stored as zero, so the lighting pass
+        // applies spec §3 (N zero -> (0, 1, 0)) and counts the pixel in
+        // RenderStats::badNormals, and there is no frame to perturb.
+        MT<D> has;
+        const V3T<D> n = SafeNormalize(d, Load3(d, b.nx, b.ny, b.nz, i), up, &has);
+        const VT<D> facing = hn::Load(d, b.facing + i);
+        const V3T<D> ngeo = MulS(n, hn::IfThenElse(has, facing, one));
+        Store3(d, ngeo, b.geoNormal, i);
+        Store3(d, Zero3Unless(has, ngeo), b.normal, i);
+        hn::Store(hn::IfThenElseZero(has, one), d, b.hasNormal + i);
+        if (!perturb) {
+            continue;
+        }
+        // Tangent frame (spec §8.1): the mesh's UV tangents where the material maps by mesh UV
+        // and the mesh has them (Gram-Schmidt against N, B = cross(N, T) w), else the
+        // per-pixel world-planar frame of the front-face normal, negated on back faces.
+        const FrameL<D> wp = WorldPlanarFrameL(d, MulS(ngeo, facing));
+        V3T<D> T = MulS(wp.tangent, facing), B = MulS(wp.bitangent, facing);
+        const VT<D> sign = hn::Load(d, b.sign + i);
+        const MT<D> mesh = hn::Ne(sign, hn::Zero(d));
+        if (!hn::AllFalse(d, mesh)) {
+            const FrameL<D> mf = MeshTangentFrameL(d, ngeo, Load3(d, b.tx, b.ty, b.tz, i), sign);
+            T = Select3(mesh, mf.tangent, T);
+            B = Select3(mesh, mf.bitangent, B);
+        }
+        Store3(d, T, b.frame, i);
+        Store3(d, B, b.frame + 3, i);
+    }
+    if (!perturb) {
+        return;
+    }
+    if (job.glitter) {
+        SampleMap(*job.glitter, job.glitterSampler, job.glitterTile, b, b.color[0]);
+    }
+    if (job.wavy) {
+        SampleMap(*job.wavy, job.detailSampler, job.wavyTile, b, b.color[1]);
+        SampleMap(*job.small, job.detailSampler, job.smallTile, b, b.color[2]);
+    }
+    const V3T<D> z = Set3(d, Vec3(0.0f, 0.0f, 1.0f));
+    for (std::size_t i = 0; i < end; i += N) {
+        const MT<D> has = hn::Ne(hn::Load(d, b.hasNormal + i), hn::Zero(d));
+        const V3T<D> nGlitter = job.glitter ? DecodeNormalL(d, Load3(d, b.color[0], i)) : z;
+        const V3T<D> nWavy = job.wavy ? DecodeNormalL(d, Load3(d, b.color[1], i)) : z;
+        const V3T<D> nSmall = job.wavy ? DecodeNormalL(d, Load3(d, b.color[2], i)) : z;
+        const V3T<D> ngeo = Load3(d, b.geoNormal, i);
+        const VT<D> steep = Sat(d, ngeo.y); // s = dot(N_geo, up), spec §8.3
+        const V3T<D> nt = ComposeShadingNormalL(d, nSmall, nWavy, nGlitter, steep,
+                                                job.steepnessPower, job.kd, job.kg);
+        const V3T<D> world =
+            ApplyTangentFrameL(d, nt, Load3(d, b.frame, i), Load3(d, b.frame + 3, i), ngeo);
+        Store3(d, Select3(has, world, Load3(d, b.normal, i)), b.normal, i);
+        Store3(d, nGlitter, b.decoded[0], i);
+        Store3(d, nWavy, b.decoded[1], i);
+        Store3(d, nSmall, b.decoded[2], i);
+        Store3(d, nt, b.tangentNormal, i);
+        hn::Store(steep, d, b.steepness + i);
+    }
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace sandref
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sandref {
+
+HWY_EXPORT(ResolveNormals);
 
 namespace {
 
@@ -22,6 +159,101 @@ template <typename A>
 A interp(const std::vector<A>& attr, const std::uint32_t* idx, const Vec3& w) noexcept {
     // Fixed order: ((w0*a0 + w1*a1) + w2*a2), no contraction.
     return (attr[idx[0]] * w.x + attr[idx[1]] * w.y) + attr[idx[2]] * w.z;
+}
+
+detail::NormalJob normalJob(const ResolveContext& ctx, std::uint16_t matId) noexcept {
+    const Material& m = ctx.scene->materials[matId];
+    const MaterialTextures& tex = ctx.textures->perMaterial[matId];
+    detail::NormalJob j;
+    j.glitter = tex.glitter;
+    j.wavy = tex.wavy;
+    j.small = tex.wavy ? tex.small : nullptr;
+    j.glitterSampler = m.glitter.sampler;
+    j.detailSampler = m.detail.sampler;
+    j.glitterTile = m.glitter.map.tile;
+    j.wavyTile = m.detail.wavy.tile;
+    j.smallTile = m.detail.small.tile;
+    j.steepnessPower = m.detail.steepnessPower;
+    j.kd = tex.wavy ? m.detail.strength : 0.0f;
+    j.kg = tex.glitter ? m.glitter.strength : 0.0f;
+    return j;
+}
+
+// The scalar stage of one pixel into slot k of the batch: everything but the normals.
+void resolveScalar(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
+                   const QuadDerivatives& d, detail::NormalBatch& b, int k,
+                   raster::PixelEval* evalOut) noexcept {
+    const Geometry& geo = *ctx.geometry;
+    const raster::SetupTriangle& st = ctx.raster->triangles[tri];
+    const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
+    const std::uint16_t matId = geo.triangleMaterial[st.sourceTriangle];
+    const Material& m = ctx.scene->materials[matId];
+    const MaterialTextures& tex = ctx.textures->perMaterial[matId];
+
+    b.x[k] = x;
+    b.y[k] = y;
+    PixelSurface& s = b.surface[k];
+    s = PixelSurface{};
+    s.material = matId;
+    const raster::PixelEval ev = raster::evalPixel(st, x, y);
+    if (evalOut) {
+        *evalOut = ev;
+    }
+    s.depth = ev.depth;
+    s.viewDepth = ev.invW > 0.0f ? 1.0f / ev.invW : 0.0f;
+    s.uv = mappingCoordinate(geo, m, idx, ev.weights);
+    s.duvdx = d.dx;
+    s.duvdy = d.dy;
+
+    const float facing = st.frontFacing ? 1.0f : -1.0f;
+    const Vec3 nInterp = interp(geo.normals, idx, ev.weights);
+    b.nx[k] = nInterp.x;
+    b.ny[k] = nInterp.y;
+    b.nz[k] = nInterp.z;
+    b.facing[k] = facing;
+    // The mesh-UV frame's inputs (spec §8.1), used where the material maps by mesh UV and the
+    // mesh has UV tangents; sign 0 selects the world-planar frame.
+    const float handed =
+        m.mapping == Mapping::MeshUV && !geo.tangents.empty() ? geo.tangents[idx[0]].w : 0.0f;
+    b.sign[k] = 0.0f;
+    if (handed != 0.0f && (tex.glitter || tex.wavy)) {
+        const Vec4 t4 = interp(geo.tangents, idx, ev.weights);
+        b.tx[k] = t4.x * facing;
+        b.ty[k] = t4.y * facing;
+        b.tz[k] = t4.z * facing;
+        b.sign[k] = handed * facing;
+    }
+
+    if (tex.albedo) {
+        const float inv = 1.0f / m.uvScale;
+        const Vec4 a =
+            sample(*tex.albedo, m.albedoTexture->sampler, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
+        s.albedo = Vec3{a.x, a.y, a.z};
+    } else {
+        s.albedo = m.albedo;
+    }
+    if (tex.sparkle) {
+        const float inv = 1.0f / m.sparkleMap.map.tile;
+        s.sparkle =
+            sample(*tex.sparkle, m.sparkleMap.sampler, s.uv * inv, s.duvdx * inv, s.duvdy * inv).x;
+    }
+    s.sand = ctx.needs->shading[matId].sand ? 1.0f : 0.0f;
+    s.roughness = m.roughness;
+    s.metalness = m.metalness;
+}
+
+// The vector stage, then the normals copied into the surfaces.
+void finishBatch(const ResolveContext& ctx, detail::NormalBatch& b) noexcept {
+    HWY_DYNAMIC_DISPATCH(ResolveNormals)(normalJob(ctx, b.material), b);
+    for (int k = 0; k < b.count; ++k) {
+        PixelSurface& s = b.surface[k];
+        s.geoNormal = Vec3(b.geoNormal[0][k], b.geoNormal[1][k], b.geoNormal[2][k]);
+        s.normal = Vec3(b.normal[0][k], b.normal[1][k], b.normal[2][k]);
+    }
+}
+
+Vec3 column3(const float (*c)[detail::NormalBatch::kSize], int k) noexcept {
+    return Vec3(c[0][k], c[1][k], c[2][k]);
 }
 
 } // namespace
@@ -58,121 +290,101 @@ QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, in
 
 PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
                           const QuadDerivatives& d, ResolveTrace* trace) noexcept {
-    const Geometry& geo = *ctx.geometry;
-    const raster::SetupTriangle& st = ctx.raster->triangles[tri];
-    const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
-    const std::uint16_t matId = geo.triangleMaterial[st.sourceTriangle];
-    const Material& m = ctx.scene->materials[matId];
-    const MaterialTextures& tex = ctx.textures->perMaterial[matId];
-
-    PixelSurface s;
-    s.material = matId;
-    const raster::PixelEval ev = raster::evalPixel(st, x, y);
-    s.depth = ev.depth;
-    s.viewDepth = ev.invW > 0.0f ? 1.0f / ev.invW : 0.0f;
-    s.uv = mappingCoordinate(geo, m, idx, ev.weights);
-    s.duvdx = d.dx;
-    s.duvdy = d.dy;
-
-    // Geometric (vertex) normal; back faces of two-sided materials see the flipped normal, as
-    // a GPU shader using gl_FrontFacing would.
-    const float facing = st.frontFacing ? 1.0f : -1.0f;
-    const Vec3 nInterp = interp(geo.normals, idx, ev.weights);
-    // Zero (or cancelling) vertex normals leave no direction to shade with. The shading normal
-    // is then stored as zero, so the lighting pass applies spec §3 (N zero -> (0, 1, 0)) and
-    // counts the pixel in RenderStats::badNormals; there is no frame to perturb either.
-    const bool hasNormal = lengthSq(nInterp) > kNormalizeEps<float>;
-    Vec3 Ngeo = safeNormalize(nInterp, Vec3{0.0f, 1.0f, 0.0f}) * (hasNormal ? facing : 1.0f);
-    s.geoNormal = Ngeo;
-    s.normal = hasNormal ? Ngeo : Vec3{0.0f};
-
-    const bool perturb = hasNormal && (tex.glitter || tex.wavy);
-    if (perturb) {
-        // Tangent frame (spec §8.1). The frame follows the material's mapping: meshUV uses the
-        // mesh's UV tangents (interpolated, Gram-Schmidt against N, B = cross(N, T) w); worldXZ,
-        // and meshUV on a mesh without a UV frame, use the per-pixel world-planar frame of the
-        // front-face normal, negated on back faces.
-        const float handed =
-            m.mapping == Mapping::MeshUV && !geo.tangents.empty() ? geo.tangents[idx[0]].w : 0.0f;
-        Vec3 T, B;
-        if (handed != 0.0f) {
-            const Vec4 t4 = interp(geo.tangents, idx, ev.weights);
-            const Vec3 t = Vec3{t4.x, t4.y, t4.z} * facing;
-            T = safeNormalize(t - Ngeo * dot3(Ngeo, t), Vec3{1.0f, 0.0f, 0.0f});
-            B = cross3(Ngeo, T) * (handed * facing);
-        } else {
-            const TangentFrame<float> f = worldPlanarFrame(Ngeo * facing);
-            T = f.tangent * facing;
-            B = f.bitangent * facing;
-        }
-        const Vec3 up{0.0f, 0.0f, 1.0f};
-        Vec3 nGlitter = up, nWavy = up, nSmall = up;
-        auto fetchNormal = [&](const Texture* t, float tile, const SamplerDesc& sd, LodInfo* lod) {
-            const float inv = 1.0f / tile;
-            // A normal map's alpha is unused: sampleRgb leaves it unfiltered.
-            const Vec3 c = sampleRgb(*t, sd, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
-            if (lod) {
-                *lod = computeLod(*t, sd, s.duvdx * inv, s.duvdy * inv);
-            }
-            return decodeNormal(c);
-        };
-        if (tex.glitter) {
-            nGlitter = fetchNormal(tex.glitter, m.glitter.map.tile, m.glitter.sampler,
-                                   trace ? &trace->glitterLod : nullptr);
-        }
-        if (tex.wavy) {
-            nWavy = fetchNormal(tex.wavy, m.detail.wavy.tile, m.detail.sampler,
-                                trace ? &trace->wavyLod : nullptr);
-            nSmall = fetchNormal(tex.small, m.detail.small.tile, m.detail.sampler,
-                                 trace ? &trace->smallLod : nullptr);
-        }
-        const float steep = sat(Ngeo.y); // s = dot(N_geo, up), spec §8.3
-        const Vec3 nt = composeShadingNormal(
-            nSmall, nWavy, nGlitter, steep, m.detail.steepnessPower,
-            tex.wavy ? m.detail.strength : 0.0f, tex.glitter ? m.glitter.strength : 0.0f);
-        s.normal = applyTangentFrame(nt, T, B, Ngeo);
-        if (trace) {
-            trace->T = T;
-            trace->B = B;
-            trace->nGlitter = nGlitter;
-            trace->nWavy = nWavy;
-            trace->nSmall = nSmall;
-            trace->nTangent = nt;
-            trace->steepness = steep;
-        }
-    }
-
-    if (tex.albedo) {
-        const float inv = 1.0f / m.uvScale;
-        const Vec4 a =
-            sample(*tex.albedo, m.albedoTexture->sampler, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
-        s.albedo = Vec3{a.x, a.y, a.z};
-        if (trace) {
-            trace->albedoLod =
-                computeLod(*tex.albedo, m.albedoTexture->sampler, s.duvdx * inv, s.duvdy * inv);
-        }
-    } else {
-        s.albedo = m.albedo;
-    }
-    if (tex.sparkle) {
-        const float inv = 1.0f / m.sparkleMap.map.tile;
-        s.sparkle =
-            sample(*tex.sparkle, m.sparkleMap.sampler, s.uv * inv, s.duvdx * inv, s.duvdy * inv).x;
-        if (trace) {
-            trace->sparkleLod =
-                computeLod(*tex.sparkle, m.sparkleMap.sampler, s.duvdx * inv, s.duvdy * inv);
-        }
-    }
-    s.sand = ctx.needs->shading[matId].sand ? 1.0f : 0.0f;
-    s.roughness = m.roughness;
-    s.metalness = m.metalness;
+    detail::NormalBatch b;
+    raster::PixelEval ev;
+    resolveScalar(ctx, tri, x, y, d, b, 0, &ev);
+    b.count = 1;
+    b.material = b.surface[0].material;
+    finishBatch(ctx, b);
+    const PixelSurface& s = b.surface[0];
     if (trace) {
+        const raster::SetupTriangle& st = ctx.raster->triangles[tri];
+        const Material& m = ctx.scene->materials[s.material];
+        const MaterialTextures& tex = ctx.textures->perMaterial[s.material];
         trace->eval = ev;
         trace->triangle = tri;
         trace->sourceTriangle = st.sourceTriangle;
         trace->frontFacing = st.frontFacing;
+        if (b.hasNormal[0] != 0.0f && (tex.glitter || tex.wavy)) {
+            trace->T = column3(b.frame, 0);
+            trace->B = column3(b.frame + 3, 0);
+            trace->nGlitter = column3(b.decoded[0], 0);
+            trace->nWavy = column3(b.decoded[1], 0);
+            trace->nSmall = column3(b.decoded[2], 0);
+            trace->nTangent = column3(b.tangentNormal, 0);
+            trace->steepness = b.steepness[0];
+        }
+        auto lod = [&](const Texture* t, float scale, const SamplerDesc& sd, LodInfo& out) {
+            if (t) {
+                const float inv = 1.0f / scale;
+                out = computeLod(*t, sd, s.duvdx * inv, s.duvdy * inv);
+            }
+        };
+        if (b.hasNormal[0] != 0.0f) {
+            lod(tex.glitter, m.glitter.map.tile, m.glitter.sampler, trace->glitterLod);
+            lod(tex.wavy, m.detail.wavy.tile, m.detail.sampler, trace->wavyLod);
+            lod(tex.wavy ? tex.small : nullptr, m.detail.small.tile, m.detail.sampler,
+                trace->smallLod);
+        }
+        lod(tex.albedo, m.uvScale, m.albedoTexture ? m.albedoTexture->sampler : SamplerDesc{},
+            trace->albedoLod);
+        lod(tex.sparkle, m.sparkleMap.map.tile, m.sparkleMap.sampler, trace->sparkleLod);
     }
     return s;
+}
+
+void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
+    const raster::VisBuffer& vis = ctx.raster->vis;
+    const Geometry& geo = *ctx.geometry;
+    const bool coarse = ctx.derivatives == Derivatives::Coarse;
+    detail::NormalBatch b;
+    auto flush = [&] {
+        if (b.count == 0) {
+            return;
+        }
+        finishBatch(ctx, b);
+        for (int k = 0; k < b.count; ++k) {
+            storePixel(gb, b.x[k], b.y[k], b.surface[k]);
+        }
+        b.count = 0;
+    };
+    // Walk 2x2 quads (tiles start on even pixels); with coarse derivatives all pixels of a
+    // quad covered by one triangle share one pair of differences, computed once.
+    for (int qy = rect.y0 & ~1; qy < rect.y1; qy += 2) {
+        for (int qx = rect.x0 & ~1; qx < rect.x1; qx += 2) {
+            std::uint32_t cachedTri = raster::kNoTriangle;
+            QuadDerivatives cached;
+            for (int k = 0; k < 4; ++k) {
+                const int x = qx + (k & 1), y = qy + (k >> 1);
+                if (x < rect.x0 || x >= rect.x1 || y < rect.y0 || y >= rect.y1) {
+                    continue;
+                }
+                const std::uint32_t tri =
+                    vis.triangle[static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width) +
+                                 static_cast<std::size_t>(x)];
+                if (tri == raster::kNoTriangle) {
+                    continue;
+                }
+                if (!coarse || tri != cachedTri) {
+                    // Derivatives feed texture lookups and the derivative planes only: a
+                    // material without textures in a frame that stores no derivatives skips
+                    // the helper-pixel evaluations.
+                    cached = needsDerivatives(ctx, tri, gb) ? quadDerivatives(ctx, tri, x, y)
+                                                            : QuadDerivatives{};
+                    cachedTri = coarse ? tri : raster::kNoTriangle;
+                }
+                const std::uint16_t mat =
+                    geo.triangleMaterial[ctx.raster->triangles[tri].sourceTriangle];
+                if (b.count == detail::NormalBatch::kSize || (b.count > 0 && mat != b.material)) {
+                    flush();
+                }
+                b.material = mat;
+                resolveScalar(ctx, tri, x, y, cached, b, b.count, nullptr);
+                ++b.count;
+            }
+        }
+    }
+    flush();
 }
 
 bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri, const GBuffer& gb) noexcept {
@@ -219,3 +431,4 @@ void storePixel(GBuffer& gb, int x, int y, const PixelSurface& s) noexcept {
 }
 
 } // namespace sandref
+#endif

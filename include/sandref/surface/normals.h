@@ -1,6 +1,11 @@
 // Normal operations of the geometry pass (spec §8): the tangent frame of a
 // height-field terrain, slerp, reoriented normal mapping, the detail/glitter composition and
 // the decode of normal-map texels. Tangent-space normals are z-up; every result is unit length.
+//
+// Apart from tangentFrameFromSlopes, each function is one lane of the vector code the resolve
+// runs (surface/normals-inl.h), instantiated for float and double in surface/normals.cpp, so a
+// pixel resolved on any SIMD target and these functions agree bit for bit. Float slerp uses
+// sandref's sin and atan2 (core/trig.h); double uses the C library's.
 #pragma once
 
 #include <cmath>
@@ -40,23 +45,12 @@ template <typename T>
 //   B = cross(n, T), negated when dot(B, (0, -n.z, n.y)) < 0    (B follows +v = +z)
 // Back faces negate T, B and N of this frame (the caller does).
 template <typename T>
-[[nodiscard]] inline TangentFrame<T> worldPlanarFrame(const Vec3T<T>& n) noexcept {
-    TangentFrame<T> f;
-    f.normal = n;
-    f.tangent = safeNormalize(Vec3T<T>(n.y, -n.x, T(0)), Vec3T<T>(T(1), T(0), T(0)));
-    f.bitangent = cross3(n, f.tangent);
-    if (dot3(f.bitangent, Vec3T<T>(T(0), -n.z, n.y)) < T(0)) {
-        f.bitangent = -f.bitangent;
-    }
-    return f;
-}
+[[nodiscard]] TangentFrame<T> worldPlanarFrame(const Vec3T<T>& n) noexcept;
 
 // Spec §8.1: n_world = safeNormalize(n_t.x T + n_t.y B + n_t.z N, N).
 template <typename T>
-[[nodiscard]] inline Vec3T<T> applyTangentFrame(const Vec3T<T>& nt, const Vec3T<T>& t,
-                                                const Vec3T<T>& b, const Vec3T<T>& n) noexcept {
-    return safeNormalize(nt.x * t + nt.y * b + nt.z * n, n);
-}
+[[nodiscard]] Vec3T<T> applyTangentFrame(const Vec3T<T>& nt, const Vec3T<T>& t, const Vec3T<T>& b,
+                                         const Vec3T<T>& n) noexcept;
 
 template <typename T>
 [[nodiscard]] inline Vec3T<T> applyTangentFrame(const Vec3T<T>& nt,
@@ -72,63 +66,30 @@ template <typename T>
 inline constexpr T kSlerpAntipodalDot = T(-0.9999);
 
 // Shoemake 1985, "Animating Rotation with Quaternion Curves": spherical linear interpolation of
-// unit vectors (spec §8.2), Omega = atan2(|a x b|, a.b); t is clamped to [0, 1].
+// unit vectors (spec §8.2), Omega = atan2(|a x b|, a.b); t is clamped to [0, 1]; t = 0 and 1
+// return the endpoints exactly, a.b above kSlerpNlerpDot is nlerp, below kSlerpAntipodalDot the
+// nearer endpoint.
 template <typename T>
-[[nodiscard]] inline Vec3T<T> slerp(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
-    t = sat(t); // spec §8.2: t outside [0, 1] would extrapolate past the endpoints
-    // Exact endpoints (spec §8.2 tests t = 0 -> a, t = 1 -> b): the formula below only reaches
-    // them to rounding, and strength 0 / 1 (the defaults) are the common case.
-    if (t == T(0)) {
-        return a;
-    }
-    if (t == T(1)) {
-        return b;
-    }
-    const T d = dot3(a, b);
-    if (d > kSlerpNlerpDot<T>) {
-        return safeNormalize(mix3(a, b, t), a); // sin(Omega) ~ 0: nlerp is as accurate
-    }
-    if (d < kSlerpAntipodalDot<T>) {
-        return t < T(0.5) ? a : b; // the great circle is undefined; take the nearer endpoint
-    }
-    const T omega = std::atan2(std::sqrt(lengthSq(cross3(a, b))), d);
-    const T s = std::sin(omega);
-    return (std::sin((T(1) - t) * omega) * a + std::sin(t * omega) * b) / s;
-}
+[[nodiscard]] Vec3T<T> slerp(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept;
 
 // Barre-Brisebois & Hill 2012, "Blending in Detail": reoriented normal mapping (spec §8.3).
 // Rotates `detail` by the rotation taking +z to `base`.
 template <typename T>
-[[nodiscard]] inline Vec3T<T> rnm(const Vec3T<T>& base, const Vec3T<T>& detail) noexcept {
-    const Vec3T<T> t = base + Vec3T<T>(T(0), T(0), T(1));
-    if (t.z < T(1e-4)) {
-        return base; // base ~ -z: the rotation is undefined, keep the base (spec §8.3)
-    }
-    const Vec3T<T> u(-detail.x, -detail.y, detail.z);
-    return safeNormalize(t * dot3(t, u) / t.z - u, base);
-}
+[[nodiscard]] Vec3T<T> rnm(const Vec3T<T>& base, const Vec3T<T>& detail) noexcept;
 
 // Spec §8.3: the tangent-space shading normal from the three detail maps.
 //   n_d = slerp(n_small, n_wavy, powSafe(sat(s), p_s))   flat -> wavy, steep -> small
 //   n_d = slerp(+z, n_d, k_d);  n_g = slerp(+z, n_glitter, k_g);  result = RNM(n_d, n_g)
 // s = dot(N_geo, up) (steepness, 1 = flat); the world normal is applyTangentFrame(result, ...).
 template <typename T>
-[[nodiscard]] inline Vec3T<T> composeShadingNormal(const Vec3T<T>& nSmall, const Vec3T<T>& nWavy,
-                                                   const Vec3T<T>& nGlitter, T s, T ps, T kd,
-                                                   T kg) noexcept {
-    const Vec3T<T> z(T(0), T(0), T(1));
-    // k_d = 0 (detail off): n_d = slerp(z, ., 0) = z, so the detail blend is skipped entirely.
-    const Vec3T<T> nd = kd == T(0) ? z : slerp(z, slerp(nSmall, nWavy, powSafe(sat(s), ps)), kd);
-    const Vec3T<T> ng = slerp(z, nGlitter, kg);
-    return rnm(nd, ng);
-}
+[[nodiscard]] Vec3T<T> composeShadingNormal(const Vec3T<T>& nSmall, const Vec3T<T>& nWavy,
+                                            const Vec3T<T>& nGlitter, T s, T ps, T kd,
+                                            T kg) noexcept;
 
 // Decode of a filtered UNORM normal texel c in [0, 1]^3: safeNormalize(2c - 1, +z)
 // (spec §9.1; a box-filtered mip can average to zero length, hence the fallback).
 template <typename T>
-[[nodiscard]] inline Vec3T<T> decodeNormal(const Vec3T<T>& c) noexcept {
-    return safeNormalize(T(2) * c - Vec3T<T>(T(1)), Vec3T<T>(T(0), T(0), T(1)));
-}
+[[nodiscard]] Vec3T<T> decodeNormal(const Vec3T<T>& c) noexcept;
 
 // Decode of an 8-bit texel: c/255 (the UNORM value a texture fetch returns), then decodeNormal.
 template <typename T>

@@ -58,6 +58,10 @@ struct ResolveTrace {
                                               int y) noexcept;
 [[nodiscard]] PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
                                         const QuadDerivatives& d, ResolveTrace* trace) noexcept;
+// Resolves every covered pixel of `rect` into the G-buffer: the pixels are walked by 2x2 quads
+// and batched per material, and the normal pipeline runs on SIMD lanes (bit-identical to
+// resolvePixel on every target).
+void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb);
 // Whether the quad derivatives of `tri`'s pixels are used: by a texture of its material or by
 // the G-buffer's derivative planes.
 [[nodiscard]] bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri,

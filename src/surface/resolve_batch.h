@@ -1,0 +1,52 @@
+// The batch the resolve hands to its vector stage (surface/surface.cpp): up to kSize pixels of
+// one material, their surfaces as far as the scalar stage computes them, and the inputs and
+// results of the normal pipeline (surface/normals-inl.h) one array per component, so that a
+// vector of lanes loads and stores them directly.
+#pragma once
+
+#include <cstdint>
+
+#include "sandref/surface/surface.h"
+#include "sandref/texture/params.h"
+#include "sandref/texture/texture.h"
+
+namespace sandref::detail {
+
+// The normal maps and composition constants of one material (spec §8.3).
+struct NormalJob {
+    const Texture* glitter = nullptr;
+    const Texture* wavy = nullptr;
+    const Texture* small = nullptr;
+    SamplerDesc glitterSampler, detailSampler;
+    float glitterTile = 1.0f, wavyTile = 1.0f, smallTile = 1.0f;
+    float steepnessPower = 1.0f, kd = 0.0f, kg = 0.0f;
+    bool perturb() const noexcept { return glitter != nullptr || wavy != nullptr; }
+};
+
+struct NormalBatch {
+    static constexpr int kSize = 64; // a multiple of every target's float lane count
+    int count = 0;
+    std::uint16_t material = 0;
+    int x[kSize] = {}, y[kSize] = {};
+    PixelSurface surface[kSize];
+    // Inputs: the interpolated vertex normal, +-1 for front / back faces, and the mesh-UV
+    // frame's interpolated tangent (times the facing) with its sign w * facing (0: the
+    // world-planar frame).
+    alignas(64) float nx[kSize] = {}, ny[kSize] = {}, nz[kSize] = {};
+    alignas(64) float facing[kSize] = {};
+    alignas(64) float tx[kSize] = {}, ty[kSize] = {}, tz[kSize] = {};
+    alignas(64) float sign[kSize] = {};
+    // Filtered normal-map colours, [map][channel]: glitter, wavy, small.
+    alignas(64) float color[3][3][kSize] = {};
+    // Results, also read by `sandref probe`: the frame, the decoded map normals, the
+    // tangent-space normal and the steepness (left as they are when no map perturbs).
+    alignas(64) float frame[6][kSize] = {}; // T.xyz, B.xyz
+    alignas(64) float decoded[3][3][kSize] = {};
+    alignas(64) float tangentNormal[3][kSize] = {};
+    alignas(64) float steepness[kSize] = {};
+    alignas(64) float hasNormal[kSize] = {}; // 1 where the vertex normal has a direction
+    alignas(64) float geoNormal[3][kSize] = {};
+    alignas(64) float normal[3][kSize] = {};
+};
+
+} // namespace sandref::detail
