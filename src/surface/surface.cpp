@@ -8,11 +8,12 @@
 // or fine (per row / per column).
 //
 // The work is split in two stages over batches of pixels of one material (resolve_batch.h):
-// a scalar stage per pixel (plane evaluation, interpolation, derivatives, albedo and sparkle
-// lookups) and a vector stage, compiled for every SIMD target, that runs the normal pipeline of
-// spec §8 (surface/normals-inl.h) on full vectors of pixels, with the normal-map lookups
-// between its two halves. resolvePixel is a batch of one, so `sandref probe` and the resolve
-// pass agree bit for bit on every target (docs/performance.md, "Resolve (SIMD)").
+// a scalar stage per pixel (plane evaluation, interpolation, derivatives), the batch's texture
+// lookups (texture/sampler.h, a SIMD lane per lookup), and a vector stage, compiled for every
+// SIMD target, that runs the normal pipeline of spec §8 (surface/normals-inl.h) on full vectors
+// of pixels, with the normal-map lookups between its two halves. resolvePixel is a batch of one, so
+// `sandref probe` and the resolve pass agree bit for bit on every target (docs/performance.md,
+// "Resolve (SIMD)").
 #include "sandref/surface/surface.h"
 
 #include <cmath>
@@ -53,20 +54,32 @@ HWY_INLINE void Store3(D d, const V3T<D>& v, float (*c)[detail::NormalBatch::kSi
     hn::Store(v.z, d, c[2] + i);
 }
 
-// One normal map's filtered colour for every pixel of the batch that has a direction.
+// One normal map's filtered colour for every pixel of the batch that has a direction, in one
+// batched lookup (texture/sampler.h).
 void SampleMap(const Texture& tex, const SamplerDesc& sd, float tile, detail::NormalBatch& b,
                float (*out)[detail::NormalBatch::kSize]) {
+    constexpr int K = detail::NormalBatch::kSize;
     const float inv = 1.0f / tile;
+    Vec2 uv[K] = {}, dx[K] = {}, dy[K] = {};
+    int index[K];
+    int m = 0;
     for (int k = 0; k < b.count; ++k) {
         if (b.hasNormal[k] == 0.0f) {
             continue;
         }
         const PixelSurface& s = b.surface[k];
-        // A normal map's alpha is unused: sampleRgb leaves it unfiltered.
-        const Vec3 c = sampleRgb(tex, sd, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
-        out[0][k] = c.x;
-        out[1][k] = c.y;
-        out[2][k] = c.z;
+        uv[m] = s.uv * inv;
+        dx[m] = s.duvdx * inv;
+        dy[m] = s.duvdy * inv;
+        index[m++] = k;
+    }
+    // A normal map's alpha is unused: the RGB lookup leaves it unfiltered.
+    Vec4 c[K];
+    sampleRgbBatch(tex, sd, static_cast<std::size_t>(m), uv, dx, dy, c);
+    for (int j = 0; j < m; ++j) {
+        out[0][index[j]] = c[j].x;
+        out[1][index[j]] = c[j].y;
+        out[2][index[j]] = c[j].z;
     }
 }
 
@@ -224,26 +237,47 @@ void resolveScalar(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
         b.sign[k] = handed * facing;
     }
 
-    if (tex.albedo) {
-        const float inv = 1.0f / m.uvScale;
-        const Vec4 a =
-            sample(*tex.albedo, m.albedoTexture->sampler, s.uv * inv, s.duvdx * inv, s.duvdy * inv);
-        s.albedo = Vec3{a.x, a.y, a.z};
-    } else {
-        s.albedo = m.albedo;
-    }
-    if (tex.sparkle) {
-        const float inv = 1.0f / m.sparkleMap.map.tile;
-        s.sparkle =
-            sample(*tex.sparkle, m.sparkleMap.sampler, s.uv * inv, s.duvdx * inv, s.duvdy * inv).x;
-    }
+    s.albedo = m.albedo; // an albedo map replaces it in finishBatch
     s.sand = ctx.needs->shading[matId].sand ? 1.0f : 0.0f;
     s.roughness = m.roughness;
     s.metalness = m.metalness;
 }
 
-// The vector stage, then the normals copied into the surfaces.
+// Every pixel of the batch through one batched lookup of `tex` at uv / scale.
+template <class F>
+void lookupAll(const Texture& tex, const SamplerDesc& sd, float scale, detail::NormalBatch& b,
+               F&& use) noexcept {
+    constexpr int K = detail::NormalBatch::kSize;
+    const float inv = 1.0f / scale;
+    Vec2 uv[K] = {}, dx[K] = {}, dy[K] = {};
+    for (int k = 0; k < b.count; ++k) {
+        const PixelSurface& s = b.surface[k];
+        uv[k] = s.uv * inv;
+        dx[k] = s.duvdx * inv;
+        dy[k] = s.duvdy * inv;
+    }
+    Vec4 c[K];
+    sampleBatch(tex, sd, static_cast<std::size_t>(b.count), uv, dx, dy, c);
+    for (int k = 0; k < b.count; ++k) {
+        use(b.surface[k], c[k]);
+    }
+}
+
+// The albedo and sparkle lookups and the vector stage, then the normals copied into the
+// surfaces.
 void finishBatch(const ResolveContext& ctx, detail::NormalBatch& b) noexcept {
+    const Material& m = ctx.scene->materials[b.material];
+    const MaterialTextures& tex = ctx.textures->perMaterial[b.material];
+    if (tex.albedo) {
+        lookupAll(*tex.albedo, m.albedoTexture->sampler, m.uvScale, b,
+                  [](PixelSurface& s, const Vec4& a) {
+                      s.albedo = Vec3{a.x, a.y, a.z};
+                  });
+    }
+    if (tex.sparkle) {
+        lookupAll(*tex.sparkle, m.sparkleMap.sampler, m.sparkleMap.map.tile, b,
+                  [](PixelSurface& s, const Vec4& a) { s.sparkle = a.x; });
+    }
     HWY_DYNAMIC_DISPATCH(ResolveNormals)(normalJob(ctx, b.material), b);
     for (int k = 0; k < b.count; ++k) {
         PixelSurface& s = b.surface[k];

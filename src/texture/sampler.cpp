@@ -3,14 +3,15 @@
 // EXT_texture_filter_anisotropic example scheme, and texel-exact nearest-lod0.
 //
 // The filtering (bilinear, trilinear, anisotropic) is written once on Highway vectors and
-// compiled for every SIMD target (docs/performance.md, "Sampler (SIMD)"): the lanes are the
-// anisotropic probes of one lookup, so up to 16 probes at two mip levels are filtered together,
-// with their texels fetched by gathers. Each lane performs exactly the float operations of the
-// one-probe formulas of docs/textures.md in their order (no fused multiply-add), the decoded
-// texels are the decoder's (texel_decode.h) values, and the probes are summed one after another
-// in probe order, so every target, SCALAR included, returns the same bits. sample() dispatches
-// once per lookup; the texel format, colour space and channel count are template parameters,
-// so the inner loops carry no per-texel switch.
+// compiled for every SIMD target (docs/performance.md, "Sampler (SIMD)"). The lanes are
+// lookups: sampleBatch takes many lookups of one texture, groups them by their first mip level,
+// and filters the same probe of every lookup of a group together, with the texels fetched by
+// gathers. Each lane performs exactly the float operations of the one-probe formulas of
+// docs/textures.md in their order (no fused multiply-add), the decoded texels are the
+// decoder's (texel_decode.h) values, and each lookup's probes are summed one after another in
+// probe order, so every target, SCALAR included, and any batch size return the same bits.
+// sample() is a batch of one. The texel format, colour space and channel count are template
+// parameters, so the inner loops carry no per-texel switch.
 #include "sandref/texture/sampler.h"
 
 #include <algorithm>
@@ -39,7 +40,6 @@ static_assert(std::endian::native == std::endian::little,
               "texel words are split into channels assuming little-endian loads");
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
-constexpr int kMaxProbes = 16; // SamplerDesc::maxAniso is clamped to [1, 16]
 
 // std::clamp(v, lo, hi) per lane, including its NaN behaviour (NaN passes through).
 template <class V>
@@ -203,62 +203,20 @@ HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V
     }
 }
 
-// The mip levels of one lookup and their blend (raster spec §4.8-§4.10).
-struct LevelPair {
-    detail::LevelRef l0, l1;
-    bool blend = false;
+// The level choice of one lookup (raster spec §4.8-§4.10): first level, blend weight to the
+// next, probe count and the major axis the probes step along.
+struct Pick {
+    int level = 0;
     float frac = 0.0f;
+    int probes = 1;
+    Vec2 major{0.0f};
 };
 
-// One trilinear probe per lane at (u, v), channel c of lane k stored to out[c][first + k].
-template <TexelFormat F, bool Srgb, int kCh, class D, class V = hn::Vec<D>>
-HWY_INLINE void Probe(D d, const LevelPair& P, const SamplerDesc& s, V u, V v,
-                      float (*out)[kMaxProbes], int first) {
-    V c0[4];
-    Bilinear<F, Srgb, kCh>(d, P.l0, s, u, v, c0);
-    if (P.blend) {
-        V c1[4];
-        Bilinear<F, Srgb, kCh>(d, P.l1, s, u, v, c1);
-        const V f = hn::Set(d, P.frac);
-        const V f1 = hn::Sub(hn::Set(d, 1.0f), f);
-        for (int c = 0; c < kCh; ++c) {
-            c0[c] = hn::Add(hn::Mul(c0[c], f1), hn::Mul(c1[c], f));
-        }
-    }
-    for (int c = 0; c < kCh; ++c) {
-        hn::StoreU(c0[c], d, out[c] + first);
-    }
-}
-
-// EXT_texture_filter_anisotropic example: probes at uv + (i / (N + 1) - 1/2) * major,
-// i = 1..N, Lanes(d) probes at a time (Lanes(d) divides 16, so the stores stay in `out`).
-template <TexelFormat F, bool Srgb, int kCh, class D>
-HWY_INLINE void AnisoProbes(D d, const LevelPair& P, const SamplerDesc& s, Vec2 uv, Vec2 major,
-                            int n, float (*out)[kMaxProbes]) {
-    const hn::RebindToSigned<D> di;
-    const int lanes = static_cast<int>(hn::Lanes(d));
-    const auto np1 = hn::Set(d, static_cast<float>(n + 1));
-    for (int first = 0; first < n; first += lanes) {
-        const auto i = hn::ConvertTo(d, hn::Iota(di, first + 1));
-        const auto t = hn::Sub(hn::Div(i, np1), hn::Set(d, 0.5f));
-        const auto u = hn::Add(hn::Set(d, uv.x), hn::Mul(t, hn::Set(d, major.x)));
-        const auto v = hn::Add(hn::Set(d, uv.y), hn::Mul(t, hn::Set(d, major.y)));
-        Probe<F, Srgb, kCh>(d, P, s, u, v, out, first);
-    }
-}
-
-template <TexelFormat F, bool Srgb, int kCh>
-Vec4 Filtered(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec2 duvdy) {
-    alignas(64) float out[4][kMaxProbes] = {};
-    // One probe: all lanes of a 4-lane vector at uv (full vectors keep every gather lane valid).
-    const hn::CappedTag<float, 4> d4;
-    LevelPair P;
+Pick PickLevels(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Vec2 duvdy) {
+    Pick p;
     if (s.filter == Filter::Bilinear) {
-        P.l0 = detail::levelRef(tex.levels[0]);
-        Probe<F, Srgb, kCh>(d4, P, s, hn::Set(d4, uv.x), hn::Set(d4, uv.y), out, 0);
-        return Vec4(out[0][0], out[1][0], out[2][0], out[3][0]);
+        return p; // level 0, one probe
     }
-    // raster spec §4.8-§4.10: trilinear probes at the level pair of lambda.
     const LodInfo lod = computeLod(tex, s, duvdx, duvdy);
     const int last = static_cast<int>(tex.levels.size()) - 1;
     int l0 = static_cast<int>(lod.lambda); // lambda >= 0: truncation is floor
@@ -269,56 +227,176 @@ Vec4 Filtered(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec
         l0 = last;
         frac = 0.0f;
     }
-    P.l0 = detail::levelRef(tex.levels[static_cast<std::size_t>(l0)]);
-    P.blend = frac > 0.0f;
-    P.frac = frac;
-    P.l1 = P.blend ? detail::levelRef(tex.levels[static_cast<std::size_t>(std::min(l0 + 1, last))])
-                   : P.l0;
-    const int n = lod.probes;
-    if (n <= 1) {
-        Probe<F, Srgb, kCh>(d4, P, s, hn::Set(d4, uv.x), hn::Set(d4, uv.y), out, 0);
-        return Vec4(out[0][0], out[1][0], out[2][0], out[3][0]);
+    p.level = l0;
+    p.frac = frac;
+    p.probes = lod.probes;
+    p.major = lod.majorAxis;
+    return p;
+}
+
+constexpr std::size_t kChunk = 64; // lookups grouped per pass; a multiple of every lane count
+
+// The lookups of one group (one first level), one array per value, padded with harmless
+// lookups up to a whole number of vectors.
+struct Group {
+    std::uint32_t count = 0;
+    alignas(64) std::uint32_t index[kChunk];
+    alignas(64) float u[kChunk], v[kChunk], mu[kChunk], mv[kChunk], frac[kChunk], n[kChunk];
+};
+
+// One group on vectors of d: probe i = 1..N of every lane together (a lane with N <= 1 takes
+// one probe at uv itself), each probe trilinear between the group's two levels where the lane
+// blends, summed in probe order and divided by N; results to out[c][index].
+template <TexelFormat F, bool Srgb, int kCh, class D>
+HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int level, Group& g,
+                            float (*out)[kChunk]) {
+    using V = hn::Vec<D>;
+    const std::size_t N = hn::Lanes(d);
+    const std::size_t end = (g.count + N - 1) / N * N;
+    for (std::size_t k = g.count; k < end; ++k) { // padding: one probe at the origin
+        g.index[k] = 0;
+        g.u[k] = g.v[k] = g.mu[k] = g.mv[k] = g.frac[k] = 0.0f;
+        g.n[k] = 1.0f;
     }
-    if (n <= 4) {
-        AnisoProbes<F, Srgb, kCh>(d4, P, s, uv, lod.majorAxis, n, out);
-    } else if (n <= 8) {
-        AnisoProbes<F, Srgb, kCh>(hn::CappedTag<float, 8>(), P, s, uv, lod.majorAxis, n, out);
-    } else {
-        AnisoProbes<F, Srgb, kCh>(hn::ScalableTag<float>(), P, s, uv, lod.majorAxis, n, out);
+    const int last = static_cast<int>(tex.levels.size()) - 1;
+    const detail::LevelRef L0 = detail::levelRef(tex.levels[static_cast<std::size_t>(level)]);
+    const detail::LevelRef L1 =
+        detail::levelRef(tex.levels[static_cast<std::size_t>(std::min(level + 1, last))]);
+    const V one = hn::Set(d, 1.0f), half = hn::Set(d, 0.5f);
+    for (std::size_t i0 = 0; i0 < end; i0 += N) {
+        const V u = hn::Load(d, g.u + i0), v = hn::Load(d, g.v + i0);
+        const V mu = hn::Load(d, g.mu + i0), mv = hn::Load(d, g.mv + i0);
+        const V f = hn::Load(d, g.frac + i0), n = hn::Load(d, g.n + i0);
+        const V f1 = hn::Sub(one, f);
+        const auto blend = hn::Gt(f, hn::Zero(d));
+        const bool anyBlend = !hn::AllFalse(d, blend);
+        const auto single = hn::Le(n, one);
+        const V np1 = hn::Add(n, one); // n + 1, exact
+        const int probes = static_cast<int>(hn::GetLane(hn::MaxOfLanes(d, n)));
+        V sum[4], first[4];
+        for (int c = 0; c < kCh; ++c) {
+            sum[c] = hn::Zero(d);
+            first[c] = hn::Zero(d);
+        }
+        for (int i = 1; i <= probes; ++i) {
+            // EXT_texture_filter_anisotropic example: probe i at uv + (i / (N + 1) - 1/2) major.
+            const V fi = hn::Set(d, static_cast<float>(i));
+            const V t = hn::Sub(hn::Div(fi, np1), half);
+            const V pu = hn::IfThenElse(single, u, hn::Add(u, hn::Mul(t, mu)));
+            const V pv = hn::IfThenElse(single, v, hn::Add(v, hn::Mul(t, mv)));
+            V c0[4];
+            Bilinear<F, Srgb, kCh>(d, L0, s, pu, pv, c0);
+            if (anyBlend) {
+                V c1[4];
+                Bilinear<F, Srgb, kCh>(d, L1, s, pu, pv, c1);
+                for (int c = 0; c < kCh; ++c) {
+                    c0[c] = hn::IfThenElse(blend, hn::Add(hn::Mul(c0[c], f1), hn::Mul(c1[c], f)),
+                                           c0[c]);
+                }
+            }
+            const auto active = hn::Le(fi, n);
+            for (int c = 0; c < kCh; ++c) {
+                sum[c] = hn::IfThenElse(active, hn::Add(sum[c], c0[c]), sum[c]);
+                if (i == 1) {
+                    first[c] = c0[c];
+                }
+            }
+        }
+        alignas(64) float res[4][HWY_MAX_BYTES / sizeof(float)];
+        for (int c = 0; c < kCh; ++c) {
+            hn::Store(hn::IfThenElse(single, first[c], hn::Div(sum[c], n)), d, res[c]);
+        }
+        for (std::size_t k = 0; k < N && i0 + k < g.count; ++k) {
+            for (int c = 0; c < kCh; ++c) {
+                out[c][g.index[i0 + k]] = res[c][k];
+            }
+        }
     }
-    // Summed in probe order i = 1..N, then divided by N (the same on every target).
-    Vec4 sum(0.0f);
-    for (int k = 0; k < n; ++k) {
-        sum += Vec4(out[0][k], out[1][k], out[2][k], out[3][k]);
+}
+
+// Up to kChunk lookups: level choice per lookup, then one FilterGroup per first level.
+template <TexelFormat F, bool Srgb, int kCh>
+void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, const Vec2* uv,
+                 const Vec2* dx, const Vec2* dy, float (*out)[kChunk]) {
+    constexpr int kMaxLevels = 32;
+    Pick picks[kChunk];
+    std::uint32_t perLevel[kMaxLevels] = {};
+    for (std::size_t k = 0; k < count; ++k) {
+        picks[k] = PickLevels(tex, s, dx[k], dy[k]);
+        ++perLevel[picks[k].level];
     }
-    return sum / static_cast<float>(n);
+    Group g;
+    for (int level = 0; level < kMaxLevels; ++level) {
+        if (perLevel[level] == 0) {
+            continue;
+        }
+        g.count = 0;
+        for (std::size_t k = 0; k < count; ++k) {
+            if (picks[k].level != level) {
+                continue;
+            }
+            const std::uint32_t j = g.count++;
+            g.index[j] = static_cast<std::uint32_t>(k);
+            g.u[j] = uv[k].x;
+            g.v[j] = uv[k].y;
+            g.mu[j] = picks[k].major.x;
+            g.mv[j] = picks[k].major.y;
+            g.frac[j] = picks[k].frac;
+            g.n[j] = static_cast<float>(picks[k].probes);
+        }
+        // A few lookups (a single sample() call) take 4-lane vectors, so that one lookup does
+        // not pay for 16 lanes of gathers.
+        if (g.count <= 4) {
+            FilterGroup<F, Srgb, kCh>(hn::CappedTag<float, 4>(), tex, s, level, g, out);
+        } else {
+            FilterGroup<F, Srgb, kCh>(hn::ScalableTag<float>(), tex, s, level, g, out);
+        }
+    }
+}
+
+template <TexelFormat F, bool Srgb, int kCh>
+void FilteredBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                   const Vec2* dx, const Vec2* dy, Vec4* out) {
+    alignas(64) float res[4][kChunk];
+    for (std::size_t first = 0; first < n; first += kChunk) {
+        const std::size_t count = std::min(kChunk, n - first);
+        FilterChunk<F, Srgb, kCh>(tex, s, count, uv + first, dx + first, dy + first, res);
+        for (std::size_t k = 0; k < count; ++k) {
+            out[first + k] = Vec4(res[0][k], res[1][k], res[2][k], kCh == 4 ? res[3][k] : 0.0f);
+        }
+    }
 }
 
 template <TexelFormat F, bool Srgb>
-Vec4 FilteredChannels(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 dx, Vec2 dy,
-                      int channels) {
-    return channels == 3 ? Filtered<F, Srgb, 3>(tex, s, uv, dx, dy)
-                         : Filtered<F, Srgb, 4>(tex, s, uv, dx, dy);
+void FilteredChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                      const Vec2* dx, const Vec2* dy, Vec4* out, int channels) {
+    if (channels == 3) {
+        FilteredBatch<F, Srgb, 3>(tex, s, n, uv, dx, dy, out);
+    } else {
+        FilteredBatch<F, Srgb, 4>(tex, s, n, uv, dx, dy, out);
+    }
 }
 
 // Bilinear and Trilinear lookups of a texture with at least one non-empty level; channels 3
 // leaves the fourth channel unfiltered (0 in the result), any other value filters all four.
-Vec4 SampleFiltered(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 dx, Vec2 dy,
-                    int channels) {
+void SampleFiltered(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                    const Vec2* dx, const Vec2* dy, Vec4* out, int channels) {
     const bool srgb = tex.colorSpace == ColorSpace::SRGB;
     switch (tex.format) {
     case TexelFormat::R8:
-        return srgb ? FilteredChannels<TexelFormat::R8, true>(tex, s, uv, dx, dy, channels)
-                    : FilteredChannels<TexelFormat::R8, false>(tex, s, uv, dx, dy, channels);
+        return srgb
+                   ? FilteredChannels<TexelFormat::R8, true>(tex, s, n, uv, dx, dy, out, channels)
+                   : FilteredChannels<TexelFormat::R8, false>(tex, s, n, uv, dx, dy, out, channels);
     case TexelFormat::RGBA8:
-        return srgb ? FilteredChannels<TexelFormat::RGBA8, true>(tex, s, uv, dx, dy, channels)
-                    : FilteredChannels<TexelFormat::RGBA8, false>(tex, s, uv, dx, dy, channels);
+        return srgb ? FilteredChannels<TexelFormat::RGBA8, true>(tex, s, n, uv, dx, dy, out,
+                                                                 channels)
+                    : FilteredChannels<TexelFormat::RGBA8, false>(tex, s, n, uv, dx, dy, out,
+                                                                  channels);
     case TexelFormat::RGBA16:
-        return FilteredChannels<TexelFormat::RGBA16, false>(tex, s, uv, dx, dy, channels);
+        return FilteredChannels<TexelFormat::RGBA16, false>(tex, s, n, uv, dx, dy, out, channels);
     case TexelFormat::RGBA32F:
-        return FilteredChannels<TexelFormat::RGBA32F, false>(tex, s, uv, dx, dy, channels);
+        return FilteredChannels<TexelFormat::RGBA32F, false>(tex, s, n, uv, dx, dy, out, channels);
     }
-    return Vec4(0.0f, 0.0f, 0.0f, 1.0f);
 }
 
 } // namespace
@@ -360,16 +438,25 @@ Vec4 sampleNearest(const Texture& tex, const SamplerDesc& s, Vec2 uv) noexcept {
     return detail::decodeTexel(tex.format, tex.colorSpace, texelAt(L, i, j, tex.format));
 }
 
-Vec4 sampleChannels(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec2 duvdy,
-                    int channels) noexcept {
+void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                    const Vec2* duvdx, const Vec2* duvdy, Vec4* out, int channels) noexcept {
+    if (empty(tex)) {
+        const Vec4 none = channels == 3 ? Vec4(0.0f) : Vec4(0.0f, 0.0f, 0.0f, 1.0f);
+        std::fill(out, out + n, none);
+        return;
+    }
     switch (s.filter) {
     case Filter::Nearest:
-    case Filter::NearestLod0: return sampleNearest(tex, s, uv);
+    case Filter::NearestLod0:
+        for (std::size_t k = 0; k < n; ++k) {
+            out[k] = sampleNearest(tex, s, uv[k]);
+        }
+        return;
     case Filter::Bilinear:
     case Filter::Trilinear:
-        return HWY_DYNAMIC_DISPATCH(SampleFiltered)(tex, s, uv, duvdx, duvdy, channels);
+        HWY_DYNAMIC_DISPATCH(SampleFiltered)(tex, s, n, uv, duvdx, duvdy, out, channels);
+        return;
     }
-    return Vec4(0.0f);
 }
 
 } // namespace
@@ -424,18 +511,25 @@ LodInfo computeLod(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Vec2 du
 }
 
 Vec4 sample(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec2 duvdy) noexcept {
-    if (empty(tex)) {
-        return Vec4(0.0f, 0.0f, 0.0f, 1.0f);
-    }
-    return sampleChannels(tex, s, uv, duvdx, duvdy, 4);
+    Vec4 r;
+    sampleChannels(tex, s, 1, &uv, &duvdx, &duvdy, &r, 4);
+    return r;
 }
 
 Vec3 sampleRgb(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx, Vec2 duvdy) noexcept {
-    if (empty(tex)) {
-        return Vec3(0.0f);
-    }
-    const Vec4 c = sampleChannels(tex, s, uv, duvdx, duvdy, 3);
-    return Vec3(c.x, c.y, c.z);
+    Vec4 r;
+    sampleChannels(tex, s, 1, &uv, &duvdx, &duvdy, &r, 3);
+    return Vec3(r.x, r.y, r.z);
+}
+
+void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                 const Vec2* duvdx, const Vec2* duvdy, Vec4* out) noexcept {
+    sampleChannels(tex, s, n, uv, duvdx, duvdy, out, 4);
+}
+
+void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                    const Vec2* duvdx, const Vec2* duvdy, Vec4* out) noexcept {
+    sampleChannels(tex, s, n, uv, duvdx, duvdy, out, 3);
 }
 
 } // namespace sandref

@@ -49,7 +49,8 @@ HWY_INLINE V SinF(D d, V x) {
     const V r1 = hn::Add(hn::Sub(hn::Set(d, kPiO2Hi), ax), hn::Set(d, kPiO2Lo));
     const V r2 = hn::Sub(hn::Sub(ax, hn::Set(d, kPiO2Hi)), hn::Set(d, kPiO2Lo));
     const V r3 = hn::Add(hn::Sub(hn::Set(d, kPiHi), ax), hn::Set(d, kPiLo));
-    const V a = hn::IfThenElse(above3, r3, hn::IfThenElse(above2, r2, hn::IfThenElse(above1, r1, ax)));
+    const V a =
+        hn::IfThenElse(above3, r3, hn::IfThenElse(above2, r2, hn::IfThenElse(above1, r1, ax)));
     const auto useCos = hn::AndNot(above3, above1);
     const V z = hn::Mul(a, a);
     V qs = hn::Set(d, 1.60590438368216133e-10f);
@@ -95,8 +96,8 @@ HWY_INLINE V AtanUnitF(D d, V t) {
 
 // atan2(y, x) in [-pi, pi] for finite y, x: t = min(|x|, |y|) / max(|x|, |y|) in [0, 1],
 // a = atan(t), then pi/2 - a (|y| > |x|, x >= 0), pi/2 + a (|y| > |x|, x < 0) or pi - a
-// (|y| <= |x|, x < 0) with the two-part constants, and the sign of y. atan2(+-0, +-0) is +-0 (IEEE gives +-pi for x = -0;
-// slerp never asks); NaN in either argument gives NaN.
+// (|y| <= |x|, x < 0) with the two-part constants, and the sign of y. atan2(+-0, +-0) is +-0 (IEEE
+// gives +-pi for x = -0; slerp never asks); NaN in either argument gives NaN.
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE V Atan2F(D d, V y, V x) {
     const V ax = hn::Abs(x), ay = hn::Abs(y);
@@ -108,9 +109,9 @@ HWY_INLINE V Atan2F(D d, V y, V x) {
     // Each case adds the low word first and the high word last: one rounding of note.
     const V a = AtanUnitF(d, t);
     const auto negX = hn::Lt(x, hn::Zero(d));
-    const V rSwap = hn::Add(hn::IfThenElse(negX, hn::Add(hn::Set(d, kPiO2Lo), a),
-                                           hn::Sub(hn::Set(d, kPiO2Lo), a)),
-                            hn::Set(d, kPiO2Hi));
+    const V rSwap = hn::Add(
+        hn::IfThenElse(negX, hn::Add(hn::Set(d, kPiO2Lo), a), hn::Sub(hn::Set(d, kPiO2Lo), a)),
+        hn::Set(d, kPiO2Hi));
     const V rNeg = hn::Add(hn::Sub(hn::Set(d, kPiLo), a), hn::Set(d, kPiHi));
     V r = hn::IfThenElse(swap, rSwap, hn::IfThenElse(negX, rNeg, a));
     r = hn::CopySign(r, y);

@@ -4,6 +4,8 @@
 // d(u,v)/dx and d(u,v)/dy of one pixel step.
 #pragma once
 
+#include <cstddef>
+
 #include "sandref/core/types.h"
 #include "sandref/texture/params.h"
 #include "sandref/texture/texture.h"
@@ -29,5 +31,13 @@ struct LodInfo {
 // The x, y, z of sample(), bit for bit, without filtering the fourth channel (for normal maps).
 [[nodiscard]] Vec3 sampleRgb(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx,
                              Vec2 duvdy) noexcept;
+
+// n lookups of one texture: out[k] = sample(tex, s, uv[k], duvdx[k], duvdy[k]) bit for bit,
+// filtered a lane per lookup (many lookups per call fill the vectors; the resolve calls these).
+void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                 const Vec2* duvdx, const Vec2* duvdy, Vec4* out) noexcept;
+// The same with sampleRgb's values in x, y, z (w is 0).
+void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                    const Vec2* duvdx, const Vec2* duvdy, Vec4* out) noexcept;
 
 } // namespace sandref

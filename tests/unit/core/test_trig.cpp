@@ -89,10 +89,10 @@ TEST_CASE("sinFloat/atan2Float: special values", "[simd]") {
     CHECK(sinFloat(1.5707964f) == 1.0f);
     CHECK(std::isnan(sinFloat(std::numeric_limits<float>::quiet_NaN())));
     CHECK(atan2Float(0.0f, 1.0f) == 0.0f);
-    CHECK(atan2Float(1.0f, 0.0f) == 1.57079637f);       // pi/2 rounded
-    CHECK(atan2Float(1.0f, 1.0f) == 0.785398185f);      // pi/4 rounded
-    CHECK(atan2Float(0.0f, -1.0f) == 3.14159274f);      // pi rounded
-    CHECK(atan2Float(-1.0f, -1.0f) == -2.3561945f);     // -3 pi/4 rounded
+    CHECK(atan2Float(1.0f, 0.0f) == 1.57079637f);   // pi/2 rounded
+    CHECK(atan2Float(1.0f, 1.0f) == 0.785398185f);  // pi/4 rounded
+    CHECK(atan2Float(0.0f, -1.0f) == 3.14159274f);  // pi rounded
+    CHECK(atan2Float(-1.0f, -1.0f) == -2.3561945f); // -3 pi/4 rounded
     CHECK(atan2Float(0.0f, 0.0f) == 0.0f);
     CHECK(std::isnan(atan2Float(std::numeric_limits<float>::quiet_NaN(), 1.0f)));
     CHECK(std::isnan(atan2Float(1.0f, std::numeric_limits<float>::quiet_NaN())));

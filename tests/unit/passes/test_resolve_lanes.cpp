@@ -63,12 +63,12 @@ TEST_CASE("resolve: the G-buffer of every SIMD target holds resolvePixel's bits"
                 }
                 ++covered;
                 const std::size_t i = gb.index(x, y);
-                const QuadDerivatives d =
-                    needsDerivatives(ctx, tri, gb) ? quadDerivatives(ctx, tri, x, y)
-                                                   : QuadDerivatives{};
+                const QuadDerivatives d = needsDerivatives(ctx, tri, gb)
+                                              ? quadDerivatives(ctx, tri, x, y)
+                                              : QuadDerivatives{};
                 const PixelSurface s = resolvePixel(ctx, tri, x, y, d, nullptr);
-                const bool ok = same3(gb.normal, i, s.normal) && same3(gb.geoNormal, i, s.geoNormal) &&
-                                same(gb.depth[i], s.depth);
+                const bool ok = same3(gb.normal, i, s.normal) &&
+                                same3(gb.geoNormal, i, s.geoNormal) && same(gb.depth[i], s.depth);
                 mismatched += ok ? 0 : 1;
             }
         }

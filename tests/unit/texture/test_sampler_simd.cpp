@@ -1,7 +1,8 @@
 // The sampler's vector kernels: on every SIMD target this CPU runs, random lookups (every
 // format and colour space, wrap mode and filter, anisotropy up to 16, magnified and minified,
 // non-power-of-two sizes, extreme derivatives, NaN/Inf coordinates) return exactly the bits of
-// the SCALAR target (docs/performance.md, "Sampler (SIMD)").
+// the SCALAR target, and a batch of lookups (a lane per lookup) returns the bits of the same
+// lookups one by one, whatever the batch size (docs/performance.md, "Sampler (SIMD)").
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "sandref/core/simd.h"
 #include "sandref/texture/sampler.h"
 #include "sandref/texture/texture.h"
+#include "support/simd.h"
 
 using namespace sandref;
 
@@ -205,4 +207,60 @@ TEST_CASE("sample: 8-bit UNORM decode is the correctly rounded division c / 255"
                     : 1;
     }
     CHECK(diff == 0);
+}
+
+TEST_CASE("sampleBatch: a batch returns the bits of its lookups one by one, on every target",
+          "[texture][sampler][simd]") {
+    std::mt19937 rng(0xB47C4);
+    const std::vector<Case> cases = {
+        {"rgba8", TexelFormat::RGBA8, ColorSpace::Linear, 256, 128},
+        {"rgba8-srgb", TexelFormat::RGBA8, ColorSpace::SRGB, 37, 19},
+        {"r8", TexelFormat::R8, ColorSpace::Linear, 13, 7},
+        {"rgba16", TexelFormat::RGBA16, ColorSpace::Linear, 33, 64},
+        {"rgba32f", TexelFormat::RGBA32F, ColorSpace::Linear, 20, 12},
+    };
+    std::vector<Texture> textures;
+    for (const Case& c : cases) {
+        textures.push_back(randomTexture(c, rng));
+    }
+    // One sampler per batch (a batch shares its SamplerDesc), lookups of every footprint, so a
+    // batch mixes first mip levels, blend weights and probe counts; sizes cross the sampler's
+    // 64-lookup chunks and the 4-lane small-batch path.
+    std::vector<SamplerDesc> samplers;
+    for (int k = 0; k < 12; ++k) {
+        samplers.push_back(randomLookup(rng).s);
+    }
+    const std::size_t sizes[] = {1, 2, 4, 5, 17, 64, 65, 150};
+    test::forEachSimdTarget([&](const SimdTarget&) {
+        std::size_t diff = 0, compared = 0;
+        for (const Texture& t : textures) {
+            for (const SamplerDesc& sd : samplers) {
+                for (const std::size_t n : sizes) {
+                    std::vector<Vec2> uv(n), dx(n), dy(n);
+                    for (std::size_t k = 0; k < n; ++k) {
+                        const Lookup l = randomLookup(rng);
+                        uv[k] = l.uv;
+                        dx[k] = l.dx;
+                        dy[k] = l.dy;
+                    }
+                    std::vector<Vec4> all(n), rgb(n);
+                    sampleBatch(t, sd, n, uv.data(), dx.data(), dy.data(), all.data());
+                    sampleRgbBatch(t, sd, n, uv.data(), dx.data(), dy.data(), rgb.data());
+                    for (std::size_t k = 0; k < n; ++k) {
+                        const Vec4 one = sample(t, sd, uv[k], dx[k], dy[k]);
+                        const Vec3 oneRgb = sampleRgb(t, sd, uv[k], dx[k], dy[k]);
+                        for (int c = 0; c < 4; ++c) {
+                            diff += bitsOf(all[k][c]) == bitsOf(one[c]) ? 0 : 1;
+                        }
+                        for (int c = 0; c < 3; ++c) {
+                            diff += bitsOf(rgb[k][c]) == bitsOf(oneRgb[c]) ? 0 : 1;
+                        }
+                        compared += 7;
+                    }
+                }
+            }
+        }
+        CHECK(compared == 5u * 12u * 308u * 7u);
+        CHECK(diff == 0);
+    });
 }
