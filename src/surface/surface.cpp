@@ -382,39 +382,113 @@ void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
         }
         b.count = 0;
     };
-    // Walk 2x2 quads (tiles start on even pixels); with coarse derivatives all pixels of a
-    // quad covered by one triangle share one pair of differences, computed once.
+    // Walk 2x2 quads (tiles start on even pixels). A quad's pixels go into the batch together
+    // (it is flushed between quads), so their derivatives can be taken afterwards from the
+    // mapping coordinates the pixels computed themselves: evalPixel's weights are evalWeights'
+    // bit for bit, so a position covered by the same triangle needs no helper evaluation, and
+    // only the others are evaluated. With coarse derivatives all pixels of a quad covered by
+    // one triangle share one pair of differences.
     for (int qy = rect.y0 & ~1; qy < rect.y1; qy += 2) {
         for (int qx = rect.x0 & ~1; qx < rect.x1; qx += 2) {
-            std::uint32_t cachedTri = raster::kNoTriangle;
-            QuadDerivatives cached;
+            std::uint32_t tris[4];
+            int slot[4] = {-1, -1, -1, -1};
+            std::uint16_t mat = 0;
+            bool any = false, mixed = false;
             for (int k = 0; k < 4; ++k) {
                 const int x = qx + (k & 1), y = qy + (k >> 1);
+                tris[k] = raster::kNoTriangle;
                 if (x < rect.x0 || x >= rect.x1 || y < rect.y0 || y >= rect.y1) {
                     continue;
                 }
-                const std::uint32_t tri =
+                tris[k] =
                     vis.triangle[static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width) +
                                  static_cast<std::size_t>(x)];
-                if (tri == raster::kNoTriangle) {
+                if (tris[k] == raster::kNoTriangle) {
                     continue;
                 }
+                const std::uint16_t m =
+                    geo.triangleMaterial[ctx.raster->triangles[tris[k]].sourceTriangle];
+                mixed = mixed || (any && m != mat);
+                mat = m;
+                any = true;
+            }
+            if (!any) {
+                continue;
+            }
+            if (mixed) {
+                // Materials meet inside the quad (rare): pixel by pixel, each with its own
+                // helper evaluations.
+                for (int k = 0; k < 4; ++k) {
+                    if (tris[k] == raster::kNoTriangle) {
+                        continue;
+                    }
+                    const int x = qx + (k & 1), y = qy + (k >> 1);
+                    const std::uint16_t m =
+                        geo.triangleMaterial[ctx.raster->triangles[tris[k]].sourceTriangle];
+                    if (b.count == detail::NormalBatch::kSize || (b.count > 0 && m != b.material)) {
+                        flush();
+                    }
+                    b.material = m;
+                    const QuadDerivatives d = needsDerivatives(ctx, tris[k], gb)
+                                                  ? quadDerivatives(ctx, tris[k], x, y)
+                                                  : QuadDerivatives{};
+                    resolveScalar(ctx, tris[k], x, y, d, b, b.count, nullptr);
+                    ++b.count;
+                }
+                continue;
+            }
+            if (b.count > 0 && (mat != b.material || b.count > detail::NormalBatch::kSize - 4)) {
+                flush();
+            }
+            b.material = mat;
+            for (int k = 0; k < 4; ++k) {
+                if (tris[k] != raster::kNoTriangle) {
+                    slot[k] = b.count;
+                    resolveScalar(ctx, tris[k], qx + (k & 1), qy + (k >> 1), QuadDerivatives{}, b,
+                                  b.count, nullptr);
+                    ++b.count;
+                }
+            }
+            // Derivatives feed texture lookups and the derivative planes only: a material
+            // without textures in a frame that stores no derivatives skips them (zero).
+            const int first = slot[0] >= 0 ? 0 : slot[1] >= 0 ? 1 : slot[2] >= 0 ? 2 : 3;
+            if (!needsDerivatives(ctx, tris[first], gb)) {
+                continue;
+            }
+            std::uint32_t cachedTri = raster::kNoTriangle;
+            QuadDerivatives cached;
+            for (int k = 0; k < 4; ++k) {
+                if (slot[k] < 0) {
+                    continue;
+                }
+                const std::uint32_t tri = tris[k];
                 if (!coarse || tri != cachedTri) {
-                    // Derivatives feed texture lookups and the derivative planes only: a
-                    // material without textures in a frame that stores no derivatives skips
-                    // the helper-pixel evaluations.
-                    cached = needsDerivatives(ctx, tri, gb) ? quadDerivatives(ctx, tri, x, y)
-                                                            : QuadDerivatives{};
+                    // The mapping coordinate of `tri` at quad position p: the pixel's own where
+                    // the same triangle covers it, else a helper evaluation.
+                    const raster::SetupTriangle& st = ctx.raster->triangles[tri];
+                    const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
+                    const Material& m = ctx.scene->materials[mat];
+                    auto at = [&](int p) {
+                        if (tris[p] == tri) {
+                            return b.surface[slot[p]].uv;
+                        }
+                        return mappingCoordinate(
+                            geo, m, idx,
+                            raster::evalWeights(st, qx + (p & 1), qy + (p >> 1)).weights);
+                    };
+                    if (coarse) {
+                        const Vec2 tl = at(0);
+                        cached.dx = at(1) - tl;
+                        cached.dy = at(2) - tl;
+                    } else {
+                        const int row = k & 2, col = k & 1;
+                        cached.dx = at(row + 1) - at(row);
+                        cached.dy = at(col + 2) - at(col);
+                    }
                     cachedTri = coarse ? tri : raster::kNoTriangle;
                 }
-                const std::uint16_t mat =
-                    geo.triangleMaterial[ctx.raster->triangles[tri].sourceTriangle];
-                if (b.count == detail::NormalBatch::kSize || (b.count > 0 && mat != b.material)) {
-                    flush();
-                }
-                b.material = mat;
-                resolveScalar(ctx, tri, x, y, cached, b, b.count, nullptr);
-                ++b.count;
+                b.surface[slot[k]].duvdx = cached.dx;
+                b.surface[slot[k]].duvdy = cached.dy;
             }
         }
     }
