@@ -5,11 +5,13 @@
 
 #include "cli_common.h"
 #include "gbuffer_import.h"
+#include "sandref/core/buffer.h"
 #include "sandref/core/error.h"
 
 int main(int argc, char** argv) {
     using namespace sandref;
     using namespace sandref::cli;
+    keepFreedMemory();
     CLI::App app{"sandref: CPU reference renderer for Journey-style glittery sand and snow"};
     app.set_version_flag("--version", std::string("sandref ") + SANDREF_VERSION);
     app.require_subcommand(1);

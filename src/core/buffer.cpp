@@ -1,6 +1,22 @@
 #include "sandref/core/buffer.h"
 
+#include <limits>
+
+#include <malloc.h>
 #include <sys/mman.h>
+
+namespace sandref {
+
+void keepFreedMemory() noexcept {
+    // glibc's defaults give memory back on free (heap tops above 128 KiB are trimmed, blocks
+    // from 128 KiB up are separate mappings), and every 4 KiB page of it then costs a fault
+    // and a zero fill when the next frame touches it again. 32 MiB is the largest mmap
+    // threshold glibc accepts; larger blocks (a 4K frame's planes) stay separate mappings.
+    (void)::mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    (void)::mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+}
+
+} // namespace sandref
 
 namespace sandref::detail {
 

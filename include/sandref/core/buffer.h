@@ -15,6 +15,13 @@
 
 namespace sandref {
 
+// Process-wide allocator policy for the command-line tools: freed memory stays in the process
+// (no trimming of the heap, and allocations up to 32 MiB from the heap rather than from fresh
+// mappings), so the buffers a frame makes again every frame are not faulted in again
+// (docs/performance.md, "Page faults"). Peak memory is unchanged; memory is returned to the
+// system at exit. Call once, before any thread starts.
+void keepFreedMemory() noexcept;
+
 namespace detail {
 void* allocateLarge(std::size_t bytes);
 void freeLarge(void* p) noexcept;
