@@ -172,31 +172,111 @@ HWY_INLINE void Store3(D d, const V3T<D>& v, float (&a)[3][StagedPixels::kMax]) 
     hn::StoreU(v.z, d, a[2]);
 }
 
-// The lighting pass's work for one vector of staged pixels of one material with mask value
-// `sand` (the one definition the pass and shadeGBufferPixel share): P stored or reconstructed
+// The per-pixel inputs of one vector, as ShadeL takes them, with P.
+template <class D>
+struct LoadedL {
+    V3T<D> P;
+    InputL<D> in;
+};
+
+// Inputs of the staged pixels `s`.
+template <class D>
+HWY_INLINE LoadedL<D> LoadStaged(D d, const CameraSetup& cam, const GBufferView& gb,
+                                 const StagedPixels& s) {
+    LoadedL<D> l;
+    l.P = gb.hasPosition() ? Load3(d, s.P)
+                           : ReconstructPositionL(d, cam, hn::LoadU(d, s.px), hn::LoadU(d, s.pyUp),
+                                                  hn::LoadU(d, s.depth));
+    l.in.N = Load3(d, s.N);
+    l.in.albedo = Load3(d, s.A);
+    l.in.roughness = hn::LoadU(d, s.roughness);
+    l.in.sparkle = hn::LoadU(d, s.sparkle);
+    return l;
+}
+
+// One channel of Lanes(d) consecutive pixels from view index i (absent: `fallback`).
+template <class D>
+HWY_INLINE VT<D> LoadChannel(D d, const GBufferChannel& c, std::size_t i, float fallback) {
+    if (!c.present()) {
+        return hn::Set(d, fallback);
+    }
+    if (c.stride == 1) {
+        return hn::LoadU(d, c.data + i);
+    }
+    alignas(64) float lanes[HWY_MAX_BYTES / sizeof(float)];
+    for (std::size_t k = 0; k < hn::Lanes(d); ++k) {
+        lanes[k] = c.data[(i + k) * c.stride];
+    }
+    return hn::LoadU(d, lanes);
+}
+
+// A three-channel plane of Lanes(d) consecutive pixels; an interleaved xyz plane (the frame's
+// own G-buffer) through one de-interleaving load.
+template <class D>
+HWY_INLINE V3T<D> LoadPlane3(D d, const std::array<GBufferChannel, 3>& p, std::size_t i,
+                             float fallback) {
+    if (p[0].present() && p[0].stride == 3 && p[1].data == p[0].data + 1 &&
+        p[2].data == p[0].data + 2 && p[1].stride == 3 && p[2].stride == 3) {
+        V3T<D> v;
+        hn::LoadInterleaved3(d, p[0].data + 3 * i, v.x, v.y, v.z);
+        return v;
+    }
+    if (!(p[0].present() && p[1].present() && p[2].present())) {
+        return Set3(d, Vec3(fallback));
+    }
+    return {LoadChannel(d, p[0], i, fallback), LoadChannel(d, p[1], i, fallback),
+            LoadChannel(d, p[2], i, fallback)};
+}
+
+// Inputs of Lanes(d) covered pixels at view indices i.. of one row, image coordinates from
+// (x, y): the values StagePixels would copy, read in place.
+template <class D>
+HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferView& gb, std::size_t i,
+                              int x, int y) {
+    const hn::RebindToSigned<D> di;
+    LoadedL<D> l;
+    if (gb.hasPosition()) {
+        l.P = LoadPlane3(d, gb.position, i, 0.0f);
+    } else {
+        const VT<D> px = hn::ConvertTo(d, hn::Iota(di, x));
+        const VT<D> py = hn::Set(d, static_cast<float>(cam.height - 1 - y));
+        l.P = ReconstructPositionL(d, cam, px, py, LoadChannel(d, gb.windowDepth, i, 0.0f));
+    }
+    l.in.N = gb.normal[0].present() ? LoadPlane3(d, gb.normal, i, 0.0f) : Set3(d, Vec3(0.0f));
+    l.in.albedo = gb.albedo[0].present() ? LoadPlane3(d, gb.albedo, i, 1.0f) : Set3(d, Vec3(1.0f));
+    l.in.roughness = LoadChannel(d, gb.roughness, i, 1.0f);
+    l.in.sparkle = LoadChannel(d, gb.sparkle, i, 0.0f);
+    return l;
+}
+
+// The lighting pass's work for one vector of pixels of one material with mask value `sand`
+// (the one definition the pass and shadeGBufferPixel share): P stored or reconstructed
 // (spec §2), V = viewVector, the lights that reach P, and the combination of shade-inl.h.
+template <class D, class Recorder>
+HWY_INLINE ResultL<D> ShadeLoadedL(D d, const LightingFrame& lf, const MaterialTerms<float>& m,
+                                   LoadedL<D>& l, std::size_t count, const Recorder& rec,
+                                   LaneCounts& counts) {
+    const CameraSetup& cam = lf.camera;
+    const MT<D> valid = hn::FirstN(d, count);
+    // V = safeNormalize(camPos - P, -camForward) (spec §2, spec §3)
+    l.in.V = SafeNormalize(d, Sub3(Set3(d, cam.eye), l.P), Set3(d, -cam.forward));
+    const V3T<D>& P = l.P;
+    const auto each = [&](const auto& f) {
+        ForEachLightL(d, lf.lights, P, valid, counts.reaching, counts.skipped, f);
+    };
+    const ResultL<D> r = ShadeL(d, l.in, m, lf.ambient, each, rec);
+    counts.bad += hn::CountTrue(d, hn::And(valid, r.normalFallback));
+    return r;
+}
+
 template <class D, class Recorder>
 HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, const GBufferView& gb,
                                    const MaterialTerms<float>& m, const StagedPixels& s,
                                    std::size_t count, const Recorder& rec, V3T<D>& P,
                                    LaneCounts& counts) {
-    const CameraSetup& cam = lf.camera;
-    const MT<D> valid = hn::FirstN(d, count);
-    P = gb.hasPosition() ? Load3(d, s.P)
-                         : ReconstructPositionL(d, cam, hn::LoadU(d, s.px), hn::LoadU(d, s.pyUp),
-                                                hn::LoadU(d, s.depth));
-    InputL<D> in;
-    // V = safeNormalize(camPos - P, -camForward) (spec §2, spec §3)
-    in.V = SafeNormalize(d, Sub3(Set3(d, cam.eye), P), Set3(d, -cam.forward));
-    in.N = Load3(d, s.N);
-    in.albedo = Load3(d, s.A);
-    in.roughness = hn::LoadU(d, s.roughness);
-    in.sparkle = hn::LoadU(d, s.sparkle);
-    const auto each = [&](const auto& f) {
-        ForEachLightL(d, lf.lights, P, valid, counts.reaching, counts.skipped, f);
-    };
-    const ResultL<D> r = ShadeL(d, in, m, lf.ambient, each, rec);
-    counts.bad += hn::CountTrue(d, hn::And(valid, r.normalFallback));
+    LoadedL<D> l = LoadStaged(d, lf.camera, gb, s);
+    const ResultL<D> r = ShadeLoadedL(d, lf, m, l, count, rec, counts);
+    P = l.P;
     return r;
 }
 
@@ -277,6 +357,27 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
         const MaterialTerms<float>& m = mc.terms[k % 2u];
         for (std::size_t c = groupStart; c < groupEnd; c += N) {
             const std::size_t count = std::min(N, groupEnd - c);
+            // A full vector of consecutive pixels of one row is read and written in place;
+            // anything else goes through the staging copy. Both give the same values.
+            const bool run =
+                count == N && idx[c + N - 1] - idx[c] == N - 1 && ys[c] == ys[c + N - 1];
+            if (run) {
+                const std::size_t i = idx[c];
+                LoadedL<D> l = LoadRun(d, lf.camera, gb, i, xs[c], ys[c]);
+                const ResultL<D> r = ShadeLoadedL(d, lf, m, l, N, NoTraceL{}, lc);
+                hn::StoreInterleaved4(r.total.x, r.total.y, r.total.z, hn::Set(d, 1.0f), d,
+                                      beauty + 4 * i);
+                for (std::size_t l2 = 0; l2 < planes.size(); ++l2) {
+                    if (planes[l2] != nullptr) {
+                        hn::StoreInterleaved3(r.layer[l2].x, r.layer[l2].y, r.layer[l2].z, d,
+                                              planes[l2] + 3 * i);
+                    }
+                }
+                if (position != nullptr) {
+                    hn::StoreInterleaved3(l.P.x, l.P.y, l.P.z, d, position + 3 * i);
+                }
+                continue;
+            }
             StagePixels(gb, lf.camera, &idx[c], &xs[c], &ys[c], count, N, s);
             V3T<D> P;
             const ResultL<D> r = ShadeStagedL(d, lf, gb, m, s, count, NoTraceL{}, P, lc);
