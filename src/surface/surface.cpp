@@ -286,6 +286,52 @@ void finishBatch(const ResolveContext& ctx, detail::NormalBatch& b) noexcept {
     }
 }
 
+// Writes the batch's surfaces into the G-buffer planes that are allocated, plane by plane.
+void storeBatch(GBuffer& gb, const detail::NormalBatch& b) noexcept {
+    std::size_t at[detail::NormalBatch::kSize];
+    for (int k = 0; k < b.count; ++k) {
+        at[k] = gb.index(b.x[k], b.y[k]);
+        gb.depth[at[k]] = b.surface[k].depth;
+        gb.material[at[k]] = b.surface[k].material;
+    }
+    auto put3 = [&](Buffer<float>& v, auto get) {
+        if (!v.empty()) {
+            for (int k = 0; k < b.count; ++k) {
+                const Vec3 a = get(b.surface[k]);
+                v[3 * at[k]] = a.x;
+                v[3 * at[k] + 1] = a.y;
+                v[3 * at[k] + 2] = a.z;
+            }
+        }
+    };
+    auto put2 = [&](Buffer<float>& v, auto get) {
+        if (!v.empty()) {
+            for (int k = 0; k < b.count; ++k) {
+                const Vec2 a = get(b.surface[k]);
+                v[2 * at[k]] = a.x;
+                v[2 * at[k] + 1] = a.y;
+            }
+        }
+    };
+    auto put1 = [&](Buffer<float>& v, auto get) {
+        if (!v.empty()) {
+            for (int k = 0; k < b.count; ++k) {
+                v[at[k]] = get(b.surface[k]);
+            }
+        }
+    };
+    put3(gb.normal, [](const PixelSurface& s) { return s.normal; });
+    put3(gb.geoNormal, [](const PixelSurface& s) { return s.geoNormal; });
+    put3(gb.albedo, [](const PixelSurface& s) { return s.albedo; });
+    put1(gb.viewDepth, [](const PixelSurface& s) { return s.viewDepth; });
+    put1(gb.roughness, [](const PixelSurface& s) { return s.roughness; });
+    put1(gb.metalness, [](const PixelSurface& s) { return s.metalness; });
+    put1(gb.sparkle, [](const PixelSurface& s) { return s.sparkle; });
+    put2(gb.uv, [](const PixelSurface& s) { return s.uv; });
+    put2(gb.duvdx, [](const PixelSurface& s) { return s.duvdx; });
+    put2(gb.duvdy, [](const PixelSurface& s) { return s.duvdy; });
+}
+
 Vec3 column3(const float (*c)[detail::NormalBatch::kSize], int k) noexcept {
     return Vec3(c[0][k], c[1][k], c[2][k]);
 }
@@ -377,9 +423,7 @@ void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
             return;
         }
         finishBatch(ctx, b);
-        for (int k = 0; k < b.count; ++k) {
-            storePixel(gb, b.x[k], b.y[k], b.surface[k]);
-        }
+        storeBatch(gb, b);
         b.count = 0;
     };
     // Walk 2x2 quads (tiles start on even pixels). A quad's pixels go into the batch together
@@ -502,40 +546,6 @@ bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri, const GBuffe
     const std::uint32_t src = ctx.raster->triangles[tri].sourceTriangle;
     const MaterialTextures& t = ctx.textures->perMaterial[ctx.geometry->triangleMaterial[src]];
     return t.albedo || t.glitter || t.wavy || t.small || t.sparkle;
-}
-
-void storePixel(GBuffer& gb, int x, int y, const PixelSurface& s) noexcept {
-    const std::size_t i = gb.index(x, y);
-    gb.depth[i] = s.depth;
-    gb.material[i] = s.material;
-    auto put3 = [i](Buffer<float>& v, const Vec3& a) {
-        if (!v.empty()) {
-            v[3 * i] = a.x;
-            v[3 * i + 1] = a.y;
-            v[3 * i + 2] = a.z;
-        }
-    };
-    auto put2 = [i](Buffer<float>& v, const Vec2& a) {
-        if (!v.empty()) {
-            v[2 * i] = a.x;
-            v[2 * i + 1] = a.y;
-        }
-    };
-    auto put1 = [i](Buffer<float>& v, float a) {
-        if (!v.empty()) {
-            v[i] = a;
-        }
-    };
-    put3(gb.normal, s.normal);
-    put3(gb.geoNormal, s.geoNormal);
-    put3(gb.albedo, s.albedo);
-    put1(gb.viewDepth, s.viewDepth);
-    put1(gb.roughness, s.roughness);
-    put1(gb.metalness, s.metalness);
-    put1(gb.sparkle, s.sparkle);
-    put2(gb.uv, s.uv);
-    put2(gb.duvdx, s.duvdx);
-    put2(gb.duvdy, s.duvdy);
 }
 
 } // namespace sandref

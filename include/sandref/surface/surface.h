@@ -66,7 +66,5 @@ void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb);
 // the G-buffer's derivative planes.
 [[nodiscard]] bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri,
                                     const GBuffer& gb) noexcept;
-// Writes one pixel's surface into the G-buffer planes that are allocated.
-void storePixel(GBuffer& gb, int x, int y, const PixelSurface& s) noexcept;
 
 } // namespace sandref
