@@ -78,6 +78,9 @@ template <typename T>
     return std::exp(x);
 }
 
+// makePowBase, powSafe and halfVector below are one lane of the vector code the lighting pass
+// runs (shading/shade-inl.h), instantiated for float and double in shading/terms.cpp.
+//
 // x raised to a power through exp2(e * log2(x)), with log2(x) computed once so several lobes
 // that share the same base (ocean and glint share N.H) cost one log2. powSafe(x, e) below is
 // defined through this type, so both forms give bit-identical results.
@@ -88,10 +91,7 @@ struct PowBase {
 };
 
 template <typename T>
-[[nodiscard]] inline PowBase<T> makePowBase(T x) noexcept {
-    const bool positive = x > T(0);
-    return PowBase<T>{positive ? log2T(x) : T(0), positive};
-}
+[[nodiscard]] PowBase<T> makePowBase(T x) noexcept;
 
 // Spec §1: x <= 0 -> (e == 0 ? 1 : 0), else exp2(e * log2(x)); defines 0^0 = 1. A NaN base is
 // treated like x <= 0 so the result stays finite.
@@ -101,25 +101,12 @@ template <typename T>
 inline constexpr T kExp2ZeroBelow = T(std::numeric_limits<T>::min_exponent -
                                       std::numeric_limits<T>::digits - 1);
 
+// Denormal results above kExp2ZeroBelow are kept (no flush to zero).
 template <typename T>
-[[nodiscard]] inline T powSafe(const PowBase<T>& x, T e) noexcept {
-    if (!x.positive) {
-        return e == T(0) ? T(1) : T(0);
-    }
-    const T y = e * x.log2x;
-    // exp2 returns exactly 0 here too (the C library's through its slow underflow path; narrow
-    // lobes underflow for most pixels); results are bit-identical. Denormal results above this
-    // bound are kept (no flush to zero).
-    if (y <= kExp2ZeroBelow<T>) {
-        return T(0);
-    }
-    return exp2T(y);
-}
+[[nodiscard]] T powSafe(const PowBase<T>& x, T e) noexcept;
 
 template <typename T>
-[[nodiscard]] inline T powSafe(T x, T e) noexcept {
-    return powSafe(makePowBase(x), e);
-}
+[[nodiscard]] T powSafe(T x, T e) noexcept;
 
 // acos(clamp(x, -1, 1)): dot products of unit vectors can leave [-1, 1] by rounding.
 template <typename T>
@@ -142,14 +129,7 @@ struct HalfVector {
 };
 
 template <typename T>
-[[nodiscard]] inline HalfVector<T> halfVector(const Vec3T<T>& L, const Vec3T<T>& V) noexcept {
-    const Vec3T<T> s = L + V;
-    const T d = lengthSq(s);
-    if (!(d > kNormalizeEps<T>)) { // the same test as safeNormalize (spec §1 and 3)
-        return HalfVector<T>{};
-    }
-    return HalfVector<T>{s * (T(1) / std::sqrt(d)), true};
-}
+[[nodiscard]] HalfVector<T> halfVector(const Vec3T<T>& L, const Vec3T<T>& V) noexcept;
 
 // V = safeNormalize(camPos - P, -camForward) (spec §2, lighting-pass inputs; spec §3, V zero).
 template <typename T>

@@ -6,6 +6,10 @@
 //   sparkle       Phong, c = V.R with R = reflect(-L, N); R always exists
 // The glitter perturbation of the glint is already inside the G-buffer normal N (spec §8), so
 // glint and ocean are the same function with their own exponents (narrow e_gl, broad e_oc).
+//
+// Each function is one lane of the vector code the lighting pass runs (shading/shade-inl.h),
+// instantiated for float and double in shading/terms.cpp (the two-argument forms are inline
+// compositions of them).
 #pragma once
 
 #include "sandref/shading/common.h"
@@ -15,15 +19,11 @@ namespace sandref {
 // The base of a lobe, max(c, 0), with its log2 taken once: ocean and glint raise the same
 // N.H to their two exponents.
 template <typename T>
-[[nodiscard]] inline PowBase<T> lobeBase(T c) noexcept {
-    return makePowBase(c > T(0) ? c : T(0));
-}
+[[nodiscard]] PowBase<T> lobeBase(T c) noexcept;
 
 // The lobe: powSafe(max(c, 0), clamp(e, 0, 16384)), from a base made by lobeBase.
 template <typename T>
-[[nodiscard]] inline T specularLobe(const PowBase<T>& base, T e) noexcept {
-    return powSafe(base, clampLobeExponent(e));
-}
+[[nodiscard]] T specularLobe(const PowBase<T>& base, T e) noexcept;
 
 // S_sp = powSafe(max(V.R, 0), e_sp) (spec §10). A Phong lobe needs no "L + V ~ 0" rule: V = -L
 // gives V.R = 1 - 2 (N.L)^2, which is finite. Contribution E * k_sp * C_sp * P * S_sp * m.
@@ -35,9 +35,7 @@ template <typename T>
 // S_gl, S_oc = valid(H) ? powSafe(max(N.H, 0), e) : 0 (spec §5 and 7), also 0 for e = 0 where H
 // does not exist. Contributions E * k_gl * C_gl * S_gl * m and E * k_oc * C_oc * S_oc * m.
 template <typename T>
-[[nodiscard]] inline T blinnPhongLobe(const PowBase<T>& NoH, bool hValid, T e) noexcept {
-    return hValid ? specularLobe(NoH, e) : T(0);
-}
+[[nodiscard]] T blinnPhongLobe(const PowBase<T>& NoH, bool hValid, T e) noexcept;
 
 template <typename T>
 [[nodiscard]] inline T blinnPhongLobe(T NoH, bool hValid, T e) noexcept {
@@ -47,9 +45,6 @@ template <typename T>
 // R = reflect(-L, N) = -L + 2 (N.L) N for a unit N (spec §10), the direction of the sparkle
 // lobe.
 template <typename T>
-[[nodiscard]] constexpr Vec3T<T> reflectLight(const Vec3T<T>& L, const Vec3T<T>& N,
-                                              T NoL) noexcept {
-    return -L + (T(2) * NoL) * N;
-}
+[[nodiscard]] Vec3T<T> reflectLight(const Vec3T<T>& L, const Vec3T<T>& N, T NoL) noexcept;
 
 } // namespace sandref

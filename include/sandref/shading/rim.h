@@ -10,9 +10,8 @@ namespace sandref {
 // F_rim = powSafe(1 - sat(N.V), p_rim) (spec §6). sat: a perturbed normal may face away from
 // the camera; then the rim is full (spec §3, N.V < 0). Contribution k_rim * C_rim * F_rim, once
 // per pixel, not multiplied by albedo or light colour.
+// One lane of the lighting pass's vector code (shading/shade-inl.h, shading/terms.cpp).
 template <typename T>
-[[nodiscard]] inline T rimFresnel(T NoV, T power) noexcept {
-    return powSafe(T(1) - sat(NoV), power);
-}
+[[nodiscard]] T rimFresnel(T NoV, T power) noexcept;
 
 } // namespace sandref
