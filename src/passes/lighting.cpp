@@ -233,12 +233,19 @@ HWY_INLINE V3T<D> LoadPlane3(D d, const std::array<GBufferChannel, 3>& p, std::s
 template <class D>
 HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferView& gb, std::size_t i,
                               int x, int y) {
-    const hn::RebindToSigned<D> di;
     LoadedL<D> l;
     if (gb.hasPosition()) {
         l.P = LoadPlane3(d, gb.position, i, 0.0f);
     } else {
-        const VT<D> px = hn::ConvertTo(d, hn::Iota(di, x));
+        // x + k per lane, exact in float (image coordinates are far below 2^24). The lane
+        // offsets come from a constant table: Iota is built through memory on some targets,
+        // and the store-to-load stall showed in the profile.
+        alignas(64) static constexpr float kLaneOffsets[64] = {
+            0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21,
+            22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43,
+            44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
+        static_assert(HWY_MAX_BYTES / sizeof(float) <= 64);
+        const VT<D> px = hn::Add(hn::Set(d, static_cast<float>(x)), hn::Load(d, kLaneOffsets));
         const VT<D> py = hn::Set(d, static_cast<float>(cam.height - 1 - y));
         l.P = ReconstructPositionL(d, cam, px, py, LoadChannel(d, gb.windowDepth, i, 0.0f));
     }

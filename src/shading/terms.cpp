@@ -85,16 +85,13 @@ OrenNayarCoeffs<T> orenNayarCoeffs(T sigma) noexcept {
 }
 
 template <typename T>
-T orenNayarCosPhi(const Vec3T<T>& N, const Vec3T<T>& Lv, const Vec3T<T>& V, T NoL,
-                  T NoV) noexcept {
-    return hn::GetLane(
-        L::OrenNayarCosPhi(D1<T>(), in3(N), in3(Lv), in3(V), in1(NoL), in1(NoV)));
+T orenNayarCosPhi(const Vec3T<T>& N, const Vec3T<T>& Lv, const Vec3T<T>& V, T NoL, T NoV) noexcept {
+    return hn::GetLane(L::OrenNayarCosPhi(D1<T>(), in3(N), in3(Lv), in3(V), in1(NoL), in1(NoV)));
 }
 
 template <typename T>
 T orenNayarCore(T ci, T crRaw, T cosPhi, const OrenNayarCoeffs<T>& c) noexcept {
-    return hn::GetLane(
-        L::OrenNayarCore(D1<T>(), in1(ci), in1(crRaw), in1(cosPhi), inCoeffs(c)));
+    return hn::GetLane(L::OrenNayarCore(D1<T>(), in1(ci), in1(crRaw), in1(cosPhi), inCoeffs(c)));
 }
 
 template <typename T>
@@ -106,8 +103,7 @@ T orenNayar(const Vec3T<T>& N, const Vec3T<T>& Lv, const Vec3T<T>& V,
 template <typename T>
 T orenNayarContrast(const Vec3T<T>& N, const Vec3T<T>& Lv, const Vec3T<T>& V, T ys, T g,
                     const OrenNayarCoeffs<T>& c) noexcept {
-    return hn::GetLane(
-        L::OrenNayarContrast(D1<T>(), in3(N), in3(Lv), in3(V), ys, g, inCoeffs(c)));
+    return hn::GetLane(L::OrenNayarContrast(D1<T>(), in3(N), in3(Lv), in3(V), ys, g, inCoeffs(c)));
 }
 
 template <typename T>
@@ -151,7 +147,8 @@ T rimFresnel(T NoV, T power) noexcept {
     template T lambert<T>(T) noexcept;                                                             \
     template T diffuseContrast<T>(const Vec3T<T>&, const Vec3T<T>&, T, T) noexcept;                \
     template OrenNayarCoeffs<T> orenNayarCoeffs<T>(T) noexcept;                                    \
-    template T orenNayarCosPhi<T>(const Vec3T<T>&, const Vec3T<T>&, const Vec3T<T>&, T, T) noexcept; \
+    template T orenNayarCosPhi<T>(const Vec3T<T>&, const Vec3T<T>&, const Vec3T<T>&, T,            \
+                                  T) noexcept;                                                     \
     template T orenNayarCore<T>(T, T, T, const OrenNayarCoeffs<T>&) noexcept;                      \
     template T orenNayar<T>(const Vec3T<T>&, const Vec3T<T>&, const Vec3T<T>&,                     \
                             const OrenNayarCoeffs<T>&) noexcept;                                   \

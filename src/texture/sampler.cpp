@@ -30,6 +30,8 @@
 
 #include <hwy/highway.h>
 
+#include "sandref/core/exp2log2-inl.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace sandref {
 namespace HWY_NAMESPACE {
@@ -203,38 +205,104 @@ HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V
     }
 }
 
-// The level choice of one lookup (raster spec §4.8-§4.10): first level, blend weight to the
-// next, probe count and the major axis the probes step along.
-struct Pick {
-    int level = 0;
-    float frac = 0.0f;
-    int probes = 1;
-    Vec2 major{0.0f};
+// The footprint analysis of raster spec §4.8-§4.10 per lane (LodInfo per lookup): rho along
+// both axes from the exact derivative lengths, the EXT_texture_filter_anisotropic probe count
+// and lambda = log2(rho_max / N) + bias clamped to the levels. log2 is sandref's
+// (core/exp2log2-inl.h), the same bits on every target. computeLod is one lane of it.
+template <class D>
+struct LodL {
+    hn::Vec<D> rhoMax, rhoMin, probes, lambda, majorU, majorV;
 };
 
-Pick PickLevels(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Vec2 duvdy) {
-    Pick p;
-    if (s.filter == Filter::Bilinear) {
-        return p; // level 0, one probe
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE LodL<D> ComputeLodL(D d, const Texture& tex, const SamplerDesc& s, V dxu, V dxv, V dyu,
+                               V dyv) {
+    const V zero = hn::Zero(d), one = hn::Set(d, 1.0f);
+    const V w = hn::Set(d, static_cast<float>(tex.levels[0].width));
+    const V h = hn::Set(d, static_cast<float>(tex.levels[0].height));
+    const V ax = hn::Mul(dxu, w), ay = hn::Mul(dxv, h);
+    const V bx = hn::Mul(dyu, w), by = hn::Mul(dyv, h);
+    const V px = hn::Sqrt(hn::Add(hn::Mul(ax, ax), hn::Mul(ay, ay)));
+    const V py = hn::Sqrt(hn::Add(hn::Mul(bx, bx), hn::Mul(by, by)));
+    const auto xMajor = hn::Ge(px, py);
+    LodL<D> r;
+    r.rhoMax = hn::IfThenElse(xMajor, px, py);
+    r.rhoMin = hn::IfThenElse(xMajor, py, px);
+    r.probes = one;
+    r.lambda = zero;
+    // NaN/Inf footprint: rho is forced to 0, so lambda = 0 and one probe (as llvmpipe).
+    const V inf = hn::Set(d, std::numeric_limits<float>::infinity());
+    const auto finite = hn::And(hn::Lt(hn::Abs(px), inf), hn::Lt(hn::Abs(py), inf));
+    r.majorU = hn::IfThenElseZero(finite, hn::IfThenElse(xMajor, dxu, dyu));
+    r.majorV = hn::IfThenElseZero(finite, hn::IfThenElse(xMajor, dxv, dyv));
+    if (s.filter != Filter::Trilinear) {
+        return r; // Nearest/Bilinear/NearestLod0 read level 0 and ignore the footprint
     }
-    const LodInfo lod = computeLod(tex, s, duvdx, duvdy);
-    const int last = static_cast<int>(tex.levels.size()) - 1;
-    int l0 = static_cast<int>(lod.lambda); // lambda >= 0: truncation is floor
-    const hn::CappedTag<float, 1> d1;
-    float frac = hn::GetLane(
-        Quantise(d1, hn::Set(d1, lod.lambda - static_cast<float>(l0)), s.mipFractionBits));
-    if (l0 >= last) { // lambda clamped to levels - 1: the smallest level alone
-        l0 = last;
-        frac = 0.0f;
+    const float bias = std::isfinite(s.lodBias) ? s.lodBias : 0.0f; // NaN would poison lambda
+    // Magnification: the isotropic lambda log2(rho_max) + bias <= 0 means the whole footprint
+    // fits in one texel, so one bilinear probe at level 0 is the answer.
+    const auto minified =
+        hn::And(finite, bias == 0.0f ? hn::Gt(r.rhoMax, one)
+                                     : hn::Gt(hn::Add(Log2(d, r.rhoMax), hn::Set(d, bias)), zero));
+    if (hn::AllFalse(d, minified)) {
+        return r;
     }
-    p.level = l0;
-    p.frac = frac;
-    p.probes = lod.probes;
-    p.major = lod.majorAxis;
-    return p;
+    V n = one;
+    const int maxAniso = std::clamp(s.maxAniso, 1, 16); // [1, 16] as documented in params.h
+    if (maxAniso > 1) {
+        const V ratio = hn::Div(r.rhoMax, r.rhoMin); // rho_min = 0 gives +inf: N = maxAniso
+        const V cap = hn::Set(d, static_cast<float>(maxAniso));
+        // max(1, ceil(ratio)) below the cap (ratio is then finite and < 16)
+        const V c = hn::Ceil(hn::IfThenElse(hn::Ge(ratio, cap), one, ratio));
+        n = hn::IfThenElse(hn::Ge(ratio, cap), cap, hn::IfThenElse(hn::Lt(c, one), one, c));
+    }
+    const V lambda = hn::Add(Log2(d, hn::Div(r.rhoMax, n)), hn::Set(d, bias));
+    const V last = hn::Set(d, static_cast<float>(tex.levels.size() - 1));
+    // std::clamp(lambda, 0, last)
+    const V clamped = hn::IfThenElse(hn::Lt(lambda, zero), zero,
+                                     hn::IfThenElse(hn::Lt(last, lambda), last, lambda));
+    r.probes = hn::IfThenElse(minified, n, one);
+    r.lambda = hn::IfThenElseZero(minified, clamped);
+    return r;
 }
 
 constexpr std::size_t kChunk = 64; // lookups grouped per pass; a multiple of every lane count
+
+// The level choice of lookups: first level, blend weight to the next, probe count and the
+// major axis the probes step along, one array per value.
+struct Picks {
+    alignas(64) std::int32_t level[kChunk];
+    alignas(64) float frac[kChunk], probes[kChunk], mu[kChunk], mv[kChunk];
+};
+
+// Level choice of lookups first..first + Lanes(d) (raster spec §4.8-§4.10).
+template <class D>
+HWY_INLINE void PickLevels(D d, const Texture& tex, const SamplerDesc& s, const float* dxu,
+                           const float* dxv, const float* dyu, const float* dyv, std::size_t k,
+                           Picks& p) {
+    const hn::RebindToSigned<D> di;
+    if (s.filter == Filter::Bilinear) { // level 0, one probe
+        hn::Store(hn::Zero(di), di, p.level + k);
+        hn::Store(hn::Zero(d), d, p.frac + k);
+        hn::Store(hn::Set(d, 1.0f), d, p.probes + k);
+        hn::Store(hn::Zero(d), d, p.mu + k);
+        hn::Store(hn::Zero(d), d, p.mv + k);
+        return;
+    }
+    const LodL<D> lod = ComputeLodL(d, tex, s, hn::Load(d, dxu + k), hn::Load(d, dxv + k),
+                                    hn::Load(d, dyu + k), hn::Load(d, dyv + k));
+    const auto last = hn::Set(di, static_cast<int>(tex.levels.size()) - 1);
+    const auto l0 = hn::ConvertTo(di, lod.lambda); // lambda >= 0: truncation is floor
+    hn::Vec<D> frac = Quantise(d, hn::Sub(lod.lambda, hn::ConvertTo(d, l0)), s.mipFractionBits);
+    // lambda clamped to levels - 1: the smallest level alone
+    const auto atLast = hn::RebindMask(d, hn::Not(hn::Gt(last, l0))); // l0 >= last
+    frac = hn::IfThenZeroElse(atLast, frac);
+    hn::Store(hn::Min(l0, last), di, p.level + k);
+    hn::Store(frac, d, p.frac + k);
+    hn::Store(lod.probes, d, p.probes + k);
+    hn::Store(lod.majorU, d, p.mu + k);
+    hn::Store(lod.majorV, d, p.mv + k);
+}
 
 // The lookups of one group (one first level), one array per value, padded with harmless
 // lookups up to a whole number of vectors.
@@ -319,11 +387,31 @@ template <TexelFormat F, bool Srgb, int kCh>
 void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, const Vec2* uv,
                  const Vec2* dx, const Vec2* dy, float (*out)[kChunk]) {
     constexpr int kMaxLevels = 32;
-    Pick picks[kChunk];
+    const hn::ScalableTag<float> d;
+    alignas(64) float dxu[kChunk], dxv[kChunk], dyu[kChunk], dyv[kChunk];
+    Picks picks;
+    const auto pick = [&](auto tag) {
+        const std::size_t N = hn::Lanes(tag);
+        const std::size_t end = (count + N - 1) / N * N;
+        for (std::size_t k = 0; k < end; ++k) { // padding lanes: a zero footprint
+            const bool in = k < count;
+            dxu[k] = in ? dx[k].x : 0.0f;
+            dxv[k] = in ? dx[k].y : 0.0f;
+            dyu[k] = in ? dy[k].x : 0.0f;
+            dyv[k] = in ? dy[k].y : 0.0f;
+        }
+        for (std::size_t k = 0; k < end; k += N) {
+            PickLevels(tag, tex, s, dxu, dxv, dyu, dyv, k, picks);
+        }
+    };
+    if (count <= 4) {
+        pick(hn::CappedTag<float, 4>());
+    } else {
+        pick(d);
+    }
     std::uint32_t perLevel[kMaxLevels] = {};
     for (std::size_t k = 0; k < count; ++k) {
-        picks[k] = PickLevels(tex, s, dx[k], dy[k]);
-        ++perLevel[picks[k].level];
+        ++perLevel[picks.level[k]];
     }
     Group g;
     for (int level = 0; level < kMaxLevels; ++level) {
@@ -332,24 +420,24 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
         }
         g.count = 0;
         for (std::size_t k = 0; k < count; ++k) {
-            if (picks[k].level != level) {
+            if (picks.level[k] != level) {
                 continue;
             }
             const std::uint32_t j = g.count++;
             g.index[j] = static_cast<std::uint32_t>(k);
             g.u[j] = uv[k].x;
             g.v[j] = uv[k].y;
-            g.mu[j] = picks[k].major.x;
-            g.mv[j] = picks[k].major.y;
-            g.frac[j] = picks[k].frac;
-            g.n[j] = static_cast<float>(picks[k].probes);
+            g.mu[j] = picks.mu[k];
+            g.mv[j] = picks.mv[k];
+            g.frac[j] = picks.frac[k];
+            g.n[j] = picks.probes[k];
         }
         // A few lookups (a single sample() call) take 4-lane vectors, so that one lookup does
         // not pay for 16 lanes of gathers.
         if (g.count <= 4) {
             FilterGroup<F, Srgb, kCh>(hn::CappedTag<float, 4>(), tex, s, level, g, out);
         } else {
-            FilterGroup<F, Srgb, kCh>(hn::ScalableTag<float>(), tex, s, level, g, out);
+            FilterGroup<F, Srgb, kCh>(d, tex, s, level, g, out);
         }
     }
 }
@@ -466,47 +554,18 @@ LodInfo computeLod(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Vec2 du
     if (tex.levels.empty()) {
         return info;
     }
-    const float w = static_cast<float>(tex.levels[0].width);
-    const float h = static_cast<float>(tex.levels[0].height);
-    // raster spec §4.8: rho = exact length of the scaled derivative vector (GL's ideal).
-    const float ax = duvdx.x * w, ay = duvdx.y * h;
-    const float bx = duvdy.x * w, by = duvdy.y * h;
-    const float px = std::sqrt(ax * ax + ay * ay);
-    const float py = std::sqrt(bx * bx + by * by);
-    const bool xMajor = px >= py;
-    info.rhoMax = xMajor ? px : py;
-    info.rhoMin = xMajor ? py : px;
-    if (!std::isfinite(px) || !std::isfinite(py)) {
-        // NaN/Inf footprint: rho is forced to 0, so lambda = 0 and one probe (as llvmpipe).
-        info.majorAxis = Vec2(0.0f);
-        return info;
-    }
-    info.majorAxis = xMajor ? duvdx : duvdy;
-    if (s.filter != Filter::Trilinear) {
-        return info; // Nearest/Bilinear/NearestLod0 read level 0 and ignore the footprint
-    }
-    const float lastLevel = static_cast<float>(tex.levels.size() - 1);
-    const float bias =
-        std::isfinite(s.lodBias) ? s.lodBias : 0.0f; // a NaN bias would poison lambda
-    // Magnification: the isotropic lambda log2(rho_max) + bias <= 0 means the whole footprint
-    // fits in one texel, so one bilinear probe at level 0 is the answer (extra probes along a
-    // sub-texel major axis would only blur).
-    const bool minified = bias == 0.0f ? info.rhoMax > 1.0f // log2(r) > 0 exactly when r > 1
-                                       : std::log2(info.rhoMax) + bias > 0.0f;
-    if (!minified) {
-        return info;
-    }
-    int n = 1;
-    const int maxAniso = std::clamp(s.maxAniso, 1, 16); // [1, 16] as documented in params.h
-    if (maxAniso > 1) {
-        const float ratio = info.rhoMax / info.rhoMin; // rho_min = 0 gives +inf: N = maxAniso
-        n = ratio >= static_cast<float>(maxAniso) ? maxAniso
-                                                  : std::max(1, static_cast<int>(std::ceil(ratio)));
-    }
-    info.probes = n;
-    // EXT_texture_filter_anisotropic example: lambda = log2(Pmax / N), then bias and clamp.
-    const float lambda = std::log2(info.rhoMax / static_cast<float>(n)) + bias;
-    info.lambda = std::clamp(lambda, 0.0f, lastLevel);
+    // One lane of the vector code the filtering uses (static target).
+    namespace hn = hwy::HWY_NAMESPACE;
+    using D1 = hn::CappedTag<float, 1>;
+    const D1 d;
+    const HWY_NAMESPACE::LodL<D1> l =
+        HWY_NAMESPACE::ComputeLodL(d, tex, s, hn::Set(d, duvdx.x), hn::Set(d, duvdx.y),
+                                   hn::Set(d, duvdy.x), hn::Set(d, duvdy.y));
+    info.rhoMax = hn::GetLane(l.rhoMax);
+    info.rhoMin = hn::GetLane(l.rhoMin);
+    info.probes = static_cast<int>(hn::GetLane(l.probes));
+    info.lambda = hn::GetLane(l.lambda);
+    info.majorAxis = Vec2(hn::GetLane(l.majorU), hn::GetLane(l.majorV));
     return info;
 }
 
