@@ -315,7 +315,33 @@ TEST_CASE("sample: speed of trilinear and 16x anisotropic lookups", "[.benchmark
         const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / kSamples;
         std::printf("%s: %.1f ns per sample (checksum %g)\n", what, ns, static_cast<double>(acc.x));
     };
+    // The same walk through sampleBatch, 64 lookups per call (as the resolve calls it).
+    const auto runBatch = [&](Vec2 dx, Vec2 dy, const char* what) {
+        constexpr int kBatch = 64;
+        std::vector<Vec2> uv(kBatch), dxs(kBatch, dx), dys(kBatch, dy);
+        std::vector<Vec4> out(kBatch);
+        Vec4 acc(0.0f);
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int k0 = 0; k0 < kSamples; k0 += kBatch) {
+            for (int j = 0; j < kBatch; ++j) {
+                const int k = k0 + j;
+                uv[static_cast<std::size_t>(j)] =
+                    Vec2(static_cast<float>(k & 1023) * dx.x + 0.01f,
+                         static_cast<float>(k >> 10) * (1.0f / 1024.0f));
+            }
+            sampleBatch(t, s, kBatch, uv.data(), dxs.data(), dys.data(), out.data());
+            for (const Vec4& c : out) {
+                acc += c;
+            }
+        }
+        const auto t1 = std::chrono::steady_clock::now();
+        const double ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / kSamples;
+        std::printf("%s, batches of %d: %.1f ns per sample (checksum %g)\n", what, kBatch, ns,
+                    static_cast<double>(acc.x));
+    };
     run(Vec2(1.5f / 1024, 0.0f), Vec2(0.0f, 1.5f / 1024), "trilinear, 1.5 texels/px");
     run(Vec2(24.0f / 1024, 0.0f), Vec2(0.0f, 1.5f / 1024), "16x aniso, 24 x 1.5 texels/px");
+    runBatch(Vec2(1.5f / 1024, 0.0f), Vec2(0.0f, 1.5f / 1024), "trilinear, 1.5 texels/px");
+    runBatch(Vec2(24.0f / 1024, 0.0f), Vec2(0.0f, 1.5f / 1024), "16x aniso, 24 x 1.5 texels/px");
     SUCCEED();
 }
