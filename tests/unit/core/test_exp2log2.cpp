@@ -11,6 +11,7 @@
 
 #include "sandref/core/exp2log2.h"
 #include "sandref/core/simd.h"
+#include "support/simd.h"
 
 using namespace sandref;
 
@@ -71,12 +72,7 @@ TEST_CASE("exp2Float/log2Float: every SIMD target returns the scalar function's 
         e2[i] = exp2Float(in[i]);
         l2[i] = log2Float(in[i]);
     }
-    const std::vector<SimdTarget> targets = availableSimdTargets();
-    REQUIRE(!targets.empty());
-    for (const SimdTarget& t : targets) {
-        INFO("target " << t.name);
-        forceSimdTarget(t.name);
-        REQUIRE(activeSimdTarget() == t.name);
+    test::forEachSimdTarget([&](const SimdTarget&) {
         std::size_t diff = 0;
         exp2FloatBatch(in.data(), out.data(), in.size());
         for (std::size_t i = 0; i < in.size(); ++i) {
@@ -87,8 +83,7 @@ TEST_CASE("exp2Float/log2Float: every SIMD target returns the scalar function's 
             diff += sameBits(out[i], l2[i]) || (std::isnan(out[i]) && std::isnan(l2[i])) ? 0 : 1;
         }
         CHECK(diff == 0);
-    }
-    forceSimdTarget("auto");
+    });
 }
 
 TEST_CASE("exp2Float: special values and exact powers of two", "[simd]") {

@@ -17,6 +17,7 @@
 #include "sandref/passes/camera.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/scene/scene.h"
+#include "support/simd.h"
 
 using namespace sandref;
 
@@ -225,8 +226,6 @@ TEST_CASE("lighting pass: SIMD lanes equal the one-lane path bit for bit on ever
           "[lighting][simd]") {
     const CameraSetup cam = camera();
     const LightingFrame lf = frame(cam);
-    const std::vector<SimdTarget> targets = availableSimdTargets();
-    REQUIRE(!targets.empty());
     for (std::uint32_t seed = 1; seed <= 3; ++seed) {
         const GBuffer gb = randomGBuffer(seed, lf.materials.size());
         const GBufferView frameView = gbufferView(gb);
@@ -251,17 +250,15 @@ TEST_CASE("lighting pass: SIMD lanes equal the one-lane path bit for bit on ever
         bare.roughness = GBufferChannel{};
         bare.sparkle = GBufferChannel{};
         bare.albedo = {};
-        for (const SimdTarget& t : targets) {
-            forceSimdTarget(t.name);
+        test::forEachSimdTarget([&](const SimdTarget&) {
             for (const int tile : {8, 16, 64}) {
-                INFO("target " << t.name << ", tile " << tile << ", seed " << seed);
+                INFO("tile " << tile << ", seed " << seed);
                 checkPass(lf, frameView, tile);
                 checkPass(lf, stored, tile);
                 checkPass(lf, bare, tile);
             }
-        }
+        });
     }
-    forceSimdTarget("auto");
 }
 
 TEST_CASE("lighting pass: the one-lane path is shadePixel with the gathered lights",

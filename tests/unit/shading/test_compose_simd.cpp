@@ -16,6 +16,7 @@
 #include "sandref/passes/post.h"
 #include "sandref/shading/common.h"
 #include "sandref/shading/compose.h"
+#include "support/simd.h"
 
 using namespace sandref;
 
@@ -259,8 +260,6 @@ TEST_CASE("postProcess: every SIMD target equals the scalar path bit for bit, wi
     copy.enabled = false;
     params.push_back(copy);
 
-    const std::vector<SimdTarget> targets = availableSimdTargets();
-    REQUIRE(!targets.empty());
     for (const ComposeParams& p : params) {
         // The expectation: the branching formulas per pixel, then the pow-based encode.
         std::vector<float> want(3 * n);
@@ -274,11 +273,9 @@ TEST_CASE("postProcess: every SIMD target equals the scalar path bit for bit, wi
                 want8[3 * i + std::size_t(k)] = encodeSrgb8Value(o[k]);
             }
         }
-        for (const SimdTarget& t : targets) {
-            INFO("target " << t.name << ", compose " << p.enabled << ", exposure " << p.exposure
-                           << ", hue shift " << p.hueShift);
-            forceSimdTarget(t.name);
-            REQUIRE(activeSimdTarget() == t.name);
+        test::forEachSimdTarget([&](const SimdTarget&) {
+            INFO("compose " << p.enabled << ", exposure " << p.exposure << ", hue shift "
+                            << p.hueShift);
             std::vector<float> out(3 * n, -1.0f), out3(3 * n, -1.0f);
             std::vector<std::uint8_t> out8(3 * n, 7);
             postProcess(p, w, h, PostInput{rgba.data(), 4}, out.data(), out8.data());
@@ -292,9 +289,8 @@ TEST_CASE("postProcess: every SIMD target equals the scalar path bit for bit, wi
             CHECK(bad == 0u);
             CHECK(bad3 == 0u);
             CHECK(bad8 == 0u);
-        }
+        });
     }
-    forceSimdTarget("auto");
 }
 
 TEST_CASE("encodeSrgb8: every SIMD target equals the pow-based encode", "[post][srgb][simd]") {
@@ -324,14 +320,11 @@ TEST_CASE("encodeSrgb8: every SIMD target equals the pow-based encode", "[post][
         want[i] = encodeSrgb8Value(v[i]);
         REQUIRE(encodeSrgb8Table(v[i]) == want[i]);
     }
-    for (const SimdTarget& t : availableSimdTargets()) {
-        INFO("target " << t.name);
-        forceSimdTarget(t.name);
+    test::forEachSimdTarget([&](const SimdTarget&) {
         std::vector<std::uint8_t> out(v.size(), 7);
         encodeSrgb8(v.data(), v.size() / 3, out.data());
         CHECK(out == want);
-    }
-    forceSimdTarget("auto");
+    });
 }
 
 TEST_CASE("srgb8EncodeBuckets: no bucket spans more than two codes", "[post][srgb]") {

@@ -168,8 +168,12 @@ TEST_CASE("sample: every SIMD target returns the SCALAR target's bits",
         lookups.push_back(randomLookup(rng));
     }
 
-    forceSimdTarget("SCALAR");
-    const std::vector<std::uint32_t> reference = runAll(textures, lookups);
+    std::vector<std::uint32_t> reference;
+    {
+        const test::SimdTargetReset reset;
+        forceSimdTarget("SCALAR");
+        reference = runAll(textures, lookups);
+    }
     // sampleRgb is sample's x, y, z.
     std::size_t rgbDiff = 0;
     for (std::size_t k = 0; k < reference.size(); k += 7) {
@@ -179,12 +183,7 @@ TEST_CASE("sample: every SIMD target returns the SCALAR target's bits",
     }
     CHECK(rgbDiff == 0);
 
-    const std::vector<SimdTarget> targets = availableSimdTargets();
-    REQUIRE(!targets.empty());
-    for (const SimdTarget& t : targets) {
-        INFO("target " << t.name);
-        forceSimdTarget(t.name);
-        REQUIRE(activeSimdTarget() == t.name);
+    test::forEachSimdTarget([&](const SimdTarget&) {
         const std::vector<std::uint32_t> got = runAll(textures, lookups);
         REQUIRE(got.size() == reference.size());
         std::size_t diff = 0;
@@ -192,8 +191,7 @@ TEST_CASE("sample: every SIMD target returns the SCALAR target's bits",
             diff += got[k] == reference[k] ? 0 : 1;
         }
         CHECK(diff == 0);
-    }
-    forceSimdTarget("auto");
+    });
 }
 
 TEST_CASE("sample: 8-bit UNORM decode is the correctly rounded division c / 255",
