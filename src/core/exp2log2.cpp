@@ -13,29 +13,11 @@ namespace sandref {
 namespace HWY_NAMESPACE {
 
 void Exp2Batch(const float* in, float* out, std::size_t n) {
-    const hn::ScalableTag<float> d;
-    const std::size_t N = hn::Lanes(d);
-    std::size_t i = 0;
-    for (; i + N <= n; i += N) {
-        hn::StoreU(Exp2(d, hn::LoadU(d, in + i)), d, out + i);
-    }
-    const hn::CappedTag<float, 1> d1;
-    for (; i < n; ++i) {
-        hn::StoreU(Exp2(d1, hn::LoadU(d1, in + i)), d1, out + i);
-    }
+    ApplyBatch([](auto d, auto v) { return Exp2(d, v); }, out, n, in);
 }
 
 void Log2Batch(const float* in, float* out, std::size_t n) {
-    const hn::ScalableTag<float> d;
-    const std::size_t N = hn::Lanes(d);
-    std::size_t i = 0;
-    for (; i + N <= n; i += N) {
-        hn::StoreU(Log2(d, hn::LoadU(d, in + i)), d, out + i);
-    }
-    const hn::CappedTag<float, 1> d1;
-    for (; i < n; ++i) {
-        hn::StoreU(Log2(d1, hn::LoadU(d1, in + i)), d1, out + i);
-    }
+    ApplyBatch([](auto d, auto v) { return Log2(d, v); }, out, n, in);
 }
 
 } // namespace HWY_NAMESPACE

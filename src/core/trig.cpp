@@ -14,29 +14,11 @@ namespace sandref {
 namespace HWY_NAMESPACE {
 
 void SinBatch(const float* in, float* out, std::size_t n) {
-    const hn::ScalableTag<float> d;
-    const std::size_t N = hn::Lanes(d);
-    std::size_t i = 0;
-    for (; i + N <= n; i += N) {
-        hn::StoreU(SinF(d, hn::LoadU(d, in + i)), d, out + i);
-    }
-    const hn::CappedTag<float, 1> d1;
-    for (; i < n; ++i) {
-        hn::StoreU(SinF(d1, hn::LoadU(d1, in + i)), d1, out + i);
-    }
+    ApplyBatch([](auto d, auto v) { return SinF(d, v); }, out, n, in);
 }
 
 void Atan2Batch(const float* y, const float* x, float* out, std::size_t n) {
-    const hn::ScalableTag<float> d;
-    const std::size_t N = hn::Lanes(d);
-    std::size_t i = 0;
-    for (; i + N <= n; i += N) {
-        hn::StoreU(Atan2F(d, hn::LoadU(d, y + i), hn::LoadU(d, x + i)), d, out + i);
-    }
-    const hn::CappedTag<float, 1> d1;
-    for (; i < n; ++i) {
-        hn::StoreU(Atan2F(d1, hn::LoadU(d1, y + i), hn::LoadU(d1, x + i)), d1, out + i);
-    }
+    ApplyBatch([](auto d, auto vy, auto vx) { return Atan2F(d, vy, vx); }, out, n, y, x);
 }
 
 } // namespace HWY_NAMESPACE

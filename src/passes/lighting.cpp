@@ -143,7 +143,7 @@ inline void StagePixels(const GBufferView& gb, const CameraSetup& cam, const std
                         const std::int32_t* xs, const std::int32_t* ys, std::size_t count,
                         std::size_t lanes, StagedPixels& s) {
     const bool hasP = gb.hasPosition();
-    const bool hasN = gb.normal[0].present(), hasA = gb.albedo[0].present();
+    const bool hasN = GBufferView::present(gb.normal), hasA = GBufferView::present(gb.albedo);
     for (std::size_t k = 0; k < lanes; ++k) {
         const std::size_t j = k < count ? k : count - 1;
         const std::size_t i = idx[j];
@@ -152,12 +152,13 @@ inline void StagePixels(const GBufferView& gb, const CameraSetup& cam, const std
         s.pyUp[k] = static_cast<float>(cam.height - 1 - ys[j]);
         for (std::size_t c = 0; c < 3; ++c) {
             s.P[c][k] = hasP ? gb.position[c].at(i) : 0.0f;
-            s.N[c][k] = hasN ? gb.normal[c].at(i) : 0.0f;
-            s.A[c][k] = hasA ? gb.albedo[c].at(i) : 1.0f;
+            s.N[c][k] = hasN ? gb.normal[c].at(i) : GBufferView::kAbsentNormal;
+            s.A[c][k] = hasA ? gb.albedo[c].at(i) : GBufferView::kAbsentAlbedo;
         }
         s.depth[k] = hasP ? 0.0f : gb.windowDepth.at(i);
-        s.roughness[k] = gb.roughness.present() ? gb.roughness.at(i) : 1.0f;
-        s.sparkle[k] = gb.sparkle.present() ? gb.sparkle.at(i) : 0.0f;
+        s.roughness[k] =
+            gb.roughness.present() ? gb.roughness.at(i) : GBufferView::kAbsentRoughness;
+        s.sparkle[k] = gb.sparkle.present() ? gb.sparkle.at(i) : GBufferView::kAbsentSparkle;
     }
 }
 
@@ -221,7 +222,7 @@ HWY_INLINE V3T<D> LoadPlane3(D d, const std::array<GBufferChannel, 3>& p, std::s
         hn::LoadInterleaved3(d, p[0].data + 3 * i, v.x, v.y, v.z);
         return v;
     }
-    if (!(p[0].present() && p[1].present() && p[2].present())) {
+    if (!GBufferView::present(p)) {
         return Set3(d, Vec3(fallback));
     }
     return {LoadChannel(d, p[0], i, fallback), LoadChannel(d, p[1], i, fallback),
@@ -249,10 +250,10 @@ HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferView& gb
         const VT<D> py = hn::Set(d, static_cast<float>(cam.height - 1 - y));
         l.P = ReconstructPositionL(d, cam, px, py, LoadChannel(d, gb.windowDepth, i, 0.0f));
     }
-    l.in.N = gb.normal[0].present() ? LoadPlane3(d, gb.normal, i, 0.0f) : Set3(d, Vec3(0.0f));
-    l.in.albedo = gb.albedo[0].present() ? LoadPlane3(d, gb.albedo, i, 1.0f) : Set3(d, Vec3(1.0f));
-    l.in.roughness = LoadChannel(d, gb.roughness, i, 1.0f);
-    l.in.sparkle = LoadChannel(d, gb.sparkle, i, 0.0f);
+    l.in.N = LoadPlane3(d, gb.normal, i, GBufferView::kAbsentNormal);
+    l.in.albedo = LoadPlane3(d, gb.albedo, i, GBufferView::kAbsentAlbedo);
+    l.in.roughness = LoadChannel(d, gb.roughness, i, GBufferView::kAbsentRoughness);
+    l.in.sparkle = LoadChannel(d, gb.sparkle, i, GBufferView::kAbsentSparkle);
     return l;
 }
 

@@ -16,31 +16,18 @@ namespace hn = hwy::HWY_NAMESPACE;
 namespace L = HWY_NAMESPACE::lanes;
 
 template <typename T>
-using D1 = hn::CappedTag<T, 1>;
-
-template <typename T>
-L::V3T<D1<T>> in3(const Vec3T<T>& v) {
-    return L::Set3(D1<T>(), v);
+L::OrenNayarL<L::Lane1<T>> inCoeffs(const OrenNayarCoeffs<T>& c) {
+    return L::OrenNayarL<L::Lane1<T>>{L::In1(c.A), L::In1(c.B)};
 }
 
 template <typename T>
-hn::Vec<D1<T>> in1(T v) {
-    return hn::Set(D1<T>(), v);
+L::PowBaseL<L::Lane1<T>> inBase(const PowBase<T>& b) {
+    return L::PowBaseL<L::Lane1<T>>{L::In1(b.log2x), hn::FirstN(L::Lane1<T>(), b.positive ? 1 : 0)};
 }
 
 template <typename T>
-L::OrenNayarL<D1<T>> inCoeffs(const OrenNayarCoeffs<T>& c) {
-    return L::OrenNayarL<D1<T>>{in1(c.A), in1(c.B)};
-}
-
-template <typename T>
-L::PowBaseL<D1<T>> inBase(const PowBase<T>& b) {
-    return L::PowBaseL<D1<T>>{in1(b.log2x), hn::FirstN(D1<T>(), b.positive ? 1 : 0)};
-}
-
-template <typename T>
-PowBase<T> outBase(const L::PowBaseL<D1<T>>& b) {
-    const bool positive = !hn::AllFalse(D1<T>(), b.positive);
+PowBase<T> outBase(const L::PowBaseL<L::Lane1<T>>& b) {
+    const bool positive = !hn::AllFalse(L::Lane1<T>(), b.positive);
     return PowBase<T>{positive ? hn::GetLane(b.log2x) : T(0), positive};
 }
 
@@ -48,95 +35,99 @@ PowBase<T> outBase(const L::PowBaseL<D1<T>>& b) {
 
 template <typename T>
 PowBase<T> makePowBase(T x) noexcept {
-    return outBase<T>(L::MakePowBase(D1<T>(), in1(x)));
+    return outBase<T>(L::MakePowBase(L::Lane1<T>(), L::In1(x)));
 }
 
 template <typename T>
 T powSafe(const PowBase<T>& x, T e) noexcept {
-    return hn::GetLane(L::PowSafe(D1<T>(), inBase(x), e));
+    return hn::GetLane(L::PowSafe(L::Lane1<T>(), inBase(x), e));
 }
 
 template <typename T>
 T powSafe(T x, T e) noexcept {
-    return hn::GetLane(L::PowSafe(D1<T>(), L::MakePowBase(D1<T>(), in1(x)), e));
+    return hn::GetLane(L::PowSafe(L::Lane1<T>(), L::MakePowBase(L::Lane1<T>(), L::In1(x)), e));
 }
 
 template <typename T>
 HalfVector<T> halfVector(const Vec3T<T>& Lv, const Vec3T<T>& V) noexcept {
-    L::MT<D1<T>> valid;
-    const L::V3T<D1<T>> h = L::HalfVector(D1<T>(), in3(Lv), in3(V), valid);
-    return HalfVector<T>{L::Lane0<D1<T>>(h), !hn::AllFalse(D1<T>(), valid)};
+    L::MT<L::Lane1<T>> valid;
+    const L::V3T<L::Lane1<T>> h = L::HalfVector(L::Lane1<T>(), L::In1(Lv), L::In1(V), valid);
+    return HalfVector<T>{L::Lane0<L::Lane1<T>>(h), !hn::AllFalse(L::Lane1<T>(), valid)};
 }
 
 template <typename T>
 T lambert(T NoL) noexcept {
-    return hn::GetLane(L::Lambert(D1<T>(), in1(NoL)));
+    return hn::GetLane(L::Lambert(L::Lane1<T>(), L::In1(NoL)));
 }
 
 template <typename T>
 T diffuseContrast(const Vec3T<T>& N, const Vec3T<T>& Lv, T ys, T g) noexcept {
-    return hn::GetLane(L::DiffuseContrast(D1<T>(), in3(N), in3(Lv), ys, g));
+    return hn::GetLane(L::DiffuseContrast(L::Lane1<T>(), L::In1(N), L::In1(Lv), ys, g));
 }
 
 template <typename T>
 OrenNayarCoeffs<T> orenNayarCoeffs(T sigma) noexcept {
-    const L::OrenNayarL<D1<T>> c = L::OrenNayarCoeffsL(D1<T>(), in1(sigma));
+    const L::OrenNayarL<L::Lane1<T>> c = L::OrenNayarCoeffsL(L::Lane1<T>(), L::In1(sigma));
     return OrenNayarCoeffs<T>{hn::GetLane(c.A), hn::GetLane(c.B)};
 }
 
 template <typename T>
 T orenNayarCosPhi(const Vec3T<T>& N, const Vec3T<T>& Lv, const Vec3T<T>& V, T NoL, T NoV) noexcept {
-    return hn::GetLane(L::OrenNayarCosPhi(D1<T>(), in3(N), in3(Lv), in3(V), in1(NoL), in1(NoV)));
+    return hn::GetLane(L::OrenNayarCosPhi(L::Lane1<T>(), L::In1(N), L::In1(Lv), L::In1(V),
+                                          L::In1(NoL), L::In1(NoV)));
 }
 
 template <typename T>
 T orenNayarCore(T ci, T crRaw, T cosPhi, const OrenNayarCoeffs<T>& c) noexcept {
-    return hn::GetLane(L::OrenNayarCore(D1<T>(), in1(ci), in1(crRaw), in1(cosPhi), inCoeffs(c)));
+    return hn::GetLane(
+        L::OrenNayarCore(L::Lane1<T>(), L::In1(ci), L::In1(crRaw), L::In1(cosPhi), inCoeffs(c)));
 }
 
 template <typename T>
 T orenNayar(const Vec3T<T>& N, const Vec3T<T>& Lv, const Vec3T<T>& V,
             const OrenNayarCoeffs<T>& c) noexcept {
-    return hn::GetLane(L::OrenNayar(D1<T>(), in3(N), in3(Lv), in3(V), inCoeffs(c)));
+    return hn::GetLane(L::OrenNayar(L::Lane1<T>(), L::In1(N), L::In1(Lv), L::In1(V), inCoeffs(c)));
 }
 
 template <typename T>
 T orenNayarContrast(const Vec3T<T>& N, const Vec3T<T>& Lv, const Vec3T<T>& V, T ys, T g,
                     const OrenNayarCoeffs<T>& c) noexcept {
-    return hn::GetLane(L::OrenNayarContrast(D1<T>(), in3(N), in3(Lv), in3(V), ys, g, inCoeffs(c)));
+    return hn::GetLane(
+        L::OrenNayarContrast(L::Lane1<T>(), L::In1(N), L::In1(Lv), L::In1(V), ys, g, inCoeffs(c)));
 }
 
 template <typename T>
 T evalDiffuse(DiffuseModel model, const Vec3T<T>& N, const Vec3T<T>& Lv, const Vec3T<T>& V, T NoL,
               T ys, T g, const OrenNayarCoeffs<T>& c) noexcept {
-    return hn::GetLane(
-        L::EvalDiffuse(D1<T>(), model, in3(N), in3(Lv), in3(V), in1(NoL), ys, g, inCoeffs(c)));
+    return hn::GetLane(L::EvalDiffuse(L::Lane1<T>(), model, L::In1(N), L::In1(Lv), L::In1(V),
+                                      L::In1(NoL), ys, g, inCoeffs(c)));
 }
 
 template <typename T>
 PowBase<T> lobeBase(T c) noexcept {
-    return outBase<T>(L::LobeBase(D1<T>(), in1(c)));
+    return outBase<T>(L::LobeBase(L::Lane1<T>(), L::In1(c)));
 }
 
 template <typename T>
 T specularLobe(const PowBase<T>& base, T e) noexcept {
-    return hn::GetLane(L::SpecularLobe(D1<T>(), inBase(base), e));
+    return hn::GetLane(L::SpecularLobe(L::Lane1<T>(), inBase(base), e));
 }
 
 template <typename T>
 T blinnPhongLobe(const PowBase<T>& NoH, bool hValid, T e) noexcept {
-    return hn::GetLane(
-        L::BlinnPhongLobe(D1<T>(), inBase(NoH), hn::FirstN(D1<T>(), hValid ? 1 : 0), e));
+    return hn::GetLane(L::BlinnPhongLobe(L::Lane1<T>(), inBase(NoH),
+                                         hn::FirstN(L::Lane1<T>(), hValid ? 1 : 0), e));
 }
 
 template <typename T>
 Vec3T<T> reflectLight(const Vec3T<T>& Lv, const Vec3T<T>& N, T NoL) noexcept {
-    return L::Lane0<D1<T>>(L::ReflectLight(D1<T>(), in3(Lv), in3(N), in1(NoL)));
+    return L::Lane0<L::Lane1<T>>(
+        L::ReflectLight(L::Lane1<T>(), L::In1(Lv), L::In1(N), L::In1(NoL)));
 }
 
 template <typename T>
 T rimFresnel(T NoV, T power) noexcept {
-    return hn::GetLane(L::RimFresnel(D1<T>(), in1(NoV), power));
+    return hn::GetLane(L::RimFresnel(L::Lane1<T>(), L::In1(NoV), power));
 }
 
 #define SANDREF_TERMS_INSTANTIATE(T)                                                               \

@@ -8,6 +8,7 @@
 
 #include "sandref/surface/surface.h"
 #include "sandref/texture/params.h"
+#include "sandref/texture/sampler.h"
 #include "sandref/texture/texture.h"
 
 namespace sandref::detail {
@@ -48,5 +49,37 @@ struct NormalBatch {
     alignas(64) float geoNormal[3][kSize] = {};
     alignas(64) float normal[3][kSize] = {};
 };
+
+// One batched lookup of `tex` at uv / scale for every pixel k of the batch with want(k), the
+// RGB form when `rgb` (a normal map's alpha is unused); use(k, colour) takes the results.
+template <class Want, class Use>
+void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rgb,
+                 const NormalBatch& b, Want&& want, Use&& use) {
+    constexpr int K = NormalBatch::kSize;
+    const float inv = 1.0f / scale;
+    Vec2 uv[K] = {}, dx[K] = {}, dy[K] = {};
+    int index[K];
+    int m = 0;
+    for (int k = 0; k < b.count; ++k) {
+        if (!want(k)) {
+            continue;
+        }
+        const PixelSurface& s = b.surface[k];
+        uv[m] = s.uv * inv;
+        dx[m] = s.duvdx * inv;
+        dy[m] = s.duvdy * inv;
+        index[m++] = k;
+    }
+    Vec4 c[K];
+    const auto n = static_cast<std::size_t>(m);
+    if (rgb) {
+        sampleRgbBatch(tex, sd, n, uv, dx, dy, c);
+    } else {
+        sampleBatch(tex, sd, n, uv, dx, dy, c);
+    }
+    for (int j = 0; j < m; ++j) {
+        use(index[j], c[j]);
+    }
+}
 
 } // namespace sandref::detail

@@ -54,33 +54,16 @@ HWY_INLINE void Store3(D d, const V3T<D>& v, float (*c)[detail::NormalBatch::kSi
     hn::Store(v.z, d, c[2] + i);
 }
 
-// One normal map's filtered colour for every pixel of the batch that has a direction, in one
-// batched lookup (texture/sampler.h).
+// One normal map's filtered colour for every pixel of the batch that has a direction.
 void SampleMap(const Texture& tex, const SamplerDesc& sd, float tile, detail::NormalBatch& b,
                float (*out)[detail::NormalBatch::kSize]) {
-    constexpr int K = detail::NormalBatch::kSize;
-    const float inv = 1.0f / tile;
-    Vec2 uv[K] = {}, dx[K] = {}, dy[K] = {};
-    int index[K];
-    int m = 0;
-    for (int k = 0; k < b.count; ++k) {
-        if (b.hasNormal[k] == 0.0f) {
-            continue;
-        }
-        const PixelSurface& s = b.surface[k];
-        uv[m] = s.uv * inv;
-        dx[m] = s.duvdx * inv;
-        dy[m] = s.duvdy * inv;
-        index[m++] = k;
-    }
-    // A normal map's alpha is unused: the RGB lookup leaves it unfiltered.
-    Vec4 c[K];
-    sampleRgbBatch(tex, sd, static_cast<std::size_t>(m), uv, dx, dy, c);
-    for (int j = 0; j < m; ++j) {
-        out[0][index[j]] = c[j].x;
-        out[1][index[j]] = c[j].y;
-        out[2][index[j]] = c[j].z;
-    }
+    detail::lookupBatch(
+        tex, sd, tile, true, b, [&](int k) { return b.hasNormal[k] != 0.0f; },
+        [&](int k, const Vec4& c) {
+            out[0][k] = c.x;
+            out[1][k] = c.y;
+            out[2][k] = c.z;
+        });
 }
 
 } // namespace
@@ -243,46 +226,46 @@ void resolveScalar(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
     s.metalness = m.metalness;
 }
 
-// Every pixel of the batch through one batched lookup of `tex` at uv / scale.
-template <class F>
-void lookupAll(const Texture& tex, const SamplerDesc& sd, float scale, detail::NormalBatch& b,
-               F&& use) noexcept {
-    constexpr int K = detail::NormalBatch::kSize;
-    const float inv = 1.0f / scale;
-    Vec2 uv[K] = {}, dx[K] = {}, dy[K] = {};
-    for (int k = 0; k < b.count; ++k) {
-        const PixelSurface& s = b.surface[k];
-        uv[k] = s.uv * inv;
-        dx[k] = s.duvdx * inv;
-        dy[k] = s.duvdy * inv;
-    }
-    Vec4 c[K];
-    sampleBatch(tex, sd, static_cast<std::size_t>(b.count), uv, dx, dy, c);
-    for (int k = 0; k < b.count; ++k) {
-        use(b.surface[k], c[k]);
-    }
-}
-
 // The albedo and sparkle lookups and the vector stage, then the normals copied into the
 // surfaces.
 void finishBatch(const ResolveContext& ctx, detail::NormalBatch& b) noexcept {
     const Material& m = ctx.scene->materials[b.material];
     const MaterialTextures& tex = ctx.textures->perMaterial[b.material];
+    const auto all = [](int) { return true; };
     if (tex.albedo) {
-        lookupAll(*tex.albedo, m.albedoTexture->sampler, m.uvScale, b,
-                  [](PixelSurface& s, const Vec4& a) {
-                      s.albedo = Vec3{a.x, a.y, a.z};
-                  });
+        detail::lookupBatch(*tex.albedo, m.albedoTexture->sampler, m.uvScale, false, b, all,
+                            [&](int k, const Vec4& a) {
+                                b.surface[k].albedo = Vec3{a.x, a.y, a.z};
+                            });
     }
     if (tex.sparkle) {
-        lookupAll(*tex.sparkle, m.sparkleMap.sampler, m.sparkleMap.map.tile, b,
-                  [](PixelSurface& s, const Vec4& a) { s.sparkle = a.x; });
+        detail::lookupBatch(*tex.sparkle, m.sparkleMap.sampler, m.sparkleMap.map.tile, false, b,
+                            all, [&](int k, const Vec4& a) { b.surface[k].sparkle = a.x; });
     }
     HWY_DYNAMIC_DISPATCH(ResolveNormals)(normalJob(ctx, b.material), b);
     for (int k = 0; k < b.count; ++k) {
         PixelSurface& s = b.surface[k];
         s.geoNormal = Vec3(b.geoNormal[0][k], b.geoNormal[1][k], b.geoNormal[2][k]);
         s.normal = Vec3(b.normal[0][k], b.normal[1][k], b.normal[2][k]);
+    }
+}
+
+// Plane v, N floats per pixel, gets get(surface) of every pixel of the batch (at: indices).
+template <int N, class Get>
+void storePlane(Buffer<float>& v, const detail::NormalBatch& b, const std::size_t* at,
+                Get&& get) noexcept {
+    if (v.empty()) {
+        return;
+    }
+    for (int k = 0; k < b.count; ++k) {
+        const auto a = get(b.surface[k]);
+        if constexpr (N == 1) {
+            v[at[k]] = a;
+        } else {
+            for (int c = 0; c < N; ++c) {
+                v[N * at[k] + static_cast<std::size_t>(c)] = a[c];
+            }
+        }
     }
 }
 
@@ -294,42 +277,17 @@ void storeBatch(GBuffer& gb, const detail::NormalBatch& b) noexcept {
         gb.depth[at[k]] = b.surface[k].depth;
         gb.material[at[k]] = b.surface[k].material;
     }
-    auto put3 = [&](Buffer<float>& v, auto get) {
-        if (!v.empty()) {
-            for (int k = 0; k < b.count; ++k) {
-                const Vec3 a = get(b.surface[k]);
-                v[3 * at[k]] = a.x;
-                v[3 * at[k] + 1] = a.y;
-                v[3 * at[k] + 2] = a.z;
-            }
-        }
-    };
-    auto put2 = [&](Buffer<float>& v, auto get) {
-        if (!v.empty()) {
-            for (int k = 0; k < b.count; ++k) {
-                const Vec2 a = get(b.surface[k]);
-                v[2 * at[k]] = a.x;
-                v[2 * at[k] + 1] = a.y;
-            }
-        }
-    };
-    auto put1 = [&](Buffer<float>& v, auto get) {
-        if (!v.empty()) {
-            for (int k = 0; k < b.count; ++k) {
-                v[at[k]] = get(b.surface[k]);
-            }
-        }
-    };
-    put3(gb.normal, [](const PixelSurface& s) { return s.normal; });
-    put3(gb.geoNormal, [](const PixelSurface& s) { return s.geoNormal; });
-    put3(gb.albedo, [](const PixelSurface& s) { return s.albedo; });
-    put1(gb.viewDepth, [](const PixelSurface& s) { return s.viewDepth; });
-    put1(gb.roughness, [](const PixelSurface& s) { return s.roughness; });
-    put1(gb.metalness, [](const PixelSurface& s) { return s.metalness; });
-    put1(gb.sparkle, [](const PixelSurface& s) { return s.sparkle; });
-    put2(gb.uv, [](const PixelSurface& s) { return s.uv; });
-    put2(gb.duvdx, [](const PixelSurface& s) { return s.duvdx; });
-    put2(gb.duvdy, [](const PixelSurface& s) { return s.duvdy; });
+    using S = PixelSurface;
+    storePlane<3>(gb.normal, b, at, [](const S& s) { return s.normal; });
+    storePlane<3>(gb.geoNormal, b, at, [](const S& s) { return s.geoNormal; });
+    storePlane<3>(gb.albedo, b, at, [](const S& s) { return s.albedo; });
+    storePlane<1>(gb.viewDepth, b, at, [](const S& s) { return s.viewDepth; });
+    storePlane<1>(gb.roughness, b, at, [](const S& s) { return s.roughness; });
+    storePlane<1>(gb.metalness, b, at, [](const S& s) { return s.metalness; });
+    storePlane<1>(gb.sparkle, b, at, [](const S& s) { return s.sparkle; });
+    storePlane<2>(gb.uv, b, at, [](const S& s) { return s.uv; });
+    storePlane<2>(gb.duvdx, b, at, [](const S& s) { return s.duvdx; });
+    storePlane<2>(gb.duvdy, b, at, [](const S& s) { return s.duvdy; });
 }
 
 Vec3 column3(const float (*c)[detail::NormalBatch::kSize], int k) noexcept {
@@ -347,25 +305,46 @@ Vec2 mappingCoordinate(const Geometry& geo, const Material& m, const std::uint32
     return interp(geo.uvs, idx, w) * m.uvScale;
 }
 
-QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x,
-                                int y) noexcept {
+namespace {
+
+// The quad derivatives of `tri` for pixel (x, y): differences of the mapping coordinate at the
+// pixel centres of its 2x2 quad, coarse (one pair per quad) or fine (per row / column). own(p)
+// is the coordinate at quad position p (0 top-left, 1 top-right, 2 bottom-left, 3
+// bottom-right) where the pixel there already computed it for this triangle, else nullptr;
+// the other positions are helper evaluations of the triangle's planes (evalWeights, which
+// gives evalPixel's weights bit for bit, so both are the same value).
+template <class Own>
+QuadDerivatives derivativesOf(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
+                              Own&& own) noexcept {
     const raster::SetupTriangle& st = ctx.raster->triangles[tri];
     const std::uint32_t* idx = &ctx.geometry->indices[3u * st.sourceTriangle];
     const Material& m = ctx.scene->materials[ctx.geometry->triangleMaterial[st.sourceTriangle]];
     const int qx = x & ~1, qy = y & ~1;
-    auto at = [&](int px, int py) {
-        return mappingCoordinate(*ctx.geometry, m, idx, raster::evalWeights(st, px, py).weights);
+    auto at = [&](int p) {
+        if (const Vec2* known = own(p)) {
+            return *known;
+        }
+        return mappingCoordinate(*ctx.geometry, m, idx,
+                                 raster::evalWeights(st, qx + (p & 1), qy + (p >> 1)).weights);
     };
     QuadDerivatives d;
     if (ctx.derivatives == Derivatives::Coarse) {
-        const Vec2 tl = at(qx, qy);
-        d.dx = at(qx + 1, qy) - tl;
-        d.dy = at(qx, qy + 1) - tl;
+        const Vec2 tl = at(0);
+        d.dx = at(1) - tl;
+        d.dy = at(2) - tl;
     } else {
-        d.dx = at(qx + 1, y) - at(qx, y);
-        d.dy = at(x, qy + 1) - at(x, qy);
+        const int row = 2 * (y - qy), col = x - qx;
+        d.dx = at(row + 1) - at(row);
+        d.dy = at(col + 2) - at(col);
     }
     return d;
+}
+
+} // namespace
+
+QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x,
+                                int y) noexcept {
+    return derivativesOf(ctx, tri, x, y, [](int) -> const Vec2* { return nullptr; });
 }
 
 PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
@@ -507,28 +486,10 @@ void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
                 }
                 const std::uint32_t tri = tris[k];
                 if (!coarse || tri != cachedTri) {
-                    // The mapping coordinate of `tri` at quad position p: the pixel's own where
-                    // the same triangle covers it, else a helper evaluation.
-                    const raster::SetupTriangle& st = ctx.raster->triangles[tri];
-                    const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
-                    const Material& m = ctx.scene->materials[mat];
-                    auto at = [&](int p) {
-                        if (tris[p] == tri) {
-                            return b.surface[slot[p]].uv;
-                        }
-                        return mappingCoordinate(
-                            geo, m, idx,
-                            raster::evalWeights(st, qx + (p & 1), qy + (p >> 1)).weights);
-                    };
-                    if (coarse) {
-                        const Vec2 tl = at(0);
-                        cached.dx = at(1) - tl;
-                        cached.dy = at(2) - tl;
-                    } else {
-                        const int row = k & 2, col = k & 1;
-                        cached.dx = at(row + 1) - at(row);
-                        cached.dy = at(col + 2) - at(col);
-                    }
+                    cached = derivativesOf(
+                        ctx, tri, qx + (k & 1), qy + (k >> 1), [&](int p) -> const Vec2* {
+                            return tris[p] == tri ? &b.surface[slot[p]].uv : nullptr;
+                        });
                     cachedTri = coarse ? tri : raster::kNoTriangle;
                 }
                 b.surface[slot[k]].duvdx = cached.dx;

@@ -281,14 +281,7 @@ HWY_INLINE void PickLevels(D d, const Texture& tex, const SamplerDesc& s, const 
                            const float* dxv, const float* dyu, const float* dyv, std::size_t k,
                            Picks& p) {
     const hn::RebindToSigned<D> di;
-    if (s.filter == Filter::Bilinear) { // level 0, one probe
-        hn::Store(hn::Zero(di), di, p.level + k);
-        hn::Store(hn::Zero(d), d, p.frac + k);
-        hn::Store(hn::Set(d, 1.0f), d, p.probes + k);
-        hn::Store(hn::Zero(d), d, p.mu + k);
-        hn::Store(hn::Zero(d), d, p.mv + k);
-        return;
-    }
+    // Bilinear needs no case of its own: ComputeLodL gives it lambda 0 and one probe.
     const LodL<D> lod = ComputeLodL(d, tex, s, hn::Load(d, dxu + k), hn::Load(d, dxv + k),
                                     hn::Load(d, dyu + k), hn::Load(d, dyv + k));
     const auto last = hn::Set(di, static_cast<int>(tex.levels.size()) - 1);

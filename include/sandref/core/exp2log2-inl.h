@@ -19,6 +19,8 @@
 
 #include <hwy/highway.h>
 
+#include "sandref/core/lanes-inl.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace sandref {
 namespace HWY_NAMESPACE {
@@ -34,14 +36,13 @@ HWY_INLINE V Exp2(D d, V x) {
     const V xc = hn::Min(hn::Max(x, hn::Set(d, -151.0f)), hn::Set(d, 129.0f));
     const V n = hn::Round(xc);
     const V f = hn::Sub(xc, n);
-    V p = hn::Set(d, 1.5252733804059838e-05f);
-    p = hn::Add(hn::Mul(p, f), hn::Set(d, 1.5403530393381606e-04f));
-    p = hn::Add(hn::Mul(p, f), hn::Set(d, 1.3333558146428441e-03f));
-    p = hn::Add(hn::Mul(p, f), hn::Set(d, 9.6181291076284772e-03f));
-    p = hn::Add(hn::Mul(p, f), hn::Set(d, 5.5504108664821576e-02f));
-    p = hn::Add(hn::Mul(p, f), hn::Set(d, 2.4022650695910071e-01f));
-    p = hn::Add(hn::Mul(p, f), hn::Set(d, 6.9314718055994531e-01f));
-    p = hn::Add(hn::Mul(p, f), hn::Set(d, 1.0f));
+    static constexpr float kExp2Coeffs[] = {
+        1.5252733804059838e-05f, 1.5403530393381606e-04f,
+        1.3333558146428441e-03f, 9.6181291076284772e-03f,
+        5.5504108664821576e-02f, 2.4022650695910071e-01f,
+        6.9314718055994531e-01f, 1.0f,
+    };
+    const V p = Horner(d, f, kExp2Coeffs);
     // n in [-151, 129]: n1 = floor(n / 2) in [-76, 64] and n2 = n - n1 in [-75, 65] are both
     // exponents of normal floats.
     const auto ni = hn::ConvertTo(di, n);
@@ -74,11 +75,11 @@ HWY_INLINE V Log2(D d, V x) {
     const V one = hn::Set(d, 1.0f);
     const V t = hn::Div(hn::Sub(m, one), hn::Add(m, one));
     const V t2 = hn::Mul(t, t);
-    V p = hn::Set(d, 0.32059889797532520f);
-    p = hn::Add(hn::Mul(p, t2), hn::Set(d, 0.41219858311113244f));
-    p = hn::Add(hn::Mul(p, t2), hn::Set(d, 0.57707801635558531f));
-    p = hn::Add(hn::Mul(p, t2), hn::Set(d, 0.96179669392597568f));
-    p = hn::Add(hn::Mul(p, t2), hn::Set(d, 2.8853900817779268f));
+    static constexpr float kLog2Coeffs[] = {
+        0.32059889797532520f, 0.41219858311113244f, 0.57707801635558531f,
+        0.96179669392597568f, 2.8853900817779268f,
+    };
+    const V p = Horner(d, t2, kLog2Coeffs);
     V r = hn::Add(hn::ConvertTo(d, e), hn::Mul(t, p));
     // Special values, in this order: +inf, 0 (either sign), negative, NaN.
     const V inf = hn::Set(d, HUGE_VALF);

@@ -23,6 +23,8 @@
 
 #include <hwy/highway.h>
 
+#include "sandref/core/lanes-inl.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace sandref {
 namespace HWY_NAMESPACE {
@@ -53,19 +55,17 @@ HWY_INLINE V SinF(D d, V x) {
         hn::IfThenElse(above3, r3, hn::IfThenElse(above2, r2, hn::IfThenElse(above1, r1, ax)));
     const auto useCos = hn::AndNot(above3, above1);
     const V z = hn::Mul(a, a);
-    V qs = hn::Set(d, 1.60590438368216133e-10f);
-    qs = hn::Add(hn::Mul(qs, z), hn::Set(d, -2.50521083854417202e-08f));
-    qs = hn::Add(hn::Mul(qs, z), hn::Set(d, 2.75573192239858925e-06f));
-    qs = hn::Add(hn::Mul(qs, z), hn::Set(d, -1.98412698412698413e-04f));
-    qs = hn::Add(hn::Mul(qs, z), hn::Set(d, 8.33333333333333322e-03f));
-    qs = hn::Add(hn::Mul(qs, z), hn::Set(d, -1.66666666666666657e-01f));
-    V qc = hn::Set(d, -1.14707455977297245e-11f);
-    qc = hn::Add(hn::Mul(qc, z), hn::Set(d, 2.08767569878681002e-09f));
-    qc = hn::Add(hn::Mul(qc, z), hn::Set(d, -2.75573192239858883e-07f));
-    qc = hn::Add(hn::Mul(qc, z), hn::Set(d, 2.48015873015873016e-05f));
-    qc = hn::Add(hn::Mul(qc, z), hn::Set(d, -1.38888888888888894e-03f));
-    qc = hn::Add(hn::Mul(qc, z), hn::Set(d, 4.16666666666666644e-02f));
-    qc = hn::Add(hn::Mul(qc, z), hn::Set(d, -5.00000000000000000e-01f));
+    static constexpr float kSinCoeffs[] = {
+        1.60590438368216133e-10f,  -2.50521083854417202e-08f, 2.75573192239858925e-06f,
+        -1.98412698412698413e-04f, 8.33333333333333322e-03f,  -1.66666666666666657e-01f,
+    };
+    const V qs = Horner(d, z, kSinCoeffs);
+    static constexpr float kCosCoeffs[] = {
+        -1.14707455977297245e-11f, 2.08767569878681002e-09f,  -2.75573192239858883e-07f,
+        2.48015873015873016e-05f,  -1.38888888888888894e-03f, 4.16666666666666644e-02f,
+        -5.00000000000000000e-01f,
+    };
+    const V qc = Horner(d, z, kCosCoeffs);
     const V sinA = hn::Add(a, hn::Mul(a, hn::Mul(z, qs)));
     const V cosA = hn::Add(hn::Set(d, 1.0f), hn::Mul(z, qc));
     return hn::CopySign(hn::IfThenElse(useCos, cosA, sinA), x);
@@ -80,16 +80,13 @@ HWY_INLINE V AtanUnitF(D d, V t) {
     const auto high = hn::Gt(t, hn::Set(d, 4.142135680e-01f));
     const V u = hn::IfThenElse(high, hn::Div(hn::Sub(t, one), hn::Add(t, one)), t);
     const V z = hn::Mul(u, u);
-    V q = hn::Set(d, 4.76190476190476164e-02f);
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, -5.26315789473684181e-02f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, 5.88235294117647051e-02f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, -6.66666666666666657e-02f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, 7.69230769230769273e-02f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, -9.09090909090909116e-02f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, 1.11111111111111105e-01f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, -1.42857142857142849e-01f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, 2.00000000000000011e-01f));
-    q = hn::Add(hn::Mul(q, z), hn::Set(d, -3.33333333333333315e-01f));
+    static constexpr float kAtanCoeffs[] = {
+        4.76190476190476164e-02f,  -5.26315789473684181e-02f, 5.88235294117647051e-02f,
+        -6.66666666666666657e-02f, 7.69230769230769273e-02f,  -9.09090909090909116e-02f,
+        1.11111111111111105e-01f,  -1.42857142857142849e-01f, 2.00000000000000011e-01f,
+        -3.33333333333333315e-01f,
+    };
+    const V q = Horner(d, z, kAtanCoeffs);
     const V a = hn::Add(u, hn::Mul(u, hn::Mul(z, q)));
     return hn::IfThenElse(high, hn::Add(hn::Add(hn::Set(d, kPiO4Lo), a), hn::Set(d, kPiO4Hi)), a);
 }
@@ -122,32 +119,21 @@ HWY_INLINE V Atan2F(D d, V y, V x) {
 // Float lanes: the functions above. Double lanes: the C library's, lane by lane.
 template <class D>
 HWY_INLINE hn::VFromD<D> SinT(D d, hn::VFromD<D> x) {
-    using T = hn::TFromD<D>;
-    if constexpr (sizeof(T) == 4) {
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
         return SinF(d, x);
     } else {
-        T buf[HWY_LANES(T)];
-        hn::StoreU(x, d, buf);
-        for (std::size_t i = 0; i < hn::Lanes(d); ++i) {
-            buf[i] = std::sin(buf[i]);
-        }
-        return hn::LoadU(d, buf);
+        return MapLanes(
+            d, [](double v) { return std::sin(v); }, x);
     }
 }
 
 template <class D>
 HWY_INLINE hn::VFromD<D> Atan2T(D d, hn::VFromD<D> y, hn::VFromD<D> x) {
-    using T = hn::TFromD<D>;
-    if constexpr (sizeof(T) == 4) {
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
         return Atan2F(d, y, x);
     } else {
-        T by[HWY_LANES(T)], bx[HWY_LANES(T)];
-        hn::StoreU(y, d, by);
-        hn::StoreU(x, d, bx);
-        for (std::size_t i = 0; i < hn::Lanes(d); ++i) {
-            by[i] = std::atan2(by[i], bx[i]);
-        }
-        return hn::LoadU(d, by);
+        return MapLanes(
+            d, [](double a, double b) { return std::atan2(a, b); }, y, x);
     }
 }
 

@@ -42,9 +42,14 @@ struct GBufferView {
     GBufferChannel roughness;               // rho_r (G2.r); absent: 1
     GBufferChannel sparkle;                 // P (G2.b); absent: 0
     GBufferChannel sandMask;                // M (G0.a), sand when >= 0.5; absent: the material's
-    [[nodiscard]] bool hasPosition() const noexcept {
-        return position[0].present() && position[1].present() && position[2].present();
+    // The values of absent planes named above.
+    static constexpr float kAbsentNormal = 0.0f, kAbsentAlbedo = 1.0f, kAbsentRoughness = 1.0f,
+                           kAbsentSparkle = 0.0f;
+    // A three-channel plane is present when all its channels are.
+    [[nodiscard]] static bool present(const std::array<GBufferChannel, 3>& plane) noexcept {
+        return plane[0].present() && plane[1].present() && plane[2].present();
     }
+    [[nodiscard]] bool hasPosition() const noexcept { return present(position); }
     [[nodiscard]] std::size_t index(int x, int y) const noexcept {
         return static_cast<std::size_t>(y - originY) * static_cast<std::size_t>(width) +
                static_cast<std::size_t>(x - originX);

@@ -26,6 +26,7 @@
 #include <hwy/highway.h>
 
 #include "sandref/core/exp2log2-inl.h"
+#include "sandref/core/lanes-inl.h"
 #include "sandref/shading/shader.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -114,30 +115,20 @@ HWY_INLINE VT<D> PosPart(D d, VT<D> a) {
 // log2Float), the C library's per lane for double.
 template <class D>
 HWY_INLINE VT<D> Exp2T(D d, VT<D> x) {
-    using T = hn::TFromD<D>;
-    if constexpr (sizeof(T) == 4) {
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
         return Exp2(d, x);
     } else {
-        T buf[HWY_LANES(T)];
-        hn::StoreU(x, d, buf);
-        for (std::size_t i = 0; i < hn::Lanes(d); ++i) {
-            buf[i] = std::exp2(buf[i]);
-        }
-        return hn::LoadU(d, buf);
+        return MapLanes(
+            d, [](double v) { return std::exp2(v); }, x);
     }
 }
 template <class D>
 HWY_INLINE VT<D> Log2T(D d, VT<D> x) {
-    using T = hn::TFromD<D>;
-    if constexpr (sizeof(T) == 4) {
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
         return Log2(d, x);
     } else {
-        T buf[HWY_LANES(T)];
-        hn::StoreU(x, d, buf);
-        for (std::size_t i = 0; i < hn::Lanes(d); ++i) {
-            buf[i] = std::log2(buf[i]);
-        }
-        return hn::LoadU(d, buf);
+        return MapLanes(
+            d, [](double v) { return std::log2(v); }, x);
     }
 }
 
@@ -548,6 +539,21 @@ HWY_INLINE ResultL<D> ShadeL(D d, const InputL<D>& in, const MaterialTerms<hn::T
 }
 
 // ---- one lane: the scalar structs of shader.h ----------------------------------------------
+
+// The scalar forms of the lane functions (shading/terms.cpp, surface/normals.cpp) run them on
+// one lane of the static target: In1 makes the lane, Lane0 (below) reads it back.
+template <typename T>
+using Lane1 = hn::CappedTag<T, 1>;
+
+template <typename T>
+HWY_INLINE V3T<Lane1<T>> In1(const Vec3T<T>& v) {
+    return Set3(Lane1<T>(), v);
+}
+
+template <typename T>
+HWY_INLINE VT<Lane1<T>> In1(T v) {
+    return hn::Set(Lane1<T>(), v);
+}
 
 template <class D>
 HWY_INLINE Vec3T<hn::TFromD<D>> Lane0(const V3T<D>& v) {

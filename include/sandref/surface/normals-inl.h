@@ -145,20 +145,6 @@ HWY_INLINE V3T<D> ApplyTangentFrameL(D d, const V3T<D>& nt, const V3T<D>& t, con
     return SafeNormalize(d, Add3(Add3(SMul(nt.x, t), SMul(nt.y, b)), SMul(nt.z, n)), n);
 }
 
-// One-lane helpers for the scalar forms of normals.h.
-template <typename T>
-using Lane1 = hn::CappedTag<T, 1>;
-
-template <typename T>
-HWY_INLINE V3T<Lane1<T>> In1(const Vec3T<T>& v) {
-    return Set3(Lane1<T>(), v);
-}
-
-template <typename T>
-HWY_INLINE Vec3T<T> Out1(const V3T<Lane1<T>>& v) {
-    return Vec3T<T>(hn::GetLane(v.x), hn::GetLane(v.y), hn::GetLane(v.z));
-}
-
 } // namespace lanes
 } // namespace HWY_NAMESPACE
 } // namespace sandref

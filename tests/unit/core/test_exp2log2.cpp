@@ -11,20 +11,14 @@
 
 #include "sandref/core/exp2log2.h"
 #include "sandref/core/simd.h"
+#include "support/bits.h"
 #include "support/simd.h"
 
 using namespace sandref;
+using sandref::test::sameBitsOrNaN;
+using sandref::test::ulpDistance;
 
 namespace {
-
-// Distance in units in the last place between two finite floats of the same sign region.
-double ulpDistance(float a, float b) {
-    const auto key = [](float f) {
-        const auto u = static_cast<std::int64_t>(std::bit_cast<std::uint32_t>(f));
-        return u >= 0x80000000LL ? 0x80000000LL - u : u;
-    };
-    return static_cast<double>(std::llabs(key(a) - key(b)));
-}
 
 // Every 4099th bit pattern: ~1 M floats of every exponent, sign, denormals, infinities, NaNs.
 std::vector<float> bitSweep() {
@@ -59,10 +53,6 @@ std::vector<float> bitSweep() {
     return v;
 }
 
-bool sameBits(float a, float b) {
-    return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
-}
-
 } // namespace
 
 TEST_CASE("exp2Float/log2Float: every SIMD target returns the scalar function's bits", "[simd]") {
@@ -76,11 +66,11 @@ TEST_CASE("exp2Float/log2Float: every SIMD target returns the scalar function's 
         std::size_t diff = 0;
         exp2FloatBatch(in.data(), out.data(), in.size());
         for (std::size_t i = 0; i < in.size(); ++i) {
-            diff += sameBits(out[i], e2[i]) || (std::isnan(out[i]) && std::isnan(e2[i])) ? 0 : 1;
+            diff += sameBitsOrNaN(out[i], e2[i]) ? 0 : 1;
         }
         log2FloatBatch(in.data(), out.data(), in.size());
         for (std::size_t i = 0; i < in.size(); ++i) {
-            diff += sameBits(out[i], l2[i]) || (std::isnan(out[i]) && std::isnan(l2[i])) ? 0 : 1;
+            diff += sameBitsOrNaN(out[i], l2[i]) ? 0 : 1;
         }
         CHECK(diff == 0);
     });

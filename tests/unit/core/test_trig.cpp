@@ -11,24 +11,14 @@
 #include <vector>
 
 #include "sandref/core/trig.h"
+#include "support/bits.h"
 #include "support/simd.h"
 
 using namespace sandref;
+using sandref::test::sameBitsOrNaN;
+using sandref::test::ulpDistance;
 
 namespace {
-
-double ulpDistance(float a, float b) {
-    const auto key = [](float f) {
-        const auto u = static_cast<std::int64_t>(std::bit_cast<std::uint32_t>(f));
-        return u >= 0x80000000LL ? 0x80000000LL - u : u;
-    };
-    return static_cast<double>(std::llabs(key(a) - key(b)));
-}
-
-bool sameBits(float a, float b) {
-    return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b) ||
-           (std::isnan(a) && std::isnan(b));
-}
 
 constexpr float kPi = std::numbers::pi_v<float>;
 
@@ -72,12 +62,12 @@ TEST_CASE("sinFloat/atan2Float: every SIMD target returns the scalar function's 
         sinFloatBatch(s.data(), out.data(), s.size());
         std::size_t diff = 0;
         for (std::size_t i = 0; i < s.size(); ++i) {
-            diff += sameBits(out[i], sWant[i]) ? 0 : 1;
+            diff += sameBitsOrNaN(out[i], sWant[i]) ? 0 : 1;
         }
         out.resize(ys.size());
         atan2FloatBatch(ys.data(), xs.data(), out.data(), ys.size());
         for (std::size_t i = 0; i < ys.size(); ++i) {
-            diff += sameBits(out[i], aWant[i]) ? 0 : 1;
+            diff += sameBitsOrNaN(out[i], aWant[i]) ? 0 : 1;
         }
         CHECK(diff == 0);
     });

@@ -15,19 +15,18 @@
 #include "sandref/passes/frame.h"
 #include "sandref/scene/scene_loader.h"
 #include "sandref/surface/surface.h"
+#include "support/bits.h"
 #include "support/cli.h"
+#include "support/frames.h"
 #include "support/simd.h"
 
 using namespace sandref;
 
 namespace {
 
-bool same(float a, float b) {
-    return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
-}
-
 bool same3(const Buffer<float>& plane, std::size_t i, const Vec3& v) {
-    return same(plane[3 * i], v.x) && same(plane[3 * i + 1], v.y) && same(plane[3 * i + 2], v.z);
+    return test::sameBits(plane[3 * i], v.x) && test::sameBits(plane[3 * i + 1], v.y) &&
+           test::sameBits(plane[3 * i + 2], v.z);
 }
 
 Scene smallScene(const std::string& name, int tile) {
@@ -53,25 +52,17 @@ TEST_CASE("resolve: the G-buffer of every SIMD target holds resolvePixel's bits"
         const GBuffer& gb = f.gbuffer;
         REQUIRE(!gb.normal.empty());
         REQUIRE(!gb.geoNormal.empty());
-        int covered = 0, mismatched = 0;
-        for (int y = 0; y < scene.render.height; ++y) {
-            for (int x = 0; x < scene.render.width; ++x) {
-                const std::uint32_t tri =
-                    pf.raster.vis.triangle[static_cast<std::size_t>(y) * scene.render.width + x];
-                if (tri == raster::kNoTriangle) {
-                    continue;
-                }
-                ++covered;
-                const std::size_t i = gb.index(x, y);
-                const QuadDerivatives d = needsDerivatives(ctx, tri, gb)
-                                              ? quadDerivatives(ctx, tri, x, y)
-                                              : QuadDerivatives{};
-                const PixelSurface s = resolvePixel(ctx, tri, x, y, d, nullptr);
-                const bool ok = same3(gb.normal, i, s.normal) &&
-                                same3(gb.geoNormal, i, s.geoNormal) && same(gb.depth[i], s.depth);
-                mismatched += ok ? 0 : 1;
-            }
-        }
+        int mismatched = 0;
+        const int covered = test::forEachCoveredPixel(pf, [&](int x, int y, std::uint32_t tri) {
+            const std::size_t i = gb.index(x, y);
+            const QuadDerivatives d = needsDerivatives(ctx, tri, gb)
+                                          ? quadDerivatives(ctx, tri, x, y)
+                                          : QuadDerivatives{};
+            const PixelSurface s = resolvePixel(ctx, tri, x, y, d, nullptr);
+            const bool ok = same3(gb.normal, i, s.normal) && same3(gb.geoNormal, i, s.geoNormal) &&
+                            test::sameBits(gb.depth[i], s.depth);
+            mismatched += ok ? 0 : 1;
+        });
         CHECK(covered > 5000);
         CHECK(mismatched == 0);
     });
@@ -98,7 +89,7 @@ TEST_CASE("resolve: the G-buffer does not depend on the thread count or the tile
         REQUIRE(planes.size() == first.size());
         std::size_t diff = 0;
         for (std::size_t i = 0; i < planes.size(); ++i) {
-            diff += same(planes[i], first[i]) ? 0 : 1;
+            diff += test::sameBits(planes[i], first[i]) ? 0 : 1;
         }
         CHECK(diff == 0);
     }

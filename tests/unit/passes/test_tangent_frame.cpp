@@ -13,6 +13,7 @@
 #include "sandref/scene/scene_loader.h"
 #include "sandref/surface/surface.h"
 #include "support/cli.h"
+#include "support/frames.h"
 #include "support/scenes.h"
 
 using namespace sandref;
@@ -51,22 +52,11 @@ int forEachCovered(const Scene& scene, F&& check) {
     RenderStats stats;
     const PreparedFrame pf = prepareFrame(scene, stats);
     const ResolveContext ctx = pf.resolveContext(scene);
-    int covered = 0;
-    for (int y = 0; y < scene.render.height; ++y) {
-        for (int x = 0; x < scene.render.width; ++x) {
-            const std::uint32_t tri =
-                pf.raster.vis.triangle[static_cast<std::size_t>(y) * scene.render.width + x];
-            if (tri == raster::kNoTriangle) {
-                continue;
-            }
-            ResolveTrace rt;
-            const PixelSurface s =
-                resolvePixel(ctx, tri, x, y, quadDerivatives(ctx, tri, x, y), &rt);
-            check(x, y, s, rt);
-            ++covered;
-        }
-    }
-    return covered;
+    return test::forEachCoveredPixel(pf, [&](int x, int y, std::uint32_t tri) {
+        ResolveTrace rt;
+        const PixelSurface s = resolvePixel(ctx, tri, x, y, quadDerivatives(ctx, tri, x, y), &rt);
+        check(x, y, s, rt);
+    });
 }
 
 // A 40 m quad on the tilted plane y = a x + b z (N.x N.z != 0), with its exact normal per

@@ -16,6 +16,7 @@
 #include "sandref/core/simd.h"
 #include "sandref/texture/sampler.h"
 #include "sandref/texture/texture.h"
+#include "support/bits.h"
 #include "support/simd.h"
 
 using namespace sandref;
@@ -58,6 +59,14 @@ Texture randomTexture(const Case& c, std::mt19937& rng) {
     t.levels.push_back(std::move(lv));
     buildBoxMips(t);
     return t;
+}
+
+std::vector<Texture> randomTextures(const std::vector<Case>& cases, std::mt19937& rng) {
+    std::vector<Texture> textures;
+    for (const Case& c : cases) {
+        textures.push_back(randomTexture(c, rng));
+    }
+    return textures;
 }
 
 struct Lookup {
@@ -159,10 +168,7 @@ TEST_CASE("sample: every SIMD target returns the SCALAR target's bits",
         {"rgba8-1x1", TexelFormat::RGBA8, ColorSpace::Linear, 1, 1},
         {"rgba8-strip", TexelFormat::RGBA8, ColorSpace::Linear, 128, 3},
     };
-    std::vector<Texture> textures;
-    for (const Case& c : cases) {
-        textures.push_back(randomTexture(c, rng));
-    }
+    const std::vector<Texture> textures = randomTextures(cases, rng);
     std::vector<Lookup> lookups;
     for (int k = 0; k < 4000; ++k) {
         lookups.push_back(randomLookup(rng));
@@ -217,10 +223,7 @@ TEST_CASE("sampleBatch: a batch returns the bits of its lookups one by one, on e
         {"rgba16", TexelFormat::RGBA16, ColorSpace::Linear, 33, 64},
         {"rgba32f", TexelFormat::RGBA32F, ColorSpace::Linear, 20, 12},
     };
-    std::vector<Texture> textures;
-    for (const Case& c : cases) {
-        textures.push_back(randomTexture(c, rng));
-    }
+    const std::vector<Texture> textures = randomTextures(cases, rng);
     // One sampler per batch (a batch shares its SamplerDesc), lookups of every footprint, so a
     // batch mixes first mip levels, blend weights and probe counts; sizes cross the sampler's
     // 64-lookup chunks and the 4-lane small-batch path.
@@ -248,10 +251,10 @@ TEST_CASE("sampleBatch: a batch returns the bits of its lookups one by one, on e
                         const Vec4 one = sample(t, sd, uv[k], dx[k], dy[k]);
                         const Vec3 oneRgb = sampleRgb(t, sd, uv[k], dx[k], dy[k]);
                         for (int c = 0; c < 4; ++c) {
-                            diff += bitsOf(all[k][c]) == bitsOf(one[c]) ? 0 : 1;
+                            diff += test::sameBits(all[k][c], one[c]) ? 0 : 1;
                         }
                         for (int c = 0; c < 3; ++c) {
-                            diff += bitsOf(rgb[k][c]) == bitsOf(oneRgb[c]) ? 0 : 1;
+                            diff += test::sameBits(rgb[k][c], oneRgb[c]) ? 0 : 1;
                         }
                         compared += 7;
                     }

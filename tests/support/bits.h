@@ -1,0 +1,30 @@
+// Bit-level float comparisons of the SIMD and accuracy tests: identical bits, identical bits or
+// both NaN, and the distance in units in the last place.
+#pragma once
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+
+namespace sandref::test {
+
+inline bool sameBits(float a, float b) {
+    return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
+}
+
+inline bool sameBitsOrNaN(float a, float b) {
+    return sameBits(a, b) || (std::isnan(a) && std::isnan(b));
+}
+
+// Distance in units in the last place between two finite floats (across zero too: the bit
+// patterns are mapped to a monotonic integer line).
+inline double ulpDistance(float a, float b) {
+    const auto key = [](float f) {
+        const auto u = static_cast<std::int64_t>(std::bit_cast<std::uint32_t>(f));
+        return u >= 0x80000000LL ? 0x80000000LL - u : u;
+    };
+    return static_cast<double>(std::llabs(key(a) - key(b)));
+}
+
+} // namespace sandref::test
