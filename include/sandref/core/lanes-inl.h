@@ -45,7 +45,8 @@ HWY_INLINE hn::VFromD<D> MapLanes(D d, F f, hn::VFromD<D> x) {
 
 template <class D, class F>
 HWY_INLINE hn::VFromD<D> MapLanes(D d, F f, hn::VFromD<D> a, hn::VFromD<D> b) {
-    hn::TFromD<D> ba[HWY_MAX_BYTES / sizeof(hn::TFromD<D>)], bb[HWY_MAX_BYTES / sizeof(hn::TFromD<D>)];
+    hn::TFromD<D> ba[HWY_MAX_BYTES / sizeof(hn::TFromD<D>)],
+        bb[HWY_MAX_BYTES / sizeof(hn::TFromD<D>)];
     hn::StoreU(a, d, ba);
     hn::StoreU(b, d, bb);
     for (std::size_t i = 0; i < hn::Lanes(d); ++i) {

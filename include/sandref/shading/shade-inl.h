@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <type_traits>
 
 #include <hwy/highway.h>
 
@@ -550,8 +551,10 @@ HWY_INLINE V3T<Lane1<T>> In1(const Vec3T<T>& v) {
     return Set3(Lane1<T>(), v);
 }
 
+// (auto: the return type of this overload is never formed for a Vec3T argument.)
 template <typename T>
-HWY_INLINE VT<Lane1<T>> In1(T v) {
+HWY_INLINE auto In1(T v) {
+    static_assert(std::is_floating_point_v<T>);
     return hn::Set(Lane1<T>(), v);
 }
 
