@@ -217,11 +217,84 @@ std::string checkPngChunks(std::istream& in, std::uintmax_t size) {
     }
 }
 
-// The attributes of an OpenEXR file's (first) header, walked as the format lays them out: after
-// the magic number and version, (name\0, type\0, int32 size, size bytes) until an empty name.
-// OpenEXR trusts a declared size and fills a string of it before noticing the file ends, which
-// for a hostile 2 GB size stalls for seconds; refuse a size past the end of the file first.
-std::string checkExrHeader(std::istream& in, std::uintmax_t size) {
+std::int32_t littleEndian32(const unsigned char* p) {
+    return static_cast<std::int32_t>(std::uint32_t{p[0]} | (std::uint32_t{p[1]} << 8) |
+                                     (std::uint32_t{p[2]} << 16) | (std::uint32_t{p[3]} << 24));
+}
+
+// What checkExrHeader keeps of one header: the attributes that size OpenEXR's allocations.
+struct ExrSizes {
+    bool hasWindow = false;
+    std::int32_t window[4] = {}; // dataWindow: xMin, yMin, xMax, yMax
+    bool hasTiles = false;
+    std::uint32_t tile[2] = {}; // tiles: xSize, ySize
+    bool hasChunks = false;
+    std::int32_t chunks = 0; // chunkCount
+    int compression = 0;     // compression (NONE when absent)
+};
+
+// Scanlines per chunk of each OpenEXR compression (NONE, RLE, ZIPS, ZIP, PIZ, PXR24, B44,
+// B44A, DWAA, DWAB); an unknown one counts as the largest, so the bound stays a lower bound.
+int exrLinesPerChunk(int compression) {
+    constexpr int kLines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+    return compression >= 0 && compression < 10 ? kLines[compression] : 256;
+}
+
+// The sizes OpenEXR allocates from, checked against what the file can hold: a data window of
+// at most 16384 on a side (the texture limit), non-zero tile sizes, and an offset table (one
+// 8-byte entry per chunk of the first level, a lower bound of what any valid file stores) that
+// fits in the file. OpenEXR sizes its tables from these values before reading the data, so a
+// 400-byte file declaring a reversed window or 1x1 tiles would otherwise stall for seconds.
+std::string checkExrSizes(const ExrSizes& e, bool tiled, std::uintmax_t size) {
+    if (!e.hasWindow) {
+        return "OpenEXR header damaged: no dataWindow (box2i) attribute";
+    }
+    const std::int64_t w = std::int64_t{e.window[2]} - e.window[0] + 1;
+    const std::int64_t h = std::int64_t{e.window[3]} - e.window[1] + 1;
+    if (w <= 0 || h <= 0) {
+        return "OpenEXR header damaged: dataWindow (" + std::to_string(e.window[0]) + ", " +
+               std::to_string(e.window[1]) + ") - (" + std::to_string(e.window[2]) + ", " +
+               std::to_string(e.window[3]) + ") is empty";
+    }
+    if (w > kMaxTextureSide || h > kMaxTextureSide) {
+        return "size " + std::to_string(w) + "x" + std::to_string(h) +
+               " exceeds 16384 texels on a side";
+    }
+    const auto lines = static_cast<std::uint64_t>(exrLinesPerChunk(e.compression));
+    std::uint64_t chunks = (static_cast<std::uint64_t>(h) + lines - 1) / lines;
+    if (tiled) {
+        if (!e.hasTiles) {
+            return "OpenEXR header damaged: a tiled image without a tiles (tiledesc) attribute";
+        }
+        if (e.tile[0] == 0 || e.tile[1] == 0) {
+            return "OpenEXR header damaged: tile size " + std::to_string(e.tile[0]) + "x" +
+                   std::to_string(e.tile[1]);
+        }
+        chunks = ((static_cast<std::uint64_t>(w) + e.tile[0] - 1) / e.tile[0]) *
+                 ((static_cast<std::uint64_t>(h) + e.tile[1] - 1) / e.tile[1]);
+    }
+    if (e.hasChunks) {
+        if (e.chunks <= 0) {
+            return "OpenEXR header damaged: chunkCount " + std::to_string(e.chunks);
+        }
+        chunks = std::max(chunks, static_cast<std::uint64_t>(e.chunks));
+    }
+    if (chunks * 8 > size) {
+        return "OpenEXR file truncated: " + std::to_string(chunks) +
+               " chunks need an offset table of " + std::to_string(chunks * 8) +
+               " bytes, more than the file's " + std::to_string(size);
+    }
+    return "";
+}
+
+// The attributes of an OpenEXR file's headers (one, or each part of a multi-part file), walked
+// as the format lays them out: after the magic number and version, (name\0, type\0, int32
+// size, size bytes) until an empty name. OpenEXR trusts a declared size and fills a string of
+// it before noticing the file ends, which for a hostile 2 GB size stalls for seconds; refuse a
+// size past the end of the file first. Then checkExrSizes on each header.
+std::string checkExrHeader(std::istream& in, std::uintmax_t size, std::uint32_t version) {
+    constexpr std::uint32_t kTiled = 0x200, kMultiPart = 0x1000;
+    const bool multiPart = (version & kMultiPart) != 0;
     std::uintmax_t pos = 8; // magic number and version field (read by the caller: 4 + 4)
     in.seekg(static_cast<std::streamoff>(pos));
     const auto readName = [&](std::string& name) {
@@ -239,24 +312,36 @@ std::string checkExrHeader(std::istream& in, std::uintmax_t size) {
         return false;
     };
     std::string name, type;
+    ExrSizes sizes;
+    int parts = 0;
     for (int attributes = 0; attributes < 4096; ++attributes) {
         if (!readName(name)) {
             return "OpenEXR header damaged: an attribute name is unterminated or too long";
         }
-        if (name.empty()) {
-            return ""; // end of the header
+        if (name.empty()) { // the end of a header
+            if (parts > 0 && attributes == 0) {
+                return ""; // the empty header that ends a multi-part file's list
+            }
+            // A part of a multi-part file is tiled when it has a tile description.
+            const bool tiled = multiPart ? sizes.hasTiles : (version & kTiled) != 0;
+            const std::string why = checkExrSizes(sizes, tiled, size);
+            if (!why.empty() || !multiPart) {
+                return why;
+            }
+            sizes = ExrSizes{};
+            ++parts;
+            attributes = -1;
+            continue;
         }
         if (!readName(type)) {
             return "OpenEXR header damaged: attribute '" + name + "' has no type";
         }
-        unsigned char b[4] = {};
+        unsigned char b[16] = {};
         if (!in.read(reinterpret_cast<char*>(b), 4)) {
             return "OpenEXR header damaged: attribute '" + name + "' has no size";
         }
         pos += 4;
-        const auto n = static_cast<std::int32_t>(
-            static_cast<std::uint32_t>(b[0]) | (static_cast<std::uint32_t>(b[1]) << 8) |
-            (static_cast<std::uint32_t>(b[2]) << 16) | (static_cast<std::uint32_t>(b[3]) << 24));
+        const std::int32_t n = littleEndian32(b);
         if (n < 0) {
             return "OpenEXR header damaged: attribute '" + name + "' has a negative size (" +
                    std::to_string(n) + ")";
@@ -265,15 +350,38 @@ std::string checkExrHeader(std::istream& in, std::uintmax_t size) {
             return "OpenEXR header damaged: attribute '" + name + "' declares " +
                    std::to_string(n) + " bytes, past the end of the file";
         }
+        const bool window = name == "dataWindow" && type == "box2i" && n == 16;
+        const bool tiles = name == "tiles" && type == "tiledesc" && n == 9;
+        const bool chunks = name == "chunkCount" && type == "int" && n == 4;
+        const bool compression = name == "compression" && type == "compression" && n == 1;
+        if ((window || tiles || chunks || compression) && !in.read(reinterpret_cast<char*>(b), n)) {
+            return "OpenEXR header damaged: attribute '" + name + "' cannot be read";
+        }
+        if (window) {
+            sizes.hasWindow = true;
+            for (int k = 0; k < 4; ++k) {
+                sizes.window[k] = littleEndian32(b + 4 * k);
+            }
+        } else if (tiles) {
+            sizes.hasTiles = true;
+            sizes.tile[0] = static_cast<std::uint32_t>(littleEndian32(b));
+            sizes.tile[1] = static_cast<std::uint32_t>(littleEndian32(b + 4));
+        } else if (chunks) {
+            sizes.hasChunks = true;
+            sizes.chunks = littleEndian32(b);
+        } else if (compression) {
+            sizes.compression = b[0];
+        }
         pos += static_cast<std::uintmax_t>(n);
         in.seekg(static_cast<std::streamoff>(pos));
     }
-    return "OpenEXR header damaged: more than 4096 attributes";
+    return "OpenEXR header damaged: more than 4096 attributes in one header";
 }
 
 // Checks done before any library sees the file: it exists, is a non-empty regular file with a
 // supported extension, a PNG (by its signature, whatever the name) is complete up to its IEND
-// chunk, and an OpenEXR header declares no attribute larger than the file.
+// chunk, and an OpenEXR header declares no attribute larger than the file and sizes that fit
+// it (checkExrSizes).
 void checkFile(const std::string& path) {
     const std::string problem = fileProblem(path, /*regularOnly=*/true);
     if (!problem.empty()) {
@@ -307,7 +415,8 @@ void checkFile(const std::string& path) {
     static constexpr unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
     if (size >= 8 && std::memcmp(sig, kExrMagic, sizeof kExrMagic) == 0) {
         in.clear();
-        const std::string why = checkExrHeader(in, size);
+        const auto version = static_cast<std::uint32_t>(littleEndian32(sig + 4));
+        const std::string why = checkExrHeader(in, size, version);
         if (!why.empty()) {
             fail(path, why);
         }

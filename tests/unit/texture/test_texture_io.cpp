@@ -379,6 +379,66 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
                   "OpenEXR header damaged: attribute 'channels' declares 73 bytes, past the end "
                   "of the file");
     }
+    SECTION("EXR sizes that OpenEXR would allocate from are checked against the file") {
+        std::vector<float> px(2 * 2 * 4, 0.5f);
+        writeImage(path("w.exr"), 2, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
+        const std::string original = readBytes(path("w.exr"));
+        const std::string key("dataWindow\0box2i\0\x10\0\0\0", 21);
+        const std::size_t at = original.find(key);
+        REQUIRE(at != std::string::npos);
+        const auto le4 = [](std::int32_t v) {
+            std::string s(4, '\0');
+            for (int k = 0; k < 4; ++k) {
+                s[static_cast<std::size_t>(k)] =
+                    static_cast<char>((static_cast<std::uint32_t>(v) >> (8 * k)) & 0xFFu);
+            }
+            return s;
+        };
+        const auto withWindow = [&](std::int32_t x0, std::int32_t y0, std::int32_t x1,
+                                    std::int32_t y1) {
+            std::string e = original;
+            e.replace(at + key.size(), 16, le4(x0) + le4(y0) + le4(x1) + le4(y1));
+            return e;
+        };
+        // The original window is (0, 0) - (1, 1): the check passes it through.
+        REQUIRE(withWindow(0, 0, 1, 1) == original);
+        CHECK(loadTextureFile(path("w.exr"), ColorSpace::Linear, false).levels[0].width == 2);
+        // A reversed window (the fuzzer's 400-byte file that stalled OpenEXR for seconds).
+        writeBytes(path("rev.exr"), withWindow(0, 0, -16777212, 16640));
+        CHECK(loadError(path("rev.exr")) ==
+              prefix("rev.exr") +
+                  "OpenEXR header damaged: dataWindow (0, 0) - (-16777212, 16640) is empty");
+        writeBytes(path("tall.exr"), withWindow(-5, 0, -5, 16384));
+        CHECK(loadError(path("tall.exr")) ==
+              prefix("tall.exr") + "size 1x16385 exceeds 16384 texels on a side");
+        // OpenImageIO writes ZIP (16 scanlines a chunk): 16384 rows are 1024 chunks, and their
+        // offset table alone is larger than the file.
+        const std::string zip("compression\0compression\0\x01\0\0\0\x03", 29);
+        REQUIRE(original.find(zip) != std::string::npos);
+        writeBytes(path("long.exr"), withWindow(0, 0, 1, 16383));
+        CHECK(loadError(path("long.exr")) ==
+              prefix("long.exr") +
+                  "OpenEXR file truncated: 1024 chunks need an offset table "
+                  "of 8192 bytes, more than the file's " +
+                  std::to_string(original.size()));
+        // Tiles of 1x1 on a 100x100 window: the version field says "tiled" (bit 9) and the tile
+        // description follows the data window.
+        std::string tiled = withWindow(0, 0, 99, 99);
+        tiled[5] = static_cast<char>(tiled[5] | 0x02);
+        tiled.insert(at + key.size() + 16, std::string("tiles\0tiledesc\0\x09\0\0\0", 19) + le4(1) +
+                                               le4(1) + std::string(1, '\0'));
+        writeBytes(path("tiles.exr"), tiled);
+        CHECK(loadError(path("tiles.exr")) ==
+              prefix("tiles.exr") +
+                  "OpenEXR file truncated: 10000 chunks need an offset table "
+                  "of 80000 bytes, more than the file's " +
+                  std::to_string(tiled.size()));
+        std::string zeroTiles = tiled;
+        zeroTiles.replace(at + key.size() + 16 + 19, 4, le4(0));
+        writeBytes(path("tile0.exr"), zeroTiles);
+        CHECK(loadError(path("tile0.exr")) ==
+              prefix("tile0.exr") + "OpenEXR header damaged: tile size 0x1");
+    }
     SECTION("a truncated TIFF (OpenImageIO reports success with errors pending)") {
         std::vector<std::uint8_t> px(64 * 64 * 3, 77);
         writeImage(path("t.tif"), 64, 64, 3, OIIO::TypeDesc::UINT8, px.data());
