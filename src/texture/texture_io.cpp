@@ -287,11 +287,82 @@ std::string checkExrSizes(const ExrSizes& e, bool tiled, std::uintmax_t size) {
     return "";
 }
 
+// OpenEXR reads a value of a type it knows by its content, not by the declared size: a fixed
+// number of bytes, or for a channel list up to its empty name, and then reads the next
+// attribute from wherever that left it. A size that disagrees with the content would make it
+// read the rest of the header out of step (a channel list's bytes taken as a 1 GB attribute
+// size), so the declared size must be exactly what OpenEXR consumes. Types it reads by the
+// declared size (string, stringvector, floatvector, idmanifest, unknown types) need only fit
+// the file, which the caller checked.
+std::string checkExrValue(const std::string& name, const std::string& type,
+                          const std::string& value) {
+    static constexpr std::pair<std::string_view, std::size_t> kFixed[] = {
+        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+        {"compression", 1}, {"double", 8},   {"envmap", 1},
+        {"float", 4},       {"int", 4},      {"keycode", 28},
+        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+    const auto damaged = [&](const std::string& what) {
+        return "OpenEXR header damaged: attribute '" + name + "' (" + type + ") " + what;
+    };
+    for (const auto& [t, bytes] : kFixed) {
+        if (type == t) {
+            return value.size() == bytes ? std::string()
+                                         : damaged("declares " + std::to_string(value.size()) +
+                                                   " bytes, not " + std::to_string(bytes));
+        }
+    }
+    if (type == "chlist") {
+        // (name\0, int32 type, uint8 pLinear, 3 reserved, int32 xSampling, int32 ySampling)
+        // until an empty name.
+        std::size_t at = 0;
+        for (;;) {
+            const std::size_t end = value.find('\0', at);
+            if (end == std::string::npos) {
+                return damaged("has no end within its " + std::to_string(value.size()) + " bytes");
+            }
+            if (end == at) {
+                ++at;
+                break;
+            }
+            if (end - at > 255) {
+                return damaged("has a channel name longer than 255 bytes");
+            }
+            at = end + 1 + 16;
+            if (at > value.size()) {
+                return damaged("has no end within its " + std::to_string(value.size()) + " bytes");
+            }
+        }
+        return at == value.size() ? std::string()
+                                  : damaged("declares " + std::to_string(value.size()) +
+                                            " bytes, its channel list takes " + std::to_string(at));
+    }
+    if (type == "preview") { // uint32 width, uint32 height, width * height RGBA8 pixels
+        if (value.size() < 8) {
+            return damaged("declares " + std::to_string(value.size()) + " bytes, less than 8");
+        }
+        const auto* v = reinterpret_cast<const unsigned char*>(value.data());
+        const std::uint64_t w = static_cast<std::uint32_t>(littleEndian32(v));
+        const std::uint64_t h = static_cast<std::uint32_t>(littleEndian32(v + 4));
+        const std::uint64_t want = 8 + 4 * w * h;
+        return want == value.size()
+                   ? std::string()
+                   : damaged("declares " + std::to_string(value.size()) + " bytes, a " +
+                             std::to_string(w) + "x" + std::to_string(h) + " preview takes " +
+                             std::to_string(want));
+    }
+    return "";
+}
+
 // The attributes of an OpenEXR file's headers (one, or each part of a multi-part file), walked
 // as the format lays them out: after the magic number and version, (name\0, type\0, int32
 // size, size bytes) until an empty name. OpenEXR trusts a declared size and fills a string of
 // it before noticing the file ends, which for a hostile 2 GB size stalls for seconds; refuse a
-// size past the end of the file first. Then checkExrSizes on each header.
+// size past the end of the file first, and a size that is not what OpenEXR will consume
+// (checkExrValue). Then checkExrSizes on each header.
 std::string checkExrHeader(std::istream& in, std::uintmax_t size, std::uint32_t version) {
     constexpr std::uint32_t kTiled = 0x200, kMultiPart = 0x1000;
     const bool multiPart = (version & kMultiPart) != 0;
@@ -336,7 +407,7 @@ std::string checkExrHeader(std::istream& in, std::uintmax_t size, std::uint32_t 
         if (!readName(type)) {
             return "OpenEXR header damaged: attribute '" + name + "' has no type";
         }
-        unsigned char b[16] = {};
+        unsigned char b[4] = {};
         if (!in.read(reinterpret_cast<char*>(b), 4)) {
             return "OpenEXR header damaged: attribute '" + name + "' has no size";
         }
@@ -350,30 +421,31 @@ std::string checkExrHeader(std::istream& in, std::uintmax_t size, std::uint32_t 
             return "OpenEXR header damaged: attribute '" + name + "' declares " +
                    std::to_string(n) + " bytes, past the end of the file";
         }
-        const bool window = name == "dataWindow" && type == "box2i" && n == 16;
-        const bool tiles = name == "tiles" && type == "tiledesc" && n == 9;
-        const bool chunks = name == "chunkCount" && type == "int" && n == 4;
-        const bool compression = name == "compression" && type == "compression" && n == 1;
-        if ((window || tiles || chunks || compression) && !in.read(reinterpret_cast<char*>(b), n)) {
+        std::string value(static_cast<std::size_t>(n), '\0');
+        if (!in.read(value.data(), n)) {
             return "OpenEXR header damaged: attribute '" + name + "' cannot be read";
         }
-        if (window) {
+        pos += static_cast<std::uintmax_t>(n);
+        const std::string why = checkExrValue(name, type, value);
+        if (!why.empty()) {
+            return why;
+        }
+        const auto* v = reinterpret_cast<const unsigned char*>(value.data());
+        if (name == "dataWindow" && type == "box2i") {
             sizes.hasWindow = true;
             for (int k = 0; k < 4; ++k) {
-                sizes.window[k] = littleEndian32(b + 4 * k);
+                sizes.window[k] = littleEndian32(v + 4 * k);
             }
-        } else if (tiles) {
+        } else if (name == "tiles" && type == "tiledesc") {
             sizes.hasTiles = true;
-            sizes.tile[0] = static_cast<std::uint32_t>(littleEndian32(b));
-            sizes.tile[1] = static_cast<std::uint32_t>(littleEndian32(b + 4));
-        } else if (chunks) {
+            sizes.tile[0] = static_cast<std::uint32_t>(littleEndian32(v));
+            sizes.tile[1] = static_cast<std::uint32_t>(littleEndian32(v + 4));
+        } else if (name == "chunkCount" && type == "int") {
             sizes.hasChunks = true;
-            sizes.chunks = littleEndian32(b);
-        } else if (compression) {
-            sizes.compression = b[0];
+            sizes.chunks = littleEndian32(v);
+        } else if (name == "compression" && type == "compression") {
+            sizes.compression = v[0];
         }
-        pos += static_cast<std::uintmax_t>(n);
-        in.seekg(static_cast<std::streamoff>(pos));
     }
     return "OpenEXR header damaged: more than 4096 attributes in one header";
 }

@@ -372,6 +372,25 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
         CHECK(loadError(path("big.exr")) ==
               prefix("big.exr") + "OpenEXR header damaged: attribute 'channels' declares " +
                   std::to_string(0x7F000000) + " bytes, past the end of the file");
+        // A channel list that ends before its declared size: OpenEXR would read the next
+        // attribute from inside it (the fuzzer's file, where that gave a 1.3 GB size).
+        std::string early = original;
+        early[at + key.size() + 4] = '\0';
+        writeBytes(path("early.exr"), early);
+        CHECK(loadError(path("early.exr")) ==
+              prefix("early.exr") + "OpenEXR header damaged: attribute 'channels' (chlist) "
+                                    "declares 73 bytes, its channel list takes 1");
+        // A fixed-size type with another size.
+        const std::string win("dataWindow\0box2i\0\x10\0\0\0", 21);
+        const std::size_t w = original.find(win);
+        REQUIRE(w != std::string::npos);
+        std::string wide = original;
+        wide[w + 17] = '\x14'; // 20 bytes
+        wide.insert(w + win.size() + 16, std::string(4, '\0'));
+        writeBytes(path("wide.exr"), wide);
+        CHECK(loadError(path("wide.exr")) ==
+              prefix("wide.exr") + "OpenEXR header damaged: attribute 'dataWindow' (box2i) "
+                                   "declares 20 bytes, not 16");
         // Cut 12 bytes into the channel list (4 channels of 18 bytes and a terminator: 73).
         writeBytes(path("short.exr"), original.substr(0, at + key.size() + 4 + 12));
         CHECK(loadError(path("short.exr")) ==
