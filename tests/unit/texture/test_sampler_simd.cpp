@@ -5,6 +5,7 @@
 // lookups one by one, whatever the batch size (docs/performance.md, "Sampler (SIMD)").
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -202,7 +203,7 @@ TEST_CASE("sample: every SIMD target returns the SCALAR target's bits",
 
 TEST_CASE("sample: 8-bit UNORM decode is the correctly rounded division c / 255",
           "[texture][sampler][simd]") {
-    // The vector kernel decodes UNORM8 by dividing, the table by its definition; both must agree.
+    // The table by its definition.
     const std::array<float, 256>& table = unorm8ToFloatTable();
     int diff = 0;
     for (int c = 0; c < 256; ++c) {
@@ -211,6 +212,43 @@ TEST_CASE("sample: 8-bit UNORM decode is the correctly rounded division c / 255"
                     : 1;
     }
     CHECK(diff == 0);
+    // The vector kernel (a division per channel): a 256x1 RGBA8 texture holding every code
+    // in each channel, read by bilinear lookups at texel centres (weights exactly 0 and 1, so
+    // the result is the decoded texel), in one batch and one by one, on every target.
+    Texture t;
+    t.format = TexelFormat::RGBA8;
+    t.colorSpace = ColorSpace::Linear;
+    TextureLevel lv{256, 1, std::vector<std::uint8_t>(256 * 4)};
+    for (int c = 0; c < 256; ++c) {
+        const auto k = static_cast<std::size_t>(c);
+        lv.bytes[4 * k + 0] = static_cast<std::uint8_t>(c);
+        lv.bytes[4 * k + 1] = static_cast<std::uint8_t>(255 - c);
+        lv.bytes[4 * k + 2] = static_cast<std::uint8_t>((c * 7) & 255);
+        lv.bytes[4 * k + 3] = static_cast<std::uint8_t>((c * 13 + 5) & 255);
+    }
+    t.levels.push_back(lv);
+    SamplerDesc s;
+    s.filter = Filter::Bilinear;
+    s.wrapU = s.wrapV = Wrap::ClampToEdge;
+    std::vector<Vec2> uv(256), zero(256, Vec2(0.0f));
+    for (int c = 0; c < 256; ++c) {
+        uv[static_cast<std::size_t>(c)] = Vec2((static_cast<float>(c) + 0.5f) / 256.0f, 0.5f);
+    }
+    test::forEachSimdTarget([&](const SimdTarget&) {
+        std::vector<Vec4> batch(256);
+        sampleBatch(t, s, 256, uv.data(), zero.data(), zero.data(), batch.data());
+        int wrong = 0;
+        for (int c = 0; c < 256; ++c) {
+            const auto k = static_cast<std::size_t>(c);
+            const Vec4 one = sample(t, s, uv[k], zero[k], zero[k]);
+            for (int ch = 0; ch < 4; ++ch) {
+                const float want = table[lv.bytes[4 * k + static_cast<std::size_t>(ch)]];
+                wrong += bitsOf(batch[k][ch]) == bitsOf(want) ? 0 : 1;
+                wrong += bitsOf(one[ch]) == bitsOf(want) ? 0 : 1;
+            }
+        }
+        CHECK(wrong == 0);
+    });
 }
 
 TEST_CASE("sampleBatch: a batch returns the bits of its lookups one by one, on every target",
