@@ -9,6 +9,8 @@
 
 #include <hwy/highway.h>
 
+#include <vector>
+
 #include "sandref/core/srgb-inl.h"
 #include "sandref/shading/compose-inl.h"
 
@@ -22,7 +24,7 @@ struct PostJob {
     const float* in; // in[stride * pixel + c]
     std::size_t stride;
     const float* bloom; // 3 per pixel, or null
-    float* out;         // 3 per pixel
+    float* out;         // 3 per pixel, or null: then only out8 is written
     std::uint8_t* out8; // 3 per pixel, or null
 };
 } // namespace sandref
@@ -44,9 +46,10 @@ HWY_INLINE Rgb<V> LoadPixels(D d, const float* p, std::size_t stride) {
     return c;
 }
 
-// Pixels [x, x + Lanes(d)) of row y.
+// Pixels [pix, pix + Lanes(d)), their results to dst.
 template <class D>
-HWY_INLINE void PostPixels(D d, const PostJob& job, const ComposeConsts<D>& k, std::size_t pix) {
+HWY_INLINE void PostPixels(D d, const PostJob& job, const ComposeConsts<D>& k, std::size_t pix,
+                           float* dst) {
     using V = hn::VFromD<D>;
     Rgb<V> c = LoadPixels(d, job.in + pix * job.stride, job.stride);
     if (job.bloom != nullptr) {
@@ -54,7 +57,7 @@ HWY_INLINE void PostPixels(D d, const PostJob& job, const ComposeConsts<D>& k, s
         c = Rgb<V>{hn::Add(c.r, b.r), hn::Add(c.g, b.g), hn::Add(c.b, b.b)};
     }
     const Rgb<V> o = job.params->enabled ? ComposePixel(d, k, c) : CopyPixel(d, c);
-    hn::StoreInterleaved3(o.r, o.g, o.b, d, job.out + 3 * pix);
+    hn::StoreInterleaved3(o.r, o.g, o.b, d, dst);
 }
 
 void PostRows(const PostJob& job, int y0, int y1) {
@@ -67,18 +70,21 @@ void PostRows(const PostJob& job, int y0, int y1) {
     const std::size_t N = hn::Lanes(d);
     const std::size_t w = static_cast<std::size_t>(job.width);
     const Srgb8EncodeBuckets* buckets = job.out8 != nullptr ? &srgb8EncodeBuckets() : nullptr;
+    // Without a float output, each row goes through a scratch row that stays in the cache.
+    std::vector<float> scratch(job.out == nullptr ? 3 * w : 0);
     for (int y = y0; y < y1; ++y) {
         const std::size_t row = static_cast<std::size_t>(y) * w;
+        float* const dst = job.out != nullptr ? job.out + 3 * row : scratch.data();
         std::size_t x = 0;
         for (; x + N <= w; x += N) {
-            PostPixels(d, job, k, row + x);
+            PostPixels(d, job, k, row + x, dst + 3 * x);
         }
         for (; x < w; ++x) {
-            PostPixels(d1, job, k1, row + x);
+            PostPixels(d1, job, k1, row + x, dst + 3 * x);
         }
         if (buckets != nullptr) {
             // The row just written is still in the cache.
-            EncodeSrgb8Row(job.out + 3 * row, 3 * w, job.out8 + 3 * row, *buckets);
+            EncodeSrgb8Row(dst, 3 * w, job.out8 + 3 * row, *buckets);
         }
     }
 }

@@ -104,11 +104,21 @@ void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& 
 
     t0 = Clock::now();
     const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-    // Every value of both is written by postProcess: no fill.
-    resizeForOverwrite(frame.display, 3 * n);
+    // Every value of both is written by postProcess: no fill. The float display image is kept
+    // only when something reads it (the compose channels, a probe, the caller); otherwise each
+    // row passes through a scratch row on its way to the 8-bit encode.
+    const bool keepDisplay = options.keepDisplay || options.composeProbe != nullptr ||
+                             scene.outputWanted(Output::Compose);
+    if (keepDisplay) {
+        resizeForOverwrite(frame.display, 3 * n);
+    } else {
+        frame.display.clear();
+        frame.display.shrink_to_fit();
+    }
     resizeForOverwrite(frame.srgb8, 3 * n);
     postProcess(scene.render.compose, W, H, PostInput{frame.layers.beauty.data(), 4},
-                frame.display.data(), frame.srgb8.data(), options.composeProbe);
+                keepDisplay ? frame.display.data() : nullptr, frame.srgb8.data(),
+                options.composeProbe);
     st.ms.post = msSince(t0);
 }
 
@@ -192,6 +202,7 @@ PixelFrame renderPixel(const Scene& scene, int x, int y, ComposeProbe* probe) {
         f.prepared = prepareFrame(scene, stats);
         RenderOptions opts;
         opts.composeProbe = probe;
+        opts.keepDisplay = true;
         Frame frame = renderPrepared(scene, f.prepared, opts, stats);
         for (int c = 0; c < 4; ++c) {
             f.beauty[static_cast<std::size_t>(c)] = frame.layers.beauty[4 * p + c];

@@ -45,6 +45,7 @@ constexpr int kMaxTextureSide = 16384; // larger files are treated as corrupt in
 // width * height * channels (as stored in the file) at most: 2^28 samples, e.g. 8192 x 8192
 // RGBA or 16384 x 16384 grey; refused before any pixel buffer is allocated.
 constexpr std::uint64_t kMaxTextureSamples = std::uint64_t{1} << 28;
+constexpr std::uint64_t kMaxSamplesPerFileByte = 16384; // checkHeader
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
     throw InputError(path + ": cannot read texture: " + (why.empty() ? "unknown error" : why));
@@ -454,7 +455,7 @@ std::string checkExrHeader(std::istream& in, std::uintmax_t size, std::uint32_t 
 // supported extension, a PNG (by its signature, whatever the name) is complete up to its IEND
 // chunk, and an OpenEXR header declares no attribute larger than the file and sizes that fit
 // it (checkExrSizes).
-void checkFile(const std::string& path) {
+std::uintmax_t checkFile(const std::string& path) {
     const std::string problem = fileProblem(path, /*regularOnly=*/true);
     if (!problem.empty()) {
         fail(path, problem);
@@ -493,10 +494,11 @@ void checkFile(const std::string& path) {
             fail(path, why);
         }
     }
+    return size;
 }
 
 // The OpenImageIO reader's size checks, run on the header before any pixel is decoded.
-std::string checkHeader(const ImageFileInfo& info) {
+std::string checkHeader(const ImageFileInfo& info, std::uintmax_t fileBytes) {
     if (info.width <= 0 || info.height <= 0 || info.channels <= 0) {
         return "empty image (" + std::to_string(info.width) + "x" + std::to_string(info.height) +
                ", " + std::to_string(info.channels) + " channels)";
@@ -517,6 +519,17 @@ std::string checkHeader(const ImageFileInfo& info) {
                " samples, more than the limit of " + std::to_string(kMaxTextureSamples) +
                " (8192x8192 RGBA)";
     }
+    // A decoder does work for every declared sample, whatever the file holds: a 200-byte TIFF
+    // declaring 15108x8196 kept OpenImageIO busy for seconds filling it in. No lossless coding
+    // of these formats packs more than about 8 300 samples into a byte (zlib's 1032:1 on 1-bit
+    // samples, eight to a byte), so twice that is refused as a damaged or hostile header.
+    if (samples > kMaxSamplesPerFileByte * static_cast<std::uint64_t>(fileBytes)) {
+        return "size " + std::to_string(info.width) + "x" + std::to_string(info.height) + " with " +
+               std::to_string(info.channels) + " channels is " + std::to_string(samples) +
+               " samples, more than a file of " + std::to_string(fileBytes) +
+               " bytes can hold (at most " + std::to_string(kMaxSamplesPerFileByte) +
+               " samples per byte)";
+    }
     return "";
 }
 
@@ -524,7 +537,7 @@ std::string checkHeader(const ImageFileInfo& info) {
 // Other, as UInt8 for 8-bit files and Float otherwise. Throws InputError with what the libraries
 // said; nothing they print reaches stderr.
 DecodedImage readImage(const std::string& path, SampleType want, int maxChannels) {
-    checkFile(path);
+    const std::uintmax_t fileBytes = checkFile(path);
     DecodedImage img;
     ImageReadOptions opt;
     opt.type = want;
@@ -533,7 +546,9 @@ DecodedImage readImage(const std::string& path, SampleType want, int maxChannels
     std::string why, printed;
     {
         StderrCapture capture;
-        why = decodeImageFile(path, opt, img, checkHeader);
+        why = decodeImageFile(path, opt, img, [fileBytes](const ImageFileInfo& info) {
+            return checkHeader(info, fileBytes);
+        });
         printed = capture.finish();
     }
     if (!why.empty()) {

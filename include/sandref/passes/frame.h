@@ -63,7 +63,8 @@ struct Frame {
     GBuffer gbuffer;
     LayerBuffers layers;
     Buffer<float> display;      // 3 per pixel, post-processed (Compose or Copy), linear, before
-                                // encode8 (the sRGB OETF and 8-bit rounding, spec §11)
+                                // encode8 (the sRGB OETF and 8-bit rounding, spec §11); empty
+                                // unless needed (RenderOptions::keepDisplay)
     Buffer<std::uint8_t> srgb8; // 3 per pixel, the PNG
     CameraSetup camera;
     RenderStats stats;
@@ -75,6 +76,9 @@ struct RenderOptions {
     // thread-safe. Null: no progress reports.
     std::function<void(double)> progress;
     ComposeProbe* composeProbe = nullptr; // records one pixel's Compose steps (sandref probe)
+    // Frame::display is filled when this is set, a composeProbe is given or render.outputs has
+    // "compose"; otherwise it is left empty (the PNG bytes need no full float image).
+    bool keepDisplay = false;
 };
 
 // The textures every material needs (FrameNeeds), generated or read from files.

@@ -44,11 +44,11 @@ struct ComposeProbe {
 void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float* rgbOut,
                  ComposeProbe* probe = nullptr);
 
-// The same from `in` (any stride; rgbOut may alias in.data only for stride 3), and when srgb8Out
-// is not null also the 8-bit encode of rgbOut into it (3 bytes per pixel, encodeSrgb8's values),
-// fused so each row is encoded while it is in the cache. The per-pixel pass runs on the
-// dispatched SIMD target (core/simd.h), rows in parallel; the result is bit-identical for every
-// target and thread count.
+// The same from `in` (any stride; rgbOut may alias in.data only for stride 3, or be null when
+// srgb8Out is not), and when srgb8Out is not null also the 8-bit encode of rgbOut into it (3 bytes
+// per pixel, encodeSrgb8's values), fused so each row is encoded while it is in the cache. The
+// per-pixel pass runs on the dispatched SIMD target (core/simd.h), rows in parallel; the result is
+// bit-identical for every target and thread count.
 void postProcess(const ComposeParams& p, int w, int h, const PostInput& in, float* rgbOut,
                  std::uint8_t* srgb8Out, ComposeProbe* probe = nullptr);
 

@@ -471,6 +471,15 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
         writeBytes(path("wide.png"), makePng(1, 1, 0, 100000, 1));
         CHECK(loadError(path("wide.png")) ==
               prefix("wide.png") + "size 100000x1 exceeds 16384 texels on a side");
+        // A 1x1 image's data under a header declaring 8000x8000 RGBA: 256 M samples (within the
+        // sample limit) in a file of a few dozen bytes.
+        const std::string tiny = makePng(1, 1, 0, 8000, 8000);
+        writeBytes(path("tiny.png"), tiny);
+        CHECK(loadError(path("tiny.png")) ==
+              prefix("tiny.png") +
+                  "size 8000x8000 with 4 channels is 256000000 samples, more "
+                  "than a file of " +
+                  std::to_string(tiny.size()) + " bytes can hold (at most 16384 samples per byte)");
         writeBytes(path("big.png"), makePng(1, 1, 0, 16384, 16384));
         CHECK(loadError(path("big.png")) ==
               prefix("big.png") + "size 16384x16384 with 4 channels is 1073741824 samples, "
