@@ -9,7 +9,7 @@
 
 namespace sandref {
 
-void GBuffer::allocate(int w, int h, const GBufferLayout& l) {
+void GBuffer::allocate(int w, int h, const GBufferLayout& l, bool fill) {
     width = w;
     height = h;
     originX = 0;
@@ -27,7 +27,7 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l) {
     forEachFloatPlane(*this, l,
                       [n, &fills](Buffer<float>& v, bool on, std::size_t comps, float empty) {
                           if (on) {
-                              resizeForOverwrite(v, n * comps); // filled below
+                              resizeForOverwrite(v, n * comps); // filled below or by fillRect
                               fills.push_back({v.data(), comps, empty});
                           } else {
                               v.clear();
@@ -35,6 +35,9 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l) {
                           }
                       });
     resizeForOverwrite(material, n);
+    if (!fill) {
+        return;
+    }
     parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
                 [&](const tbb::blocked_range<std::size_t>& r) {
                     std::fill(material.begin() + static_cast<std::ptrdiff_t>(r.begin()),
@@ -44,6 +47,26 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l) {
                                   f.value);
                     }
                 });
+}
+
+void GBuffer::fillRect(const Rect& r) {
+    if (r.empty()) {
+        return;
+    }
+    const auto w = static_cast<std::size_t>(r.width());
+    for (int y = r.y0; y < r.y1; ++y) {
+        const std::size_t i = index(r.x0, y);
+        std::fill_n(material.begin() + static_cast<std::ptrdiff_t>(i), w, kNoMaterial);
+    }
+    forEachFloatPlane(*this, layout,
+                      [&](Buffer<float>& v, bool on, std::size_t comps, float empty) {
+                          if (!on) {
+                              return;
+                          }
+                          for (int y = r.y0; y < r.y1; ++y) {
+                              std::fill_n(v.data() + comps * index(r.x0, y), comps * w, empty);
+                          }
+                      });
 }
 
 std::size_t GBuffer::bytes() const noexcept {

@@ -270,12 +270,13 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     // G-buffer resolve over the tiles that have coverage.
     auto t0 = Clock::now();
     GBuffer& gb = frame.gbuffer;
-    gb.allocate(W, H, pf.needs.gbuffer);
+    gb.allocate(W, H, pf.needs.gbuffer, /*fill=*/false);
     const TileGrid grid(W, H, tile);
     const int nTiles = grid.count();
     std::atomic<int> done{0};
     const ResolveContext ctx = pf.resolveContext(scene);
     grid.parallelForEach([&](int t, const Rect& r) {
+        gb.fillRect(r); // the nothing-drawn values, while the tile is about to be in the cache
         if (pf.tileHasCoverage[static_cast<std::size_t>(t)]) {
             resolveTile(ctx, r, gb);
         }

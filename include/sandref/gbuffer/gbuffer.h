@@ -56,7 +56,14 @@ struct GBuffer {
 
     static constexpr std::uint16_t kNoMaterial = 0xFFFF;
 
-    void allocate(int w, int h, const GBufferLayout& l);
+    // Sizes the planes layout l asks for (keeping an earlier frame's memory) and frees the
+    // others. With fill, every pixel gets its nothing-drawn value; without, the values are
+    // left to fillRect (a frame fills each tile just before resolving it, while it is in the
+    // cache, instead of a separate pass over ~60-150 MB at 1080p).
+    void allocate(int w, int h, const GBufferLayout& l, bool fill = true);
+    // Sets every pixel of r (image coordinates, inside the stored window) to the
+    // nothing-drawn values.
+    void fillRect(const Rect& r);
     [[nodiscard]] std::size_t index(int x, int y) const noexcept {
         return static_cast<std::size_t>(y - originY) * static_cast<std::size_t>(width) +
                static_cast<std::size_t>(x - originX);
