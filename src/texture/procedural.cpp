@@ -77,17 +77,25 @@ std::size_t texelOffset(int i, int j, int w, int bpt) {
            static_cast<std::size_t>(bpt);
 }
 
+// std::lround for 0 <= x < 2^62 (round half away from zero), inline and without a branch:
+// x - trunc(x) is exact for every non-negative double, so comparing it with 0.5 decides exactly
+// as lround does. Components of a unit normal give x in [0, scale].
+long roundNonNegative(double x) {
+    const auto t = static_cast<long>(x); // truncation
+    return t + static_cast<long>(x - static_cast<double>(t) >= 0.5);
+}
+
 // Spec §9.1 packing of a unit normal: c = round(scale * (0.5 n + 0.5)), alpha = scale.
 void packNormal8(std::uint8_t* out, const DVec3& n) {
     for (int c = 0; c < 3; ++c) {
-        out[c] = static_cast<std::uint8_t>(std::lround(255.0 * (0.5 * n[c] + 0.5)));
+        out[c] = static_cast<std::uint8_t>(roundNonNegative(255.0 * (0.5 * n[c] + 0.5)));
     }
     out[3] = 255;
 }
 
 void packNormal16(std::uint8_t* out, const DVec3& n) {
     for (int c = 0; c < 4; ++c) {
-        const long v = c < 3 ? std::lround(65535.0 * (0.5 * n[c] + 0.5)) : 65535L;
+        const long v = c < 3 ? roundNonNegative(65535.0 * (0.5 * n[c] + 0.5)) : 65535L;
         out[2 * c] = static_cast<std::uint8_t>(v & 0xFF); // little-endian UNORM16
         out[2 * c + 1] = static_cast<std::uint8_t>(v >> 8);
     }
