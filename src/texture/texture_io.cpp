@@ -348,6 +348,11 @@ std::string checkExrValue(const std::string& name, const std::string& type,
         const auto* v = reinterpret_cast<const unsigned char*>(value.data());
         const std::uint64_t w = static_cast<std::uint32_t>(littleEndian32(v));
         const std::uint64_t h = static_cast<std::uint32_t>(littleEndian32(v + 4));
+        const std::uint64_t room = (value.size() - 8) / 4; // pixels the value could hold
+        if (w != 0 && h > room / w) {                      // w * h > room, without overflow
+            return damaged("declares " + std::to_string(value.size()) + " bytes, too few for a " +
+                           std::to_string(w) + "x" + std::to_string(h) + " preview");
+        }
         const std::uint64_t want = 8 + 4 * w * h;
         return want == value.size()
                    ? std::string()

@@ -452,6 +452,15 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
                   "OpenEXR file truncated: 10000 chunks need an offset table "
                   "of 80000 bytes, more than the file's " +
                   std::to_string(tiled.size()));
+        // A preview whose 4 w h wraps around 2^64 to fit its 8 bytes.
+        std::string preview = original;
+        preview.insert(at + key.size() + 16, std::string("preview\0preview\0\x08\0\0\0", 20) +
+                                                 le4(INT32_MIN) + le4(INT32_MIN));
+        writeBytes(path("preview.exr"), preview);
+        CHECK(loadError(path("preview.exr")) ==
+              prefix("preview.exr") + "OpenEXR header damaged: attribute 'preview' (preview) "
+                                      "declares 8 bytes, too few for a 2147483648x2147483648 "
+                                      "preview");
         std::string zeroTiles = tiled;
         zeroTiles.replace(at + key.size() + 16 + 19, 4, le4(0));
         writeBytes(path("tile0.exr"), zeroTiles);
