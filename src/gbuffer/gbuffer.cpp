@@ -16,37 +16,24 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, bool fill) {
     originY = 0;
     layout = l;
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    // Planes in use are resized (keeping an earlier frame's memory) and then filled in
-    // parallel: at 1080p the planes hold ~100 MB, a single-threaded fill cost ~10 ms.
-    struct Fill {
-        float* data;
-        std::size_t comps;
-        float value;
-    };
-    std::vector<Fill> fills;
-    forEachFloatPlane(*this, l,
-                      [n, &fills](Buffer<float>& v, bool on, std::size_t comps, float empty) {
-                          if (on) {
-                              resizeForOverwrite(v, n * comps); // filled below or by fillRect
-                              fills.push_back({v.data(), comps, empty});
-                          } else {
-                              v.clear();
-                              v.shrink_to_fit(); // a plane this frame does not need holds no memory
-                          }
-                      });
+    // Planes in use are resized (keeping an earlier frame's memory; every value is written by
+    // fillRect before it is read), the others freed.
+    forEachFloatPlane(*this, l, [n](Buffer<float>& v, bool on, std::size_t comps, float) {
+        if (on) {
+            resizeForOverwrite(v, n * comps);
+        } else {
+            v.clear();
+            v.shrink_to_fit(); // a plane this frame does not need holds no memory
+        }
+    });
     resizeForOverwrite(material, n);
-    if (!fill) {
-        return;
+    if (fill) {
+        // Bands of rows in parallel: at 1080p the planes hold ~60-150 MB, a single-threaded
+        // fill cost ~10 ms.
+        parallelFor(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& r) {
+            fillRect(Rect{0, r.begin(), w, r.end()});
+        });
     }
-    parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
-                [&](const tbb::blocked_range<std::size_t>& r) {
-                    std::fill(material.begin() + static_cast<std::ptrdiff_t>(r.begin()),
-                              material.begin() + static_cast<std::ptrdiff_t>(r.end()), kNoMaterial);
-                    for (const Fill& f : fills) {
-                        std::fill(f.data + f.comps * r.begin(), f.data + f.comps * r.end(),
-                                  f.value);
-                    }
-                });
 }
 
 void GBuffer::fillRect(const Rect& r) {
