@@ -218,6 +218,15 @@ std::string checkPngChunks(std::istream& in, std::uintmax_t size) {
     }
 }
 
+// The texture size limit on a side, for a file's header and an OpenEXR data window alike.
+std::string sideProblem(std::int64_t w, std::int64_t h) {
+    if (w > kMaxTextureSide || h > kMaxTextureSide) {
+        return "size " + std::to_string(w) + "x" + std::to_string(h) + " exceeds " +
+               std::to_string(kMaxTextureSide) + " texels on a side";
+    }
+    return "";
+}
+
 std::int32_t littleEndian32(const unsigned char* p) {
     return static_cast<std::int32_t>(std::uint32_t{p[0]} | (std::uint32_t{p[1]} << 8) |
                                      (std::uint32_t{p[2]} << 16) | (std::uint32_t{p[3]} << 24));
@@ -257,9 +266,8 @@ std::string checkExrSizes(const ExrSizes& e, bool tiled, std::uintmax_t size) {
                std::to_string(e.window[1]) + ") - (" + std::to_string(e.window[2]) + ", " +
                std::to_string(e.window[3]) + ") is empty";
     }
-    if (w > kMaxTextureSide || h > kMaxTextureSide) {
-        return "size " + std::to_string(w) + "x" + std::to_string(h) +
-               " exceeds 16384 texels on a side";
+    if (std::string why = sideProblem(w, h); !why.empty()) {
+        return why;
     }
     const auto lines = static_cast<std::uint64_t>(exrLinesPerChunk(e.compression));
     std::uint64_t chunks = (static_cast<std::uint64_t>(h) + lines - 1) / lines;
@@ -511,9 +519,8 @@ std::string checkHeader(const ImageFileInfo& info, std::uintmax_t fileBytes) {
     if (info.depth > 1) {
         return "volume images are not supported (depth " + std::to_string(info.depth) + ")";
     }
-    if (info.width > kMaxTextureSide || info.height > kMaxTextureSide) {
-        return "size " + std::to_string(info.width) + "x" + std::to_string(info.height) +
-               " exceeds 16384 texels on a side";
+    if (std::string why = sideProblem(info.width, info.height); !why.empty()) {
+        return why;
     }
     const std::uint64_t samples = static_cast<std::uint64_t>(info.width) *
                                   static_cast<std::uint64_t>(info.height) *

@@ -134,6 +134,15 @@ std::string be32(std::uint32_t v) {
             static_cast<char>(v)};
 }
 
+std::string le32(std::int32_t v) {
+    std::string s(4, '\0');
+    for (int k = 0; k < 4; ++k) {
+        s[static_cast<std::size_t>(k)] =
+            static_cast<char>((static_cast<std::uint32_t>(v) >> (8 * k)) & 0xFFu);
+    }
+    return s;
+}
+
 std::string pngChunk(const std::string& type, const std::string& data) {
     return be32(static_cast<std::uint32_t>(data.size())) + type + data + be32(crc32(type + data));
 }
@@ -183,6 +192,22 @@ std::string readBytes(const std::string& path) {
     std::ostringstream s;
     s << std::ifstream(path, std::ios::binary).rdbuf();
     return s.str();
+}
+
+// The bytes of a 2x2 RGBA float EXR written by OpenImageIO to `file`, and where `key` (an
+// attribute's name, type and size as they are laid out) ends in them.
+struct SmallExr {
+    std::string bytes;
+    std::size_t after = 0;
+};
+SmallExr smallExr(const std::string& file, const std::string& key) {
+    std::vector<float> px(2 * 2 * 4, 0.5f);
+    writeImage(file, 2, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
+    SmallExr e{readBytes(file), 0};
+    const std::size_t at = e.bytes.find(key);
+    REQUIRE(at != std::string::npos);
+    e.after = at + key.size();
+    return e;
 }
 } // namespace
 
@@ -352,15 +377,12 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
         CHECK_FALSE(isTextureFileName("x.png.rla"));
     }
     SECTION("EXR with a broken header") {
-        std::vector<float> px(2 * 2 * 4, 0.5f);
-        writeImage(path("h.exr"), 2, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
-        const std::string original = readBytes(path("h.exr"));
-        const std::string key("channels\0chlist\0", 16);
-        const std::size_t at = original.find(key);
-        REQUIRE(at != std::string::npos);
+        const SmallExr exr = smallExr(path("h.exr"), std::string("channels\0chlist\0", 16));
+        const std::string& original = exr.bytes;
+        const std::size_t after = exr.after; // the channel list's size field
         const auto withSize = [&](const char* le4) {
             std::string e = original;
-            e.replace(at + key.size(), 4, std::string(le4, 4));
+            e.replace(after, 4, std::string(le4, 4));
             return e;
         };
         writeBytes(path("neg.exr"), withSize("\xFB\xFF\xFF\xFF")); // -5
@@ -375,7 +397,7 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
         // A channel list that ends before its declared size: OpenEXR would read the next
         // attribute from inside it (the fuzzer's file, where that gave a 1.3 GB size).
         std::string early = original;
-        early[at + key.size() + 4] = '\0';
+        early[after + 4] = '\0';
         writeBytes(path("early.exr"), early);
         CHECK(loadError(path("early.exr")) ==
               prefix("early.exr") + "OpenEXR header damaged: attribute 'channels' (chlist) "
@@ -392,31 +414,21 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
               prefix("wide.exr") + "OpenEXR header damaged: attribute 'dataWindow' (box2i) "
                                    "declares 20 bytes, not 16");
         // Cut 12 bytes into the channel list (4 channels of 18 bytes and a terminator: 73).
-        writeBytes(path("short.exr"), original.substr(0, at + key.size() + 4 + 12));
+        writeBytes(path("short.exr"), original.substr(0, after + 4 + 12));
         CHECK(loadError(path("short.exr")) ==
               prefix("short.exr") +
                   "OpenEXR header damaged: attribute 'channels' declares 73 bytes, past the end "
                   "of the file");
     }
     SECTION("EXR sizes that OpenEXR would allocate from are checked against the file") {
-        std::vector<float> px(2 * 2 * 4, 0.5f);
-        writeImage(path("w.exr"), 2, 2, 4, OIIO::TypeDesc::FLOAT, px.data());
-        const std::string original = readBytes(path("w.exr"));
-        const std::string key("dataWindow\0box2i\0\x10\0\0\0", 21);
-        const std::size_t at = original.find(key);
-        REQUIRE(at != std::string::npos);
-        const auto le4 = [](std::int32_t v) {
-            std::string s(4, '\0');
-            for (int k = 0; k < 4; ++k) {
-                s[static_cast<std::size_t>(k)] =
-                    static_cast<char>((static_cast<std::uint32_t>(v) >> (8 * k)) & 0xFFu);
-            }
-            return s;
-        };
+        const SmallExr exr =
+            smallExr(path("w.exr"), std::string("dataWindow\0box2i\0\x10\0\0\0", 21));
+        const std::string& original = exr.bytes;
+        const std::size_t after = exr.after; // the data window's value
         const auto withWindow = [&](std::int32_t x0, std::int32_t y0, std::int32_t x1,
                                     std::int32_t y1) {
             std::string e = original;
-            e.replace(at + key.size(), 16, le4(x0) + le4(y0) + le4(x1) + le4(y1));
+            e.replace(after, 16, le32(x0) + le32(y0) + le32(x1) + le32(y1));
             return e;
         };
         // The original window is (0, 0) - (1, 1): the check passes it through.
@@ -444,8 +456,8 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
         // description follows the data window.
         std::string tiled = withWindow(0, 0, 99, 99);
         tiled[5] = static_cast<char>(tiled[5] | 0x02);
-        tiled.insert(at + key.size() + 16, std::string("tiles\0tiledesc\0\x09\0\0\0", 19) + le4(1) +
-                                               le4(1) + std::string(1, '\0'));
+        tiled.insert(after + 16, std::string("tiles\0tiledesc\0\x09\0\0\0", 19) + le32(1) +
+                                     le32(1) + std::string(1, '\0'));
         writeBytes(path("tiles.exr"), tiled);
         CHECK(loadError(path("tiles.exr")) ==
               prefix("tiles.exr") +
@@ -454,15 +466,15 @@ TEST_CASE("loadTextureFile: broken files give one line with the library's words,
                   std::to_string(tiled.size()));
         // A preview whose 4 w h wraps around 2^64 to fit its 8 bytes.
         std::string preview = original;
-        preview.insert(at + key.size() + 16, std::string("preview\0preview\0\x08\0\0\0", 20) +
-                                                 le4(INT32_MIN) + le4(INT32_MIN));
+        preview.insert(after + 16, std::string("preview\0preview\0\x08\0\0\0", 20) +
+                                       le32(INT32_MIN) + le32(INT32_MIN));
         writeBytes(path("preview.exr"), preview);
         CHECK(loadError(path("preview.exr")) ==
               prefix("preview.exr") + "OpenEXR header damaged: attribute 'preview' (preview) "
                                       "declares 8 bytes, too few for a 2147483648x2147483648 "
                                       "preview");
         std::string zeroTiles = tiled;
-        zeroTiles.replace(at + key.size() + 16 + 19, 4, le4(0));
+        zeroTiles.replace(after + 16 + 19, 4, le32(0));
         writeBytes(path("tile0.exr"), zeroTiles);
         CHECK(loadError(path("tile0.exr")) ==
               prefix("tile0.exr") + "OpenEXR header damaged: tile size 0x1");
