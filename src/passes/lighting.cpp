@@ -5,11 +5,11 @@
 // (docs/shading.md, "Lanes").
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <span>
 #include <vector>
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "sandref/core/parallel.h"
@@ -288,9 +288,27 @@ HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, const GBufferVi
     return r;
 }
 
-// Shades the covered pixels of one tile: grouped by (material, M), then full vectors.
+// The nothing-drawn values of pixel i (passes/lighting.h, fillLayerRect).
+inline void FillUncovered(LayerBuffers& out, std::size_t i, const Vec3& background) {
+    float* beauty = out.beauty.data() + 4 * i;
+    beauty[0] = background.x;
+    beauty[1] = background.y;
+    beauty[2] = background.z;
+    beauty[3] = 0.0f;
+    for (Buffer<float>& plane : out.layer) {
+        if (!plane.empty()) {
+            std::fill_n(plane.data() + 3 * i, 3, 0.0f);
+        }
+    }
+    if (!out.position.empty()) {
+        std::fill_n(out.position.data() + 3 * i, 3, 0.0f);
+    }
+}
+
+// Shades the covered pixels of one tile: grouped by (material, M), then full vectors. With
+// `background`, the uncovered ones get the nothing-drawn values.
 inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& tile,
-                      LayerBuffers& out, std::uint64_t* counts) {
+                      LayerBuffers& out, const Vec3* background, std::uint64_t* counts) {
     using D = hn::ScalableTag<float>;
     const D d;
     const std::size_t N = hn::Lanes(d);
@@ -309,6 +327,9 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
             const std::size_t i = gb.index(x, y);
             const std::uint16_t mat = gb.material[i];
             if (mat == GBuffer::kNoMaterial) {
+                if (background != nullptr) {
+                    FillUncovered(out, i, *background);
+                }
                 continue; // coverage comes from the G-buffer: no material, nothing drawn
             }
             const bool sand =
@@ -429,8 +450,8 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
 } // namespace lanes
 
 void ShadeTileLanes(const LightingFrame& lf, const GBufferView& gb, const Rect& tile,
-                    LayerBuffers& out, std::uint64_t* counts) {
-    lanes::ShadeTile(lf, gb, tile, out, counts);
+                    LayerBuffers& out, const Vec3* background, std::uint64_t* counts) {
+    lanes::ShadeTile(lf, gb, tile, out, background, counts);
 }
 
 } // namespace HWY_NAMESPACE
@@ -440,21 +461,36 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace sandref {
 
+LightingCounts& LightingCounts::operator+=(const LightingCounts& o) noexcept {
+    shaded += o.shaded;
+    evaluations += o.evaluations;
+    skipped += o.skipped;
+    badNormals += o.badNormals;
+    tiles += o.tiles;
+    return *this;
+}
+
+void storeLightingCounts(const LightingCounts& c, RenderStats& stats) noexcept {
+    stats.pixelsShaded = c.shaded;
+    stats.lightEvaluations = c.evaluations;
+    stats.lightsSkipped = c.skipped;
+    stats.badNormals = c.badNormals;
+    stats.tilesShaded = c.tiles;
+}
+
 void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
-                          bool wantLayerPlanes, bool wantPosition, const Vec3& background) {
+                          bool wantLayerPlanes, bool wantPosition, const Vec3& background,
+                          bool fill) {
     out.width = width;
     out.height = height;
     const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    // Beauty starts as the background (alpha 0), layer planes as 0; the lighting pass
-    // overwrites covered pixels. resize() keeps an earlier frame's memory; every value is then
-    // written by the parallel fill below, so nothing of that frame survives.
+    // resizeForOverwrite keeps an earlier frame's memory; every value is then written by the
+    // fill (here, or the caller's per tile), so nothing of that frame survives.
     resizeForOverwrite(out.beauty, 4 * n);
-    std::array<float*, static_cast<int>(Layer::Count)> planes{};
     for (std::size_t l = 0; l < out.layer.size(); ++l) {
         Buffer<float>& plane = out.layer[l];
         if (wantLayerPlanes && needs.layer[l]) {
             resizeForOverwrite(plane, 3 * n);
-            planes[l] = plane.data();
         } else {
             plane.clear();
             plane.shrink_to_fit(); // a layer this frame does not need holds no memory
@@ -466,24 +502,34 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
         out.position.clear();
         out.position.shrink_to_fit();
     }
-    float* position = wantPosition ? out.position.data() : nullptr;
-    parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
-                [&](const tbb::blocked_range<std::size_t>& r) {
-                    if (position != nullptr) {
-                        std::fill(position + 3 * r.begin(), position + 3 * r.end(), 0.0f);
-                    }
-                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        out.beauty[4 * i] = background.x;
-                        out.beauty[4 * i + 1] = background.y;
-                        out.beauty[4 * i + 2] = background.z;
-                        out.beauty[4 * i + 3] = 0.0f;
-                    }
-                    for (float* plane : planes) {
-                        if (plane != nullptr) {
-                            std::fill(plane + 3 * r.begin(), plane + 3 * r.end(), 0.0f);
-                        }
-                    }
-                });
+    if (fill) {
+        parallelFor(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& r) {
+            fillLayerRect(out, Rect{0, r.begin(), width, r.end()}, background);
+        });
+    }
+}
+
+void fillLayerRect(LayerBuffers& out, const Rect& r, const Vec3& background) noexcept {
+    const auto W = static_cast<std::size_t>(out.width);
+    for (int y = r.y0; y < r.y1; ++y) {
+        const std::size_t i0 = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(r.x0);
+        const std::size_t i1 = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(r.x1);
+        float* beauty = out.beauty.data();
+        for (std::size_t i = i0; i < i1; ++i) {
+            beauty[4 * i] = background.x;
+            beauty[4 * i + 1] = background.y;
+            beauty[4 * i + 2] = background.z;
+            beauty[4 * i + 3] = 0.0f;
+        }
+        for (Buffer<float>& plane : out.layer) {
+            if (!plane.empty()) {
+                std::fill(plane.data() + 3 * i0, plane.data() + 3 * i1, 0.0f);
+            }
+        }
+        if (!out.position.empty()) {
+            std::fill(out.position.data() + 3 * i0, out.position.data() + 3 * i1, 0.0f);
+        }
+    }
 }
 
 GBufferView gbufferView(const GBuffer& gb) noexcept {
@@ -609,28 +655,27 @@ ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, in
     return sp;
 }
 
+void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, LayerBuffers& out,
+               LightingCounts& counts, const Vec3* background) {
+    std::uint64_t c[4] = {0, 0, 0, 0}; // shaded, light evaluations, skipped, bad normals
+    HWY_DYNAMIC_DISPATCH(ShadeTileLanes)(lf, gb, r, out, background, c);
+    if (c[0] == 0) {
+        return; // a tile without coverage: nothing shaded, not counted
+    }
+    counts += LightingCounts{c[0], c[1], c[2], c[3], 1};
+}
+
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,
                   RenderStats& stats) {
-    const int W = gb.width, H = gb.height;
-    const TileGrid grid(W, H, tileSize);
-    std::atomic<std::uint64_t> shaded{0}, evals{0}, skippedAll{0}, bad{0}, tiles{0};
-    grid.parallelForEach([&](int, const Rect& tile) {
-        std::uint64_t c[4] = {0, 0, 0, 0}; // shaded, light evaluations, skipped, bad normals
-        HWY_DYNAMIC_DISPATCH(ShadeTileLanes)(lf, gb, tile, out, c);
-        if (c[0] == 0) {
-            return; // a tile without coverage: nothing shaded, not counted
-        }
-        shaded += c[0];
-        evals += c[1];
-        skippedAll += c[2];
-        bad += c[3];
-        ++tiles;
-    });
-    stats.pixelsShaded = shaded.load();
-    stats.lightEvaluations = evals.load();
-    stats.lightsSkipped = skippedAll.load();
-    stats.badNormals = bad.load();
-    stats.tilesShaded = tiles.load();
+    const TileGrid grid(gb.width, gb.height, tileSize);
+    tbb::enumerable_thread_specific<LightingCounts> counts;
+    grid.parallelForEach(
+        [&](int, const Rect& tile) { shadeTile(lf, gb, tile, out, counts.local()); });
+    LightingCounts sum;
+    for (const LightingCounts& c : counts) {
+        sum += c; // integer sums: the same in any order
+    }
+    storeLightingCounts(sum, stats);
 }
 } // namespace sandref
 #endif // HWY_ONCE

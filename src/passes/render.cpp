@@ -12,7 +12,7 @@
 #include "sandref/passes/pixel_frame.h"
 #include "sandref/shading/compose.h"
 
-#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 
 namespace sandref {
 
@@ -24,25 +24,60 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// The output-only planes derived from the material id (gbuffer/gbuffer.h): the id as a float
-// and the sand mask M of the material.
-void fillMaterialPlanes(const FrameNeeds& needs, GBuffer& gb) {
-    const std::size_t n = gb.material.size();
-    parallelFor(tbb::blocked_range<std::size_t>(0, n, 65536),
-                [&](const tbb::blocked_range<std::size_t>& r) {
-                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        const std::uint16_t m = gb.material[i];
-                        if (m == GBuffer::kNoMaterial) {
-                            continue; // the planes hold -1 and 0 from the allocation
-                        }
-                        if (!gb.materialId.empty()) {
-                            gb.materialId[i] = static_cast<float>(m);
-                        }
-                        if (!gb.sandMask.empty()) {
-                            gb.sandMask[i] = needs.shading[m].sand ? 1.0f : 0.0f;
-                        }
-                    }
-                });
+// The output-only planes derived from the material id (gbuffer/gbuffer.h) inside r: the id as a
+// float and the sand mask M of the material.
+void fillMaterialPlanes(const FrameNeeds& needs, const Rect& r, GBuffer& gb) {
+    if (gb.materialId.empty() && gb.sandMask.empty()) {
+        return;
+    }
+    for (int y = r.y0; y < r.y1; ++y) {
+        for (int x = r.x0; x < r.x1; ++x) {
+            const std::size_t i = gb.index(x, y);
+            const std::uint16_t m = gb.material[i];
+            if (m == GBuffer::kNoMaterial) {
+                continue; // the planes hold -1 and 0 from fillRect
+            }
+            if (!gb.materialId.empty()) {
+                gb.materialId[i] = static_cast<float>(m);
+            }
+            if (!gb.sandMask.empty()) {
+                gb.sandMask[i] = needs.shading[m].sand ? 1.0f : 0.0f;
+            }
+        }
+    }
+}
+
+std::size_t layerBufferBytes(const LayerBuffers& layers) noexcept {
+    std::size_t b = (layers.beauty.size() + layers.position.size()) * sizeof(float);
+    for (const auto& p : layers.layer) {
+        b += p.size() * sizeof(float);
+    }
+    return b;
+}
+
+// Post (Compose or Copy) and the 8-bit encode of frame.layers.beauty into frame.display and
+// frame.srgb8; the post figure of frame.stats.
+void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame) {
+    const auto t0 = Clock::now();
+    const std::size_t n = static_cast<std::size_t>(frame.layers.width) *
+                          static_cast<std::size_t>(frame.layers.height);
+    // Every value of both is written by postProcess: no fill. The float display image is kept
+    // only when something reads it (the compose channels, a probe, the caller); otherwise each
+    // row passes through a scratch row on its way to the 8-bit encode.
+    const bool keepDisplay = options.keepDisplay || options.composeProbe != nullptr ||
+                             scene.outputWanted(Output::Compose);
+    if (keepDisplay) {
+        resizeForOverwrite(frame.display, 3 * n);
+    } else {
+        frame.display.clear();
+        frame.display.shrink_to_fit();
+    }
+    resizeForOverwrite(frame.srgb8, 3 * n);
+    postProcess(scene.render.compose, frame.layers.width, frame.layers.height,
+                PostInput{frame.layers.beauty.data(), 4},
+                keepDisplay ? frame.display.data() : nullptr, frame.srgb8.data(),
+                options.composeProbe);
+    frame.stats.ms.post = msSince(t0);
 }
 
 // The camera, vertex transform and rasterization of prepareFrame, inside `scissor` (empty: the
@@ -85,41 +120,18 @@ void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, cons
 void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& gb,
                 const RenderOptions& options, Frame& frame) {
     RenderStats& st = frame.stats;
-    const int W = gb.width, H = gb.height;
     auto t0 = Clock::now();
-    allocateLayerBuffers(frame.layers, W, H, needs, scene.outputWanted(Output::Layers),
-                         scene.outputWanted(Output::Position), scene.render.background);
+    allocateLayerBuffers(frame.layers, gb.width, gb.height, needs,
+                         scene.outputWanted(Output::Layers), scene.outputWanted(Output::Position),
+                         scene.render.background);
     lightingPass(makeLightingFrame(scene, needs, frame.camera), gb, scene.render.tileSize,
                  frame.layers, st);
     st.ms.lighting = msSince(t0);
     if (options.progress) {
         options.progress(1.0);
     }
-    st.layerBufferBytes = 0;
-    for (const auto& p : frame.layers.layer) {
-        st.layerBufferBytes += p.size() * sizeof(float);
-    }
-    st.layerBufferBytes +=
-        (frame.layers.beauty.size() + frame.layers.position.size()) * sizeof(float);
-
-    t0 = Clock::now();
-    const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-    // Every value of both is written by postProcess: no fill. The float display image is kept
-    // only when something reads it (the compose channels, a probe, the caller); otherwise each
-    // row passes through a scratch row on its way to the 8-bit encode.
-    const bool keepDisplay = options.keepDisplay || options.composeProbe != nullptr ||
-                             scene.outputWanted(Output::Compose);
-    if (keepDisplay) {
-        resizeForOverwrite(frame.display, 3 * n);
-    } else {
-        frame.display.clear();
-        frame.display.shrink_to_fit();
-    }
-    resizeForOverwrite(frame.srgb8, 3 * n);
-    postProcess(scene.render.compose, W, H, PostInput{frame.layers.beauty.data(), 4},
-                keepDisplay ? frame.display.data() : nullptr, frame.srgb8.data(),
-                options.composeProbe);
-    st.ms.post = msSince(t0);
+    st.layerBufferBytes = layerBufferBytes(frame.layers);
+    postFrame(scene, options, frame);
 }
 
 PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& recycle) {
@@ -267,30 +279,71 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     const int W = scene.render.width, H = scene.render.height, tile = scene.render.tileSize;
     frame.camera = pf.camera;
 
-    // G-buffer resolve over the tiles that have coverage.
+    // The G-buffer resolve and the lighting pass, tile by tile: each tile is shaded right after
+    // it is resolved, while its G-buffer is in the cache (docs/performance.md, "Resolve and
+    // lighting in one pass"). Each tile's two parts are timed; the loop's wall time is split
+    // between the two stages in proportion.
     auto t0 = Clock::now();
     GBuffer& gb = frame.gbuffer;
     gb.allocate(W, H, pf.needs.gbuffer, /*fill=*/false);
+    const double gbufferAllocMs = msSince(t0);
+    t0 = Clock::now();
+    const Vec3 background = scene.render.background;
+    allocateLayerBuffers(frame.layers, W, H, pf.needs, scene.outputWanted(Output::Layers),
+                         scene.outputWanted(Output::Position), background, /*fill=*/false);
+    const LightingFrame lf = makeLightingFrame(scene, pf.needs, pf.camera);
+    const GBufferView view = gbufferView(gb);
+    const double lightingAllocMs = msSince(t0);
+
+    struct TileWork {
+        Clock::duration resolve{}, shade{};
+        LightingCounts counts;
+    };
+    tbb::enumerable_thread_specific<TileWork> work;
     const TileGrid grid(W, H, tile);
     const int nTiles = grid.count();
     std::atomic<int> done{0};
     const ResolveContext ctx = pf.resolveContext(scene);
+    t0 = Clock::now();
     grid.parallelForEach([&](int t, const Rect& r) {
+        TileWork& w = work.local();
+        const bool covered = pf.tileHasCoverage[static_cast<std::size_t>(t)] != 0;
+        const auto a = Clock::now();
         gb.fillRect(r); // the nothing-drawn values, while the tile is about to be in the cache
-        if (pf.tileHasCoverage[static_cast<std::size_t>(t)]) {
+        if (covered) {
             resolveTile(ctx, r, gb);
+            fillMaterialPlanes(pf.needs, r, gb);
         }
+        const auto b = Clock::now();
+        if (covered) { // shadeTile writes the nothing-drawn values of its uncovered pixels
+            shadeTile(lf, view, r, frame.layers, w.counts, &background);
+        } else {
+            fillLayerRect(frame.layers, r, background);
+        }
+        w.resolve += b - a;
+        w.shade += Clock::now() - b;
         if (options.progress) {
-            options.progress(0.5 * (done.fetch_add(1) + 1) / nTiles);
+            options.progress(static_cast<double>(done.fetch_add(1) + 1) / nTiles);
         }
     });
-    if (!gb.materialId.empty() || !gb.sandMask.empty()) {
-        fillMaterialPlanes(pf.needs, gb);
+    const double loopMs = msSince(t0);
+    Clock::duration resolveTime{}, shadeTime{};
+    LightingCounts counts;
+    for (const TileWork& w : work) {
+        resolveTime += w.resolve;
+        shadeTime += w.shade;
+        counts += w.counts;
     }
-    st.ms.gbuffer = msSince(t0);
+    const auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+    const double busy = seconds(resolveTime + shadeTime);
+    const double resolveShare = busy > 0.0 ? seconds(resolveTime) / busy : 1.0;
+    st.ms.gbuffer = gbufferAllocMs + loopMs * resolveShare;
+    st.ms.lighting = lightingAllocMs + loopMs * (1.0 - resolveShare);
     st.gbufferBytes = gb.bytes();
+    storeLightingCounts(counts, st);
+    st.layerBufferBytes = layerBufferBytes(frame.layers);
 
-    shadeFrame(scene, pf.needs, gbufferView(gb), options, frame);
+    postFrame(scene, options, frame);
     st.ms.total = before + msSince(tStart);
     return frame;
 }

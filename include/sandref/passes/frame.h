@@ -4,8 +4,9 @@
 //   Scene --buildGeometry (mesh)--> Geometry        --analyseNeeds (scene)--> FrameNeeds
 //         --prepareTextures--> TextureSet           --makeCameraSetup--> CameraSetup
 //   (Geometry, CameraSetup) --raster::rasterize--> visibility, per tile --resolveTile--> GBuffer
-//   (GBufferView, LightingFrame) --lightingPass--> LayerBuffers (beauty + one plane per layer)
-//   (passes/lighting.h; the view is the frame's G-buffer, or a stored one for `sandref relight`)
+//   (GBufferView, LightingFrame) --shadeTile--> LayerBuffers (beauty + one plane per layer)
+//   (passes/lighting.h; a frame resolves and shades each tile in one loop over the tiles;
+//   lightingPass shades a whole view: the frame's G-buffer, or a stored one for `sandref relight`)
 //   LayerBuffers.beauty --postProcess--> display RGB --encodeSrgb8--> PNG bytes
 //
 // render() runs all of them; the stages are public so tests and `sandref probe` can run any of

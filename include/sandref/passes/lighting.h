@@ -116,12 +116,37 @@ struct ShadedPixel {
 [[nodiscard]] ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, int x,
                                             int y, ShadeTrace<float>* trace) noexcept;
 
-// Lighting pass over every covered pixel of `gb` (tiles of tileSize in parallel; a tile without
-// coverage costs one scan of its material ids); fills `out`, allocated by the caller through
-// allocateLayerBuffers, which sets the beauty plane to the background with alpha 0 and the layer
-// and position planes to 0.
+// The counters of the lighting pass (RenderStats' pixelsShaded ... tilesShaded), summed over
+// the tiles shaded.
+struct LightingCounts {
+    std::uint64_t shaded = 0, evaluations = 0, skipped = 0, badNormals = 0, tiles = 0;
+    LightingCounts& operator+=(const LightingCounts& o) noexcept;
+};
+// Writes c into the matching fields of `stats`.
+void storeLightingCounts(const LightingCounts& c, RenderStats& stats) noexcept;
+
+// Sizes the accumulation buffers for a frame: beauty always, a layer plane where the scene
+// needs the layer and wantLayerPlanes is set, the position plane where wantPosition is set
+// (keeping an earlier frame's memory; the others are freed). With fill, every pixel gets its
+// nothing-drawn value (fillLayerRect); without, the caller fills each tile before shading it.
 void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
-                          bool wantLayerPlanes, bool wantPosition, const Vec3& background);
+                          bool wantLayerPlanes, bool wantPosition, const Vec3& background,
+                          bool fill = true);
+// The nothing-drawn values inside r (image coordinates): beauty = (background, alpha 0), the
+// layer and position planes 0.
+void fillLayerRect(LayerBuffers& out, const Rect& r, const Vec3& background) noexcept;
+
+// Shades every covered pixel of tile r of `gb` into `out` (grouped by material and mask, then
+// full vectors) and adds its figures to `counts`; a tile without coverage costs one scan of
+// its material ids and counts nothing. With `background`, the tile's uncovered pixels get the
+// nothing-drawn values of fillLayerRect on that scan (the tile then needs no fill first);
+// without, they are left as they are. The pixels outside r are not touched, so tiles may be
+// shaded in parallel and in any order.
+void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, LayerBuffers& out,
+               LightingCounts& counts, const Vec3* background = nullptr);
+
+// Lighting pass over every covered pixel of `gb`: shadeTile over tiles of tileSize in
+// parallel, into `out` as allocateLayerBuffers filled it.
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,
                   RenderStats& stats);
 

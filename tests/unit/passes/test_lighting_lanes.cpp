@@ -2,6 +2,7 @@
 // `sandref probe` traces): bit for bit on random G-buffers with every material kind, layer and
 // light type, and the edge cases of spec §3, for every SIMD target this CPU runs, several tile
 // sizes, with and without a stored position and sand-mask plane.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -13,6 +14,7 @@
 #include <catch2/catch.hpp>
 
 #include "sandref/core/simd.h"
+#include "sandref/core/tiles.h"
 #include "sandref/gbuffer/gbuffer.h"
 #include "sandref/passes/camera.h"
 #include "sandref/passes/lighting.h"
@@ -176,6 +178,45 @@ void checkPass(const LightingFrame& lf, const GBufferView& view, int tileSize) {
     allocateLayerBuffers(out, kW, kH, needs, true, true, bg);
     RenderStats stats;
     lightingPass(lf, view, tileSize, out, stats);
+
+    // A frame's way (renderPrepared): no fill first; shadeTile writes the nothing-drawn values
+    // of each tile's uncovered pixels on its scan. Quiet NaN beforehand shows any pixel left
+    // unwritten; the result equals the filled pass's bit for bit.
+    LayerBuffers fused;
+    allocateLayerBuffers(fused, kW, kH, needs, true, true, bg, /*fill=*/false);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::fill(fused.beauty.begin(), fused.beauty.end(), nan);
+    std::fill(fused.position.begin(), fused.position.end(), nan);
+    for (Buffer<float>& plane : fused.layer) {
+        std::fill(plane.begin(), plane.end(), nan);
+    }
+    const TileGrid grid(kW, kH, tileSize);
+    LightingCounts counts;
+    for (int t = 0; t < grid.count(); ++t) {
+        shadeTile(lf, view, grid.rect(t), fused, counts, &bg);
+    }
+    const auto sameBits = [](const Buffer<float>& a, const Buffer<float>& b) {
+        if (a.size() != b.size()) {
+            return false;
+        }
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            if (bits(a[i]) != bits(b[i])) {
+                return false;
+            }
+        }
+        return true;
+    };
+    CHECK(sameBits(fused.beauty, out.beauty));
+    CHECK(sameBits(fused.position, out.position));
+    for (std::size_t l = 0; l < out.layer.size(); ++l) {
+        CHECK(sameBits(fused.layer[l], out.layer[l]));
+    }
+    CHECK(counts.shaded == stats.pixelsShaded);
+    CHECK(counts.evaluations == stats.lightEvaluations);
+    CHECK(counts.skipped == stats.lightsSkipped);
+    CHECK(counts.badNormals == stats.badNormals);
+    CHECK(counts.tiles == stats.tilesShaded);
+
     Mismatch mm;
     std::uint64_t shaded = 0, evals = 0, skipped = 0, bad = 0;
     for (int y = 0; y < kH; ++y) {
