@@ -80,6 +80,7 @@ Imf::Compression imfCompression(ExrCompression c) {
     case ExrCompression::Zips: return Imf::ZIPS_COMPRESSION;
     case ExrCompression::Piz: return Imf::PIZ_COMPRESSION;
     case ExrCompression::None: return Imf::NO_COMPRESSION;
+    case ExrCompression::Rle: return Imf::RLE_COMPRESSION;
     }
     return Imf::ZIP_COMPRESSION;
 }
@@ -175,6 +176,7 @@ const char* exrCompressionName(ExrCompression c) noexcept {
     case ExrCompression::Zips: return "zips";
     case ExrCompression::Piz: return "piz";
     case ExrCompression::None: return "none";
+    case ExrCompression::Rle: return "rle";
     }
     return "zip";
 }

@@ -76,7 +76,8 @@ inline const EnumTable<InterpolationMode> kInterpolations{
 inline const EnumTable<ExrCompression> kExrCompressions{{"zip", ExrCompression::Zip},
                                                         {"zips", ExrCompression::Zips},
                                                         {"piz", ExrCompression::Piz},
-                                                        {"none", ExrCompression::None}};
+                                                        {"none", ExrCompression::None},
+                                                        {"rle", ExrCompression::Rle}};
 inline const EnumTable<FillRuleMode> kFillRules{{"topLeft", FillRuleMode::TopLeft},
                                                 {"bottomLeft", FillRuleMode::BottomLeft}};
 inline const EnumTable<Sampling> kSamplings{{"perMap", Sampling::PerMap},
@@ -213,7 +214,8 @@ void visitRender(V& v, RenderSettings& r) {
     v.enumeration("sampling", r.sampling, kSamplings,
                   "every map's filter, maxAniso and lodBias at once; perMap: each map's sampler");
     v.enumeration("exrCompression", r.exrCompression, kExrCompressions,
-                  "lossless EXR compression: PIZ wavelet, ZIP of 16-row blocks, ZIP per row, none");
+                  "lossless EXR compression: run-length (fastest), PIZ wavelet (smallest), ZIP of "
+                  "16-row blocks, ZIP per row, none");
     v.color("background", r.background, "linear radiance where nothing is drawn");
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }

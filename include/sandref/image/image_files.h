@@ -35,12 +35,13 @@ struct ExrAttribute {
 };
 
 // The lossless EXR compressions sandref writes (render.exrCompression, docs/scene-format.md):
-// PIZ wavelet (the renderer's default: at 1080p with every channel it takes less than half
-// ZIP's CPU time and makes an 11 % smaller file), ZIP over blocks of 16 scanlines, ZIP per
-// scanline, or none (docs/performance.md, "Start-up and output").
-enum class ExrCompression : std::uint8_t { Zip, Zips, Piz, None };
+// run-length (the renderer's default: the fastest, about half PIZ's CPU time at 1080p with
+// every channel, for a file about 1.6x PIZ's), PIZ wavelet (the smallest file), ZIP over
+// blocks of 16 scanlines, ZIP per scanline, or none (docs/performance.md, "Start-up and
+// output").
+enum class ExrCompression : std::uint8_t { Zip, Zips, Piz, None, Rle };
 
-// "zip", "zips", "piz", "none".
+// "zip", "zips", "piz", "none", "rle".
 [[nodiscard]] const char* exrCompressionName(ExrCompression c) noexcept;
 
 // The zlib level of Zip and Zips: 1, the fastest (the file is lossless at any level; at 1080p
@@ -54,7 +55,7 @@ inline constexpr int kExrZipLevel = 1;
 // empty or any write fails (the system's reason, e.g. "No space left on device", first).
 void writeExrFile(const std::string& file, const std::string& display, int width, int height,
                   std::span<const ExrChannel> channels, std::span<const ExrAttribute> attributes,
-                  int threads, ExrCompression compression = ExrCompression::Piz);
+                  int threads, ExrCompression compression = ExrCompression::Rle);
 
 // One PNG tEXt chunk.
 struct PngText {

@@ -225,7 +225,7 @@ struct RenderSettings {
     InterpolationMode interpolation = InterpolationMode::Snapped;
     FillRuleMode fillRule = FillRuleMode::TopLeft;
     Sampling sampling = Sampling::PerMap;
-    ExrCompression exrCompression = ExrCompression::Piz; // every choice is lossless
+    ExrCompression exrCompression = ExrCompression::Rle; // every choice is lossless
     Vec3 background{0.0f};                               // linear radiance where nothing is drawn
     ComposeParams compose;
 };

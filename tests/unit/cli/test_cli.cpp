@@ -94,7 +94,7 @@ TEST_CASE("cli: render.exrCompression picks the EXR's compression; the pixels st
           "[cli][exr]") {
     const fs::path d = tempDir("exr-compression");
     std::vector<float> first;
-    for (const char* c : {"piz", "zip", "zips", "none"}) {
+    for (const char* c : {"piz", "zip", "zips", "none", "rle"}) {
         CAPTURE(c);
         const fs::path exr = d / (std::string(c) + ".exr");
         const Run r = run("render " + kSource + "/scenes/dunes.json --width 40 --height 24 -o " +
@@ -135,7 +135,7 @@ TEST_CASE("cli: render writes the EXR channels and header attributes", "[cli][ex
     CHECK(spec.width == 64);
     CHECK(spec.height == 36);
     CHECK(spec.format == OIIO::TypeDesc::FLOAT);
-    CHECK(spec.get_string_attribute("compression") == "piz"); // the default, lossless
+    CHECK(spec.get_string_attribute("compression") == "rle"); // the default, lossless
     for (const char* name :
          {"R",         "G",     "B",        "A",         "Z",         "N.X",
           "N.Y",       "N.Z",   "albedo.R", "albedo.G",  "albedo.B",  "roughness",

@@ -84,7 +84,7 @@ TEST_CASE("writeExrFile: channels in order, strided planes, attributes and compr
     CHECK(s.channelnames == std::vector<std::string>{"G", "A", "Z"});
     CHECK(s.alpha_channel == 1);
     CHECK(s.z_channel == 2);
-    CHECK(s.get_string_attribute("compression") == "piz"); // the default
+    CHECK(s.get_string_attribute("compression") == "rle"); // the default
     CHECK(s.get_string_attribute("Software") == std::string("sandref ") + SANDREF_VERSION);
     CHECK(s.get_string_attribute("sandref:note") == "hello");
     CHECK(s.get_float_attribute("seconds") == 1.5f);
@@ -155,8 +155,8 @@ TEST_CASE("writeExrFile: every compression round-trips exactly and is named in t
         v[i] = static_cast<float>(i % 977) * 0.37f - 50.0f;
     }
     const std::vector<ExrChannel> ch = {{"Y", v.data(), 1}};
-    for (const ExrCompression c :
-         {ExrCompression::Zip, ExrCompression::Zips, ExrCompression::Piz, ExrCompression::None}) {
+    for (const ExrCompression c : {ExrCompression::Zip, ExrCompression::Zips, ExrCompression::Piz,
+                                   ExrCompression::None, ExrCompression::Rle}) {
         const std::string name = exrCompressionName(c);
         CAPTURE(name);
         const std::string path = (d / (name + ".exr")).string();
