@@ -305,47 +305,108 @@ inline void FillUncovered(LayerBuffers& out, std::size_t i, const Vec3& backgrou
     }
 }
 
-// Shades the covered pixels of one tile: grouped by (material, M), then full vectors. With
-// `background`, the uncovered ones get the nothing-drawn values.
+// Where ShadeTile writes its results.
+struct TileOutputs {
+    std::array<float*, static_cast<int>(Layer::Count)> planes{}; // null: layer not stored
+    float* beauty = nullptr;
+    float* position = nullptr; // null: not stored
+};
+
+// Lanes(d) consecutive pixels of one row from view index i, image coordinates (x, y), all of
+// one (material, M): read, shaded and written in place.
+template <class D>
+HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, const GBufferView& gb,
+                                const MaterialTerms<float>& m, std::size_t i, int x, int y,
+                                const TileOutputs& o, LaneCounts& lc) {
+    const std::size_t N = hn::Lanes(d);
+    LoadedL<D> l = LoadRun(d, lf.camera, gb, i, x, y);
+    const ResultL<D> r = ShadeLoadedL(d, lf, m, l, N, NoTraceL{}, lc);
+    hn::StoreInterleaved4(r.total.x, r.total.y, r.total.z, hn::Set(d, 1.0f), d, o.beauty + 4 * i);
+    for (std::size_t l2 = 0; l2 < o.planes.size(); ++l2) {
+        if (o.planes[l2] != nullptr) {
+            hn::StoreInterleaved3(r.layer[l2].x, r.layer[l2].y, r.layer[l2].z, d,
+                                  o.planes[l2] + 3 * i);
+        }
+    }
+    if (o.position != nullptr) {
+        hn::StoreInterleaved3(l.P.x, l.P.y, l.P.z, d, o.position + 3 * i);
+    }
+}
+
+// Shades the covered pixels of one tile. The scan shades each full vector of consecutive
+// pixels of one row with one key (2 * material + M) in place as it meets it, the common case
+// inside a surface; the other covered pixels are collected, grouped by key and shaded in
+// vectors through the staging copy, or in place where a group holds such a run after all.
+// Every pixel's values are the same either way (the lanes are independent). With
+// `background`, the uncovered pixels get the nothing-drawn values on the scan.
 inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& tile,
                       LayerBuffers& out, const Vec3* background, std::uint64_t* counts) {
     using D = hn::ScalableTag<float>;
     const D d;
     const std::size_t N = hn::Lanes(d);
     const auto [x0, y0, x1, y1] = tile;
-    const std::size_t area = static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0);
-    // Covered pixels with their key 2 * material + M, in scan order.
+    TileOutputs o;
+    for (std::size_t l = 0; l < o.planes.size(); ++l) {
+        o.planes[l] = out.layer[l].empty() ? nullptr : out.layer[l].data();
+    }
+    o.beauty = out.beauty.data();
+    o.position = out.position.empty() ? nullptr : out.position.data();
+    LaneCounts lc;
+    std::uint64_t shadedInScan = 0;
+    constexpr std::uint32_t kUncovered = 0xFFFFFFFFu;
+    const bool storedMask = gb.sandMask.present();
+    const auto keyAt = [&](std::size_t i) {
+        const std::uint16_t mat = gb.material[i];
+        if (mat == GBuffer::kNoMaterial) {
+            return kUncovered; // coverage comes from the G-buffer: no material, nothing drawn
+        }
+        const bool sand = storedMask ? gb.sandMask.at(i) >= 0.5f : lf.materials[mat].sand;
+        return 2u * mat + (sand ? 1u : 0u);
+    };
+    const auto termsOf = [&](std::uint32_t k) -> const MaterialTerms<float>& {
+        return lf.materials[k / 2u].terms[k % 2u];
+    };
+    // The other covered pixels with their key, in scan order.
     std::vector<std::uint32_t> key, idx;
     std::vector<std::int32_t> xs, ys;
-    key.reserve(area);
-    idx.reserve(area);
-    xs.reserve(area);
-    ys.reserve(area);
+    const auto collect = [&](std::uint32_t k, std::size_t i, int x, int y) {
+        key.push_back(k);
+        idx.push_back(static_cast<std::uint32_t>(i));
+        xs.push_back(x);
+        ys.push_back(y);
+    };
     bool oneKey = true;
     for (int y = y0; y < y1; ++y) {
-        for (int x = x0; x < x1; ++x) {
+        int x = x0;
+        while (x < x1) {
             const std::size_t i = gb.index(x, y);
-            const std::uint16_t mat = gb.material[i];
-            if (mat == GBuffer::kNoMaterial) {
+            const std::uint32_t k = keyAt(i);
+            if (k == kUncovered) {
                 if (background != nullptr) {
                     FillUncovered(out, i, *background);
                 }
-                continue; // coverage comes from the G-buffer: no material, nothing drawn
+                ++x;
+                continue;
             }
-            const bool sand =
-                gb.sandMask.present() ? gb.sandMask.at(i) >= 0.5f : lf.materials[mat].sand;
-            const std::uint32_t k = 2u * mat + (sand ? 1u : 0u);
-            oneKey = oneKey && (key.empty() || key.front() == k);
-            key.push_back(k);
-            idx.push_back(static_cast<std::uint32_t>(i));
-            xs.push_back(x);
-            ys.push_back(y);
+            // The pixels from x on that share k, up to a vector's worth.
+            std::size_t same = 1;
+            const std::size_t room = static_cast<std::size_t>(x1 - x);
+            while (same < N && same < room && keyAt(i + same) == k) {
+                ++same;
+            }
+            if (same == N) {
+                ShadeRunInPlace(d, lf, gb, termsOf(k), i, x, y, o, lc);
+                shadedInScan += N;
+            } else {
+                for (std::size_t j = 0; j < same; ++j) {
+                    oneKey = oneKey && (key.empty() || key.front() == k);
+                    collect(k, i + j, x + static_cast<int>(j), y);
+                }
+            }
+            x += static_cast<int>(same);
         }
     }
     const std::size_t n = idx.size();
-    if (n == 0) {
-        return;
-    }
     if (!oneKey) { // group by key; the order within a group stays the scan order
         std::vector<std::uint32_t> order(n);
         for (std::size_t k = 0; k < n; ++k) {
@@ -366,13 +427,6 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
         xs.swap(x2);
         ys.swap(y2);
     }
-    std::array<float*, static_cast<int>(Layer::Count)> planes{};
-    for (std::size_t l = 0; l < planes.size(); ++l) {
-        planes[l] = out.layer[l].empty() ? nullptr : out.layer[l].data();
-    }
-    float* beauty = out.beauty.data();
-    float* position = out.position.empty() ? nullptr : out.position.data();
-    LaneCounts lc;
     StagedPixels s;
     StagedResults res;
     std::size_t groupStart = 0;
@@ -381,67 +435,50 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
         while (groupEnd < n && key[groupEnd] == key[groupStart]) {
             ++groupEnd;
         }
-        const std::uint32_t k = key[groupStart];
-        const MaterialConstants& mc = lf.materials[k / 2u];
-        const MaterialTerms<float>& m = mc.terms[k % 2u];
+        const MaterialTerms<float>& m = termsOf(key[groupStart]);
         for (std::size_t c = groupStart; c < groupEnd; c += N) {
             const std::size_t count = std::min(N, groupEnd - c);
-            // A full vector of consecutive pixels of one row is read and written in place;
-            // anything else goes through the staging copy. Both give the same values.
             const bool run =
                 count == N && idx[c + N - 1] - idx[c] == N - 1 && ys[c] == ys[c + N - 1];
             if (run) {
-                const std::size_t i = idx[c];
-                LoadedL<D> l = LoadRun(d, lf.camera, gb, i, xs[c], ys[c]);
-                const ResultL<D> r = ShadeLoadedL(d, lf, m, l, N, NoTraceL{}, lc);
-                hn::StoreInterleaved4(r.total.x, r.total.y, r.total.z, hn::Set(d, 1.0f), d,
-                                      beauty + 4 * i);
-                for (std::size_t l2 = 0; l2 < planes.size(); ++l2) {
-                    if (planes[l2] != nullptr) {
-                        hn::StoreInterleaved3(r.layer[l2].x, r.layer[l2].y, r.layer[l2].z, d,
-                                              planes[l2] + 3 * i);
-                    }
-                }
-                if (position != nullptr) {
-                    hn::StoreInterleaved3(l.P.x, l.P.y, l.P.z, d, position + 3 * i);
-                }
+                ShadeRunInPlace(d, lf, gb, m, idx[c], xs[c], ys[c], o, lc);
                 continue;
             }
             StagePixels(gb, lf.camera, &idx[c], &xs[c], &ys[c], count, N, s);
             V3T<D> P;
             const ResultL<D> r = ShadeStagedL(d, lf, gb, m, s, count, NoTraceL{}, P, lc);
             Store3(d, r.total, res.total);
-            for (std::size_t l = 0; l < planes.size(); ++l) {
-                if (planes[l] != nullptr) {
+            for (std::size_t l = 0; l < o.planes.size(); ++l) {
+                if (o.planes[l] != nullptr) {
                     Store3(d, r.layer[l], res.layer[l]);
                 }
             }
-            if (position != nullptr) {
+            if (o.position != nullptr) {
                 Store3(d, P, res.P);
             }
             for (std::size_t j = 0; j < count; ++j) {
                 const std::size_t i = s.index[j];
-                beauty[4 * i] = res.total[0][j];
-                beauty[4 * i + 1] = res.total[1][j];
-                beauty[4 * i + 2] = res.total[2][j];
-                beauty[4 * i + 3] = 1.0f;
-                for (std::size_t l = 0; l < planes.size(); ++l) {
-                    if (planes[l] != nullptr) {
-                        planes[l][3 * i] = res.layer[l][0][j];
-                        planes[l][3 * i + 1] = res.layer[l][1][j];
-                        planes[l][3 * i + 2] = res.layer[l][2][j];
+                o.beauty[4 * i] = res.total[0][j];
+                o.beauty[4 * i + 1] = res.total[1][j];
+                o.beauty[4 * i + 2] = res.total[2][j];
+                o.beauty[4 * i + 3] = 1.0f;
+                for (std::size_t l = 0; l < o.planes.size(); ++l) {
+                    if (o.planes[l] != nullptr) {
+                        o.planes[l][3 * i] = res.layer[l][0][j];
+                        o.planes[l][3 * i + 1] = res.layer[l][1][j];
+                        o.planes[l][3 * i + 2] = res.layer[l][2][j];
                     }
                 }
-                if (position != nullptr) {
-                    position[3 * i] = res.P[0][j];
-                    position[3 * i + 1] = res.P[1][j];
-                    position[3 * i + 2] = res.P[2][j];
+                if (o.position != nullptr) {
+                    o.position[3 * i] = res.P[0][j];
+                    o.position[3 * i + 1] = res.P[1][j];
+                    o.position[3 * i + 2] = res.P[2][j];
                 }
             }
         }
         groupStart = groupEnd;
     }
-    counts[0] += n;
+    counts[0] += shadedInScan + n;
     counts[1] += lc.reaching;
     counts[2] += lc.skipped;
     counts[3] += lc.bad;
