@@ -111,15 +111,22 @@ GBuffer randomGBuffer(std::uint32_t seed, std::size_t materialCount) {
     for (int y = 0; y < kH; ++y) {
         for (int x = 0; x < kW; ++x) {
             const std::size_t i = gb.index(x, y);
-            const int kind = pick(rng);
+            int kind = pick(rng);
+            // Every third row is covered by one material from end to end: full vectors of one
+            // key that the pass shades during its scan, on every target's lane count.
+            const bool wholeRow = y % 3 == 2;
+            if (wholeRow && kind < 4) {
+                kind += 4;
+            }
             if (kind == 0) {
                 gb.material[i] = GBuffer::kNoMaterial;
                 continue;
             }
             // Long runs of one material (as in a frame), with some pixels of the others.
             gb.material[i] = static_cast<std::uint16_t>(
-                kind < 4 ? static_cast<std::size_t>(kind) % materialCount
-                         : static_cast<std::size_t>((x / 9 + y / 5)) % materialCount);
+                wholeRow   ? static_cast<std::size_t>(y / 3) % materialCount
+                : kind < 4 ? static_cast<std::size_t>(kind) % materialCount
+                           : static_cast<std::size_t>((x / 9 + y / 5)) % materialCount);
             gb.depth[i] = 0.2f + 0.79f * u01(rng);
             Vec3 n{u(rng), u01(rng), u(rng)};
             switch (kind) {
