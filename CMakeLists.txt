@@ -80,7 +80,7 @@ endif()
 include(cmake/SandrefModules.cmake)
 sandref_module(core DEPS glm::glm hwy::hwy TBB::tbb)
 sandref_module(gbuffer DEPS sandref_core TBB::tbb)
-sandref_module(raster DEPS sandref_core TBB::tbb)
+sandref_module(raster DEPS sandref_core hwy::hwy TBB::tbb)
 sandref_module(image DEPS sandref_core OpenEXR::OpenEXR PNG::PNG)
 target_link_libraries(sandref_image PRIVATE ${CMAKE_DL_LIBS})
 # The image reader plugin (include/sandref/image/image_read.h): the only code that links

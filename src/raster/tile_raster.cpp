@@ -1,12 +1,26 @@
 // Stage 3 of the rasterizer: coverage, depth test and visibility writes for one tile.
 // Triangles are processed in submission order; 8x8 blocks are trivially rejected or accepted
-// per edge, partial blocks test each pixel with incrementally stepped integer edge values.
+// per edge, partial blocks test each pixel with integer edge values. The pixels of a block row
+// are tested and depth-compared on Highway lanes, compiled for every SIMD target: each lane
+// computes exactly the scalar formulas (integer edges e + k a, the double depth plane of
+// raster_internal.h rounded to float once), so every target writes the same bits
+// (docs/performance.md, "Rasterizer on lanes").
 #include <cstddef>
+#include <type_traits>
 
 #include "raster_internal.h"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/raster/tile_raster.cpp"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
 namespace sandref::raster::detail {
+namespace HWY_NAMESPACE {
 namespace {
+namespace hn = hwy::HWY_NAMESPACE;
 
 constexpr int kBlock = 8; // block side for the trivial accept / reject
 
@@ -57,6 +71,68 @@ void shadeBlock(const SetupTriangle& t, std::uint32_t id, const Edges3<I>& ed, c
     }
 }
 
+// The pixels x .. of one block row in full vectors of dd (32-bit edges), as far as whole vectors
+// fit in bw; returns the first column left. Lane k tests e_i + (x + k) a_i >= 0 for the three
+// edges (all when !kTest), evaluates the depth plane at dx0 + x + k (exact) as depthFromOffset
+// does, and writes depth and id where the LESS test passes. Only whole vectors inside the block
+// are loaded and stored, so no lane touches a pixel of another tile.
+template <bool kTest, class DD>
+HWY_INLINE int ShadeSpan(DD dd, int x, int bw, const std::int32_t (&row)[3],
+                         const Edges3<std::int32_t>& ed, double zRowValue, double zdxValue,
+                         double dx0, std::uint32_t id, float* dRow, std::uint32_t* tRow) {
+    const hn::Rebind<float, DD> df;
+    const hn::Rebind<std::int32_t, DD> di;
+    const hn::Rebind<std::uint32_t, DD> du;
+    const int L = static_cast<int>(hn::Lanes(dd));
+    const auto zero = hn::Zero(dd), one = hn::Set(dd, 1.0);
+    const auto zRow = hn::Set(dd, zRowValue), zdx = hn::Set(dd, zdxValue);
+    for (; x + L <= bw; x += L) {
+        const auto k = hn::Add(hn::Iota(di, 0), hn::Set(di, x)); // column offsets x + k
+        const auto dx = hn::Add(hn::Set(dd, dx0), hn::PromoteTo(dd, k));
+        const auto d = hn::Add(zRow, hn::Mul(zdx, dx));
+        const auto z = hn::DemoteTo(
+            df, hn::IfThenElse(hn::Lt(d, zero), zero, hn::IfThenElse(hn::Lt(one, d), one, d)));
+        auto pass = hn::Lt(z, hn::LoadU(df, dRow + x)); // depth test LESS
+        if constexpr (kTest) {
+            auto e = hn::Add(hn::Set(di, row[0]), hn::Mul(k, hn::Set(di, ed.a[0])));
+            e = hn::Or(e, hn::Add(hn::Set(di, row[1]), hn::Mul(k, hn::Set(di, ed.a[1]))));
+            e = hn::Or(e, hn::Add(hn::Set(di, row[2]), hn::Mul(k, hn::Set(di, ed.a[2]))));
+            pass = hn::And(pass, hn::RebindMask(df, hn::Gt(e, hn::Set(di, -1)))); // all signs clear
+        }
+        hn::BlendedStore(z, pass, df, dRow + x);
+        hn::BlendedStore(hn::Set(du, id), hn::RebindMask(du, pass), du, tRow + x);
+    }
+    return x;
+}
+
+// shadeBlock for 32-bit edges, each block row in vectors of 8, 4, 2 and 1 pixels.
+template <bool kTest>
+void ShadeBlockLanes(const SetupTriangle& t, std::uint32_t id, const Edges3<std::int32_t>& ed,
+                     const std::int32_t (&e0)[3], int bx, int by, int bw, int bh, int stride,
+                     float* depth, std::uint32_t* tri) {
+    std::int32_t row[3] = {e0[0], e0[1], e0[2]};
+    const double dx0 = static_cast<double>(bx) - pixelCoord(t.x[0]);
+    for (int y = 0; y < bh; ++y) {
+        const int py = by + y;
+        const double zRow = depthRow(t, py);
+        float* dRow = depth + static_cast<std::ptrdiff_t>(py) * stride + bx;
+        std::uint32_t* tRow = tri + static_cast<std::ptrdiff_t>(py) * stride + bx;
+        int x = ShadeSpan<kTest>(hn::CappedTag<double, kBlock>(), 0, bw, row, ed, zRow, t.zdx, dx0,
+                                 id, dRow, tRow);
+        x = ShadeSpan<kTest>(hn::CappedTag<double, 4>(), x, bw, row, ed, zRow, t.zdx, dx0, id, dRow,
+                             tRow);
+        x = ShadeSpan<kTest>(hn::CappedTag<double, 2>(), x, bw, row, ed, zRow, t.zdx, dx0, id, dRow,
+                             tRow);
+        (void)ShadeSpan<kTest>(hn::CappedTag<double, 1>(), x, bw, row, ed, zRow, t.zdx, dx0, id,
+                               dRow, tRow);
+        if constexpr (kTest) {
+            row[0] += ed.b[0];
+            row[1] += ed.b[1];
+            row[2] += ed.b[2];
+        }
+    }
+}
+
 template <typename I>
 void rasterTriangle(const SetupTriangle& t, std::uint32_t id, const EdgeSet& es, const Rect& r,
                     int stride, float* depth, std::uint32_t* tri) {
@@ -84,7 +160,13 @@ void rasterTriangle(const SetupTriangle& t, std::uint32_t id, const EdgeSet& es,
             if (reject) {
                 continue;
             }
-            if (inside) {
+            if constexpr (std::is_same_v<I, std::int32_t>) {
+                if (inside) {
+                    ShadeBlockLanes<false>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
+                } else {
+                    ShadeBlockLanes<true>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
+                }
+            } else if (inside) { // 64-bit edges (triangles spanning more than 2^18 / 256 px)
                 shadeBlock<I, false>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
             } else {
                 shadeBlock<I, true>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
@@ -95,8 +177,9 @@ void rasterTriangle(const SetupTriangle& t, std::uint32_t id, const EdgeSet& es,
 
 } // namespace
 
-std::uint64_t rasterizeTile(const Rect& tile, const std::uint32_t* ids, std::size_t count,
-                            const std::vector<SetupTriangle>& tris, FillRule rule, VisBuffer& vis) {
+std::uint64_t RasterizeTileLanes(const Rect& tile, const std::uint32_t* ids, std::size_t count,
+                                 const std::vector<SetupTriangle>& tris, FillRule rule,
+                                 VisBuffer& vis) {
     float* depth = vis.depth.data();
     std::uint32_t* triBuf = vis.triangle.data();
     const int stride = vis.width;
@@ -130,4 +213,19 @@ std::uint64_t rasterizeTile(const Rect& tile, const std::uint32_t* ids, std::siz
     return covered;
 }
 
+} // namespace HWY_NAMESPACE
 } // namespace sandref::raster::detail
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sandref::raster::detail {
+
+HWY_EXPORT(RasterizeTileLanes);
+
+std::uint64_t rasterizeTile(const Rect& tile, const std::uint32_t* ids, std::size_t count,
+                            const std::vector<SetupTriangle>& tris, FillRule rule, VisBuffer& vis) {
+    return HWY_DYNAMIC_DISPATCH(RasterizeTileLanes)(tile, ids, count, tris, rule, vis);
+}
+
+} // namespace sandref::raster::detail
+#endif // HWY_ONCE
