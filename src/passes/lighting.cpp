@@ -288,23 +288,6 @@ HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, const GBufferVi
     return r;
 }
 
-// The nothing-drawn values of pixel i (passes/lighting.h, fillLayerRect).
-inline void FillUncovered(LayerBuffers& out, std::size_t i, const Vec3& background) {
-    float* beauty = out.beauty.data() + 4 * i;
-    beauty[0] = background.x;
-    beauty[1] = background.y;
-    beauty[2] = background.z;
-    beauty[3] = 0.0f;
-    for (Buffer<float>& plane : out.layer) {
-        if (!plane.empty()) {
-            std::fill_n(plane.data() + 3 * i, 3, 0.0f);
-        }
-    }
-    if (!out.position.empty()) {
-        std::fill_n(out.position.data() + 3 * i, 3, 0.0f);
-    }
-}
-
 // Where ShadeTile writes its results.
 struct TileOutputs {
     std::array<float*, static_cast<int>(Layer::Count)> planes{}; // null: layer not stored
@@ -381,11 +364,16 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
         while (x < x1) {
             const std::size_t i = gb.index(x, y);
             const std::uint32_t k = keyAt(i);
-            if (k == kUncovered) {
-                if (background != nullptr) {
-                    FillUncovered(out, i, *background);
+            if (k == kUncovered) { // the run of uncovered pixels from x on
+                int end = x + 1;
+                while (end < x1 &&
+                       gb.material[i + static_cast<std::size_t>(end - x)] == GBuffer::kNoMaterial) {
+                    ++end;
                 }
-                ++x;
+                if (background != nullptr) {
+                    fillLayerRect(out, Rect{x, y, end, y + 1}, *background);
+                }
+                x = end;
                 continue;
             }
             // The pixels from x on that share k, up to a vector's worth.

@@ -24,29 +24,6 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// The output-only planes derived from the material id (gbuffer/gbuffer.h) inside r: the id as a
-// float and the sand mask M of the material.
-void fillMaterialPlanes(const FrameNeeds& needs, const Rect& r, GBuffer& gb) {
-    if (gb.materialId.empty() && gb.sandMask.empty()) {
-        return;
-    }
-    for (int y = r.y0; y < r.y1; ++y) {
-        for (int x = r.x0; x < r.x1; ++x) {
-            const std::size_t i = gb.index(x, y);
-            const std::uint16_t m = gb.material[i];
-            if (m == GBuffer::kNoMaterial) {
-                continue; // the planes hold -1 and 0 from fillRect
-            }
-            if (!gb.materialId.empty()) {
-                gb.materialId[i] = static_cast<float>(m);
-            }
-            if (!gb.sandMask.empty()) {
-                gb.sandMask[i] = needs.shading[m].sand ? 1.0f : 0.0f;
-            }
-        }
-    }
-}
-
 std::size_t layerBufferBytes(const LayerBuffers& layers) noexcept {
     std::size_t b = (layers.beauty.size() + layers.position.size()) * sizeof(float);
     for (const auto& p : layers.layer) {
@@ -312,7 +289,6 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         gb.fillRect(r); // the nothing-drawn values, while the tile is about to be in the cache
         if (covered) {
             resolveTile(ctx, r, gb);
-            fillMaterialPlanes(pf.needs, r, gb);
         }
         const auto b = Clock::now();
         if (covered) { // shadeTile writes the nothing-drawn values of its uncovered pixels

@@ -35,38 +35,27 @@ struct Edges3 {
 };
 
 // Writes the pixels of one block row segment; kTest = false for blocks inside every edge.
-template <typename I, bool kTest>
-void shadeBlock(const SetupTriangle& t, std::uint32_t id, const Edges3<I>& ed, const I (&e0)[3],
-                int bx, int by, int bw, int bh, int stride, float* depth, std::uint32_t* tri) {
-    I row[3] = {e0[0], e0[1], e0[2]};
-    for (int y = 0; y < bh; ++y) {
-        const int py = by + y;
-        const double zRow = depthRow(t, py);
-        float* dRow = depth + static_cast<std::ptrdiff_t>(py) * stride;
-        std::uint32_t* tRow = tri + static_cast<std::ptrdiff_t>(py) * stride;
-        I e[3] = {row[0], row[1], row[2]};
-        // px - x0 stepped by exact additions: a multiple of 1/256 below 2^17 in magnitude, so
-        // every value equals the direct difference depthInRow forms (same product, same sum).
-        double dx = static_cast<double>(bx) - pixelCoord(t.x[0]);
-        for (int x = 0; x < bw; ++x, dx += 1.0) {
-            const int px = bx + x;
-            if (!kTest || (e[0] | e[1] | e[2]) >= 0) { // all three signs clear
-                const float d = depthFromOffset(t, zRow, dx);
-                if (d < dRow[px]) { // depth test LESS
-                    dRow[px] = d;
-                    tRow[px] = id;
-                }
-            }
-            if constexpr (kTest) {
-                e[0] += ed.a[0];
-                e[1] += ed.a[1];
-                e[2] += ed.a[2];
+// The pixels of one block row one by one (64-bit edges, for the triangles whose span does not
+// fit 32 bits): the scalar form of ShadeSpan, with the edges stepped by one add per pixel.
+template <bool kTest, typename I>
+void ShadeRowScalar(const SetupTriangle& t, int bw, const I (&row)[3], const Edges3<I>& ed,
+                    double zRow, double dx0, std::uint32_t id, float* dRow, std::uint32_t* tRow) {
+    I e[3] = {row[0], row[1], row[2]};
+    // px - x0 stepped by exact additions: a multiple of 1/256 below 2^17 in magnitude, so every
+    // value equals the direct difference depthInRow forms (same product, same sum).
+    double dx = dx0;
+    for (int x = 0; x < bw; ++x, dx += 1.0) {
+        if (!kTest || (e[0] | e[1] | e[2]) >= 0) { // all three signs clear
+            const float d = depthFromOffset(t, zRow, dx);
+            if (d < dRow[x]) { // depth test LESS
+                dRow[x] = d;
+                tRow[x] = id;
             }
         }
         if constexpr (kTest) {
-            row[0] += ed.b[0];
-            row[1] += ed.b[1];
-            row[2] += ed.b[2];
+            e[0] += ed.a[0];
+            e[1] += ed.a[1];
+            e[2] += ed.a[2];
         }
     }
 }
@@ -105,26 +94,30 @@ HWY_INLINE int ShadeSpan(DD dd, int x, int bw, const std::int32_t (&row)[3],
     return x;
 }
 
-// shadeBlock for 32-bit edges, each block row in vectors of 8, 4, 2 and 1 pixels.
-template <bool kTest>
-void ShadeBlockLanes(const SetupTriangle& t, std::uint32_t id, const Edges3<std::int32_t>& ed,
-                     const std::int32_t (&e0)[3], int bx, int by, int bw, int bh, int stride,
-                     float* depth, std::uint32_t* tri) {
-    std::int32_t row[3] = {e0[0], e0[1], e0[2]};
+// One block's pixels, row by row: with 32-bit edges in vectors of 8, 4, 2 and 1 pixels, with
+// 64-bit edges one by one.
+template <typename I, bool kTest>
+void shadeBlock(const SetupTriangle& t, std::uint32_t id, const Edges3<I>& ed, const I (&e0)[3],
+                int bx, int by, int bw, int bh, int stride, float* depth, std::uint32_t* tri) {
+    I row[3] = {e0[0], e0[1], e0[2]};
     const double dx0 = static_cast<double>(bx) - pixelCoord(t.x[0]);
     for (int y = 0; y < bh; ++y) {
         const int py = by + y;
         const double zRow = depthRow(t, py);
         float* dRow = depth + static_cast<std::ptrdiff_t>(py) * stride + bx;
         std::uint32_t* tRow = tri + static_cast<std::ptrdiff_t>(py) * stride + bx;
-        int x = ShadeSpan<kTest>(hn::CappedTag<double, kBlock>(), 0, bw, row, ed, zRow, t.zdx, dx0,
-                                 id, dRow, tRow);
-        x = ShadeSpan<kTest>(hn::CappedTag<double, 4>(), x, bw, row, ed, zRow, t.zdx, dx0, id, dRow,
-                             tRow);
-        x = ShadeSpan<kTest>(hn::CappedTag<double, 2>(), x, bw, row, ed, zRow, t.zdx, dx0, id, dRow,
-                             tRow);
-        (void)ShadeSpan<kTest>(hn::CappedTag<double, 1>(), x, bw, row, ed, zRow, t.zdx, dx0, id,
-                               dRow, tRow);
+        if constexpr (std::is_same_v<I, std::int32_t>) {
+            int x = ShadeSpan<kTest>(hn::CappedTag<double, kBlock>(), 0, bw, row, ed, zRow, t.zdx,
+                                     dx0, id, dRow, tRow);
+            x = ShadeSpan<kTest>(hn::CappedTag<double, 4>(), x, bw, row, ed, zRow, t.zdx, dx0, id,
+                                 dRow, tRow);
+            x = ShadeSpan<kTest>(hn::CappedTag<double, 2>(), x, bw, row, ed, zRow, t.zdx, dx0, id,
+                                 dRow, tRow);
+            (void)ShadeSpan<kTest>(hn::CappedTag<double, 1>(), x, bw, row, ed, zRow, t.zdx, dx0, id,
+                                   dRow, tRow);
+        } else {
+            ShadeRowScalar<kTest>(t, bw, row, ed, zRow, dx0, id, dRow, tRow);
+        }
         if constexpr (kTest) {
             row[0] += ed.b[0];
             row[1] += ed.b[1];
@@ -160,13 +153,7 @@ void rasterTriangle(const SetupTriangle& t, std::uint32_t id, const EdgeSet& es,
             if (reject) {
                 continue;
             }
-            if constexpr (std::is_same_v<I, std::int32_t>) {
-                if (inside) {
-                    ShadeBlockLanes<false>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
-                } else {
-                    ShadeBlockLanes<true>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
-                }
-            } else if (inside) { // 64-bit edges (triangles spanning more than 2^18 / 256 px)
+            if (inside) {
                 shadeBlock<I, false>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);
             } else {
                 shadeBlock<I, true>(t, id, ed, e0, bx, by, bw, bh, stride, depth, tri);

@@ -288,6 +288,8 @@ void storeBatch(GBuffer& gb, const detail::NormalBatch& b) noexcept {
     storePlane<2>(gb.uv, b, at, [](const S& s) { return s.uv; });
     storePlane<2>(gb.duvdx, b, at, [](const S& s) { return s.duvdx; });
     storePlane<2>(gb.duvdy, b, at, [](const S& s) { return s.duvdy; });
+    storePlane<1>(gb.materialId, b, at, [](const S& s) { return static_cast<float>(s.material); });
+    storePlane<1>(gb.sandMask, b, at, [](const S& s) { return s.sand; });
 }
 
 Vec3 column3(const float (*c)[detail::NormalBatch::kSize], int k) noexcept {

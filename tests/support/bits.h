@@ -6,11 +6,25 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <span>
 
 namespace sandref::test {
 
 inline bool sameBits(float a, float b) {
     return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
+}
+
+// Two float sequences of the same length with the same bits at every position.
+inline bool sameBits(std::span<const float> a, std::span<const float> b) {
+    if (a.size() != b.size()) {
+        return false;
+    }
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        if (!sameBits(a[i], b[i])) {
+            return false;
+        }
+    }
+    return true;
 }
 
 inline bool sameBitsOrNaN(float a, float b) {

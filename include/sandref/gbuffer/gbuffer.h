@@ -25,8 +25,8 @@ struct GBufferLayout {
     bool uvDerivatives = false; // their quad derivatives (the geometry pass computes them for
                                 // texture lookups either way; stored for replay / inspection)
     bool sparkle = false;       // sparkle value P (G2.b)
-    // Output-only planes derived from the material id after the resolve (the lighting pass reads
-    // the id and the material's sand flag, not these):
+    // Output-only planes, written by the resolve with the others (the lighting pass reads the
+    // id and the material's sand flag, not these):
     bool materialId = false; // the id as a float, -1 where nothing is drawn (EXR "materialId")
     bool sandMask = false;   // M (G0.a): 1 sand/snow material, 0 other or nothing drawn
 };

@@ -3,7 +3,6 @@
 // light type, and the edge cases of spec §3, for every SIMD target this CPU runs, several tile
 // sizes, with and without a stored position and sand-mask plane.
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -19,15 +18,12 @@
 #include "sandref/passes/camera.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/scene/scene.h"
+#include "support/bits.h"
 #include "support/simd.h"
 
 using namespace sandref;
 
 namespace {
-
-std::uint32_t bits(float f) {
-    return std::bit_cast<std::uint32_t>(f);
-}
 
 constexpr int kW = 37, kH = 23; // odd sizes: partial vectors at every tile and row end
 
@@ -168,7 +164,7 @@ struct Mismatch {
 };
 
 void compare(const char* what, float got, float want, int x, int y, Mismatch& mm) {
-    if (bits(got) != bits(want)) {
+    if (!test::sameBits(got, want)) {
         if (mm.count++ == 0) {
             mm.first = std::string(what) + " at (" + std::to_string(x) + ", " + std::to_string(y) +
                        "): " + std::to_string(got) + " vs " + std::to_string(want);
@@ -202,21 +198,10 @@ void checkPass(const LightingFrame& lf, const GBufferView& view, int tileSize) {
     for (int t = 0; t < grid.count(); ++t) {
         shadeTile(lf, view, grid.rect(t), fused, counts, &bg);
     }
-    const auto sameBits = [](const Buffer<float>& a, const Buffer<float>& b) {
-        if (a.size() != b.size()) {
-            return false;
-        }
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            if (bits(a[i]) != bits(b[i])) {
-                return false;
-            }
-        }
-        return true;
-    };
-    CHECK(sameBits(fused.beauty, out.beauty));
-    CHECK(sameBits(fused.position, out.position));
+    CHECK(test::sameBits(fused.beauty, out.beauty));
+    CHECK(test::sameBits(fused.position, out.position));
     for (std::size_t l = 0; l < out.layer.size(); ++l) {
-        CHECK(sameBits(fused.layer[l], out.layer[l]));
+        CHECK(test::sameBits(fused.layer[l], out.layer[l]));
     }
     CHECK(counts.shaded == stats.pixelsShaded);
     CHECK(counts.evaluations == stats.lightEvaluations);
@@ -339,7 +324,7 @@ TEST_CASE("lighting pass: the one-lane path is shadePixel with the gathered ligh
                 shadePixel<float>(in, mc.terms[mc.sand ? 1 : 0], lf.ambient,
                                   std::span<const LightSample<float>>(lights.data(), n));
             for (int c = 0; c < 3; ++c) {
-                REQUIRE(bits(r.total[c]) == bits(sp.result.total[c]));
+                REQUIRE(test::sameBits(r.total[c], sp.result.total[c]));
             }
             ++checked;
         }

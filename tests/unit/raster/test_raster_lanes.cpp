@@ -2,8 +2,8 @@
 // target this machine runs writes the same visibility and depth bits, and those equal a
 // per-pixel reference built from the public pieces (the snapped vertices with the symbolic
 // fill rule of raster_test_util.h, and evalPixel's depth), on overlapping random triangles of
-// every size and depth, with tile sizes that cut blocks to every width from 1 to 8.
-#include <bit>
+// every size and depth (32-bit and 64-bit edges), with tile sizes that cut blocks to every
+// width from 1 to 8.
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include "raster_test_util.h"
+#include "support/bits.h"
 #include "support/simd.h"
 
 using namespace sandref;
@@ -20,7 +21,7 @@ using namespace sandref::raster::test;
 namespace {
 
 // Random overlapping triangles: sub-pixel slivers to half-image ones, random depths, both
-// windings (no culling), some vertices on pixel centres.
+// windings (no culling), some vertices on pixel centres; and a few huge ones.
 Scene randomScene(std::uint32_t seed) {
     std::mt19937 rng(seed);
     Scene s;
@@ -45,16 +46,22 @@ Scene randomScene(std::uint32_t seed) {
         }
         s.addTriangle(v[0], v[1], v[2]);
     }
+    // Triangles spanning more than 1024 px (2^18 in 24.8): the tile stage's 64-bit edges, which
+    // keep the scalar loop. Their vertices lie far outside the 97x61 image, so each covers
+    // much of it, at random depths among the others.
+    std::uniform_int_distribution<std::int64_t> far(1100 * 256, 2500 * 256);
+    std::uniform_int_distribution<int> sign(0, 1);
+    for (int t = 0; t < 12; ++t) {
+        std::uint32_t v[3];
+        for (std::uint32_t& k : v) {
+            const std::int64_t x = 48 * 256 + (sign(rng) ? far(rng) : -far(rng));
+            const std::int64_t y = 30 * 256 + (sign(rng) ? far(rng) : -far(rng));
+            k = s.addVertex(x, y, depth(rng));
+        }
+        s.addTriangle(v[0], v[1], v[2]);
+    }
     s.singleDraw(CullMode::None);
     return s;
-}
-
-std::vector<std::uint32_t> depthBits(const RasterResult& r) {
-    std::vector<std::uint32_t> b(r.vis.depth.size());
-    for (std::size_t i = 0; i < b.size(); ++i) {
-        b[i] = std::bit_cast<std::uint32_t>(r.vis.depth[i]);
-    }
-    return b;
 }
 
 } // namespace
@@ -95,14 +102,10 @@ TEST_CASE("tile raster: every SIMD target writes the per-pixel reference's bits"
         }
         CHECK(covered > tri.size() / 2);
         CHECK(ref.triangles.size() > 200);
-        std::vector<std::uint32_t> refDepth(depth.size());
-        for (std::size_t i = 0; i < depth.size(); ++i) {
-            refDepth[i] = std::bit_cast<std::uint32_t>(depth[i]);
-        }
         sandref::test::forEachSimdTarget([&](const SimdTarget&) {
             const RasterResult r = rasterize(s.input(tileSize, rule));
             CHECK(std::vector<std::uint32_t>(r.vis.triangle.begin(), r.vis.triangle.end()) == tri);
-            CHECK(depthBits(r) == refDepth);
+            CHECK(sandref::test::sameBits(r.vis.depth, depth));
         });
     }
 }
