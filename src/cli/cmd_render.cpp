@@ -48,7 +48,7 @@ private:
     std::chrono::steady_clock::time_point mLast{};
 };
 
-void printStats(const Frame& f) {
+void printStats(const Frame& f, const Scene& scene) {
     const RenderStats& s = f.stats;
     const raster::RasterStats& r = s.raster;
     std::fprintf(stderr,
@@ -79,6 +79,14 @@ void printStats(const Frame& f) {
                  static_cast<double>(s.gbufferBytes) / 1048576.0,
                  static_cast<double>(s.layerBufferBytes) / 1048576.0,
                  static_cast<double>(s.textureBytes) / 1048576.0, s.texturesGenerated, s.threads);
+    if (s.samplesPerPixel > 1) {
+        const PixelFilter& pf = scene.render.pixelFilter;
+        std::fprintf(stderr,
+                     "samples: %d per pixel, %s filter; views %d (shading counts sum over them, "
+                     "triangles and covered are the pixel-centre view's); sample sums %.1f MiB\n",
+                     s.samplesPerPixel, pf.type == PixelFilterType::Box ? "box" : "gaussian",
+                     s.viewsRendered, static_cast<double>(s.sampleSumBytes) / 1048576.0);
+    }
 }
 
 } // namespace
@@ -111,7 +119,7 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
     frame.stats.ms.output =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (stats) {
-        printStats(frame);
+        printStats(frame, scene);
     }
     if (!quiet) {
         std::cout << "wrote " << exr << " and " << png << " (" << scene.render.width << "x"

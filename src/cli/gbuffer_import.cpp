@@ -89,6 +89,7 @@ Scene loadReplayScene(const SceneOptions& so, const compare::Image& image) {
     }
     if (sized) {
         Scene scene = so.load();
+        requireOneSample(scene, "a stored G-buffer holds");
         if (scene.render.width != image.width || scene.render.height != image.height) {
             throw InputError(image.file + ": the G-buffer is " + std::to_string(image.width) + "x" +
                              std::to_string(image.height) + ", the render size given is " +
@@ -98,8 +99,10 @@ Scene loadReplayScene(const SceneOptions& so, const compare::Image& image) {
         return scene;
     }
     const std::string from = image.file + " (the G-buffer's size)";
-    return so.load(true, {{"render.width", std::to_string(image.width), from},
-                          {"render.height", std::to_string(image.height), from}});
+    Scene scene = so.load(true, {{"render.width", std::to_string(image.width), from},
+                                 {"render.height", std::to_string(image.height), from}});
+    requireOneSample(scene, "a stored G-buffer holds");
+    return scene;
 }
 
 ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene, const FrameNeeds& needs,

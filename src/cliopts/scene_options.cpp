@@ -18,6 +18,9 @@ void SceneOptions::addTo(CLI::App& app, bool cpuOptions) {
     app.add_option("--height", height, "Image height in pixels (overrides render.height)");
     if (cpuOptions) {
         app.add_option("--tile", tile, "Tile size in pixels, 8..256 (overrides render.tileSize)");
+        app.add_option("--spp", spp,
+                       "Samples per pixel, a power of two up to 1024 (overrides "
+                       "render.samplesPerPixel; docs/sampling.md)");
     }
     app.add_option("--sampling", sampling,
                    "Every map's sampler at once: perMap, nearestLod0, trilinear, aniso16 "
@@ -55,6 +58,9 @@ std::vector<Override> SceneOptions::overrides(const std::vector<Override>& extra
     if (tile) {
         ov.push_back({"render.tileSize", *tile, "--tile"});
     }
+    if (spp) {
+        ov.push_back({"render.samplesPerPixel", *spp, "--spp"});
+    }
     if (sampling) {
         ov.push_back({"render.sampling", *sampling, "--sampling"});
     }
@@ -80,6 +86,14 @@ Scene SceneOptions::load(bool checkFrameMemory, const std::vector<Override>& ext
                                       : "--max-memory " + maxMemory);
     }
     return s;
+}
+
+void requireOneSample(const Scene& scene, const std::string& what) {
+    if (scene.render.samplesPerPixel != 1) {
+        throw InputError(scene.file + ": render.samplesPerPixel: " + what +
+                         " one sample per pixel; set it to 1 (it is " +
+                         std::to_string(scene.render.samplesPerPixel) + ")");
+    }
 }
 
 void checkOutputExtension(const std::string& path, const char* ext, const char* what) {

@@ -1,6 +1,7 @@
 #include "sandref/passes/frame_output.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include <glm/gtc/type_ptr.hpp>
 
@@ -99,10 +100,23 @@ std::vector<ExrAttribute> exrAttributes(const Scene& scene, const Frame& frame) 
         std::copy_n(glm::value_ptr(f), out.size(), out.begin());
         return out;
     };
+    const int n = scene.render.samplesPerPixel;
+    std::string sampling = "1 sample at the pixel centre";
+    if (n > 1) {
+        const PixelFilter& f = scene.render.pixelFilter;
+        char radius[32];
+        std::snprintf(radius, sizeof radius, "%g", f.radius);
+        sampling = std::to_string(n) + " samples per pixel, " +
+                   (f.type == PixelFilterType::Box
+                        ? std::string("box filter over the pixel")
+                        : "gaussian filter of radius " + std::string(radius) + " px");
+    }
     return {{"sandref:version", std::string(SANDREF_VERSION)},
             {"sandref:scene", scene.file},
             {"sandref:sceneSha256", scene.sha256},
             {"sandref:settings", scene.resolvedJson},
+            {"sandref:samplesPerPixel", static_cast<float>(n)},
+            {"sandref:pixelSampling", sampling},
             {"renderTimeSeconds", static_cast<float>(frame.stats.ms.total / 1000.0)},
             {"worldToCamera", matrix(frame.camera.view)},
             {"worldToNDC", matrix(frame.camera.viewProj)}};

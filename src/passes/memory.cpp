@@ -77,6 +77,10 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
     }
     m.layers = px * layerFloats * kFloat;
     m.raster = px * (kFloat + sizeof(std::uint32_t));
+    if (scene.render.samplesPerPixel > 1) {
+        const std::uint64_t summed = layerFloats - (scene.outputWanted(Output::Position) ? 3 : 0);
+        m.accumulation = px * summed * sizeof(double) + m.raster;
+    }
     // beauty RGB copy + display + (bloom: bright, tmp, bloom) + the 8-bit image
     const std::uint64_t postFloats = 6 + (scene.render.compose.bloom.enabled ? 9 : 0);
     m.post = px * (postFloats * kFloat + 3);
@@ -199,12 +203,13 @@ void checkMemory(const Scene& scene, const MemoryEstimate& e, std::uint64_t limi
     if (e.total() <= limit) {
         return;
     }
-    throw InputError(scene.file + ": the render needs about " + formatBytes(e.total()) +
-                     " (gbuffer " + formatBytes(e.gbuffer) + ", layers " + formatBytes(e.layers) +
-                     ", raster " + formatBytes(e.raster) + ", post " + formatBytes(e.post) +
-                     ", geometry " + formatBytes(e.geometry) + ", textures " +
-                     formatBytes(e.textures) + "), more than the memory limit " +
-                     formatBytes(limit) + " (" + limitSource + ")");
+    throw InputError(
+        scene.file + ": the render needs about " + formatBytes(e.total()) + " (gbuffer " +
+        formatBytes(e.gbuffer) + ", layers " + formatBytes(e.layers) + ", raster " +
+        formatBytes(e.raster) + ", post " + formatBytes(e.post) + ", geometry " +
+        formatBytes(e.geometry) + ", textures " + formatBytes(e.textures) +
+        (e.accumulation > 0 ? ", sample sums " + formatBytes(e.accumulation) : "") +
+        "), more than the memory limit " + formatBytes(limit) + " (" + limitSource + ")");
 }
 
 } // namespace sandref

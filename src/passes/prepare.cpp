@@ -76,13 +76,19 @@ TextureSet prepareTextures(const Scene& scene, const FrameNeeds& needs) {
     return set;
 }
 
-CameraSetup makeCameraSetup(const Camera& camera, int width, int height) {
+CameraSetup makeCameraSetup(const Camera& camera, int width, int height, DVec2 jitter) {
     CameraSetup cs;
     cs.width = width;
     cs.height = height;
     cs.view = glm::lookAtRH(camera.eye, camera.target, camera.up);
     const double aspect = static_cast<double>(width) / static_cast<double>(height);
     cs.proj = glm::perspectiveRH_NO(glm::radians(camera.fovYDeg), aspect, camera.near, camera.far);
+    if (jitter.x != 0.0 || jitter.y != 0.0) {
+        DMat4 shift{1.0};
+        shift[3][0] = -2.0 * jitter.x / width;
+        shift[3][1] = 2.0 * jitter.y / height;
+        cs.proj = shift * cs.proj;
+    }
     cs.viewProj = cs.proj * cs.view;
     cs.invViewProjF = Mat4(glm::inverse(cs.viewProj));
     cs.eye = Vec3(camera.eye);

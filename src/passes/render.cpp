@@ -1,8 +1,10 @@
 // render(): every stage in order, with timings and counters.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <vector>
 
 #include "sandref/core/parallel.h"
 #include "sandref/core/srgb.h"
@@ -10,6 +12,7 @@
 #include "sandref/passes/frame.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/passes/pixel_frame.h"
+#include "sandref/passes/samples.h"
 #include "sandref/shading/compose.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -57,13 +60,15 @@ void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame) {
     frame.stats.ms.post = msSince(t0);
 }
 
-// The camera, vertex transform and rasterization of prepareFrame, inside `scissor` (empty: the
-// whole image).
-void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, const Rect& scissor) {
+// The camera (shifted by `jitter`, passes/samples.h), vertex transform and rasterization of
+// one view, inside `scissor` (empty: the whole image); adds its times to `st`.
+void rasterizeView(const Scene& scene, const Geometry& geometry, DVec2 jitter, const Rect& scissor,
+                   CameraSetup& camera, raster::RasterResult& result,
+                   std::vector<std::uint8_t>& tileHasCoverage, RenderStats& st) {
     const int W = scene.render.width, H = scene.render.height, tile = scene.render.tileSize;
     auto t0 = Clock::now();
-    pf.camera = makeCameraSetup(scene.camera, W, H);
-    const std::vector<Vec4> clip = transformVertices(pf.geometry, pf.camera);
+    camera = makeCameraSetup(scene.camera, W, H, jitter);
+    const std::vector<Vec4> clip = transformVertices(geometry, camera);
     const double transformMs = msSince(t0);
 
     raster::DrawInput input;
@@ -78,18 +83,151 @@ void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, cons
                               : raster::Interpolation::Snapped;
     input.scissor = scissor;
     input.clipPositions = clip;
-    input.indices = pf.geometry.indices;
-    input.draws = pf.geometry.draws;
+    input.indices = geometry.indices;
+    input.draws = geometry.draws;
     const TileGrid grid(W, H, tile);
-    pf.tileHasCoverage.assign(static_cast<std::size_t>(grid.count()), 0);
+    tileHasCoverage.assign(static_cast<std::size_t>(grid.count()), 0);
     // The rasterizer calls back only for tiles that received triangles.
-    raster::rasterizeInto(input, pf.raster, [&](const Rect& r) {
-        pf.tileHasCoverage[static_cast<std::size_t>(grid.indexAt(r.x0, r.y0))] = 1;
+    raster::rasterizeInto(input, result, [&](const Rect& r) {
+        tileHasCoverage[static_cast<std::size_t>(grid.indexAt(r.x0, r.y0))] = 1;
     });
-    st.raster = pf.raster.stats;
-    st.ms.setup = transformMs + pf.raster.stats.setupMs;
-    st.ms.binning = pf.raster.stats.binningMs;
-    st.ms.raster = pf.raster.stats.rasterMs;
+    st.raster = result.stats;
+    st.ms.setup += transformMs + result.stats.setupMs;
+    st.ms.binning += result.stats.binningMs;
+    st.ms.raster += result.stats.rasterMs;
+}
+
+void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, const Rect& scissor) {
+    rasterizeView(scene, pf.geometry, DVec2{0.0}, scissor, pf.camera, pf.raster, pf.tileHasCoverage,
+                  st);
+}
+
+// The double sums of a supersampled frame: beauty and every layer plane of the frame.
+struct SampleSums {
+    Buffer<double> beauty;
+    std::array<Buffer<double>, static_cast<int>(Layer::Count)> layer;
+    double weight = 0.0; // of the view being added
+    bool first = true;   // the first view stores instead of adding (no zero fill)
+};
+
+// sums (+)= w * (beauty and layers of `layers`) inside `r`, right after the tile is shaded
+// (its values are in the cache). Each value's sum is taken in sample order, whatever the
+// threads and tiles.
+void addTile(const LayerBuffers& layers, const Rect& r, SampleSums& sums) {
+    const auto add = [&](const float* v, double* acc, std::size_t c) {
+        for (int y = r.y0; y < r.y1; ++y) {
+            const std::size_t row =
+                static_cast<std::size_t>(y) * static_cast<std::size_t>(layers.width);
+            const std::size_t i0 = (row + static_cast<std::size_t>(r.x0)) * c;
+            const std::size_t i1 = (row + static_cast<std::size_t>(r.x1)) * c;
+            if (sums.first) {
+                for (std::size_t i = i0; i < i1; ++i) {
+                    acc[i] = sums.weight * static_cast<double>(v[i]);
+                }
+            } else {
+                for (std::size_t i = i0; i < i1; ++i) {
+                    acc[i] += sums.weight * static_cast<double>(v[i]);
+                }
+            }
+        }
+    };
+    add(layers.beauty.data(), sums.beauty.data(), 4);
+    for (std::size_t l = 0; l < sums.layer.size(); ++l) {
+        if (!sums.layer[l].empty()) {
+            add(layers.layer[l].data(), sums.layer[l].data(), 3);
+        }
+    }
+}
+
+// The G-buffer resolve and the lighting pass of one view, tile by tile: each tile is shaded
+// right after it is resolved, while its G-buffer is in the cache (docs/performance.md, "Resolve
+// and lighting in one pass"). Each tile's two parts are timed; the loop's wall time is split
+// between the two stages in proportion and added to st.ms.gbuffer and st.ms.lighting. Progress
+// reports go from `progressBase` to progressBase + progressSpan. With `sums`, each shaded tile
+// is added to them (addTile).
+void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>& tileHasCoverage,
+                     const LightingFrame& lf, const Vec3& background, const RenderOptions& options,
+                     double progressBase, double progressSpan, Frame& frame, LightingCounts& counts,
+                     SampleSums* sums = nullptr) {
+    struct TileWork {
+        Clock::duration resolve{}, shade{};
+        LightingCounts counts;
+    };
+    const Scene& scene = *ctx.scene;
+    GBuffer& gb = frame.gbuffer;
+    const GBufferView view = gbufferView(gb);
+    tbb::enumerable_thread_specific<TileWork> work;
+    const TileGrid grid(scene.render.width, scene.render.height, scene.render.tileSize);
+    const int nTiles = grid.count();
+    std::atomic<int> done{0};
+    const auto t0 = Clock::now();
+    grid.parallelForEach([&](int t, const Rect& r) {
+        TileWork& w = work.local();
+        const bool covered = tileHasCoverage[static_cast<std::size_t>(t)] != 0;
+        const auto a = Clock::now();
+        gb.fillRect(r); // the nothing-drawn values, while the tile is about to be in the cache
+        if (covered) {
+            resolveTile(ctx, r, gb);
+        }
+        const auto b = Clock::now();
+        if (covered) { // shadeTile writes the nothing-drawn values of its uncovered pixels
+            shadeTile(lf, view, r, frame.layers, w.counts, &background);
+        } else {
+            fillLayerRect(frame.layers, r, background);
+        }
+        if (sums != nullptr) {
+            addTile(frame.layers, r, *sums);
+        }
+        w.resolve += b - a;
+        w.shade += Clock::now() - b;
+        if (options.progress) {
+            options.progress(progressBase +
+                             progressSpan * static_cast<double>(done.fetch_add(1) + 1) / nTiles);
+        }
+    });
+    const double loopMs = msSince(t0);
+    Clock::duration resolveTime{}, shadeTime{};
+    for (const TileWork& w : work) {
+        resolveTime += w.resolve;
+        shadeTime += w.shade;
+        counts += w.counts;
+    }
+    const auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+    const double busy = seconds(resolveTime + shadeTime);
+    const double resolveShare = busy > 0.0 ? seconds(resolveTime) / busy : 1.0;
+    frame.stats.ms.gbuffer += loopMs * resolveShare;
+    frame.stats.ms.lighting += loopMs * (1.0 - resolveShare);
+}
+
+// Whether an output is one pixel's G-buffer value (depth, normals, ids, ...) rather than
+// shaded light: a supersampled frame takes those from its pixel-centre view.
+bool wantsGBufferOutput(const Scene& scene) noexcept {
+    for (int o = 0; o < static_cast<int>(Output::Count); ++o) {
+        const auto out = static_cast<Output>(o);
+        if (out != Output::Beauty && out != Output::Layers && out != Output::Compose &&
+            scene.outputWanted(out)) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// layers = sums / wsum, each value rounded to float once.
+void storeSums(const SampleSums& sums, double wsum, LayerBuffers& layers) {
+    const auto store = [wsum](const Buffer<double>& acc, float* v) {
+        parallelFor(tbb::blocked_range<std::size_t>(0, acc.size(), 1u << 16),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                            v[i] = static_cast<float>(acc[i] / wsum);
+                        }
+                    });
+    };
+    store(sums.beauty, layers.beauty.data());
+    for (std::size_t l = 0; l < sums.layer.size(); ++l) {
+        if (!sums.layer[l].empty()) {
+            store(sums.layer[l], layers.layer[l].data());
+        }
+    }
 }
 
 } // namespace
@@ -253,68 +391,74 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     frame.stats = stats;
     RenderStats& st = frame.stats;
     st.threads = activeThreadCount();
-    const int W = scene.render.width, H = scene.render.height, tile = scene.render.tileSize;
+    st.ms.gbuffer = 0.0;
+    st.ms.lighting = 0.0;
+    const int W = scene.render.width, H = scene.render.height;
     frame.camera = pf.camera;
 
-    // The G-buffer resolve and the lighting pass, tile by tile: each tile is shaded right after
-    // it is resolved, while its G-buffer is in the cache (docs/performance.md, "Resolve and
-    // lighting in one pass"). Each tile's two parts are timed; the loop's wall time is split
-    // between the two stages in proportion.
     auto t0 = Clock::now();
     GBuffer& gb = frame.gbuffer;
     gb.allocate(W, H, pf.needs.gbuffer, /*fill=*/false);
-    const double gbufferAllocMs = msSince(t0);
+    st.ms.gbuffer += msSince(t0);
     t0 = Clock::now();
     const Vec3 background = scene.render.background;
     allocateLayerBuffers(frame.layers, W, H, pf.needs, scene.outputWanted(Output::Layers),
                          scene.outputWanted(Output::Position), background, /*fill=*/false);
     const LightingFrame lf = makeLightingFrame(scene, pf.needs, pf.camera);
-    const GBufferView view = gbufferView(gb);
-    const double lightingAllocMs = msSince(t0);
+    st.ms.lighting += msSince(t0);
 
-    struct TileWork {
-        Clock::duration resolve{}, shade{};
-        LightingCounts counts;
-    };
-    tbb::enumerable_thread_specific<TileWork> work;
-    const TileGrid grid(W, H, tile);
-    const int nTiles = grid.count();
-    std::atomic<int> done{0};
-    const ResolveContext ctx = pf.resolveContext(scene);
-    t0 = Clock::now();
-    grid.parallelForEach([&](int t, const Rect& r) {
-        TileWork& w = work.local();
-        const bool covered = pf.tileHasCoverage[static_cast<std::size_t>(t)] != 0;
-        const auto a = Clock::now();
-        gb.fillRect(r); // the nothing-drawn values, while the tile is about to be in the cache
-        if (covered) {
-            resolveTile(ctx, r, gb);
-        }
-        const auto b = Clock::now();
-        if (covered) { // shadeTile writes the nothing-drawn values of its uncovered pixels
-            shadeTile(lf, view, r, frame.layers, w.counts, &background);
-        } else {
-            fillLayerRect(frame.layers, r, background);
-        }
-        w.resolve += b - a;
-        w.shade += Clock::now() - b;
-        if (options.progress) {
-            options.progress(static_cast<double>(done.fetch_add(1) + 1) / nTiles);
-        }
-    });
-    const double loopMs = msSince(t0);
-    Clock::duration resolveTime{}, shadeTime{};
     LightingCounts counts;
-    for (const TileWork& w : work) {
-        resolveTime += w.resolve;
-        shadeTime += w.shade;
-        counts += w.counts;
+    const int n = scene.render.samplesPerPixel;
+    st.samplesPerPixel = n;
+    st.viewsRendered = 1;
+    if (n == 1) {
+        resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options, 0.0,
+                        1.0, frame, counts);
+    } else {
+        // Supersampling (docs/sampling.md): each sample is a whole view with the camera
+        // shifted by its offset, resolved and shaded into the frame's buffers and added to
+        // double sums with its filter weight. The G-buffer outputs are one pixel's values, not
+        // light: they come from the pixel-centre view (prepareFrame's), shaded last.
+        // Sized, not filled: the first view stores into them.
+        SampleSums sums;
+        resizeForOverwrite(sums.beauty, frame.layers.beauty.size());
+        for (std::size_t l = 0; l < sums.layer.size(); ++l) {
+            resizeForOverwrite(sums.layer[l], frame.layers.layer[l].size());
+        }
+        const std::vector<PixelSample> samples = pixelSamples(n, scene.render.pixelFilter);
+        const bool centre = wantsGBufferOutput(scene);
+        const double views = static_cast<double>(n + (centre ? 1 : 0));
+        raster::RasterResult raster;
+        std::vector<std::uint8_t> coverage;
+        CameraSetup camera;
+        double wsum = 0.0;
+        for (int i = 0; i < n; ++i) {
+            const PixelSample& smp = samples[static_cast<std::size_t>(i)];
+            rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, Rect{}, camera, raster,
+                          coverage, st);
+            ResolveContext ctx{&scene,    &pf.geometry, &pf.textures,
+                               &pf.needs, &raster,      scene.render.derivatives};
+            ctx.derivativeScale = sampleDerivativeScale(n, scene.render.pixelFilter);
+            sums.weight = smp.weight;
+            sums.first = i == 0;
+            resolveAndShade(ctx, coverage, makeLightingFrame(scene, pf.needs, camera), background,
+                            options, i / views, 1.0 / views, frame, counts, &sums);
+            wsum += smp.weight;
+        }
+        if (centre) {
+            resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options,
+                            n / views, 1.0 / views, frame, counts);
+        }
+        t0 = Clock::now();
+        storeSums(sums, wsum, frame.layers);
+        st.ms.lighting += msSince(t0);
+        st.viewsRendered = static_cast<int>(views);
+        st.sampleSumBytes = sums.beauty.size() * sizeof(double);
+        for (const auto& l : sums.layer) {
+            st.sampleSumBytes += l.size() * sizeof(double);
+        }
+        st.raster = pf.raster.stats; // the counts of the pixel-centre view
     }
-    const auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
-    const double busy = seconds(resolveTime + shadeTime);
-    const double resolveShare = busy > 0.0 ? seconds(resolveTime) / busy : 1.0;
-    st.ms.gbuffer = gbufferAllocMs + loopMs * resolveShare;
-    st.ms.lighting = lightingAllocMs + loopMs * (1.0 - resolveShare);
     st.gbufferBytes = gb.bytes();
     storeLightingCounts(counts, st);
     st.layerBufferBytes = layerBufferBytes(frame.layers);

@@ -231,6 +231,8 @@ std::vector<SceneParam> limits() {
               "smallest value of a number that must be > 0"),
         limit("kMaxColor", formatNumber(kMaxColor), "largest component of a linear colour"),
         limit("kMaxImageSide", std::to_string(kMaxImageSide), "largest image width and height"),
+        limit("kMaxSamplesPerPixel", std::to_string(kMaxSamplesPerPixel),
+              "most samples per pixel (render.samplesPerPixel)"),
         limit("kMaxMapSize", std::to_string(kMaxMapSize), "largest side of a procedural map"),
         limit("kMaxHeightFieldRes", std::to_string(kMaxHeightFieldRes),
               "most height-field cells along one axis"),

@@ -34,6 +34,7 @@ namespace sandref::detail {
 // Limits. Their descriptions for the docs are the limits list of schema.cpp.
 
 inline constexpr int kMaxImageSide = 16384;            // largest render width / height
+inline constexpr int kMaxSamplesPerPixel = 1024;       // render.samplesPerPixel
 inline constexpr int kMaxMapSize = 8192;               // largest procedural map side
 inline constexpr int kMaxHeightFieldRes = 4096;        // cells per axis
 inline constexpr double kMaxHeightFieldVerts = 16.8e6; // keeps vertex indices and memory sane
@@ -78,6 +79,8 @@ inline const EnumTable<ExrCompression> kExrCompressions{{"zip", ExrCompression::
                                                         {"piz", ExrCompression::Piz},
                                                         {"none", ExrCompression::None},
                                                         {"rle", ExrCompression::Rle}};
+inline const EnumTable<PixelFilterType> kPixelFilters{{"box", PixelFilterType::Box},
+                                                      {"gaussian", PixelFilterType::Gaussian}};
 inline const EnumTable<FillRuleMode> kFillRules{{"topLeft", FillRuleMode::TopLeft},
                                                 {"bottomLeft", FillRuleMode::BottomLeft}};
 inline const EnumTable<Sampling> kSamplings{{"perMap", Sampling::PerMap},
@@ -217,6 +220,21 @@ void visitRender(V& v, RenderSettings& r) {
                   "lossless EXR compression: run-length (fastest), PIZ wavelet (smallest), ZIP of "
                   "16-row blocks, ZIP per row, none");
     v.color("background", r.background, "linear radiance where nothing is drawn");
+    v.integer("samplesPerPixel", r.samplesPerPixel, 1, kMaxSamplesPerPixel,
+              "samples per pixel, a power of two; 1: the pixel centre (docs/sampling.md)");
+    v.object("pixelFilter", [&](auto& f) {
+        f.enumeration("type", r.pixelFilter.type, kPixelFilters,
+                      "weights of a pixel's samples: box over the pixel, or truncated Gaussian");
+        f.number("radius", r.pixelFilter.radius, Range{0.5, 4.0},
+                 "Gaussian support half-width in pixels; sigma = radius / 2");
+    });
+    v.rule([&](ObjectReader& o) {
+        const int n = r.samplesPerPixel;
+        if ((n & (n - 1)) != 0) {
+            o.fail("samplesPerPixel", "must be a power of two (1, 2, 4, ..., " +
+                                          std::to_string(kMaxSamplesPerPixel) + ")");
+        }
+    });
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }
 

@@ -339,6 +339,10 @@ QuadDerivatives derivativesOf(const ResolveContext& ctx, std::uint32_t tri, int 
         d.dx = at(row + 1) - at(row);
         d.dy = at(col + 2) - at(col);
     }
+    if (ctx.derivativeScale != 1.0f) {
+        d.dx *= ctx.derivativeScale;
+        d.dy *= ctx.derivativeScale;
+    }
     return d;
 }
 

@@ -1,8 +1,8 @@
 // The scene options of the command-line tools, one definition for `sandref` (src/cli) and
 // `sandref-gl` (src/gl_cli): the scene file, --set overrides and the shorthands (--width,
-// --height, --sampling, --no-post, and for the CPU renderer --tile, --threads, --max-memory,
-// --simd), turned into scene-loader overrides so the loader validates them like the values they
-// override.
+// --height, --sampling, --no-post, and for the CPU renderer --tile, --spp, --threads,
+// --max-memory, --simd), turned into scene-loader overrides so the loader validates them like the
+// values they override.
 #pragma once
 
 #include <optional>
@@ -21,7 +21,7 @@ struct SceneOptions {
     // Shorthands for --set render.width=... etc., passed on as the text given, so the scene
     // loader validates them exactly like the values they override (--width 0, --width abc
     // and --width 1e30 are errors naming --width, never ignored or clipped).
-    std::optional<std::string> width, height, tile, sampling;
+    std::optional<std::string> width, height, tile, sampling, spp;
     int threads = 0;
     std::string simd;      // --simd (core/simd.h); empty: $SANDREF_SIMD or the best target
     std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
@@ -37,6 +37,10 @@ struct SceneOptions {
     [[nodiscard]] Scene load(bool checkFrameMemory = true,
                              const std::vector<Override>& extra = {}) const;
 };
+
+// Refuses (InputError "<scene>: render.samplesPerPixel: ...") a scene with more than one sample
+// per pixel, for a tool that computes one sample: `what` names it ("sandref probe traces").
+void requireOneSample(const Scene& scene, const std::string& what);
 
 // Output files are named by their kind: refuses (InputError "<path>: <what> must be a <ext>
 // file") a path whose extension, compared case-insensitively, is not `ext` (".exr", ".png").

@@ -19,7 +19,11 @@ struct CameraSetup {
     int width = 0, height = 0;
 };
 
-[[nodiscard]] CameraSetup makeCameraSetup(const Camera& camera, int width, int height);
+// `jitter` (pixels, x right, y down) moves the image so that each pixel centre sees the point
+// `jitter` away from it: the projection is followed by a translation of
+// (-2 jitter.x / width, 2 jitter.y / height) in NDC, as supersampling does (passes/samples.h).
+[[nodiscard]] CameraSetup makeCameraSetup(const Camera& camera, int width, int height,
+                                          DVec2 jitter = DVec2{0.0});
 
 // Clip-space positions of every vertex (computed in double, rounded to float once).
 [[nodiscard]] std::vector<Vec4> transformVertices(const Geometry& geo, const CameraSetup& cam);

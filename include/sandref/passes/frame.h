@@ -50,6 +50,11 @@ struct RenderStats {
     std::size_t textureBytes = 0;
     int texturesGenerated = 0;
     int threads = 0;
+    int samplesPerPixel = 1; // render.samplesPerPixel
+    // Views rasterized, resolved and shaded: the samples, and with samplesPerPixel > 1 and a
+    // G-buffer output wanted, the pixel-centre view too. The counters above sum over them.
+    int viewsRendered = 1;
+    std::size_t sampleSumBytes = 0; // the double sums of a supersampled frame
 };
 
 // Accumulation buffers: beauty (RGBA, A = coverage) and one RGB plane per enabled layer.

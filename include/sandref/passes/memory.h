@@ -21,8 +21,11 @@ struct MemoryEstimate {
     std::uint64_t output = 0;   // EXR band buffer
     std::uint64_t geometry = 0; // vertices, indices, clip positions, set-up triangles
     std::uint64_t textures = 0; // every map and mip level the scene generates or loads
+    // samplesPerPixel > 1: the double sums of beauty and layers, and the samples' own
+    // visibility buffer (the pixel-centre one is kept for the G-buffer outputs)
+    std::uint64_t accumulation = 0;
     [[nodiscard]] std::uint64_t total() const noexcept {
-        return gbuffer + layers + raster + post + output + geometry + textures;
+        return gbuffer + layers + raster + post + output + geometry + textures + accumulation;
     }
 };
 

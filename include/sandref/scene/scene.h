@@ -215,6 +215,14 @@ enum class Output : std::uint8_t {
     return a;
 }
 
+// How the samples of one pixel are weighted when render.samplesPerPixel > 1 (docs/sampling.md):
+// a box over the pixel, or a truncated Gaussian of the given radius (pixels) around its centre.
+enum class PixelFilterType : std::uint8_t { Box, Gaussian };
+struct PixelFilter {
+    PixelFilterType type = PixelFilterType::Box;
+    double radius = 1.0; // Gaussian only: support half-width in pixels (sigma = radius / 2)
+};
+
 struct RenderSettings {
     int width = 1280;
     int height = 720;
@@ -227,6 +235,8 @@ struct RenderSettings {
     Sampling sampling = Sampling::PerMap;
     ExrCompression exrCompression = ExrCompression::Rle; // every choice is lossless
     Vec3 background{0.0f};                               // linear radiance where nothing is drawn
+    int samplesPerPixel = 1; // a power of two; 1 = one sample at the pixel centre (match mode)
+    PixelFilter pixelFilter;
     ComposeParams compose;
 };
 

@@ -24,6 +24,9 @@ struct ResolveContext {
     const FrameNeeds* needs = nullptr;
     const raster::RasterResult* raster = nullptr;
     Derivatives derivatives = Derivatives::Coarse;
+    // Factor on every quad derivative: 1 at one sample per pixel, the sample spacing of a
+    // supersampled frame (passes/samples.h, sampleDerivativeScale).
+    float derivativeScale = 1.0f;
 };
 
 struct QuadDerivatives {

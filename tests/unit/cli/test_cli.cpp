@@ -151,6 +151,8 @@ TEST_CASE("cli: render writes the EXR channels and header attributes", "[cli][ex
     CHECK(spec.find_attribute("worldToCamera") != nullptr);
     CHECK(spec.find_attribute("worldToNDC") != nullptr);
     CHECK(spec.find_attribute("renderTimeSeconds") != nullptr);
+    CHECK(spec.get_float_attribute("sandref:samplesPerPixel") == 1.0f);
+    CHECK(spec.get_string_attribute("sandref:pixelSampling") == "1 sample at the pixel centre");
     // No temporary files are left behind.
     int files = 0;
     for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) {
@@ -378,4 +380,42 @@ TEST_CASE("cli: probe values equal the full render's at edges, the horizon and p
             }
         }
     }
+}
+
+TEST_CASE("cli: --spp renders supersampled and says so in the EXR header", "[cli][exr][samples]") {
+    const fs::path d = tempDir("spp");
+    const fs::path exr = d / "ss.exr";
+    const std::string scene = kSource + "/scenes/dunes.json --width 32 --height 18 ";
+    Run r = run("render " + scene + "--spp 4 -o " + exr.string() + " --quiet --stats", d);
+    REQUIRE(r.status == 0);
+    CHECK(r.err.find("samples: 4 per pixel, box filter; views 5") != std::string::npos);
+    {
+        auto in = OIIO::ImageInput::open(exr.string());
+        REQUIRE(in);
+        CHECK(in->spec().get_float_attribute("sandref:samplesPerPixel") == 4.0f);
+        CHECK(in->spec().get_string_attribute("sandref:pixelSampling") ==
+              "4 samples per pixel, box filter over the pixel");
+    }
+    r = run(
+        "render " + scene +
+            "--spp 16 --set render.pixelFilter.type=gaussian --set render.pixelFilter.radius=1.5 "
+            "-o " +
+            exr.string() + " --quiet",
+        d);
+    REQUIRE(r.status == 0);
+    {
+        auto in = OIIO::ImageInput::open(exr.string());
+        REQUIRE(in);
+        CHECK(in->spec().get_string_attribute("sandref:pixelSampling") ==
+              "16 samples per pixel, gaussian filter of radius 1.5 px");
+    }
+    // --spp is validated like the key it sets; tools that compute one sample refuse more.
+    r = run("render " + scene + "--spp 3 -o " + exr.string(), d);
+    CHECK(r.status == 2);
+    CHECK(r.err == "sandref: error: --spp: must be a power of two (1, 2, 4, ..., 1024)\n");
+    r = run("probe " + scene + "--spp 4 3 3", d);
+    CHECK(r.status == 2);
+    CHECK(r.err == "sandref: error: " + kSource +
+                       "/scenes/dunes.json: render.samplesPerPixel: sandref probe traces one "
+                       "sample per pixel; set it to 1 (it is 4)\n");
 }

@@ -107,6 +107,9 @@ TEST_CASE("sceneParams: ranges and defaults come from the table, per context", "
     check("directional", "lights[i].intensity", "number", "1", "[0, 100]");
     check("point", "lights[i].intensity", "number", "1", "[0, 1000000]");
     check("scene", "render.width", "integer", "1280", "[1, 16384]");
+    check("scene", "render.samplesPerPixel", "integer", "1", "[1, 1024]");
+    check("scene", "render.pixelFilter.type", "string", "box", "box, gaussian");
+    check("scene", "render.pixelFilter.radius", "number", "1", "[0.5, 4]");
     check("scene", "camera.fovYDeg", "number", "45", "(0, 180)");
     check("scene", "ambient", "[r,g,b] linear", "[0, 0, 0]", "each in [0, 1000000]");
     check("mesh", "meshes[i].heightField.resX", "integer", "256", "[1, 4096]");
@@ -115,7 +118,7 @@ TEST_CASE("sceneParams: ranges and defaults come from the table, per context", "
     CHECK(groups[3].title == "material");
     CHECK(groups[3].params.size() == 96);
     CHECK(groups[5].title == "limits");
-    CHECK(groups[5].params.size() == 13);
+    CHECK(groups[5].params.size() == 14);
 }
 
 TEST_CASE("sceneParams: every listed default is what the loader uses", "[scene]") {
@@ -170,5 +173,5 @@ TEST_CASE("sceneParams: every listed default is what the loader uses", "[scene]"
             ++checked;
         }
     }
-    CHECK(checked == 124);
+    CHECK(checked == 127);
 }
