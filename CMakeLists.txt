@@ -161,6 +161,10 @@ add_executable(bench_raster ${PROJECT_SOURCE_DIR}/tools/bench_raster.cpp)
 target_link_libraries(bench_raster PRIVATE sandref_raster sandref_options)
 add_executable(bench_lighting ${PROJECT_SOURCE_DIR}/tools/bench_lighting.cpp)
 target_link_libraries(bench_lighting PRIVATE sandref_passes sandref_options)
+# The float-against-double table of docs/accuracy.md (the accuracy test holds the same rows).
+add_executable(term_accuracy ${PROJECT_SOURCE_DIR}/tools/term_accuracy.cpp)
+target_link_libraries(term_accuracy PRIVATE sandref_shading sandref_options)
+target_include_directories(term_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 if(SANDREF_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)

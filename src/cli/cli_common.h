@@ -32,6 +32,18 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
 int runProbeGBuffer(const SceneOptions& so, const std::string& gbuffer,
                     const GBufferImportOptions& gi, int x, int y, bool json);
 int runBench(const SceneOptions& so, int runs);
+// `sandref bench --sweep` (cmd_bench_sweep.cpp): comma-separated lists of the swept values.
+struct SweepOptions {
+    std::string spp = "1,4,16,64";
+    std::string sampling = "perMap,nearestLod0,trilinear,aniso4,aniso16";
+    std::string threads = "1,2";
+    std::string tiles = "16,32,64,128";
+    int truthSpp = 256;
+    int runs = 3;
+    std::string out;   // empty: sweep-<scene stem>
+    std::string cache; // empty: $XDG_CACHE_HOME/sandref or ~/.cache/sandref
+};
+int runBenchSweep(const SceneOptions& so, const SweepOptions& sw);
 // Registers `sandref diff`; after parsing, `run` compares the images and returns the exit status.
 CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run);
 int runParams(bool markdown);

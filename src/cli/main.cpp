@@ -68,6 +68,29 @@ int main(int argc, char** argv) {
     soBench.addTo(*bench);
     bench->add_option("--runs", runs, "Number of timed runs (after one warm-up)")
         ->check(CLI::Range(1, 1000));
+    bool sweep = false;
+    SweepOptions sw;
+    bench->add_flag("--sweep", sweep,
+                    "Time and error against the truth image over a sweep (docs/accuracy.md); "
+                    "--runs defaults to 3 there");
+    bench->add_option("--sweep-spp", sw.spp, "Samples per pixel of the sweep's grid")
+        ->capture_default_str();
+    bench
+        ->add_option("--sweep-sampling", sw.sampling,
+                     "render.sampling values of the grid; the first is the baseline")
+        ->capture_default_str();
+    bench->add_option("--sweep-threads", sw.threads, "Thread counts timed at the baseline")
+        ->capture_default_str();
+    bench->add_option("--sweep-tiles", sw.tiles, "Tile sizes timed at the baseline")
+        ->capture_default_str();
+    bench->add_option("--truth-spp", sw.truthSpp, "Samples per pixel of the truth image")
+        ->check(CLI::IsMember({1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024}))
+        ->capture_default_str();
+    bench->add_option("--out", sw.out,
+                      "Folder of sweep.csv and sweep.json (default: sweep-<scene>)");
+    bench->add_option("--cache", sw.cache,
+                      "Folder of cached truth images (default: $XDG_CACHE_HOME/sandref or "
+                      "~/.cache/sandref)");
 
     std::function<int()> runDiff;
     CLI::App* diff = addDiffCommand(app, runDiff);
@@ -105,6 +128,10 @@ int main(int argc, char** argv) {
             return runProbe(soProbe, px, py, json);
         }
         if (bench->parsed()) {
+            if (sweep) {
+                sw.runs = bench->count("--runs") > 0 ? runs : 3;
+                return runBenchSweep(soBench, sw);
+            }
             return runBench(soBench, runs);
         }
         if (diff->parsed()) {

@@ -23,7 +23,8 @@ void SceneOptions::addTo(CLI::App& app, bool cpuOptions) {
                        "render.samplesPerPixel; docs/sampling.md)");
     }
     app.add_option("--sampling", sampling,
-                   "Every map's sampler at once: perMap, nearestLod0, trilinear, aniso16 "
+                   "Every map's sampler at once: perMap, nearestLod0, trilinear, aniso2, aniso4, "
+                   "aniso8, aniso16 "
                    "(overrides render.sampling)");
     app.add_flag("--no-post", noPost,
                  "Copy pass instead of Compose (render.compose.enabled=false)");

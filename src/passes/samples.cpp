@@ -36,15 +36,14 @@ std::vector<DVec2> unitSamplePositions(int n) {
         return {DVec2{0.5, 0.5}};
     }
     if (n == 4) { // the rotated grid of 4x multisampling, in sixteenths of a pixel
-        return {DVec2{0.375, 0.125}, DVec2{0.875, 0.375}, DVec2{0.125, 0.625},
-                DVec2{0.625, 0.875}};
+        return {DVec2{0.375, 0.125}, DVec2{0.875, 0.375}, DVec2{0.125, 0.625}, DVec2{0.625, 0.875}};
     }
     std::vector<DVec2> p(static_cast<std::size_t>(n));
     const double scale = std::ldexp(1.0, -32), half = 0.5 / n;
     for (int i = 0; i < n; ++i) {
         const auto u = static_cast<std::uint32_t>(i);
-        p[static_cast<std::size_t>(i)] = DVec2{radicalInverse2(u) * scale + half,
-                                               sobolSecond(u) * scale + half};
+        p[static_cast<std::size_t>(i)] =
+            DVec2{radicalInverse2(u) * scale + half, sobolSecond(u) * scale + half};
     }
     return p;
 }

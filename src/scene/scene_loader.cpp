@@ -284,4 +284,8 @@ Scene loadScene(const std::string& path, const std::vector<Override>& overrides)
     return parseScene(detail::readSceneFile(path, kMaxSceneFileBytes), path, overrides);
 }
 
+std::string sha256Of(std::string_view bytes) {
+    return detail::sha256Hex(bytes);
+}
+
 } // namespace sandref

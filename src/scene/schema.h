@@ -83,10 +83,11 @@ inline const EnumTable<PixelFilterType> kPixelFilters{{"box", PixelFilterType::B
                                                       {"gaussian", PixelFilterType::Gaussian}};
 inline const EnumTable<FillRuleMode> kFillRules{{"topLeft", FillRuleMode::TopLeft},
                                                 {"bottomLeft", FillRuleMode::BottomLeft}};
-inline const EnumTable<Sampling> kSamplings{{"perMap", Sampling::PerMap},
-                                            {"nearestLod0", Sampling::NearestLod0},
-                                            {"trilinear", Sampling::Trilinear},
-                                            {"aniso16", Sampling::Aniso16}};
+inline const EnumTable<Sampling> kSamplings{
+    {"perMap", Sampling::PerMap},       {"nearestLod0", Sampling::NearestLod0},
+    {"trilinear", Sampling::Trilinear}, {"aniso2", Sampling::Aniso2},
+    {"aniso4", Sampling::Aniso4},       {"aniso8", Sampling::Aniso8},
+    {"aniso16", Sampling::Aniso16}};
 inline const EnumTable<Output> kOutputs{{"beauty", Output::Beauty},
                                         {"depth", Output::Depth},
                                         {"normal", Output::Normal},
@@ -220,20 +221,13 @@ void visitRender(V& v, RenderSettings& r) {
                   "lossless EXR compression: run-length (fastest), PIZ wavelet (smallest), ZIP of "
                   "16-row blocks, ZIP per row, none");
     v.color("background", r.background, "linear radiance where nothing is drawn");
-    v.integer("samplesPerPixel", r.samplesPerPixel, 1, kMaxSamplesPerPixel,
-              "samples per pixel, a power of two; 1: the pixel centre (docs/sampling.md)");
+    v.powerOfTwo("samplesPerPixel", r.samplesPerPixel, kMaxSamplesPerPixel,
+                 "samples per pixel; 1: the pixel centre (docs/sampling.md)");
     v.object("pixelFilter", [&](auto& f) {
         f.enumeration("type", r.pixelFilter.type, kPixelFilters,
                       "weights of a pixel's samples: box over the pixel, or truncated Gaussian");
         f.number("radius", r.pixelFilter.radius, Range{0.5, 4.0},
                  "Gaussian support half-width in pixels; sigma = radius / 2");
-    });
-    v.rule([&](ObjectReader& o) {
-        const int n = r.samplesPerPixel;
-        if ((n & (n - 1)) != 0) {
-            o.fail("samplesPerPixel", "must be a power of two (1, 2, 4, ..., " +
-                                          std::to_string(kMaxSamplesPerPixel) + ")");
-        }
     });
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }

@@ -164,7 +164,15 @@ enum class FillRuleMode : std::uint8_t { TopLeft, BottomLeft };
 // map's own sampler; the others set filter, maxAniso and lodBias of every map at once,
 // following the per-map rules of spec §9.3 (the sparkle map never filters anisotropically).
 // Wrap modes and the quantisation bits stay per map.
-enum class Sampling : std::uint8_t { PerMap, NearestLod0, Trilinear, Aniso16 };
+enum class Sampling : std::uint8_t {
+    PerMap,
+    NearestLod0,
+    Trilinear,
+    Aniso16,
+    Aniso2,
+    Aniso4,
+    Aniso8
+};
 enum class MapRole : std::uint8_t { Glitter, Sparkle, Detail, Albedo };
 
 // The sampler a map of `role` uses under `sampling`, given its own settings `perMap`:
@@ -173,6 +181,7 @@ enum class MapRole : std::uint8_t { Glitter, Sparkle, Detail, Albedo };
 //   trilinear    filter trilinear, maxAniso 1, lodBias 0 (every map)
 //   aniso16      filter trilinear, lodBias 0; maxAniso 16 for glitter, detail and albedo,
 //                1 for the sparkle map (spec §9.3)
+//   aniso2/4/8   the same with maxAniso 2, 4 or 8 (for sweeps of the filter's cost)
 [[nodiscard]] inline SamplerDesc effectiveSampler(Sampling sampling, MapRole role,
                                                   SamplerDesc perMap) noexcept {
     if (sampling == Sampling::PerMap) {
@@ -181,8 +190,12 @@ enum class MapRole : std::uint8_t { Glitter, Sparkle, Detail, Albedo };
     perMap.lodBias = 0.0f;
     perMap.maxAniso = 1;
     perMap.filter = sampling == Sampling::NearestLod0 ? Filter::NearestLod0 : Filter::Trilinear;
-    if (sampling == Sampling::Aniso16 && role != MapRole::Sparkle) {
-        perMap.maxAniso = 16;
+    if (role != MapRole::Sparkle) {
+        perMap.maxAniso = sampling == Sampling::Aniso16  ? 16
+                          : sampling == Sampling::Aniso8 ? 8
+                          : sampling == Sampling::Aniso4 ? 4
+                          : sampling == Sampling::Aniso2 ? 2
+                                                         : 1;
     }
     return perMap;
 }

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sandref/scene/scene.h"
@@ -28,6 +29,10 @@ inline constexpr std::size_t kMaxSceneFileBytes = std::size_t{16} << 20;
 [[nodiscard]] Scene loadScene(const std::string& path, const std::vector<Override>& overrides = {});
 [[nodiscard]] Scene parseScene(const std::string& text, const std::string& fileName,
                                const std::vector<Override>& overrides = {});
+
+// Lower-case hex SHA-256 of `bytes` (what Scene::sha256 holds for the scene file); used to key
+// caches by the resolved scene.
+[[nodiscard]] std::string sha256Of(std::string_view bytes);
 
 namespace detail {
 

@@ -412,7 +412,7 @@ TEST_CASE("cli: --spp renders supersampled and says so in the EXR header", "[cli
     // --spp is validated like the key it sets; tools that compute one sample refuse more.
     r = run("render " + scene + "--spp 3 -o " + exr.string(), d);
     CHECK(r.status == 2);
-    CHECK(r.err == "sandref: error: --spp: must be a power of two (1, 2, 4, ..., 1024)\n");
+    CHECK(r.err == "sandref: error: --spp: must be a power of two (got 3)\n");
     r = run("probe " + scene + "--spp 4 3 3", d);
     CHECK(r.status == 2);
     CHECK(r.err == "sandref: error: " + kSource +

@@ -196,16 +196,14 @@ TEST_CASE("supersampling: the coverage of an edge pixel is the fraction of its s
             const std::size_t i = at(f, px, py);
             CHECK(f.layers.beauty[4 * i + 3] == static_cast<float>(a));
             // Light from the covered samples, none (black background) from the others.
-            CHECK(f.layers.beauty[4 * i] ==
-                  static_cast<float>(static_cast<double>(inside) * a));
+            CHECK(f.layers.beauty[4 * i] == static_cast<float>(static_cast<double>(inside) * a));
             partial += a > 0.0 && a < 1.0 ? 1 : 0;
         }
         CHECK(partial >= 3); // the edge pixels are partly covered
     }
 }
 
-TEST_CASE("supersampling: the G-buffer outputs come from the pixel centres",
-          "[render][samples]") {
+TEST_CASE("supersampling: the G-buffer outputs come from the pixel centres", "[render][samples]") {
     const std::string path = std::string(SANDREF_SOURCE_DIR) + "/scenes/dunes.json";
     const std::vector<Override> small{{"render.width", "96"}, {"render.height", "54"}};
     const Frame one = render(loadScene(path, small));
@@ -294,8 +292,7 @@ TEST_CASE("supersampling: the scene keys are checked", "[samples][scene]") {
     const auto err = [](const std::string& render) {
         return test::errorOf([&] { (void)parseScene(uniformPlane(20.0, render), "s.json"); });
     };
-    CHECK(err(withSpp(3)) ==
-          "s.json:1: render.samplesPerPixel: must be a power of two (1, 2, 4, ..., 1024)");
+    CHECK(err(withSpp(3)) == "s.json:1: render.samplesPerPixel: must be a power of two (got 3)");
     CHECK(err(withSpp(2048)).rfind("s.json:1: render.samplesPerPixel: ", 0) == 0);
     CHECK(err(withSpp(0)).rfind("s.json:1: render.samplesPerPixel: ", 0) == 0);
     CHECK(err(R"(, "pixelFilter": { "radius": 0.25 })")

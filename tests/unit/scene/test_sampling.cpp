@@ -48,6 +48,12 @@ TEST_CASE("effectiveSampler: each value sets exactly the documented per-map sett
         // Spec §9.3: the sparkle map is never filtered anisotropically.
         checkSampler(effectiveSampler(Sampling::Aniso16, role, unusual()), Filter::Trilinear,
                      role == MapRole::Sparkle ? 1 : 16, 0.0f);
+        checkSampler(effectiveSampler(Sampling::Aniso8, role, unusual()), Filter::Trilinear,
+                     role == MapRole::Sparkle ? 1 : 8, 0.0f);
+        checkSampler(effectiveSampler(Sampling::Aniso4, role, unusual()), Filter::Trilinear,
+                     role == MapRole::Sparkle ? 1 : 4, 0.0f);
+        checkSampler(effectiveSampler(Sampling::Aniso2, role, unusual()), Filter::Trilinear,
+                     role == MapRole::Sparkle ? 1 : 2, 0.0f);
     }
 }
 
@@ -85,7 +91,11 @@ TEST_CASE("render.sampling: the loader switches every map and the resolved scene
     CHECK(p.materials[0].glitter.sampler.maxAniso == 2);
     CHECK(p.materials[0].sparkleMap.sampler.maxAniso == 8);
     CHECK(p.materials[1].sparkleMap.sampler.maxAniso == 1); // spec §9.3 default
+    // aniso8 limits the anisotropic maps to 8 probes; the sparkle map stays isotropic.
+    const Scene a8 = parseScene(text, "sampling.json", {{"render.sampling", "aniso8", ""}});
+    CHECK(a8.materials[0].glitter.sampler.maxAniso == 8);
+    CHECK(a8.materials[0].sparkleMap.sampler.maxAniso == 1);
     // A value outside the list is refused, naming the key.
-    CHECK_THROWS_WITH(parseScene(text, "sampling.json", {{"render.sampling", "aniso8", ""}}),
+    CHECK_THROWS_WITH(parseScene(text, "sampling.json", {{"render.sampling", "aniso32", ""}}),
                       Catch::Contains("render.sampling"));
 }

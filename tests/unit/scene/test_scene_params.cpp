@@ -107,7 +107,7 @@ TEST_CASE("sceneParams: ranges and defaults come from the table, per context", "
     check("directional", "lights[i].intensity", "number", "1", "[0, 100]");
     check("point", "lights[i].intensity", "number", "1", "[0, 1000000]");
     check("scene", "render.width", "integer", "1280", "[1, 16384]");
-    check("scene", "render.samplesPerPixel", "integer", "1", "[1, 1024]");
+    check("scene", "render.samplesPerPixel", "integer", "1", "power of two in [1, 1024]");
     check("scene", "render.pixelFilter.type", "string", "box", "box, gaussian");
     check("scene", "render.pixelFilter.radius", "number", "1", "[0.5, 4]");
     check("scene", "camera.fovYDeg", "number", "45", "(0, 180)");
