@@ -19,8 +19,8 @@ int main() {
             std::snprintf(bound, sizeof bound, "abs %.0f u / max(min(N.L, N.V), 1e-4) (max %.2f u)",
                           r.absBound / kUnitRoundoff, r.maxConditioned / kUnitRoundoff);
         } else if (r.combined) {
-            std::snprintf(bound, sizeof bound, "%.0e + %.2g |d| (max ratio %.3f)",
-                          r.absBound, r.relBound, r.maxCombined);
+            std::snprintf(bound, sizeof bound, "%.0e + %.2g |d| (max ratio %.3f)", r.absBound,
+                          r.relBound, r.maxCombined);
         } else if (r.lobe) {
             std::snprintf(bound, sizeof bound, "rel %.0f u (1 + |ln S|) (max %.2f u)",
                           r.relBound / kUnitRoundoff, r.maxScaledRel / kUnitRoundoff);

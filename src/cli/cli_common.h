@@ -31,7 +31,8 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
                const std::string& exr, const std::string& png, bool stats, bool quiet);
 int runProbeGBuffer(const SceneOptions& so, const std::string& gbuffer,
                     const GBufferImportOptions& gi, int x, int y, bool json);
-int runBench(const SceneOptions& so, int runs);
+// noLightCulling: every light shaded in every tile (RenderOptions::cullLightsPerTile), to compare.
+int runBench(const SceneOptions& so, int runs, bool noLightCulling = false);
 // `sandref bench --sweep` (cmd_bench_sweep.cpp): comma-separated lists of the swept values.
 struct SweepOptions {
     std::string spp = "1,4,16,64";

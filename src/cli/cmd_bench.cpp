@@ -22,11 +22,12 @@ double median(std::vector<double> v) {
 
 } // namespace
 
-int runBench(const SceneOptions& so, int runs) {
+int runBench(const SceneOptions& so, int runs, bool noLightCulling) {
     const Scene scene = so.load();
     // renderPrepared leaves the thread count to its caller: one limit for every run.
     const ThreadLimit limit(so.threads);
-    const RenderOptions opts;
+    RenderOptions opts;
+    opts.cullLightsPerTile = !noLightCulling;
     // Cold: one frame into fresh memory (what a single `sandref render` pays).
     RenderStats coldStats;
     PreparedFrame pf = prepareFrame(scene, coldStats);

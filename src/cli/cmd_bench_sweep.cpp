@@ -126,8 +126,8 @@ double percentile999(std::vector<float> absDiff) {
     if (absDiff.empty()) {
         return 0.0;
     }
-    const std::size_t k = static_cast<std::size_t>(
-        std::ceil(0.999 * static_cast<double>(absDiff.size()))) - 1;
+    const std::size_t k =
+        static_cast<std::size_t>(std::ceil(0.999 * static_cast<double>(absDiff.size()))) - 1;
     std::nth_element(absDiff.begin(), absDiff.begin() + static_cast<std::ptrdiff_t>(k),
                      absDiff.end());
     return absDiff[k];
@@ -175,8 +175,8 @@ double meanBeauty(const compare::Image& truth) {
             continue;
         }
         for (std::size_t i = 0; i < truth.pixels(); ++i) {
-            sum += static_cast<double>(std::abs(
-                truth.values[i * truth.channels.size() + static_cast<std::size_t>(k)]));
+            sum += static_cast<double>(
+                std::abs(truth.values[i * truth.channels.size() + static_cast<std::size_t>(k)]));
             ++n;
         }
     }
@@ -188,8 +188,7 @@ class Progress {
 public:
     explicit Progress(int total) : mTotal(total), mTty(::isatty(STDERR_FILENO) != 0) {}
     void show(int done, const std::string& what) {
-        const double elapsed =
-            std::chrono::duration<double>(Clock::now() - mStart).count();
+        const double elapsed = std::chrono::duration<double>(Clock::now() - mStart).count();
         char eta[64] = "";
         if (done > 0) {
             std::snprintf(eta, sizeof eta, ", %.0f s elapsed", elapsed);
@@ -298,8 +297,8 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
     for (const Point& p : points) {
         (void)so.load(true, overridesFor(p));
         if (p.threads > kMaxThreads) {
-            throw InputError("--sweep-threads: " + std::to_string(p.threads) +
-                             " is more than " + std::to_string(kMaxThreads));
+            throw InputError("--sweep-threads: " + std::to_string(p.threads) + " is more than " +
+                             std::to_string(kMaxThreads));
         }
     }
 
@@ -312,10 +311,10 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
     Progress progress(static_cast<int>(points.size()) + 1);
     // The truth: the scene's own sampling at truthSpp samples, box filter (docs/sampling.md),
     // cached under the hash of its resolved scene and the sandref version.
-    const Scene truthScene = so.load(
-        true, {{"render.samplesPerPixel", std::to_string(sw.truthSpp), "--truth-spp"},
-               {"render.pixelFilter.type", "box", ""},
-               {"render.outputs", R"(["beauty", "layers"])", ""}});
+    const Scene truthScene =
+        so.load(true, {{"render.samplesPerPixel", std::to_string(sw.truthSpp), "--truth-spp"},
+                       {"render.pixelFilter.type", "box", ""},
+                       {"render.outputs", R"(["beauty", "layers"])", ""}});
     const std::string key =
         sha256Of(std::string(SANDREF_VERSION) + "\n" + truthScene.resolvedJson).substr(0, 24);
     const std::string cache = cacheFolder(sw.cache);
@@ -372,10 +371,9 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
         if (baselineBeauty.empty() && baseline) {
             baselineBeauty.assign(f.layers.beauty.begin(), f.layers.beauty.end());
         } else if (p.axis != "grid") {
-            p.identicalToBaseline =
-                baselineBeauty.size() == f.layers.beauty.size() &&
-                std::memcmp(baselineBeauty.data(), f.layers.beauty.data(),
-                            baselineBeauty.size() * sizeof(float)) == 0;
+            p.identicalToBaseline = baselineBeauty.size() == f.layers.beauty.size() &&
+                                    std::memcmp(baselineBeauty.data(), f.layers.beauty.data(),
+                                                baselineBeauty.size() * sizeof(float)) == 0;
         }
     }
     progress.finish();
@@ -396,9 +394,9 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
                 std::snprintf(buf, sizeof buf,
                               "%s,%d,%s,float,box,%d,%d,%d,%.3f,%.3f,%.3f,%s,%.6g,%.6g,%.6g,%.6g,"
                               "%s,%.6g,%.6g,%d,%d\n",
-                              p.axis.c_str(), p.spp, p.sampling.c_str(), p.threads, p.tile,
-                              sw.runs, p.medianMs, p.minMs, p.maxMs, e.layer.c_str(), e.rmse,
-                              e.maxAbs, e.p999, e.meanAbs,
+                              p.axis.c_str(), p.spp, p.sampling.c_str(), p.threads, p.tile, sw.runs,
+                              p.medianMs, p.minMs, p.maxMs, e.layer.c_str(), e.rmse, e.maxAbs,
+                              e.p999, e.meanAbs,
                               e.flipMean >= 0.0 ? std::to_string(e.flipMean).c_str() : "",
                               p.relRmse, p.bias, p.pareto ? 1 : 0, p.identicalToBaseline ? 1 : 0);
                 csv << buf;
@@ -464,8 +462,8 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
                     b.rmse, 100.0 * p.relRmse, b.flipMean, 100.0 * p.bias,
                     p.pareto ? "pareto" : (!p.identicalToBaseline ? "DIFFERS" : ""));
     }
-    std::printf("wrote %s and %s (plot: tools/plot-sweep %s)\n", csvPath.c_str(),
-                jsonPath.c_str(), jsonPath.c_str());
+    std::printf("wrote %s and %s (plot: tools/plot-sweep %s)\n", csvPath.c_str(), jsonPath.c_str(),
+                jsonPath.c_str());
     // A thread count or tile size that changes the image breaks the determinism promise.
     for (const Point& p : points) {
         if (!p.identicalToBaseline) {

@@ -66,13 +66,15 @@ void printStats(const Frame& f, const Scene& scene) {
         static_cast<unsigned long long>(r.setup), static_cast<unsigned long long>(r.binned));
     std::fprintf(stderr,
                  "pixels: covered %llu  shaded %llu  tiles shaded %llu  light evaluations %llu  "
-                 "lights skipped %llu  bad normals %llu\n",
+                 "lights skipped %llu (culled per tile %llu)  bad normals %llu  sand %llu\n",
                  static_cast<unsigned long long>(r.pixelsCovered),
                  static_cast<unsigned long long>(s.pixelsShaded),
                  static_cast<unsigned long long>(s.tilesShaded),
                  static_cast<unsigned long long>(s.lightEvaluations),
                  static_cast<unsigned long long>(s.lightsSkipped),
-                 static_cast<unsigned long long>(s.badNormals));
+                 static_cast<unsigned long long>(s.tileLightsCulled),
+                 static_cast<unsigned long long>(s.badNormals),
+                 static_cast<unsigned long long>(s.sandPixelsShaded));
     std::fprintf(stderr,
                  "memory (MiB): gbuffer %.1f  layers %.1f  textures %.1f (%d generated/loaded)  "
                  "threads %d\n",

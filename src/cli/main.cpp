@@ -68,6 +68,9 @@ int main(int argc, char** argv) {
     soBench.addTo(*bench);
     bench->add_option("--runs", runs, "Number of timed runs (after one warm-up)")
         ->check(CLI::Range(1, 1000));
+    bool noLightCulling = false;
+    bench->add_flag("--no-light-culling", noLightCulling,
+                    "Shade every light in every tile (to compare with the per-tile culling)");
     bool sweep = false;
     SweepOptions sw;
     bench->add_flag("--sweep", sweep,
@@ -132,7 +135,7 @@ int main(int argc, char** argv) {
                 sw.runs = bench->count("--runs") > 0 ? runs : 3;
                 return runBenchSweep(soBench, sw);
             }
-            return runBench(soBench, runs);
+            return runBench(soBench, runs, noLightCulling);
         }
         if (diff->parsed()) {
             return runDiff();

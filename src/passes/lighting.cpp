@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -261,16 +262,16 @@ HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferView& gb
 // (the one definition the pass and shadeGBufferPixel share): P stored or reconstructed
 // (spec §2), V = viewVector, the lights that reach P, and the combination of shade-inl.h.
 template <class D, class Recorder>
-HWY_INLINE ResultL<D> ShadeLoadedL(D d, const LightingFrame& lf, const MaterialTerms<float>& m,
-                                   LoadedL<D>& l, std::size_t count, const Recorder& rec,
-                                   LaneCounts& counts) {
+HWY_INLINE ResultL<D> ShadeLoadedL(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
+                                   const MaterialTerms<float>& m, LoadedL<D>& l, std::size_t count,
+                                   const Recorder& rec, LaneCounts& counts) {
     const CameraSetup& cam = lf.camera;
     const MT<D> valid = hn::FirstN(d, count);
     // V = safeNormalize(camPos - P, -camForward) (spec §2, spec §3)
     l.in.V = SafeNormalize(d, Sub3(Set3(d, cam.eye), l.P), Set3(d, -cam.forward));
     const V3T<D>& P = l.P;
     const auto each = [&](const auto& f) {
-        ForEachLightL(d, lf.lights, P, valid, counts.reaching, counts.skipped, f);
+        ForEachLightL(d, lights, P, valid, counts.reaching, counts.skipped, f);
     };
     const ResultL<D> r = ShadeL(d, l.in, m, lf.ambient, each, rec);
     counts.bad += hn::CountTrue(d, hn::And(valid, r.normalFallback));
@@ -278,12 +279,12 @@ HWY_INLINE ResultL<D> ShadeLoadedL(D d, const LightingFrame& lf, const MaterialT
 }
 
 template <class D, class Recorder>
-HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, const GBufferView& gb,
-                                   const MaterialTerms<float>& m, const StagedPixels& s,
-                                   std::size_t count, const Recorder& rec, V3T<D>& P,
-                                   LaneCounts& counts) {
+HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
+                                   const GBufferView& gb, const MaterialTerms<float>& m,
+                                   const StagedPixels& s, std::size_t count, const Recorder& rec,
+                                   V3T<D>& P, LaneCounts& counts) {
     LoadedL<D> l = LoadStaged(d, lf.camera, gb, s);
-    const ResultL<D> r = ShadeLoadedL(d, lf, m, l, count, rec, counts);
+    const ResultL<D> r = ShadeLoadedL(d, lf, lights, m, l, count, rec, counts);
     P = l.P;
     return r;
 }
@@ -298,12 +299,12 @@ struct TileOutputs {
 // Lanes(d) consecutive pixels of one row from view index i, image coordinates (x, y), all of
 // one (material, M): read, shaded and written in place.
 template <class D>
-HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, const GBufferView& gb,
-                                const MaterialTerms<float>& m, std::size_t i, int x, int y,
-                                const TileOutputs& o, LaneCounts& lc) {
+HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
+                                const GBufferView& gb, const MaterialTerms<float>& m, std::size_t i,
+                                int x, int y, const TileOutputs& o, LaneCounts& lc) {
     const std::size_t N = hn::Lanes(d);
     LoadedL<D> l = LoadRun(d, lf.camera, gb, i, x, y);
-    const ResultL<D> r = ShadeLoadedL(d, lf, m, l, N, NoTraceL{}, lc);
+    const ResultL<D> r = ShadeLoadedL(d, lf, lights, m, l, N, NoTraceL{}, lc);
     hn::StoreInterleaved4(r.total.x, r.total.y, r.total.z, hn::Set(d, 1.0f), d, o.beauty + 4 * i);
     for (std::size_t l2 = 0; l2 < o.planes.size(); ++l2) {
         if (o.planes[l2] != nullptr) {
@@ -322,8 +323,9 @@ HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, const GBufferView&
 // vectors through the staging copy, or in place where a group holds such a run after all.
 // Every pixel's values are the same either way (the lanes are independent). With
 // `background`, the uncovered pixels get the nothing-drawn values on the scan.
-inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& tile,
-                      LayerBuffers& out, const Vec3* background, std::uint64_t* counts) {
+inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> lights,
+                      const GBufferView& gb, const Rect& tile, LayerBuffers& out,
+                      const Vec3* background, std::uint64_t* counts) {
     using D = hn::ScalableTag<float>;
     const D d;
     const std::size_t N = hn::Lanes(d);
@@ -335,7 +337,7 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
     o.beauty = out.beauty.data();
     o.position = out.position.empty() ? nullptr : out.position.data();
     LaneCounts lc;
-    std::uint64_t shadedInScan = 0;
+    std::uint64_t shadedInScan = 0, sandShaded = 0;
     constexpr std::uint32_t kUncovered = 0xFFFFFFFFu;
     const bool storedMask = gb.sandMask.present();
     const auto keyAt = [&](std::size_t i) {
@@ -383,8 +385,9 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
                 ++same;
             }
             if (same == N) {
-                ShadeRunInPlace(d, lf, gb, termsOf(k), i, x, y, o, lc);
+                ShadeRunInPlace(d, lf, lights, gb, termsOf(k), i, x, y, o, lc);
                 shadedInScan += N;
+                sandShaded += (k & 1u) != 0 ? N : 0;
             } else {
                 for (std::size_t j = 0; j < same; ++j) {
                     oneKey = oneKey && (key.empty() || key.front() == k);
@@ -424,17 +427,18 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
             ++groupEnd;
         }
         const MaterialTerms<float>& m = termsOf(key[groupStart]);
+        sandShaded += (key[groupStart] & 1u) != 0 ? groupEnd - groupStart : 0;
         for (std::size_t c = groupStart; c < groupEnd; c += N) {
             const std::size_t count = std::min(N, groupEnd - c);
             const bool run =
                 count == N && idx[c + N - 1] - idx[c] == N - 1 && ys[c] == ys[c + N - 1];
             if (run) {
-                ShadeRunInPlace(d, lf, gb, m, idx[c], xs[c], ys[c], o, lc);
+                ShadeRunInPlace(d, lf, lights, gb, m, idx[c], xs[c], ys[c], o, lc);
                 continue;
             }
             StagePixels(gb, lf.camera, &idx[c], &xs[c], &ys[c], count, N, s);
             V3T<D> P;
-            const ResultL<D> r = ShadeStagedL(d, lf, gb, m, s, count, NoTraceL{}, P, lc);
+            const ResultL<D> r = ShadeStagedL(d, lf, lights, gb, m, s, count, NoTraceL{}, P, lc);
             Store3(d, r.total, res.total);
             for (std::size_t l = 0; l < o.planes.size(); ++l) {
                 if (o.planes[l] != nullptr) {
@@ -470,13 +474,16 @@ inline void ShadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect
     counts[1] += lc.reaching;
     counts[2] += lc.skipped;
     counts[3] += lc.bad;
+    counts[4] += sandShaded;
 }
 
 } // namespace lanes
 
-void ShadeTileLanes(const LightingFrame& lf, const GBufferView& gb, const Rect& tile,
-                    LayerBuffers& out, const Vec3* background, std::uint64_t* counts) {
-    lanes::ShadeTile(lf, gb, tile, out, background, counts);
+void ShadeTileLanes(const LightingFrame& lf, const FrameLight* lights, std::size_t lightCount,
+                    const GBufferView& gb, const Rect& tile, LayerBuffers& out,
+                    const Vec3* background, std::uint64_t* counts) {
+    lanes::ShadeTile(lf, std::span<const FrameLight>(lights, lightCount), gb, tile, out, background,
+                     counts);
 }
 
 } // namespace HWY_NAMESPACE
@@ -492,6 +499,8 @@ LightingCounts& LightingCounts::operator+=(const LightingCounts& o) noexcept {
     skipped += o.skipped;
     badNormals += o.badNormals;
     tiles += o.tiles;
+    tileLightsCulled += o.tileLightsCulled;
+    sand += o.sand;
     return *this;
 }
 
@@ -501,6 +510,8 @@ void storeLightingCounts(const LightingCounts& c, RenderStats& stats) noexcept {
     stats.lightsSkipped = c.skipped;
     stats.badNormals = c.badNormals;
     stats.tilesShaded = c.tiles;
+    stats.tileLightsCulled = c.tileLightsCulled;
+    stats.sandPixelsShaded = c.sand;
 }
 
 void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
@@ -667,11 +678,11 @@ ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, in
     if (trace != nullptr) {
         *trace = ShadeTrace<float>{};
         int traced = 0;
-        r = ln::ShadeStagedL(d, lf, gb, m, s, 1, ln::TraceRecorderL<float>{trace, &m, &traced}, P,
-                             counts);
+        r = ln::ShadeStagedL(d, lf, lf.lights, gb, m, s, 1,
+                             ln::TraceRecorderL<float>{trace, &m, &traced}, P, counts);
         ln::SetTraceLightCount(*trace, static_cast<std::size_t>(counts.reaching));
     } else {
-        r = ln::ShadeStagedL(d, lf, gb, m, s, 1, ln::NoTraceL{}, P, counts);
+        r = ln::ShadeStagedL(d, lf, lf.lights, gb, m, s, 1, ln::NoTraceL{}, P, counts);
     }
     sp.P = ln::Lane0<D1>(P);
     sp.lightsReaching = static_cast<std::size_t>(counts.reaching);
@@ -680,14 +691,164 @@ ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, in
     return sp;
 }
 
+namespace {
+
+// Whether directional light `L` provably adds nothing to any covered pixel of `r`: every
+// pixel's G-buffer normal N faces away from it by a margin (N.L < -1e-4 |N|, so the shading's
+// dot of the normalised N is negative too) and, for a sand pixel, so does the contrast normal
+// (N.x, ys N.y, N.z), and the material masks its lobes by N.L (maskSpecByNdotL). Then every
+// diffuse model gives 0, Lambert gives 0 and the lobes are masked: the light's terms are +0
+// and leave every sum's bits as they are. A missing or zero normal (shaded as +Y) never
+// passes. Stops at the first pixel that does not pass.
+bool directionalBelowTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r,
+                          const Vec3& L) noexcept {
+    if (!GBufferView::present(gb.normal)) {
+        return false;
+    }
+    const bool storedMask = gb.sandMask.present();
+    for (int y = r.y0; y < r.y1; ++y) {
+        for (int x = r.x0; x < r.x1; ++x) {
+            const std::size_t i = gb.index(x, y);
+            const std::uint16_t mat = gb.material[i];
+            if (mat == GBuffer::kNoMaterial) {
+                continue;
+            }
+            const MaterialConstants& mc = lf.materials[mat];
+            const bool sand = storedMask ? gb.sandMask.at(i) >= 0.5f : mc.sand;
+            const MaterialTerms<float>& m = mc.terms[sand ? 1 : 0];
+            const Vec3 N{gb.normal[0].at(i), gb.normal[1].at(i), gb.normal[2].at(i)};
+            const float margin = -1e-4f * std::sqrt(dot3(N, N));
+            if (!(dot3(N, L) < margin)) {
+                return false;
+            }
+            if (m.sand) {
+                const float contrast = (N.x * L.x + (m.ys * N.y) * L.y) + N.z * L.z;
+                if (!(contrast < margin) || !m.maskSpec) {
+                    return false;
+                }
+            }
+        }
+    }
+    return true;
+}
+
+// The world-space box that holds every covered pixel's position in `r`, and the number of
+// covered pixels: from the stored positions, or from the depth range and the tile's corners
+// (the frustum slice of the tile between its nearest and farthest depth is the hull of those
+// eight points). False when nothing in `r` is covered.
+bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, DVec3& lo, DVec3& hi,
+                std::uint64_t& covered) noexcept {
+    covered = 0;
+    lo = DVec3(std::numeric_limits<double>::infinity());
+    hi = -lo;
+    float dmin = 1.0f, dmax = 0.0f;
+    const bool stored = gb.hasPosition();
+    for (int y = r.y0; y < r.y1; ++y) {
+        for (int x = r.x0; x < r.x1; ++x) {
+            const std::size_t i = gb.index(x, y);
+            if (gb.material[i] == GBuffer::kNoMaterial) {
+                continue;
+            }
+            ++covered;
+            if (stored) {
+                const DVec3 p{gb.position[0].at(i), gb.position[1].at(i), gb.position[2].at(i)};
+                lo = glm::min(lo, p);
+                hi = glm::max(hi, p);
+            } else {
+                const float z = gb.windowDepth.at(i);
+                dmin = std::min(dmin, z);
+                dmax = std::max(dmax, z);
+            }
+        }
+    }
+    if (covered == 0) {
+        return false;
+    }
+    if (!stored) {
+        const CameraSetup& cam = lf.camera;
+        const DMat4 inv = glm::inverse(cam.viewProj);
+        for (const int cx : {r.x0, r.x1}) {
+            for (const int cy : {r.y0, r.y1}) {
+                for (const float z : {dmin, dmax}) {
+                    const DVec4 ndc{2.0 * cx / cam.width - 1.0, 1.0 - 2.0 * cy / cam.height,
+                                    2.0 * static_cast<double>(z) - 1.0, 1.0};
+                    const DVec4 h = inv * ndc;
+                    const DVec3 p = DVec3(h) / h.w;
+                    lo = glm::min(lo, p);
+                    hi = glm::max(hi, p);
+                }
+            }
+        }
+    }
+    return std::isfinite(lo.x + lo.y + lo.z + hi.x + hi.y + hi.z);
+}
+
+// The lights that may reach some covered pixel of `r`, in scene order, into `kept`; the others
+// add their (pixel, light) pairs to `skippedPairs` and count in `culled`. A point light with a
+// range is culled when the tile's box lies beyond the range (with a margin for the float
+// reconstruction of P: its attenuation is then exactly 0 in every pixel); a directional light
+// when directionalBelowTile says so. Zero-irradiance lights are left to the per-pixel skip.
+void cullTileLights(const LightingFrame& lf, const GBufferView& gb, const Rect& r,
+                    std::vector<FrameLight>& kept, std::uint64_t& skippedPairs,
+                    std::uint64_t& culled) {
+    kept.clear();
+    DVec3 lo, hi;
+    std::uint64_t covered = 0;
+    bool haveBounds = false, boundsDone = false;
+    for (const FrameLight& fl : lf.lights) {
+        const Light& light = fl.light;
+        const bool black = fl.CI.x == 0.0f && fl.CI.y == 0.0f && fl.CI.z == 0.0f;
+        bool cull = false;
+        if (!black && light.type == LightType::Point && light.range > 0.0f) {
+            if (!boundsDone) {
+                haveBounds = tileBounds(lf, gb, r, lo, hi, covered);
+                boundsDone = true;
+            }
+            if (haveBounds) {
+                const DVec3 p(light.position);
+                const DVec3 q = glm::clamp(p, lo, hi);
+                const double scale = std::max({glm::length(lo), glm::length(hi), 1.0});
+                cull = glm::length(p - q) >
+                       static_cast<double>(light.range) * (1.0 + 1e-3) + 1e-3 * scale;
+            }
+        } else if (!black && light.type == LightType::Directional) {
+            cull = directionalBelowTile(lf, gb, r, light.direction);
+            if (cull && !boundsDone) {
+                haveBounds = tileBounds(lf, gb, r, lo, hi, covered);
+                boundsDone = true;
+            }
+        }
+        if (cull) {
+            ++culled;
+            skippedPairs += covered;
+        } else {
+            kept.push_back(fl);
+        }
+    }
+}
+
+} // namespace
+
 void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, LayerBuffers& out,
                LightingCounts& counts, const Vec3* background) {
-    std::uint64_t c[4] = {0, 0, 0, 0}; // shaded, light evaluations, skipped, bad normals
-    HWY_DYNAMIC_DISPATCH(ShadeTileLanes)(lf, gb, r, out, background, c);
+    // shaded, light evaluations, skipped, bad normals, shaded with the sand terms (M = 1)
+    std::uint64_t c[5] = {0, 0, 0, 0, 0};
+    std::uint64_t culled = 0, culledPairs = 0;
+    std::span<const FrameLight> lights = lf.lights;
+    thread_local std::vector<FrameLight> kept;
+    if (lf.cullLightsPerTile && !lf.lights.empty()) {
+        cullTileLights(lf, gb, r, kept, culledPairs, culled);
+        lights = kept;
+    }
+    HWY_DYNAMIC_DISPATCH(ShadeTileLanes)
+    (lf, lights.data(), lights.size(), gb, r, out, background, c);
     if (c[0] == 0) {
         return; // a tile without coverage: nothing shaded, not counted
     }
-    counts += LightingCounts{c[0], c[1], c[2], c[3], 1};
+    LightingCounts t{c[0], c[1], c[2] + culledPairs, c[3], 1};
+    t.tileLightsCulled = culled;
+    t.sand = c[4];
+    counts += t;
 }
 
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,

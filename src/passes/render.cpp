@@ -239,8 +239,9 @@ void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& 
     allocateLayerBuffers(frame.layers, gb.width, gb.height, needs,
                          scene.outputWanted(Output::Layers), scene.outputWanted(Output::Position),
                          scene.render.background);
-    lightingPass(makeLightingFrame(scene, needs, frame.camera), gb, scene.render.tileSize,
-                 frame.layers, st);
+    LightingFrame lf = makeLightingFrame(scene, needs, frame.camera);
+    lf.cullLightsPerTile = options.cullLightsPerTile;
+    lightingPass(lf, gb, scene.render.tileSize, frame.layers, st);
     st.ms.lighting = msSince(t0);
     if (options.progress) {
         options.progress(1.0);
@@ -404,7 +405,8 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     const Vec3 background = scene.render.background;
     allocateLayerBuffers(frame.layers, W, H, pf.needs, scene.outputWanted(Output::Layers),
                          scene.outputWanted(Output::Position), background, /*fill=*/false);
-    const LightingFrame lf = makeLightingFrame(scene, pf.needs, pf.camera);
+    LightingFrame lf = makeLightingFrame(scene, pf.needs, pf.camera);
+    lf.cullLightsPerTile = options.cullLightsPerTile;
     st.ms.lighting += msSince(t0);
 
     LightingCounts counts;
@@ -441,8 +443,10 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
             ctx.derivativeScale = sampleDerivativeScale(n, scene.render.pixelFilter);
             sums.weight = smp.weight;
             sums.first = i == 0;
-            resolveAndShade(ctx, coverage, makeLightingFrame(scene, pf.needs, camera), background,
-                            options, i / views, 1.0 / views, frame, counts, &sums);
+            LightingFrame sampleLf = makeLightingFrame(scene, pf.needs, camera);
+            sampleLf.cullLightsPerTile = options.cullLightsPerTile;
+            resolveAndShade(ctx, coverage, sampleLf, background, options, i / views, 1.0 / views,
+                            frame, counts, &sums);
             wsum += smp.weight;
         }
         if (centre) {

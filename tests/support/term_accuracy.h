@@ -66,7 +66,8 @@ struct TermError {
         const double e = std::abs(static_cast<double>(f) - d);
         if (inBand) {
             ++bandCases;
-            flips += e > absBound + (std::isfinite(relBound) ? relBound : 0.0) * std::abs(d) ? 1 : 0;
+            flips +=
+                e > absBound + (std::isfinite(relBound) ? relBound : 0.0) * std::abs(d) ? 1 : 0;
             return false;
         }
         const bool largest = e > maxAbs;
@@ -134,16 +135,15 @@ inline DVec3 atCosine(const DVec3& n, double c, Sequence& seq) {
 }
 
 // The cosines of the hazard grids: far from 0, towards 0 from both sides (to denormals), 0.
-inline constexpr std::array<double, 16> kCosines{1.0,   0.7,    0.2,   1e-2,   1e-4,  1e-6,
-                                                 1e-8,  1e-12,  1e-20, 1e-38,  1e-41, 0.0,
-                                                 -1e-8, -1e-4,  -0.3,  -1.0};
+inline constexpr std::array<double, 16> kCosines{1.0,   0.7,   0.2,   1e-2,  1e-4,  1e-6,
+                                                 1e-8,  1e-12, 1e-20, 1e-38, 1e-41, 0.0,
+                                                 -1e-8, -1e-4, -0.3,  -1.0};
 // Cosines of a lobe's base: towards 1 and towards 0.
-inline constexpr std::array<double, 15> kLobeBases{1.0,  1.0 - 1e-7, 1.0 - 1e-5, 1.0 - 1e-3,
-                                                   0.99, 0.9,        0.7,        0.5,
-                                                   0.1,  1e-3,       1e-10,      1e-38,
-                                                   1e-41, 0.0,       -0.5};
-inline constexpr std::array<double, 9> kExponents{0.0,    1.0,    8.0,     64.0, 512.0,
-                                                  4096.0, 16384.0, 1e5 /* clamped */, 0.5};
+inline constexpr std::array<double, 15> kLobeBases{1.0,   1.0 - 1e-7, 1.0 - 1e-5, 1.0 - 1e-3, 0.99,
+                                                   0.9,   0.7,        0.5,        0.1,        1e-3,
+                                                   1e-10, 1e-38,      1e-41,      0.0,        -0.5};
+inline constexpr std::array<double, 9> kExponents{
+    0.0, 1.0, 8.0, 64.0, 512.0, 4096.0, 16384.0, 1e5 /* clamped */, 0.5};
 
 } // namespace detail
 
@@ -190,10 +190,10 @@ inline std::vector<TermError> measureTermErrors() {
                     const double cond = std::max(
                         std::min(std::abs(dot3(widen(N), widen(L))), std::abs(NoVd)), 1e-4);
                     for (const float sigma : {0.3f, 1.0f}) {
-                        if (on.add(orenNayar(N, L, V, sigma),
-                                   orenNayar(widen(N), widen(L), widen(V),
-                                             static_cast<double>(sigma)),
-                                   band, cond)) {
+                        if (on.add(
+                                orenNayar(N, L, V, sigma),
+                                orenNayar(widen(N), widen(L), widen(V), static_cast<double>(sigma)),
+                                band, cond)) {
                             on.worst = "N.L " + std::to_string(c) + " N.V " + std::to_string(cv) +
                                        " sigma " + std::to_string(sigma) + " f " +
                                        std::to_string(orenNayar(N, L, V, sigma)) + " d " +
@@ -218,10 +218,10 @@ inline std::vector<TermError> measureTermErrors() {
     }
     // The specular lobes: the base towards 1 and towards 0, exponents 0 ... 16384 and beyond.
     {
-        TermError& bp = row("blinnPhongLobe (glint, ocean)", "N.H -> 1 and -> 0, e 0 ... 1e5",
-                            0.0, 2 * u, true);
-        TermError& sp = row("specularLobe (sparkle)", "V.R -> 1 and -> 0, e 0 ... 1e5", 0.0,
+        TermError& bp = row("blinnPhongLobe (glint, ocean)", "N.H -> 1 and -> 0, e 0 ... 1e5", 0.0,
                             2 * u, true);
+        TermError& sp =
+            row("specularLobe (sparkle)", "V.R -> 1 and -> 0, e 0 ... 1e5", 0.0, 2 * u, true);
         for (const double c : detail::kLobeBases) {
             const float x = static_cast<float>(c);
             for (const double e : detail::kExponents) {
@@ -279,8 +279,8 @@ inline std::vector<TermError> measureTermErrors() {
         detail::Sequence seq{3};
         // The bound: 1e-5 + 4 u e |d|, e the largest lobe exponent (a lobe turns a relative
         // input error delta into e delta).
-        TermError& px = row("shadePixel total (e_gl 512)", "N.L, N.V -> 0, tiny N and albedo",
-                            1e-5, 4 * u * 512);
+        TermError& px = row("shadePixel total (e_gl 512)", "N.L, N.V -> 0, tiny N and albedo", 1e-5,
+                            4 * u * 512);
         px.combined = true;
         TermError& px16 =
             row("shadePixel total (e_gl 16384)", "N.L, N.V -> 0", 1e-5, 4 * u * 16384);
@@ -291,7 +291,8 @@ inline std::vector<TermError> measureTermErrors() {
             p.diffuse.model = model;
             ShadingParams p16 = p;
             p16.glint.exponent = 16384.0f;
-            const MaterialTerms<float> mf = materialTerms<float>(p), mf16 = materialTerms<float>(p16);
+            const MaterialTerms<float> mf = materialTerms<float>(p),
+                                       mf16 = materialTerms<float>(p16);
             const MaterialTerms<double> md = materialTerms<double>(p),
                                         md16 = materialTerms<double>(p16);
             for (int i = 0; i < 24; ++i) {

@@ -44,6 +44,10 @@ struct RenderStats {
     std::uint64_t tilesShaded = 0;      // tiles with coverage (others skipped)
     std::uint64_t lightEvaluations = 0; // (pixel, light) pairs shaded
     std::uint64_t lightsSkipped = 0;    // (pixel, light) pairs skipped: out of range / zero
+                                        // (culled tiles' pixels included)
+    std::uint64_t tileLightsCulled = 0; // (tile, light) pairs culled before shading the tile
+    std::uint64_t sandPixelsShaded = 0; // pixels shaded with the sand terms (mask M = 1); the
+                                        // others ran plain Lambert only (spec §2)
     std::uint64_t badNormals = 0;       // zero/NaN G-buffer normals replaced by +Y (spec §3)
     std::size_t gbufferBytes = 0;
     std::size_t layerBufferBytes = 0;
@@ -85,6 +89,8 @@ struct RenderOptions {
     // Frame::display is filled when this is set, a composeProbe is given or render.outputs has
     // "compose"; otherwise it is left empty (the PNG bytes need no full float image).
     bool keepDisplay = false;
+    // LightingFrame::cullLightsPerTile: off only to compare (tests, benchmarks).
+    bool cullLightsPerTile = true;
 };
 
 // The textures every material needs (FrameNeeds), generated or read from files.

@@ -81,6 +81,11 @@ struct LightingFrame {
     Vec3 ambient{0.0f};
     std::vector<FrameLight> lights;
     std::vector<MaterialConstants> materials; // scene order, from FrameNeeds::shading
+    // shadeTile first drops the lights that provably add nothing to the tile (a point light
+    // whose range misses the tile's positions, a directional light below every normal of the
+    // tile): the same bits, less work (docs/performance.md, "Lights culled per tile"). Tests
+    // switch it off to compare.
+    bool cullLightsPerTile = true;
 };
 
 [[nodiscard]] std::vector<FrameLight> frameLights(const Scene& scene);
@@ -120,6 +125,8 @@ struct ShadedPixel {
 // the tiles shaded.
 struct LightingCounts {
     std::uint64_t shaded = 0, evaluations = 0, skipped = 0, badNormals = 0, tiles = 0;
+    std::uint64_t tileLightsCulled = 0; // (tile, light) pairs culled before shading
+    std::uint64_t sand = 0;             // pixels shaded with the sand terms (M = 1)
     LightingCounts& operator+=(const LightingCounts& o) noexcept;
 };
 // Writes c into the matching fields of `stats`.

@@ -16,7 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-
 std::vector<std::map<std::string, std::string>> readCsv(const fs::path& p) {
     std::stringstream ss(slurp(p));
     std::string line;

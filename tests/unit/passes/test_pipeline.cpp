@@ -158,3 +158,67 @@ TEST_CASE("pipeline: data maps can come from image files", "[render][textures]")
                    scenePath),
         Catch::Contains("materials.sand.glitter.file.path"));
 }
+
+TEST_CASE("pipeline: lights culled per tile leave every bit as it was", "[render][skip]") {
+    // night: 24 point lights of range 45 m over a wide field; pillar: one point light and a
+    // mesh; a plane lit from below: the directional light is culled in every tile.
+    std::string below = flatScene();
+    below.replace(below.find("\"direction\": [0, 1, 0]"), 22, "\"direction\": [0, -1, 0]");
+    for (const std::string name : {"night", "pillar", "below"}) {
+        CAPTURE(name);
+        const Scene scene =
+            name == "below"
+                ? parseScene(below, "below.json")
+                : loadScene(std::string(SANDREF_SOURCE_DIR) + "/scenes/" + name + ".json",
+                            {{"render.width", "320"}, {"render.height", "180"}});
+        RenderOptions off;
+        off.cullLightsPerTile = false;
+        const Frame a = render(scene);
+        const Frame b = render(scene, off);
+        // pillar's light reaches every tile at this size; night's lights miss most tiles, and
+        // the light from below misses all of them.
+        CHECK((a.stats.tileLightsCulled > 0) == (name != "pillar"));
+        CHECK(b.stats.tileLightsCulled == 0);
+        // An out-of-range point light was skipped per pixel before; now per tile. The light
+        // from below was evaluated (to +0) in every pixel before; now it is not.
+        if (name == "below") {
+            CHECK(a.stats.lightEvaluations == 0);
+            CHECK(b.stats.lightEvaluations == b.stats.pixelsShaded);
+        } else {
+            CHECK(a.stats.lightEvaluations == b.stats.lightEvaluations);
+        }
+        // Every (pixel, light) pair is either shaded or skipped, culled or not.
+        CHECK(a.stats.lightEvaluations + a.stats.lightsSkipped ==
+              b.stats.lightEvaluations + b.stats.lightsSkipped);
+        CHECK(a.stats.pixelsShaded == b.stats.pixelsShaded);
+        CHECK(std::memcmp(a.layers.beauty.data(), b.layers.beauty.data(),
+                          a.layers.beauty.size() * sizeof(float)) == 0);
+        for (std::size_t l = 0; l < a.layers.layer.size(); ++l) {
+            CHECK(a.layers.layer[l] == b.layers.layer[l]);
+        }
+        CHECK(a.srgb8 == b.srgb8);
+    }
+    // A plane lit from straight below culls the one light in every tile.
+    const Frame f = render(parseScene(below, "below.json"));
+    CHECK(f.stats.tileLightsCulled == f.stats.tilesShaded);
+    CHECK(f.stats.lightsSkipped == f.stats.pixelsShaded);
+}
+
+TEST_CASE("pipeline: a pixel whose sand mask is 0 never runs the sand terms", "[render][skip]") {
+    // pillar has a stone pillar (not sand: plain Lambert) on the sand.
+    const Scene scene = loadScene(std::string(SANDREF_SOURCE_DIR) + "/scenes/pillar.json",
+                                  {{"render.width", "320"}, {"render.height", "180"}});
+    const Frame f = render(scene);
+    REQUIRE(f.gbuffer.sandMask.size() == f.gbuffer.material.size());
+    std::uint64_t sand = 0, covered = 0;
+    for (std::size_t i = 0; i < f.gbuffer.material.size(); ++i) {
+        if (f.gbuffer.material[i] != GBuffer::kNoMaterial) {
+            ++covered;
+            sand += f.gbuffer.sandMask[i] >= 0.5f ? 1 : 0;
+        }
+    }
+    CHECK(covered == f.stats.pixelsShaded);
+    CHECK(f.stats.sandPixelsShaded == sand);
+    CHECK(sand > 0);
+    CHECK(sand < covered);
+}

@@ -12,8 +12,8 @@ TEST_CASE("accuracy: every term's float error against double is within its state
     const std::vector<TermError> rows = measureTermErrors();
     REQUIRE(rows.size() == 11);
     for (const TermError& r : rows) {
-        CAPTURE(r.term, r.grid, r.cases, r.bandCases, r.flips, r.maxAbs, r.maxRel,
-                r.maxScaledRel, r.maxConditioned, r.maxCombined, r.worst);
+        CAPTURE(r.term, r.grid, r.cases, r.bandCases, r.flips, r.maxAbs, r.maxRel, r.maxScaledRel,
+                r.maxConditioned, r.maxCombined, r.worst);
         CHECK(r.cases > 100);
         CHECK(r.nonFinite == 0);
         CHECK(r.withinBounds());

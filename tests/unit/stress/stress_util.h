@@ -265,8 +265,10 @@ inline void checkSameFrame(const Frame& a, const Frame& b) {
     CHECK(ra.setup == rb.setup);
     CHECK(ra.pixelsCovered == rb.pixelsCovered);
     CHECK(a.stats.pixelsShaded == b.stats.pixelsShaded);
-    CHECK(a.stats.lightEvaluations == b.stats.lightEvaluations);
-    CHECK(a.stats.lightsSkipped == b.stats.lightsSkipped);
+    // Lights are culled per tile (docs/performance.md), so which (pixel, light) pairs are
+    // evaluated and which skipped depends on the tile size; their sum does not.
+    CHECK(a.stats.lightEvaluations + a.stats.lightsSkipped ==
+          b.stats.lightEvaluations + b.stats.lightsSkipped);
     CHECK(a.stats.badNormals == b.stats.badNormals);
 }
 

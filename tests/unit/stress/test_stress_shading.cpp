@@ -100,7 +100,11 @@ TEST_CASE("stress: grazing view and grazing light with parameters at their bound
                 const Frame f = renderChecked(scene, geo);
                 CHECK(f.stats.raster.clipped > 0u); // the ground passes under the eye
                 CHECK(f.stats.pixelsShaded > 0u);
-                CHECK(f.stats.lightEvaluations == 4u * f.stats.pixelsShaded);
+                // Every light reaches every pixel; a tile whose normals all face away from a
+                // light skips it whole (culled per tile), never a pixel alone.
+                CHECK(f.stats.lightEvaluations + f.stats.lightsSkipped ==
+                      4u * f.stats.pixelsShaded);
+                CHECK((f.stats.lightsSkipped > 0u) == (f.stats.tileLightsCulled > 0u));
                 CHECK(f.stats.badNormals == 0u);
             }
         }
