@@ -102,14 +102,6 @@ void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, cons
                   st);
 }
 
-// The double sums of a supersampled frame: beauty and every layer plane of the frame.
-struct SampleSums {
-    Buffer<double> beauty;
-    std::array<Buffer<double>, static_cast<int>(Layer::Count)> layer;
-    double weight = 0.0; // of the view being added
-    bool first = true;   // the first view stores instead of adding (no zero fill)
-};
-
 // sums (+)= w * (beauty and layers of `layers`) inside `r`, right after the tile is shaded
 // (its values are in the cache). Each value's sum is taken in sample order, whatever the
 // threads and tiles.
@@ -414,6 +406,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     st.samplesPerPixel = n;
     st.viewsRendered = 1;
     if (n == 1) {
+        frame.sums = SampleSums{}; // a recycled frame's sums are not needed
         resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options, 0.0,
                         1.0, frame, counts);
     } else {
@@ -421,8 +414,9 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         // shifted by its offset, resolved and shaded into the frame's buffers and added to
         // double sums with its filter weight. The G-buffer outputs are one pixel's values, not
         // light: they come from the pixel-centre view (prepareFrame's), shaded last.
-        // Sized, not filled: the first view stores into them.
-        SampleSums sums;
+        // Sized, not filled: the first view stores into them. An earlier frame's sums are
+        // reused (bench runs, recycle).
+        SampleSums& sums = frame.sums;
         resizeForOverwrite(sums.beauty, frame.layers.beauty.size());
         for (std::size_t l = 0; l < sums.layer.size(); ++l) {
             resizeForOverwrite(sums.layer[l], frame.layers.layer[l].size());

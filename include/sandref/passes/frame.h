@@ -69,6 +69,15 @@ struct LayerBuffers {
     Buffer<float> position; // 3 per pixel: the world position the lighting pass used, or empty
 };
 
+// The double sums of a supersampled frame (docs/sampling.md): beauty and every layer plane of
+// the frame's LayerBuffers, and the view being added. Empty at one sample per pixel.
+struct SampleSums {
+    Buffer<double> beauty;
+    std::array<Buffer<double>, static_cast<int>(Layer::Count)> layer;
+    double weight = 0.0; // of the view being added
+    bool first = true;   // the first view stores instead of adding (no zero fill)
+};
+
 struct Frame {
     GBuffer gbuffer;
     LayerBuffers layers;
@@ -78,6 +87,7 @@ struct Frame {
     Buffer<std::uint8_t> srgb8; // 3 per pixel, the PNG
     CameraSetup camera;
     RenderStats stats;
+    SampleSums sums; // kept between frames of one size, like the other buffers
 };
 
 struct RenderOptions {
