@@ -331,9 +331,16 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
         ro.threads = so.threads;
         const Frame f = render(truthScene, ro);
         truth = imageOf(truthScene, f, truthFile);
+        // The cache is an optimisation: a folder that cannot be made or written is not fatal.
         fs::create_directories(cache, ec);
-        if (!ec) { // the cache is an optimisation: a folder that cannot be made is not fatal
+        try {
+            if (ec) {
+                throw RenderError(cache + ": " + ec.message());
+            }
             writeExr(truthFile, truthScene, f);
+        } catch (const RenderError& e) {
+            progress.finish();
+            std::fprintf(stderr, "sandref: warning: the truth image is not cached: %s\n", e.what());
         }
     }
     const double scale = meanBeauty(truth);

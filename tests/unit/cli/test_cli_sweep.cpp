@@ -133,3 +133,22 @@ TEST_CASE("cli sweep: bad lists are refused before anything is rendered", "[cli]
     CHECK_FALSE(fs::exists(d / "cache"));
     CHECK_FALSE(fs::exists(d / "out" / "sweep.csv"));
 }
+
+TEST_CASE("cli sweep: a cache that cannot be written only costs the cache", "[cli][sweep]") {
+    const fs::path d = tempDir("sweep-nocache");
+    // A file where the cache folder should be: it can be neither made nor written.
+    {
+        std::ofstream f(d / "cache");
+        f << "not a folder";
+    }
+    const Run r = run("bench " + kSource +
+                          "/scenes/dunes.json --width 16 --height 9 --sweep --sweep-spp 1 "
+                          "--sweep-sampling perMap --sweep-threads 1 --sweep-tiles 16 "
+                          "--truth-spp 4 --runs 1 --out " +
+                          (d / "out").string() + " --cache " + (d / "cache").string(),
+                      d);
+    CHECK(r.status == 0);
+    CHECK(r.err.find("sandref: warning: the truth image is not cached: ") != std::string::npos);
+    CHECK(fs::is_regular_file(d / "out" / "sweep.csv"));
+    CHECK(slurp(d / "cache") == "not a folder");
+}
