@@ -5,6 +5,7 @@
 // CSV and JSON with the Pareto front of time against beauty RMSE marked. tools/plot-sweep plots
 // the JSON.
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -189,14 +190,14 @@ public:
     explicit Progress(int total) : mTotal(total), mTty(::isatty(STDERR_FILENO) != 0) {}
     void show(int done, const std::string& what) {
         const double elapsed = std::chrono::duration<double>(Clock::now() - mStart).count();
-        char eta[64] = "";
+        char since[64] = "";
         if (done > 0) {
-            std::snprintf(eta, sizeof eta, ", %.0f s elapsed", elapsed);
+            std::snprintf(since, sizeof since, ", %.0f s elapsed", elapsed);
         }
         if (mTty) {
-            std::fprintf(stderr, "\r\033[2K[%d/%d] %s%s", done, mTotal, what.c_str(), eta);
+            std::fprintf(stderr, "\r\033[2K[%d/%d] %s%s", done, mTotal, what.c_str(), since);
         } else {
-            std::fprintf(stderr, "[%d/%d] %s%s\n", done, mTotal, what.c_str(), eta);
+            std::fprintf(stderr, "[%d/%d] %s%s\n", done, mTotal, what.c_str(), since);
         }
         std::fflush(stderr);
     }
@@ -294,8 +295,11 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
     for (const int t : tileList) {
         points.push_back(point(1, baseSampling, so.threads, t, "tile"));
     }
+    // Loaded once here, so a bad value fails before anything is rendered.
+    std::vector<Scene> scenes;
+    scenes.reserve(points.size());
     for (const Point& p : points) {
-        (void)so.load(true, overridesFor(p));
+        scenes.push_back(so.load(true, overridesFor(p)));
         if (p.threads > kMaxThreads) {
             throw InputError("--sweep-threads: " + std::to_string(p.threads) + " is more than " +
                              std::to_string(kMaxThreads));
@@ -346,10 +350,10 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
     const double scale = meanBeauty(truth);
 
     std::vector<float> baselineBeauty;
-    int done = 0;
-    for (Point& p : points) {
-        progress.show(++done, describe(p));
-        const Scene scene = so.load(true, overridesFor(p));
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        Point& p = points[k];
+        const Scene& scene = scenes[k];
+        progress.show(static_cast<int>(k) + 1, describe(p));
         const ThreadLimit limit(p.threads);
         RenderStats coldStats;
         PreparedFrame pf = prepareFrame(scene, coldStats);

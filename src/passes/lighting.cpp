@@ -732,13 +732,12 @@ bool directionalBelowTile(const LightingFrame& lf, const GBufferView& gb, const 
     return true;
 }
 
-// The world-space box that holds every covered pixel's position in `r`, and the number of
-// covered pixels: from the stored positions, or from the depth range and the tile's corners
-// (the frustum slice of the tile between its nearest and farthest depth is the hull of those
-// eight points). False when nothing in `r` is covered.
-bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, DVec3& lo, DVec3& hi,
-                std::uint64_t& covered) noexcept {
-    covered = 0;
+// The world-space box that holds every covered pixel's position in `r`: from the stored positions,
+// or from the depth range and the tile's corners (the frustum slice of the tile between its nearest
+// and farthest depth is the hull of those eight points). False when nothing in `r` is covered.
+bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, DVec3& lo,
+                DVec3& hi) noexcept {
+    bool covered = false;
     lo = DVec3(std::numeric_limits<double>::infinity());
     hi = -lo;
     float dmin = 1.0f, dmax = 0.0f;
@@ -749,7 +748,7 @@ bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, D
             if (gb.material[i] == GBuffer::kNoMaterial) {
                 continue;
             }
-            ++covered;
+            covered = true;
             if (stored) {
                 const DVec3 p{gb.position[0].at(i), gb.position[1].at(i), gb.position[2].at(i)};
                 lo = glm::min(lo, p);
@@ -761,7 +760,7 @@ bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, D
             }
         }
     }
-    if (covered == 0) {
+    if (!covered) {
         return false;
     }
     if (!stored) {
@@ -783,17 +782,16 @@ bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, D
     return std::isfinite(lo.x + lo.y + lo.z + hi.x + hi.y + hi.z);
 }
 
-// The lights that may reach some covered pixel of `r`, in scene order, into `kept`; the others
-// add their (pixel, light) pairs to `skippedPairs` and count in `culled`. A point light with a
+// The lights that may reach some covered pixel of `r`, in scene order, into `kept`; returns how
+// many were culled. A point light with a
 // range is culled when the tile's box lies beyond the range (with a margin for the float
 // reconstruction of P: its attenuation is then exactly 0 in every pixel); a directional light
 // when directionalBelowTile says so. Zero-irradiance lights are left to the per-pixel skip.
-void cullTileLights(const LightingFrame& lf, const GBufferView& gb, const Rect& r,
-                    std::vector<FrameLight>& kept, std::uint64_t& skippedPairs,
-                    std::uint64_t& culled) {
+std::uint64_t cullTileLights(const LightingFrame& lf, const GBufferView& gb, const Rect& r,
+                             std::vector<FrameLight>& kept) {
     kept.clear();
+    std::uint64_t culled = 0;
     DVec3 lo, hi;
-    std::uint64_t covered = 0;
     bool haveBounds = false, boundsDone = false;
     for (const FrameLight& fl : lf.lights) {
         const Light& light = fl.light;
@@ -801,7 +799,7 @@ void cullTileLights(const LightingFrame& lf, const GBufferView& gb, const Rect& 
         bool cull = false;
         if (!black && light.type == LightType::Point && light.range > 0.0f) {
             if (!boundsDone) {
-                haveBounds = tileBounds(lf, gb, r, lo, hi, covered);
+                haveBounds = tileBounds(lf, gb, r, lo, hi);
                 boundsDone = true;
             }
             if (haveBounds) {
@@ -813,18 +811,14 @@ void cullTileLights(const LightingFrame& lf, const GBufferView& gb, const Rect& 
             }
         } else if (!black && light.type == LightType::Directional) {
             cull = directionalBelowTile(lf, gb, r, light.direction);
-            if (cull && !boundsDone) {
-                haveBounds = tileBounds(lf, gb, r, lo, hi, covered);
-                boundsDone = true;
-            }
         }
         if (cull) {
             ++culled;
-            skippedPairs += covered;
         } else {
             kept.push_back(fl);
         }
     }
+    return culled;
 }
 
 } // namespace
@@ -833,11 +827,11 @@ void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, La
                LightingCounts& counts, const Vec3* background) {
     // shaded, light evaluations, skipped, bad normals, shaded with the sand terms (M = 1)
     std::uint64_t c[5] = {0, 0, 0, 0, 0};
-    std::uint64_t culled = 0, culledPairs = 0;
+    std::uint64_t culled = 0;
     std::span<const FrameLight> lights = lf.lights;
     thread_local std::vector<FrameLight> kept;
     if (lf.cullLightsPerTile && !lf.lights.empty()) {
-        cullTileLights(lf, gb, r, kept, culledPairs, culled);
+        culled = cullTileLights(lf, gb, r, kept);
         lights = kept;
     }
     HWY_DYNAMIC_DISPATCH(ShadeTileLanes)
@@ -845,7 +839,8 @@ void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, La
     if (c[0] == 0) {
         return; // a tile without coverage: nothing shaded, not counted
     }
-    LightingCounts t{c[0], c[1], c[2] + culledPairs, c[3], 1};
+    // A culled light's (pixel, light) pairs are skipped, as the per-pixel skip counts them.
+    LightingCounts t{c[0], c[1], c[2] + culled * c[0], c[3], 1};
     t.tileLightsCulled = culled;
     t.sand = c[4];
     counts += t;

@@ -191,6 +191,15 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
     frame.stats.ms.lighting += loopMs * (1.0 - resolveShare);
 }
 
+// The frame's lighting constants for `camera`, with the per-tile light culling as `options`
+// ask (on unless a comparison switches it off).
+LightingFrame lightingFrame(const Scene& scene, const FrameNeeds& needs, const CameraSetup& camera,
+                            const RenderOptions& options) {
+    LightingFrame lf = makeLightingFrame(scene, needs, camera);
+    lf.cullLightsPerTile = options.cullLightsPerTile;
+    return lf;
+}
+
 // Whether an output is one pixel's G-buffer value (depth, normals, ids, ...) rather than
 // shaded light: a supersampled frame takes those from its pixel-centre view.
 bool wantsGBufferOutput(const Scene& scene) noexcept {
@@ -231,9 +240,8 @@ void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& 
     allocateLayerBuffers(frame.layers, gb.width, gb.height, needs,
                          scene.outputWanted(Output::Layers), scene.outputWanted(Output::Position),
                          scene.render.background);
-    LightingFrame lf = makeLightingFrame(scene, needs, frame.camera);
-    lf.cullLightsPerTile = options.cullLightsPerTile;
-    lightingPass(lf, gb, scene.render.tileSize, frame.layers, st);
+    lightingPass(lightingFrame(scene, needs, frame.camera, options), gb, scene.render.tileSize,
+                 frame.layers, st);
     st.ms.lighting = msSince(t0);
     if (options.progress) {
         options.progress(1.0);
@@ -389,20 +397,19 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     const int W = scene.render.width, H = scene.render.height;
     frame.camera = pf.camera;
 
+    const int n = scene.render.samplesPerPixel;
     auto t0 = Clock::now();
-    GBuffer& gb = frame.gbuffer;
-    gb.allocate(W, H, pf.needs.gbuffer, /*fill=*/false);
+    const GBuffer& gb = frame.gbuffer;
+    frame.gbuffer.allocate(W, H, pf.needs.gbuffer, /*fill=*/false);
     st.ms.gbuffer += msSince(t0);
     t0 = Clock::now();
     const Vec3 background = scene.render.background;
     allocateLayerBuffers(frame.layers, W, H, pf.needs, scene.outputWanted(Output::Layers),
                          scene.outputWanted(Output::Position), background, /*fill=*/false);
-    LightingFrame lf = makeLightingFrame(scene, pf.needs, pf.camera);
-    lf.cullLightsPerTile = options.cullLightsPerTile;
+    const LightingFrame lf = lightingFrame(scene, pf.needs, pf.camera, options);
     st.ms.lighting += msSince(t0);
 
     LightingCounts counts;
-    const int n = scene.render.samplesPerPixel;
     st.samplesPerPixel = n;
     st.viewsRendered = 1;
     if (n == 1) {
@@ -427,20 +434,18 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         raster::RasterResult raster;
         std::vector<std::uint8_t> coverage;
         CameraSetup camera;
+        ResolveContext ctx = pf.resolveContext(scene);
+        ctx.raster = &raster; // each sample's own visibility
+        ctx.derivativeScale = sampleDerivativeScale(n, scene.render.pixelFilter);
         double wsum = 0.0;
         for (int i = 0; i < n; ++i) {
             const PixelSample& smp = samples[static_cast<std::size_t>(i)];
             rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, Rect{}, camera, raster,
                           coverage, st);
-            ResolveContext ctx{&scene,    &pf.geometry, &pf.textures,
-                               &pf.needs, &raster,      scene.render.derivatives};
-            ctx.derivativeScale = sampleDerivativeScale(n, scene.render.pixelFilter);
             sums.weight = smp.weight;
             sums.first = i == 0;
-            LightingFrame sampleLf = makeLightingFrame(scene, pf.needs, camera);
-            sampleLf.cullLightsPerTile = options.cullLightsPerTile;
-            resolveAndShade(ctx, coverage, sampleLf, background, options, i / views, 1.0 / views,
-                            frame, counts, &sums);
+            resolveAndShade(ctx, coverage, lightingFrame(scene, pf.needs, camera, options),
+                            background, options, i / views, 1.0 / views, frame, counts, &sums);
             wsum += smp.weight;
         }
         if (centre) {
