@@ -37,6 +37,7 @@ int runBench(const SceneOptions& so, int runs, bool noLightCulling = false);
 struct SweepOptions {
     std::string spp = "1,4,16,64";
     std::string sampling = "perMap,nearestLod0,trilinear,aniso4,aniso16";
+    std::string precision = "float,double"; // render.precision values of the grid
     std::string threads = "1,2";
     std::string tiles = "16,32,64,128";
     int truthSpp = 256;

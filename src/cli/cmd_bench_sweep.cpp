@@ -1,8 +1,8 @@
 // `sandref bench --sweep`: run time against error (docs/accuracy.md, "The sweep"). Renders a
-// scene at every point of a sweep (samples per pixel x texture sampling, then thread counts and
-// tile sizes at the baseline), times each point over several warm runs, measures its error
-// against the scene's truth image (cached by the resolved scene's hash) and writes the points as
-// CSV and JSON with the Pareto front of time against beauty RMSE marked. tools/plot-sweep plots
+// scene at every point of a sweep (precision x samples per pixel x texture sampling, then thread
+// counts and tile sizes at the baseline), times each point over several warm runs, measures its
+// error against the scene's truth image (cached by the resolved scene's hash) and writes the points
+// as CSV and JSON with the Pareto front of time against beauty RMSE marked. tools/plot-sweep plots
 // the JSON.
 #include <algorithm>
 #include <cerrno>
@@ -41,10 +41,11 @@ using Clock = std::chrono::steady_clock;
 // One point of the sweep: the settings it overrides and what was measured.
 struct Point {
     int spp = 1;
-    std::string sampling; // render.sampling value
-    int threads = 0;      // 0: all cores
-    int tile = 0;         // render.tileSize
-    std::string axis;     // "grid", "threads" or "tile"
+    std::string sampling;            // render.sampling value
+    std::string precision = "float"; // render.precision value
+    int threads = 0;                 // 0: all cores
+    int tile = 0;                    // render.tileSize
+    std::string axis;                // "grid", "threads" or "tile"
     double medianMs = 0.0, minMs = 0.0, maxMs = 0.0;
     struct LayerError {
         std::string layer;
@@ -214,7 +215,7 @@ private:
 };
 
 std::string describe(const Point& p) {
-    return "spp " + std::to_string(p.spp) + ", " + p.sampling + ", threads " +
+    return "spp " + std::to_string(p.spp) + ", " + p.sampling + ", " + p.precision + ", threads " +
            (p.threads == 0 ? std::string("all") : std::to_string(p.threads)) + ", tile " +
            std::to_string(p.tile);
 }
@@ -259,6 +260,7 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
     const Scene base = so.load();
     const std::vector<int> spps = intList(sw.spp, "--sweep-spp");
     const std::vector<std::string> samplings = splitList(sw.sampling, "--sweep-sampling");
+    const std::vector<std::string> precisions = splitList(sw.precision, "--sweep-precision");
     const std::vector<int> threadList = intList(sw.threads, "--sweep-threads");
     const std::vector<int> tileList = intList(sw.tiles, "--sweep-tiles");
     const std::string outDir =
@@ -268,32 +270,37 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
         return std::vector<Override>{
             {"render.samplesPerPixel", std::to_string(p.spp), "--sweep-spp"},
             {"render.sampling", p.sampling, "--sweep-sampling"},
+            {"render.precision", p.precision, "--sweep-precision"},
             {"render.tileSize", std::to_string(p.tile), "--sweep-tiles"},
             {"render.pixelFilter.type", "box", ""},
             {"render.outputs", R"(["beauty", "layers"])", ""}};
     };
     std::vector<Point> points;
-    const auto point = [](int spp, const std::string& sampling, int threads, int tile,
-                          const char* axis) {
+    const auto point = [&](int spp, const std::string& sampling, int threads, int tile,
+                           const char* axis, const std::string& precision) {
         Point p;
         p.spp = spp;
         p.sampling = sampling;
+        p.precision = precision;
         p.threads = threads;
         p.tile = tile;
         p.axis = axis;
         return p;
     };
     const std::string baseSampling = samplings.front();
-    for (const int spp : spps) {
-        for (const std::string& s : samplings) {
-            points.push_back(point(spp, s, so.threads, base.render.tileSize, "grid"));
+    const std::string basePrecision = precisions.front();
+    for (const std::string& pr : precisions) {
+        for (const int spp : spps) {
+            for (const std::string& s : samplings) {
+                points.push_back(point(spp, s, so.threads, base.render.tileSize, "grid", pr));
+            }
         }
     }
     for (const int t : threadList) {
-        points.push_back(point(1, baseSampling, t, base.render.tileSize, "threads"));
+        points.push_back(point(1, baseSampling, t, base.render.tileSize, "threads", basePrecision));
     }
     for (const int t : tileList) {
-        points.push_back(point(1, baseSampling, so.threads, t, "tile"));
+        points.push_back(point(1, baseSampling, so.threads, t, "tile", basePrecision));
     }
     // Loaded once here, so a bad value fails before anything is rendered.
     std::vector<Scene> scenes;
@@ -313,11 +320,12 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
     }
 
     Progress progress(static_cast<int>(points.size()) + 1);
-    // The truth: the scene's own sampling at truthSpp samples, box filter (docs/sampling.md),
-    // cached under the hash of its resolved scene and the sandref version.
+    // The truth: the scene's own sampling at truthSpp samples, box filter, in double (the truth
+    // preset, docs/accuracy.md), cached under the hash of its resolved scene and the version.
     const Scene truthScene =
         so.load(true, {{"render.samplesPerPixel", std::to_string(sw.truthSpp), "--truth-spp"},
                        {"render.pixelFilter.type", "box", ""},
+                       {"render.precision", "double", ""},
                        {"render.outputs", R"(["beauty", "layers"])", ""}});
     const std::string key =
         sha256Of(std::string(SANDREF_VERSION) + "\n" + truthScene.resolvedJson).substr(0, 24);
@@ -378,7 +386,8 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
         p.bias = scale > 0.0 ? meanBeauty(test) / scale - 1.0 : 0.0;
         // The baseline of the thread and tile points: the grid's 1-sample point with the first
         // sampling, else the first of those points.
-        const bool baseline = p.spp == 1 && p.sampling == baseSampling;
+        const bool baseline =
+            p.spp == 1 && p.sampling == baseSampling && p.precision == basePrecision;
         if (baselineBeauty.empty() && baseline) {
             baselineBeauty.assign(f.layers.beauty.begin(), f.layers.beauty.end());
         } else if (p.axis != "grid") {
@@ -403,11 +412,11 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
         for (const Point& p : points) {
             for (const Point::LayerError& e : p.errors) {
                 std::snprintf(buf, sizeof buf,
-                              "%s,%d,%s,float,box,%d,%d,%d,%.3f,%.3f,%.3f,%s,%.6g,%.6g,%.6g,%.6g,"
+                              "%s,%d,%s,%s,box,%d,%d,%d,%.3f,%.3f,%.3f,%s,%.6g,%.6g,%.6g,%.6g,"
                               "%s,%.6g,%.6g,%d,%d\n",
-                              p.axis.c_str(), p.spp, p.sampling.c_str(), p.threads, p.tile, sw.runs,
-                              p.medianMs, p.minMs, p.maxMs, e.layer.c_str(), e.rmse, e.maxAbs,
-                              e.p999, e.meanAbs,
+                              p.axis.c_str(), p.spp, p.sampling.c_str(), p.precision.c_str(),
+                              p.threads, p.tile, sw.runs, p.medianMs, p.minMs, p.maxMs,
+                              e.layer.c_str(), e.rmse, e.maxAbs, e.p999, e.meanAbs,
                               e.flipMean >= 0.0 ? std::to_string(e.flipMean).c_str() : "",
                               p.relRmse, p.bias, p.pareto ? 1 : 0, p.identicalToBaseline ? 1 : 0);
                 csv << buf;
@@ -424,10 +433,9 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
         j["width"] = base.render.width;
         j["height"] = base.render.height;
         j["runs"] = sw.runs;
-        j["precision"] = "float";
         j["truth"] = {{"samplesPerPixel", sw.truthSpp},
                       {"filter", "box"},
-                      {"precision", "float"},
+                      {"precision", "double"},
                       {"file", truthFile},
                       {"cached", cached},
                       {"meanBeauty", scale}};
@@ -446,6 +454,7 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
             pts.push_back({{"axis", p.axis},
                            {"samplesPerPixel", p.spp},
                            {"sampling", p.sampling},
+                           {"precision", p.precision},
                            {"threads", p.threads},
                            {"tileSize", p.tile},
                            {"timeMs", {{"median", p.medianMs}, {"min", p.minMs}, {"max", p.maxMs}}},
@@ -464,13 +473,13 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
     }
     outs.commit();
 
-    std::printf("%-8s %5s %-12s %7s %5s %10s %10s %9s %9s %8s %s\n", "axis", "spp", "sampling",
-                "threads", "tile", "median ms", "RMSE", "rel RMSE", "FLIP", "bias", "");
+    std::printf("%-8s %5s %-12s %-6s %7s %5s %10s %10s %9s %9s %8s %s\n", "axis", "spp", "sampling",
+                "prec", "threads", "tile", "median ms", "RMSE", "rel RMSE", "FLIP", "bias", "");
     for (const Point& p : points) {
         const Point::LayerError& b = p.errors.front();
-        std::printf("%-8s %5d %-12s %7d %5d %10.1f %10.4g %8.2f%% %9.4f %+7.2f%% %s\n",
-                    p.axis.c_str(), p.spp, p.sampling.c_str(), p.threads, p.tile, p.medianMs,
-                    b.rmse, 100.0 * p.relRmse, b.flipMean, 100.0 * p.bias,
+        std::printf("%-8s %5d %-12s %-6s %7d %5d %10.1f %10.4g %8.2f%% %9.4f %+7.2f%% %s\n",
+                    p.axis.c_str(), p.spp, p.sampling.c_str(), p.precision.c_str(), p.threads,
+                    p.tile, p.medianMs, b.rmse, 100.0 * p.relRmse, b.flipMean, 100.0 * p.bias,
                     p.pareto ? "pareto" : (!p.identicalToBaseline ? "DIFFERS" : ""));
     }
     std::printf("wrote %s and %s (plot: tools/plot-sweep %s)\n", csvPath.c_str(), jsonPath.c_str(),

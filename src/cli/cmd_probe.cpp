@@ -36,6 +36,7 @@ ordered_json lod(const LodInfo& l) {
 int runProbe(const SceneOptions& so, int x, int y, bool asJson) {
     const Scene scene = so.load();
     requireOneSample(scene, "sandref probe traces");
+    requireFloat(scene, "sandref probe traces");
     if (x < 0 || y < 0 || x >= scene.render.width || y >= scene.render.height) {
         throw InputError("probe: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
                          ") is outside the " + std::to_string(scene.render.width) + "x" +

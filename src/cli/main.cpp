@@ -82,6 +82,10 @@ int main(int argc, char** argv) {
         ->add_option("--sweep-sampling", sw.sampling,
                      "render.sampling values of the grid; the first is the baseline")
         ->capture_default_str();
+    bench
+        ->add_option("--sweep-precision", sw.precision,
+                     "render.precision values of the grid; the first is the baseline's")
+        ->capture_default_str();
     bench->add_option("--sweep-threads", sw.threads, "Thread counts timed at the baseline")
         ->capture_default_str();
     bench->add_option("--sweep-tiles", sw.tiles, "Tile sizes timed at the baseline")

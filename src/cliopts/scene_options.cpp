@@ -21,6 +21,12 @@ void SceneOptions::addTo(CLI::App& app, bool cpuOptions) {
         app.add_option("--spp", spp,
                        "Samples per pixel, a power of two up to 1024 (overrides "
                        "render.samplesPerPixel; docs/sampling.md)");
+        app.add_option("--precision", precision,
+                       "Arithmetic of resolve, sampler, lighting and post: float or double "
+                       "(overrides render.precision; docs/accuracy.md)");
+        app.add_flag("--truth", truth,
+                     "The converged reference: double precision, 256 samples per pixel, box "
+                     "filter (--spp and --precision given as well take precedence)");
     }
     app.add_option("--sampling", sampling,
                    "Every map's sampler at once: perMap, nearestLod0, trilinear, aniso2, aniso4, "
@@ -59,6 +65,14 @@ std::vector<Override> SceneOptions::overrides(const std::vector<Override>& extra
     if (tile) {
         ov.push_back({"render.tileSize", *tile, "--tile"});
     }
+    if (truth) {
+        ov.push_back({"render.precision", "\"double\"", "--truth"});
+        ov.push_back({"render.samplesPerPixel", "256", "--truth"});
+        ov.push_back({"render.pixelFilter.type", "\"box\"", "--truth"});
+    }
+    if (precision) {
+        ov.push_back({"render.precision", *precision, "--precision"});
+    }
     if (spp) {
         ov.push_back({"render.samplesPerPixel", *spp, "--spp"});
     }
@@ -94,6 +108,13 @@ void requireOneSample(const Scene& scene, const std::string& what) {
         throw InputError(scene.file + ": render.samplesPerPixel: " + what +
                          " one sample per pixel; set it to 1 (it is " +
                          std::to_string(scene.render.samplesPerPixel) + ")");
+    }
+}
+
+void requireFloat(const Scene& scene, const std::string& what) {
+    if (scene.render.precision != Precision::Float) {
+        throw InputError(scene.file + ": render.precision: " + what +
+                         " float only; set it to \"float\" (it is \"double\")");
     }
 }
 

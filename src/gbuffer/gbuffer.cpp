@@ -9,7 +9,8 @@
 
 namespace sandref {
 
-void GBuffer::allocate(int w, int h, const GBufferLayout& l, bool fill) {
+template <typename T>
+void GBufferT<T>::allocate(int w, int h, const GBufferLayout& l, bool fill) {
     width = w;
     height = h;
     originX = 0;
@@ -18,7 +19,7 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, bool fill) {
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     // Planes in use are resized (keeping an earlier frame's memory; every value is written by
     // fillRect before it is read), the others freed.
-    forEachFloatPlane(*this, l, [n](Buffer<float>& v, bool on, std::size_t comps, float) {
+    forEachFloatPlane(*this, l, [n](auto& v, bool on, std::size_t comps, T) {
         if (on) {
             resizeForOverwrite(v, n * comps);
         } else {
@@ -36,7 +37,8 @@ void GBuffer::allocate(int w, int h, const GBufferLayout& l, bool fill) {
     }
 }
 
-void GBuffer::fillRect(const Rect& r) {
+template <typename T>
+void GBufferT<T>::fillRect(const Rect& r) {
     if (r.empty()) {
         return;
     }
@@ -45,23 +47,25 @@ void GBuffer::fillRect(const Rect& r) {
         const std::size_t i = index(r.x0, y);
         std::fill_n(material.begin() + static_cast<std::ptrdiff_t>(i), w, kNoMaterial);
     }
-    forEachFloatPlane(*this, layout,
-                      [&](Buffer<float>& v, bool on, std::size_t comps, float empty) {
-                          if (!on) {
-                              return;
-                          }
-                          for (int y = r.y0; y < r.y1; ++y) {
-                              std::fill_n(v.data() + comps * index(r.x0, y), comps * w, empty);
-                          }
-                      });
+    forEachFloatPlane(*this, layout, [&](auto& v, bool on, std::size_t comps, T empty) {
+        if (!on) {
+            return;
+        }
+        for (int y = r.y0; y < r.y1; ++y) {
+            std::fill_n(v.data() + comps * index(r.x0, y), comps * w, empty);
+        }
+    });
 }
 
-std::size_t GBuffer::bytes() const noexcept {
+template <typename T>
+std::size_t GBufferT<T>::bytes() const noexcept {
     std::size_t b = material.size() * sizeof(std::uint16_t);
-    forEachFloatPlane(*this, layout, [&b](const Buffer<float>& v, bool, std::size_t, float) {
-        b += v.size() * sizeof(float);
-    });
+    forEachFloatPlane(*this, layout,
+                      [&b](const auto& v, bool, std::size_t, T) { b += v.size() * sizeof(T); });
     return b;
 }
+
+template struct GBufferT<float>;
+template struct GBufferT<double>;
 
 } // namespace sandref

@@ -45,6 +45,7 @@ struct Options {
 int runRender(const Options& o) {
     const Scene scene = o.scene.load(false);
     requireOneSample(scene, "sandref-gl renders");
+    requireFloat(scene, "sandref-gl computes in");
     const std::string exr =
         o.exr.empty() ? fs::path(o.scene.scene).stem().string() + ".exr" : o.exr;
     const std::string png =

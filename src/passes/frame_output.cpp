@@ -111,12 +111,22 @@ std::vector<ExrAttribute> exrAttributes(const Scene& scene, const Frame& frame) 
                         ? std::string("box filter over the pixel")
                         : "gaussian filter of radius " + std::string(radius) + " px");
     }
+    // The operating mode (docs/accuracy.md): the truth preset is double, 256 samples, box.
+    const bool dbl = scene.render.precision == Precision::Double;
+    std::string mode = "custom";
+    if (!dbl && n == 1) {
+        mode = "match";
+    } else if (dbl && n == 256 && scene.render.pixelFilter.type == PixelFilterType::Box) {
+        mode = "truth";
+    }
     return {{"sandref:version", std::string(SANDREF_VERSION)},
             {"sandref:scene", scene.file},
             {"sandref:sceneSha256", scene.sha256},
             {"sandref:settings", scene.resolvedJson},
             {"sandref:samplesPerPixel", static_cast<float>(n)},
             {"sandref:pixelSampling", sampling},
+            {"sandref:precision", std::string(dbl ? "double" : "float")},
+            {"sandref:mode", mode},
             {"renderTimeSeconds", static_cast<float>(frame.stats.ms.total / 1000.0)},
             {"worldToCamera", matrix(frame.camera.view)},
             {"worldToNDC", matrix(frame.camera.viewProj)}};

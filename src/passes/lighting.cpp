@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -39,14 +40,22 @@ namespace lanes {
 template <class D>
 HWY_INLINE V3T<D> ReconstructPositionL(D d, const CameraSetup& cam, VT<D> px, VT<D> py,
                                        VT<D> depth) {
-    const VT<D> W = hn::Set(d, static_cast<float>(cam.width));
-    const VT<D> H = hn::Set(d, static_cast<float>(cam.height));
-    const VT<D> half = hn::Set(d, 0.5f), one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
+    using T = hn::TFromD<D>;
+    const VT<D> W = hn::Set(d, static_cast<T>(cam.width));
+    const VT<D> H = hn::Set(d, static_cast<T>(cam.height));
+    const VT<D> half = hn::Set(d, T(0.5)), one = hn::Set(d, T(1)), two = hn::Set(d, T(2));
     const VT<D> nx = hn::Sub(hn::Div(hn::Mul(two, hn::Add(px, half)), W), one);
     const VT<D> ny = hn::Sub(hn::Div(hn::Mul(two, hn::Add(py, half)), H), one);
     const VT<D> nz = hn::Sub(hn::Mul(two, depth), one);
     // h = ((M[0] ndc.x + M[1] ndc.y) + M[2] ndc.z) + M[3], column by column, per component.
-    const Mat4& M = cam.invViewProjF;
+    const auto& M = [&]() -> const auto& {
+        if constexpr (std::is_same_v<T, float>) {
+            return cam.invViewProjF;
+        } else {
+            return cam.invViewProj; // the double pipeline's unrounded inverse
+        }
+    }
+    ();
     VT<D> h[4];
     for (int c = 0; c < 4; ++c) {
         h[c] = hn::Add(
@@ -61,19 +70,20 @@ HWY_INLINE V3T<D> ReconstructPositionL(D d, const CameraSetup& cam, VT<D> px, VT
 // the same order; the light's falloff and range are the same for every lane).
 template <class D>
 HWY_INLINE VT<D> AttenuationL(D d, const Light& light, VT<D> dist) {
+    using T = hn::TFromD<D>;
     const VT<D> d2 = hn::Mul(dist, dist);
-    const VT<D> minD2 = hn::Set(d, 1e-4f);
+    const VT<D> minD2 = hn::Set(d, static_cast<T>(1e-4));
     const VT<D> d2Floored = hn::IfThenElse(hn::Gt(d2, minD2), d2, minD2);
-    const VT<D> one = hn::Set(d, 1.0f);
+    const VT<D> one = hn::Set(d, T(1));
     VT<D> a = light.falloff == Falloff::InverseSquare ? hn::Div(one, d2Floored) : one;
     if (light.range > 0.0f) {
         if (light.falloff == Falloff::InverseSquare) {
-            const VT<D> r = hn::Div(dist, hn::Set(d, light.range));
+            const VT<D> r = hn::Div(dist, hn::Set(d, static_cast<T>(light.range)));
             const VT<D> r2 = hn::Mul(r, r);
             const VT<D> w = Sat(d, hn::Sub(one, hn::Mul(r2, r2))); // no light beyond range
             a = hn::Mul(a, hn::Mul(w, w));
         } else {
-            a = hn::IfThenZeroElse(hn::Gt(dist, hn::Set(d, light.range)), a);
+            a = hn::IfThenZeroElse(hn::Gt(dist, hn::Set(d, static_cast<T>(light.range))), a);
         }
     }
     return a;
@@ -85,24 +95,32 @@ HWY_INLINE VT<D> AttenuationL(D d, const Light& light, VT<D> dist) {
 template <class D, class F>
 HWY_INLINE void ForEachLightL(D d, std::span<const FrameLight> lights, const V3T<D>& P, MT<D> valid,
                               std::uint64_t& reaching, std::uint64_t& skipped, const F& f) {
+    using T = hn::TFromD<D>;
     const VT<D> z = hn::Zero(d);
     const std::uint64_t lanes = hn::CountTrue(d, valid);
     for (const FrameLight& fl : lights) {
         const Light& light = fl.light;
+        const Vec3T<T> CI = [&]() -> Vec3T<T> {
+            if constexpr (std::is_same_v<T, float>) {
+                return fl.CI;
+            } else {
+                return fl.CId;
+            }
+        }();
         if (light.type == LightType::Directional) {
-            const Vec3& E = fl.CI; // spec §2: C I per channel
-            if (E.x == 0.0f && E.y == 0.0f && E.z == 0.0f) {
+            const Vec3T<T>& E = CI; // spec §2: C I per channel
+            if (E.x == T(0) && E.y == T(0) && E.z == T(0)) {
                 skipped += lanes;
                 continue;
             }
             reaching += lanes;
-            f(Set3(d, light.direction), Set3(d, E), valid);
+            f(Set3(d, Vec3T<T>(light.direction)), Set3(d, E), valid);
             continue;
         }
-        const V3T<D> dv = Sub3(Set3(d, light.position), P);
+        const V3T<D> dv = Sub3(Set3(d, Vec3T<T>(light.position)), P);
         const VT<D> dist = hn::Sqrt(Dot3(dv, dv));
         const VT<D> att = AttenuationL(d, light, dist);
-        const V3T<D> E = MulS(Set3(d, fl.CI), att); // spec §2: C I first
+        const V3T<D> E = MulS(Set3(d, CI), att); // spec §2: C I first
         const MT<D> black = hn::And(hn::And(hn::Eq(E.x, z), hn::Eq(E.y, z)), hn::Eq(E.z, z));
         const MT<D> reach = hn::And(valid, hn::AndNot(black, hn::Gt(dist, z)));
         const std::uint64_t n = hn::CountTrue(d, reach);
@@ -116,22 +134,25 @@ HWY_INLINE void ForEachLightL(D d, std::span<const FrameLight> lights, const V3T
 
 // The pixels of one vector, gathered from the G-buffer view (absent planes take their
 // defaults). A lane past `count` repeats the last pixel and is not counted.
+template <typename T>
 struct StagedPixels {
     static constexpr std::size_t kMax = 64; // at least the lanes of every target
     std::size_t index[kMax];
-    float px[kMax], pyUp[kMax]; // column, row counted bottom-up
-    float depth[kMax];
-    float P[3][kMax];
-    float N[3][kMax];
-    float A[3][kMax];
-    float roughness[kMax], sparkle[kMax];
+    T px[kMax], pyUp[kMax]; // column, row counted bottom-up
+    T depth[kMax];
+    T P[3][kMax];
+    T N[3][kMax];
+    T A[3][kMax];
+    T roughness[kMax], sparkle[kMax];
 };
+constexpr std::size_t kStagedMax = 64;
 
 // Results of one vector, per lane.
+template <typename T>
 struct StagedResults {
-    float total[3][StagedPixels::kMax];
-    float layer[static_cast<int>(Layer::Count)][3][StagedPixels::kMax];
-    float P[3][StagedPixels::kMax];
+    T total[3][kStagedMax];
+    T layer[static_cast<int>(Layer::Count)][3][kStagedMax];
+    T P[3][kStagedMax];
 };
 
 struct LaneCounts {
@@ -140,35 +161,36 @@ struct LaneCounts {
 
 // Copies `count` covered pixels (view indices `idx`, image coordinates xs/ys) into `s`, padded
 // to `lanes`.
-inline void StagePixels(const GBufferView& gb, const CameraSetup& cam, const std::uint32_t* idx,
+template <typename T>
+inline void StagePixels(const GBufferViewT<T>& gb, const CameraSetup& cam, const std::uint32_t* idx,
                         const std::int32_t* xs, const std::int32_t* ys, std::size_t count,
-                        std::size_t lanes, StagedPixels& s) {
+                        std::size_t lanes, StagedPixels<T>& s) {
+    using View = GBufferViewT<T>;
     const bool hasP = gb.hasPosition();
-    const bool hasN = GBufferView::present(gb.normal), hasA = GBufferView::present(gb.albedo);
+    const bool hasN = View::present(gb.normal), hasA = View::present(gb.albedo);
     for (std::size_t k = 0; k < lanes; ++k) {
         const std::size_t j = k < count ? k : count - 1;
         const std::size_t i = idx[j];
         s.index[k] = i;
-        s.px[k] = static_cast<float>(xs[j]);
-        s.pyUp[k] = static_cast<float>(cam.height - 1 - ys[j]);
+        s.px[k] = static_cast<T>(xs[j]);
+        s.pyUp[k] = static_cast<T>(cam.height - 1 - ys[j]);
         for (std::size_t c = 0; c < 3; ++c) {
-            s.P[c][k] = hasP ? gb.position[c].at(i) : 0.0f;
-            s.N[c][k] = hasN ? gb.normal[c].at(i) : GBufferView::kAbsentNormal;
-            s.A[c][k] = hasA ? gb.albedo[c].at(i) : GBufferView::kAbsentAlbedo;
+            s.P[c][k] = hasP ? gb.position[c].at(i) : T(0);
+            s.N[c][k] = hasN ? gb.normal[c].at(i) : T(View::kAbsentNormal);
+            s.A[c][k] = hasA ? gb.albedo[c].at(i) : T(View::kAbsentAlbedo);
         }
-        s.depth[k] = hasP ? 0.0f : gb.windowDepth.at(i);
-        s.roughness[k] =
-            gb.roughness.present() ? gb.roughness.at(i) : GBufferView::kAbsentRoughness;
-        s.sparkle[k] = gb.sparkle.present() ? gb.sparkle.at(i) : GBufferView::kAbsentSparkle;
+        s.depth[k] = hasP ? T(0) : gb.windowDepth.at(i);
+        s.roughness[k] = gb.roughness.present() ? gb.roughness.at(i) : T(View::kAbsentRoughness);
+        s.sparkle[k] = gb.sparkle.present() ? gb.sparkle.at(i) : T(View::kAbsentSparkle);
     }
 }
 
-template <class D>
-HWY_INLINE V3T<D> Load3(D d, const float (&a)[3][StagedPixels::kMax]) {
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE V3T<D> Load3(D d, const T (&a)[3][kStagedMax]) {
     return V3T<D>{hn::LoadU(d, a[0]), hn::LoadU(d, a[1]), hn::LoadU(d, a[2])};
 }
-template <class D>
-HWY_INLINE void Store3(D d, const V3T<D>& v, float (&a)[3][StagedPixels::kMax]) {
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE void Store3(D d, const V3T<D>& v, T (&a)[3][kStagedMax]) {
     hn::StoreU(v.x, d, a[0]);
     hn::StoreU(v.y, d, a[1]);
     hn::StoreU(v.z, d, a[2]);
@@ -182,9 +204,9 @@ struct LoadedL {
 };
 
 // Inputs of the staged pixels `s`.
-template <class D>
-HWY_INLINE LoadedL<D> LoadStaged(D d, const CameraSetup& cam, const GBufferView& gb,
-                                 const StagedPixels& s) {
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE LoadedL<D> LoadStaged(D d, const CameraSetup& cam, const GBufferViewT<T>& gb,
+                                 const StagedPixels<T>& s) {
     LoadedL<D> l;
     l.P = gb.hasPosition() ? Load3(d, s.P)
                            : ReconstructPositionL(d, cam, hn::LoadU(d, s.px), hn::LoadU(d, s.pyUp),
@@ -197,15 +219,15 @@ HWY_INLINE LoadedL<D> LoadStaged(D d, const CameraSetup& cam, const GBufferView&
 }
 
 // One channel of Lanes(d) consecutive pixels from view index i (absent: `fallback`).
-template <class D>
-HWY_INLINE VT<D> LoadChannel(D d, const GBufferChannel& c, std::size_t i, float fallback) {
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE VT<D> LoadChannel(D d, const GBufferChannelT<T>& c, std::size_t i, float fallback) {
     if (!c.present()) {
-        return hn::Set(d, fallback);
+        return hn::Set(d, static_cast<T>(fallback));
     }
     if (c.stride == 1) {
         return hn::LoadU(d, c.data + i);
     }
-    alignas(64) float lanes[HWY_MAX_BYTES / sizeof(float)];
+    alignas(64) T lanes[HWY_MAX_BYTES / sizeof(T)];
     for (std::size_t k = 0; k < hn::Lanes(d); ++k) {
         lanes[k] = c.data[(i + k) * c.stride];
     }
@@ -214,8 +236,8 @@ HWY_INLINE VT<D> LoadChannel(D d, const GBufferChannel& c, std::size_t i, float 
 
 // A three-channel plane of Lanes(d) consecutive pixels; an interleaved xyz plane (the frame's
 // own G-buffer) through one de-interleaving load.
-template <class D>
-HWY_INLINE V3T<D> LoadPlane3(D d, const std::array<GBufferChannel, 3>& p, std::size_t i,
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE V3T<D> LoadPlane3(D d, const std::array<GBufferChannelT<T>, 3>& p, std::size_t i,
                              float fallback) {
     if (p[0].present() && p[0].stride == 3 && p[1].data == p[0].data + 1 &&
         p[2].data == p[0].data + 2 && p[1].stride == 3 && p[2].stride == 3) {
@@ -223,8 +245,8 @@ HWY_INLINE V3T<D> LoadPlane3(D d, const std::array<GBufferChannel, 3>& p, std::s
         hn::LoadInterleaved3(d, p[0].data + 3 * i, v.x, v.y, v.z);
         return v;
     }
-    if (!GBufferView::present(p)) {
-        return Set3(d, Vec3(fallback));
+    if (!GBufferViewT<T>::present(p)) {
+        return Set3(d, Vec3T<T>(static_cast<T>(fallback)));
     }
     return {LoadChannel(d, p[0], i, fallback), LoadChannel(d, p[1], i, fallback),
             LoadChannel(d, p[2], i, fallback)};
@@ -232,8 +254,8 @@ HWY_INLINE V3T<D> LoadPlane3(D d, const std::array<GBufferChannel, 3>& p, std::s
 
 // Inputs of Lanes(d) covered pixels at view indices i.. of one row, image coordinates from
 // (x, y): the values StagePixels would copy, read in place.
-template <class D>
-HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferView& gb, std::size_t i,
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferViewT<T>& gb, std::size_t i,
                               int x, int y) {
     LoadedL<D> l;
     if (gb.hasPosition()) {
@@ -242,46 +264,49 @@ HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferView& gb
         // x + k per lane, exact in float (image coordinates are far below 2^24). The lane
         // offsets come from a constant table: Iota is built through memory on some targets,
         // and the store-to-load stall showed in the profile.
-        alignas(64) static constexpr float kLaneOffsets[64] = {
+        alignas(64) static constexpr T kLaneOffsets[64] = {
             0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21,
             22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43,
             44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
         static_assert(HWY_MAX_BYTES / sizeof(float) <= 64);
-        const VT<D> px = hn::Add(hn::Set(d, static_cast<float>(x)), hn::Load(d, kLaneOffsets));
-        const VT<D> py = hn::Set(d, static_cast<float>(cam.height - 1 - y));
+        const VT<D> px = hn::Add(hn::Set(d, static_cast<T>(x)), hn::Load(d, kLaneOffsets));
+        const VT<D> py = hn::Set(d, static_cast<T>(cam.height - 1 - y));
         l.P = ReconstructPositionL(d, cam, px, py, LoadChannel(d, gb.windowDepth, i, 0.0f));
     }
-    l.in.N = LoadPlane3(d, gb.normal, i, GBufferView::kAbsentNormal);
-    l.in.albedo = LoadPlane3(d, gb.albedo, i, GBufferView::kAbsentAlbedo);
-    l.in.roughness = LoadChannel(d, gb.roughness, i, GBufferView::kAbsentRoughness);
-    l.in.sparkle = LoadChannel(d, gb.sparkle, i, GBufferView::kAbsentSparkle);
+    using View = GBufferViewT<T>;
+    l.in.N = LoadPlane3(d, gb.normal, i, View::kAbsentNormal);
+    l.in.albedo = LoadPlane3(d, gb.albedo, i, View::kAbsentAlbedo);
+    l.in.roughness = LoadChannel(d, gb.roughness, i, View::kAbsentRoughness);
+    l.in.sparkle = LoadChannel(d, gb.sparkle, i, View::kAbsentSparkle);
     return l;
 }
 
 // The lighting pass's work for one vector of pixels of one material with mask value `sand`
 // (the one definition the pass and shadeGBufferPixel share): P stored or reconstructed
 // (spec §2), V = viewVector, the lights that reach P, and the combination of shade-inl.h.
-template <class D, class Recorder>
+template <class D, class Recorder, typename T = hn::TFromD<D>>
 HWY_INLINE ResultL<D> ShadeLoadedL(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
-                                   const MaterialTerms<float>& m, LoadedL<D>& l, std::size_t count,
+                                   const MaterialTerms<T>& m, LoadedL<D>& l, std::size_t count,
                                    const Recorder& rec, LaneCounts& counts) {
     const CameraSetup& cam = lf.camera;
     const MT<D> valid = hn::FirstN(d, count);
-    // V = safeNormalize(camPos - P, -camForward) (spec §2, spec §3)
-    l.in.V = SafeNormalize(d, Sub3(Set3(d, cam.eye), l.P), Set3(d, -cam.forward));
+    // V = safeNormalize(camPos - P, -camForward) (spec §2, spec §3); the eye and forward are
+    // float, widened for the double pipeline (forward from the double view matrix)
+    l.in.V =
+        SafeNormalize(d, Sub3(Set3(d, Vec3T<T>(cam.eye)), l.P), Set3(d, -Vec3T<T>(cam.forward)));
     const V3T<D>& P = l.P;
     const auto each = [&](const auto& f) {
         ForEachLightL(d, lights, P, valid, counts.reaching, counts.skipped, f);
     };
-    const ResultL<D> r = ShadeL(d, l.in, m, lf.ambient, each, rec);
+    const ResultL<D> r = ShadeL(d, l.in, m, Vec3T<T>(lf.ambient), each, rec);
     counts.bad += hn::CountTrue(d, hn::And(valid, r.normalFallback));
     return r;
 }
 
-template <class D, class Recorder>
+template <class D, class Recorder, typename T = hn::TFromD<D>>
 HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
-                                   const GBufferView& gb, const MaterialTerms<float>& m,
-                                   const StagedPixels& s, std::size_t count, const Recorder& rec,
+                                   const GBufferViewT<T>& gb, const MaterialTerms<T>& m,
+                                   const StagedPixels<T>& s, std::size_t count, const Recorder& rec,
                                    V3T<D>& P, LaneCounts& counts) {
     LoadedL<D> l = LoadStaged(d, lf.camera, gb, s);
     const ResultL<D> r = ShadeLoadedL(d, lf, lights, m, l, count, rec, counts);
@@ -290,22 +315,23 @@ HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, std::span<const
 }
 
 // Where ShadeTile writes its results.
+template <typename T>
 struct TileOutputs {
-    std::array<float*, static_cast<int>(Layer::Count)> planes{}; // null: layer not stored
-    float* beauty = nullptr;
-    float* position = nullptr; // null: not stored
+    std::array<T*, static_cast<int>(Layer::Count)> planes{}; // null: layer not stored
+    T* beauty = nullptr;
+    T* position = nullptr; // null: not stored
 };
 
 // Lanes(d) consecutive pixels of one row from view index i, image coordinates (x, y), all of
 // one (material, M): read, shaded and written in place.
-template <class D>
+template <class D, typename T = hn::TFromD<D>>
 HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
-                                const GBufferView& gb, const MaterialTerms<float>& m, std::size_t i,
-                                int x, int y, const TileOutputs& o, LaneCounts& lc) {
+                                const GBufferViewT<T>& gb, const MaterialTerms<T>& m, std::size_t i,
+                                int x, int y, const TileOutputs<T>& o, LaneCounts& lc) {
     const std::size_t N = hn::Lanes(d);
     LoadedL<D> l = LoadRun(d, lf.camera, gb, i, x, y);
     const ResultL<D> r = ShadeLoadedL(d, lf, lights, m, l, N, NoTraceL{}, lc);
-    hn::StoreInterleaved4(r.total.x, r.total.y, r.total.z, hn::Set(d, 1.0f), d, o.beauty + 4 * i);
+    hn::StoreInterleaved4(r.total.x, r.total.y, r.total.z, hn::Set(d, T(1)), d, o.beauty + 4 * i);
     for (std::size_t l2 = 0; l2 < o.planes.size(); ++l2) {
         if (o.planes[l2] != nullptr) {
             hn::StoreInterleaved3(r.layer[l2].x, r.layer[l2].y, r.layer[l2].z, d,
@@ -323,14 +349,15 @@ HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, std::span<const Fr
 // vectors through the staging copy, or in place where a group holds such a run after all.
 // Every pixel's values are the same either way (the lanes are independent). With
 // `background`, the uncovered pixels get the nothing-drawn values on the scan.
+template <typename T>
 inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> lights,
-                      const GBufferView& gb, const Rect& tile, LayerBuffers& out,
+                      const GBufferViewT<T>& gb, const Rect& tile, LayerBuffersT<T>& out,
                       const Vec3* background, std::uint64_t* counts) {
-    using D = hn::ScalableTag<float>;
+    using D = hn::ScalableTag<T>;
     const D d;
     const std::size_t N = hn::Lanes(d);
     const auto [x0, y0, x1, y1] = tile;
-    TileOutputs o;
+    TileOutputs<T> o;
     for (std::size_t l = 0; l < o.planes.size(); ++l) {
         o.planes[l] = out.layer[l].empty() ? nullptr : out.layer[l].data();
     }
@@ -345,11 +372,11 @@ inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> light
         if (mat == GBuffer::kNoMaterial) {
             return kUncovered; // coverage comes from the G-buffer: no material, nothing drawn
         }
-        const bool sand = storedMask ? gb.sandMask.at(i) >= 0.5f : lf.materials[mat].sand;
+        const bool sand = storedMask ? gb.sandMask.at(i) >= T(0.5) : lf.materials[mat].sand;
         return 2u * mat + (sand ? 1u : 0u);
     };
-    const auto termsOf = [&](std::uint32_t k) -> const MaterialTerms<float>& {
-        return lf.materials[k / 2u].terms[k % 2u];
+    const auto termsOf = [&](std::uint32_t k) -> const MaterialTerms<T>& {
+        return lf.materials[k / 2u].template of<T>(k % 2u != 0);
     };
     // The other covered pixels with their key, in scan order.
     std::vector<std::uint32_t> key, idx;
@@ -418,15 +445,15 @@ inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> light
         xs.swap(x2);
         ys.swap(y2);
     }
-    StagedPixels s;
-    StagedResults res;
+    StagedPixels<T> s;
+    StagedResults<T> res;
     std::size_t groupStart = 0;
     while (groupStart < n) {
         std::size_t groupEnd = groupStart + 1;
         while (groupEnd < n && key[groupEnd] == key[groupStart]) {
             ++groupEnd;
         }
-        const MaterialTerms<float>& m = termsOf(key[groupStart]);
+        const MaterialTerms<T>& m = termsOf(key[groupStart]);
         sandShaded += (key[groupStart] & 1u) != 0 ? groupEnd - groupStart : 0;
         for (std::size_t c = groupStart; c < groupEnd; c += N) {
             const std::size_t count = std::min(N, groupEnd - c);
@@ -453,7 +480,7 @@ inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> light
                 o.beauty[4 * i] = res.total[0][j];
                 o.beauty[4 * i + 1] = res.total[1][j];
                 o.beauty[4 * i + 2] = res.total[2][j];
-                o.beauty[4 * i + 3] = 1.0f;
+                o.beauty[4 * i + 3] = T(1);
                 for (std::size_t l = 0; l < o.planes.size(); ++l) {
                     if (o.planes[l] != nullptr) {
                         o.planes[l][3 * i] = res.layer[l][0][j];
@@ -482,6 +509,13 @@ inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> light
 void ShadeTileLanes(const LightingFrame& lf, const FrameLight* lights, std::size_t lightCount,
                     const GBufferView& gb, const Rect& tile, LayerBuffers& out,
                     const Vec3* background, std::uint64_t* counts) {
+    lanes::ShadeTile(lf, std::span<const FrameLight>(lights, lightCount), gb, tile, out, background,
+                     counts);
+}
+void ShadeTileLanesDouble(const LightingFrame& lf, const FrameLight* lights, std::size_t lightCount,
+                          const GBufferViewT<double>& gb, const Rect& tile,
+                          LayerBuffersT<double>& out, const Vec3* background,
+                          std::uint64_t* counts) {
     lanes::ShadeTile(lf, std::span<const FrameLight>(lights, lightCount), gb, tile, out, background,
                      counts);
 }
@@ -545,44 +579,49 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
     }
 }
 
-void fillLayerRect(LayerBuffers& out, const Rect& r, const Vec3& background) noexcept {
-    const auto W = static_cast<std::size_t>(out.width);
+template <typename T>
+void fillLayerRect(LayerBuffersT<T>& out, const Rect& r, const Vec3& background) noexcept {
     for (int y = r.y0; y < r.y1; ++y) {
-        const std::size_t i0 = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(r.x0);
-        const std::size_t i1 = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(r.x1);
-        float* beauty = out.beauty.data();
+        const std::size_t i0 = out.index(r.x0, y);
+        const std::size_t i1 = i0 + static_cast<std::size_t>(r.x1 - r.x0);
+        T* beauty = out.beauty.data();
         for (std::size_t i = i0; i < i1; ++i) {
             beauty[4 * i] = background.x;
             beauty[4 * i + 1] = background.y;
             beauty[4 * i + 2] = background.z;
-            beauty[4 * i + 3] = 0.0f;
+            beauty[4 * i + 3] = T(0);
         }
-        for (Buffer<float>& plane : out.layer) {
+        for (Buffer<T>& plane : out.layer) {
             if (!plane.empty()) {
-                std::fill(plane.data() + 3 * i0, plane.data() + 3 * i1, 0.0f);
+                std::fill(plane.data() + 3 * i0, plane.data() + 3 * i1, T(0));
             }
         }
         if (!out.position.empty()) {
-            std::fill(out.position.data() + 3 * i0, out.position.data() + 3 * i1, 0.0f);
+            std::fill(out.position.data() + 3 * i0, out.position.data() + 3 * i1, T(0));
         }
     }
 }
+template void fillLayerRect(LayerBuffersT<float>&, const Rect&, const Vec3&) noexcept;
+template void fillLayerRect(LayerBuffersT<double>&, const Rect&, const Vec3&) noexcept;
 
-GBufferView gbufferView(const GBuffer& gb) noexcept {
-    GBufferView v;
+namespace {
+
+template <typename T>
+GBufferViewT<T> viewOf(const GBufferT<T>& gb) noexcept {
+    GBufferViewT<T> v;
     v.width = gb.width;
     v.height = gb.height;
     v.originX = gb.originX;
     v.originY = gb.originY;
     v.material = gb.material.data();
-    const auto one = [](const Buffer<float>& b) {
-        return GBufferChannel{b.empty() ? nullptr : b.data(), 1};
+    const auto one = [](const Buffer<T>& b) {
+        return GBufferChannelT<T>{b.empty() ? nullptr : b.data(), 1};
     };
-    const auto three = [](const Buffer<float>& b) {
-        std::array<GBufferChannel, 3> c{};
+    const auto three = [](const Buffer<T>& b) {
+        std::array<GBufferChannelT<T>, 3> c{};
         if (!b.empty()) {
             for (std::size_t k = 0; k < 3; ++k) {
-                c[k] = GBufferChannel{b.data() + k, 3};
+                c[k] = GBufferChannelT<T>{b.data() + k, 3};
             }
         }
         return c;
@@ -595,11 +634,23 @@ GBufferView gbufferView(const GBuffer& gb) noexcept {
     return v;
 }
 
+} // namespace
+
+GBufferView gbufferView(const GBuffer& gb) noexcept {
+    return viewOf(gb);
+}
+
+GBufferViewT<double> gbufferView(const GBufferT<double>& gb) noexcept {
+    return viewOf(gb);
+}
+
 std::vector<FrameLight> frameLights(const Scene& scene) {
     std::vector<FrameLight> out;
     out.reserve(scene.lights.size());
     for (const Light& light : scene.lights) {
-        out.push_back(FrameLight{light, light.color * light.intensity}); // spec §2: C I
+        // spec §2: C I, in float and in double
+        out.push_back(FrameLight{light, light.color * light.intensity,
+                                 DVec3(light.color) * static_cast<double>(light.intensity)});
     }
     return out;
 }
@@ -611,6 +662,7 @@ MaterialConstants materialConstants(const ShadingParams& p) {
     for (int m = 0; m < 2; ++m) {
         asMask.sand = m == 1;
         mc.terms[static_cast<std::size_t>(m)] = materialTerms<float>(asMask);
+        mc.termsDouble[static_cast<std::size_t>(m)] = materialTerms<double>(asMask);
     }
     return mc;
 }
@@ -634,6 +686,7 @@ using D1 = hn::CappedTag<float, 1>;
 } // namespace
 
 HWY_EXPORT(ShadeTileLanes);
+HWY_EXPORT(ShadeTileLanesDouble);
 
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
     const D1 d;
@@ -670,7 +723,7 @@ ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, in
     sp.sand = gb.sandMask.present() ? gb.sandMask.at(i) >= 0.5f : mc.sand;
     const MaterialTerms<float>& m = mc.terms[sp.sand ? 1 : 0];
     const std::uint32_t idx = static_cast<std::uint32_t>(i);
-    ln::StagedPixels s;
+    ln::StagedPixels<float> s;
     ln::StagePixels(gb, lf.camera, &idx, &x, &y, 1, 1, s);
     ln::LaneCounts counts;
     ln::V3T<D1> P;
@@ -700,9 +753,10 @@ namespace {
 // diffuse model gives 0, Lambert gives 0 and the lobes are masked: the light's terms are +0
 // and leave every sum's bits as they are. A missing or zero normal (shaded as +Y) never
 // passes. Stops at the first pixel that does not pass.
-bool directionalBelowTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r,
-                          const Vec3& L) noexcept {
-    if (!GBufferView::present(gb.normal)) {
+template <typename T>
+bool directionalBelowTile(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
+                          const Vec3& Lf) noexcept {
+    if (!GBufferViewT<T>::present(gb.normal)) {
         return false;
     }
     const bool storedMask = gb.sandMask.present();
@@ -714,15 +768,16 @@ bool directionalBelowTile(const LightingFrame& lf, const GBufferView& gb, const 
                 continue;
             }
             const MaterialConstants& mc = lf.materials[mat];
-            const bool sand = storedMask ? gb.sandMask.at(i) >= 0.5f : mc.sand;
-            const MaterialTerms<float>& m = mc.terms[sand ? 1 : 0];
-            const Vec3 N{gb.normal[0].at(i), gb.normal[1].at(i), gb.normal[2].at(i)};
-            const float margin = -1e-4f * std::sqrt(dot3(N, N));
+            const bool sand = storedMask ? gb.sandMask.at(i) >= T(0.5) : mc.sand;
+            const MaterialTerms<T>& m = mc.template of<T>(sand);
+            const Vec3T<T> L(Lf);
+            const Vec3T<T> N{gb.normal[0].at(i), gb.normal[1].at(i), gb.normal[2].at(i)};
+            const T margin = static_cast<T>(-1e-4) * std::sqrt(dot3(N, N));
             if (!(dot3(N, L) < margin)) {
                 return false;
             }
             if (m.sand) {
-                const float contrast = (N.x * L.x + (m.ys * N.y) * L.y) + N.z * L.z;
+                const T contrast = (N.x * L.x + (m.ys * N.y) * L.y) + N.z * L.z;
                 if (!(contrast < margin) || !m.maskSpec) {
                     return false;
                 }
@@ -735,12 +790,13 @@ bool directionalBelowTile(const LightingFrame& lf, const GBufferView& gb, const 
 // The world-space box that holds every covered pixel's position in `r`: from the stored positions,
 // or from the depth range and the tile's corners (the frustum slice of the tile between its nearest
 // and farthest depth is the hull of those eight points). False when nothing in `r` is covered.
-bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, DVec3& lo,
+template <typename T>
+bool tileBounds(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r, DVec3& lo,
                 DVec3& hi) noexcept {
     bool covered = false;
     lo = DVec3(std::numeric_limits<double>::infinity());
     hi = -lo;
-    float dmin = 1.0f, dmax = 0.0f;
+    T dmin = T(1), dmax = T(0);
     const bool stored = gb.hasPosition();
     for (int y = r.y0; y < r.y1; ++y) {
         for (int x = r.x0; x < r.x1; ++x) {
@@ -754,7 +810,7 @@ bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, D
                 lo = glm::min(lo, p);
                 hi = glm::max(hi, p);
             } else {
-                const float z = gb.windowDepth.at(i);
+                const T z = gb.windowDepth.at(i);
                 dmin = std::min(dmin, z);
                 dmax = std::max(dmax, z);
             }
@@ -768,7 +824,7 @@ bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, D
         const DMat4 inv = glm::inverse(cam.viewProj);
         for (const int cx : {r.x0, r.x1}) {
             for (const int cy : {r.y0, r.y1}) {
-                for (const float z : {dmin, dmax}) {
+                for (const T z : {dmin, dmax}) {
                     const DVec4 ndc{2.0 * cx / cam.width - 1.0, 1.0 - 2.0 * cy / cam.height,
                                     2.0 * static_cast<double>(z) - 1.0, 1.0};
                     const DVec4 h = inv * ndc;
@@ -787,7 +843,8 @@ bool tileBounds(const LightingFrame& lf, const GBufferView& gb, const Rect& r, D
 // range is culled when the tile's box lies beyond the range (with a margin for the float
 // reconstruction of P: its attenuation is then exactly 0 in every pixel); a directional light
 // when directionalBelowTile says so. Zero-irradiance lights are left to the per-pixel skip.
-std::uint64_t cullTileLights(const LightingFrame& lf, const GBufferView& gb, const Rect& r,
+template <typename T>
+std::uint64_t cullTileLights(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
                              std::vector<FrameLight>& kept) {
     kept.clear();
     std::uint64_t culled = 0;
@@ -821,10 +878,9 @@ std::uint64_t cullTileLights(const LightingFrame& lf, const GBufferView& gb, con
     return culled;
 }
 
-} // namespace
-
-void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, LayerBuffers& out,
-               LightingCounts& counts, const Vec3* background) {
+template <typename T>
+void shadeTileT(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
+                LayerBuffersT<T>& out, LightingCounts& counts, const Vec3* background) {
     // shaded, light evaluations, skipped, bad normals, shaded with the sand terms (M = 1)
     std::uint64_t c[5] = {0, 0, 0, 0, 0};
     std::uint64_t culled = 0;
@@ -834,8 +890,13 @@ void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, La
         culled = cullTileLights(lf, gb, r, kept);
         lights = kept;
     }
-    HWY_DYNAMIC_DISPATCH(ShadeTileLanes)
-    (lf, lights.data(), lights.size(), gb, r, out, background, c);
+    if constexpr (std::is_same_v<T, float>) {
+        HWY_DYNAMIC_DISPATCH(ShadeTileLanes)
+        (lf, lights.data(), lights.size(), gb, r, out, background, c);
+    } else {
+        HWY_DYNAMIC_DISPATCH(ShadeTileLanesDouble)
+        (lf, lights.data(), lights.size(), gb, r, out, background, c);
+    }
     if (c[0] == 0) {
         return; // a tile without coverage: nothing shaded, not counted
     }
@@ -844,6 +905,18 @@ void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, La
     t.tileLightsCulled = culled;
     t.sand = c[4];
     counts += t;
+}
+
+} // namespace
+
+void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, LayerBuffers& out,
+               LightingCounts& counts, const Vec3* background) {
+    shadeTileT(lf, gb, r, out, counts, background);
+}
+
+void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Rect& r,
+               LayerBuffersT<double>& out, LightingCounts& counts, const Vec3* background) {
+    shadeTileT(lf, gb, r, out, counts, background);
 }
 
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,

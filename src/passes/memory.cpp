@@ -77,9 +77,14 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
     }
     m.layers = px * layerFloats * kFloat;
     m.raster = px * (kFloat + sizeof(std::uint32_t));
-    if (scene.render.samplesPerPixel > 1) {
+    // Supersampling and the double pipeline add beauty and layers into double sums; only
+    // supersampling rasterizes a second visibility buffer. The double pipeline's per-thread
+    // tile buffers (a tile of G-buffer and layers in double) are below a megabyte each.
+    const bool doublePrecision = scene.render.precision == Precision::Double;
+    if (scene.render.samplesPerPixel > 1 || doublePrecision) {
         const std::uint64_t summed = layerFloats - (scene.outputWanted(Output::Position) ? 3 : 0);
-        m.accumulation = px * summed * sizeof(double) + m.raster;
+        m.accumulation =
+            px * summed * sizeof(double) + (scene.render.samplesPerPixel > 1 ? m.raster : 0);
     }
     // beauty RGB copy + display + (bloom: bright, tmp, bloom) + the 8-bit image
     const std::uint64_t postFloats = 6 + (scene.render.compose.bloom.enabled ? 9 : 0);

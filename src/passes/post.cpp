@@ -18,12 +18,15 @@
 #define SANDREF_PASSES_POST_JOB_
 namespace sandref {
 // Everything one run of the per-pixel pass reads and writes (rows are independent).
+// T: the input's and the arithmetic's type, float or double (the double pipeline); the float
+// display image and the 8-bit one are written either way.
+template <typename T>
 struct PostJob {
     const ComposeParams* params;
     int width;
-    const float* in; // in[stride * pixel + c]
+    const T* in; // in[stride * pixel + c]
     std::size_t stride;
-    const float* bloom; // 3 per pixel, or null
+    const T* bloom;     // 3 per pixel, or null
     float* out;         // 3 per pixel, or null: then only out8 is written
     std::uint8_t* out8; // 3 per pixel, or null
 };
@@ -35,7 +38,7 @@ namespace sandref {
 namespace HWY_NAMESPACE {
 
 template <class D, class V = hn::VFromD<D>>
-HWY_INLINE Rgb<V> LoadPixels(D d, const float* p, std::size_t stride) {
+HWY_INLINE Rgb<V> LoadPixels(D d, const hn::TFromD<D>* p, std::size_t stride) {
     Rgb<V> c;
     if (stride == 4) {
         V a;
@@ -48,8 +51,8 @@ HWY_INLINE Rgb<V> LoadPixels(D d, const float* p, std::size_t stride) {
 
 // Pixels [pix, pix + Lanes(d)), their results to dst.
 template <class D>
-HWY_INLINE void PostPixels(D d, const PostJob& job, const ComposeConsts<D>& k, std::size_t pix,
-                           float* dst) {
+HWY_INLINE void PostPixels(D d, const PostJob<hn::TFromD<D>>& job, const ComposeConsts<D>& k,
+                           std::size_t pix, float* dst) {
     using V = hn::VFromD<D>;
     Rgb<V> c = LoadPixels(d, job.in + pix * job.stride, job.stride);
     if (job.bloom != nullptr) {
@@ -57,12 +60,19 @@ HWY_INLINE void PostPixels(D d, const PostJob& job, const ComposeConsts<D>& k, s
         c = Rgb<V>{hn::Add(c.r, b.r), hn::Add(c.g, b.g), hn::Add(c.b, b.b)};
     }
     const Rgb<V> o = job.params->enabled ? ComposePixel(d, k, c) : CopyPixel(d, c);
-    hn::StoreInterleaved3(o.r, o.g, o.b, d, dst);
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
+        hn::StoreInterleaved3(o.r, o.g, o.b, d, dst);
+    } else { // the double pipeline's display value, rounded to float once
+        const hn::Rebind<float, D> df;
+        hn::StoreInterleaved3(hn::DemoteTo(df, o.r), hn::DemoteTo(df, o.g), hn::DemoteTo(df, o.b),
+                              df, dst);
+    }
 }
 
-void PostRows(const PostJob& job, int y0, int y1) {
-    using D = hn::ScalableTag<float>;
-    using D1 = hn::CappedTag<float, 1>;
+template <typename T>
+void PostRowsT(const PostJob<T>& job, int y0, int y1) {
+    using D = hn::ScalableTag<T>;
+    using D1 = hn::CappedTag<T, 1>;
     const D d;
     const D1 d1;
     const ComposeConsts<D> k(d, *job.params);
@@ -87,6 +97,13 @@ void PostRows(const PostJob& job, int y0, int y1) {
             EncodeSrgb8Row(dst, 3 * w, job.out8 + 3 * row, *buckets);
         }
     }
+}
+
+void PostRows(const PostJob<float>& job, int y0, int y1) {
+    PostRowsT(job, y0, y1);
+}
+void PostRowsDouble(const PostJob<double>& job, int y0, int y1) {
+    PostRowsT(job, y0, y1);
 }
 
 } // namespace HWY_NAMESPACE
@@ -130,17 +147,16 @@ void forEachRow(int h, const F& body) {
 // One pass of the separable blur: out = scale * sum over k = -r..r of kernel[|k|] * in at the
 // neighbour k pixels along x (Horizontal) or y, taps summed in that order, edge pixels
 // repeated (clamp to edge). Rows in parallel; every output pixel depends only on `in`.
-template <bool Horizontal>
-void blurPass(const std::vector<float>& kernel, int w, int h, const float* in, float scale,
-              float* out) {
+template <bool Horizontal, typename T>
+void blurPass(const std::vector<T>& kernel, int w, int h, const T* in, T scale, T* out) {
     const int r = static_cast<int>(kernel.size()) - 1;
     forEachRow(h, [&](int y) {
         for (int x = 0; x < w; ++x) {
-            float acc[3] = {0.0f, 0.0f, 0.0f};
+            T acc[3] = {T(0), T(0), T(0)};
             for (int k = -r; k <= r; ++k) {
                 const int xs = Horizontal ? std::clamp(x + k, 0, w - 1) : x;
                 const int ys = Horizontal ? y : std::clamp(y + k, 0, h - 1);
-                const float wk = kernel[static_cast<std::size_t>(k < 0 ? -k : k)];
+                const T wk = kernel[static_cast<std::size_t>(k < 0 ? -k : k)];
                 const std::size_t j = pixelIndex(xs, ys, w);
                 acc[0] += wk * in[j];
                 acc[1] += wk * in[j + 1];
@@ -158,10 +174,15 @@ void blurPass(const std::vector<float>& kernel, int w, int h, const float* in, f
 } // namespace
 
 HWY_EXPORT(PostRows);
+HWY_EXPORT(PostRowsDouble);
 
-std::vector<float> bloomKernel(float sigma) {
+namespace {
+
+// The normalised kernel in T: the double weights rounded to float, or kept (double pipeline).
+template <typename T>
+std::vector<T> bloomKernelT(float sigma) {
     if (!(sigma > 0.0f)) {
-        return {1.0f}; // no blur: the bright pass is added as it is
+        return {T(1)}; // no blur: the bright pass is added as it is
     }
     const double s = static_cast<double>(sigma);
     const int r = std::min(static_cast<int>(std::ceil(3.0 * s)), kMaxBloomHalfWidth);
@@ -172,11 +193,42 @@ std::vector<float> bloomKernel(float sigma) {
         wd[static_cast<std::size_t>(k)] = std::exp(-kd * kd / (2.0 * s * s));
         sum += (k == 0 ? 1.0 : 2.0) * wd[static_cast<std::size_t>(k)]; // +-k both use w[k]
     }
-    std::vector<float> w(wd.size());
+    std::vector<T> w(wd.size());
     for (std::size_t k = 0; k < wd.size(); ++k) {
-        w[k] = static_cast<float>(wd[k] / sum);
+        w[k] = static_cast<T>(wd[k] / sum);
     }
     return w;
+}
+
+// The bright pass of `input` (T per channel, `inStride` apart), blurred and scaled into out.
+template <typename T>
+void bloomInto(const BloomParams& b, int w, int h, const T* in, std::size_t inStride, T* bloomOut) {
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3;
+    std::vector<T> bright(n);
+    std::vector<T> tmp(n);
+    const std::vector<T> kernel = bloomKernelT<T>(b.radius);
+    const T threshold = static_cast<T>(b.threshold);
+    forEachRow(h, [&](int y) {
+        for (int x = 0; x < w; ++x) {
+            const std::size_t i = pixelIndex(x, y, w);
+            const std::size_t j = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                   static_cast<std::size_t>(x)) *
+                                  inStride;
+            // bloomBrightPass (shading/compose.h): max(c - threshold, 0) per channel
+            for (std::size_t c = 0; c < 3; ++c) {
+                bright[i + c] = in[j + c] > threshold ? in[j + c] - threshold : T(0);
+            }
+        }
+    });
+    // Horizontal pass into tmp, then the vertical pass with the strength.
+    blurPass<true>(kernel, w, h, bright.data(), T(1), tmp.data());
+    blurPass<false>(kernel, w, h, tmp.data(), static_cast<T>(b.strength), bloomOut);
+}
+
+} // namespace
+
+std::vector<float> bloomKernel(float sigma) {
+    return bloomKernelT<float>(sigma);
 }
 
 void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* bloomOut) {
@@ -184,28 +236,7 @@ void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* b
 }
 
 void bloomImage(const BloomParams& b, int w, int h, const PostInput& input, float* bloomOut) {
-    const float* in = input.data;
-    const std::size_t inStride = input.stride;
-    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3;
-    std::vector<float> bright(n);
-    std::vector<float> tmp(n);
-    const std::vector<float> kernel = bloomKernel(b.radius);
-
-    forEachRow(h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            const std::size_t i = pixelIndex(x, y, w);
-            const std::size_t j = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                                   static_cast<std::size_t>(x)) *
-                                  inStride;
-            const Vec3 c = bloomBrightPass(Vec3(in[j], in[j + 1], in[j + 2]), b.threshold);
-            bright[i] = c.x;
-            bright[i + 1] = c.y;
-            bright[i + 2] = c.z;
-        }
-    });
-    // Horizontal pass into tmp, then the vertical pass with the strength.
-    blurPass<true>(kernel, w, h, bright.data(), 1.0f, tmp.data());
-    blurPass<false>(kernel, w, h, tmp.data(), b.strength, bloomOut);
+    bloomInto(b, w, h, input.data, input.stride, bloomOut);
 }
 
 void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float* rgbOut,
@@ -253,10 +284,30 @@ void postProcess(const ComposeParams& p, int w, int h, const PostInput& in, floa
     if (srgb8Out != nullptr) {
         (void)srgb8EncodeBuckets(); // built once, before the parallel loop
     }
-    const PostJob job{&p,     w,       in.data, in.stride, withBloom ? bloom.data() : nullptr,
-                      rgbOut, srgb8Out};
+    const PostJob<float> job{
+        &p, w, in.data, in.stride, withBloom ? bloom.data() : nullptr, rgbOut, srgb8Out};
     parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
         HWY_DYNAMIC_DISPATCH(PostRows)(job, r.begin(), r.end());
+    });
+}
+
+void postProcess(const ComposeParams& p, int w, int h, const PostInputT<double>& in, float* rgbOut,
+                 std::uint8_t* srgb8Out) {
+    if (w <= 0 || h <= 0) {
+        return;
+    }
+    std::vector<double> bloom;
+    if (p.bloom.enabled) {
+        bloom.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
+        bloomInto(p.bloom, w, h, in.data, in.stride, bloom.data());
+    }
+    if (srgb8Out != nullptr) {
+        (void)srgb8EncodeBuckets();
+    }
+    const PostJob<double> job{
+        &p, w, in.data, in.stride, bloom.empty() ? nullptr : bloom.data(), rgbOut, srgb8Out};
+    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
+        HWY_DYNAMIC_DISPATCH(PostRowsDouble)(job, r.begin(), r.end());
     });
 }
 

@@ -37,7 +37,8 @@ std::size_t layerBufferBytes(const LayerBuffers& layers) noexcept {
 
 // Post (Compose or Copy) and the 8-bit encode of frame.layers.beauty into frame.display and
 // frame.srgb8; the post figure of frame.stats.
-void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame) {
+void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame,
+               const Buffer<double>* beautyDouble = nullptr) {
     const auto t0 = Clock::now();
     const std::size_t n = static_cast<std::size_t>(frame.layers.width) *
                           static_cast<std::size_t>(frame.layers.height);
@@ -53,10 +54,16 @@ void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame) {
         frame.display.shrink_to_fit();
     }
     resizeForOverwrite(frame.srgb8, 3 * n);
-    postProcess(scene.render.compose, frame.layers.width, frame.layers.height,
-                PostInput{frame.layers.beauty.data(), 4},
-                keepDisplay ? frame.display.data() : nullptr, frame.srgb8.data(),
-                options.composeProbe);
+    if (beautyDouble != nullptr) { // the double pipeline: post in double from the double beauty
+        postProcess(scene.render.compose, frame.layers.width, frame.layers.height,
+                    PostInputT<double>{beautyDouble->data(), 4},
+                    keepDisplay ? frame.display.data() : nullptr, frame.srgb8.data());
+    } else {
+        postProcess(scene.render.compose, frame.layers.width, frame.layers.height,
+                    PostInput{frame.layers.beauty.data(), 4},
+                    keepDisplay ? frame.display.data() : nullptr, frame.srgb8.data(),
+                    options.composeProbe);
+    }
     frame.stats.ms.post = msSince(t0);
 }
 
@@ -104,21 +111,24 @@ void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, cons
 
 // sums (+)= w * (beauty and layers of `layers`) inside `r`, right after the tile is shaded
 // (its values are in the cache). Each value's sum is taken in sample order, whatever the
-// threads and tiles.
-void addTile(const LayerBuffers& layers, const Rect& r, SampleSums& sums) {
-    const auto add = [&](const float* v, double* acc, std::size_t c) {
+// threads and tiles. `layers` is the frame's buffers (float) or a tile window of the double
+// pipeline; the sums are the whole image, `width` pixels wide.
+template <typename T>
+void addTile(const LayerBuffersT<T>& layers, const Rect& r, int width, SampleSums& sums) {
+    const auto add = [&](const T* v, double* acc, std::size_t c) {
+        const std::size_t len = static_cast<std::size_t>(r.x1 - r.x0) * c;
         for (int y = r.y0; y < r.y1; ++y) {
-            const std::size_t row =
-                static_cast<std::size_t>(y) * static_cast<std::size_t>(layers.width);
-            const std::size_t i0 = (row + static_cast<std::size_t>(r.x0)) * c;
-            const std::size_t i1 = (row + static_cast<std::size_t>(r.x1)) * c;
+            const T* src = v + layers.index(r.x0, y) * c;
+            double* dst = acc + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                                 static_cast<std::size_t>(r.x0)) *
+                                    c;
             if (sums.first) {
-                for (std::size_t i = i0; i < i1; ++i) {
-                    acc[i] = sums.weight * static_cast<double>(v[i]);
+                for (std::size_t i = 0; i < len; ++i) {
+                    dst[i] = sums.weight * static_cast<double>(src[i]);
                 }
             } else {
-                for (std::size_t i = i0; i < i1; ++i) {
-                    acc[i] += sums.weight * static_cast<double>(v[i]);
+                for (std::size_t i = 0; i < len; ++i) {
+                    dst[i] += sums.weight * static_cast<double>(src[i]);
                 }
             }
         }
@@ -131,16 +141,89 @@ void addTile(const LayerBuffers& layers, const Rect& r, SampleSums& sums) {
     }
 }
 
+// The double pipeline's buffers of one thread: the G-buffer and layer buffers of one tile, as
+// windows at the tile's position (docs/accuracy.md, "Double precision").
+struct DoubleTile {
+    GBufferT<double> gbuffer;
+    LayerBuffersT<double> layers;
+};
+
+// Sizes t for tile r with the frame's G-buffer planes and layer planes (keeping its memory).
+void sizeDoubleTile(DoubleTile& t, const Rect& r, const GBufferLayout& layout,
+                    const LayerBuffers& like) {
+    const int w = r.width(), h = r.height();
+    t.gbuffer.allocate(w, h, layout, /*fill=*/false);
+    t.gbuffer.originX = r.x0;
+    t.gbuffer.originY = r.y0;
+    LayerBuffersT<double>& l = t.layers;
+    l.width = w;
+    l.height = h;
+    l.originX = r.x0;
+    l.originY = r.y0;
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    resizeForOverwrite(l.beauty, 4 * n);
+    for (std::size_t k = 0; k < l.layer.size(); ++k) {
+        if (like.layer[k].empty()) {
+            l.layer[k].clear();
+        } else {
+            resizeForOverwrite(l.layer[k], 3 * n);
+        }
+    }
+    if (like.position.empty()) {
+        l.position.clear();
+    } else {
+        resizeForOverwrite(l.position, 3 * n);
+    }
+}
+
+// The double tile's G-buffer planes and shading position, rounded to float once, into the
+// frame's buffers inside r (the G-buffer outputs of the double pipeline).
+void roundDoubleTile(const DoubleTile& t, const Rect& r, Frame& frame) {
+    GBuffer& gb = frame.gbuffer;
+    std::vector<std::pair<float*, std::size_t>> to;
+    std::vector<const double*> from;
+    GBuffer::forEachFloatPlane(gb, gb.layout, [&](Buffer<float>& v, bool on, std::size_t c, float) {
+        to.emplace_back(on ? v.data() : nullptr, c);
+    });
+    GBufferT<double>::forEachFloatPlane(t.gbuffer, gb.layout,
+                                        [&](const Buffer<double>& v, bool on, std::size_t, double) {
+                                            from.push_back(on ? v.data() : nullptr);
+                                        });
+    if (!frame.layers.position.empty()) {
+        to.emplace_back(frame.layers.position.data(), 3);
+        from.push_back(t.layers.position.data());
+    }
+    const std::size_t w = static_cast<std::size_t>(r.width());
+    for (int y = r.y0; y < r.y1; ++y) {
+        const std::size_t s0 = t.gbuffer.index(r.x0, y), d0 = gb.index(r.x0, y);
+        std::copy_n(t.gbuffer.material.data() + s0, w, gb.material.data() + d0);
+        for (std::size_t p = 0; p < to.size(); ++p) {
+            if (to[p].first == nullptr || from[p] == nullptr) {
+                continue;
+            }
+            const std::size_t c = to[p].second;
+            for (std::size_t i = 0; i < w * c; ++i) {
+                to[p].first[d0 * c + i] = static_cast<float>(from[p][s0 * c + i]);
+            }
+        }
+    }
+}
+
 // The G-buffer resolve and the lighting pass of one view, tile by tile: each tile is shaded
 // right after it is resolved, while its G-buffer is in the cache (docs/performance.md, "Resolve
 // and lighting in one pass"). Each tile's two parts are timed; the loop's wall time is split
 // between the two stages in proportion and added to st.ms.gbuffer and st.ms.lighting. Progress
 // reports go from `progressBase` to progressBase + progressSpan. With `sums`, each shaded tile
 // is added to them (addTile).
+//
+// With `doublePrecision`, each tile is resolved and shaded in double into the thread's
+// DoubleTile (the frame's float buffers are not used) and added to `sums`; with `storeGBuffer`
+// its G-buffer planes are also rounded into the frame's (roundDoubleTile).
 void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>& tileHasCoverage,
                      const LightingFrame& lf, const Vec3& background, const RenderOptions& options,
                      double progressBase, double progressSpan, Frame& frame, LightingCounts& counts,
-                     SampleSums* sums = nullptr) {
+                     SampleSums* sums = nullptr, bool doublePrecision = false,
+                     bool storeGBuffer = false) {
     struct TileWork {
         Clock::duration resolve{}, shade{};
         LightingCounts counts;
@@ -149,6 +232,7 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
     GBuffer& gb = frame.gbuffer;
     const GBufferView view = gbufferView(gb);
     tbb::enumerable_thread_specific<TileWork> work;
+    tbb::enumerable_thread_specific<DoubleTile> doubleTiles;
     const TileGrid grid(scene.render.width, scene.render.height, scene.render.tileSize);
     const int nTiles = grid.count();
     std::atomic<int> done{0};
@@ -157,6 +241,34 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
         TileWork& w = work.local();
         const bool covered = tileHasCoverage[static_cast<std::size_t>(t)] != 0;
         const auto a = Clock::now();
+        if (doublePrecision) {
+            DoubleTile& dt = doubleTiles.local();
+            sizeDoubleTile(dt, r, gb.layout, frame.layers);
+            dt.gbuffer.fillRect(r);
+            if (covered) {
+                resolveRect(ctx, r, dt.gbuffer);
+            }
+            const auto b = Clock::now();
+            if (covered) {
+                shadeTile(lf, gbufferView(dt.gbuffer), r, dt.layers, w.counts, &background);
+            } else {
+                fillLayerRect(dt.layers, r, background);
+            }
+            if (sums != nullptr) {
+                addTile(dt.layers, r, scene.render.width, *sums);
+            }
+            if (storeGBuffer) {
+                roundDoubleTile(dt, r, frame);
+            }
+            w.resolve += b - a;
+            w.shade += Clock::now() - b;
+            if (options.progress) {
+                options.progress(progressBase + progressSpan *
+                                                    static_cast<double>(done.fetch_add(1) + 1) /
+                                                    nTiles);
+            }
+            return;
+        }
         gb.fillRect(r); // the nothing-drawn values, while the tile is about to be in the cache
         if (covered) {
             resolveTile(ctx, r, gb);
@@ -168,7 +280,7 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
             fillLayerRect(frame.layers, r, background);
         }
         if (sums != nullptr) {
-            addTile(frame.layers, r, *sums);
+            addTile(frame.layers, r, scene.render.width, *sums);
         }
         w.resolve += b - a;
         w.shade += Clock::now() - b;
@@ -213,13 +325,18 @@ bool wantsGBufferOutput(const Scene& scene) noexcept {
     return false;
 }
 
-// layers = sums / wsum, each value rounded to float once.
-void storeSums(const SampleSums& sums, double wsum, LayerBuffers& layers) {
-    const auto store = [wsum](const Buffer<double>& acc, float* v) {
+// layers = sums / wsum, each value rounded to float once. With `keepMeans` (the double
+// pipeline, whose post reads them) the sums are replaced by the means as well.
+void storeSums(SampleSums& sums, double wsum, LayerBuffers& layers, bool keepMeans = false) {
+    const auto store = [wsum, keepMeans](Buffer<double>& acc, float* v) {
         parallelFor(tbb::blocked_range<std::size_t>(0, acc.size(), 1u << 16),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                            v[i] = static_cast<float>(acc[i] / wsum);
+                            const double mean = acc[i] / wsum;
+                            v[i] = static_cast<float>(mean);
+                            if (keepMeans) {
+                                acc[i] = mean;
+                            }
                         }
                     });
     };
@@ -412,7 +529,9 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     LightingCounts counts;
     st.samplesPerPixel = n;
     st.viewsRendered = 1;
-    if (n == 1) {
+    const bool dbl = scene.render.precision == Precision::Double;
+    st.precision = scene.render.precision;
+    if (n == 1 && !dbl) {
         frame.sums = SampleSums{}; // a recycled frame's sums are not needed
         resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options, 0.0,
                         1.0, frame, counts);
@@ -423,13 +542,17 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         // light: they come from the pixel-centre view (prepareFrame's), shaded last.
         // Sized, not filled: the first view stores into them. An earlier frame's sums are
         // reused (bench runs, recycle).
+        //
+        // The double pipeline (docs/accuracy.md) takes the same path at any N, each tile in
+        // double into the sums; at one sample the pixel-centre view is the only one.
         SampleSums& sums = frame.sums;
         resizeForOverwrite(sums.beauty, frame.layers.beauty.size());
         for (std::size_t l = 0; l < sums.layer.size(); ++l) {
             resizeForOverwrite(sums.layer[l], frame.layers.layer[l].size());
         }
         const std::vector<PixelSample> samples = pixelSamples(n, scene.render.pixelFilter);
-        const bool centre = wantsGBufferOutput(scene);
+        const bool wantGBuffer = wantsGBufferOutput(scene);
+        const bool centre = wantGBuffer && n > 1;
         const double views = static_cast<double>(n + (centre ? 1 : 0));
         raster::RasterResult raster;
         std::vector<std::uint8_t> coverage;
@@ -438,22 +561,29 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         ctx.raster = &raster; // each sample's own visibility
         ctx.derivativeScale = sampleDerivativeScale(n, scene.render.pixelFilter);
         double wsum = 0.0;
-        for (int i = 0; i < n; ++i) {
+        if (n == 1) { // double at one sample: prepareFrame's view
+            sums.weight = 1.0;
+            sums.first = true;
+            resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options,
+                            0.0, 1.0, frame, counts, &sums, true, wantGBuffer);
+            wsum = 1.0;
+        }
+        for (int i = 0; i < n && n > 1; ++i) {
             const PixelSample& smp = samples[static_cast<std::size_t>(i)];
             rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, Rect{}, camera, raster,
                           coverage, st);
             sums.weight = smp.weight;
             sums.first = i == 0;
             resolveAndShade(ctx, coverage, lightingFrame(scene, pf.needs, camera, options),
-                            background, options, i / views, 1.0 / views, frame, counts, &sums);
+                            background, options, i / views, 1.0 / views, frame, counts, &sums, dbl);
             wsum += smp.weight;
         }
         if (centre) {
             resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options,
-                            n / views, 1.0 / views, frame, counts);
+                            n / views, 1.0 / views, frame, counts, nullptr, dbl, dbl);
         }
         t0 = Clock::now();
-        storeSums(sums, wsum, frame.layers);
+        storeSums(sums, wsum, frame.layers, dbl);
         st.ms.lighting += msSince(t0);
         st.viewsRendered = static_cast<int>(views);
         st.sampleSumBytes = sums.beauty.size() * sizeof(double);
@@ -466,7 +596,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     storeLightingCounts(counts, st);
     st.layerBufferBytes = layerBufferBytes(frame.layers);
 
-    postFrame(scene, options, frame);
+    postFrame(scene, options, frame, dbl ? &frame.sums.beauty : nullptr);
     st.ms.total = before + msSince(tStart);
     return frame;
 }

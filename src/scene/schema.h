@@ -81,6 +81,8 @@ inline const EnumTable<ExrCompression> kExrCompressions{{"zip", ExrCompression::
                                                         {"rle", ExrCompression::Rle}};
 inline const EnumTable<PixelFilterType> kPixelFilters{{"box", PixelFilterType::Box},
                                                       {"gaussian", PixelFilterType::Gaussian}};
+inline const EnumTable<Precision> kPrecisions{{"float", Precision::Float},
+                                              {"double", Precision::Double}};
 inline const EnumTable<FillRuleMode> kFillRules{{"topLeft", FillRuleMode::TopLeft},
                                                 {"bottomLeft", FillRuleMode::BottomLeft}};
 inline const EnumTable<Sampling> kSamplings{
@@ -229,6 +231,9 @@ void visitRender(V& v, RenderSettings& r) {
         f.number("radius", r.pixelFilter.radius, Range{0.5, 4.0},
                  "Gaussian support half-width in pixels; sigma = radius / 2");
     });
+    v.enumeration("precision", r.precision, kPrecisions,
+                  "arithmetic of resolve, sampler, lighting and post; double: stored texels and "
+                  "vertices stay float (docs/accuracy.md)");
     v.object("compose", [&](auto& c) { visitCompose(c, r.compose); });
 }
 

@@ -24,53 +24,56 @@ struct NormalJob {
     bool perturb() const noexcept { return glitter != nullptr || wavy != nullptr; }
 };
 
-struct NormalBatch {
+// T: float, or double for the double pipeline.
+template <typename T>
+struct NormalBatchT {
     static constexpr int kSize = 64; // a multiple of every target's float lane count
     int count = 0;
     std::uint16_t material = 0;
     int x[kSize] = {}, y[kSize] = {};
-    PixelSurface surface[kSize];
+    PixelSurfaceT<T> surface[kSize];
     // Inputs: the interpolated vertex normal, +-1 for front / back faces, and the mesh-UV
     // frame's interpolated tangent (times the facing) with its sign w * facing (0: the
     // world-planar frame).
-    alignas(64) float nx[kSize] = {}, ny[kSize] = {}, nz[kSize] = {};
-    alignas(64) float facing[kSize] = {};
-    alignas(64) float tx[kSize] = {}, ty[kSize] = {}, tz[kSize] = {};
-    alignas(64) float sign[kSize] = {};
+    alignas(64) T nx[kSize] = {}, ny[kSize] = {}, nz[kSize] = {};
+    alignas(64) T facing[kSize] = {};
+    alignas(64) T tx[kSize] = {}, ty[kSize] = {}, tz[kSize] = {};
+    alignas(64) T sign[kSize] = {};
     // Filtered normal-map colours, [map][channel]: glitter, wavy, small.
-    alignas(64) float color[3][3][kSize] = {};
+    alignas(64) T color[3][3][kSize] = {};
     // Results, also read by `sandref probe`: the frame, the decoded map normals, the
     // tangent-space normal and the steepness (left as they are when no map perturbs).
-    alignas(64) float frame[6][kSize] = {}; // T.xyz, B.xyz
-    alignas(64) float decoded[3][3][kSize] = {};
-    alignas(64) float tangentNormal[3][kSize] = {};
-    alignas(64) float steepness[kSize] = {};
-    alignas(64) float hasNormal[kSize] = {}; // 1 where the vertex normal has a direction
-    alignas(64) float geoNormal[3][kSize] = {};
-    alignas(64) float normal[3][kSize] = {};
+    alignas(64) T frame[6][kSize] = {}; // T.xyz, B.xyz
+    alignas(64) T decoded[3][3][kSize] = {};
+    alignas(64) T tangentNormal[3][kSize] = {};
+    alignas(64) T steepness[kSize] = {};
+    alignas(64) T hasNormal[kSize] = {}; // 1 where the vertex normal has a direction
+    alignas(64) T geoNormal[3][kSize] = {};
+    alignas(64) T normal[3][kSize] = {};
 };
+using NormalBatch = NormalBatchT<float>;
 
 // One batched lookup of `tex` at uv / scale for every pixel k of the batch with want(k), the
 // RGB form when `rgb` (a normal map's alpha is unused); use(k, colour) takes the results.
-template <class Want, class Use>
+template <typename T, class Want, class Use>
 void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rgb,
-                 const NormalBatch& b, Want&& want, Use&& use) {
+                 const NormalBatchT<T>& b, Want&& want, Use&& use) {
     constexpr int K = NormalBatch::kSize;
-    const float inv = 1.0f / scale;
-    Vec2 uv[K] = {}, dx[K] = {}, dy[K] = {};
+    const T inv = T(1) / static_cast<T>(scale);
+    Vec2T<T> uv[K] = {}, dx[K] = {}, dy[K] = {};
     int index[K];
     int m = 0;
     for (int k = 0; k < b.count; ++k) {
         if (!want(k)) {
             continue;
         }
-        const PixelSurface& s = b.surface[k];
+        const PixelSurfaceT<T>& s = b.surface[k];
         uv[m] = s.uv * inv;
         dx[m] = s.duvdx * inv;
         dy[m] = s.duvdy * inv;
         index[m++] = k;
     }
-    Vec4 c[K];
+    Vec4T<T> c[K];
     const auto n = static_cast<std::size_t>(m);
     if (rgb) {
         sampleRgbBatch(tex, sd, n, uv, dx, dy, c);

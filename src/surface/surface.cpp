@@ -17,6 +17,7 @@
 #include "sandref/surface/surface.h"
 
 #include <cmath>
+#include <type_traits>
 
 #include "resolve_batch.h"
 #include "sandref/core/math.h"
@@ -38,45 +39,45 @@ namespace {
 
 using namespace lanes;
 
-template <class D>
-HWY_INLINE V3T<D> Load3(D d, const float* x, const float* y, const float* z, std::size_t i) {
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE V3T<D> Load3(D d, const T* x, const T* y, const T* z, std::size_t i) {
     return {hn::Load(d, x + i), hn::Load(d, y + i), hn::Load(d, z + i)};
 }
-template <class D>
-HWY_INLINE V3T<D> Load3(D d, const float (*c)[detail::NormalBatch::kSize], std::size_t i) {
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE V3T<D> Load3(D d, const T (*c)[detail::NormalBatch::kSize], std::size_t i) {
     return Load3(d, c[0], c[1], c[2], i);
 }
-template <class D>
-HWY_INLINE void Store3(D d, const V3T<D>& v, float (*c)[detail::NormalBatch::kSize],
-                       std::size_t i) {
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE void Store3(D d, const V3T<D>& v, T (*c)[detail::NormalBatch::kSize], std::size_t i) {
     hn::Store(v.x, d, c[0] + i);
     hn::Store(v.y, d, c[1] + i);
     hn::Store(v.z, d, c[2] + i);
 }
 
 // One normal map's filtered colour for every pixel of the batch that has a direction.
-void SampleMap(const Texture& tex, const SamplerDesc& sd, float tile, detail::NormalBatch& b,
-               float (*out)[detail::NormalBatch::kSize]) {
+template <typename T>
+void SampleMap(const Texture& tex, const SamplerDesc& sd, float tile, detail::NormalBatchT<T>& b,
+               T (*out)[detail::NormalBatch::kSize]) {
     detail::lookupBatch(
-        tex, sd, tile, true, b, [&](int k) { return b.hasNormal[k] != 0.0f; },
-        [&](int k, const Vec4& c) {
+        tex, sd, tile, true, b, [&](int k) { return b.hasNormal[k] != T(0); },
+        [&](int k, const Vec4T<T>& c) {
             out[0][k] = c.x;
             out[1][k] = c.y;
             out[2][k] = c.z;
         });
 }
 
-} // namespace
-
 // The vector stage of one batch: geometric normal, tangent frame, normal-map decode and
-// composition, world shading normal (spec §8.1-§8.3), as resolvePixel documents.
-void ResolveNormals(const detail::NormalJob& job, detail::NormalBatch& b) {
-    using D = hn::ScalableTag<float>;
+// composition, world shading normal (spec §8.1-§8.3), as resolvePixel documents; in float, or
+// in double lanes for the double pipeline.
+template <typename Real>
+void ResolveNormalsT(const detail::NormalJob& job, detail::NormalBatchT<Real>& b) {
+    using D = hn::ScalableTag<Real>;
     const D d;
     const std::size_t N = hn::Lanes(d);
     const std::size_t end = (static_cast<std::size_t>(b.count) + N - 1) / N * N;
     const V3T<D> up = Set3(d, Vec3(0.0f, 1.0f, 0.0f));
-    const VT<D> one = hn::Set(d, 1.0f);
+    const VT<D> one = hn::Set(d, Real(1));
     const bool perturb = job.perturb();
     for (std::size_t i = 0; i < end; i += N) {
         // Geometric (vertex) normal; back faces of two-sided materials see the flipped normal,
@@ -140,6 +141,15 @@ void ResolveNormals(const detail::NormalJob& job, detail::NormalBatch& b) {
     }
 }
 
+} // namespace
+
+void ResolveNormals(const detail::NormalJob& job, detail::NormalBatch& b) {
+    ResolveNormalsT(job, b);
+}
+void ResolveNormalsDouble(const detail::NormalJob& job, detail::NormalBatchT<double>& b) {
+    ResolveNormalsT(job, b);
+}
+
 } // namespace HWY_NAMESPACE
 } // namespace sandref
 HWY_AFTER_NAMESPACE();
@@ -148,13 +158,16 @@ HWY_AFTER_NAMESPACE();
 namespace sandref {
 
 HWY_EXPORT(ResolveNormals);
+HWY_EXPORT(ResolveNormalsDouble);
 
 namespace {
 
-template <typename A>
-A interp(const std::vector<A>& attr, const std::uint32_t* idx, const Vec3& w) noexcept {
-    // Fixed order: ((w0*a0 + w1*a1) + w2*a2), no contraction.
-    return (attr[idx[0]] * w.x + attr[idx[1]] * w.y) + attr[idx[2]] * w.z;
+// Vertex attribute A (float data) at weights w, in T: ((a0*w0 + a1*w1) + a2*w2), no
+// contraction; the double pipeline widens the attributes first.
+template <typename T, typename A>
+auto interp(const std::vector<A>& attr, const std::uint32_t* idx, const Vec3T<T>& w) noexcept {
+    using R = glm::vec<A::length(), T, glm::defaultp>;
+    return (R(attr[idx[0]]) * w.x + R(attr[idx[1]]) * w.y) + R(attr[idx[2]]) * w.z;
 }
 
 detail::NormalJob normalJob(const ResolveContext& ctx, std::uint16_t matId) noexcept {
@@ -175,10 +188,21 @@ detail::NormalJob normalJob(const ResolveContext& ctx, std::uint16_t matId) noex
     return j;
 }
 
+template <typename T>
+Vec2T<T> mappingCoordinateT(const Geometry& geo, const Material& m, const std::uint32_t* idx,
+                            const Vec3T<T>& w) noexcept {
+    if (m.mapping == Mapping::WorldXZ) {
+        const Vec3T<T> p = interp(geo.positions, idx, w);
+        return Vec2T<T>{p.x, p.z};
+    }
+    return interp(geo.uvs, idx, w) * static_cast<T>(m.uvScale);
+}
+
 // The scalar stage of one pixel into slot k of the batch: everything but the normals.
+template <typename T>
 void resolveScalar(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
-                   const QuadDerivatives& d, detail::NormalBatch& b, int k,
-                   raster::PixelEval* evalOut) noexcept {
+                   const QuadDerivativesT<T>& d, detail::NormalBatchT<T>& b, int k,
+                   raster::PixelEvalT<T>* evalOut) noexcept {
     const Geometry& geo = *ctx.geometry;
     const raster::SetupTriangle& st = ctx.raster->triangles[tri];
     const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
@@ -188,71 +212,77 @@ void resolveScalar(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
 
     b.x[k] = x;
     b.y[k] = y;
-    PixelSurface& s = b.surface[k];
-    s = PixelSurface{};
+    PixelSurfaceT<T>& s = b.surface[k];
+    s = PixelSurfaceT<T>{};
     s.material = matId;
-    const raster::PixelEval ev = raster::evalPixel(st, x, y);
+    const raster::PixelEvalT<T> ev = raster::evalPixelT<T>(st, x, y);
     if (evalOut) {
         *evalOut = ev;
     }
     s.depth = ev.depth;
-    s.viewDepth = ev.invW > 0.0f ? 1.0f / ev.invW : 0.0f;
-    s.uv = mappingCoordinate(geo, m, idx, ev.weights);
+    s.viewDepth = ev.invW > T(0) ? T(1) / ev.invW : T(0);
+    s.uv = mappingCoordinateT(geo, m, idx, ev.weights);
     s.duvdx = d.dx;
     s.duvdy = d.dy;
 
-    const float facing = st.frontFacing ? 1.0f : -1.0f;
-    const Vec3 nInterp = interp(geo.normals, idx, ev.weights);
+    const T facing = st.frontFacing ? T(1) : T(-1);
+    const Vec3T<T> nInterp = interp(geo.normals, idx, ev.weights);
     b.nx[k] = nInterp.x;
     b.ny[k] = nInterp.y;
     b.nz[k] = nInterp.z;
     b.facing[k] = facing;
     // The mesh-UV frame's inputs (spec §8.1), used where the material maps by mesh UV and the
     // mesh has UV tangents; sign 0 selects the world-planar frame.
-    const float handed =
-        m.mapping == Mapping::MeshUV && !geo.tangents.empty() ? geo.tangents[idx[0]].w : 0.0f;
-    b.sign[k] = 0.0f;
-    if (handed != 0.0f && (tex.glitter || tex.wavy)) {
-        const Vec4 t4 = interp(geo.tangents, idx, ev.weights);
+    const T handed = m.mapping == Mapping::MeshUV && !geo.tangents.empty()
+                         ? static_cast<T>(geo.tangents[idx[0]].w)
+                         : T(0);
+    b.sign[k] = T(0);
+    if (handed != T(0) && (tex.glitter || tex.wavy)) {
+        const Vec4T<T> t4 = interp(geo.tangents, idx, ev.weights);
         b.tx[k] = t4.x * facing;
         b.ty[k] = t4.y * facing;
         b.tz[k] = t4.z * facing;
         b.sign[k] = handed * facing;
     }
 
-    s.albedo = m.albedo; // an albedo map replaces it in finishBatch
-    s.sand = ctx.needs->shading[matId].sand ? 1.0f : 0.0f;
-    s.roughness = m.roughness;
-    s.metalness = m.metalness;
+    s.albedo = Vec3T<T>(m.albedo); // an albedo map replaces it in finishBatch
+    s.sand = ctx.needs->shading[matId].sand ? T(1) : T(0);
+    s.roughness = static_cast<T>(m.roughness);
+    s.metalness = static_cast<T>(m.metalness);
 }
 
 // The albedo and sparkle lookups and the vector stage, then the normals copied into the
 // surfaces.
-void finishBatch(const ResolveContext& ctx, detail::NormalBatch& b) noexcept {
+template <typename T>
+void finishBatch(const ResolveContext& ctx, detail::NormalBatchT<T>& b) noexcept {
     const Material& m = ctx.scene->materials[b.material];
     const MaterialTextures& tex = ctx.textures->perMaterial[b.material];
     const auto all = [](int) { return true; };
     if (tex.albedo) {
         detail::lookupBatch(*tex.albedo, m.albedoTexture->sampler, m.uvScale, false, b, all,
-                            [&](int k, const Vec4& a) {
-                                b.surface[k].albedo = Vec3{a.x, a.y, a.z};
+                            [&](int k, const Vec4T<T>& a) {
+                                b.surface[k].albedo = Vec3T<T>{a.x, a.y, a.z};
                             });
     }
     if (tex.sparkle) {
         detail::lookupBatch(*tex.sparkle, m.sparkleMap.sampler, m.sparkleMap.map.tile, false, b,
-                            all, [&](int k, const Vec4& a) { b.surface[k].sparkle = a.x; });
+                            all, [&](int k, const Vec4T<T>& a) { b.surface[k].sparkle = a.x; });
     }
-    HWY_DYNAMIC_DISPATCH(ResolveNormals)(normalJob(ctx, b.material), b);
+    if constexpr (std::is_same_v<T, float>) {
+        HWY_DYNAMIC_DISPATCH(ResolveNormals)(normalJob(ctx, b.material), b);
+    } else {
+        HWY_DYNAMIC_DISPATCH(ResolveNormalsDouble)(normalJob(ctx, b.material), b);
+    }
     for (int k = 0; k < b.count; ++k) {
-        PixelSurface& s = b.surface[k];
-        s.geoNormal = Vec3(b.geoNormal[0][k], b.geoNormal[1][k], b.geoNormal[2][k]);
-        s.normal = Vec3(b.normal[0][k], b.normal[1][k], b.normal[2][k]);
+        PixelSurfaceT<T>& s = b.surface[k];
+        s.geoNormal = Vec3T<T>(b.geoNormal[0][k], b.geoNormal[1][k], b.geoNormal[2][k]);
+        s.normal = Vec3T<T>(b.normal[0][k], b.normal[1][k], b.normal[2][k]);
     }
 }
 
-// Plane v, N floats per pixel, gets get(surface) of every pixel of the batch (at: indices).
-template <int N, class Get>
-void storePlane(Buffer<float>& v, const detail::NormalBatch& b, const std::size_t* at,
+// Plane v, N values per pixel, gets get(surface) of every pixel of the batch (at: indices).
+template <int N, typename T, class Get>
+void storePlane(Buffer<T>& v, const detail::NormalBatchT<T>& b, const std::size_t* at,
                 Get&& get) noexcept {
     if (v.empty()) {
         return;
@@ -270,14 +300,15 @@ void storePlane(Buffer<float>& v, const detail::NormalBatch& b, const std::size_
 }
 
 // Writes the batch's surfaces into the G-buffer planes that are allocated, plane by plane.
-void storeBatch(GBuffer& gb, const detail::NormalBatch& b) noexcept {
+template <typename T>
+void storeBatch(GBufferT<T>& gb, const detail::NormalBatchT<T>& b) noexcept {
     std::size_t at[detail::NormalBatch::kSize];
     for (int k = 0; k < b.count; ++k) {
         at[k] = gb.index(b.x[k], b.y[k]);
         gb.depth[at[k]] = b.surface[k].depth;
         gb.material[at[k]] = b.surface[k].material;
     }
-    using S = PixelSurface;
+    using S = PixelSurfaceT<T>;
     storePlane<3>(gb.normal, b, at, [](const S& s) { return s.normal; });
     storePlane<3>(gb.geoNormal, b, at, [](const S& s) { return s.geoNormal; });
     storePlane<3>(gb.albedo, b, at, [](const S& s) { return s.albedo; });
@@ -288,7 +319,7 @@ void storeBatch(GBuffer& gb, const detail::NormalBatch& b) noexcept {
     storePlane<2>(gb.uv, b, at, [](const S& s) { return s.uv; });
     storePlane<2>(gb.duvdx, b, at, [](const S& s) { return s.duvdx; });
     storePlane<2>(gb.duvdy, b, at, [](const S& s) { return s.duvdy; });
-    storePlane<1>(gb.materialId, b, at, [](const S& s) { return static_cast<float>(s.material); });
+    storePlane<1>(gb.materialId, b, at, [](const S& s) { return static_cast<T>(s.material); });
     storePlane<1>(gb.sandMask, b, at, [](const S& s) { return s.sand; });
 }
 
@@ -300,11 +331,7 @@ Vec3 column3(const float (*c)[detail::NormalBatch::kSize], int k) noexcept {
 
 Vec2 mappingCoordinate(const Geometry& geo, const Material& m, const std::uint32_t* idx,
                        const Vec3& w) noexcept {
-    if (m.mapping == Mapping::WorldXZ) {
-        const Vec3 p = interp(geo.positions, idx, w);
-        return Vec2{p.x, p.z};
-    }
-    return interp(geo.uvs, idx, w) * m.uvScale;
+    return mappingCoordinateT(geo, m, idx, w);
 }
 
 namespace {
@@ -315,23 +342,23 @@ namespace {
 // bottom-right) where the pixel there already computed it for this triangle, else nullptr;
 // the other positions are helper evaluations of the triangle's planes (evalWeights, which
 // gives evalPixel's weights bit for bit, so both are the same value).
-template <class Own>
-QuadDerivatives derivativesOf(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
-                              Own&& own) noexcept {
+template <typename T, class Own>
+QuadDerivativesT<T> derivativesOf(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
+                                  Own&& own) noexcept {
     const raster::SetupTriangle& st = ctx.raster->triangles[tri];
     const std::uint32_t* idx = &ctx.geometry->indices[3u * st.sourceTriangle];
     const Material& m = ctx.scene->materials[ctx.geometry->triangleMaterial[st.sourceTriangle]];
     const int qx = x & ~1, qy = y & ~1;
     auto at = [&](int p) {
-        if (const Vec2* known = own(p)) {
+        if (const Vec2T<T>* known = own(p)) {
             return *known;
         }
-        return mappingCoordinate(*ctx.geometry, m, idx,
-                                 raster::evalWeights(st, qx + (p & 1), qy + (p >> 1)).weights);
+        return mappingCoordinateT(*ctx.geometry, m, idx,
+                                  raster::evalWeightsT<T>(st, qx + (p & 1), qy + (p >> 1)).weights);
     };
-    QuadDerivatives d;
+    QuadDerivativesT<T> d;
     if (ctx.derivatives == Derivatives::Coarse) {
-        const Vec2 tl = at(0);
+        const Vec2T<T> tl = at(0);
         d.dx = at(1) - tl;
         d.dy = at(2) - tl;
     } else {
@@ -340,8 +367,8 @@ QuadDerivatives derivativesOf(const ResolveContext& ctx, std::uint32_t tri, int 
         d.dy = at(col + 2) - at(col);
     }
     if (ctx.derivativeScale != 1.0f) {
-        d.dx *= ctx.derivativeScale;
-        d.dy *= ctx.derivativeScale;
+        d.dx *= static_cast<T>(ctx.derivativeScale);
+        d.dy *= static_cast<T>(ctx.derivativeScale);
     }
     return d;
 }
@@ -350,7 +377,7 @@ QuadDerivatives derivativesOf(const ResolveContext& ctx, std::uint32_t tri, int 
 
 QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x,
                                 int y) noexcept {
-    return derivativesOf(ctx, tri, x, y, [](int) -> const Vec2* { return nullptr; });
+    return derivativesOf<float>(ctx, tri, x, y, [](int) -> const Vec2* { return nullptr; });
 }
 
 PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
@@ -398,11 +425,14 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
     return s;
 }
 
-void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
+namespace {
+
+template <typename T>
+void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) {
     const raster::VisBuffer& vis = ctx.raster->vis;
     const Geometry& geo = *ctx.geometry;
     const bool coarse = ctx.derivatives == Derivatives::Coarse;
-    detail::NormalBatch b;
+    detail::NormalBatchT<T> b;
     auto flush = [&] {
         if (b.count == 0) {
             return;
@@ -458,10 +488,12 @@ void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
                         flush();
                     }
                     b.material = m;
-                    const QuadDerivatives d = needsDerivatives(ctx, tris[k], gb)
-                                                  ? quadDerivatives(ctx, tris[k], x, y)
-                                                  : QuadDerivatives{};
-                    resolveScalar(ctx, tris[k], x, y, d, b, b.count, nullptr);
+                    const QuadDerivativesT<T> d =
+                        needsDerivatives(ctx, tris[k], gb.layout)
+                            ? derivativesOf<T>(ctx, tris[k], x, y,
+                                               [](int) -> const Vec2T<T>* { return nullptr; })
+                            : QuadDerivativesT<T>{};
+                    resolveScalar<T>(ctx, tris[k], x, y, d, b, b.count, nullptr);
                     ++b.count;
                 }
                 continue;
@@ -473,27 +505,27 @@ void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
             for (int k = 0; k < 4; ++k) {
                 if (tris[k] != raster::kNoTriangle) {
                     slot[k] = b.count;
-                    resolveScalar(ctx, tris[k], qx + (k & 1), qy + (k >> 1), QuadDerivatives{}, b,
-                                  b.count, nullptr);
+                    resolveScalar<T>(ctx, tris[k], qx + (k & 1), qy + (k >> 1),
+                                     QuadDerivativesT<T>{}, b, b.count, nullptr);
                     ++b.count;
                 }
             }
             // Derivatives feed texture lookups and the derivative planes only: a material
             // without textures in a frame that stores no derivatives skips them (zero).
             const int first = slot[0] >= 0 ? 0 : slot[1] >= 0 ? 1 : slot[2] >= 0 ? 2 : 3;
-            if (!needsDerivatives(ctx, tris[first], gb)) {
+            if (!needsDerivatives(ctx, tris[first], gb.layout)) {
                 continue;
             }
             std::uint32_t cachedTri = raster::kNoTriangle;
-            QuadDerivatives cached;
+            QuadDerivativesT<T> cached;
             for (int k = 0; k < 4; ++k) {
                 if (slot[k] < 0) {
                     continue;
                 }
                 const std::uint32_t tri = tris[k];
                 if (!coarse || tri != cachedTri) {
-                    cached = derivativesOf(
-                        ctx, tri, qx + (k & 1), qy + (k >> 1), [&](int p) -> const Vec2* {
+                    cached = derivativesOf<T>(
+                        ctx, tri, qx + (k & 1), qy + (k >> 1), [&](int p) -> const Vec2T<T>* {
                             return tris[p] == tri ? &b.surface[slot[p]].uv : nullptr;
                         });
                     cachedTri = coarse ? tri : raster::kNoTriangle;
@@ -506,8 +538,19 @@ void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
     flush();
 }
 
-bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri, const GBuffer& gb) noexcept {
-    if (gb.layout.uvDerivatives) {
+} // namespace
+
+void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb) {
+    resolveRectT(ctx, rect, gb);
+}
+
+void resolveRect(const ResolveContext& ctx, const Rect& rect, GBufferT<double>& gb) {
+    resolveRectT(ctx, rect, gb);
+}
+
+bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri,
+                      const GBufferLayout& layout) noexcept {
+    if (layout.uvDerivatives) {
         return true;
     }
     const std::uint32_t src = ctx.raster->triangles[tri].sourceTriangle;

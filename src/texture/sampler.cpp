@@ -20,6 +20,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "sampler_common.h"
 #include "texel_decode.h"
@@ -43,6 +44,46 @@ static_assert(std::endian::native == std::endian::little,
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
+// The texel indices of the lanes of D: 32-bit integers, one per lane whatever D's type (for
+// double lanes a half-width vector).
+template <class D>
+using IdxD = hn::Rebind<std::int32_t, D>;
+
+// int32 <-> the lane type of D, exact for the values used (|i| <= 2^30): ConvertTo for float,
+// the widening and truncating narrowing conversions for double.
+template <class D, class VI>
+HWY_INLINE hn::Vec<D> ToReal(D d, VI i) {
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
+        return hn::ConvertTo(d, i);
+    } else {
+        return hn::PromoteTo(d, i);
+    }
+}
+template <class D>
+HWY_INLINE hn::Vec<IdxD<D>> Truncate(D /*d*/, hn::Vec<D> x) {
+    const IdxD<D> di;
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
+        return hn::ConvertTo(di, x);
+    } else {
+        return hn::DemoteTo(di, x);
+    }
+}
+
+// log2 per lane: sandref's own for float (core/exp2log2-inl.h), the C library's for double.
+template <class D>
+HWY_INLINE hn::Vec<D> Log2R(D d, hn::Vec<D> x) {
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
+        return Log2(d, x);
+    } else {
+        alignas(64) double lanes[HWY_MAX_BYTES / sizeof(double)];
+        hn::Store(x, d, lanes);
+        for (std::size_t k = 0; k < hn::Lanes(d); ++k) {
+            lanes[k] = std::log2(lanes[k]);
+        }
+        return hn::Load(d, lanes);
+    }
+}
+
 // std::clamp(v, lo, hi) per lane, including its NaN behaviour (NaN passes through).
 template <class V>
 HWY_INLINE V ClampStd(V v, V lo, V hi) {
@@ -51,13 +92,18 @@ HWY_INLINE V ClampStd(V v, V lo, V hi) {
 
 // detail::floorToInt per lane: NaN -> 0, clamp to +-2^30, truncate, step down.
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE hn::Vec<hn::RebindToSigned<D>> FloorToInt(D d, V x) {
-    const hn::RebindToSigned<D> di;
+HWY_INLINE hn::Vec<IdxD<D>> FloorToInt(D d, V x) {
+    const IdxD<D> di;
     const V lim = hn::Set(d, detail::kFloorLimit);
     const V xc = ClampStd(hn::IfThenElse(hn::IsNaN(x), hn::Zero(d), x), hn::Neg(lim), lim);
-    const auto t = hn::ConvertTo(di, xc);
-    const auto above = hn::RebindMask(di, hn::Gt(hn::ConvertTo(d, t), xc));
-    return hn::IfThenElse(above, hn::Sub(t, hn::Set(di, 1)), t);
+    const auto t = Truncate(d, xc);
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
+        const auto above = hn::RebindMask(di, hn::Gt(ToReal(d, t), xc));
+        return hn::IfThenElse(above, hn::Sub(t, hn::Set(di, 1)), t);
+    } else { // a mask does not change lane size: step down in double (exact below 2^31)
+        const V r = ToReal(d, t);
+        return Truncate(d, hn::IfThenElse(hn::Gt(r, xc), hn::Sub(r, hn::Set(d, 1.0)), r));
+    }
 }
 
 // Optional fixed-point rounding of a weight in [0, 1] (0 bits: unchanged):
@@ -67,7 +113,7 @@ HWY_INLINE V Quantise(D d, V t, int bits) {
     if (bits <= 0) {
         return t;
     }
-    const V scale = hn::Set(d, std::ldexp(1.0f, std::min(bits, 23))); // 23: fraction width
+    const V scale = hn::Set(d, std::ldexp(1.0f, std::min(bits, 23))); // 23: float's fraction
     const V y = hn::Mul(t, scale);
     const V f = hn::Floor(y);
     V r = hn::IfThenElse(hn::Ge(hn::Sub(y, f), hn::Set(d, 0.5f)), hn::Add(f, hn::Set(d, 1.0f)), f);
@@ -168,11 +214,27 @@ HWY_INLINE void Texels(D d, const std::uint8_t* data, VI idx, hn::Vec<D>* out) {
     }
 }
 
+// Texels for lanes of any type: the texels are decoded to float (a stored texel's value is a
+// float whatever the precision, docs/accuracy.md), then widened for double lanes.
+template <TexelFormat F, bool Srgb, int kCh, class D, class VI>
+HWY_INLINE void TexelsOf(D d, const std::uint8_t* data, VI idx, hn::Vec<D>* out) {
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
+        Texels<F, Srgb, kCh>(d, data, idx, out);
+    } else {
+        const hn::Rebind<float, D> df;
+        hn::Vec<decltype(df)> t[4];
+        Texels<F, Srgb, kCh>(df, data, idx, t);
+        for (int c = 0; c < kCh; ++c) {
+            out[c] = hn::PromoteTo(d, t[c]);
+        }
+    }
+}
+
 // raster spec §4.7, per lane: x = u W - 0.5, i0 = floor(x), i1 = i0 + 1, a = frac(x), both
 // indices wrapped; mix(mix(t00, t10, a), mix(t01, t11, a), b), mix(p, q, t) = p (1 - t) + q t.
 template <TexelFormat F, bool Srgb, int kCh, class D, class V = hn::Vec<D>>
 HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V u, V v, V* out) {
-    const hn::RebindToSigned<D> di;
+    const IdxD<D> di;
     const V half = hn::Set(d, 0.5f);
     const V zero = hn::Zero(d);
     const V one = hn::Set(d, 1.0f);
@@ -182,8 +244,8 @@ HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V
     const auto iy = FloorToInt(d, y);
     // x - floor(x) is exact in float; the clamp only matters past +-2^30, where the floor
     // saturates.
-    const V a = Quantise(d, ClampStd(hn::Sub(x, hn::ConvertTo(d, ix)), zero, one), s.subTexelBits);
-    const V b = Quantise(d, ClampStd(hn::Sub(y, hn::ConvertTo(d, iy)), zero, one), s.subTexelBits);
+    const V a = Quantise(d, ClampStd(hn::Sub(x, ToReal(d, ix)), zero, one), s.subTexelBits);
+    const V b = Quantise(d, ClampStd(hn::Sub(y, ToReal(d, iy)), zero, one), s.subTexelBits);
     const auto i1 = hn::Add(ix, hn::Set(di, 1));
     const auto j1 = hn::Add(iy, hn::Set(di, 1));
     const auto c0 = WrapLanes(di, ix, L.w, L.pow2W, s.wrapU);
@@ -192,10 +254,10 @@ HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V
     const auto r0 = hn::Mul(WrapLanes(di, iy, L.h, L.pow2H, s.wrapV), w);
     const auto r1 = hn::Mul(WrapLanes(di, j1, L.h, L.pow2H, s.wrapV), w);
     V t00[4], t10[4], t01[4], t11[4];
-    Texels<F, Srgb, kCh>(d, L.data, hn::Add(r0, c0), t00);
-    Texels<F, Srgb, kCh>(d, L.data, hn::Add(r0, c1), t10);
-    Texels<F, Srgb, kCh>(d, L.data, hn::Add(r1, c0), t01);
-    Texels<F, Srgb, kCh>(d, L.data, hn::Add(r1, c1), t11);
+    TexelsOf<F, Srgb, kCh>(d, L.data, hn::Add(r0, c0), t00);
+    TexelsOf<F, Srgb, kCh>(d, L.data, hn::Add(r0, c1), t10);
+    TexelsOf<F, Srgb, kCh>(d, L.data, hn::Add(r1, c0), t01);
+    TexelsOf<F, Srgb, kCh>(d, L.data, hn::Add(r1, c1), t11);
     const V a1 = hn::Sub(one, a);
     const V b1 = hn::Sub(one, b);
     for (int c = 0; c < kCh; ++c) {
@@ -243,7 +305,7 @@ HWY_INLINE LodL<D> ComputeLodL(D d, const Texture& tex, const SamplerDesc& s, V 
     // fits in one texel, so one bilinear probe at level 0 is the answer.
     const auto minified =
         hn::And(finite, bias == 0.0f ? hn::Gt(r.rhoMax, one)
-                                     : hn::Gt(hn::Add(Log2(d, r.rhoMax), hn::Set(d, bias)), zero));
+                                     : hn::Gt(hn::Add(Log2R(d, r.rhoMax), hn::Set(d, bias)), zero));
     if (hn::AllFalse(d, minified)) {
         return r;
     }
@@ -256,7 +318,7 @@ HWY_INLINE LodL<D> ComputeLodL(D d, const Texture& tex, const SamplerDesc& s, V 
         const V c = hn::Ceil(hn::IfThenElse(hn::Ge(ratio, cap), one, ratio));
         n = hn::IfThenElse(hn::Ge(ratio, cap), cap, hn::IfThenElse(hn::Lt(c, one), one, c));
     }
-    const V lambda = hn::Add(Log2(d, hn::Div(r.rhoMax, n)), hn::Set(d, bias));
+    const V lambda = hn::Add(Log2R(d, hn::Div(r.rhoMax, n)), hn::Set(d, bias));
     const V last = hn::Set(d, static_cast<float>(tex.levels.size() - 1));
     // std::clamp(lambda, 0, last)
     const V clamped = hn::IfThenElse(hn::Lt(lambda, zero), zero,
@@ -270,26 +332,30 @@ constexpr std::size_t kChunk = 64; // lookups grouped per pass; a multiple of ev
 
 // The level choice of lookups: first level, blend weight to the next, probe count and the
 // major axis the probes step along, one array per value.
+template <typename T>
 struct Picks {
     alignas(64) std::int32_t level[kChunk];
-    alignas(64) float frac[kChunk], probes[kChunk], mu[kChunk], mv[kChunk];
+    alignas(64) T frac[kChunk], probes[kChunk], mu[kChunk], mv[kChunk];
 };
 
 // Level choice of lookups first..first + Lanes(d) (raster spec §4.8-§4.10).
-template <class D>
-HWY_INLINE void PickLevels(D d, const Texture& tex, const SamplerDesc& s, const float* dxu,
-                           const float* dxv, const float* dyu, const float* dyv, std::size_t k,
-                           Picks& p) {
-    const hn::RebindToSigned<D> di;
+template <class D, typename T = hn::TFromD<D>>
+HWY_INLINE void PickLevels(D d, const Texture& tex, const SamplerDesc& s, const T* dxu,
+                           const T* dxv, const T* dyu, const T* dyv, std::size_t k, Picks<T>& p) {
+    const IdxD<D> di;
     // Bilinear needs no case of its own: ComputeLodL gives it lambda 0 and one probe.
     const LodL<D> lod = ComputeLodL(d, tex, s, hn::Load(d, dxu + k), hn::Load(d, dxv + k),
                                     hn::Load(d, dyu + k), hn::Load(d, dyv + k));
     const auto last = hn::Set(di, static_cast<int>(tex.levels.size()) - 1);
-    const auto l0 = hn::ConvertTo(di, lod.lambda); // lambda >= 0: truncation is floor
-    hn::Vec<D> frac = Quantise(d, hn::Sub(lod.lambda, hn::ConvertTo(d, l0)), s.mipFractionBits);
+    const auto l0 = Truncate(d, lod.lambda); // lambda >= 0: truncation is floor
+    hn::Vec<D> frac = Quantise(d, hn::Sub(lod.lambda, ToReal(d, l0)), s.mipFractionBits);
     // lambda clamped to levels - 1: the smallest level alone
-    const auto atLast = hn::RebindMask(d, hn::Not(hn::Gt(last, l0))); // l0 >= last
-    frac = hn::IfThenZeroElse(atLast, frac);
+    if constexpr (sizeof(T) == 4) {
+        const auto atLast = hn::RebindMask(d, hn::Not(hn::Gt(last, l0))); // l0 >= last
+        frac = hn::IfThenZeroElse(atLast, frac);
+    } else {
+        frac = hn::IfThenZeroElse(hn::Ge(ToReal(d, l0), ToReal(d, last)), frac);
+    }
     hn::Store(hn::Min(l0, last), di, p.level + k);
     hn::Store(frac, d, p.frac + k);
     hn::Store(lod.probes, d, p.probes + k);
@@ -299,25 +365,26 @@ HWY_INLINE void PickLevels(D d, const Texture& tex, const SamplerDesc& s, const 
 
 // The lookups of one group (one first level), one array per value, padded with harmless
 // lookups up to a whole number of vectors.
+template <typename T>
 struct Group {
     std::uint32_t count = 0;
     alignas(64) std::uint32_t index[kChunk];
-    alignas(64) float u[kChunk], v[kChunk], mu[kChunk], mv[kChunk], frac[kChunk], n[kChunk];
+    alignas(64) T u[kChunk], v[kChunk], mu[kChunk], mv[kChunk], frac[kChunk], n[kChunk];
 };
 
 // One group on vectors of d: probe i = 1..N of every lane together (a lane with N <= 1 takes
 // one probe at uv itself), each probe trilinear between the group's two levels where the lane
 // blends, summed in probe order and divided by N; results to out[c][index].
-template <TexelFormat F, bool Srgb, int kCh, class D>
-HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int level, Group& g,
-                            float (*out)[kChunk]) {
+template <TexelFormat F, bool Srgb, int kCh, class D, typename T = hn::TFromD<D>>
+HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int level, Group<T>& g,
+                            T (*out)[kChunk]) {
     using V = hn::Vec<D>;
     const std::size_t N = hn::Lanes(d);
     const std::size_t end = (g.count + N - 1) / N * N;
     for (std::size_t k = g.count; k < end; ++k) { // padding: one probe at the origin
         g.index[k] = 0;
-        g.u[k] = g.v[k] = g.mu[k] = g.mv[k] = g.frac[k] = 0.0f;
-        g.n[k] = 1.0f;
+        g.u[k] = g.v[k] = g.mu[k] = g.mv[k] = g.frac[k] = T(0);
+        g.n[k] = T(1);
     }
     const int last = static_cast<int>(tex.levels.size()) - 1;
     const detail::LevelRef L0 = detail::levelRef(tex.levels[static_cast<std::size_t>(level)]);
@@ -341,7 +408,7 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
         }
         for (int i = 1; i <= probes; ++i) {
             // EXT_texture_filter_anisotropic example: probe i at uv + (i / (N + 1) - 1/2) major.
-            const V fi = hn::Set(d, static_cast<float>(i));
+            const V fi = hn::Set(d, static_cast<T>(i));
             const V t = hn::Sub(hn::Div(fi, np1), half);
             const V pu = hn::IfThenElse(single, u, hn::Add(u, hn::Mul(t, mu)));
             const V pv = hn::IfThenElse(single, v, hn::Add(v, hn::Mul(t, mv)));
@@ -363,7 +430,7 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
                 }
             }
         }
-        alignas(64) float res[4][HWY_MAX_BYTES / sizeof(float)];
+        alignas(64) T res[4][HWY_MAX_BYTES / sizeof(T)];
         for (int c = 0; c < kCh; ++c) {
             hn::Store(hn::IfThenElse(single, first[c], hn::Div(sum[c], n)), d, res[c]);
         }
@@ -376,29 +443,29 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
 }
 
 // Up to kChunk lookups: level choice per lookup, then one FilterGroup per first level.
-template <TexelFormat F, bool Srgb, int kCh>
-void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, const Vec2* uv,
-                 const Vec2* dx, const Vec2* dy, float (*out)[kChunk]) {
+template <TexelFormat F, bool Srgb, int kCh, typename T>
+void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, const Vec2T<T>* uv,
+                 const Vec2T<T>* dx, const Vec2T<T>* dy, T (*out)[kChunk]) {
     constexpr int kMaxLevels = 32;
-    const hn::ScalableTag<float> d;
-    alignas(64) float dxu[kChunk], dxv[kChunk], dyu[kChunk], dyv[kChunk];
-    Picks picks;
+    const hn::ScalableTag<T> d;
+    alignas(64) T dxu[kChunk], dxv[kChunk], dyu[kChunk], dyv[kChunk];
+    Picks<T> picks;
     const auto pick = [&](auto tag) {
         const std::size_t N = hn::Lanes(tag);
         const std::size_t end = (count + N - 1) / N * N;
         for (std::size_t k = 0; k < end; ++k) { // padding lanes: a zero footprint
             const bool in = k < count;
-            dxu[k] = in ? dx[k].x : 0.0f;
-            dxv[k] = in ? dx[k].y : 0.0f;
-            dyu[k] = in ? dy[k].x : 0.0f;
-            dyv[k] = in ? dy[k].y : 0.0f;
+            dxu[k] = in ? dx[k].x : T(0);
+            dxv[k] = in ? dx[k].y : T(0);
+            dyu[k] = in ? dy[k].x : T(0);
+            dyv[k] = in ? dy[k].y : T(0);
         }
         for (std::size_t k = 0; k < end; k += N) {
             PickLevels(tag, tex, s, dxu, dxv, dyu, dyv, k, picks);
         }
     };
     if (count <= 4) {
-        pick(hn::CappedTag<float, 4>());
+        pick(hn::CappedTag<T, 4>());
     } else {
         pick(d);
     }
@@ -406,7 +473,7 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
     for (std::size_t k = 0; k < count; ++k) {
         ++perLevel[picks.level[k]];
     }
-    Group g;
+    Group<T> g;
     for (int level = 0; level < kMaxLevels; ++level) {
         if (perLevel[level] == 0) {
             continue;
@@ -428,29 +495,29 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
         // A few lookups (a single sample() call) take 4-lane vectors, so that one lookup does
         // not pay for 16 lanes of gathers.
         if (g.count <= 4) {
-            FilterGroup<F, Srgb, kCh>(hn::CappedTag<float, 4>(), tex, s, level, g, out);
+            FilterGroup<F, Srgb, kCh>(hn::CappedTag<T, 4>(), tex, s, level, g, out);
         } else {
             FilterGroup<F, Srgb, kCh>(d, tex, s, level, g, out);
         }
     }
 }
 
-template <TexelFormat F, bool Srgb, int kCh>
-void FilteredBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
-                   const Vec2* dx, const Vec2* dy, Vec4* out) {
-    alignas(64) float res[4][kChunk];
+template <TexelFormat F, bool Srgb, int kCh, typename T>
+void FilteredBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
+                   const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out) {
+    alignas(64) T res[4][kChunk];
     for (std::size_t first = 0; first < n; first += kChunk) {
         const std::size_t count = std::min(kChunk, n - first);
         FilterChunk<F, Srgb, kCh>(tex, s, count, uv + first, dx + first, dy + first, res);
         for (std::size_t k = 0; k < count; ++k) {
-            out[first + k] = Vec4(res[0][k], res[1][k], res[2][k], kCh == 4 ? res[3][k] : 0.0f);
+            out[first + k] = Vec4T<T>(res[0][k], res[1][k], res[2][k], kCh == 4 ? res[3][k] : T(0));
         }
     }
 }
 
-template <TexelFormat F, bool Srgb>
-void FilteredChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
-                      const Vec2* dx, const Vec2* dy, Vec4* out, int channels) {
+template <TexelFormat F, bool Srgb, typename T>
+void FilteredChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
+                      const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out, int channels) {
     if (channels == 3) {
         FilteredBatch<F, Srgb, 3>(tex, s, n, uv, dx, dy, out);
     } else {
@@ -460,8 +527,9 @@ void FilteredChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, c
 
 // Bilinear and Trilinear lookups of a texture with at least one non-empty level; channels 3
 // leaves the fourth channel unfiltered (0 in the result), any other value filters all four.
-void SampleFiltered(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
-                    const Vec2* dx, const Vec2* dy, Vec4* out, int channels) {
+template <typename T>
+void FilteredLookups(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
+                     const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out, int channels) {
     const bool srgb = tex.colorSpace == ColorSpace::SRGB;
     switch (tex.format) {
     case TexelFormat::R8:
@@ -481,6 +549,17 @@ void SampleFiltered(const Texture& tex, const SamplerDesc& s, std::size_t n, con
 }
 
 } // namespace
+
+void SampleFiltered(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
+                    const Vec2* dx, const Vec2* dy, Vec4* out, int channels) {
+    FilteredLookups(tex, s, n, uv, dx, dy, out, channels);
+}
+// The same lookups with every weight, coordinate and sum in double (the texels stay float).
+void SampleFilteredDouble(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
+                          const DVec2* dx, const DVec2* dy, DVec4* out, int channels) {
+    FilteredLookups(tex, s, n, uv, dx, dy, out, channels);
+}
+
 } // namespace HWY_NAMESPACE
 } // namespace sandref
 HWY_AFTER_NAMESPACE();
@@ -489,6 +568,7 @@ HWY_AFTER_NAMESPACE();
 namespace sandref {
 
 HWY_EXPORT(SampleFiltered);
+HWY_EXPORT(SampleFilteredDouble);
 
 namespace {
 
@@ -503,26 +583,31 @@ const std::uint8_t* texelAt(const detail::LevelRef& L, int i, int j, TexelFormat
 }
 
 // Nearest (raster spec §4.7: i = floor(u W), wrapped) and nearest-lod0 (spec §9.4:
-// i = min(floor((u - floor(u)) W), W - 1), all in float32): one texel, no filtering.
-Vec4 sampleNearest(const Texture& tex, const SamplerDesc& s, Vec2 uv) noexcept {
+// i = min(floor((u - floor(u)) W), W - 1), in float32, or in double for the double
+// pipeline): one texel, no filtering.
+template <typename T>
+Vec4T<T> sampleNearest(const Texture& tex, const SamplerDesc& s, Vec2T<T> uv) noexcept {
     const detail::LevelRef L = detail::levelRef(tex.levels[0]);
+    const T fw = static_cast<T>(L.fw), fh = static_cast<T>(L.fh);
     int i = 0, j = 0;
     if (s.filter == Filter::Nearest) {
-        i = detail::wrapIndex(detail::floorToInt(uv.x * L.fw), L.w, L.pow2W, s.wrapU);
-        j = detail::wrapIndex(detail::floorToInt(uv.y * L.fh), L.h, L.pow2H, s.wrapV);
+        i = detail::wrapIndex(detail::floorToInt(uv.x * fw), L.w, L.pow2W, s.wrapU);
+        j = detail::wrapIndex(detail::floorToInt(uv.y * fh), L.h, L.pow2H, s.wrapV);
     } else {
-        const float fu = uv.x - std::floor(uv.x); // std::floor: exact for any |u|
-        const float fv = uv.y - std::floor(uv.y);
-        i = std::clamp(detail::floorToInt(fu * L.fw), 0, L.w - 1);
-        j = std::clamp(detail::floorToInt(fv * L.fh), 0, L.h - 1);
+        const T fu = uv.x - std::floor(uv.x); // std::floor: exact for any |u|
+        const T fv = uv.y - std::floor(uv.y);
+        i = std::clamp(detail::floorToInt(fu * fw), 0, L.w - 1);
+        j = std::clamp(detail::floorToInt(fv * fh), 0, L.h - 1);
     }
-    return detail::decodeTexel(tex.format, tex.colorSpace, texelAt(L, i, j, tex.format));
+    return Vec4T<T>(detail::decodeTexel(tex.format, tex.colorSpace, texelAt(L, i, j, tex.format)));
 }
 
-void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
-                    const Vec2* duvdx, const Vec2* duvdy, Vec4* out, int channels) noexcept {
+template <typename T>
+void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
+                    const Vec2T<T>* duvdx, const Vec2T<T>* duvdy, Vec4T<T>* out,
+                    int channels) noexcept {
     if (empty(tex)) {
-        const Vec4 none = channels == 3 ? Vec4(0.0f) : Vec4(0.0f, 0.0f, 0.0f, 1.0f);
+        const Vec4T<T> none = channels == 3 ? Vec4T<T>(T(0)) : Vec4T<T>(T(0), T(0), T(0), T(1));
         std::fill(out, out + n, none);
         return;
     }
@@ -535,7 +620,11 @@ void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, con
         return;
     case Filter::Bilinear:
     case Filter::Trilinear:
-        HWY_DYNAMIC_DISPATCH(SampleFiltered)(tex, s, n, uv, duvdx, duvdy, out, channels);
+        if constexpr (std::is_same_v<T, float>) {
+            HWY_DYNAMIC_DISPATCH(SampleFiltered)(tex, s, n, uv, duvdx, duvdy, out, channels);
+        } else {
+            HWY_DYNAMIC_DISPATCH(SampleFilteredDouble)(tex, s, n, uv, duvdx, duvdy, out, channels);
+        }
         return;
     }
 }
@@ -581,6 +670,16 @@ void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const 
 
 void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
                     const Vec2* duvdx, const Vec2* duvdy, Vec4* out) noexcept {
+    sampleChannels(tex, s, n, uv, duvdx, duvdy, out, 3);
+}
+
+void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
+                 const DVec2* duvdx, const DVec2* duvdy, DVec4* out) noexcept {
+    sampleChannels(tex, s, n, uv, duvdx, duvdy, out, 4);
+}
+
+void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
+                    const DVec2* duvdx, const DVec2* duvdy, DVec4* out) noexcept {
     sampleChannels(tex, s, n, uv, duvdx, duvdy, out, 3);
 }
 

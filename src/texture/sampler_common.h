@@ -35,15 +35,17 @@ struct LevelRef {
 // power-of-two size, so repeat-wrapped indices stay exact up to there).
 inline constexpr float kFloorLimit = 1073741824.0f; // 2^30
 
-[[nodiscard]] inline int floorToInt(float x) noexcept {
+// For float and double (the double pipeline's coordinates, docs/accuracy.md).
+template <typename T>
+[[nodiscard]] inline int floorToInt(T x) noexcept {
     if (!(x == x)) {
         return 0;
     }
-    x = std::clamp(x, -kFloorLimit, kFloorLimit);
+    x = std::clamp(x, static_cast<T>(-kFloorLimit), static_cast<T>(kFloorLimit));
     // Truncate, then step down for negative non-integers: floor without a libm call
     // (baseline x86-64 has no SSE4.1 round instruction).
     const int t = static_cast<int>(x);
-    return static_cast<float>(t) > x ? t - 1 : t;
+    return static_cast<T>(t) > x ? t - 1 : t;
 }
 
 // raster spec §4.7: wrap modes act on integer texel indices (Vulkan's formulas).

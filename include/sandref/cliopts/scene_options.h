@@ -21,7 +21,10 @@ struct SceneOptions {
     // Shorthands for --set render.width=... etc., passed on as the text given, so the scene
     // loader validates them exactly like the values they override (--width 0, --width abc
     // and --width 1e30 are errors naming --width, never ignored or clipped).
-    std::optional<std::string> width, height, tile, sampling, spp;
+    std::optional<std::string> width, height, tile, sampling, spp, precision;
+    // --truth: the converged reference preset, render.precision = double, 256 samples per pixel
+    // and a box filter (docs/accuracy.md); each may still be overridden after it (--spp, --set).
+    bool truth = false;
     int threads = 0;
     std::string simd;      // --simd (core/simd.h); empty: $SANDREF_SIMD or the best target
     std::string maxMemory; // --max-memory: empty = defaultMemoryLimit()
@@ -41,6 +44,9 @@ struct SceneOptions {
 // Refuses (InputError "<scene>: render.samplesPerPixel: ...") a scene with more than one sample
 // per pixel, for a tool that computes one sample: `what` names it ("sandref probe traces").
 void requireOneSample(const Scene& scene, const std::string& what);
+// Refuses (InputError "<scene>: render.precision: ...") a double-precision scene, for a tool
+// that computes in float only.
+void requireFloat(const Scene& scene, const std::string& what);
 
 // Output files are named by their kind: refuses (InputError "<path>: <what> must be a <ext>
 // file") a path whose extension, compared case-insensitively, is not `ext` (".exr", ".png").

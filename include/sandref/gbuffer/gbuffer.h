@@ -1,4 +1,5 @@
-// The software G-buffer: float32 planes in structure-of-arrays form. Only the planes a scene
+// The software G-buffer: float32 planes (double for the double pipeline, GBufferT<double>) in
+// structure-of-arrays form. Only the planes a scene
 // needs are allocated (an empty vector means "not present"). Pixel (x, y) (row 0 at the top)
 // lives at index y * width + x; a plane of n components holds them interleaved per pixel.
 #pragma once
@@ -31,28 +32,29 @@ struct GBufferLayout {
     bool sandMask = false;   // M (G0.a): 1 sand/snow material, 0 other or nothing drawn
 };
 
-struct GBuffer {
+template <typename T>
+struct GBufferT {
     int width = 0, height = 0;
     // Image position of the stored window's top-left pixel. A frame's G-buffer holds the whole
     // image (origin 0, 0); one may hold only a window of it (`sandref probe` keeps the probed
     // pixel's 2x2 quad, passes/pixel_frame.h). index() takes image coordinates either way.
     int originX = 0, originY = 0;
     GBufferLayout layout;
-    Buffer<float> depth;            // window depth, 1.0 = nothing drawn (always present)
+    Buffer<T> depth;                // window depth, 1.0 = nothing drawn (always present)
     Buffer<std::uint16_t> material; // material id, 0xFFFF = none (always present)
-    Buffer<float> viewDepth;
-    Buffer<float> geoNormal; // 3 per pixel
-    Buffer<float> normal;    // 3 per pixel
-    Buffer<float> albedo;    // 3 per pixel
-    Buffer<float> roughness;
-    Buffer<float> metalness;
-    Buffer<float> uv;    // 2 per pixel: mapping coordinate in metres (WorldXZ) or
-                         // uv * uvScale (MeshUV)
-    Buffer<float> duvdx; // 2 per pixel, quad derivative along +x
-    Buffer<float> duvdy; // 2 per pixel, quad derivative along +y (down the image)
-    Buffer<float> sparkle;
-    Buffer<float> materialId;
-    Buffer<float> sandMask;
+    Buffer<T> viewDepth;
+    Buffer<T> geoNormal; // 3 per pixel
+    Buffer<T> normal;    // 3 per pixel
+    Buffer<T> albedo;    // 3 per pixel
+    Buffer<T> roughness;
+    Buffer<T> metalness;
+    Buffer<T> uv;    // 2 per pixel: mapping coordinate in metres (WorldXZ) or
+                     // uv * uvScale (MeshUV)
+    Buffer<T> duvdx; // 2 per pixel, quad derivative along +x
+    Buffer<T> duvdy; // 2 per pixel, quad derivative along +y (down the image)
+    Buffer<T> sparkle;
+    Buffer<T> materialId;
+    Buffer<T> sandMask;
 
     static constexpr std::uint16_t kNoMaterial = 0xFFFF;
 
@@ -76,20 +78,26 @@ struct GBuffer {
     // value of a pixel nothing covers).
     template <typename Self, typename F>
     static void forEachFloatPlane(Self& g, const GBufferLayout& l, F&& f) {
-        f(g.depth, true, 1, 1.0f); // window depth of the far plane
-        f(g.viewDepth, l.viewDepth, 1, 0.0f);
-        f(g.geoNormal, l.geoNormal, 3, 0.0f);
-        f(g.normal, l.normal, 3, 0.0f);
-        f(g.albedo, l.albedo, 3, 0.0f);
-        f(g.roughness, l.roughness, 1, 0.0f);
-        f(g.metalness, l.metalness, 1, 0.0f);
-        f(g.uv, l.uv, 2, 0.0f);
-        f(g.duvdx, l.uvDerivatives, 2, 0.0f);
-        f(g.duvdy, l.uvDerivatives, 2, 0.0f);
-        f(g.sparkle, l.sparkle, 1, 0.0f);
-        f(g.materialId, l.materialId, 1, -1.0f);
-        f(g.sandMask, l.sandMask, 1, 0.0f);
+        f(g.depth, true, 1, T(1)); // window depth of the far plane
+        f(g.viewDepth, l.viewDepth, 1, T(0));
+        f(g.geoNormal, l.geoNormal, 3, T(0));
+        f(g.normal, l.normal, 3, T(0));
+        f(g.albedo, l.albedo, 3, T(0));
+        f(g.roughness, l.roughness, 1, T(0));
+        f(g.metalness, l.metalness, 1, T(0));
+        f(g.uv, l.uv, 2, T(0));
+        f(g.duvdx, l.uvDerivatives, 2, T(0));
+        f(g.duvdy, l.uvDerivatives, 2, T(0));
+        f(g.sparkle, l.sparkle, 1, T(0));
+        f(g.materialId, l.materialId, 1, T(-1));
+        f(g.sandMask, l.sandMask, 1, T(0));
     }
 };
+
+// The frame's G-buffer. The double pipeline resolves each tile into a GBufferT<double> window
+// of its own (passes/render.cpp) and rounds to this one only the planes a file stores.
+using GBuffer = GBufferT<float>;
+extern template struct GBufferT<float>;
+extern template struct GBufferT<double>;
 
 } // namespace sandref

@@ -14,6 +14,7 @@ struct CameraSetup {
     DMat4 proj{1.0};         // camera -> clip (OpenGL, z_ndc in [-1, 1])
     DMat4 viewProj{1.0};     // world -> clip
     Mat4 invViewProjF{1.0f}; // float inverse used for the spec's position reconstruction
+    DMat4 invViewProj{1.0};  // the same inverse unrounded: the double pipeline's
     Vec3 eye{0.0f};
     Vec3 forward{0.0f, 0.0f, -1.0f};
     int width = 0, height = 0;

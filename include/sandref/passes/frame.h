@@ -54,7 +54,8 @@ struct RenderStats {
     std::size_t textureBytes = 0;
     int texturesGenerated = 0;
     int threads = 0;
-    int samplesPerPixel = 1; // render.samplesPerPixel
+    int samplesPerPixel = 1;                // render.samplesPerPixel
+    Precision precision = Precision::Float; // render.precision
     // Views rasterized, resolved and shaded: the samples, and with samplesPerPixel > 1 and a
     // G-buffer output wanted, the pixel-centre view too. The counters above sum over them.
     int viewsRendered = 1;
@@ -62,12 +63,22 @@ struct RenderStats {
 };
 
 // Accumulation buffers: beauty (RGBA, A = coverage) and one RGB plane per enabled layer.
-struct LayerBuffers {
+// T: float, or double for the double pipeline's tile windows (docs/accuracy.md).
+template <typename T>
+struct LayerBuffersT {
     int width = 0, height = 0;
-    Buffer<float> beauty;                                            // 4 per pixel
-    std::array<Buffer<float>, static_cast<int>(Layer::Count)> layer; // 3 per pixel or empty
-    Buffer<float> position; // 3 per pixel: the world position the lighting pass used, or empty
+    // Image position of the stored window's top-left pixel (a frame's buffers: 0, 0; a tile
+    // window of the double pipeline: the tile's). index() takes image coordinates either way.
+    int originX = 0, originY = 0;
+    Buffer<T> beauty;                                            // 4 per pixel
+    std::array<Buffer<T>, static_cast<int>(Layer::Count)> layer; // 3 per pixel or empty
+    Buffer<T> position; // 3 per pixel: the world position the lighting pass used, or empty
+    [[nodiscard]] std::size_t index(int x, int y) const noexcept {
+        return static_cast<std::size_t>(y - originY) * static_cast<std::size_t>(width) +
+               static_cast<std::size_t>(x - originX);
+    }
 };
+using LayerBuffers = LayerBuffersT<float>;
 
 // The double sums of a supersampled frame (docs/sampling.md): beauty and every layer plane of
 // the frame's LayerBuffers, and the view being added. Empty at one sample per pixel.

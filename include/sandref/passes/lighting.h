@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "sandref/passes/frame.h"
@@ -17,17 +18,21 @@ namespace sandref {
 
 // One channel of a G-buffer plane: pixel i (row-major, top row first) holds data[i * stride].
 // A null `data` means the channel is absent.
-struct GBufferChannel {
-    const float* data = nullptr;
+// T: float, or double for the double pipeline's tile G-buffers (docs/accuracy.md).
+template <typename T>
+struct GBufferChannelT {
+    const T* data = nullptr;
     std::size_t stride = 1;
     [[nodiscard]] bool present() const noexcept { return data != nullptr; }
-    [[nodiscard]] float at(std::size_t i) const noexcept { return data[i * stride]; }
+    [[nodiscard]] T at(std::size_t i) const noexcept { return data[i * stride]; }
 };
+using GBufferChannel = GBufferChannelT<float>;
 
 // The G-buffer as the lighting pass reads it (spec §2, "G-buffer" and "Per-pixel inputs"). Each
 // plane is one channel per component; a plane is present when all its channels are, and an
 // absent plane takes the default named beside it.
-struct GBufferView {
+template <typename T>
+struct GBufferViewT {
     int width = 0, height = 0;
     // Image coordinates of the view's first pixel: non-zero for a window (the probe's quad,
     // passes/pixel_frame.h); index() takes image coordinates either way.
@@ -35,18 +40,19 @@ struct GBufferView {
     // Material index per pixel, GBuffer::kNoMaterial where nothing is drawn. Required: coverage
     // comes from it (a pixel is shaded exactly when it names a material).
     const std::uint16_t* material = nullptr;
-    GBufferChannel windowDepth;             // d; P is reconstructed from it (spec §2) ...
-    std::array<GBufferChannel, 3> position; // ... unless the world position is stored
-    std::array<GBufferChannel, 3> normal;   // N (G1); absent: (0, 0, 0), shaded as +Y (spec §3)
-    std::array<GBufferChannel, 3> albedo;   // A (G0.rgb); absent: (1, 1, 1)
-    GBufferChannel roughness;               // rho_r (G2.r); absent: 1
-    GBufferChannel sparkle;                 // P (G2.b); absent: 0
-    GBufferChannel sandMask;                // M (G0.a), sand when >= 0.5; absent: the material's
+    using Channel = GBufferChannelT<T>;
+    Channel windowDepth;             // d; P is reconstructed from it (spec §2) ...
+    std::array<Channel, 3> position; // ... unless the world position is stored
+    std::array<Channel, 3> normal;   // N (G1); absent: (0, 0, 0), shaded as +Y (spec §3)
+    std::array<Channel, 3> albedo;   // A (G0.rgb); absent: (1, 1, 1)
+    Channel roughness;               // rho_r (G2.r); absent: 1
+    Channel sparkle;                 // P (G2.b); absent: 0
+    Channel sandMask;                // M (G0.a), sand when >= 0.5; absent: the material's
     // The values of absent planes named above.
     static constexpr float kAbsentNormal = 0.0f, kAbsentAlbedo = 1.0f, kAbsentRoughness = 1.0f,
                            kAbsentSparkle = 0.0f;
     // A three-channel plane is present when all its channels are.
-    [[nodiscard]] static bool present(const std::array<GBufferChannel, 3>& plane) noexcept {
+    [[nodiscard]] static bool present(const std::array<Channel, 3>& plane) noexcept {
         return plane[0].present() && plane[1].present() && plane[2].present();
     }
     [[nodiscard]] bool hasPosition() const noexcept { return present(position); }
@@ -56,13 +62,18 @@ struct GBufferView {
     }
 };
 
+using GBufferView = GBufferViewT<float>;
+
 // The frame's own G-buffer as a view (every allocated plane; the position is reconstructed).
 [[nodiscard]] GBufferView gbufferView(const GBuffer& gb) noexcept;
+[[nodiscard]] GBufferViewT<double> gbufferView(const GBufferT<double>& gb) noexcept;
 
-// A light with its per-frame constant: C * I (spec §2), formed once per frame.
+// A light with its per-frame constant: C * I (spec §2), formed once per frame, in float and in
+// double (the double pipeline's).
 struct FrameLight {
     Light light;
     Vec3 CI{0.0f};
+    DVec3 CId{0.0};
 };
 
 // A material's constants for the pixels of either mask value: terms[0] shades M = 0 (plain
@@ -70,6 +81,15 @@ struct FrameLight {
 struct MaterialConstants {
     bool sand = true; // the material's own flag: M where the G-buffer stores no mask
     std::array<MaterialTerms<float>, 2> terms;
+    std::array<MaterialTerms<double>, 2> termsDouble; // the same for the double pipeline
+    template <typename T>
+    [[nodiscard]] const MaterialTerms<T>& of(bool sandMask) const noexcept {
+        if constexpr (std::is_same_v<T, float>) {
+            return terms[sandMask ? 1 : 0];
+        } else {
+            return termsDouble[sandMask ? 1 : 0];
+        }
+    }
 };
 
 // Both mask values' terms of one material.
@@ -141,7 +161,8 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
                           bool fill = true);
 // The nothing-drawn values inside r (image coordinates): beauty = (background, alpha 0), the
 // layer and position planes 0.
-void fillLayerRect(LayerBuffers& out, const Rect& r, const Vec3& background) noexcept;
+template <typename T>
+void fillLayerRect(LayerBuffersT<T>& out, const Rect& r, const Vec3& background) noexcept;
 
 // Shades every covered pixel of tile r of `gb` into `out` (grouped by material and mask, then
 // full vectors) and adds its figures to `counts`; a tile without coverage costs one scan of
@@ -151,6 +172,11 @@ void fillLayerRect(LayerBuffers& out, const Rect& r, const Vec3& background) noe
 // shaded in parallel and in any order.
 void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, LayerBuffers& out,
                LightingCounts& counts, const Vec3* background = nullptr);
+// The same in double (the double pipeline): a tile's double G-buffer window into a double
+// window of layer buffers with the same origin and size, every term in double lanes.
+void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Rect& r,
+               LayerBuffersT<double>& out, LightingCounts& counts,
+               const Vec3* background = nullptr);
 
 // Lighting pass over every covered pixel of `gb`: shadeTile over tiles of tileSize in
 // parallel, into `out` as allocateLayerBuffers filled it.

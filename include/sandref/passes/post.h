@@ -18,10 +18,12 @@ namespace sandref {
 // The pixels postProcess reads: R, G, B of pixel i are data[stride * i + 0..2] (stride 3: RGB
 // triples; 4: RGBA, e.g. the beauty buffer, whose alpha is ignored). Read by bloomImage and
 // postProcess.
-struct PostInput {
-    const float* data = nullptr;
+template <typename T>
+struct PostInputT {
+    const T* data = nullptr;
     std::size_t stride = 3;
 };
+using PostInput = PostInputT<float>;
 
 // strength * separable Gaussian blur of the bright pass of w*h pixels read from `in`, into w*h
 // RGB triples (bloomOut). Edges clamp to the border pixel. Rows are processed in parallel;
@@ -51,5 +53,11 @@ void postProcess(const ComposeParams& p, int w, int h, const float* rgbIn, float
 // bit-identical for every target and thread count.
 void postProcess(const ComposeParams& p, int w, int h, const PostInput& in, float* rgbOut,
                  std::uint8_t* srgb8Out, ComposeProbe* probe = nullptr);
+
+// The same chain in double (the double pipeline, docs/accuracy.md): bloom and Compose or Copy
+// in double lanes from a double image; the display image is rounded to float once, and the 8-bit
+// encode reads that float value, as it does in float.
+void postProcess(const ComposeParams& p, int w, int h, const PostInputT<double>& in, float* rgbOut,
+                 std::uint8_t* srgb8Out);
 
 } // namespace sandref

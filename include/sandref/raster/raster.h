@@ -78,11 +78,14 @@ struct SetupTriangle {
 
 // Per-pixel result of evaluating a set-up triangle at a pixel centre (inside or outside it:
 // helper pixels use the same plane equations).
-struct PixelEval {
-    Vec3 weights{0.0f}; // perspective-correct weights of the *source* triangle's vertices
-    float depth = 1.0f; // window depth, linear in screen space
-    float invW = 0.0f;  // perspective-correct 1/w (view depth = 1 / invW)
+// T is float, or double for the double pipeline (docs/accuracy.md).
+template <typename T>
+struct PixelEvalT {
+    Vec3T<T> weights{T(0)}; // perspective-correct weights of the *source* triangle's vertices
+    T depth = T(1);         // window depth, linear in screen space
+    T invW = T(0);          // perspective-correct 1/w (view depth = 1 / invW)
 };
+using PixelEval = PixelEvalT<float>;
 
 // Evaluates `tri` at the centre of pixel (px, py) (y-down): screen-space barycentrics from the
 // triangle's double plane equations (see SetupTriangle::lc), then perspective correction.
@@ -90,6 +93,13 @@ struct PixelEval {
 // evalPixel without the depth (helper-pixel attribute evaluation); weights and invW are
 // bit-identical to evalPixel's.
 [[nodiscard]] PixelEval evalWeights(const SetupTriangle& tri, int px, int py) noexcept;
+// The same two in T: for float they are evalPixel and evalWeights; for double the planes are
+// not rounded to float and the perspective correction is in double (the depth is the double
+// plane value, clamped to [0, 1] like evalDepth).
+template <typename T>
+[[nodiscard]] PixelEvalT<T> evalPixelT(const SetupTriangle& tri, int px, int py) noexcept;
+template <typename T>
+[[nodiscard]] PixelEvalT<T> evalWeightsT(const SetupTriangle& tri, int px, int py) noexcept;
 
 // Window depth of `tri`'s plane at the centre of pixel (px, py), clamped to [0, 1]. This is the
 // value the depth test uses and the one evalPixel returns, bit for bit.

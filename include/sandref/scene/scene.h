@@ -236,6 +236,10 @@ struct PixelFilter {
     double radius = 1.0; // Gaussian only: support half-width in pixels (sigma = radius / 2)
 };
 
+// The arithmetic of the resolve, sampler, lighting and post (docs/accuracy.md): float32, what a
+// GPU computes (match), or double, to measure float's own error and for the truth preset.
+enum class Precision : std::uint8_t { Float, Double };
+
 struct RenderSettings {
     int width = 1280;
     int height = 720;
@@ -250,6 +254,7 @@ struct RenderSettings {
     Vec3 background{0.0f};                               // linear radiance where nothing is drawn
     int samplesPerPixel = 1; // a power of two; 1 = one sample at the pixel centre (match mode)
     PixelFilter pixelFilter;
+    Precision precision = Precision::Float;
     ComposeParams compose;
 };
 

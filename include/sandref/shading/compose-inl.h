@@ -1,4 +1,5 @@
-// The per-pixel Compose and Copy terms of spec §11 for float, written once on Highway vectors
+// The per-pixel Compose and Copy terms of spec §11, written once on Highway vectors (float, and
+// double lanes for the double pipeline's post)
 // (one pixel per lane, the three channels in three vectors) and compiled for every SIMD target;
 // the float functions of shading/compose.h are this code at one lane, so the image pass, the
 // probe and the tests compute the same bits. Only IEEE add, subtract, multiply, divide, floor,
@@ -13,6 +14,9 @@
 #else
 #define SANDREF_SHADING_COMPOSE_INL_H_
 #endif
+
+#include <cmath>
+#include <cstddef>
 
 #include <hwy/highway.h>
 
@@ -33,7 +37,7 @@ struct Rgb {
 // sat(x) of core/math.h on vectors: x > 0 ? (x < 1 ? x : 1) : 0 (NaN gives 0).
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE V Sat(D d, V x) {
-    const V one = hn::Set(d, 1.0f);
+    const V one = hn::Set(d, hn::TFromD<D>(1));
     return hn::IfThenElseZero(hn::Gt(x, hn::Zero(d)), hn::IfThenElse(hn::Lt(x, one), x, one));
 }
 
@@ -48,22 +52,32 @@ HWY_INLINE V StdMin(V a, V b) {
     return hn::IfThenElse(hn::Lt(b, a), b, a);
 }
 
-// e^x for float as shading/common.h's expT: exp2(x log2 e).
+// e^x: for float as shading/common.h's expT, exp2(x log2 e) with sandref's exp2; for double
+// (the double pipeline) the C library's exp per lane.
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE V ExpT(D d, V x) {
-    return Exp2(d, hn::Mul(x, hn::Set(d, 1.44269504088896341f)));
+    if constexpr (sizeof(hn::TFromD<D>) == 4) {
+        return Exp2(d, hn::Mul(x, hn::Set(d, 1.44269504088896341f)));
+    } else {
+        alignas(64) double lanes[HWY_MAX_BYTES / sizeof(double)];
+        hn::Store(x, d, lanes);
+        for (std::size_t k = 0; k < hn::Lanes(d); ++k) {
+            lanes[k] = std::exp(lanes[k]);
+        }
+        return hn::Load(d, lanes);
+    }
 }
 
 // c1 = 1 - exp(-Ex * c) per channel.
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE V ToneMap(D d, V c, V exposure) {
-    return hn::Sub(hn::Set(d, 1.0f), ExpT(d, hn::Neg(hn::Mul(exposure, c))));
+    return hn::Sub(hn::Set(d, hn::TFromD<D>(1)), ExpT(d, hn::Neg(hn::Mul(exposure, c))));
 }
 
 // c2 = sat((c1 - 0.5) K + 0.5) per channel.
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE V Contrast(D d, V c, V k) {
-    const V h = hn::Set(d, 0.5f);
+    const V h = hn::Set(d, hn::TFromD<D>(0.5));
     return Sat(d, hn::Add(hn::Mul(hn::Sub(c, h), k), h));
 }
 
@@ -72,11 +86,11 @@ HWY_INLINE V Contrast(D d, V c, V k) {
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE Rgb<V> RgbToHsv(D d, const Rgb<V>& c) {
     const V zero = hn::Zero(d);
-    const V one = hn::Set(d, 1.0f);
+    const V one = hn::Set(d, hn::TFromD<D>(1));
     const V mx = StdMax(c.r, StdMax(c.g, c.b));
     const V mn = StdMin(c.r, StdMin(c.g, c.b));
     const V dd = hn::Sub(mx, mn);
-    const V s = hn::Div(dd, hn::Add(mx, hn::Set(d, static_cast<float>(1e-10))));
+    const V s = hn::Div(dd, hn::Add(mx, hn::Set(d, static_cast<hn::TFromD<D>>(1e-10))));
     // The numerator and offset of the largest channel's sector, then one division (a grey
     // lane's 0/0 is never picked). Red's sector adds no offset: x + 0 would turn -0 into +0.
     const auto isR = hn::Eq(mx, c.r);
@@ -84,9 +98,10 @@ HWY_INLINE Rgb<V> RgbToHsv(D d, const Rgb<V>& c) {
     const V num = hn::IfThenElse(isR, hn::Sub(c.g, c.b),
                                  hn::IfThenElse(isG, hn::Sub(c.b, c.r), hn::Sub(c.r, c.g)));
     const V q = hn::Div(num, dd);
-    V h =
-        hn::IfThenElse(isR, q, hn::Add(q, hn::IfThenElse(isG, hn::Set(d, 2.0f), hn::Set(d, 4.0f))));
-    h = hn::Div(h, hn::Set(d, 6.0f));
+    V h = hn::IfThenElse(isR, q,
+                         hn::Add(q, hn::IfThenElse(isG, hn::Set(d, hn::TFromD<D>(2)),
+                                                   hn::Set(d, hn::TFromD<D>(4)))));
+    h = hn::Div(h, hn::Set(d, hn::TFromD<D>(6)));
     h = hn::IfThenElse(hn::Lt(h, zero), hn::Add(h, one), h);
     h = hn::IfThenElse(hn::Ge(h, one), zero, h); // h + 1 can round up to exactly 1: hue 0
     h = hn::IfThenElseZero(hn::Gt(dd, zero), h);
@@ -97,8 +112,8 @@ HWY_INLINE Rgb<V> RgbToHsv(D d, const Rgb<V>& c) {
 // The sector is computed in float, exact for |6h| < 2^22.
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE Rgb<V> HsvToRgb(D d, const Rgb<V>& hsv) {
-    const V one = hn::Set(d, 1.0f);
-    const V six = hn::Set(d, 6.0f);
+    const V one = hn::Set(d, hn::TFromD<D>(1));
+    const V six = hn::Set(d, hn::TFromD<D>(6));
     const V h6 = hn::Mul(hsv.r, six);
     const V i = hn::Floor(h6);
     const V f = hn::Sub(h6, i);
@@ -110,14 +125,15 @@ HWY_INLINE Rgb<V> HsvToRgb(D d, const Rgb<V>& hsv) {
     // sector = i mod 6 in [0, 6) (the C++ remainder, plus 6 when negative): i - 6 floor(i / 6),
     // with i / 6 estimated by a product and the remainder brought back into [0, 6) (exact for
     // |i| < 2^22).
-    V sector = hn::Sub(i, hn::Mul(hn::Floor(hn::Mul(i, hn::Set(d, 1.0f / 6.0f))), six));
+    V sector = hn::Sub(
+        i, hn::Mul(hn::Floor(hn::Mul(i, hn::Set(d, hn::TFromD<D>(1) / hn::TFromD<D>(6)))), six));
     sector = hn::IfThenElse(hn::Ge(sector, six), hn::Sub(sector, six), sector);
     sector = hn::IfThenElse(hn::Lt(sector, hn::Zero(d)), hn::Add(sector, six), sector);
     const auto s0 = hn::Eq(sector, hn::Zero(d));
     const auto s1 = hn::Eq(sector, one);
-    const auto s2 = hn::Eq(sector, hn::Set(d, 2.0f));
-    const auto s3 = hn::Eq(sector, hn::Set(d, 3.0f));
-    const auto s4 = hn::Eq(sector, hn::Set(d, 4.0f));
+    const auto s2 = hn::Eq(sector, hn::Set(d, hn::TFromD<D>(2)));
+    const auto s3 = hn::Eq(sector, hn::Set(d, hn::TFromD<D>(3)));
+    const auto s4 = hn::Eq(sector, hn::Set(d, hn::TFromD<D>(4)));
     // Sector: 0 (v,t,p) 1 (q,v,p) 2 (p,v,t) 3 (p,q,v) 4 (t,p,v) otherwise (v,p,q).
     const V r = hn::IfThenElse(s1, q, hn::IfThenElse(hn::Or(s2, s3), p, hn::IfThenElse(s4, t, v)));
     const V g = hn::IfThenElse(s0, t, hn::IfThenElse(hn::Or(s1, s2), v, hn::IfThenElse(s3, q, p)));
@@ -130,7 +146,7 @@ HWY_INLINE Rgb<V> HsvToRgb(D d, const Rgb<V>& hsv) {
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE Rgb<V> HueShift(D d, const Rgb<V>& c, V dh) {
     Rgb<V> hsv = RgbToHsv(d, c);
-    const V x = hn::Add(hn::Add(hsv.r, dh), hn::Set(d, 1.0f));
+    const V x = hn::Add(hn::Add(hsv.r, dh), hn::Set(d, hn::TFromD<D>(1)));
     hsv.r = hn::Sub(x, hn::Floor(x));
     return HsvToRgb(d, hsv);
 }
@@ -138,9 +154,9 @@ HWY_INLINE Rgb<V> HueShift(D d, const Rgb<V>& c, V dh) {
 // Y = 0.2126 r + 0.7152 g + 0.0722 b, summed left to right.
 template <class D, class V = hn::VFromD<D>>
 HWY_INLINE V Luminance709(D d, const Rgb<V>& c) {
-    return hn::Add(hn::Add(hn::Mul(hn::Set(d, static_cast<float>(0.2126)), c.r),
-                           hn::Mul(hn::Set(d, static_cast<float>(0.7152)), c.g)),
-                   hn::Mul(hn::Set(d, static_cast<float>(0.0722)), c.b));
+    return hn::Add(hn::Add(hn::Mul(hn::Set(d, static_cast<hn::TFromD<D>>(0.2126)), c.r),
+                           hn::Mul(hn::Set(d, static_cast<hn::TFromD<D>>(0.7152)), c.g)),
+                   hn::Mul(hn::Set(d, static_cast<hn::TFromD<D>>(0.0722)), c.b));
 }
 
 // One channel of c4 = sat((c3 - Y) Sat + Y).
@@ -162,9 +178,13 @@ template <class D, class V = hn::VFromD<D>>
 struct ComposeConsts {
     V exposure, contrast, hueShift, saturation, fr, fg, fb;
     ComposeConsts(D d, const ComposeParams& p)
-        : exposure(hn::Set(d, p.exposure)), contrast(hn::Set(d, p.contrast)),
-          hueShift(hn::Set(d, p.hueShift)), saturation(hn::Set(d, p.saturation)),
-          fr(hn::Set(d, p.filter.x)), fg(hn::Set(d, p.filter.y)), fb(hn::Set(d, p.filter.z)) {}
+        : exposure(hn::Set(d, static_cast<hn::TFromD<D>>(p.exposure))),
+          contrast(hn::Set(d, static_cast<hn::TFromD<D>>(p.contrast))),
+          hueShift(hn::Set(d, static_cast<hn::TFromD<D>>(p.hueShift))),
+          saturation(hn::Set(d, static_cast<hn::TFromD<D>>(p.saturation))),
+          fr(hn::Set(d, static_cast<hn::TFromD<D>>(p.filter.x))),
+          fg(hn::Set(d, static_cast<hn::TFromD<D>>(p.filter.y))),
+          fb(hn::Set(d, static_cast<hn::TFromD<D>>(p.filter.z))) {}
 };
 
 // Every intermediate of the chain, for the probe (shading/compose.h, ComposeTrace).

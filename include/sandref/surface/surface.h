@@ -29,19 +29,24 @@ struct ResolveContext {
     float derivativeScale = 1.0f;
 };
 
-struct QuadDerivatives {
-    Vec2 dx{0.0f}, dy{0.0f}; // of the mapping coordinate (metres)
+// T is float, or double for the double pipeline (`--precision double`, docs/accuracy.md).
+template <typename T>
+struct QuadDerivativesT {
+    Vec2T<T> dx{T(0)}, dy{T(0)}; // of the mapping coordinate (metres)
 };
+using QuadDerivatives = QuadDerivativesT<float>;
 
 // Everything the geometry pass writes for one pixel.
-struct PixelSurface {
+template <typename T>
+struct PixelSurfaceT {
     std::uint16_t material = 0;
-    float depth = 1.0f, viewDepth = 0.0f;
-    Vec2 uv{0.0f}, duvdx{0.0f}, duvdy{0.0f};
-    Vec3 geoNormal{0.0f, 1.0f, 0.0f}, normal{0.0f, 1.0f, 0.0f};
-    Vec3 albedo{1.0f};
-    float sand = 1.0f, roughness = 1.0f, metalness = 0.0f, sparkle = 0.0f;
+    T depth = T(1), viewDepth = T(0);
+    Vec2T<T> uv{T(0)}, duvdx{T(0)}, duvdy{T(0)};
+    Vec3T<T> geoNormal{T(0), T(1), T(0)}, normal{T(0), T(1), T(0)};
+    Vec3T<T> albedo{T(1)};
+    T sand = T(1), roughness = T(1), metalness = T(0), sparkle = T(0);
 };
+using PixelSurface = PixelSurfaceT<float>;
 
 // Intermediate values of one pixel's resolve, for `sandref probe`.
 struct ResolveTrace {
@@ -65,9 +70,17 @@ struct ResolveTrace {
 // and batched per material, and the normal pipeline runs on SIMD lanes (bit-identical to
 // resolvePixel on every target).
 void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb);
+// The same resolve in double (the double pipeline): the interpolation weights, attributes,
+// derivatives, texture lookups (sampler.h's double overloads) and the normal pipeline in double;
+// the vertex data, the set-up triangles and the stored texels are as they are.
+void resolveRect(const ResolveContext& ctx, const Rect& rect, GBufferT<double>& gb);
 // Whether the quad derivatives of `tri`'s pixels are used: by a texture of its material or by
 // the G-buffer's derivative planes.
 [[nodiscard]] bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri,
-                                    const GBuffer& gb) noexcept;
+                                    const GBufferLayout& layout) noexcept;
+[[nodiscard]] inline bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri,
+                                           const GBuffer& gb) noexcept {
+    return needsDerivatives(ctx, tri, gb.layout);
+}
 
 } // namespace sandref

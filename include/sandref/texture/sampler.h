@@ -40,4 +40,12 @@ void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const 
 void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
                     const Vec2* duvdx, const Vec2* duvdy, Vec4* out) noexcept;
 
+// The double pipeline's lookups (`--precision double`, docs/accuracy.md): the same formulas,
+// with the coordinates, footprint, level of detail, filter weights and sums in double and the
+// texels as stored (decoded to float, then widened). log2 is the C library's.
+void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
+                 const DVec2* duvdx, const DVec2* duvdy, DVec4* out) noexcept;
+void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
+                    const DVec2* duvdx, const DVec2* duvdy, DVec4* out) noexcept;
+
 } // namespace sandref

@@ -1,5 +1,6 @@
 // `sandref bench --sweep`: the points and rows it writes, the Pareto marks, the truth cache, the
 // determinism check of the thread and tile points, and its refusals.
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -48,36 +49,39 @@ TEST_CASE("cli sweep: points, rows, Pareto front and the truth cache", "[cli][sw
     const fs::path d = tempDir("sweep");
     const std::string args = "bench " + kSource +
                              "/scenes/dunes.json --width 48 --height 27 --sweep --sweep-spp 1,4 "
-                             "--sweep-sampling perMap,trilinear --sweep-threads 1,2 "
-                             "--sweep-tiles 16,32 --truth-spp 16 --runs 1 --out " +
+                             "--sweep-sampling perMap,trilinear --sweep-precision float,double "
+                             "--sweep-threads 1,2 --sweep-tiles 16,32 --truth-spp 16 --runs 1 "
+                             "--out " +
                              (d / "out").string() + " --cache " + (d / "cache").string();
     Run r = run(args, d);
     REQUIRE(r.status == 0);
     CHECK(r.err.find("truth: rendering 16 samples per pixel") != std::string::npos);
-    CHECK(r.err.find("[8/9] spp 1, perMap, threads all, tile 32") != std::string::npos);
+    CHECK(r.err.find("[12/13] spp 1, perMap, float, threads all, tile 32") != std::string::npos);
     const auto rows = readCsv(d / "out" / "sweep.csv");
-    // 2 x 2 grid points + 2 thread counts + 2 tile sizes, one row per layer: beauty and the four
-    // layers the default scene enables.
-    REQUIRE(rows.size() == 8 * 5);
-    std::map<std::string, int> axes;
+    // 2 x 2 x 2 grid points + 2 thread counts + 2 tile sizes, one row per layer: beauty and the
+    // four layers the default scene enables.
+    REQUIRE(rows.size() == 12 * 5);
+    std::map<std::string, int> axes, precisions;
     for (const auto& row : rows) {
         axes[row.at("axis")] += row.at("layer") == "beauty" ? 1 : 0;
+        precisions[row.at("precision")] += row.at("layer") == "beauty" ? 1 : 0;
         CHECK(row.at("identical_to_baseline") == "1");
-        CHECK(row.at("precision") == "float");
         CHECK(std::stod(row.at("time_ms_min")) <= std::stod(row.at("time_ms_median")));
         CHECK(std::stod(row.at("time_ms_median")) <= std::stod(row.at("time_ms_max")));
         CHECK(std::stod(row.at("rmse")) <= std::stod(row.at("max_abs")));
         CHECK(std::stod(row.at("p99_9_abs")) <= std::stod(row.at("max_abs")));
     }
-    CHECK(axes == std::map<std::string, int>{{"grid", 4}, {"threads", 2}, {"tile", 2}});
+    CHECK(axes == std::map<std::string, int>{{"grid", 8}, {"threads", 2}, {"tile", 2}});
+    CHECK(precisions == std::map<std::string, int>{{"float", 8}, {"double", 4}});
 
     // The JSON holds the same points; the Pareto marks follow the dominance rule on
     // (median time, beauty RMSE) over the grid points.
     const nlohmann::json j = nlohmann::json::parse(slurp(d / "out" / "sweep.json"));
     CHECK(j["truth"]["samplesPerPixel"] == 16);
     CHECK(j["truth"]["cached"] == false);
+    CHECK(j["truth"]["precision"] == "double");
     const auto& pts = j["points"];
-    REQUIRE(pts.size() == 8);
+    REQUIRE(pts.size() == 12);
     int front = 0;
     for (const auto& a : pts) {
         if (a["axis"] != "grid") {
@@ -100,8 +104,17 @@ TEST_CASE("cli sweep: points, rows, Pareto front and the truth cache", "[cli][sw
     // More samples are closer to the truth (4 of its 16 samples are the 4-sample points' own).
     CHECK(pts[2]["errors"]["beauty"]["rmse"].get<double>() <
           pts[0]["errors"]["beauty"]["rmse"].get<double>());
+    // The double points (4..7) follow the float ones (0..3): float's own error is far below the
+    // sampling error each point has against the truth.
+    for (std::size_t i = 0; i < 4; ++i) {
+        CHECK(pts[i]["precision"] == "float");
+        CHECK(pts[i + 4]["precision"] == "double");
+        const double f = pts[i]["errors"]["beauty"]["rmse"],
+                     dbl = pts[i + 4]["errors"]["beauty"]["rmse"];
+        CHECK(std::abs(dbl - f) < 0.02 * f);
+    }
     // The thread and tile points render the baseline's image: the same errors.
-    for (std::size_t i = 4; i < 8; ++i) {
+    for (std::size_t i = 8; i < 12; ++i) {
         CHECK(pts[i]["errors"]["beauty"]["rmse"] == pts[0]["errors"]["beauty"]["rmse"]);
     }
 
@@ -111,7 +124,7 @@ TEST_CASE("cli sweep: points, rows, Pareto front and the truth cache", "[cli][sw
     CHECK(r.err.find("truth: cached ") != std::string::npos);
     const nlohmann::json j2 = nlohmann::json::parse(slurp(d / "out" / "sweep.json"));
     CHECK(j2["truth"]["cached"] == true);
-    for (std::size_t i = 0; i < 8; ++i) {
+    for (std::size_t i = 0; i < 12; ++i) {
         CHECK(j2["points"][i]["errors"] == pts[i]["errors"]);
     }
 }
@@ -127,6 +140,10 @@ TEST_CASE("cli sweep: bad lists are refused before anything is rendered", "[cli]
     r = run(base + " --sweep-sampling perMap,aniso3", d);
     CHECK(r.status == 2);
     CHECK(r.err.rfind("sandref: error: --sweep-sampling: unknown value 'aniso3'", 0) == 0);
+    r = run(base + " --sweep-precision float,half", d);
+    CHECK(r.status == 2);
+    CHECK(r.err.find("--sweep-precision") != std::string::npos);
+    CHECK(r.err.find("half") != std::string::npos);
     r = run(base + " --sweep-tiles 16,,32", d);
     CHECK(r.status == 2);
     CHECK(r.err == "sandref: error: --sweep-tiles: empty item in '16,,32'\n");
