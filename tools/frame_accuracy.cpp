@@ -65,8 +65,8 @@ Row compare(const Buffer<float>& f, const Buffer<float>& d, std::size_t comps,
 }
 
 void print(const std::string& scene, const char* plane, const Row& r) {
-    std::printf("| %s | %s | %.3g | %.3g | %.3g | %.3g | %.1f %% |\n", scene.c_str(), plane, r.maxAbs,
-                r.p999, r.meanAbs, r.meanRel, 100.0 * r.differ);
+    std::printf("| %s | %s | %.3g | %.3g | %.3g | %.3g | %.1f %% |\n", scene.c_str(), plane,
+                r.maxAbs, r.p999, r.meanAbs, r.meanRel, 100.0 * r.differ);
 }
 
 } // namespace
@@ -86,7 +86,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "usage: frame_accuracy [--width W --height H] SCENE...\n");
         return 2;
     }
-    std::printf("| scene | plane | max abs | p99.9 abs | mean abs | mean rel | values that differ |\n");
+    std::printf(
+        "| scene | plane | max abs | p99.9 abs | mean abs | mean rel | values that differ |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
     try {
         for (const std::string& path : scenes) {

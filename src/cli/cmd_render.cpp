@@ -81,6 +81,10 @@ void printStats(const Frame& f, const Scene& scene) {
                  static_cast<double>(s.gbufferBytes) / 1048576.0,
                  static_cast<double>(s.layerBufferBytes) / 1048576.0,
                  static_cast<double>(s.textureBytes) / 1048576.0, s.texturesGenerated, s.threads);
+    if (s.precision == Precision::Double) {
+        std::fprintf(stderr,
+                     "precision: double (resolve, sampler, lighting, post; docs/accuracy.md)\n");
+    }
     if (s.samplesPerPixel > 1) {
         const PixelFilter& pf = scene.render.pixelFilter;
         std::fprintf(stderr,

@@ -419,3 +419,47 @@ TEST_CASE("cli: --spp renders supersampled and says so in the EXR header", "[cli
                        "/scenes/dunes.json: render.samplesPerPixel: sandref probe traces one "
                        "sample per pixel; set it to 1 (it is 4)\n");
 }
+
+TEST_CASE("cli: --precision and --truth render in double and say so in the EXR header",
+          "[cli][exr][precision]") {
+    const fs::path d = tempDir("precision");
+    const fs::path exr = d / "p.exr";
+    const std::string scene = kSource + "/scenes/dunes.json --width 32 --height 18 ";
+    Run r =
+        run("render " + scene + "--precision double -o " + exr.string() + " --quiet --stats", d);
+    REQUIRE(r.status == 0);
+    CHECK(r.err.find("precision: double") != std::string::npos);
+    {
+        auto in = OIIO::ImageInput::open(exr.string());
+        REQUIRE(in);
+        CHECK(in->spec().get_string_attribute("sandref:precision") == "double");
+        CHECK(in->spec().get_string_attribute("sandref:mode") == "custom");
+    }
+    // --truth, with the sample count lowered after it for the test's sake: still double and box.
+    r = run("render " + scene + "--truth -o " + exr.string() + " --quiet", d);
+    REQUIRE(r.status == 0);
+    {
+        auto in = OIIO::ImageInput::open(exr.string());
+        REQUIRE(in);
+        CHECK(in->spec().get_string_attribute("sandref:mode") == "truth");
+        CHECK(in->spec().get_float_attribute("sandref:samplesPerPixel") == 256.0f);
+        CHECK(in->spec().get_string_attribute("sandref:pixelSampling") ==
+              "256 samples per pixel, box filter over the pixel");
+    }
+    r = run("render " + scene + "--truth --spp 4 -o " + exr.string() + " --quiet", d);
+    REQUIRE(r.status == 0);
+    {
+        auto in = OIIO::ImageInput::open(exr.string());
+        REQUIRE(in);
+        CHECK(in->spec().get_string_attribute("sandref:precision") == "double");
+        CHECK(in->spec().get_float_attribute("sandref:samplesPerPixel") == 4.0f);
+    }
+    r = run("render " + scene + "--precision quad -o " + exr.string(), d);
+    CHECK(r.status == 2);
+    CHECK(r.err.rfind("sandref: error: --precision: ", 0) == 0);
+    r = run("probe " + scene + "--precision double 3 3", d);
+    CHECK(r.status == 2);
+    CHECK(r.err == "sandref: error: " + kSource +
+                       "/scenes/dunes.json: render.precision: sandref probe traces float only; "
+                       "set it to \"float\" (it is \"double\")\n");
+}

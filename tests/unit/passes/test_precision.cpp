@@ -50,7 +50,8 @@ std::string attribute(const std::vector<ExrAttribute>& attrs, const std::string&
 
 } // namespace
 
-TEST_CASE("precision: a double frame is the double evaluation rounded once", "[render][precision]") {
+TEST_CASE("precision: a double frame is the double evaluation rounded once",
+          "[render][precision]") {
     const Scene dbl = parseScene(diffusePlane("double"), "plane.json");
     const Scene flt = parseScene(diffusePlane("float"), "plane.json");
     REQUIRE(dbl.render.precision == Precision::Double);
@@ -224,8 +225,9 @@ TEST_CASE("precision: the truth preset, the header and the memory estimate", "[p
     CHECK(attribute(exrAttributes(match, f), "sandref:mode") == "match");
     const Scene dbl1 = loadScene(path, {{"render.precision", "double"}});
     CHECK(attribute(exrAttributes(dbl1, f), "sandref:mode") == "custom");
-    CHECK(test::errorOf([&] { (void)loadScene(path, {{"render.precision", "half"}}); })
-              .find("render.precision") != std::string::npos);
+    CHECK(test::errorOf([&] {
+              (void)loadScene(path, {{"render.precision", "half"}});
+          }).find("render.precision") != std::string::npos);
 
     // 1080p: the double frame at one sample holds the double sums (no second visibility
     // buffer); the truth frame stays below twice the float one-sample frame.
