@@ -32,6 +32,7 @@
 #include <hwy/highway.h>
 
 #include "sandref/core/exp2log2-inl.h"
+#include "sandref/core/lanes-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace sandref {
@@ -75,12 +76,8 @@ HWY_INLINE hn::Vec<D> Log2R(D d, hn::Vec<D> x) {
     if constexpr (sizeof(hn::TFromD<D>) == 4) {
         return Log2(d, x);
     } else {
-        alignas(64) double lanes[HWY_MAX_BYTES / sizeof(double)];
-        hn::Store(x, d, lanes);
-        for (std::size_t k = 0; k < hn::Lanes(d); ++k) {
-            lanes[k] = std::log2(lanes[k]);
-        }
-        return hn::Load(d, lanes);
+        return MapLanes(
+            d, [](double v) { return std::log2(v); }, x);
     }
 }
 

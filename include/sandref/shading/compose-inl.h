@@ -21,6 +21,7 @@
 #include <hwy/highway.h>
 
 #include "sandref/core/exp2log2-inl.h"
+#include "sandref/core/lanes-inl.h"
 #include "sandref/shading/compose_params.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -59,12 +60,8 @@ HWY_INLINE V ExpT(D d, V x) {
     if constexpr (sizeof(hn::TFromD<D>) == 4) {
         return Exp2(d, hn::Mul(x, hn::Set(d, 1.44269504088896341f)));
     } else {
-        alignas(64) double lanes[HWY_MAX_BYTES / sizeof(double)];
-        hn::Store(x, d, lanes);
-        for (std::size_t k = 0; k < hn::Lanes(d); ++k) {
-            lanes[k] = std::exp(lanes[k]);
-        }
-        return hn::Load(d, lanes);
+        return MapLanes(
+            d, [](double v) { return std::exp(v); }, x);
     }
 }
 
