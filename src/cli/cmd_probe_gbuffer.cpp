@@ -21,6 +21,7 @@ int runProbeGBuffer(const SceneOptions& so, const std::string& gbuffer,
     const ThreadLimit limit(so.threads);
     compare::Image image = readGBufferFile(gbuffer, gi);
     const Scene scene = loadReplayScene(so, image);
+    requireFloat(scene, "sandref probe traces");
     if (x < 0 || y < 0 || x >= scene.render.width || y >= scene.render.height) {
         throw InputError("probe: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
                          ") is outside the " + std::to_string(scene.render.width) + "x" +

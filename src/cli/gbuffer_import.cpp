@@ -90,7 +90,6 @@ Scene loadReplayScene(const SceneOptions& so, const compare::Image& image) {
     if (sized) {
         Scene scene = so.load();
         requireOneSample(scene, "a stored G-buffer holds");
-        requireFloat(scene, "a stored G-buffer is shaded in");
         if (scene.render.width != image.width || scene.render.height != image.height) {
             throw InputError(image.file + ": the G-buffer is " + std::to_string(image.width) + "x" +
                              std::to_string(image.height) + ", the render size given is " +
@@ -103,7 +102,6 @@ Scene loadReplayScene(const SceneOptions& so, const compare::Image& image) {
     Scene scene = so.load(true, {{"render.width", std::to_string(image.width), from},
                                  {"render.height", std::to_string(image.height), from}});
     requireOneSample(scene, "a stored G-buffer holds");
-    requireFloat(scene, "a stored G-buffer is shaded in");
     return scene;
 }
 

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "sandref/core/parallel.h"
@@ -148,14 +149,9 @@ struct DoubleTile {
     LayerBuffersT<double> layers;
 };
 
-// Sizes t for tile r with the frame's G-buffer planes and layer planes (keeping its memory).
-void sizeDoubleTile(DoubleTile& t, const Rect& r, const GBufferLayout& layout,
-                    const LayerBuffers& like) {
+// Sizes l as the window r of layer buffers with the planes `like` has (keeping its memory).
+void sizeLayerWindow(LayerBuffersT<double>& l, const Rect& r, const LayerBuffers& like) {
     const int w = r.width(), h = r.height();
-    t.gbuffer.allocate(w, h, layout, /*fill=*/false);
-    t.gbuffer.originX = r.x0;
-    t.gbuffer.originY = r.y0;
-    LayerBuffersT<double>& l = t.layers;
     l.width = w;
     l.height = h;
     l.originX = r.x0;
@@ -176,6 +172,77 @@ void sizeDoubleTile(DoubleTile& t, const Rect& r, const GBufferLayout& layout,
     }
 }
 
+// Sizes t for tile r with the frame's G-buffer planes and layer planes (keeping its memory).
+void sizeDoubleTile(DoubleTile& t, const Rect& r, const GBufferLayout& layout,
+                    const LayerBuffers& like) {
+    t.gbuffer.allocate(r.width(), r.height(), layout, /*fill=*/false);
+    t.gbuffer.originX = r.x0;
+    t.gbuffer.originY = r.y0;
+    sizeLayerWindow(t.layers, r, like);
+}
+
+// The shading position of a double layer window, rounded into the frame's position plane
+// inside r.
+void roundPosition(const LayerBuffersT<double>& from, const Rect& r, LayerBuffers& to) {
+    const std::size_t len = 3 * static_cast<std::size_t>(r.width());
+    for (int y = r.y0; y < r.y1; ++y) {
+        const double* src = from.position.data() + 3 * from.index(r.x0, y);
+        float* dst = to.position.data() + 3 * to.index(r.x0, y);
+        for (std::size_t i = 0; i < len; ++i) {
+            dst[i] = static_cast<float>(src[i]);
+        }
+    }
+}
+
+// A stored G-buffer's tile widened to double for the double lighting pass (`sandref relight`
+// of a double scene): every present channel of window r copied into `values`, the material ids
+// into `material`; the view reads them with r's origin.
+struct WidenedTile {
+    std::vector<double> values;
+    std::vector<std::uint16_t> material;
+    LayerBuffersT<double> layers;
+};
+
+GBufferViewT<double> widenTile(const GBufferView& v, const Rect& r, WidenedTile& t) {
+    GBufferViewT<double> d;
+    d.width = r.width();
+    d.height = r.height();
+    d.originX = r.x0;
+    d.originY = r.y0;
+    const std::size_t n = static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height);
+    t.material.resize(n);
+    std::vector<std::pair<const GBufferChannel*, GBufferChannelT<double>*>> ch;
+    const auto add = [&](const GBufferChannel& c, GBufferChannelT<double>& dc) {
+        if (c.present()) {
+            ch.emplace_back(&c, &dc);
+        }
+    };
+    add(v.windowDepth, d.windowDepth);
+    for (std::size_t k = 0; k < 3; ++k) {
+        add(v.position[k], d.position[k]);
+        add(v.normal[k], d.normal[k]);
+        add(v.albedo[k], d.albedo[k]);
+    }
+    add(v.roughness, d.roughness);
+    add(v.sparkle, d.sparkle);
+    add(v.sandMask, d.sandMask);
+    t.values.resize(n * ch.size());
+    for (std::size_t k = 0; k < ch.size(); ++k) {
+        *ch[k].second = GBufferChannelT<double>{t.values.data() + k * n, 1};
+    }
+    for (int y = r.y0; y < r.y1; ++y) {
+        for (int x = r.x0; x < r.x1; ++x) {
+            const std::size_t i = v.index(x, y), j = d.index(x, y);
+            t.material[j] = v.material[i];
+            for (std::size_t k = 0; k < ch.size(); ++k) {
+                t.values[k * n + j] = static_cast<double>(ch[k].first->at(i));
+            }
+        }
+    }
+    d.material = t.material.data();
+    return d;
+}
+
 // The double tile's G-buffer planes and shading position, rounded to float once, into the
 // frame's buffers inside r (the G-buffer outputs of the double pipeline).
 void roundDoubleTile(const DoubleTile& t, const Rect& r, Frame& frame) {
@@ -189,10 +256,6 @@ void roundDoubleTile(const DoubleTile& t, const Rect& r, Frame& frame) {
                                         [&](const Buffer<double>& v, bool on, std::size_t, double) {
                                             from.push_back(on ? v.data() : nullptr);
                                         });
-    if (!frame.layers.position.empty()) {
-        to.emplace_back(frame.layers.position.data(), 3);
-        from.push_back(t.layers.position.data());
-    }
     const std::size_t w = static_cast<std::size_t>(r.width());
     for (int y = r.y0; y < r.y1; ++y) {
         const std::size_t s0 = t.gbuffer.index(r.x0, y), d0 = gb.index(r.x0, y);
@@ -259,6 +322,9 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
             }
             if (storeGBuffer) {
                 roundDoubleTile(dt, r, frame);
+                if (!frame.layers.position.empty()) {
+                    roundPosition(dt.layers, r, frame.layers);
+                }
             }
             w.resolve += b - a;
             w.shade += Clock::now() - b;
@@ -354,17 +420,51 @@ void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& 
                 const RenderOptions& options, Frame& frame) {
     RenderStats& st = frame.stats;
     auto t0 = Clock::now();
+    const bool dbl = scene.render.precision == Precision::Double;
+    st.precision = scene.render.precision;
     allocateLayerBuffers(frame.layers, gb.width, gb.height, needs,
                          scene.outputWanted(Output::Layers), scene.outputWanted(Output::Position),
-                         scene.render.background);
-    lightingPass(lightingFrame(scene, needs, frame.camera, options), gb, scene.render.tileSize,
-                 frame.layers, st);
+                         scene.render.background, /*fill=*/!dbl);
+    const LightingFrame lf = lightingFrame(scene, needs, frame.camera, options);
+    if (!dbl) {
+        lightingPass(lf, gb, scene.render.tileSize, frame.layers, st);
+    } else {
+        // The double pipeline on a stored (float) G-buffer: each tile widened, shaded in double
+        // lanes into the double sums, the post in double from them (docs/accuracy.md).
+        SampleSums& sums = frame.sums;
+        resizeForOverwrite(sums.beauty, frame.layers.beauty.size());
+        for (std::size_t l = 0; l < sums.layer.size(); ++l) {
+            resizeForOverwrite(sums.layer[l], frame.layers.layer[l].size());
+        }
+        sums.weight = 1.0;
+        sums.first = true;
+        const Vec3 background = scene.render.background;
+        tbb::enumerable_thread_specific<WidenedTile> tiles;
+        tbb::enumerable_thread_specific<LightingCounts> counts;
+        const TileGrid grid(gb.width, gb.height, scene.render.tileSize);
+        grid.parallelForEach([&](int, const Rect& r) {
+            WidenedTile& t = tiles.local();
+            const GBufferViewT<double> dv = widenTile(gb, r, t);
+            sizeLayerWindow(t.layers, r, frame.layers);
+            shadeTile(lf, dv, r, t.layers, counts.local(), &background);
+            addTile(t.layers, r, gb.width, sums);
+            if (!frame.layers.position.empty()) {
+                roundPosition(t.layers, r, frame.layers);
+            }
+        });
+        LightingCounts sum;
+        for (const LightingCounts& c : counts) {
+            sum += c;
+        }
+        storeLightingCounts(sum, st);
+        storeSums(sums, 1.0, frame.layers, true);
+    }
     st.ms.lighting = msSince(t0);
     if (options.progress) {
         options.progress(1.0);
     }
     st.layerBufferBytes = layerBufferBytes(frame.layers);
-    postFrame(scene, options, frame);
+    postFrame(scene, options, frame, dbl ? &frame.sums.beauty : nullptr);
 }
 
 PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& recycle) {

@@ -3,7 +3,9 @@
 // positions), the GPU input variants (renamed channels, unorm normals, bottom-up rows, half
 // channels, no material id) give exactly the expected images, and every missing or bad input is
 // one error line, exit status 2, no output file.
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -167,6 +169,45 @@ TEST_CASE("relight: every shipped scene reproduces render bit for bit", "[cli][r
         CHECK_THAT(st.out, Contains("position stored"));
         fs::remove_all(d);
     }
+}
+
+TEST_CASE("relight: --precision double shades the stored G-buffer in double",
+          "[cli][relight][precision]") {
+    const fs::path d = tempDir("relight-double");
+    const fs::path gb = renderSmall("all-layers", d);
+    Run r = relight(gb, "all-layers", d / "f.exr", "-q", d);
+    REQUIRE(r.status == 0);
+    r = relight(gb, "all-layers", d / "d.exr", "-q --precision double", d);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    r = relight(gb, "all-layers", d / "d1.exr", "-q --precision double --threads 1", d);
+    REQUIRE(r.status == 0);
+    const compare::Image f = compare::readImage((d / "f.exr").string());
+    const compare::Image dbl = compare::readImage((d / "d.exr").string());
+    const compare::Image dbl1 = compare::readImage((d / "d1.exr").string());
+    REQUIRE(f.channels == dbl.channels);
+    CHECK(dbl.values == dbl1.values); // any thread count, the same bits
+    // The inputs are the same float planes, so the difference is the lighting's float arithmetic
+    // alone: within the whole-pixel bound of docs/accuracy.md §1, 1e-5 + 4 u e |d| with the
+    // largest exponent of the scene (e = 512), and not zero.
+    const double bound = 4.0 * 0x1p-24 * 512.0;
+    std::size_t differ = 0;
+    for (std::size_t c = 0; c < f.channels.size(); ++c) {
+        const std::string& name = f.channels[c];
+        if (name.starts_with("P.") || name.starts_with("compose.")) {
+            continue;
+        }
+        INFO(name);
+        double worst = 0.0;
+        for (std::size_t p = 0; p < f.pixels(); ++p) {
+            const double a = f.values[p * f.channels.size() + c];
+            const double b = dbl.values[p * f.channels.size() + c];
+            worst = std::max(worst, std::abs(a - b) / (1e-5 + bound * std::abs(b)));
+            differ += a != b ? 1 : 0;
+        }
+        CHECK(worst <= 1.0);
+    }
+    CHECK(differ > 0);
 }
 
 TEST_CASE("relight: P.* dropped from the file reconstructs from windowDepth", "[cli][relight]") {
