@@ -89,9 +89,11 @@ void printStats(const Frame& f, const Scene& scene) {
         const PixelFilter& pf = scene.render.pixelFilter;
         std::fprintf(stderr,
                      "samples: %d per pixel, %s filter; views %d (shading counts sum over them, "
-                     "triangles and covered are the pixel-centre view's); sample sums %.1f MiB\n",
+                     "triangles and covered are the pixel-centre view's); sample sums %.1f MiB; "
+                     "tile shadings reused %llu\n",
                      s.samplesPerPixel, pf.type == PixelFilterType::Box ? "box" : "gaussian",
-                     s.viewsRendered, static_cast<double>(s.sampleSumBytes) / 1048576.0);
+                     s.viewsRendered, static_cast<double>(s.sampleSumBytes) / 1048576.0,
+                     static_cast<unsigned long long>(s.tileViewsReused));
     }
 }
 

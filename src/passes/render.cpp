@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <memory>
 #include <utility>
@@ -140,6 +141,133 @@ void addTile(const LayerBuffersT<T>& layers, const Rect& r, int width, SampleSum
             add(layers.layer[l].data(), sums.layer[l].data(), 3);
         }
     }
+}
+
+// A tile of a supersampled frame whose first view gave every pixel the same lighting inputs
+// (material, M, N, albedo, roughness, sparkle, bit for bit) and whose shading reads neither the
+// position nor the view vector there (directional lights only; no rim, ocean, glint or sparkle
+// term, a diffuse model without V). Every pixel then has the same values, kept here: a later
+// view whose tile has the same inputs gets them without being shaded (docs/sampling.md, "Tiles
+// that do not change").
+struct ConstantTile {
+    static constexpr std::size_t kValues = 4 + 3 * static_cast<std::size_t>(Layer::Count);
+    bool valid = false;
+    std::uint16_t material = GBuffer::kNoMaterial;
+    std::array<std::uint64_t, 9> inputs{}; // M, then the inputs' bits widened to double
+    std::array<double, kValues> values{};  // beauty, then each layer's RGB
+};
+
+// The lighting inputs of tile r when every pixel has the same ones (else false), into `key`.
+template <typename T>
+bool constantInputs(const GBufferViewT<T>& v, const LightingFrame& lf, const Rect& r,
+                    ConstantTile& key) {
+    using View = GBufferViewT<T>;
+    bool first = true;
+    for (int y = r.y0; y < r.y1; ++y) {
+        for (int x = r.x0; x < r.x1; ++x) {
+            const std::size_t i = v.index(x, y);
+            const std::uint16_t mat = v.material[i];
+            if (mat == GBuffer::kNoMaterial) {
+                return false;
+            }
+            const auto ch = [i](const GBufferChannelT<T>& c, float absent) {
+                return std::bit_cast<std::uint64_t>(c.present() ? static_cast<double>(c.at(i))
+                                                                : static_cast<double>(absent));
+            };
+            const bool sand =
+                v.sandMask.present() ? v.sandMask.at(i) >= T(0.5) : lf.materials[mat].sand;
+            const std::array<std::uint64_t, 9> in{sand ? 1u : 0u,
+                                                  ch(v.normal[0], View::kAbsentNormal),
+                                                  ch(v.normal[1], View::kAbsentNormal),
+                                                  ch(v.normal[2], View::kAbsentNormal),
+                                                  ch(v.albedo[0], View::kAbsentAlbedo),
+                                                  ch(v.albedo[1], View::kAbsentAlbedo),
+                                                  ch(v.albedo[2], View::kAbsentAlbedo),
+                                                  ch(v.roughness, View::kAbsentRoughness),
+                                                  ch(v.sparkle, View::kAbsentSparkle)};
+            if (first) {
+                key.material = mat;
+                key.inputs = in;
+                first = false;
+            } else if (mat != key.material || in != key.inputs) {
+                return false;
+            }
+        }
+    }
+    return !first;
+}
+
+// Whether the shading of `key`'s material and mask reads neither P nor V.
+bool positionFree(const LightingFrame& lf, const ConstantTile& key) {
+    const MaterialTerms<float>& m = lf.materials[key.material].terms[key.inputs[0] != 0 ? 1 : 0];
+    const bool viewFreeDiffuse =
+        !m.diffuseOn || m.model == DiffuseModel::Contrast || m.model == DiffuseModel::Lambert;
+    if (m.rimOn || m.oceanOn || m.glintOn || m.sparkleOn || !viewFreeDiffuse) {
+        return false;
+    }
+    return std::all_of(lf.lights.begin(), lf.lights.end(),
+                       [](const FrameLight& l) { return l.light.type == LightType::Directional; });
+}
+
+// The values of tile r's first pixel (all pixels of a constant tile have them) into `key`
+// (store), or `key`'s values into every pixel of r.
+template <typename T>
+void tileValues(LayerBuffersT<T>& layers, const Rect& r, ConstantTile& key, bool store) {
+    const auto each = [&](auto&& f) {
+        std::size_t k = 0;
+        f(layers.beauty, 4, k);
+        k += 4;
+        for (Buffer<T>& plane : layers.layer) {
+            if (!plane.empty()) {
+                f(plane, 3, k);
+            }
+            k += 3;
+        }
+    };
+    if (store) {
+        const std::size_t i = layers.index(r.x0, r.y0);
+        each([&](Buffer<T>& p, std::size_t c, std::size_t k) {
+            for (std::size_t j = 0; j < c; ++j) {
+                key.values[k + j] = static_cast<double>(p[c * i + j]);
+            }
+        });
+        return;
+    }
+    for (int y = r.y0; y < r.y1; ++y) {
+        for (int x = r.x0; x < r.x1; ++x) {
+            const std::size_t i = layers.index(x, y);
+            each([&](Buffer<T>& p, std::size_t c, std::size_t k) {
+                for (std::size_t j = 0; j < c; ++j) {
+                    p[c * i + j] = static_cast<T>(key.values[k + j]);
+                }
+            });
+        }
+    }
+}
+
+// Shades tile r of view `v` into `layers`, or reuses a constant tile's values (ConstantTile):
+// `constant` (null: no reuse) is the tile's record of the first view, made when `firstView`.
+// Returns whether the shading was reused.
+template <typename T>
+bool shadeOrReuse(const LightingFrame& lf, const GBufferViewT<T>& v, const Rect& r,
+                  LayerBuffersT<T>& layers, LightingCounts& counts, const Vec3& background,
+                  ConstantTile* constant, bool firstView) {
+    if (constant != nullptr && !firstView && constant->valid) {
+        ConstantTile now;
+        if (constantInputs(v, lf, r, now) && now.material == constant->material &&
+            now.inputs == constant->inputs) {
+            tileValues(layers, r, *constant, false);
+            return true;
+        }
+    }
+    shadeTile(lf, v, r, layers, counts, &background);
+    if (constant != nullptr && firstView) {
+        constant->valid = constantInputs(v, lf, r, *constant) && positionFree(lf, *constant);
+        if (constant->valid) {
+            tileValues(layers, r, *constant, true);
+        }
+    }
+    return false;
 }
 
 // The double pipeline's buffers of one thread: the G-buffer and layer buffers of one tile, as
@@ -286,10 +414,12 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
                      const LightingFrame& lf, const Vec3& background, const RenderOptions& options,
                      double progressBase, double progressSpan, Frame& frame, LightingCounts& counts,
                      SampleSums* sums = nullptr, bool doublePrecision = false,
-                     bool storeGBuffer = false) {
+                     bool storeGBuffer = false,
+                     std::vector<ConstantTile>* constantTiles = nullptr) {
     struct TileWork {
         Clock::duration resolve{}, shade{};
         LightingCounts counts;
+        std::uint64_t reused = 0;
     };
     const Scene& scene = *ctx.scene;
     GBuffer& gb = frame.gbuffer;
@@ -303,6 +433,13 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
     grid.parallelForEach([&](int t, const Rect& r) {
         TileWork& w = work.local();
         const bool covered = tileHasCoverage[static_cast<std::size_t>(t)] != 0;
+        ConstantTile* constant = constantTiles != nullptr && sums != nullptr
+                                     ? &(*constantTiles)[static_cast<std::size_t>(t)]
+                                     : nullptr;
+        const bool firstView = sums != nullptr && sums->first;
+        if (!covered && constant != nullptr && firstView) {
+            constant->valid = false;
+        }
         const auto a = Clock::now();
         if (doublePrecision) {
             DoubleTile& dt = doubleTiles.local();
@@ -313,7 +450,10 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
             }
             const auto b = Clock::now();
             if (covered) {
-                shadeTile(lf, gbufferView(dt.gbuffer), r, dt.layers, w.counts, &background);
+                w.reused += shadeOrReuse(lf, gbufferView(dt.gbuffer), r, dt.layers, w.counts,
+                                         background, constant, firstView)
+                                ? 1
+                                : 0;
             } else {
                 fillLayerRect(dt.layers, r, background);
             }
@@ -341,7 +481,10 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
         }
         const auto b = Clock::now();
         if (covered) { // shadeTile writes the nothing-drawn values of its uncovered pixels
-            shadeTile(lf, view, r, frame.layers, w.counts, &background);
+            w.reused +=
+                shadeOrReuse(lf, view, r, frame.layers, w.counts, background, constant, firstView)
+                    ? 1
+                    : 0;
         } else {
             fillLayerRect(frame.layers, r, background);
         }
@@ -361,6 +504,7 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
         resolveTime += w.resolve;
         shadeTime += w.shade;
         counts += w.counts;
+        frame.stats.tileViewsReused += w.reused;
     }
     const auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
     const double busy = seconds(resolveTime + shadeTime);
@@ -659,6 +803,11 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         CameraSetup camera;
         ResolveContext ctx = pf.resolveContext(scene);
         ctx.raster = &raster; // each sample's own visibility
+        std::vector<ConstantTile> constantTiles;
+        if (options.reuseConstantTiles) {
+            constantTiles.resize(
+                static_cast<std::size_t>(TileGrid(W, H, scene.render.tileSize).count()));
+        }
         ctx.derivativeScale = sampleDerivativeScale(n, scene.render.pixelFilter);
         double wsum = 0.0;
         if (n == 1) { // double at one sample: prepareFrame's view
@@ -675,7 +824,8 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
             sums.weight = smp.weight;
             sums.first = i == 0;
             resolveAndShade(ctx, coverage, lightingFrame(scene, pf.needs, camera, options),
-                            background, options, i / views, 1.0 / views, frame, counts, &sums, dbl);
+                            background, options, i / views, 1.0 / views, frame, counts, &sums, dbl,
+                            false, options.reuseConstantTiles ? &constantTiles : nullptr);
             wsum += smp.weight;
         }
         if (centre) {

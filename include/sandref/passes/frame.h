@@ -60,6 +60,10 @@ struct RenderStats {
     // G-buffer output wanted, the pixel-centre view too. The counters above sum over them.
     int viewsRendered = 1;
     std::size_t sampleSumBytes = 0; // the double sums of a supersampled frame
+    // (tile, view) pairs of a supersampled frame whose shading was reused: the tile's lighting
+    // inputs were those of the first view, the same for every pixel, and its shading reads
+    // neither P nor V (docs/sampling.md, "Tiles that do not change").
+    std::uint64_t tileViewsReused = 0;
 };
 
 // Accumulation buffers: beauty (RGBA, A = coverage) and one RGB plane per enabled layer.
@@ -112,6 +116,8 @@ struct RenderOptions {
     bool keepDisplay = false;
     // LightingFrame::cullLightsPerTile: off only to compare (tests, benchmarks).
     bool cullLightsPerTile = true;
+    // RenderStats::tileViewsReused: off only to compare (tests).
+    bool reuseConstantTiles = true;
 };
 
 // The textures every material needs (FrameNeeds), generated or read from files.

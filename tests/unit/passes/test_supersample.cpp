@@ -323,3 +323,45 @@ TEST_CASE("supersampling: 256 samples need less than twice the memory of one",
     CHECK(b.accumulation == 1920ull * 1080 * (summed * 8 + 8));
     CHECK(b.total() < 2 * a.total());
 }
+
+TEST_CASE("supersampling: a tile that does not change is shaded once, with the same bits",
+          "[render][samples]") {
+    // A plane larger than the view: every tile is covered in every sample, with N = +Y, one
+    // albedo, and only the diffuse layer under a directional light, so no term reads P or V.
+    test::FlatPlane p;
+    p.width = p.height = 64;
+    p.size = 200.0;
+    p.lights = R"([ { "type": "directional", "direction": [0.3, 0.8, 0.2], "color": [1, 1, 1], )"
+               R"("intensity": 1 } ])";
+    p.material = R"("albedoLinear": [0.5, 0.25, 1], "glitter": { "enabled": false })";
+    const std::string layers =
+        R"(, "layers": { "ocean": false, "glint": false, "sparkle": false, "rim": false })";
+    const std::string point =
+        R"([ { "type": "point", "position": [0, 3, 0], "color": [1, 1, 1], "intensity": 9 } ])";
+    for (const char* precision : {"float", "double"}) {
+        for (const bool withPoint : {false, true}) {
+            CAPTURE(precision, withPoint);
+            test::FlatPlane q = p;
+            q.renderExtra = layers + withSpp(16) + R"(, "precision": ")" + precision + "\"";
+            if (withPoint) {
+                q.lights = point; // the light's direction and distance change with P
+            }
+            const Scene scene = parseScene(test::flatPlaneScene(q), "plane.json");
+            RenderOptions off;
+            off.reuseConstantTiles = false;
+            const Frame a = render(scene);
+            const Frame b = render(scene, off);
+            // 16 tiles of 16x16, each reused in the 15 views after the first.
+            CHECK(a.stats.tileViewsReused == (withPoint ? 0u : 16u * 15u));
+            CHECK(b.stats.tileViewsReused == 0u);
+            CHECK(test::sameBits(a.layers.beauty, b.layers.beauty));
+            CHECK(test::sameBits(a.layers.layer[0], b.layers.layer[0]));
+            CHECK(a.srgb8 == b.srgb8);
+        }
+    }
+    // The default scene's glints read V: nothing is reused.
+    const Scene dunes = loadScene(
+        std::string(SANDREF_SOURCE_DIR) + "/scenes/dunes.json",
+        {{"render.width", "64"}, {"render.height", "36"}, {"render.samplesPerPixel", "4"}});
+    CHECK(render(dunes).stats.tileViewsReused == 0u);
+}
