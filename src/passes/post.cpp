@@ -214,9 +214,8 @@ void bloomInto(const BloomParams& b, int w, int h, const T* in, std::size_t inSt
             const std::size_t j = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
                                    static_cast<std::size_t>(x)) *
                                   inStride;
-            // bloomBrightPass (shading/compose.h): max(c - threshold, 0) per channel
             for (std::size_t c = 0; c < 3; ++c) {
-                bright[i + c] = in[j + c] > threshold ? in[j + c] - threshold : T(0);
+                bright[i + c] = bloomBrightPass(in[j + c], threshold);
             }
         }
     });
