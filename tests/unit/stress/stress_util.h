@@ -297,6 +297,20 @@ inline void checkSameFrame(const Frame& a, const Frame& b) {
         checkFrame(f, s8, n);
         checkSameFrame(ref, f);
     }
+    {
+        // The double pipeline (docs/accuracy.md) on the same geometry: finite, non-negative,
+        // the same counters, and the same bits for 1 thread and tile 16 as for 2 and 64.
+        INFO("double precision");
+        Scene d16 = s16, d64 = s64;
+        d16.render.precision = Precision::Double;
+        d64.render.precision = Precision::Double;
+        const Frame a = renderGeometry(d16, geo, 1, 16);
+        checkFrame(a, d16, n);
+        const Frame b = renderGeometry(d64, geo, 2, 64);
+        checkFrame(b, d64, n);
+        checkSameFrame(a, b);
+        CHECK(a.stats.pixelsShaded == ref.stats.pixelsShaded);
+    }
     return ref;
 }
 
