@@ -423,7 +423,6 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
     };
     const Scene& scene = *ctx.scene;
     GBuffer& gb = frame.gbuffer;
-    const GBufferView view = gbufferView(gb);
     tbb::enumerable_thread_specific<TileWork> work;
     tbb::enumerable_thread_specific<DoubleTile> doubleTiles;
     const TileGrid grid(scene.render.width, scene.render.height, scene.render.tileSize);
@@ -440,59 +439,42 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
         if (!covered && constant != nullptr && firstView) {
             constant->valid = false;
         }
-        const auto a = Clock::now();
-        if (doublePrecision) {
-            DoubleTile& dt = doubleTiles.local();
-            sizeDoubleTile(dt, r, gb.layout, frame.layers);
-            dt.gbuffer.fillRect(r);
+        // The tile's resolve into `gbuf` and its shading into `layers`: the frame's own buffers,
+        // or the thread's double windows.
+        const auto tileWork = [&](auto& gbuf, auto& layers) {
+            const auto a = Clock::now();
+            gbuf.fillRect(r); // the nothing-drawn values, while the tile is about to be in cache
             if (covered) {
-                resolveRect(ctx, r, dt.gbuffer);
+                resolveRect(ctx, r, gbuf);
             }
             const auto b = Clock::now();
-            if (covered) {
-                w.reused += shadeOrReuse(lf, gbufferView(dt.gbuffer), r, dt.layers, w.counts,
-                                         background, constant, firstView)
+            if (covered) { // shadeTile writes the nothing-drawn values of its uncovered pixels
+                w.reused += shadeOrReuse(lf, gbufferView(gbuf), r, layers, w.counts, background,
+                                         constant, firstView)
                                 ? 1
                                 : 0;
             } else {
-                fillLayerRect(dt.layers, r, background);
+                fillLayerRect(layers, r, background);
             }
             if (sums != nullptr) {
-                addTile(dt.layers, r, scene.render.width, *sums);
+                addTile(layers, r, scene.render.width, *sums);
             }
+            w.resolve += b - a;
+            w.shade += Clock::now() - b;
+        };
+        if (doublePrecision) {
+            DoubleTile& dt = doubleTiles.local();
+            sizeDoubleTile(dt, r, gb.layout, frame.layers);
+            tileWork(dt.gbuffer, dt.layers);
             if (storeGBuffer) {
                 roundDoubleTile(dt, r, frame);
                 if (!frame.layers.position.empty()) {
                     roundPosition(dt.layers, r, frame.layers);
                 }
             }
-            w.resolve += b - a;
-            w.shade += Clock::now() - b;
-            if (options.progress) {
-                options.progress(progressBase + progressSpan *
-                                                    static_cast<double>(done.fetch_add(1) + 1) /
-                                                    nTiles);
-            }
-            return;
-        }
-        gb.fillRect(r); // the nothing-drawn values, while the tile is about to be in the cache
-        if (covered) {
-            resolveTile(ctx, r, gb);
-        }
-        const auto b = Clock::now();
-        if (covered) { // shadeTile writes the nothing-drawn values of its uncovered pixels
-            w.reused +=
-                shadeOrReuse(lf, view, r, frame.layers, w.counts, background, constant, firstView)
-                    ? 1
-                    : 0;
         } else {
-            fillLayerRect(frame.layers, r, background);
+            tileWork(gb, frame.layers);
         }
-        if (sums != nullptr) {
-            addTile(frame.layers, r, scene.render.width, *sums);
-        }
-        w.resolve += b - a;
-        w.shade += Clock::now() - b;
         if (options.progress) {
             options.progress(progressBase +
                              progressSpan * static_cast<double>(done.fetch_add(1) + 1) / nTiles);

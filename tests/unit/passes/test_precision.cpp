@@ -1,11 +1,10 @@
 // The double pipeline (render.precision = "double", docs/accuracy.md): a frame is the double
-// evaluation of the same code rounded once, it is bit-identical for any thread count and tile
-// size, its texture lookups agree with float's, and the truth preset and the EXR header say
-// what was computed.
+// evaluation of the same code rounded once, its texture lookups agree with float's, and the
+// truth preset and the EXR header say what was computed. Its determinism for any thread count
+// and tile size is tested with supersampling's (test_supersample.cpp).
 #include <cmath>
 #include <cstring>
 #include <string>
-#include <utility>
 #include <variant>
 #include <vector>
 
@@ -91,38 +90,6 @@ TEST_CASE("precision: a double frame is the double evaluation rounded once",
     }
     CHECK(covered == 33u * 33u);
     CHECK(fd.stats.precision == Precision::Double);
-}
-
-TEST_CASE("precision: double is bit-identical for 1 vs 2 threads and tiles 16/64",
-          "[render][precision][determinism]") {
-    const std::string path = std::string(SANDREF_SOURCE_DIR) + "/scenes/dunes.json";
-    for (const std::string spp : {"1", "4"}) {
-        auto renderWith = [&](int threads, int tile) {
-            const Scene scene = loadScene(path, {{"render.width", "160"},
-                                                 {"render.height", "90"},
-                                                 {"render.samplesPerPixel", spp},
-                                                 {"render.precision", "double"},
-                                                 {"render.tileSize", std::to_string(tile)}});
-            RenderOptions o;
-            o.threads = threads;
-            o.keepDisplay = true;
-            return render(scene, o);
-        };
-        CAPTURE(spp);
-        const Frame ref = renderWith(1, 64);
-        for (auto [threads, tile] : {std::pair{2, 64}, std::pair{2, 16}}) {
-            CAPTURE(threads, tile);
-            const Frame f = renderWith(threads, tile);
-            CHECK(test::sameBits(f.layers.beauty, ref.layers.beauty));
-            for (std::size_t l = 0; l < ref.layers.layer.size(); ++l) {
-                CHECK(test::sameBits(f.layers.layer[l], ref.layers.layer[l]));
-            }
-            CHECK(test::sameBits(f.gbuffer.normal, ref.gbuffer.normal));
-            CHECK(test::sameBits(f.gbuffer.depth, ref.gbuffer.depth));
-            CHECK(test::sameBits(f.display, ref.display));
-            CHECK(f.srgb8 == ref.srgb8);
-        }
-    }
 }
 
 TEST_CASE("precision: the double frame's G-buffer outputs are the double values rounded",

@@ -260,21 +260,26 @@ TEST_CASE("supersampling: a sample's texture footprint is the sample spacing",
 }
 
 TEST_CASE("supersampling: bit-identical for 1 vs 2 threads and tiles 16/64",
-          "[render][samples][determinism]") {
+          "[render][samples][determinism][precision]") {
     const std::string path = std::string(SANDREF_SOURCE_DIR) + "/scenes/dunes.json";
-    for (const std::string spp : {"4", "16"}) {
+    // Float at 4 (box) and 16 (Gaussian) samples; the double pipeline at 1 and 4.
+    const std::pair<const char*, const char*> runs[] = {
+        {"float", "4"}, {"float", "16"}, {"double", "1"}, {"double", "4"}};
+    for (const auto& [precision, spp] : runs) {
         auto renderWith = [&](int threads, int tile) {
-            const Scene scene =
-                loadScene(path, {{"render.width", "160"},
-                                 {"render.height", "90"},
-                                 {"render.samplesPerPixel", spp},
-                                 {"render.tileSize", std::to_string(tile)},
-                                 {"render.pixelFilter.type", spp == "4" ? "box" : "gaussian"}});
+            const Scene scene = loadScene(
+                path, {{"render.width", "160"},
+                       {"render.height", "90"},
+                       {"render.samplesPerPixel", spp},
+                       {"render.precision", precision},
+                       {"render.tileSize", std::to_string(tile)},
+                       {"render.pixelFilter.type", std::string(spp) == "16" ? "gaussian" : "box"}});
             RenderOptions o;
             o.threads = threads;
+            o.keepDisplay = true;
             return render(scene, o);
         };
-        CAPTURE(spp);
+        CAPTURE(precision, spp);
         const Frame ref = renderWith(1, 64);
         for (auto [threads, tile] : {std::pair{2, 64}, std::pair{2, 16}}) {
             CAPTURE(threads, tile);
@@ -283,6 +288,9 @@ TEST_CASE("supersampling: bit-identical for 1 vs 2 threads and tiles 16/64",
             for (std::size_t l = 0; l < ref.layers.layer.size(); ++l) {
                 CHECK(test::sameBits(f.layers.layer[l], ref.layers.layer[l]));
             }
+            CHECK(test::sameBits(f.gbuffer.normal, ref.gbuffer.normal));
+            CHECK(test::sameBits(f.gbuffer.depth, ref.gbuffer.depth));
+            CHECK(test::sameBits(f.display, ref.display));
             CHECK(f.srgb8 == ref.srgb8);
         }
     }
