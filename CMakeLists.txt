@@ -166,7 +166,8 @@ add_executable(term_accuracy ${PROJECT_SOURCE_DIR}/tools/term_accuracy.cpp)
 target_link_libraries(term_accuracy PRIVATE sandref_shading sandref_options)
 target_include_directories(term_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_executable(frame_accuracy ${PROJECT_SOURCE_DIR}/tools/frame_accuracy.cpp)
-target_link_libraries(frame_accuracy PRIVATE sandref_passes sandref_scene sandref_options)
+target_link_libraries(frame_accuracy PRIVATE sandref_compare sandref_passes sandref_scene
+                                             sandref_options)
 
 if(SANDREF_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "sandref/compare/compare.h"
 #include "sandref/passes/frame.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/scene/scene_loader.h"
@@ -26,8 +27,8 @@ struct Row {
 };
 
 // Differences of a plane of `comps` values per pixel over the pixels `covered` marks.
-Row compare(const Buffer<float>& f, const Buffer<float>& d, std::size_t comps,
-            const std::vector<bool>& covered) {
+Row differences(const Buffer<float>& f, const Buffer<float>& d, std::size_t comps,
+                const std::vector<bool>& covered) {
     std::vector<double> diff;
     double rel = 0.0;
     std::size_t relCount = 0, differ = 0;
@@ -56,9 +57,7 @@ Row compare(const Buffer<float>& f, const Buffer<float>& d, std::size_t comps,
         r.maxAbs = std::max(r.maxAbs, e);
     }
     r.meanAbs = sum / static_cast<double>(diff.size());
-    const std::size_t k = std::min(diff.size() - 1, diff.size() * 999 / 1000);
-    std::nth_element(diff.begin(), diff.begin() + static_cast<std::ptrdiff_t>(k), diff.end());
-    r.p999 = diff[k];
+    r.p999 = compare::nearestRankQuantile(diff, 0.999);
     r.meanRel = relCount > 0 ? rel / static_cast<double>(relCount) : 0.0;
     r.differ = static_cast<double>(differ) / static_cast<double>(diff.size());
     return r;
@@ -107,18 +106,18 @@ int main(int argc, char** argv) {
             }
             std::string name = path.substr(path.find_last_of('/') + 1);
             name = name.substr(0, name.find('.'));
-            print(name, "beauty", compare(f.layers.beauty, d.layers.beauty, 4, covered));
+            print(name, "beauty", differences(f.layers.beauty, d.layers.beauty, 4, covered));
             for (int l = 0; l < static_cast<int>(Layer::Count); ++l) {
                 const auto& pf = f.layers.layer[static_cast<std::size_t>(l)];
                 if (!pf.empty()) {
                     print(name, layerName(static_cast<Layer>(l)),
-                          compare(pf, d.layers.layer[static_cast<std::size_t>(l)], 3, covered));
+                          differences(pf, d.layers.layer[static_cast<std::size_t>(l)], 3, covered));
                 }
             }
-            print(name, "compose", compare(f.display, d.display, 3, covered));
-            print(name, "N", compare(f.gbuffer.normal, d.gbuffer.normal, 3, covered));
+            print(name, "compose", differences(f.display, d.display, 3, covered));
+            print(name, "N", differences(f.gbuffer.normal, d.gbuffer.normal, 3, covered));
             if (!f.layers.position.empty()) {
-                print(name, "P", compare(f.layers.position, d.layers.position, 3, covered));
+                print(name, "P", differences(f.layers.position, d.layers.position, 3, covered));
             }
         }
     } catch (const std::exception& e) {

@@ -123,18 +123,6 @@ std::vector<std::string> layersOf(const compare::Image& img) {
     return out;
 }
 
-// The 99.9th percentile of |d| over the values (nearest rank).
-double percentile999(std::vector<float> absDiff) {
-    if (absDiff.empty()) {
-        return 0.0;
-    }
-    const std::size_t k =
-        static_cast<std::size_t>(std::ceil(0.999 * static_cast<double>(absDiff.size()))) - 1;
-    std::nth_element(absDiff.begin(), absDiff.begin() + static_cast<std::ptrdiff_t>(k),
-                     absDiff.end());
-    return absDiff[k];
-}
-
 void measureErrors(const compare::Image& truth, const compare::Image& test, Point& pt) {
     pt.errors.clear();
     for (const std::string& layer : layersOf(truth)) {
@@ -159,7 +147,7 @@ void measureErrors(const compare::Image& truth, const compare::Image& test, Poin
         std::vector<float> ad(r.diff.size());
         std::transform(r.diff.begin(), r.diff.end(), ad.begin(),
                        [](float d) { return std::abs(d); });
-        e.p999 = percentile999(std::move(ad));
+        e.p999 = compare::nearestRankQuantile(ad, 0.999);
         if (s.flip) {
             e.flipMean = s.flip->pooled.mean;
         }

@@ -100,13 +100,7 @@ HWY_INLINE void ForEachLightL(D d, std::span<const FrameLight> lights, const V3T
     const std::uint64_t lanes = hn::CountTrue(d, valid);
     for (const FrameLight& fl : lights) {
         const Light& light = fl.light;
-        const Vec3T<T> CI = [&]() -> Vec3T<T> {
-            if constexpr (std::is_same_v<T, float>) {
-                return fl.CI;
-            } else {
-                return fl.CId;
-            }
-        }();
+        const Vec3T<T>& CI = fl.ci<T>();
         if (light.type == LightType::Directional) {
             const Vec3T<T>& E = CI; // spec §2: C I per channel
             if (E.x == T(0) && E.y == T(0) && E.z == T(0)) {
@@ -291,7 +285,7 @@ HWY_INLINE ResultL<D> ShadeLoadedL(D d, const LightingFrame& lf, std::span<const
     const CameraSetup& cam = lf.camera;
     const MT<D> valid = hn::FirstN(d, count);
     // V = safeNormalize(camPos - P, -camForward) (spec §2, spec §3); the eye and forward are
-    // float, widened for the double pipeline (forward from the double view matrix)
+    // the camera's float values, widened for the double pipeline
     l.in.V =
         SafeNormalize(d, Sub3(Set3(d, Vec3T<T>(cam.eye)), l.P), Set3(d, -Vec3T<T>(cam.forward)));
     const V3T<D>& P = l.P;

@@ -116,6 +116,7 @@ HWY_AFTER_NAMESPACE();
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -224,6 +225,36 @@ void bloomInto(const BloomParams& b, int w, int h, const T* in, std::size_t inSt
     blurPass<false>(kernel, w, h, tmp.data(), static_cast<T>(b.strength), bloomOut);
 }
 
+// The bloom image of `in` (3 values per pixel), or nothing when bloom is off.
+template <typename T>
+std::vector<T> bloomOf(const ComposeParams& p, int w, int h, const PostInputT<T>& in) {
+    std::vector<T> bloom;
+    if (p.bloom.enabled) {
+        bloom.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
+        bloomInto(p.bloom, w, h, in.data, in.stride, bloom.data());
+    }
+    return bloom;
+}
+
+// Compose or Copy of every row (in plus bloom), into rgbOut and srgb8Out (either may be null),
+// on the SIMD target chosen at run time.
+template <typename T>
+void composeRows(const ComposeParams& p, int w, int h, const PostInputT<T>& in,
+                 const std::vector<T>& bloom, float* rgbOut, std::uint8_t* srgb8Out) {
+    if (srgb8Out != nullptr) {
+        (void)srgb8EncodeBuckets(); // built once, before the parallel loop
+    }
+    const PostJob<T> job{
+        &p, w, in.data, in.stride, bloom.empty() ? nullptr : bloom.data(), rgbOut, srgb8Out};
+    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
+        if constexpr (std::is_same_v<T, float>) {
+            HWY_DYNAMIC_DISPATCH(PostRows)(job, r.begin(), r.end());
+        } else {
+            HWY_DYNAMIC_DISPATCH(PostRowsDouble)(job, r.begin(), r.end());
+        }
+    });
+}
+
 } // namespace
 
 std::vector<float> bloomKernel(float sigma) {
@@ -248,12 +279,7 @@ void postProcess(const ComposeParams& p, int w, int h, const PostInput& in, floa
     if (w <= 0 || h <= 0) {
         return;
     }
-    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3;
-    std::vector<float> bloom;
-    if (p.bloom.enabled) {
-        bloom.resize(n);
-        bloomImage(p.bloom, w, h, in, bloom.data());
-    }
+    const std::vector<float> bloom = bloomOf(p, w, h, in);
     const bool withBloom = !bloom.empty();
 
     // The probe is evaluated first, because rgbOut may alias the input.
@@ -280,14 +306,7 @@ void postProcess(const ComposeParams& p, int w, int h, const PostInput& in, floa
         }
     }
 
-    if (srgb8Out != nullptr) {
-        (void)srgb8EncodeBuckets(); // built once, before the parallel loop
-    }
-    const PostJob<float> job{
-        &p, w, in.data, in.stride, withBloom ? bloom.data() : nullptr, rgbOut, srgb8Out};
-    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
-        HWY_DYNAMIC_DISPATCH(PostRows)(job, r.begin(), r.end());
-    });
+    composeRows(p, w, h, in, bloom, rgbOut, srgb8Out);
 }
 
 void postProcess(const ComposeParams& p, int w, int h, const PostInputT<double>& in, float* rgbOut,
@@ -295,19 +314,7 @@ void postProcess(const ComposeParams& p, int w, int h, const PostInputT<double>&
     if (w <= 0 || h <= 0) {
         return;
     }
-    std::vector<double> bloom;
-    if (p.bloom.enabled) {
-        bloom.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3);
-        bloomInto(p.bloom, w, h, in.data, in.stride, bloom.data());
-    }
-    if (srgb8Out != nullptr) {
-        (void)srgb8EncodeBuckets();
-    }
-    const PostJob<double> job{
-        &p, w, in.data, in.stride, bloom.empty() ? nullptr : bloom.data(), rgbOut, srgb8Out};
-    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
-        HWY_DYNAMIC_DISPATCH(PostRowsDouble)(job, r.begin(), r.end());
-    });
+    composeRows(p, w, h, in, bloomOf(p, w, h, in), rgbOut, srgb8Out);
 }
 
 } // namespace sandref

@@ -309,16 +309,26 @@ void sizeDoubleTile(DoubleTile& t, const Rect& r, const GBufferLayout& layout,
     sizeLayerWindow(t.layers, r, like);
 }
 
-// The shading position of a double layer window, rounded into the frame's position plane
-// inside r.
-void roundPosition(const LayerBuffersT<double>& from, const Rect& r, LayerBuffers& to) {
-    const std::size_t len = 3 * static_cast<std::size_t>(r.width());
+// Rect r of a double plane (c values per pixel, pixel (x, y) at from.index(x, y)) rounded to
+// float into the same rect of a frame plane (at to.index(x, y)).
+template <class From, class To>
+void roundRect(const double* src, const From& from, float* dst, const To& to, std::size_t c,
+               const Rect& r) {
+    const std::size_t len = c * static_cast<std::size_t>(r.width());
     for (int y = r.y0; y < r.y1; ++y) {
-        const double* src = from.position.data() + 3 * from.index(r.x0, y);
-        float* dst = to.position.data() + 3 * to.index(r.x0, y);
+        const double* s = src + c * from.index(r.x0, y);
+        float* d = dst + c * to.index(r.x0, y);
         for (std::size_t i = 0; i < len; ++i) {
-            dst[i] = static_cast<float>(src[i]);
+            d[i] = static_cast<float>(s[i]);
         }
+    }
+}
+
+// The shading position of a double layer window, rounded into the frame's position plane
+// inside r (when the frame stores one).
+void roundPosition(const LayerBuffersT<double>& from, const Rect& r, LayerBuffers& to) {
+    if (!to.position.empty()) {
+        roundRect(from.position.data(), from, to.position.data(), to, 3, r);
     }
 }
 
@@ -339,10 +349,12 @@ GBufferViewT<double> widenTile(const GBufferView& v, const Rect& r, WidenedTile&
     d.originY = r.y0;
     const std::size_t n = static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height);
     t.material.resize(n);
-    std::vector<std::pair<const GBufferChannel*, GBufferChannelT<double>*>> ch;
+    // The present channels, at most 13: depth, P, N, albedo (3 each), roughness, sparkle, M.
+    std::array<std::pair<const GBufferChannel*, GBufferChannelT<double>*>, 13> ch{};
+    std::size_t nch = 0;
     const auto add = [&](const GBufferChannel& c, GBufferChannelT<double>& dc) {
         if (c.present()) {
-            ch.emplace_back(&c, &dc);
+            ch[nch++] = {&c, &dc};
         }
     };
     add(v.windowDepth, d.windowDepth);
@@ -354,15 +366,15 @@ GBufferViewT<double> widenTile(const GBufferView& v, const Rect& r, WidenedTile&
     add(v.roughness, d.roughness);
     add(v.sparkle, d.sparkle);
     add(v.sandMask, d.sandMask);
-    t.values.resize(n * ch.size());
-    for (std::size_t k = 0; k < ch.size(); ++k) {
+    t.values.resize(n * nch);
+    for (std::size_t k = 0; k < nch; ++k) {
         *ch[k].second = GBufferChannelT<double>{t.values.data() + k * n, 1};
     }
     for (int y = r.y0; y < r.y1; ++y) {
         for (int x = r.x0; x < r.x1; ++x) {
             const std::size_t i = v.index(x, y), j = d.index(x, y);
             t.material[j] = v.material[i];
-            for (std::size_t k = 0; k < ch.size(); ++k) {
+            for (std::size_t k = 0; k < nch; ++k) {
                 t.values[k * n + j] = static_cast<double>(ch[k].first->at(i));
             }
         }
@@ -375,28 +387,34 @@ GBufferViewT<double> widenTile(const GBufferView& v, const Rect& r, WidenedTile&
 // frame's buffers inside r (the G-buffer outputs of the double pipeline).
 void roundDoubleTile(const DoubleTile& t, const Rect& r, Frame& frame) {
     GBuffer& gb = frame.gbuffer;
-    std::vector<std::pair<float*, std::size_t>> to;
-    std::vector<const double*> from;
-    GBuffer::forEachFloatPlane(gb, gb.layout, [&](Buffer<float>& v, bool on, std::size_t c, float) {
-        to.emplace_back(on ? v.data() : nullptr, c);
-    });
+    // The planes in forEachFloatPlane's order, the same for both (one layout).
+    std::array<const double*, 16> from{};
+    std::size_t k = 0;
     GBufferT<double>::forEachFloatPlane(t.gbuffer, gb.layout,
                                         [&](const Buffer<double>& v, bool on, std::size_t, double) {
-                                            from.push_back(on ? v.data() : nullptr);
+                                            from[k++] = on ? v.data() : nullptr;
                                         });
+    k = 0;
+    GBuffer::forEachFloatPlane(gb, gb.layout, [&](Buffer<float>& v, bool on, std::size_t c, float) {
+        if (on) {
+            roundRect(from[k], t.gbuffer, v.data(), gb, c, r);
+        }
+        ++k;
+    });
     const std::size_t w = static_cast<std::size_t>(r.width());
     for (int y = r.y0; y < r.y1; ++y) {
-        const std::size_t s0 = t.gbuffer.index(r.x0, y), d0 = gb.index(r.x0, y);
-        std::copy_n(t.gbuffer.material.data() + s0, w, gb.material.data() + d0);
-        for (std::size_t p = 0; p < to.size(); ++p) {
-            if (to[p].first == nullptr || from[p] == nullptr) {
-                continue;
-            }
-            const std::size_t c = to[p].second;
-            for (std::size_t i = 0; i < w * c; ++i) {
-                to[p].first[d0 * c + i] = static_cast<float>(from[p][s0 * c + i]);
-            }
-        }
+        std::copy_n(t.gbuffer.material.data() + t.gbuffer.index(r.x0, y), w,
+                    gb.material.data() + gb.index(r.x0, y));
+    }
+    roundPosition(t.layers, r, frame.layers);
+}
+
+// Sizes the sums for the beauty and the layer planes `layers` has (keeping an earlier frame's
+// memory, not filled: the first view stores into them).
+void sizeSums(SampleSums& sums, const LayerBuffers& layers) {
+    resizeForOverwrite(sums.beauty, layers.beauty.size());
+    for (std::size_t l = 0; l < sums.layer.size(); ++l) {
+        resizeForOverwrite(sums.layer[l], layers.layer[l].size());
     }
 }
 
@@ -468,9 +486,6 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
             tileWork(dt.gbuffer, dt.layers);
             if (storeGBuffer) {
                 roundDoubleTile(dt, r, frame);
-                if (!frame.layers.position.empty()) {
-                    roundPosition(dt.layers, r, frame.layers);
-                }
             }
         } else {
             tileWork(gb, frame.layers);
@@ -558,10 +573,7 @@ void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& 
         // The double pipeline on a stored (float) G-buffer: each tile widened, shaded in double
         // lanes into the double sums, the post in double from them (docs/accuracy.md).
         SampleSums& sums = frame.sums;
-        resizeForOverwrite(sums.beauty, frame.layers.beauty.size());
-        for (std::size_t l = 0; l < sums.layer.size(); ++l) {
-            resizeForOverwrite(sums.layer[l], frame.layers.layer[l].size());
-        }
+        sizeSums(sums, frame.layers);
         sums.weight = 1.0;
         sums.first = true;
         const Vec3 background = scene.render.background;
@@ -574,9 +586,7 @@ void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& 
             sizeLayerWindow(t.layers, r, frame.layers);
             shadeTile(lf, dv, r, t.layers, counts.local(), &background);
             addTile(t.layers, r, gb.width, sums);
-            if (!frame.layers.position.empty()) {
-                roundPosition(t.layers, r, frame.layers);
-            }
+            roundPosition(t.layers, r, frame.layers);
         });
         LightingCounts sum;
         for (const LightingCounts& c : counts) {
@@ -772,10 +782,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         // The double pipeline (docs/accuracy.md) takes the same path at any N, each tile in
         // double into the sums; at one sample the pixel-centre view is the only one.
         SampleSums& sums = frame.sums;
-        resizeForOverwrite(sums.beauty, frame.layers.beauty.size());
-        for (std::size_t l = 0; l < sums.layer.size(); ++l) {
-            resizeForOverwrite(sums.layer[l], frame.layers.layer[l].size());
-        }
+        sizeSums(sums, frame.layers);
         const std::vector<PixelSample> samples = pixelSamples(n, scene.render.pixelFilter);
         const bool wantGBuffer = wantsGBufferOutput(scene);
         const bool centre = wantGBuffer && n > 1;
@@ -792,23 +799,23 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         }
         ctx.derivativeScale = sampleDerivativeScale(n, scene.render.pixelFilter);
         double wsum = 0.0;
-        if (n == 1) { // double at one sample: prepareFrame's view
-            sums.weight = 1.0;
-            sums.first = true;
-            resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options,
-                            0.0, 1.0, frame, counts, &sums, true, wantGBuffer);
-            wsum = 1.0;
-        }
-        for (int i = 0; i < n && n > 1; ++i) {
+        for (int i = 0; i < n; ++i) {
             const PixelSample& smp = samples[static_cast<std::size_t>(i)];
-            rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, Rect{}, camera, raster,
-                          coverage, st);
             sums.weight = smp.weight;
             sums.first = i == 0;
+            wsum += smp.weight;
+            if (n == 1) {
+                // Double at one sample: the pixel centre, prepareFrame's view, which gives the
+                // G-buffer outputs too.
+                resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background,
+                                options, 0.0, 1.0, frame, counts, &sums, dbl, wantGBuffer);
+                continue;
+            }
+            rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, Rect{}, camera, raster,
+                          coverage, st);
             resolveAndShade(ctx, coverage, lightingFrame(scene, pf.needs, camera, options),
                             background, options, i / views, 1.0 / views, frame, counts, &sums, dbl,
                             false, options.reuseConstantTiles ? &constantTiles : nullptr);
-            wsum += smp.weight;
         }
         if (centre) {
             resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options,

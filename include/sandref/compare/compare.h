@@ -2,6 +2,8 @@
 // statistics, FLIP, and idiff's pass/fail rule with per-layer thresholds.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <map>
@@ -156,6 +158,20 @@ struct Report {
 // Compares `test` with `ref`. Throws InputError (naming the file) on a size mismatch, a channel
 // that one image lacks, an unknown layer or an HDR-FLIP exposure range that cannot be derived.
 [[nodiscard]] Report compareImages(const Image& ref, const Image& test, const CompareOptions& opt);
+
+// The q-quantile (0 < q <= 1) of `values` by nearest rank: the ceil(q n)-th smallest, 0 when
+// there are none (the 99.9th percentile of |d| that `bench --sweep` and tools/frame_accuracy
+// report). Reorders `values`.
+template <typename T>
+[[nodiscard]] T nearestRankQuantile(std::vector<T>& values, double q) {
+    if (values.empty()) {
+        return T(0);
+    }
+    const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size())));
+    const std::size_t k = std::clamp<std::size_t>(rank, 1, values.size()) - 1;
+    std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+    return values[k];
+}
 
 // Spec §12.3, full renders: compares only the pixels both images cover (channel "A" equal to 1
 // in both); every other pixel of `test` takes the reference's values (channels matched by name)

@@ -74,6 +74,14 @@ struct FrameLight {
     Light light;
     Vec3 CI{0.0f};
     DVec3 CId{0.0};
+    template <typename T>
+    [[nodiscard]] const Vec3T<T>& ci() const noexcept {
+        if constexpr (std::is_same_v<T, float>) {
+            return CI;
+        } else {
+            return CId;
+        }
+    }
 };
 
 // A material's constants for the pixels of either mask value: terms[0] shades M = 0 (plain
