@@ -37,7 +37,8 @@ Row differences(const Buffer<float>& f, const Buffer<float>& d, std::size_t comp
             continue;
         }
         for (std::size_t c = 0; c < comps; ++c) {
-            const double a = f[comps * p + c], b = d[comps * p + c];
+            const double a = static_cast<double>(f[comps * p + c]);
+            const double b = static_cast<double>(d[comps * p + c]);
             const double e = std::abs(a - b);
             diff.push_back(e);
             differ += a != b ? 1 : 0;

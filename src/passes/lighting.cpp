@@ -580,9 +580,9 @@ void fillLayerRect(LayerBuffersT<T>& out, const Rect& r, const Vec3& background)
         const std::size_t i1 = i0 + static_cast<std::size_t>(r.x1 - r.x0);
         T* beauty = out.beauty.data();
         for (std::size_t i = i0; i < i1; ++i) {
-            beauty[4 * i] = background.x;
-            beauty[4 * i + 1] = background.y;
-            beauty[4 * i + 2] = background.z;
+            beauty[4 * i] = T(background.x);
+            beauty[4 * i + 1] = T(background.y);
+            beauty[4 * i + 2] = T(background.z);
             beauty[4 * i + 3] = T(0);
         }
         for (Buffer<T>& plane : out.layer) {

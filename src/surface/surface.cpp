@@ -128,8 +128,9 @@ void ResolveNormalsT(const detail::NormalJob& job, detail::NormalBatchT<Real>& b
         const V3T<D> nSmall = job.wavy ? DecodeNormalL(d, Load3(d, b.color[2], i)) : z;
         const V3T<D> ngeo = Load3(d, b.geoNormal, i);
         const VT<D> steep = Sat(d, ngeo.y); // s = dot(N_geo, up), spec §8.3
-        const V3T<D> nt = ComposeShadingNormalL(d, nSmall, nWavy, nGlitter, steep,
-                                                job.steepnessPower, job.kd, job.kg);
+        const V3T<D> nt =
+            ComposeShadingNormalL(d, nSmall, nWavy, nGlitter, steep, Real(job.steepnessPower),
+                                  Real(job.kd), Real(job.kg));
         const V3T<D> world =
             ApplyTangentFrameL(d, nt, Load3(d, b.frame, i), Load3(d, b.frame + 3, i), ngeo);
         Store3(d, Select3(has, world, Load3(d, b.normal, i)), b.normal, i);
