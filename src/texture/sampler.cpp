@@ -87,20 +87,21 @@ HWY_INLINE V ClampStd(V v, V lo, V hi) {
     return hn::IfThenElse(hn::Lt(v, lo), lo, hn::IfThenElse(hn::Lt(hi, v), hi, v));
 }
 
-// detail::floorToInt per lane: NaN -> 0, clamp to +-2^30, truncate, step down.
+// detail::floorToInt per lane: NaN -> 0, clamp to +-2^30, floor. Returns the floor both as a
+// lane value and as the index: within +-2^30 floor(x) is an integer that float (and double)
+// holds exactly, so the two are the same number and x - floor needs no conversion back. NaN is
+// replaced before the clamp, so Min and Max see no NaN and clamp as std::clamp does.
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE hn::Vec<IdxD<D>> FloorToInt(D d, V x) {
-    const IdxD<D> di;
+struct FloorL {
+    V value;
+    hn::Vec<IdxD<D>> index;
+};
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE FloorL<D> FloorToInt(D d, V x) {
     const V lim = hn::Set(d, detail::kFloorLimit);
-    const V xc = ClampStd(hn::IfThenElse(hn::IsNaN(x), hn::Zero(d), x), hn::Neg(lim), lim);
-    const auto t = Truncate(d, xc);
-    if constexpr (sizeof(hn::TFromD<D>) == 4) {
-        const auto above = hn::RebindMask(di, hn::Gt(ToReal(d, t), xc));
-        return hn::IfThenElse(above, hn::Sub(t, hn::Set(di, 1)), t);
-    } else { // a mask does not change lane size: step down in double (exact below 2^31)
-        const V r = ToReal(d, t);
-        return Truncate(d, hn::IfThenElse(hn::Gt(r, xc), hn::Sub(r, hn::Set(d, 1.0)), r));
-    }
+    const V xc = hn::Min(hn::Max(hn::IfThenElse(hn::IsNaN(x), hn::Zero(d), x), hn::Neg(lim)), lim);
+    const V f = hn::Floor(xc);
+    return {f, Truncate(d, f)};
 }
 
 // Optional fixed-point rounding of a weight in [0, 1] (0 bits: unchanged):
@@ -237,12 +238,13 @@ HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V
     const V one = hn::Set(d, 1.0f);
     const V x = hn::Sub(hn::Mul(u, hn::Set(d, L.fw)), half);
     const V y = hn::Sub(hn::Mul(v, hn::Set(d, L.fh)), half);
-    const auto ix = FloorToInt(d, x);
-    const auto iy = FloorToInt(d, y);
+    const FloorL<D> fx = FloorToInt(d, x);
+    const FloorL<D> fy = FloorToInt(d, y);
+    const auto ix = fx.index, iy = fy.index;
     // x - floor(x) is exact in float; the clamp only matters past +-2^30, where the floor
     // saturates.
-    const V a = Quantise(d, ClampStd(hn::Sub(x, ToReal(d, ix)), zero, one), s.subTexelBits);
-    const V b = Quantise(d, ClampStd(hn::Sub(y, ToReal(d, iy)), zero, one), s.subTexelBits);
+    const V a = Quantise(d, ClampStd(hn::Sub(x, fx.value), zero, one), s.subTexelBits);
+    const V b = Quantise(d, ClampStd(hn::Sub(y, fy.value), zero, one), s.subTexelBits);
     const auto i1 = hn::Add(ix, hn::Set(di, 1));
     const auto j1 = hn::Add(iy, hn::Set(di, 1));
     const auto c0 = WrapLanes(di, ix, L.w, L.pow2W, s.wrapU);
@@ -326,6 +328,7 @@ HWY_INLINE LodL<D> ComputeLodL(D d, const Texture& tex, const SamplerDesc& s, V 
 }
 
 constexpr std::size_t kChunk = 64; // lookups grouped per pass; a multiple of every lane count
+static_assert(kChunk <= 256, "FilterChunk orders lookups by 8-bit index");
 
 // The level choice of lookups: first level, blend weight to the next, probe count and the
 // major axis the probes step along, one array per value.
@@ -466,20 +469,29 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
     } else {
         pick(d);
     }
-    std::uint32_t perLevel[kMaxLevels] = {};
+    // The lookups ordered by first level (a counting sort, each level's lookups in their
+    // order), so that each group is filled without scanning every lookup once per level.
+    std::uint32_t start[kMaxLevels + 1] = {};
     for (std::size_t k = 0; k < count; ++k) {
-        ++perLevel[picks.level[k]];
+        ++start[picks.level[k] + 1];
+    }
+    for (int level = 0; level < kMaxLevels; ++level) {
+        start[level + 1] += start[level];
+    }
+    std::uint32_t next[kMaxLevels];
+    std::copy(start, start + kMaxLevels, next);
+    std::uint8_t order[kChunk];
+    for (std::size_t k = 0; k < count; ++k) {
+        order[next[picks.level[k]]++] = static_cast<std::uint8_t>(k);
     }
     Group<T> g;
     for (int level = 0; level < kMaxLevels; ++level) {
-        if (perLevel[level] == 0) {
+        if (start[level] == start[level + 1]) {
             continue;
         }
         g.count = 0;
-        for (std::size_t k = 0; k < count; ++k) {
-            if (picks.level[k] != level) {
-                continue;
-            }
+        for (std::uint32_t o = start[level]; o < start[level + 1]; ++o) {
+            const std::size_t k = order[o];
             const std::uint32_t j = g.count++;
             g.index[j] = static_cast<std::uint32_t>(k);
             g.u[j] = uv[k].x;
