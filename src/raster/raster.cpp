@@ -82,39 +82,8 @@ PixelEvalT<T> evalPixelT(const SetupTriangle& tri, int px, int py) noexcept {
     return r;
 }
 
-template <typename T>
-PixelEvalT<T> evalWeightsT(const SetupTriangle& tri, int px, int py) noexcept {
-    // Screen-space barycentrics from the double planes (fixed order, no contraction), rounded
-    // to float once (kept in double by the double pipeline). Within a triangle's bounds the
-    // planes reproduce E_i / area2 to a few double ulps, far below float resolution.
-    const double dx = static_cast<double>(px - tri.pixelBounds.x0);
-    const double dy = static_cast<double>(py - tri.pixelBounds.y0);
-    T l[3];
-    for (int i = 0; i < 3; ++i) {
-        l[i] = static_cast<T>((tri.lc[i] + tri.la[i] * dx) + tri.lb[i] * dy);
-    }
-    // Perspective correction in T, in this order: s_i = l_i invW_i, sum = (s0 + s1) + s2.
-    const T s0 = l[0] * T(tri.invW[0]), s1 = l[1] * T(tri.invW[1]), s2 = l[2] * T(tri.invW[2]);
-    const T sum = (s0 + s1) + s2;
-    T b0 = l[0], b1 = l[1], b2 = l[2];
-    // A helper pixel beyond the plane's horizon has no perspective-correct weights (1/w <= 0);
-    // it falls back to the screen-space barycentrics.
-    if (sum > T(0)) {
-        b0 = s0 / sum;
-        b1 = s1 / sum;
-        b2 = s2 / sum;
-    }
-    PixelEvalT<T> r;
-    r.weights = (Vec3T<T>(tri.srcWeights[0]) * b0 + Vec3T<T>(tri.srcWeights[1]) * b1) +
-                Vec3T<T>(tri.srcWeights[2]) * b2;
-    r.invW = sum;
-    return r;
-}
-
 template PixelEvalT<float> evalPixelT<float>(const SetupTriangle&, int, int) noexcept;
 template PixelEvalT<double> evalPixelT<double>(const SetupTriangle&, int, int) noexcept;
-template PixelEvalT<float> evalWeightsT<float>(const SetupTriangle&, int, int) noexcept;
-template PixelEvalT<double> evalWeightsT<double>(const SetupTriangle&, int, int) noexcept;
 
 PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept {
     return evalPixelT<float>(tri, px, py);

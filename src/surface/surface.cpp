@@ -193,36 +193,79 @@ template <typename T>
 Vec2T<T> mappingCoordinateT(const Geometry& geo, const Material& m, const std::uint32_t* idx,
                             const Vec3T<T>& w) noexcept {
     if (m.mapping == Mapping::WorldXZ) {
-        const Vec3T<T> p = interp(geo.positions, idx, w);
-        return Vec2T<T>{p.x, p.z};
+        // The x and z components of interp(geo.positions, idx, w), the same operations.
+        const Vec3& p0 = geo.positions[idx[0]];
+        const Vec3& p1 = geo.positions[idx[1]];
+        const Vec3& p2 = geo.positions[idx[2]];
+        return Vec2T<T>{(T(p0.x) * w.x + T(p1.x) * w.y) + T(p2.x) * w.z,
+                        (T(p0.z) * w.x + T(p1.z) * w.y) + T(p2.z) * w.z};
     }
     return interp(geo.uvs, idx, w) * static_cast<T>(m.uvScale);
 }
 
-// The scalar stage of one pixel into slot k of the batch: everything but the normals.
+// What the scalar stage reads of a batch's material, looked up once per batch.
 template <typename T>
-void resolveScalar(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
-                   const QuadDerivativesT<T>& d, detail::NormalBatchT<T>& b, int k,
-                   raster::PixelEvalT<T>* evalOut) noexcept {
+struct BatchMaterialT {
+    const Material* material = nullptr;
+    std::uint16_t id = 0;
+    // The mesh-UV frame's inputs are wanted: the material maps by mesh UV, the mesh has UV
+    // tangents and a normal map perturbs (spec §8.1).
+    bool meshFrame = false;
+    Vec3T<T> albedo{T(1)};
+    T sand = T(1), roughness = T(1), metalness = T(0);
+};
+
+template <typename T>
+BatchMaterialT<T> batchMaterial(const ResolveContext& ctx, std::uint16_t matId) noexcept {
+    const Material& m = ctx.scene->materials[matId];
+    const MaterialTextures& tex = ctx.textures->perMaterial[matId];
+    BatchMaterialT<T> r;
+    r.material = &m;
+    r.id = matId;
+    r.meshFrame = m.mapping == Mapping::MeshUV && !ctx.geometry->tangents.empty() &&
+                  (tex.glitter || tex.wavy);
+    r.albedo = Vec3T<T>(m.albedo); // an albedo map replaces it in finishBatch
+    r.sand = ctx.needs->shading[matId].sand ? T(1) : T(0);
+    r.roughness = static_cast<T>(m.roughness);
+    r.metalness = static_cast<T>(m.metalness);
+    return r;
+}
+
+// The evaluation of covered pixel (x, y) of `tri`: evalPixelT. In float the depth is read from
+// the visibility buffer instead of evaluating the depth plane again: it holds evalDepth of the
+// triangle that won the depth test, bit for bit (raster.h), and that is `tri`.
+template <typename T>
+raster::PixelEvalT<T> evalCovered(const ResolveContext& ctx, const raster::SetupTriangle& st, int x,
+                                  int y) noexcept {
+    if constexpr (std::is_same_v<T, float>) {
+        raster::PixelEval ev = raster::evalWeightsT<float>(st, x, y);
+        const raster::VisBuffer& vis = ctx.raster->vis;
+        ev.depth = vis.depth[static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width) +
+                             static_cast<std::size_t>(x)];
+        return ev;
+    } else {
+        return raster::evalPixelT<T>(st, x, y);
+    }
+}
+
+// The scalar stage of one pixel into slot k of the batch: everything but the normals. `ev` is
+// the triangle's evaluation at the pixel (evalPixelT's values), `bm` the batch's material.
+template <typename T>
+void resolveScalar(const ResolveContext& ctx, const BatchMaterialT<T>& bm, std::uint32_t tri, int x,
+                   int y, const raster::PixelEvalT<T>& ev, const QuadDerivativesT<T>& d,
+                   detail::NormalBatchT<T>& b, int k) noexcept {
     const Geometry& geo = *ctx.geometry;
     const raster::SetupTriangle& st = ctx.raster->triangles[tri];
     const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
-    const std::uint16_t matId = geo.triangleMaterial[st.sourceTriangle];
-    const Material& m = ctx.scene->materials[matId];
-    const MaterialTextures& tex = ctx.textures->perMaterial[matId];
 
     b.x[k] = x;
     b.y[k] = y;
     PixelSurfaceT<T>& s = b.surface[k];
     s = PixelSurfaceT<T>{};
-    s.material = matId;
-    const raster::PixelEvalT<T> ev = raster::evalPixelT<T>(st, x, y);
-    if (evalOut) {
-        *evalOut = ev;
-    }
+    s.material = bm.id;
     s.depth = ev.depth;
     s.viewDepth = ev.invW > T(0) ? T(1) / ev.invW : T(0);
-    s.uv = mappingCoordinateT(geo, m, idx, ev.weights);
+    s.uv = mappingCoordinateT(geo, *bm.material, idx, ev.weights);
     s.duvdx = d.dx;
     s.duvdy = d.dy;
 
@@ -232,28 +275,27 @@ void resolveScalar(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
     b.ny[k] = nInterp.y;
     b.nz[k] = nInterp.z;
     b.facing[k] = facing;
-    // The mesh-UV frame's inputs (spec §8.1), used where the material maps by mesh UV and the
-    // mesh has UV tangents; sign 0 selects the world-planar frame.
-    const T handed = m.mapping == Mapping::MeshUV && !geo.tangents.empty()
-                         ? static_cast<T>(geo.tangents[idx[0]].w)
-                         : T(0);
+    // The mesh-UV frame's inputs (spec §8.1); sign 0 selects the world-planar frame.
     b.sign[k] = T(0);
-    if (handed != T(0) && (tex.glitter || tex.wavy)) {
-        const Vec4T<T> t4 = interp(geo.tangents, idx, ev.weights);
-        b.tx[k] = t4.x * facing;
-        b.ty[k] = t4.y * facing;
-        b.tz[k] = t4.z * facing;
-        b.sign[k] = handed * facing;
+    if (bm.meshFrame) {
+        const T handed = static_cast<T>(geo.tangents[idx[0]].w);
+        if (handed != T(0)) {
+            const Vec4T<T> t4 = interp(geo.tangents, idx, ev.weights);
+            b.tx[k] = t4.x * facing;
+            b.ty[k] = t4.y * facing;
+            b.tz[k] = t4.z * facing;
+            b.sign[k] = handed * facing;
+        }
     }
 
-    s.albedo = Vec3T<T>(m.albedo); // an albedo map replaces it in finishBatch
-    s.sand = ctx.needs->shading[matId].sand ? T(1) : T(0);
-    s.roughness = static_cast<T>(m.roughness);
-    s.metalness = static_cast<T>(m.metalness);
+    s.albedo = bm.albedo;
+    s.sand = bm.sand;
+    s.roughness = bm.roughness;
+    s.metalness = bm.metalness;
 }
 
-// The albedo and sparkle lookups and the vector stage, then the normals copied into the
-// surfaces.
+// The albedo and sparkle lookups and the vector stage. The normals stay in the batch's columns
+// (geoNormal, normal); the surfaces' normal fields are not set.
 template <typename T>
 void finishBatch(const ResolveContext& ctx, detail::NormalBatchT<T>& b) noexcept {
     const Material& m = ctx.scene->materials[b.material];
@@ -273,11 +315,6 @@ void finishBatch(const ResolveContext& ctx, detail::NormalBatchT<T>& b) noexcept
         HWY_DYNAMIC_DISPATCH(ResolveNormals)(normalJob(ctx, b.material), b);
     } else {
         HWY_DYNAMIC_DISPATCH(ResolveNormalsDouble)(normalJob(ctx, b.material), b);
-    }
-    for (int k = 0; k < b.count; ++k) {
-        PixelSurfaceT<T>& s = b.surface[k];
-        s.geoNormal = Vec3T<T>(b.geoNormal[0][k], b.geoNormal[1][k], b.geoNormal[2][k]);
-        s.normal = Vec3T<T>(b.normal[0][k], b.normal[1][k], b.normal[2][k]);
     }
 }
 
@@ -300,6 +337,21 @@ void storePlane(Buffer<T>& v, const detail::NormalBatchT<T>& b, const std::size_
     }
 }
 
+// Plane v, 3 values per pixel, gets the batch's columns c[0..2] (at: indices).
+template <typename T>
+void storeColumns3(Buffer<T>& v, const T (*c)[detail::NormalBatch::kSize], int count,
+                   const std::size_t* at) noexcept {
+    if (v.empty()) {
+        return;
+    }
+    for (int k = 0; k < count; ++k) {
+        T* p = v.data() + 3 * at[k];
+        p[0] = c[0][k];
+        p[1] = c[1][k];
+        p[2] = c[2][k];
+    }
+}
+
 // Writes the batch's surfaces into the G-buffer planes that are allocated, plane by plane.
 template <typename T>
 void storeBatch(GBufferT<T>& gb, const detail::NormalBatchT<T>& b) noexcept {
@@ -310,8 +362,8 @@ void storeBatch(GBufferT<T>& gb, const detail::NormalBatchT<T>& b) noexcept {
         gb.material[at[k]] = b.surface[k].material;
     }
     using S = PixelSurfaceT<T>;
-    storePlane<3>(gb.normal, b, at, [](const S& s) { return s.normal; });
-    storePlane<3>(gb.geoNormal, b, at, [](const S& s) { return s.geoNormal; });
+    storeColumns3(gb.normal, b.normal, b.count, at);
+    storeColumns3(gb.geoNormal, b.geoNormal, b.count, at);
     storePlane<3>(gb.albedo, b, at, [](const S& s) { return s.albedo; });
     storePlane<1>(gb.viewDepth, b, at, [](const S& s) { return s.viewDepth; });
     storePlane<1>(gb.roughness, b, at, [](const S& s) { return s.roughness; });
@@ -384,12 +436,16 @@ QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, in
 PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
                           const QuadDerivatives& d, ResolveTrace* trace) noexcept {
     detail::NormalBatch b;
-    raster::PixelEval ev;
-    resolveScalar(ctx, tri, x, y, d, b, 0, &ev);
+    const raster::SetupTriangle& tr = ctx.raster->triangles[tri];
+    const raster::PixelEval ev = raster::evalPixelT<float>(tr, x, y);
+    resolveScalar(ctx, batchMaterial<float>(ctx, ctx.geometry->triangleMaterial[tr.sourceTriangle]),
+                  tri, x, y, ev, d, b, 0);
     b.count = 1;
     b.material = b.surface[0].material;
     finishBatch(ctx, b);
-    const PixelSurface& s = b.surface[0];
+    PixelSurface s = b.surface[0];
+    s.geoNormal = column3(b.geoNormal, 0);
+    s.normal = column3(b.normal, 0);
     if (trace) {
         const raster::SetupTriangle& st = ctx.raster->triangles[tri];
         const Material& m = ctx.scene->materials[s.material];
@@ -434,6 +490,16 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
     const Geometry& geo = *ctx.geometry;
     const bool coarse = ctx.derivatives == Derivatives::Coarse;
     detail::NormalBatchT<T> b;
+    BatchMaterialT<T> bm; // looked up at the first pixel
+    // The covered pixel (x, y) of `tri` (material m) into the batch's next slot.
+    auto add = [&](std::uint32_t tri, std::uint16_t m, int x, int y, const QuadDerivativesT<T>& d) {
+        if (bm.material == nullptr || bm.id != m) {
+            bm = batchMaterial<T>(ctx, m);
+        }
+        const raster::SetupTriangle& st = ctx.raster->triangles[tri];
+        resolveScalar<T>(ctx, bm, tri, x, y, evalCovered<T>(ctx, st, x, y), d, b, b.count);
+        ++b.count;
+    };
     auto flush = [&] {
         if (b.count == 0) {
             return;
@@ -494,8 +560,7 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
                             ? derivativesOf<T>(ctx, tris[k], x, y,
                                                [](int) -> const Vec2T<T>* { return nullptr; })
                             : QuadDerivativesT<T>{};
-                    resolveScalar<T>(ctx, tris[k], x, y, d, b, b.count, nullptr);
-                    ++b.count;
+                    add(tris[k], m, x, y, d);
                 }
                 continue;
             }
@@ -506,9 +571,7 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
             for (int k = 0; k < 4; ++k) {
                 if (tris[k] != raster::kNoTriangle) {
                     slot[k] = b.count;
-                    resolveScalar<T>(ctx, tris[k], qx + (k & 1), qy + (k >> 1),
-                                     QuadDerivativesT<T>{}, b, b.count, nullptr);
-                    ++b.count;
+                    add(tris[k], mat, qx + (k & 1), qy + (k >> 1), QuadDerivativesT<T>{});
                 }
             }
             // Derivatives feed texture lookups and the derivative planes only: a material
