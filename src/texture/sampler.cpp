@@ -374,10 +374,11 @@ struct Group {
 
 // One group on vectors of d: probe i = 1..N of every lane together (a lane with N <= 1 takes
 // one probe at uv itself), each probe trilinear between the group's two levels where the lane
-// blends, summed in probe order and divided by N; results to out[c][index].
+// blends, summed in probe order and divided by N; results to out[index] (the fourth channel 0
+// when kCh is 3).
 template <TexelFormat F, bool Srgb, int kCh, class D, typename T = hn::TFromD<D>>
 HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int level, Group<T>& g,
-                            T (*out)[kChunk]) {
+                            Vec4T<T>* out) {
     using V = hn::Vec<D>;
     const std::size_t N = hn::Lanes(d);
     const std::size_t end = (g.count + N - 1) / N * N;
@@ -435,9 +436,8 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
             hn::Store(hn::IfThenElse(single, first[c], hn::Div(sum[c], n)), d, res[c]);
         }
         for (std::size_t k = 0; k < N && i0 + k < g.count; ++k) {
-            for (int c = 0; c < kCh; ++c) {
-                out[c][g.index[i0 + k]] = res[c][k];
-            }
+            out[g.index[i0 + k]] =
+                Vec4T<T>(res[0][k], res[1][k], res[2][k], kCh == 4 ? res[3][k] : T(0));
         }
     }
 }
@@ -445,7 +445,7 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
 // Up to kChunk lookups: level choice per lookup, then one FilterGroup per first level.
 template <TexelFormat F, bool Srgb, int kCh, typename T>
 void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, const Vec2T<T>* uv,
-                 const Vec2T<T>* dx, const Vec2T<T>* dy, T (*out)[kChunk]) {
+                 const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out) {
     constexpr int kMaxLevels = 32;
     const hn::ScalableTag<T> d;
     alignas(64) T dxu[kChunk], dxv[kChunk], dyu[kChunk], dyv[kChunk];
@@ -514,13 +514,9 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
 template <TexelFormat F, bool Srgb, int kCh, typename T>
 void FilteredBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
                    const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out) {
-    alignas(64) T res[4][kChunk];
     for (std::size_t first = 0; first < n; first += kChunk) {
         const std::size_t count = std::min(kChunk, n - first);
-        FilterChunk<F, Srgb, kCh>(tex, s, count, uv + first, dx + first, dy + first, res);
-        for (std::size_t k = 0; k < count; ++k) {
-            out[first + k] = Vec4T<T>(res[0][k], res[1][k], res[2][k], kCh == 4 ? res[3][k] : T(0));
-        }
+        FilterChunk<F, Srgb, kCh>(tex, s, count, uv + first, dx + first, dy + first, out + first);
     }
 }
 
