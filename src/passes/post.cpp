@@ -49,12 +49,10 @@ HWY_INLINE Rgb<V> LoadPixels(D d, const hn::TFromD<D>* p, std::size_t stride) {
     return c;
 }
 
-// Pixels [pix, pix + Lanes(d)): the display values (rounded to float once in the double
-// pipeline) to job.out and their 8-bit codes to job.out8, each where it is wanted, straight from
-// the registers.
+// Pixels [pix, pix + Lanes(d)), their results to dst.
 template <class D>
 HWY_INLINE void PostPixels(D d, const PostJob<hn::TFromD<D>>& job, const ComposeConsts<D>& k,
-                           const Srgb8EncodeBuckets* buckets, std::size_t pix) {
+                           std::size_t pix, float* dst) {
     using V = hn::VFromD<D>;
     Rgb<V> c = LoadPixels(d, job.in + pix * job.stride, job.stride);
     if (job.bloom != nullptr) {
@@ -62,23 +60,12 @@ HWY_INLINE void PostPixels(D d, const PostJob<hn::TFromD<D>>& job, const Compose
         c = Rgb<V>{hn::Add(c.r, b.r), hn::Add(c.g, b.g), hn::Add(c.b, b.b)};
     }
     const Rgb<V> o = job.params->enabled ? ComposePixel(d, k, c) : CopyPixel(d, c);
-    const hn::Rebind<float, D> df;
-    using VF = hn::VFromD<decltype(df)>;
-    Rgb<VF> f;
     if constexpr (sizeof(hn::TFromD<D>) == 4) {
-        f = o;
-    } else {
-        f = Rgb<VF>{hn::DemoteTo(df, o.r), hn::DemoteTo(df, o.g), hn::DemoteTo(df, o.b)};
-    }
-    if (job.out != nullptr) {
-        hn::StoreInterleaved3(f.r, f.g, f.b, df, job.out + 3 * pix);
-    }
-    if (buckets != nullptr) {
-        const hn::Rebind<std::uint8_t, D> d8;
-        hn::StoreInterleaved3(hn::DemoteTo(d8, EncodeSrgb8(df, f.r, *buckets)),
-                              hn::DemoteTo(d8, EncodeSrgb8(df, f.g, *buckets)),
-                              hn::DemoteTo(d8, EncodeSrgb8(df, f.b, *buckets)), d8,
-                              job.out8 + 3 * pix);
+        hn::StoreInterleaved3(o.r, o.g, o.b, d, dst);
+    } else { // the double pipeline's display value, rounded to float once
+        const hn::Rebind<float, D> df;
+        hn::StoreInterleaved3(hn::DemoteTo(df, o.r), hn::DemoteTo(df, o.g), hn::DemoteTo(df, o.b),
+                              df, dst);
     }
 }
 
@@ -93,14 +80,21 @@ void PostRowsT(const PostJob<T>& job, int y0, int y1) {
     const std::size_t N = hn::Lanes(d);
     const std::size_t w = static_cast<std::size_t>(job.width);
     const Srgb8EncodeBuckets* buckets = job.out8 != nullptr ? &srgb8EncodeBuckets() : nullptr;
+    // Without a float output, each row goes through a scratch row that stays in the cache.
+    std::vector<float> scratch(job.out == nullptr ? 3 * w : 0);
     for (int y = y0; y < y1; ++y) {
         const std::size_t row = static_cast<std::size_t>(y) * w;
+        float* const dst = job.out != nullptr ? job.out + 3 * row : scratch.data();
         std::size_t x = 0;
         for (; x + N <= w; x += N) {
-            PostPixels(d, job, k, buckets, row + x);
+            PostPixels(d, job, k, row + x, dst + 3 * x);
         }
         for (; x < w; ++x) {
-            PostPixels(d1, job, k1, buckets, row + x);
+            PostPixels(d1, job, k1, row + x, dst + 3 * x);
+        }
+        if (buckets != nullptr) {
+            // The row just written is still in the cache.
+            EncodeSrgb8Row(dst, 3 * w, job.out8 + 3 * row, *buckets);
         }
     }
 }

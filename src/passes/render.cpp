@@ -45,8 +45,8 @@ void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame,
     const std::size_t n = static_cast<std::size_t>(frame.layers.width) *
                           static_cast<std::size_t>(frame.layers.height);
     // Every value of both is written by postProcess: no fill. The float display image is kept
-    // only when something reads it (the compose channels, a probe, the caller); otherwise the
-    // composed values go straight from the registers to the 8-bit encode.
+    // only when something reads it (the compose channels, a probe, the caller); otherwise each
+    // row passes through a scratch row on its way to the 8-bit encode.
     const bool keepDisplay = options.keepDisplay || options.composeProbe != nullptr ||
                              scene.outputWanted(Output::Compose);
     if (keepDisplay) {
