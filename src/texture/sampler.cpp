@@ -328,7 +328,6 @@ HWY_INLINE LodL<D> ComputeLodL(D d, const Texture& tex, const SamplerDesc& s, V 
 }
 
 constexpr std::size_t kChunk = 64; // lookups grouped per pass; a multiple of every lane count
-static_assert(kChunk <= 256, "FilterChunk orders lookups by 8-bit index");
 
 // The level choice of lookups: first level, blend weight to the next, probe count and the
 // major axis the probes step along, one array per value.
@@ -469,29 +468,20 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
     } else {
         pick(d);
     }
-    // The lookups ordered by first level (a counting sort, each level's lookups in their
-    // order), so that each group is filled without scanning every lookup once per level.
-    std::uint32_t start[kMaxLevels + 1] = {};
+    std::uint32_t perLevel[kMaxLevels] = {};
     for (std::size_t k = 0; k < count; ++k) {
-        ++start[picks.level[k] + 1];
-    }
-    for (int level = 0; level < kMaxLevels; ++level) {
-        start[level + 1] += start[level];
-    }
-    std::uint32_t next[kMaxLevels];
-    std::copy(start, start + kMaxLevels, next);
-    std::uint8_t order[kChunk];
-    for (std::size_t k = 0; k < count; ++k) {
-        order[next[picks.level[k]]++] = static_cast<std::uint8_t>(k);
+        ++perLevel[picks.level[k]];
     }
     Group<T> g;
     for (int level = 0; level < kMaxLevels; ++level) {
-        if (start[level] == start[level + 1]) {
+        if (perLevel[level] == 0) {
             continue;
         }
         g.count = 0;
-        for (std::uint32_t o = start[level]; o < start[level + 1]; ++o) {
-            const std::size_t k = order[o];
+        for (std::size_t k = 0; k < count; ++k) {
+            if (picks.level[k] != level) {
+                continue;
+            }
             const std::uint32_t j = g.count++;
             g.index[j] = static_cast<std::uint32_t>(k);
             g.u[j] = uv[k].x;
