@@ -231,23 +231,6 @@ BatchMaterialT<T> batchMaterial(const ResolveContext& ctx, std::uint16_t matId) 
     return r;
 }
 
-// The evaluation of covered pixel (x, y) of `tri`: evalPixelT. In float the depth is read from
-// the visibility buffer instead of evaluating the depth plane again: it holds evalDepth of the
-// triangle that won the depth test, bit for bit (raster.h), and that is `tri`.
-template <typename T>
-raster::PixelEvalT<T> evalCovered(const ResolveContext& ctx, const raster::SetupTriangle& st, int x,
-                                  int y) noexcept {
-    if constexpr (std::is_same_v<T, float>) {
-        raster::PixelEval ev = raster::evalWeightsT<float>(st, x, y);
-        const raster::VisBuffer& vis = ctx.raster->vis;
-        ev.depth = vis.depth[static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width) +
-                             static_cast<std::size_t>(x)];
-        return ev;
-    } else {
-        return raster::evalPixelT<T>(st, x, y);
-    }
-}
-
 // The scalar stage of one pixel into slot k of the batch: everything but the normals. `ev` is
 // the triangle's evaluation at the pixel (evalPixelT's values), `bm` the batch's material.
 template <typename T>
@@ -497,7 +480,7 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
             bm = batchMaterial<T>(ctx, m);
         }
         const raster::SetupTriangle& st = ctx.raster->triangles[tri];
-        resolveScalar<T>(ctx, bm, tri, x, y, evalCovered<T>(ctx, st, x, y), d, b, b.count);
+        resolveScalar<T>(ctx, bm, tri, x, y, raster::evalPixelT<T>(st, x, y), d, b, b.count);
         ++b.count;
     };
     auto flush = [&] {
