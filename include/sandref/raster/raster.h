@@ -98,7 +98,7 @@ using PixelEval = PixelEvalT<float>;
 // plane value, clamped to [0, 1] like evalDepth).
 template <typename T>
 [[nodiscard]] PixelEvalT<T> evalPixelT(const SetupTriangle& tri, int px, int py) noexcept;
-// Defined here, so that the resolve's per-pixel loop inlines it.
+// Defined here, so that the resolve inlines it in its helper-pixel evaluations.
 template <typename T>
 [[nodiscard]] inline PixelEvalT<T> evalWeightsT(const SetupTriangle& tri, int px, int py) noexcept {
     // Screen-space barycentrics from the double planes (fixed order, no contraction), rounded
