@@ -193,12 +193,8 @@ template <typename T>
 Vec2T<T> mappingCoordinateT(const Geometry& geo, const Material& m, const std::uint32_t* idx,
                             const Vec3T<T>& w) noexcept {
     if (m.mapping == Mapping::WorldXZ) {
-        // The x and z components of interp(geo.positions, idx, w), the same operations.
-        const Vec3& p0 = geo.positions[idx[0]];
-        const Vec3& p1 = geo.positions[idx[1]];
-        const Vec3& p2 = geo.positions[idx[2]];
-        return Vec2T<T>{(T(p0.x) * w.x + T(p1.x) * w.y) + T(p2.x) * w.z,
-                        (T(p0.z) * w.x + T(p1.z) * w.y) + T(p2.z) * w.z};
+        const Vec3T<T> p = interp(geo.positions, idx, w);
+        return Vec2T<T>{p.x, p.z};
     }
     return interp(geo.uvs, idx, w) * static_cast<T>(m.uvScale);
 }
