@@ -38,7 +38,7 @@ void GBufferT<T>::allocate(int w, int h, const GBufferLayout& l, bool fill) {
 }
 
 template <typename T>
-void GBufferT<T>::fillRect(const Rect& r) {
+void GBufferT<T>::fillRect(const Rect& r, bool constantPlanes) {
     if (r.empty()) {
         return;
     }
@@ -48,7 +48,7 @@ void GBufferT<T>::fillRect(const Rect& r) {
         std::fill_n(material.begin() + static_cast<std::ptrdiff_t>(i), w, kNoMaterial);
     }
     forEachFloatPlane(*this, layout, [&](auto& v, bool on, std::size_t comps, T empty) {
-        if (!on) {
+        if (!on || (!constantPlanes && isConstantPlane(v))) {
             return;
         }
         for (int y = r.y0; y < r.y1; ++y) {

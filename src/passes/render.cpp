@@ -461,7 +461,9 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
         // or the thread's double windows.
         const auto tileWork = [&](auto& gbuf, auto& layers) {
             const auto a = Clock::now();
-            gbuf.fillRect(r); // the nothing-drawn values, while the tile is about to be in cache
+            // The nothing-drawn values, while the tile is about to be in cache; the resolve of a
+            // covered tile writes the constant planes of all its pixels itself.
+            gbuf.fillRect(r, /*constantPlanes=*/!covered);
             if (covered) {
                 resolveRect(ctx, r, gbuf);
             }

@@ -345,14 +345,71 @@ void storeBatch(GBufferT<T>& gb, const detail::NormalBatchT<T>& b) noexcept {
     storeColumns3(gb.geoNormal, b.geoNormal, b.count, at);
     storePlane<3>(gb.albedo, b, at, [](const S& s) { return s.albedo; });
     storePlane<1>(gb.viewDepth, b, at, [](const S& s) { return s.viewDepth; });
-    storePlane<1>(gb.roughness, b, at, [](const S& s) { return s.roughness; });
-    storePlane<1>(gb.metalness, b, at, [](const S& s) { return s.metalness; });
     storePlane<1>(gb.sparkle, b, at, [](const S& s) { return s.sparkle; });
     storePlane<2>(gb.uv, b, at, [](const S& s) { return s.uv; });
     storePlane<2>(gb.duvdx, b, at, [](const S& s) { return s.duvdx; });
     storePlane<2>(gb.duvdy, b, at, [](const S& s) { return s.duvdy; });
-    storePlane<1>(gb.materialId, b, at, [](const S& s) { return static_cast<T>(s.material); });
-    storePlane<1>(gb.sandMask, b, at, [](const S& s) { return s.sand; });
+    // roughness, metalness, materialId and sandMask: storeConstantPlanes, once per rect.
+}
+
+// The planes that hold a constant of the pixel's material (roughness, metalness, materialId,
+// sandMask: the values resolveScalar gives the surface, BatchMaterialT's), written for every
+// pixel of `rect` from the material plane after the batches, run by run (pixels of one
+// material side by side in a row) while the rect is in the cache; pixels nothing covers get
+// the planes' nothing-drawn values, as fillRect. Cheaper than a scattered store per pixel and
+// plane in storeBatch (docs/performance.md, "Resolve (SIMD)").
+template <typename T>
+void storeConstantPlanes(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) {
+    using G = GBufferT<T>;
+    struct Plane {
+        T* data;
+        T empty;
+        T BatchMaterialT<T>::*field; // nullptr: materialId, the id itself
+    };
+    Plane planes[4];
+    int count = 0;
+    G::forEachFloatPlane(gb, gb.layout, [&](Buffer<T>& v, bool on, std::size_t, T empty) {
+        if (!on || v.empty()) {
+            return;
+        }
+        if (&v == &gb.roughness) {
+            planes[count++] = {v.data(), empty, &BatchMaterialT<T>::roughness};
+        } else if (&v == &gb.metalness) {
+            planes[count++] = {v.data(), empty, &BatchMaterialT<T>::metalness};
+        } else if (&v == &gb.sandMask) {
+            planes[count++] = {v.data(), empty, &BatchMaterialT<T>::sand};
+        } else if (&v == &gb.materialId) {
+            planes[count++] = {v.data(), empty, nullptr};
+        }
+    });
+    if (count == 0) {
+        return;
+    }
+    BatchMaterialT<T> bm;
+    const auto w = static_cast<std::size_t>(rect.width());
+    for (int y = rect.y0; y < rect.y1; ++y) {
+        const std::size_t row = gb.index(rect.x0, y);
+        const std::uint16_t* mat = gb.material.data() + row;
+        for (std::size_t i = 0; i < w;) {
+            const std::uint16_t m = mat[i];
+            std::size_t j = i + 1;
+            while (j < w && mat[j] == m) {
+                ++j;
+            }
+            const bool drawn = m != G::kNoMaterial;
+            if (drawn && (bm.material == nullptr || bm.id != m)) {
+                bm = batchMaterial<T>(ctx, m);
+            }
+            for (int p = 0; p < count; ++p) {
+                const Plane& pl = planes[p];
+                const T value = !drawn                ? pl.empty
+                                : pl.field != nullptr ? bm.*pl.field
+                                                      : static_cast<T>(m);
+                std::fill(pl.data + row + i, pl.data + row + j, value);
+            }
+            i = j;
+        }
+    }
 }
 
 Vec3 column3(const float (*c)[detail::NormalBatch::kSize], int k) noexcept {
@@ -579,6 +636,7 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
         }
     }
     flush();
+    storeConstantPlanes(ctx, rect, gb);
 }
 
 } // namespace

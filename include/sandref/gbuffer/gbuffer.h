@@ -64,8 +64,14 @@ struct GBufferT {
     // cache, instead of a separate pass over ~60-150 MB at 1080p).
     void allocate(int w, int h, const GBufferLayout& l, bool fill = true);
     // Sets every pixel of r (image coordinates, inside the stored window) to the
-    // nothing-drawn values.
-    void fillRect(const Rect& r);
+    // nothing-drawn values. Without `constantPlanes`, the planes that hold a constant of the
+    // pixel's material (roughness, metalness, materialId, sandMask) are left as they are: the
+    // resolve of r writes every pixel of those (surface/surface.h, resolveRect).
+    void fillRect(const Rect& r, bool constantPlanes = true);
+    // Whether v is one of those constant planes.
+    [[nodiscard]] bool isConstantPlane(const Buffer<T>& v) const noexcept {
+        return &v == &roughness || &v == &metalness || &v == &materialId || &v == &sandMask;
+    }
     [[nodiscard]] std::size_t index(int x, int y) const noexcept {
         return static_cast<std::size_t>(y - originY) * static_cast<std::size_t>(width) +
                static_cast<std::size_t>(x - originX);

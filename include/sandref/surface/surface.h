@@ -68,7 +68,9 @@ struct ResolveTrace {
                                         const QuadDerivatives& d, ResolveTrace* trace) noexcept;
 // Resolves every covered pixel of `rect` into the G-buffer: the pixels are walked by 2x2 quads
 // and batched per material, and the normal pipeline runs on SIMD lanes (bit-identical to
-// resolvePixel on every target).
+// resolvePixel on every target). The planes that hold a constant of the pixel's material
+// (roughness, metalness, materialId, sandMask) are written for every pixel of `rect`, covered or
+// not (GBufferT::fillRect may leave them out); the other planes only at covered pixels.
 void resolveRect(const ResolveContext& ctx, const Rect& rect, GBuffer& gb);
 // The same resolve in double (the double pipeline): the interpolation weights, attributes,
 // derivatives, texture lookups (sampler.h's double overloads) and the normal pipeline in double;

@@ -3,9 +3,12 @@
 // what `sandref probe` reports) computes for it, for the shipped scenes that take every path of
 // the normal pipeline: glitter only (dunes), glitter + both detail maps + sparkles + an albedo
 // map on OBJ meshes (all-layers), mesh-UV tangents (pillar), and every thread count and tile
-// size giving the same G-buffer.
+// size giving the same G-buffer; the planes that hold a material's constants at every pixel.
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -93,4 +96,64 @@ TEST_CASE("resolve: the G-buffer does not depend on the thread count or the tile
         }
         CHECK(diff == 0);
     }
+}
+
+TEST_CASE("resolve: the constant planes hold each pixel's material values, whatever they held",
+          "[resolve]") {
+    // roughness, metalness, materialId and sandMask are written run by run from the material
+    // plane for every pixel of the rect (docs/performance.md): covered pixels get the values
+    // resolvePixel gives, uncovered ones the nothing-drawn values, also where fillRect left
+    // the planes alone and they held garbage. pillar has a sand and a non-sand material of
+    // different roughness.
+    const Scene scene = smallScene("pillar", 32);
+    RenderStats st;
+    const PreparedFrame pf = prepareFrame(scene, st);
+    const ResolveContext ctx = pf.resolveContext(scene);
+    GBufferLayout layout = pf.needs.gbuffer;
+    layout.roughness = layout.metalness = layout.materialId = layout.sandMask = true;
+    GBuffer gb;
+    gb.allocate(scene.render.width, scene.render.height, layout, /*fill=*/false);
+    for (Buffer<float>* p : {&gb.roughness, &gb.metalness, &gb.materialId, &gb.sandMask}) {
+        std::fill(p->begin(), p->end(), std::numeric_limits<float>::quiet_NaN());
+    }
+    const Rect all{0, 0, gb.width, gb.height};
+    gb.fillRect(all, /*constantPlanes=*/false);
+    // fillRect left them alone.
+    CHECK(std::isnan(gb.roughness[0]));
+    resolveRect(ctx, all, gb);
+
+    std::vector<std::uint8_t> drawn(gb.material.size(), 0);
+    int wrong = 0;
+    int materials[2] = {0, 0};
+    test::forEachCoveredPixel(pf, [&](int x, int y, std::uint32_t tri) {
+        const std::size_t i = gb.index(x, y);
+        drawn[i] = 1;
+        const PixelSurface s = resolvePixel(ctx, tri, x, y, QuadDerivatives{}, nullptr);
+        const bool ok = test::sameBits(gb.roughness[i], s.roughness) &&
+                        test::sameBits(gb.metalness[i], s.metalness) &&
+                        test::sameBits(gb.materialId[i], static_cast<float>(s.material)) &&
+                        test::sameBits(gb.sandMask[i], s.sand);
+        wrong += ok ? 0 : 1;
+        if (s.material < 2) {
+            ++materials[s.material];
+        }
+    });
+    CHECK(wrong == 0);
+    // Both materials are on screen, with different values.
+    CHECK(materials[0] > 1000);
+    CHECK(materials[1] > 100);
+    CHECK(scene.materials[0].roughness != scene.materials[1].roughness);
+    int empty = 0, badEmpty = 0;
+    for (std::size_t i = 0; i < drawn.size(); ++i) {
+        if (drawn[i] != 0) {
+            continue;
+        }
+        ++empty;
+        const bool ok =
+            test::sameBits(gb.roughness[i], 0.0f) && test::sameBits(gb.metalness[i], 0.0f) &&
+            test::sameBits(gb.materialId[i], -1.0f) && test::sameBits(gb.sandMask[i], 0.0f);
+        badEmpty += ok ? 0 : 1;
+    }
+    CHECK(empty > 1000);
+    CHECK(badEmpty == 0);
 }
