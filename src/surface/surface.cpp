@@ -357,7 +357,8 @@ void storeBatch(GBufferT<T>& gb, const detail::NormalBatchT<T>& b) noexcept {
 // pixel of `rect` from the material plane after the batches, run by run (pixels of one
 // material side by side in a row) while the rect is in the cache; pixels nothing covers get
 // the planes' nothing-drawn values, as fillRect. Cheaper than a scattered store per pixel and
-// plane in storeBatch (docs/performance.md, "Resolve (SIMD)").
+// plane in storeBatch (docs/performance.md, "Against the goals", the last table). Which planes
+// these are is GBufferT::isConstantPlane's list.
 template <typename T>
 void storeConstantPlanes(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) {
     using G = GBufferT<T>;
@@ -369,18 +370,14 @@ void storeConstantPlanes(const ResolveContext& ctx, const Rect& rect, GBufferT<T
     Plane planes[4];
     int count = 0;
     G::forEachFloatPlane(gb, gb.layout, [&](Buffer<T>& v, bool on, std::size_t, T empty) {
-        if (!on || v.empty()) {
+        if (!on || v.empty() || !gb.isConstantPlane(v)) {
             return;
         }
-        if (&v == &gb.roughness) {
-            planes[count++] = {v.data(), empty, &BatchMaterialT<T>::roughness};
-        } else if (&v == &gb.metalness) {
-            planes[count++] = {v.data(), empty, &BatchMaterialT<T>::metalness};
-        } else if (&v == &gb.sandMask) {
-            planes[count++] = {v.data(), empty, &BatchMaterialT<T>::sand};
-        } else if (&v == &gb.materialId) {
-            planes[count++] = {v.data(), empty, nullptr};
-        }
+        T BatchMaterialT<T>::*field = &v == &gb.roughness   ? &BatchMaterialT<T>::roughness
+                                      : &v == &gb.metalness ? &BatchMaterialT<T>::metalness
+                                      : &v == &gb.sandMask  ? &BatchMaterialT<T>::sand
+                                                            : nullptr; // materialId
+        planes[count++] = {v.data(), empty, field};
     });
     if (count == 0) {
         return;

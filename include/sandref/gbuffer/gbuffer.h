@@ -68,7 +68,8 @@ struct GBufferT {
     // pixel's material (roughness, metalness, materialId, sandMask) are left as they are: the
     // resolve of r writes every pixel of those (surface/surface.h, resolveRect).
     void fillRect(const Rect& r, bool constantPlanes = true);
-    // Whether v is one of those constant planes.
+    // Whether v is one of those constant planes (the list storeConstantPlanes in
+    // src/surface/surface.cpp writes; materialId holds the id itself).
     [[nodiscard]] bool isConstantPlane(const Buffer<T>& v) const noexcept {
         return &v == &roughness || &v == &metalness || &v == &materialId || &v == &sandMask;
     }
