@@ -370,7 +370,7 @@ void storeConstantPlanes(const ResolveContext& ctx, const Rect& rect, GBufferT<T
     Plane planes[4];
     int count = 0;
     G::forEachFloatPlane(gb, gb.layout, [&](Buffer<T>& v, bool on, std::size_t, T empty) {
-        if (!on || v.empty() || !gb.isConstantPlane(v)) {
+        if (!on || !gb.isConstantPlane(v)) {
             return;
         }
         T BatchMaterialT<T>::*field = &v == &gb.roughness   ? &BatchMaterialT<T>::roughness

@@ -143,15 +143,19 @@ TEST_CASE("resolve: the constant planes hold each pixel's material values, whate
     CHECK(materials[0] > 1000);
     CHECK(materials[1] > 100);
     CHECK(scene.materials[0].roughness != scene.materials[1].roughness);
+    // Uncovered pixels hold what a filled G-buffer holds there (fillRect's values).
+    GBuffer filled;
+    filled.allocate(gb.width, gb.height, layout, /*fill=*/true);
     int empty = 0, badEmpty = 0;
     for (std::size_t i = 0; i < drawn.size(); ++i) {
         if (drawn[i] != 0) {
             continue;
         }
         ++empty;
-        const bool ok =
-            test::sameBits(gb.roughness[i], 0.0f) && test::sameBits(gb.metalness[i], 0.0f) &&
-            test::sameBits(gb.materialId[i], -1.0f) && test::sameBits(gb.sandMask[i], 0.0f);
+        const bool ok = test::sameBits(gb.roughness[i], filled.roughness[i]) &&
+                        test::sameBits(gb.metalness[i], filled.metalness[i]) &&
+                        test::sameBits(gb.materialId[i], filled.materialId[i]) &&
+                        test::sameBits(gb.sandMask[i], filled.sandMask[i]);
         badEmpty += ok ? 0 : 1;
     }
     CHECK(empty > 1000);
