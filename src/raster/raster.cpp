@@ -8,8 +8,11 @@
 #include <string>
 #include <type_traits>
 
+#include <hwy/highway.h>
+
 #include "raster_internal.h"
 #include "sandref/core/error.h"
+#include "sandref/raster/planes-inl.h"
 
 namespace sandref::raster {
 namespace {
@@ -71,15 +74,19 @@ float evalDepth(const SetupTriangle& tri, int px, int py) noexcept {
 
 template <typename T>
 PixelEvalT<T> evalPixelT(const SetupTriangle& tri, int px, int py) noexcept {
-    PixelEvalT<T> r = evalWeightsT<T>(tri, px, py);
-    if constexpr (std::is_same_v<T, float>) {
-        r.depth = evalDepth(tri, px, py);
-    } else {
-        const double row = detail::depthRow(tri, py);
-        r.depth = std::clamp(
-            row + tri.zdx * (static_cast<double>(px) - detail::pixelCoord(tri.x[0])), 0.0, 1.0);
-    }
-    return r;
+    namespace hn = hwy::HWY_NAMESPACE;
+    const hn::CappedTag<double, 1> dd;
+    const hn::Rebind<T, decltype(dd)> dt;
+    PlaneTableT<T, 1> tab;
+    tab.set(0, tri);
+    const auto r = HWY_NAMESPACE::EvalPlanes(
+        dd, tab, 0, HWY_NAMESPACE::EntryPerm(dd, 1), HWY_NAMESPACE::EntryPerm(dt, 1),
+        hn::Set(dd, static_cast<double>(px)), hn::Set(dd, static_cast<double>(py)));
+    PixelEvalT<T> e;
+    e.weights = Vec3T<T>(hn::GetLane(r.w[0]), hn::GetLane(r.w[1]), hn::GetLane(r.w[2]));
+    e.invW = hn::GetLane(r.invW);
+    e.depth = hn::GetLane(r.depth);
+    return e;
 }
 
 template PixelEvalT<float> evalPixelT<float>(const SetupTriangle&, int, int) noexcept;
@@ -87,10 +94,6 @@ template PixelEvalT<double> evalPixelT<double>(const SetupTriangle&, int, int) n
 
 PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept {
     return evalPixelT<float>(tri, px, py);
-}
-
-PixelEval evalWeights(const SetupTriangle& tri, int px, int py) noexcept {
-    return evalWeightsT<float>(tri, px, py);
 }
 
 RasterResult rasterize(const DrawInput& input, const std::function<void(const Rect&)>& onTileDone) {

@@ -55,12 +55,6 @@ struct EdgeSet {
     return e.a[i] * px + e.b[i] * py + e.c[i];
 }
 
-// Vertex position in pixel-index units (centre of pixel p <-> p). Exact in double: the 24.8
-// value has at most 25 significant bits.
-[[nodiscard]] inline double pixelCoord(std::int32_t fixed) noexcept {
-    return (static_cast<double>(fixed) - 128.0) / 256.0;
-}
-
 // Depth plane, evaluated in double in this fixed order (the tile loop and evalDepth share it):
 //   row = z0 + zdy * (py - y0);  depth = float(clamp(row + zdx * (px - x0), 0, 1)).
 // Both differences are exact, so the only roundings are the two products and two sums.

@@ -16,6 +16,8 @@
 
 #include <hwy/highway.h>
 
+#include "sandref/raster/planes-inl.h"
+
 HWY_BEFORE_NAMESPACE();
 namespace sandref::raster::detail {
 namespace HWY_NAMESPACE {
@@ -73,14 +75,12 @@ HWY_INLINE int ShadeSpan(DD dd, int x, int bw, const std::int32_t (&row)[3],
     const hn::Rebind<std::int32_t, DD> di;
     const hn::Rebind<std::uint32_t, DD> du;
     const int L = static_cast<int>(hn::Lanes(dd));
-    const auto zero = hn::Zero(dd), one = hn::Set(dd, 1.0);
     const auto zRow = hn::Set(dd, zRowValue), zdx = hn::Set(dd, zdxValue);
     for (; x + L <= bw; x += L) {
         const auto k = hn::Add(hn::Iota(di, 0), hn::Set(di, x)); // column offsets x + k
         const auto dx = hn::Add(hn::Set(dd, dx0), hn::PromoteTo(dd, k));
         const auto d = hn::Add(zRow, hn::Mul(zdx, dx));
-        const auto z = hn::DemoteTo(
-            df, hn::IfThenElse(hn::Lt(d, zero), zero, hn::IfThenElse(hn::Lt(one, d), one, d)));
+        const auto z = hn::DemoteTo(df, raster::HWY_NAMESPACE::ClampDepth(dd, d));
         auto pass = hn::Lt(z, hn::LoadU(df, dRow + x)); // depth test LESS
         if constexpr (kTest) {
             auto e = hn::Add(hn::Set(di, row[0]), hn::Mul(k, hn::Set(di, ed.a[0])));

@@ -1,11 +1,13 @@
 // The batch the resolve hands to its vector stage (surface/surface.cpp): up to kSize pixels of
-// one material, their surfaces as far as the scalar stage computes them, and the inputs and
+// one material, their surfaces as far as the quad lanes compute them, and the inputs and
 // results of the normal pipeline (surface/normals-inl.h) one array per component, so that a
 // vector of lanes loads and stores them directly.
 #pragma once
 
 #include <cstdint>
 
+#include "sandref/mesh/geometry.h"
+#include "sandref/raster/raster.h"
 #include "sandref/surface/surface.h"
 #include "sandref/texture/params.h"
 #include "sandref/texture/sampler.h"
@@ -52,6 +54,65 @@ struct NormalBatchT {
     alignas(64) T normal[3][kSize] = {};
 };
 using NormalBatch = NormalBatchT<float>;
+
+// What the quad lanes of a batch read: the set-up triangles, the mesh, how the batch's
+// material maps (world XZ, or mesh UV times uvScale; spec §8.1) and whether its pixels want the
+// mesh's UV tangents (the mesh-UV frame).
+struct QuadJob {
+    const raster::SetupTriangle* triangles = nullptr;
+    const Geometry* geometry = nullptr;
+    bool worldXZ = true;
+    float uvScale = 1.0f;
+    bool tangents = false;
+};
+
+// The 2x2 quads of one batch, GPU style: group g is one quad (its top-left pixel qx, qy) and
+// one triangle with a pixel of the batch in it; lane 4g + p is position p of that quad (0
+// top-left, 1 top-right, 2 bottom-left, 3 bottom-right), evaluated on that triangle's planes
+// whether it covers the position or not (a helper lane), so that the quad derivatives are
+// differences between lanes. Bit p of mask[g] marks the positions that are pixels of the
+// batch. A quad whose pixels belong to two triangles is two groups.
+template <typename T>
+struct QuadLanesT {
+    static constexpr int kMaxGroups = NormalBatchT<T>::kSize; // each group has a pixel
+    static constexpr int kMaxLanes = 4 * kMaxGroups; // a multiple of every target's lane count
+    int groups = 0;
+    int pixels = 0; // bits set in mask[0..groups)
+    std::uint32_t tri[kMaxGroups] = {};
+    std::uint8_t mask[kMaxGroups] = {};
+    int qx[kMaxGroups] = {}, qy[kMaxGroups] = {};
+    // Inputs per lane: the pixel position.
+    alignas(64) std::int32_t px[kMaxLanes] = {}, py[kMaxLanes] = {};
+    // Per group, what its lanes read of the triangle (filled by the vector stage): its planes
+    // (the rasterizer's table), the source vertices, their mapping attribute (position x, z or
+    // UV), their normals and (QuadJob::tangents) their tangents' xyz, padded as the planes.
+    static constexpr int kGroupPad = raster::PlaneTableT<T, kMaxGroups>::kSize;
+    raster::PlaneTableT<T, kMaxGroups> planes;
+    alignas(64) T attr[3][2][kGroupPad] = {}, normal[3][3][kGroupPad] = {};
+    alignas(64) T tangent[3][3][kGroupPad] = {};
+    alignas(64) std::int32_t vertex[3][kGroupPad] = {};
+    // Results per lane: raster::evalPixelT's weights, depth and invW, the view depth 1 / invW
+    // (0 where invW <= 0), the mapping coordinate, the interpolated vertex normal and tangent
+    // (xyz; only for QuadJob::tangents).
+    alignas(64) T w[3][kMaxLanes] = {};
+    alignas(64) T depth[kMaxLanes] = {}, invW[kMaxLanes] = {}, viewDepth[kMaxLanes] = {};
+    alignas(64) T u[kMaxLanes] = {}, v[kMaxLanes] = {};
+    alignas(64) T n[3][kMaxLanes] = {}, t[3][kMaxLanes] = {};
+    // Appends group (triangle, quad at x, y, positions `m`); the caller keeps groups and pixels
+    // within kMaxGroups and NormalBatchT::kSize.
+    void add(std::uint32_t triangle, int x, int y, std::uint8_t m) noexcept {
+        const int g = groups++;
+        tri[g] = triangle;
+        qx[g] = x;
+        qy[g] = y;
+        mask[g] = m;
+        for (int p = 0; p < 4; ++p) {
+            px[4 * g + p] = x + (p & 1);
+            py[4 * g + p] = y + (p >> 1);
+            pixels += (m >> p) & 1;
+        }
+    }
+};
 
 // One batched lookup of `tex` at uv / scale for every pixel k of the batch with want(k), the
 // RGB form when `rgb` (a normal map's alpha is unused); use(k, colour) takes the results.

@@ -7,15 +7,18 @@
 // evaluations: coarse (one pair per quad: top-right minus top-left, bottom-left minus top-left)
 // or fine (per row / per column).
 //
-// The work is split in two stages over batches of pixels of one material (resolve_batch.h):
-// a scalar stage per pixel (plane evaluation, interpolation, derivatives), the batch's texture
-// lookups (texture/sampler.h, a SIMD lane per lookup), and a vector stage, compiled for every
-// SIMD target, that runs the normal pipeline of spec §8 (surface/normals-inl.h) on full vectors
-// of pixels, with the normal-map lookups between its two halves. resolvePixel is a batch of one, so
-// `sandref probe` and the resolve pass agree bit for bit on every target (docs/performance.md,
-// "Resolve (SIMD)").
+// The work runs over batches of pixels of one material (resolve_batch.h), in stages: the quad
+// lanes (every quad with a pixel of the batch, once per triangle in it, four lanes each: the
+// plane evaluation, the mapping coordinate and the vertex normal on SIMD lanes; the quad
+// derivatives are differences between a group's lanes), the batch's texture lookups
+// (texture/sampler.h, a SIMD lane per lookup), and a vector stage that runs the normal
+// pipeline of spec §8 (surface/normals-inl.h) on full vectors of pixels, with the normal-map
+// lookups between its two halves. Each vector stage is compiled for every SIMD target.
+// resolvePixel is a batch of one, so `sandref probe` and the resolve pass agree bit for bit on
+// every target (docs/performance.md, "Resolve (SIMD)").
 #include "sandref/surface/surface.h"
 
+#include <bit>
 #include <cmath>
 #include <type_traits>
 
@@ -30,6 +33,7 @@
 
 #include <hwy/highway.h>
 
+#include "sandref/raster/planes-inl.h"
 #include "sandref/surface/normals-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -142,6 +146,83 @@ void ResolveNormalsT(const detail::NormalJob& job, detail::NormalBatchT<Real>& b
     }
 }
 
+// The lanes of a batch's quads (detail::QuadLanesT): each group's triangle is read once into
+// the group arrays, then every lane evaluates its triangle's planes at its pixel
+// (raster::EvalPlanes, evalPixelT's values) and interpolates the source vertices' attributes
+// at its weights, (a0 w0 + a1 w1) + a2 w2 per component: the mapping coordinate (mesh UVs then
+// times uvScale), the vertex normal and, for the mesh-UV frame, the tangent. A vector's lanes take
+// their group's values by a lane permutation.
+template <typename T>
+void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
+    using D = hn::ScalableTag<double>;
+    const D dd;
+    const hn::Rebind<T, D> dt;
+    const hn::Rebind<std::int32_t, D> di;
+    using VT = hn::Vec<decltype(dt)>;
+    const Geometry& geo = *job.geometry;
+    for (int g = 0; g < q.groups; ++g) {
+        const raster::SetupTriangle& st = job.triangles[q.tri[g]];
+        q.planes.set(g, st);
+        const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
+        for (int k = 0; k < 3; ++k) {
+            q.vertex[k][g] = static_cast<std::int32_t>(idx[k]);
+            for (int c = 0; c < 3; ++c) {
+                q.normal[k][c][g] = static_cast<T>(geo.normals[idx[k]][c]);
+                if (job.tangents) {
+                    q.tangent[k][c][g] = static_cast<T>(geo.tangents[idx[k]][c]);
+                }
+            }
+            if (job.worldXZ) {
+                q.attr[k][0][g] = static_cast<T>(geo.positions[idx[k]].x);
+                q.attr[k][1][g] = static_cast<T>(geo.positions[idx[k]].z);
+            } else {
+                q.attr[k][0][g] = static_cast<T>(geo.uvs[idx[k]].x);
+                q.attr[k][1][g] = static_cast<T>(geo.uvs[idx[k]].y);
+            }
+        }
+    }
+    const auto permD = raster::HWY_NAMESPACE::EntryPerm(dd, 4);
+    const auto permT = raster::HWY_NAMESPACE::EntryPerm(dt, 4);
+    const std::size_t N = hn::Lanes(dd);
+    const std::size_t end = 4 * static_cast<std::size_t>(q.groups);
+    for (std::size_t i = 0; i < end; i += N) {
+        const std::size_t g0 = i / 4; // the group of lane 0 (lane j: group g0 + j / 4)
+        const auto pl = raster::HWY_NAMESPACE::EvalPlanes(
+            dd, q.planes, g0, permD, permT, hn::PromoteTo(dd, hn::Load(di, q.px + i)),
+            hn::PromoteTo(dd, hn::Load(di, q.py + i)));
+        for (std::size_t c = 0; c < 3; ++c) {
+            hn::Store(pl.w[c], dt, q.w[c] + i);
+        }
+        hn::Store(pl.depth, dt, q.depth + i);
+        hn::Store(pl.invW, dt, q.invW + i);
+        const auto persp = hn::Gt(pl.invW, hn::Zero(dt));
+        hn::Store(hn::IfThenElseZero(persp, hn::Div(hn::Set(dt, T(1)), pl.invW)), dt,
+                  q.viewDepth + i);
+        // interp's sum of an attribute of the three source vertices.
+        const auto interp = [&](const T* a0, const T* a1, const T* a2) {
+            const auto at = [&](const T* a) {
+                return raster::HWY_NAMESPACE::EntryOf(dt, a, g0, permT);
+            };
+            return hn::Add(hn::Add(hn::Mul(at(a0), pl.w[0]), hn::Mul(at(a1), pl.w[1])),
+                           hn::Mul(at(a2), pl.w[2]));
+        };
+        for (int c = 0; c < 2; ++c) {
+            VT m = interp(q.attr[0][c], q.attr[1][c], q.attr[2][c]);
+            if (!job.worldXZ) {
+                m = hn::Mul(m, hn::Set(dt, static_cast<T>(job.uvScale)));
+            }
+            hn::Store(m, dt, c == 0 ? q.u + i : q.v + i);
+        }
+        for (int c = 0; c < 3; ++c) {
+            hn::Store(interp(q.normal[0][c], q.normal[1][c], q.normal[2][c]), dt, q.n[c] + i);
+            if (job.tangents) {
+                hn::Store(interp(q.tangent[0][c], q.tangent[1][c], q.tangent[2][c]), dt,
+                          q.t[c] + i);
+            }
+        }
+    }
+}
+
 } // namespace
 
 void ResolveNormals(const detail::NormalJob& job, detail::NormalBatch& b) {
@@ -149,6 +230,12 @@ void ResolveNormals(const detail::NormalJob& job, detail::NormalBatch& b) {
 }
 void ResolveNormalsDouble(const detail::NormalJob& job, detail::NormalBatchT<double>& b) {
     ResolveNormalsT(job, b);
+}
+void EvalQuadLanes(const detail::QuadJob& job, detail::QuadLanesT<float>& q) {
+    EvalQuadLanesT(job, q);
+}
+void EvalQuadLanesDouble(const detail::QuadJob& job, detail::QuadLanesT<double>& q) {
+    EvalQuadLanesT(job, q);
 }
 
 } // namespace HWY_NAMESPACE
@@ -160,16 +247,10 @@ namespace sandref {
 
 HWY_EXPORT(ResolveNormals);
 HWY_EXPORT(ResolveNormalsDouble);
+HWY_EXPORT(EvalQuadLanes);
+HWY_EXPORT(EvalQuadLanesDouble);
 
 namespace {
-
-// Vertex attribute A (float data) at weights w, in T: ((a0*w0 + a1*w1) + a2*w2), no
-// contraction; the double pipeline widens the attributes first.
-template <typename T, typename A>
-auto interp(const std::vector<A>& attr, const std::uint32_t* idx, const Vec3T<T>& w) noexcept {
-    using R = glm::vec<A::length(), T, glm::defaultp>;
-    return (R(attr[idx[0]]) * w.x + R(attr[idx[1]]) * w.y) + R(attr[idx[2]]) * w.z;
-}
 
 detail::NormalJob normalJob(const ResolveContext& ctx, std::uint16_t matId) noexcept {
     const Material& m = ctx.scene->materials[matId];
@@ -189,17 +270,7 @@ detail::NormalJob normalJob(const ResolveContext& ctx, std::uint16_t matId) noex
     return j;
 }
 
-template <typename T>
-Vec2T<T> mappingCoordinateT(const Geometry& geo, const Material& m, const std::uint32_t* idx,
-                            const Vec3T<T>& w) noexcept {
-    if (m.mapping == Mapping::WorldXZ) {
-        const Vec3T<T> p = interp(geo.positions, idx, w);
-        return Vec2T<T>{p.x, p.z};
-    }
-    return interp(geo.uvs, idx, w) * static_cast<T>(m.uvScale);
-}
-
-// What the scalar stage reads of a batch's material, looked up once per batch.
+// What the resolve reads of a batch's material, looked up once per batch.
 template <typename T>
 struct BatchMaterialT {
     const Material* material = nullptr;
@@ -227,50 +298,110 @@ BatchMaterialT<T> batchMaterial(const ResolveContext& ctx, std::uint16_t matId) 
     return r;
 }
 
-// The scalar stage of one pixel into slot k of the batch: everything but the normals. `ev` is
-// the triangle's evaluation at the pixel (evalPixelT's values), `bm` the batch's material.
+// Quad derivatives of position p of group g from the group's lanes: differences of the
+// mapping coordinate at the quad's pixel centres, coarse (one pair per quad: top-right minus
+// top-left, bottom-left minus top-left) or fine (per row / column), times derivativeScale.
 template <typename T>
-void resolveScalar(const ResolveContext& ctx, const BatchMaterialT<T>& bm, std::uint32_t tri, int x,
-                   int y, const raster::PixelEvalT<T>& ev, const QuadDerivativesT<T>& d,
-                   detail::NormalBatchT<T>& b, int k) noexcept {
+QuadDerivativesT<T> laneDerivatives(const ResolveContext& ctx, const detail::QuadLanesT<T>& q,
+                                    int g, int p) noexcept {
+    const int j = 4 * g;
+    const auto at = [&](int r) { return Vec2T<T>(q.u[j + r], q.v[j + r]); };
+    QuadDerivativesT<T> d;
+    if (ctx.derivatives == Derivatives::Coarse) {
+        const Vec2T<T> tl = at(0);
+        d.dx = at(1) - tl;
+        d.dy = at(2) - tl;
+    } else {
+        const int row = 2 * (p >> 1), col = p & 1;
+        d.dx = at(row + 1) - at(row);
+        d.dy = at(col + 2) - at(col);
+    }
+    if (ctx.derivativeScale != 1.0f) {
+        d.dx *= static_cast<T>(ctx.derivativeScale);
+        d.dy *= static_cast<T>(ctx.derivativeScale);
+    }
+    return d;
+}
+
+// The quad lanes of material bm's job.
+template <typename T>
+void evalQuadLanes(const ResolveContext& ctx, const BatchMaterialT<T>& bm,
+                   detail::QuadLanesT<T>& q) noexcept {
+    const detail::QuadJob job{ctx.raster->triangles.data(), ctx.geometry,
+                              bm.material->mapping == Mapping::WorldXZ, bm.material->uvScale,
+                              bm.meshFrame};
+    if constexpr (std::is_same_v<T, float>) {
+        HWY_DYNAMIC_DISPATCH(EvalQuadLanes)(job, q);
+    } else {
+        HWY_DYNAMIC_DISPATCH(EvalQuadLanesDouble)(job, q);
+    }
+}
+
+// Everything but the normal pipeline for the pixels of q's groups (material bm), into the
+// batch's slots in group order: the lanes, then each pixel's surface from its lane (quad
+// derivatives only where `derivatives`, else zero), then the interpolated vertex normals.
+template <typename T>
+void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool derivatives,
+                  detail::QuadLanesT<T>& q, detail::NormalBatchT<T>& b) noexcept {
     const Geometry& geo = *ctx.geometry;
-    const raster::SetupTriangle& st = ctx.raster->triangles[tri];
-    const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
-
-    b.x[k] = x;
-    b.y[k] = y;
-    PixelSurfaceT<T>& s = b.surface[k];
-    s = PixelSurfaceT<T>{};
-    s.material = bm.id;
-    s.depth = ev.depth;
-    s.viewDepth = ev.invW > T(0) ? T(1) / ev.invW : T(0);
-    s.uv = mappingCoordinateT(geo, *bm.material, idx, ev.weights);
-    s.duvdx = d.dx;
-    s.duvdy = d.dy;
-
-    const T facing = st.frontFacing ? T(1) : T(-1);
-    const Vec3T<T> nInterp = interp(geo.normals, idx, ev.weights);
-    b.nx[k] = nInterp.x;
-    b.ny[k] = nInterp.y;
-    b.nz[k] = nInterp.z;
-    b.facing[k] = facing;
-    // The mesh-UV frame's inputs (spec §8.1); sign 0 selects the world-planar frame.
-    b.sign[k] = T(0);
-    if (bm.meshFrame) {
-        const T handed = static_cast<T>(geo.tangents[idx[0]].w);
-        if (handed != T(0)) {
-            const Vec4T<T> t4 = interp(geo.tangents, idx, ev.weights);
-            b.tx[k] = t4.x * facing;
-            b.ty[k] = t4.y * facing;
-            b.tz[k] = t4.z * facing;
-            b.sign[k] = handed * facing;
+    evalQuadLanes(ctx, bm, q);
+    b.count = 0;
+    b.material = bm.id;
+    const bool coarse = ctx.derivatives == Derivatives::Coarse;
+    for (int g = 0; g < q.groups; ++g) {
+        const T facing = ctx.raster->triangles[q.tri[g]].frontFacing ? T(1) : T(-1);
+        // Coarse derivatives are one pair for the whole quad.
+        const QuadDerivativesT<T> quad =
+            derivatives && coarse ? laneDerivatives(ctx, q, g, 0) : QuadDerivativesT<T>{};
+        for (int p = 0; p < 4; ++p) {
+            if (((q.mask[g] >> p) & 1) == 0) {
+                continue;
+            }
+            const int j = 4 * g + p, k = b.count++;
+            b.x[k] = q.px[j];
+            b.y[k] = q.py[j];
+            PixelSurfaceT<T>& s = b.surface[k];
+            s = PixelSurfaceT<T>{};
+            s.material = bm.id;
+            s.depth = q.depth[j];
+            s.viewDepth = q.viewDepth[j];
+            s.uv = Vec2T<T>(q.u[j], q.v[j]);
+            if (derivatives) {
+                const QuadDerivativesT<T> d = coarse ? quad : laneDerivatives(ctx, q, g, p);
+                s.duvdx = d.dx;
+                s.duvdy = d.dy;
+            }
+            b.nx[k] = q.n[0][j];
+            b.ny[k] = q.n[1][j];
+            b.nz[k] = q.n[2][j];
+            b.facing[k] = facing;
+            // The mesh-UV frame's inputs (spec §8.1); sign 0 selects the world-planar frame.
+            b.sign[k] = T(0);
+            if (bm.meshFrame) {
+                // The frame's handedness is vertex 0's (the mesh marks "no frame" with 0).
+                const T handed =
+                    static_cast<T>(geo.tangents[static_cast<std::uint32_t>(q.vertex[0][g])].w);
+                if (handed != T(0)) {
+                    b.tx[k] = q.t[0][j] * facing;
+                    b.ty[k] = q.t[1][j] * facing;
+                    b.tz[k] = q.t[2][j] * facing;
+                    b.sign[k] = handed * facing;
+                }
+            }
+            s.albedo = bm.albedo;
+            s.sand = bm.sand;
+            s.roughness = bm.roughness;
+            s.metalness = bm.metalness;
         }
     }
+}
 
-    s.albedo = bm.albedo;
-    s.sand = bm.sand;
-    s.roughness = bm.roughness;
-    s.metalness = bm.metalness;
+// The one group of pixel (x, y) of triangle `tri`: its quad, the pixel alone marked.
+template <typename T>
+void pixelGroup(std::uint32_t tri, int x, int y, detail::QuadLanesT<T>& q) noexcept {
+    q.groups = 0;
+    q.pixels = 0;
+    q.add(tri, x & ~1, y & ~1, static_cast<std::uint8_t>(1u << ((x & 1) + 2 * (y & 1))));
 }
 
 // The albedo and sparkle lookups and the vector stage. The normals stay in the batch's columns
@@ -353,7 +484,7 @@ void storeBatch(GBufferT<T>& gb, const detail::NormalBatchT<T>& b) noexcept {
 }
 
 // The planes that hold a constant of the pixel's material (roughness, metalness, materialId,
-// sandMask: the values resolveScalar gives the surface, BatchMaterialT's), written for every
+// sandMask: the values resolveQuads gives the surface, BatchMaterialT's), written for every
 // pixel of `rect` from the material plane after the batches, run by run (pixels of one
 // material side by side in a row) while the rect is in the cache; pixels nothing covers get
 // the planes' nothing-drawn values, as fillRect. Cheaper than a scattered store per pixel and
@@ -415,66 +546,26 @@ Vec3 column3(const float (*c)[detail::NormalBatch::kSize], int k) noexcept {
 
 } // namespace
 
-Vec2 mappingCoordinate(const Geometry& geo, const Material& m, const std::uint32_t* idx,
-                       const Vec3& w) noexcept {
-    return mappingCoordinateT(geo, m, idx, w);
-}
-
-namespace {
-
-// The quad derivatives of `tri` for pixel (x, y): differences of the mapping coordinate at the
-// pixel centres of its 2x2 quad, coarse (one pair per quad) or fine (per row / column). own(p)
-// is the coordinate at quad position p (0 top-left, 1 top-right, 2 bottom-left, 3
-// bottom-right) where the pixel there already computed it for this triangle, else nullptr;
-// the other positions are helper evaluations of the triangle's planes (evalWeights, which
-// gives evalPixel's weights bit for bit, so both are the same value).
-template <typename T, class Own>
-QuadDerivativesT<T> derivativesOf(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
-                                  Own&& own) noexcept {
-    const raster::SetupTriangle& st = ctx.raster->triangles[tri];
-    const std::uint32_t* idx = &ctx.geometry->indices[3u * st.sourceTriangle];
-    const Material& m = ctx.scene->materials[ctx.geometry->triangleMaterial[st.sourceTriangle]];
-    const int qx = x & ~1, qy = y & ~1;
-    auto at = [&](int p) {
-        if (const Vec2T<T>* known = own(p)) {
-            return *known;
-        }
-        return mappingCoordinateT(*ctx.geometry, m, idx,
-                                  raster::evalWeightsT<T>(st, qx + (p & 1), qy + (p >> 1)).weights);
-    };
-    QuadDerivativesT<T> d;
-    if (ctx.derivatives == Derivatives::Coarse) {
-        const Vec2T<T> tl = at(0);
-        d.dx = at(1) - tl;
-        d.dy = at(2) - tl;
-    } else {
-        const int row = 2 * (y - qy), col = x - qx;
-        d.dx = at(row + 1) - at(row);
-        d.dy = at(col + 2) - at(col);
-    }
-    if (ctx.derivativeScale != 1.0f) {
-        d.dx *= static_cast<T>(ctx.derivativeScale);
-        d.dy *= static_cast<T>(ctx.derivativeScale);
-    }
-    return d;
-}
-
-} // namespace
-
 QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x,
                                 int y) noexcept {
-    return derivativesOf<float>(ctx, tri, x, y, [](int) -> const Vec2* { return nullptr; });
+    const raster::SetupTriangle& st = ctx.raster->triangles[tri];
+    detail::QuadLanesT<float> q;
+    pixelGroup(tri, x, y, q);
+    evalQuadLanes(ctx, batchMaterial<float>(ctx, ctx.geometry->triangleMaterial[st.sourceTriangle]),
+                  q);
+    return laneDerivatives(ctx, q, 0, (x & 1) + 2 * (y & 1));
 }
 
 PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,
                           const QuadDerivatives& d, ResolveTrace* trace) noexcept {
     detail::NormalBatch b;
+    detail::QuadLanesT<float> q;
     const raster::SetupTriangle& tr = ctx.raster->triangles[tri];
-    const raster::PixelEval ev = raster::evalPixelT<float>(tr, x, y);
-    resolveScalar(ctx, batchMaterial<float>(ctx, ctx.geometry->triangleMaterial[tr.sourceTriangle]),
-                  tri, x, y, ev, d, b, 0);
-    b.count = 1;
-    b.material = b.surface[0].material;
+    pixelGroup(tri, x, y, q);
+    resolveQuads(ctx, batchMaterial<float>(ctx, ctx.geometry->triangleMaterial[tr.sourceTriangle]),
+                 false, q, b);
+    b.surface[0].duvdx = d.dx;
+    b.surface[0].duvdy = d.dy;
     finishBatch(ctx, b);
     PixelSurface s = b.surface[0];
     s.geoNormal = column3(b.geoNormal, 0);
@@ -483,7 +574,10 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
         const raster::SetupTriangle& st = ctx.raster->triangles[tri];
         const Material& m = ctx.scene->materials[s.material];
         const MaterialTextures& tex = ctx.textures->perMaterial[s.material];
-        trace->eval = ev;
+        const int j = (x & 1) + 2 * (y & 1);
+        trace->eval.weights = Vec3(q.w[0][j], q.w[1][j], q.w[2][j]);
+        trace->eval.depth = q.depth[j];
+        trace->eval.invW = q.invW[j];
         trace->triangle = tri;
         trace->sourceTriangle = st.sourceTriangle;
         trace->frontFacing = st.frontFacing;
@@ -521,114 +615,56 @@ template <typename T>
 void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) {
     const raster::VisBuffer& vis = ctx.raster->vis;
     const Geometry& geo = *ctx.geometry;
-    const bool coarse = ctx.derivatives == Derivatives::Coarse;
     detail::NormalBatchT<T> b;
-    BatchMaterialT<T> bm; // looked up at the first pixel
-    // The covered pixel (x, y) of `tri` (material m) into the batch's next slot.
-    auto add = [&](std::uint32_t tri, std::uint16_t m, int x, int y, const QuadDerivativesT<T>& d) {
-        if (bm.material == nullptr || bm.id != m) {
-            bm = batchMaterial<T>(ctx, m);
-        }
-        const raster::SetupTriangle& st = ctx.raster->triangles[tri];
-        resolveScalar<T>(ctx, bm, tri, x, y, raster::evalPixelT<T>(st, x, y), d, b, b.count);
-        ++b.count;
-    };
+    detail::QuadLanesT<T> q;
+    BatchMaterialT<T> bm; // the batch's material, looked up when it changes
     auto flush = [&] {
-        if (b.count == 0) {
+        if (q.groups == 0) {
             return;
         }
+        // Derivatives feed texture lookups and the derivative planes only: a material
+        // without textures in a frame that stores no derivatives skips them (zero).
+        resolveQuads(ctx, bm, needsDerivatives(ctx, q.tri[0], gb.layout), q, b);
         finishBatch(ctx, b);
         storeBatch(gb, b);
-        b.count = 0;
+        q.groups = 0;
+        q.pixels = 0;
     };
-    // Walk 2x2 quads (tiles start on even pixels). A quad's pixels go into the batch together
-    // (it is flushed between quads), so their derivatives can be taken afterwards from the
-    // mapping coordinates the pixels computed themselves: evalPixel's weights are evalWeights'
-    // bit for bit, so a position covered by the same triangle needs no helper evaluation, and
-    // only the others are evaluated. With coarse derivatives all pixels of a quad covered by
-    // one triangle share one pair of differences.
+    // Walk 2x2 quads (tiles start on even pixels). Each triangle with a pixel in the quad
+    // makes one group of four lanes (detail::QuadLanesT), so the quad derivatives are
+    // differences between lanes of one triangle's planes, as on a GPU. A batch holds groups of
+    // one material and at most NormalBatch::kSize pixels.
     for (int qy = rect.y0 & ~1; qy < rect.y1; qy += 2) {
         for (int qx = rect.x0 & ~1; qx < rect.x1; qx += 2) {
             std::uint32_t tris[4];
-            int slot[4] = {-1, -1, -1, -1};
-            std::uint16_t mat = 0;
-            bool any = false, mixed = false;
             for (int k = 0; k < 4; ++k) {
                 const int x = qx + (k & 1), y = qy + (k >> 1);
-                tris[k] = raster::kNoTriangle;
-                if (x < rect.x0 || x >= rect.x1 || y < rect.y0 || y >= rect.y1) {
-                    continue;
+                tris[k] = x < rect.x0 || x >= rect.x1 || y < rect.y0 || y >= rect.y1
+                              ? raster::kNoTriangle
+                              : vis.triangle[static_cast<std::size_t>(y) *
+                                                 static_cast<std::size_t>(vis.width) +
+                                             static_cast<std::size_t>(x)];
+            }
+            for (int k = 0; k < 4; ++k) {
+                const std::uint32_t tri = tris[k];
+                if (tri == raster::kNoTriangle || (k > 0 && tris[0] == tri) ||
+                    (k > 1 && tris[1] == tri) || (k > 2 && tris[2] == tri)) {
+                    continue; // nothing there, or the triangle's group is made
                 }
-                tris[k] =
-                    vis.triangle[static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width) +
-                                 static_cast<std::size_t>(x)];
-                if (tris[k] == raster::kNoTriangle) {
-                    continue;
+                std::uint8_t mask = 0;
+                for (int p = k; p < 4; ++p) {
+                    mask = static_cast<std::uint8_t>(mask | (tris[p] == tri ? 1u << p : 0u));
                 }
                 const std::uint16_t m =
-                    geo.triangleMaterial[ctx.raster->triangles[tris[k]].sourceTriangle];
-                mixed = mixed || (any && m != mat);
-                mat = m;
-                any = true;
-            }
-            if (!any) {
-                continue;
-            }
-            if (mixed) {
-                // Materials meet inside the quad (rare): pixel by pixel, each with its own
-                // helper evaluations.
-                for (int k = 0; k < 4; ++k) {
-                    if (tris[k] == raster::kNoTriangle) {
-                        continue;
-                    }
-                    const int x = qx + (k & 1), y = qy + (k >> 1);
-                    const std::uint16_t m =
-                        geo.triangleMaterial[ctx.raster->triangles[tris[k]].sourceTriangle];
-                    if (b.count == detail::NormalBatch::kSize || (b.count > 0 && m != b.material)) {
-                        flush();
-                    }
-                    b.material = m;
-                    const QuadDerivativesT<T> d =
-                        needsDerivatives(ctx, tris[k], gb.layout)
-                            ? derivativesOf<T>(ctx, tris[k], x, y,
-                                               [](int) -> const Vec2T<T>* { return nullptr; })
-                            : QuadDerivativesT<T>{};
-                    add(tris[k], m, x, y, d);
+                    geo.triangleMaterial[ctx.raster->triangles[tri].sourceTriangle];
+                if (q.groups > 0 &&
+                    (m != bm.id || q.pixels + std::popcount(mask) > detail::NormalBatch::kSize)) {
+                    flush();
                 }
-                continue;
-            }
-            if (b.count > 0 && (mat != b.material || b.count > detail::NormalBatch::kSize - 4)) {
-                flush();
-            }
-            b.material = mat;
-            for (int k = 0; k < 4; ++k) {
-                if (tris[k] != raster::kNoTriangle) {
-                    slot[k] = b.count;
-                    add(tris[k], mat, qx + (k & 1), qy + (k >> 1), QuadDerivativesT<T>{});
+                if (bm.material == nullptr || bm.id != m) {
+                    bm = batchMaterial<T>(ctx, m);
                 }
-            }
-            // Derivatives feed texture lookups and the derivative planes only: a material
-            // without textures in a frame that stores no derivatives skips them (zero).
-            const int first = slot[0] >= 0 ? 0 : slot[1] >= 0 ? 1 : slot[2] >= 0 ? 2 : 3;
-            if (!needsDerivatives(ctx, tris[first], gb.layout)) {
-                continue;
-            }
-            std::uint32_t cachedTri = raster::kNoTriangle;
-            QuadDerivativesT<T> cached;
-            for (int k = 0; k < 4; ++k) {
-                if (slot[k] < 0) {
-                    continue;
-                }
-                const std::uint32_t tri = tris[k];
-                if (!coarse || tri != cachedTri) {
-                    cached = derivativesOf<T>(
-                        ctx, tri, qx + (k & 1), qy + (k >> 1), [&](int p) -> const Vec2T<T>* {
-                            return tris[p] == tri ? &b.surface[slot[p]].uv : nullptr;
-                        });
-                    cachedTri = coarse ? tri : raster::kNoTriangle;
-                }
-                b.surface[slot[k]].duvdx = cached.dx;
-                b.surface[slot[k]].duvdy = cached.dy;
+                q.add(tri, qx, qy, mask);
             }
         }
     }

@@ -54,7 +54,7 @@ struct DrawInput {
 
 // A triangle after clipping and setup. Vertex k of the set-up triangle is the combination
 // srcWeights[k] of the three vertices of the source triangle (in clip space), so any vertex
-// attribute a is interpolated as sum_i w_i * a_i with w = evalWeights(...).
+// attribute a is interpolated as sum_i w_i * a_i with w = evalPixel(...).weights.
 struct SetupTriangle {
     std::uint32_t sourceTriangle = 0; // index into DrawInput's triangles
     std::int32_t x[3]{}, y[3]{};      // snapped window coordinates, 24.8, y-down
@@ -88,44 +88,60 @@ struct PixelEvalT {
 using PixelEval = PixelEvalT<float>;
 
 // Evaluates `tri` at the centre of pixel (px, py) (y-down): screen-space barycentrics from the
-// triangle's double plane equations (see SetupTriangle::lc), then perspective correction.
+// triangle's double plane equations (see SetupTriangle::lc), then perspective correction. One
+// lane of the vector evaluation of raster/planes-inl.h (EvalPlanesL), which the resolve runs
+// on whole quads, so both give the same bits.
 [[nodiscard]] PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept;
-// evalPixel without the depth (helper-pixel attribute evaluation); weights and invW are
-// bit-identical to evalPixel's.
-[[nodiscard]] PixelEval evalWeights(const SetupTriangle& tri, int px, int py) noexcept;
-// The same two in T: for float they are evalPixel and evalWeights; for double the planes are
-// not rounded to float and the perspective correction is in double (the depth is the double
-// plane value, clamped to [0, 1] like evalDepth).
+// The same in T: for float it is evalPixel; for double the planes are not rounded to float,
+// the perspective correction is in double and the depth is the double plane value, clamped to
+// [0, 1] like evalDepth.
 template <typename T>
 [[nodiscard]] PixelEvalT<T> evalPixelT(const SetupTriangle& tri, int px, int py) noexcept;
-// Defined here, so that the resolve inlines it in its helper-pixel evaluations.
-template <typename T>
-[[nodiscard]] inline PixelEvalT<T> evalWeightsT(const SetupTriangle& tri, int px, int py) noexcept {
-    // Screen-space barycentrics from the double planes (fixed order, no contraction), rounded
-    // to float once (kept in double by the double pipeline). Within a triangle's bounds the
-    // planes reproduce E_i / area2 to a few double ulps, far below float resolution.
-    const double dx = static_cast<double>(px - tri.pixelBounds.x0);
-    const double dy = static_cast<double>(py - tri.pixelBounds.y0);
-    T l[3];
-    for (int i = 0; i < 3; ++i) {
-        l[i] = static_cast<T>((tri.lc[i] + tri.la[i] * dx) + tri.lb[i] * dy);
+
+// What the plane evaluation on lanes reads of up to kCap set-up triangles, one array per value
+// (raster/planes-inl.h): the barycentric planes and their anchor, 1/w and the source weights
+// of the set-up vertices (in T), and the depth plane. The arrays are padded so that a vector of
+// up to kPad lanes can be loaded from any of the kCap entries.
+template <typename T, int kCap>
+struct PlaneTableT {
+    static constexpr int kPad = 16;
+    static constexpr int kSize = kCap + kPad;
+    double lc[3][kSize]{}, la[3][kSize]{}, lb[3][kSize]{};
+    double ax[kSize]{}, ay[kSize]{}; // pixelBounds' top-left pixel
+    double z0[kSize]{}, zdx[kSize]{}, zdy[kSize]{};
+    double x0[kSize]{}, y0[kSize]{};       // vertex 0 in pixel units (detail::pixelCoord)
+    T invW[3][kSize]{}, sw[3][3][kSize]{}; // sw[k][c]: component c of srcWeights[k]
+    // Entry i from `tri`.
+    void set(int i, const SetupTriangle& tri) noexcept;
+};
+
+namespace detail {
+// Vertex position in pixel-index units (centre of pixel p <-> p). Exact in double: the 24.8
+// value has at most 25 significant bits.
+[[nodiscard]] inline double pixelCoord(std::int32_t fixed) noexcept {
+    return (static_cast<double>(fixed) - 128.0) / 256.0;
+}
+} // namespace detail
+
+template <typename T, int kCap>
+void PlaneTableT<T, kCap>::set(int i, const SetupTriangle& tri) noexcept {
+    const auto k0 = static_cast<std::size_t>(i);
+    for (int k = 0; k < 3; ++k) {
+        lc[k][k0] = tri.lc[k];
+        la[k][k0] = tri.la[k];
+        lb[k][k0] = tri.lb[k];
+        invW[k][k0] = static_cast<T>(tri.invW[k]);
+        for (int c = 0; c < 3; ++c) {
+            sw[k][c][k0] = static_cast<T>(tri.srcWeights[k][c]);
+        }
     }
-    // Perspective correction in T, in this order: s_i = l_i invW_i, sum = (s0 + s1) + s2.
-    const T s0 = l[0] * T(tri.invW[0]), s1 = l[1] * T(tri.invW[1]), s2 = l[2] * T(tri.invW[2]);
-    const T sum = (s0 + s1) + s2;
-    T b0 = l[0], b1 = l[1], b2 = l[2];
-    // A helper pixel beyond the plane's horizon has no perspective-correct weights (1/w <= 0);
-    // it falls back to the screen-space barycentrics.
-    if (sum > T(0)) {
-        b0 = s0 / sum;
-        b1 = s1 / sum;
-        b2 = s2 / sum;
-    }
-    PixelEvalT<T> r;
-    r.weights = (Vec3T<T>(tri.srcWeights[0]) * b0 + Vec3T<T>(tri.srcWeights[1]) * b1) +
-                Vec3T<T>(tri.srcWeights[2]) * b2;
-    r.invW = sum;
-    return r;
+    ax[k0] = static_cast<double>(tri.pixelBounds.x0);
+    ay[k0] = static_cast<double>(tri.pixelBounds.y0);
+    z0[k0] = static_cast<double>(tri.z[0]);
+    zdx[k0] = tri.zdx;
+    zdy[k0] = tri.zdy;
+    x0[k0] = detail::pixelCoord(tri.x[0]);
+    y0[k0] = detail::pixelCoord(tri.y[0]);
 }
 
 // Window depth of `tri`'s plane at the centre of pixel (px, py), clamped to [0, 1]. This is the

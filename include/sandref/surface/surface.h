@@ -60,8 +60,6 @@ struct ResolveTrace {
     LodInfo glitterLod, wavyLod, smallLod, albedoLod, sparkleLod;
 };
 
-[[nodiscard]] Vec2 mappingCoordinate(const Geometry& geo, const Material& m,
-                                     const std::uint32_t* idx, const Vec3& w) noexcept;
 [[nodiscard]] QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x,
                                               int y) noexcept;
 [[nodiscard]] PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, int y,

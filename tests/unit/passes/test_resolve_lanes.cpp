@@ -71,6 +71,90 @@ TEST_CASE("resolve: the G-buffer of every SIMD target holds resolvePixel's bits"
     });
 }
 
+TEST_CASE("resolve: every target's quad lanes hold evalPixel's values and their quad differences",
+          "[resolve][simd]") {
+    // The resolve evaluates each 2x2 quad on the planes of every triangle with a pixel in it
+    // (four lanes per triangle) and takes the quad derivatives as differences between the
+    // lanes. The reference here is evalPixel (the rasterizer's scalar evaluation) at each pixel
+    // centre of the quad, the mapping coordinate interpolated in interp's order
+    // ((a0 w0 + a1 w1) + a2 w2; mesh UVs times uvScale), and the differences of spec §6:
+    // coarse from the quad's top-left pixel, fine within the pixel's row and column.
+    const std::string name = GENERATE(as<std::string>{}, "dunes", "pillar");
+    const std::string derivatives = GENERATE(as<std::string>{}, "coarse", "fine");
+    INFO("scene " << name << ", " << derivatives << " derivatives");
+    const Scene scene = loadScene(test::kSource + "/scenes/" + name + ".json",
+                                  {{"render.width", "160"},
+                                   {"render.height", "96"},
+                                   {"render.tileSize", "16"},
+                                   {"render.derivatives", derivatives}});
+    const bool coarse = derivatives == "coarse";
+    RenderStats st;
+    const PreparedFrame pf = prepareFrame(scene, st);
+    const ResolveContext ctx = pf.resolveContext(scene);
+    const Geometry& geo = pf.geometry;
+    GBufferLayout layout = pf.needs.gbuffer;
+    layout.viewDepth = layout.uv = layout.uvDerivatives = true;
+    test::forEachSimdTarget([&](const SimdTarget&) {
+        GBuffer gb;
+        gb.allocate(scene.render.width, scene.render.height, layout, /*fill=*/true);
+        const Rect all{0, 0, gb.width, gb.height};
+        // Tiles of 16 pixels, as the frame does; the quads never cross them.
+        for (int ty = 0; ty < gb.height; ty += 16) {
+            for (int tx = 0; tx < gb.width; tx += 16) {
+                resolveRect(ctx, Rect{tx, ty, std::min(tx + 16, all.x1), std::min(ty + 16, all.y1)},
+                            gb);
+            }
+        }
+        int wrong = 0, mixedQuads = 0, meshUV = 0;
+        const int covered = test::forEachCoveredPixel(pf, [&](int x, int y, std::uint32_t tri) {
+            const raster::SetupTriangle& t = pf.raster.triangles[tri];
+            const Material& m = scene.materials[geo.triangleMaterial[t.sourceTriangle]];
+            const std::uint32_t* idx = &geo.indices[3u * t.sourceTriangle];
+            const auto uvAt = [&](int px, int py) {
+                const Vec3 w = raster::evalPixel(t, px, py).weights;
+                if (m.mapping == Mapping::WorldXZ) {
+                    const Vec3 p = (geo.positions[idx[0]] * w.x + geo.positions[idx[1]] * w.y) +
+                                   geo.positions[idx[2]] * w.z;
+                    return Vec2(p.x, p.z);
+                }
+                return ((geo.uvs[idx[0]] * w.x + geo.uvs[idx[1]] * w.y) + geo.uvs[idx[2]] * w.z) *
+                       m.uvScale;
+            };
+            meshUV += m.mapping == Mapping::MeshUV ? 1 : 0;
+            const raster::PixelEval e = raster::evalPixel(t, x, y);
+            const int qx = x & ~1, qy = y & ~1;
+            const Vec2 dx =
+                coarse ? uvAt(qx + 1, qy) - uvAt(qx, qy) : uvAt(qx + 1, y) - uvAt(qx, y);
+            const Vec2 dy =
+                coarse ? uvAt(qx, qy + 1) - uvAt(qx, qy) : uvAt(x, qy + 1) - uvAt(x, qy);
+            const std::size_t i = gb.index(x, y);
+            const Vec2 uv = uvAt(x, y);
+            const bool ok =
+                test::sameBits(gb.depth[i], e.depth) &&
+                test::sameBits(gb.viewDepth[i], e.invW > 0.0f ? 1.0f / e.invW : 0.0f) &&
+                test::sameBits(gb.uv[2 * i], uv.x) && test::sameBits(gb.uv[2 * i + 1], uv.y) &&
+                test::sameBits(gb.duvdx[2 * i], dx.x) &&
+                test::sameBits(gb.duvdx[2 * i + 1], dx.y) &&
+                test::sameBits(gb.duvdy[2 * i], dy.x) && test::sameBits(gb.duvdy[2 * i + 1], dy.y);
+            wrong += ok ? 0 : 1;
+            // Quads whose pixels belong to more than one triangle take helper lanes.
+            const int ox = x ^ 1;
+            if (ox < gb.width &&
+                pf.raster.vis
+                        .triangle[static_cast<std::size_t>(y) * static_cast<std::size_t>(gb.width) +
+                                  static_cast<std::size_t>(ox)] != tri) {
+                ++mixedQuads;
+            }
+        });
+        CHECK(covered > 3000);
+        CHECK(mixedQuads > 100);
+        if (name == "pillar") {
+            CHECK(meshUV > 100);
+        }
+        CHECK(wrong == 0);
+    });
+}
+
 TEST_CASE("resolve: the G-buffer does not depend on the thread count or the tile size",
           "[resolve]") {
     const std::string name = GENERATE(as<std::string>{}, "dunes", "all-layers");

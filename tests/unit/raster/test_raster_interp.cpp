@@ -347,8 +347,8 @@ TEST_CASE("interpolation: unsnapped barycentrics are those of the float window p
             const double l[3] = {cross2(p[1] - c, p[2] - c) / area,
                                  cross2(p[2] - c, p[0] - c) / area,
                                  cross2(p[0] - c, p[1] - c) / area};
-            const Vec3 w = evalWeights(t, x, y).weights;
-            const Vec3 ws = evalWeights(snapped.triangles[tri], x, y).weights;
+            const Vec3 w = evalPixel(t, x, y).weights;
+            const Vec3 ws = evalPixel(snapped.triangles[tri], x, y).weights;
             INFO("pixel " << x << "," << y);
             double snappedErr = 0.0;
             for (int k = 0; k < 3; ++k) {
