@@ -96,12 +96,20 @@ struct FloorL {
     V value;
     hn::Vec<IdxD<D>> index;
 };
-template <class D, class V = hn::Vec<D>>
+// kInRange: the caller knows every lane is finite and within +-2^30, where the NaN
+// replacement and the clamp change nothing, so they are left out.
+template <bool kInRange, class D, class V = hn::Vec<D>>
 HWY_INLINE FloorL<D> FloorToInt(D d, V x) {
-    const V lim = hn::Set(d, detail::kFloorLimit);
-    const V xc = hn::Min(hn::Max(hn::IfThenElse(hn::IsNaN(x), hn::Zero(d), x), hn::Neg(lim)), lim);
-    const V f = hn::Floor(xc);
-    return {f, Truncate(d, f)};
+    if constexpr (kInRange) {
+        const V f = hn::Floor(x);
+        return {f, Truncate(d, f)};
+    } else {
+        const V lim = hn::Set(d, detail::kFloorLimit);
+        const V xc =
+            hn::Min(hn::Max(hn::IfThenElse(hn::IsNaN(x), hn::Zero(d), x), hn::Neg(lim)), lim);
+        const V f = hn::Floor(xc);
+        return {f, Truncate(d, f)};
+    }
 }
 
 // Optional fixed-point rounding of a weight in [0, 1] (0 bits: unchanged):
@@ -230,7 +238,9 @@ HWY_INLINE void TexelsOf(D d, const std::uint8_t* data, VI idx, hn::Vec<D>* out)
 
 // raster spec §4.7, per lane: x = u W - 0.5, i0 = floor(x), i1 = i0 + 1, a = frac(x), both
 // indices wrapped; mix(mix(t00, t10, a), mix(t01, t11, a), b), mix(p, q, t) = p (1 - t) + q t.
-template <TexelFormat F, bool Srgb, int kCh, class D, class V = hn::Vec<D>>
+// kInRange: every lane's x and y are finite and within +-2^30 (FloorToInt), where x - floor(x)
+// lies in [0, 1] (exact, or a tiny negative x rounding up to 1) and its clamp changes nothing.
+template <TexelFormat F, bool Srgb, int kCh, bool kInRange, class D, class V = hn::Vec<D>>
 HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V u, V v, V* out) {
     const IdxD<D> di;
     const V half = hn::Set(d, 0.5f);
@@ -238,13 +248,20 @@ HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V
     const V one = hn::Set(d, 1.0f);
     const V x = hn::Sub(hn::Mul(u, hn::Set(d, L.fw)), half);
     const V y = hn::Sub(hn::Mul(v, hn::Set(d, L.fh)), half);
-    const FloorL<D> fx = FloorToInt(d, x);
-    const FloorL<D> fy = FloorToInt(d, y);
+    const FloorL<D> fx = FloorToInt<kInRange>(d, x);
+    const FloorL<D> fy = FloorToInt<kInRange>(d, y);
     const auto ix = fx.index, iy = fy.index;
     // x - floor(x) is exact in float; the clamp only matters past +-2^30, where the floor
     // saturates.
-    const V a = Quantise(d, ClampStd(hn::Sub(x, fx.value), zero, one), s.subTexelBits);
-    const V b = Quantise(d, ClampStd(hn::Sub(y, fy.value), zero, one), s.subTexelBits);
+    const auto frac = [&](V t, V f) {
+        if constexpr (kInRange) {
+            return hn::Sub(t, f);
+        } else {
+            return ClampStd(hn::Sub(t, f), zero, one);
+        }
+    };
+    const V a = Quantise(d, frac(x, fx.value), s.subTexelBits);
+    const V b = Quantise(d, frac(y, fy.value), s.subTexelBits);
     const auto i1 = hn::Add(ix, hn::Set(di, 1));
     const auto j1 = hn::Add(iy, hn::Set(di, 1));
     const auto c0 = WrapLanes(di, ix, L.w, L.pow2W, s.wrapU);
@@ -391,6 +408,9 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
     const detail::LevelRef L1 =
         detail::levelRef(tex.levels[static_cast<std::size_t>(std::min(level + 1, last))]);
     const V one = hn::Set(d, 1.0f), half = hn::Set(d, 0.5f);
+    const V w0 = hn::Set(d, static_cast<T>(tex.levels[0].width));
+    const V h0 = hn::Set(d, static_cast<T>(tex.levels[0].height));
+    const V limit = hn::Set(d, static_cast<T>(detail::kFloorLimit / 2.0f));
     for (std::size_t i0 = 0; i0 < end; i0 += N) {
         const V u = hn::Load(d, g.u + i0), v = hn::Load(d, g.v + i0);
         const V mu = hn::Load(d, g.mu + i0), mv = hn::Load(d, g.mv + i0);
@@ -406,29 +426,43 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
             sum[c] = hn::Zero(d);
             first[c] = hn::Zero(d);
         }
-        for (int i = 1; i <= probes; ++i) {
-            // EXT_texture_filter_anisotropic example: probe i at uv + (i / (N + 1) - 1/2) major.
-            const V fi = hn::Set(d, static_cast<T>(i));
-            const V t = hn::Sub(hn::Div(fi, np1), half);
-            const V pu = hn::IfThenElse(single, u, hn::Add(u, hn::Mul(t, mu)));
-            const V pv = hn::IfThenElse(single, v, hn::Add(v, hn::Mul(t, mv)));
-            V c0[4];
-            Bilinear<F, Srgb, kCh>(d, L0, s, pu, pv, c0);
-            if (anyBlend) {
-                V c1[4];
-                Bilinear<F, Srgb, kCh>(d, L1, s, pu, pv, c1);
+        const auto probeLoop = [&](auto inRange) {
+            constexpr bool kInRange = decltype(inRange)::value;
+            for (int i = 1; i <= probes; ++i) {
+                // EXT_texture_filter_anisotropic example: probe i at uv + (i / (N + 1) - 1/2)
+                // major.
+                const V fi = hn::Set(d, static_cast<T>(i));
+                const V t = hn::Sub(hn::Div(fi, np1), half);
+                const V pu = hn::IfThenElse(single, u, hn::Add(u, hn::Mul(t, mu)));
+                const V pv = hn::IfThenElse(single, v, hn::Add(v, hn::Mul(t, mv)));
+                V c0[4];
+                Bilinear<F, Srgb, kCh, kInRange>(d, L0, s, pu, pv, c0);
+                if (anyBlend) {
+                    V c1[4];
+                    Bilinear<F, Srgb, kCh, kInRange>(d, L1, s, pu, pv, c1);
+                    for (int c = 0; c < kCh; ++c) {
+                        c0[c] = hn::IfThenElse(
+                            blend, hn::Add(hn::Mul(c0[c], f1), hn::Mul(c1[c], f)), c0[c]);
+                    }
+                }
+                const auto active = hn::Le(fi, n);
                 for (int c = 0; c < kCh; ++c) {
-                    c0[c] = hn::IfThenElse(blend, hn::Add(hn::Mul(c0[c], f1), hn::Mul(c1[c], f)),
-                                           c0[c]);
+                    sum[c] = hn::IfThenElse(active, hn::Add(sum[c], c0[c]), sum[c]);
+                    if (i == 1) {
+                        first[c] = c0[c];
+                    }
                 }
             }
-            const auto active = hn::Le(fi, n);
-            for (int c = 0; c < kCh; ++c) {
-                sum[c] = hn::IfThenElse(active, hn::Add(sum[c], c0[c]), sum[c]);
-                if (i == 1) {
-                    first[c] = c0[c];
-                }
-            }
+        };
+        // Every probe lies within |u| + |mu| / 2 of the lookup (|t| < 1/2), and no level is
+        // wider than level 0: below 2^29 texels at level 0 (NaN and Inf fail the test) every
+        // texel coordinate of every probe is finite and within FloorToInt's +-2^30.
+        const auto near = hn::And(hn::Lt(hn::Mul(hn::Add(hn::Abs(u), hn::Abs(mu)), w0), limit),
+                                  hn::Lt(hn::Mul(hn::Add(hn::Abs(v), hn::Abs(mv)), h0), limit));
+        if (hn::AllTrue(d, near)) {
+            probeLoop(std::true_type{});
+        } else {
+            probeLoop(std::false_type{});
         }
         alignas(64) T res[4][HWY_MAX_BYTES / sizeof(T)];
         for (int c = 0; c < kCh; ++c) {

@@ -45,8 +45,8 @@ struct PlanesL {
 
 // The lane permutation type of D (what SetTableIndices returns).
 template <class D>
-using PermOf = decltype(hn::SetTableIndices(
-    D(), static_cast<const hwy::MakeSigned<hn::TFromD<D>>*>(nullptr)));
+using PermOf =
+    decltype(hn::SetTableIndices(D(), static_cast<const hwy::MakeSigned<hn::TFromD<D>>*>(nullptr)));
 
 // The entries of `field` from `first` on, each broadcast to the lanes that read it (perm, from
 // EntryPerm): a load of consecutive entries, then a lane permutation.
@@ -72,8 +72,8 @@ HWY_INLINE PermOf<D> EntryPerm(D d, std::size_t per) {
 // of the same count.
 template <typename T, int kCap, class DD, class DT = hn::Rebind<T, DD>>
 HWY_INLINE PlanesL<DT> EvalPlanes(DD dd, const PlaneTableT<T, kCap>& tab, std::size_t first,
-                                  const PermOf<DD>& permD, const PermOf<DT>& permT,
-                                  hn::Vec<DD> px, hn::Vec<DD> py) {
+                                  const PermOf<DD>& permD, const PermOf<DT>& permT, hn::Vec<DD> px,
+                                  hn::Vec<DD> py) {
     using VD = hn::Vec<DD>;
     using VT = hn::Vec<DT>;
     static_assert(PlaneTableT<T, kCap>::kPad >= HWY_MAX_BYTES / sizeof(double));

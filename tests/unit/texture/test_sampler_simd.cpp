@@ -264,7 +264,9 @@ TEST_CASE("sampleBatch: a batch returns the bits of its lookups one by one, on e
     const std::vector<Texture> textures = randomTextures(cases, rng);
     // One sampler per batch (a batch shares its SamplerDesc), lookups of every footprint, so a
     // batch mixes first mip levels, blend weights and probe counts; sizes cross the sampler's
-    // 64-lookup chunks and the 4-lane small-batch path.
+    // 64-lookup chunks and the 4-lane small-batch path. A vector with a NaN, infinite or huge
+    // lane takes the sampler's checked texel coordinates (FloorToInt with the NaN replacement
+    // and clamp), a lone finite lookup the unchecked ones, so this also compares the two.
     std::vector<SamplerDesc> samplers;
     for (int k = 0; k < 12; ++k) {
         samplers.push_back(randomLookup(rng).s);
