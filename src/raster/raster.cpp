@@ -72,28 +72,20 @@ float evalDepth(const SetupTriangle& tri, int px, int py) noexcept {
     return detail::depthInRow(tri, detail::depthRow(tri, py), px);
 }
 
-template <typename T>
-PixelEvalT<T> evalPixelT(const SetupTriangle& tri, int px, int py) noexcept {
+PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept {
     namespace hn = hwy::HWY_NAMESPACE;
     const hn::CappedTag<double, 1> dd;
-    const hn::Rebind<T, decltype(dd)> dt;
-    PlaneTableT<T, 1> tab;
+    const hn::Rebind<float, decltype(dd)> df;
+    PlaneTableT<float, 1> tab;
     tab.set(0, tri);
     const auto r = HWY_NAMESPACE::EvalPlanes(
-        dd, tab, 0, HWY_NAMESPACE::EntryPerm(dd, 1), HWY_NAMESPACE::EntryPerm(dt, 1),
+        dd, tab, 0, HWY_NAMESPACE::EntryPerm(dd, 1), HWY_NAMESPACE::EntryPerm(df, 1),
         hn::Set(dd, static_cast<double>(px)), hn::Set(dd, static_cast<double>(py)));
-    PixelEvalT<T> e;
-    e.weights = Vec3T<T>(hn::GetLane(r.w[0]), hn::GetLane(r.w[1]), hn::GetLane(r.w[2]));
+    PixelEval e;
+    e.weights = Vec3(hn::GetLane(r.w[0]), hn::GetLane(r.w[1]), hn::GetLane(r.w[2]));
     e.invW = hn::GetLane(r.invW);
     e.depth = hn::GetLane(r.depth);
     return e;
-}
-
-template PixelEvalT<float> evalPixelT<float>(const SetupTriangle&, int, int) noexcept;
-template PixelEvalT<double> evalPixelT<double>(const SetupTriangle&, int, int) noexcept;
-
-PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept {
-    return evalPixelT<float>(tri, px, py);
 }
 
 RasterResult rasterize(const DrawInput& input, const std::function<void(const Rect&)>& onTileDone) {

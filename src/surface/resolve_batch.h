@@ -66,8 +66,8 @@ struct QuadJob {
     bool tangents = false;
 };
 
-// The 2x2 quads of one batch, GPU style: group g is one quad (its top-left pixel qx, qy) and
-// one triangle with a pixel of the batch in it; lane 4g + p is position p of that quad (0
+// The 2x2 quads of one batch, GPU style: group g is one quad and one triangle with a pixel of
+// the batch in it; lane 4g + p is position p of that quad (0
 // top-left, 1 top-right, 2 bottom-left, 3 bottom-right), evaluated on that triangle's planes
 // whether it covers the position or not (a helper lane), so that the quad derivatives are
 // differences between lanes. Bit p of mask[g] marks the positions that are pixels of the
@@ -80,18 +80,17 @@ struct QuadLanesT {
     int pixels = 0; // bits set in mask[0..groups)
     std::uint32_t tri[kMaxGroups] = {};
     std::uint8_t mask[kMaxGroups] = {};
-    int qx[kMaxGroups] = {}, qy[kMaxGroups] = {};
     // Inputs per lane: the pixel position.
     alignas(64) std::int32_t px[kMaxLanes] = {}, py[kMaxLanes] = {};
     // Per group, what its lanes read of the triangle (filled by the vector stage): its planes
-    // (the rasterizer's table), the source vertices, their mapping attribute (position x, z or
-    // UV), their normals and (QuadJob::tangents) their tangents' xyz, padded as the planes.
+    // (the rasterizer's table), its source vertices' mapping attribute (position x, z or UV),
+    // normals and (QuadJob::tangents) tangents, padded as the planes.
     static constexpr int kGroupPad = raster::PlaneTableT<T, kMaxGroups>::kSize;
     raster::PlaneTableT<T, kMaxGroups> planes;
     alignas(64) T attr[3][2][kGroupPad] = {}, normal[3][3][kGroupPad] = {};
     alignas(64) T tangent[3][3][kGroupPad] = {};
-    alignas(64) std::int32_t vertex[3][kGroupPad] = {};
-    // Results per lane: raster::evalPixelT's weights, depth and invW, the view depth 1 / invW
+    alignas(64) T handed[kGroupPad] = {}; // the mesh-UV frame's handedness (vertex 0's w)
+    // Results per lane: raster::evalPixel's weights, depth and invW, the view depth 1 / invW
     // (0 where invW <= 0), the mapping coordinate, the interpolated vertex normal and tangent
     // (xyz; only for QuadJob::tangents).
     alignas(64) T w[3][kMaxLanes] = {};
@@ -103,8 +102,6 @@ struct QuadLanesT {
     void add(std::uint32_t triangle, int x, int y, std::uint8_t m) noexcept {
         const int g = groups++;
         tri[g] = triangle;
-        qx[g] = x;
-        qy[g] = y;
         mask[g] = m;
         for (int p = 0; p < 4; ++p) {
             px[4 * g + p] = x + (p & 1);

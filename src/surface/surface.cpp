@@ -148,7 +148,7 @@ void ResolveNormalsT(const detail::NormalJob& job, detail::NormalBatchT<Real>& b
 
 // The lanes of a batch's quads (detail::QuadLanesT): each group's triangle is read once into
 // the group arrays, then every lane evaluates its triangle's planes at its pixel
-// (raster::EvalPlanes, evalPixelT's values) and interpolates the source vertices' attributes
+// (raster::EvalPlanes, evalPixel's values) and interpolates the source vertices' attributes
 // at its weights, (a0 w0 + a1 w1) + a2 w2 per component: the mapping coordinate (mesh UVs then
 // times uvScale), the vertex normal and, for the mesh-UV frame, the tangent. A vector's lanes take
 // their group's values by a lane permutation.
@@ -164,8 +164,10 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
         const raster::SetupTriangle& st = job.triangles[q.tri[g]];
         q.planes.set(g, st);
         const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
+        if (job.tangents) {
+            q.handed[g] = static_cast<T>(geo.tangents[idx[0]].w);
+        }
         for (int k = 0; k < 3; ++k) {
-            q.vertex[k][g] = static_cast<std::int32_t>(idx[k]);
             for (int c = 0; c < 3; ++c) {
                 q.normal[k][c][g] = static_cast<T>(geo.normals[idx[k]][c]);
                 if (job.tangents) {
@@ -338,12 +340,11 @@ void evalQuadLanes(const ResolveContext& ctx, const BatchMaterialT<T>& bm,
 }
 
 // Everything but the normal pipeline for the pixels of q's groups (material bm), into the
-// batch's slots in group order: the lanes, then each pixel's surface from its lane (quad
-// derivatives only where `derivatives`, else zero), then the interpolated vertex normals.
+// batch's slots in group order: the lanes, then each pixel's surface, vertex normal and
+// mesh-UV frame inputs from its lane (quad derivatives only where `derivatives`, else zero).
 template <typename T>
 void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool derivatives,
                   detail::QuadLanesT<T>& q, detail::NormalBatchT<T>& b) noexcept {
-    const Geometry& geo = *ctx.geometry;
     evalQuadLanes(ctx, bm, q);
     b.count = 0;
     b.material = bm.id;
@@ -379,8 +380,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
             b.sign[k] = T(0);
             if (bm.meshFrame) {
                 // The frame's handedness is vertex 0's (the mesh marks "no frame" with 0).
-                const T handed =
-                    static_cast<T>(geo.tangents[static_cast<std::uint32_t>(q.vertex[0][g])].w);
+                const T handed = q.handed[g];
                 if (handed != T(0)) {
                     b.tx[k] = q.t[0][j] * facing;
                     b.ty[k] = q.t[1][j] * facing;

@@ -1,10 +1,11 @@
 // A set-up triangle's planes evaluated on Highway lanes, one pixel per lane: the screen-space
-// barycentrics from the double planes, rounded to T once, the perspective correction in T, the
-// source-triangle weights and the window depth of the double depth plane, each in the order
-// and with the roundings that raster.h documents for evalPixelT. Only IEEE add, subtract,
-// multiply, divide, comparisons, selects and exact conversions are used, never fused, so every
-// target returns the same bits; evalPixelT is this code at one lane, and the resolve runs it on
-// whole 2x2 quads (surface/surface.cpp).
+// barycentrics from the double planes (docs/rasterizer.md), rounded to T once, the perspective
+// correction in T, the source-triangle weights and the window depth of the double depth plane
+// (detail::depthRow, depthFromOffset), rounded to T. T is float, or double for the double
+// pipeline, which keeps every value in double. Only IEEE add, subtract, multiply, divide,
+// comparisons, selects and exact conversions are used, in a fixed order and never fused, so
+// every target returns the same bits; raster::evalPixel is this code at one lane, and the
+// resolve runs it on whole 2x2 quads (surface/surface.cpp).
 //
 // A per-target header: include it after <hwy/highway.h> (or foreach_target.h) inside the
 // translation unit that instantiates it; its guard toggles with HWY_TARGET_TOGGLE.
@@ -67,7 +68,7 @@ HWY_INLINE PermOf<D> EntryPerm(D d, std::size_t per) {
     return hn::SetTableIndices(d, idx);
 }
 
-// evalPixelT on lanes: lane j evaluates table entry first + j / per at pixel (px, py) (the
+// evalPixel on lanes: lane j evaluates table entry first + j / per at pixel (px, py) (the
 // lanes' pixel centres, as doubles). T is float or double; DD is double lanes, DT = T lanes
 // of the same count.
 template <typename T, int kCap, class DD, class DT = hn::Rebind<T, DD>>

@@ -89,14 +89,9 @@ using PixelEval = PixelEvalT<float>;
 
 // Evaluates `tri` at the centre of pixel (px, py) (y-down): screen-space barycentrics from the
 // triangle's double plane equations (see SetupTriangle::lc), then perspective correction. One
-// lane of the vector evaluation of raster/planes-inl.h (EvalPlanesL), which the resolve runs
-// on whole quads, so both give the same bits.
+// lane of the vector evaluation of raster/planes-inl.h (EvalPlanes), which the resolve runs on
+// whole quads (in float, or in double for the double pipeline), so both give the same bits.
 [[nodiscard]] PixelEval evalPixel(const SetupTriangle& tri, int px, int py) noexcept;
-// The same in T: for float it is evalPixel; for double the planes are not rounded to float,
-// the perspective correction is in double and the depth is the double plane value, clamped to
-// [0, 1] like evalDepth.
-template <typename T>
-[[nodiscard]] PixelEvalT<T> evalPixelT(const SetupTriangle& tri, int px, int py) noexcept;
 
 // What the plane evaluation on lanes reads of up to kCap set-up triangles, one array per value
 // (raster/planes-inl.h): the barycentric planes and their anchor, 1/w and the source weights
