@@ -79,8 +79,7 @@ HWY_INLINE int ShadeSpan(DD dd, int x, int bw, const std::int32_t (&row)[3],
     for (; x + L <= bw; x += L) {
         const auto k = hn::Add(hn::Iota(di, 0), hn::Set(di, x)); // column offsets x + k
         const auto dx = hn::Add(hn::Set(dd, dx0), hn::PromoteTo(dd, k));
-        const auto d = hn::Add(zRow, hn::Mul(zdx, dx));
-        const auto z = hn::DemoteTo(df, raster::HWY_NAMESPACE::ClampDepth(dd, d));
+        const auto z = hn::DemoteTo(df, raster::HWY_NAMESPACE::DepthFromOffset(dd, zRow, zdx, dx));
         auto pass = hn::Lt(z, hn::LoadU(df, dRow + x)); // depth test LESS
         if constexpr (kTest) {
             auto e = hn::Add(hn::Set(di, row[0]), hn::Mul(k, hn::Set(di, ed.a[0])));

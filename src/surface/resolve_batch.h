@@ -90,6 +90,7 @@ struct QuadLanesT {
     alignas(64) T attr[3][2][kGroupPad] = {}, normal[3][3][kGroupPad] = {};
     alignas(64) T tangent[3][3][kGroupPad] = {};
     alignas(64) T handed[kGroupPad] = {}; // the mesh-UV frame's handedness (vertex 0's w)
+    T facing[kGroupPad] = {};             // +1 front face, -1 back face
     // Results per lane: raster::evalPixel's weights, depth and invW, the view depth 1 / invW
     // (0 where invW <= 0), the mapping coordinate, the interpolated vertex normal and tangent
     // (xyz; only for QuadJob::tangents).
@@ -97,6 +98,11 @@ struct QuadLanesT {
     alignas(64) T depth[kMaxLanes] = {}, invW[kMaxLanes] = {}, viewDepth[kMaxLanes] = {};
     alignas(64) T u[kMaxLanes] = {}, v[kMaxLanes] = {};
     alignas(64) T n[3][kMaxLanes] = {}, t[3][kMaxLanes] = {};
+    // No groups.
+    void clear() noexcept {
+        groups = 0;
+        pixels = 0;
+    }
     // Appends group (triangle, quad at x, y, positions `m`); the caller keeps groups and pixels
     // within kMaxGroups and NormalBatchT::kSize.
     void add(std::uint32_t triangle, int x, int y, std::uint8_t m) noexcept {

@@ -163,6 +163,7 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
     for (int g = 0; g < q.groups; ++g) {
         const raster::SetupTriangle& st = job.triangles[q.tri[g]];
         q.planes.set(g, st);
+        q.facing[g] = st.frontFacing ? T(1) : T(-1);
         const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
         if (job.tangents) {
             q.handed[g] = static_cast<T>(geo.tangents[idx[0]].w);
@@ -200,13 +201,13 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
         const auto persp = hn::Gt(pl.invW, hn::Zero(dt));
         hn::Store(hn::IfThenElseZero(persp, hn::Div(hn::Set(dt, T(1)), pl.invW)), dt,
                   q.viewDepth + i);
-        // interp's sum of an attribute of the three source vertices.
+        // An attribute of the three source vertices at the lanes' weights.
         const auto interp = [&](const T* a0, const T* a1, const T* a2) {
             const auto at = [&](const T* a) {
                 return raster::HWY_NAMESPACE::EntryOf(dt, a, g0, permT);
             };
-            return hn::Add(hn::Add(hn::Mul(at(a0), pl.w[0]), hn::Mul(at(a1), pl.w[1])),
-                           hn::Mul(at(a2), pl.w[2]));
+            return raster::HWY_NAMESPACE::WeightedSum3(at(a0), pl.w[0], at(a1), pl.w[1], at(a2),
+                                                       pl.w[2]);
         };
         for (int c = 0; c < 2; ++c) {
             VT m = interp(q.attr[0][c], q.attr[1][c], q.attr[2][c]);
@@ -270,6 +271,11 @@ detail::NormalJob normalJob(const ResolveContext& ctx, std::uint16_t matId) noex
     j.kd = tex.wavy ? m.detail.strength : 0.0f;
     j.kg = tex.glitter ? m.glitter.strength : 0.0f;
     return j;
+}
+
+// The material of set-up triangle `tri` (its source triangle's).
+std::uint16_t materialOf(const ResolveContext& ctx, std::uint32_t tri) noexcept {
+    return ctx.geometry->triangleMaterial[ctx.raster->triangles[tri].sourceTriangle];
 }
 
 // What the resolve reads of a batch's material, looked up once per batch.
@@ -350,7 +356,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
     b.material = bm.id;
     const bool coarse = ctx.derivatives == Derivatives::Coarse;
     for (int g = 0; g < q.groups; ++g) {
-        const T facing = ctx.raster->triangles[q.tri[g]].frontFacing ? T(1) : T(-1);
+        const T facing = q.facing[g];
         // Coarse derivatives are one pair for the whole quad.
         const QuadDerivativesT<T> quad =
             derivatives && coarse ? laneDerivatives(ctx, q, g, 0) : QuadDerivativesT<T>{};
@@ -399,8 +405,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
 // The one group of pixel (x, y) of triangle `tri`: its quad, the pixel alone marked.
 template <typename T>
 void pixelGroup(std::uint32_t tri, int x, int y, detail::QuadLanesT<T>& q) noexcept {
-    q.groups = 0;
-    q.pixels = 0;
+    q.clear();
     q.add(tri, x & ~1, y & ~1, static_cast<std::uint8_t>(1u << ((x & 1) + 2 * (y & 1))));
 }
 
@@ -548,11 +553,9 @@ Vec3 column3(const float (*c)[detail::NormalBatch::kSize], int k) noexcept {
 
 QuadDerivatives quadDerivatives(const ResolveContext& ctx, std::uint32_t tri, int x,
                                 int y) noexcept {
-    const raster::SetupTriangle& st = ctx.raster->triangles[tri];
     detail::QuadLanesT<float> q;
     pixelGroup(tri, x, y, q);
-    evalQuadLanes(ctx, batchMaterial<float>(ctx, ctx.geometry->triangleMaterial[st.sourceTriangle]),
-                  q);
+    evalQuadLanes(ctx, batchMaterial<float>(ctx, materialOf(ctx, tri)), q);
     return laneDerivatives(ctx, q, 0, (x & 1) + 2 * (y & 1));
 }
 
@@ -560,10 +563,8 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
                           const QuadDerivatives& d, ResolveTrace* trace) noexcept {
     detail::NormalBatch b;
     detail::QuadLanesT<float> q;
-    const raster::SetupTriangle& tr = ctx.raster->triangles[tri];
     pixelGroup(tri, x, y, q);
-    resolveQuads(ctx, batchMaterial<float>(ctx, ctx.geometry->triangleMaterial[tr.sourceTriangle]),
-                 false, q, b);
+    resolveQuads(ctx, batchMaterial<float>(ctx, materialOf(ctx, tri)), false, q, b);
     b.surface[0].duvdx = d.dx;
     b.surface[0].duvdy = d.dy;
     finishBatch(ctx, b);
@@ -614,7 +615,6 @@ namespace {
 template <typename T>
 void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) {
     const raster::VisBuffer& vis = ctx.raster->vis;
-    const Geometry& geo = *ctx.geometry;
     detail::NormalBatchT<T> b;
     detail::QuadLanesT<T> q;
     BatchMaterialT<T> bm; // the batch's material, looked up when it changes
@@ -627,8 +627,7 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
         resolveQuads(ctx, bm, needsDerivatives(ctx, q.tri[0], gb.layout), q, b);
         finishBatch(ctx, b);
         storeBatch(gb, b);
-        q.groups = 0;
-        q.pixels = 0;
+        q.clear();
     };
     // Walk 2x2 quads (tiles start on even pixels). Each triangle with a pixel in the quad
     // makes one group of four lanes (detail::QuadLanesT), so the quad derivatives are
@@ -647,16 +646,14 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
             }
             for (int k = 0; k < 4; ++k) {
                 const std::uint32_t tri = tris[k];
-                if (tri == raster::kNoTriangle || (k > 0 && tris[0] == tri) ||
-                    (k > 1 && tris[1] == tri) || (k > 2 && tris[2] == tri)) {
+                unsigned mask = 0; // the quad's positions this triangle covers
+                for (int p = 0; p < 4; ++p) {
+                    mask |= tris[p] == tri ? 1u << p : 0u;
+                }
+                if (tri == raster::kNoTriangle || (mask & ((1u << k) - 1)) != 0) {
                     continue; // nothing there, or the triangle's group is made
                 }
-                std::uint8_t mask = 0;
-                for (int p = k; p < 4; ++p) {
-                    mask = static_cast<std::uint8_t>(mask | (tris[p] == tri ? 1u << p : 0u));
-                }
-                const std::uint16_t m =
-                    geo.triangleMaterial[ctx.raster->triangles[tri].sourceTriangle];
+                const std::uint16_t m = materialOf(ctx, tri);
                 if (q.groups > 0 &&
                     (m != bm.id || q.pixels + std::popcount(mask) > detail::NormalBatch::kSize)) {
                     flush();
@@ -664,7 +661,7 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
                 if (bm.material == nullptr || bm.id != m) {
                     bm = batchMaterial<T>(ctx, m);
                 }
-                q.add(tri, qx, qy, mask);
+                q.add(tri, qx, qy, static_cast<std::uint8_t>(mask));
             }
         }
     }
@@ -687,8 +684,7 @@ bool needsDerivatives(const ResolveContext& ctx, std::uint32_t tri,
     if (layout.uvDerivatives) {
         return true;
     }
-    const std::uint32_t src = ctx.raster->triangles[tri].sourceTriangle;
-    const MaterialTextures& t = ctx.textures->perMaterial[ctx.geometry->triangleMaterial[src]];
+    const MaterialTextures& t = ctx.textures->perMaterial[materialOf(ctx, tri)];
     return t.albedo || t.glitter || t.wavy || t.small || t.sparkle;
 }
 

@@ -29,11 +29,21 @@ namespace sandref::raster {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// std::clamp(d, 0, 1) per lane (NaN passes through), the window depth range.
+// detail::depthFromOffset per lane, before the rounding to float: the window depth
+// row + zdx dx of the depth plane, clamped to [0, 1] as std::clamp (NaN passes through). The
+// rasterizer's tile loop and EvalPlanes both take it from here.
 template <class DD, class V = hn::Vec<DD>>
-HWY_INLINE V ClampDepth(DD dd, V d) {
+HWY_INLINE V DepthFromOffset(DD dd, V row, V zdx, V dx) {
+    const V d = hn::Add(row, hn::Mul(zdx, dx));
     const V zero = hn::Zero(dd), one = hn::Set(dd, 1.0);
     return hn::IfThenElse(hn::Lt(d, zero), zero, hn::IfThenElse(hn::Lt(one, d), one, d));
+}
+
+// (a0 w0 + a1 w1) + a2 w2 per lane, never fused: a value interpolated from a triangle's three
+// vertices (the source weights of the set-up vertices, and the resolve's vertex attributes).
+template <class V>
+HWY_INLINE V WeightedSum3(V a0, V w0, V a1, V w1, V a2, V w2) {
+    return hn::Add(hn::Add(hn::Mul(a0, w0), hn::Mul(a1, w1)), hn::Mul(a2, w2));
 }
 
 // The lanes' values of a plane evaluation in T (the lanes of DT).
@@ -107,13 +117,13 @@ HWY_INLINE PlanesL<DT> EvalPlanes(DD dd, const PlaneTableT<T, kCap>& tab, std::s
     }
     // weights = (sw0 b0 + sw1 b1) + sw2 b2 per component.
     for (std::size_t c = 0; c < 3; ++c) {
-        r.w[c] = hn::Add(hn::Add(hn::Mul(gt(tab.sw[0][c]), b[0]), hn::Mul(gt(tab.sw[1][c]), b[1])),
-                         hn::Mul(gt(tab.sw[2][c]), b[2]));
+        r.w[c] =
+            WeightedSum3(gt(tab.sw[0][c]), b[0], gt(tab.sw[1][c]), b[1], gt(tab.sw[2][c]), b[2]);
     }
     // The depth plane as detail::depthRow and depthFromOffset: row = z0 + zdy (py - y0),
     // depth = clamp(row + zdx (px - x0), 0, 1), rounded to T.
     const VD row = hn::Add(gd(tab.z0), hn::Mul(gd(tab.zdy), hn::Sub(py, gd(tab.y0))));
-    r.depth = toT(ClampDepth(dd, hn::Add(row, hn::Mul(gd(tab.zdx), hn::Sub(px, gd(tab.x0))))));
+    r.depth = toT(DepthFromOffset(dd, row, gd(tab.zdx), hn::Sub(px, gd(tab.x0))));
     return r;
 }
 

@@ -32,11 +32,13 @@ bool same3(const Buffer<float>& plane, std::size_t i, const Vec3& v) {
            test::sameBits(plane[3 * i + 2], v.z);
 }
 
-Scene smallScene(const std::string& name, int tile) {
-    return loadScene(test::kSource + "/scenes/" + name + ".json",
-                     {{"render.width", "200"},
-                      {"render.height", "120"},
-                      {"render.tileSize", std::to_string(tile)}});
+// A shipped scene at 200x120 in tiles of `tile` pixels, with `extra` overrides after those.
+Scene smallScene(const std::string& name, int tile, const std::vector<Override>& extra = {}) {
+    std::vector<Override> overrides = {{"render.width", "200"},
+                                       {"render.height", "120"},
+                                       {"render.tileSize", std::to_string(tile)}};
+    overrides.insert(overrides.end(), extra.begin(), extra.end());
+    return loadScene(test::kSource + "/scenes/" + name + ".json", overrides);
 }
 
 } // namespace
@@ -82,11 +84,7 @@ TEST_CASE("resolve: every target's quad lanes hold evalPixel's values and their 
     const std::string name = GENERATE(as<std::string>{}, "dunes", "pillar");
     const std::string derivatives = GENERATE(as<std::string>{}, "coarse", "fine");
     INFO("scene " << name << ", " << derivatives << " derivatives");
-    const Scene scene = loadScene(test::kSource + "/scenes/" + name + ".json",
-                                  {{"render.width", "160"},
-                                   {"render.height", "96"},
-                                   {"render.tileSize", "16"},
-                                   {"render.derivatives", derivatives}});
+    const Scene scene = smallScene(name, 16, {{"render.derivatives", derivatives}});
     const bool coarse = derivatives == "coarse";
     RenderStats st;
     const PreparedFrame pf = prepareFrame(scene, st);
