@@ -49,17 +49,52 @@ HWY_INLINE Rgb<V> LoadPixels(D d, const hn::TFromD<D>* p, std::size_t stride) {
     return c;
 }
 
-// Pixels [pix, pix + Lanes(d)), their results to dst.
+// The last vector whose lanes all held one colour, by its bits, and its result. A run of one
+// colour (the background wherever nothing is drawn: over a third of the default frame) is
+// composed once and then copied. The bits are compared, so a lane of -0 never takes the result
+// of +0, and NaN never matches: the output is the same bits as composing every vector.
+template <class D>
+struct SameColour {
+    using DU = hn::RebindToUnsigned<D>;
+    using VU = hn::VFromD<DU>;
+    explicit SameColour(D d)
+        : r(hn::Zero(DU())), g(r), b(r), out{hn::Zero(d), hn::Zero(d), hn::Zero(d)} {}
+    SameColour(VU r0, VU g0, VU b0, const Rgb<hn::VFromD<D>>& o)
+        : valid(true), r(r0), g(g0), b(b0), out(o) {}
+    bool valid = false;
+    VU r, g, b;
+    Rgb<hn::VFromD<D>> out;
+};
+
+// Pixels [pix, pix + Lanes(d)), their results to dst; `same` (optional) is the row loop's
+// one-colour result.
 template <class D>
 HWY_INLINE void PostPixels(D d, const PostJob<hn::TFromD<D>>& job, const ComposeConsts<D>& k,
-                           std::size_t pix, float* dst) {
+                           std::size_t pix, float* dst, SameColour<D>* same = nullptr) {
     using V = hn::VFromD<D>;
     Rgb<V> c = LoadPixels(d, job.in + pix * job.stride, job.stride);
     if (job.bloom != nullptr) {
         const Rgb<V> b = LoadPixels(d, job.bloom + 3 * pix, 3);
         c = Rgb<V>{hn::Add(c.r, b.r), hn::Add(c.g, b.g), hn::Add(c.b, b.b)};
     }
-    const Rgb<V> o = job.params->enabled ? ComposePixel(d, k, c) : CopyPixel(d, c);
+    const typename SameColour<D>::DU du;
+    const auto r = hn::BitCast(du, c.r), g = hn::BitCast(du, c.g), b = hn::BitCast(du, c.b);
+    const auto equals = [&](auto vr, auto vg, auto vb) {
+        return hn::AllTrue(du, hn::And(hn::And(hn::Eq(r, vr), hn::Eq(g, vg)), hn::Eq(b, vb)));
+    };
+    Rgb<V> o;
+    if (same != nullptr && same->valid && equals(same->r, same->g, same->b)) {
+        o = same->out;
+    } else {
+        o = job.params->enabled ? ComposePixel(d, k, c) : CopyPixel(d, c);
+        if (same != nullptr) {
+            const auto r0 = hn::Set(du, hn::GetLane(r)), g0 = hn::Set(du, hn::GetLane(g));
+            const auto b0 = hn::Set(du, hn::GetLane(b));
+            if (equals(r0, g0, b0)) {
+                *same = SameColour<D>(r0, g0, b0, o);
+            }
+        }
+    }
     if constexpr (sizeof(hn::TFromD<D>) == 4) {
         hn::StoreInterleaved3(o.r, o.g, o.b, d, dst);
     } else { // the double pipeline's display value, rounded to float once
@@ -82,12 +117,13 @@ void PostRowsT(const PostJob<T>& job, int y0, int y1) {
     const Srgb8EncodeBuckets* buckets = job.out8 != nullptr ? &srgb8EncodeBuckets() : nullptr;
     // Without a float output, each row goes through a scratch row that stays in the cache.
     std::vector<float> scratch(job.out == nullptr ? 3 * w : 0);
+    SameColour<D> same(d);
     for (int y = y0; y < y1; ++y) {
         const std::size_t row = static_cast<std::size_t>(y) * w;
         float* const dst = job.out != nullptr ? job.out + 3 * row : scratch.data();
         std::size_t x = 0;
         for (; x + N <= w; x += N) {
-            PostPixels(d, job, k, row + x, dst + 3 * x);
+            PostPixels(d, job, k, row + x, dst + 3 * x, &same);
         }
         for (; x < w; ++x) {
             PostPixels(d1, job, k1, row + x, dst + 3 * x);

@@ -293,6 +293,79 @@ TEST_CASE("postProcess: every SIMD target equals the scalar path bit for bit, wi
     }
 }
 
+// The pass composes a vector whose lanes all hold one colour once and copies the result to the
+// next vectors of the same bits (src/passes/post.cpp, SameColour). Runs of one colour, and runs
+// that differ from it in one channel, in one lane, or only in the sign of a zero, or hold NaN,
+// must each come out as composing every pixel by itself.
+TEST_CASE("postProcess: runs of one colour equal composing each pixel", "[post][compose][simd]") {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity();
+    struct Run {
+        Vec3 c;
+        int n;
+    };
+    const Vec3 bg(0.55f, 0.42f, 0.36f);
+    const std::vector<Run> runs = {
+        {bg, 70},
+        {Vec3(0.55f, 0.43f, 0.36f), 40}, // g alone differs
+        {Vec3(0.55f, 0.42f, 0.37f), 40}, // b alone differs
+        {Vec3(0.56f, 0.42f, 0.36f), 40}, // r alone differs
+        {bg, 37},
+        {Vec3(0.1f, 0.9f, 0.2f), 1}, // one lane inside a run
+        {bg, 60},
+        {Vec3(0.0f, 0.0f, 0.0f), 40}, // +0 then -0 in each channel
+        {Vec3(-0.0f, 0.0f, 0.0f), 40},
+        {Vec3(-0.0f, -0.0f, 0.0f), 40},
+        {Vec3(-0.0f, -0.0f, -0.0f), 40},
+        {Vec3(1.5f, 0.5f, 0.25f), 40}, // Copy saturates this one
+        {Vec3(nan, 0.5f, 0.25f), 40},
+        {Vec3(1.5f, 0.5f, 0.25f), 40},
+        {Vec3(inf, -inf, 2.0f), 40},
+        {bg, 90},
+    };
+    std::vector<Vec3> colours;
+    for (const Run& r : runs) {
+        colours.insert(colours.end(), static_cast<std::size_t>(r.n), r.c);
+    }
+    const int w = 67, h = int((colours.size() + 66) / 67); // rows end inside vectors and runs
+    colours.resize(std::size_t(w) * std::size_t(h), bg);
+    const std::size_t n = colours.size();
+    const std::vector<float> rgba = rgbaImage(colours, w, h);
+    std::vector<ComposeParams> params = testParams();
+    ComposeParams copy;
+    copy.enabled = false;
+    params.push_back(copy);
+    for (const ComposeParams& p : params) {
+        std::vector<float> want(3 * n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3 o = p.enabled ? ref::compose(colours[i], p) : sat(colours[i]);
+            for (int k = 0; k < 3; ++k) {
+                want[3 * i + std::size_t(k)] = o[k];
+            }
+        }
+        test::forEachSimdTarget([&](const SimdTarget&) {
+            INFO("compose " << p.enabled << ", exposure " << p.exposure);
+            std::vector<float> out(3 * n, -1.0f);
+            postProcess(p, w, h, PostInput{rgba.data(), 4}, out.data(), nullptr);
+            // The double pipeline's pass against each pixel alone (a 1x1 image: one lane).
+            const std::vector<double> rgbaD(rgba.begin(), rgba.end());
+            std::vector<float> outD(3 * n, -1.0f);
+            postProcess(p, w, h, PostInputT<double>{rgbaD.data(), 4}, outD.data(), nullptr);
+            std::size_t bad = 0, badD = 0;
+            for (std::size_t i = 0; i < n; ++i) {
+                float one[3] = {-1.0f, -1.0f, -1.0f};
+                postProcess(p, 1, 1, PostInputT<double>{rgbaD.data() + 4 * i, 4}, one, nullptr);
+                for (std::size_t k = 0; k < 3; ++k) {
+                    bad += same(out[3 * i + k], want[3 * i + k]) ? 0 : 1;
+                    badD += same(outD[3 * i + k], one[k]) ? 0 : 1;
+                }
+            }
+            CHECK(bad == 0u);
+            CHECK(badD == 0u);
+        });
+    }
+}
+
 TEST_CASE("encodeSrgb8: every SIMD target equals the pow-based encode", "[post][srgb][simd]") {
     std::vector<float> v = {0.0f,
                             -0.0f,
