@@ -160,8 +160,8 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
     const hn::Rebind<std::int32_t, D> di;
     using VT = hn::Vec<decltype(dt)>;
     const Geometry& geo = *job.geometry;
-    for (int g = 0; g < q.groups; ++g) {
-        const raster::SetupTriangle& st = job.triangles[q.tri[g]];
+    for (int g = 0; g < q.slots; ++g) {
+        const raster::SetupTriangle& st = job.triangles[q.slotTri[g]];
         q.planes.set(g, st);
         q.facing[g] = st.frontFacing ? T(1) : T(-1);
         const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
@@ -184,14 +184,25 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
             }
         }
     }
-    const auto permD = raster::HWY_NAMESPACE::EntryPerm(dd, 4);
-    const auto permT = raster::HWY_NAMESPACE::EntryPerm(dt, 4);
+    // A vector holds at most two groups (8 double lanes); lane j is in group g0 + j / 4. Its
+    // lanes read slot s0 = slot[g0], and the second group's lanes slot s0 + 1 where that group
+    // starts a slot (step) or s0 again (same).
+    static_assert(HWY_MAX_BYTES / sizeof(double) <= 8);
+    const auto stepD = raster::HWY_NAMESPACE::EntryPerm(dd, 4);
+    const auto stepT = raster::HWY_NAMESPACE::EntryPerm(dt, 4);
     const std::size_t N = hn::Lanes(dd);
+    const auto sameD = raster::HWY_NAMESPACE::EntryPerm(dd, N);
+    const auto sameT = raster::HWY_NAMESPACE::EntryPerm(dt, N);
     const std::size_t end = 4 * static_cast<std::size_t>(q.groups);
     for (std::size_t i = 0; i < end; i += N) {
-        const std::size_t g0 = i / 4; // the group of lane 0 (lane j: group g0 + j / 4)
+        const std::size_t g0 = i / 4;
+        const std::size_t s0 = q.slot[g0];
+        const bool step =
+            N > 4 && g0 + 1 < static_cast<std::size_t>(q.groups) && q.slot[g0 + 1] != s0;
+        const auto permD = step ? stepD : sameD;
+        const auto permT = step ? stepT : sameT;
         const auto pl = raster::HWY_NAMESPACE::EvalPlanes(
-            dd, q.planes, g0, permD, permT, hn::PromoteTo(dd, hn::Load(di, q.px + i)),
+            dd, q.planes, s0, permD, permT, hn::PromoteTo(dd, hn::Load(di, q.px + i)),
             hn::PromoteTo(dd, hn::Load(di, q.py + i)));
         for (std::size_t c = 0; c < 3; ++c) {
             hn::Store(pl.w[c], dt, q.w[c] + i);
@@ -204,7 +215,7 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
         // An attribute of the three source vertices at the lanes' weights.
         const auto interp = [&](const T* a0, const T* a1, const T* a2) {
             const auto at = [&](const T* a) {
-                return raster::HWY_NAMESPACE::EntryOf(dt, a, g0, permT);
+                return raster::HWY_NAMESPACE::EntryOf(dt, a, s0, permT);
             };
             return raster::HWY_NAMESPACE::WeightedSum3(at(a0), pl.w[0], at(a1), pl.w[1], at(a2),
                                                        pl.w[2]);
@@ -356,7 +367,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
     b.material = bm.id;
     const bool coarse = ctx.derivatives == Derivatives::Coarse;
     for (int g = 0; g < q.groups; ++g) {
-        const T facing = q.facing[g];
+        const T facing = q.facing[q.slot[g]];
         // Coarse derivatives are one pair for the whole quad.
         const QuadDerivativesT<T> quad =
             derivatives && coarse ? laneDerivatives(ctx, q, g, 0) : QuadDerivativesT<T>{};
@@ -386,7 +397,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
             b.sign[k] = T(0);
             if (bm.meshFrame) {
                 // The frame's handedness is vertex 0's (the mesh marks "no frame" with 0).
-                const T handed = q.handed[g];
+                const T handed = q.handed[q.slot[g]];
                 if (handed != T(0)) {
                     b.tx[k] = q.t[0][j] * facing;
                     b.ty[k] = q.t[1][j] * facing;
@@ -633,16 +644,52 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
     // makes one group of four lanes (detail::QuadLanesT), so the quad derivatives are
     // differences between lanes of one triangle's planes, as on a GPU. A batch holds groups of
     // one material and at most NormalBatch::kSize pixels.
+    // The material of the last triangle looked up: consecutive groups are mostly one
+    // triangle's.
+    std::uint32_t lastTri = raster::kNoTriangle;
+    std::uint16_t lastMat = 0;
+    const auto group = [&](std::uint32_t tri, int qx, int qy, unsigned mask) {
+        if (tri != lastTri) {
+            lastTri = tri;
+            lastMat = materialOf(ctx, tri);
+        }
+        const std::uint16_t m = lastMat;
+        if (q.groups > 0 &&
+            (m != bm.id || q.pixels + std::popcount(mask) > detail::NormalBatch::kSize)) {
+            flush();
+        }
+        if (bm.material == nullptr || bm.id != m) {
+            bm = batchMaterial<T>(ctx, m);
+        }
+        q.add(tri, qx, qy, static_cast<std::uint8_t>(mask));
+    };
+    const auto visAt = [&](int x, int y) {
+        return vis.triangle[static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width) +
+                            static_cast<std::size_t>(x)];
+    };
     for (int qy = rect.y0 & ~1; qy < rect.y1; qy += 2) {
+        const bool bothRows = qy >= rect.y0 && qy + 1 < rect.y1;
         for (int qx = rect.x0 & ~1; qx < rect.x1; qx += 2) {
             std::uint32_t tris[4];
-            for (int k = 0; k < 4; ++k) {
-                const int x = qx + (k & 1), y = qy + (k >> 1);
-                tris[k] = x < rect.x0 || x >= rect.x1 || y < rect.y0 || y >= rect.y1
-                              ? raster::kNoTriangle
-                              : vis.triangle[static_cast<std::size_t>(y) *
-                                                 static_cast<std::size_t>(vis.width) +
-                                             static_cast<std::size_t>(x)];
+            if (bothRows && qx >= rect.x0 && qx + 1 < rect.x1) {
+                tris[0] = visAt(qx, qy);
+                tris[1] = visAt(qx + 1, qy);
+                tris[2] = visAt(qx, qy + 1);
+                tris[3] = visAt(qx + 1, qy + 1);
+                // One triangle covers the whole quad (most quads): one group of four pixels.
+                if (tris[0] == tris[1] && tris[0] == tris[2] && tris[0] == tris[3]) {
+                    if (tris[0] != raster::kNoTriangle) {
+                        group(tris[0], qx, qy, 0xFu);
+                    }
+                    continue;
+                }
+            } else {
+                for (int k = 0; k < 4; ++k) {
+                    const int x = qx + (k & 1), y = qy + (k >> 1);
+                    tris[k] = x < rect.x0 || x >= rect.x1 || y < rect.y0 || y >= rect.y1
+                                  ? raster::kNoTriangle
+                                  : visAt(x, y);
+                }
             }
             for (int k = 0; k < 4; ++k) {
                 const std::uint32_t tri = tris[k];
@@ -650,18 +697,9 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
                 for (int p = 0; p < 4; ++p) {
                     mask |= tris[p] == tri ? 1u << p : 0u;
                 }
-                if (tri == raster::kNoTriangle || (mask & ((1u << k) - 1)) != 0) {
-                    continue; // nothing there, or the triangle's group is made
+                if (tri != raster::kNoTriangle && (mask & ((1u << k) - 1)) == 0) {
+                    group(tri, qx, qy, mask); // the first position of a triangle makes its group
                 }
-                const std::uint16_t m = materialOf(ctx, tri);
-                if (q.groups > 0 &&
-                    (m != bm.id || q.pixels + std::popcount(mask) > detail::NormalBatch::kSize)) {
-                    flush();
-                }
-                if (bm.material == nullptr || bm.id != m) {
-                    bm = batchMaterial<T>(ctx, m);
-                }
-                q.add(tri, qx, qy, static_cast<std::uint8_t>(mask));
             }
         }
     }
