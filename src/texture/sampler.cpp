@@ -96,13 +96,23 @@ struct FloorL {
     V value;
     hn::Vec<IdxD<D>> index;
 };
-// kInRange: the caller knows every lane is finite and within +-2^30, where the NaN
-// replacement and the clamp change nothing, so they are left out.
+// kInRange: the caller knows every lane is finite and within +-2^22 (kInRangeLimit), where the
+// NaN replacement and the clamp change nothing, so they are left out, and where the float floor
+// f converts to its integer without a conversion instruction: f + 1.5 2^23 is exact there (the
+// sum lies in [2^23, 2^24), whose float spacing is 1) and its bits are the magic's plus f. (The
+// vector conversion itself costs four more operations on AVX-512 for its overflow rule.)
+inline constexpr float kInRangeLimit = 4194304.0f; // 2^22
 template <bool kInRange, class D, class V = hn::Vec<D>>
 HWY_INLINE FloorL<D> FloorToInt(D d, V x) {
     if constexpr (kInRange) {
         const V f = hn::Floor(x);
-        return {f, Truncate(d, f)};
+        if constexpr (sizeof(hn::TFromD<D>) == 4) {
+            const IdxD<D> di;
+            const V magic = hn::Set(d, 12582912.0f);
+            return {f, hn::Sub(hn::BitCast(di, hn::Add(f, magic)), hn::BitCast(di, magic))};
+        } else {
+            return {f, Truncate(d, f)};
+        }
     } else {
         const V lim = hn::Set(d, detail::kFloorLimit);
         const V xc =
@@ -238,7 +248,7 @@ HWY_INLINE void TexelsOf(D d, const std::uint8_t* data, VI idx, hn::Vec<D>* out)
 
 // raster spec §4.7, per lane: x = u W - 0.5, i0 = floor(x), i1 = i0 + 1, a = frac(x), both
 // indices wrapped; mix(mix(t00, t10, a), mix(t01, t11, a), b), mix(p, q, t) = p (1 - t) + q t.
-// kInRange: every lane's x and y are finite and within +-2^30 (FloorToInt), where x - floor(x)
+// kInRange: every lane's x and y are finite and within +-2^22 (FloorToInt), where x - floor(x)
 // lies in [0, 1] (exact, or a tiny negative x rounding up to 1) and its clamp changes nothing.
 template <TexelFormat F, bool Srgb, int kCh, bool kInRange, class D, class V = hn::Vec<D>>
 HWY_INLINE void Bilinear(D d, const detail::LevelRef& L, const SamplerDesc& s, V u, V v, V* out) {
@@ -410,7 +420,7 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
     const V one = hn::Set(d, 1.0f), half = hn::Set(d, 0.5f);
     const V w0 = hn::Set(d, static_cast<T>(tex.levels[0].width));
     const V h0 = hn::Set(d, static_cast<T>(tex.levels[0].height));
-    const V limit = hn::Set(d, static_cast<T>(detail::kFloorLimit / 2.0f));
+    const V limit = hn::Set(d, static_cast<T>(kInRangeLimit / 2.0f));
     for (std::size_t i0 = 0; i0 < end; i0 += N) {
         const V u = hn::Load(d, g.u + i0), v = hn::Load(d, g.v + i0);
         const V mu = hn::Load(d, g.mu + i0), mv = hn::Load(d, g.mv + i0);
@@ -455,8 +465,9 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
             }
         };
         // Every probe lies within |u| + |mu| / 2 of the lookup (|t| < 1/2), and no level is
-        // wider than level 0: below 2^29 texels at level 0 (NaN and Inf fail the test) every
-        // texel coordinate of every probe is finite and within FloorToInt's +-2^30.
+        // wider than level 0: below 2^21 texels at level 0 (NaN and Inf fail the test) every
+        // texel coordinate of every probe, x = p W - 1/2, is finite and within FloorToInt's
+        // +-2^22.
         const auto near = hn::And(hn::Lt(hn::Mul(hn::Add(hn::Abs(u), hn::Abs(mu)), w0), limit),
                                   hn::Lt(hn::Mul(hn::Add(hn::Abs(v), hn::Abs(mv)), h0), limit));
         if (hn::AllTrue(d, near)) {

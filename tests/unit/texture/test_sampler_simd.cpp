@@ -305,3 +305,59 @@ TEST_CASE("sampleBatch: a batch returns the bits of its lookups one by one, on e
         CHECK(diff == 0);
     });
 }
+
+TEST_CASE("sampleBatch: the unchecked texel coordinates equal the checked ones up to their limit",
+          "[texture][sampler][simd]") {
+    // A vector whose lookups all lie below 2^21 texels at level 0 takes FloorToInt's unchecked
+    // form (the floor's integer from the bits of f + 1.5 2^23); a vector with a NaN lane takes
+    // the checked form (conversion instruction). Lookups on both sides of the limit, negative
+    // and positive, each alone (unchecked where in range) and in a batch where every fourth
+    // lookup is NaN (so that every vector of every target takes the checked form), must give
+    // the same bits. 16x anisotropic, so the probes move along the footprint.
+    std::mt19937 rng(0x5EED21);
+    const std::vector<Case> cases = {
+        {"rgba8", TexelFormat::RGBA8, ColorSpace::Linear, 256, 128},
+        {"rgba16", TexelFormat::RGBA16, ColorSpace::Linear, 64, 32},
+    };
+    const std::vector<Texture> textures = randomTextures(cases, rng);
+    SamplerDesc sd;
+    sd.filter = Filter::Trilinear;
+    sd.maxAniso = 16;
+    test::forEachSimdTarget([&](const SimdTarget&) {
+        std::size_t diff = 0, compared = 0;
+        for (const Texture& t : textures) {
+            const float w = static_cast<float>(t.levels[0].width);
+            const float limitU = 2097152.0f / w; // 2^21 texels
+            const Vec2 nan(std::numeric_limits<float>::quiet_NaN(), 0.5f);
+            std::vector<Vec2> uv;
+            for (const float s : {0.25f, 0.5f, 0.9f, 0.99f, 0.999f, 1.001f, 1.5f, 1.99f}) {
+                for (const float sign : {1.0f, -1.0f}) {
+                    const float jitter = std::uniform_real_distribution<float>(0.0f, 1.0f)(rng);
+                    uv.push_back(nan);
+                    uv.emplace_back(sign * (s * limitU + jitter), 0.37f * jitter);
+                    uv.emplace_back(0.3f * jitter, sign * (s * limitU - jitter));
+                    uv.emplace_back(sign * s * limitU, -sign * s * limitU * 0.5f);
+                }
+            }
+            const std::size_t n = uv.size();
+            // Footprints of 8 texels along u (or v) and 1 across: 8 probes, level 0 to 1.
+            std::vector<Vec2> dx(n, Vec2(8.5f / w, 0.0f)), dy(n, Vec2(0.0f, 1.0f / w));
+            std::vector<Vec4> all(n);
+            sampleBatch(t, sd, n, uv.data(), dx.data(), dy.data(), all.data());
+            for (std::size_t k = 0; k < n; ++k) {
+                if (k % 4 == 0) {
+                    continue; // the NaN lookups
+                }
+                const Vec4 one = sample(t, sd, uv[k], dx[k], dy[k]);
+                for (int c = 0; c < 4; ++c) {
+                    diff += test::sameBits(all[k][c], one[c]) ? 0 : 1;
+                    // A finite, filtered result: the lookups were not all thrown out.
+                    CHECK(std::isfinite(one[c]));
+                }
+                compared += 4;
+            }
+        }
+        CHECK(compared == 2u * 48u * 4u);
+        CHECK(diff == 0);
+    });
+}
