@@ -379,16 +379,15 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
             b.x[k] = q.px[j];
             b.y[k] = q.py[j];
             PixelSurfaceT<T>& s = b.surface[k];
-            s = PixelSurfaceT<T>{};
             s.material = bm.id;
             s.depth = q.depth[j];
             s.viewDepth = q.viewDepth[j];
             s.uv = Vec2T<T>(q.u[j], q.v[j]);
-            if (derivatives) {
-                const QuadDerivativesT<T> d = coarse ? quad : laneDerivatives(ctx, q, g, p);
-                s.duvdx = d.dx;
-                s.duvdy = d.dy;
-            }
+            const QuadDerivativesT<T> d = !derivatives ? QuadDerivativesT<T>{}
+                                          : coarse     ? quad
+                                                       : laneDerivatives(ctx, q, g, p);
+            s.duvdx = d.dx;
+            s.duvdy = d.dy;
             b.nx[k] = q.n[0][j];
             b.ny[k] = q.n[1][j];
             b.nz[k] = q.n[2][j];
@@ -409,6 +408,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
             s.sand = bm.sand;
             s.roughness = bm.roughness;
             s.metalness = bm.metalness;
+            s.sparkle = T(0); // a sparkle map's value replaces it in finishBatch
         }
     }
 }
