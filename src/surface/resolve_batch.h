@@ -74,22 +74,22 @@ struct QuadJob {
 // batch. A quad whose pixels belong to two triangles is two groups.
 //
 // Consecutive groups of one triangle (a run of quads along a row inside it: about 60 % of the
-// groups of the default frame) share one *slot*: slot[g] is group g's, and slot[g + 1] is
-// slot[g] or slot[g] + 1. The triangle's values are read once per slot.
+// groups of the default frame) make one *run*: run[g] is group g's, and run[g + 1] is run[g]
+// or run[g] + 1. The triangle's values are read once per run.
 template <typename T>
 struct QuadLanesT {
     static constexpr int kMaxGroups = NormalBatchT<T>::kSize; // each group has a pixel
     static constexpr int kMaxLanes = 4 * kMaxGroups; // a multiple of every target's lane count
     int groups = 0;
     int pixels = 0; // bits set in mask[0..groups)
-    int slots = 0;  // slot[groups - 1] + 1
+    int runs = 0;   // run[groups - 1] + 1
     std::uint32_t tri[kMaxGroups] = {};
     std::uint8_t mask[kMaxGroups] = {};
-    std::uint8_t slot[kMaxGroups] = {};
-    std::uint32_t slotTri[kMaxGroups] = {}; // the triangle of each slot
+    std::uint8_t run[kMaxGroups] = {};
+    std::uint32_t runTri[kMaxGroups] = {}; // the triangle of each run
     // Inputs per lane: the pixel position.
     alignas(64) std::int32_t px[kMaxLanes] = {}, py[kMaxLanes] = {};
-    // Per slot, what its lanes read of the triangle (filled by the vector stage): its planes
+    // Per run, what its lanes read of the triangle (filled by the vector stage): its planes
     // (the rasterizer's table), its source vertices' mapping attribute (position x, z or UV),
     // normals and (QuadJob::tangents) tangents, padded as the planes.
     static constexpr int kGroupPad = raster::PlaneTableT<T, kMaxGroups>::kSize;
@@ -109,16 +109,16 @@ struct QuadLanesT {
     void clear() noexcept {
         groups = 0;
         pixels = 0;
-        slots = 0;
+        runs = 0;
     }
     // Appends group (triangle, quad at x, y, positions `m`); the caller keeps groups and pixels
     // within kMaxGroups and NormalBatchT::kSize.
     void add(std::uint32_t triangle, int x, int y, std::uint8_t m) noexcept {
         const int g = groups++;
         if (g == 0 || tri[g - 1] != triangle) {
-            slotTri[slots++] = triangle;
+            runTri[runs++] = triangle;
         }
-        slot[g] = static_cast<std::uint8_t>(slots - 1);
+        run[g] = static_cast<std::uint8_t>(runs - 1);
         tri[g] = triangle;
         mask[g] = m;
         for (int p = 0; p < 4; ++p) {

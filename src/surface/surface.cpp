@@ -146,12 +146,12 @@ void ResolveNormalsT(const detail::NormalJob& job, detail::NormalBatchT<Real>& b
     }
 }
 
-// The lanes of a batch's quads (detail::QuadLanesT): each group's triangle is read once into
-// the group arrays, then every lane evaluates its triangle's planes at its pixel
+// The lanes of a batch's quads (detail::QuadLanesT): each run's triangle is read once into
+// the run arrays, then every lane evaluates its triangle's planes at its pixel
 // (raster::EvalPlanes, evalPixel's values) and interpolates the source vertices' attributes
 // at its weights, (a0 w0 + a1 w1) + a2 w2 per component: the mapping coordinate (mesh UVs then
 // times uvScale), the vertex normal and, for the mesh-UV frame, the tangent. A vector's lanes take
-// their group's values by a lane permutation.
+// their run's values by a lane permutation.
 template <typename T>
 void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
     using D = hn::ScalableTag<double>;
@@ -160,8 +160,8 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
     const hn::Rebind<std::int32_t, D> di;
     using VT = hn::Vec<decltype(dt)>;
     const Geometry& geo = *job.geometry;
-    for (int g = 0; g < q.slots; ++g) {
-        const raster::SetupTriangle& st = job.triangles[q.slotTri[g]];
+    for (int g = 0; g < q.runs; ++g) {
+        const raster::SetupTriangle& st = job.triangles[q.runTri[g]];
         q.planes.set(g, st);
         q.facing[g] = st.frontFacing ? T(1) : T(-1);
         const std::uint32_t* idx = &geo.indices[3u * st.sourceTriangle];
@@ -185,8 +185,8 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
         }
     }
     // A vector holds at most two groups (8 double lanes); lane j is in group g0 + j / 4. Its
-    // lanes read slot s0 = slot[g0], and the second group's lanes slot s0 + 1 where that group
-    // starts a slot (step) or s0 again (same).
+    // lanes read run s0 = run[g0], and the second group's lanes run s0 + 1 where that group
+    // starts a run (step) or s0 again (same).
     static_assert(HWY_MAX_BYTES / sizeof(double) <= 8);
     const auto stepD = raster::HWY_NAMESPACE::EntryPerm(dd, 4);
     const auto stepT = raster::HWY_NAMESPACE::EntryPerm(dt, 4);
@@ -196,9 +196,9 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
     const std::size_t end = 4 * static_cast<std::size_t>(q.groups);
     for (std::size_t i = 0; i < end; i += N) {
         const std::size_t g0 = i / 4;
-        const std::size_t s0 = q.slot[g0];
+        const std::size_t s0 = q.run[g0];
         const bool step =
-            N > 4 && g0 + 1 < static_cast<std::size_t>(q.groups) && q.slot[g0 + 1] != s0;
+            N > 4 && g0 + 1 < static_cast<std::size_t>(q.groups) && q.run[g0 + 1] != s0;
         const auto permD = step ? stepD : sameD;
         const auto permT = step ? stepT : sameT;
         const auto pl = raster::HWY_NAMESPACE::EvalPlanes(
@@ -367,7 +367,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
     b.material = bm.id;
     const bool coarse = ctx.derivatives == Derivatives::Coarse;
     for (int g = 0; g < q.groups; ++g) {
-        const T facing = q.facing[q.slot[g]];
+        const T facing = q.facing[q.run[g]];
         // Coarse derivatives are one pair for the whole quad.
         const QuadDerivativesT<T> quad =
             derivatives && coarse ? laneDerivatives(ctx, q, g, 0) : QuadDerivativesT<T>{};
@@ -396,7 +396,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
             b.sign[k] = T(0);
             if (bm.meshFrame) {
                 // The frame's handedness is vertex 0's (the mesh marks "no frame" with 0).
-                const T handed = q.handed[q.slot[g]];
+                const T handed = q.handed[q.run[g]];
                 if (handed != T(0)) {
                     b.tx[k] = q.t[0][j] * facing;
                     b.ty[k] = q.t[1][j] * facing;
