@@ -640,12 +640,9 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
         storeBatch(gb, b);
         q.clear();
     };
-    // Walk 2x2 quads (tiles start on even pixels). Each triangle with a pixel in the quad
-    // makes one group of four lanes (detail::QuadLanesT), so the quad derivatives are
-    // differences between lanes of one triangle's planes, as on a GPU. A batch holds groups of
-    // one material and at most NormalBatch::kSize pixels.
-    // The material of the last triangle looked up: consecutive groups are mostly one
-    // triangle's.
+    // Group (triangle, quad at qx, qy, positions `mask`) into the batch, which is flushed first
+    // when the material changes or the pixels would not fit. The material of the last triangle
+    // looked up is kept: consecutive groups are mostly one triangle's.
     std::uint32_t lastTri = raster::kNoTriangle;
     std::uint16_t lastMat = 0;
     const auto group = [&](std::uint32_t tri, int qx, int qy, unsigned mask) {
@@ -667,6 +664,10 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
         return vis.triangle[static_cast<std::size_t>(y) * static_cast<std::size_t>(vis.width) +
                             static_cast<std::size_t>(x)];
     };
+    // Walk 2x2 quads (tiles start on even pixels). Each triangle with a pixel in the quad
+    // makes one group of four lanes (detail::QuadLanesT), so the quad derivatives are
+    // differences between lanes of one triangle's planes, as on a GPU. A batch holds groups of
+    // one material and at most NormalBatch::kSize pixels.
     for (int qy = rect.y0 & ~1; qy < rect.y1; qy += 2) {
         const bool bothRows = qy >= rect.y0 && qy + 1 < rect.y1;
         for (int qx = rect.x0 & ~1; qx < rect.x1; qx += 2) {

@@ -108,7 +108,7 @@ HWY_INLINE FloorL<D> FloorToInt(D d, V x) {
         const V f = hn::Floor(x);
         if constexpr (sizeof(hn::TFromD<D>) == 4) {
             const IdxD<D> di;
-            const V magic = hn::Set(d, 12582912.0f);
+            const V magic = hn::Set(d, 12582912.0f); // 1.5 2^23
             return {f, hn::Sub(hn::BitCast(di, hn::Add(f, magic)), hn::BitCast(di, magic))};
         } else {
             return {f, Truncate(d, f)};
