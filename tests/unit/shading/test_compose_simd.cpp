@@ -193,6 +193,15 @@ std::vector<ComposeParams> testParams() {
 }
 
 // An RGBA image (alpha is ignored by the pass) holding `colours` in order, `w` pixels wide.
+// testParams, then the Copy pass.
+std::vector<ComposeParams> composeAndCopyParams() {
+    std::vector<ComposeParams> ps = testParams();
+    ComposeParams copy;
+    copy.enabled = false;
+    ps.push_back(copy);
+    return ps;
+}
+
 std::vector<float> rgbaImage(const std::vector<Vec3>& colours, int w, int h) {
     std::vector<float> img(4 * std::size_t(w) * std::size_t(h), 0.0f);
     for (std::size_t i = 0; i < std::size_t(w) * std::size_t(h); ++i) {
@@ -255,10 +264,7 @@ TEST_CASE("postProcess: every SIMD target equals the scalar path bit for bit, wi
             rgb[3 * i + k] = rgba[4 * i + k];
         }
     }
-    std::vector<ComposeParams> params = testParams();
-    ComposeParams copy;
-    copy.enabled = false;
-    params.push_back(copy);
+    const std::vector<ComposeParams> params = composeAndCopyParams();
 
     for (const ComposeParams& p : params) {
         // The expectation: the branching formulas per pixel, then the pow-based encode.
@@ -331,10 +337,7 @@ TEST_CASE("postProcess: runs of one colour equal composing each pixel", "[post][
     colours.resize(std::size_t(w) * std::size_t(h), bg);
     const std::size_t n = colours.size();
     const std::vector<float> rgba = rgbaImage(colours, w, h);
-    std::vector<ComposeParams> params = testParams();
-    ComposeParams copy;
-    copy.enabled = false;
-    params.push_back(copy);
+    const std::vector<ComposeParams> params = composeAndCopyParams();
     for (const ComposeParams& p : params) {
         std::vector<float> want(3 * n);
         for (std::size_t i = 0; i < n; ++i) {
