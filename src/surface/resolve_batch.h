@@ -83,9 +83,8 @@ struct QuadLanesT {
     int groups = 0;
     int pixels = 0; // bits set in mask[0..groups)
     int runs = 0;   // run[groups - 1] + 1
-    std::uint32_t tri[kMaxGroups] = {};
     std::uint8_t mask[kMaxGroups] = {};
-    std::uint8_t run[kMaxGroups] = {};
+    std::uint8_t run[kMaxGroups] = {};     // group g's triangle is runTri[run[g]]
     std::uint32_t runTri[kMaxGroups] = {}; // the triangle of each run
     // Inputs per lane: the pixel position.
     alignas(64) std::int32_t px[kMaxLanes] = {}, py[kMaxLanes] = {};
@@ -115,11 +114,10 @@ struct QuadLanesT {
     // within kMaxGroups and NormalBatchT::kSize.
     void add(std::uint32_t triangle, int x, int y, std::uint8_t m) noexcept {
         const int g = groups++;
-        if (g == 0 || tri[g - 1] != triangle) {
+        if (runs == 0 || runTri[runs - 1] != triangle) {
             runTri[runs++] = triangle;
         }
         run[g] = static_cast<std::uint8_t>(runs - 1);
-        tri[g] = triangle;
         mask[g] = m;
         for (int p = 0; p < 4; ++p) {
             px[4 * g + p] = x + (p & 1);

@@ -366,9 +366,10 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
     b.count = 0;
     b.material = bm.id;
     const bool coarse = ctx.derivatives == Derivatives::Coarse;
+    const bool perPixel = derivatives && !coarse; // fine derivatives: one pair per pixel
     for (int g = 0; g < q.groups; ++g) {
         const T facing = q.facing[q.run[g]];
-        // Coarse derivatives are one pair for the whole quad.
+        // Coarse derivatives are one pair for the whole quad (zero where not wanted).
         const QuadDerivativesT<T> quad =
             derivatives && coarse ? laneDerivatives(ctx, q, g, 0) : QuadDerivativesT<T>{};
         for (int p = 0; p < 4; ++p) {
@@ -383,9 +384,7 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
             s.depth = q.depth[j];
             s.viewDepth = q.viewDepth[j];
             s.uv = Vec2T<T>(q.u[j], q.v[j]);
-            const QuadDerivativesT<T> d = !derivatives ? QuadDerivativesT<T>{}
-                                          : coarse     ? quad
-                                                       : laneDerivatives(ctx, q, g, p);
+            const QuadDerivativesT<T> d = perPixel ? laneDerivatives(ctx, q, g, p) : quad;
             s.duvdx = d.dx;
             s.duvdy = d.dy;
             b.nx[k] = q.n[0][j];
@@ -635,7 +634,7 @@ void resolveRectT(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) 
         }
         // Derivatives feed texture lookups and the derivative planes only: a material
         // without textures in a frame that stores no derivatives skips them (zero).
-        resolveQuads(ctx, bm, needsDerivatives(ctx, q.tri[0], gb.layout), q, b);
+        resolveQuads(ctx, bm, needsDerivatives(ctx, q.runTri[0], gb.layout), q, b);
         finishBatch(ctx, b);
         storeBatch(gb, b);
         q.clear();
