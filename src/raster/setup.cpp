@@ -11,7 +11,235 @@
 #include "raster_internal.h"
 #include "sandref/core/parallel.h"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/raster/setup.cpp"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+// The types the per-target vertex stage and the rest of the setup share (defined once, before
+// foreach_target includes this file again for each target).
+#ifndef SANDREF_RASTER_SETUP_TYPES_
+#define SANDREF_RASTER_SETUP_TYPES_
 namespace sandref::raster::detail {
+namespace {
+
+struct GuardScale {
+    double gx, gy; // guard-band planes are x = +-gx * w, y = +-gy * w
+};
+
+struct Viewport {
+    double width, height;
+    double limit; // accepted |window coordinate| beyond the viewport, in pixels
+};
+
+// A polygon vertex after the divide and the snap.
+struct ScreenVertex {
+    std::int32_t x = 0, y = 0;
+    float fx = 0.0f, fy = 0.0f; // unsnapped window position, rounded to float (pixels)
+    float z = 0.0f, invW = 0.0f;
+    bool valid = false; // false for w <= 0 (a vertex at the clip-space origin)
+};
+
+// Per-vertex work shared by every triangle that uses the vertex (a post-transform cache):
+// computed once per vertex with the same arithmetic the clipper applies to the vertices of a
+// clipped polygon (project), so a triangle gets bit-identical values whichever path it takes.
+struct VertexInfo {
+    ScreenVertex screen;
+    unsigned view = 0;      // view-volume outcode bits (trivial reject)
+    bool needsClip = false; // outside near/far or a guard-band plane
+    bool finite = true;
+};
+
+// A vertex's view outcode and finiteness in one word, for the triage of triangles on lanes.
+constexpr std::uint32_t kCodeView = 0x3Fu;      // the six view-volume outcode bits
+constexpr std::uint32_t kCodeNonFinite = 0x80u; // a coordinate is NaN or infinite
+[[nodiscard]] inline std::uint32_t vertexCode(const VertexInfo& v) noexcept {
+    return v.view | (v.finite ? 0u : kCodeNonFinite);
+}
+
+// Verdicts of the triage (TriageTriangles).
+constexpr std::uint32_t kSetUp = 0, kDropped = 1, kOutside = 2;
+
+} // namespace
+} // namespace sandref::raster::detail
+#endif
+
+// The vertex stage on lanes, compiled for every SIMD target.
+HWY_BEFORE_NAMESPACE();
+namespace sandref::raster::detail {
+namespace HWY_NAMESPACE {
+namespace {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// std::clamp(v, lo, hi) per lane (v < lo ? lo : hi < v ? hi : v).
+template <class V>
+HWY_INLINE V ClampStd(V v, V lo, V hi) {
+    return hn::IfThenElse(hn::Lt(v, lo), lo, hn::IfThenElse(hn::Lt(hi, v), hi, v));
+}
+
+// snap() per lane: clamp, scale to 24.8, round half away from zero. Trunc is the int64
+// truncation of the scalar form (|v| < 2^24, an integer double either way) and the remainder
+// and the step of one are exact, so the lanes hold snap's integers (as doubles).
+template <class D, class V = hn::Vec<D>>
+HWY_INLINE V Snap(D d, V windowCoord, double size, double limit) {
+    const V c = ClampStd(windowCoord, hn::Set(d, -limit), hn::Set(d, size + limit));
+    const V v = hn::Mul(c, hn::Set(d, static_cast<double>(kSubpixelScale)));
+    const V r = hn::Trunc(v);
+    const V rem = hn::Sub(v, r);
+    const V one = hn::Set(d, 1.0);
+    const V step = hn::IfThenElse(hn::Ge(rem, hn::Set(d, 0.5)), one,
+                                  hn::IfThenElseZero(hn::Le(rem, hn::Set(d, -0.5)), hn::Neg(one)));
+    return hn::Add(r, step);
+}
+
+// The per-vertex record of vertices [begin, end) of `clip` (see VertexInfo): finiteness, the
+// view-volume outcode, whether a near/far or guard-band plane needs clipping, and for the
+// others the divide, viewport transform and snap of project(), every operation the scalar
+// formula's in its order. The lanes are doubles: the float position widens exactly, so the
+// outcode's comparisons are the float ones, and the integer and float results are narrowed
+// at the end (exact for the integers, the float rounding of project's casts). A vertex that is
+// not finite, needs clipping or has w <= 0 keeps VertexInfo's default screen values.
+void ClassifyVertices(const Vec4* clip, std::size_t begin, std::size_t end, const GuardScale& g,
+                      const Viewport& vp, VertexInfo* out, std::uint32_t* codes) {
+    const hn::CappedTag<double, 8> d;
+    const hn::Rebind<float, decltype(d)> df;
+    const hn::Rebind<std::int32_t, decltype(d)> di;
+    using V = hn::Vec<decltype(d)>;
+    using VF = hn::Vec<decltype(df)>;
+    const std::size_t N = hn::Lanes(d);
+    alignas(64) float tail[4 * 8];
+    alignas(64) std::int32_t sx[8], sy[8], view[8], flags[8];
+    alignas(64) float fx[8], fy[8], z[8], invW[8];
+    const V zero = hn::Zero(d), half = hn::Set(d, 0.5), one = hn::Set(d, 1.0);
+    const V gx = hn::Set(d, g.gx), gy = hn::Set(d, g.gy);
+    const V width = hn::Set(d, vp.width), height = hn::Set(d, vp.height);
+    const auto bit = [&](auto m, double b) { return hn::IfThenElseZero(m, hn::Set(d, b)); };
+    const auto toInt = [&](V v, std::int32_t* dst) { hn::Store(hn::DemoteTo(di, v), di, dst); };
+    const auto toFloat = [&](V v, float* dst) { hn::Store(hn::DemoteTo(df, v), df, dst); };
+    for (std::size_t i = begin; i < end; i += N) {
+        const std::size_t n = std::min(N, end - i);
+        const float* src = &clip[i].x;
+        if (n < N) { // the last vertices, padded with a harmless one
+            for (std::size_t k = 0; k < N; ++k) {
+                const Vec4 p = k < n ? clip[i + k] : Vec4(0.0f, 0.0f, 0.0f, 1.0f);
+                tail[4 * k] = p.x;
+                tail[4 * k + 1] = p.y;
+                tail[4 * k + 2] = p.z;
+                tail[4 * k + 3] = p.w;
+            }
+            src = tail;
+        }
+        VF qx, qy, qz, qw;
+        hn::LoadInterleaved4(df, src, qx, qy, qz, qw);
+        const V x = hn::PromoteTo(d, qx), y = hn::PromoteTo(d, qy);
+        const V zc = hn::PromoteTo(d, qz), w = hn::PromoteTo(d, qw);
+        const auto finite = hn::And(hn::And(hn::IsFinite(x), hn::IsFinite(y)),
+                                    hn::And(hn::IsFinite(zc), hn::IsFinite(w)));
+        // viewOutcode
+        const V nw = hn::Neg(w);
+        V code = hn::Add(hn::Add(bit(hn::Lt(x, nw), 1.0), bit(hn::Gt(x, w), 2.0)),
+                         hn::Add(bit(hn::Lt(y, nw), 4.0), bit(hn::Gt(y, w), 8.0)));
+        code = hn::Add(code, hn::Add(bit(hn::Lt(zc, nw), 16.0), bit(hn::Gt(zc, w), 32.0)));
+        // planeDistance(p, plane, g) < 0 for some plane
+        const V gxw = hn::Mul(gx, w), gyw = hn::Mul(gy, w);
+        const auto outside =
+            hn::Or(hn::Or(hn::Or(hn::Lt(hn::Add(zc, w), zero), hn::Lt(hn::Sub(w, zc), zero)),
+                          hn::Or(hn::Lt(hn::Add(x, gxw), zero), hn::Lt(hn::Sub(gxw, x), zero))),
+                   hn::Or(hn::Lt(hn::Add(y, gyw), zero), hn::Lt(hn::Sub(gyw, y), zero)));
+        const auto valid = hn::AndNot(outside, hn::And(finite, hn::Gt(w, zero)));
+        // project() on the valid lanes (the others compute on a harmless (0, 0, 0, 1))
+        const V rw = hn::Div(one, hn::IfThenElse(valid, w, one));
+        const V xn = hn::Mul(hn::IfThenElseZero(valid, x), rw);
+        const V yn = hn::Mul(hn::IfThenElseZero(valid, y), rw);
+        const V zn = hn::Mul(hn::IfThenElseZero(valid, zc), rw);
+        const V wx = hn::Mul(hn::Add(hn::Mul(xn, half), half), width);
+        const V wy = hn::Mul(hn::Sub(half, hn::Mul(yn, half)), height);
+        const V depth = ClampStd(hn::Add(hn::Mul(zn, half), half), zero, one);
+        toInt(hn::IfThenElseZero(valid, Snap(d, wx, vp.width, vp.limit)), sx);
+        toInt(hn::IfThenElseZero(valid, Snap(d, wy, vp.height, vp.limit)), sy);
+        toFloat(hn::IfThenElseZero(valid, wx), fx);
+        toFloat(hn::IfThenElseZero(valid, wy), fy);
+        toFloat(hn::IfThenElseZero(valid, depth), z);
+        toFloat(hn::IfThenElseZero(valid, rw), invW);
+        toInt(hn::IfThenElseZero(finite, code), view);
+        toInt(
+            hn::Add(hn::Add(bit(finite, 1.0), bit(hn::And(finite, outside), 2.0)), bit(valid, 4.0)),
+            flags);
+        for (std::size_t k = 0; k < n; ++k) {
+            VertexInfo& v = out[i + k];
+            v.screen.x = sx[k];
+            v.screen.y = sy[k];
+            v.screen.fx = fx[k];
+            v.screen.fy = fy[k];
+            v.screen.z = z[k];
+            v.screen.invW = invW[k];
+            v.screen.valid = (flags[k] & 4) != 0;
+            v.view = static_cast<unsigned>(view[k]);
+            v.finite = (flags[k] & 1) != 0;
+            v.needsClip = (flags[k] & 2) != 0;
+            codes[i + k] = vertexCode(v);
+        }
+    }
+}
+
+// The triage of triangles [0, count) of `indices` (three per triangle) from their vertices'
+// codes: kDropped where a vertex is not finite, else kOutside where all three lie beyond one
+// plane of the view volume (setupOne's first two tests, in its order), else kSetUp.
+void TriageTriangles(const std::uint32_t* indices, std::size_t count, const std::uint32_t* codes,
+                     std::uint8_t* verdict) {
+    const hn::ScalableTag<std::uint32_t> du;
+    const hn::RebindToSigned<decltype(du)> di;
+    using VU = hn::Vec<decltype(du)>;
+    const std::size_t N = hn::Lanes(du);
+    alignas(64) std::uint32_t tail[3 * (HWY_MAX_BYTES / 4)];
+    alignas(64) std::uint32_t v[HWY_MAX_BYTES / 4];
+    const VU nonFinite = hn::Set(du, kCodeNonFinite), view = hn::Set(du, kCodeView);
+    for (std::size_t i = 0; i < count; i += N) {
+        const std::size_t n = std::min(N, count - i);
+        const std::uint32_t* src = indices + 3 * i;
+        if (n < N) { // the last triangles, padded with vertex 0 (its verdict is not stored)
+            std::fill(tail, tail + 3 * N, 0u);
+            std::copy(src, src + 3 * n, tail);
+            src = tail;
+        }
+        VU i0, i1, i2;
+        hn::LoadInterleaved3(du, src, i0, i1, i2);
+        const auto gather = [&](VU idx) {
+            return hn::GatherIndex(du, codes, hn::BitCast(di, idx));
+        };
+        const VU c0 = gather(i0), c1 = gather(i1), c2 = gather(i2);
+        const auto dropped = hn::Ne(hn::And(hn::Or(hn::Or(c0, c1), c2), nonFinite), hn::Zero(du));
+        const auto outside = hn::Ne(hn::And(hn::And(hn::And(c0, c1), c2), view), hn::Zero(du));
+        const VU r = hn::IfThenElse(dropped, hn::Set(du, kDropped),
+                                    hn::IfThenElseZero(outside, hn::Set(du, kOutside)));
+        hn::Store(r, du, v);
+        for (std::size_t k = 0; k < n; ++k) {
+            verdict[i + k] = static_cast<std::uint8_t>(v[k]);
+        }
+    }
+}
+
+} // namespace
+// NOLINTNEXTLINE(misc-use-internal-linkage): exported through HWY_EXPORT
+void ClassifyVerticesLanes(const Vec4* clip, std::size_t begin, std::size_t end,
+                           const GuardScale& g, const Viewport& vp, VertexInfo* out,
+                           std::uint32_t* codes) {
+    ClassifyVertices(clip, begin, end, g, vp, out, codes);
+}
+// NOLINTNEXTLINE(misc-use-internal-linkage): exported through HWY_EXPORT
+void TriageTrianglesLanes(const std::uint32_t* indices, std::size_t count,
+                          const std::uint32_t* codes, std::uint8_t* verdict) {
+    TriageTriangles(indices, count, codes, verdict);
+}
+} // namespace HWY_NAMESPACE
+} // namespace sandref::raster::detail
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sandref::raster::detail {
+HWY_EXPORT(ClassifyVerticesLanes);
+HWY_EXPORT(TriageTrianglesLanes);
 namespace {
 
 // Source triangles per setup task: large enough to amortise the task, small enough that a
@@ -29,10 +257,6 @@ enum Plane : int { kNear, kFar, kGuardLeft, kGuardRight, kGuardBottom, kGuardTop
 struct ClipVertex {
     DVec4 p; // clip-space position (double so clipping adds no float rounding)
     DVec3 w; // weights of the source triangle's vertices
-};
-
-struct GuardScale {
-    double gx, gy; // guard-band planes are x = +-gx * w, y = +-gy * w
 };
 
 [[nodiscard]] double planeDistance(const DVec4& p, int plane, const GuardScale& g) noexcept {
@@ -105,19 +329,6 @@ void clipPolygon(Polygon& poly, int plane, const GuardScale& g) noexcept {
     poly = out;
 }
 
-// A polygon vertex after the divide and the snap.
-struct ScreenVertex {
-    std::int32_t x = 0, y = 0;
-    float fx = 0.0f, fy = 0.0f; // unsnapped window position, rounded to float (pixels)
-    float z = 0.0f, invW = 0.0f;
-    bool valid = false; // false for w <= 0 (a vertex at the clip-space origin)
-};
-
-struct Viewport {
-    double width, height;
-    double limit; // accepted |window coordinate| beyond the viewport, in pixels
-};
-
 [[nodiscard]] std::int32_t snap(double windowCoord, double size, double limit) noexcept {
     // Guard-band clipping keeps the coordinate within kGuardBandPx of the viewport; the margin
     // of `limit` only absorbs rounding of vertices created on a guard plane, and the clamp makes
@@ -155,16 +366,6 @@ struct Viewport {
     s.valid = true;
     return s;
 }
-
-// Per-vertex work shared by every triangle that uses the vertex (a post-transform cache):
-// computed once per vertex with the same arithmetic the clipper would apply, so a triangle
-// gets bit-identical values whichever path it takes.
-struct VertexInfo {
-    ScreenVertex screen;
-    unsigned view = 0;      // view-volume outcode bits (trivial reject)
-    bool needsClip = false; // outside near/far or a guard-band plane
-    bool finite = true;
-};
 
 struct ChunkOutput {
     std::vector<SetupTriangle> tris;
@@ -282,35 +483,6 @@ void emitTriangle(const ScreenVertex* sv, const ClipVertex* cv, const int (&idx)
     out.tris.push_back(t);
 }
 
-// Outcodes against the view volume, for the trivial reject.
-[[nodiscard]] unsigned viewOutcode(const Vec4& p) noexcept {
-    unsigned c = 0;
-    c |= (p.x < -p.w) ? 1u : 0u;
-    c |= (p.x > p.w) ? 2u : 0u;
-    c |= (p.y < -p.w) ? 4u : 0u;
-    c |= (p.y > p.w) ? 8u : 0u;
-    c |= (p.z < -p.w) ? 16u : 0u;
-    c |= (p.z > p.w) ? 32u : 0u;
-    return c;
-}
-
-[[nodiscard]] VertexInfo classifyVertex(const Vec4& q, const GuardScale& g, const Viewport& vp) {
-    VertexInfo v;
-    v.finite = std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
-    if (!v.finite) {
-        return v;
-    }
-    v.view = viewOutcode(q);
-    const DVec4 d(q);
-    for (int plane = 0; plane < kPlaneCount; ++plane) {
-        v.needsClip |= planeDistance(d, plane, g) < 0.0;
-    }
-    if (!v.needsClip) {
-        v.screen = project(d, vp);
-    }
-    return v;
-}
-
 void setupOne(const DrawInput& in, const Buffer<VertexInfo>& verts, std::uint32_t tri,
               CullMode cull, const GuardScale& g, const Viewport& vp, ChunkOutput& out) {
     const std::size_t base = static_cast<std::size_t>(tri) * 3;
@@ -393,18 +565,35 @@ void setupTriangles(const DrawInput& input, std::vector<SetupTriangle>& out,
     const Viewport vp{static_cast<double>(input.width), static_cast<double>(input.height),
                       kGuardBandPx + 64.0};
     Buffer<VertexInfo> verts(input.clipPositions.size());
+    Buffer<std::uint32_t> codes(input.clipPositions.size());
     parallelFor(tbb::blocked_range<std::size_t>(0, verts.size(), 4096),
                 [&](const tbb::blocked_range<std::size_t>& r) {
-                    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        verts[i] = classifyVertex(input.clipPositions[i], g, vp);
-                    }
+                    HWY_DYNAMIC_DISPATCH(ClassifyVerticesLanes)
+                    (input.clipPositions.data(), r.begin(), r.end(), g, vp, verts.data(),
+                     codes.data());
                 });
+    // The triage gathers codes by 32-bit signed lane indices.
+    const bool triage = verts.size() <= std::size_t{1} << 31;
     std::vector<ChunkOutput> outs(chunks.size());
     parallelFor(std::size_t{0}, chunks.size(), [&](std::size_t c) {
         ChunkOutput o; // task-local: neighbouring chunks' counters would share cache lines
         o.tris.reserve(chunks[c].count + 16);
+        std::uint8_t verdict[kSetupChunk];
+        if (triage) {
+            HWY_DYNAMIC_DISPATCH(TriageTrianglesLanes)
+            (input.indices.data() + std::size_t{3} * chunks[c].first, chunks[c].count, codes.data(),
+             verdict);
+        } else {
+            std::fill_n(verdict, chunks[c].count, static_cast<std::uint8_t>(kSetUp));
+        }
         for (std::uint32_t i = 0; i < chunks[c].count; ++i) {
-            setupOne(input, verts, chunks[c].first + i, chunks[c].cull, g, vp, o);
+            if (verdict[i] == kDropped) {
+                ++o.counters.dropped;
+            } else if (verdict[i] == kOutside) {
+                ++o.counters.outside;
+            } else {
+                setupOne(input, verts, chunks[c].first + i, chunks[c].cull, g, vp, o);
+            }
         }
         outs[c] = std::move(o);
     });
@@ -430,3 +619,4 @@ void setupTriangles(const DrawInput& input, std::vector<SetupTriangle>& out,
 }
 
 } // namespace sandref::raster::detail
+#endif // HWY_ONCE
