@@ -6,6 +6,7 @@
 
 #include <cstdint>
 
+#include "sandref/gbuffer/gbuffer.h"
 #include "sandref/mesh/geometry.h"
 #include "sandref/raster/raster.h"
 #include "sandref/surface/surface.h"
@@ -30,17 +31,28 @@ struct NormalJob {
 template <typename T>
 struct NormalBatchT {
     static constexpr int kSize = 64; // a multiple of every target's float lane count
+    // Room past kSize in the arrays the quad lanes' copy fills: it stores whole vectors of
+    // compressed lanes, of which only the first ones are pixels.
+    static constexpr int kPadded = kSize + 16;
     int count = 0;
     std::uint16_t material = 0;
-    int x[kSize] = {}, y[kSize] = {};
-    PixelSurfaceT<T> surface[kSize];
+    alignas(64) std::int32_t x[kPadded] = {}, y[kPadded] = {};
+    // The surface values of each pixel that vary within a material (the material's constants
+    // are the resolve's, looked up once per batch): window and view depth, the mapping
+    // coordinate (u, v) and its quad derivatives, and the albedo and sparkle values (the
+    // material's, replaced by its maps' lookups in finishBatch).
+    alignas(64) T depth[kPadded] = {}, viewDepth[kPadded] = {};
+    alignas(64) T u[kPadded] = {}, v[kPadded] = {};
+    alignas(64) T dudx[kPadded] = {}, dvdx[kPadded] = {}, dudy[kPadded] = {}, dvdy[kPadded] = {};
+    alignas(64) T albedo[3][kSize] = {};
+    alignas(64) T sparkle[kSize] = {};
     // Inputs: the interpolated vertex normal, +-1 for front / back faces, and the mesh-UV
     // frame's interpolated tangent (times the facing) with its sign w * facing (0: the
     // world-planar frame).
-    alignas(64) T nx[kSize] = {}, ny[kSize] = {}, nz[kSize] = {};
-    alignas(64) T facing[kSize] = {};
-    alignas(64) T tx[kSize] = {}, ty[kSize] = {}, tz[kSize] = {};
-    alignas(64) T sign[kSize] = {};
+    alignas(64) T nx[kPadded] = {}, ny[kPadded] = {}, nz[kPadded] = {};
+    alignas(64) T facing[kPadded] = {};
+    alignas(64) T tx[kPadded] = {}, ty[kPadded] = {}, tz[kPadded] = {};
+    alignas(64) T sign[kPadded] = {};
     // Filtered normal-map colours, [map][channel]: glitter, wavy, small.
     alignas(64) T color[3][3][kSize] = {};
     // Results, also read by `sandref probe`: the frame, the decoded map normals, the
@@ -104,6 +116,14 @@ struct QuadLanesT {
     alignas(64) T depth[kMaxLanes] = {}, invW[kMaxLanes] = {}, viewDepth[kMaxLanes] = {};
     alignas(64) T u[kMaxLanes] = {}, v[kMaxLanes] = {};
     alignas(64) T n[3][kMaxLanes] = {}, t[3][kMaxLanes] = {};
+    // Per lane, for the copy into the batch (resolveQuads): 1 where the lane is a pixel of the
+    // batch (as a lane value and as an integer), its triangle's facing, its quad derivatives
+    // and the mesh-UV frame's sign (handedness times facing; 0 for the world-planar frame).
+    alignas(64) T keep[kMaxLanes] = {};
+    alignas(64) std::int32_t keepI[kMaxLanes] = {};
+    alignas(64) T facingLane[kMaxLanes] = {}, sign[kMaxLanes] = {};
+    alignas(64) T dudx[kMaxLanes] = {}, dvdx[kMaxLanes] = {}, dudy[kMaxLanes] = {},
+                  dvdy[kMaxLanes] = {};
     // No groups.
     void clear() noexcept {
         groups = 0;
@@ -141,10 +161,9 @@ void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rg
         if (!want(k)) {
             continue;
         }
-        const PixelSurfaceT<T>& s = b.surface[k];
-        uv[m] = s.uv * inv;
-        dx[m] = s.duvdx * inv;
-        dy[m] = s.duvdy * inv;
+        uv[m] = Vec2T<T>(b.u[k], b.v[k]) * inv;
+        dx[m] = Vec2T<T>(b.dudx[k], b.dvdx[k]) * inv;
+        dy[m] = Vec2T<T>(b.dudy[k], b.dvdy[k]) * inv;
         index[m++] = k;
     }
     Vec4T<T> c[K];
@@ -157,6 +176,36 @@ void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rg
     for (int j = 0; j < m; ++j) {
         use(index[j], c[j]);
     }
+}
+
+// The G-buffer values of batch pixel k, plane by plane where the plane is allocated (the
+// constant planes are the resolve's storeConstantPlanes). The vector stores of the resolve
+// (surface.cpp, StoreBatch) write the same values for runs of whole quads.
+template <typename T>
+void storePixel(GBufferT<T>& gb, const NormalBatchT<T>& b, int k) noexcept {
+    const std::size_t i = gb.index(b.x[k], b.y[k]);
+    gb.depth[i] = b.depth[k];
+    gb.material[i] = b.material;
+    const auto put = [&](Buffer<T>& plane, std::size_t n, T c0, T c1, T c2) {
+        if (!plane.empty()) {
+            T* p = plane.data() + n * i;
+            p[0] = c0;
+            if (n > 1) {
+                p[1] = c1;
+            }
+            if (n > 2) {
+                p[2] = c2;
+            }
+        }
+    };
+    put(gb.normal, 3, b.normal[0][k], b.normal[1][k], b.normal[2][k]);
+    put(gb.geoNormal, 3, b.geoNormal[0][k], b.geoNormal[1][k], b.geoNormal[2][k]);
+    put(gb.albedo, 3, b.albedo[0][k], b.albedo[1][k], b.albedo[2][k]);
+    put(gb.viewDepth, 1, b.viewDepth[k], T(0), T(0));
+    put(gb.sparkle, 1, b.sparkle[k], T(0), T(0));
+    put(gb.uv, 2, b.u[k], b.v[k], T(0));
+    put(gb.duvdx, 2, b.dudx[k], b.dvdx[k], T(0));
+    put(gb.duvdy, 2, b.dudy[k], b.dvdy[k], T(0));
 }
 
 } // namespace sandref::detail

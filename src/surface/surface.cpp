@@ -13,11 +13,14 @@
 // derivatives are differences between a group's lanes), the batch's texture lookups
 // (texture/sampler.h, a SIMD lane per lookup), and a vector stage that runs the normal
 // pipeline of spec §8 (surface/normals-inl.h) on full vectors of pixels, with the normal-map
-// lookups between its two halves. Each vector stage is compiled for every SIMD target.
+// lookups between its two halves. The lanes that are pixels reach the batch's columns by a
+// vector compress, and runs of whole quads reach the G-buffer by vector row stores. Each
+// vector stage is compiled for every SIMD target.
 // resolvePixel is a batch of one, so `sandref probe` and the resolve pass agree bit for bit on
 // every target (docs/performance.md, "Resolve (SIMD)").
 #include "sandref/surface/surface.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <type_traits>
@@ -237,6 +240,138 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
     }
 }
 
+// resolveQuads' copy of the quad lanes into the batch: the lanes that are pixels of the batch
+// (QuadLanesT::keep), in lane order, which is the order of the groups and of the positions in
+// each, compressed into the batch's columns, then the material's albedo and a zero sparkle
+// for every pixel. Only values move, so every target fills the same batch.
+template <typename T>
+void CopyQuadLanesT(const detail::QuadLanesT<T>& q, bool meshFrame, const Vec3T<T>& albedo,
+                    detail::NormalBatchT<T>& b) {
+    using D = hn::ScalableTag<T>;
+    const D d;
+    const hn::Rebind<std::int32_t, D> di;
+    using V = hn::Vec<D>;
+    const std::size_t N = hn::Lanes(d);
+    static_assert(detail::NormalBatchT<T>::kPadded - detail::NormalBatchT<T>::kSize >=
+                  HWY_MAX_BYTES / sizeof(float));
+    const std::size_t end = 4 * static_cast<std::size_t>(q.groups);
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < end; i += N) {
+        const auto m = hn::Ne(hn::Load(d, q.keep + i), hn::Zero(d));
+        const auto mi = hn::Ne(hn::Load(di, q.keepI + i), hn::Zero(di));
+        const auto put = [&](V v, T* dst) { hn::StoreU(hn::Compress(v, m), d, dst + k); };
+        const auto copy = [&](const T* src, T* dst) { put(hn::Load(d, src + i), dst); };
+        hn::StoreU(hn::Compress(hn::Load(di, q.px + i), mi), di, b.x + k);
+        hn::StoreU(hn::Compress(hn::Load(di, q.py + i), mi), di, b.y + k);
+        copy(q.depth, b.depth);
+        copy(q.viewDepth, b.viewDepth);
+        copy(q.u, b.u);
+        copy(q.v, b.v);
+        copy(q.dudx, b.dudx);
+        copy(q.dvdx, b.dvdx);
+        copy(q.dudy, b.dudy);
+        copy(q.dvdy, b.dvdy);
+        copy(q.n[0], b.nx);
+        copy(q.n[1], b.ny);
+        copy(q.n[2], b.nz);
+        copy(q.facingLane, b.facing);
+        copy(q.sign, b.sign);
+        if (meshFrame) { // the tangent times the facing (read only where the sign is not 0)
+            const V f = hn::Load(d, q.facingLane + i);
+            put(hn::Mul(hn::Load(d, q.t[0] + i), f), b.tx);
+            put(hn::Mul(hn::Load(d, q.t[1] + i), f), b.ty);
+            put(hn::Mul(hn::Load(d, q.t[2] + i), f), b.tz);
+        }
+        k += hn::CountTrue(d, m);
+    }
+    b.count = static_cast<int>(k);
+    for (int c = 0; c < 3; ++c) {
+        std::fill(b.albedo[c], b.albedo[c] + k, albedo[c]);
+    }
+    std::fill(b.sparkle, b.sparkle + k, T(0));
+}
+
+// storeBatch for float: every run of Lanes pixels that is Lanes / 4 whole quads side by side
+// (the batch's order: top-left, top-right, bottom-left, bottom-right of each quad) is written
+// as two row segments per plane, the lanes permuted into rows and interleaved as the plane
+// stores them; every other pixel through detail::storePixel. The same values reach the same
+// places either way.
+void StoreBatchLanes(GBuffer& gb, const detail::NormalBatch& b) {
+    int k = 0;
+#if HWY_TARGET != HWY_SCALAR
+    const hn::ScalableTag<float> d;
+    const hn::RebindToSigned<decltype(d)> di;
+    const hn::Half<decltype(d)> dh;
+    const std::size_t N = hn::Lanes(d);
+    alignas(64) std::int32_t patX[HWY_MAX_BYTES / 4], patY[HWY_MAX_BYTES / 4];
+    alignas(64) std::int32_t perm[HWY_MAX_BYTES / 4];
+    for (std::size_t j = 0; j < N; ++j) {
+        patX[j] = static_cast<std::int32_t>(2 * (j / 4) + (j & 1));
+        patY[j] = static_cast<std::int32_t>((j >> 1) & 1);
+        const std::size_t r = j % (N / 2); // position along the row segment
+        perm[j] = static_cast<std::int32_t>(4 * (r / 2) + (r & 1) + (j < N / 2 ? 0 : 2));
+    }
+    const auto rows = hn::SetTableIndices(d, perm);
+    const auto px = hn::Load(di, patX), py = hn::Load(di, patY);
+    const std::size_t half = N / 2;
+    while (k + static_cast<int>(N) <= b.count) {
+        const std::size_t kk = static_cast<std::size_t>(k);
+        const auto ex = hn::Add(hn::Set(di, b.x[kk]), px);
+        const auto ey = hn::Add(hn::Set(di, b.y[kk]), py);
+        if (!hn::AllTrue(di, hn::And(hn::Eq(hn::LoadU(di, b.x + kk), ex),
+                                     hn::Eq(hn::LoadU(di, b.y + kk), ey)))) {
+            detail::storePixel(gb, b, k++);
+            continue;
+        }
+        const std::size_t top = gb.index(b.x[kk], b.y[kk]);
+        const std::size_t bottom = gb.index(b.x[kk], b.y[kk] + 1);
+        const auto row = [&](const float* c) {
+            return hn::TableLookupLanes(hn::LoadU(d, c + kk), rows);
+        };
+        const auto plane1 = [&](Buffer<float>& v, const float* c) {
+            if (!v.empty()) {
+                const auto r = row(c);
+                hn::StoreU(hn::LowerHalf(dh, r), dh, v.data() + top);
+                hn::StoreU(hn::UpperHalf(dh, r), dh, v.data() + bottom);
+            }
+        };
+        const auto plane2 = [&](Buffer<float>& v, const float* c0, const float* c1) {
+            if (!v.empty()) {
+                const auto r0 = row(c0), r1 = row(c1);
+                hn::StoreInterleaved2(hn::LowerHalf(dh, r0), hn::LowerHalf(dh, r1), dh,
+                                      v.data() + 2 * top);
+                hn::StoreInterleaved2(hn::UpperHalf(dh, r0), hn::UpperHalf(dh, r1), dh,
+                                      v.data() + 2 * bottom);
+            }
+        };
+        const auto plane3 = [&](Buffer<float>& v, const float(*c)[detail::NormalBatch::kSize]) {
+            if (!v.empty()) {
+                const auto r0 = row(c[0]), r1 = row(c[1]), r2 = row(c[2]);
+                hn::StoreInterleaved3(hn::LowerHalf(dh, r0), hn::LowerHalf(dh, r1),
+                                      hn::LowerHalf(dh, r2), dh, v.data() + 3 * top);
+                hn::StoreInterleaved3(hn::UpperHalf(dh, r0), hn::UpperHalf(dh, r1),
+                                      hn::UpperHalf(dh, r2), dh, v.data() + 3 * bottom);
+            }
+        };
+        plane1(gb.depth, b.depth);
+        std::fill_n(gb.material.data() + top, half, b.material);
+        std::fill_n(gb.material.data() + bottom, half, b.material);
+        plane3(gb.normal, b.normal);
+        plane3(gb.geoNormal, b.geoNormal);
+        plane3(gb.albedo, b.albedo);
+        plane1(gb.viewDepth, b.viewDepth);
+        plane1(gb.sparkle, b.sparkle);
+        plane2(gb.uv, b.u, b.v);
+        plane2(gb.duvdx, b.dudx, b.dvdx);
+        plane2(gb.duvdy, b.dudy, b.dvdy);
+        k += static_cast<int>(N);
+    }
+#endif
+    for (; k < b.count; ++k) {
+        detail::storePixel(gb, b, k);
+    }
+}
+
 } // namespace
 
 void ResolveNormals(const detail::NormalJob& job, detail::NormalBatch& b) {
@@ -251,6 +386,17 @@ void EvalQuadLanes(const detail::QuadJob& job, detail::QuadLanesT<float>& q) {
 void EvalQuadLanesDouble(const detail::QuadJob& job, detail::QuadLanesT<double>& q) {
     EvalQuadLanesT(job, q);
 }
+void CopyQuadLanes(const detail::QuadLanesT<float>& q, bool meshFrame, const Vec3& albedo,
+                   detail::NormalBatch& b) {
+    CopyQuadLanesT(q, meshFrame, albedo, b);
+}
+void CopyQuadLanesDouble(const detail::QuadLanesT<double>& q, bool meshFrame,
+                         const Vec3T<double>& albedo, detail::NormalBatchT<double>& b) {
+    CopyQuadLanesT(q, meshFrame, albedo, b);
+}
+void StoreBatch(GBuffer& gb, const detail::NormalBatch& b) {
+    StoreBatchLanes(gb, b);
+}
 
 } // namespace HWY_NAMESPACE
 } // namespace sandref
@@ -263,6 +409,9 @@ HWY_EXPORT(ResolveNormals);
 HWY_EXPORT(ResolveNormalsDouble);
 HWY_EXPORT(EvalQuadLanes);
 HWY_EXPORT(EvalQuadLanesDouble);
+HWY_EXPORT(CopyQuadLanes);
+HWY_EXPORT(CopyQuadLanesDouble);
+HWY_EXPORT(StoreBatch);
 
 namespace {
 
@@ -357,58 +506,49 @@ void evalQuadLanes(const ResolveContext& ctx, const BatchMaterialT<T>& bm,
 }
 
 // Everything but the normal pipeline for the pixels of q's groups (material bm), into the
-// batch's slots in group order: the lanes, then each pixel's surface, vertex normal and
-// mesh-UV frame inputs from its lane (quad derivatives only where `derivatives`, else zero).
+// batch's columns in group order: the lanes, then per lane whether it is a pixel, its facing,
+// its quad derivatives (only where `derivatives`, else zero) and the mesh-UV frame's sign, then
+// the vector copy of the pixels' lanes (CopyQuadLanes).
 template <typename T>
 void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool derivatives,
                   detail::QuadLanesT<T>& q, detail::NormalBatchT<T>& b) noexcept {
     evalQuadLanes(ctx, bm, q);
-    b.count = 0;
     b.material = bm.id;
     const bool coarse = ctx.derivatives == Derivatives::Coarse;
     const bool perPixel = derivatives && !coarse; // fine derivatives: one pair per pixel
     for (int g = 0; g < q.groups; ++g) {
         const T facing = q.facing[q.run[g]];
+        // The mesh-UV frame's inputs (spec §8.1): its handedness is vertex 0's, and the mesh
+        // marks "no frame" with 0; sign 0 selects the world-planar frame.
+        const T handed = bm.meshFrame ? q.handed[q.run[g]] : T(0);
+        const T sign = handed != T(0) ? handed * facing : T(0);
         // Coarse derivatives are one pair for the whole quad (zero where not wanted).
         const QuadDerivativesT<T> quad =
             derivatives && coarse ? laneDerivatives(ctx, q, g, 0) : QuadDerivativesT<T>{};
         for (int p = 0; p < 4; ++p) {
-            if (((q.mask[g] >> p) & 1) == 0) {
-                continue;
-            }
-            const int j = 4 * g + p, k = b.count++;
-            b.x[k] = q.px[j];
-            b.y[k] = q.py[j];
-            PixelSurfaceT<T>& s = b.surface[k];
-            s.material = bm.id;
-            s.depth = q.depth[j];
-            s.viewDepth = q.viewDepth[j];
-            s.uv = Vec2T<T>(q.u[j], q.v[j]);
+            const int j = 4 * g + p;
+            const bool pixel = ((q.mask[g] >> p) & 1) != 0;
+            q.keep[j] = pixel ? T(1) : T(0);
+            q.keepI[j] = pixel ? 1 : 0;
+            q.facingLane[j] = facing;
+            q.sign[j] = sign;
             const QuadDerivativesT<T> d = perPixel ? laneDerivatives(ctx, q, g, p) : quad;
-            s.duvdx = d.dx;
-            s.duvdy = d.dy;
-            b.nx[k] = q.n[0][j];
-            b.ny[k] = q.n[1][j];
-            b.nz[k] = q.n[2][j];
-            b.facing[k] = facing;
-            // The mesh-UV frame's inputs (spec §8.1); sign 0 selects the world-planar frame.
-            b.sign[k] = T(0);
-            if (bm.meshFrame) {
-                // The frame's handedness is vertex 0's (the mesh marks "no frame" with 0).
-                const T handed = q.handed[q.run[g]];
-                if (handed != T(0)) {
-                    b.tx[k] = q.t[0][j] * facing;
-                    b.ty[k] = q.t[1][j] * facing;
-                    b.tz[k] = q.t[2][j] * facing;
-                    b.sign[k] = handed * facing;
-                }
-            }
-            s.albedo = bm.albedo;
-            s.sand = bm.sand;
-            s.roughness = bm.roughness;
-            s.metalness = bm.metalness;
-            s.sparkle = T(0); // a sparkle map's value replaces it in finishBatch
+            q.dudx[j] = d.dx.x;
+            q.dvdx[j] = d.dx.y;
+            q.dudy[j] = d.dy.x;
+            q.dvdy[j] = d.dy.y;
         }
+    }
+    // The lanes past the last group in its vector are not pixels.
+    const int end = 4 * q.groups;
+    for (int j = end; j < std::min(end + 16, detail::QuadLanesT<T>::kMaxLanes); ++j) {
+        q.keep[j] = T(0);
+        q.keepI[j] = 0;
+    }
+    if constexpr (std::is_same_v<T, float>) {
+        HWY_DYNAMIC_DISPATCH(CopyQuadLanes)(q, bm.meshFrame, bm.albedo, b);
+    } else {
+        HWY_DYNAMIC_DISPATCH(CopyQuadLanesDouble)(q, bm.meshFrame, bm.albedo, b);
     }
 }
 
@@ -429,12 +569,14 @@ void finishBatch(const ResolveContext& ctx, detail::NormalBatchT<T>& b) noexcept
     if (tex.albedo) {
         detail::lookupBatch(*tex.albedo, m.albedoTexture->sampler, m.uvScale, false, b, all,
                             [&](int k, const Vec4T<T>& a) {
-                                b.surface[k].albedo = Vec3T<T>{a.x, a.y, a.z};
+                                b.albedo[0][k] = a.x;
+                                b.albedo[1][k] = a.y;
+                                b.albedo[2][k] = a.z;
                             });
     }
     if (tex.sparkle) {
         detail::lookupBatch(*tex.sparkle, m.sparkleMap.sampler, m.sparkleMap.map.tile, false, b,
-                            all, [&](int k, const Vec4T<T>& a) { b.surface[k].sparkle = a.x; });
+                            all, [&](int k, const Vec4T<T>& a) { b.sparkle[k] = a.x; });
     }
     if constexpr (std::is_same_v<T, float>) {
         HWY_DYNAMIC_DISPATCH(ResolveNormals)(normalJob(ctx, b.material), b);
@@ -443,58 +585,17 @@ void finishBatch(const ResolveContext& ctx, detail::NormalBatchT<T>& b) noexcept
     }
 }
 
-// Plane v, N values per pixel, gets get(surface) of every pixel of the batch (at: indices).
-template <int N, typename T, class Get>
-void storePlane(Buffer<T>& v, const detail::NormalBatchT<T>& b, const std::size_t* at,
-                Get&& get) noexcept {
-    if (v.empty()) {
-        return;
-    }
-    for (int k = 0; k < b.count; ++k) {
-        const auto a = get(b.surface[k]);
-        if constexpr (N == 1) {
-            v[at[k]] = a;
-        } else {
-            for (int c = 0; c < N; ++c) {
-                v[N * at[k] + static_cast<std::size_t>(c)] = a[c];
-            }
-        }
-    }
-}
-
-// Plane v, 3 values per pixel, gets the batch's columns c[0..2] (at: indices).
-template <typename T>
-void storeColumns3(Buffer<T>& v, const T (*c)[detail::NormalBatch::kSize], int count,
-                   const std::size_t* at) noexcept {
-    if (v.empty()) {
-        return;
-    }
-    for (int k = 0; k < count; ++k) {
-        T* p = v.data() + 3 * at[k];
-        p[0] = c[0][k];
-        p[1] = c[1][k];
-        p[2] = c[2][k];
-    }
-}
-
-// Writes the batch's surfaces into the G-buffer planes that are allocated, plane by plane.
+// Writes the batch's pixels into the G-buffer planes that are allocated: through the vector
+// stores for float (StoreBatch), pixel by pixel for the double pipeline.
 template <typename T>
 void storeBatch(GBufferT<T>& gb, const detail::NormalBatchT<T>& b) noexcept {
-    std::size_t at[detail::NormalBatch::kSize];
-    for (int k = 0; k < b.count; ++k) {
-        at[k] = gb.index(b.x[k], b.y[k]);
-        gb.depth[at[k]] = b.surface[k].depth;
-        gb.material[at[k]] = b.surface[k].material;
+    if constexpr (std::is_same_v<T, float>) {
+        HWY_DYNAMIC_DISPATCH(StoreBatch)(gb, b);
+    } else {
+        for (int k = 0; k < b.count; ++k) {
+            detail::storePixel(gb, b, k);
+        }
     }
-    using S = PixelSurfaceT<T>;
-    storeColumns3(gb.normal, b.normal, b.count, at);
-    storeColumns3(gb.geoNormal, b.geoNormal, b.count, at);
-    storePlane<3>(gb.albedo, b, at, [](const S& s) { return s.albedo; });
-    storePlane<1>(gb.viewDepth, b, at, [](const S& s) { return s.viewDepth; });
-    storePlane<1>(gb.sparkle, b, at, [](const S& s) { return s.sparkle; });
-    storePlane<2>(gb.uv, b, at, [](const S& s) { return s.uv; });
-    storePlane<2>(gb.duvdx, b, at, [](const S& s) { return s.duvdx; });
-    storePlane<2>(gb.duvdy, b, at, [](const S& s) { return s.duvdy; });
     // roughness, metalness, materialId and sandMask: storeConstantPlanes, once per rect.
 }
 
@@ -574,13 +675,27 @@ PixelSurface resolvePixel(const ResolveContext& ctx, std::uint32_t tri, int x, i
     detail::NormalBatch b;
     detail::QuadLanesT<float> q;
     pixelGroup(tri, x, y, q);
-    resolveQuads(ctx, batchMaterial<float>(ctx, materialOf(ctx, tri)), false, q, b);
-    b.surface[0].duvdx = d.dx;
-    b.surface[0].duvdy = d.dy;
+    const BatchMaterialT<float> bm = batchMaterial<float>(ctx, materialOf(ctx, tri));
+    resolveQuads(ctx, bm, false, q, b);
+    b.dudx[0] = d.dx.x;
+    b.dvdx[0] = d.dx.y;
+    b.dudy[0] = d.dy.x;
+    b.dvdy[0] = d.dy.y;
     finishBatch(ctx, b);
-    PixelSurface s = b.surface[0];
+    PixelSurface s;
+    s.material = bm.id;
+    s.depth = b.depth[0];
+    s.viewDepth = b.viewDepth[0];
+    s.uv = Vec2(b.u[0], b.v[0]);
+    s.duvdx = d.dx;
+    s.duvdy = d.dy;
     s.geoNormal = column3(b.geoNormal, 0);
     s.normal = column3(b.normal, 0);
+    s.albedo = column3(b.albedo, 0);
+    s.sand = bm.sand;
+    s.roughness = bm.roughness;
+    s.metalness = bm.metalness;
+    s.sparkle = b.sparkle[0];
     if (trace) {
         const raster::SetupTriangle& st = ctx.raster->triangles[tri];
         const Material& m = ctx.scene->materials[s.material];

@@ -15,6 +15,7 @@
 #include <catch2/catch.hpp>
 
 #include "sandref/core/parallel.h"
+#include "sandref/core/tiles.h"
 #include "sandref/passes/frame.h"
 #include "sandref/scene/scene_loader.h"
 #include "sandref/surface/surface.h"
@@ -26,6 +27,10 @@
 using namespace sandref;
 
 namespace {
+
+bool same2(const Buffer<float>& plane, std::size_t i, const Vec2& v) {
+    return test::sameBits(plane[2 * i], v.x) && test::sameBits(plane[2 * i + 1], v.y);
+}
 
 bool same3(const Buffer<float>& plane, std::size_t i, const Vec3& v) {
     return test::sameBits(plane[3 * i], v.x) && test::sameBits(plane[3 * i + 1], v.y) &&
@@ -57,19 +62,42 @@ TEST_CASE("resolve: the G-buffer of every SIMD target holds resolvePixel's bits"
         const GBuffer& gb = f.gbuffer;
         REQUIRE(!gb.normal.empty());
         REQUIRE(!gb.geoNormal.empty());
-        int mismatched = 0;
+        // The same resolve into a G-buffer with every plane, the quad derivatives included
+        // (the vector stores write runs of whole quads, the rest pixel by pixel).
+        GBufferLayout every;
+        every.viewDepth = every.geoNormal = every.normal = every.albedo = true;
+        every.uv = every.uvDerivatives = every.sparkle = true;
+        GBuffer all;
+        all.allocate(gb.width, gb.height, every);
+        const TileGrid grid(gb.width, gb.height, 32);
+        for (int t = 0; t < grid.count(); ++t) {
+            resolveRect(ctx, grid.rect(t), all);
+        }
+        int mismatched = 0, otherPlanes = 0;
         const int covered = test::forEachCoveredPixel(pf, [&](int x, int y, std::uint32_t tri) {
             const std::size_t i = gb.index(x, y);
-            const QuadDerivatives d = needsDerivatives(ctx, tri, gb)
+            // `all` stores the derivatives, so every triangle computes them (the normals do
+            // not depend on them where no map is looked up).
+            const QuadDerivatives d = needsDerivatives(ctx, tri, all.layout)
                                           ? quadDerivatives(ctx, tri, x, y)
                                           : QuadDerivatives{};
             const PixelSurface s = resolvePixel(ctx, tri, x, y, d, nullptr);
             const bool ok = same3(gb.normal, i, s.normal) && same3(gb.geoNormal, i, s.geoNormal) &&
                             test::sameBits(gb.depth[i], s.depth);
             mismatched += ok ? 0 : 1;
+            // Every other per-pixel plane (the vector stores write runs of whole quads, the
+            // rest pixel by pixel).
+            const bool rest =
+                same3(all.normal, i, s.normal) && same3(all.geoNormal, i, s.geoNormal) &&
+                test::sameBits(all.depth[i], s.depth) && same2(all.uv, i, s.uv) &&
+                same2(all.duvdx, i, s.duvdx) && same2(all.duvdy, i, s.duvdy) &&
+                same3(all.albedo, i, s.albedo) && test::sameBits(all.viewDepth[i], s.viewDepth) &&
+                test::sameBits(all.sparkle[i], s.sparkle) && all.material[i] == s.material;
+            otherPlanes += rest ? 0 : 1;
         });
         CHECK(covered > 5000);
         CHECK(mismatched == 0);
+        CHECK(otherPlanes == 0);
     });
 }
 
