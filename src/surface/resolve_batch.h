@@ -78,6 +78,19 @@ struct QuadJob {
     bool tangents = false;
 };
 
+// What the copy of a batch's quad lanes into its columns needs of the material and the frame:
+// whether the mesh-UV frame's tangents are wanted, whether the quad derivatives are (else they
+// are zero), coarse or fine, their factor (ResolveContext::derivativeScale) and the material's
+// albedo.
+template <typename T>
+struct CopyJobT {
+    bool meshFrame = false;
+    bool derivatives = false;
+    bool coarse = true;
+    T scale = T(1);
+    Vec3T<T> albedo{T(1)};
+};
+
 // The 2x2 quads of one batch, GPU style: group g is one quad and one triangle with a pixel of
 // the batch in it; lane 4g + p is position p of that quad (0
 // top-left, 1 top-right, 2 bottom-left, 3 bottom-right), evaluated on that triangle's planes
@@ -117,8 +130,9 @@ struct QuadLanesT {
     alignas(64) T u[kMaxLanes] = {}, v[kMaxLanes] = {};
     alignas(64) T n[3][kMaxLanes] = {}, t[3][kMaxLanes] = {};
     // Per lane, for the copy into the batch (resolveQuads): 1 where the lane is a pixel of the
-    // batch (as a lane value and as an integer), its triangle's facing, its quad derivatives
-    // and the mesh-UV frame's sign (handedness times facing; 0 for the world-planar frame).
+    // batch (as a lane value and as an integer), its triangle's facing, the mesh-UV frame's sign
+    // (handedness times facing; 0 for the world-planar frame) and, on targets whose vectors
+    // split groups, its quad derivatives.
     alignas(64) T keep[kMaxLanes] = {};
     alignas(64) std::int32_t keepI[kMaxLanes] = {};
     alignas(64) T facingLane[kMaxLanes] = {}, sign[kMaxLanes] = {};

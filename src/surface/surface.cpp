@@ -245,16 +245,52 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
 // each, compressed into the batch's columns, then the material's albedo and a zero sparkle
 // for every pixel. Only values move, so every target fills the same batch.
 template <typename T>
-void CopyQuadLanesT(const detail::QuadLanesT<T>& q, bool meshFrame, const Vec3T<T>& albedo,
+void CopyQuadLanesT(detail::QuadLanesT<T>& q, const detail::CopyJobT<T>& job,
                     detail::NormalBatchT<T>& b) {
     using D = hn::ScalableTag<T>;
     const D d;
     const hn::Rebind<std::int32_t, D> di;
+    const hn::RebindToSigned<D> dk;
     using V = hn::Vec<D>;
     const std::size_t N = hn::Lanes(d);
     static_assert(detail::NormalBatchT<T>::kPadded - detail::NormalBatchT<T>::kSize >=
                   HWY_MAX_BYTES / sizeof(float));
     const std::size_t end = 4 * static_cast<std::size_t>(q.groups);
+    // The quad derivatives (laneDerivatives' differences) of every lane: where a vector holds
+    // whole groups, by lane permutations within each group; else group by group.
+    const bool inVectors = N >= 4;
+    alignas(64) hn::TFromD<decltype(dk)> perm[4][HWY_MAX_BYTES / sizeof(float)];
+    if (inVectors) {
+        for (std::size_t j = 0; j < N; ++j) {
+            const auto base = static_cast<hn::TFromD<decltype(dk)>>(4 * (j / 4));
+            const auto p = static_cast<hn::TFromD<decltype(dk)>>(j % 4);
+            const bool coarse = job.coarse;
+            perm[0][j] = base + (coarse ? 1 : (p >= 2 ? 3 : 1)); // d/dx: this minus ...
+            perm[1][j] = base + (coarse ? 0 : (p >= 2 ? 2 : 0)); // ... this
+            perm[2][j] = base + (coarse ? 2 : 2 + (p & 1));      // d/dy: this minus ...
+            perm[3][j] = base + (coarse ? 0 : (p & 1));          // ... this
+        }
+    } else if (job.derivatives) {
+        for (int g = 0; g < q.groups; ++g) {
+            const int j = 4 * g;
+            const auto at = [&](const T* a, int r) { return a[j + r]; };
+            for (int p = 0; p < 4; ++p) {
+                const int row = job.coarse ? 0 : 2 * (p >> 1), col = job.coarse ? 0 : p & 1;
+                const int x1 = job.coarse ? 1 : row + 1, y1 = job.coarse ? 2 : col + 2;
+                T v[4] = {at(q.u, x1) - at(q.u, row), at(q.v, x1) - at(q.v, row),
+                          at(q.u, y1) - at(q.u, col), at(q.v, y1) - at(q.v, col)};
+                if (job.scale != T(1)) {
+                    for (T& c : v) {
+                        c *= job.scale;
+                    }
+                }
+                q.dudx[j + p] = v[0];
+                q.dvdx[j + p] = v[1];
+                q.dudy[j + p] = v[2];
+                q.dvdy[j + p] = v[3];
+            }
+        }
+    }
     std::size_t k = 0;
     for (std::size_t i = 0; i < end; i += N) {
         const auto m = hn::Ne(hn::Load(d, q.keep + i), hn::Zero(d));
@@ -267,16 +303,36 @@ void CopyQuadLanesT(const detail::QuadLanesT<T>& q, bool meshFrame, const Vec3T<
         copy(q.viewDepth, b.viewDepth);
         copy(q.u, b.u);
         copy(q.v, b.v);
-        copy(q.dudx, b.dudx);
-        copy(q.dvdx, b.dvdx);
-        copy(q.dudy, b.dudy);
-        copy(q.dvdy, b.dvdy);
+        if (!job.derivatives) {
+            const V z = hn::Zero(d);
+            put(z, b.dudx);
+            put(z, b.dvdx);
+            put(z, b.dudy);
+            put(z, b.dvdy);
+        } else if (inVectors) {
+            const V u = hn::Load(d, q.u + i), v = hn::Load(d, q.v + i);
+            const auto diff = [&](V a, int first) {
+                const V r =
+                    hn::Sub(hn::TableLookupLanes(a, hn::SetTableIndices(d, perm[first])),
+                            hn::TableLookupLanes(a, hn::SetTableIndices(d, perm[first + 1])));
+                return job.scale != T(1) ? hn::Mul(r, hn::Set(d, job.scale)) : r;
+            };
+            put(diff(u, 0), b.dudx);
+            put(diff(v, 0), b.dvdx);
+            put(diff(u, 2), b.dudy);
+            put(diff(v, 2), b.dvdy);
+        } else {
+            copy(q.dudx, b.dudx);
+            copy(q.dvdx, b.dvdx);
+            copy(q.dudy, b.dudy);
+            copy(q.dvdy, b.dvdy);
+        }
         copy(q.n[0], b.nx);
         copy(q.n[1], b.ny);
         copy(q.n[2], b.nz);
         copy(q.facingLane, b.facing);
         copy(q.sign, b.sign);
-        if (meshFrame) { // the tangent times the facing (read only where the sign is not 0)
+        if (job.meshFrame) { // the tangent times the facing (read only where the sign is not 0)
             const V f = hn::Load(d, q.facingLane + i);
             put(hn::Mul(hn::Load(d, q.t[0] + i), f), b.tx);
             put(hn::Mul(hn::Load(d, q.t[1] + i), f), b.ty);
@@ -286,7 +342,7 @@ void CopyQuadLanesT(const detail::QuadLanesT<T>& q, bool meshFrame, const Vec3T<
     }
     b.count = static_cast<int>(k);
     for (int c = 0; c < 3; ++c) {
-        std::fill(b.albedo[c], b.albedo[c] + k, albedo[c]);
+        std::fill(b.albedo[c], b.albedo[c] + k, job.albedo[c]);
     }
     std::fill(b.sparkle, b.sparkle + k, T(0));
 }
@@ -386,13 +442,13 @@ void EvalQuadLanes(const detail::QuadJob& job, detail::QuadLanesT<float>& q) {
 void EvalQuadLanesDouble(const detail::QuadJob& job, detail::QuadLanesT<double>& q) {
     EvalQuadLanesT(job, q);
 }
-void CopyQuadLanes(const detail::QuadLanesT<float>& q, bool meshFrame, const Vec3& albedo,
+void CopyQuadLanes(detail::QuadLanesT<float>& q, const detail::CopyJobT<float>& job,
                    detail::NormalBatch& b) {
-    CopyQuadLanesT(q, meshFrame, albedo, b);
+    CopyQuadLanesT(q, job, b);
 }
-void CopyQuadLanesDouble(const detail::QuadLanesT<double>& q, bool meshFrame,
-                         const Vec3T<double>& albedo, detail::NormalBatchT<double>& b) {
-    CopyQuadLanesT(q, meshFrame, albedo, b);
+void CopyQuadLanesDouble(detail::QuadLanesT<double>& q, const detail::CopyJobT<double>& job,
+                         detail::NormalBatchT<double>& b) {
+    CopyQuadLanesT(q, job, b);
 }
 void StoreBatch(GBuffer& gb, const detail::NormalBatch& b) {
     StoreBatchLanes(gb, b);
@@ -514,17 +570,12 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
                   detail::QuadLanesT<T>& q, detail::NormalBatchT<T>& b) noexcept {
     evalQuadLanes(ctx, bm, q);
     b.material = bm.id;
-    const bool coarse = ctx.derivatives == Derivatives::Coarse;
-    const bool perPixel = derivatives && !coarse; // fine derivatives: one pair per pixel
     for (int g = 0; g < q.groups; ++g) {
         const T facing = q.facing[q.run[g]];
         // The mesh-UV frame's inputs (spec §8.1): its handedness is vertex 0's, and the mesh
         // marks "no frame" with 0; sign 0 selects the world-planar frame.
         const T handed = bm.meshFrame ? q.handed[q.run[g]] : T(0);
         const T sign = handed != T(0) ? handed * facing : T(0);
-        // Coarse derivatives are one pair for the whole quad (zero where not wanted).
-        const QuadDerivativesT<T> quad =
-            derivatives && coarse ? laneDerivatives(ctx, q, g, 0) : QuadDerivativesT<T>{};
         for (int p = 0; p < 4; ++p) {
             const int j = 4 * g + p;
             const bool pixel = ((q.mask[g] >> p) & 1) != 0;
@@ -532,11 +583,6 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
             q.keepI[j] = pixel ? 1 : 0;
             q.facingLane[j] = facing;
             q.sign[j] = sign;
-            const QuadDerivativesT<T> d = perPixel ? laneDerivatives(ctx, q, g, p) : quad;
-            q.dudx[j] = d.dx.x;
-            q.dvdx[j] = d.dx.y;
-            q.dudy[j] = d.dy.x;
-            q.dvdy[j] = d.dy.y;
         }
     }
     // The lanes past the last group in its vector are not pixels.
@@ -545,10 +591,12 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
         q.keep[j] = T(0);
         q.keepI[j] = 0;
     }
+    const detail::CopyJobT<T> job{bm.meshFrame, derivatives, ctx.derivatives == Derivatives::Coarse,
+                                  static_cast<T>(ctx.derivativeScale), bm.albedo};
     if constexpr (std::is_same_v<T, float>) {
-        HWY_DYNAMIC_DISPATCH(CopyQuadLanes)(q, bm.meshFrame, bm.albedo, b);
+        HWY_DYNAMIC_DISPATCH(CopyQuadLanes)(q, job, b);
     } else {
-        HWY_DYNAMIC_DISPATCH(CopyQuadLanesDouble)(q, bm.meshFrame, bm.albedo, b);
+        HWY_DYNAMIC_DISPATCH(CopyQuadLanesDouble)(q, job, b);
     }
 }
 

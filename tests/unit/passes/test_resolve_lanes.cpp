@@ -51,8 +51,9 @@ Scene smallScene(const std::string& name, int tile, const std::vector<Override>&
 TEST_CASE("resolve: the G-buffer of every SIMD target holds resolvePixel's bits",
           "[resolve][simd]") {
     const std::string name = GENERATE(as<std::string>{}, "dunes", "all-layers", "pillar");
-    INFO("scene " << name);
-    const Scene scene = smallScene(name, 32);
+    const std::string derivatives = GENERATE(as<std::string>{}, "coarse", "fine");
+    INFO("scene " << name << ", " << derivatives << " derivatives");
+    const Scene scene = smallScene(name, 32, {{"render.derivatives", derivatives}});
     RenderStats st;
     const PreparedFrame pf = prepareFrame(scene, st);
     const ResolveContext ctx = pf.resolveContext(scene);
