@@ -130,9 +130,9 @@ struct QuadLanesT {
     alignas(64) T u[kMaxLanes] = {}, v[kMaxLanes] = {};
     alignas(64) T n[3][kMaxLanes] = {}, t[3][kMaxLanes] = {};
     // Per lane, for the copy into the batch (resolveQuads): 1 where the lane is a pixel of the
-    // batch (as a lane value and as an integer), its triangle's facing, the mesh-UV frame's sign
-    // (handedness times facing; 0 for the world-planar frame) and, on targets whose vectors
-    // split groups, its quad derivatives.
+    // batch (as a lane value and as an integer; set by add), its triangle's facing and the
+    // mesh-UV frame's sign (handedness times facing; 0 for the world-planar frame; both set by
+    // the vector stage) and, on targets whose vectors split groups, its quad derivatives.
     alignas(64) T keep[kMaxLanes] = {};
     alignas(64) std::int32_t keepI[kMaxLanes] = {};
     alignas(64) T facingLane[kMaxLanes] = {}, sign[kMaxLanes] = {};
@@ -154,9 +154,12 @@ struct QuadLanesT {
         run[g] = static_cast<std::uint8_t>(runs - 1);
         mask[g] = m;
         for (int p = 0; p < 4; ++p) {
-            px[4 * g + p] = x + (p & 1);
-            py[4 * g + p] = y + (p >> 1);
-            pixels += (m >> p) & 1;
+            const int j = 4 * g + p, pixel = (m >> p) & 1;
+            px[j] = x + (p & 1);
+            py[j] = y + (p >> 1);
+            keep[j] = static_cast<T>(pixel);
+            keepI[j] = pixel;
+            pixels += pixel;
         }
     }
 };

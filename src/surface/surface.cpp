@@ -212,6 +212,17 @@ void EvalQuadLanesT(const detail::QuadJob& job, detail::QuadLanesT<T>& q) {
         }
         hn::Store(pl.depth, dt, q.depth + i);
         hn::Store(pl.invW, dt, q.invW + i);
+        // The lane's facing and the mesh-UV frame's sign: the handedness (vertex 0's; the mesh
+        // marks "no frame" with 0) times the facing, 0 for the world-planar frame (spec §8.1).
+        const VT facing = raster::HWY_NAMESPACE::EntryOf(dt, q.facing, s0, permT);
+        hn::Store(facing, dt, q.facingLane + i);
+        if (job.tangents) {
+            const VT handed = raster::HWY_NAMESPACE::EntryOf(dt, q.handed, s0, permT);
+            hn::Store(hn::IfThenElseZero(hn::Ne(handed, hn::Zero(dt)), hn::Mul(handed, facing)), dt,
+                      q.sign + i);
+        } else {
+            hn::Store(hn::Zero(dt), dt, q.sign + i);
+        }
         const auto persp = hn::Gt(pl.invW, hn::Zero(dt));
         hn::Store(hn::IfThenElseZero(persp, hn::Div(hn::Set(dt, T(1)), pl.invW)), dt,
                   q.viewDepth + i);
@@ -570,22 +581,8 @@ void resolveQuads(const ResolveContext& ctx, const BatchMaterialT<T>& bm, bool d
                   detail::QuadLanesT<T>& q, detail::NormalBatchT<T>& b) noexcept {
     evalQuadLanes(ctx, bm, q);
     b.material = bm.id;
-    for (int g = 0; g < q.groups; ++g) {
-        const T facing = q.facing[q.run[g]];
-        // The mesh-UV frame's inputs (spec §8.1): its handedness is vertex 0's, and the mesh
-        // marks "no frame" with 0; sign 0 selects the world-planar frame.
-        const T handed = bm.meshFrame ? q.handed[q.run[g]] : T(0);
-        const T sign = handed != T(0) ? handed * facing : T(0);
-        for (int p = 0; p < 4; ++p) {
-            const int j = 4 * g + p;
-            const bool pixel = ((q.mask[g] >> p) & 1) != 0;
-            q.keep[j] = pixel ? T(1) : T(0);
-            q.keepI[j] = pixel ? 1 : 0;
-            q.facingLane[j] = facing;
-            q.sign[j] = sign;
-        }
-    }
-    // The lanes past the last group in its vector are not pixels.
+    // The lanes past the last group in its vector are not pixels (QuadLanesT::add marks the
+    // others).
     const int end = 4 * q.groups;
     for (int j = end; j < std::min(end + 16, detail::QuadLanesT<T>::kMaxLanes); ++j) {
         q.keep[j] = T(0);
