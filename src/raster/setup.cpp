@@ -1,5 +1,6 @@
 // Stage 1 of the rasterizer: reject, clip (homogeneous, before the divide), project, snap to
 // 24.8, compute the exact area, cull and build SetupTriangle records (docs/rasterizer.md).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -577,7 +578,6 @@ void setupTriangles(const DrawInput& input, std::vector<SetupTriangle>& out,
     std::vector<ChunkOutput> outs(chunks.size());
     parallelFor(std::size_t{0}, chunks.size(), [&](std::size_t c) {
         ChunkOutput o; // task-local: neighbouring chunks' counters would share cache lines
-        o.tris.reserve(chunks[c].count + 16);
         std::uint8_t verdict[kSetupChunk];
         if (triage) {
             HWY_DYNAMIC_DISPATCH(TriageTrianglesLanes)
@@ -586,6 +586,12 @@ void setupTriangles(const DrawInput& input, std::vector<SetupTriangle>& out,
         } else {
             std::fill_n(verdict, chunks[c].count, static_cast<std::uint8_t>(kSetUp));
         }
+        // Room for the triangles the triage lets through (a clipped one may make several, and
+        // the vector grows then): reserving the whole chunk kept about 100 KiB per chunk alive
+        // until the concatenation, most of it never touched, and a 2 M-triangle mesh paid its
+        // page faults every frame.
+        o.tris.reserve(
+            static_cast<std::size_t>(std::count(verdict, verdict + chunks[c].count, kSetUp)) + 16);
         for (std::uint32_t i = 0; i < chunks[c].count; ++i) {
             if (verdict[i] == kDropped) {
                 ++o.counters.dropped;
