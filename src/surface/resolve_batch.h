@@ -164,6 +164,33 @@ struct QuadLanesT {
     }
 };
 
+// Quad derivatives of position p of group g from the group's lanes: differences of the
+// mapping coordinate at the quad's pixel centres, coarse (one pair per quad: top-right minus
+// top-left, bottom-left minus top-left) or fine (per row / column), times `scale` where it is
+// not 1. The vector copy (surface.cpp, CopyQuadLanes) takes the same differences by lane
+// permutations.
+template <typename T>
+QuadDerivativesT<T> laneDerivatives(const QuadLanesT<T>& q, int g, int p, bool coarse,
+                                    T scale) noexcept {
+    const int j = 4 * g;
+    const auto at = [&](int r) { return Vec2T<T>(q.u[j + r], q.v[j + r]); };
+    QuadDerivativesT<T> d;
+    if (coarse) {
+        const Vec2T<T> tl = at(0);
+        d.dx = at(1) - tl;
+        d.dy = at(2) - tl;
+    } else {
+        const int row = 2 * (p >> 1), col = p & 1;
+        d.dx = at(row + 1) - at(row);
+        d.dy = at(col + 2) - at(col);
+    }
+    if (scale != T(1)) {
+        d.dx *= scale;
+        d.dy *= scale;
+    }
+    return d;
+}
+
 // One batched lookup of `tex` at uv / scale for every pixel k of the batch with want(k), the
 // RGB form when `rgb` (a normal map's alpha is unused); use(k, colour) takes the results.
 template <typename T, class Want, class Use>

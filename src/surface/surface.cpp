@@ -283,22 +283,14 @@ void CopyQuadLanesT(detail::QuadLanesT<T>& q, const detail::CopyJobT<T>& job,
         }
     } else if (job.derivatives) {
         for (int g = 0; g < q.groups; ++g) {
-            const int j = 4 * g;
-            const auto at = [&](const T* a, int r) { return a[j + r]; };
             for (int p = 0; p < 4; ++p) {
-                const int row = job.coarse ? 0 : 2 * (p >> 1), col = job.coarse ? 0 : p & 1;
-                const int x1 = job.coarse ? 1 : row + 1, y1 = job.coarse ? 2 : col + 2;
-                T v[4] = {at(q.u, x1) - at(q.u, row), at(q.v, x1) - at(q.v, row),
-                          at(q.u, y1) - at(q.u, col), at(q.v, y1) - at(q.v, col)};
-                if (job.scale != T(1)) {
-                    for (T& c : v) {
-                        c *= job.scale;
-                    }
-                }
-                q.dudx[j + p] = v[0];
-                q.dvdx[j + p] = v[1];
-                q.dudy[j + p] = v[2];
-                q.dvdy[j + p] = v[3];
+                const QuadDerivativesT<T> qd =
+                    detail::laneDerivatives(q, g, p, job.coarse, job.scale);
+                const int j = 4 * g + p;
+                q.dudx[j] = qd.dx.x;
+                q.dvdx[j] = qd.dx.y;
+                q.dudy[j] = qd.dy.x;
+                q.dvdy[j] = qd.dy.y;
             }
         }
     }
@@ -533,29 +525,12 @@ BatchMaterialT<T> batchMaterial(const ResolveContext& ctx, std::uint16_t matId) 
     return r;
 }
 
-// Quad derivatives of position p of group g from the group's lanes: differences of the
-// mapping coordinate at the quad's pixel centres, coarse (one pair per quad: top-right minus
-// top-left, bottom-left minus top-left) or fine (per row / column), times derivativeScale.
+// Quad derivatives of position p of group g (detail::laneDerivatives) as ctx asks for them.
 template <typename T>
 QuadDerivativesT<T> laneDerivatives(const ResolveContext& ctx, const detail::QuadLanesT<T>& q,
                                     int g, int p) noexcept {
-    const int j = 4 * g;
-    const auto at = [&](int r) { return Vec2T<T>(q.u[j + r], q.v[j + r]); };
-    QuadDerivativesT<T> d;
-    if (ctx.derivatives == Derivatives::Coarse) {
-        const Vec2T<T> tl = at(0);
-        d.dx = at(1) - tl;
-        d.dy = at(2) - tl;
-    } else {
-        const int row = 2 * (p >> 1), col = p & 1;
-        d.dx = at(row + 1) - at(row);
-        d.dy = at(col + 2) - at(col);
-    }
-    if (ctx.derivativeScale != 1.0f) {
-        d.dx *= static_cast<T>(ctx.derivativeScale);
-        d.dy *= static_cast<T>(ctx.derivativeScale);
-    }
-    return d;
+    return detail::laneDerivatives(q, g, p, ctx.derivatives == Derivatives::Coarse,
+                                   static_cast<T>(ctx.derivativeScale));
 }
 
 // The quad lanes of material bm's job.
