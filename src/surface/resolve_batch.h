@@ -192,33 +192,62 @@ QuadDerivativesT<T> laneDerivatives(const QuadLanesT<T>& q, int g, int p, bool c
 }
 
 // One batched lookup of `tex` at uv / scale for every pixel k of the batch with want(k), the
-// RGB form when `rgb` (a normal map's alpha is unused); use(k, colour) takes the results.
-template <typename T, class Want, class Use>
+// RGB form when `rgb` (a normal map's alpha is unused): channel c of pixel k goes to
+// out[c][k] for every out[c] that is not null. The lookups read the batch's columns
+// themselves where every pixel wants one, else columns of the wanted pixels.
+template <typename T, class Want>
 void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rgb,
-                 const NormalBatchT<T>& b, Want&& want, Use&& use) {
+                 const NormalBatchT<T>& b, Want&& want, T* const (&out)[4]) {
     constexpr int K = NormalBatch::kSize;
-    const T inv = T(1) / static_cast<T>(scale);
-    Vec2T<T> uv[K] = {}, dx[K] = {}, dy[K] = {};
-    int index[K];
+    const int channels = rgb ? 3 : 4;
+    LookupColumnsT<T> c;
+    c.scale = T(1) / static_cast<T>(scale);
     int m = 0;
+    while (m < b.count && want(m)) {
+        ++m;
+    }
+    if (m == b.count) {
+        c.u = b.u;
+        c.v = b.v;
+        c.dudx = b.dudx;
+        c.dvdx = b.dvdx;
+        c.dudy = b.dudy;
+        c.dvdy = b.dvdy;
+        sampleColumns(tex, sd, static_cast<std::size_t>(m), c, out, channels);
+        return;
+    }
+    T u[K], v[K], dudx[K], dvdx[K], dudy[K], dvdy[K];
+    int index[K];
+    m = 0;
     for (int k = 0; k < b.count; ++k) {
         if (!want(k)) {
             continue;
         }
-        uv[m] = Vec2T<T>(b.u[k], b.v[k]) * inv;
-        dx[m] = Vec2T<T>(b.dudx[k], b.dvdx[k]) * inv;
-        dy[m] = Vec2T<T>(b.dudy[k], b.dvdy[k]) * inv;
+        u[m] = b.u[k];
+        v[m] = b.v[k];
+        dudx[m] = b.dudx[k];
+        dvdx[m] = b.dvdx[k];
+        dudy[m] = b.dudy[k];
+        dvdy[m] = b.dvdy[k];
         index[m++] = k;
     }
-    Vec4T<T> c[K];
-    const auto n = static_cast<std::size_t>(m);
-    if (rgb) {
-        sampleRgbBatch(tex, sd, n, uv, dx, dy, c);
-    } else {
-        sampleBatch(tex, sd, n, uv, dx, dy, c);
-    }
-    for (int j = 0; j < m; ++j) {
-        use(index[j], c[j]);
+    c.u = u;
+    c.v = v;
+    c.dudx = dudx;
+    c.dvdx = dvdx;
+    c.dudy = dudy;
+    c.dvdy = dvdy;
+    T r[4][K];
+    T* const cols[4] = {out[0] ? r[0] : nullptr, out[1] ? r[1] : nullptr, out[2] ? r[2] : nullptr,
+                        out[3] ? r[3] : nullptr};
+    sampleColumns(tex, sd, static_cast<std::size_t>(m), c, cols, channels);
+    for (int ch = 0; ch < 4; ++ch) {
+        if (out[ch] == nullptr || (rgb && ch == 3)) {
+            continue;
+        }
+        for (int j = 0; j < m; ++j) {
+            out[ch][index[j]] = r[ch][j];
+        }
     }
 }
 

@@ -65,13 +65,9 @@ HWY_INLINE void Store3(D d, const V3T<D>& v, T (*c)[detail::NormalBatch::kSize],
 template <typename T>
 void SampleMap(const Texture& tex, const SamplerDesc& sd, float tile, detail::NormalBatchT<T>& b,
                T (*out)[detail::NormalBatch::kSize]) {
+    T* const cols[4] = {out[0], out[1], out[2], nullptr};
     detail::lookupBatch(
-        tex, sd, tile, true, b, [&](int k) { return b.hasNormal[k] != T(0); },
-        [&](int k, const Vec4T<T>& c) {
-            out[0][k] = c.x;
-            out[1][k] = c.y;
-            out[2][k] = c.z;
-        });
+        tex, sd, tile, true, b, [&](int k) { return b.hasNormal[k] != T(0); }, cols);
 }
 
 // The vector stage of one batch: geometric normal, tangent frame, normal-map decode and
@@ -587,16 +583,13 @@ void finishBatch(const ResolveContext& ctx, detail::NormalBatchT<T>& b) noexcept
     const MaterialTextures& tex = ctx.textures->perMaterial[b.material];
     const auto all = [](int) { return true; };
     if (tex.albedo) {
-        detail::lookupBatch(*tex.albedo, m.albedoTexture->sampler, m.uvScale, false, b, all,
-                            [&](int k, const Vec4T<T>& a) {
-                                b.albedo[0][k] = a.x;
-                                b.albedo[1][k] = a.y;
-                                b.albedo[2][k] = a.z;
-                            });
+        T* const cols[4] = {b.albedo[0], b.albedo[1], b.albedo[2], nullptr};
+        detail::lookupBatch(*tex.albedo, m.albedoTexture->sampler, m.uvScale, true, b, all, cols);
     }
     if (tex.sparkle) {
-        detail::lookupBatch(*tex.sparkle, m.sparkleMap.sampler, m.sparkleMap.map.tile, false, b,
-                            all, [&](int k, const Vec4T<T>& a) { b.sparkle[k] = a.x; });
+        T* const cols[4] = {b.sparkle, nullptr, nullptr, nullptr};
+        detail::lookupBatch(*tex.sparkle, m.sparkleMap.sampler, m.sparkleMap.map.tile, true, b, all,
+                            cols);
     }
     if constexpr (std::is_same_v<T, float>) {
         HWY_DYNAMIC_DISPATCH(ResolveNormals)(normalJob(ctx, b.material), b);

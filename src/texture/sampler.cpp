@@ -389,29 +389,44 @@ HWY_INLINE void PickLevels(D d, const Texture& tex, const SamplerDesc& s, const 
     hn::Store(lod.majorV, d, p.mv + k);
 }
 
+// The lookups of a chunk as columns, one array per value (uv and its derivatives), with the
+// caller's scale applied and padded with zero footprints at the origin up to kChunk.
+template <typename T>
+struct ChunkIn {
+    alignas(64) T u[kChunk], v[kChunk], dxu[kChunk], dxv[kChunk], dyu[kChunk], dyv[kChunk];
+};
+
 // The lookups of one group (one first level), one array per value, padded with harmless
-// lookups up to a whole number of vectors.
+// lookups (one probe at the origin) up to a whole number of vectors. A group that holds its
+// whole chunk (the common case) points at the chunk's and the picks' arrays, whose padding
+// lanes are such lookups already; any other group copies its lookups into `own`.
 template <typename T>
 struct Group {
     std::uint32_t count = 0;
+    bool whole = false; // lookup j of the group is lookup j of the chunk
+    const T *u = nullptr, *v = nullptr, *mu = nullptr, *mv = nullptr, *frac = nullptr, *n = nullptr;
     alignas(64) std::uint32_t index[kChunk];
-    alignas(64) T u[kChunk], v[kChunk], mu[kChunk], mv[kChunk], frac[kChunk], n[kChunk];
+    struct Own {
+        alignas(64) T u[kChunk], v[kChunk], mu[kChunk], mv[kChunk], frac[kChunk], n[kChunk];
+    } own;
 };
 
 // One group on vectors of d: probe i = 1..N of every lane together (a lane with N <= 1 takes
 // one probe at uv itself), each probe trilinear between the group's two levels where the lane
-// blends, summed in probe order and divided by N; results to out[index] (the fourth channel 0
-// when kCh is 3).
+// blends, summed in probe order and divided by N; channel c of lookup k to out[c][k] where
+// out[c] is not null.
 template <TexelFormat F, bool Srgb, int kCh, class D, typename T = hn::TFromD<D>>
 HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int level, Group<T>& g,
-                            Vec4T<T>* out) {
+                            T* const* out) {
     using V = hn::Vec<D>;
     const std::size_t N = hn::Lanes(d);
     const std::size_t end = (g.count + N - 1) / N * N;
-    for (std::size_t k = g.count; k < end; ++k) { // padding: one probe at the origin
-        g.index[k] = 0;
-        g.u[k] = g.v[k] = g.mu[k] = g.mv[k] = g.frac[k] = T(0);
-        g.n[k] = T(1);
+    if (!g.whole) {
+        for (std::size_t k = g.count; k < end; ++k) { // padding: one probe at the origin
+            g.index[k] = 0;
+            g.own.u[k] = g.own.v[k] = g.own.mu[k] = g.own.mv[k] = g.own.frac[k] = T(0);
+            g.own.n[k] = T(1);
+        }
     }
     const int last = static_cast<int>(tex.levels.size()) - 1;
     const detail::LevelRef L0 = detail::levelRef(tex.levels[static_cast<std::size_t>(level)]);
@@ -475,37 +490,43 @@ HWY_INLINE void FilterGroup(D d, const Texture& tex, const SamplerDesc& s, int l
         } else {
             probeLoop(std::false_type{});
         }
-        alignas(64) T res[4][HWY_MAX_BYTES / sizeof(T)];
+        V res[4];
         for (int c = 0; c < kCh; ++c) {
-            hn::Store(hn::IfThenElse(single, first[c], hn::Div(sum[c], n)), d, res[c]);
+            res[c] = hn::IfThenElse(single, first[c], hn::Div(sum[c], n));
         }
-        for (std::size_t k = 0; k < N && i0 + k < g.count; ++k) {
-            out[g.index[i0 + k]] =
-                Vec4T<T>(res[0][k], res[1][k], res[2][k], kCh == 4 ? res[3][k] : T(0));
+        if (g.whole && i0 + N <= g.count) { // whole vectors of a whole chunk: column stores
+            for (int c = 0; c < kCh; ++c) {
+                if (out[c] != nullptr) {
+                    hn::StoreU(res[c], d, out[c] + i0);
+                }
+            }
+            continue;
+        }
+        alignas(64) T lanes[HWY_MAX_BYTES / sizeof(T)];
+        for (int c = 0; c < kCh; ++c) {
+            if (out[c] == nullptr) {
+                continue;
+            }
+            hn::Store(res[c], d, lanes);
+            for (std::size_t k = 0; k < N && i0 + k < g.count; ++k) {
+                out[c][g.whole ? i0 + k : g.index[i0 + k]] = lanes[k];
+            }
         }
     }
 }
 
-// Up to kChunk lookups: level choice per lookup, then one FilterGroup per first level.
+// The `count` (<= kChunk) lookups of `in`: level choice per lookup, then one FilterGroup per
+// first level.
 template <TexelFormat F, bool Srgb, int kCh, typename T>
-void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, const Vec2T<T>* uv,
-                 const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out) {
+void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, const ChunkIn<T>& in,
+                 T* const* out) {
     constexpr int kMaxLevels = 32;
     const hn::ScalableTag<T> d;
-    alignas(64) T dxu[kChunk], dxv[kChunk], dyu[kChunk], dyv[kChunk];
     Picks<T> picks;
     const auto pick = [&](auto tag) {
         const std::size_t N = hn::Lanes(tag);
-        const std::size_t end = (count + N - 1) / N * N;
-        for (std::size_t k = 0; k < end; ++k) { // padding lanes: a zero footprint
-            const bool in = k < count;
-            dxu[k] = in ? dx[k].x : T(0);
-            dxv[k] = in ? dx[k].y : T(0);
-            dyu[k] = in ? dy[k].x : T(0);
-            dyv[k] = in ? dy[k].y : T(0);
-        }
-        for (std::size_t k = 0; k < end; k += N) {
-            PickLevels(tag, tex, s, dxu, dxv, dyu, dyv, k, picks);
+        for (std::size_t k = 0; k < count; k += N) {
+            PickLevels(tag, tex, s, in.dxu, in.dxv, in.dyu, in.dyv, k, picks);
         }
     };
     if (count <= 4) {
@@ -517,87 +538,141 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
     for (std::size_t k = 0; k < count; ++k) {
         ++perLevel[picks.level[k]];
     }
-    Group<T> g;
-    for (int level = 0; level < kMaxLevels; ++level) {
-        if (perLevel[level] == 0) {
-            continue;
-        }
-        g.count = 0;
-        for (std::size_t k = 0; k < count; ++k) {
-            if (picks.level[k] != level) {
-                continue;
-            }
-            const std::uint32_t j = g.count++;
-            g.index[j] = static_cast<std::uint32_t>(k);
-            g.u[j] = uv[k].x;
-            g.v[j] = uv[k].y;
-            g.mu[j] = picks.mu[k];
-            g.mv[j] = picks.mv[k];
-            g.frac[j] = picks.frac[k];
-            g.n[j] = picks.probes[k];
-        }
-        // A few lookups (a single sample() call) take 4-lane vectors, so that one lookup does
-        // not pay for 16 lanes of gathers.
+    // A few lookups (a single sample() call) take 4-lane vectors, so that one lookup does
+    // not pay for 16 lanes of gathers.
+    const auto filter = [&](int level, Group<T>& g) {
         if (g.count <= 4) {
             FilterGroup<F, Srgb, kCh>(hn::CappedTag<T, 4>(), tex, s, level, g, out);
         } else {
             FilterGroup<F, Srgb, kCh>(d, tex, s, level, g, out);
         }
+    };
+    Group<T> g;
+    for (int level = 0; level < kMaxLevels; ++level) {
+        if (perLevel[level] == 0) {
+            continue;
+        }
+        g.count = perLevel[level];
+        g.whole = g.count == count;
+        if (g.whole) {
+            g.u = in.u;
+            g.v = in.v;
+            g.mu = picks.mu;
+            g.mv = picks.mv;
+            g.frac = picks.frac;
+            g.n = picks.probes;
+            filter(level, g);
+            return;
+        }
+        std::uint32_t j = 0;
+        for (std::size_t k = 0; k < count; ++k) {
+            if (picks.level[k] != level) {
+                continue;
+            }
+            g.index[j] = static_cast<std::uint32_t>(k);
+            g.own.u[j] = in.u[k];
+            g.own.v[j] = in.v[k];
+            g.own.mu[j] = picks.mu[k];
+            g.own.mv[j] = picks.mv[k];
+            g.own.frac[j] = picks.frac[k];
+            g.own.n[j] = picks.probes[k];
+            ++j;
+        }
+        g.u = g.own.u;
+        g.v = g.own.v;
+        g.mu = g.own.mu;
+        g.mv = g.own.mv;
+        g.frac = g.own.frac;
+        g.n = g.own.n;
+        filter(level, g);
     }
 }
 
+// A chunk's input from columns: value times scale (skipped for 1, so that the values pass
+// unchanged), zero past count up to kChunk.
+template <typename T>
+HWY_INLINE void ChunkFromColumns(const LookupColumnsT<T>& c, std::size_t first, std::size_t count,
+                                 ChunkIn<T>& in) {
+    const hn::ScalableTag<T> d;
+    const std::size_t N = hn::Lanes(d);
+    const bool scaled = c.scale != T(1);
+    const auto copy = [&](const T* src, T* dst) {
+        src += first;
+        std::size_t k = 0;
+        const auto m = hn::Set(d, c.scale);
+        for (; k + N <= count; k += N) {
+            const auto x = hn::LoadU(d, src + k);
+            hn::Store(scaled ? hn::Mul(x, m) : x, d, dst + k);
+        }
+        for (; k < count; ++k) {
+            dst[k] = scaled ? src[k] * c.scale : src[k];
+        }
+        for (; k < kChunk; ++k) {
+            dst[k] = T(0);
+        }
+    };
+    copy(c.u, in.u);
+    copy(c.v, in.v);
+    copy(c.dudx, in.dxu);
+    copy(c.dvdx, in.dxv);
+    copy(c.dudy, in.dyu);
+    copy(c.dvdy, in.dyv);
+}
+
 template <TexelFormat F, bool Srgb, int kCh, typename T>
-void FilteredBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
-                   const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out) {
+void FilteredColumns(const Texture& tex, const SamplerDesc& s, std::size_t n,
+                     const LookupColumnsT<T>& c, T* const* out) {
+    ChunkIn<T> in;
     for (std::size_t first = 0; first < n; first += kChunk) {
         const std::size_t count = std::min(kChunk, n - first);
-        FilterChunk<F, Srgb, kCh>(tex, s, count, uv + first, dx + first, dy + first, out + first);
+        ChunkFromColumns(c, first, count, in);
+        T* const at[4] = {out[0] ? out[0] + first : nullptr, out[1] ? out[1] + first : nullptr,
+                          out[2] ? out[2] + first : nullptr,
+                          kCh == 4 && out[3] ? out[3] + first : nullptr};
+        FilterChunk<F, Srgb, kCh>(tex, s, count, in, at);
     }
 }
 
 template <TexelFormat F, bool Srgb, typename T>
-void FilteredChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
-                      const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out, int channels) {
+void FilteredChannels(const Texture& tex, const SamplerDesc& s, std::size_t n,
+                      const LookupColumnsT<T>& c, T* const* out, int channels) {
     if (channels == 3) {
-        FilteredBatch<F, Srgb, 3>(tex, s, n, uv, dx, dy, out);
+        FilteredColumns<F, Srgb, 3>(tex, s, n, c, out);
     } else {
-        FilteredBatch<F, Srgb, 4>(tex, s, n, uv, dx, dy, out);
+        FilteredColumns<F, Srgb, 4>(tex, s, n, c, out);
     }
 }
 
 // Bilinear and Trilinear lookups of a texture with at least one non-empty level; channels 3
-// leaves the fourth channel unfiltered (0 in the result), any other value filters all four.
+// leaves the fourth channel unfiltered (out[3] untouched), any other value filters all four.
 template <typename T>
-void FilteredLookups(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
-                     const Vec2T<T>* dx, const Vec2T<T>* dy, Vec4T<T>* out, int channels) {
+void FilteredLookups(const Texture& tex, const SamplerDesc& s, std::size_t n,
+                     const LookupColumnsT<T>& c, T* const* out, int channels) {
     const bool srgb = tex.colorSpace == ColorSpace::SRGB;
     switch (tex.format) {
     case TexelFormat::R8:
-        return srgb
-                   ? FilteredChannels<TexelFormat::R8, true>(tex, s, n, uv, dx, dy, out, channels)
-                   : FilteredChannels<TexelFormat::R8, false>(tex, s, n, uv, dx, dy, out, channels);
+        return srgb ? FilteredChannels<TexelFormat::R8, true>(tex, s, n, c, out, channels)
+                    : FilteredChannels<TexelFormat::R8, false>(tex, s, n, c, out, channels);
     case TexelFormat::RGBA8:
-        return srgb ? FilteredChannels<TexelFormat::RGBA8, true>(tex, s, n, uv, dx, dy, out,
-                                                                 channels)
-                    : FilteredChannels<TexelFormat::RGBA8, false>(tex, s, n, uv, dx, dy, out,
-                                                                  channels);
+        return srgb ? FilteredChannels<TexelFormat::RGBA8, true>(tex, s, n, c, out, channels)
+                    : FilteredChannels<TexelFormat::RGBA8, false>(tex, s, n, c, out, channels);
     case TexelFormat::RGBA16:
-        return FilteredChannels<TexelFormat::RGBA16, false>(tex, s, n, uv, dx, dy, out, channels);
+        return FilteredChannels<TexelFormat::RGBA16, false>(tex, s, n, c, out, channels);
     case TexelFormat::RGBA32F:
-        return FilteredChannels<TexelFormat::RGBA32F, false>(tex, s, n, uv, dx, dy, out, channels);
+        return FilteredChannels<TexelFormat::RGBA32F, false>(tex, s, n, c, out, channels);
     }
 }
 
 } // namespace
 
-void SampleFiltered(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
-                    const Vec2* dx, const Vec2* dy, Vec4* out, int channels) {
-    FilteredLookups(tex, s, n, uv, dx, dy, out, channels);
+void SampleFiltered(const Texture& tex, const SamplerDesc& s, std::size_t n, const LookupColumns& c,
+                    float* const* out, int channels) {
+    FilteredLookups(tex, s, n, c, out, channels);
 }
 // The same lookups with every weight, coordinate and sum in double (the texels stay float).
-void SampleFilteredDouble(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
-                          const DVec2* dx, const DVec2* dy, DVec4* out, int channels) {
-    FilteredLookups(tex, s, n, uv, dx, dy, out, channels);
+void SampleFilteredDouble(const Texture& tex, const SamplerDesc& s, std::size_t n,
+                          const LookupColumnsT<double>& c, double* const* out, int channels) {
+    FilteredLookups(tex, s, n, c, out, channels);
 }
 
 } // namespace HWY_NAMESPACE
@@ -642,13 +717,31 @@ Vec4T<T> sampleNearest(const Texture& tex, const SamplerDesc& s, Vec2T<T> uv) no
     return Vec4T<T>(detail::decodeTexel(tex.format, tex.colorSpace, texelAt(L, i, j, tex.format)));
 }
 
+// Filtered lookups (Bilinear, Trilinear) on the dispatched target.
+template <typename T>
+void filtered(const Texture& tex, const SamplerDesc& s, std::size_t n, const LookupColumnsT<T>& c,
+              T* const* out, int channels) noexcept {
+    if constexpr (std::is_same_v<T, float>) {
+        HWY_DYNAMIC_DISPATCH(SampleFiltered)(tex, s, n, c, out, channels);
+    } else {
+        HWY_DYNAMIC_DISPATCH(SampleFilteredDouble)(tex, s, n, c, out, channels);
+    }
+}
+
+// What a texture without texels returns: 0, with alpha 1 where four channels are asked for.
+template <typename T>
+Vec4T<T> noTexels(int channels) noexcept {
+    return channels == 3 ? Vec4T<T>(T(0)) : Vec4T<T>(T(0), T(0), T(0), T(1));
+}
+
+// Lookups given as Vec2 pairs, results as Vec4 (w 0 when channels is 3): the filtered ones
+// pass through the column form a chunk at a time.
 template <typename T>
 void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
                     const Vec2T<T>* duvdx, const Vec2T<T>* duvdy, Vec4T<T>* out,
                     int channels) noexcept {
     if (empty(tex)) {
-        const Vec4T<T> none = channels == 3 ? Vec4T<T>(T(0)) : Vec4T<T>(T(0), T(0), T(0), T(1));
-        std::fill(out, out + n, none);
+        std::fill(out, out + n, noTexels<T>(channels));
         return;
     }
     switch (s.filter) {
@@ -659,12 +752,66 @@ void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, con
         }
         return;
     case Filter::Bilinear:
-    case Filter::Trilinear:
-        if constexpr (std::is_same_v<T, float>) {
-            HWY_DYNAMIC_DISPATCH(SampleFiltered)(tex, s, n, uv, duvdx, duvdy, out, channels);
-        } else {
-            HWY_DYNAMIC_DISPATCH(SampleFilteredDouble)(tex, s, n, uv, duvdx, duvdy, out, channels);
+    case Filter::Trilinear: break;
+    }
+    constexpr std::size_t kStep = 64;
+    for (std::size_t first = 0; first < n; first += kStep) {
+        const std::size_t m = std::min(kStep, n - first);
+        T u[kStep], v[kStep], dxu[kStep], dxv[kStep], dyu[kStep], dyv[kStep];
+        T r[4][kStep];
+        for (std::size_t k = 0; k < m; ++k) {
+            u[k] = uv[first + k].x;
+            v[k] = uv[first + k].y;
+            dxu[k] = duvdx[first + k].x;
+            dxv[k] = duvdx[first + k].y;
+            dyu[k] = duvdy[first + k].x;
+            dyv[k] = duvdy[first + k].y;
         }
+        LookupColumnsT<T> c;
+        c.u = u;
+        c.v = v;
+        c.dudx = dxu;
+        c.dvdx = dxv;
+        c.dudy = dyu;
+        c.dvdy = dyv;
+        T* const cols[4] = {r[0], r[1], r[2], channels == 3 ? nullptr : r[3]};
+        filtered(tex, s, m, c, cols, channels);
+        for (std::size_t k = 0; k < m; ++k) {
+            out[first + k] = Vec4T<T>(r[0][k], r[1][k], r[2][k], channels == 3 ? T(0) : r[3][k]);
+        }
+    }
+}
+
+template <typename T>
+void sampleColumnsT(const Texture& tex, const SamplerDesc& s, std::size_t n,
+                    const LookupColumnsT<T>& c, T* const* out, int channels) noexcept {
+    const int used = channels == 3 ? 3 : 4;
+    const auto put = [&](std::size_t k, const Vec4T<T>& r) {
+        for (int ch = 0; ch < used; ++ch) {
+            if (out[ch] != nullptr) {
+                out[ch][k] = r[ch];
+            }
+        }
+    };
+    if (empty(tex)) {
+        for (std::size_t k = 0; k < n; ++k) {
+            put(k, noTexels<T>(channels));
+        }
+        return;
+    }
+    switch (s.filter) {
+    case Filter::Nearest:
+    case Filter::NearestLod0:
+        for (std::size_t k = 0; k < n; ++k) {
+            const bool scaled = c.scale != T(1);
+            const Vec2T<T> uv(c.u[k], c.v[k]);
+            put(k, sampleNearest(tex, s, scaled ? uv * c.scale : uv));
+        }
+        return;
+    case Filter::Bilinear:
+    case Filter::Trilinear:
+        T* const cols[4] = {out[0], out[1], out[2], used == 3 ? nullptr : out[3]};
+        filtered(tex, s, n, c, cols, channels);
         return;
     }
 }
@@ -721,6 +868,16 @@ void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const 
 void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
                     const DVec2* duvdx, const DVec2* duvdy, DVec4* out) noexcept {
     sampleChannels(tex, s, n, uv, duvdx, duvdy, out, 3);
+}
+
+void sampleColumns(const Texture& tex, const SamplerDesc& s, std::size_t n, const LookupColumns& in,
+                   float* const out[4], int channels) noexcept {
+    sampleColumnsT(tex, s, n, in, out, channels);
+}
+
+void sampleColumns(const Texture& tex, const SamplerDesc& s, std::size_t n,
+                   const LookupColumnsT<double>& in, double* const out[4], int channels) noexcept {
+    sampleColumnsT(tex, s, n, in, out, channels);
 }
 
 } // namespace sandref

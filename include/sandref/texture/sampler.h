@@ -48,4 +48,28 @@ void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const 
 void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
                     const DVec2* duvdx, const DVec2* duvdy, DVec4* out) noexcept;
 
+// Lookups held as columns, one array per value, the way the resolve's batches hold them.
+// Every value is multiplied by `scale` first (uv * scale, duvdx * scale, duvdy * scale, as a
+// caller scaling the Vec2 pairs would; a scale of 1 passes the values unchanged).
+template <typename T>
+struct LookupColumnsT {
+    const T* u = nullptr;
+    const T* v = nullptr;
+    const T* dudx = nullptr;
+    const T* dvdx = nullptr;
+    const T* dudy = nullptr;
+    const T* dvdy = nullptr;
+    T scale = T(1);
+};
+using LookupColumns = LookupColumnsT<float>;
+
+// n lookups from columns, results as columns: out[c][k] is channel c of lookup k, bit for bit
+// sampleBatch's value (channels 4) or sampleRgbBatch's (channels 3, the fourth column
+// untouched), for every column out[c] that is not null. The filtered lookups need no
+// conversion to pairs and back (docs/performance.md, "Sampler (SIMD)").
+void sampleColumns(const Texture& tex, const SamplerDesc& s, std::size_t n, const LookupColumns& in,
+                   float* const out[4], int channels) noexcept;
+void sampleColumns(const Texture& tex, const SamplerDesc& s, std::size_t n,
+                   const LookupColumnsT<double>& in, double* const out[4], int channels) noexcept;
+
 } // namespace sandref

@@ -102,6 +102,50 @@ TEST_CASE("resolve: the G-buffer of every SIMD target holds resolvePixel's bits"
     });
 }
 
+TEST_CASE(
+    "resolve: batches mixing pixels with and without a vertex normal hold resolvePixel's bits",
+    "[resolve][simd]") {
+    // The normal maps are looked up only for the pixels of a batch whose vertex normal has a
+    // direction; a batch with both kinds passes the lookups the columns of the wanted pixels
+    // and scatters the results back. The dunes' height field with the normals of every third
+    // band of vertices zeroed: the triangles inside a band have no direction, their neighbours
+    // do, and batches mix both.
+    const Scene scene = smallScene("dunes", 32);
+    RenderStats st;
+    PreparedFrame pf = prepareFrame(scene, st);
+    for (std::size_t k = 0; k < pf.geometry.normals.size(); ++k) {
+        if ((k / 97) % 3 == 0) {
+            pf.geometry.normals[k] = Vec3(0.0f);
+        }
+    }
+    const ResolveContext ctx = pf.resolveContext(scene);
+    test::forEachSimdTarget([&](const SimdTarget&) {
+        GBufferLayout every;
+        every.viewDepth = every.geoNormal = every.normal = every.albedo = true;
+        GBuffer gb;
+        gb.allocate(scene.render.width, scene.render.height, every);
+        const TileGrid grid(gb.width, gb.height, 32);
+        for (int t = 0; t < grid.count(); ++t) {
+            resolveRect(ctx, grid.rect(t), gb);
+        }
+        int mismatched = 0, withNormal = 0, without = 0;
+        const int covered = test::forEachCoveredPixel(pf, [&](int x, int y, std::uint32_t tri) {
+            const std::size_t i = gb.index(x, y);
+            const PixelSurface s =
+                resolvePixel(ctx, tri, x, y, quadDerivatives(ctx, tri, x, y), nullptr);
+            const bool ok = same3(gb.normal, i, s.normal) && same3(gb.geoNormal, i, s.geoNormal);
+            mismatched += ok ? 0 : 1;
+            const bool has = s.normal != Vec3(0.0f);
+            withNormal += has ? 1 : 0;
+            without += has ? 0 : 1;
+        });
+        CHECK(covered > 5000);
+        CHECK(withNormal > 1000);
+        CHECK(without > 1000);
+        CHECK(mismatched == 0);
+    });
+}
+
 TEST_CASE("resolve: every target's quad lanes hold evalPixel's values and their quad differences",
           "[resolve][simd]") {
     // The resolve evaluates each 2x2 quad on the planes of every triangle with a pixel in it

@@ -306,6 +306,113 @@ TEST_CASE("sampleBatch: a batch returns the bits of its lookups one by one, on e
     });
 }
 
+TEST_CASE("sampleColumns: lookups as columns return the bits of each lookup alone, on every target",
+          "[texture][sampler][simd]") {
+    // The column form the resolve uses: for every filter and format, sizes across the 64-lookup
+    // chunks, a scale of 1 (values unchanged) and of 1/3 (compared with pairs scaled by the
+    // caller), batches whose lookups share one footprint (the sampler's whole-chunk group,
+    // stored a vector at a time) and batches of mixed footprints (one group per first level),
+    // and with some output columns null. A null column and, for channels 3, the fourth one
+    // must be left as they were.
+    std::mt19937 rng(0xC01C5);
+    const std::vector<Case> cases = {
+        {"rgba8", TexelFormat::RGBA8, ColorSpace::Linear, 256, 128},
+        {"rgba8-srgb", TexelFormat::RGBA8, ColorSpace::SRGB, 37, 19},
+        {"r8", TexelFormat::R8, ColorSpace::Linear, 13, 7},
+        {"rgba16", TexelFormat::RGBA16, ColorSpace::Linear, 33, 64},
+        {"rgba32f", TexelFormat::RGBA32F, ColorSpace::Linear, 20, 12},
+    };
+    std::vector<Texture> textures = randomTextures(cases, rng);
+    textures.push_back(Texture{}); // no texels: 0 (alpha 1)
+    std::vector<SamplerDesc> samplers;
+    for (int k = 0; k < 8; ++k) {
+        samplers.push_back(randomLookup(rng).s);
+    }
+    samplers[0].filter = Filter::Trilinear;
+    samplers[0].maxAniso = 16;
+    samplers[1].filter = Filter::Nearest;
+    samplers[2].filter = Filter::NearestLod0;
+    const std::size_t sizes[] = {1, 3, 4, 5, 17, 64, 65, 150};
+    const float sentinel = -7.25f;
+    test::forEachSimdTarget([&](const SimdTarget&) {
+        std::size_t diff = 0, untouched = 0, compared = 0;
+        for (const Texture& t : textures) {
+            for (const SamplerDesc& sd : samplers) {
+                for (const std::size_t n : sizes) {
+                    for (int variant = 0; variant < 4; ++variant) {
+                        const bool shared = (variant & 1) != 0; // one footprint for the batch
+                        const float scale = (variant & 2) != 0 ? 1.0f / 3.0f : 1.0f;
+                        std::vector<float> col[6];
+                        for (auto& c : col) {
+                            c.resize(n);
+                        }
+                        const Lookup base = randomLookup(rng);
+                        for (std::size_t k = 0; k < n; ++k) {
+                            const Lookup l = randomLookup(rng);
+                            const Lookup& f = shared ? base : l;
+                            col[0][k] = std::uniform_real_distribution<float>(-2.0f, 3.0f)(rng);
+                            col[1][k] = l.uv.y;
+                            col[2][k] = f.dx.x;
+                            col[3][k] = f.dx.y;
+                            col[4][k] = f.dy.x;
+                            col[5][k] = f.dy.y;
+                        }
+                        LookupColumns in;
+                        in.u = col[0].data();
+                        in.v = col[1].data();
+                        in.dudx = col[2].data();
+                        in.dvdx = col[3].data();
+                        in.dudy = col[4].data();
+                        in.dvdy = col[5].data();
+                        in.scale = scale;
+                        std::vector<Vec2> uv(n), dx(n), dy(n);
+                        for (std::size_t k = 0; k < n; ++k) {
+                            uv[k] = Vec2(col[0][k], col[1][k]) * scale;
+                            dx[k] = Vec2(col[2][k], col[3][k]) * scale;
+                            dy[k] = Vec2(col[4][k], col[5][k]) * scale;
+                        }
+                        // The reference: each lookup alone (sample() is a batch of one, which
+                        // takes none of the whole-vector paths).
+                        std::vector<Vec4> all(n), rgb(n);
+                        for (std::size_t k = 0; k < n; ++k) {
+                            all[k] = sample(t, sd, uv[k], dx[k], dy[k]);
+                            rgb[k] = Vec4(sampleRgb(t, sd, uv[k], dx[k], dy[k]), 0.0f);
+                        }
+                        for (const int channels : {3, 4}) {
+                            std::vector<float> out[4];
+                            for (auto& o : out) {
+                                o.assign(n, sentinel);
+                            }
+                            // Column 1 null in every other call.
+                            const bool skip1 = (variant + channels) % 2 == 0;
+                            float* const cols[4] = {out[0].data(), skip1 ? nullptr : out[1].data(),
+                                                    out[2].data(), out[3].data()};
+                            sampleColumns(t, sd, n, in, cols, channels);
+                            for (std::size_t k = 0; k < n; ++k) {
+                                const Vec4& want = channels == 3 ? rgb[k] : all[k];
+                                for (int c = 0; c < 4; ++c) {
+                                    const float got = out[c][k];
+                                    if ((c == 1 && skip1) || (c == 3 && channels == 3)) {
+                                        untouched += test::sameBits(got, sentinel) ? 1 : 0;
+                                        continue;
+                                    }
+                                    diff += test::sameBits(got, want[c]) ? 0 : 1;
+                                    ++compared;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Per texture, sampler and variant: 309 lookups; channels 3 compares 3 columns and leaves
+        // 1 (column 3), channels 4 compares 4; column 1 is skipped in one of the two calls.
+        CHECK(compared == 6u * 8u * 4u * 309u * 6u);
+        CHECK(untouched == 6u * 8u * 4u * 309u * 2u);
+        CHECK(diff == 0);
+    });
+}
+
 TEST_CASE("sampleBatch: the unchecked texel coordinates equal the checked ones up to their limit",
           "[texture][sampler][simd]") {
     // A vector whose lookups all lie below 2^21 texels at level 0 takes FloorToInt's unchecked
