@@ -534,9 +534,20 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
     } else {
         pick(d);
     }
+    // Most chunks have one first level. Testing for that first keeps the histogram's
+    // increments of one counter (a chain of store-to-load forwards) off the common path.
     std::uint32_t perLevel[kMaxLevels] = {};
-    for (std::size_t k = 0; k < count; ++k) {
-        ++perLevel[picks.level[k]];
+    const std::int32_t level0 = picks.level[0];
+    bool oneLevel = true;
+    for (std::size_t k = 1; k < count; ++k) {
+        oneLevel = oneLevel && picks.level[k] == level0;
+    }
+    if (oneLevel) {
+        perLevel[level0] = static_cast<std::uint32_t>(count);
+    } else {
+        for (std::size_t k = 0; k < count; ++k) {
+            ++perLevel[picks.level[k]];
+        }
     }
     // A few lookups (a single sample() call) take 4-lane vectors, so that one lookup does
     // not pay for 16 lanes of gathers.
