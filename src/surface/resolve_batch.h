@@ -200,19 +200,13 @@ void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rg
                  const NormalBatchT<T>& b, Want&& want, T* const (&out)[4]) {
     constexpr int K = NormalBatch::kSize;
     const int channels = rgb ? 3 : 4;
-    LookupColumnsT<T> c;
-    c.scale = T(1) / static_cast<T>(scale);
+    const T inv = T(1) / static_cast<T>(scale);
     int m = 0;
     while (m < b.count && want(m)) {
         ++m;
     }
     if (m == b.count) {
-        c.u = b.u;
-        c.v = b.v;
-        c.dudx = b.dudx;
-        c.dvdx = b.dvdx;
-        c.dudy = b.dudy;
-        c.dvdy = b.dvdy;
+        const LookupColumnsT<T> c{b.u, b.v, b.dudx, b.dvdx, b.dudy, b.dvdy, inv};
         sampleColumns(tex, sd, static_cast<std::size_t>(m), c, out, channels);
         return;
     }
@@ -231,12 +225,7 @@ void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rg
         dvdy[m] = b.dvdy[k];
         index[m++] = k;
     }
-    c.u = u;
-    c.v = v;
-    c.dudx = dudx;
-    c.dvdx = dvdx;
-    c.dudy = dudy;
-    c.dvdy = dvdy;
+    const LookupColumnsT<T> c{u, v, dudx, dvdx, dudy, dvdy, inv};
     T r[4][K];
     T* const cols[4] = {out[0] ? r[0] : nullptr, out[1] ? r[1] : nullptr, out[2] ? r[2] : nullptr,
                         out[3] ? r[3] : nullptr};

@@ -409,6 +409,15 @@ struct Group {
     struct Own {
         alignas(64) T u[kChunk], v[kChunk], mu[kChunk], mv[kChunk], frac[kChunk], n[kChunk];
     } own;
+    void read(const T* u_, const T* v_, const T* mu_, const T* mv_, const T* frac_,
+              const T* n_) noexcept {
+        u = u_;
+        v = v_;
+        mu = mu_;
+        mv = mv_;
+        frac = frac_;
+        n = n_;
+    }
 };
 
 // One group on vectors of d: probe i = 1..N of every lane together (a lane with N <= 1 takes
@@ -566,12 +575,7 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
         g.count = perLevel[level];
         g.whole = g.count == count;
         if (g.whole) {
-            g.u = in.u;
-            g.v = in.v;
-            g.mu = picks.mu;
-            g.mv = picks.mv;
-            g.frac = picks.frac;
-            g.n = picks.probes;
+            g.read(in.u, in.v, picks.mu, picks.mv, picks.frac, picks.probes);
             filter(level, g);
             return;
         }
@@ -589,12 +593,7 @@ void FilterChunk(const Texture& tex, const SamplerDesc& s, std::size_t count, co
             g.own.n[j] = picks.probes[k];
             ++j;
         }
-        g.u = g.own.u;
-        g.v = g.own.v;
-        g.mu = g.own.mu;
-        g.mv = g.own.mv;
-        g.frac = g.own.frac;
-        g.n = g.own.n;
+        g.read(g.own.u, g.own.v, g.own.mu, g.own.mv, g.own.frac, g.own.n);
         filter(level, g);
     }
 }
@@ -778,13 +777,7 @@ void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, con
             dyu[k] = duvdy[first + k].x;
             dyv[k] = duvdy[first + k].y;
         }
-        LookupColumnsT<T> c;
-        c.u = u;
-        c.v = v;
-        c.dudx = dxu;
-        c.dvdx = dxv;
-        c.dudy = dyu;
-        c.dvdy = dyv;
+        const LookupColumnsT<T> c{u, v, dxu, dxv, dyu, dyv, T(1)};
         T* const cols[4] = {r[0], r[1], r[2], channels == 3 ? nullptr : r[3]};
         filtered(tex, s, m, c, cols, channels);
         for (std::size_t k = 0; k < m; ++k) {

@@ -70,6 +70,17 @@ std::vector<Texture> randomTextures(const std::vector<Case>& cases, std::mt19937
     return textures;
 }
 
+// One texture of each texel format and colour space the batch tests cover.
+std::vector<Case> everyFormat() {
+    return {
+        {"rgba8", TexelFormat::RGBA8, ColorSpace::Linear, 256, 128},
+        {"rgba8-srgb", TexelFormat::RGBA8, ColorSpace::SRGB, 37, 19},
+        {"r8", TexelFormat::R8, ColorSpace::Linear, 13, 7},
+        {"rgba16", TexelFormat::RGBA16, ColorSpace::Linear, 33, 64},
+        {"rgba32f", TexelFormat::RGBA32F, ColorSpace::Linear, 20, 12},
+    };
+}
+
 struct Lookup {
     SamplerDesc s;
     Vec2 uv, dx, dy;
@@ -254,14 +265,7 @@ TEST_CASE("sample: 8-bit UNORM decode is the correctly rounded division c / 255"
 TEST_CASE("sampleBatch: a batch returns the bits of its lookups one by one, on every target",
           "[texture][sampler][simd]") {
     std::mt19937 rng(0xB47C4);
-    const std::vector<Case> cases = {
-        {"rgba8", TexelFormat::RGBA8, ColorSpace::Linear, 256, 128},
-        {"rgba8-srgb", TexelFormat::RGBA8, ColorSpace::SRGB, 37, 19},
-        {"r8", TexelFormat::R8, ColorSpace::Linear, 13, 7},
-        {"rgba16", TexelFormat::RGBA16, ColorSpace::Linear, 33, 64},
-        {"rgba32f", TexelFormat::RGBA32F, ColorSpace::Linear, 20, 12},
-    };
-    const std::vector<Texture> textures = randomTextures(cases, rng);
+    const std::vector<Texture> textures = randomTextures(everyFormat(), rng);
     // One sampler per batch (a batch shares its SamplerDesc), lookups of every footprint, so a
     // batch mixes first mip levels, blend weights and probe counts; sizes cross the sampler's
     // 64-lookup chunks and the 4-lane small-batch path. A vector with a NaN, infinite or huge
@@ -315,14 +319,7 @@ TEST_CASE("sampleColumns: lookups as columns return the bits of each lookup alon
     // and with some output columns null. A null column and, for channels 3, the fourth one
     // must be left as they were.
     std::mt19937 rng(0xC01C5);
-    const std::vector<Case> cases = {
-        {"rgba8", TexelFormat::RGBA8, ColorSpace::Linear, 256, 128},
-        {"rgba8-srgb", TexelFormat::RGBA8, ColorSpace::SRGB, 37, 19},
-        {"r8", TexelFormat::R8, ColorSpace::Linear, 13, 7},
-        {"rgba16", TexelFormat::RGBA16, ColorSpace::Linear, 33, 64},
-        {"rgba32f", TexelFormat::RGBA32F, ColorSpace::Linear, 20, 12},
-    };
-    std::vector<Texture> textures = randomTextures(cases, rng);
+    std::vector<Texture> textures = randomTextures(everyFormat(), rng);
     textures.push_back(Texture{}); // no texels: 0 (alpha 1)
     std::vector<SamplerDesc> samplers;
     for (int k = 0; k < 8; ++k) {
