@@ -227,14 +227,13 @@ void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rg
     }
     const LookupColumnsT<T> c{u, v, dudx, dvdx, dudy, dvdy, inv};
     T r[4][K];
-    T* const cols[4] = {out[0] ? r[0] : nullptr, out[1] ? r[1] : nullptr, out[2] ? r[2] : nullptr,
-                        out[3] ? r[3] : nullptr};
+    T* cols[4] = {};
+    for (int ch = 0; ch < channels; ++ch) {
+        cols[ch] = out[ch] != nullptr ? r[ch] : nullptr;
+    }
     sampleColumns(tex, sd, static_cast<std::size_t>(m), c, cols, channels);
-    for (int ch = 0; ch < 4; ++ch) {
-        if (out[ch] == nullptr || (rgb && ch == 3)) {
-            continue;
-        }
-        for (int j = 0; j < m; ++j) {
+    for (int ch = 0; ch < channels; ++ch) {
+        for (int j = 0; j < m && cols[ch] != nullptr; ++j) {
             out[ch][index[j]] = r[ch][j];
         }
     }

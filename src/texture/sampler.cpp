@@ -744,48 +744,8 @@ Vec4T<T> noTexels(int channels) noexcept {
     return channels == 3 ? Vec4T<T>(T(0)) : Vec4T<T>(T(0), T(0), T(0), T(1));
 }
 
-// Lookups given as Vec2 pairs, results as Vec4 (w 0 when channels is 3): the filtered ones
-// pass through the column form a chunk at a time.
-template <typename T>
-void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
-                    const Vec2T<T>* duvdx, const Vec2T<T>* duvdy, Vec4T<T>* out,
-                    int channels) noexcept {
-    if (empty(tex)) {
-        std::fill(out, out + n, noTexels<T>(channels));
-        return;
-    }
-    switch (s.filter) {
-    case Filter::Nearest:
-    case Filter::NearestLod0:
-        for (std::size_t k = 0; k < n; ++k) {
-            out[k] = sampleNearest(tex, s, uv[k]);
-        }
-        return;
-    case Filter::Bilinear:
-    case Filter::Trilinear: break;
-    }
-    constexpr std::size_t kStep = 64;
-    for (std::size_t first = 0; first < n; first += kStep) {
-        const std::size_t m = std::min(kStep, n - first);
-        T u[kStep], v[kStep], dxu[kStep], dxv[kStep], dyu[kStep], dyv[kStep];
-        T r[4][kStep];
-        for (std::size_t k = 0; k < m; ++k) {
-            u[k] = uv[first + k].x;
-            v[k] = uv[first + k].y;
-            dxu[k] = duvdx[first + k].x;
-            dxv[k] = duvdx[first + k].y;
-            dyu[k] = duvdy[first + k].x;
-            dyv[k] = duvdy[first + k].y;
-        }
-        const LookupColumnsT<T> c{u, v, dxu, dxv, dyu, dyv, T(1)};
-        T* const cols[4] = {r[0], r[1], r[2], channels == 3 ? nullptr : r[3]};
-        filtered(tex, s, m, c, cols, channels);
-        for (std::size_t k = 0; k < m; ++k) {
-            out[first + k] = Vec4T<T>(r[0][k], r[1][k], r[2][k], channels == 3 ? T(0) : r[3][k]);
-        }
-    }
-}
-
+// Lookups as columns, every filter: the one definition of what each filter mode does with a
+// lookup (the pair form below converts to it).
 template <typename T>
 void sampleColumnsT(const Texture& tex, const SamplerDesc& s, std::size_t n,
                     const LookupColumnsT<T>& c, T* const* out, int channels) noexcept {
@@ -805,18 +765,44 @@ void sampleColumnsT(const Texture& tex, const SamplerDesc& s, std::size_t n,
     }
     switch (s.filter) {
     case Filter::Nearest:
-    case Filter::NearestLod0:
+    case Filter::NearestLod0: {
+        const bool scaled = c.scale != T(1);
         for (std::size_t k = 0; k < n; ++k) {
-            const bool scaled = c.scale != T(1);
             const Vec2T<T> uv(c.u[k], c.v[k]);
             put(k, sampleNearest(tex, s, scaled ? uv * c.scale : uv));
         }
         return;
+    }
     case Filter::Bilinear:
-    case Filter::Trilinear:
-        T* const cols[4] = {out[0], out[1], out[2], used == 3 ? nullptr : out[3]};
-        filtered(tex, s, n, c, cols, channels);
-        return;
+    case Filter::Trilinear: filtered(tex, s, n, c, out, channels); return;
+    }
+}
+
+// Lookups given as Vec2 pairs, results as Vec4 (w 0 when channels is 3), through the column
+// form 64 lookups at a time.
+template <typename T>
+void sampleChannels(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2T<T>* uv,
+                    const Vec2T<T>* duvdx, const Vec2T<T>* duvdy, Vec4T<T>* out,
+                    int channels) noexcept {
+    constexpr std::size_t kStep = 64;
+    for (std::size_t first = 0; first < n; first += kStep) {
+        const std::size_t m = std::min(kStep, n - first);
+        T u[kStep], v[kStep], dxu[kStep], dxv[kStep], dyu[kStep], dyv[kStep];
+        T r[4][kStep];
+        for (std::size_t k = 0; k < m; ++k) {
+            u[k] = uv[first + k].x;
+            v[k] = uv[first + k].y;
+            dxu[k] = duvdx[first + k].x;
+            dxv[k] = duvdx[first + k].y;
+            dyu[k] = duvdy[first + k].x;
+            dyv[k] = duvdy[first + k].y;
+        }
+        const LookupColumnsT<T> c{u, v, dxu, dxv, dyu, dyv, T(1)};
+        T* const cols[4] = {r[0], r[1], r[2], channels == 3 ? nullptr : r[3]};
+        sampleColumnsT(tex, s, m, c, cols, channels);
+        for (std::size_t k = 0; k < m; ++k) {
+            out[first + k] = Vec4T<T>(r[0][k], r[1][k], r[2][k], channels == 3 ? T(0) : r[3][k]);
+        }
     }
 }
 
