@@ -11,6 +11,15 @@ preset="${1:-release}"
 cd "$root"
 source tools/deps.sh
 dir="build/$preset"
+# Compiles go through ccache unless SANDREF_CCACHE=0. Paths are hashed relative to the checkout
+# (CCACHE_BASEDIR, no working-folder hash), so a fresh clone in another folder, as CI makes, hits
+# the objects of any earlier build of the same sources. The launcher is read when a build folder
+# is configured.
+if [ "${SANDREF_CCACHE:-1}" != 0 ] && command -v ccache >/dev/null 2>&1; then
+  export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}"
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
+  export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-8G}"
+fi
 stamp="$dir/.sandref-configured"
 mkdir -p "$dir"
 if [ ! -f "$dir/build.ninja" ] || [ ! -f "$stamp" ]; then

@@ -7,6 +7,9 @@ set -euo pipefail
 SANDREF_PACKAGES=(
   # toolchain and build
   cmake ninja-build g++ pkg-config
+  # compiler cache: a clean clone rebuilds only what changed since any earlier build on the
+  # machine (tools/build.sh; SANDREF_CCACHE=0 turns it off)
+  ccache
   # libraries, found with find_package()
   libglm-dev libopenimageio-dev libtinyobjloader-dev catch2 libtbb-dev nlohmann-json3-dev
   libcli11-dev libssl-dev
