@@ -21,8 +21,9 @@ inline constexpr int kExitBadInput = 2;
 // Options every scene-reading subcommand accepts (shared with sandref-gl).
 using sandref::SceneOptions;
 
+// debugViews: the --debug-view names (replacing render.debugViews when given).
 int runRender(const SceneOptions& so, const std::string& exr, const std::string& png, bool stats,
-              bool quiet);
+              bool quiet, const std::vector<std::string>& debugViews = {});
 int runTextures(const SceneOptions& so, const std::string& dir);
 int runProbe(const SceneOptions& so, int x, int y, bool json);
 struct GBufferImportOptions;

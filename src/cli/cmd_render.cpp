@@ -8,10 +8,13 @@
 
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_common.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
 #include "sandref/core/parallel.h"
+#include "sandref/passes/debug_views.h"
 #include "sandref/passes/frame.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/texture/texture_io.h"
@@ -100,8 +103,13 @@ void printStats(const Frame& f, const Scene& scene) {
 } // namespace
 
 int runRender(const SceneOptions& so, const std::string& exrArg, const std::string& pngArg,
-              bool stats, bool quiet) {
-    const Scene scene = so.load();
+              bool stats, bool quiet, const std::vector<std::string>& debugViews) {
+    // --debug-view replaces render.debugViews, validated by the loader like the key itself.
+    std::vector<Override> extra;
+    if (!debugViews.empty()) {
+        extra.push_back({"render.debugViews", nlohmann::json(debugViews).dump(), "--debug-view"});
+    }
+    const Scene scene = so.load(true, extra);
     const std::string exr = exrArg.empty() ? fs::path(so.scene).stem().string() + ".exr" : exrArg;
     const std::string png =
         pngArg.empty() ? fs::path(exr).replace_extension(".png").string() : pngArg;
@@ -112,6 +120,12 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
     OutputSet outs;
     const std::string exrTmp = outs.add(exr);
     const std::string pngTmp = outs.add(png);
+    // The debug views beside the PNG, in the same set (docs/debug-views.md).
+    std::vector<std::pair<std::string, std::string>> viewFiles; // path, temporary
+    for (const DebugView& v : scene.render.debugViews) {
+        const std::string path = debugViewPath(png, v);
+        viewFiles.emplace_back(path, outs.add(path));
+    }
 
     RenderOptions opts;
     opts.threads = so.threads;
@@ -119,10 +133,16 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
     if (!quiet && ::isatty(STDERR_FILENO)) {
         opts.progress = [&bar](double f) { bar.update(f); };
     }
-    Frame frame = render(scene, opts);
+    // The debug views read the textures and visibility of the frame: kept only for them.
+    PreparedFrame prepared;
+    Frame frame = viewFiles.empty() ? render(scene, opts) : render(scene, opts, prepared);
     const auto t0 = std::chrono::steady_clock::now();
     writeExrFile(exrTmp, exr, scene, frame);
     writePngFile(pngTmp, png, frame);
+    for (std::size_t k = 0; k < viewFiles.size(); ++k) {
+        writeDebugViewFile(viewFiles[k].second, viewFiles[k].first,
+                           makeDebugView(scene, prepared, frame, scene.render.debugViews[k]));
+    }
     outs.commit();
     frame.stats.ms.output =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -130,8 +150,14 @@ int runRender(const SceneOptions& so, const std::string& exrArg, const std::stri
         printStats(frame, scene);
     }
     if (!quiet) {
-        std::cout << "wrote " << exr << " and " << png << " (" << scene.render.width << "x"
-                  << scene.render.height << ", " << frame.stats.ms.total << " ms)\n";
+        std::cout << "wrote " << exr << " and " << png;
+        if (!viewFiles.empty()) {
+            std::cout << " and " << viewFiles.size() << " debug view"
+                      << (viewFiles.size() == 1 ? "" : "s") << " (" << viewFiles.front().first
+                      << (viewFiles.size() == 1 ? "" : ", ...") << ")";
+        }
+        std::cout << " (" << scene.render.width << "x" << scene.render.height << ", "
+                  << frame.stats.ms.total << " ms)\n";
     }
     return kExitOk;
 }

@@ -27,6 +27,11 @@ int main(int argc, char** argv) {
     render->add_option("--png", png, "PNG output (default: the EXR path with .png)");
     render->add_flag("--stats", stats, "Print per-stage timings and counters to stderr");
     render->add_flag("-q,--quiet", quiet, "Print errors only");
+    std::vector<std::string> debugViews;
+    render->add_option("--debug-view", debugViews,
+                       "Write a false-colour PNG of this view beside the PNG output, "
+                       "<png stem>.debug-<name>.png (repeatable; replaces render.debugViews; "
+                       "docs/debug-views.md)");
 
     CLI::App* relight = app.add_subcommand(
         "relight", "Run the lighting pass and post on a stored G-buffer (docs/relight.md)");
@@ -119,7 +124,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (render->parsed()) {
-            return runRender(so, exr, png, stats, quiet);
+            return runRender(so, exr, png, stats, quiet, debugViews);
         }
         if (textures->parsed()) {
             return runTextures(soTex, outDir);

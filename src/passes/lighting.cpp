@@ -553,14 +553,14 @@ void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameN
     resizeForOverwrite(out.beauty, 4 * n);
     for (std::size_t l = 0; l < out.layer.size(); ++l) {
         Buffer<float>& plane = out.layer[l];
-        if (wantLayerPlanes && needs.layer[l]) {
+        if ((wantLayerPlanes && needs.layer[l]) || needs.layerPlane[l]) {
             resizeForOverwrite(plane, 3 * n);
         } else {
             plane.clear();
             plane.shrink_to_fit(); // a layer this frame does not need holds no memory
         }
     }
-    if (wantPosition) {
+    if (wantPosition || needs.positionPlane) {
         resizeForOverwrite(out.position, 3 * n);
     } else {
         out.position.clear();
@@ -911,6 +911,14 @@ void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, La
 void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Rect& r,
                LayerBuffersT<double>& out, LightingCounts& counts, const Vec3* background) {
     shadeTileT(lf, gb, r, out, counts, background);
+}
+
+std::size_t tileLightsKept(const LightingFrame& lf, const GBufferView& gb, const Rect& r) {
+    if (!lf.cullLightsPerTile || lf.lights.empty()) {
+        return lf.lights.size();
+    }
+    std::vector<FrameLight> kept;
+    return lf.lights.size() - static_cast<std::size_t>(cullTileLights(lf, gb, r, kept));
 }
 
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,

@@ -69,10 +69,11 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
     const std::uint64_t px = static_cast<std::uint64_t>(scene.render.width) *
                              static_cast<std::uint64_t>(scene.render.height);
     m.gbuffer = px * (gbufferFloats(needs.gbuffer) * kFloat + sizeof(std::uint16_t));
-    std::uint64_t layerFloats = scene.outputWanted(Output::Position) ? 4 + 3 : 4;
-    if (scene.outputWanted(Output::Layers)) {
-        for (bool on : needs.layer) {
-            layerFloats += on ? 3 : 0;
+    std::uint64_t layerFloats =
+        scene.outputWanted(Output::Position) || needs.positionPlane ? 4 + 3 : 4;
+    for (std::size_t l = 0; l < needs.layer.size(); ++l) {
+        if ((scene.outputWanted(Output::Layers) && needs.layer[l]) || needs.layerPlane[l]) {
+            layerFloats += 3;
         }
     }
     m.layers = px * layerFloats * kFloat;

@@ -522,8 +522,12 @@ LightingFrame lightingFrame(const Scene& scene, const FrameNeeds& needs, const C
 }
 
 // Whether an output is one pixel's G-buffer value (depth, normals, ids, ...) rather than
-// shaded light: a supersampled frame takes those from its pixel-centre view.
+// shaded light: a supersampled frame takes those from its pixel-centre view. The debug views
+// read the G-buffer too (docs/debug-views.md).
 bool wantsGBufferOutput(const Scene& scene) noexcept {
+    if (!scene.render.debugViews.empty()) {
+        return true;
+    }
     for (int o = 0; o < static_cast<int>(Output::Count); ++o) {
         const auto out = static_cast<Output>(o);
         if (out != Output::Beauty && out != Output::Layers && out != Output::Compose &&
@@ -729,11 +733,16 @@ PixelFrame renderPixel(const Scene& scene, int x, int y, ComposeProbe* probe) {
 }
 
 Frame render(const Scene& scene, const RenderOptions& options) {
+    PreparedFrame pf;
+    return render(scene, options, pf);
+}
+
+Frame render(const Scene& scene, const RenderOptions& options, PreparedFrame& prepared) {
     const auto tStart = Clock::now();
     const ThreadLimit limit(options.threads);
     RenderStats stats;
-    const PreparedFrame pf = prepareFrame(scene, stats);
-    Frame frame = renderPrepared(scene, pf, options, stats);
+    prepared = prepareFrame(scene, stats);
+    Frame frame = renderPrepared(scene, prepared, options, stats);
     frame.stats.ms.total = msSince(tStart);
     return frame;
 }

@@ -5,6 +5,13 @@
 
 namespace sandref {
 
+static_assert(debugViewLayer(DebugViewKind::Diffuse) == static_cast<int>(Layer::Diffuse) &&
+                  debugViewLayer(DebugViewKind::Ocean) == static_cast<int>(Layer::Ocean) &&
+                  debugViewLayer(DebugViewKind::Glint) == static_cast<int>(Layer::Glint) &&
+                  debugViewLayer(DebugViewKind::Sparkle) == static_cast<int>(Layer::Sparkle) &&
+                  debugViewLayer(DebugViewKind::Rim) == static_cast<int>(Layer::Rim),
+              "the colour-layer views are in Layer order");
+
 FrameNeeds analyseNeeds(const Scene& scene) {
     FrameNeeds needs;
     const auto on = [&](Layer l) { return scene.layerEnabled(l); };
@@ -49,6 +56,42 @@ FrameNeeds analyseNeeds(const Scene& scene) {
     l.sparkle = anySparkle || scene.outputWanted(Output::SparkleValue);
     l.materialId = scene.outputWanted(Output::Material);
     l.sandMask = scene.outputWanted(Output::SandMask);
+    // What the debug views read (docs/debug-views.md); none requested, nothing changes.
+    for (const DebugView& v : scene.render.debugViews) {
+        switch (v.kind) {
+        case DebugViewKind::Z: l.viewDepth = true; break;
+        case DebugViewKind::N: l.geoNormal = true; break;
+        case DebugViewKind::Roughness: l.roughness = true; break;
+        case DebugViewKind::Metalness: l.metalness = true; break;
+        case DebugViewKind::UV: l.uv = true; break;
+        case DebugViewKind::SparkleValue: l.sparkle = true; break;
+        case DebugViewKind::SandMask: l.sandMask = true; break;
+        case DebugViewKind::Diffuse:
+        case DebugViewKind::Ocean:
+        case DebugViewKind::Glint:
+        case DebugViewKind::Sparkle:
+        case DebugViewKind::Rim: {
+            const auto layer = static_cast<std::size_t>(debugViewLayer(v.kind));
+            needs.layerPlane[layer] = needs.layer[layer];
+            break;
+        }
+        case DebugViewKind::P: needs.positionPlane = true; break;
+        case DebugViewKind::MipLevel:
+        case DebugViewKind::AnisoProbes:
+        case DebugViewKind::GlitterTexel:
+            l.uv = true; // the lookup's coordinate and footprint, as the resolve formed them
+            l.uvDerivatives = true;
+            break;
+        // Always present (N shade, albedo, window depth, material ids), or read from the
+        // G-buffer the frame has (lights per tile).
+        case DebugViewKind::Albedo:
+        case DebugViewKind::Nshade:
+        case DebugViewKind::WindowDepth:
+        case DebugViewKind::MaterialId:
+        case DebugViewKind::LightsPerTile:
+        case DebugViewKind::Count: break;
+        }
+    }
     return needs;
 }
 

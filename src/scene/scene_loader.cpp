@@ -7,9 +7,12 @@
 // output list, and the arrays and maps of lights, materials and meshes.
 #include "sandref/scene/scene_loader.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string_view>
+#include <utility>
 
 #include "context.h"
 #include "json_reader.h"
@@ -67,6 +70,41 @@ void readOutputs(ObjectReader& o, RenderSettings& r) {
         if (r.outputs[static_cast<int>(e)]) {
             outs.push_back(name);
         }
+    }
+}
+
+void readDebugViews(ObjectReader& o, RenderSettings& r) {
+    const Json* views = o.find("debugViews");
+    if (views == nullptr) {
+        return; // nor in the resolved scene (the EXR's sandref:settings): as before views existed
+    }
+    const std::string path = o.at("debugViews");
+    if (!views->is_array()) {
+        o.fail("debugViews",
+               std::string("expected an array of debug view names, got ") + typeName(*views));
+    }
+    r.debugViews.clear();
+    Json out = Json::array();
+    for (std::size_t i = 0; i < views->size(); ++i) {
+        const Json& j = (*views)[i];
+        const std::string at = joinIndex(path, i);
+        if (!j.is_string()) {
+            o.ctx().fail(at, std::string("expected a debug view name, got ") + typeName(j));
+        }
+        const std::string name = j.get<std::string>();
+        const std::optional<DebugView> v = parseDebugView(name);
+        if (!v) {
+            o.ctx().fail(at,
+                         "unknown debug view '" + name + "' (valid: " + debugViewNameList() + ")");
+        }
+        if (std::find(r.debugViews.begin(), r.debugViews.end(), *v) != r.debugViews.end()) {
+            o.ctx().fail(at, "'" + debugViewName(*v) + "' listed twice");
+        }
+        r.debugViews.push_back(*v);
+        out.push_back(debugViewName(*v));
+    }
+    if (!out.empty()) { // [] is the default: the resolved scene is as without the key
+        o.out("debugViews") = std::move(out);
     }
 }
 

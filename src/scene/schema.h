@@ -112,6 +112,7 @@ inline const EnumTable<Output> kOutputs{{"beauty", Output::Beauty},
 void readFormat(ObjectReader& o);
 void readVersion(ObjectReader& o, Scene& s);
 void readOutputs(ObjectReader& o, RenderSettings& r);
+void readDebugViews(ObjectReader& o, RenderSettings& r);
 void readLights(ObjectReader& o, Scene& s);
 void readMaterials(ObjectReader& o, Scene& s);
 void readMeshes(ObjectReader& o, Scene& s);
@@ -211,6 +212,10 @@ void visitRender(V& v, RenderSettings& r) {
     v.custom(Spec{"outputs", "array of names", outputsText(r), enumList(kOutputs),
                   "EXR channel groups written; each at most once, unlisted ones are off"},
              [&](ObjectReader& o) { readOutputs(o, r); });
+    v.custom(Spec{"debugViews", "array of names", "[]", debugViewNameList(),
+                  "false-colour PNGs written beside the outputs, each at most once "
+                  "(docs/debug-views.md)"},
+             [&](ObjectReader& o) { readDebugViews(o, r); });
     v.enumeration("derivatives", r.derivatives, kDerivatives,
                   "screen-space derivatives of the 2x2 quads");
     v.enumeration("interpolation", r.interpolation, kInterpolations,

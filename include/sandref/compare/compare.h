@@ -14,6 +14,7 @@
 
 #include "sandref/compare/flip.h"
 #include "sandref/compare/image_io.h"
+#include "sandref/core/color_ramp.h"
 
 namespace sandref::compare {
 
@@ -198,7 +199,7 @@ void writeDiffExr(const std::string& file, const std::string& display, const Rep
 // The short table printed on stdout.
 [[nodiscard]] std::string reportTable(const Report& r);
 
-// The colour ramp of the heat maps at t in [0, 1], 8-bit sRGB.
-void heatColor(double t, unsigned char rgb[3]);
+// The colour ramp of the heat maps at t in [0, 1], 8-bit sRGB (core/color_ramp.h).
+using sandref::heatColor;
 
 } // namespace sandref::compare

@@ -148,6 +148,10 @@ struct PreparedFrame {
                                          PreparedFrame&& recycle = {});
 
 [[nodiscard]] Frame render(const Scene& scene, const RenderOptions& options = {});
+// The same, keeping the stages before the resolve in `prepared` (the textures and visibility
+// the debug views read, passes/debug_views.h).
+[[nodiscard]] Frame render(const Scene& scene, const RenderOptions& options,
+                           PreparedFrame& prepared);
 // The stages after prepareFrame (G-buffer resolve, lighting, post); render() is
 // prepareFrame + renderPrepared. `recycle` donates an earlier frame's buffers.
 [[nodiscard]] Frame renderPrepared(const Scene& scene, const PreparedFrame& pf,

@@ -186,6 +186,11 @@ void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Re
                LayerBuffersT<double>& out, LightingCounts& counts,
                const Vec3* background = nullptr);
 
+// How many of lf.lights shadeTile shades in tile r: those its per-tile culling keeps (all of
+// them when lf.cullLightsPerTile is off). The debug view lights-per-tile (docs/debug-views.md).
+[[nodiscard]] std::size_t tileLightsKept(const LightingFrame& lf, const GBufferView& gb,
+                                         const Rect& r);
+
 // Lighting pass over every covered pixel of `gb`: shadeTile over tiles of tileSize in
 // parallel, into `out` as allocateLayerBuffers filled it.
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,

@@ -23,6 +23,12 @@ struct FrameNeeds {
     // diffuse layer runs, the sparkle value for a sand material whose sparkle layer runs.
     bool shadingReadsRoughness = false;
     bool shadingReadsSparkle = false;
+    // Layer planes and the shading position kept for a debug view (render.debugViews) without
+    // the EXR asking for them: a layer's plane when a view shows the layer and the frame needs
+    // it, the position plane for the view "P". The G-buffer planes the views read are in
+    // `gbuffer` (docs/debug-views.md).
+    std::array<bool, static_cast<int>(Layer::Count)> layerPlane{};
+    bool positionPlane = false;
 };
 
 [[nodiscard]] FrameNeeds analyseNeeds(const Scene& scene);

@@ -14,6 +14,7 @@
 #include "sandref/core/math.h"
 #include "sandref/core/types.h"
 #include "sandref/image/image_files.h"
+#include "sandref/scene/debug_views.h"
 #include "sandref/shading/compose_params.h"
 #include "sandref/shading/params.h"
 #include "sandref/texture/params.h"
@@ -256,6 +257,9 @@ struct RenderSettings {
     PixelFilter pixelFilter;
     Precision precision = Precision::Float;
     ComposeParams compose;
+    // False-colour PNGs written beside the outputs, in the order given (docs/debug-views.md);
+    // empty: none, and nothing of them is computed or allocated.
+    std::vector<DebugView> debugViews;
 };
 
 struct Scene {

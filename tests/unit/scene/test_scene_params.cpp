@@ -173,5 +173,5 @@ TEST_CASE("sceneParams: every listed default is what the loader uses", "[scene]"
             ++checked;
         }
     }
-    CHECK(checked == 128);
+    CHECK(checked == 129);
 }
