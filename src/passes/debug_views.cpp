@@ -19,24 +19,25 @@ namespace sandref {
 
 namespace {
 
-// The categorical palette of the level and material views: 16 saturated colours, none grey
-// (so neither kDebugBackground nor kDebugNoLookup is mistaken for an entry).
+// The categorical palette of the level and material views: 16 colours, neighbours far apart
+// in hue or lightness, none grey (so neither kDebugBackground nor kDebugNoLookup is mistaken
+// for an entry).
 constexpr std::array<Rgb8, 16> kPalette{{{0x44, 0x77, 0xAA},
-                                         {0x66, 0xCC, 0xEE},
-                                         {0x22, 0x88, 0x33},
-                                         {0xCC, 0xBB, 0x44},
-                                         {0xEE, 0x66, 0x77},
-                                         {0xAA, 0x33, 0x77},
                                          {0xEE, 0x77, 0x33},
+                                         {0x22, 0x88, 0x33},
+                                         {0xEE, 0x33, 0x77},
+                                         {0x33, 0xBB, 0xEE},
+                                         {0xCC, 0xBB, 0x44},
+                                         {0xAA, 0x33, 0x77},
                                          {0x00, 0x99, 0x88},
-                                         {0x88, 0x22, 0x55},
-                                         {0x99, 0x99, 0x33},
+                                         {0xCC, 0x33, 0x11},
                                          {0x33, 0x22, 0x88},
-                                         {0x44, 0xAA, 0x99},
                                          {0xDD, 0xCC, 0x77},
-                                         {0x88, 0xCC, 0xEE},
-                                         {0xCC, 0x66, 0x77},
-                                         {0x11, 0x77, 0x33}}};
+                                         {0x99, 0x99, 0x33},
+                                         {0x88, 0x22, 0x55},
+                                         {0xEE, 0xAA, 0xDD},
+                                         {0x66, 0xCC, 0xAA},
+                                         {0x77, 0x55, 0x33}}};
 
 std::string hexColor(const Rgb8& c) {
     char b[8];
@@ -287,7 +288,7 @@ void lookupView(Canvas& c, const Scene& scene, const PreparedFrame& pf, const De
         for (int l = 0; l < levels; ++l) {
             legend += (l ? ", " : "") + std::to_string(l) + " " + hexColor(levelColor(l, 0.0f));
         }
-        c.note("sandref:rule", "palette entry of the first level read, darkened linearly to half "
+        c.note("sandref:rule", "palette entry of the first level read, darkened linearly to 60 % "
                                "at blend fraction 1");
         c.note("sandref:legend", legend);
     } else if (v.kind == DebugViewKind::AnisoProbes) {
@@ -334,7 +335,7 @@ void lightsView(Canvas& c, const Scene& scene, const PreparedFrame& pf) {
 
 Rgb8 levelColor(int level, float fraction) noexcept {
     const Rgb8& p = kPalette[static_cast<std::size_t>(level) % kPalette.size()];
-    const double k = 1.0 - 0.5 * std::clamp(static_cast<double>(fraction), 0.0, 1.0);
+    const double k = 1.0 - 0.4 * std::clamp(static_cast<double>(fraction), 0.0, 1.0);
     return {static_cast<std::uint8_t>(std::lround(p[0] * k)),
             static_cast<std::uint8_t>(std::lround(p[1] * k)),
             static_cast<std::uint8_t>(std::lround(p[2] * k))};

@@ -64,7 +64,7 @@ struct DebugLookup {
                                                const Frame& frame);
 
 // The colours of the categorical views: a level of detail (the palette entry of the level,
-// darkened by up to half with the blend fraction), and a glitter texel (a hash of its index).
+// darkened to 60 % as the blend fraction goes to 1), and a glitter texel (a hash of its index).
 [[nodiscard]] Rgb8 levelColor(int level, float fraction) noexcept;
 [[nodiscard]] Rgb8 texelColor(const TexelIndex& t) noexcept;
 

@@ -206,16 +206,19 @@ TEST_CASE("debug views: the channel views are named as the EXR's channel groups"
           "aniso-probes:wavy");
 }
 
-TEST_CASE("debug views: mip-level and aniso-probes show the glitter lookup's own choice",
+TEST_CASE("debug views: mip-level, aniso-probes and glitter-texel show the glitter lookup's own "
+          "choice",
           "[render][debug-views][lod]") {
-    const Scene scene = viewScene(R"(["mip-level", "aniso-probes"])", /*oblique=*/true);
+    const Scene scene =
+        viewScene(R"(["mip-level", "aniso-probes", "glitter-texel"])", /*oblique=*/true);
     PreparedFrame pf;
     const Frame f = render(scene, {}, pf);
     const GBuffer& gb = f.gbuffer;
     const DebugImage mip = makeDebugView(scene, pf, f, scene.render.debugViews[0]);
     const DebugImage probes = makeDebugView(scene, pf, f, scene.render.debugViews[1]);
+    const DebugImage texel = makeDebugView(scene, pf, f, scene.render.debugViews[2]);
     std::set<int> levels, counts;
-    std::size_t covered = 0, matchMip = 0, matchProbes = 0;
+    std::size_t covered = 0, matchMip = 0, matchProbes = 0, matchTexel = 0;
     for (std::size_t i = 0; i < static_cast<std::size_t>(kW * kH); ++i) {
         if (!gb.covered(i)) {
             continue;
@@ -226,14 +229,16 @@ TEST_CASE("debug views: mip-level and aniso-probes show the glitter lookup's own
         counts.insert(l.choice.lod.probes);
         matchMip += pixel(mip, i) == levelColor(l.choice.level, l.choice.fraction) ? 1u : 0u;
         matchProbes += pixel(probes, i) == heat((l.choice.lod.probes - 1) / 7.0) ? 1u : 0u;
+        matchTexel += pixel(texel, i) == texelColor(l.texel) ? 1u : 0u; // at the level read
     }
     CHECK(covered > 5000);
     CHECK(matchMip == covered);
     CHECK(matchProbes == covered);
+    CHECK(matchTexel == covered);
     CHECK(levels.size() >= 3); // the view has something to show
     CHECK(counts.size() >= 3);
     CHECK(textOf(probes, "sandref:maxAniso") == "8");
-    CHECK(textOf(mip, "sandref:legend").rfind("0 #4477aa, 1 ", 0) == 0);
+    CHECK(textOf(mip, "sandref:legend").rfind("0 #4477aa, 1 #ee7733, 2 ", 0) == 0);
 }
 
 TEST_CASE("debug views: glitter-texel changes colour exactly where the texel changes",
