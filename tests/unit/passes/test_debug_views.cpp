@@ -403,3 +403,21 @@ TEST_CASE("debug views: without views nothing is kept for them; with them the ou
     CHECK(differ == 0);
     CHECK(f0.srgb8 == f1.srgb8);
 }
+
+TEST_CASE("debug views: a supersampled frame shows its pixel-centre view",
+          "[render][debug-views][supersample]") {
+    // The G-buffer views of 4 samples per pixel are those of one sample at the pixel centre
+    // (docs/sampling.md: the G-buffer outputs come from that view).
+    const std::string views = R"(["mip-level", "lights-per-tile", "Z"])";
+    const Scene one = viewScene(views, /*oblique=*/true);
+    Scene four = one;
+    four.render.samplesPerPixel = 4;
+    PreparedFrame pf1, pf4;
+    const Frame f1 = render(one, {}, pf1);
+    const Frame f4 = render(four, {}, pf4);
+    REQUIRE(f4.stats.viewsRendered == 5);
+    for (const DebugView& v : one.render.debugViews) {
+        INFO(debugViewName(v));
+        CHECK(makeDebugView(one, pf1, f1, v).rgb == makeDebugView(four, pf4, f4, v).rgb);
+    }
+}
