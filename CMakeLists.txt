@@ -155,6 +155,25 @@ add_executable(sandref_cli ${cli_srcs})
 target_link_libraries(sandref_cli PRIVATE ${cli_deps} sandref_options)
 set_target_properties(sandref_cli PROPERTIES OUTPUT_NAME sandref)
 sandref_check_layering(cli "${cli_deps}" ${cli_srcs} ${cli_hdrs})
+# The tolerance profiles of `sandref diff --profile` (docs/compare.md, "Profiles"): copied
+# beside the binary (build/<preset>/profiles/), installed to share/sandref/profiles; a build
+# tree without the copy falls back to the source folder.
+file(GLOB profile_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/profiles/*.json)
+set(profile_copies)
+foreach(f IN LISTS profile_files)
+  get_filename_component(name ${f} NAME)
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/profiles/${name}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${CMAKE_BINARY_DIR}/profiles/${name}
+    DEPENDS ${f} VERBATIM)
+  list(APPEND profile_copies ${CMAKE_BINARY_DIR}/profiles/${name})
+endforeach()
+add_custom_target(sandref_profiles DEPENDS ${profile_copies})
+add_dependencies(sandref_cli sandref_profiles)
+target_compile_definitions(sandref_cli PRIVATE
+  SANDREF_PROFILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}/profiles")
+include(GNUInstallDirs)
+install(TARGETS sandref_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${profile_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/sandref/profiles)
 
 # Stage micro-benchmarks (tools/bench runs the whole-frame benchmark through `sandref bench`).
 add_executable(bench_raster ${PROJECT_SOURCE_DIR}/tools/bench_raster.cpp)

@@ -1,16 +1,21 @@
 // `sandref diff REF TEST`: compares two images with the compare library (docs/compare.md) and
 // exits 0 (pass or warning), 1 (fail) or 2 (unreadable input, size or channel mismatch, usage).
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 
 #include "cli_common.h"
 #include "sandref/compare/compare.h"
+#include "sandref/compare/profile.h"
 #include "sandref/core/error.h"
+#include "sandref/core/math.h"
 #include "sandref/core/output_files.h"
 #include "sandref/core/parallel.h"
+#include "sandref/core/srgb.h"
 
 namespace sandref::cli {
 
@@ -19,7 +24,10 @@ namespace {
 struct DiffArgs {
     std::string ref, test;
     std::vector<std::string> layers;
-    std::string map, tolerances;
+    std::string map, tolerances, profile, mask;
+    std::string testEncoding, refEncoding;
+    std::size_t worst = 10;
+    bool flipGiven = false;
     bool flipY = false, quiet = false;
     compare::ThresholdPatch cli; // the thresholds given as options
     std::string flipMode = "auto", toneMapper = "aces", exposure;
@@ -79,25 +87,162 @@ compare::FlipSettings flipSettings(const DiffArgs& a) {
     return f;
 }
 
+// The folders a profile name is looked up in: beside the binary (the build tree's copy), the
+// installed share/sandref/profiles, then the source tree the binary was built from.
+std::vector<std::string> profileDirs() {
+    std::vector<std::string> dirs;
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        dirs.push_back((exe.parent_path() / "profiles").string());
+        dirs.push_back((exe.parent_path().parent_path() / "share/sandref/profiles").string());
+    }
+    dirs.emplace_back(SANDREF_PROFILE_SOURCE_DIR);
+    return dirs;
+}
+
+// --profile NAME|FILE: a value with a '/' or ending in .json is a file; otherwise a name.
+compare::Profile findProfile(const std::string& v) {
+    if (v.find('/') != std::string::npos ||
+        (v.size() > 5 && v.compare(v.size() - 5, 5, ".json") == 0)) {
+        return compare::readProfile(v);
+    }
+    std::vector<std::string> names;
+    for (const std::string& d : profileDirs()) {
+        names = compare::profileNames(d);
+        if (names.empty()) {
+            continue;
+        }
+        if (std::find(names.begin(), names.end(), v) != names.end()) {
+            return compare::readProfile(d + "/" + v + ".json");
+        }
+        break; // the first folder that has profiles is the installed set
+    }
+    std::string list;
+    for (const std::string& n : names) {
+        list += (list.empty() ? "" : ", ") + n;
+    }
+    throw InputError("--profile " + v + ": unknown profile (valid names: " +
+                     (list.empty() ? std::string("none installed") : list) + ")");
+}
+
+compare::EncodingOverride encodingOf(const std::string& v) {
+    return v == "linear" ? compare::EncodingOverride::Linear
+           : v == "srgb" ? compare::EncodingOverride::Srgb
+                         : compare::EncodingOverride::FromFile;
+}
+
+// --mask FILE: one channel, or the channel A; nonzero = judged.
+std::vector<std::uint8_t> readMask(const std::string& path, const compare::Image& ref) {
+    const compare::Image m = compare::readImage(path);
+    int c = m.channels.size() == 1 ? 0 : m.channelIndex("A");
+    if (c < 0) {
+        throw InputError(path + ": a mask has one channel or a channel A (it has " +
+                         std::to_string(m.channels.size()) + " and no A)");
+    }
+    if (m.width != ref.width || m.height != ref.height) {
+        throw InputError(path + ": the mask is " + std::to_string(m.width) + "x" +
+                         std::to_string(m.height) + " but the reference " + ref.file + " is " +
+                         std::to_string(ref.width) + "x" + std::to_string(ref.height));
+    }
+    std::vector<std::uint8_t> judged(m.pixels());
+    for (std::size_t p = 0; p < m.pixels(); ++p) {
+        judged[p] = m.values[p * m.channels.size() + static_cast<std::size_t>(c)] != 0.0f ? 1 : 0;
+    }
+    return judged;
+}
+
+// An integer (display-encoded) image against a float one: the float image's display values
+// compose.R/G/B, encoded as `like` is (sRGB: encodeSrgb8Value, the PNG writer's encode; linear:
+// rounded to its codes), so that codes are compared with codes. Throws when it has none.
+compare::Image displayCodes(const compare::Image& img, const compare::Image& like) {
+    const char* names[3] = {"compose.R", "compose.G", "compose.B"};
+    int c[3];
+    for (int k = 0; k < 3; ++k) {
+        c[k] = img.channelIndex(names[k]);
+        if (c[k] < 0) {
+            throw InputError(img.file + ": has no display values compose.R/G/B, which the " +
+                             std::to_string(like.bits) + "-bit image " + like.file + " (" +
+                             like.encoding +
+                             ") is compared with; render it with compose in render.outputs");
+        }
+    }
+    if (like.bits != 8 && like.bits != 16) {
+        throw InputError(like.file + ": " + std::to_string(like.bits) +
+                         "-bit integer images cannot be compared with a float image (8 or 16)");
+    }
+    compare::Image out;
+    out.file = img.file;
+    out.width = img.width;
+    out.height = img.height;
+    out.channels = {names[0], names[1], names[2]};
+    out.encoded = like.encoded;
+    out.bits = like.bits;
+    out.encoding = std::string("compose.* encoded as ") + (like.encoded ? "sRGB" : "linear") + " " +
+                   std::to_string(like.bits) + "-bit codes";
+    out.settings = img.settings;
+    const double top = like.bits == 8 ? 255.0 : 65535.0;
+    const std::size_t nc = img.channels.size();
+    out.values.resize(3 * img.pixels());
+    for (std::size_t p = 0; p < img.pixels(); ++p) {
+        for (std::size_t k = 0; k < 3; ++k) {
+            const float x = img.values[p * nc + static_cast<std::size_t>(c[k])];
+            double code = 0.0;
+            if (like.encoded && like.bits == 8) {
+                code = encodeSrgb8Value(x); // the PNG writer's encode, byte for byte
+            } else {
+                const double v = static_cast<double>(sat(x));
+                code = std::floor(top * (like.encoded ? srgbOetf(v) : v) + 0.5);
+            }
+            out.values[3 * p + k] = static_cast<float>(code / top);
+        }
+    }
+    return out;
+}
+
+// Thresholds the user set that look wrong (docs/compare.md, "Warnings"), one line each.
+// The first is said only when the run fails: a strict check that passes is no mistake.
+void warnThresholds(const DiffArgs& a, const compare::Image& ref, const compare::Report& rep) {
+    const bool fullFrame = !ref.settings.empty() && ref.channelIndex("A") >= 0;
+    if (a.profile.empty() && fullFrame && (a.cli.fail || a.cli.failrelative) &&
+        !a.cli.failpercent && a.tolerances.empty() && rep.status == compare::Status::Fail) {
+        std::cerr << "sandref: warning: --fail/--failrelative without --failpercent on a full "
+                     "frame fails on one texel flip and counts the background; see --profile "
+                     "full\n";
+    }
+    if (a.cli.failpercent && *a.cli.failpercent >= 100.0) {
+        std::cerr << "sandref: warning: --failpercent " << *a.cli.failpercent
+                  << " lets every value fail\n";
+    }
+}
+
 int runDiff(const DiffArgs& a) {
     const ThreadLimit limit(a.threads);
     compare::CompareOptions opt;
     opt.layers = a.layers;
+    opt.worst = a.worst;
     if (!a.map.empty()) {
         opt.channelMap = compare::parseChannelMap(a.map);
     }
     opt.flip = flipSettings(a);
+    std::optional<compare::Profile> profile;
+    if (!a.profile.empty()) {
+        profile = findProfile(a.profile);
+        if (profile->flip && !a.flipGiven) {
+            opt.flip.mode = *profile->flip;
+        }
+    }
     if (!a.flipMap.empty() && opt.flip.mode == compare::FlipMode::Off) {
         throw InputError("--flip-map " + a.flipMap + ": FLIP is off (--flip off)");
     }
-    // Precedence: idiff's defaults, the tolerance file's "default", the options given, then the
-    // file's per-layer entries.
+    // Precedence: idiff's defaults, the profile (its default, its layers, its switches), the
+    // tolerance file's "default", the options given, then the file's per-layer entries.
     if (!a.tolerances.empty()) {
         const compare::ToleranceFile tf = compare::readToleranceFile(a.tolerances);
-        tf.defaults.applyTo(opt.thresholds);
+        opt.patches.emplace_back("", tf.defaults);
         opt.layerThresholds = tf.layers;
     }
-    a.cli.applyTo(opt.thresholds);
+    opt.patches.emplace_back("", a.cli);
     opt.keepMaps = !a.heatmap.empty() || !a.flipMap.empty() || !a.diffExr.empty();
 
     // Outputs: checked and reserved before any work, written together at the end.
@@ -133,12 +278,48 @@ int runDiff(const DiffArgs& a) {
         }
     }
 
-    const compare::Image ref = compare::readImage(a.ref);
-    compare::Image test = compare::readImage(a.test);
+    compare::Image ref = compare::readImage(a.ref, encodingOf(a.refEncoding), "--ref-encoding");
+    compare::Image test = compare::readImage(a.test, encodingOf(a.testEncoding), "--test-encoding");
     if (a.flipY) {
         compare::flipVertically(test);
     }
+    if (ref.bits != 0 && test.bits == 0) {
+        throw InputError(ref.file +
+                         ": an integer reference cannot be compared with the float "
+                         "image " +
+                         test.file + "; give the float image as the reference");
+    }
+    if (ref.bits != 0 && ref.encoded != test.encoded) {
+        throw InputError(test.file + ": is " + test.encoding + " but the reference " + ref.file +
+                         " is " + ref.encoding +
+                         "; say which is right with --test-encoding or --ref-encoding");
+    }
+    // Encodings are never mixed: an integer test image is compared with the reference's display
+    // values encoded the same way (docs/compare.md, "Encodings").
+    const bool codes = ref.bits == 0 && test.bits != 0;
+    if (codes) {
+        if (opt.channelMap.empty()) {
+            for (const char* c : {"R", "G", "B"}) {
+                if (test.channelIndex(c) >= 0) {
+                    opt.channelMap.emplace_back(c, std::string("compose.") + c);
+                }
+            }
+        }
+        if (opt.layers.empty()) {
+            opt.layers = {"compose"};
+        }
+    }
+    if (!a.mask.empty()) {
+        opt.judged = readMask(a.mask, ref);
+    }
+    if (profile) {
+        compare::applyProfile(*profile, ref, opt); // reads the float reference's A and header
+    }
+    if (codes) {
+        ref = displayCodes(ref, test);
+    }
     const compare::Report rep = compare::compareImages(ref, test, opt);
+    warnThresholds(a, ref, rep);
     if (!a.flipMap.empty() && rep.flipMap.empty()) {
         throw InputError(a.flipMap + ": no FLIP map: no compared layer has R, G and B channels "
                                      "with FLIP computed");
@@ -200,7 +381,25 @@ CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run) {
     optionalNumber(*d, "--flip-max", a->cli.flipMax,
                    "Fail when a layer's largest FLIP exceeds this");
     d->add_option("--tolerances", a->tolerances, "JSON file of default and per-layer thresholds");
-    d->add_option("--flip", a->flipMode, "FLIP on colour layers: auto, ldr, hdr or off")
+    d->add_option("--profile", a->profile,
+                  "Tolerance profile: replay, full, filtered, screenshot, or a JSON file");
+    d->add_option("--mask", a->mask,
+                  "Judge only these pixels: an image with one channel or A, nonzero = judged");
+    d->add_option("--worst", a->worst, "Pixels of the largest |d| listed in the JSON (10)")
+        ->check(CLI::Range(0, 100000));
+    d->add_option("--test-encoding", a->testEncoding,
+                  "The test image's values: linear or srgb (default: from the file)")
+        ->check(CLI::IsMember({"linear", "srgb"}));
+    d->add_option("--ref-encoding", a->refEncoding,
+                  "The reference's values: linear or srgb (default: from the file)")
+        ->check(CLI::IsMember({"linear", "srgb"}));
+    d->add_option_function<std::string>(
+         "--flip",
+         [a](const std::string& v) {
+             a->flipMode = v;
+             a->flipGiven = true;
+         },
+         "FLIP on colour layers: auto, ldr, hdr or off")
         ->check(CLI::IsMember({"auto", "ldr", "hdr", "off"}));
     d->add_option("--ppd", a->ppd, "FLIP viewing condition in pixels per degree (67.02)")
         ->check(CLI::Range(1.0, 1000.0));

@@ -1,8 +1,10 @@
 #include "sandref/compare/compare.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <string_view>
 
 #include "sandref/core/error.h"
 #include "sandref/core/math.h"
@@ -75,6 +77,10 @@ std::vector<LayerPlan> planLayers(const Image& ref, const Image& test, const Com
     for (std::size_t c = 0; c < ref.channels.size(); ++c) {
         const std::string& name = ref.channels[c];
         const std::string layer = layerOf(name);
+        if (std::find(opt.skipChannels.begin(), opt.skipChannels.end(), name) !=
+            opt.skipChannels.end()) {
+            continue;
+        }
         if (!opt.layers.empty() &&
             std::find(opt.layers.begin(), opt.layers.end(), layer) == opt.layers.end()) {
             continue;
@@ -110,8 +116,8 @@ std::vector<LayerPlan> planLayers(const Image& ref, const Image& test, const Com
 // Per-row sums of one layer, reduced row by row in order so that results do not depend on the
 // thread count.
 struct Acc {
-    double sumAbs = 0.0, sumSq = 0.0, sumSqLdr = 0.0;
-    std::size_t finite = 0, failed = 0, warned = 0;
+    double sumAbs = 0.0, sumSq = 0.0, sumSqLdr = 0.0, sumAbsWithin = 0.0;
+    std::size_t finite = 0, failed = 0, warned = 0, within = 0;
     std::size_t nanRef = 0, infRef = 0, nanTest = 0, infTest = 0;
     bool hardFailed = false, hardWarned = false;
     ValueAt max;
@@ -121,6 +127,8 @@ struct Acc {
         sumAbs += o.sumAbs;
         sumSq += o.sumSq;
         sumSqLdr += o.sumSqLdr;
+        sumAbsWithin += o.sumAbsWithin;
+        within += o.within;
         finite += o.finite;
         failed += o.failed;
         warned += o.warned;
@@ -137,8 +145,9 @@ struct Acc {
     }
 };
 
-inline bool exceeds(double d, double absTol, double relTol, float ref) {
-    return d > absTol && d > relTol * static_cast<double>(std::fabs(ref));
+inline bool exceeds(double d, double absTol, double relTol, float ref, ValueRule rule) {
+    const double r = relTol * static_cast<double>(std::fabs(ref));
+    return rule == ValueRule::Row ? d > absTol + r : d > absTol && d > r;
 }
 
 // The display value used for PSNR: encoded files as they are, linear values clamped and
@@ -189,7 +198,14 @@ void computeFlip(const Image& ref, const Image& test, const LayerPlan& plan, con
     const bool hdr =
         fs.mode == FlipMode::Hdr || (fs.mode == FlipMode::Auto && !(ref.encoded && test.encoded));
     const std::vector<float> r = rgbPlane(ref, plan, plan.ref, rgb, ref.encoded);
-    const std::vector<float> t = rgbPlane(test, plan, plan.test, rgb, test.encoded);
+    std::vector<float> t = rgbPlane(test, plan, plan.test, rgb, test.encoded);
+    // Pixels that are not judged show the reference in both images: they add no error.
+    for (std::size_t p = 0; p < opt.judged.size(); ++p) {
+        if (opt.judged[p] == 0) {
+            std::copy_n(r.begin() + static_cast<std::ptrdiff_t>(3 * p), 3,
+                        t.begin() + static_cast<std::ptrdiff_t>(3 * p));
+        }
+    }
     FlipStats st;
     st.hdr = hdr;
     std::vector<float> m;
@@ -246,6 +262,11 @@ void decide(LayerStats& ls) {
                              " values (" + fmt(pct(ls.failed)) +
                              " %) fail, more than --failpercent " + fmt(th.failpercent));
     }
+    if (th.inrowMean && ls.within > 0 && !(ls.meanAbsWithin < *th.inrowMean)) {
+        ls.reasons.push_back("mean |d| over the " + std::to_string(ls.within) +
+                             " values that pass is " + fmt(ls.meanAbsWithin) +
+                             ", not below inrow-mean " + fmt(*th.inrowMean));
+    }
     if (ls.hardFailed) {
         ls.reasons.push_back("a value differs by more than --hardfail " + fmt(th.hardfail) +
                              (th.hardScalesWithReference ? " * max(1, |ref|)" : ""));
@@ -286,6 +307,10 @@ void finish(LayerStats& ls, const Acc& a, const std::vector<std::string>& names)
         ls.meanAbs = a.sumAbs / static_cast<double>(a.finite);
         ls.rmse = std::sqrt(a.sumSq / static_cast<double>(a.finite));
     }
+    ls.within = a.within;
+    if (a.within > 0) {
+        ls.meanAbsWithin = a.sumAbsWithin / static_cast<double>(a.within);
+    }
     ls.max = a.max;
     if (a.maxChannel >= 0) {
         ls.max.channel = names[static_cast<std::size_t>(a.maxChannel)];
@@ -316,7 +341,42 @@ void ThresholdPatch::applyTo(Thresholds& t) const {
     if (flipMax) {
         t.flipMax = flipMax;
     }
+    set(t.rule, rule);
+    if (inrowMean) {
+        t.inrowMean = inrowMean;
+    }
+    if (where) {
+        t.where = where;
+    }
 }
+
+namespace {
+
+// A path for a shell command line: quoted when it holds anything but safe characters.
+std::string shellWord(const std::string& s) {
+    const bool safe = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) != 0 ||
+               std::string_view("/._-+=:,@%").find(c) != std::string_view::npos;
+    });
+    if (safe) {
+        return s;
+    }
+    std::string q = "'";
+    for (const char c : s) {
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    }
+    return q + "'";
+}
+
+std::string defaultRule(const Thresholds& t) {
+    return std::string(t.rule == ValueRule::Row ? "row rule" : "idiff rule") +
+           ": a value fails when |d| > " + fmt(t.fail) +
+           (t.rule == ValueRule::Row ? " + " : " and |d| > ") + fmt(t.failrelative) +
+           " |ref|; a layer fails when more than " + fmt(t.failpercent) +
+           " % of its values fail, or on NaN/Inf";
+}
+
+} // namespace
 
 Report compareImages(const Image& ref, const Image& test, const CompareOptions& opt) {
     if (ref.width != test.width || ref.height != test.height) {
@@ -330,35 +390,91 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
     rep.test = test.file;
     rep.width = ref.width;
     rep.height = ref.height;
+    rep.profile = opt.profile;
+    rep.rule = opt.rule.empty() ? defaultRule(opt.thresholds) : opt.rule;
     const int W = ref.width, H = ref.height;
     const std::size_t n = ref.pixels(), rch = ref.channels.size(), tch = test.channels.size();
-    if (opt.keepMaps) {
-        rep.errorMap.assign(n, 0.0f);
+    const bool masked = !opt.judged.empty();
+    if (masked && opt.judged.size() != n) {
+        throw InputError(ref.file + ": the mask has " + std::to_string(opt.judged.size()) +
+                         " pixels, the image " + std::to_string(n));
     }
+    const auto judged = [&](std::size_t p) { return !masked || opt.judged[p] != 0; };
+    rep.covered =
+        masked ? static_cast<std::size_t>(std::count_if(opt.judged.begin(), opt.judged.end(),
+                                                        [](std::uint8_t v) { return v != 0; }))
+               : n;
+    // Per pixel, over every layer: the largest |d| of a judged value (-1: none), and where.
+    std::vector<float> pixErr(n, -1.0f);
+    std::vector<std::uint16_t> pixChannel(n, 0); // index into allNames
+    std::vector<std::uint8_t> pixFails(n, 0);
     Acc all;
     std::vector<std::string> allNames;
+    std::vector<std::pair<std::size_t, std::size_t>> allIdx; // (ref, test) channel per name
     for (const LayerPlan& plan : plans) {
         LayerStats ls;
         ls.name = plan.name;
         ls.thresholds = opt.thresholds;
+        for (const auto& [layer, patch] : opt.patches) {
+            if (layer.empty() || layer == plan.name) {
+                patch.applyTo(ls.thresholds);
+            }
+        }
         if (const auto it = opt.layerThresholds.find(plan.name); it != opt.layerThresholds.end()) {
             it->second.applyTo(ls.thresholds);
         }
         const Thresholds th = ls.thresholds;
+        const std::size_t base = allNames.size();
         for (std::size_t k = 0; k < plan.ref.size(); ++k) {
             ls.channels.push_back(ref.channels[static_cast<std::size_t>(plan.ref[k])]);
             ls.testChannels.push_back(test.channels[static_cast<std::size_t>(plan.test[k])]);
+            allIdx.emplace_back(static_cast<std::size_t>(plan.ref[k]),
+                                static_cast<std::size_t>(plan.test[k]));
         }
+        allNames.insert(allNames.end(), ls.channels.begin(), ls.channels.end());
+        // The channel that selects the `where` thresholds: the reference's, else the test's (a
+        // relit reference has no G-buffer planes; the test's are those it was relit from).
+        int whereChannel = -1;
+        const Image* whereImage = &ref;
+        if (th.where) {
+            whereChannel = ref.channelIndex(th.where->channel);
+            if (whereChannel < 0) {
+                whereImage = &test;
+                whereChannel = test.channelIndex(th.where->channel);
+            }
+            if (whereChannel < 0) {
+                throw InputError(ref.file + ": has no channel '" + th.where->channel +
+                                 "' (nor has " + test.file + "), which the thresholds of layer '" +
+                                 plan.name + "' read");
+            }
+        }
+        const std::size_t whereStride = whereImage->channels.size();
         const std::size_t nc = plan.ref.size();
-        ls.values = n * nc;
+        ls.values = rep.covered * nc;
         int rgb[3];
         const bool color = isColorLayer(ref, plan, rgb);
+        std::vector<std::uint8_t> failMask(n, 0);
+        std::vector<float> failErr(n, 0.0f);
+        std::vector<std::uint8_t> failChannel(n, 0);
         std::vector<Acc> rows(static_cast<std::size_t>(H));
         parallelFor(0, H, [&](int y) {
             Acc& a = rows[static_cast<std::size_t>(y)];
             for (int x = 0; x < W; ++x) {
                 const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
                                       static_cast<std::size_t>(x);
+                if (!judged(p)) {
+                    continue;
+                }
+                double fail = th.fail, failrel = th.failrelative, warn = th.warn,
+                       warnrel = th.warnrelative;
+                if (whereChannel >= 0 &&
+                    static_cast<double>(
+                        whereImage
+                            ->values[p * whereStride + static_cast<std::size_t>(whereChannel)]) >=
+                        th.where->atLeast) {
+                    fail = warn = th.where->fail;
+                    failrel = warnrel = th.where->failrelative;
+                }
                 for (std::size_t k = 0; k < nc; ++k) {
                     const auto ci = static_cast<std::size_t>(plan.ref[k]);
                     const auto ti = static_cast<std::size_t>(plan.test[k]);
@@ -368,15 +484,24 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
                     a.infRef += std::isinf(r) ? 1u : 0u;
                     a.nanTest += std::isnan(v) ? 1u : 0u;
                     a.infTest += std::isinf(v) ? 1u : 0u;
+                    const float e0 =
+                        rf && vf ? std::fabs(v - r) : std::numeric_limits<float>::infinity();
+                    if (e0 > pixErr[p]) {
+                        pixErr[p] = e0;
+                        pixChannel[p] = static_cast<std::uint16_t>(base + k);
+                    }
                     if (!rf || !vf) {
                         ++a.failed;
                         ++a.warned;
-                        if (opt.keepMaps) {
-                            rep.errorMap[p] = std::numeric_limits<float>::infinity();
+                        failMask[p] = 1;
+                        pixFails[p] = 1;
+                        if (!(failErr[p] >= e0)) {
+                            failErr[p] = e0;
+                            failChannel[p] = static_cast<std::uint8_t>(k);
                         }
                         continue;
                     }
-                    const double d0 = static_cast<double>(std::fabs(v - r));
+                    const double d0 = static_cast<double>(e0);
                     a.sumAbs += d0;
                     a.sumSq += d0 * d0;
                     if (color) {
@@ -388,14 +513,11 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
                         a.max = {x, y, "", r, v, d0};
                         a.maxChannel = static_cast<int>(k);
                     }
-                    if (opt.keepMaps) {
-                        rep.errorMap[p] = std::max(rep.errorMap[p], static_cast<float>(d0));
-                    }
                     // With a shift radius, the best-matching test value in the window around the
                     // pixel stands for it (the window includes the pixel itself).
                     double d = d0;
-                    if (th.shift > 0 && exceeds(d, std::min(th.fail, th.warn),
-                                                std::min(th.failrelative, th.warnrelative), r)) {
+                    if (th.shift > 0 &&
+                        exceeds(d, std::min(fail, warn), std::min(failrel, warnrel), r, th.rule)) {
                         for (int dy = -th.shift; dy <= th.shift; ++dy) {
                             for (int dx = -th.shift; dx <= th.shift; ++dx) {
                                 const int xx = x + dx, yy = y + dy;
@@ -415,10 +537,22 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
                     const double scale = th.hardScalesWithReference
                                              ? std::max(1.0, static_cast<double>(std::fabs(r)))
                                              : 1.0;
-                    a.failed += exceeds(d, th.fail, th.failrelative, r) ? 1u : 0u;
-                    a.warned += exceeds(d, th.warn, th.warnrelative, r) ? 1u : 0u;
+                    const bool fails = exceeds(d, fail, failrel, r, th.rule);
+                    a.failed += fails ? 1u : 0u;
+                    a.warned += exceeds(d, warn, warnrel, r, th.rule) ? 1u : 0u;
                     a.hardFailed = a.hardFailed || d > th.hardfail * scale;
                     a.hardWarned = a.hardWarned || d > th.hardwarn * scale;
+                    if (fails) {
+                        failMask[p] = 1;
+                        pixFails[p] = 1;
+                        if (e0 > failErr[p]) {
+                            failErr[p] = e0;
+                            failChannel[p] = static_cast<std::uint8_t>(k);
+                        }
+                    } else {
+                        a.sumAbsWithin += d0;
+                        ++a.within;
+                    }
                 }
             }
         });
@@ -442,11 +576,26 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
             }
         }
         decide(ls);
+        if (la.failed > 0) {
+            RegionSummary rs = findRegions(failMask, W, H, failErr, opt.topRegions);
+            for (Region& g : rs.top) {
+                const std::size_t p =
+                    static_cast<std::size_t>(g.worst.y) * static_cast<std::size_t>(W) +
+                    static_cast<std::size_t>(g.worst.x);
+                const std::size_t k = failChannel[p];
+                g.worst.channel = ls.channels[k];
+                g.worst.ref = ref.values[p * rch + static_cast<std::size_t>(plan.ref[k])];
+                g.worst.test = test.values[p * tch + static_cast<std::size_t>(plan.test[k])];
+            }
+            ls.regions = std::move(rs);
+        }
+        if (opt.keepMaps) {
+            ls.failMask = std::move(failMask);
+        }
         // The overall maximum names its channel; keep the channel's index in allNames.
         if (la.maxChannel >= 0) {
-            la.maxChannel += static_cast<int>(allNames.size());
+            la.maxChannel += static_cast<int>(base);
         }
-        allNames.insert(allNames.end(), ls.channels.begin(), ls.channels.end());
         all.add(la);
         rep.overall.values += ls.values;
         if (ls.status == Status::Fail ||
@@ -458,30 +607,97 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
     rep.overall.name = "overall";
     rep.overall.channels = allNames;
     finish(rep.overall, all, allNames);
-    rep.overall.status = rep.status;
     rep.overall.thresholds = opt.thresholds;
     for (const LayerStats& ls : rep.layers) {
         for (const std::string& why : ls.reasons) {
             rep.overall.reasons.push_back(ls.name + ": " + why);
         }
     }
-    if (opt.keepMaps) {
-        for (const LayerStats& ls : rep.layers) {
-            rep.diffChannels.insert(rep.diffChannels.end(), ls.channels.begin(), ls.channels.end());
-        }
-        const std::size_t dc = rep.diffChannels.size();
-        rep.diff.assign(n * dc, 0.0f);
-        std::vector<std::pair<std::size_t, std::size_t>> idx; // (ref, test) channel per output
-        for (const LayerPlan& plan : plans) {
-            for (std::size_t k = 0; k < plan.ref.size(); ++k) {
-                idx.emplace_back(static_cast<std::size_t>(plan.ref[k]),
-                                 static_cast<std::size_t>(plan.test[k]));
+    if (opt.maxCoverageDiffers) {
+        const int ar = ref.channelIndex("A");
+        int at = -1;
+        for (std::size_t c = 0; c < allNames.size(); ++c) {
+            if (allNames[c] == "A") {
+                at = static_cast<int>(allIdx[c].second);
             }
         }
+        if (at < 0) {
+            at = test.channelIndex("A");
+        }
+        if (ar < 0 || at < 0) {
+            throw InputError((ar < 0 ? ref.file : test.file) +
+                             ": has no channel A, so its coverage cannot be checked");
+        }
+        std::size_t differ = 0;
+        for (std::size_t p = 0; p < n; ++p) {
+            differ += ref.values[p * rch + static_cast<std::size_t>(ar)] !=
+                              test.values[p * tch + static_cast<std::size_t>(at)]
+                          ? 1u
+                          : 0u;
+        }
+        rep.coverageDiffers = differ;
+        if (differ > *opt.maxCoverageDiffers) {
+            rep.status = Status::Fail;
+            rep.overall.reasons.push_back("coverage: A differs on " + std::to_string(differ) +
+                                          " pixels, more than " +
+                                          std::to_string(*opt.maxCoverageDiffers));
+        }
+    }
+    rep.overall.status = rep.status;
+    // The worst pixels: the largest |d| of a judged value, each pixel once, first in row order
+    // on ties.
+    std::vector<std::size_t> order;
+    for (std::size_t p = 0; p < n; ++p) {
+        if (pixErr[p] >= 0.0f) {
+            order.push_back(p);
+        }
+    }
+    const std::size_t k = std::min(opt.worst, order.size());
+    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k), order.end(),
+                      [&](std::size_t a, std::size_t b) {
+                          return pixErr[a] != pixErr[b] ? pixErr[a] > pixErr[b] : a < b;
+                      });
+    for (std::size_t i = 0; i < k; ++i) {
+        const std::size_t p = order[i];
+        WorstPixel w;
+        w.x = static_cast<int>(p % static_cast<std::size_t>(W));
+        w.y = static_cast<int>(p / static_cast<std::size_t>(W));
+        w.error = static_cast<double>(pixErr[p]);
+        w.channel = allNames[pixChannel[p]];
+        w.fails = pixFails[p] != 0;
+        for (std::size_t c = 0; c < allNames.size(); ++c) {
+            WorstValue v;
+            v.channel = allNames[c];
+            v.layer = layerOf(v.channel);
+            v.ref = ref.values[p * rch + allIdx[c].first];
+            v.test = test.values[p * tch + allIdx[c].second];
+            if (c == pixChannel[p]) {
+                w.layer = v.layer;
+            }
+            w.values.push_back(v);
+        }
+        // The layer as compared (a channel of "beauty" is R, G, B or A).
+        for (const LayerStats& ls : rep.layers) {
+            if (std::find(ls.channels.begin(), ls.channels.end(), w.channel) != ls.channels.end()) {
+                w.layer = ls.name;
+            }
+        }
+        w.probe = "sandref probe --like " + shellWord(ref.file) + " " + std::to_string(w.x) + " " +
+                  std::to_string(w.y) + " --test " + shellWord(test.file);
+        rep.worst.push_back(std::move(w));
+    }
+    if (opt.keepMaps) {
+        rep.errorMap.assign(n, 0.0f);
+        for (std::size_t p = 0; p < n; ++p) {
+            rep.errorMap[p] = std::max(pixErr[p], 0.0f);
+        }
+        rep.diffChannels = allNames;
+        const std::size_t dc = rep.diffChannels.size();
+        rep.diff.assign(n * dc, 0.0f);
         parallelFor(std::size_t(0), n, [&](std::size_t p) {
             for (std::size_t c = 0; c < dc; ++c) {
                 rep.diff[p * dc + c] =
-                    test.values[p * tch + idx[c].second] - ref.values[p * rch + idx[c].first];
+                    test.values[p * tch + allIdx[c].second] - ref.values[p * rch + allIdx[c].first];
             }
         });
     }

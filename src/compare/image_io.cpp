@@ -1,11 +1,15 @@
 #include "sandref/compare/image_io.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "sandref/core/error.h"
 #include "sandref/core/files.h"
 #include "sandref/image/image_read.h"
+#include "sandref/image/image_tags.h"
 
 namespace sandref::compare {
 
@@ -27,7 +31,76 @@ std::string oneLine(std::string s) {
 
 } // namespace
 
-Image readImage(const std::string& path) {
+namespace {
+
+// Decides img.encoded and img.encoding from the file's tags (image_io.h).
+void decideEncoding(Image& img, const ImageTags& tags, EncodingOverride over, const char* option) {
+    const std::string& path = img.file;
+    if (img.bits == 0) {
+        if (over != EncodingOverride::FromFile) {
+            throw InputError(path + ": " + option +
+                             ": a float image is linear (only integer images, PNG, JPEG, ..., "
+                             "hold display-encoded values)");
+        }
+        img.encoded = false;
+        img.encoding = tags.container == ImageContainer::Exr ? "EXR: linear" : "float: linear";
+        return;
+    }
+    if (over != EncodingOverride::FromFile) {
+        img.encoded = over == EncodingOverride::Srgb;
+        img.encoding = std::string(option) + (img.encoded ? " srgb" : " linear");
+        return;
+    }
+    img.encoded = true;
+    if (tags.container != ImageContainer::Png) {
+        img.encoding =
+            tags.container == ImageContainer::Jpeg ? "JPEG: sRGB" : "integer pixels: sRGB";
+        return;
+    }
+    if (tags.pngSrgb) {
+        img.encoding = "PNG sRGB chunk";
+        return;
+    }
+    if (tags.pngIccName) {
+        std::string n = *tags.pngIccName;
+        for (char& c : n) {
+            c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        }
+        if (n.find("srgb") != std::string::npos) {
+            img.encoding = "PNG iCCP profile '" + *tags.pngIccName + "': sRGB";
+        } else if (n.find("linear") != std::string::npos) {
+            img.encoded = false;
+            img.encoding = "PNG iCCP profile '" + *tags.pngIccName + "': linear";
+        } else {
+            throw InputError(path + ": has the ICC profile '" + *tags.pngIccName +
+                             "', which names neither sRGB nor linear; say which with " + option +
+                             " linear|srgb");
+        }
+        return;
+    }
+    if (tags.pngGamma) {
+        // The sRGB curve is close to gamma 2.2: gAMA 0.45455. A file gamma of 1 is linear.
+        const double g = *tags.pngGamma;
+        if (std::fabs(g - 1.0) < 0.01) {
+            img.encoded = false;
+            img.encoding = "PNG gAMA 1.0: linear";
+        } else if (std::fabs(g - 1.0 / 2.2) < 0.01) {
+            img.encoding = "PNG gAMA 0.45455: sRGB";
+        } else {
+            char b[32];
+            std::snprintf(b, sizeof b, "%.5g", g);
+            throw InputError(path + ": has the PNG gamma " + b +
+                             ", neither sRGB (0.45455) nor linear (1); say which with " + option +
+                             " linear|srgb");
+        }
+        return;
+    }
+    img.encoding = "PNG without colour chunks: sRGB";
+}
+
+} // namespace
+
+Image readImage(const std::string& path, EncodingOverride encoding, const char* option) {
     // The file system's reason first: OIIO says only "could not find a format reader" for a
     // missing file or a folder.
     if (const std::string p = fileProblem(path, true); !p.empty()) {
@@ -56,7 +129,18 @@ Image readImage(const std::string& path) {
     img.height = d.info.height;
     img.channels = d.info.channelNames;
     // Integer formats hold display-encoded values; the reader maps them onto [0, 1] as float.
-    img.encoded = !d.info.floating;
+    img.bits = d.info.floating                       ? 0
+               : d.info.stored == SampleType::UInt8  ? 8
+               : d.info.stored == SampleType::UInt16 ? 16
+                                                     : 32;
+    ImageTags tags;
+    if (const std::string t = readImageTags(path, tags); !t.empty()) {
+        throw InputError(path + ": cannot read its header: " + oneLine(t));
+    }
+    decideEncoding(img, tags, encoding, option);
+    if (const auto it = tags.exrStrings.find("sandref:settings"); it != tags.exrStrings.end()) {
+        img.settings = it->second;
+    }
     img.values.resize(img.pixels() * img.channels.size());
     std::memcpy(img.values.data(), d.data.data(), img.values.size() * sizeof(float));
     return img;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <optional>
@@ -17,12 +18,29 @@
 
 namespace sandref::compare {
 
+// How `fail` and `failrelative` combine into a value's test (docs/compare.md, "The pass rule").
+enum class ValueRule : std::uint8_t {
+    Idiff, // fails when |d| > fail AND |d| > failrelative |ref| (idiff's rule)
+    Row,   // fails when |d| > fail + failrelative |ref| (a row of spec §12.3, the profiles')
+};
+
+// Other thresholds for the pixels where the reference's `channel` is >= `atLeast` (the beauty
+// of sand pixels under a glint lobe: sandMask >= 0.5 takes the loose row).
+struct WhereThresholds {
+    std::string channel;
+    double atLeast = 0.5;
+    double fail = 0.0, failrelative = 0.0;
+    bool operator==(const WhereThresholds&) const = default;
+};
+
 // The thresholds of one layer. A value *fails* when |test - ref| > fail AND
-// |test - ref| > failrelative * |ref|; a layer fails when more than failpercent % of its values
-// fail, when one value differs by more than hardfail, when either image has a NaN or Inf in it,
-// or when a FLIP limit is exceeded. The warn* options are the same test for a warning, which is
-// reported but never changes the outcome. Defaults are idiff's.
+// |test - ref| > failrelative * |ref| (rule Idiff; rule Row: > fail + failrelative |ref|); a
+// layer fails when more than failpercent % of its values fail, when one value differs by more
+// than hardfail, when either image has a NaN or Inf in it, when the mean |d| over its values
+// that pass is not below inrowMean, or when a FLIP limit is exceeded. The warn* options are the
+// same test for a warning, which is reported but never changes the outcome. Defaults are idiff's.
 struct Thresholds {
+    ValueRule rule = ValueRule::Idiff;
     double fail = 1e-6;
     double failrelative = 0.0;
     double failpercent = 0.0;
@@ -37,6 +55,8 @@ struct Thresholds {
     // A value also passes when a test pixel within `shift` pixels (a square window) matches it.
     int shift = 0;
     std::optional<double> flipMean, flipMax;
+    std::optional<double> inrowMean;
+    std::optional<WhereThresholds> where;
 };
 
 // The per-value tolerance of two implementations or machines on the same frame: libm
@@ -64,12 +84,18 @@ struct ThresholdPatch {
     std::optional<bool> hardScalesWithReference;
     std::optional<int> shift;
     std::optional<double> flipMean, flipMax;
+    std::optional<ValueRule> rule;
+    std::optional<double> inrowMean;
+    std::optional<WhereThresholds> where;
     void applyTo(Thresholds& t) const;
 };
 
 // A tolerance file: {"default": {...}, "layers": {"<layer>": {...}}}, each entry with the keys
 // fail, failrelative, failpercent, hardfail, warn, warnrelative, warnpercent, hardwarn,
-// hardscale (bool), shift, flip-mean, flip-max.
+// hardscale (bool), shift, flip-mean, flip-max, rule ("idiff" or "row"), inrow-mean, where
+// ({"channel", "atLeast", "row"} or {"channel", "atLeast", "fail", "failrelative"}) and row
+// (a name of the file's "rows"). A profile (compare/profile.h) is a tolerance file with more
+// top-level keys; readToleranceFile accepts those keys and ignores them.
 struct ToleranceFile {
     ThresholdPatch defaults;
     std::map<std::string, ThresholdPatch> layers;
@@ -90,12 +116,27 @@ struct FlipSettings {
 struct CompareOptions {
     // Layers to compare (names as layerOf() gives them); empty = every channel.
     std::vector<std::string> layers;
+    // Reference channels left out of their layers (a profile leaves out A, which its coverage
+    // check judges).
+    std::vector<std::string> skipChannels;
     // Test channel -> reference channel, for test images that name channels differently.
     std::vector<std::pair<std::string, std::string>> channelMap;
-    Thresholds thresholds;                                 // every layer's
-    std::map<std::string, ThresholdPatch> layerThresholds; // applied on top, per layer
+    Thresholds thresholds; // every layer's
+    // Applied on top of `thresholds` in order: a patch for one layer (first = its name) or for
+    // every layer (first = ""). The profile's entries, then a tolerance file's and the options.
+    std::vector<std::pair<std::string, ThresholdPatch>> patches;
+    std::map<std::string, ThresholdPatch> layerThresholds; // applied last, per layer
     FlipSettings flip;
-    bool keepMaps = false; // fill Report::errorMap / flipMap
+    bool keepMaps = false; // fill Report::errorMap / flipMap / diff, LayerStats::failMask
+    // The pixels judged (row-major, top-down; nonzero = judged); empty: every pixel. Pixels not
+    // judged add to no count or sum, and FLIP sees the reference's values there in both images.
+    std::vector<std::uint8_t> judged;
+    // Fail when the test's channel A differs from the reference's on more than this many pixels
+    // (both images must have A); unset: not checked.
+    std::optional<std::size_t> maxCoverageDiffers;
+    std::size_t worst = 10;      // Report::worst: the pixels of the largest |d|
+    std::size_t topRegions = 10; // RegionSummary::top
+    std::string profile, rule;   // copied to the report
 };
 
 // The layer a channel belongs to: the name up to its last dot ("diffuse.R" -> "diffuse");
@@ -123,6 +164,42 @@ struct FlipStats {
     FlipPooled pooled;
 };
 
+// One 8-connected region of failing pixels of a layer.
+struct Region {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0; // bounding box, inclusive, y from the top
+    std::size_t pixels = 0;             // failing pixels in the region
+    ValueAt worst;                      // its largest failing |test - ref| (first in row order)
+};
+struct RegionSummary {
+    std::size_t failingPixels = 0, regions = 0;
+    std::size_t isolated = 0; // regions of exactly one pixel (texel flips)
+    std::size_t inAreas = 0;  // failing pixels in regions of two pixels or more
+    std::size_t largest = 0;  // pixels of the largest region
+    std::vector<Region> top;  // the largest first; equal sizes in row order of their first pixel
+};
+
+// The 8-connected regions of the nonzero pixels of `fail` (width x height, row-major), the
+// `top` largest in RegionSummary::top. `error` (per pixel) picks each region's worst pixel: its
+// x, y and error are set (the first in row order on ties); the caller fills channel and values.
+// One raster scan with union-find on a single thread, so the result is the same for any thread
+// count.
+[[nodiscard]] RegionSummary findRegions(const std::vector<std::uint8_t>& fail, int width,
+                                        int height, const std::vector<float>& error,
+                                        std::size_t top);
+
+struct WorstValue {
+    std::string layer, channel;
+    float ref = 0.0f, test = 0.0f;
+};
+struct WorstPixel {
+    int x = 0, y = 0;
+    double error = 0.0; // the largest |test - ref| of the pixel's judged values
+    std::string layer, channel;
+    bool fails = false;             // one of its values fails
+    std::vector<WorstValue> values; // every compared channel's values there
+    std::string probe;              // sandref probe --like REF X Y --test TEST
+};
+
 struct LayerStats {
     std::string name;
     std::vector<std::string> channels;     // reference names
@@ -130,14 +207,18 @@ struct LayerStats {
     std::size_t values = 0, failed = 0, warned = 0;
     std::size_t nanRef = 0, infRef = 0, nanTest = 0, infTest = 0;
     double meanAbs = 0.0, rmse = 0.0;
+    double meanAbsWithin = 0.0; // mean |d| over the finite values that pass
+    std::size_t within = 0;     // those values
     std::optional<double> psnr; // colour layers: on the tone-mapped 8-bit-range values
     ValueAt max;
     bool hardFailed = false, hardWarned = false;
     std::optional<FlipStats> flip; // layers with R, G, B channels
     Thresholds thresholds;
     Status status = Status::Pass;
-    std::vector<std::string> reasons; // why it failed or warned, one line each
-    std::vector<std::string> notes;   // what was not computed, and why
+    std::vector<std::string> reasons;     // why it failed or warned, one line each
+    std::vector<std::string> notes;       // what was not computed, and why
+    std::optional<RegionSummary> regions; // when a value fails
+    std::vector<std::uint8_t> failMask;   // per pixel, 1 where a value fails (with keepMaps)
 };
 
 struct Report {
@@ -153,6 +234,11 @@ struct Report {
     // Signed differences test - ref, per compared channel, pixel by pixel (with keepMaps).
     std::vector<std::string> diffChannels;
     std::vector<float> diff;
+    std::vector<WorstPixel> worst; // the CompareOptions::worst pixels of the largest |d|
+    std::string profile;           // "" without a profile
+    std::string rule;              // one line: what decided
+    std::size_t covered = 0;       // pixels judged
+    std::optional<std::size_t> coverageDiffers; // pixels whose A differs, when checked
 };
 
 // Compares `test` with `ref`. Throws InputError (naming the file) on a size mismatch, a channel

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,12 @@ struct Image {
     // The file stores integers (8- or 16-bit PNG, TIFF, ...): the values are display-encoded
     // (sRGB) in [0, 1], not linear radiance. Decides LDR-FLIP and the PSNR tone map.
     bool encoded = false;
+    // Bits per sample of an integer file (8, 16, ...), 0 for a float file.
+    int bits = 0;
+    // Why the values are taken as linear or sRGB ("EXR: linear", "PNG sRGB chunk", ...).
+    std::string encoding;
+    // The EXR header's sandref:settings (the resolved scene as JSON), "" when absent.
+    std::string settings;
 
     [[nodiscard]] std::size_t pixels() const noexcept {
         return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
@@ -24,9 +31,17 @@ struct Image {
     [[nodiscard]] int channelIndex(const std::string& name) const noexcept;
 };
 
+// How an image's values are encoded, when its file does not say or says it wrongly.
+enum class EncodingOverride : std::uint8_t { FromFile, Linear, Srgb };
+
 // Reads the first (and only) part of `path`. Throws InputError "<path>: <reason>" when the file
-// cannot be opened or decoded, has several parts or no pixels.
-[[nodiscard]] Image readImage(const std::string& path);
+// cannot be opened or decoded, has several parts or no pixels. The encoding (docs/compare.md,
+// "Encodings"): a float file is linear; an integer file is sRGB unless its PNG gAMA chunk says
+// 1.0 (linear) or `encoding` says otherwise; a gamma or ICC profile that is neither sRGB nor
+// linear, or an override of a float file, is an InputError asking for --test-encoding.
+[[nodiscard]] Image readImage(const std::string& path,
+                              EncodingOverride encoding = EncodingOverride::FromFile,
+                              const char* option = "--test-encoding");
 
 // Reverses the row order (an OpenGL readback has row 0 at the bottom).
 void flipVertically(Image& img);
