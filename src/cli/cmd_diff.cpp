@@ -194,7 +194,7 @@ compare::Image displayCodes(const compare::Image& img, const compare::Image& lik
                 const double v = static_cast<double>(sat(x));
                 code = std::floor(top * (like.encoded ? srgbOetf(v) : v) + 0.5);
             }
-            out.values[3 * p + k] = static_cast<float>(code / top);
+            out.values[3 * p + k] = compare::codeValue(code, like.bits);
         }
     }
     return out;

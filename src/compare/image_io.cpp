@@ -143,6 +143,14 @@ Image readImage(const std::string& path, EncodingOverride encoding, const char* 
     }
     img.values.resize(img.pixels() * img.channels.size());
     std::memcpy(img.values.data(), d.data.data(), img.values.size() * sizeof(float));
+    if (img.bits == 8 || img.bits == 16) {
+        // The reader's own integer-to-float conversion may differ from code / (2^bits - 1) by
+        // an ulp; back to the code and through codeValue, so that equal codes compare equal.
+        const double top = img.bits == 16 ? 65535.0 : 255.0;
+        for (float& v : img.values) {
+            v = codeValue(std::round(static_cast<double>(v) * top), img.bits);
+        }
+    }
     return img;
 }
 

@@ -31,6 +31,14 @@ struct Image {
     [[nodiscard]] int channelIndex(const std::string& name) const noexcept;
 };
 
+// The value an integer sample `code` of `bits` bits (8 or 16) stands for: code / (2^bits - 1),
+// rounded to float once. readImage gives integer files' samples as these values, and a float
+// reference's display values are encoded to them (sandref diff), so codes compare exactly.
+[[nodiscard]] inline float codeValue(double code, int bits) noexcept {
+    const double top = bits == 16 ? 65535.0 : 255.0;
+    return static_cast<float>(code / top);
+}
+
 // How an image's values are encoded, when its file does not say or says it wrongly.
 enum class EncodingOverride : std::uint8_t { FromFile, Linear, Srgb };
 

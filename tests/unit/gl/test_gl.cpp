@@ -558,3 +558,57 @@ TEST_CASE("textures read from a `sandref textures` export render the same frame"
                       Catch::Matchers::Contains("texture \"glitter\" was exported with another"));
     std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("the shipped profiles judge sandref-gl's frames: README step 4, the replay and the "
+          "filtered pair",
+          "[gl][profile][cli]") {
+    SANDREF_REQUIRE_GL(ctx);
+    // docs/compare.md, "Profiles": `sandref diff --profile NAME` exits 0 on the agreeing port
+    // and 1 on a deliberate one-term bug on the GL side only (rim power 5 -> 5.5). pillar has a
+    // point light, so its full render is judged by the loose row throughout.
+    const auto dir = test::tempDir("gl-profiles");
+    const std::string size = " --width 160 --height 90 -q";
+    for (const char* name : {"dunes", "pillar"}) {
+        INFO(name);
+        const std::string scene = scenePath(name);
+        REQUIRE(runTool(true,
+                        "render " + scene + size +
+                            " --sampling nearestLod0 --set render.interpolation=unsnapped -o "
+                            "ref.exr",
+                        dir) == 0);
+        REQUIRE(runTool(false, "render " + scene + size + " --sampling nearestLod0 -o gpu.exr",
+                        dir) == 0);
+        REQUIRE(runTool(false,
+                        "render " + scene + size +
+                            " --sampling nearestLod0 -o gpu-rim.exr "
+                            "--set materials.sand.rim.power=5.5",
+                        dir) == 0);
+        CHECK(runTool(true, "diff ref.exr gpu.exr --profile full", dir) == 0);
+        CHECK(runTool(true, "diff ref.exr gpu-rim.exr --profile full -q", dir) == 1);
+    }
+    // The replay: the GL G-buffer dump relit by sandref against the GL lighting output.
+    const std::string dunes = scenePath("dunes");
+    REQUIRE(runTool(false, "render " + dunes + size + " -o gl.exr --dump-gbuffer gb.exr", dir) ==
+            0);
+    REQUIRE(runTool(false,
+                    "render " + dunes + size + " -o gl-rim.exr --set materials.sand.rim.power=5.5",
+                    dir) == 0);
+    REQUIRE(runTool(true, "relight gb.exr " + dunes + " -o relit.exr -q", dir) == 0);
+    CHECK(runTool(true, "diff relit.exr gl.exr --profile replay", dir) == 0);
+    CHECK(runTool(true, "diff relit.exr gl-rim.exr --profile replay -q", dir) == 1);
+    // Filtered lookups: the generic bounds pass the aniso16 pair and fail a gross term bug (rim
+    // power 5 -> 2.5: FLIP mean 0.185 against 0.061); rim 5.5 (0.073) is within them, which is
+    // why term bugs are looked for with nearestLod0 and the full profile.
+    REQUIRE(runTool(true,
+                    "render " + dunes + size +
+                        " --sampling aniso16 --set render.interpolation=unsnapped -o aref.exr",
+                    dir) == 0);
+    REQUIRE(runTool(false, "render " + dunes + size + " --sampling aniso16 -o agpu.exr", dir) == 0);
+    REQUIRE(runTool(false,
+                    "render " + dunes + size +
+                        " --sampling aniso16 -o agpu-rim.exr --set materials.sand.rim.power=2.5",
+                    dir) == 0);
+    CHECK(runTool(true, "diff aref.exr agpu.exr --profile filtered", dir) == 0);
+    CHECK(runTool(true, "diff aref.exr agpu-rim.exr --profile filtered -q", dir) == 1);
+    std::filesystem::remove_all(dir);
+}
