@@ -1,4 +1,5 @@
-// Connected regions of failing pixels (compare.h, findRegions; docs/compare.md, "Regions").
+// Connected regions of failing pixels (compare.h, findRegions; docs/compare.md, "Regions and worst
+// pixels").
 #include <algorithm>
 #include <cstdint>
 #include <numeric>

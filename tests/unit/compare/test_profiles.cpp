@@ -60,8 +60,8 @@ std::filesystem::path writeFile(const std::string& name, const std::string& text
 
 TEST_CASE("regions: 8-connected components with exact counts, boxes and worst pixels",
           "[compare][regions]") {
-    // 9x5. Region A: 6 pixels, (2,1) joined to (1,2) only by a corner; B: 2 pixels in a row;
-    // C (8,0) and D (3,4): isolated pixels.
+    // 9x5. Region A: 6 pixels in a U (its arms join on row 2); B: 2 pixels in a row; C (8,0)
+    // and D (3,4): isolated pixels.
     const std::vector<std::uint8_t> img =
         mask({"#.......#", "#.#......", "###..##..", ".........", "...#....."});
     std::vector<float> err(img.size(), 0.0f);

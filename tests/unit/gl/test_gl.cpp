@@ -564,11 +564,12 @@ TEST_CASE("the shipped profiles judge sandref-gl's frames: README step 4, the re
           "[gl][profile][cli]") {
     SANDREF_REQUIRE_GL(ctx);
     // docs/compare.md, "Profiles": `sandref diff --profile NAME` exits 0 on the agreeing port
-    // and 1 on a deliberate one-term bug on the GL side only (rim power 5 -> 5.5). pillar has a
-    // point light, so its full render is judged by the loose row throughout.
+    // and 1 on a deliberate one-term bug on the GL side only (rim power 5 -> 5.5). pillar and
+    // night have point lights, so their full renders are judged by the loose row throughout
+    // (without that switch night fails: 9.4 % of its diffuse values beyond the strict row).
     const auto dir = test::tempDir("gl-profiles");
     const std::string size = " --width 160 --height 90 -q";
-    for (const char* name : {"dunes", "pillar"}) {
+    for (const char* name : {"dunes", "pillar", "night"}) {
         INFO(name);
         const std::string scene = scenePath(name);
         REQUIRE(runTool(true,
