@@ -4,9 +4,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <vector>
 
 #include "cli_common.h"
 #include "gbuffer_import.h"
+#include "geometry_check.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
 #include "sandref/core/parallel.h"
@@ -55,6 +58,16 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
     const ImportedGBuffer g = importGBuffer(std::move(image), scene, needs, gi);
     const double readMs = msSince(t0);
 
+    // The geometry check before any shading: a G-buffer read in the wrong convention is bad
+    // input, refused with its figures and no output written (docs/relight.md).
+    std::optional<GeometryCheck> check;
+    if (gi.geometryCheck) {
+        check = checkGeometry(scene, g, gi);
+        if (!check->passed()) {
+            throw InputError(gbuffer + ": " + check->failure + "\n" + check->summary());
+        }
+    }
+
     Frame frame;
     frame.stats.threads = activeThreadCount();
     frame.stats.ms.load = readMs;
@@ -63,15 +76,27 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
     frame.stats.ms.total = msSince(tStart);
 
     t0 = Clock::now();
-    writeExrFile(exrTmp, exr, scene, frame);
+    std::vector<ExrAttribute> attrs = exrAttributes(scene, frame);
+    attrs.push_back({"sandref:gbufferPosition", g.positionSource()});
+    if (check) {
+        attrs.push_back({"sandref:geometryCheck", check->summary()});
+        attrs.push_back({"sandref:geometryPositionMaxM", static_cast<float>(check->positionMax)});
+        attrs.push_back({"sandref:geometryPositionP99M", static_cast<float>(check->positionP99)});
+        attrs.push_back({"sandref:geometryCoverageDiffer",
+                         static_cast<float>(check->pixels - check->coverageAgree)});
+    }
+    writeExrFile(exrTmp, exr, frame.layers.width, frame.layers.height, exrChannels(scene, frame),
+                 attrs, frame.stats.threads, scene.render.exrCompression);
     writePngFile(pngTmp, png, frame);
     outs.commit();
     frame.stats.ms.output = msSince(t0);
     if (stats) {
         const RenderStats& s = frame.stats;
         std::fprintf(stderr,
-                     "stages (ms): read %.2f  lighting %.2f  post %.2f  output %.2f  total %.2f\n",
-                     s.ms.load, s.ms.lighting, s.ms.post, s.ms.output, msSince(tStart));
+                     "stages (ms): read %.2f  geometry check %.2f  lighting %.2f  post %.2f  "
+                     "output %.2f  total %.2f\n",
+                     s.ms.load, check ? check->ms : 0.0, s.ms.lighting, s.ms.post, s.ms.output,
+                     msSince(tStart));
         std::fprintf(stderr,
                      "pixels: shaded %llu  tiles shaded %llu  light evaluations %llu  lights "
                      "skipped %llu  bad normals %llu  position %s  threads %d\n",
@@ -79,14 +104,19 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
                      static_cast<unsigned long long>(s.tilesShaded),
                      static_cast<unsigned long long>(s.lightEvaluations),
                      static_cast<unsigned long long>(s.lightsSkipped),
-                     static_cast<unsigned long long>(s.badNormals),
-                     g.storedPosition ? "stored" : "reconstructed", s.threads);
+                     static_cast<unsigned long long>(s.badNormals), g.positionSource().c_str(),
+                     s.threads);
+        if (check) {
+            std::fprintf(stderr, "%s\n", check->summary().c_str());
+        }
     }
     if (!quiet) {
+        if (check && !stats) {
+            std::cerr << check->summary() << '\n';
+        }
         std::cout << "wrote " << exr << " and " << png << " (" << scene.render.width << "x"
-                  << scene.render.height << ", position "
-                  << (g.storedPosition ? "stored" : "reconstructed") << ", " << msSince(tStart)
-                  << " ms)\n";
+                  << scene.render.height << ", position " << g.positionSource() << ", "
+                  << msSince(tStart) << " ms)\n";
     }
     return kExitOk;
 }

@@ -5,24 +5,36 @@
 #include <utility>
 
 #include "cli_common.h"
+#include "gbuffer_schema.h"
 #include "sandref/compare/compare.h"
 #include "sandref/core/error.h"
+#include "sandref/core/parallel.h"
 
 namespace sandref::cli {
 
 void GBufferImportOptions::addTo(CLI::App& app, CLI::Option* needed) {
-    CLI::Option* const opts[] = {
+    std::vector<CLI::Option*> opts{
         app.add_option("--map", map,
                        "Read channels under other names: OURS=THEIRS,... or a JSON file "
-                       "(as sandref diff --map)"),
+                       "(as sandref diff --map); OURS must be a channel of the schema"),
         app.add_option("--normal-encoding", normalEncoding,
-                       "Shading normals stored as signed n, or unorm n * 0.5 + 0.5")
-            ->check(CLI::IsMember({"signed", "unorm"})),
+                       "Shading normals stored as signed n, unorm n * 0.5 + 0.5, or octahedral "
+                       "(u, v) in X and Y, in [-1, 1] or (octahedral-unorm) [0, 1]")
+            ->check(CLI::IsMember(normalEncodingNames())),
+        app.add_option("--depth", depth,
+                       "Depth convention of the depth channel: window (GL, d = 0.5 z_ndc + "
+                       "0.5), window01 (D3D/Vulkan [0, 1]), reversed, reversed-infinite, view "
+                       "(metres, reads Z) or ndc")
+            ->check(CLI::IsMember(depthConventionNames())),
         app.add_flag("--flip-y", flipY, "The file's first row is the bottom of the picture (GL)"),
         app.add_option("--position", position,
-                       "World position: auto (P.* when present, else from windowDepth), stored "
-                       "(P.*) or reconstruct (from windowDepth)")
+                       "World position: auto (P.* when present, else from the depth), stored "
+                       "(P.*) or reconstruct (from the depth)")
             ->check(CLI::IsMember({"auto", "stored", "reconstruct"}))};
+    if (needed == nullptr) {
+        app.add_flag("!--no-geometry-check", geometryCheck,
+                     "Skip the comparison of the G-buffer with the scene's own geometry");
+    }
     if (needed != nullptr) {
         for (CLI::Option* o : opts) {
             o->needs(needed);
@@ -30,15 +42,56 @@ void GBufferImportOptions::addTo(CLI::App& app, CLI::Option* needed) {
     }
 }
 
+std::string ImportedGBuffer::positionSource() const {
+    if (storedPosition) {
+        return "stored";
+    }
+    if (depth == DepthConvention::Window) {
+        return "reconstructed";
+    }
+    return "reconstructed (--depth " + std::string(name(depth)) + ")";
+}
+
 namespace {
 
-// The file's channels under our names, through the map.
+// The file's channels under our names, through the map (whose keys must be schema channels).
 class Channels {
 public:
-    Channels(const compare::Image& img, const GBufferImportOptions& opt) : mImg(img) {
+    Channels(const compare::Image& img, const GBufferImportOptions& opt, DepthConvention depth)
+        : mImg(img) {
         if (!opt.map.empty()) {
             mMap = compare::parseChannelMap(opt.map);
         }
+        for (const auto& [o, t] : mMap) {
+            if (!isSchemaChannel(o)) {
+                std::string all;
+                for (const std::string& c : schemaChannels()) {
+                    all += (all.empty() ? "" : ", ") + c;
+                }
+                throw InputError("--map " + opt.map + ": '" + o +
+                                 "' is not a channel of the G-buffer schema; the channels are " +
+                                 all + " (docs/relight.md)");
+            }
+        }
+        // View depth is read from Z (sandref's view depth channel); a map of windowDepth names
+        // it too.
+        mDepthKey = "windowDepth";
+        if (depth == DepthConvention::View) {
+            mDepthKey = mapped("Z") || !mapped("windowDepth") ? "Z" : "windowDepth";
+            if (mapped("Z") && mapped("windowDepth")) {
+                throw InputError("--map " + opt.map +
+                                 ": both Z and windowDepth are mapped; with --depth view the "
+                                 "depth is read from one channel");
+            }
+        }
+    }
+    [[nodiscard]] bool mapped(const std::string& ours) const {
+        for (const auto& [o, t] : mMap) {
+            if (o == ours) {
+                return true;
+            }
+        }
+        return false;
     }
     // The file's name for our channel `ours`.
     [[nodiscard]] std::string fileName(const std::string& ours) const {
@@ -52,21 +105,75 @@ public:
     [[nodiscard]] int find(const std::string& ours) const {
         return mImg.channelIndex(fileName(ours));
     }
-    // "no channel 'X'" with the map's part in it.
-    [[nodiscard]] std::string missing(const std::string& ours, const std::string& what) const {
+    // Our name of the depth channel: Z with --depth view (unless windowDepth is mapped).
+    [[nodiscard]] const std::string& depthKey() const { return mDepthKey; }
+    // "'X'" with the map's part in it.
+    [[nodiscard]] std::string quoted(const std::string& ours) const {
         const std::string f = fileName(ours);
-        return mImg.file + ": no channel '" + f + "'" +
-               (f == ours ? "" : " (read for " + ours + " through --map)") + ": " + what;
+        return "'" + f + "'" + (f == ours ? "" : " (read for " + ours + " through --map)");
+    }
+    [[nodiscard]] const std::vector<std::pair<std::string, std::string>>& map() const {
+        return mMap;
     }
 
 private:
     const compare::Image& mImg;
     std::vector<std::pair<std::string, std::string>> mMap;
+    std::string mDepthKey;
 };
 
 std::string pixelText(int x, int y) {
     return "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ")";
 }
+
+// Every channel relight needs and the file lacks, in one message: the list, the file's
+// channels and the schema table.
+class MissingChannels {
+public:
+    MissingChannels(const Channels& ch, const compare::Image& img) : mCh(ch), mImg(img) {}
+    void add(const std::string& ours, const std::string& what) {
+        for (const auto& [o, w] : mMissing) {
+            if (o == ours) {
+                return;
+            }
+        }
+        mMissing.emplace_back(ours, what);
+    }
+    // Adds `ours` when the file lacks it; returns whether the file has it.
+    bool require(const std::string& ours, const std::string& what) {
+        if (mCh.find(ours) >= 0) {
+            return true;
+        }
+        add(ours, what);
+        return false;
+    }
+    void throwIfAny() const {
+        if (mMissing.empty()) {
+            return;
+        }
+        std::string list;
+        for (const auto& [o, w] : mMissing) {
+            list += (list.empty() ? "" : "; ") + mCh.quoted(o) + ": " + w;
+        }
+        std::string has;
+        for (const std::string& c : mImg.channels) {
+            has += (has.empty() ? "" : ", ") + c;
+        }
+        throw InputError(mImg.file + ": " +
+                         (mMissing.size() == 1
+                              ? "no channel "
+                              : std::to_string(mMissing.size()) + " channels missing: ") +
+                         list + "\nthe file's channels: " + has +
+                         "\nthe G-buffer schema (docs/relight.md; --map OURS=THEIRS reads OURS "
+                         "from the file's THEIRS):\n" +
+                         schemaTable());
+    }
+
+private:
+    const Channels& mCh;
+    const compare::Image& mImg;
+    std::vector<std::pair<std::string, std::string>> mMissing;
+};
 
 } // namespace
 
@@ -109,8 +216,10 @@ ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene, const Fr
                               const GBufferImportOptions& opt) {
     ImportedGBuffer g;
     g.image = std::move(image);
+    g.depth = depthConvention(opt.depth);
+    g.normals = normalEncoding(opt.normalEncoding);
     const compare::Image& img = g.image;
-    const Channels ch(img, opt);
+    const Channels ch(img, opt, g.depth);
     const std::size_t nc = img.channels.size();
     const std::size_t n = img.pixels();
     GBufferView& v = g.view;
@@ -122,76 +231,135 @@ ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene, const Fr
                          std::to_string(scene.render.width) + "x" +
                          std::to_string(scene.render.height));
     }
-    const auto channel = [&](int index) {
-        return GBufferChannel{img.values.data() + static_cast<std::size_t>(index), nc};
+    static constexpr const char* kXYZ[3] = {"X", "Y", "Z"};
+    static constexpr const char* kRGB[3] = {"R", "G", "B"};
+    const auto names3 = [](const std::string& prefix, const char* const(&names)[3]) {
+        return std::array<std::string, 3>{prefix + names[0], prefix + names[1], prefix + names[2]};
     };
-    // One channel: required (an error naming it when absent) or optional.
-    const auto one = [&](const std::string& ours, bool required, const std::string& what) {
+    const std::array<std::string, 3> pNames = names3("P.", kXYZ);
+    const std::array<std::string, 3> nNames = names3("Nshade.", kXYZ);
+    const std::array<std::string, 3> aNames = names3("albedo.", kRGB);
+    const std::string& depthKey = ch.depthKey();
+    const std::size_t materials = scene.materials.size();
+
+    // What the file must hold, all checked before one message lists what it lacks.
+    MissingChannels missing(ch, img);
+    int pFound = 0;
+    for (const std::string& p : pNames) {
+        pFound += ch.find(p) >= 0 ? 1 : 0;
+    }
+    g.storedPosition = opt.position != "reconstruct" && (pFound == 3 || opt.position == "stored");
+    if (opt.position == "stored" || (opt.position == "auto" && pFound > 0)) {
+        for (const std::string& p : pNames) {
+            missing.require(p, "the world position");
+        }
+    }
+    const bool hasDepth = ch.find(depthKey) >= 0;
+    const bool hasId = ch.find("materialId") >= 0;
+    if (!g.storedPosition) {
+        missing.require(
+            depthKey, std::string(g.depth == DepthConvention::View
+                                      ? "the view depth (--depth view)"
+                                      : "the depth (--depth " + std::string(name(g.depth)) + ")") +
+                          ", needed to reconstruct the position (no P.X, P.Y, P.Z, "
+                          "or --position reconstruct)");
+    }
+    const int normalCount = twoChannels(g.normals) ? 2 : 3;
+    for (int i = 0; i < normalCount; ++i) {
+        std::string what = "the shading normal";
+        if (i == 2 && ch.find(nNames[0]) >= 0 && ch.find(nNames[1]) >= 0) {
+            what += " (two channels only: octahedral? --normal-encoding octahedral or "
+                    "octahedral-unorm)";
+        }
+        missing.require(nNames[static_cast<std::size_t>(i)], what);
+    }
+    for (const std::string& a : aNames) {
+        missing.require(a, "the albedo");
+    }
+    if (needs.shadingReadsRoughness) {
+        missing.require("roughness", "the roughness (an Oren-Nayar material's diffuse reads it)");
+    }
+    if (needs.shadingReadsSparkle) {
+        missing.require("sparkleValue", "the sparkle value (a material's sparkle layer reads it)");
+    }
+    if (materials != 1) {
+        missing.require("materialId", "the material index (the scene has " +
+                                          std::to_string(materials) + " materials)");
+    } else if (!hasId && !hasDepth) {
+        missing.require("A", "coverage (no materialId and no depth channel; A >= 0.5 marks a "
+                             "drawn pixel)");
+    }
+    // A name the map gives must be in the file, whether or not this scene reads the channel.
+    for (const auto& [ours, theirs] : ch.map()) {
+        if (img.channelIndex(theirs) < 0) {
+            missing.add(ours, "named by --map");
+        }
+    }
+    missing.throwIfAny();
+
+    const auto channel = [&](const std::string& ours) {
         const int k = ch.find(ours);
         if (k < 0) {
-            if (required) {
-                throw InputError(ch.missing(ours, what));
-            }
             return GBufferChannel{};
         }
         g.read.push_back(img.channels[static_cast<std::size_t>(k)]);
-        return channel(k);
+        return GBufferChannel{img.values.data() + static_cast<std::size_t>(k), nc};
     };
-    // Three channels: all required, or all or none when optional.
-    const auto three = [&](const std::string& prefix, const char* const(&names)[3], bool required,
-                           const std::string& what) {
-        std::array<GBufferChannel, 3> c{};
-        int found = 0;
-        for (int i = 0; i < 3; ++i) {
-            found += ch.find(prefix + names[i]) >= 0 ? 1 : 0;
+    if (g.storedPosition) {
+        for (std::size_t c = 0; c < 3; ++c) {
+            v.position[c] = channel(pNames[c]);
         }
-        if (found == 0 && !required) {
-            return c;
-        }
-        for (int i = 0; i < 3; ++i) {
-            c[static_cast<std::size_t>(i)] = one(prefix + names[i], true, what);
-        }
-        return c;
-    };
-    static constexpr const char* kXYZ[3] = {"X", "Y", "Z"};
-    static constexpr const char* kRGB[3] = {"R", "G", "B"};
+    }
+    g.depthChannel = ch.find(depthKey);
+    const GBufferChannel depth = channel(depthKey);
+    if (g.depth == DepthConvention::Window) {
+        v.windowDepth = depth; // the lighting pass reconstructs P by spec §2's float chain
+    }
+    for (std::size_t c = 0; c < 3; ++c) {
+        g.normalChannels[c] = ch.find(nNames[c]); // Z too when octahedral: the check's hint
+    }
+    v.albedo = {channel(aNames[0]), channel(aNames[1]), channel(aNames[2])};
+    v.roughness = needs.shadingReadsRoughness ? channel("roughness") : GBufferChannel{};
+    v.sparkle = needs.shadingReadsSparkle ? channel("sparkleValue") : GBufferChannel{};
+    v.sandMask = channel("sandMask");
 
-    // Position: stored P.* (preferred, spec §2) or reconstructed from the window depth.
-    const bool wantStored = opt.position != "reconstruct";
-    v.position = wantStored ? three("P.", kXYZ, opt.position == "stored",
-                                    "the world position (--position stored)")
-                            : std::array<GBufferChannel, 3>{};
-    g.storedPosition = v.hasPosition();
-    v.windowDepth = one("windowDepth", !g.storedPosition,
-                        g.storedPosition ? ""
-                                         : "the window depth, needed to reconstruct the position "
-                                           "(no P.X, P.Y, P.Z, or --position reconstruct)");
-    v.normal = three("Nshade.", kXYZ, true, "the shading normal");
-    v.albedo = three("albedo.", kRGB, true, "the albedo");
-    v.roughness = one("roughness", needs.shadingReadsRoughness,
-                      "the roughness (an Oren-Nayar material's diffuse reads it)");
-    v.sparkle = one("sparkleValue", needs.shadingReadsSparkle,
-                    "the sparkle value (a material's sparkle layer reads it)");
-    v.sandMask = one("sandMask", false, "");
-
-    // Signed normals from unorm ones, in place: n = 2 c - 1.
-    if (opt.normalEncoding == "unorm") {
-        for (const GBufferChannel& c : v.normal) {
-            float* p = g.image.values.data() + (c.data - img.values.data());
-            for (std::size_t i = 0; i < n; ++i) {
-                p[i * nc] = 2.0f * p[i * nc] - 1.0f;
+    // Normals: signed as stored; unorm decoded in place (n = 2 c - 1 in float); octahedral
+    // decoded into a plane of their own.
+    if (twoChannels(g.normals)) {
+        const GBufferChannel a = channel(nNames[0]), b = channel(nNames[1]);
+        g.normal.resize(3 * n);
+        parallelFor(0, static_cast<int>(img.height), [&](int y) {
+            for (std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(v.width),
+                             e = i + static_cast<std::size_t>(v.width);
+                 i < e; ++i) {
+                const Vec3 d = decodeNormal(g.normals, a.at(i), b.at(i), 0.0f);
+                g.normal[3 * i] = d.x;
+                g.normal[3 * i + 1] = d.y;
+                g.normal[3 * i + 2] = d.z;
+            }
+        });
+        for (std::size_t c = 0; c < 3; ++c) {
+            v.normal[c] = GBufferChannel{g.normal.data() + c, 3};
+        }
+    } else {
+        for (std::size_t c = 0; c < 3; ++c) {
+            v.normal[c] = channel(nNames[c]);
+        }
+        if (g.normals == NormalEncoding::Unorm) {
+            for (const GBufferChannel& c : v.normal) {
+                float* p = g.image.values.data() + (c.data - img.values.data());
+                for (std::size_t i = 0; i < n; ++i) {
+                    p[i * nc] = 2.0f * p[i * nc] - 1.0f;
+                }
             }
         }
     }
 
-    // Coverage: the material id; without one (a single-material scene only) windowDepth < 1,
-    // or A >= 0.5 when the file has no window depth.
-    const std::size_t materials = scene.materials.size();
+    // Coverage: the material id; without one (a single-material scene only) the depth's
+    // cleared value marks what is not drawn, or A < 0.5 when the file has no depth.
     g.material.assign(n, GBuffer::kNoMaterial);
-    const int kId = ch.find("materialId");
-    if (kId >= 0) {
-        g.read.push_back(img.channels[static_cast<std::size_t>(kId)]);
-        const GBufferChannel id = channel(kId);
+    if (hasId) {
+        const GBufferChannel id = channel("materialId");
         for (std::size_t i = 0; i < n; ++i) {
             const float f = id.at(i);
             if (f == -1.0f) {
@@ -207,27 +375,45 @@ ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene, const Fr
             }
             g.material[i] = static_cast<std::uint16_t>(f);
         }
-    } else {
-        if (materials != 1) {
-            throw InputError(ch.missing("materialId", "the material index (the scene has " +
-                                                          std::to_string(materials) +
-                                                          " materials)"));
-        }
-        GBufferChannel cover = v.windowDepth;
-        bool byDepth = cover.present();
-        if (!byDepth) {
-            cover = one("A", true,
-                        "coverage (no materialId and no windowDepth; A >= 0.5 marks a drawn "
-                        "pixel)");
-        }
+    } else if (depth.present()) {
         for (std::size_t i = 0; i < n; ++i) {
-            const float c = cover.at(i);
-            if (byDepth ? c < 1.0f : c >= 0.5f) {
+            if (depthCovered(g.depth, depth.at(i))) {
+                g.material[i] = 0;
+            }
+        }
+    } else {
+        const GBufferChannel cover = channel("A");
+        for (std::size_t i = 0; i < n; ++i) {
+            if (cover.at(i) >= 0.5f) {
                 g.material[i] = 0;
             }
         }
     }
     v.material = g.material.data();
+
+    // A depth in another convention: the position of every drawn pixel computed here, in
+    // double, and rounded once (docs/relight.md, "Depth").
+    if (!g.storedPosition && g.depth != DepthConvention::Window) {
+        const CameraSetup cam = makeCameraSetup(scene.camera, img.width, img.height);
+        const double nearZ = scene.camera.near, farZ = scene.camera.far;
+        g.position.assign(3 * n, 0.0f);
+        parallelFor(0, static_cast<int>(img.height), [&](int y) {
+            for (int x = 0; x < img.width; ++x) {
+                const std::size_t i = v.index(x, y);
+                if (g.material[i] == GBuffer::kNoMaterial) {
+                    continue;
+                }
+                const double Z = viewDepth(g.depth, static_cast<double>(depth.at(i)), nearZ, farZ);
+                const Vec3 P(pointAtViewDepth(cam, x, y, Z));
+                g.position[3 * i] = P.x;
+                g.position[3 * i + 1] = P.y;
+                g.position[3 * i + 2] = P.z;
+            }
+        });
+        for (std::size_t c = 0; c < 3; ++c) {
+            v.position[c] = GBufferChannel{g.position.data() + c, 3};
+        }
+    }
 
     // The mask must agree with the materials: the lighting pass shades M = 1 with the material's
     // sand terms, and the scene decides which layers a frame has.

@@ -1,9 +1,11 @@
 // A stored G-buffer (an EXR that `sandref render` or a GPU port wrote) read into the view the
-// lighting pass takes: channel names through a map, depth or position, signed or unorm
-// normals, rows either way up, half or float channels (docs/relight.md). Shared by
-// `sandref relight` and `sandref probe --gbuffer`.
+// lighting pass takes: channel names through a map checked against the schema
+// (gbuffer_schema.h), a stored position or a depth in any of the conventions of
+// gbuffer_conventions.h, normals in any encoding, rows either way up, half or float channels
+// (docs/relight.md). Shared by `sandref relight` and `sandref probe --gbuffer`.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -11,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_common.h"
+#include "gbuffer_conventions.h"
 #include "sandref/compare/image_io.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/scene/needs.h"
@@ -22,20 +25,34 @@ enum class PositionSource : std::uint8_t { Auto, Stored, Reconstruct };
 
 struct GBufferImportOptions {
     std::string map;                       // --map OURS=THEIRS,... or a JSON file (as sandref diff)
-    std::string normalEncoding = "signed"; // signed (n) or unorm (n * 0.5 + 0.5)
+    std::string normalEncoding = "signed"; // a NormalEncoding's name
+    std::string depth = "window";          // a DepthConvention's name
     bool flipY = false;                    // the file's row 0 is the bottom of the picture
     std::string position = "auto";         // auto, stored or reconstruct
+    bool geometryCheck = true;             // relight: compare with the scene's geometry
     // Adds the options to `app`; when `needed` is given (probe's --gbuffer), each of them is
-    // refused without it instead of being ignored.
+    // refused without it instead of being ignored, and --no-geometry-check (relight's) is not
+    // offered.
     void addTo(CLI::App& app, CLI::Option* needed = nullptr);
 };
 
 struct ImportedGBuffer {
-    compare::Image image;                // the file's channels, rows top-down, normals signed
+    compare::Image image;                // the file's channels, rows top-down (unorm normals
+                                         // decoded in place)
     std::vector<std::uint16_t> material; // per pixel; GBuffer::kNoMaterial = nothing drawn
-    GBufferView view;                    // points into image and material
-    bool storedPosition = false;         // P from P.*, not reconstructed from windowDepth
+    // Planes the file does not hold as such, 3 per pixel: the position computed from a depth
+    // other than window depth, the normals decoded from an octahedral encoding.
+    std::vector<float> position, normal;
+    GBufferView view;            // points into image, material, position and normal
+    bool storedPosition = false; // P from P.*; otherwise from the depth channel
+    DepthConvention depth = DepthConvention::Window;
+    NormalEncoding normals = NormalEncoding::Signed;
+    int depthChannel = -1;               // the file's depth channel (index into image), or -1
+    std::array<int, 3> normalChannels{}; // the file's Nshade.X, .Y, .Z (-1: absent)
     std::vector<std::string> read;       // the file's channels the view uses
+    // "stored", "reconstructed" (window depth, the lighting pass's float chain) or
+    // "reconstructed (--depth NAME)" (computed here in double).
+    [[nodiscard]] std::string positionSource() const;
 };
 
 // The file read on its own (its size decides the render size, docs/relight.md).

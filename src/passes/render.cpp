@@ -69,43 +69,6 @@ void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame,
     frame.stats.ms.post = msSince(t0);
 }
 
-// The camera (shifted by `jitter`, passes/samples.h), vertex transform and rasterization of
-// one view, inside `scissor` (empty: the whole image); adds its times to `st`.
-void rasterizeView(const Scene& scene, const Geometry& geometry, DVec2 jitter, const Rect& scissor,
-                   CameraSetup& camera, raster::RasterResult& result,
-                   std::vector<std::uint8_t>& tileHasCoverage, RenderStats& st) {
-    const int W = scene.render.width, H = scene.render.height, tile = scene.render.tileSize;
-    auto t0 = Clock::now();
-    camera = makeCameraSetup(scene.camera, W, H, jitter);
-    const std::vector<Vec4> clip = transformVertices(geometry, camera);
-    const double transformMs = msSince(t0);
-
-    raster::DrawInput input;
-    input.width = W;
-    input.height = H;
-    input.tileSize = tile;
-    input.fillRule = scene.render.fillRule == FillRuleMode::BottomLeft
-                         ? raster::FillRule::BottomLeft
-                         : raster::FillRule::TopLeft;
-    input.interpolation = scene.render.interpolation == InterpolationMode::Unsnapped
-                              ? raster::Interpolation::Unsnapped
-                              : raster::Interpolation::Snapped;
-    input.scissor = scissor;
-    input.clipPositions = clip;
-    input.indices = geometry.indices;
-    input.draws = geometry.draws;
-    const TileGrid grid(W, H, tile);
-    tileHasCoverage.assign(static_cast<std::size_t>(grid.count()), 0);
-    // The rasterizer calls back only for tiles that received triangles.
-    raster::rasterizeInto(input, result, [&](const Rect& r) {
-        tileHasCoverage[static_cast<std::size_t>(grid.indexAt(r.x0, r.y0))] = 1;
-    });
-    st.raster = result.stats;
-    st.ms.setup += transformMs + result.stats.setupMs;
-    st.ms.binning += result.stats.binningMs;
-    st.ms.raster += result.stats.rasterMs;
-}
-
 void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, const Rect& scissor) {
     rasterizeView(scene, pf.geometry, DVec2{0.0}, scissor, pf.camera, pf.raster, pf.tileHasCoverage,
                   st);
@@ -558,6 +521,41 @@ void storeSums(SampleSums& sums, double wsum, LayerBuffers& layers, bool keepMea
 }
 
 } // namespace
+
+void rasterizeView(const Scene& scene, const Geometry& geometry, DVec2 jitter, const Rect& scissor,
+                   CameraSetup& camera, raster::RasterResult& result,
+                   std::vector<std::uint8_t>& tileHasCoverage, RenderStats& st) {
+    const int W = scene.render.width, H = scene.render.height, tile = scene.render.tileSize;
+    auto t0 = Clock::now();
+    camera = makeCameraSetup(scene.camera, W, H, jitter);
+    const std::vector<Vec4> clip = transformVertices(geometry, camera);
+    const double transformMs = msSince(t0);
+
+    raster::DrawInput input;
+    input.width = W;
+    input.height = H;
+    input.tileSize = tile;
+    input.fillRule = scene.render.fillRule == FillRuleMode::BottomLeft
+                         ? raster::FillRule::BottomLeft
+                         : raster::FillRule::TopLeft;
+    input.interpolation = scene.render.interpolation == InterpolationMode::Unsnapped
+                              ? raster::Interpolation::Unsnapped
+                              : raster::Interpolation::Snapped;
+    input.scissor = scissor;
+    input.clipPositions = clip;
+    input.indices = geometry.indices;
+    input.draws = geometry.draws;
+    const TileGrid grid(W, H, tile);
+    tileHasCoverage.assign(static_cast<std::size_t>(grid.count()), 0);
+    // The rasterizer calls back only for tiles that received triangles.
+    raster::rasterizeInto(input, result, [&](const Rect& r) {
+        tileHasCoverage[static_cast<std::size_t>(grid.indexAt(r.x0, r.y0))] = 1;
+    });
+    st.raster = result.stats;
+    st.ms.setup += transformMs + result.stats.setupMs;
+    st.ms.binning += result.stats.binningMs;
+    st.ms.raster += result.stats.rasterMs;
+}
 
 void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& gb,
                 const RenderOptions& options, Frame& frame) {

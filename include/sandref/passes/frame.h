@@ -127,6 +127,14 @@ struct RenderOptions {
 // work per pixel is surface/surface.h).
 void resolveTile(const ResolveContext& ctx, const Rect& rect, GBuffer& gb);
 
+// The camera (shifted by `jitter`, passes/samples.h), vertex transform and rasterization of
+// one view of `geometry`, inside `scissor` (empty: the whole image); adds its times to `st`.
+// No textures and no resolve: the coverage and window depth alone are what `sandref relight`'s
+// geometry check compares a stored G-buffer with.
+void rasterizeView(const Scene& scene, const Geometry& geometry, DVec2 jitter, const Rect& scissor,
+                   CameraSetup& camera, raster::RasterResult& result,
+                   std::vector<std::uint8_t>& tileHasCoverage, RenderStats& st);
+
 // Everything before the G-buffer resolve: geometry, textures, camera, visibility.
 struct PreparedFrame {
     Geometry geometry;

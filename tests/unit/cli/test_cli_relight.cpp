@@ -17,39 +17,26 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "relight_support.h"
 #include "sandref/compare/image_io.h"
 #include "support/cli.h"
 
 namespace fs = std::filesystem;
 using namespace sandref;
 using namespace sandref::test;
+using namespace sandref::test::relightfiles;
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
 
 namespace {
 
-constexpr const char* kSize = " --width 160 --height 90";
-
-std::string scenePath(const std::string& name) {
-    return kSource + "/scenes/" + name + ".json";
+std::string firstLine(const std::string& s) {
+    return s.substr(0, s.find('\n'));
 }
 
-// Renders `scene` at 160x90 into dir/render.exr (every output: the default).
-fs::path renderSmall(const std::string& scene, const fs::path& dir) {
-    const fs::path exr = dir / "render.exr";
-    const Run r = run("render " + scenePath(scene) + kSize + " -q -o " + exr.string() + " --png " +
-                          (dir / "render.png").string(),
-                      dir);
-    INFO(r.err);
-    REQUIRE(r.status == 0);
-    return exr;
-}
-
-Run relight(const fs::path& gbuffer, const std::string& scene, const fs::path& out,
-            const std::string& extra, const fs::path& dir) {
-    return run("relight " + gbuffer.string() + " " + scenePath(scene) + " -o " + out.string() +
-                   " --png " + fs::path(out).replace_extension(".png").string() + " " + extra,
-               dir);
+// The schema table's line (as relight prints it) that starts with `channels`.
+std::string schemaTableLine(const std::string& channels) {
+    return "\n  " + channels + "  ";
 }
 
 // Values that differ in their bits, channel `name` of a against b.
@@ -99,52 +86,6 @@ void requireSameLighting(const fs::path& rendered, const fs::path& relit) {
     const compare::Image pa = compare::readImage(fs::path(rendered).replace_extension(".png"));
     const compare::Image pb = compare::readImage(fs::path(relit).replace_extension(".png"));
     CHECK(pa.values == pb.values);
-}
-
-// Writes `img` as an EXR, channel by channel through `edit`: it may rename a channel (return
-// the new name), drop it (return ""), and change its values (in place).
-void writeEdited(const compare::Image& img, const fs::path& path,
-                 const std::function<std::string(const std::string&, std::vector<float>&)>& edit,
-                 bool half = false, bool flipRows = false) {
-    std::vector<std::string> names;
-    std::vector<std::vector<float>> planes;
-    const std::size_t nc = img.channels.size();
-    for (std::size_t c = 0; c < nc; ++c) {
-        std::vector<float> v(img.pixels());
-        for (std::size_t p = 0; p < img.pixels(); ++p) {
-            v[p] = img.values[p * nc + c];
-        }
-        const std::string name = edit(img.channels[c], v);
-        if (!name.empty()) {
-            names.push_back(name);
-            planes.push_back(std::move(v));
-        }
-    }
-    std::vector<float> inter(img.pixels() * names.size());
-    for (int y = 0; y < img.height; ++y) {
-        const int sy = flipRows ? img.height - 1 - y : y;
-        for (int x = 0; x < img.width; ++x) {
-            const std::size_t dst = static_cast<std::size_t>(y * img.width + x);
-            const std::size_t src = static_cast<std::size_t>(sy * img.width + x);
-            for (std::size_t c = 0; c < names.size(); ++c) {
-                inter[dst * names.size() + c] = planes[c][src];
-            }
-        }
-    }
-    OIIO::ImageSpec spec(img.width, img.height, static_cast<int>(names.size()),
-                         half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
-    spec.channelnames = names;
-    spec.alpha_channel = -1;
-    spec.z_channel = -1;
-    auto out = OIIO::ImageOutput::create(path.string());
-    REQUIRE(out);
-    REQUIRE(out->open(path.string(), spec));
-    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, inter.data()));
-    REQUIRE(out->close());
-}
-
-std::string keep(const std::string& c, std::vector<float>&) {
-    return c;
 }
 
 } // namespace
@@ -225,8 +166,10 @@ TEST_CASE("relight: P.* dropped from the file reconstructs from windowDepth", "[
     // --position stored now has nothing to read.
     const Run s = relight(d / "nop.exr", "pillar", d / "s.exr", "--position stored", d);
     CHECK(s.status == 2);
-    CHECK(s.err == "sandref: error: " + (d / "nop.exr").string() +
-                       ": no channel 'P.X': the world position (--position stored)\n");
+    CHECK(firstLine(s.err) == "sandref: error: " + (d / "nop.exr").string() +
+                                  ": 3 channels missing: 'P.X': the world position; 'P.Y': the "
+                                  "world position; 'P.Z': the world position");
+    CHECK_THAT(s.err, Contains("\nthe G-buffer schema"));
     CHECK_FALSE(fs::exists(d / "s.exr"));
 }
 
@@ -268,16 +211,25 @@ TEST_CASE("relight: GPU channel names through --map", "[cli][relight]") {
     // missing.
     const Run miss = relight(d / "gpu.exr", "pillar", d / "miss.exr", "", d);
     CHECK(miss.status == 2);
-    CHECK(miss.err == "sandref: error: " + (d / "gpu.exr").string() +
-                          ": no channel 'windowDepth': the window depth, needed to reconstruct "
-                          "the position (no P.X, P.Y, P.Z, or --position reconstruct)\n");
+    CHECK(firstLine(miss.err) ==
+          "sandref: error: " + (d / "gpu.exr").string() +
+              ": 8 channels missing: 'windowDepth': the depth (--depth window), needed to "
+              "reconstruct the position (no P.X, P.Y, P.Z, or --position reconstruct); "
+              "'Nshade.X': the shading normal; 'Nshade.Y': the shading normal; 'Nshade.Z': the "
+              "shading normal; 'albedo.R': the albedo; 'albedo.G': the albedo; 'albedo.B': the "
+              "albedo; 'materialId': the material index (the scene has 2 materials)");
+    CHECK_THAT(miss.err,
+               Contains("\nthe file's channels: R, G, B, A, Z, depth, matId, metalness, "));
+    CHECK_THAT(miss.err, Contains(schemaTableLine("Nshade.X, Nshade.Y, Nshade.Z")));
     // A map onto a name the file does not have names both.
     const Run bad = relight(d / "gpu.exr", "pillar", d / "bad.exr",
                             "--map windowDepth=depth,Nshade.X=nx,Nshade.Y=gN.y,Nshade.Z=gN.z", d);
     CHECK(bad.status == 2);
-    CHECK(bad.err == "sandref: error: " + (d / "gpu.exr").string() +
-                         ": no channel 'nx' (read for Nshade.X through --map): the shading "
-                         "normal\n");
+    CHECK(firstLine(bad.err) ==
+          "sandref: error: " + (d / "gpu.exr").string() +
+              ": 5 channels missing: 'nx' (read for Nshade.X through --map): the shading normal; "
+              "'albedo.R': the albedo; 'albedo.G': the albedo; 'albedo.B': the albedo; "
+              "'materialId': the material index (the scene has 2 materials)");
     CHECK(listFolder(d) == std::vector<std::string>{"gpu.exr", "map.json", "out.exr", "out.png",
                                                     "outj.exr", "outj.png", "render.exr",
                                                     "render.png"});
@@ -309,8 +261,11 @@ TEST_CASE("relight: unorm normals decode as 2c - 1", "[cli][relight]") {
     REQUIRE(u.status == 0);
     REQUIRE(relight(d / "signed.exr", "dunes", d / "s.exr", "", d).status == 0);
     requireSameLighting(d / "s.exr", d / "u.exr");
-    // Read as signed, the unorm normals shade differently (the option is not a no-op).
-    REQUIRE(relight(d / "unorm.exr", "dunes", d / "wrong.exr", "", d).status == 0);
+    // Read as signed, the unorm normals fail the geometry check; past it they shade
+    // differently (the option is not a no-op).
+    CHECK(relight(d / "unorm.exr", "dunes", d / "wrong.exr", "", d).status == 2);
+    REQUIRE(relight(d / "unorm.exr", "dunes", d / "wrong.exr", "--no-geometry-check", d).status ==
+            0);
     const compare::Image a = compare::readImage((d / "s.exr").string());
     const compare::Image b = compare::readImage((d / "wrong.exr").string());
     CHECK(bitDifferences(a, b, "R") > 1000u);
@@ -381,7 +336,8 @@ TEST_CASE("relight: missing and bad input is one line, status 2, no output", "[c
     };
     const auto expectError = [&](const Run& r, const std::string& message) {
         CHECK(r.status == 2);
-        CHECK(r.err == "sandref: error: " + message + "\n");
+        CHECK(firstLine(r.err) == "sandref: error: " + message);
+        CHECK((lines(r.err) == 1 || r.err.find("\nthe G-buffer schema") != std::string::npos));
         CHECK(r.out.empty());
         CHECK_FALSE(fs::exists(d / "out.exr"));
         CHECK_FALSE(fs::exists(d / "out.png"));
@@ -391,7 +347,8 @@ TEST_CASE("relight: missing and bad input is one line, status 2, no output", "[c
                 noNy.string() + ": no channel 'Nshade.Y': the shading normal");
     const fs::path noAlbedo = without("no-albedo.exr", "albedo.");
     expectError(relight(noAlbedo, "pillar", d / "out.exr", "", d),
-                noAlbedo.string() + ": no channel 'albedo.R': the albedo");
+                noAlbedo.string() + ": 3 channels missing: 'albedo.R': the albedo; 'albedo.G': the "
+                                    "albedo; 'albedo.B': the albedo");
     const fs::path noId = without("no-id.exr", "materialId");
     expectError(relight(noId, "pillar", d / "out.exr", "", d),
                 noId.string() +
@@ -399,11 +356,11 @@ TEST_CASE("relight: missing and bad input is one line, status 2, no output", "[c
     const fs::path noDepth = without("no-depth.exr", "windowDepth");
     expectError(relight(noDepth, "pillar", d / "out.exr", "--position reconstruct", d),
                 noDepth.string() +
-                    ": no channel 'windowDepth': the window depth, needed to reconstruct the "
-                    "position (no P.X, P.Y, P.Z, or --position reconstruct)");
+                    ": no channel 'windowDepth': the depth (--depth window), needed to "
+                    "reconstruct the position (no P.X, P.Y, P.Z, or --position reconstruct)");
     const fs::path partial = without("partial.exr", "P.Z");
     expectError(relight(partial, "pillar", d / "out.exr", "", d),
-                partial.string() + ": no channel 'P.Z': the world position (--position stored)");
+                partial.string() + ": no channel 'P.Z': the world position");
     // pillar's stone is Oren-Nayar? Its sand material reads no roughness; dunes' glitter none.
     // A material id that is not an index.
     const fs::path badId = d / "bad-id.exr";
