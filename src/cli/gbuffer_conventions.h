@@ -24,7 +24,7 @@ enum class DepthConvention : std::uint8_t {
     Ndc,              // GL z_ndc in [-1, 1], cleared to 1
 };
 inline constexpr std::array<DepthConvention, 6> kDepthConventions{
-    DepthConvention::Window,   DepthConvention::Window01, DepthConvention::Reversed,
+    DepthConvention::Window,           DepthConvention::Window01, DepthConvention::Reversed,
     DepthConvention::ReversedInfinite, DepthConvention::View,     DepthConvention::Ndc};
 
 enum class NormalEncoding : std::uint8_t { Signed, Unorm, Octahedral, OctahedralUnorm };

@@ -19,9 +19,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr std::uint8_t kAway = 1, kBehind = 2, kBeyondFar = 4;
-
 // Pixels sampled for the hint: enough to name a convention, cheap at any size.
 constexpr std::size_t kHintSamples = 4096;
 // The share of the sample a convention must fit to be named.
@@ -36,16 +33,15 @@ struct ScenePixel {
 };
 
 // The largest value and the q-quantile (nearest rank) of the finite values of v.
-std::pair<double, double> maxAndQuantile(std::vector<double> v, double q) {
-    v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
-            v.end());
+std::pair<double, double> maxAndQuantile(std::vector<float> v, double q) {
+    v.erase(std::remove_if(v.begin(), v.end(), [](float x) { return !std::isfinite(x); }), v.end());
     if (v.empty()) {
         return {0.0, 0.0};
     }
     const double mx = *std::max_element(v.begin(), v.end());
     const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
     std::nth_element(v.begin(), v.begin() + k, v.end());
-    return {mx, v[static_cast<std::size_t>(k)]};
+    return {mx, static_cast<double>(v[static_cast<std::size_t>(k)])};
 }
 
 std::string num(double v) {
@@ -74,38 +70,44 @@ public:
     }
 
 private:
-    // The scene at the G-buffer's size: coverage, surface point and face normal per pixel.
+    // The scene at the G-buffer's size: its visibility, and the face normal of each set-up
+    // triangle.
     void rasterize() {
         const Geometry geo = buildGeometry(mScene);
-        raster::RasterResult rr;
         std::vector<std::uint8_t> tiles;
         RenderStats st;
-        rasterizeView(mScene, geo, DVec2{0.0}, Rect{}, mCam, rr, tiles, st);
-        mScenePx.assign(mN, ScenePixel{});
-        const double nearZ = mScene.camera.near, farZ = mScene.camera.far;
-        const DVec3 eye(mCam.eye);
-        parallelFor(0, mH, [&](int y) {
-            for (int x = 0; x < mW; ++x) {
-                const std::size_t i = mV.index(x, y);
-                const std::uint32_t t = rr.vis.triangle[i];
-                if (t == raster::kNoTriangle) {
-                    continue;
-                }
-                ScenePixel& s = mScenePx[i];
-                s.covered = true;
-                s.Z = viewDepth(DepthConvention::Window, static_cast<double>(rr.vis.depth[i]),
-                                nearZ, farZ);
-                s.P = pointAtViewDepth(mCam, x, y, s.Z);
-                const std::size_t src = rr.triangles[t].sourceTriangle;
-                const DVec3 a(geo.positions[geo.indices[3 * src]]);
-                const DVec3 b(geo.positions[geo.indices[3 * src + 1]]);
-                const DVec3 c(geo.positions[geo.indices[3 * src + 2]]);
-                DVec3 fn = glm::cross(b - a, c - a);
-                const double len = glm::length(fn);
-                fn = len > 0.0 ? fn / len : DVec3{0.0};
-                s.faceNormal = glm::dot(fn, eye - s.P) < 0.0 ? -fn : fn;
-            }
-        });
+        rasterizeView(mScene, geo, DVec2{0.0}, Rect{}, mCam, mRaster, tiles, st);
+        mFaceNormal.resize(mRaster.triangles.size());
+        for (std::size_t t = 0; t < mRaster.triangles.size(); ++t) {
+            const std::size_t src = mRaster.triangles[t].sourceTriangle;
+            const DVec3 a(geo.positions[geo.indices[3 * src]]);
+            const DVec3 b(geo.positions[geo.indices[3 * src + 1]]);
+            const DVec3 c(geo.positions[geo.indices[3 * src + 2]]);
+            const DVec3 fn = glm::cross(b - a, c - a);
+            const double len = glm::length(fn);
+            mFaceNormal[t] = len > 0.0 ? fn / len : DVec3{0.0};
+        }
+    }
+
+    // The scene's side of pixel (x, y).
+    [[nodiscard]] ScenePixel scenePixel(int x, int y) const {
+        ScenePixel s;
+        const std::size_t i = mV.index(x, y);
+        const std::uint32_t t = mRaster.vis.triangle[i];
+        if (t == raster::kNoTriangle) {
+            return s;
+        }
+        s.covered = true;
+        s.Z = viewDepth(DepthConvention::Window, static_cast<double>(mRaster.vis.depth[i]),
+                        mScene.camera.near, mScene.camera.far);
+        s.P = pointAtViewDepth(mCam, x, y, s.Z);
+        const DVec3& fn = mFaceNormal[t];
+        s.faceNormal = glm::dot(fn, DVec3(mCam.eye) - s.P) < 0.0 ? -fn : fn;
+        return s;
+    }
+
+    [[nodiscard]] bool sceneCovers(std::size_t i) const {
+        return mRaster.vis.triangle[i] != raster::kNoTriangle;
     }
 
     // The file's position of pixel (x, y) as the lighting pass will use it.
@@ -117,9 +119,7 @@ private:
         return DVec3(reconstructPosition(mCam, x, y, mV.windowDepth.at(i)));
     }
 
-    [[nodiscard]] double tolerance(double Z) const {
-        return mR.tol.relative * Z + mR.tol.absolute;
-    }
+    [[nodiscard]] double tolerance(double Z) const { return mR.tol.relative * Z + mR.tol.absolute; }
 
     // Pixels of the projected point p from pixel (x, y)'s centre.
     [[nodiscard]] double screenDistance(const DVec3& p, int x, int y) const {
@@ -132,67 +132,77 @@ private:
         return std::hypot(px - x, py - y);
     }
 
+    // Per row (rows run in parallel; the sums are added in row order afterwards, so the
+    // figures do not depend on the threads).
+    struct RowCounts {
+        std::size_t sceneCovered = 0, fileCovered = 0, agree = 0, agreeFlipped = 0, both = 0,
+                    off = 0, away = 0, behind = 0, beyondFar = 0, notUnit = 0;
+        double sum = 0.0;
+    };
+
     void compare() {
         GeometryCheck& r = mR;
         r.pixels = mN;
         const double farZ = mScene.camera.far;
-        std::vector<double> err(mN, kNaN), rel(mN, kNaN), scr(mN, kNaN), nlen(mN, kNaN);
-        std::vector<std::uint8_t> flags(mN, 0); // kAway, kBehind, kBeyondFar
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        std::vector<float> err(mN, nan), rel(mN, nan), scr(mN, nan), nlen(mN, nan);
+        std::vector<RowCounts> rows(static_cast<std::size_t>(mH));
         parallelFor(0, mH, [&](int y) {
+            RowCounts& rc = rows[static_cast<std::size_t>(y)];
             for (int x = 0; x < mW; ++x) {
                 const std::size_t i = mV.index(x, y);
-                const ScenePixel& s = mScenePx[i];
-                if (mV.material[i] == GBuffer::kNoMaterial) {
+                const bool sc = sceneCovers(i);
+                const bool fc = mV.material[i] != GBuffer::kNoMaterial;
+                const bool fcFlipped = mV.material[mV.index(x, mH - 1 - y)] != GBuffer::kNoMaterial;
+                rc.sceneCovered += sc ? 1 : 0;
+                rc.fileCovered += fc ? 1 : 0;
+                rc.agree += sc == fc ? 1 : 0;
+                rc.agreeFlipped += sc == fcFlipped ? 1 : 0;
+                if (!fc) {
                     continue;
                 }
                 const DVec3 n{mV.normal[0].at(i), mV.normal[1].at(i), mV.normal[2].at(i)};
                 const double len = glm::length(n);
-                nlen[i] = std::abs(len - 1.0);
-                if (!s.covered) {
+                const double dev = std::abs(len - 1.0);
+                nlen[i] = static_cast<float>(dev);
+                rc.notUnit += !(dev <= r.tol.normalLength) ? 1 : 0;
+                if (!sc) {
                     continue;
                 }
+                const ScenePixel s = scenePixel(x, y);
                 const DVec3 p = filePosition(x, y);
-                err[i] = glm::length(p - s.P);
+                const double e = glm::length(p - s.P);
                 const double Z = viewDepthOf(mCam, p);
-                rel[i] = std::abs(Z - s.Z) / s.Z;
-                scr[i] = screenDistance(p, x, y);
-                std::uint8_t f = 0;
-                f |= !(glm::dot(n, s.faceNormal) >= mR.tol.normalFacing * len) ? kAway : 0;
-                f |= !(Z > 0.0) ? kBehind : 0;
-                f |= Z > farZ + tolerance(farZ) ? kBeyondFar : 0;
-                flags[i] = f;
+                err[i] = static_cast<float>(e);
+                rel[i] = static_cast<float>(std::abs(Z - s.Z) / s.Z);
+                scr[i] = static_cast<float>(screenDistance(p, x, y));
+                ++rc.both;
+                rc.off += !(e <= tolerance(s.Z)) ? 1 : 0;
+                rc.away += !(glm::dot(n, s.faceNormal) >= r.tol.normalFacing * len) ? 1 : 0;
+                rc.behind += !(Z > 0.0) ? 1 : 0;
+                rc.beyondFar += Z > farZ + tolerance(farZ) ? 1 : 0;
+                rc.sum += std::isfinite(e) ? e : 0.0;
             }
         });
         double sum = 0.0;
-        for (int y = 0; y < mH; ++y) {
-            for (int x = 0; x < mW; ++x) {
-                const std::size_t i = mV.index(x, y);
-                const bool sc = mScenePx[i].covered;
-                const bool fc = mV.material[i] != GBuffer::kNoMaterial;
-                const bool fcFlipped = mV.material[mV.index(x, mH - 1 - y)] != GBuffer::kNoMaterial;
-                r.sceneCovered += sc ? 1 : 0;
-                r.fileCovered += fc ? 1 : 0;
-                r.coverageAgree += sc == fc ? 1 : 0;
-                r.coverageAgreeFlipped += sc == fcFlipped ? 1 : 0;
-                if (fc) {
-                    r.normalNotUnit += !(nlen[i] <= r.tol.normalLength) ? 1 : 0;
-                }
-                if (!(sc && fc)) {
-                    continue;
-                }
-                ++r.both;
-                r.offSurface += !(err[i] <= tolerance(mScenePx[i].Z)) ? 1 : 0;
-                r.normalAway += (flags[i] & kAway) != 0 ? 1 : 0;
-                r.behindCamera += (flags[i] & kBehind) != 0 ? 1 : 0;
-                r.beyondFar += (flags[i] & kBeyondFar) != 0 ? 1 : 0;
-                sum += std::isfinite(err[i]) ? err[i] : 0.0;
-            }
+        for (const RowCounts& rc : rows) {
+            r.sceneCovered += rc.sceneCovered;
+            r.fileCovered += rc.fileCovered;
+            r.coverageAgree += rc.agree;
+            r.coverageAgreeFlipped += rc.agreeFlipped;
+            r.both += rc.both;
+            r.offSurface += rc.off;
+            r.normalAway += rc.away;
+            r.behindCamera += rc.behind;
+            r.beyondFar += rc.beyondFar;
+            r.normalNotUnit += rc.notUnit;
+            sum += rc.sum;
         }
         r.positionMean = r.both > 0 ? sum / static_cast<double>(r.both) : 0.0;
-        std::tie(r.positionMax, r.positionP99) = maxAndQuantile(err, 0.99);
-        std::tie(r.depthRelMax, r.depthRelP99) = maxAndQuantile(rel, 0.99);
-        std::tie(r.screenMax, r.screenP99) = maxAndQuantile(scr, 0.99);
-        r.normalLengthMax = maxAndQuantile(nlen, 0.99).first;
+        std::tie(r.positionMax, r.positionP99) = maxAndQuantile(std::move(err), 0.99);
+        std::tie(r.depthRelMax, r.depthRelP99) = maxAndQuantile(std::move(rel), 0.99);
+        std::tie(r.screenMax, r.screenP99) = maxAndQuantile(std::move(scr), 0.99);
+        r.normalLengthMax = maxAndQuantile(std::move(nlen), 0.99).first;
         threeChannelNormals();
     }
 
@@ -270,8 +280,7 @@ private:
             normalsWrong = true;
         }
         if (tooMany(r.normalAway, r.both)) {
-            fails.push_back(count(r.normalAway, r.both) +
-                            " normals point more than " +
+            fails.push_back(count(r.normalAway, r.both) + " normals point more than " +
                             num(std::acos(r.tol.normalFacing) * 180.0 / 3.14159265358979323846) +
                             " degrees away from the scene's surface");
             normalsWrong = true;
@@ -315,7 +324,7 @@ private:
         std::size_t k = 0;
         for (int y = 0; y < mH; ++y) {
             for (int x = 0; x < mW; ++x) {
-                if (mScenePx[mV.index(x, y)].covered && k++ % step == 0) {
+                if (sceneCovers(mV.index(x, y)) && k++ % step == 0) {
                     out.emplace_back(x, y);
                 }
             }
@@ -335,7 +344,7 @@ private:
         const auto fits = [&](const auto& pointAt) {
             std::size_t ok = 0;
             for (const auto& [x, y] : sample) {
-                const ScenePixel& s = mScenePx[mV.index(x, y)];
+                const ScenePixel s = scenePixel(x, y);
                 DVec3 p;
                 if (pointAt(x, y, p) && glm::length(p - s.P) <= tolerance(s.Z)) {
                     ++ok;
@@ -355,22 +364,21 @@ private:
         for (const bool flip : {false, true}) {
             const auto row = [&](int y) { return flip ? mH - 1 - y : y; };
             if (mV.hasPosition() && mG.storedPosition) {
-                consider(fits([&](int x, int y, DVec3& p) {
-                             const std::size_t i = mV.index(x, row(y));
-                             p = DVec3{mV.position[0].at(i), mV.position[1].at(i),
-                                       mV.position[2].at(i)};
-                             return true;
-                         }),
-                         flip ? flipText : "as declared");
+                consider(
+                    fits([&](int x, int y, DVec3& p) {
+                        const std::size_t i = mV.index(x, row(y));
+                        p = DVec3{mV.position[0].at(i), mV.position[1].at(i), mV.position[2].at(i)};
+                        return true;
+                    }),
+                    flip ? flipText : "as declared");
             }
             if (mG.depthChannel < 0) {
                 continue;
             }
             for (const DepthConvention c : kDepthConventions) {
                 const std::size_t ok = fits([&](int x, int y, DVec3& p) {
-                    const float d =
-                        mG.image.values[mV.index(x, row(y)) * nc +
-                                        static_cast<std::size_t>(mG.depthChannel)];
+                    const float d = mG.image.values[mV.index(x, row(y)) * nc +
+                                                    static_cast<std::size_t>(mG.depthChannel)];
                     if (!depthCovered(c, d)) {
                         return false;
                     }
@@ -428,7 +436,7 @@ private:
                 const DVec3 n(decodeNormal(e, raw(i, 0), raw(i, 1), raw(i, 2)));
                 const double len = glm::length(n);
                 ok += std::abs(len - 1.0) <= mR.tol.normalLength &&
-                              glm::dot(n, mScenePx[i].faceNormal) >= mR.tol.normalFacing * len
+                              glm::dot(n, scenePixel(x, y).faceNormal) >= mR.tol.normalFacing * len
                           ? 1
                           : 0;
             }
@@ -445,7 +453,6 @@ private:
                count(best, sample.size()) + " sampled normals unit length and facing the camera)";
     }
 
-
     const Scene& mScene;
     const ImportedGBuffer& mG;
     const GBufferImportOptions& mOpt;
@@ -453,7 +460,8 @@ private:
     const int mW, mH;
     const std::size_t mN;
     CameraSetup mCam;
-    std::vector<ScenePixel> mScenePx;
+    raster::RasterResult mRaster;
+    std::vector<DVec3> mFaceNormal; // per set-up triangle, unit (zero when degenerate)
     GeometryCheck mR;
 };
 
@@ -464,10 +472,10 @@ std::string GeometryCheck::summary() const {
            count(coverageAgree, pixels) + " pixels agree (" + std::to_string(sceneCovered) +
            " drawn in the scene, " + std::to_string(fileCovered) + " in the file); position over " +
            std::to_string(both) + " pixels: max " + num(positionMax) + " m, mean " +
-           num(positionMean) + " m, p99 " + num(positionP99) + " m, " +
-           std::to_string(offSurface) + " beyond " + num(tol.relative) + " Z + " +
-           num(tol.absolute) + " m; view depth relative max " + num(depthRelMax) + ", p99 " +
-           num(depthRelP99) + "; screen max " + num(screenMax) + " px, p99 " + num(screenP99) +
+           num(positionMean) + " m, p99 " + num(positionP99) + " m, " + std::to_string(offSurface) +
+           " beyond " + num(tol.relative) + " Z + " + num(tol.absolute) +
+           " m; view depth relative max " + num(depthRelMax) + ", p99 " + num(depthRelP99) +
+           "; screen max " + num(screenMax) + " px, p99 " + num(screenP99) +
            " px; normals | |n| - 1 | max " + num(normalLengthMax) + ", " +
            std::to_string(normalNotUnit) + " not unit, " + std::to_string(normalAway) +
            " facing away; " + num(ms) + " ms";

@@ -15,11 +15,11 @@ namespace sandref::cli {
 
 // The bounds of the check (docs/relight.md explains each).
 struct GeometryTolerance {
-    double relative = 1e-3;           // position: metres per metre of view depth ...
-    double absolute = 5e-3;           // ... plus metres
-    double normalLength = 1e-2;       // | |n| - 1 | of a decoded normal
-    double normalFacing = 0.25;       // cos of the largest angle to the camera-facing face normal
-    double fraction = 0.01;           // the share of pixels that may exceed a bound
+    double relative = 1e-3;     // position: metres per metre of view depth ...
+    double absolute = 5e-3;     // ... plus metres
+    double normalLength = 1e-2; // | |n| - 1 | of a decoded normal
+    double normalFacing = 0.25; // cos of the largest angle to the camera-facing face normal
+    double fraction = 0.01;     // the share of pixels that may exceed a bound
 };
 
 struct GeometryCheck {
@@ -44,8 +44,8 @@ struct GeometryCheck {
     // three-channel encoding on this many pixels (0: they do not).
     std::size_t threeChannelUnit = 0;
     NormalEncoding threeChannelEncoding = NormalEncoding::Signed;
-    double ms = 0;                 // time taken
-    std::string failure;           // empty: passed; else what failed, with the hint
+    double ms = 0;       // time taken
+    std::string failure; // empty: passed; else what failed, with the hint
     [[nodiscard]] bool passed() const noexcept { return failure.empty(); }
     // One line of figures (stderr, --stats, the relit EXR's header).
     [[nodiscard]] std::string summary() const;

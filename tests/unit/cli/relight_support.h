@@ -17,7 +17,6 @@ namespace sandref::test::relightfiles {
 
 namespace fs = std::filesystem;
 
-
 inline constexpr const char* kSize = " --width 160 --height 90";
 
 inline std::string scenePath(const std::string& name) {
@@ -36,7 +35,7 @@ inline fs::path renderSmall(const std::string& scene, const fs::path& dir) {
 }
 
 inline Run relight(const fs::path& gbuffer, const std::string& scene, const fs::path& out,
-            const std::string& extra, const fs::path& dir) {
+                   const std::string& extra, const fs::path& dir) {
     return run("relight " + gbuffer.string() + " " + scenePath(scene) + " -o " + out.string() +
                    " --png " + fs::path(out).replace_extension(".png").string() + " " + extra,
                dir);
@@ -44,9 +43,10 @@ inline Run relight(const fs::path& gbuffer, const std::string& scene, const fs::
 
 // Writes `img` as an EXR, channel by channel through `edit`: it may rename a channel (return
 // the new name), drop it (return ""), and change its values (in place).
-inline void writeEdited(const compare::Image& img, const fs::path& path,
-                 const std::function<std::string(const std::string&, std::vector<float>&)>& edit,
-                 bool half = false, bool flipRows = false) {
+inline void
+writeEdited(const compare::Image& img, const fs::path& path,
+            const std::function<std::string(const std::string&, std::vector<float>&)>& edit,
+            bool half = false, bool flipRows = false) {
     std::vector<std::string> names;
     std::vector<std::vector<float>> planes;
     const std::size_t nc = img.channels.size();

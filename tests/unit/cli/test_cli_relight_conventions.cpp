@@ -158,8 +158,8 @@ void requireRejected(const fs::path& file, const std::string& flags, const std::
     const Run r = relight(file, "pillar", out, flags, fo.dir);
     INFO(file.string() << " " << flags << ": " << r.err);
     CHECK(r.status == 2);
-    CHECK_THAT(r.err, StartsWith("sandref: error: " + file.string() +
-                                 ": the geometry check fails: "));
+    CHECK_THAT(r.err,
+               StartsWith("sandref: error: " + file.string() + ": the geometry check fails: "));
     CHECK_THAT(r.err, Contains(what));
     CHECK_THAT(r.err, Contains("; hint: " + hint + " ("));
     CHECK_THAT(r.err, Contains("\ngeometry check FAILED: coverage "));
@@ -196,10 +196,12 @@ TEST_CASE("relight conventions: every depth convention relights within the repla
     requireRelit(fo.render, "--depth view --position reconstruct", "reconstructed (--depth view)");
 
     SECTION("each wrong declaration fails the geometry check and names the right one") {
-        requireRejected(pRev, "", "pixels lie off the scene's surface", "the data fits --depth reversed");
+        requireRejected(pRev, "", "pixels lie off the scene's surface",
+                        "the data fits --depth reversed");
         requireRejected(pInf, "--depth reversed", "pixels lie off the scene's surface",
                         "the data fits --depth reversed-infinite");
-        requireRejected(pView, "", "pixels lie off the scene's surface", "the data fits --depth view");
+        requireRejected(pView, "", "pixels lie off the scene's surface",
+                        "the data fits --depth view");
         requireRejected(pNdc, "--depth window", "pixels lie off the scene's surface",
                         "the data fits --depth ndc");
         requireRejected(fo.render, "--depth reversed --position reconstruct",
@@ -227,9 +229,9 @@ TEST_CASE("relight conventions: normal encodings, rows and engine names",
     // Engine names: every channel renamed, and no P.* (the depth gives the position).
     const fs::path engine = fo.dir / "engine.exr";
     const std::vector<std::pair<std::string, std::string>> names{
-        {"Nshade.X", "gbuf1.R"},  {"Nshade.Y", "gbuf1.G"},    {"Nshade.Z", "gbuf1.B"},
-        {"albedo.R", "gbuf0.R"},  {"albedo.G", "gbuf0.G"},    {"albedo.B", "gbuf0.B"},
-        {"sandMask", "gbuf0.A"},  {"roughness", "gbuf2.R"},   {"sparkleValue", "gbuf2.B"},
+        {"Nshade.X", "gbuf1.R"},  {"Nshade.Y", "gbuf1.G"},   {"Nshade.Z", "gbuf1.B"},
+        {"albedo.R", "gbuf0.R"},  {"albedo.G", "gbuf0.G"},   {"albedo.B", "gbuf0.B"},
+        {"sandMask", "gbuf0.A"},  {"roughness", "gbuf2.R"},  {"sparkleValue", "gbuf2.B"},
         {"windowDepth", "depth"}, {"materialId", "material"}};
     std::string map;
     writeEdited(fo.image, engine, [&](const std::string& c, std::vector<float>&) {
@@ -292,9 +294,8 @@ TEST_CASE("relight conventions: names are checked against the schema",
                             "materialId, A";
     for (const char* key : {"albedo.r", "Roughnes"}) {
         INFO(key);
-        const Run r =
-            relight(fo.render, "pillar", fo.dir / "wrong.exr", std::string("--map ") + key + "=x",
-                    fo.dir);
+        const Run r = relight(fo.render, "pillar", fo.dir / "wrong.exr",
+                              std::string("--map ") + key + "=x", fo.dir);
         CHECK(r.status == 2);
         CHECK(r.err == "sandref: error: --map " + std::string(key) + "=x: '" + key +
                            "' is not a channel of the G-buffer schema; the channels are " + all +
@@ -302,8 +303,8 @@ TEST_CASE("relight conventions: names are checked against the schema",
         CHECK_FALSE(fs::exists(fo.dir / "wrong.exr"));
     }
     // A file-side name the file lacks is named, even for a channel this scene does not need.
-    const Run m = relight(fo.render, "pillar", fo.dir / "wrong.exr", "--map sandMask=gbuf0.A",
-                          fo.dir);
+    const Run m =
+        relight(fo.render, "pillar", fo.dir / "wrong.exr", "--map sandMask=gbuf0.A", fo.dir);
     CHECK(m.status == 2);
     CHECK_THAT(m.err, StartsWith("sandref: error: " + fo.render.string() +
                                  ": no channel 'gbuf0.A' (read for sandMask through --map): "
