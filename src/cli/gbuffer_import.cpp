@@ -159,6 +159,8 @@ public:
         for (const std::string& c : mImg.channels) {
             has += (has.empty() ? "" : ", ") + c;
         }
+        std::string table = schemaTable();
+        table.pop_back(); // the error's own line end follows
         throw InputError(mImg.file + ": " +
                          (mMissing.size() == 1
                               ? "no channel "
@@ -166,7 +168,7 @@ public:
                          list + "\nthe file's channels: " + has +
                          "\nthe G-buffer schema (docs/relight.md; --map OURS=THEIRS reads OURS "
                          "from the file's THEIRS):\n" +
-                         schemaTable());
+                         table);
     }
 
 private:

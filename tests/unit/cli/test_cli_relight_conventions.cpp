@@ -302,6 +302,19 @@ TEST_CASE("relight conventions: names are checked against the schema",
                            " (docs/relight.md)\n");
         CHECK_FALSE(fs::exists(fo.dir / "wrong.exr"));
     }
+    // docs/relight.md holds the schema table relight prints with a missing-channel error.
+    {
+        const Run r =
+            relight(fo.render, "pillar", fo.dir / "wrong.exr", "--map Nshade.X=nx", fo.dir);
+        CHECK(r.status == 2);
+        const std::string head = "--map OURS=THEIRS reads OURS from the file's THEIRS):\n";
+        const std::size_t at = r.err.find(head);
+        REQUIRE(at != std::string::npos);
+        const std::string table = r.err.substr(at + head.size());
+        CHECK(lines(table) == 11u); // the header and one line per row
+        CHECK_THAT(slurp(kSource + "/docs/relight.md"),
+                   Contains("<!-- schema:begin -->\n```\n" + table + "```\n<!-- schema:end -->"));
+    }
     // A file-side name the file lacks is named, even for a channel this scene does not need.
     const Run m =
         relight(fo.render, "pillar", fo.dir / "wrong.exr", "--map sandMask=gbuf0.A", fo.dir);
