@@ -332,3 +332,46 @@ TEST_CASE("relight conventions: names are checked against the schema",
     CHECK_THAT(e.err, Contains("signed,unorm,octahedral,octahedral-unorm"));
     CHECK_FALSE(fs::exists(fo.dir / "wrong.exr"));
 }
+
+TEST_CASE("relight conventions: a sun-only scene fails a wrong depth convention too; coverage "
+          "from a reversed depth",
+          "[cli][relight][conventions]") {
+    // dunes has one material and one sun, whose shading does not read P: the replay of a wrong
+    // depth would pass, the geometry check does not. Without materialId the coverage is where
+    // the reversed depth is not 0. (The reversed path is also the most precise: 1.4e-7 of Z
+    // against the raster, the window path's 2e-5.)
+    const fs::path d = tempDir("relight-conventions-sun");
+    const fs::path gb = renderSmall("dunes", d);
+    const compare::Image img = compare::readImage(gb.string());
+    const Scene scene = loadScene(scenePath("dunes"));
+    const double n = scene.camera.near, f = scene.camera.far;
+    writeEdited(img, d / "reversed.exr", [&](const std::string& c, std::vector<float>& v) {
+        if (c.starts_with("P.") || c == "materialId" || c == "sandMask") {
+            return std::string(); // (a mask would contradict the wrong coverage first)
+        }
+        if (c == "windowDepth") {
+            for (float& x : v) {
+                const double Z = viewDepthOfWindow(x, n, f);
+                x = x < 1.0f ? static_cast<float>(n * (f - Z) / (Z * (f - n))) : 0.0f;
+            }
+        }
+        return c;
+    });
+    const Run ok = relight(d / "reversed.exr", "dunes", d / "ok.exr", "--depth reversed", d);
+    INFO(ok.err);
+    REQUIRE(ok.status == 0);
+    const compare::Image relit = compare::readImage((d / "ok.exr").string());
+    const compare::Agreement a = compare::measureAgreement(img, relit, compare::layerRules(img));
+    CHECK(a.coverageDiffers == 0);
+    for (const compare::LayerAgreement& l : a.layers) {
+        INFO(l.name);
+        CHECK(l.outliers == 0u);
+    }
+    const Run bad = relight(d / "reversed.exr", "dunes", d / "bad.exr", "", d);
+    CHECK(bad.status == 2);
+    CHECK_THAT(bad.err,
+               Contains("the geometry check fails: the coverage differs from the scene's"));
+    CHECK_THAT(bad.err, Contains("; hint: the data fits --depth reversed ("));
+    CHECK_FALSE(fs::exists(d / "bad.exr"));
+    fs::remove_all(d);
+}
