@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
 
 #include "relight_support.h"
@@ -146,6 +147,17 @@ void requireRelit(const fs::path& file, const std::string& flags, const std::str
     CHECK_THAT(r.out, Contains("position " + position));
     CHECK_THAT(r.err, StartsWith("geometry check passed: coverage 14400 of 14400 pixels agree"));
     requireReplayAgreement(out);
+    // The relit file's header holds the check's figures and the position's source.
+    auto in = OIIO::ImageInput::open(out.string());
+    REQUIRE(in);
+    const OIIO::ImageSpec& spec = in->spec();
+    CHECK(std::string(spec.get_string_attribute("sandref:geometryCheck")) + "\n" == r.err);
+    CHECK(std::string(spec.get_string_attribute("sandref:gbufferPosition")) == position);
+    CHECK(spec.get_float_attribute("sandref:geometryCoverageDiffer", -1.0f) == 0.0f);
+    const float pmax = spec.get_float_attribute("sandref:geometryPositionMaxM", -1.0f);
+    CHECK(pmax >= 0.0f);
+    CHECK(pmax < 0.05f);
+    in->close();
 }
 
 // Relights `file` with the wrong `flags`: exit 2, the check's figures, `hint`, no output.
