@@ -32,6 +32,17 @@ foreach(_t OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
   endif()
 endforeach()
 find_package(tinyobjloader REQUIRED)
+# glTF 2.0 meshes (module mesh: the scene's gltf meshes, `sandref export-mesh`). Debian's
+# libtinygltf-dev also ships a shared build of the library with stb image support; sandref
+# compiles the implementation itself in one file (src/mesh/gltf_impl.cpp) with image support
+# off and Debian's nlohmann-json, so that no image decoder is reachable from a glTF file.
+find_package(TinyGLTF REQUIRED)
+find_path(SANDREF_TINYGLTF_INCLUDE tiny_gltf.h REQUIRED)
+add_library(sandref_tinygltf INTERFACE)
+target_include_directories(sandref_tinygltf SYSTEM INTERFACE ${SANDREF_TINYGLTF_INCLUDE})
+target_link_libraries(sandref_tinygltf INTERFACE nlohmann_json::nlohmann_json)
+target_compile_definitions(sandref_tinygltf INTERFACE TINYGLTF_NO_STB_IMAGE
+  TINYGLTF_NO_STB_IMAGE_WRITE TINYGLTF_NO_EXTERNAL_IMAGE)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -101,7 +112,7 @@ sandref_module(texture DEPS sandref_core sandref_image hwy::hwy nlohmann_json::n
 sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_image sandref_shading sandref_texture
   nlohmann_json::nlohmann_json OpenSSL::Crypto)
 sandref_module(mesh DEPS sandref_core sandref_raster sandref_scene tinyobjloader::tinyobjloader
-  glm::glm TBB::tbb)
+  sandref_tinygltf glm::glm TBB::tbb)
 sandref_module(surface DEPS hwy::hwy sandref_core sandref_gbuffer sandref_mesh sandref_raster sandref_scene
   sandref_shading sandref_texture)
 sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
@@ -149,7 +160,7 @@ endif()
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 file(GLOB cli_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.h)
-set(cli_deps sandref_cliopts sandref_compare sandref_core sandref_passes sandref_scene sandref_shading
+set(cli_deps sandref_cliopts sandref_compare sandref_core sandref_mesh sandref_passes sandref_scene sandref_shading
   sandref_surface sandref_texture CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(sandref_cli ${cli_srcs})
 target_link_libraries(sandref_cli PRIVATE ${cli_deps} sandref_options)

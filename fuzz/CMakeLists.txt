@@ -1,7 +1,7 @@
-# Fuzz targets for the three input readers (scene JSON, OBJ, texture files); see README.md.
+# Fuzz targets for the input readers (scene JSON, OBJ, glTF, texture files); see README.md.
 #
 # SANDREF_FUZZ=ON (preset "fuzz", clang only): the project libraries are instrumented for
-# libFuzzer with ASan and UBSan, and fuzz_scene, fuzz_obj and fuzz_texture are linked against
+# libFuzzer with ASan and UBSan, and fuzz_scene, fuzz_obj, fuzz_gltf and fuzz_texture are linked against
 # libFuzzer. Only the libraries the readers live in are built by default.
 #
 # SANDREF_FUZZ=OFF (every other preset): the same harness sources are linked with a small
@@ -9,10 +9,11 @@
 # regression input through them ("fuzz: replay <target>").
 option(SANDREF_FUZZ "Build the libFuzzer targets (needs clang; see fuzz/README.md)" OFF)
 
-set(SANDREF_FUZZ_TARGETS scene obj texture)
+set(SANDREF_FUZZ_TARGETS scene obj gltf texture)
 # The module library each reader lives in.
 set(sandref_fuzz_lib_scene sandref_scene)
 set(sandref_fuzz_lib_obj sandref_mesh)
+set(sandref_fuzz_lib_gltf sandref_mesh)
 set(sandref_fuzz_lib_texture sandref_texture)
 
 if(SANDREF_FUZZ)

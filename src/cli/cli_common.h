@@ -24,6 +24,8 @@ using sandref::SceneOptions;
 int runRender(const SceneOptions& so, const std::string& exr, const std::string& png, bool stats,
               bool quiet);
 int runTextures(const SceneOptions& so, const std::string& dir);
+// `sandref export-mesh` (cmd_export_mesh.cpp): `only` empty = every mesh.
+int runExportMesh(const SceneOptions& so, const std::string& out, const std::string& only);
 int runProbe(const SceneOptions& so, int x, int y, bool json);
 struct GBufferImportOptions;
 // `sandref relight` (cmd_relight.cpp) and `sandref probe --gbuffer` (cmd_probe_gbuffer.cpp).

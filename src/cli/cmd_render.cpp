@@ -146,9 +146,30 @@ int runTextures(const SceneOptions& so, const std::string& dir) {
     if (ec) {
         throw RenderError(dir + ": cannot create folder: " + ec.message());
     }
-    std::vector<const Texture*> list;
+    std::vector<ExportedTexture> list;
     for (const auto& t : set.owned) {
-        list.push_back(t.get());
+        list.push_back({t.get(), {}});
+    }
+    // Every material slot bound to each texture, with the sampler state it samples it with (the
+    // samplers the resolve passes for these slots, surface.cpp).
+    const auto use = [&](const Texture* tex, const Material& m, const char* slot,
+                         const SamplerDesc& sd) {
+        for (ExportedTexture& e : list) {
+            if (tex != nullptr && e.texture == tex) {
+                e.uses.push_back({m.name, slot, sd});
+            }
+        }
+    };
+    for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+        const Material& m = scene.materials[i];
+        const MaterialTextures& mt = set.perMaterial[i];
+        if (m.albedoTexture) {
+            use(mt.albedo, m, "albedoTexture", m.albedoTexture->sampler);
+        }
+        use(mt.glitter, m, "glitter", m.glitter.sampler);
+        use(mt.sparkle, m, "sparkleMap", m.sparkleMap.sampler);
+        use(mt.wavy, m, "detail.wavy", m.detail.sampler);
+        use(mt.small, m, "detail.small", m.detail.sampler);
     }
     exportTextures(list, dir);
     std::cout << "wrote " << list.size() << " textures to " << dir << " (manifest.json)\n";

@@ -1,5 +1,5 @@
-// sandref: command line entry point. Subcommands: render, relight, textures, probe, bench, diff,
-// params.
+// sandref: command line entry point. Subcommands: render, relight, textures, export-mesh, probe,
+// bench, diff, params.
 #include <cstdio>
 #include <iostream>
 
@@ -48,6 +48,15 @@ int main(int argc, char** argv) {
     SceneOptions soTex;
     soTex.addTo(*textures);
     textures->add_option("--out", outDir, "Output folder (created if missing)")->required();
+
+    CLI::App* exportMesh = app.add_subcommand(
+        "export-mesh", "Write the scene's meshes as sandref rasterizes them (glTF 2.0 or OBJ)");
+    SceneOptions soMesh;
+    soMesh.addTo(*exportMesh);
+    std::string meshOut, meshOnly;
+    exportMesh->add_option("-o,--output", meshOut, "Output file: .glb, .gltf or .obj")->required();
+    exportMesh->add_option("--mesh", meshOnly,
+                           "Only the mesh of this name (\"mesh<i>\" for an unnamed mesh i)");
 
     CLI::App* probe = app.add_subcommand("probe", "Print every intermediate value of one pixel");
     SceneOptions soProbe;
@@ -123,6 +132,9 @@ int main(int argc, char** argv) {
         }
         if (textures->parsed()) {
             return runTextures(soTex, outDir);
+        }
+        if (exportMesh->parsed()) {
+            return runExportMesh(soMesh, meshOut, meshOnly);
         }
         if (relight->parsed()) {
             return runRelight(soRelight, gbufferFile, giRelight, relightExr, relightPng, stats,

@@ -19,6 +19,7 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfThreading.h>
+#include <OpenEXR/ImfTiledOutputFile.h>
 #include <png.h>
 
 #include "checked_file.h"
@@ -152,6 +153,8 @@ bool writePngRows(PngState& state, const PngImage& img, png_bytep* rows, png_tex
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     if (img.srgb) {
         png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    } else if (img.linear) {
+        png_set_gAMA_fixed(png, info, PNG_FP_1); // file gamma 1.0: the samples are linear
     }
     png_set_text(png, info, text, ntext);
     // zlib level 3 with the Sub and Up filters only: a 1080p frame in a fraction of the default
@@ -216,6 +219,76 @@ void writeExrFile(const std::string& file, const std::string& display, int width
             Imf::OutputFile exr(stream, header, want);
             exr.setFrameBuffer(fb);
             exr.writePixels(height);
+        } catch (const std::exception& e) {
+            encoderMsg = e.what();
+            if (encoderMsg.empty()) {
+                encoderMsg = "the encoder failed";
+            }
+        }
+    }
+    const int err = out.closeFile();
+    if (err != 0 || !encoderMsg.empty()) {
+        fail(display, "EXR", err, encoderMsg);
+    }
+}
+
+void writeMipmappedExrFile(const std::string& file, const std::string& display,
+                           std::span<const ExrMipLevel> levels,
+                           std::span<const ExrAttribute> attributes) {
+    if (levels.empty() || levels[0].width <= 0 || levels[0].height <= 0) {
+        throw RenderError(display + ": no level to write");
+    }
+    const int w = levels[0].width, h = levels[0].height;
+    const bool mips = levels.size() > 1;
+    int count = 1; // ROUND_DOWN: floor(log2(max(w, h))) + 1 levels
+    while ((std::max(w, h) >> count) > 0) {
+        ++count;
+    }
+    if (mips && levels.size() != static_cast<std::size_t>(count)) {
+        throw RenderError(display + ": " + std::to_string(levels.size()) +
+                          " mip levels, but OpenEXR's chain of " + std::to_string(w) + "x" +
+                          std::to_string(h) + " has " + std::to_string(count));
+    }
+    for (std::size_t l = 0; l < levels.size(); ++l) {
+        const int lw = std::max(1, w >> l), lh = std::max(1, h >> l);
+        if (levels[l].width != lw || levels[l].height != lh || levels[l].rgba == nullptr) {
+            throw RenderError(display + ": level " + std::to_string(l) + " is " +
+                              std::to_string(levels[l].width) + "x" +
+                              std::to_string(levels[l].height) + ", OpenEXR's rule gives " +
+                              std::to_string(lw) + "x" + std::to_string(lh));
+        }
+    }
+    Imf::Header header(w, h);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    header.setTileDescription(
+        Imf::TileDescription(64, 64, mips ? Imf::MIPMAP_LEVELS : Imf::ONE_LEVEL, Imf::ROUND_DOWN));
+    header.insert("Software", Imf::StringAttribute(softwareName()));
+    for (const ExrAttribute& a : attributes) {
+        insertAttribute(header, a);
+    }
+    static constexpr const char* kNames[4] = {"R", "G", "B", "A"};
+    for (const char* n : kNames) {
+        header.channels().insert(n, Imf::Channel(Imf::FLOAT));
+    }
+    detail::CheckedFile out(file);
+    std::string encoderMsg;
+    if (out.error() == 0) {
+        try {
+            ExrStream stream(file, out);
+            Imf::TiledOutputFile exr(stream, header, 1);
+            for (int l = 0; l < exr.numLevels(); ++l) {
+                const ExrMipLevel& lv = levels[static_cast<std::size_t>(l)];
+                Imf::FrameBuffer fb;
+                const std::size_t xs = 4 * sizeof(float);
+                for (int c = 0; c < 4; ++c) {
+                    fb.insert(kNames[c],
+                              Imf::Slice(Imf::FLOAT,
+                                         reinterpret_cast<char*>(const_cast<float*>(lv.rgba + c)),
+                                         xs, xs * static_cast<std::size_t>(lv.width)));
+                }
+                exr.setFrameBuffer(fb);
+                exr.writeTiles(0, exr.numXTiles(l) - 1, 0, exr.numYTiles(l) - 1, l);
+            }
         } catch (const std::exception& e) {
             encoderMsg = e.what();
             if (encoderMsg.empty()) {

@@ -6,9 +6,13 @@
 namespace sandref {
 
 Mesh buildMesh(const MeshDesc& desc) {
-    return desc.kind == MeshKind::HeightField
-               ? buildHeightField(desc.heightField, desc.transform, desc.material)
-               : loadObj(desc.objPath, desc.transform, desc.material);
+    switch (desc.kind) {
+    case MeshKind::HeightField:
+        return buildHeightField(desc.heightField, desc.transform, desc.material);
+    case MeshKind::Gltf: return loadGltf(desc.gltfPath, desc.transform, desc.material);
+    case MeshKind::Obj: break;
+    }
+    return loadObj(desc.objPath, desc.transform, desc.material);
 }
 
 Geometry buildGeometry(const Scene& scene) {

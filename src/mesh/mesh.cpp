@@ -79,8 +79,32 @@ void computeTangents(Mesh& mesh) {
 
 namespace detail {
 
+Vec3 transformNormal(const glm::dmat3& nm, Vec3 n) {
+    return Vec3(safeNormalize(nm * DVec3(n), DVec3(0.0, 1.0, 0.0)));
+}
+
+std::vector<Vec3> faceNormals(const Mesh& mesh) {
+    std::vector<DVec3> sum(mesh.positions.size(), DVec3(0.0));
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const DVec3 p0(mesh.positions[mesh.indices[t]]);
+        const DVec3 n = glm::cross(DVec3(mesh.positions[mesh.indices[t + 1]]) - p0,
+                                   DVec3(mesh.positions[mesh.indices[t + 2]]) - p0);
+        for (std::size_t k = 0; k < 3; ++k) {
+            sum[mesh.indices[t + k]] += n; // |n| = twice the area
+        }
+    }
+    std::vector<Vec3> out(sum.size());
+    for (std::size_t i = 0; i < sum.size(); ++i) {
+        out[i] = Vec3(safeNormalize(sum[i], DVec3(0.0, 1.0, 0.0)));
+    }
+    return out;
+}
+
 void transformMesh(Mesh& mesh, const Transform& xf) {
-    const DMat4 m = modelMatrix(xf);
+    transformMesh(mesh, modelMatrix(xf));
+}
+
+void transformMesh(Mesh& mesh, const DMat4& m) {
     const glm::dmat3 m3(m);
     const glm::dmat3 nm = glm::transpose(glm::inverse(m3));
     const bool mirrored = glm::determinant(m3) < 0.0;
@@ -88,7 +112,7 @@ void transformMesh(Mesh& mesh, const Transform& xf) {
         p = Vec3(DVec3(m * DVec4(DVec3(p), 1.0)));
     }
     for (Vec3& n : mesh.normals) {
-        n = Vec3(safeNormalize(nm * DVec3(n), DVec3(0.0, 1.0, 0.0)));
+        n = transformNormal(nm, n);
     }
     for (Vec4& t : mesh.tangents) {
         const DVec3 tt = safeNormalize(m3 * DVec3(t), DVec3(1.0, 0.0, 0.0));

@@ -10,5 +10,15 @@ namespace sandref::detail {
 // transform (det M < 0) flips the tangent handedness and reverses the triangle winding, so
 // front faces stay counter-clockwise.
 void transformMesh(Mesh& mesh, const Transform& xf);
+// The same with the model matrix given (glTF node matrices composed with the scene's).
+void transformMesh(Mesh& mesh, const DMat4& m);
+
+// One normal as transformMesh transforms it by the inverse transpose `nm`: renormalised in
+// double, +Y where it vanishes.
+[[nodiscard]] Vec3 transformNormal(const glm::dmat3& nm, Vec3 n);
+
+// Area-weighted face normals per vertex (sequential in index order), +Y where they vanish: the
+// normals of a mesh file that has none.
+[[nodiscard]] std::vector<Vec3> faceNormals(const Mesh& mesh);
 
 } // namespace sandref::detail

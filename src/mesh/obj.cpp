@@ -398,6 +398,18 @@ void validateLoaded(const std::string& file, const std::string& text, const Scan
     }
 }
 
+// Unit length to float precision: |n.n - 1| <= 2^-22. A unit vector rounded to float has
+// |n.n - 1| <= 2^-23 (each component moves by at most 2^-24 of itself), so every normal sandref
+// computes and rounds passes, with a factor 2 to spare.
+bool unitInFloat(const DVec3& n) {
+    return std::abs(glm::dot(n, n) - 1.0) <= 0x1p-22;
+}
+
+// A normal as read: unit length in double, then float; +Y where it vanishes.
+Vec3 normalised(const DVec3& n) {
+    return Vec3(glm::dot(n, n) > 0.0 ? glm::normalize(n) : DVec3(0.0, 1.0, 0.0));
+}
+
 struct CornerKey {
     int v, vn, vt;
     bool operator==(const CornerKey&) const = default;
@@ -471,6 +483,8 @@ Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& 
 
     Mesh mesh;
     mesh.material = material;
+    const bool identity = modelMatrix(xf) == DMat4(1.0);
+    std::vector<std::pair<std::size_t, Vec3>> stored; // normals kept as written (see below)
     std::unordered_map<CornerKey, std::uint32_t, CornerHash> corners;
     mesh.indices.reserve(triangles * 3);
     for (const tinyobj::shape_t& shape : shapes) {
@@ -487,9 +501,10 @@ Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& 
                 }
                 if (!(glm::dot(n, n) > 0.0)) { // absent or zero: use the face normals
                     n = faceNormalSum[static_cast<std::size_t>(i.vertex_index)];
+                } else if (identity && unitInFloat(n)) {
+                    stored.emplace_back(mesh.normals.size(), Vec3(n));
                 }
-                mesh.normals.push_back(
-                    Vec3(glm::dot(n, n) > 0.0 ? glm::normalize(n) : DVec3(0.0, 1.0, 0.0)));
+                mesh.normals.push_back(normalised(n));
                 if (anyUv) {
                     Vec2 uv(0.0f);
                     if (i.texcoord_index >= 0) {
@@ -503,6 +518,12 @@ Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& 
         }
     }
     detail::transformMesh(mesh, xf);
+    // Under the identity, a normal that was unit to float precision is kept as written: the
+    // renormalisations above can only move it by an ulp, and then an OBJ that holds exactly the
+    // normals sandref rasterizes (sandref export-mesh) would not read back as them.
+    for (const auto& [v, n] : stored) {
+        mesh.normals[v] = n;
+    }
     computeTangents(mesh); // in world space, from the transformed positions and normals
     return mesh;
 }

@@ -62,6 +62,18 @@ std::uint64_t objBound(const std::string& path) {
     return static_cast<std::uint64_t>(bytes) / 8 * (84 + 100);
 }
 
+// A glTF file of B bytes holds at most B/12 vertices (a float32 position each) and B/6 triangles
+// (three 16-bit indices); buffers in separate files are not counted (an estimate, like the rest).
+std::uint64_t gltfBound(const std::string& path) {
+    std::error_code ec;
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    if (ec) {
+        return 0;
+    }
+    return static_cast<std::uint64_t>(bytes) / 12 * 84 +
+           static_cast<std::uint64_t>(bytes) / 6 * 100;
+}
+
 } // namespace
 
 MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
@@ -102,6 +114,8 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
             const std::uint64_t tris = 2ull * static_cast<std::uint64_t>(d.heightField.resX) *
                                        static_cast<std::uint64_t>(d.heightField.resZ);
             m.geometry += verts * 84 + tris * 100;
+        } else if (d.kind == MeshKind::Gltf) {
+            m.geometry += gltfBound(d.gltfPath);
         } else {
             m.geometry += objBound(d.objPath);
         }

@@ -444,18 +444,28 @@ template <typename V>
 void visitMesh(V& v, MeshDesc& m, const MaterialIndex* materials) {
     v.string("name", m.name, "label only");
     v.rule([](ObjectReader& o) {
-        if (o.has("obj") && o.has("heightField")) {
-            o.fail("heightField", "give either 'obj' or 'heightField', not both");
+        const int given =
+            (o.has("obj") ? 1 : 0) + (o.has("gltf") ? 1 : 0) + (o.has("heightField") ? 1 : 0);
+        if (given > 1) {
+            o.fail(o.has("heightField") ? "heightField" : "gltf",
+                   "give exactly one of 'obj', 'gltf' and 'heightField'");
         }
-        if (!o.has("obj") && !o.has("heightField")) {
-            o.ctx().fail(o.path(), "missing required key 'obj' or 'heightField'");
+        if (given == 0) {
+            o.ctx().fail(o.path(), "missing required key 'obj', 'gltf' or 'heightField'");
         }
     });
-    v.file("obj", m.objPath, Need::Optional, "OBJ file; exactly one of obj and heightField");
+    v.file("obj", m.objPath, Need::Optional, "OBJ file; exactly one of obj, gltf and heightField");
+    v.file("gltf", m.gltfPath, Need::Optional,
+           "glTF 2.0 file (.gltf or .glb, docs/export.md); exactly one of obj, gltf and "
+           "heightField");
     v.objectIfGiven(
-        "heightField", "procedural dunes; exactly one of obj and heightField",
+        "heightField", "procedural dunes; exactly one of obj, gltf and heightField",
         [&](auto& h) { visitHeightField(h, m.heightField); }, Table{"heightField"});
-    v.rule([&](ObjectReader& o) { m.kind = o.has("obj") ? MeshKind::Obj : MeshKind::HeightField; });
+    v.rule([&](ObjectReader& o) {
+        m.kind = o.has("obj")    ? MeshKind::Obj
+                 : o.has("gltf") ? MeshKind::Gltf
+                                 : MeshKind::HeightField;
+    });
     v.object("transform", [&](auto& t) { visitTransform(t, m.transform); });
     v.custom(Spec{"material", "string", "required", "a key of materials", "the mesh's material"},
              [&](ObjectReader& o) { readMaterialName(o, *materials, m); });

@@ -652,11 +652,69 @@ void writeLevel(const TextureLevel& lv, const Texture& tex, const std::string& f
     img.bitDepth = tex.format == TexelFormat::RGBA16 ? 16 : 8;
     img.pixels = buf.data();
     img.srgb = tex.colorSpace == ColorSpace::SRGB;
+    img.linear = !img.srgb;
     img.what = "texture";
     writePngFile(file, display, img);
 }
 
+// The whole chain as decoded floats in one tiled EXR (rows top-down, as the PNGs).
+void writeMipExr(const Texture& tex, const std::string& file, const std::string& display) {
+    std::vector<std::vector<float>> planes(tex.levels.size());
+    std::vector<ExrMipLevel> levels(tex.levels.size());
+    for (std::size_t l = 0; l < tex.levels.size(); ++l) {
+        const int w = tex.levels[l].width, h = tex.levels[l].height;
+        std::vector<float>& p = planes[l];
+        p.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+        for (int y = 0; y < h; ++y) {
+            for (int x = 0; x < w; ++x) {
+                const Vec4 v = tex.fetch(static_cast<int>(l), x, h - 1 - y);
+                const std::size_t o = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                       static_cast<std::size_t>(x)) *
+                                      4;
+                p[o] = v.x;
+                p[o + 1] = v.y;
+                p[o + 2] = v.z;
+                p[o + 3] = v.w;
+            }
+        }
+        levels[l] = {w, h, p.data()};
+    }
+    const ExrAttribute attrs[] = {
+        {"sandref:texture", tex.name},
+        {"sandref:colorSpace", std::string(colorSpaceName(tex.colorSpace))}};
+    writeMipmappedExrFile(file, display, levels, attrs);
+}
+
+Json samplerJson(const SamplerDesc& sd) {
+    return {{"wrapU", wrapName(sd.wrapU)},
+            {"wrapV", wrapName(sd.wrapV)},
+            {"filter", filterName(sd.filter)},
+            {"maxAniso", sd.maxAniso},
+            {"lodBias", paramJson(static_cast<double>(sd.lodBias))},
+            {"subTexelBits", sd.subTexelBits},
+            {"mipFractionBits", sd.mipFractionBits}};
+}
+
 } // namespace
+
+const char* wrapName(Wrap w) noexcept {
+    switch (w) {
+    case Wrap::Repeat: return "repeat";
+    case Wrap::ClampToEdge: return "clampToEdge";
+    case Wrap::MirroredRepeat: return "mirroredRepeat";
+    }
+    return "?";
+}
+
+const char* filterName(Filter f) noexcept {
+    switch (f) {
+    case Filter::Nearest: return "nearest";
+    case Filter::Bilinear: return "bilinear";
+    case Filter::Trilinear: return "trilinear";
+    case Filter::NearestLod0: return "nearestLod0";
+    }
+    return "?";
+}
 
 bool isTextureFileName(const std::string& path) {
     std::string ext = fs::path(path).extension().string();
@@ -730,6 +788,14 @@ Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps) {
 }
 
 void exportTextures(const std::vector<const Texture*>& textures, const std::string& dir) {
+    std::vector<ExportedTexture> list;
+    for (const Texture* t : textures) {
+        list.push_back({t, {}});
+    }
+    exportTextures(list, dir);
+}
+
+void exportTextures(const std::vector<ExportedTexture>& textures, const std::string& dir) {
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) {
@@ -740,13 +806,16 @@ void exportTextures(const std::vector<const Texture*>& textures, const std::stri
     OutputSet outs;
     Json list = Json::array();
     std::set<std::string> used;
-    for (const Texture* tex : textures) {
+    for (const ExportedTexture& et : textures) {
+        const Texture* tex = et.texture;
         if (tex == nullptr) {
             continue;
         }
-        const std::string base = safeName(tex->name);
-        if (!used.insert(base).second) {
-            throw RenderError(dir + ": two exported textures share the file name \"" + base + "\"");
+        // Textures of one name (two glitter maps of different parameters) get "-2", "-3", ...
+        // in their file names; the manifest's uses tell them apart.
+        std::string base = safeName(tex->name);
+        for (int k = 2; !used.insert(base).second; ++k) {
+            base = safeName(tex->name) + "-" + std::to_string(k);
         }
         const char* ext = tex->format == TexelFormat::RGBA32F ? ".exr" : ".png";
         Json levels = Json::array();
@@ -765,6 +834,14 @@ void exportTextures(const std::vector<const Texture*>& textures, const std::stri
         for (const auto& [key, value] : tex->generatorParams) {
             params[key] = paramJson(value);
         }
+        const std::string mipFile = base + "_mips.exr";
+        const std::string mipTarget = (fs::path(dir) / mipFile).string();
+        writeMipExr(*tex, outs.add(mipTarget), mipTarget);
+        Json uses = Json::array();
+        for (const TextureUse& u : et.uses) {
+            uses.push_back(
+                {{"material", u.material}, {"slot", u.slot}, {"sampler", samplerJson(u.sampler)}});
+        }
         list.push_back({{"name", tex->name},
                         {"file", base},
                         {"format", texelFormatName(tex->format)},
@@ -772,15 +849,21 @@ void exportTextures(const std::vector<const Texture*>& textures, const std::stri
                         {"checksum", hex64(tex->checksum())},
                         {"generator", tex->generator},
                         {"parameters", params},
+                        {"uses", uses},
+                        {"mipmappedExr", mipFile},
                         {"levels", levels}});
     }
     const Json manifest = {
         {"format", "sandref-textures"},
-        {"version", 1},
+        {"version", 2},
         {"rowOrder", "files store the top row first; texture row 0 (v in [0, 1/H)) is the "
                      "bottom row of the file"},
         {"checksum", "64-bit FNV-1a over the texel bytes in upload order: texture row 0 first, "
                      "as glTexImage2D reads them (RGBA16 little-endian)"},
+        {"colorTags", "PNG levels of srgb textures carry the sRGB chunk (with gAMA 45455 and "
+                      "cHRM), those of linear textures gAMA 100000 (1.0) only"},
+        {"mipmappedExr", "per texture: one tiled RGBA float EXR, MIPMAP_LEVELS, ROUND_DOWN, the "
+                         "levels of 'levels', texels decoded as the sampler reads them"},
         {"textures", list}};
     const std::string manifestPath = (fs::path(dir) / "manifest.json").string();
     writeFileChecked(outs.add(manifestPath), manifest.dump(2) + "\n", "texture manifest");

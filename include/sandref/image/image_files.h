@@ -57,6 +57,21 @@ void writeExrFile(const std::string& file, const std::string& display, int width
                   std::span<const ExrChannel> channels, std::span<const ExrAttribute> attributes,
                   int threads, ExrCompression compression = ExrCompression::Rle);
 
+// One level of a mipmapped EXR: RGBA float texels, 4 per texel, row-major, top row first.
+struct ExrMipLevel {
+    int width = 0;
+    int height = 0;
+    const float* rgba = nullptr;
+};
+
+// Writes a tiled RGBA float EXR (64x64 tiles, ZIP) holding `levels` as its mip chain: OpenEXR's
+// MIPMAP_LEVELS with ROUND_DOWN, whose level l is max(1, floor(w / 2^l)) x max(1, floor(h / 2^l)),
+// down to 1x1. Every level must have exactly that size and the chain must be complete; one level
+// writes a ONE_LEVEL tiled file. RenderError "<display>: ..." otherwise and on write errors.
+void writeMipmappedExrFile(const std::string& file, const std::string& display,
+                           std::span<const ExrMipLevel> levels,
+                           std::span<const ExrAttribute> attributes);
+
 // One PNG tEXt chunk.
 struct PngText {
     std::string key;
@@ -65,7 +80,9 @@ struct PngText {
 
 // An image for writePngFile: `channels` (1 grey, 2 grey + alpha, 3 RGB, 4 RGBA) samples of
 // `bitDepth` bits (8: bytes, 16: native-endian uint16) per pixel, row-major, top row first,
-// alpha unassociated. `srgb` tags the file sRGB (sRGB, gAMA and cHRM chunks).
+// alpha unassociated. `srgb` tags the file sRGB (sRGB, gAMA and cHRM chunks); `linear` (with
+// srgb false) tags it as linear data with a gAMA chunk of 1.0 (100000) and nothing else; with
+// neither the file has no colour chunk.
 struct PngImage {
     int width = 0;
     int height = 0;
@@ -73,6 +90,7 @@ struct PngImage {
     int bitDepth = 8;
     const void* pixels = nullptr;
     bool srgb = true;
+    bool linear = false;
     std::span<const PngText> text{};
     const char* what = "PNG"; // what errors say could not be written
 };

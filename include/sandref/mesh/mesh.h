@@ -34,8 +34,10 @@ struct Mesh {
 [[nodiscard]] double duneHeight(const HeightFieldDesc& desc, double x, double z);
 
 // Loads an OBJ through tinyobjloader, triangulated, transformed to world space; computes
-// normals when missing and tangents from UVs when present. Throws InputError on broken files,
-// NaN/Inf data or indices out of range, naming the file (and the line where known):
+// normals when missing and tangents from UVs when present. Normals are renormalised (in double)
+// and transformed, except that under the identity transform a normal already unit to float
+// precision (|n.n - 1| <= 2^-22) is kept as written, bit for bit. Throws InputError on broken
+// files, NaN/Inf data or indices out of range, naming the file (and the line where known):
 // "<file>:<line>: <what>", "<file>: cannot read OBJ file: <reason>" when the file cannot be
 // read. Reads the file and calls parseObj.
 [[nodiscard]] Mesh loadObj(const std::string& path, const Transform& xf, int material);
@@ -48,6 +50,27 @@ struct Mesh {
 // input can make it read out of bounds.
 [[nodiscard]] Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& xf,
                             int material);
+
+// Loads a glTF 2.0 file (.gltf, buffers embedded or beside it, or .glb) through tinygltf: every
+// triangle primitive of the nodes of the default scene (of every mesh when the file has no
+// scene), each transformed by its node's world matrix and then by `xf`, concatenated in node
+// order into one mesh. Where the combined matrix is the identity the stored positions, normals,
+// tangents and uvs are kept bit for bit (so a file `sandref export-mesh` wrote renders exactly
+// as the scene it came from); otherwise as transformMesh does for OBJ. Attributes read:
+// POSITION, NORMAL (unit length within 1e-3; area-weighted face normals where absent),
+// TEXCOORD_0 (stored as is: sandref's v points up, docs/export.md), TANGENT (kept only when
+// every primitive has one; otherwise the tangents are computed where a material needs them).
+// All must be FLOAT accessors (not normalized, not sparse). glTF materials, images, skins and
+// morph targets are ignored (the material comes from the scene). Throws InputError
+// "<file>: <place>: <what>" naming the accessor or node, e.g.
+// "<file>: meshes[0].primitives[0].attributes.NORMAL (accessor 2): expected VEC3 of FLOAT, ...".
+[[nodiscard]] Mesh loadGltf(const std::string& path, const Transform& xf, int material);
+
+// The same on a file's bytes (GLB when they start with "glTF", else glTF JSON); external
+// buffers are looked up in baseDir. Limits: 256 MiB per file, 16 million vertices and
+// triangles, node hierarchies 64 deep and 100000 node instances.
+[[nodiscard]] Mesh parseGltf(std::string_view bytes, const std::string& name,
+                             const std::string& baseDir, const Transform& xf, int material);
 
 // Model matrix of a Transform (M = T * Rz * Ry * Rx * S).
 [[nodiscard]] DMat4 modelMatrix(const Transform& xf);

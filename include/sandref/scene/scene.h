@@ -135,7 +135,7 @@ struct HeightFieldDesc {
     double ripple = 0.0;          // optional small ripple amplitude in the geometry, metres
 };
 
-enum class MeshKind : std::uint8_t { Obj, HeightField };
+enum class MeshKind : std::uint8_t { Obj, HeightField, Gltf };
 
 struct Transform {
     DVec3 translate{0.0};
@@ -146,7 +146,8 @@ struct Transform {
 struct MeshDesc {
     std::string name; // optional label from the scene file (empty when not given)
     MeshKind kind = MeshKind::HeightField;
-    std::string objPath; // resolved
+    std::string objPath;  // resolved
+    std::string gltfPath; // resolved (.gltf or .glb)
     HeightFieldDesc heightField;
     Transform transform;
     int material = 0; // index into Scene::materials

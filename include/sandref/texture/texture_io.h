@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "sandref/texture/params.h"
 #include "sandref/texture/texture.h"
 
 namespace sandref {
@@ -28,13 +29,40 @@ inline constexpr const char* kTextureFormats =
 
 [[nodiscard]] Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps);
 
+// Where a texture is bound: a material's slot ("albedoTexture", "glitter", "sparkleMap",
+// "detail.wavy", "detail.small") and the sampler state that slot samples it with.
+struct TextureUse {
+    std::string material;
+    std::string slot;
+    SamplerDesc sampler;
+};
+
+// A texture to export and every slot that uses it.
+struct ExportedTexture {
+    const Texture* texture = nullptr;
+    std::vector<TextureUse> uses;
+};
+
+// The scene-file spellings of the sampler enums (docs/scene-format.md): "repeat",
+// "clampToEdge", "mirroredRepeat"; "nearest", "bilinear", "trilinear", "nearestLod0".
+[[nodiscard]] const char* wrapName(Wrap w) noexcept;
+[[nodiscard]] const char* filterName(Filter f) noexcept;
+
 // Writes every level of every texture into dir (PNG for 8-bit, EXR for float, 16-bit PNG for
-// RGBA16) with manifest.json listing names, formats, sizes, colour spaces and checksums.
+// RGBA16) with manifest.json (version 2, docs/textures.md) listing names, formats, sizes,
+// colour spaces, checksums, and each texture's uses with their sampler state. PNGs are tagged
+// sRGB (sRGB, gAMA 1/2.2 and cHRM chunks) for sRGB textures and gAMA 1.0 for linear ones. Each
+// texture also gets <name>_mips.exr: one tiled float EXR with the whole chain (OpenEXR
+// MIPMAP_LEVELS, ROUND_DOWN, whose level sizes are the GL rule of mipLevelCount), holding the
+// texels decoded as the sampler reads them (Texture::fetch), top row first like the PNGs.
 // Files are named <name>_mip<l>.<ext> (characters outside [A-Za-z0-9._-] in the name become
-// '_'), rows written top-down (the loader's convention). All or nothing: every file goes to a
+// '_'; a second texture of the same name is <name>-2, then -3, ...), rows written top-down (the
+// loader's convention). All or nothing: every file goes to a
 // temporary name first and they replace the old files together only when all were written
 // (sandref/core/output_files.h). Creates dir if needed. Throws RenderError when a file cannot be
 // written, InputError when two outputs would be the same file.
+void exportTextures(const std::vector<ExportedTexture>& textures, const std::string& dir);
+// The same without uses (the manifest lists none).
 void exportTextures(const std::vector<const Texture*>& textures, const std::string& dir);
 
 // Reads back what exportTextures wrote: every texture of dir/manifest.json with its exact
