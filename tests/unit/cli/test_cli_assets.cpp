@@ -250,6 +250,8 @@ TEST_CASE("textures: PNG colour tags, the mipmapped EXR and the manifest's sampl
             REQUIRE(pin->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, codes.data()));
             std::vector<float> texels(codes.size());
             REQUIRE(in->seek_subimage(0, 0));
+            REQUIRE(in->spec().width == w);
+            REQUIRE(in->spec().height == h);
             REQUIRE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, texels.data()));
             std::size_t differ = 0;
             for (std::size_t i = 0; i < codes.size(); ++i) {
