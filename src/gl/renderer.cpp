@@ -222,39 +222,45 @@ void snapToSubpixelGrid(std::vector<Vec4>& clip, int width, int height) {
 void useExportedTextures(TextureSet& set, const std::string& dir) {
     const std::string manifest = dir + "/manifest.json";
     std::vector<Texture> exported = importTextures(dir);
-    for (const auto& owned : set.owned) {
-        Texture& tex = *owned;
-        const auto it = std::find_if(exported.begin(), exported.end(),
-                                     [&](const Texture& e) { return e.name == tex.name; });
-        if (it == exported.end()) {
-            throw InputError(manifest + ": has no texture \"" + tex.name +
-                             "\", which the scene needs");
-        }
-        bool same = it->format == tex.format && it->colorSpace == tex.colorSpace &&
-                    it->levels.size() == tex.levels.size();
+    // The export's texture for `tex`: its name, generator parameters (seed, size, sigma, ...,
+    // by name: the manifest lists them in its own order and writes float parameters in their
+    // shortest decimal form, so they are compared as float), format, colour space and level
+    // sizes. Two textures may share a name (two glitter maps of different parameters).
+    const auto matches = [](const Texture& e, const Texture& tex) {
+        bool same = e.name == tex.name && e.format == tex.format &&
+                    e.colorSpace == tex.colorSpace && e.levels.size() == tex.levels.size() &&
+                    e.generator == tex.generator &&
+                    e.generatorParams.size() == tex.generatorParams.size();
         for (std::size_t l = 0; same && l < tex.levels.size(); ++l) {
-            same = it->levels[l].width == tex.levels[l].width &&
-                   it->levels[l].height == tex.levels[l].height;
+            same = e.levels[l].width == tex.levels[l].width &&
+                   e.levels[l].height == tex.levels[l].height;
         }
-        // The generator parameters (seed, size, sigma, ...) as the scene gives them, by name
-        // (the manifest lists them in its own order and writes float parameters in their
-        // shortest decimal form, so they are compared as float).
-        same = same && it->generator == tex.generator &&
-               it->generatorParams.size() == tex.generatorParams.size();
         for (const auto& param : tex.generatorParams) {
             const std::string& key = param.first;
             const auto value = param.second;
-            const auto p = std::find_if(it->generatorParams.begin(), it->generatorParams.end(),
-                                        [&](const auto& e) { return e.first == key; });
-            same = same && p != it->generatorParams.end() &&
+            const auto p = std::find_if(e.generatorParams.begin(), e.generatorParams.end(),
+                                        [&](const auto& q) { return q.first == key; });
+            same = same && p != e.generatorParams.end() &&
                    static_cast<float>(p->second) == static_cast<float>(value);
         }
-        if (!same) {
+        return same;
+    };
+    for (const auto& owned : set.owned) {
+        Texture& tex = *owned;
+        const auto named = [&](const Texture& e) { return e.name == tex.name; };
+        if (std::find_if(exported.begin(), exported.end(), named) == exported.end()) {
+            throw InputError(manifest + ": has no texture \"" + tex.name +
+                             "\", which the scene needs");
+        }
+        const auto it = std::find_if(exported.begin(), exported.end(),
+                                     [&](const Texture& e) { return matches(e, tex); });
+        if (it == exported.end()) {
             throw InputError(manifest + ": texture \"" + tex.name +
                              "\" was exported with another generator, parameters, format, "
                              "colour space or level sizes than the scene's");
         }
         tex.levels = std::move(it->levels);
+        exported.erase(it); // its levels are taken
     }
 }
 

@@ -558,3 +558,29 @@ TEST_CASE("textures read from a `sandref textures` export render the same frame"
                       Catch::Matchers::Contains("texture \"glitter\" was exported with another"));
     std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("an export with two textures of one name uploads each where it belongs",
+          "[gl][textures]") {
+    SANDREF_REQUIRE_GL(ctx);
+    // A second material with its own glitter map: two textures named "glitter", exported as
+    // glitter and glitter-2, each found by its parameters.
+    const Scene scene =
+        loadScene(scenePath("all-layers"), {{"render.width", "160", ""},
+                                            {"render.height", "90", ""},
+                                            {"materials.other.glitter.seed", "5", ""}});
+    const TextureSet set = prepareTextures(scene, analyseNeeds(scene));
+    std::vector<const Texture*> list;
+    int glitters = 0;
+    for (const auto& t : set.owned) {
+        list.push_back(t.get());
+        glitters += t->name == "glitter" ? 1 : 0;
+    }
+    REQUIRE(glitters == 2);
+    const auto dir = test::tempDir("gl-export-two");
+    exportTextures(list, dir.string());
+    CHECK(std::filesystem::exists(dir / "glitter-2_mip0.png"));
+    gl::GlOptions fromFiles;
+    fromFiles.textureDir = dir.string();
+    CHECK_NOTHROW(gl::renderGl(*ctx, scene, fromFiles));
+    std::filesystem::remove_all(dir);
+}
