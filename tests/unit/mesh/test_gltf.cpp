@@ -3,11 +3,14 @@
 #include <catch2/catch.hpp>
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "sandref/core/error.h"
 #include "sandref/mesh/mesh.h"
 #include "sandref/mesh/mesh_export.h"
+#include "support/cli.h"
 #include "support/errors.h"
 
 using namespace sandref;
@@ -113,4 +116,27 @@ TEST_CASE("gltf: bad files name the file and the place", "[mesh][gltf][bad-input
     const std::string empty = R"({"asset": {"version": "2.0"}})";
     CHECK(errorOf([&] { (void)parseGltf(empty, "e.gltf", "", Transform{}, 0); }) ==
           "e.gltf: no triangles");
+}
+
+TEST_CASE("gltf: a buffer in a file beside the .gltf is read", "[mesh][gltf]") {
+    const std::filesystem::path d = sandref::test::tempDir("gltf-external");
+    const float xyz[9] = {0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f, -1.0f};
+    std::ofstream(d / "tri.bin", std::ios::binary)
+        .write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    std::ofstream(d / "tri.gltf") << R"({"asset": {"version": "2.0"},
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "buffers": [{"byteLength": 36, "uri": "tri.bin"}]})";
+    const Mesh m = loadGltf((d / "tri.gltf").string(), Transform{}, 0);
+    REQUIRE(m.positions.size() == 3u);
+    CHECK(m.positions[1] == Vec3(1.0f, 0.0f, 0.0f));
+    CHECK(m.normals[0] == Vec3(0.0f, 1.0f, 0.0f)); // face normal of a CCW triangle seen from +Y
+    std::filesystem::remove(d / "tri.bin");
+    const std::string missing =
+        errorOf([&] { (void)loadGltf((d / "tri.gltf").string(), Transform{}, 0); });
+    CAPTURE(missing);
+    CHECK(missing.rfind((d / "tri.gltf").string() + ": cannot read glTF file: tinygltf: ", 0) == 0);
+    CHECK(missing.find("tri.bin") != std::string::npos);
+    std::filesystem::remove_all(d);
 }
