@@ -1,6 +1,7 @@
 // Pieces shared by the subcommands of the `sandref` command line tool.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <string>
@@ -24,13 +25,31 @@ using sandref::SceneOptions;
 int runRender(const SceneOptions& so, const std::string& exr, const std::string& png, bool stats,
               bool quiet);
 int runTextures(const SceneOptions& so, const std::string& dir);
-int runProbe(const SceneOptions& so, int x, int y, bool json);
+// `sandref probe`'s own options (docs/probe.md).
+struct ProbeOptions {
+    std::string like;    // --like REF.exr: the scene and settings from its header
+    std::string test;    // --test TEST: a GPU frame to show beside sandref's values
+    std::string testMap; // --test-map TEST=REF,...: the test's channel names, as diff --map
+    std::string gbuffer; // --gbuffer FILE: probe a stored G-buffer
+    bool json = false;
+    // The G-buffer import options, whose --map also renames the --test channels (as sandref
+    // diff --map) when there is no --gbuffer.
+    const struct GBufferImportOptions* import = nullptr;
+    // The channel map of the --test file: --test-map, else --map without --gbuffer.
+    [[nodiscard]] std::string testChannelMap() const;
+    // The positionals [SCENE] X Y: the scene's name into so.scene, the pixel into x, y.
+    std::array<std::string, 3> positionals;
+    void position(SceneOptions& so, int& x, int& y) const;
+};
+// Registers them on `probe` (main.cpp), with the G-buffer import options `gi`.
 struct GBufferImportOptions;
+void addProbeOptions(CLI::App& probe, ProbeOptions& po, GBufferImportOptions& gi);
+int runProbe(const SceneOptions& so, const ProbeOptions& po, int x, int y);
 // `sandref relight` (cmd_relight.cpp) and `sandref probe --gbuffer` (cmd_probe_gbuffer.cpp).
 int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBufferImportOptions& gi,
                const std::string& exr, const std::string& png, bool stats, bool quiet);
-int runProbeGBuffer(const SceneOptions& so, const std::string& gbuffer,
-                    const GBufferImportOptions& gi, int x, int y, bool json);
+int runProbeGBuffer(const SceneOptions& so, const ProbeOptions& po, const GBufferImportOptions& gi,
+                    int x, int y);
 // noLightCulling: every light shaded in every tile (RenderOptions::cullLightsPerTile), to compare.
 int runBench(const SceneOptions& so, int runs, bool noLightCulling = false);
 // `sandref bench --sweep` (cmd_bench_sweep.cpp): comma-separated lists of the swept values.

@@ -8,20 +8,35 @@
 #include "cli_common.h"
 #include "gbuffer_import.h"
 #include "probe_report.h"
+#include "probe_scene.h"
 #include "sandref/core/error.h"
 #include "sandref/core/parallel.h"
 #include "sandref/passes/frame.h"
+#include "sandref/passes/frame_output.h"
 #include "sandref/passes/lighting.h"
 
 namespace sandref::cli {
 
-int runProbeGBuffer(const SceneOptions& so, const std::string& gbuffer,
-                    const GBufferImportOptions& gi, int x, int y, bool asJson) {
+int runProbeGBuffer(const SceneOptions& so, const ProbeOptions& po, const GBufferImportOptions& gi,
+                    int x, int y) {
     using nlohmann::ordered_json;
+    const std::string& gbuffer = po.gbuffer;
     const ThreadLimit limit(so.threads);
     compare::Image image = readGBufferFile(gbuffer, gi);
-    const Scene scene = loadReplayScene(so, image);
-    requireFloat(scene, "sandref probe traces");
+    Scene scene;
+    if (po.like.empty()) {
+        scene = loadReplayScene(so, image);
+    } else {
+        // The reference's settings; the G-buffer must be of its size.
+        scene = loadProbeScene(so, po.like).scene;
+        requireOneSample(scene, "a stored G-buffer holds");
+        if (scene.render.width != image.width || scene.render.height != image.height) {
+            throw InputError(image.file + ": the G-buffer is " + std::to_string(image.width) + "x" +
+                             std::to_string(image.height) + ", " + po.like + " is " +
+                             std::to_string(scene.render.width) + "x" +
+                             std::to_string(scene.render.height));
+        }
+    }
     if (x < 0 || y < 0 || x >= scene.render.width || y >= scene.render.height) {
         throw InputError("probe: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
                          ") is outside the " + std::to_string(scene.render.width) + "x" +
@@ -81,7 +96,30 @@ int runProbeGBuffer(const SceneOptions& so, const std::string& gbuffer,
         out["lighting"] = lightingReport(makeLightingFrame(scene, needs, frame.camera), v, x, y);
     }
     out["post"] = postReport(scene, frame, cp, x, y);
-    printReport(out, asJson);
+    // Every channel of the relit frame's EXR at the pixel (as sandref relight writes it).
+    PixelChannels pc;
+    for (const ExrChannel& c : exrChannels(scene, frame)) {
+        pc.values.emplace_back(c.name, c.plane[i * static_cast<std::size_t>(c.stride)]);
+    }
+    if (m != GBuffer::kNoMaterial) {
+        const Material& mat = scene.materials[m];
+        pc.sand = v.sandMask.present() ? v.sandMask.at(i) >= 0.5f : mat.shading.sand;
+        pc.looseOceanSparkle =
+            mat.shading.ocean.exponent > 64.0f || mat.shading.sparkle.exponent > 64.0f;
+    }
+    ordered_json ch;
+    for (const auto& [name, value] : pc.values) {
+        ch[name] = value;
+    }
+    out["channels"] = ch;
+    if (scene.render.precision == Precision::Double) {
+        out["note"] = "channels: the double lighting pass and post; lighting and post traced in "
+                      "float";
+    }
+    if (!po.test.empty()) {
+        out["comparison"] = channelReport(pc, po.test, po.testChannelMap(), x, y);
+    }
+    printReport(out, po.json);
     return kExitOk;
 }
 

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
 
     SceneOptions so;
     std::string exr, png, outDir;
-    bool stats = false, quiet = false, json = false;
+    bool stats = false, quiet = false;
     int px = 0, py = 0, runs = 5;
 
     CLI::App* render = app.add_subcommand("render", "Render a scene to EXR (all layers) and PNG");
@@ -51,16 +51,10 @@ int main(int argc, char** argv) {
 
     CLI::App* probe = app.add_subcommand("probe", "Print every intermediate value of one pixel");
     SceneOptions soProbe;
-    soProbe.addTo(*probe);
-    probe->add_option("x", px, "Pixel column (0 = left)")->required();
-    probe->add_option("y", py, "Pixel row (0 = top)")->required();
-    probe->add_flag("--json", json, "Print JSON instead of text");
-    std::string probeGBuffer;
-    CLI::Option* probeGBufferOpt =
-        probe->add_option("--gbuffer", probeGBuffer,
-                          "Probe a pixel of this stored G-buffer (as sandref relight reads it)");
+    soProbe.addTo(*probe, true, /*scenePositional=*/false); // [SCENE] X Y: addProbeOptions
+    ProbeOptions poProbe;
     GBufferImportOptions giProbe;
-    giProbe.addTo(*probe, probeGBufferOpt);
+    addProbeOptions(*probe, poProbe, giProbe);
 
     CLI::App* bench =
         app.add_subcommand("bench", "Render repeatedly in memory and print median stage times");
@@ -129,10 +123,11 @@ int main(int argc, char** argv) {
                               quiet);
         }
         if (probe->parsed()) {
-            if (!probeGBuffer.empty()) {
-                return runProbeGBuffer(soProbe, probeGBuffer, giProbe, px, py, json);
+            poProbe.position(soProbe, px, py);
+            if (!poProbe.gbuffer.empty()) {
+                return runProbeGBuffer(soProbe, poProbe, giProbe, px, py);
             }
-            return runProbe(soProbe, px, py, json);
+            return runProbe(soProbe, poProbe, px, py);
         }
         if (bench->parsed()) {
             if (sweep) {

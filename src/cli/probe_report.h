@@ -6,12 +6,16 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "sandref/core/types.h"
 #include "sandref/passes/frame.h"
 #include "sandref/passes/lighting.h"
+#include "sandref/texture/sampler_trace.h"
 
 namespace sandref::cli {
 
@@ -39,6 +43,26 @@ nlohmann::ordered_json vec(const glm::vec<N, T, glm::defaultp>& v) {
 // The same for pixel (x, y) of a whole frame.
 [[nodiscard]] nlohmann::ordered_json postReport(const Scene& scene, const Frame& frame,
                                                 const ComposeProbe& cp, int x, int y);
+
+// One texture lookup's trace (texture/sampler_trace.h) as JSON (docs/probe.md, "Texture
+// lookups"): `map` names the material's map, `tile` the scale its coordinate was divided by.
+template <typename T>
+[[nodiscard]] nlohmann::ordered_json lookupReport(const std::string& map, const Texture& tex,
+                                                  const SamplerDesc& s, float tile,
+                                                  const LookupTraceT<T>& t);
+
+// The pixel's channels as sandref computes them (`ours`, the EXR's names) beside the same
+// pixel of a test image (docs/probe.md, "Comparing with a GPU frame: --test"): for each
+// channel both have, the difference test - sandref and whether it is within the spec §12.3
+// strict and loose rows, and which row the channel is judged by. `map` is --map's text.
+struct PixelChannels {
+    std::vector<std::pair<std::string, float>> values;
+    bool sand = false;              // the pixel's sand mask (the beauty's row where glint is on)
+    bool looseOceanSparkle = false; // the material's ocean or sparkle exponent is above 64
+};
+[[nodiscard]] nlohmann::ordered_json channelReport(const PixelChannels& ours,
+                                                   const std::string& testFile,
+                                                   const std::string& map, int x, int y);
 
 // Prints nested JSON as indented "key: value" lines.
 void printText(const nlohmann::ordered_json& j, int indent);

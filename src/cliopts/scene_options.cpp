@@ -11,8 +11,10 @@
 
 namespace sandref {
 
-void SceneOptions::addTo(CLI::App& app, bool cpuOptions) {
-    app.add_option("scene", scene, "Scene file (JSON)")->required();
+void SceneOptions::addTo(CLI::App& app, bool cpuOptions, bool scenePositional) {
+    if (scenePositional) {
+        app.add_option("scene", scene, "Scene file (JSON)")->required();
+    }
     app.add_option("--set", sets, "Override a scene field: path=value (repeatable)");
     app.add_option("--width", width, "Image width in pixels (overrides render.width)");
     app.add_option("--height", height, "Image height in pixels (overrides render.height)");
@@ -86,21 +88,38 @@ std::vector<Override> SceneOptions::overrides(const std::vector<Override>& extra
     return ov;
 }
 
-Scene SceneOptions::load(bool checkFrameMemory, const std::vector<Override>& extra) const {
+namespace {
+
+// The SIMD target, the scene (from `read`) and the frame-memory check of load and loadText.
+template <typename Read>
+Scene loadWith(const SceneOptions& so, bool checkFrameMemory, Read&& read) {
+    const std::string& maxMemory = so.maxMemory;
     const std::uint64_t limit =
         maxMemory.empty() ? defaultMemoryLimit() : parseMemorySize(maxMemory, "--max-memory");
-    if (simd.empty()) {
+    if (so.simd.empty()) {
         applySimdEnvironment();
     } else {
-        forceSimdTarget(simd);
+        forceSimdTarget(so.simd);
     }
-    Scene s = loadScene(scene, overrides(extra));
+    Scene s = read();
     if (checkFrameMemory) {
         checkMemory(s, estimateMemory(s, analyseNeeds(s)), limit,
                     maxMemory.empty() ? "3/4 of physical memory; raise it with --max-memory"
                                       : "--max-memory " + maxMemory);
     }
     return s;
+}
+
+} // namespace
+
+Scene SceneOptions::load(bool checkFrameMemory, const std::vector<Override>& extra) const {
+    return loadWith(*this, checkFrameMemory, [&] { return loadScene(scene, overrides(extra)); });
+}
+
+Scene SceneOptions::loadText(const std::string& text, const std::string& fileName,
+                             bool checkFrameMemory) const {
+    return loadWith(*this, checkFrameMemory,
+                    [&] { return parseScene(text, fileName, overrides()); });
 }
 
 void requireOneSample(const Scene& scene, const std::string& what) {

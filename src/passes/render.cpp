@@ -5,6 +5,7 @@
 #include <bit>
 #include <chrono>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "sandref/core/srgb.h"
 #include "sandref/core/tiles.h"
 #include "sandref/passes/frame.h"
+#include "sandref/passes/frame_output.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/passes/pixel_frame.h"
 #include "sandref/passes/samples.h"
@@ -56,7 +58,36 @@ void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame,
         frame.display.shrink_to_fit();
     }
     resizeForOverwrite(frame.srgb8, 3 * n);
-    if (beautyDouble != nullptr) { // the double pipeline: post in double from the double beauty
+    if (!options.window.empty()) {
+        // Only the window's pixels, one by one: without bloom (renderPixel's condition for a
+        // window) Compose and Copy are per pixel, so a 1x1 image gives the frame's values.
+        const Rect& wr = options.window;
+        for (int y = wr.y0; y < wr.y1; ++y) {
+            for (int x = wr.x0; x < wr.x1; ++x) {
+                const std::size_t p =
+                    static_cast<std::size_t>(y) * static_cast<std::size_t>(frame.layers.width) +
+                    static_cast<std::size_t>(x);
+                float* display = keepDisplay ? frame.display.data() + 3 * p : nullptr;
+                if (beautyDouble != nullptr) {
+                    postProcess(scene.render.compose, 1, 1,
+                                PostInputT<double>{beautyDouble->data() + 4 * p, 4}, display,
+                                frame.srgb8.data() + 3 * p);
+                    continue;
+                }
+                ComposeProbe one;
+                ComposeProbe* probe = options.composeProbe;
+                const bool traced = probe != nullptr && probe->x == x && probe->y == y;
+                postProcess(scene.render.compose, 1, 1,
+                            PostInput{frame.layers.beauty.data() + 4 * p, 4}, display,
+                            frame.srgb8.data() + 3 * p, traced ? &one : nullptr);
+                if (traced) {
+                    probe->filled = one.filled;
+                    probe->trace = one.trace;
+                }
+            }
+        }
+    } else if (beautyDouble !=
+               nullptr) { // the double pipeline: post in double from the double beauty
         postProcess(scene.render.compose, frame.layers.width, frame.layers.height,
                     PostInputT<double>{beautyDouble->data(), 4},
                     keepDisplay ? frame.display.data() : nullptr, frame.srgb8.data());
@@ -447,7 +478,12 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
     const int nTiles = grid.count();
     std::atomic<int> done{0};
     const auto t0 = Clock::now();
+    const Rect& window = options.window;
     grid.parallelForEach([&](int t, const Rect& r) {
+        if (!window.empty() &&
+            (r.x1 <= window.x0 || window.x1 <= r.x0 || r.y1 <= window.y0 || window.y1 <= r.y0)) {
+            return; // outside the window: not computed (RenderOptions::window)
+        }
         TileWork& w = work.local();
         const bool covered = tileHasCoverage[static_cast<std::size_t>(t)] != 0;
         ConstantTile* constant = constantTiles != nullptr && sums != nullptr
@@ -536,8 +572,28 @@ bool wantsGBufferOutput(const Scene& scene) noexcept {
 
 // layers = sums / wsum, each value rounded to float once. With `keepMeans` (the double
 // pipeline, whose post reads them) the sums are replaced by the means as well.
-void storeSums(SampleSums& sums, double wsum, LayerBuffers& layers, bool keepMeans = false) {
-    const auto store = [wsum, keepMeans](Buffer<double>& acc, float* v) {
+void storeSums(SampleSums& sums, double wsum, LayerBuffers& layers, bool keepMeans = false,
+               const Rect& window = Rect{}) {
+    const auto store = [&](Buffer<double>& acc, float* v) {
+        if (!window.empty()) { // only the window's values (RenderOptions::window)
+            const std::size_t c = acc.size() / (static_cast<std::size_t>(layers.width) *
+                                                static_cast<std::size_t>(layers.height));
+            for (int y = window.y0; y < window.y1; ++y) {
+                for (int x = window.x0; x < window.x1; ++x) {
+                    const std::size_t p =
+                        static_cast<std::size_t>(y) * static_cast<std::size_t>(layers.width) +
+                        static_cast<std::size_t>(x);
+                    for (std::size_t i = c * p; i < c * (p + 1); ++i) {
+                        const double mean = acc[i] / wsum;
+                        v[i] = static_cast<float>(mean);
+                        if (keepMeans) {
+                            acc[i] = mean;
+                        }
+                    }
+                }
+            }
+            return;
+        }
         parallelFor(tbb::blocked_range<std::size_t>(0, acc.size(), 1u << 16),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -625,7 +681,8 @@ PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& 
     return pf;
 }
 
-PreparedFrame prepareFrameFor(const Scene& scene, const Rect& scissor, RenderStats& st) {
+PreparedFrame prepareFrameFor(const Scene& scene, const Rect& scissor, RenderStats& st,
+                              bool everyMaterial) {
     PreparedFrame pf;
     auto t0 = Clock::now();
     pf.geometry = buildGeometry(scene);
@@ -636,7 +693,7 @@ PreparedFrame prepareFrameFor(const Scene& scene, const Rect& scissor, RenderSta
     // Textures only for the materials visible inside the scissor: the others' needs are
     // switched off for texture preparation only (their maps are never sampled).
     t0 = Clock::now();
-    std::vector<bool> visible(scene.materials.size(), false);
+    std::vector<bool> visible(scene.materials.size(), everyMaterial);
     const raster::VisBuffer& vis = pf.raster.vis;
     for (int y = std::max(0, scissor.y0); y < std::min(vis.height, scissor.y1); ++y) {
         for (int x = std::max(0, scissor.x0); x < std::min(vis.width, scissor.x1); ++x) {
@@ -675,46 +732,93 @@ PreparedFrame prepareFrameFor(const Scene& scene, const Rect& scissor, RenderSta
     return pf;
 }
 
+namespace {
+
+// The value of every EXR channel of `frame` (exrChannels' names and order) at buffer index `i`.
+std::vector<std::pair<std::string, float>> channelsAt(const Scene& scene, const Frame& frame,
+                                                      std::size_t i) {
+    std::vector<std::pair<std::string, float>> out;
+    for (const ExrChannel& c : exrChannels(scene, frame)) {
+        out.emplace_back(c.name, c.plane[i * static_cast<std::size_t>(c.stride)]);
+    }
+    return out;
+}
+
+// The pixel-centre view's G-buffer of the quad, as the frame resolves it.
+void resolveQuad(const Scene& scene, const PreparedFrame& pf, const Rect& quad, GBuffer& gb) {
+    gb.allocate(quad.width(), quad.height(), pf.needs.gbuffer);
+    gb.originX = quad.x0;
+    gb.originY = quad.y0;
+    resolveTile(pf.resolveContext(scene), quad, gb);
+}
+
+// A frame's values at pixel (x, y) into `f`.
+void takePixel(const Scene& scene, const Frame& frame, int x, int y, PixelFrame& f) {
+    const std::size_t p =
+        static_cast<std::size_t>(y) * static_cast<std::size_t>(frame.layers.width) +
+        static_cast<std::size_t>(x);
+    for (int c = 0; c < 4; ++c) {
+        f.beauty[static_cast<std::size_t>(c)] = frame.layers.beauty[4 * p + c];
+    }
+    for (int c = 0; c < 3; ++c) {
+        f.display[static_cast<std::size_t>(c)] = frame.display[3 * p + c];
+        f.srgb8[static_cast<std::size_t>(c)] = frame.srgb8[3 * p + c];
+    }
+    f.channels = channelsAt(scene, frame, p);
+}
+
+} // namespace
+
 PixelFrame renderPixel(const Scene& scene, int x, int y, ComposeProbe* probe) {
     PixelFrame f;
     const int W = scene.render.width, H = scene.render.height;
-    const std::size_t p =
-        static_cast<std::size_t>(y) * static_cast<std::size_t>(W) + static_cast<std::size_t>(x);
-    if (scene.render.compose.bloom.enabled) {
-        RenderStats stats;
-        f.prepared = prepareFrame(scene, stats);
-        RenderOptions opts;
-        opts.composeProbe = probe;
-        opts.keepDisplay = true;
-        Frame frame = renderPrepared(scene, f.prepared, opts, stats);
-        for (int c = 0; c < 4; ++c) {
-            f.beauty[static_cast<std::size_t>(c)] = frame.layers.beauty[4 * p + c];
-        }
-        for (int c = 0; c < 3; ++c) {
-            f.display[static_cast<std::size_t>(c)] = frame.display[3 * p + c];
-            f.srgb8[static_cast<std::size_t>(c)] = frame.srgb8[3 * p + c];
-        }
-        f.gbuffer = std::move(frame.gbuffer);
-        return f;
-    }
     // The pixel's quad: its other pixels are the helper pixels of its derivatives.
     const int qx = x & ~1, qy = y & ~1;
     const Rect quad{qx, qy, std::min(qx + 2, W), std::min(qy + 2, H)};
+    const bool oneFloatView =
+        scene.render.samplesPerPixel == 1 && scene.render.precision == Precision::Float;
+    if (scene.render.compose.bloom.enabled || !oneFloatView) {
+        RenderStats stats;
+        RenderOptions opts;
+        opts.composeProbe = probe;
+        opts.keepDisplay = true;
+        if (scene.render.compose.bloom.enabled) {
+            f.method = "frame"; // bloom spreads light across the image: the whole frame
+            f.prepared = prepareFrame(scene, stats);
+        } else {
+            // Supersampled or double: every view of the frame inside the quad only. A sample's
+            // view may see other materials than the centre's, so every material's textures.
+            f.method = "window";
+            opts.window = quad;
+            f.prepared = prepareFrameFor(scene, quad, stats, /*everyMaterial=*/true);
+        }
+        const Frame frame = renderPrepared(scene, f.prepared, opts, stats);
+        takePixel(scene, frame, x, y, f);
+        resolveQuad(scene, f.prepared, quad, f.gbuffer);
+        return f;
+    }
+    f.method = "quad";
     RenderStats stats;
     f.prepared = prepareFrameFor(scene, quad, stats);
     const PreparedFrame& pf = f.prepared;
-    // A G-buffer window holding the quad only, with the frame's planes.
-    f.gbuffer.allocate(quad.width(), quad.height(), pf.needs.gbuffer);
-    f.gbuffer.originX = quad.x0;
-    f.gbuffer.originY = quad.y0;
-    resolveTile(pf.resolveContext(scene), quad, f.gbuffer);
+    resolveQuad(scene, pf, quad, f.gbuffer);
 
+    // The lighting pass on the quad (a window of layer buffers) and post of the pixel: a frame
+    // of the quad's size, whose channels are the EXR's.
+    Frame win;
+    win.gbuffer = f.gbuffer;
     const Vec3 bg = scene.render.background;
-    f.beauty = {bg.x, bg.y, bg.z, 0.0f};
-    if (f.gbuffer.covered(f.gbuffer.index(x, y))) {
-        const LightingFrame lf = makeLightingFrame(scene, pf.needs, pf.camera);
-        const ShadedPixel sp = shadeGBufferPixel(lf, gbufferView(f.gbuffer), x, y, nullptr);
-        f.beauty = {sp.result.total.x, sp.result.total.y, sp.result.total.z, 1.0f};
+    allocateLayerBuffers(win.layers, quad.width(), quad.height(), pf.needs,
+                         scene.outputWanted(Output::Layers), scene.outputWanted(Output::Position),
+                         bg);
+    win.layers.originX = quad.x0;
+    win.layers.originY = quad.y0;
+    LightingCounts counts;
+    shadeTile(makeLightingFrame(scene, pf.needs, pf.camera), gbufferView(f.gbuffer), quad,
+              win.layers, counts, &bg);
+    const std::size_t i = win.layers.index(x, y);
+    for (int c = 0; c < 4; ++c) {
+        f.beauty[static_cast<std::size_t>(c)] = win.layers.beauty[4 * i + c];
     }
     // Compose and Copy are per pixel without bloom: a 1x1 image gives the frame's values.
     const float rgb[3] = {f.beauty[0], f.beauty[1], f.beauty[2]};
@@ -725,6 +829,9 @@ PixelFrame renderPixel(const Scene& scene, int x, int y, ComposeProbe* probe) {
         probe->trace = one.trace;
     }
     encodeSrgb8(f.display.data(), 1, f.srgb8.data());
+    win.display.assign(3 * static_cast<std::size_t>(quad.width() * quad.height()), 0.0f);
+    std::copy_n(f.display.data(), 3, win.display.data() + 3 * i);
+    f.channels = channelsAt(scene, win, i);
     return f;
 }
 
@@ -813,7 +920,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
                                 options, 0.0, 1.0, frame, counts, &sums, dbl, wantGBuffer);
                 continue;
             }
-            rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, Rect{}, camera, raster,
+            rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, options.window, camera, raster,
                           coverage, st);
             resolveAndShade(ctx, coverage, lightingFrame(scene, pf.needs, camera, options),
                             background, options, i / views, 1.0 / views, frame, counts, &sums, dbl,
@@ -824,7 +931,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
                             n / views, 1.0 / views, frame, counts, nullptr, dbl, dbl);
         }
         t0 = Clock::now();
-        storeSums(sums, wsum, frame.layers, dbl);
+        storeSums(sums, wsum, frame.layers, dbl, options.window);
         st.ms.lighting += msSince(t0);
         st.viewsRendered = static_cast<int>(views);
         st.sampleSumBytes = sums.beauty.size() * sizeof(double);

@@ -31,7 +31,9 @@ struct SceneOptions {
     bool noPost = false;
     // Registers the options on `app`. `cpuOptions` adds the CPU renderer's --tile, --threads and
     // --max-memory (sandref-gl leaves them out: the driver tiles, and the frame is on the GPU).
-    void addTo(CLI::App& app, bool cpuOptions = true);
+    // `scenePositional` false: the caller reads the scene's name itself (`sandref probe`, whose
+    // scene is optional with --like and comes before the pixel's coordinates).
+    void addTo(CLI::App& app, bool cpuOptions = true, bool scenePositional = true);
     // --set and the shorthand options as overrides, in the order given above; `extra` follows.
     [[nodiscard]] std::vector<Override> overrides(const std::vector<Override>& extra = {}) const;
     // Loads the scene with overrides(extra) applied. With `checkFrameMemory`, also refuses
@@ -39,6 +41,10 @@ struct SceneOptions {
     // allocated (docs/reliability.md).
     [[nodiscard]] Scene load(bool checkFrameMemory = true,
                              const std::vector<Override>& extra = {}) const;
+    // The same from scene text (a render's resolved scene) instead of the file `scene`:
+    // `fileName` names it in errors, and its folder is where relative file paths resolve.
+    [[nodiscard]] Scene loadText(const std::string& text, const std::string& fileName,
+                                 bool checkFrameMemory = true) const;
 };
 
 // Refuses (InputError "<scene>: render.samplesPerPixel: ...") a scene with more than one sample

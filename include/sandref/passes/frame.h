@@ -118,6 +118,12 @@ struct RenderOptions {
     bool cullLightsPerTile = true;
     // RenderStats::tileViewsReused: off only to compare (tests).
     bool reuseConstantTiles = true;
+    // Only the pixels of this rectangle are computed (empty: the whole image): each view is
+    // rasterized with it as the scissor, only the tiles it meets are resolved and shaded, and
+    // only its pixels are averaged and post-processed; the other pixels of the frame's buffers
+    // are left undefined. Bloom reads every pixel, so a window needs bloom off (renderPixel
+    // keeps to that). For `sandref probe` of a supersampled or double frame.
+    Rect window;
 };
 
 // The textures every material needs (FrameNeeds), generated or read from files.

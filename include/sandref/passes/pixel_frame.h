@@ -7,6 +7,9 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sandref/core/types.h"
 #include "sandref/gbuffer/gbuffer.h"
@@ -17,20 +20,30 @@
 namespace sandref {
 
 // prepareFrame restricted to the pixels of `scissor`: visibility inside it only (elsewhere
-// cleared), textures only for the materials of the triangles visible inside it.
+// cleared), textures only for the materials of the triangles visible inside it (or, with
+// `everyMaterial`, for every material, as prepareFrame).
 [[nodiscard]] PreparedFrame prepareFrameFor(const Scene& scene, const Rect& scissor,
-                                            RenderStats& stats);
+                                            RenderStats& stats, bool everyMaterial = false);
 
 struct PixelFrame {
-    PreparedFrame prepared;
-    GBuffer gbuffer; // the pixel's quad (a window: GBuffer::originX/Y); the whole frame with bloom
+    PreparedFrame prepared; // the pixel-centre view's
+    // The pixel-centre view's float G-buffer of the pixel's quad (a window: GBuffer::originX/Y).
+    GBuffer gbuffer;
     std::array<float, 4> beauty{};  // the EXR's R, G, B, A
     std::array<float, 3> display{}; // after post, before the sRGB OETF
     std::array<std::uint8_t, 3> srgb8{};
+    // The value at the pixel of every channel the frame's EXR holds (exrChannels' names and
+    // order): the values `sandref render` writes there, bit for bit.
+    std::vector<std::pair<std::string, float>> channels;
+    // How they were computed: "quad" (one float view: only the quad), "window" (several
+    // samples or double: every view, only inside the quad, RenderOptions::window) or "frame"
+    // (bloom: the whole frame).
+    std::string method;
 };
 
-// Pixel (x, y) (inside the image) of `scene`'s frame; `probe` (optional) records its Compose
-// steps as postProcess does (its x, y are the pixel's).
+// Pixel (x, y) (inside the image) of `scene`'s frame, at its samples per pixel and precision;
+// `probe` (optional) records its Compose steps as postProcess does (its x, y are the pixel's;
+// float post only: the double pipeline's post is not traced).
 [[nodiscard]] PixelFrame renderPixel(const Scene& scene, int x, int y,
                                      ComposeProbe* probe = nullptr);
 

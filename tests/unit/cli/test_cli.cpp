@@ -409,15 +409,10 @@ TEST_CASE("cli: --spp renders supersampled and says so in the EXR header", "[cli
         CHECK(in->spec().get_string_attribute("sandref:pixelSampling") ==
               "16 samples per pixel, gaussian filter of radius 1.5 px");
     }
-    // --spp is validated like the key it sets; tools that compute one sample refuse more.
+    // --spp is validated like the key it sets (probe computes any count: test_cli_probe.cpp).
     r = run("render " + scene + "--spp 3 -o " + exr.string(), d);
     CHECK(r.status == 2);
     CHECK(r.err == "sandref: error: --spp: must be a power of two (got 3)\n");
-    r = run("probe " + scene + "--spp 4 3 3", d);
-    CHECK(r.status == 2);
-    CHECK(r.err == "sandref: error: " + kSource +
-                       "/scenes/dunes.json: render.samplesPerPixel: sandref probe traces one "
-                       "sample per pixel; set it to 1 (it is 4)\n");
 }
 
 TEST_CASE("cli: --precision and --truth render in double and say so in the EXR header",
@@ -457,9 +452,4 @@ TEST_CASE("cli: --precision and --truth render in double and say so in the EXR h
     r = run("render " + scene + "--precision quad -o " + exr.string(), d);
     CHECK(r.status == 2);
     CHECK(r.err.rfind("sandref: error: --precision: ", 0) == 0);
-    r = run("probe " + scene + "--precision double 3 3", d);
-    CHECK(r.status == 2);
-    CHECK(r.err == "sandref: error: " + kSource +
-                       "/scenes/dunes.json: render.precision: sandref probe traces float only; "
-                       "set it to \"float\" (it is \"double\")\n");
 }

@@ -2,10 +2,12 @@
 // format and colour space, wrap mode and filter, anisotropy up to 16, magnified and minified,
 // non-power-of-two sizes, extreme derivatives, NaN/Inf coordinates) return exactly the bits of
 // the SCALAR target, and a batch of lookups (a lane per lookup) returns the bits of the same
-// lookups one by one, whatever the batch size (docs/performance.md, "Sampler (SIMD)").
+// lookups one by one, whatever the batch size (docs/performance.md, "Sampler (SIMD)"). The
+// probe's scalar trace of a lookup (texture/sampler_trace.h) returns the kernels' bits too.
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +18,7 @@
 
 #include "sandref/core/simd.h"
 #include "sandref/texture/sampler.h"
+#include "sandref/texture/sampler_trace.h"
 #include "sandref/texture/texture.h"
 #include "support/bits.h"
 #include "support/simd.h"
@@ -464,4 +467,100 @@ TEST_CASE("sampleBatch: the unchecked texel coordinates equal the checked ones u
         CHECK(compared == 2u * 48u * 4u);
         CHECK(diff == 0);
     });
+}
+
+TEST_CASE("traceLookup: the scalar trace returns the kernels' value bit for bit, float and double",
+          "[texture][sampler][simd][probe]") {
+    // Random lookups of every kind (randomLookup: NaN, infinite and huge coordinates, every
+    // filter, wrap, anisotropy, bias and quantisation) on every format, and a texture without
+    // texels: the trace's value has sample()'s bits, and in double the double sampleBatch's.
+    std::mt19937 rng(0x7ACE5);
+    std::vector<Texture> textures = randomTextures(everyFormat(), rng);
+    textures.push_back(Texture{});
+    std::size_t diff = 0, diffDouble = 0, compared = 0, probesSeen = 0, twoLevels = 0;
+    for (int k = 0; k < 3000; ++k) {
+        const Lookup l = randomLookup(rng);
+        for (const Texture& t : textures) {
+            const Vec4 want = sample(t, l.s, l.uv, l.dx, l.dy);
+            const LookupTrace tr = traceLookup(t, l.s, l.uv, l.dx, l.dy);
+            const DVec2 uv(l.uv), dx(l.dx), dy(l.dy);
+            DVec4 wantD;
+            sampleBatch(t, l.s, 1, &uv, &dx, &dy, &wantD);
+            const LookupTraceT<double> trD = traceLookup(t, l.s, uv, dx, dy);
+            for (int c = 0; c < 4; ++c) {
+                diff += test::sameBitsOrNaN(tr.value[c], want[c]) ? 0 : 1;
+                diffDouble += std::bit_cast<std::uint64_t>(trD.value[c]) ==
+                                          std::bit_cast<std::uint64_t>(wantD[c]) ||
+                                      (std::isnan(trD.value[c]) && std::isnan(wantD[c]))
+                                  ? 0
+                                  : 1;
+            }
+            compared += 4;
+            probesSeen += tr.probes.size() > 1 ? 1 : 0;
+            twoLevels += !tr.probes.empty() && tr.probes[0].levels.size() == 2 ? 1 : 0;
+            // The footprint the trace reports is computeLod's.
+            if (!t.levels.empty()) {
+                const LodInfo lod = computeLod(t, l.s, l.dx, l.dy);
+                diff += test::sameBitsOrNaN(lod.lambda, tr.lambda) ? 0 : 1;
+                diff += lod.probes == tr.probeCount ? 0 : 1;
+            }
+        }
+    }
+    CHECK(compared == 3000u * 6u * 4u);
+    CHECK(diff == 0);
+    CHECK(diffDouble == 0);
+    // The random lookups exercise the anisotropic and the two-level paths.
+    CHECK(probesSeen > 500);
+    CHECK(twoLevels > 500);
+}
+
+TEST_CASE("traceLookup: texel indices, weights and edge distance by hand", "[texture][probe]") {
+    // An 8x4 RGBA8 texture whose texel (i, j) holds codes (i, j, 10 i + j, 255).
+    Texture t;
+    t.format = TexelFormat::RGBA8;
+    TextureLevel lv{8, 4, std::vector<std::uint8_t>(8 * 4 * 4)};
+    for (int j = 0; j < 4; ++j) {
+        for (int i = 0; i < 8; ++i) {
+            std::uint8_t* p = lv.bytes.data() + 4 * (j * 8 + i);
+            p[0] = static_cast<std::uint8_t>(i);
+            p[1] = static_cast<std::uint8_t>(j);
+            p[2] = static_cast<std::uint8_t>(10 * i + j);
+            p[3] = 255;
+        }
+    }
+    t.levels.push_back(lv);
+    SamplerDesc s;
+    s.filter = Filter::Nearest;
+    // u W = 2.9995 (texel 2, 0.0005 from its right edge), v H = 1.25 (texel 1, 0.25 from its
+    // lower edge); repeat wraps u = 1.375 to texel 3.
+    const LookupTrace a =
+        traceLookup(t, s, Vec2(2.9995f / 8.0f, 1.25f / 4.0f), Vec2(0.0f), Vec2(0.0f));
+    REQUIRE(a.probes.size() == 1);
+    REQUIRE(a.probes[0].levels[0].texels.size() == 1);
+    const TexelRead& r = a.probes[0].levels[0].texels[0];
+    CHECK(r.i == 2);
+    CHECK(r.j == 1);
+    CHECK(r.index == 10u);
+    CHECK(r.stored == std::vector<double>{2.0, 1.0, 21.0, 255.0});
+    CHECK(a.edgeDistance.x == Approx(0.0005f).margin(1e-6));
+    CHECK(a.edgeDistance.y == 0.25f);
+    CHECK(a.nearestEdge == a.edgeDistance.x);
+    const LookupTrace w = traceLookup(t, s, Vec2(1.375f, 0.0f), Vec2(0.0f), Vec2(0.0f));
+    CHECK(w.probes[0].levels[0].texels[0].i == 3);
+    // Bilinear at texel coordinate (x, y) = (u W - 1/2, v H - 1/2) = (1.25, 2.5): texels
+    // (1, 2), (2, 2), (1, 3), (2, 3) with weights 0.75 0.5, 0.25 0.5, 0.75 0.5, 0.25 0.5.
+    s.filter = Filter::Bilinear;
+    const LookupTrace b =
+        traceLookup(t, s, Vec2(1.75f / 8.0f, 3.0f / 4.0f), Vec2(0.0f), Vec2(0.0f));
+    const LevelRead& br = b.probes[0].levels[0];
+    CHECK(br.texel == Vec2(1.25f, 2.5f));
+    REQUIRE(br.texels.size() == 4);
+    const int wantI[4] = {1, 2, 1, 2}, wantJ[4] = {2, 2, 3, 3};
+    const double wantW[4] = {0.375, 0.125, 0.375, 0.125};
+    for (int k = 0; k < 4; ++k) {
+        CHECK(br.texels[static_cast<std::size_t>(k)].i == wantI[k]);
+        CHECK(br.texels[static_cast<std::size_t>(k)].j == wantJ[k]);
+        CHECK(br.texels[static_cast<std::size_t>(k)].weight == wantW[k]);
+    }
+    CHECK(b.value.x == sample(t, s, Vec2(1.75f / 8.0f, 3.0f / 4.0f), Vec2(0.0f), Vec2(0.0f)).x);
 }
