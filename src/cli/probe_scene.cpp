@@ -65,8 +65,8 @@ ProbeScene loadProbeScene(const SceneOptions& so, const std::string& like) {
     const std::string* named = header.attribute("sandref:scene");
     const std::string* mode = header.attribute("sandref:mode");
     ps.mode = mode != nullptr ? *mode : "";
-    const fs::path sceneName = named != nullptr && !named->empty() ? fs::path(*named)
-                                                                  : fs::path("scene.json");
+    const fs::path sceneName =
+        named != nullptr && !named->empty() ? fs::path(*named) : fs::path("scene.json");
     // Where the scene's relative paths may resolve, in order, without repeats.
     std::vector<fs::path> bases;
     const auto add = [&](const fs::path& p) {
@@ -111,8 +111,7 @@ ProbeScene loadProbeScene(const SceneOptions& so, const std::string& like) {
     if (!firstProblem.empty()) {
         throw InputError(like + ": --like: the files its scene names are not found relative to " +
                          tried + " (" + firstProblem +
-                         "); give the scene file too: sandref probe SCENE --like " + like +
-                         " X Y");
+                         "); give the scene file too: sandref probe SCENE --like " + like + " X Y");
     }
     if (!so.scene.empty()) {
         // The header wins; a scene file that says otherwise is named, not silently ignored.

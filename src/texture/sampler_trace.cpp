@@ -80,8 +80,8 @@ TexelRead readTexel(const Texture& tex, const detail::LevelRef& L, int i, int j,
     TexelRead r;
     r.i = i;
     r.j = j;
-    r.index = static_cast<std::size_t>(j) * static_cast<std::size_t>(L.w) +
-              static_cast<std::size_t>(i);
+    r.index =
+        static_cast<std::size_t>(j) * static_cast<std::size_t>(L.w) + static_cast<std::size_t>(i);
     const std::uint8_t* p = L.data + r.index * static_cast<std::size_t>(bytesPerTexel(tex.format));
     r.stored = storedTexel(tex.format, p);
     r.decoded = detail::decodeTexel(tex.format, tex.colorSpace, p);
@@ -159,8 +159,8 @@ void footprint(const Texture& tex, const SamplerDesc& s, LookupTraceT<T>& t) {
     if (s.filter == Filter::Trilinear) {
         const float bias = std::isfinite(s.lodBias) ? s.lodBias : 0.0f;
         const bool minified =
-            finite && (bias == 0.0f ? t.rhoMax > T(1)
-                                    : log2R(t.rhoMax) + static_cast<T>(bias) > T(0));
+            finite &&
+            (bias == 0.0f ? t.rhoMax > T(1) : log2R(t.rhoMax) + static_cast<T>(bias) > T(0));
         if (minified) {
             const int maxAniso = std::clamp(s.maxAniso, 1, 16);
             if (maxAniso > 1) {
@@ -200,8 +200,7 @@ void filtered(const Texture& tex, const SamplerDesc& s, LookupTraceT<T>& t) {
     for (int i = 1; i <= t.probeCount; ++i) {
         ProbeReadT<T> pr;
         const T ti = static_cast<T>(i) / np1 - static_cast<T>(0.5f);
-        pr.uv = single ? t.uv
-                       : Vec2T<T>(t.uv.x + ti * t.majorAxis.x, t.uv.y + ti * t.majorAxis.y);
+        pr.uv = single ? t.uv : Vec2T<T>(t.uv.x + ti * t.majorAxis.x, t.uv.y + ti * t.majorAxis.y);
         pr.levels.push_back(bilinear(tex, s, t.level, pr.uv));
         pr.value = pr.levels[0].value;
         if (f > T(0)) {

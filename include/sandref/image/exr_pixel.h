@@ -11,9 +11,9 @@
 namespace sandref {
 
 struct ExrPixel {
-    int width = 0, height = 0;                // the data window's size
-    std::vector<std::string> channels;        // the header's channel list (sorted by name)
-    std::vector<float> values;                // pixel (x, y) of each channel; empty: not read
+    int width = 0, height = 0;         // the data window's size
+    std::vector<std::string> channels; // the header's channel list (sorted by name)
+    std::vector<float> values;         // pixel (x, y) of each channel; empty: not read
     std::vector<std::pair<std::string, std::string>> text; // every string attribute
     // The string attribute `name`, or nullptr.
     [[nodiscard]] const std::string* attribute(const std::string& name) const noexcept;

@@ -25,7 +25,7 @@ struct TexelRead {
     // The stored channels: 8-bit codes (R8: 1, RGBA8: 4), 16-bit codes (RGBA16: 4) or floats
     // (RGBA32F: 4), each as a number.
     std::vector<double> stored;
-    Vec4 decoded{0.0f}; // what the sampler filters (sRGB and UNORM decoded)
+    Vec4 decoded{0.0f};  // what the sampler filters (sRGB and UNORM decoded)
     double weight = 1.0; // its share of the probe's value at this level (a product of two)
 };
 
@@ -62,9 +62,9 @@ struct LookupTraceT {
     int probeCount = 1;
     T lambda = T(0);
     Vec2T<T> majorAxis{T(0)};
-    int level = 0;           // the first level
-    int nextLevel = 0;       // the level blended in (level + 1, or level at the last)
-    T levelWeight = T(0);    // weight of nextLevel (after mipFractionBits); 0: level alone
+    int level = 0;        // the first level
+    int nextLevel = 0;    // the level blended in (level + 1, or level at the last)
+    T levelWeight = T(0); // weight of nextLevel (after mipFractionBits); 0: level alone
     std::vector<ProbeReadT<T>> probes;
     // Nearest and nearest-lod0: the distance from the texel-space coordinate to the nearest
     // texel edge, in texels, along u and v and the smaller of the two.

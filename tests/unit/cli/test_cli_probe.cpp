@@ -84,15 +84,14 @@ TEST_CASE("probe --like: the header's settings give the same values as the scene
     const fs::path d = tempDir("probe-like");
     const std::string flags = kSmall + " --sampling nearestLod0 --set materials.sand.rim.power=5.5";
     const fs::path ref = d / "ref.exr";
-    REQUIRE(run("render " + kSource + "/scenes/dunes.json" + flags + " -o " + ref.string() +
-                    " --quiet",
-                d)
-                .status == 0);
+    REQUIRE(
+        run("render " + kSource + "/scenes/dunes.json" + flags + " -o " + ref.string() + " --quiet",
+            d)
+            .status == 0);
     const Exr e(ref);
     for (const auto& [x, y] : {std::pair{80, 60}, {81, 61}, {3, 2}, {159, 89}}) {
-        const json a = probe("--like " + ref.string() + " " + std::to_string(x) + " " +
-                                 std::to_string(y),
-                             d);
+        const json a =
+            probe("--like " + ref.string() + " " + std::to_string(x) + " " + std::to_string(y), d);
         const json b = probe(kSource + "/scenes/dunes.json" + flags + " " + std::to_string(x) +
                                  " " + std::to_string(y),
                              d);
@@ -102,14 +101,13 @@ TEST_CASE("probe --like: the header's settings give the same values as the scene
         channelsMatch(a, e, x, y);
     }
     // The scene file as well: the header wins, and a setting it differs in is named.
-    const Run both = run("probe " + kSource + "/scenes/dunes.json --like " + ref.string() +
-                             " 80 60 --json",
-                         d);
+    const Run both =
+        run("probe " + kSource + "/scenes/dunes.json --like " + ref.string() + " 80 60 --json", d);
     REQUIRE(both.status == 0);
     CHECK(both.err.find("sandref: warning: ") == 0);
     CHECK(lines(both.err) == 1);
-    for (const char* key : {"render.width", "render.height", "render.sampling",
-                            "materials.sand.rim.power"}) {
+    for (const char* key :
+         {"render.width", "render.height", "render.sampling", "materials.sand.rim.power"}) {
         CHECK(both.err.find(key) != std::string::npos);
     }
     CHECK(both.err.find("materials.sand.rim.strength") == std::string::npos);
@@ -179,18 +177,16 @@ TEST_CASE("probe: supersampled, double and truth renders are probed at their own
                 0);
         const Exr e(ref);
         for (const auto& [x, y] : {std::pair{80, 60}, {41, 77}}) {
-            const json a = probe("--like " + ref.string() + " " + std::to_string(x) + " " +
-                                     std::to_string(y),
-                                 d);
+            const json a = probe(
+                "--like " + ref.string() + " " + std::to_string(x) + " " + std::to_string(y), d);
             CHECK(a.at("mode") == m.mode);
             CHECK(a.at("view").at("computed") == m.computed);
             channelsMatch(a, e, x, y);
             if (m.flags == " --truth") {
                 CHECK(a.at("view").at("samplesPerPixel") == 256);
                 CHECK(a.at("view").at("precision") == "double");
-                const json b = probe(dunes + m.flags + " " + std::to_string(x) + " " +
-                                         std::to_string(y),
-                                     d);
+                const json b =
+                    probe(dunes + m.flags + " " + std::to_string(x) + " " + std::to_string(y), d);
                 CHECK(withoutOrigin(a) == withoutOrigin(b));
             }
         }
@@ -232,7 +228,8 @@ TEST_CASE("probe --test: the GPU frame's values beside sandref's, with the diffe
             CHECK(r.at("difference").get<double>() ==
                   static_cast<double>(altered) - static_cast<double>(rim));
             CHECK(r.at("row") == "strict");
-            CHECK(r.at("tolerance").get<double>() == 1e-5 + 1e-4 * std::fabs(static_cast<double>(rim)));
+            CHECK(r.at("tolerance").get<double>() ==
+                  1e-5 + 1e-4 * std::fabs(static_cast<double>(rim)));
             CHECK_FALSE(r.at("within").get<bool>());
             CHECK_FALSE(r.at("withinStrict").get<bool>());
             CHECK_FALSE(r.at("withinLoose").get<bool>()); // 0.001 > 1e-4 + 2e-3 |rim| here
@@ -259,9 +256,8 @@ TEST_CASE("probe --test: the GPU frame's values beside sandref's, with the diffe
         }
     }
     CHECK(found);
-    const Run unmapped = run("probe --like " + ref.string() + " 80 60 --test " +
-                                 (d / "gpu-named.exr").string(),
-                             d);
+    const Run unmapped =
+        run("probe --like " + ref.string() + " 80 60 --test " + (d / "gpu-named.exr").string(), d);
     REQUIRE(unmapped.status == 0);
     CHECK(unmapped.out.find("notInTest: [\"rim.G\"]") != std::string::npos);
     CHECK(unmapped.out.find("notInSandref: [\"RimGreen\"]") != std::string::npos);
@@ -283,8 +279,7 @@ TEST_CASE("probe --test: the GPU frame's values beside sandref's, with the diffe
     CHECK(g.at("comparison").at("beyondRow") == 1);
 }
 
-TEST_CASE("probe: nearest lookups name their texel and its distance to the edge",
-          "[cli][probe]") {
+TEST_CASE("probe: nearest lookups name their texel and its distance to the edge", "[cli][probe]") {
     const fs::path d = tempDir("probe-nearest");
     // Glitter nearest (raster spec §4.7: i = floor(u W), wrapped), the other maps nearest-lod0
     // (i = min(floor(frac(u) W), W - 1)).
@@ -307,8 +302,10 @@ TEST_CASE("probe: nearest lookups name their texel and its distance to the edge"
         const float u = static_cast<float>(l.at("uv")[0].get<double>());
         const float v = static_cast<float>(l.at("uv")[1].get<double>());
         // The sampler's float arithmetic, by hand.
-        const float xu = plain ? u * static_cast<float>(w) : (u - std::floor(u)) * static_cast<float>(w);
-        const float yv = plain ? v * static_cast<float>(h) : (v - std::floor(v)) * static_cast<float>(h);
+        const float xu =
+            plain ? u * static_cast<float>(w) : (u - std::floor(u)) * static_cast<float>(w);
+        const float yv =
+            plain ? v * static_cast<float>(h) : (v - std::floor(v)) * static_cast<float>(h);
         const auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
         const int i = plain ? wrap(static_cast<int>(std::floor(xu)), w)
                             : std::min(static_cast<int>(std::floor(xu)), w - 1);
@@ -337,18 +334,20 @@ TEST_CASE("probe: nearest lookups name their texel and its distance to the edge"
 TEST_CASE("probe: the traced lookups give the values of the rendered EXR, bit for bit",
           "[cli][probe]") {
     const fs::path d = tempDir("probe-lookups");
-    // Trilinear and anisotropic (perMap), at float and double precision.
+    // Trilinear and anisotropic (perMap), at float and double precision; a sparkle tile of 3 m,
+    // so that the lookup's 1 / tile is not exact.
     for (const std::string& flags : {std::string(""), std::string(" --precision double")}) {
         const std::string scene = kSource + "/scenes/all-layers.json" + kSmall +
-                                  " --set render.compose.bloom.enabled=false" + flags;
+                                  " --set render.compose.bloom.enabled=false"
+                                  " --set materials.sand.sparkleMap.tile=3" +
+                                  flags;
         const fs::path exr = d / "ref.exr";
         REQUIRE(run("render " + scene + " -o " + exr.string() + " --quiet", d).status == 0);
         const Exr e(exr);
         int anisotropic = 0, blended = 0;
         for (const auto& [x, y] : {std::pair{70, 60}, {20, 85}, {121, 50}, {90, 40}}) {
-            const json j = probe("--like " + exr.string() + " " + std::to_string(x) + " " +
-                                     std::to_string(y),
-                                 d);
+            const json j = probe(
+                "--like " + exr.string() + " " + std::to_string(x) + " " + std::to_string(y), d);
             channelsMatch(j, e, x, y);
             if (!j.at("covered").get<bool>()) {
                 continue;
