@@ -16,6 +16,7 @@
 #include "sandref/image/exr_pixel.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/shading/shader.h"
+#include "sandref/texture/texture_io.h"
 
 namespace sandref::cli {
 
@@ -115,15 +116,6 @@ ordered_json postReport(const Scene& scene, const Frame& frame, const ComposePro
 }
 
 namespace {
-
-const char* wrapName(Wrap w) noexcept {
-    switch (w) {
-    case Wrap::Repeat: return "repeat";
-    case Wrap::ClampToEdge: return "clampToEdge";
-    case Wrap::MirroredRepeat: return "mirroredRepeat";
-    }
-    return "?";
-}
 
 template <typename T>
 ordered_json levelReport(const LevelReadT<T>& l, Filter filter) {

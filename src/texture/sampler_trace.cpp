@@ -288,14 +288,4 @@ LookupTraceT<T> traceLookup(const Texture& tex, const SamplerDesc& s, Vec2T<T> u
 template LookupTraceT<float> traceLookup(const Texture&, const SamplerDesc&, Vec2, Vec2, Vec2);
 template LookupTraceT<double> traceLookup(const Texture&, const SamplerDesc&, DVec2, DVec2, DVec2);
 
-const char* filterName(Filter f) noexcept {
-    switch (f) {
-    case Filter::Nearest: return "nearest";
-    case Filter::Bilinear: return "bilinear";
-    case Filter::Trilinear: return "trilinear";
-    case Filter::NearestLod0: return "nearestLod0";
-    }
-    return "?";
-}
-
 } // namespace sandref

@@ -87,6 +87,4 @@ extern template LookupTraceT<float> traceLookup(const Texture&, const SamplerDes
 extern template LookupTraceT<double> traceLookup(const Texture&, const SamplerDesc&, DVec2, DVec2,
                                                  DVec2);
 
-[[nodiscard]] const char* filterName(Filter f) noexcept;
-
 } // namespace sandref
