@@ -108,7 +108,7 @@ sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_me
   sandref_scene sandref_shading sandref_surface sandref_texture glm::glm hwy::hwy TBB::tbb)
 # The scene options of both command-line tools (sandref and sandref-gl): one definition.
 sandref_module(cliopts DEPS sandref_core sandref_passes sandref_scene CLI11::CLI11)
-sandref_module(compare DEPS sandref_core sandref_image nlohmann_json::nlohmann_json)
+sandref_module(compare DEPS sandref_core sandref_image nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 # The OpenGL 4.5 port (docs/gl-port.md), built when libepoxy and EGL are found (tools/deps.sh
 # installs them): module gl and the sandref-gl tool. Its shaders (shaders/) are embedded into

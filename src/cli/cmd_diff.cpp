@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "cli_common.h"
+#include "diff_outputs.h"
 #include "sandref/compare/compare.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
@@ -25,20 +26,9 @@ struct DiffArgs {
     std::string flipMode = "auto", toneMapper = "aces", exposure;
     float ppd = compare::kDefaultPpd;
     int exposures = 0, threads = 0;
-    std::string heatmap, flipMap, diffExr, json;
-    double heatmapMax = 0.0;
+    std::string diffExr, json;
+    DiffOutputArgs outputs; // heat maps and reports (diff_outputs.h)
 };
-
-void checkExtension(const std::string& path, const char* ext, const char* what) {
-    const auto dot = path.rfind('.');
-    std::string e = dot == std::string::npos ? "" : path.substr(dot);
-    for (char& c : e) {
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    }
-    if (e != ext) {
-        throw InputError(path + ": " + what + " must be a " + ext + " file");
-    }
-}
 
 compare::FlipSettings flipSettings(const DiffArgs& a) {
     compare::FlipSettings f;
@@ -87,9 +77,6 @@ int runDiff(const DiffArgs& a) {
         opt.channelMap = compare::parseChannelMap(a.map);
     }
     opt.flip = flipSettings(a);
-    if (!a.flipMap.empty() && opt.flip.mode == compare::FlipMode::Off) {
-        throw InputError("--flip-map " + a.flipMap + ": FLIP is off (--flip off)");
-    }
     // Precedence: idiff's defaults, the tolerance file's "default", the options given, then the
     // file's per-layer entries.
     if (!a.tolerances.empty()) {
@@ -98,7 +85,8 @@ int runDiff(const DiffArgs& a) {
         opt.layerThresholds = tf.layers;
     }
     a.cli.applyTo(opt.thresholds);
-    opt.keepMaps = !a.heatmap.empty() || !a.flipMap.empty() || !a.diffExr.empty();
+    DiffOutputs extra(a.outputs, a.ref, a.test, opt.flip.mode == compare::FlipMode::Off);
+    opt.keepMaps = extra.needsMaps() || !a.diffExr.empty();
 
     // Outputs: checked and reserved before any work, written together at the end.
     struct Out {
@@ -106,9 +94,7 @@ int runDiff(const DiffArgs& a) {
         const char* ext;
         const char* what;
     };
-    const Out outs[] = {{a.heatmap, ".png", "the heat map (--heatmap)"},
-                        {a.flipMap, ".png", "the FLIP map (--flip-map)"},
-                        {a.diffExr, ".exr", "the difference image (--diff-exr)"},
+    const Out outs[] = {{a.diffExr, ".exr", "the difference image (--diff-exr)"},
                         {a.json, "", "the report (--json)"}};
     for (const Out& o : outs) {
         if (o.path.empty()) {
@@ -126,8 +112,8 @@ int runDiff(const DiffArgs& a) {
         }
     }
     OutputSet set;
-    std::string tmp[4];
-    for (std::size_t i = 0; i < 4; ++i) {
+    std::string tmp[2];
+    for (std::size_t i = 0; i < 2; ++i) {
         if (!outs[i].path.empty()) {
             tmp[i] = set.add(outs[i].path);
         }
@@ -139,23 +125,14 @@ int runDiff(const DiffArgs& a) {
         compare::flipVertically(test);
     }
     const compare::Report rep = compare::compareImages(ref, test, opt);
-    if (!a.flipMap.empty() && rep.flipMap.empty()) {
-        throw InputError(a.flipMap + ": no FLIP map: no compared layer has R, G and B channels "
-                                     "with FLIP computed");
-    }
-    if (!a.heatmap.empty()) {
-        compare::writeErrorHeatmap(tmp[0], a.heatmap, rep, a.heatmapMax);
-    }
-    if (!a.flipMap.empty()) {
-        compare::writeFlipHeatmap(tmp[1], a.flipMap, rep);
-    }
     if (!a.diffExr.empty()) {
-        compare::writeDiffExr(tmp[2], a.diffExr, rep);
+        compare::writeDiffExr(tmp[0], a.diffExr, rep);
     }
     if (!a.json.empty()) {
-        writeFileChecked(tmp[3], compare::reportJson(rep), "report");
+        writeFileChecked(tmp[1], compare::reportJson(rep), "report");
     }
-    set.commit();
+    extra.write(set, rep, ref, test);
+    extra.commit(set);
     if (!a.quiet) {
         std::cout << compare::reportTable(rep);
     }
@@ -211,11 +188,7 @@ CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run) {
         ->check(CLI::Range(2, 64));
     d->add_option("--tone-mapper", a->toneMapper, "HDR-FLIP tone mapper: aces or reinhard")
         ->check(CLI::IsMember({"aces", "reinhard"}));
-    d->add_option("--heatmap", a->heatmap, "PNG heat map of the largest |test - ref| per pixel");
-    d->add_option("--heatmap-max", a->heatmapMax, "Error at the top of the heat map (default: max)")
-        ->check(CLI::NonNegativeNumber);
-    d->add_option("--flip-map", a->flipMap,
-                  "PNG heat map of FLIP (beauty, else the first colour layer)");
+    addDiffOutputOptions(*d, a->outputs);
     d->add_option("--diff-exr", a->diffExr, "EXR of the signed differences test - ref");
     d->add_option("--json", a->json, "JSON report");
     d->add_flag("-q,--quiet", a->quiet, "Print no table (errors only)");

@@ -433,11 +433,9 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
                 mse > 0.0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
         }
         if (color && opt.flip.mode != FlipMode::Off) {
-            std::vector<float> fm;
-            const bool want = opt.keepMaps && (rep.flipMap.empty() || plan.name == "beauty");
-            computeFlip(ref, test, plan, rgb, opt, ls, want ? &fm : nullptr);
-            if (want && !fm.empty()) {
-                rep.flipMap = std::move(fm);
+            computeFlip(ref, test, plan, rgb, opt, ls, opt.keepMaps ? &ls.flipMap : nullptr);
+            if (!ls.flipMap.empty() && (rep.flipMap.empty() || plan.name == "beauty")) {
+                rep.flipMap = ls.flipMap;
                 rep.flipMapLayer = plan.name;
             }
         }

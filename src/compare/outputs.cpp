@@ -1,106 +1,18 @@
-// The comparison's outputs: heat maps, the signed-difference EXR, the JSON report and the table.
+// The comparison's outputs: the signed-difference EXR, the JSON report and the table (heat maps
+// are heatmap.cpp).
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "sandref/compare/compare.h"
-#include "sandref/core/srgb.h"
 #include "sandref/image/image_files.h"
 
 namespace sandref::compare {
 
 namespace {
-
-// The heat-map ramp, defined in CIELAB so that it is perceptually ordered: lightness rises
-// linearly from 6 to 96 (so the ramp reads correctly in greyscale too), the hue turns from
-// violet through red and orange to yellow, and the chroma swells in the middle. Colours outside
-// the sRGB gamut keep their lightness and hue and lose chroma until they fit.
-std::array<std::array<unsigned char, 3>, 256> buildRamp() {
-    // CIELAB (D65 white) -> linear sRGB.
-    auto labToRgb = [](double L, double a, double b, double rgb[3]) {
-        const double fy = (L + 16.0) / 116.0, fx = fy + a / 500.0, fz = fy - b / 200.0;
-        auto inv = [](double f) {
-            constexpr double d = 6.0 / 29.0;
-            return f > d ? f * f * f : 3.0 * d * d * (f - 4.0 / 29.0);
-        };
-        const double X = 0.95047 * inv(fx), Y = inv(fy), Z = 1.08883 * inv(fz);
-        rgb[0] = 3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z;
-        rgb[1] = -0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z;
-        rgb[2] = 0.0556434 * X - 0.2040259 * Y + 1.0572252 * Z;
-    };
-    auto inGamut = [](const double rgb[3]) {
-        return std::all_of(rgb, rgb + 3, [](double v) { return v >= -1e-9 && v <= 1.0 + 1e-9; });
-    };
-    std::array<std::array<unsigned char, 3>, 256> ramp{};
-    for (int i = 0; i < 256; ++i) {
-        const double t = i / 255.0;
-        const double L = 6.0 + 90.0 * t;
-        const double hue = (300.0 + 150.0 * t) * std::numbers::pi / 180.0;
-        double lo = 0.0, hi = 12.0 + 240.0 * t * (1.0 - t);
-        double rgb[3];
-        labToRgb(L, hi * std::cos(hue), hi * std::sin(hue), rgb);
-        if (!inGamut(rgb)) {
-            for (int it = 0; it < 40; ++it) { // bisection on the chroma
-                const double c = 0.5 * (lo + hi);
-                labToRgb(L, c * std::cos(hue), c * std::sin(hue), rgb);
-                (inGamut(rgb) ? lo : hi) = c;
-            }
-            labToRgb(L, lo * std::cos(hue), lo * std::sin(hue), rgb);
-        }
-        for (int k = 0; k < 3; ++k) {
-            ramp[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] =
-                encodeSrgb8Value(rgb[k]);
-        }
-    }
-    return ramp;
-}
-
-// Writes `values` (width x height, mapped to [0, 1] by `scale`) as an 8-bit sRGB PNG with a
-// colour bar below the image: a band as wide as the image running from 0 (left) to the top of
-// the scale (right), separated from the image by two black rows.
-void writeHeatmap(const std::string& file, const std::string& display, const char* what,
-                  const std::vector<float>& values, int width, int height, double scale) {
-    const int bar = std::max(6, height / 12), gap = 2;
-    const int H = height + gap + bar;
-    std::vector<unsigned char> px(static_cast<std::size_t>(width) * static_cast<std::size_t>(H) * 3,
-                                  0);
-    auto put = [&](int x, int y, double t) {
-        unsigned char c[3];
-        heatColor(t, c);
-        const std::size_t o = (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                               static_cast<std::size_t>(x)) *
-                              3;
-        std::copy(c, c + 3, px.begin() + static_cast<std::ptrdiff_t>(o));
-    };
-    for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) {
-            const float v = values[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                                   static_cast<std::size_t>(x)];
-            // NaN and Inf show at the top of the scale: they always fail.
-            put(x, y, std::isfinite(v) ? static_cast<double>(v) / scale : 1.0);
-        }
-    }
-    for (int y = height + gap; y < H; ++y) {
-        for (int x = 0; x < width; ++x) {
-            put(x, y, width > 1 ? static_cast<double>(x) / (width - 1) : 1.0);
-        }
-    }
-    char scaleText[32];
-    std::snprintf(scaleText, sizeof scaleText, "%.9g", scale);
-    const PngText text[1] = {{"sandref:scaleMax", scaleText}};
-    PngImage img;
-    img.width = width;
-    img.height = H;
-    img.pixels = px.data();
-    img.text = text;
-    img.what = what;
-    writePngFile(file, display, img);
-}
 
 using nlohmann::ordered_json;
 
@@ -186,32 +98,6 @@ std::string g(double v) {
 }
 
 } // namespace
-
-void heatColor(double t, unsigned char rgb[3]) {
-    static const auto ramp = buildRamp();
-    const double c = std::isnan(t) ? 1.0 : std::clamp(t, 0.0, 1.0);
-    const auto& e = ramp[static_cast<std::size_t>(std::lround(c * 255.0))];
-    rgb[0] = e[0];
-    rgb[1] = e[1];
-    rgb[2] = e[2];
-}
-
-void writeErrorHeatmap(const std::string& file, const std::string& display, const Report& r,
-                       double maxValue) {
-    double scale = maxValue > 0.0 ? maxValue : r.overall.max.error;
-    if (!(scale > 0.0) || !std::isfinite(scale)) {
-        scale = 1.0; // identical images: an all-dark map
-    }
-    writeHeatmap(file, display, "heat map", r.errorMap, r.width, r.height, scale);
-}
-
-void writeFlipHeatmap(const std::string& file, const std::string& display, const Report& r) {
-    std::vector<float> m = r.flipMap;
-    if (m.empty()) {
-        m.assign(static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height), 0.0f);
-    }
-    writeHeatmap(file, display, "FLIP map", m, r.width, r.height, 1.0);
-}
 
 void writeDiffExr(const std::string& file, const std::string& display, const Report& r) {
     const int n = static_cast<int>(r.diffChannels.size());

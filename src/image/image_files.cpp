@@ -104,14 +104,17 @@ void insertAttribute(Imf::Header& h, const ExrAttribute& a) {
 // libpng reports errors through a callback that must not return: it records the message and
 // jumps back to writePngRows.
 struct PngState {
-    detail::CheckedFile* file = nullptr;
+    detail::CheckedFile* file = nullptr; // the file written, or
+    std::string* memory = nullptr;       // the string appended to
     std::uint64_t pos = 0;
     char message[256] = {};
 };
 
 void pngWrite(png_structp png, png_bytep data, png_size_t n) {
     auto* s = static_cast<PngState*>(png_get_io_ptr(png));
-    if (!s->file->pwrite(data, n, s->pos)) {
+    if (s->memory != nullptr) {
+        s->memory->append(reinterpret_cast<const char*>(data), n);
+    } else if (!s->file->pwrite(data, n, s->pos)) {
         png_error(png, "write failed");
     }
     s->pos += n;
@@ -229,36 +232,63 @@ void writeExrFile(const std::string& file, const std::string& display, int width
     }
 }
 
+namespace {
+
+// The row pointers and text chunks of `image` for writePngRows; throws on an invalid image.
+struct PngParts {
+    std::vector<png_bytep> rows;
+    std::vector<PngText> all;
+    std::vector<png_text> text;
+    PngParts(const std::string& display, const PngImage& image) {
+        if (image.width <= 0 || image.height <= 0 || image.channels < 1 || image.channels > 4 ||
+            (image.bitDepth != 8 && image.bitDepth != 16) || image.pixels == nullptr) {
+            throw RenderError(display + ": cannot write " + image.what + ": invalid image");
+        }
+        const std::size_t rowBytes = static_cast<std::size_t>(image.width) *
+                                     static_cast<std::size_t>(image.channels) *
+                                     static_cast<std::size_t>(image.bitDepth / 8);
+        rows.resize(static_cast<std::size_t>(image.height));
+        for (std::size_t y = 0; y < rows.size(); ++y) {
+            rows[y] =
+                const_cast<png_bytep>(static_cast<const png_byte*>(image.pixels) + y * rowBytes);
+        }
+        all = {{"Software", softwareName()}};
+        all.insert(all.end(), image.text.begin(), image.text.end());
+        text.resize(all.size());
+        for (std::size_t i = 0; i < all.size(); ++i) {
+            text[i].compression = PNG_TEXT_COMPRESSION_NONE;
+            text[i].key = const_cast<char*>(all[i].key.c_str());
+            text[i].text = const_cast<char*>(all[i].value.c_str());
+            text[i].text_length = all[i].value.size();
+        }
+    }
+};
+
+} // namespace
+
 void writePngFile(const std::string& file, const std::string& display, const PngImage& image) {
-    if (image.width <= 0 || image.height <= 0 || image.channels < 1 || image.channels > 4 ||
-        (image.bitDepth != 8 && image.bitDepth != 16) || image.pixels == nullptr) {
-        throw RenderError(display + ": cannot write " + image.what + ": invalid image");
-    }
-    const std::size_t rowBytes = static_cast<std::size_t>(image.width) *
-                                 static_cast<std::size_t>(image.channels) *
-                                 static_cast<std::size_t>(image.bitDepth / 8);
-    std::vector<png_bytep> rows(static_cast<std::size_t>(image.height));
-    for (std::size_t y = 0; y < rows.size(); ++y) {
-        rows[y] = const_cast<png_bytep>(static_cast<const png_byte*>(image.pixels) + y * rowBytes);
-    }
-    std::vector<PngText> all{{"Software", softwareName()}};
-    all.insert(all.end(), image.text.begin(), image.text.end());
-    std::vector<png_text> text(all.size());
-    for (std::size_t i = 0; i < all.size(); ++i) {
-        text[i].compression = PNG_TEXT_COMPRESSION_NONE;
-        text[i].key = const_cast<char*>(all[i].key.c_str());
-        text[i].text = const_cast<char*>(all[i].value.c_str());
-        text[i].text_length = all[i].value.size();
-    }
+    PngParts parts(display, image);
     detail::CheckedFile out(file);
     PngState state;
     state.file = &out;
-    bool ok = out.error() == 0 &&
-              writePngRows(state, image, rows.data(), text.data(), static_cast<int>(text.size()));
+    bool ok = out.error() == 0 && writePngRows(state, image, parts.rows.data(), parts.text.data(),
+                                               static_cast<int>(parts.text.size()));
     const int err = out.closeFile();
     if (err != 0 || !ok) {
         fail(display, image.what, err, state.message);
     }
+}
+
+std::string encodePng(const std::string& display, const PngImage& image) {
+    PngParts parts(display, image);
+    std::string bytes;
+    PngState state;
+    state.memory = &bytes;
+    if (!writePngRows(state, image, parts.rows.data(), parts.text.data(),
+                      static_cast<int>(parts.text.size()))) {
+        throw RenderError(display + ": cannot encode " + image.what + ": " + state.message);
+    }
+    return bytes;
 }
 
 void writePngFile(const std::string& file, const std::string& display, int width, int height,

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <optional>
@@ -123,6 +124,20 @@ struct FlipStats {
     FlipPooled pooled;
 };
 
+// One 8-connected region of failing pixels of a layer.
+struct Region {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0; // bounding box, inclusive, y from the top
+    std::size_t pixels = 0;             // failing pixels in the region
+    ValueAt worst;                      // its largest |test - ref|
+};
+struct RegionSummary {
+    std::size_t failingPixels = 0, regions = 0;
+    std::size_t isolated = 0; // regions of exactly one pixel (texel flips)
+    std::size_t inAreas = 0;  // failing pixels in regions of >= 2 pixels
+    std::size_t largest = 0;  // pixels of the largest region
+    std::vector<Region> top;  // largest first
+};
+
 struct LayerStats {
     std::string name;
     std::vector<std::string> channels;     // reference names
@@ -138,6 +153,23 @@ struct LayerStats {
     Status status = Status::Pass;
     std::vector<std::string> reasons; // why it failed or warned, one line each
     std::vector<std::string> notes;   // what was not computed, and why
+    std::optional<RegionSummary> regions;
+    // With keepMaps: per pixel (row-major, top-down), 1 where any of the layer's values fails
+    // the decided rule; and the layer's FLIP map (colour layers with FLIP computed).
+    std::vector<std::uint8_t> failMask;
+    std::vector<float> flipMap;
+};
+
+struct WorstValue {
+    std::string layer, channel;
+    float ref = 0, test = 0;
+};
+struct WorstPixel {
+    int x = 0, y = 0;
+    double error = 0;
+    std::string layer, channel;
+    std::vector<WorstValue> values; // every compared layer's values there
+    std::string probe;              // ready-to-run command line
 };
 
 struct Report {
@@ -153,6 +185,10 @@ struct Report {
     // Signed differences test - ref, per compared channel, pixel by pixel (with keepMaps).
     std::vector<std::string> diffChannels;
     std::vector<float> diff;
+    std::vector<WorstPixel> worst;
+    std::string profile;     // "" without --profile
+    std::string rule;        // one line: what decided
+    std::size_t covered = 0; // pixels judged (all pixels when no coverage rule)
 };
 
 // Compares `test` with `ref`. Throws InputError (naming the file) on a size mismatch, a channel
@@ -185,12 +221,7 @@ struct CoveredReport {
 [[nodiscard]] CoveredReport compareCovered(const Image& ref, Image test, const CompareOptions& opt);
 
 // Outputs (docs/compare.md, "Outputs"). Each writes `file` (a temporary of an OutputSet) and
-// names `display` in errors.
-// Heat map of Report::errorMap from 0 to `maxValue` (<= 0: the largest error) with a colour bar.
-void writeErrorHeatmap(const std::string& file, const std::string& display, const Report& r,
-                       double maxValue);
-// Heat map of Report::flipMap on [0, 1] with a colour bar.
-void writeFlipHeatmap(const std::string& file, const std::string& display, const Report& r);
+// names `display` in errors. Heat maps: compare/heatmap.h.
 // EXR (FLOAT, ZIP) of the signed differences, channels named as in the reference.
 void writeDiffExr(const std::string& file, const std::string& display, const Report& r);
 // The JSON report (schema in docs/compare.md).

@@ -81,6 +81,10 @@ struct PngImage {
 // writeExrFile.
 void writePngFile(const std::string& file, const std::string& display, const PngImage& image);
 
+// The bytes of the PNG file writePngFile would write (for data: URIs). Throws RenderError
+// "<display>: ..." on an invalid image or an encoder error.
+[[nodiscard]] std::string encodePng(const std::string& display, const PngImage& image);
+
 // An 8-bit sRGB-encoded RGB image (3 bytes per pixel).
 void writePngFile(const std::string& file, const std::string& display, int width, int height,
                   const std::uint8_t* rgb);

@@ -103,14 +103,20 @@ TEST_CASE("cli diff: outputs are written on a failure, and nothing on an input e
                              " --json " + (d / "r.json").string();
     const Run r = run("diff " + kData + "crop_ref.png " + kData + "crop_test.png" + outs, d);
     CHECK(r.status == 1);
-    CHECK(listFolder(d) == std::vector<std::string>{"d.exr", "f.png", "h.png", "r.json"});
+    CHECK(listFolder(d) == std::vector<std::string>{"d.exr", "f.colorbar.png", "f.png",
+                                                    "h.colorbar.png", "h.png", "r.json"});
     const std::string json = slurp(d / "r.json");
     CHECK_THAT(json, Contains("\"status\": \"FAIL\""));
     CHECK_THAT(json, Contains("\"weightedMedian\""));
     auto in = OIIO::ImageInput::open((d / "h.png").string());
     REQUIRE(in);
     CHECK(in->spec().width == 128);
-    CHECK(in->spec().height == 96 + 2 + 8); // the image, a gap and the colour bar
+    CHECK(in->spec().height == 96); // the frame's size: the colour bar is a file of its own
+    in.reset();
+    in = OIIO::ImageInput::open((d / "h.colorbar.png").string());
+    REQUIRE(in);
+    CHECK(in->spec().width == 321);
+    CHECK(in->spec().height == 48);
     in.reset();
 
     const fs::path e = tempDir("diff-out-bad");
@@ -121,4 +127,85 @@ TEST_CASE("cli diff: outputs are written on a failure, and nothing on an input e
     CHECK(bad.status == 2);
     CHECK(slurp(e / "r.json") == "old");
     CHECK(listFolder(e) == std::vector<std::string>{"r.json"});
+}
+
+namespace {
+
+// The PNG text chunk `key` of `file`, "" when it has none.
+std::string pngText(const fs::path& file, const std::string& key) {
+    auto in = OIIO::ImageInput::open(file.string());
+    REQUIRE(in);
+    return in->spec().get_string_attribute(key);
+}
+
+} // namespace
+
+TEST_CASE("cli diff: --heatmap-dir writes a map, a signed map and their colour bars per layer",
+          "[cli][diff]") {
+    const fs::path d = tempDir("diff-heatmap-dir");
+    writeRgb(d / "a.exr", 16, 8, [](int, int, int) { return 0.25f; });
+    writeRgb(d / "b.exr", 16, 8,
+             [](int x, int, int c) { return c == 0 ? 0.25f + 0.01f * x : 0.25f; });
+    const fs::path maps = d / "maps"; // created by the run
+    const Run r = run("diff " + (d / "a.exr").string() + " " + (d / "b.exr").string() +
+                          " --heatmap-dir " + maps.string() + " --heatmap-max 0.2",
+                      d);
+    CHECK(r.status == 1);
+    CHECK(listFolder(maps) == std::vector<std::string>{"beauty.colorbar.png", "beauty.png",
+                                                       "beauty.signed.colorbar.png",
+                                                       "beauty.signed.png"});
+    CHECK(pngText(maps / "beauty.png", "sandref:scaleMax") == "0.2");
+    CHECK(pngText(maps / "beauty.signed.png", "sandref:scaleFrom") == "given (--heatmap-max)");
+    auto in = OIIO::ImageInput::open((maps / "beauty.signed.png").string());
+    REQUIRE(in);
+    CHECK(in->spec().width == 16);
+    CHECK(in->spec().height == 8);
+    std::vector<unsigned char> px(16 * 8 * 3);
+    REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+    // x = 0 has no difference: the diverging map's white; test > ref elsewhere: red above blue.
+    CHECK((px[0] == 255 && px[1] == 255 && px[2] == 255));
+    CHECK(px[15 * 3] > px[15 * 3 + 2]);
+}
+
+TEST_CASE("cli diff: --html and --junit are written on a failure, refused over an input",
+          "[cli][diff]") {
+    const fs::path d = tempDir("diff-html");
+    const std::string pair = kData + "crop_ref.png " + kData + "crop_test.png";
+    const Run r = run("diff " + pair + " --html " + (d / "r.html").string() + " --junit " +
+                          (d / "j.xml").string(),
+                      d);
+    CHECK(r.status == 1);
+    CHECK(listFolder(d) == std::vector<std::string>{"j.xml", "r.html"});
+    const std::string html = slurp(d / "r.html");
+    CHECK_THAT(html, Contains("<title>sandref diff: FAIL"));
+    CHECK(html.find("http") == std::string::npos);
+    const std::string xml = slurp(d / "j.xml");
+    CHECK_THAT(xml, Contains("<testcase classname=\"sandref diff\" name=\"beauty\">"));
+    CHECK_THAT(xml, Contains("<failure message=\""));
+
+    // Bad input: nothing written, nothing touched, status 2 and one line naming the problem.
+    const fs::path e = tempDir("diff-html-bad");
+    std::ofstream(e / "old.html") << "old";
+    const Run wrongExt = run("diff " + pair + " --html " + (e / "r.htm").string(), e);
+    CHECK(wrongExt.status == 2);
+    CHECK_THAT(wrongExt.err, Contains("r.htm: the HTML report (--html) must be a .html file"));
+    const fs::path copy = e / "in.xml";
+    std::ofstream(copy) << "not an image";
+    const Run overIn =
+        run("diff " + copy.string() + " " + kData + "crop_test.png --junit " + copy.string(), e);
+    CHECK(overIn.status == 2);
+    CHECK_THAT(overIn.err, Contains("in.xml: names the input"));
+    CHECK(slurp(copy) == "not an image");
+    const Run unreadable = run("diff " + kData + "crop_ref.png " + (e / "none.png").string() +
+                                   " --html " + (e / "old.html").string() + " --heatmap-dir " +
+                                   (e / "maps").string() + " --junit " + (e / "j.xml").string(),
+                               e);
+    CHECK(unreadable.status == 2);
+    CHECK(lines(unreadable.err) == 1);
+    CHECK(slurp(e / "old.html") == "old");
+    CHECK(listFolder(e) == std::vector<std::string>{"in.xml", "old.html"}); // no maps/ either
+    std::ofstream(e / "file") << "x";
+    const Run dirIsFile = run("diff " + pair + " --heatmap-dir " + (e / "file").string(), e);
+    CHECK(dirIsFile.status == 2);
+    CHECK_THAT(dirIsFile.err, Contains("file: --heatmap-dir names a file, not a folder"));
 }

@@ -1,0 +1,346 @@
+// Heat maps: the colour ramps, the maps' automatic scale, colour bars with their tick labels
+// and the PNG files (docs/compare.md, "Reports and heat maps").
+#include "sandref/compare/heatmap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+
+#include "sandref/core/srgb.h"
+#include "sandref/image/image_files.h"
+
+namespace sandref::compare {
+
+namespace {
+
+using Ramp = std::array<std::array<std::uint8_t, 3>, 256>;
+
+// CIELAB (D65 white) -> linear sRGB.
+void labToRgb(double L, double a, double b, double rgb[3]) {
+    const double fy = (L + 16.0) / 116.0, fx = fy + a / 500.0, fz = fy - b / 200.0;
+    auto inv = [](double f) {
+        constexpr double d = 6.0 / 29.0;
+        return f > d ? f * f * f : 3.0 * d * d * (f - 4.0 / 29.0);
+    };
+    const double X = 0.95047 * inv(fx), Y = inv(fy), Z = 1.08883 * inv(fz);
+    rgb[0] = 3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z;
+    rgb[1] = -0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z;
+    rgb[2] = 0.0556434 * X - 0.2040259 * Y + 1.0572252 * Z;
+}
+
+// The 8-bit sRGB colour of lightness L, chroma C and hue `hueDeg` (degrees) in CIELAB. A colour
+// outside the sRGB gamut keeps its lightness and hue and loses chroma until it fits.
+std::array<std::uint8_t, 3> lchColor(double L, double C, double hueDeg) {
+    auto inGamut = [](const double rgb[3]) {
+        return std::all_of(rgb, rgb + 3, [](double v) { return v >= -1e-9 && v <= 1.0 + 1e-9; });
+    };
+    const double h = hueDeg * std::numbers::pi / 180.0;
+    double rgb[3];
+    labToRgb(L, C * std::cos(h), C * std::sin(h), rgb);
+    if (!inGamut(rgb)) {
+        double lo = 0.0, hi = C;
+        for (int it = 0; it < 40; ++it) { // bisection on the chroma
+            const double c = 0.5 * (lo + hi);
+            labToRgb(L, c * std::cos(h), c * std::sin(h), rgb);
+            (inGamut(rgb) ? lo : hi) = c;
+        }
+        labToRgb(L, lo * std::cos(h), lo * std::sin(h), rgb);
+    }
+    return {encodeSrgb8Value(rgb[0]), encodeSrgb8Value(rgb[1]), encodeSrgb8Value(rgb[2])};
+}
+
+// The heat-map ramp, defined in CIELAB so that it is perceptually ordered: lightness rises
+// linearly from 6 to 96 (so the ramp reads correctly in greyscale too), the hue turns from
+// violet through red and orange to yellow, and the chroma swells in the middle.
+Ramp buildRamp() {
+    Ramp ramp{};
+    for (int i = 0; i < 256; ++i) {
+        const double t = i / 255.0;
+        ramp[static_cast<std::size_t>(i)] =
+            lchColor(6.0 + 90.0 * t, 12.0 + 240.0 * t * (1.0 - t), 300.0 + 150.0 * t);
+    }
+    return ramp;
+}
+
+// The diverging map (heatmap.h) at 511 points: entry 255 + k is t = k / 255.
+std::array<std::array<std::uint8_t, 3>, 511> buildDiverging() {
+    std::array<std::array<std::uint8_t, 3>, 511> map{};
+    for (int k = -255; k <= 255; ++k) {
+        const double a = std::abs(k) / 255.0;
+        map[static_cast<std::size_t>(k + 255)] =
+            lchColor(100.0 - 60.0 * a, 70.0 * a, k < 0 ? 300.0 : 40.0);
+    }
+    return map;
+}
+
+// The glyphs of the font, in the order of kGlyphChars.
+constexpr char kGlyphChars[] = "0123456789.e-+";
+constexpr std::array<std::uint8_t, 7> kGlyphs[] = {
+    {0b01110, 0b10001, 0b10011, 0b10101, 0b11001, 0b10001, 0b01110}, // 0
+    {0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110}, // 1
+    {0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b01000, 0b11111}, // 2
+    {0b11111, 0b00010, 0b00100, 0b00010, 0b00001, 0b10001, 0b01110}, // 3
+    {0b00010, 0b00110, 0b01010, 0b10010, 0b11111, 0b00010, 0b00010}, // 4
+    {0b11111, 0b10000, 0b11110, 0b00001, 0b00001, 0b10001, 0b01110}, // 5
+    {0b00110, 0b01000, 0b10000, 0b11110, 0b10001, 0b10001, 0b01110}, // 6
+    {0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b01000, 0b01000}, // 7
+    {0b01110, 0b10001, 0b10001, 0b01110, 0b10001, 0b10001, 0b01110}, // 8
+    {0b01110, 0b10001, 0b10001, 0b01111, 0b00001, 0b00010, 0b01100}, // 9
+    {0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b01100}, // .
+    {0b00000, 0b00000, 0b01110, 0b10001, 0b11111, 0b10000, 0b01110}, // e
+    {0b00000, 0b00000, 0b00000, 0b11111, 0b00000, 0b00000, 0b00000}, // -
+    {0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000}, // +
+};
+static_assert(sizeof kGlyphs / sizeof kGlyphs[0] == sizeof kGlyphChars - 1);
+
+std::size_t pixelCount(int width, int height) {
+    return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+}
+
+// The indices in Report::diff of `layer`'s channels.
+std::vector<std::size_t> diffColumns(const Report& r, const LayerStats& layer) {
+    std::vector<std::size_t> cols;
+    for (const std::string& c : layer.channels) {
+        const auto it = std::find(r.diffChannels.begin(), r.diffChannels.end(), c);
+        if (it != r.diffChannels.end()) {
+            cols.push_back(static_cast<std::size_t>(it - r.diffChannels.begin()));
+        }
+    }
+    return cols;
+}
+
+} // namespace
+
+RgbImage::RgbImage(int w, int h, std::uint8_t fill)
+    : width(w), height(h), rgb(pixelCount(w, h) * 3, fill) {}
+
+void heatColor(double t, unsigned char rgb[3]) {
+    static const Ramp ramp = buildRamp();
+    const double c = std::isnan(t) ? 1.0 : std::clamp(t, 0.0, 1.0);
+    const auto& e = ramp[static_cast<std::size_t>(std::lround(c * 255.0))];
+    std::copy(e.begin(), e.end(), rgb);
+}
+
+void divergingColor(double t, std::uint8_t rgb[3]) {
+    static const auto map = buildDiverging();
+    if (std::isnan(t)) {
+        std::fill(rgb, rgb + 3, std::uint8_t(0));
+        return;
+    }
+    const auto& e = map[static_cast<std::size_t>(std::lround(std::clamp(t, -1.0, 1.0) * 255.0) +
+                                                 255)];
+    std::copy(e.begin(), e.end(), rgb);
+}
+
+std::string MapScale::describe() const {
+    if (given) {
+        return "given (--heatmap-max)";
+    }
+    if (count == 0) {
+        return "1 (no value above 0)";
+    }
+    char b[96];
+    std::snprintf(b, sizeof b, "quantile %.3g of %zu %s pixels", kScaleQuantile, count,
+                  failingOnly ? "failing" : "nonzero");
+    return b;
+}
+
+MapScale robustScale(const std::vector<float>& values, const std::vector<std::uint8_t>& failing) {
+    std::vector<float> v;
+    const bool masked = failing.size() == values.size() &&
+                        std::any_of(failing.begin(), failing.end(), [](std::uint8_t f) {
+                            return f != 0;
+                        });
+    for (std::size_t p = 0; p < values.size(); ++p) {
+        const float x = std::fabs(values[p]);
+        if (std::isfinite(x) && (masked ? failing[p] != 0 : x > 0.0f)) {
+            v.push_back(x);
+        }
+    }
+    MapScale s;
+    s.count = v.size();
+    s.failingOnly = masked;
+    const double q = static_cast<double>(nearestRankQuantile(v, kScaleQuantile));
+    if (q > 0.0) {
+        s.top = q;
+    } else {
+        s.count = 0; // no value above 0: an all-dark map on [0, 1]
+    }
+    return s;
+}
+
+std::vector<float> layerErrorMap(const Report& r, const LayerStats& layer) {
+    const std::vector<std::size_t> cols = diffColumns(r, layer);
+    const std::size_t n = pixelCount(r.width, r.height), dc = r.diffChannels.size();
+    std::vector<float> m(n, 0.0f);
+    for (std::size_t p = 0; p < n && dc > 0; ++p) {
+        for (const std::size_t c : cols) {
+            const float d = std::fabs(r.diff[p * dc + c]);
+            m[p] = std::isfinite(d) ? std::max(m[p], d) : std::numeric_limits<float>::infinity();
+        }
+    }
+    return m;
+}
+
+std::vector<float> layerSignedMap(const Report& r, const LayerStats& layer) {
+    const std::vector<std::size_t> cols = diffColumns(r, layer);
+    const std::size_t n = pixelCount(r.width, r.height), dc = r.diffChannels.size();
+    std::vector<float> m(n, 0.0f);
+    for (std::size_t p = 0; p < n && dc > 0; ++p) {
+        for (const std::size_t c : cols) {
+            const float d = r.diff[p * dc + c];
+            if (!std::isfinite(d)) {
+                m[p] = std::numeric_limits<float>::quiet_NaN();
+                break;
+            }
+            if (std::fabs(d) > std::fabs(m[p])) {
+                m[p] = d;
+            }
+        }
+    }
+    return m;
+}
+
+std::vector<std::uint8_t> anyLayerFails(const Report& r) {
+    std::vector<std::uint8_t> any;
+    for (const LayerStats& l : r.layers) {
+        if (l.failMask.empty()) {
+            continue;
+        }
+        any.resize(l.failMask.size(), 0);
+        for (std::size_t p = 0; p < any.size() && p < l.failMask.size(); ++p) {
+            any[p] = static_cast<std::uint8_t>(any[p] | l.failMask[p]);
+        }
+    }
+    return any;
+}
+
+RgbImage heatmapImage(const std::vector<float>& values, int width, int height, double top) {
+    RgbImage img(width, height);
+    for (std::size_t p = 0; p < values.size() && p < pixelCount(width, height); ++p) {
+        const float v = values[p];
+        // NaN and Inf show at the top of the scale: they always fail.
+        heatColor(std::isfinite(v) ? static_cast<double>(v) / top : 1.0, img.rgb.data() + 3 * p);
+    }
+    return img;
+}
+
+RgbImage signedMapImage(const std::vector<float>& signedValues, int width, int height,
+                        double top) {
+    RgbImage img(width, height);
+    for (std::size_t p = 0; p < signedValues.size() && p < pixelCount(width, height); ++p) {
+        const float v = signedValues[p];
+        divergingColor(std::isfinite(v) ? static_cast<double>(v) / top
+                                        : std::numeric_limits<double>::quiet_NaN(),
+                       img.rgb.data() + 3 * p);
+    }
+    return img;
+}
+
+std::string tickLabel(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v == 0.0 ? 0.0 : v); // no "-0"
+    return b;
+}
+
+int tickLabelX(int tick, const std::string& label) {
+    using L = ColorBarLayout;
+    const int w = static_cast<int>(label.size()) * kGlyphAdvance * L::kGlyphScale - L::kGlyphScale;
+    return std::clamp(L::tickX(tick) - w / 2, 0, std::max(0, L::kWidth - w));
+}
+
+const std::array<std::uint8_t, 7>* glyph(char c) noexcept {
+    for (std::size_t i = 0; kGlyphChars[i] != '\0'; ++i) {
+        if (kGlyphChars[i] == c) {
+            return &kGlyphs[i];
+        }
+    }
+    return nullptr;
+}
+
+void drawText(RgbImage& img, int x, int y, const std::string& text, int scale,
+              const std::uint8_t color[3]) {
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const auto* g = glyph(text[i]);
+        if (g == nullptr) {
+            continue;
+        }
+        const int gx = x + static_cast<int>(i) * kGlyphAdvance * scale;
+        for (int row = 0; row < 7; ++row) {
+            for (int col = 0; col < 5; ++col) {
+                if (((*g)[static_cast<std::size_t>(row)] >> (4 - col) & 1) == 0) {
+                    continue;
+                }
+                for (int dy = 0; dy < scale; ++dy) {
+                    for (int dx = 0; dx < scale; ++dx) {
+                        const int px = gx + col * scale + dx, py = y + row * scale + dy;
+                        if (px >= 0 && py >= 0 && px < img.width && py < img.height) {
+                            std::copy(color, color + 3, img.at(px, py));
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+RgbImage colorBarImage(double top, bool diverging) {
+    using L = ColorBarLayout;
+    RgbImage img(L::kWidth, L::kHeight, 255);
+    for (int i = 0; i < L::kBarWidth; ++i) {
+        const double t = i / static_cast<double>(L::kBarWidth - 1);
+        std::uint8_t c[3];
+        if (diverging) {
+            divergingColor(2.0 * t - 1.0, c);
+        } else {
+            heatColor(t, c);
+        }
+        for (int y = L::kBarTop; y < L::kBarTop + L::kBarRows; ++y) {
+            std::copy(c, c + 3, img.at(L::kMargin + i, y));
+        }
+    }
+    const std::uint8_t black[3] = {0, 0, 0};
+    const double values[3] = {diverging ? -top : 0.0, diverging ? 0.0 : top / 2, top};
+    for (int k = 0; k < 3; ++k) {
+        for (int y = L::kBarTop + L::kBarRows; y < L::kBarTop + L::kBarRows + L::kTickRows; ++y) {
+            std::copy(black, black + 3, img.at(L::tickX(k), y));
+        }
+        const std::string label = tickLabel(values[k]);
+        drawText(img, tickLabelX(k, label), L::kLabelTop, label, L::kGlyphScale, black);
+    }
+    return img;
+}
+
+namespace {
+
+PngImage pngOf(const RgbImage& img, const char* what) {
+    PngImage p;
+    p.width = img.width;
+    p.height = img.height;
+    p.pixels = img.rgb.data();
+    p.what = what;
+    return p;
+}
+
+} // namespace
+
+void writeMapPng(const std::string& file, const std::string& display, const char* what,
+                 const RgbImage& img, double scaleMax, const std::string& scaleFrom) {
+    char scaleText[32];
+    std::snprintf(scaleText, sizeof scaleText, "%.9g", scaleMax);
+    std::vector<PngText> text{{"sandref:scaleMax", scaleText}};
+    if (!scaleFrom.empty()) {
+        text.push_back({"sandref:scaleFrom", scaleFrom});
+    }
+    PngImage p = pngOf(img, what);
+    p.text = text;
+    writePngFile(file, display, p);
+}
+
+std::string encodeMapPng(const std::string& display, const char* what, const RgbImage& img) {
+    return encodePng(display, pngOf(img, what));
+}
+
+} // namespace sandref::compare
