@@ -219,6 +219,19 @@ if(SANDREF_BUILD_TESTS)
       PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SANDREF_GL_SKIP"
       ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/unit/gl/lsan.supp:print_suppressions=0")
   endif()
+  # The HTML report of `sandref diff` in a real headless browser (tests/browser/test_report.py):
+  # Debian's chromium, driven through chromium-driver by python3-selenium, which Debian installs
+  # for its own interpreter, so /usr/bin/python3 is preferred to any other python3 on the PATH.
+  # The script exits 77 (skipped) when Selenium, Chromium or the driver is missing.
+  find_program(SANDREF_BROWSER_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(SANDREF_BROWSER_PYTHON NAMES python3)
+  if(SANDREF_BROWSER_PYTHON)
+    add_test(NAME "browser: the HTML report in headless Chromium"
+      COMMAND ${SANDREF_BROWSER_PYTHON} ${PROJECT_SOURCE_DIR}/tests/browser/test_report.py
+              $<TARGET_FILE:sandref_cli> ${PROJECT_SOURCE_DIR})
+    set_tests_properties("browser: the HTML report in headless Chromium" PROPERTIES
+      LABELS browser TIMEOUT 120 SKIP_RETURN_CODE 77)
+  endif()
   # Tests that run the command-line tool need it built first.
   foreach(t test_cli test_passes test_stress)
     if(TARGET ${t})

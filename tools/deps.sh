@@ -26,6 +26,9 @@ SANDREF_PACKAGES=(
   # sandref-gl, the OpenGL 4.5 port: EGL (surfaceless platform), libepoxy for the GL entry
   # points, and Mesa's EGL driver and llvmpipe so that it runs without a GPU
   libegl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri
+  # the browser test of diff's HTML report (tests/browser/test_report.py): headless Chromium
+  # driven by Selenium through its WebDriver
+  chromium chromium-driver python3-selenium
 )
 sandref_missing_packages() {
   local p
