@@ -18,9 +18,9 @@ namespace {
 std::string lowerExtension(const std::string& path) {
     const auto dot = path.rfind('.');
     const auto slash = path.rfind('/');
-    std::string e =
-        dot == std::string::npos || (slash != std::string::npos && dot < slash) ? ""
-                                                                                 : path.substr(dot);
+    std::string e = dot == std::string::npos || (slash != std::string::npos && dot < slash)
+                        ? ""
+                        : path.substr(dot);
     for (char& c : e) {
         c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     }
@@ -59,15 +59,15 @@ void checkExtension(const std::string& path, const char* ext, const char* what) 
 
 void addDiffOutputOptions(CLI::App& d, DiffOutputArgs& a) {
     d.add_option("--heatmap", a.heatmap,
-                  "PNG heat map of the largest |test - ref| per pixel (colour bar beside it)");
+                 "PNG heat map of the largest |test - ref| per pixel (colour bar beside it)");
     d.add_option("--heatmap-max", a.heatmapMax,
-                  "Error at the top of the heat maps (default: the 99th percentile of the failing "
-                  "pixels)")
+                 "Error at the top of the heat maps (default: the 99th percentile of the failing "
+                 "pixels)")
         ->check(CLI::NonNegativeNumber);
     d.add_option("--flip-map", a.flipMap,
-                  "PNG heat map of FLIP (beauty, else the first colour layer)");
+                 "PNG heat map of FLIP (beauty, else the first colour layer)");
     d.add_option("--heatmap-dir", a.heatmapDir,
-                  "Folder for one heat map and one signed map per layer (created if missing)");
+                 "Folder for one heat map and one signed map per layer (created if missing)");
     d.add_option("--html", a.html, "Self-contained HTML report (images inline)");
     d.add_option("--junit", a.junit, "JUnit XML report, one testcase per layer");
 }
@@ -157,8 +157,7 @@ void DiffOutputs::write(OutputSet& set, const compare::Report& r, const compare:
     if (!a.heatmap.empty()) {
         const MapScale s = scaleOf(r.errorMap, anyLayerFails(r));
         reserveChecked(set, a.heatmap, tmp);
-        writeMap(tmp, a.heatmap, "heat map", heatmapImage(r.errorMap, r.width, r.height, s.top),
-                 s);
+        writeMap(tmp, a.heatmap, "heat map", heatmapImage(r.errorMap, r.width, r.height, s.top), s);
         const std::string bar = colorBarPath(a.heatmap);
         reserveChecked(set, bar, tmp);
         writeMap(tmp, bar, "colour bar", colorBarImage(s.top, false), s);
@@ -167,8 +166,7 @@ void DiffOutputs::write(OutputSet& set, const compare::Report& r, const compare:
         MapScale unit;
         unit.given = true;
         reserveChecked(set, a.flipMap, tmp);
-        writeMap(tmp, a.flipMap, "FLIP map", heatmapImage(r.flipMap, r.width, r.height, 1.0),
-                 unit);
+        writeMap(tmp, a.flipMap, "FLIP map", heatmapImage(r.flipMap, r.width, r.height, 1.0), unit);
         const std::string bar = colorBarPath(a.flipMap);
         reserveChecked(set, bar, tmp);
         writeMap(tmp, bar, "colour bar", colorBarImage(1.0, false), unit);
@@ -187,11 +185,10 @@ void DiffOutputs::write(OutputSet& set, const compare::Report& r, const compare:
             const MapScale s = scaleOf(m, l.failMask);
             const std::string files[4] = {base + ".png", base + ".colorbar.png",
                                           base + ".signed.png", base + ".signed.colorbar.png"};
-            const RgbImage images[4] = {heatmapImage(m, r.width, r.height, s.top),
-                                        colorBarImage(s.top, false),
-                                        signedMapImage(layerSignedMap(r, l), r.width, r.height,
-                                                       s.top),
-                                        colorBarImage(s.top, true)};
+            const RgbImage images[4] = {
+                heatmapImage(m, r.width, r.height, s.top), colorBarImage(s.top, false),
+                signedMapImage(layerSignedMap(r, l), r.width, r.height, s.top),
+                colorBarImage(s.top, true)};
             static const char* const kWhat[4] = {"heat map", "colour bar", "signed map",
                                                  "colour bar"};
             for (int k = 0; k < 4; ++k) {

@@ -129,8 +129,8 @@ void divergingColor(double t, std::uint8_t rgb[3]) {
         std::fill(rgb, rgb + 3, std::uint8_t(0));
         return;
     }
-    const auto& e = map[static_cast<std::size_t>(std::lround(std::clamp(t, -1.0, 1.0) * 255.0) +
-                                                 255)];
+    const auto& e =
+        map[static_cast<std::size_t>(std::lround(std::clamp(t, -1.0, 1.0) * 255.0) + 255)];
     std::copy(e.begin(), e.end(), rgb);
 }
 
@@ -149,10 +149,9 @@ std::string MapScale::describe() const {
 
 MapScale robustScale(const std::vector<float>& values, const std::vector<std::uint8_t>& failing) {
     std::vector<float> v;
-    const bool masked = failing.size() == values.size() &&
-                        std::any_of(failing.begin(), failing.end(), [](std::uint8_t f) {
-                            return f != 0;
-                        });
+    const bool masked =
+        failing.size() == values.size() &&
+        std::any_of(failing.begin(), failing.end(), [](std::uint8_t f) { return f != 0; });
     for (std::size_t p = 0; p < values.size(); ++p) {
         const float x = std::fabs(values[p]);
         if (std::isfinite(x) && (masked ? failing[p] != 0 : x > 0.0f)) {
@@ -227,8 +226,7 @@ RgbImage heatmapImage(const std::vector<float>& values, int width, int height, d
     return img;
 }
 
-RgbImage signedMapImage(const std::vector<float>& signedValues, int width, int height,
-                        double top) {
+RgbImage signedMapImage(const std::vector<float>& signedValues, int width, int height, double top) {
     RgbImage img(width, height);
     for (std::size_t p = 0; p < signedValues.size() && p < pixelCount(width, height); ++p) {
         const float v = signedValues[p];
@@ -340,7 +338,9 @@ void writeMapPng(const std::string& file, const std::string& display, const char
 }
 
 std::string encodeMapPng(const std::string& display, const char* what, const RgbImage& img) {
-    return encodePng(display, pngOf(img, what));
+    PngImage p = pngOf(img, what);
+    p.zlibLevel = 1; // a report holds dozens of frames: the fastest level
+    return encodePng(display, p);
 }
 
 } // namespace sandref::compare

@@ -2,6 +2,7 @@
 #include "sandref/compare/report_html.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -61,8 +62,8 @@ std::string percent(std::size_t part, std::size_t whole) {
 // A word safe for a shell as it is, or the text in single quotes.
 std::string shellWord(const std::string& s) {
     const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("/._-+=:,").find(c) !=
-                                                                  std::string_view::npos;
+        return std::isalnum(static_cast<unsigned char>(c)) ||
+               std::string_view("/._-+=:,").find(c) != std::string_view::npos;
     });
     if (plain) {
         return s;
@@ -80,17 +81,12 @@ std::string probeCommand(const Report& r, int x, int y) {
            std::to_string(y) + " --test " + shellWord(r.test);
 }
 
-// One image of the page, made and encoded on a worker thread.
-struct PageImage {
-    std::string id;
-    std::function<RgbImage()> make;
-    std::string uri;
-};
-
 struct LayerView {
     const LayerStats* stats = nullptr;
     LayerDisplay display;
     MapScale scale;
+    bool testSame = false; // the test shows exactly as the reference
+    std::vector<std::pair<std::string, std::string>> uris; // role ("ref", ...), data: URI
 };
 
 } // namespace
@@ -162,6 +158,101 @@ std::string LayerDisplay::describe() const {
            " (white), not sRGB-encoded; NaN/Inf magenta";
 }
 
+namespace {
+
+// The columns of `img` a layer's display reads: R, G, B of a colour layer; else its first three
+// channels (one channel repeated), -1 for none.
+std::array<int, 3> displayColumns(const Image& img, const std::vector<std::string>& names,
+                                  bool color) {
+    std::array<int, 3> src = {-1, -1, -1};
+    int rgb[3];
+    if (color && rgbChannels(names, rgb)) {
+        for (int c = 0; c < 3; ++c) {
+            src[static_cast<std::size_t>(c)] =
+                img.channelIndex(names[static_cast<std::size_t>(rgb[c])]);
+        }
+    } else if (!names.empty()) {
+        for (std::size_t c = 0; c < 3; ++c) {
+            src[c] = img.channelIndex(names[std::min(c, names.size() - 1)]);
+        }
+    }
+    return src;
+}
+
+// Row y of a layer's display image.
+void displayRow(const Image& img, const std::array<int, 3>& src, const LayerDisplay& d, int y,
+                RgbImage& out) {
+    const std::size_t nc = img.channels.size();
+    const double span = d.hi > d.lo ? d.hi - d.lo : 1.0;
+    for (int x = 0; x < img.width; ++x) {
+        const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) +
+                              static_cast<std::size_t>(x);
+        std::uint8_t* o = out.at(x, y);
+        for (std::size_t c = 0; c < 3; ++c) {
+            const float v =
+                src[c] < 0 ? 0.0f : img.values[p * nc + static_cast<std::size_t>(src[c])];
+            if (!std::isfinite(v)) {
+                o[0] = 255, o[1] = 0, o[2] = 255;
+                break;
+            }
+            if (!d.color) {
+                const double t = std::clamp((static_cast<double>(v) - d.lo) / span, 0.0, 1.0);
+                o[c] = static_cast<std::uint8_t>(255.0 * t + 0.5);
+            } else if (img.encoded) {
+                o[c] = static_cast<std::uint8_t>(
+                    255.0 * std::clamp(static_cast<double>(v), 0.0, 1.0) + 0.5);
+            } else {
+                o[c] = encodeSrgb8Table(v);
+            }
+        }
+    }
+}
+
+// Every layer's display image of `img` (names[i] and d[i] for layer i), in one pass over the
+// rows: a row of every channel stays in cache while each layer reads its channels, instead of
+// each layer streaming the whole interleaved image (300 MB at 1080p with every layer).
+std::vector<RgbImage> displayImages(const Image& img,
+                                    const std::vector<const std::vector<std::string>*>& names,
+                                    const std::vector<LayerDisplay>& d) {
+    std::vector<RgbImage> out;
+    std::vector<std::array<int, 3>> src;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        out.emplace_back(img.width, img.height);
+        src.push_back(displayColumns(img, *names[i], d[i].color));
+    }
+    parallelFor(0, img.height, [&](int y) {
+        for (std::size_t i = 0; i < out.size(); ++i) {
+            displayRow(img, src[i], d[i], y, out[i]);
+        }
+    });
+    return out;
+}
+
+// The range of the finite values of `names` in `img`, widened into [lo, hi].
+void widenRange(const Image& img, const std::vector<std::string>& names, double& lo, double& hi) {
+    const std::size_t nc = img.channels.size();
+    std::vector<std::size_t> cols;
+    for (const std::string& name : names) {
+        if (const int c = img.channelIndex(name); c >= 0) {
+            cols.push_back(static_cast<std::size_t>(c));
+        }
+    }
+    float l = std::numeric_limits<float>::infinity(), h = -l;
+    for (std::size_t p = 0; p < img.pixels(); ++p) {
+        for (const std::size_t c : cols) {
+            const float v = img.values[p * nc + c];
+            if (std::isfinite(v)) {
+                l = std::min(l, v);
+                h = std::max(h, v);
+            }
+        }
+    }
+    lo = std::min(lo, static_cast<double>(l));
+    hi = std::max(hi, static_cast<double>(h));
+}
+
+} // namespace
+
 LayerDisplay layerDisplay(const Image& ref, const Image& test, const LayerStats& layer) {
     LayerDisplay d;
     int rgb[3];
@@ -170,21 +261,8 @@ LayerDisplay layerDisplay(const Image& ref, const Image& test, const LayerStats&
         return d;
     }
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    auto scan = [&](const Image& img, const std::vector<std::string>& names) {
-        const std::size_t nc = img.channels.size();
-        for (const std::string& name : names) {
-            const int c = img.channelIndex(name);
-            for (std::size_t p = 0; c >= 0 && p < img.pixels(); ++p) {
-                const float v = img.values[p * nc + static_cast<std::size_t>(c)];
-                if (std::isfinite(v)) {
-                    lo = std::min(lo, static_cast<double>(v));
-                    hi = std::max(hi, static_cast<double>(v));
-                }
-            }
-        }
-    };
-    scan(ref, layer.channels);
-    scan(test, layer.testChannels);
+    widenRange(ref, layer.channels, lo, hi);
+    widenRange(test, layer.testChannels, lo, hi);
     if (!(lo <= hi)) {
         lo = 0.0, hi = 1.0; // no finite value
     }
@@ -195,98 +273,58 @@ LayerDisplay layerDisplay(const Image& ref, const Image& test, const LayerStats&
 
 RgbImage displayImage(const Image& img, const std::vector<std::string>& names,
                       const LayerDisplay& d) {
-    int src[3] = {-1, -1, -1};
-    int rgb[3];
-    if (d.color && rgbChannels(names, rgb)) {
-        for (int c = 0; c < 3; ++c) {
-            src[c] = img.channelIndex(names[static_cast<std::size_t>(rgb[c])]);
-        }
-    } else {
-        for (int c = 0; c < 3; ++c) {
-            const std::size_t k = std::min(static_cast<std::size_t>(c), names.size() - 1);
-            src[c] = names.empty() ? -1 : img.channelIndex(names[k]);
-        }
-    }
-    RgbImage out(img.width, img.height);
-    const std::size_t nc = img.channels.size();
-    const double span = d.hi > d.lo ? d.hi - d.lo : 1.0;
-    for (std::size_t p = 0; p < img.pixels(); ++p) {
-        std::uint8_t* o = out.rgb.data() + 3 * p;
-        for (int c = 0; c < 3; ++c) {
-            const float v =
-                src[c] < 0 ? 0.0f : img.values[p * nc + static_cast<std::size_t>(src[c])];
-            if (!std::isfinite(v)) {
-                o[0] = 255, o[1] = 0, o[2] = 255;
-                break;
-            }
-            if (!d.color) {
-                const double t = std::clamp((static_cast<double>(v) - d.lo) / span, 0.0, 1.0);
-                o[c] = static_cast<std::uint8_t>(std::lround(255.0 * t));
-            } else if (img.encoded) {
-                o[c] = static_cast<std::uint8_t>(
-                    std::lround(255.0 * std::clamp(static_cast<double>(v), 0.0, 1.0)));
-            } else {
-                o[c] = encodeSrgb8Value(v);
-            }
-        }
-    }
-    return out;
+    return std::move(displayImages(img, {&names}, {d}).front());
 }
 
 std::string reportHtml(const Report& r, const Image& ref, const Image& test,
                        const HtmlOptions& opt) {
     using nlohmann::ordered_json;
     const int W = r.width, H = r.height;
-    std::vector<LayerView> views;
-    std::vector<PageImage> images;
-    const std::vector<float> noFlip;
-    for (const LayerStats& l : r.layers) {
-        LayerView v;
+    // Each layer's images made and encoded on a worker thread, a layer at a time, so that only
+    // a few frames' worth of pixels exist at once.
+    auto uriOf = [](const RgbImage& img) {
+        return "data:image/png;base64," + base64(encodeMapPng("HTML report", "report image", img));
+    };
+    const std::size_t layers = r.layers.size();
+    std::vector<LayerView> views(layers);
+    std::vector<LayerDisplay> displays(layers);
+    std::vector<const std::vector<std::string>*> refNames(layers), testNames(layers);
+    parallelFor(std::size_t(0), layers,
+                [&](std::size_t i) { displays[i] = layerDisplay(ref, test, r.layers[i]); });
+    for (std::size_t i = 0; i < layers; ++i) {
+        refNames[i] = &r.layers[i].channels;
+        testNames[i] = &r.layers[i].testChannels;
+    }
+    const std::vector<RgbImage> refShown = displayImages(ref, refNames, displays);
+    const std::vector<RgbImage> testShown = displayImages(test, testNames, displays);
+    parallelFor(std::size_t(0), layers, [&](std::size_t i) {
+        LayerView& v = views[i];
+        const LayerStats& l = r.layers[i];
         v.stats = &l;
-        v.display = layerDisplay(ref, test, l);
-        views.push_back(v);
-    }
-    // The heat maps' scales need the maps; both are cheap next to the PNG encoding.
-    for (std::size_t i = 0; i < views.size(); ++i) {
-        const LayerStats& l = *views[i].stats;
-        const std::string n = std::to_string(i);
+        v.display = displays[i];
+        const RgbImage& a = refShown[i];
+        const RgbImage& b = testShown[i];
+        v.uris.emplace_back("ref", uriOf(a));
+        v.testSame = a.rgb == b.rgb; // then stored once, as the reference
+        if (!v.testSame) {
+            v.uris.emplace_back("test", uriOf(b));
+        }
+        const std::vector<float> m = layerErrorMap(r, l);
         if (opt.heatmapMax > 0.0) {
-            views[i].scale.top = opt.heatmapMax;
-            views[i].scale.given = true;
+            v.scale.top = opt.heatmapMax;
+            v.scale.given = true;
         } else {
-            views[i].scale = robustScale(layerErrorMap(r, l), l.failMask);
+            v.scale = robustScale(m, l.failMask);
         }
-        const LayerView v = views[i];
-        images.push_back({"img-" + n + "-ref",
-                          [&ref, v] { return displayImage(ref, v.stats->channels, v.display); },
-                          {}});
-        images.push_back(
-            {"img-" + n + "-test",
-             [&test, v] { return displayImage(test, v.stats->testChannels, v.display); },
-             {}});
-        images.push_back({"img-" + n + "-heat",
-                          [&r, v, W, H] {
-                              return heatmapImage(layerErrorMap(r, *v.stats), W, H, v.scale.top);
-                          },
-                          {}});
-        images.push_back(
-            {"img-" + n + "-bar", [v] { return colorBarImage(v.scale.top, false); }, {}});
+        v.uris.emplace_back("heat", uriOf(heatmapImage(m, W, H, v.scale.top)));
+        v.uris.emplace_back("bar", uriOf(colorBarImage(v.scale.top, false)));
         if (!l.flipMap.empty()) {
-            images.push_back(
-                {"img-" + n + "-flip",
-                 [v, W, H] { return heatmapImage(v.stats->flipMap, W, H, 1.0); },
-                 {}});
+            v.uris.emplace_back("flip", uriOf(heatmapImage(l.flipMap, W, H, 1.0)));
         }
-    }
+    });
     const bool anyFlip = std::any_of(r.layers.begin(), r.layers.end(),
                                      [](const LayerStats& l) { return !l.flipMap.empty(); });
-    if (anyFlip) {
-        images.push_back({"img-flipbar", [] { return colorBarImage(1.0, false); }, {}});
-    }
-    parallelFor(std::size_t(0), images.size(), [&](std::size_t k) {
-        images[k].uri = "data:image/png;base64," +
-                        base64(encodeMapPng(images[k].id, "report image", images[k].make()));
-    });
+    const std::string flipBar = anyFlip ? uriOf(colorBarImage(1.0, false)) : std::string();
 
     ordered_json data;
     data["width"] = W;
@@ -298,6 +336,7 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
                       v.scale.describe().c_str());
         data["layers"].push_back({{"name", v.stats->name},
                                   {"flip", !v.stats->flipMap.empty()},
+                                  {"testSame", v.testSame},
                                   {"scale", scale},
                                   {"display", v.display.describe()}});
     }
@@ -333,8 +372,8 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
       << "<th>FLIP</th><th>regions</th><th>status</th></tr>\n";
     auto row = [&](const LayerStats& s) {
         const std::string at = s.max.x < 0 ? "-"
-                                            : "(" + std::to_string(s.max.x) + "," +
-                                                  std::to_string(s.max.y) + ") " + s.max.channel;
+                                           : "(" + std::to_string(s.max.x) + "," +
+                                                 std::to_string(s.max.y) + ") " + s.max.channel;
         std::string regions = "-";
         if (s.regions) {
             regions = std::to_string(s.regions->regions) + " (largest " +
@@ -355,8 +394,9 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
     o << "</table>\n<ul id=\"reasons\">\n";
     for (const LayerStats& l : r.layers) {
         for (const std::string& why : l.reasons) {
-            o << "<li><span class=\"" << (l.status == Status::Fail ? "FAIL\">fail" : "WARNING\">warning")
-              << "</span> " << xmlEscape(l.name) << ": " << xmlEscape(why) << "</li>\n";
+            o << "<li><span class=\""
+              << (l.status == Status::Fail ? "FAIL\">fail" : "WARNING\">warning") << "</span> "
+              << xmlEscape(l.name) << ": " << xmlEscape(why) << "</li>\n";
         }
         for (const std::string& n : l.notes) {
             o << "<li>note: " << xmlEscape(l.name) << ": " << xmlEscape(n) << "</li>\n";
@@ -383,8 +423,7 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
     const std::string refImg = "<img data-role=\"ref\" alt=\"\">";
     const std::string testImg = "<img data-role=\"test\" alt=\"\">";
     pane("toggle", refImg + testImg, "<span id=\"lbl-toggle\"></span>");
-    pane("swipe",
-         refImg + "<div class=\"clip\">" + testImg + "</div><div class=\"divider\"></div>",
+    pane("swipe", refImg + "<div class=\"clip\">" + testImg + "</div><div class=\"divider\"></div>",
          "test &#8592; <input type=\"range\" id=\"swipe\" min=\"0\" max=\"100\" "
          "value=\"50\"> &#8594; reference");
     pane("ref", refImg, "reference");
@@ -393,9 +432,9 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
          "<span id=\"lbl-heat\"></span><img class=\"bar\" id=\"bar-heat\" alt=\"colour bar\">");
     // The FLIP pane's image is added by the script for layers that have one.
     pane("flip", "",
-         "FLIP, 0 to 1" + (anyFlip ? "<img class=\"bar\" alt=\"colour bar\" src=\"" +
-                                         images.back().uri + "\">"
-                                   : std::string()));
+         "FLIP, 0 to 1" + (anyFlip
+                               ? "<img class=\"bar\" alt=\"colour bar\" src=\"" + flipBar + "\">"
+                               : std::string()));
     o << "</div>\n";
 
     // Where it fails: the regions and the worst pixels, each row a link into the viewer.
@@ -430,8 +469,8 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
         for (std::size_t i = 0; i < r.worst.size(); ++i) {
             const WorstPixel& w = r.worst[i];
             o << "<tr class=\"go\" data-layer=\"" << xmlEscape(w.layer) << "\" data-box=\"" << w.x
-              << "," << w.y << "," << w.x << "," << w.y << "\"><td>" << i + 1 << "</td><td>("
-              << w.x << "," << w.y << ")</td><td class=\"l\">" << xmlEscape(w.layer)
+              << "," << w.y << "," << w.x << "," << w.y << "\"><td>" << i + 1 << "</td><td>(" << w.x
+              << "," << w.y << ")</td><td class=\"l\">" << xmlEscape(w.layer)
               << "</td><td class=\"l\">" << xmlEscape(w.channel) << "</td><td>" << g(w.error)
               << "</td><td class=\"l\">";
             for (const WorstValue& v : w.values) {
@@ -446,8 +485,10 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
 
     // Every image once, as a data: URI; the viewer copies them into its panes.
     o << "<div id=\"sandref-store\" hidden>\n";
-    for (std::size_t k = 0; k + (anyFlip ? 1 : 0) < images.size(); ++k) {
-        o << "<img id=\"" << images[k].id << "\" alt=\"\" src=\"" << images[k].uri << "\">\n";
+    for (std::size_t i = 0; i < views.size(); ++i) {
+        for (const auto& [role, uri] : views[i].uris) {
+            o << "<img id=\"img-" << i << "-" << role << "\" alt=\"\" src=\"" << uri << "\">\n";
+        }
     }
     o << "</div>\n<script type=\"application/json\" id=\"sandref-data\">" << json
       << "</script>\n<script>" << detail::kReportJs << "</script>\n</body>\n</html>\n";
@@ -484,8 +525,8 @@ std::string reportJunit(const Report& r) {
             summary += " at (" + std::to_string(l.max.x) + "," + std::to_string(l.max.y) + ") " +
                        l.max.channel;
         }
-        summary += ", failed " + std::to_string(l.failed) + " (" + percent(l.failed, l.values) +
-                   " %)";
+        summary +=
+            ", failed " + std::to_string(l.failed) + " (" + percent(l.failed, l.values) + " %)";
         if (l.flip) {
             summary += ", FLIP mean " + g(l.flip->pooled.mean);
         }

@@ -118,7 +118,8 @@ const char* const kReportJs = R"JS(
     $('layer').value = String(idx);
     stages.forEach(function (st) {
       st.querySelectorAll('img').forEach(function (im) {
-        var src = stored(idx, im.getAttribute('data-role'));
+        var role = im.getAttribute('data-role');
+        var src = stored(idx, role) || (role === 'test' && L.testSame ? stored(idx, 'ref') : null);
         if (src) { im.src = src.src; }
       });
     });
@@ -136,7 +137,7 @@ const char* const kReportJs = R"JS(
     $('pane-flip').hidden = !L.flip;
     $('bar-heat').src = stored(idx, 'bar').src;
     $('lbl-heat').textContent = 'heat map: largest |test \u2212 ref| of ' + L.name + ', scale ' + L.scale;
-    $('lbl-display').textContent = L.display;
+    $('lbl-display').textContent = L.display + (L.testSame ? '; the test shows exactly as the reference' : '');
     apply();
   }
 

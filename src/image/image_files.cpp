@@ -157,9 +157,10 @@ bool writePngRows(PngState& state, const PngImage& img, png_bytep* rows, png_tex
         png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
     }
     png_set_text(png, info, text, ntext);
-    // zlib level 3 with the Sub and Up filters only: a 1080p frame in a fraction of the default
-    // settings' time, a few percent larger (docs/performance.md, "Start-up and output").
-    png_set_compression_level(png, 3);
+    // zlib level 3 (PngImage::zlibLevel by default) with the Sub and Up filters only: a 1080p
+    // frame in a fraction of the default settings' time, a few percent larger (docs/performance.md,
+    // "Start-up and output").
+    png_set_compression_level(png, img.zlibLevel);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB | PNG_FILTER_UP);
     png_write_info(png, info);
     if (img.bitDepth == 16) {

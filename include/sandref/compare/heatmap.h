@@ -20,10 +20,9 @@ struct RgbImage {
     RgbImage() = default;
     RgbImage(int w, int h, std::uint8_t fill = 0);
     [[nodiscard]] const std::uint8_t* at(int x, int y) const noexcept {
-        return rgb.data() +
-               (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                static_cast<std::size_t>(x)) *
-                   3;
+        return rgb.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                             static_cast<std::size_t>(x)) *
+                                3;
     }
     [[nodiscard]] std::uint8_t* at(int x, int y) noexcept {
         return const_cast<std::uint8_t*>(static_cast<const RgbImage*>(this)->at(x, y));
@@ -46,7 +45,7 @@ struct MapScale {
     double top = 1.0;
     std::size_t count = 0;
     bool failingOnly = false;
-    bool given = false; // set by --heatmap-max
+    bool given = false;                         // set by --heatmap-max
     [[nodiscard]] std::string describe() const; // "quantile 0.99 of 12 failing pixels", ...
 };
 [[nodiscard]] MapScale robustScale(const std::vector<float>& values,
@@ -65,8 +64,8 @@ struct MapScale {
 // signed map of `signedValues` on divergingColor from -top to top (non-finite values black).
 [[nodiscard]] RgbImage heatmapImage(const std::vector<float>& values, int width, int height,
                                     double top);
-[[nodiscard]] RgbImage signedMapImage(const std::vector<float>& signedValues, int width,
-                                      int height, double top);
+[[nodiscard]] RgbImage signedMapImage(const std::vector<float>& signedValues, int width, int height,
+                                      double top);
 
 // A colour bar: the ramp (or, `diverging`, the diverging map from -top to top) as a band, with
 // tick marks and labels below it at its left end, middle and right end (0, top/2, top or -top,

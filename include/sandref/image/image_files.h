@@ -75,6 +75,7 @@ struct PngImage {
     bool srgb = true;
     std::span<const PngText> text{};
     const char* what = "PNG"; // what errors say could not be written
+    int zlibLevel = 3;        // 1 (fastest) to 9 (smallest)
 };
 
 // Writes `image` with "Software" = "sandref <version>" and its text chunks. Errors as

@@ -67,9 +67,9 @@ TEST_CASE("heat maps: the colour bar's tick labels are drawn in the font at the 
         const RgbImage bar = colorBarImage(0.5, diverging);
         REQUIRE(bar.width == L::kWidth);
         REQUIRE(bar.height == L::kHeight);
-        const std::vector<std::string> want =
-            diverging ? std::vector<std::string>{"-0.5", "0", "0.5"}
-                      : std::vector<std::string>{"0", "0.25", "0.5"};
+        const std::vector<std::string> want = diverging
+                                                  ? std::vector<std::string>{"-0.5", "0", "0.5"}
+                                                  : std::vector<std::string>{"0", "0.25", "0.5"};
         const double values[3] = {diverging ? -0.5 : 0.0, diverging ? 0.0 : 0.25, 0.5};
         for (int k = 0; k < 3; ++k) {
             const std::string label = tickLabel(values[k]);
@@ -96,8 +96,8 @@ TEST_CASE("heat maps: the colour bar's tick labels are drawn in the font at the 
                                        col * L::kGlyphScale;
                         const int py = L::kLabelTop + row * L::kGlyphScale;
                         for (int d = 0; d < L::kGlyphScale * L::kGlyphScale; ++d) {
-                            const bool b = isBlack(bar, px + d % L::kGlyphScale,
-                                                   py + d / L::kGlyphScale);
+                            const bool b =
+                                isBlack(bar, px + d % L::kGlyphScale, py + d / L::kGlyphScale);
                             black += b ? 1 : 0;
                             mismatched += b != on ? 1 : 0;
                         }
@@ -204,8 +204,7 @@ TEST_CASE("heat maps: the diverging map is white at 0, even and symmetric", "[co
     CHECK(std::equal(c, c + 3, hi));
 }
 
-TEST_CASE("heat maps: per-layer and signed maps from the signed differences",
-          "[compare][report]") {
+TEST_CASE("heat maps: per-layer and signed maps from the signed differences", "[compare][report]") {
     Report r;
     r.width = 2;
     r.height = 1;
@@ -265,8 +264,8 @@ TEST_CASE("report: XML escaping and base64", "[compare][report]") {
     CHECK(xmlEscape("a&b<c>d\"e'f") == "a&amp;b&lt;c&gt;d&quot;e&#39;f");
     CHECK(xmlEscape("tab\there\nnl") == "tab&#9;here&#10;nl");
     CHECK(xmlEscape(std::string("bell\x07.", 6)) == "bell\xEF\xBF\xBD.");
-    CHECK(xmlEscape("caf\xC3\xA9") == "caf\xC3\xA9");                // valid UTF-8 kept
-    CHECK(xmlEscape("bad\xC3(") == "bad\xEF\xBF\xBD(");              // truncated sequence
+    CHECK(xmlEscape("caf\xC3\xA9") == "caf\xC3\xA9");   // valid UTF-8 kept
+    CHECK(xmlEscape("bad\xC3(") == "bad\xEF\xBF\xBD("); // truncated sequence
     CHECK(xmlEscape("\xED\xA0\x80") == "\xEF\xBF\xBD\xEF\xBF\xBD\xEF\xBF\xBD"); // a surrogate
     CHECK(base64("") == "");
     CHECK(base64("f") == "Zg==");
