@@ -472,7 +472,7 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
               << "," << w.y << "," << w.x << "," << w.y << "\"><td>" << i + 1 << "</td><td>(" << w.x
               << "," << w.y << ")</td><td class=\"l\">" << xmlEscape(w.layer)
               << "</td><td class=\"l\">" << xmlEscape(w.channel) << "</td><td>" << g(w.error)
-              << "</td><td class=\"l\">";
+              << "</td><td class=\"vals\">";
             for (const WorstValue& v : w.values) {
                 o << xmlEscape(v.channel) << " " << g(static_cast<double>(v.ref)) << "&#8594;"
                   << g(static_cast<double>(v.test)) << " ";

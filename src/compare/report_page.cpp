@@ -13,6 +13,7 @@ code { font: 12px ui-monospace, monospace; background: #eee; padding: 1px 4px; b
 table { border-collapse: collapse; font-size: 13px; }
 th, td { padding: 3px 8px; border-bottom: 1px solid #ddd; text-align: right; white-space: nowrap; }
 th:first-child, td:first-child, td.l { text-align: left; }
+td.vals { text-align: left; white-space: normal; max-width: 60em; font-size: 12px; }
 tr.go { cursor: pointer; }
 tr.go:hover { background: #e8f0fe; }
 .PASS { color: #1a7f37; font-weight: 600; }

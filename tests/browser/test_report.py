@@ -175,6 +175,7 @@ def main():
             sx = int(px * z - round(vp["x0"] * z) + z // 2)
             sy = int(py * z - round(vp["y0"] * z) + z // 2)
             el = driver.find_element("id", stage_id)
+            driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", el)
             w, h, rows = decode_png(el.screenshot_as_png)
             if not (0 <= sx < w and 0 <= sy < h):
                 raise AssertionError("pixel (%d, %d) is off the %dx%d stage" % (sx, sy, w, h))

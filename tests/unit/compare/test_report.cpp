@@ -314,6 +314,10 @@ TEST_CASE("report: the HTML page holds one data URI per image and no network ref
     opt.flip.mode = FlipMode::Ldr;
     Report r = compareImages(ref, test, opt);
     REQUIRE(r.layers.size() == 2);
+    for (LayerStats& l : r.layers) {
+        l.regions.reset(); // the page without regions and worst pixels first
+    }
+    r.worst.clear();
     REQUIRE(!r.layers[0].flipMap.empty()); // beauty
     REQUIRE(r.layers[1].flipMap.empty());  // Z
     std::string html = reportHtml(r, ref, test, {});
