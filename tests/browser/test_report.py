@@ -5,8 +5,9 @@ Renders two small frames (dunes, and dunes with a different rim exponent), write
 with `sandref diff --html`, opens it from file:// in headless Chromium driven by Selenium and
 checks that the page loads without a console error, that every image decodes, that it loads
 nothing but data: URIs, and that the swipe and the toggle show the reference's and the test's
-pixel colours exactly. One line per check; exit 0 when all pass, 1 when one fails, 77 (skipped)
-when Selenium, Chromium or its driver is not installed.
+pixel colours exactly; and that the JUnit XML of the same run parses. One line per check;
+exit 0 when all pass, 1 when one fails, 77 (skipped) when Selenium, Chromium or its driver is
+not installed.
 
 Usage: test_report.py SANDREF SOURCE_DIR
 """
@@ -20,6 +21,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import xml.etree.ElementTree
 import zlib
 
 SKIP = 77
@@ -112,10 +114,21 @@ def main():
         subprocess.run([sandref, "render", scene, "-o", test, "--set",
                         "materials.sand.rim.power=5.5"] + size, check=True)
         page = os.path.join(work, "report.html")
-        diff = subprocess.run([sandref, "diff", ref, test, "--html", page, "--quiet",
-                               "--threads", "2"])
+        junit = os.path.join(work, "junit.xml")
+        diff = subprocess.run([sandref, "diff", ref, test, "--html", page, "--junit", junit,
+                               "--quiet", "--threads", "2"])
         checks.check(diff.returncode == 1, "diff of the rim change fails (status 1)",
                      "status %d" % diff.returncode)
+        # The JUnit XML parses, with one suite, a testcase per layer and the 3 failing layers.
+        root = xml.etree.ElementTree.parse(junit).getroot()
+        suites = root.findall("testsuite")
+        cases = [c for s in suites for c in s.findall("testcase")]
+        failing = sorted(c.get("name") for c in cases if c.find("failure") is not None)
+        checks.check(len(suites) == 1 and suites[0].get("name") == "sandref diff" and
+                     len(cases) == int(suites[0].get("tests")) > 0 and
+                     failing == ["beauty", "compose", "rim"],
+                     "the JUnit XML parses: one suite, the failing layers beauty, compose, rim",
+                     "%d suites, %d cases, failing %s" % (len(suites), len(cases), failing))
         if not checks.check(os.path.isfile(page), "diff wrote the report"):
             return 1
         html = open(page, encoding="utf-8").read()
