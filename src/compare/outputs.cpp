@@ -1,4 +1,5 @@
-// The comparison's outputs: heat maps, the signed-difference EXR, the JSON report and the table.
+// The comparison's outputs: the signed-difference EXR, the JSON report and the table (heat maps
+// are heatmap.cpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,48 +13,6 @@
 namespace sandref::compare {
 
 namespace {
-
-// Writes `values` (width x height, mapped to [0, 1] by `scale`) as an 8-bit sRGB PNG with a
-// colour bar below the image: a band as wide as the image running from 0 (left) to the top of
-// the scale (right), separated from the image by two black rows.
-void writeHeatmap(const std::string& file, const std::string& display, const char* what,
-                  const std::vector<float>& values, int width, int height, double scale) {
-    const int bar = std::max(6, height / 12), gap = 2;
-    const int H = height + gap + bar;
-    std::vector<unsigned char> px(static_cast<std::size_t>(width) * static_cast<std::size_t>(H) * 3,
-                                  0);
-    auto put = [&](int x, int y, double t) {
-        unsigned char c[3];
-        heatColor(t, c);
-        const std::size_t o = (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                               static_cast<std::size_t>(x)) *
-                              3;
-        std::copy(c, c + 3, px.begin() + static_cast<std::ptrdiff_t>(o));
-    };
-    for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) {
-            const float v = values[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                                   static_cast<std::size_t>(x)];
-            // NaN and Inf show at the top of the scale: they always fail.
-            put(x, y, std::isfinite(v) ? static_cast<double>(v) / scale : 1.0);
-        }
-    }
-    for (int y = height + gap; y < H; ++y) {
-        for (int x = 0; x < width; ++x) {
-            put(x, y, width > 1 ? static_cast<double>(x) / (width - 1) : 1.0);
-        }
-    }
-    char scaleText[32];
-    std::snprintf(scaleText, sizeof scaleText, "%.9g", scale);
-    const PngText text[1] = {{"sandref:scaleMax", scaleText}};
-    PngImage img;
-    img.width = width;
-    img.height = H;
-    img.pixels = px.data();
-    img.text = text;
-    img.what = what;
-    writePngFile(file, display, img);
-}
 
 using nlohmann::ordered_json;
 
@@ -173,23 +132,6 @@ std::string gfmt(double v) {
 }
 
 } // namespace
-
-void writeErrorHeatmap(const std::string& file, const std::string& display, const Report& r,
-                       double maxValue) {
-    double scale = maxValue > 0.0 ? maxValue : r.overall.max.error;
-    if (!(scale > 0.0) || !std::isfinite(scale)) {
-        scale = 1.0; // identical images: an all-dark map
-    }
-    writeHeatmap(file, display, "heat map", r.errorMap, r.width, r.height, scale);
-}
-
-void writeFlipHeatmap(const std::string& file, const std::string& display, const Report& r) {
-    std::vector<float> m = r.flipMap;
-    if (m.empty()) {
-        m.assign(static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height), 0.0f);
-    }
-    writeHeatmap(file, display, "FLIP map", m, r.width, r.height, 1.0);
-}
 
 void writeDiffExr(const std::string& file, const std::string& display, const Report& r) {
     const int n = static_cast<int>(r.diffChannels.size());

@@ -220,6 +220,7 @@ struct LayerStats {
     std::vector<std::string> notes;       // what was not computed, and why
     std::optional<RegionSummary> regions; // when a value fails
     std::vector<std::uint8_t> failMask;   // per pixel, 1 where a value fails (with keepMaps)
+    std::vector<float> flipMap;           // the layer's FLIP map (keepMaps, FLIP computed)
 };
 
 struct Report {
@@ -272,12 +273,7 @@ struct CoveredReport {
 [[nodiscard]] CoveredReport compareCovered(const Image& ref, Image test, const CompareOptions& opt);
 
 // Outputs (docs/compare.md, "Outputs"). Each writes `file` (a temporary of an OutputSet) and
-// names `display` in errors.
-// Heat map of Report::errorMap from 0 to `maxValue` (<= 0: the largest error) with a colour bar.
-void writeErrorHeatmap(const std::string& file, const std::string& display, const Report& r,
-                       double maxValue);
-// Heat map of Report::flipMap on [0, 1] with a colour bar.
-void writeFlipHeatmap(const std::string& file, const std::string& display, const Report& r);
+// names `display` in errors. Heat maps: compare/heatmap.h.
 // EXR (FLOAT, ZIP) of the signed differences, channels named as in the reference.
 void writeDiffExr(const std::string& file, const std::string& display, const Report& r);
 // The JSON report (schema in docs/compare.md).

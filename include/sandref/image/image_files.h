@@ -93,11 +93,16 @@ struct PngImage {
     bool linear = false;
     std::span<const PngText> text{};
     const char* what = "PNG"; // what errors say could not be written
+    int zlibLevel = 3;        // 1 (fastest) to 9 (smallest)
 };
 
 // Writes `image` with "Software" = "sandref <version>" and its text chunks. Errors as
 // writeExrFile.
 void writePngFile(const std::string& file, const std::string& display, const PngImage& image);
+
+// The bytes of the PNG file writePngFile would write (for data: URIs). Throws RenderError
+// "<display>: ..." on an invalid image or an encoder error.
+[[nodiscard]] std::string encodePng(const std::string& display, const PngImage& image);
 
 // An 8-bit sRGB-encoded RGB image (3 bytes per pixel).
 void writePngFile(const std::string& file, const std::string& display, int width, int height,
