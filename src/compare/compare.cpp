@@ -368,6 +368,12 @@ std::string shellWord(const std::string& s) {
     return q + "'";
 }
 
+// The probe of one pixel of the pair (docs/probe.md).
+std::string probeCommand(const std::string& ref, const std::string& test, int x, int y) {
+    return "sandref probe --like " + shellWord(ref) + " " + std::to_string(x) + " " +
+           std::to_string(y) + " --test " + shellWord(test);
+}
+
 std::string defaultRule(const Thresholds& t) {
     return std::string(t.rule == ValueRule::Row ? "row rule" : "idiff rule") +
            ": a value fails when |d| > " + fmt(t.fail) +
@@ -576,14 +582,19 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
         decide(ls);
         if (la.failed > 0) {
             RegionSummary rs = findRegions(failMask, W, H, failErr, opt.topRegions);
-            for (Region& g : rs.top) {
-                const std::size_t p =
-                    static_cast<std::size_t>(g.worst.y) * static_cast<std::size_t>(W) +
-                    static_cast<std::size_t>(g.worst.x);
+            // A region pixel's failing channel (the one of its largest failing |d|) and values.
+            const auto fill = [&](ValueAt& v) {
+                const std::size_t p = static_cast<std::size_t>(v.y) * static_cast<std::size_t>(W) +
+                                      static_cast<std::size_t>(v.x);
                 const std::size_t k = failChannel[p];
-                g.worst.channel = ls.channels[k];
-                g.worst.ref = ref.values[p * rch + static_cast<std::size_t>(plan.ref[k])];
-                g.worst.test = test.values[p * tch + static_cast<std::size_t>(plan.test[k])];
+                v.channel = ls.channels[k];
+                v.ref = ref.values[p * rch + static_cast<std::size_t>(plan.ref[k])];
+                v.test = test.values[p * tch + static_cast<std::size_t>(plan.test[k])];
+            };
+            for (Region& g : rs.top) {
+                fill(g.worst);
+                fill(g.typical);
+                g.probe = probeCommand(ref.file, test.file, g.typical.x, g.typical.y);
             }
             ls.regions = std::move(rs);
         }
@@ -680,8 +691,7 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
                 w.layer = ls.name;
             }
         }
-        w.probe = "sandref probe --like " + shellWord(ref.file) + " " + std::to_string(w.x) + " " +
-                  std::to_string(w.y) + " --test " + shellWord(test.file);
+        w.probe = probeCommand(ref.file, test.file, w.x, w.y);
         rep.worst.push_back(std::move(w));
     }
     if (opt.keepMaps) {

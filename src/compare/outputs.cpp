@@ -67,7 +67,9 @@ ordered_json regionsJson(const RegionSummary& r) {
     for (const Region& g : r.top) {
         top.push_back({{"pixels", g.pixels},
                        {"box", {g.x0, g.y0, g.x1, g.y1}},
-                       {"worst", valueJson(g.worst)}});
+                       {"worst", valueJson(g.worst)},
+                       {"typical", valueJson(g.typical)},
+                       {"probe", g.probe}});
     }
     j["top"] = top;
     return j;
@@ -206,6 +208,11 @@ std::string reportTable(const Report& r) {
                       g.worst.channel.c_str(), gfmt(g.worst.error).c_str(), rs.failingPixels,
                       rs.regions, rs.isolated, rs.inAreas);
         o << line;
+        // An area of a failing layer (a term bug's signature, not a texel flip): where to look.
+        if (g.pixels >= 2 && l.status == Status::Fail) {
+            o << "  typical (" << g.typical.x << "," << g.typical.y << ") " << g.typical.channel
+              << " |d| " << gfmt(g.typical.error) << ": " << g.probe << "\n";
+        }
     }
     std::snprintf(line, sizeof line, "%-12s %10s %10s %10s %10s %-22s %8s %8s  %s\n", "layer",
                   "values", "mean|d|", "rmse", "max|d|", "at (x,y) channel", "fail %", "FLIP",

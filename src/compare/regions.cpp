@@ -74,6 +74,7 @@ RegionSummary findRegions(const std::vector<std::uint8_t>& fail, int width, int 
     // Pass 2: per root, in the row order of the regions' first pixels.
     std::vector<int> index(parent.size(), -1); // root -> region
     std::vector<Region> regions;
+    std::vector<std::vector<std::pair<double, std::size_t>>> members; // (|d|, pixel) per region
     for (std::size_t p = 0; p < n; ++p) {
         if (label[p] < 0) {
             continue;
@@ -91,7 +92,9 @@ RegionSummary findRegions(const std::vector<std::uint8_t>& fail, int width, int 
             g.worst.y = y;
             g.worst.error = e;
             regions.push_back(g);
+            members.emplace_back();
         }
+        members[static_cast<std::size_t>(r)].emplace_back(e, p);
         Region& g = regions[static_cast<std::size_t>(r)];
         ++g.pixels;
         g.x0 = std::min(g.x0, x);
@@ -120,7 +123,15 @@ RegionSummary findRegions(const std::vector<std::uint8_t>& fail, int width, int 
                                      : a < b;
                       });
     for (std::size_t i = 0; i < k; ++i) {
-        out.top.push_back(regions[order[i]]);
+        Region g = regions[order[i]];
+        // The lower median of (|d|, pixel): ties in |d| resolve in row order.
+        auto& m = members[order[i]];
+        const auto mid = m.begin() + static_cast<std::ptrdiff_t>((m.size() - 1) / 2);
+        std::nth_element(m.begin(), mid, m.end());
+        g.typical.x = static_cast<int>(mid->second % W);
+        g.typical.y = static_cast<int>(mid->second / W);
+        g.typical.error = mid->first;
+        out.top.push_back(std::move(g));
     }
     return out;
 }

@@ -170,6 +170,11 @@ struct Region {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0; // bounding box, inclusive, y from the top
     std::size_t pixels = 0;             // failing pixels in the region
     ValueAt worst;                      // its largest failing |test - ref| (first in row order)
+    // The pixel at the region's median failing |test - ref| (the lower median; among equal errors
+    // the first in row order): a pixel that shows what the region is made of, where the worst
+    // pixel of a term bug's region is often a texel flip inside it.
+    ValueAt typical;
+    std::string probe; // sandref probe --like REF X Y --test TEST at the typical pixel
 };
 struct RegionSummary {
     std::size_t failingPixels = 0, regions = 0;
@@ -180,8 +185,9 @@ struct RegionSummary {
 };
 
 // The 8-connected regions of the nonzero pixels of `fail` (width x height, row-major), the
-// `top` largest in RegionSummary::top. `error` (per pixel) picks each region's worst pixel: its
-// x, y and error are set (the first in row order on ties); the caller fills channel and values.
+// `top` largest in RegionSummary::top. `error` (per pixel) picks each region's worst pixel (the
+// first in row order on ties) and its typical one (Region::typical): their x, y and error are
+// set; the caller fills channel and values.
 // One raster scan with union-find on a single thread, so the result is the same for any thread
 // count.
 [[nodiscard]] RegionSummary findRegions(const std::vector<std::uint8_t>& fail, int width,

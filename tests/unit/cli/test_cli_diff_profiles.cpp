@@ -1,5 +1,6 @@
 // `sandref diff --profile`, regions, --worst, --mask and encodings: exit statuses and the JSON
 // report's fields on sandref's own 160x90 renders.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -133,6 +134,22 @@ TEST_CASE("cli diff --profile full: the rule decides, named in the text and the 
     CHECK(reg.at("largest") == reg.at("top")[0].at("pixels"));
     CHECK(reg.at("largest").get<std::size_t>() > failing / 2); // one area: a term bug
     CHECK(reg.at("top")[0].at("box").size() == 4);
+    // The region's typical pixel lies in its box, fails, and carries its probe line; the text
+    // prints it under the region.
+    const auto& top = reg.at("top")[0];
+    const auto& typ = top.at("typical");
+    const int tx = typ.at("x").get<int>(), ty = typ.at("y").get<int>();
+    CHECK(tx >= top.at("box")[0].get<int>());
+    CHECK(tx <= top.at("box")[2].get<int>());
+    CHECK(ty >= top.at("box")[1].get<int>());
+    CHECK(ty <= top.at("box")[3].get<int>());
+    CHECK(std::fabs(typ.at("test").get<double>() - typ.at("ref").get<double>()) >
+          1e-5 + 1e-4 * std::fabs(typ.at("ref").get<double>()));
+    CHECK(typ.at("error").get<double>() <= top.at("worst").at("error").get<double>());
+    const std::string typProbe = "sandref probe --like " + ref + " " + std::to_string(tx) + " " +
+                                 std::to_string(ty) + " --test " + rim;
+    CHECK(top.at("probe") == typProbe);
+    CHECK_THAT(bug.out, Contains(": " + typProbe + "\n"));
     CHECK(layerOf(b, "diffuse").at("status") == "PASS");
     REQUIRE(b.at("worst").size() == 3);
     const auto& w = b.at("worst")[0];

@@ -83,10 +83,17 @@ TEST_CASE("regions: 8-connected components with exact counts, boxes and worst pi
     CHECK(r.top[0].worst.x == 0);
     CHECK(r.top[0].worst.y == 0);
     CHECK(r.top[0].worst.error == 3.0);
+    // The typical pixel: the lower median of (|d|, row order) over A's six pixels, four of them
+    // at 0: the third, (0,2).
+    CHECK(r.top[0].typical.x == 0);
+    CHECK(r.top[0].typical.y == 2);
+    CHECK(r.top[0].typical.error == 0.0);
     CHECK(r.top[1].pixels == 2);
     CHECK(r.top[1].x0 == 5);
     CHECK(r.top[1].x1 == 6);
     CHECK(r.top[1].worst.x == 6);
+    CHECK(r.top[1].typical.x == 5); // (5,2) at 0 below (6,2) at 2
+    CHECK(r.top[1].typical.y == 2);
     // Equal sizes: in row order of their first pixel, (8,0) before (3,4).
     CHECK(r.top[2].x0 == 8);
     CHECK(r.top[2].y0 == 0);
