@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
+#include <vector>
 
 #include "sandref/core/parallel.h"
 #include "sandref/core/srgb.h"
@@ -250,74 +252,132 @@ inline int clampi(int v, int lo, int hi) {
     return v < lo ? lo : (v > hi ? hi : v);
 }
 
-// Filters `planes` (count planes of w*h) along x with kernel set `ks` (one kernel per output
-// plane, reading plane src[i]), clamp-to-edge; rows in parallel.
+// A plane of w*h floats, left uninitialised: every value is written before it is read.
+using Plane = std::unique_ptr<float[]>;
+
+Plane plane(std::size_t n) {
+    return std::make_unique_for_overwrite<float[]>(n);
+}
+
+// body(p) for every pixel index in [0, n), in blocks spread over the threads.
+template <typename Body>
+void forPixels(std::size_t n, const Body& body) {
+    parallelFor(tbb::blocked_range<std::size_t>(0, n, 4096),
+                [&](const tbb::blocked_range<std::size_t>& r) {
+                    for (std::size_t p = r.begin(); p != r.end(); ++p) {
+                        body(p);
+                    }
+                });
+}
+
 // How a kernel is applied. The derivative kernels sum to 0 only up to rounding, and the
 // feature term takes a square root, which turns a residue of 1e-9 on a flat region into an error
 // of 1e-4; so the first derivative (odd) is applied to differences of mirrored taps and the
 // second (sum 0) to differences from the centre tap, making a constant's features exactly 0.
 enum class Form { Plain, Odd, ZeroSum };
 
+// One filter pass: kernel k in form `form` over plane src.
 struct Pass {
     const float* src;
     const Kernel* k;
-    float* dst;
     Form form = Form::Plain;
 };
 
-// One output value of `k` over the taps `at(i)`, i in [-r, r].
-template <typename At>
-inline float apply(const Pass& p, int r, const At& at) {
-    const Kernel& k = *p.k;
-    float s = 0.0f;
+// One row of outputs of pass p: d[x] for x in [0, w), where tap(i)[x] is the input at offset i
+// from output x. Every output is 0 plus the taps' products in the kernel's order, the same float
+// operations as a scalar loop over one output's taps; the loops run over x innermost, so they
+// vectorise lane by lane without reassociating a sum.
+template <typename Tap>
+void applyRow(const Pass& p, int w, float* __restrict d, const Tap& tap) {
+    const float* k = p.k->data();
+    const int r = static_cast<int>(p.k->size() / 2);
+    for (int x = 0; x < w; ++x) {
+        d[x] = 0.0f;
+    }
     if (p.form == Form::Odd) {
         for (int i = 1; i <= r; ++i) {
-            s += k[static_cast<std::size_t>(r + i)] * (at(i) - at(-i));
+            const float kv = k[r + i];
+            const float* __restrict a = tap(i);
+            const float* __restrict b = tap(-i);
+            for (int x = 0; x < w; ++x) {
+                d[x] += kv * (a[x] - b[x]);
+            }
         }
     } else if (p.form == Form::ZeroSum) {
-        const float c = at(0);
+        const float* __restrict c = tap(0);
         for (int i = -r; i <= r; ++i) {
-            s += k[static_cast<std::size_t>(i + r)] * (at(i) - c);
+            const float kv = k[i + r];
+            const float* __restrict a = tap(i);
+            for (int x = 0; x < w; ++x) {
+                d[x] += kv * (a[x] - c[x]);
+            }
         }
     } else {
         for (int i = -r; i <= r; ++i) {
-            s += k[static_cast<std::size_t>(i + r)] * at(i);
+            const float kv = k[i + r];
+            const float* __restrict a = tap(i);
+            for (int x = 0; x < w; ++x) {
+                d[x] += kv * a[x];
+            }
         }
     }
-    return s;
 }
 
-void filterRows(const std::vector<Pass>& passes, int w, int h) {
-    parallelFor(0, h, [&](int y) {
-        const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-        for (const Pass& p : passes) {
-            const int r = static_cast<int>(p.k->size() / 2);
-            for (int x = 0; x < w; ++x) {
-                p.dst[row + static_cast<std::size_t>(x)] = apply(p, r, [&](int i) {
-                    return p.src[row + static_cast<std::size_t>(clampi(x + i, 0, w - 1))];
-                });
+int maxRadius(const std::vector<Pass>& passes) {
+    int r = 0;
+    for (const Pass& p : passes) {
+        r = std::max(r, static_cast<int>(p.k->size() / 2));
+    }
+    return r;
+}
+
+// Filters along x, clamp-to-edge: pass i writes plane dst[i]; rows in parallel. Each source row
+// is copied once into a row padded with its edge values, so that the taps need no clamping.
+void filterRows(const std::vector<Pass>& passes, const std::vector<float*>& dst, int w, int h) {
+    const int rmax = maxRadius(passes);
+    const auto W = static_cast<std::size_t>(w);
+    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& range) {
+        std::vector<float> pad(W + 2 * static_cast<std::size_t>(rmax));
+        for (int y = range.begin(); y != range.end(); ++y) {
+            const std::size_t row = static_cast<std::size_t>(y) * W;
+            const float* padded = nullptr;
+            for (std::size_t j = 0; j < passes.size(); ++j) {
+                const Pass& p = passes[j];
+                if (padded != p.src) {
+                    for (int x = -rmax; x < w + rmax; ++x) {
+                        pad[static_cast<std::size_t>(x + rmax)] =
+                            p.src[row + static_cast<std::size_t>(clampi(x, 0, w - 1))];
+                    }
+                    padded = p.src;
+                }
+                const float* c = pad.data() + rmax;
+                applyRow(p, w, dst[j] + row, [&](int i) { return c + i; });
             }
         }
     });
 }
 
-void filterCols(const std::vector<Pass>& passes, int w, int h) {
-    parallelFor(0, h, [&](int y) {
-        for (const Pass& p : passes) {
-            const int r = static_cast<int>(p.k->size() / 2);
-            for (int x = 0; x < w; ++x) {
-                p.dst[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                      static_cast<std::size_t>(x)] = apply(p, r, [&](int i) {
-                    return p.src[static_cast<std::size_t>(clampi(y + i, 0, h - 1)) *
-                                     static_cast<std::size_t>(w) +
-                                 static_cast<std::size_t>(x)];
+// Filters along y, clamp-to-edge, rows in parallel: for each output row y, pass i fills row
+// buffer i, then finish(y, rows) turns them into the caller's values.
+template <typename Finish>
+void filterCols(const std::vector<Pass>& passes, int w, int h, const Finish& finish) {
+    const auto W = static_cast<std::size_t>(w);
+    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& range) {
+        std::vector<float> buf(passes.size() * W);
+        std::vector<const float*> rows(passes.size());
+        for (int y = range.begin(); y != range.end(); ++y) {
+            for (std::size_t j = 0; j < passes.size(); ++j) {
+                float* d = buf.data() + j * W;
+                const float* src = passes[j].src;
+                applyRow(passes[j], w, d, [&](int i) {
+                    return src + static_cast<std::size_t>(clampi(y + i, 0, h - 1)) * W;
                 });
+                rows[j] = d;
             }
+            finish(static_cast<std::size_t>(y) * W, rows.data());
         }
     });
 }
-
-using Plane = std::vector<float>;
 
 // One image's planes after the colour and feature filters.
 struct Filtered {
@@ -327,8 +387,11 @@ struct Filtered {
 
 Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput) {
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    Plane Y(n), Cx(n), Cz(n);
-    parallelFor(std::size_t(0), n, [&](std::size_t p) {
+    const auto W = static_cast<std::size_t>(w);
+    // The colour planes and the features' achromatic channel, normalised to [0, 1]:
+    // (Yy + 16) / 116.
+    Plane Y = plane(n), Cx = plane(n), Cz = plane(n), gray = plane(n);
+    forPixels(n, [&](std::size_t p) {
         float c[3] = {rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]};
         if (clampInput) {
             for (float& v : c) {
@@ -340,6 +403,7 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
         Y[p] = ycc[0];
         Cx[p] = ycc[1];
         Cz[p] = ycc[2];
+        gray[p] = (ycc[0] + 16.0f) / 116.0f;
     });
 
     const int radius =
@@ -350,49 +414,44 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
     csfKernels(kCsfCz, ppd, radius, kCz1, kCz2);
 
     Filtered f;
-    f.y.resize(n);
-    f.cx.resize(n);
-    f.cz.resize(n);
-    Plane tY(n), tCx(n), tCz1(n), tCz2(n), cz2(n);
-    filterRows({{Y.data(), &kY, tY.data()},
-                {Cx.data(), &kCx, tCx.data()},
-                {Cz.data(), &kCz1, tCz1.data()},
-                {Cz.data(), &kCz2, tCz2.data()}},
-               w, h);
-    filterCols({{tY.data(), &kY, f.y.data()},
-                {tCx.data(), &kCx, f.cx.data()},
-                {tCz1.data(), &kCz1, f.cz.data()},
-                {tCz2.data(), &kCz2, cz2.data()}},
-               w, h);
-    for (std::size_t p = 0; p < n; ++p) {
-        f.cz[p] += cz2[p];
-    }
+    f.y = plane(n);
+    f.cx = plane(n);
+    f.cz = plane(n);
+    // The row passes write four planes, which the feature passes reuse once the colour is done.
+    Plane tY = plane(n), tCx = plane(n), tCz1 = plane(n), tCz2 = plane(n);
+    filterRows({{Y.get(), &kY}, {Cx.get(), &kCx}, {Cz.get(), &kCz1}, {Cz.get(), &kCz2}},
+               {tY.get(), tCx.get(), tCz1.get(), tCz2.get()}, w, h);
+    filterCols({{tY.get(), &kY}, {tCx.get(), &kCx}, {tCz1.get(), &kCz1}, {tCz2.get(), &kCz2}}, w, h,
+               [&](std::size_t row, const float* const* v) {
+                   for (std::size_t x = 0; x < W; ++x) {
+                       f.y[row + x] = v[0][x];
+                       f.cx[row + x] = v[1][x];
+                       f.cz[row + x] = v[2][x] + v[3][x];
+                   }
+               });
 
-    // Features on the unfiltered achromatic channel, normalised to [0, 1]: (Yy + 16) / 116.
-    Plane gray(n);
-    for (std::size_t p = 0; p < n; ++p) {
-        gray[p] = (Y[p] + 16.0f) / 116.0f;
-    }
     const float sigma = 0.5f * kFeatureWidthDeg * ppd;
     const int fr = static_cast<int>(std::ceil(3.0f * sigma));
     Kernel g, dg, ddg;
     featureKernels(sigma, fr, g, dg, ddg);
-    Plane rg(n), rd(n), rdd(n), ex(n), ey(n), px(n), py(n);
-    filterRows({{gray.data(), &g, rg.data()},
-                {gray.data(), &dg, rd.data(), Form::Odd},
-                {gray.data(), &ddg, rdd.data(), Form::ZeroSum}},
-               w, h);
-    filterCols({{rd.data(), &g, ex.data()},
-                {rg.data(), &dg, ey.data(), Form::Odd},
-                {rdd.data(), &g, px.data()},
-                {rg.data(), &ddg, py.data(), Form::ZeroSum}},
-               w, h);
-    f.edge.resize(n);
-    f.point.resize(n);
-    for (std::size_t p = 0; p < n; ++p) {
-        f.edge[p] = std::sqrt(ex[p] * ex[p] + ey[p] * ey[p]);
-        f.point[p] = std::sqrt(px[p] * px[p] + py[p] * py[p]);
-    }
+    Plane& rg = tY;
+    Plane& rd = tCx;
+    Plane& rdd = tCz1;
+    filterRows({{gray.get(), &g}, {gray.get(), &dg, Form::Odd}, {gray.get(), &ddg, Form::ZeroSum}},
+               {rg.get(), rd.get(), rdd.get()}, w, h);
+    f.edge = plane(n);
+    f.point = plane(n);
+    filterCols({{rd.get(), &g},
+                {rg.get(), &dg, Form::Odd},
+                {rdd.get(), &g},
+                {rg.get(), &ddg, Form::ZeroSum}},
+               w, h, [&](std::size_t row, const float* const* v) {
+                   const float *ex = v[0], *ey = v[1], *px = v[2], *py = v[3];
+                   for (std::size_t x = 0; x < W; ++x) {
+                       f.edge[row + x] = std::sqrt(ex[x] * ex[x] + ey[x] * ey[x]);
+                       f.point[row + x] = std::sqrt(px[x] * px[x] + py[x] * py[x]);
+                   }
+               });
     return f;
 }
 
@@ -403,7 +462,7 @@ std::vector<float> flipOfLinear(const float* refRgb, const float* testRgb, int w
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     std::vector<float> out(n);
     const float invSqrt2 = 1.0f / std::sqrt(2.0f);
-    parallelFor(std::size_t(0), n, [&](std::size_t p) {
+    forPixels(n, [&](std::size_t p) {
         const float a[3] = {r.y[p], r.cx[p], r.cz[p]}, b[3] = {t.y[p], t.cx[p], t.cz[p]};
         const float dc = colorErrorOfFiltered(a, b);
         const float de = std::fabs(r.edge[p] - t.edge[p]), dp = std::fabs(r.point[p] - t.point[p]);
@@ -426,7 +485,7 @@ inline float luminance(const float* rgb) {
 
 void toneMap(const float* in, float* out, std::size_t pixels, float exposure, ToneMapper tm) {
     const float m = std::exp2(exposure);
-    parallelFor(std::size_t(0), pixels, [&](std::size_t p) {
+    forPixels(pixels, [&](std::size_t p) {
         float c[3] = {in[3 * p] * m, in[3 * p + 1] * m, in[3 * p + 2] * m};
         if (tm == ToneMapper::Reinhard) {
             const float s = 1.0f / (1.0f + luminance(c));
@@ -505,14 +564,14 @@ std::vector<float> hdrFlip(const float* refRgb, const float* testRgb, int width,
         toneMap(testRgb, t.data(), n, c, tm);
         const std::vector<float> e = flipOfLinear(r.data(), t.data(), width, height, ppd);
         const float idx = static_cast<float>(i) / static_cast<float>(count - 1);
-        for (std::size_t p = 0; p < n; ++p) {
+        forPixels(n, [&](std::size_t p) {
             if (e[p] > best[p]) {
                 best[p] = e[p];
                 if (exposureIndex) {
                     (*exposureIndex)[p] = idx;
                 }
             }
-        }
+        });
     }
     return best;
 }
