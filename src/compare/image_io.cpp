@@ -4,10 +4,12 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
+#include <utility>
 
 #include "sandref/core/error.h"
 #include "sandref/core/files.h"
+#include "sandref/core/parallel.h"
+#include "sandref/image/exr_read.h"
 #include "sandref/image/image_read.h"
 #include "sandref/image/image_tags.h"
 
@@ -110,18 +112,29 @@ Image readImage(const std::string& path, EncodingOverride encoding, const char* 
     opt.onlyNamedReader = false; // any image a GPU port wrote, whatever its extension says
     opt.type = SampleType::Float;
     DecodedImage d;
-    std::string refused; // the header's problem, when it is ours and not the decoder's
-    const std::string why = decodeImageFile(path, opt, d, [&](const ImageFileInfo& info) {
-        if (info.multiPart) {
-            refused = "has several parts (subimages); only single-part images can be compared";
-        } else if (info.width <= 0 || info.height <= 0 || info.channels <= 0 || info.depth != 1) {
-            refused = "has no 2D pixels to compare";
+    // A float EXR is read by OpenEXR straight into the final array (exr_read.h); anything else,
+    // and any EXR OpenEXR will not read that way, is decoded as before, which reports the problem.
+    std::vector<float> exrValues;
+    if (ImageFileInfo h; readImageFileInfo(path, false, h).empty() && !h.multiPart && h.width > 0 &&
+                         h.height > 0 && h.channels > 0 && h.depth == 1 && h.floating &&
+                         readExrFloatPixels(path, h.channelNames, h.width, h.height,
+                                            activeThreadCount(), exrValues)) {
+        d.info = h;
+    } else {
+        std::string refused; // the header's problem, when it is ours and not the decoder's
+        const std::string why = decodeImageFile(path, opt, d, [&](const ImageFileInfo& info) {
+            if (info.multiPart) {
+                refused = "has several parts (subimages); only single-part images can be compared";
+            } else if (info.width <= 0 || info.height <= 0 || info.channels <= 0 ||
+                       info.depth != 1) {
+                refused = "has no 2D pixels to compare";
+            }
+            return refused;
+        });
+        if (!why.empty()) {
+            throw InputError(path + ": " +
+                             (refused.empty() ? "cannot read image: " + oneLine(why) : refused));
         }
-        return refused;
-    });
-    if (!why.empty()) {
-        throw InputError(path + ": " +
-                         (refused.empty() ? "cannot read image: " + oneLine(why) : refused));
     }
     Image img;
     img.file = path;
@@ -141,8 +154,15 @@ Image readImage(const std::string& path, EncodingOverride encoding, const char* 
     if (const auto it = tags.exrStrings.find("sandref:settings"); it != tags.exrStrings.end()) {
         img.settings = it->second;
     }
-    img.values.resize(img.pixels() * img.channels.size());
-    std::memcpy(img.values.data(), d.data.data(), img.values.size() * sizeof(float));
+    if (!exrValues.empty()) {
+        img.values = std::move(exrValues);
+    } else {
+        // Copied straight from the decoded bytes (no zero fill first), which are then let go.
+        const std::size_t count = img.pixels() * img.channels.size();
+        const auto* first = reinterpret_cast<const float*>(d.data.data());
+        img.values.assign(first, first + count);
+        d.data = {};
+    }
     if (img.bits == 8 || img.bits == 16) {
         // The reader's own integer-to-float conversion may differ from code / (2^bits - 1) by
         // an ulp; back to the code and through codeValue, so that equal codes compare equal.

@@ -10,7 +10,10 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sandref {
@@ -41,13 +44,34 @@ struct ImageReadOptions {
     SampleType type = SampleType::Float;
 };
 
+// An allocator whose resize() leaves new bytes unwritten: the decoder overwrites every one, and
+// a full-frame EXR of every layer is about 0.7 GB, whose zero fill alone would cost 0.3 s.
+template <typename T>
+struct UninitializedAllocator : std::allocator<T> {
+    template <typename U>
+    struct rebind {
+        using other = UninitializedAllocator<U>;
+    };
+    UninitializedAllocator() = default;
+    template <typename U>
+    explicit UninitializedAllocator(const UninitializedAllocator<U>& /*other*/) noexcept {}
+    template <typename U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
 struct DecodedImage {
     ImageFileInfo info;
     SampleType type = SampleType::Float; // UInt8, UInt16 or Float
     int channels = 0;                    // decoded channels per pixel
     // width * height * channels samples, row-major, top row first, native endianness. Integer
     // samples as stored; integer files read as Float map onto [0, 1].
-    std::vector<std::uint8_t> data;
+    std::vector<std::uint8_t, UninitializedAllocator<std::uint8_t>> data;
 };
 
 // Reads the header of `path`. Returns "" or the library's message.
