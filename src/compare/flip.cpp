@@ -455,21 +455,21 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
     return f;
 }
 
-std::vector<float> flipOfLinear(const float* refRgb, const float* testRgb, int w, int h,
-                                float ppd) {
+// The FLIP error of every pixel p, handed to sink(p, error).
+template <typename Sink>
+void flipOfLinear(const float* refRgb, const float* testRgb, int w, int h, float ppd,
+                  const Sink& sink) {
     const Filtered r = filterImage(refRgb, w, h, ppd, true);
     const Filtered t = filterImage(testRgb, w, h, ppd, true);
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    std::vector<float> out(n);
     const float invSqrt2 = 1.0f / std::sqrt(2.0f);
     forPixels(n, [&](std::size_t p) {
         const float a[3] = {r.y[p], r.cx[p], r.cz[p]}, b[3] = {t.y[p], t.cx[p], t.cz[p]};
         const float dc = colorErrorOfFiltered(a, b);
         const float de = std::fabs(r.edge[p] - t.edge[p]), dp = std::fabs(r.point[p] - t.point[p]);
         const float df = std::pow(invSqrt2 * std::max(de, dp), kQf);
-        out[p] = std::pow(dc, 1.0f - df);
+        sink(p, std::pow(dc, 1.0f - df));
     });
-    return out;
 }
 
 // Tone curves as rationals (c0 x^2 + c1 x + c2) / (c3 x^2 + c4 x + c5). ACES: Narkowicz's fit
@@ -508,7 +508,9 @@ void toneMap(const float* in, float* out, std::size_t pixels, float exposure, To
 
 std::vector<float> ldrFlip(const float* refRgb, const float* testRgb, int width, int height,
                            float ppd) {
-    return flipOfLinear(refRgb, testRgb, width, height, ppd);
+    std::vector<float> out(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+    flipOfLinear(refRgb, testRgb, width, height, ppd, [&](std::size_t p, float e) { out[p] = e; });
+    return out;
 }
 
 std::optional<ExposureRange> autoExposureRange(const float* refRgb, std::size_t pixels,
@@ -562,11 +564,10 @@ std::vector<float> hdrFlip(const float* refRgb, const float* testRgb, int width,
         const float c = range.start + static_cast<float>(i) * step;
         toneMap(refRgb, r.data(), n, c, tm);
         toneMap(testRgb, t.data(), n, c, tm);
-        const std::vector<float> e = flipOfLinear(r.data(), t.data(), width, height, ppd);
         const float idx = static_cast<float>(i) / static_cast<float>(count - 1);
-        forPixels(n, [&](std::size_t p) {
-            if (e[p] > best[p]) {
-                best[p] = e[p];
+        flipOfLinear(r.data(), t.data(), width, height, ppd, [&](std::size_t p, float e) {
+            if (e > best[p]) {
+                best[p] = e;
                 if (exposureIndex) {
                     (*exposureIndex)[p] = idx;
                 }
