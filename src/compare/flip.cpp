@@ -283,6 +283,28 @@ struct Pass {
     Form form = Form::Plain;
 };
 
+// The accumulation steps of the filters, d[x] += k * a[x] and d[x] += k * (a[x] - b[x]) over a
+// row. Each lane does the scalar operations of its own x, so every CPU target below gives the
+// same bits (no FMA: the build contracts nothing); the wider targets only do more x at once.
+#define SANDREF_FLIP_TARGETS __attribute__((target_clones("avx512f", "avx2", "default")))
+
+SANDREF_FLIP_TARGETS
+void addScaled(float* __restrict d, const float* __restrict a, float k, int w) {
+    for (int x = 0; x < w; ++x) {
+        d[x] += k * a[x];
+    }
+}
+
+SANDREF_FLIP_TARGETS
+void addScaledDifference(float* __restrict d, const float* __restrict a, const float* __restrict b,
+                         float k, int w) {
+    for (int x = 0; x < w; ++x) {
+        d[x] += k * (a[x] - b[x]);
+    }
+}
+
+#undef SANDREF_FLIP_TARGETS
+
 // One row of outputs of pass p: d[x] for x in [0, w), where tap(i)[x] is the input at offset i
 // from output x. Every output is 0 plus the taps' products in the kernel's order, the same float
 // operations as a scalar loop over one output's taps; the loops run over x innermost, so they
@@ -296,29 +318,16 @@ void applyRow(const Pass& p, int w, float* __restrict d, const Tap& tap) {
     }
     if (p.form == Form::Odd) {
         for (int i = 1; i <= r; ++i) {
-            const float kv = k[r + i];
-            const float* __restrict a = tap(i);
-            const float* __restrict b = tap(-i);
-            for (int x = 0; x < w; ++x) {
-                d[x] += kv * (a[x] - b[x]);
-            }
+            addScaledDifference(d, tap(i), tap(-i), k[r + i], w);
         }
     } else if (p.form == Form::ZeroSum) {
-        const float* __restrict c = tap(0);
+        const float* c = tap(0);
         for (int i = -r; i <= r; ++i) {
-            const float kv = k[i + r];
-            const float* __restrict a = tap(i);
-            for (int x = 0; x < w; ++x) {
-                d[x] += kv * (a[x] - c[x]);
-            }
+            addScaledDifference(d, tap(i), c, k[i + r], w);
         }
     } else {
         for (int i = -r; i <= r; ++i) {
-            const float kv = k[i + r];
-            const float* __restrict a = tap(i);
-            for (int x = 0; x < w; ++x) {
-                d[x] += kv * a[x];
-            }
+            addScaled(d, tap(i), k[i + r], w);
         }
     }
 }
