@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -566,6 +567,13 @@ std::vector<float> hdrFlip(const float* refRgb, const float* testRgb, int width,
     std::vector<float> best(n, 0.0f), r(3 * n), t(3 * n);
     if (exposureIndex) {
         exposureIndex->assign(n, 0.0f);
+    }
+    // Equal inputs give an error of exactly 0 at every exposure (equal filtered planes: a colour
+    // distance of 0, and 0^(1 - 0) = 0; where a NaN or an infinity spreads, the error is NaN,
+    // which never exceeds the running maximum). So a layer the test reproduces bit for bit
+    // keeps the maximum's initial 0 and index 0 everywhere, without being filtered.
+    if (n == 0 || std::memcmp(refRgb, testRgb, 3 * n * sizeof(float)) == 0) {
+        return best;
     }
     const int count = std::max(2, range.count);
     const float step = (range.stop - range.start) / static_cast<float>(count - 1);

@@ -2,6 +2,7 @@
 // here independently, in double), and agreement with NVIDIA's own tool on small images.
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -218,4 +219,44 @@ TEST_CASE("flip: weighted quartiles of a known map", "[compare][flip]") {
     CHECK(p.min == 0.1f);
     CHECK(p.max == 0.4f);
     CHECK_THAT(p.mean, WithinAbs(0.25, 1e-8));
+}
+
+TEST_CASE("flip: HDR-FLIP of equal images is exactly 0, skipped or computed", "[compare][flip]") {
+    // 24x16 of varied colours, finite, then with one NaN and one infinite value (which spread
+    // over the whole frame through the filters). The first pair of each is equal bit for bit (the
+    // filters are skipped); the second differs only in the sign of one zero, so its bits differ
+    // and every exposure is filtered, and must give the same zeros.
+    const int w = 24, h = 16;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    std::vector<float> finite(3 * n);
+    for (std::size_t i = 0; i < finite.size(); ++i) {
+        finite[i] = static_cast<float>((i * 37) % 101) / 25.0f; // 0 at i = 0, up to 4
+    }
+    std::vector<float> special = finite;
+    special[3 * 50 + 1] = std::numeric_limits<float>::quiet_NaN();
+    special[3 * 200 + 2] = std::numeric_limits<float>::infinity();
+    const ExposureRange range{-1.0f, 2.0f, 4};
+    for (const std::vector<float>* a : {&finite, &special}) {
+        std::vector<float> signedZero = *a;
+        REQUIRE(signedZero[0] == 0.0f);
+        signedZero[0] = -0.0f;
+        const std::vector<float>* tests[] = {a, &signedZero};
+        for (const std::vector<float>* test : tests) {
+            std::vector<float> index;
+            const std::vector<float> m =
+                hdrFlip(a->data(), test->data(), w, h, 67.02f, range, ToneMapper::Aces, &index);
+            REQUIRE(m.size() == n);
+            REQUIRE(index.size() == n);
+            for (std::size_t p = 0; p < n; ++p) {
+                CHECK(m[p] == 0.0f);
+                CHECK(index[p] == 0.0f);
+            }
+        }
+    }
+    // Not vacuous: one value changed gives an error at that pixel.
+    std::vector<float> changed = finite;
+    changed[3 * 100] += 1.0f;
+    const std::vector<float> m =
+        hdrFlip(finite.data(), changed.data(), w, h, 67.02f, range, ToneMapper::Aces);
+    CHECK(m[100] > 0.0f);
 }
