@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli.h"
+#include "support/oiio_image.h"
 
 namespace fs = std::filesystem;
 using namespace sandref::test;
@@ -268,23 +269,7 @@ TEST_CASE("cli: --sampling nearestLod0 renders as the per-map --set overrides do
 
 namespace {
 
-// One image read whole, channels by name.
-struct Image {
-    OIIO::ImageSpec spec;
-    std::vector<float> px;
-    explicit Image(const fs::path& file) {
-        auto in = OIIO::ImageInput::open(file.string());
-        REQUIRE(in);
-        spec = in->spec();
-        px.resize(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
-        REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
-    }
-    [[nodiscard]] float at(int x, int y, const std::string& channel) const {
-        const int c = spec.channelindex(channel);
-        REQUIRE(c >= 0);
-        return px[(static_cast<std::size_t>(y) * spec.width + x) * spec.nchannels + c];
-    }
-};
+using Image = sandref::test::OiioImage;
 
 // Probes (x, y) and checks every value the EXR and the PNG also hold, bit for bit.
 nlohmann::json probeMatches(const std::string& scene, const Image& exr, const Image& png, int x,

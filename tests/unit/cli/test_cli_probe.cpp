@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/cli.h"
+#include "support/oiio_image.h"
 
 namespace fs = std::filesystem;
 using namespace sandref::test;
@@ -24,30 +25,7 @@ namespace {
 
 const std::string kSmall = " --width 160 --height 90";
 
-// Every channel of an EXR, read through OpenImageIO (not the probe's own reader).
-struct Exr {
-    OIIO::ImageSpec spec;
-    std::vector<float> px;
-    explicit Exr(const fs::path& file) {
-        auto in = OIIO::ImageInput::open(file.string());
-        REQUIRE(in);
-        spec = in->spec();
-        px.resize(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
-        REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
-    }
-    [[nodiscard]] float at(int x, int y, const std::string& channel) const {
-        const int c = spec.channelindex(channel);
-        REQUIRE(c >= 0);
-        return px[(static_cast<std::size_t>(y) * spec.width + x) * spec.nchannels + c];
-    }
-    void write(const fs::path& file) const {
-        auto out = OIIO::ImageOutput::create(file.string());
-        REQUIRE(out);
-        REQUIRE(out->open(file.string(), spec));
-        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
-        REQUIRE(out->close());
-    }
-};
+using Exr = sandref::test::OiioImage;
 
 json probe(const std::string& args, const fs::path& d, const std::string& prefix = "") {
     const Run r = run("probe " + args + " --json", d, prefix);

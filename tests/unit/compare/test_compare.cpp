@@ -11,6 +11,8 @@
 #include "sandref/compare/compare.h"
 #include "sandref/core/error.h"
 
+#include "support/images.h"
+
 using namespace sandref;
 using namespace sandref::compare;
 using Catch::Matchers::Contains;
@@ -20,20 +22,11 @@ namespace {
 
 // A w x h image whose channels all hold `value`.
 Image flat(int w, int h, std::vector<std::string> channels, float value, const char* file = "img") {
-    Image img;
-    img.file = file;
-    img.width = w;
-    img.height = h;
-    img.channels = std::move(channels);
-    img.values.assign(img.pixels() * img.channels.size(), value);
-    return img;
+    return test::flatImage(w, h, std::move(channels), value, file);
 }
 
 float& at(Image& img, int x, int y, int c) {
-    return img.values[(static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) +
-                       static_cast<std::size_t>(x)) *
-                          img.channels.size() +
-                      static_cast<std::size_t>(c)];
+    return test::valueAt(img, x, y, c);
 }
 
 CompareOptions noFlip() {

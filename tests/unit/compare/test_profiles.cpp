@@ -13,6 +13,8 @@
 #include "sandref/core/error.h"
 #include "sandref/image/image_files.h"
 
+#include "support/images.h"
+
 using namespace sandref;
 using namespace sandref::compare;
 using Catch::Matchers::Contains;
@@ -22,20 +24,11 @@ namespace {
 const std::string kProfiles = std::string(SANDREF_SOURCE_DIR) + "/profiles/";
 
 Image flat(int w, int h, std::vector<std::string> channels, float value, const char* file = "img") {
-    Image img;
-    img.file = file;
-    img.width = w;
-    img.height = h;
-    img.channels = std::move(channels);
-    img.values.assign(img.pixels() * img.channels.size(), value);
-    return img;
+    return test::flatImage(w, h, std::move(channels), value, file);
 }
 
 float& at(Image& img, int x, int y, int c) {
-    return img.values[(static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) +
-                       static_cast<std::size_t>(x)) *
-                          img.channels.size() +
-                      static_cast<std::size_t>(c)];
+    return test::valueAt(img, x, y, c);
 }
 
 // A mask from rows of '#' (fails) and '.'.

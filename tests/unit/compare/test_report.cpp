@@ -11,6 +11,8 @@
 #include "sandref/compare/report_html.h"
 #include "sandref/core/srgb.h"
 
+#include "support/images.h"
+
 using namespace sandref;
 using namespace sandref::compare;
 using Catch::Matchers::Contains;
@@ -49,13 +51,7 @@ void labOf(const std::uint8_t rgb[3], double lab[3]) {
 }
 
 Image image(int w, int h, std::vector<std::string> channels, float value, const char* file) {
-    Image img;
-    img.file = file;
-    img.width = w;
-    img.height = h;
-    img.channels = std::move(channels);
-    img.values.assign(img.pixels() * img.channels.size(), value);
-    return img;
+    return test::flatImage(w, h, std::move(channels), value, file);
 }
 
 } // namespace
