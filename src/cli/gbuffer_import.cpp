@@ -156,7 +156,7 @@ public:
             list += (list.empty() ? "" : "; ") + mCh.quoted(o) + ": " + w;
         }
         std::string has;
-        for (const std::string& c : mImg.channels) {
+        for (const std::string& c : mImg.fileChannels.empty() ? mImg.channels : mImg.fileChannels) {
             has += (has.empty() ? "" : ", ") + c;
         }
         std::string table = schemaTable();
@@ -180,7 +180,16 @@ private:
 } // namespace
 
 compare::Image readGBufferFile(const std::string& path, const GBufferImportOptions& opt) {
-    compare::Image img = compare::readImage(path);
+    // Only the schema's channels (under the file's names through --map) are decoded: a GPU dump
+    // or sandref's own EXR holds many more (docs/relight.md).
+    std::vector<std::string> wanted = schemaChannels();
+    if (!opt.map.empty()) {
+        for (const auto& [ours, theirs] : compare::parseChannelMap(opt.map)) {
+            wanted.push_back(theirs);
+        }
+    }
+    compare::Image img =
+        compare::readImage(path, compare::EncodingOverride::FromFile, "--test-encoding", &wanted);
     if (img.encoded) {
         throw InputError(path + ": stores integer pixels; a G-buffer must be a float (or half) "
                                 "image such as an EXR");

@@ -102,7 +102,8 @@ void decideEncoding(Image& img, const ImageTags& tags, EncodingOverride over, co
 
 } // namespace
 
-Image readImage(const std::string& path, EncodingOverride encoding, const char* option) {
+Image readImage(const std::string& path, EncodingOverride encoding, const char* option,
+                const std::vector<std::string>* only) {
     // The file system's reason first: OIIO says only "could not find a format reader" for a
     // missing file or a folder.
     if (const std::string p = fileProblem(path, true); !p.empty()) {
@@ -115,11 +116,24 @@ Image readImage(const std::string& path, EncodingOverride encoding, const char* 
     // A float EXR is read by OpenEXR straight into the final array (exr_read.h); anything else,
     // and any EXR OpenEXR will not read that way, is decoded as before, which reports the problem.
     std::vector<float> exrValues;
-    if (ImageFileInfo h; readImageFileInfo(path, false, h).empty() && !h.multiPart && h.width > 0 &&
-                         h.height > 0 && h.channels > 0 && h.depth == 1 && h.floating &&
-                         readExrFloatPixels(path, h.channelNames, h.width, h.height,
-                                            activeThreadCount(), exrValues)) {
+    std::vector<std::string> fileChannels;
+    ImageFileInfo h;
+    const bool exr = readImageFileInfo(path, false, h).empty() && !h.multiPart && h.width > 0 &&
+                     h.height > 0 && h.channels > 0 && h.depth == 1 && h.floating;
+    std::vector<std::string> wanted = exr ? h.channelNames : std::vector<std::string>{};
+    if (exr && only != nullptr) {
+        std::erase_if(wanted, [&](const std::string& c) {
+            return std::find(only->begin(), only->end(), c) == only->end();
+        });
+    }
+    if (exr && !wanted.empty() &&
+        readExrFloatPixels(path, wanted, h.width, h.height, activeThreadCount(), exrValues)) {
+        if (wanted.size() != h.channelNames.size()) {
+            fileChannels = h.channelNames;
+        }
         d.info = h;
+        d.info.channelNames = wanted;
+        d.info.channels = static_cast<int>(wanted.size());
     } else {
         std::string refused; // the header's problem, when it is ours and not the decoder's
         const std::string why = decodeImageFile(path, opt, d, [&](const ImageFileInfo& info) {
@@ -141,6 +155,7 @@ Image readImage(const std::string& path, EncodingOverride encoding, const char* 
     img.width = d.info.width;
     img.height = d.info.height;
     img.channels = d.info.channelNames;
+    img.fileChannels = std::move(fileChannels);
     // Integer formats hold display-encoded values; the reader maps them onto [0, 1] as float.
     img.bits = d.info.floating                       ? 0
                : d.info.stored == SampleType::UInt8  ? 8

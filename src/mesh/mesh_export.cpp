@@ -112,9 +112,11 @@ std::string gltfFileBytes(std::span<const ExportedMesh> meshes, bool binary) {
             tinygltf::Material mat;
             mat.name = m.material;
             mat.doubleSided = m.twoSided;
-            mat.pbrMetallicRoughness.baseColorFactor = {m.albedo.x, m.albedo.y, m.albedo.z, 1.0};
-            mat.pbrMetallicRoughness.roughnessFactor = m.roughness;
-            mat.pbrMetallicRoughness.metallicFactor = m.metalness;
+            mat.pbrMetallicRoughness.baseColorFactor = {static_cast<double>(m.albedo.x),
+                                                        static_cast<double>(m.albedo.y),
+                                                        static_cast<double>(m.albedo.z), 1.0};
+            mat.pbrMetallicRoughness.roughnessFactor = static_cast<double>(m.roughness);
+            mat.pbrMetallicRoughness.metallicFactor = static_cast<double>(m.metalness);
             model.materials.push_back(mat);
         }
         tinygltf::Primitive prim;
@@ -128,8 +130,10 @@ std::string gltfFileBytes(std::span<const ExportedMesh> meshes, bool binary) {
             lo = glm::min(lo, p);
             hi = glm::max(hi, p);
         }
-        model.accessors[static_cast<std::size_t>(pos)].minValues = {lo.x, lo.y, lo.z};
-        model.accessors[static_cast<std::size_t>(pos)].maxValues = {hi.x, hi.y, hi.z};
+        model.accessors[static_cast<std::size_t>(pos)].minValues = {
+            static_cast<double>(lo.x), static_cast<double>(lo.y), static_cast<double>(lo.z)};
+        model.accessors[static_cast<std::size_t>(pos)].maxValues = {
+            static_cast<double>(hi.x), static_cast<double>(hi.y), static_cast<double>(hi.z)};
         prim.attributes["POSITION"] = pos;
         prim.attributes["NORMAL"] =
             addAccessor(model, m.normals.data(), n, sizeof(Vec3), TINYGLTF_TYPE_VEC3,

@@ -79,7 +79,7 @@ ValueRange robustRange(std::vector<float> v) {
     const auto ilo = static_cast<std::size_t>(std::floor(0.01 * static_cast<double>(n - 1)));
     const auto ihi = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(n - 1)));
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(ilo), v.end());
-    const double lo = v[ilo];
+    const double lo = static_cast<double>(v[ilo]);
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(ihi), v.end());
     return {lo, static_cast<double>(v[ihi])};
 }
@@ -123,7 +123,7 @@ void scalarView(Canvas& c, const float* data, std::size_t stride) {
     for (std::size_t i = 0; i < c.pixels(); ++i) {
         if (c.covered(i)) {
             const float v = data[i * stride];
-            c.put(i, std::isfinite(v) ? heat(r.at(v)) : kDebugNonFinite);
+            c.put(i, std::isfinite(v) ? heat(r.at(static_cast<double>(v))) : kDebugNonFinite);
         }
     }
     c.note("sandref:rule",
@@ -160,7 +160,7 @@ void componentView(Canvas& c, const Buffer<float>& plane, int comps) {
         for (std::size_t k = 0; k < n; ++k) {
             const float v = plane[n * i + k];
             finite = finite && std::isfinite(v);
-            px[k] = code(r[k].at(v));
+            px[k] = code(r[k].at(static_cast<double>(v)));
         }
         c.put(i, finite ? px : kDebugNonFinite);
     }

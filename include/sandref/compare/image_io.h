@@ -23,6 +23,9 @@ struct Image {
     std::string encoding;
     // The EXR header's sandref:settings (the resolved scene as JSON), "" when absent.
     std::string settings;
+    // Every channel the file has, in its order, when readImage was asked for some of them only
+    // (then `channels` holds those it has); empty otherwise.
+    std::vector<std::string> fileChannels;
 
     [[nodiscard]] std::size_t pixels() const noexcept {
         return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
@@ -47,9 +50,12 @@ enum class EncodingOverride : std::uint8_t { FromFile, Linear, Srgb };
 // "Encodings"): a float file is linear; an integer file is sRGB unless its PNG gAMA chunk says
 // 1.0 (linear) or `encoding` says otherwise; a gamma or ICC profile that is neither sRGB nor
 // linear, or an override of a float file, is an InputError asking for --test-encoding.
+// With `only`, a float EXR's channels not named there are not decoded (a G-buffer dump holds
+// more than relight reads); other files are read whole.
 [[nodiscard]] Image readImage(const std::string& path,
                               EncodingOverride encoding = EncodingOverride::FromFile,
-                              const char* option = "--test-encoding");
+                              const char* option = "--test-encoding",
+                              const std::vector<std::string>* only = nullptr);
 
 // Reverses the row order (an OpenGL readback has row 0 at the bottom).
 void flipVertically(Image& img);
