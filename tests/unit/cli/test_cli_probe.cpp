@@ -2,11 +2,12 @@
 // channels equal the EXR's bit for bit in every mode (supersampled, double, truth), --test
 // shows a GPU frame's values beside them, the texture lookups are explained texel by texel,
 // and every option probe offers is honoured.
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,27 @@ namespace {
 const std::string kSmall = " --width 160 --height 90";
 
 using Exr = sandref::test::OiioImage;
+
+// The line of `text` that starts with `start` (without its line end), or "".
+std::string lineStartingWith(const std::string& text, const std::string& start) {
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind(start, 0) == 0) {
+            return line;
+        }
+    }
+    return "";
+}
+
+// The words of `line`, split at spaces.
+std::vector<std::string> words(const std::string& line) {
+    std::istringstream in(line);
+    std::vector<std::string> w;
+    for (std::string s; in >> s;) {
+        w.push_back(s);
+    }
+    return w;
+}
 
 json probe(const std::string& args, const fs::path& d, const std::string& prefix = "") {
     const Run r = run("probe " + args + " --json", d, prefix);
@@ -239,10 +261,13 @@ TEST_CASE("probe --test: the GPU frame's values beside sandref's, with the diffe
     REQUIRE(unmapped.status == 0);
     CHECK(unmapped.out.find("notInTest: [\"rim.G\"]") != std::string::npos);
     CHECK(unmapped.out.find("notInSandref: [\"RimGreen\"]") != std::string::npos);
-    const std::regex row("\\n  rim\\.G +[0-9.e-]+ +[0-9.e-]+ +[0-9.e-]+ +strict +NO\\n");
     const Run text =
         run("probe --like " + ref.string() + " 80 60 --test " + (d / "gpu.exr").string(), d);
-    CHECK(std::regex_search(text.out, row));
+    // The text table's row: rim.G, the two values and their difference, the row, "NO".
+    const std::vector<std::string> row = words(lineStartingWith(text.out, "  rim.G "));
+    REQUIRE(row.size() == 6);
+    CHECK(row[4] == "strict");
+    CHECK(row[5] == "NO");
     // A --map naming a channel the test lacks: exit 2.
     const Run bad = run("probe --like " + ref.string() + " 80 60 --test " +
                             (d / "gpu.exr").string() + " --map Nope=rim.G",
@@ -355,10 +380,28 @@ TEST_CASE("probe: every option offered is honoured", "[cli][probe]") {
     // The options the help lists (a G-buffer import option is marked as needing --gbuffer:
     // relight's own tests exercise those, through the same code).
     std::set<std::string> offered;
-    const std::regex opt("\\n +(?:-[a-z],)?(--[a-z0-9-]+)[^\\n]*");
-    for (std::sregex_iterator it(help.out.begin(), help.out.end(), opt), end; it != end; ++it) {
-        if (it->str().find("Needs: --gbuffer") == std::string::npos) {
-            offered.insert((*it)[1].str());
+    // Lines "  [-x,]--name ...": plain scanning (<regex> trips a false -Wmaybe-uninitialized in
+    // GCC 12's sanitizer builds).
+    std::istringstream lines(help.out);
+    for (std::string line; std::getline(lines, line);) {
+        std::size_t i = line.find_first_not_of(' ');
+        if (i == 0 || i == std::string::npos) {
+            continue;
+        }
+        if (line.size() > i + 2 && line[i] == '-' && line[i + 1] != '-' && line[i + 2] == ',') {
+            i += 3;
+        }
+        if (line.compare(i, 2, "--") != 0) {
+            continue;
+        }
+        std::size_t e = i + 2;
+        while (e < line.size() &&
+               (std::islower(static_cast<unsigned char>(line[e])) != 0 ||
+                std::isdigit(static_cast<unsigned char>(line[e])) != 0 || line[e] == '-')) {
+            ++e;
+        }
+        if (e > i + 2 && line.find("Needs: --gbuffer") == std::string::npos) {
+            offered.insert(line.substr(i, e - i));
         }
     }
     const std::string scene =
