@@ -188,6 +188,29 @@ const char* exrCompressionName(ExrCompression c) noexcept {
     return "zip";
 }
 
+// Runs `encode` on an EXR stream into `file` (a temporary of an OutputSet): an exception of the
+// encoder and a failed write or close are one error naming `display`.
+template <typename Encode>
+void encodeExr(const std::string& file, const std::string& display, Encode&& encode) {
+    detail::CheckedFile out(file);
+    std::string encoderMsg;
+    if (out.error() == 0) {
+        try {
+            ExrStream stream(file, out);
+            encode(stream);
+        } catch (const std::exception& e) {
+            encoderMsg = e.what();
+            if (encoderMsg.empty()) {
+                encoderMsg = "the encoder failed";
+            }
+        }
+    }
+    const int err = out.closeFile();
+    if (err != 0 || !encoderMsg.empty()) {
+        fail(display, "EXR", err, encoderMsg);
+    }
+}
+
 void writeExrFile(const std::string& file, const std::string& display, int width, int height,
                   std::span<const ExrChannel> channels, std::span<const ExrAttribute> attributes,
                   int threads, ExrCompression compression) {
@@ -215,25 +238,11 @@ void writeExrFile(const std::string& file, const std::string& display, int width
     if (Imf::globalThreadCount() != want) {
         Imf::setGlobalThreadCount(want);
     }
-    detail::CheckedFile out(file);
-    std::string encoderMsg;
-    if (out.error() == 0) {
-        try {
-            ExrStream stream(file, out);
-            Imf::OutputFile exr(stream, header, want);
-            exr.setFrameBuffer(fb);
-            exr.writePixels(height);
-        } catch (const std::exception& e) {
-            encoderMsg = e.what();
-            if (encoderMsg.empty()) {
-                encoderMsg = "the encoder failed";
-            }
-        }
-    }
-    const int err = out.closeFile();
-    if (err != 0 || !encoderMsg.empty()) {
-        fail(display, "EXR", err, encoderMsg);
-    }
+    encodeExr(file, display, [&](ExrStream& stream) {
+        Imf::OutputFile exr(stream, header, want);
+        exr.setFrameBuffer(fb);
+        exr.writePixels(height);
+    });
 }
 
 void writeMipmappedExrFile(const std::string& file, const std::string& display,
@@ -274,37 +283,24 @@ void writeMipmappedExrFile(const std::string& file, const std::string& display,
     for (const char* n : kNames) {
         header.channels().insert(n, Imf::Channel(Imf::FLOAT));
     }
-    detail::CheckedFile out(file);
-    std::string encoderMsg;
-    if (out.error() == 0) {
-        try {
-            ExrStream stream(file, out);
-            Imf::TiledOutputFile exr(stream, header, 1);
-            for (int l = 0; l < exr.numLevels(); ++l) {
-                const ExrMipLevel& lv = levels[static_cast<std::size_t>(l)];
-                Imf::FrameBuffer fb;
-                const std::size_t xs = 4 * sizeof(float);
-                for (int c = 0; c < 4; ++c) {
-                    fb.insert(kNames[c],
-                              Imf::Slice(Imf::FLOAT,
-                                         reinterpret_cast<char*>(const_cast<float*>(lv.rgba + c)),
-                                         xs, xs * static_cast<std::size_t>(lv.width)));
-                }
-                exr.setFrameBuffer(fb);
-                exr.writeTiles(0, exr.numXTiles(l) - 1, 0, exr.numYTiles(l) - 1, l);
+    encodeExr(file, display, [&](ExrStream& stream) {
+        Imf::TiledOutputFile exr(stream, header, 1);
+        for (int l = 0; l < exr.numLevels(); ++l) {
+            const ExrMipLevel& lv = levels[static_cast<std::size_t>(l)];
+            Imf::FrameBuffer fb;
+            const std::size_t xs = 4 * sizeof(float);
+            for (int c = 0; c < 4; ++c) {
+                fb.insert(kNames[c],
+                          Imf::Slice(Imf::FLOAT,
+                                     reinterpret_cast<char*>(const_cast<float*>(lv.rgba + c)), xs,
+                                     xs * static_cast<std::size_t>(lv.width)));
             }
-        } catch (const std::exception& e) {
-            encoderMsg = e.what();
-            if (encoderMsg.empty()) {
-                encoderMsg = "the encoder failed";
-            }
+            exr.setFrameBuffer(fb);
+            exr.writeTiles(0, exr.numXTiles(l) - 1, 0, exr.numYTiles(l) - 1, l);
         }
-    }
-    const int err = out.closeFile();
-    if (err != 0 || !encoderMsg.empty()) {
-        fail(display, "EXR", err, encoderMsg);
-    }
+    });
 }
+
 namespace {
 
 // The row pointers and text chunks of `image` for writePngRows; throws on an invalid image.
