@@ -8,26 +8,6 @@
 
 namespace sandref {
 
-namespace {
-
-// The trilinear fraction rounded to `bits` fraction bits, half up; 0 and NaN stay as they are
-// (the scalar form of the kernels' Quantise, src/texture/sampler.cpp).
-float quantise(float t, int bits) noexcept {
-    if (bits <= 0) {
-        return t;
-    }
-    const float scale = std::ldexp(1.0f, std::min(bits, 23)); // 23: float's fraction
-    const float y = t * scale;
-    const float f = std::floor(y);
-    float r = y - f >= 0.5f ? f + 1.0f : f;
-    if (y == 0.0f || std::isnan(y)) {
-        r = y;
-    }
-    return r / scale;
-}
-
-} // namespace
-
 LevelChoice chooseLevel(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Vec2 duvdy) noexcept {
     LevelChoice c;
     if (tex.levels.empty()) {
@@ -35,12 +15,10 @@ LevelChoice chooseLevel(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Ve
     }
     c.lod = computeLod(tex, s, duvdx, duvdy);
     c.ratio = c.lod.rhoMax / c.lod.rhoMin;
-    const int last = static_cast<int>(tex.levels.size()) - 1;
-    // lambda >= 0: truncation is floor (as the kernels' PickLevels)
-    const int l0 = static_cast<int>(c.lod.lambda);
-    c.fraction =
-        l0 >= last ? 0.0f : quantise(c.lod.lambda - static_cast<float>(l0), s.mipFractionBits);
-    c.level = std::min(l0, last);
+    const detail::PickedLevels<float> p =
+        detail::pickLevels(c.lod.lambda, static_cast<int>(tex.levels.size()), s.mipFractionBits);
+    c.level = p.level;
+    c.fraction = p.weight;
     return c;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "sandref/texture/params.h"
@@ -65,6 +66,43 @@ template <typename T>
     }
     }
     return 0;
+}
+
+// The scalar form of the kernels' Quantise: t rounded to `bits` fraction bits, half up; 0 and NaN
+// stay as they are. One definition for the scalar recomputations of a lookup (the probe's trace,
+// texture/sampler_trace.h, and the debug views' level choice, texture/level_choice.h).
+template <typename T>
+[[nodiscard]] T quantiseScalar(T t, int bits) noexcept {
+    if (bits <= 0) {
+        return t;
+    }
+    const T scale = static_cast<T>(std::ldexp(1.0f, std::min(bits, 23))); // 23: float's fraction
+    const T y = t * scale;
+    const T f = std::floor(y);
+    T r = (y - f >= static_cast<T>(0.5f)) ? f + T(1) : f;
+    if (y == T(0) || y != y) {
+        r = y;
+    }
+    return r / scale;
+}
+
+// The kernels' PickLevels for one lookup of level of detail lambda (>= 0, or NaN) in a chain of
+// `levels` levels: the first level floor(lambda) (at most the last), the level blended in, and
+// its weight lambda - first rounded to mipFractionBits (0 at the last level).
+template <typename T>
+struct PickedLevels {
+    int level = 0, next = 0;
+    T weight = T(0);
+};
+template <typename T>
+[[nodiscard]] PickedLevels<T> pickLevels(T lambda, int levels, int mipFractionBits) noexcept {
+    const int last = levels - 1;
+    const int l0 = lambda == lambda ? static_cast<int>(lambda) : 0; // lambda >= 0: floor
+    PickedLevels<T> p;
+    p.weight = l0 >= last ? T(0) : quantiseScalar(lambda - static_cast<T>(l0), mipFractionBits);
+    p.level = std::min(l0, last);
+    p.next = std::min(p.level + 1, last);
+    return p;
 }
 
 } // namespace sandref::detail

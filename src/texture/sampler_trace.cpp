@@ -34,21 +34,7 @@ T clampStd(T v, T lo, T hi) noexcept {
     return v < lo ? lo : (hi < v ? hi : v);
 }
 
-// Quantise: std::round(t 2^bits) / 2^bits, halfway away from zero, -0 and NaN kept.
-template <typename T>
-T quantise(T t, int bits) noexcept {
-    if (bits <= 0) {
-        return t;
-    }
-    const T scale = static_cast<T>(std::ldexp(1.0f, std::min(bits, 23)));
-    const T y = t * scale;
-    const T f = std::floor(y);
-    T r = (y - f >= static_cast<T>(0.5f)) ? f + T(1) : f;
-    if (y == T(0) || y != y) {
-        r = y;
-    }
-    return r / scale;
-}
+using detail::quantiseScalar;
 
 // The stored channels of texel `index` of a level, as numbers.
 std::vector<double> storedTexel(TexelFormat f, const std::uint8_t* p) {
@@ -112,8 +98,8 @@ LevelReadT<T> bilinear(const Texture& tex, const SamplerDesc& s, int level, Vec2
     r.texel = Vec2T<T>(x, y);
     const T fx = floorClamped(x), fy = floorClamped(y);
     const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
-    const T a = quantise(clampStd(x - fx, T(0), T(1)), s.subTexelBits);
-    const T b = quantise(clampStd(y - fy, T(0), T(1)), s.subTexelBits);
+    const T a = quantiseScalar(clampStd(x - fx, T(0), T(1)), s.subTexelBits);
+    const T b = quantiseScalar(clampStd(y - fy, T(0), T(1)), s.subTexelBits);
     r.fraction = Vec2T<T>(a, b);
     const int c0 = detail::wrapIndex(ix, L.w, L.pow2W, s.wrapU);
     const int c1 = detail::wrapIndex(ix + 1, L.w, L.pow2W, s.wrapU);
@@ -176,15 +162,11 @@ void footprint(const Texture& tex, const SamplerDesc& s, LookupTraceT<T>& t) {
     }
     t.probeCount = static_cast<int>(n);
     t.lambda = lambda;
-    const int last = static_cast<int>(tex.levels.size()) - 1;
-    const int l0 = lambda == lambda ? static_cast<int>(lambda) : 0; // lambda >= 0: floor
-    T frac = quantise(lambda - static_cast<T>(l0), s.mipFractionBits);
-    if (l0 >= last) {
-        frac = T(0);
-    }
-    t.level = std::min(l0, last);
-    t.nextLevel = std::min(t.level + 1, last);
-    t.levelWeight = frac;
+    const detail::PickedLevels<T> p =
+        detail::pickLevels(lambda, static_cast<int>(tex.levels.size()), s.mipFractionBits);
+    t.level = p.level;
+    t.nextLevel = p.next;
+    t.levelWeight = p.weight;
 }
 
 // FilterGroup for one lookup: probe i = 1..N at uv + (i / (N + 1) - 1/2) major, each blended
