@@ -249,6 +249,21 @@ struct Report {
     std::optional<std::size_t> coverageDiffers; // pixels whose A differs, when checked
 };
 
+// Encodings are never mixed (docs/compare.md, "Encodings"). Throws InputError for an integer
+// reference against a float test image, or two integer images of different encodings. For an
+// integer test image against a float reference, maps the test's R, G, B onto compose.* (unless
+// `opt` has a channel map) and compares the layer compose (unless `opt` names layers), and
+// returns true: the reference is then to be replaced by displayCodes(ref, test), after anything
+// that reads its float channels (a profile's coverage and switches).
+[[nodiscard]] bool reconcileEncodings(const Image& ref, const Image& test, CompareOptions& opt);
+// The float image's display values compose.R/G/B encoded as `like`'s codes (8-bit sRGB exactly
+// as sandref's PNG writer encodes; linear or 16-bit rounded to the codes). Throws InputError when
+// `img` has no compose.* or `like` is neither 8- nor 16-bit.
+[[nodiscard]] Image displayCodes(const Image& img, const Image& like);
+// --mask FILE: the pixels judged (nonzero) from a one-channel image or its channel A, of the
+// reference's size. Throws InputError naming the file otherwise.
+[[nodiscard]] std::vector<std::uint8_t> readMask(const std::string& path, const Image& ref);
+
 // Compares `test` with `ref`. Throws InputError (naming the file) on a size mismatch, a channel
 // that one image lacks, an unknown layer or an HDR-FLIP exposure range that cannot be derived.
 [[nodiscard]] Report compareImages(const Image& ref, const Image& test, const CompareOptions& opt);
