@@ -16,6 +16,7 @@ import os
 import re
 import shutil
 import signal
+import socket
 import struct
 import subprocess
 import sys
@@ -85,6 +86,28 @@ class Checks:
         return ok
 
 
+def free_loopback_port():
+    """A TCP port free on 127.0.0.1 at the time of asking."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def wait_for_port(port, process, timeout_s):
+    """Waits until `process` accepts connections on 127.0.0.1:port (bounded in time)."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if process.poll() is not None:
+            raise RuntimeError("chromedriver exited with status %d" % process.returncode)
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+            sock.settimeout(0.2)
+            if sock.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.05)
+    raise RuntimeError("chromedriver did not listen on 127.0.0.1:%d within %.0f s" %
+                       (port, timeout_s))
+
+
 def main():
     if len(sys.argv) != 3:
         print(__doc__.strip().splitlines()[-1])
@@ -92,7 +115,6 @@ def main():
     sandref, source = sys.argv[1], sys.argv[2]
     try:
         from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
     except ImportError:
         print("SKIP - python3-selenium is not installed")
         return SKIP
@@ -105,7 +127,7 @@ def main():
     start = time.monotonic()
     checks = Checks()
     work = tempfile.mkdtemp(prefix="sandref-browser-")
-    driver = service = None
+    driver = chromedriver = None
     try:
         scene = os.path.join(source, "scenes", "dunes.json")
         size = ["--width", "160", "--height", "90", "--threads", "2", "-q"]
@@ -145,8 +167,22 @@ def main():
                   "--host-resolver-rules=MAP * ~NOTFOUND", "--proxy-server=127.0.0.1:9"]:
             opts.add_argument(a)
         opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-        service = Service(executable_path=driver_bin, log_path=os.devnull)
-        driver = webdriver.Chrome(service=service, options=opts)
+        # The driver is started here, listening on 127.0.0.1 only, and reached by address: nothing
+        # depends on the name "localhost" resolving (a minimal system may have no /etc/hosts).
+        # Chromium's driver reaches the browser's DevTools as "localhost": say so plainly when the
+        # name does not resolve, rather than with the driver's "unable to connect to renderer".
+        try:
+            socket.gethostbyname("localhost")
+        except OSError as e:
+            raise RuntimeError("the name localhost does not resolve (%s); Chromium's driver needs "
+                               "it (an /etc/hosts line '127.0.0.1 localhost')" % e)
+        port = free_loopback_port()
+        chromedriver = subprocess.Popen(
+            [driver_bin, "--port=%d" % port, "--allowed-ips=127.0.0.1"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        url = "http://127.0.0.1:%d" % port
+        wait_for_port(port, chromedriver, 10.0)
+        driver = webdriver.Remote(command_executor=url, options=opts)
         driver.set_page_load_timeout(20)
         driver.get("file://" + page)
         checks.check(driver.title.startswith("sandref diff: FAIL"), "the page loads",
@@ -232,8 +268,9 @@ def main():
                 driver.quit()
             except Exception:
                 pass
-        if service is not None and service.process is not None and service.process.poll() is None:
-            os.kill(service.process.pid, signal.SIGKILL)
+        if chromedriver is not None and chromedriver.poll() is None:
+            os.kill(chromedriver.pid, signal.SIGKILL)
+            chromedriver.wait()
         shutil.rmtree(work, ignore_errors=True)
     elapsed = time.monotonic() - start
     checks.check(elapsed < LIMIT_S, "finished in %.1f s (limit %.0f s)" % (elapsed, LIMIT_S))
