@@ -11,7 +11,8 @@ namespace sandref::compare {
 
 bool reconcileEncodings(const Image& ref, const Image& test, CompareOptions& opt) {
     if (ref.bits != 0 && test.bits == 0) {
-        throw InputError(ref.file + ": an integer reference cannot be compared with the float image " +
+        throw InputError(ref.file +
+                         ": an integer reference cannot be compared with the float image " +
                          test.file + "; give the float image as the reference");
     }
     if (ref.bits != 0 && ref.encoded != test.encoded) {
