@@ -34,6 +34,10 @@ SANDREF_PACKAGES=(
   # the browser test of diff's HTML report (tests/browser/test_report.py): headless Chromium
   # driven by Selenium through its WebDriver
   chromium chromium-driver python3-selenium
+  # suites that scale out (docs/suites.md): the Dask driver (tools/suite-dask) and its
+  # LocalCluster test, single-node Slurm (munge, slurmctld, slurmd, sbatch; tools/check-slurm) and
+  # GNU parallel over the same manifest
+  python3-distributed munge slurmctld slurmd slurm-client parallel
 )
 sandref_missing_packages() {
   local p
