@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sandref/cliopts/scene_options.h"
+#include "sandref/core/types.h"
 #include "sandref/scene/scene_loader.h"
 
 namespace sandref::cli {
@@ -22,9 +23,15 @@ inline constexpr int kExitBadInput = 2;
 // Options every scene-reading subcommand accepts (shared with sandref-gl).
 using sandref::SceneOptions;
 
-// debugViews: the --debug-view names (replacing render.debugViews when given).
-int runRender(const SceneOptions& so, const std::string& exr, const std::string& png, bool stats,
-              bool quiet, const std::vector<std::string>& debugViews = {});
+// What `sandref render` writes besides the scene: also how a suite task renders a reference.
+struct RenderArgs {
+    std::string exr; // -o (empty: <scene name>.exr)
+    std::string png; // --png (empty: the EXR path with .png)
+    bool stats = false, quiet = false;
+    std::vector<std::string> debugViews; // --debug-view names (replace render.debugViews)
+    Rect region;                         // --region (empty: the whole frame)
+};
+int runRender(const SceneOptions& so, const RenderArgs& args);
 int runTextures(const SceneOptions& so, const std::string& dir);
 // `sandref export-mesh` (cmd_export_mesh.cpp): `only` empty = every mesh.
 int runExportMesh(const SceneOptions& so, const std::string& out, const std::string& only);

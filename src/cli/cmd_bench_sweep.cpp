@@ -315,8 +315,7 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
                        {"render.pixelFilter.type", "box", ""},
                        {"render.precision", "double", ""},
                        {"render.outputs", R"(["beauty", "layers"])", ""}});
-    const std::string key =
-        sha256Of(std::string(SANDREF_VERSION) + "\n" + truthScene.resolvedJson).substr(0, 24);
+    const std::string key = renderKey(truthScene).substr(0, 24);
     const std::string cache = cacheFolder(sw.cache);
     const std::string truthFile = cache + "/truth-" + key + ".exr";
     compare::Image truth;

@@ -102,8 +102,14 @@ void printStats(const Frame& f, const Scene& scene) {
 
 } // namespace
 
-int runRender(const SceneOptions& so, const std::string& exrArg, const std::string& pngArg,
-              bool stats, bool quiet, const std::vector<std::string>& debugViews) {
+int runRender(const SceneOptions& so, const RenderArgs& args) {
+    const std::string& exrArg = args.exr;
+    const std::string& pngArg = args.png;
+    const std::vector<std::string>& debugViews = args.debugViews;
+    const bool stats = args.stats, quiet = args.quiet;
+    if (!args.region.empty()) {
+        throw InputError("--region: a region of the frame is not rendered by this build");
+    }
     // --debug-view replaces render.debugViews, validated by the loader like the key itself.
     std::vector<Override> extra;
     if (!debugViews.empty()) {

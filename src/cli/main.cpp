@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (render->parsed()) {
-            return runRender(so, exr, png, stats, quiet, debugViews);
+            return runRender(so, {exr, png, stats, quiet, debugViews, {}});
         }
         if (textures->parsed()) {
             return runTextures(soTex, outDir);

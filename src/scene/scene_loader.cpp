@@ -326,4 +326,8 @@ std::string sha256Of(std::string_view bytes) {
     return detail::sha256Hex(bytes);
 }
 
+std::string renderKey(const Scene& scene) {
+    return sha256Of(std::string(SANDREF_VERSION) + "\n" + scene.resolvedJson);
+}
+
 } // namespace sandref

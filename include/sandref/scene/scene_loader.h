@@ -34,6 +34,13 @@ inline constexpr std::size_t kMaxSceneFileBytes = std::size_t{16} << 20;
 // caches by the resolved scene.
 [[nodiscard]] std::string sha256Of(std::string_view bytes);
 
+// The key of a frame's pixels: the hex SHA-256 of the sandref version and the resolved scene
+// (Scene::resolvedJson: every default and override applied). Renders with one key are
+// bit-identical for any thread count, tile size and SIMD target, so caches of references and the
+// parts of a split frame are keyed by it. Files the scene reads (meshes, textures) enter only by
+// name; a cache that must notice their contents adds their digests.
+[[nodiscard]] std::string renderKey(const Scene& scene);
+
 namespace detail {
 
 // loadScene's read of the file, with the size limit as a parameter (tests use small ones):
