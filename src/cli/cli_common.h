@@ -29,9 +29,22 @@ struct RenderArgs {
     std::string png; // --png (empty: the EXR path with .png)
     bool stats = false, quiet = false;
     std::vector<std::string> debugViews; // --debug-view names (replace render.debugViews)
-    Rect region;                         // --region (empty: the whole frame)
+    Rect region;                         // --region (empty: the whole frame; docs/regions.md)
 };
 int runRender(const SceneOptions& so, const RenderArgs& args);
+// --region's text "X0,Y0,X1,Y1" as a non-empty half-open rectangle; InputError naming --region.
+[[nodiscard]] Rect parseRegion(const std::string& text);
+// InputError naming --region unless `r` is a non-empty rectangle inside a width x height frame.
+void checkRegion(const Rect& r, int width, int height);
+// `sandref merge` (cmd_merge.cpp, docs/regions.md): the region EXRs `parts` of one frame into the
+// frame's EXR `exr` and, unless `png` is empty, its PNG from each part's PNG beside it (the
+// part's path with .png). InputError with the reason (a pixel no part covers, two parts that
+// overlap, another renderKey, frame size or channels, a file that is not a sandref region);
+// nothing is written then (OutputSet).
+void mergeRegionFiles(const std::vector<std::string>& parts, const std::string& exr,
+                      const std::string& png);
+int runMerge(const std::vector<std::string>& parts, const std::string& exr, const std::string& png,
+             bool quiet);
 int runTextures(const SceneOptions& so, const std::string& dir);
 // `sandref export-mesh` (cmd_export_mesh.cpp): `only` empty = every mesh.
 int runExportMesh(const SceneOptions& so, const std::string& out, const std::string& only);

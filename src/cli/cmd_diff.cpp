@@ -196,6 +196,7 @@ int runDiff(const DiffArgs& a) {
 
     compare::Image ref = compare::readImage(a.ref, encodingOf(a.refEncoding), "--ref-encoding");
     compare::Image test = compare::readImage(a.test, encodingOf(a.testEncoding), "--test-encoding");
+    compare::checkSameWindow(ref, test); // a region only against the same region
     if (a.flipY) {
         compare::flipVertically(test);
     }

@@ -102,20 +102,59 @@ void printStats(const Frame& f, const Scene& scene) {
 
 } // namespace
 
+Rect parseRegion(const std::string& text) {
+    const std::string usage = "--region: '" + text +
+                              "' is not X0,Y0,X1,Y1 (four whole numbers: the half-open pixel "
+                              "rectangle, y from the top)";
+    Rect r;
+    int* const v[4] = {&r.x0, &r.y0, &r.x1, &r.y1};
+    std::size_t at = 0;
+    for (int k = 0; k < 4; ++k) {
+        const std::size_t end = k < 3 ? text.find(',', at) : text.size();
+        if (end == std::string::npos || end == at) {
+            throw InputError(usage);
+        }
+        const std::string part = text.substr(at, end - at);
+        if (part.find_first_not_of("0123456789") != std::string::npos || part.size() > 9) {
+            throw InputError(usage);
+        }
+        *v[k] = std::stoi(part);
+        at = end + 1;
+    }
+    if (r.x1 <= r.x0 || r.y1 <= r.y0) {
+        throw InputError("--region: " + text + " is empty (it needs x0 < x1 and y0 < y1)");
+    }
+    return r;
+}
+
+void checkRegion(const Rect& r, int width, int height) {
+    if (r.x0 < 0 || r.y0 < 0 || r.x1 <= r.x0 || r.y1 <= r.y0 || r.x1 > width || r.y1 > height) {
+        throw InputError("--region: " + regionText(r) + " is not inside the " +
+                         std::to_string(width) + "x" + std::to_string(height) +
+                         " frame (it needs 0 <= x0 < x1 <= " + std::to_string(width) +
+                         " and 0 <= y0 < y1 <= " + std::to_string(height) + ")");
+    }
+}
+
 int runRender(const SceneOptions& so, const RenderArgs& args) {
     const std::string& exrArg = args.exr;
     const std::string& pngArg = args.png;
     const std::vector<std::string>& debugViews = args.debugViews;
     const bool stats = args.stats, quiet = args.quiet;
-    if (!args.region.empty()) {
-        throw InputError("--region: a region of the frame is not rendered by this build");
-    }
     // --debug-view replaces render.debugViews, validated by the loader like the key itself.
     std::vector<Override> extra;
     if (!debugViews.empty()) {
         extra.push_back({"render.debugViews", nlohmann::json(debugViews).dump(), "--debug-view"});
     }
     const Scene scene = so.load(true, extra);
+    const Rect& region = args.region;
+    if (!region.empty()) {
+        checkRegion(region, scene.render.width, scene.render.height);
+        if (!scene.render.debugViews.empty()) {
+            throw InputError("--region: the debug views (--debug-view, render.debugViews) show "
+                             "the whole frame; render them without --region");
+        }
+    }
     const std::string exr = exrArg.empty() ? fs::path(so.scene).stem().string() + ".exr" : exrArg;
     const std::string png =
         pngArg.empty() ? fs::path(exr).replace_extension(".png").string() : pngArg;
@@ -135,6 +174,12 @@ int runRender(const SceneOptions& so, const RenderArgs& args) {
 
     RenderOptions opts;
     opts.threads = so.threads;
+    if (!region.empty()) {
+        // The region's pixels, bit-identical to the full frame's: the window holds the tiles
+        // the region and bloom's halo meet (docs/regions.md).
+        opts.window = regionWindow(scene, region);
+        opts.region = region;
+    }
     ProgressBar bar;
     if (!quiet && ::isatty(STDERR_FILENO)) {
         opts.progress = [&bar](double f) { bar.update(f); };
@@ -143,8 +188,8 @@ int runRender(const SceneOptions& so, const RenderArgs& args) {
     PreparedFrame prepared;
     Frame frame = viewFiles.empty() ? render(scene, opts) : render(scene, opts, prepared);
     const auto t0 = std::chrono::steady_clock::now();
-    writeExrFile(exrTmp, exr, scene, frame);
-    writePngFile(pngTmp, png, frame);
+    writeExrFile(exrTmp, exr, scene, frame, region);
+    writePngFile(pngTmp, png, frame, region);
     for (std::size_t k = 0; k < viewFiles.size(); ++k) {
         writeDebugViewFile(viewFiles[k].second, viewFiles[k].first,
                            makeDebugView(scene, prepared, frame, scene.render.debugViews[k]));
@@ -162,7 +207,11 @@ int runRender(const SceneOptions& so, const RenderArgs& args) {
                       << (viewFiles.size() == 1 ? "" : "s") << " (" << viewFiles.front().first
                       << (viewFiles.size() == 1 ? "" : ", ...") << ")";
         }
-        std::cout << " (" << scene.render.width << "x" << scene.render.height << ", "
+        std::cout << " (";
+        if (!region.empty()) {
+            std::cout << "region " << regionText(region) << " of ";
+        }
+        std::cout << scene.render.width << "x" << scene.render.height << ", "
                   << frame.stats.ms.total << " ms)\n";
     }
     return kExitOk;

@@ -1,5 +1,5 @@
-// sandref: command line entry point. Subcommands: render, relight, textures, export-mesh, probe,
-// bench, diff, params.
+// sandref: command line entry point. Subcommands: render, merge, relight, textures, export-mesh,
+// probe, bench, diff, params.
 #include <cstdio>
 #include <iostream>
 
@@ -32,6 +32,21 @@ int main(int argc, char** argv) {
                        "Write a false-colour PNG of this view beside the PNG output, "
                        "<png stem>.debug-<name>.png (repeatable; replaces render.debugViews; "
                        "docs/debug-views.md)");
+    std::string region;
+    render->add_option("--region", region,
+                       "Render only the pixels X0,Y0,X1,Y1 of the frame (half-open, y from the "
+                       "top), bit-identical to the whole frame's; `sandref merge` joins regions "
+                       "(docs/regions.md)");
+
+    CLI::App* merge = app.add_subcommand(
+        "merge", "Join region EXRs (render --region) into the frame's EXR and PNG");
+    std::vector<std::string> mergeParts;
+    std::string mergeExr, mergePng;
+    merge->add_option("parts", mergeParts, "The region EXRs of one frame")->required();
+    merge->add_option("-o,--output", mergeExr, "The frame's EXR")->required();
+    merge->add_option("--png", mergePng,
+                      "Also the frame's PNG, from each part's PNG (the part's path with .png)");
+    merge->add_flag("-q,--quiet", quiet, "Print errors only");
 
     CLI::App* relight = app.add_subcommand(
         "relight", "Run the lighting pass and post on a stored G-buffer (docs/relight.md)");
@@ -127,7 +142,11 @@ int main(int argc, char** argv) {
     }
     try {
         if (render->parsed()) {
-            return runRender(so, {exr, png, stats, quiet, debugViews, {}});
+            return runRender(so, {exr, png, stats, quiet, debugViews,
+                                  region.empty() ? Rect{} : parseRegion(region)});
+        }
+        if (merge->parsed()) {
+            return runMerge(mergeParts, mergeExr, mergePng, quiet);
         }
         if (textures->parsed()) {
             return runTextures(soTex, outDir);

@@ -24,6 +24,7 @@ int channel(const Image& img, const std::string& name) {
 
 Agreement measureAgreement(const Image& ref, const Image& test,
                            const std::vector<LayerRule>& rules) {
+    checkSameWindow(ref, test);
     if (ref.width != test.width || ref.height != test.height) {
         throw InputError(test.file + ": the image is " + std::to_string(test.width) + "x" +
                          std::to_string(test.height) + ", the reference " +

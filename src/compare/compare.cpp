@@ -385,6 +385,7 @@ std::string defaultRule(const Thresholds& t) {
 } // namespace
 
 Report compareImages(const Image& ref, const Image& test, const CompareOptions& opt) {
+    checkSameWindow(ref, test);
     if (ref.width != test.width || ref.height != test.height) {
         throw InputError(test.file + ": is " + std::to_string(test.width) + "x" +
                          std::to_string(test.height) + " but the reference " + ref.file + " is " +
@@ -713,6 +714,7 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
 }
 
 CoveredReport compareCovered(const Image& ref, Image test, const CompareOptions& opt) {
+    checkSameWindow(ref, test);
     const int ar = ref.channelIndex("A");
     const int at = test.channelIndex("A");
     if (ar < 0 || at < 0) {

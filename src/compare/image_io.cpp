@@ -20,6 +20,28 @@ int Image::channelIndex(const std::string& name) const noexcept {
     return it == channels.end() ? -1 : static_cast<int>(it - channels.begin());
 }
 
+std::string windowText(const Image& img) {
+    const std::string frame = std::to_string(img.fullWidth > 0 ? img.fullWidth : img.width) + "x" +
+                              std::to_string(img.fullHeight > 0 ? img.fullHeight : img.height);
+    if (!img.isRegion()) {
+        return "the whole " + frame + " image";
+    }
+    return "pixels (" + std::to_string(img.x0) + ", " + std::to_string(img.y0) + ")-(" +
+           std::to_string(img.x0 + img.width) + ", " + std::to_string(img.y0 + img.height) +
+           ") of a " + frame + " frame";
+}
+
+void checkSameWindow(const Image& ref, const Image& test) {
+    if (!ref.isRegion() && !test.isRegion()) {
+        return; // whole images: their sizes are checked where they are compared
+    }
+    if (windowText(ref) != windowText(test)) {
+        throw InputError(test.file + ": holds " + windowText(test) + " but the reference " +
+                         ref.file + " holds " + windowText(ref) +
+                         "; compare the same window (sandref merge joins regions into the frame)");
+    }
+}
+
 namespace {
 
 // OIIO's messages may span lines; an error is one line.
@@ -154,6 +176,10 @@ Image readImage(const std::string& path, EncodingOverride encoding, const char* 
     img.file = path;
     img.width = d.info.width;
     img.height = d.info.height;
+    img.x0 = d.info.x;
+    img.y0 = d.info.y;
+    img.fullWidth = d.info.fullWidth > 0 ? d.info.fullWidth : d.info.width;
+    img.fullHeight = d.info.fullHeight > 0 ? d.info.fullHeight : d.info.height;
     img.channels = d.info.channelNames;
     img.fileChannels = std::move(fileChannels);
     // Integer formats hold display-encoded values; the reader maps them onto [0, 1] as float.

@@ -27,7 +27,7 @@ ExrPixel readExrPixel(const std::string& path, int x, int y) {
     try {
         Imf::InputFile in(path.c_str());
         const Imf::Header& h = in.header();
-        const Imath::Box2i dw = h.dataWindow();
+        const Imath::Box2i dw = h.dataWindow(), disp = h.displayWindow();
         out.width = dw.max.x - dw.min.x + 1;
         out.height = dw.max.y - dw.min.y + 1;
         for (auto it = h.begin(); it != h.end(); ++it) {
@@ -41,7 +41,17 @@ ExrPixel readExrPixel(const std::string& path, int x, int y) {
         if (x < 0) {
             return out;
         }
-        if (x >= out.width || y < 0 || y >= out.height) {
+        // (x, y) is a pixel of the display window (the frame); a region's file (a data window
+        // inside it, docs/regions.md) holds only some of them.
+        const int fx = disp.min.x + x, fy = disp.min.y + y;
+        if (dw != disp && (fx < dw.min.x || fx > dw.max.x || fy < dw.min.y || fy > dw.max.y)) {
+            throw InputError(path + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                             ") is not in the pixels (" + std::to_string(dw.min.x - disp.min.x) +
+                             ", " + std::to_string(dw.min.y - disp.min.y) + ")-(" +
+                             std::to_string(dw.max.x + 1 - disp.min.x) + ", " +
+                             std::to_string(dw.max.y + 1 - disp.min.y) + ") this region holds");
+        }
+        if (dw == disp && (x >= out.width || y < 0 || y >= out.height)) {
             throw InputError(path + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) +
                              ") is outside the " + std::to_string(out.width) + "x" +
                              std::to_string(out.height) + " image");
@@ -52,14 +62,13 @@ ExrPixel readExrPixel(const std::string& path, int x, int y) {
         Imf::FrameBuffer fb;
         for (std::size_t k = 0; k < out.channels.size(); ++k) {
             fb.insert(out.channels[k],
-                      Imf::Slice::Make(Imf::FLOAT, rows.data() + k * w,
-                                       Imath::V2i(dw.min.x, dw.min.y + y), out.width, 1,
-                                       sizeof(float), sizeof(float) * w));
+                      Imf::Slice::Make(Imf::FLOAT, rows.data() + k * w, Imath::V2i(dw.min.x, fy),
+                                       out.width, 1, sizeof(float), sizeof(float) * w));
         }
         in.setFrameBuffer(fb);
-        in.readPixels(dw.min.y + y, dw.min.y + y);
+        in.readPixels(fy, fy);
         for (std::size_t k = 0; k < out.channels.size(); ++k) {
-            out.values.push_back(rows[k * w + static_cast<std::size_t>(x)]);
+            out.values.push_back(rows[k * w + static_cast<std::size_t>(fx - dw.min.x)]);
         }
     } catch (const InputError&) {
         throw;

@@ -213,11 +213,16 @@ void encodeExr(const std::string& file, const std::string& display, Encode&& enc
 
 void writeExrFile(const std::string& file, const std::string& display, int width, int height,
                   std::span<const ExrChannel> channels, std::span<const ExrAttribute> attributes,
-                  int threads, ExrCompression compression) {
+                  int threads, ExrCompression compression, const Rect& dataWindow) {
     if (channels.empty()) {
         throw RenderError(display + ": no channels to write");
     }
-    Imf::Header header(width, height);
+    const Rect dw = dataWindow.empty() ? Rect{0, 0, width, height} : dataWindow;
+    if (dw.x0 < 0 || dw.y0 < 0 || dw.x1 > width || dw.y1 > height) {
+        throw RenderError(display + ": the data window lies outside the image");
+    }
+    Imf::Header header(Imath::Box2i(Imath::V2i(0, 0), Imath::V2i(width - 1, height - 1)),
+                       Imath::Box2i(Imath::V2i(dw.x0, dw.y0), Imath::V2i(dw.x1 - 1, dw.y1 - 1)));
     header.compression() = imfCompression(compression);
     header.zipCompressionLevel() = kExrZipLevel;
     header.insert("Software", Imf::StringAttribute(softwareName()));
@@ -241,7 +246,7 @@ void writeExrFile(const std::string& file, const std::string& display, int width
     encodeExr(file, display, [&](ExrStream& stream) {
         Imf::OutputFile exr(stream, header, want);
         exr.setFrameBuffer(fb);
-        exr.writePixels(height);
+        exr.writePixels(dw.height());
     });
 }
 

@@ -16,6 +16,11 @@ ImageFileInfo describe(OIIO::ImageInput& in) {
     ImageFileInfo info;
     info.width = s.width;
     info.height = s.height;
+    // The display window's origin is the frame's: the data window's position relative to it.
+    info.x = s.x - s.full_x;
+    info.y = s.y - s.full_y;
+    info.fullWidth = s.full_width;
+    info.fullHeight = s.full_height;
     info.depth = s.depth;
     info.channels = s.nchannels;
     info.channelNames = s.channelnames;

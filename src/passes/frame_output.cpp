@@ -1,12 +1,14 @@
 #include "sandref/passes/frame_output.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 
 #include <glm/gtc/type_ptr.hpp>
 
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
+#include "sandref/scene/scene_loader.h"
 
 namespace sandref {
 
@@ -132,18 +134,48 @@ std::vector<ExrAttribute> exrAttributes(const Scene& scene, const Frame& frame) 
             {"worldToNDC", matrix(frame.camera.viewProj)}};
 }
 
+std::string regionText(const Rect& r) {
+    return std::to_string(r.x0) + "," + std::to_string(r.y0) + "," + std::to_string(r.x1) + "," +
+           std::to_string(r.y1);
+}
+
+std::vector<ExrAttribute> renderExrAttributes(const Scene& scene, const Frame& frame,
+                                              const Rect& region) {
+    std::vector<ExrAttribute> a = exrAttributes(scene, frame);
+    a.push_back({"sandref:renderKey", renderKey(scene)});
+    if (!region.empty()) {
+        a.push_back({"sandref:region", regionText(region)});
+    }
+    return a;
+}
+
 void writeExrFile(const std::string& file, const std::string& display, const Scene& scene,
-                  const Frame& frame) {
+                  const Frame& frame, const Rect& region) {
     const std::vector<ExrChannel> ch = exrChannels(scene, frame);
     if (ch.empty()) {
         throw RenderError(display + ": no output channels requested (render.outputs is empty)");
     }
     writeExrFile(file, display, frame.layers.width, frame.layers.height, ch,
-                 exrAttributes(scene, frame), frame.stats.threads, scene.render.exrCompression);
+                 renderExrAttributes(scene, frame, region), frame.stats.threads,
+                 scene.render.exrCompression, region);
 }
 
-void writePngFile(const std::string& file, const std::string& display, const Frame& frame) {
-    writePngFile(file, display, frame.layers.width, frame.layers.height, frame.srgb8.data());
+void writePngFile(const std::string& file, const std::string& display, const Frame& frame,
+                  const Rect& region) {
+    if (region.empty()) {
+        writePngFile(file, display, frame.layers.width, frame.layers.height, frame.srgb8.data());
+        return;
+    }
+    // The region's rows, side by side.
+    const std::size_t rw = 3 * static_cast<std::size_t>(region.width());
+    std::vector<std::uint8_t> rgb(rw * static_cast<std::size_t>(region.height()));
+    for (int y = region.y0; y < region.y1; ++y) {
+        std::copy_n(frame.srgb8.data() + 3 * (static_cast<std::size_t>(y) *
+                                                  static_cast<std::size_t>(frame.layers.width) +
+                                              static_cast<std::size_t>(region.x0)),
+                    rw, rgb.data() + rw * static_cast<std::size_t>(y - region.y0));
+    }
+    writePngFile(file, display, region.width(), region.height(), rgb.data());
 }
 
 void writeExr(const std::string& path, const Scene& scene, const Frame& frame) {

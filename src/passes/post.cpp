@@ -181,33 +181,6 @@ void forEachRow(int h, const F& body) {
     });
 }
 
-// One pass of the separable blur: out = scale * sum over k = -r..r of kernel[|k|] * in at the
-// neighbour k pixels along x (Horizontal) or y, taps summed in that order, edge pixels
-// repeated (clamp to edge). Rows in parallel; every output pixel depends only on `in`.
-template <bool Horizontal, typename T>
-void blurPass(const std::vector<T>& kernel, int w, int h, const T* in, T scale, T* out) {
-    const int r = static_cast<int>(kernel.size()) - 1;
-    forEachRow(h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            T acc[3] = {T(0), T(0), T(0)};
-            for (int k = -r; k <= r; ++k) {
-                const int xs = Horizontal ? std::clamp(x + k, 0, w - 1) : x;
-                const int ys = Horizontal ? y : std::clamp(y + k, 0, h - 1);
-                const T wk = kernel[static_cast<std::size_t>(k < 0 ? -k : k)];
-                const std::size_t j = pixelIndex(xs, ys, w);
-                acc[0] += wk * in[j];
-                acc[1] += wk * in[j + 1];
-                acc[2] += wk * in[j + 2];
-            }
-            // 1 * a == a for every float: the unscaled first pass is the plain sum.
-            const std::size_t i = pixelIndex(x, y, w);
-            out[i] = scale * acc[0];
-            out[i + 1] = scale * acc[1];
-            out[i + 2] = scale * acc[2];
-        }
-    });
-}
-
 } // namespace
 
 HWY_EXPORT(PostRows);
@@ -237,28 +210,77 @@ std::vector<T> bloomKernelT(float sigma) {
     return w;
 }
 
-// The bright pass of `input` (T per channel, `inStride` apart), blurred and scaled into out.
+// The bloom of the pixels `out` of a w*h image (pixel (x, y) of `in` at (y * w + x) * inStride)
+// into out.width() * out.height() RGB triples: the bright pass of the halo (out grown by the
+// kernel's radius r, clamped to the image), a horizontal pass over the halo's rows inside out's
+// columns, then the vertical pass with the strength. Each tap sum runs k = -r..r in that order,
+// neighbours clamped to the IMAGE's edge pixel, so every output value is the same sum, with the
+// same inputs, whatever `out` is (the whole image, or a region: docs/regions.md). Rows in
+// parallel; the result does not depend on the thread count.
 template <typename T>
-void bloomInto(const BloomParams& b, int w, int h, const T* in, std::size_t inStride, T* bloomOut) {
-    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3;
-    std::vector<T> bright(n);
-    std::vector<T> tmp(n);
+void bloomRect(const BloomParams& b, int w, int h, const Rect& out, const T* in,
+               std::size_t inStride, T* bloomOut) {
     const std::vector<T> kernel = bloomKernelT<T>(b.radius);
+    const int r = static_cast<int>(kernel.size()) - 1;
+    const Rect halo{std::max(0, out.x0 - r), std::max(0, out.y0 - r), std::min(w, out.x1 + r),
+                    std::min(h, out.y1 + r)};
+    const int hw = halo.width(), hh = halo.height(), ow = out.width(), oh = out.height();
+    std::vector<T> bright(static_cast<std::size_t>(hw) * static_cast<std::size_t>(hh) * 3);
+    std::vector<T> tmp(static_cast<std::size_t>(ow) * static_cast<std::size_t>(hh) * 3);
     const T threshold = static_cast<T>(b.threshold);
-    forEachRow(h, [&](int y) {
-        for (int x = 0; x < w; ++x) {
-            const std::size_t i = pixelIndex(x, y, w);
-            const std::size_t j = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+    forEachRow(hh, [&](int j) {
+        const int y = halo.y0 + j;
+        for (int x = halo.x0; x < halo.x1; ++x) {
+            const std::size_t i = pixelIndex(x - halo.x0, j, hw);
+            const std::size_t s = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
                                    static_cast<std::size_t>(x)) *
                                   inStride;
             for (std::size_t c = 0; c < 3; ++c) {
-                bright[i + c] = bloomBrightPass(in[j + c], threshold);
+                bright[i + c] = bloomBrightPass(in[s + c], threshold);
             }
         }
     });
-    // Horizontal pass into tmp, then the vertical pass with the strength.
-    blurPass<true>(kernel, w, h, bright.data(), T(1), tmp.data());
-    blurPass<false>(kernel, w, h, tmp.data(), static_cast<T>(b.strength), bloomOut);
+    const auto wk = [&](int k) { return kernel[static_cast<std::size_t>(k < 0 ? -k : k)]; };
+    // Horizontal, unscaled (1 * a == a for every float: the plain sum).
+    forEachRow(hh, [&](int j) {
+        for (int x = out.x0; x < out.x1; ++x) {
+            T acc[3] = {T(0), T(0), T(0)};
+            for (int k = -r; k <= r; ++k) {
+                const std::size_t s = pixelIndex(std::clamp(x + k, 0, w - 1) - halo.x0, j, hw);
+                acc[0] += wk(k) * bright[s];
+                acc[1] += wk(k) * bright[s + 1];
+                acc[2] += wk(k) * bright[s + 2];
+            }
+            const std::size_t i = pixelIndex(x - out.x0, j, ow);
+            tmp[i] = acc[0];
+            tmp[i + 1] = acc[1];
+            tmp[i + 2] = acc[2];
+        }
+    });
+    const T scale = static_cast<T>(b.strength);
+    forEachRow(oh, [&](int j) {
+        const int y = out.y0 + j;
+        for (int x = out.x0; x < out.x1; ++x) {
+            T acc[3] = {T(0), T(0), T(0)};
+            for (int k = -r; k <= r; ++k) {
+                const std::size_t s =
+                    pixelIndex(x - out.x0, std::clamp(y + k, 0, h - 1) - halo.y0, ow);
+                acc[0] += wk(k) * tmp[s];
+                acc[1] += wk(k) * tmp[s + 1];
+                acc[2] += wk(k) * tmp[s + 2];
+            }
+            const std::size_t i = pixelIndex(x - out.x0, j, ow);
+            bloomOut[i] = scale * acc[0];
+            bloomOut[i + 1] = scale * acc[1];
+            bloomOut[i + 2] = scale * acc[2];
+        }
+    });
+}
+
+// The bloom of the whole image.
+template <typename T>
+void bloomInto(const BloomParams& b, int w, int h, const T* in, std::size_t inStride, T* bloomOut) {
+    bloomRect(b, w, h, Rect{0, 0, w, h}, in, inStride, bloomOut);
 }
 
 // The bloom image of `in` (3 values per pixel), or nothing when bloom is off.
@@ -291,10 +313,60 @@ void composeRows(const ComposeParams& p, int w, int h, const PostInputT<T>& in,
     });
 }
 
+// Post of the pixels `rect` of a w*h image (in, rgbOut and srgb8Out at image positions): the
+// bloom of the rect (bloomRect), then each row of the rect through the same per-pixel pass.
+template <typename T>
+void postRect(const ComposeParams& p, int w, int h, const Rect& rect, const PostInputT<T>& in,
+              float* rgbOut, std::uint8_t* srgb8Out) {
+    if (rect.empty()) {
+        return;
+    }
+    const std::size_t rw = static_cast<std::size_t>(rect.width());
+    std::vector<T> bloom;
+    if (p.bloom.enabled) {
+        bloom.resize(rw * static_cast<std::size_t>(rect.height()) * 3);
+        bloomRect(p.bloom, w, h, rect, in.data, in.stride, bloom.data());
+    }
+    if (srgb8Out != nullptr) {
+        (void)srgb8EncodeBuckets(); // built once, before the parallel loop
+    }
+    forEachRow(rect.height(), [&](int j) {
+        const std::size_t at = static_cast<std::size_t>(rect.y0 + j) * static_cast<std::size_t>(w) +
+                               static_cast<std::size_t>(rect.x0);
+        const PostJob<T> job{&p,
+                             rect.width(),
+                             in.data + at * in.stride,
+                             in.stride,
+                             bloom.empty() ? nullptr
+                                           : bloom.data() + 3 * rw * static_cast<std::size_t>(j),
+                             rgbOut != nullptr ? rgbOut + 3 * at : nullptr,
+                             srgb8Out != nullptr ? srgb8Out + 3 * at : nullptr};
+        if constexpr (std::is_same_v<T, float>) {
+            HWY_DYNAMIC_DISPATCH(PostRows)(job, 0, 1);
+        } else {
+            HWY_DYNAMIC_DISPATCH(PostRowsDouble)(job, 0, 1);
+        }
+    });
+}
+
 } // namespace
 
 std::vector<float> bloomKernel(float sigma) {
     return bloomKernelT<float>(sigma);
+}
+
+int bloomHalo(const BloomParams& b) {
+    return b.enabled ? static_cast<int>(bloomKernelT<float>(b.radius).size()) - 1 : 0;
+}
+
+void postProcessRect(const ComposeParams& p, int w, int h, const Rect& rect, const PostInput& in,
+                     float* rgbOut, std::uint8_t* srgb8Out) {
+    postRect(p, w, h, rect, in, rgbOut, srgb8Out);
+}
+
+void postProcessRect(const ComposeParams& p, int w, int h, const Rect& rect,
+                     const PostInputT<double>& in, float* rgbOut, std::uint8_t* srgb8Out) {
+    postRect(p, w, h, rect, in, rgbOut, srgb8Out);
 }
 
 void bloomImage(const BloomParams& b, int w, int h, const float* rgbIn, float* bloomOut) {

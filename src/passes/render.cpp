@@ -59,31 +59,32 @@ void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame,
     }
     resizeForOverwrite(frame.srgb8, 3 * n);
     if (!options.window.empty()) {
-        // Only the window's pixels, one by one: without bloom (renderPixel's condition for a
-        // window) Compose and Copy are per pixel, so a 1x1 image gives the frame's values.
-        const Rect& wr = options.window;
-        for (int y = wr.y0; y < wr.y1; ++y) {
-            for (int x = wr.x0; x < wr.x1; ++x) {
-                const std::size_t p =
-                    static_cast<std::size_t>(y) * static_cast<std::size_t>(frame.layers.width) +
-                    static_cast<std::size_t>(x);
-                float* display = keepDisplay ? frame.display.data() + 3 * p : nullptr;
-                if (beautyDouble != nullptr) {
-                    postProcess(scene.render.compose, 1, 1,
-                                PostInputT<double>{beautyDouble->data() + 4 * p, 4}, display,
-                                frame.srgb8.data() + 3 * p);
-                    continue;
-                }
+        // Only the pixels wanted (the region, else the window): Compose and Copy are per pixel
+        // and a region's bloom reads its halo, which the window holds (regionWindow), so
+        // postProcessRect gives the frame's values there (docs/regions.md).
+        const Rect& wr = options.region.empty() ? options.window : options.region;
+        float* display = keepDisplay ? frame.display.data() : nullptr;
+        if (beautyDouble != nullptr) {
+            postProcessRect(scene.render.compose, frame.layers.width, frame.layers.height, wr,
+                            PostInputT<double>{beautyDouble->data(), 4}, display,
+                            frame.srgb8.data());
+        } else {
+            postProcessRect(scene.render.compose, frame.layers.width, frame.layers.height, wr,
+                            PostInput{frame.layers.beauty.data(), 4}, display, frame.srgb8.data());
+            // The probe's Compose steps, traced on the pixel alone (renderPixel windows a frame
+            // only without bloom, so the 1x1 image is the pixel's own post).
+            ComposeProbe* probe = options.composeProbe;
+            if (probe != nullptr && probe->x >= wr.x0 && probe->x < wr.x1 && probe->y >= wr.y0 &&
+                probe->y < wr.y1) {
+                const std::size_t p = static_cast<std::size_t>(probe->y) *
+                                          static_cast<std::size_t>(frame.layers.width) +
+                                      static_cast<std::size_t>(probe->x);
                 ComposeProbe one;
-                ComposeProbe* probe = options.composeProbe;
-                const bool traced = probe != nullptr && probe->x == x && probe->y == y;
+                float rgb[3];
                 postProcess(scene.render.compose, 1, 1,
-                            PostInput{frame.layers.beauty.data() + 4 * p, 4}, display,
-                            frame.srgb8.data() + 3 * p, traced ? &one : nullptr);
-                if (traced) {
-                    probe->filled = one.filled;
-                    probe->trace = one.trace;
-                }
+                            PostInput{frame.layers.beauty.data() + 4 * p, 4}, rgb, nullptr, &one);
+                probe->filled = one.filled;
+                probe->trace = one.trace;
             }
         }
     } else if (beautyDouble !=
@@ -770,6 +771,17 @@ void takePixel(const Scene& scene, const Frame& frame, int x, int y, PixelFrame&
 }
 
 } // namespace
+
+Rect regionWindow(const Scene& scene, const Rect& region) {
+    const int W = scene.render.width, H = scene.render.height, t = scene.render.tileSize;
+    const int halo = bloomHalo(scene.render.compose.bloom);
+    // Out to whole tiles: every tile computed is computed whole, as in the full frame.
+    const auto down = [t](int v) { return v / t * t; };
+    const auto up = [t](int v) { return (v + t - 1) / t * t; };
+    return Rect{down(std::max(0, region.x0 - halo)), down(std::max(0, region.y0 - halo)),
+                std::min(W, up(std::min(W, region.x1 + halo))),
+                std::min(H, up(std::min(H, region.y1 + halo)))};
+}
 
 PixelFrame renderPixel(const Scene& scene, int x, int y, ComposeProbe* probe) {
     PixelFrame f;

@@ -12,6 +12,10 @@ namespace sandref::compare {
 struct Image {
     std::string file; // the name used in messages
     int width = 0, height = 0;
+    // Where the pixels lie in the file's full frame and its size: an EXR whose data window is
+    // not its display window (a region render, docs/regions.md) holds pixels (x0, y0) ..
+    // (x0 + width, y0 + height) of a fullWidth x fullHeight frame. 0 x 0: the whole image.
+    int x0 = 0, y0 = 0, fullWidth = 0, fullHeight = 0;
     std::vector<std::string> channels;
     std::vector<float> values; // width * height * channels.size(), pixel by pixel
     // The file stores integers (8- or 16-bit PNG, TIFF, ...): the values are display-encoded
@@ -32,7 +36,21 @@ struct Image {
     }
     // Index of the channel called `name`, or -1.
     [[nodiscard]] int channelIndex(const std::string& name) const noexcept;
+    // Whether the image is part of a larger frame (a region's EXR).
+    [[nodiscard]] bool isRegion() const noexcept {
+        return (fullWidth > 0 && (fullWidth != width || fullHeight != height)) || x0 != 0 ||
+               y0 != 0;
+    }
 };
+
+// "pixels (x0, y0)-(x1, y1) of the W x H frame" for a region, else "the whole W x H image".
+[[nodiscard]] std::string windowText(const Image& img);
+
+// Images compare pixel by pixel only when they hold the same pixels of the same frame: throws
+// InputError naming both files and windows when either is a region (isRegion) and their windows
+// differ. A region is compared with the same region; a whole frame with the merged regions
+// (`sandref merge`, docs/regions.md).
+void checkSameWindow(const Image& ref, const Image& test);
 
 // The value an integer sample `code` of `bits` bits (8 or 16) stands for: code / (2^bits - 1),
 // rounded to float once. readImage gives integer files' samples as these values, and a float

@@ -19,9 +19,10 @@ struct ExrPixel {
     [[nodiscard]] const std::string* attribute(const std::string& name) const noexcept;
 };
 
-// Reads `path`'s header and, when x >= 0, the values of pixel (x, y) (0, 0 = the data window's
-// top-left pixel) of every channel as float. Throws InputError "<path>: <reason>" when the file
-// is not a readable EXR or the pixel lies outside the data window.
+// Reads `path`'s header and, when x >= 0, the values of pixel (x, y) (0, 0 = the display
+// window's top-left pixel: the frame's, also in a region's file, docs/regions.md) of every
+// channel as float. Throws InputError "<path>: <reason>" when the file is not a readable EXR or
+// the pixel lies outside the data window.
 [[nodiscard]] ExrPixel readExrPixel(const std::string& path, int x = -1, int y = -1);
 
 } // namespace sandref

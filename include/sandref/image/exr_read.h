@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "sandref/core/types.h"
+#include "sandref/image/image_files.h"
+
 namespace sandref {
 
 // Reads the channels `names` of the EXR `path`, whose data window must be width x height and
@@ -18,5 +21,32 @@ namespace sandref {
 [[nodiscard]] bool readExrFloatPixels(const std::string& path,
                                       const std::vector<std::string>& names, int width, int height,
                                       int threads, std::vector<float>& values);
+
+// What an EXR's header says about its pixels and sandref's attributes (a region render's part,
+// docs/regions.md).
+struct ExrHeader {
+    int width = 0, height = 0; // the display window (the frame); its origin is (0, 0)
+    bool displayAtOrigin = true;
+    Rect dataWindow;                   // the pixels stored, in display coordinates, half-open
+    std::vector<std::string> channels; // as stored (OpenEXR keeps them sorted by name)
+    bool allFloat = true;              // every channel 32-bit float, sampled 1x1
+    bool singlePart = true;            // one part, scanline or tiled, not deep
+    ExrCompression compression = ExrCompression::Rle;
+    // The string, float and matrix attributes other than OpenEXR's standard ones and
+    // "Software", by name (sorted, as OpenEXR stores them).
+    std::vector<ExrAttribute> attributes;
+    // The string attribute `name`, or null.
+    [[nodiscard]] const std::string* text(const std::string& name) const noexcept;
+};
+
+// The header of the EXR `path`; InputError "<path>: cannot read as EXR: <reason>".
+[[nodiscard]] ExrHeader readExrHeader(const std::string& path);
+
+// The channels `names` of `path`'s data window into `frame`: names.size() floats per pixel,
+// pixel (x, y) of the display window at frame[(y * width + x) * names.size() + c], where width is
+// the display window's; the other pixels are left as they are. InputError on a damaged or
+// incomplete file.
+void readExrWindow(const std::string& path, const std::vector<std::string>& names, int width,
+                   float* frame, int threads);
 
 } // namespace sandref

@@ -14,6 +14,8 @@
 #include <string>
 #include <variant>
 
+#include "sandref/core/types.h"
+
 namespace sandref {
 
 // One named EXR channel and where its values come from: pixel p (row-major, top row first) is
@@ -49,13 +51,17 @@ enum class ExrCompression : std::uint8_t { Zip, Zips, Piz, None, Rle };
 inline constexpr int kExrZipLevel = 1;
 
 // Writes `channels` (in this order) as 32-bit float, single part, scanline, with `attributes`
-// and "Software" = "sandref <version>" in the header. OpenEXR compresses blocks of scanlines on
-// `threads` threads (values below 1 mean 1). Writes `file` directly (typically a temporary of
-// an OutputSet) and names `display` in errors: RenderError "<display>: ..." when `channels` is
-// empty or any write fails (the system's reason, e.g. "No space left on device", first).
+// and "Software" = "sandref <version>" in the header. The display window is width x height; the
+// data window is `dataWindow` (empty: the whole image), whose pixel (x, y) is read from
+// plane[(y * width + x) * stride] (the planes are whole images either way). OpenEXR compresses
+// blocks of scanlines on `threads` threads (values below 1 mean 1). Writes `file` directly
+// (typically a temporary of an OutputSet) and names `display` in errors: RenderError "<display>:
+// ..." when `channels` is empty or any write fails (the system's reason, e.g. "No space left on
+// device", first).
 void writeExrFile(const std::string& file, const std::string& display, int width, int height,
                   std::span<const ExrChannel> channels, std::span<const ExrAttribute> attributes,
-                  int threads, ExrCompression compression = ExrCompression::Rle);
+                  int threads, ExrCompression compression = ExrCompression::Rle,
+                  const Rect& dataWindow = {});
 
 // One level of a mipmapped EXR: RGBA float texels, 4 per texel, row-major, top row first.
 struct ExrMipLevel {

@@ -22,8 +22,12 @@ enum class SampleType : std::uint8_t { UInt8, UInt16, Half, Float, Other };
 
 // What an image file's header says.
 struct ImageFileInfo {
-    int width = 0;
+    int width = 0; // of the pixels stored: an EXR's data window
     int height = 0;
+    // Where they lie in the image's full (display) window, and its size: an EXR whose data
+    // window is smaller than its display window (a region render, docs/regions.md) has them
+    // differ from 0, 0, width, height.
+    int x = 0, y = 0, fullWidth = 0, fullHeight = 0;
     int depth = 1;    // > 1 for volume images
     int channels = 0; // as stored
     std::vector<std::string> channelNames;

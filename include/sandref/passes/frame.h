@@ -121,10 +121,20 @@ struct RenderOptions {
     // Only the pixels of this rectangle are computed (empty: the whole image): each view is
     // rasterized with it as the scissor, only the tiles it meets are resolved and shaded, and
     // only its pixels are averaged and post-processed; the other pixels of the frame's buffers
-    // are left undefined. Bloom reads every pixel, so a window needs bloom off (renderPixel
-    // keeps to that). For `sandref probe` of a supersampled or double frame.
+    // are left undefined. Bloom reads the pixels around each one, so with bloom on a window's
+    // post needs a `region` inside it (renderPixel renders the whole frame then). For `sandref
+    // probe` of a supersampled or double frame, and for region renders.
     Rect window;
+    // With a window: only these pixels are post-processed (empty: the window's). A region
+    // render (`sandref render --region`, docs/regions.md) sets window = regionWindow(scene,
+    // region): bloom then reads the halo around the region, which the window holds.
+    Rect region;
 };
+
+// The pixels a render of `region` computes (RenderOptions::window) so that the region's pixels
+// equal the full frame's bit for bit: the region grown by bloom's reach (bloomHalo), clamped to
+// the frame, then out to whole tiles of render.tileSize (docs/regions.md).
+[[nodiscard]] Rect regionWindow(const Scene& scene, const Rect& region);
 
 // The textures every material needs (FrameNeeds), generated or read from files.
 [[nodiscard]] TextureSet prepareTextures(const Scene& scene, const FrameNeeds& needs);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sandref/core/types.h"
 #include "sandref/shading/compose.h"
 #include "sandref/shading/compose_params.h"
 
@@ -24,6 +25,10 @@ struct PostInputT {
     std::size_t stride = 3;
 };
 using PostInput = PostInputT<float>;
+
+// The pixels bloom reaches across: its kernel's half-width r = ceil(3 sigma) (bloomKernel's size
+// - 1) when bloom is on, else 0. A region's bloom reads the region grown by r (docs/regions.md).
+[[nodiscard]] int bloomHalo(const BloomParams& b);
 
 // strength * separable Gaussian blur of the bright pass of w*h pixels read from `in`, into w*h
 // RGB triples (bloomOut). Edges clamp to the border pixel. Rows are processed in parallel;
@@ -59,5 +64,15 @@ void postProcess(const ComposeParams& p, int w, int h, const PostInput& in, floa
 // encode reads that float value, as it does in float.
 void postProcess(const ComposeParams& p, int w, int h, const PostInputT<double>& in, float* rgbOut,
                  std::uint8_t* srgb8Out);
+
+// postProcess of the pixels `rect` of a w*h image only: `in`, rgbOut and srgb8Out (either may be
+// null) address pixel (x, y) at y * w + x, and only rect's pixels of the outputs are written.
+// Bloom reads `in` over rect grown by bloomHalo (clamped to the image), which must hold the
+// frame's values there. Every written value is bit-identical to postProcess of the whole image
+// (docs/regions.md).
+void postProcessRect(const ComposeParams& p, int w, int h, const Rect& rect, const PostInput& in,
+                     float* rgbOut, std::uint8_t* srgb8Out);
+void postProcessRect(const ComposeParams& p, int w, int h, const Rect& rect,
+                     const PostInputT<double>& in, float* rgbOut, std::uint8_t* srgb8Out);
 
 } // namespace sandref
