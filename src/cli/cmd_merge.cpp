@@ -75,9 +75,9 @@ void checkSameFrame(const Part& a, const Part& b) {
     }
     if (a.header.width != b.header.width || a.header.height != b.header.height) {
         throw InputError(b.file + ": is a region of a " + std::to_string(b.header.width) + "x" +
-                         std::to_string(b.header.height) + " frame but " + a.file +
-                         " of a " + std::to_string(a.header.width) + "x" +
-                         std::to_string(a.header.height) + " one");
+                         std::to_string(b.header.height) + " frame but " + a.file + " of a " +
+                         std::to_string(a.header.width) + "x" + std::to_string(a.header.height) +
+                         " one");
     }
     if (a.header.channels != b.header.channels) {
         throw InputError(b.file + ": has other channels than " + a.file);
@@ -98,8 +98,8 @@ void checkCoverage(const std::vector<Part>& parts) {
                 const Rect both{std::max(a.x0, b.x0), std::max(a.y0, b.y0), std::min(a.x1, b.x1),
                                 std::min(a.y1, b.y1)};
                 throw InputError(parts[j].file + ": its region " + windowText(b) +
-                                 " overlaps the region " + windowText(a) + " of " +
-                                 parts[i].file + " in " + windowText(both));
+                                 " overlaps the region " + windowText(a) + " of " + parts[i].file +
+                                 " in " + windowText(both));
             }
         }
     }
@@ -115,8 +115,8 @@ void checkCoverage(const std::vector<Part>& parts) {
     if (first != covered.end()) {
         const auto at = first - covered.begin();
         const auto missing = std::count(covered.begin(), covered.end(), std::uint8_t{0});
-        throw InputError(parts[0].file + ": the parts do not cover the " + std::to_string(W) +
-                         "x" + std::to_string(H) + " frame: no part holds pixel (" +
+        throw InputError(parts[0].file + ": the parts do not cover the " + std::to_string(W) + "x" +
+                         std::to_string(H) + " frame: no part holds pixel (" +
                          std::to_string(at % W) + ", " + std::to_string(at / W) + ") (" +
                          std::to_string(missing) + " pixels are missing)");
     }
@@ -128,8 +128,9 @@ void stitchPng(const Part& p, int width, std::vector<std::uint8_t>& rgb) {
     const std::string png = fs::path(p.file).replace_extension(".png").string();
     std::error_code ec;
     if (!fs::is_regular_file(png, ec)) {
-        throw InputError(png + ": missing: --png stitches the PNG sandref render --region wrote "
-                               "beside each part (" +
+        throw InputError(png +
+                         ": missing: --png stitches the PNG sandref render --region wrote "
+                         "beside each part (" +
                          p.file + ")");
     }
     ImageReadOptions opt;
@@ -138,9 +139,10 @@ void stitchPng(const Part& p, int width, std::vector<std::uint8_t>& rgb) {
     const std::string why = decodeImageFile(png, opt, d, [&](const ImageFileInfo& info) {
         if (info.width != p.region.width() || info.height != p.region.height() ||
             info.channels != 3 || info.stored != SampleType::UInt8) {
-            return "is " + std::to_string(info.width) + "x" + std::to_string(info.height) + " with " +
-                   std::to_string(info.channels) + " channels, not the 8-bit RGB image of " +
-                   p.file + "'s region " + windowText(p.region);
+            return "is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                   " with " + std::to_string(info.channels) +
+                   " channels, not the 8-bit RGB image of " + p.file + "'s region " +
+                   windowText(p.region);
         }
         return std::string();
     });
@@ -150,8 +152,9 @@ void stitchPng(const Part& p, int width, std::vector<std::uint8_t>& rgb) {
     const std::size_t rw = 3 * static_cast<std::size_t>(p.region.width());
     for (int y = p.region.y0; y < p.region.y1; ++y) {
         std::copy_n(d.data.data() + rw * static_cast<std::size_t>(y - p.region.y0), rw,
-                    rgb.data() + 3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                                      static_cast<std::size_t>(p.region.x0)));
+                    rgb.data() +
+                        3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                             static_cast<std::size_t>(p.region.x0)));
     }
 }
 

@@ -194,6 +194,12 @@ compare::Image readGBufferFile(const std::string& path, const GBufferImportOptio
         throw InputError(path + ": stores integer pixels; a G-buffer must be a float (or half) "
                                 "image such as an EXR");
     }
+    if (img.isRegion()) {
+        // Its size is not the frame's: relit as a frame of its own, every pixel would move.
+        throw InputError(path + ": holds " + compare::windowText(img) +
+                         "; a G-buffer must be the whole frame (sandref merge joins regions, "
+                         "docs/regions.md)");
+    }
     if (opt.flipY) {
         compare::flipVertically(img);
     }

@@ -25,7 +25,7 @@ namespace {
 // The attributes every OpenEXR header has, or that a writer adds by itself.
 bool standardAttribute(const std::string& name) {
     static constexpr std::array<const char*, 9> kNames = {
-        "channels",         "compression",        "dataWindow", "displayWindow", "lineOrder",
+        "channels",         "compression",        "dataWindow",        "displayWindow", "lineOrder",
         "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth", "Software"};
     return std::any_of(kNames.begin(), kNames.end(), [&](const char* n) { return name == n; });
 }
@@ -69,8 +69,8 @@ ExrHeader readExrHeader(const std::string& path) {
         for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
             out.channels.emplace_back(it.name());
             const Imf::Channel& c = it.channel();
-            out.allFloat = out.allFloat && c.type == Imf::FLOAT && c.xSampling == 1 &&
-                           c.ySampling == 1;
+            out.allFloat =
+                out.allFloat && c.type == Imf::FLOAT && c.xSampling == 1 && c.ySampling == 1;
         }
         out.compression = compressionOf(h.compression());
         for (auto it = h.begin(); it != h.end(); ++it) {

@@ -11,6 +11,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "support/cli.h"
 #include "support/oiio_image.h"
@@ -130,15 +131,13 @@ TEST_CASE("regions: merged parts are the one-process render (channels, header, P
     renderFull(d);
     const OiioImage full(d / "full.exr");
     const std::vector<std::vector<std::string>> splits = {
-        {"0,0,96,37", "0,37,96,54"},
-        {"0,0,33,21", "33,0,96,21", "0,21,50,54", "50,21,96,54"}};
+        {"0,0,96,37", "0,37,96,54"}, {"0,0,33,21", "33,0,96,21", "0,21,50,54", "50,21,96,54"}};
     for (const auto& split : splits) {
         CAPTURE(split.size());
         renderParts(d, split);
         const fs::path exr = d / "merged.exr", png = d / "merged.png";
-        const Run m = run("merge -o " + exr.string() + " --png " + png.string() +
-                              partList(d, split.size()),
-                          d);
+        const Run m = run(
+            "merge -o " + exr.string() + " --png " + png.string() + partList(d, split.size()), d);
         INFO(m.err);
         REQUIRE(m.status == 0);
         const OiioImage merged(exr);
@@ -201,6 +200,37 @@ TEST_CASE("regions: merge refuses a missing, overlapping, foreign or non-region 
     e = merge(" " + (d / "full.exr").string());
     CHECK(e.find("full.exr: is not a sandref region (no sandref:region attribute") !=
           std::string::npos);
+    // Parts rewritten (through OpenImageIO, keeping the header) with another frame size,
+    // other channels, or a data window that is not the region the header names.
+    const auto rewritten = [&](const std::string& name, const auto& change) {
+        OiioImage img(d / "p1.exr");
+        change(img.spec);
+        const fs::path f = d / "edited" / (name + ".exr");
+        fs::create_directories(f.parent_path());
+        img.write(f);
+        return f.string();
+    };
+    const std::string wide = rewritten("wide", [](OIIO::ImageSpec& s) { s.full_width = 100; });
+    const std::string renamed =
+        rewritten("renamed", [](OIIO::ImageSpec& s) { s.channelnames[0] = "Q"; });
+    const std::string moved1 = rewritten("moved", [](OIIO::ImageSpec& s) { s.x = 34; });
+    const std::vector<std::string> withEdits = listFolder(d);
+    const auto mergeEdited = [&](const std::string& part) {
+        const Run r = run("merge -o " + out.string() + " " + p + "0.exr " + part, d);
+        CHECK(r.status == 2);
+        CHECK(lines(r.err) == 1);
+        CHECK(slurp(out) == "previous");
+        CHECK(listFolder(d) == withEdits);
+        return r.err;
+    };
+    CHECK(mergeEdited(wide).find(wide + ": is a region of a 100x54 frame but " + p +
+                                 "0.exr of a 96x54 one") != std::string::npos);
+    CHECK(mergeEdited(renamed).find(renamed + ": has other channels than " + p + "0.exr") !=
+          std::string::npos);
+    CHECK(mergeEdited(moved1).find(moved1 + ": is not a sandref region (its sandref:region "
+                                            "'33,0,96,21' is not its data window (34,0,97,21)") !=
+          std::string::npos);
+    fs::remove_all(d / "edited");
     // --png needs each part's PNG.
     fs::rename(d / "p1.png", d / "p1.png.away");
     const std::vector<std::string> moved = listFolder(d);
@@ -241,4 +271,38 @@ TEST_CASE("regions: diff compares a region only with the same region", "[cli][re
     const Run same = run("diff " + p0 + " " + (d / "p1.exr").string(), d);
     INFO(same.out << same.err);
     CHECK(same.status == 0);
+    // relight would take a region's G-buffer for a frame of its size: refused.
+    const Run relight = run("relight " + p0 + " " + kSource + "/scenes/all-layers.json -o " +
+                                (d / "relit.exr").string(),
+                            d);
+    CHECK(relight.status == 2);
+    CHECK(relight.err.find(p0 + ": holds pixels (7, 5)-(41, 33) of a 96x54 frame; a G-buffer "
+                                "must be the whole frame") != std::string::npos);
+    CHECK_FALSE(fs::exists(d / "relit.exr"));
+}
+
+TEST_CASE("regions: probe --test reads a region's file at frame coordinates",
+          "[cli][regions][probe]") {
+    const fs::path d = tempDir("region-probe");
+    renderFull(d);
+    renderParts(d, {"7,5,41,33"});
+    const std::string like = " --like " + (d / "full.exr").string() + " --json --test ";
+    const Run a = run("probe" + like + (d / "full.exr").string() + " 20 11", d);
+    const Run b = run("probe" + like + (d / "p0.exr").string() + " 20 11", d);
+    INFO(a.err << b.err);
+    REQUIRE(a.status == 0);
+    REQUIRE(b.status == 0);
+    // The region's file gives the whole frame's values at (20, 11): all 43 channels, each equal
+    // to sandref's own.
+    const nlohmann::json ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+    CHECK(jb["comparison"]["channels"].size() == 43);
+    CHECK(jb["comparison"]["channels"] == ja["comparison"]["channels"]);
+    CHECK(jb["comparison"]["beyondRow"] == 0);
+    for (const auto& c : jb["comparison"]["channels"]) {
+        CHECK(c["difference"] == 0.0);
+    }
+    const Run out = run("probe" + like + (d / "p0.exr").string() + " 6 11", d);
+    CHECK(out.status == 2);
+    CHECK(out.err.find("p0.exr: pixel (6, 11) is not in the pixels (7, 5)-(41, 33) this region "
+                       "holds") != std::string::npos);
 }

@@ -96,8 +96,7 @@ void checkRegions(const Scene& scene, const std::vector<Rect>& regions) {
 
 } // namespace
 
-TEST_CASE("regions: the window holds the region, bloom's halo and whole tiles",
-          "[regions]") {
+TEST_CASE("regions: the window holds the region, bloom's halo and whole tiles", "[regions]") {
     const Scene on = regionScene(96, 54, 1, "float", true, "trilinear");
     CHECK(bloomHalo(on.render.compose.bloom) == 18); // ceil(3 * 6)
     const Rect w = regionWindow(on, Rect{37, 21, 41, 22});
