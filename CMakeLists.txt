@@ -162,7 +162,7 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 file(GLOB cli_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.h)
 set(cli_deps sandref_cliopts sandref_compare sandref_core sandref_image sandref_mesh sandref_passes
   sandref_scene sandref_shading sandref_surface sandref_texture CLI11::CLI11
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json OpenSSL::Crypto TBB::tbb)
 add_executable(sandref_cli ${cli_srcs})
 target_link_libraries(sandref_cli PRIVATE ${cli_deps} sandref_options)
 set_target_properties(sandref_cli PROPERTIES OUTPUT_NAME sandref)

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "cli_common.h"
+#include "diff_judge.h"
 #include "diff_outputs.h"
 #include "sandref/compare/compare.h"
 #include "sandref/compare/profile.h"
@@ -73,45 +74,6 @@ compare::FlipSettings flipSettings(const DiffArgs& a) {
     }
     f.exposures = a.exposures;
     return f;
-}
-
-// The folders a profile name is looked up in: beside the binary (the build tree's copy), the
-// installed share/sandref/profiles, then the source tree the binary was built from.
-std::vector<std::string> profileDirs() {
-    std::vector<std::string> dirs;
-    std::error_code ec;
-    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
-        dirs.push_back((exe.parent_path() / "profiles").string());
-        dirs.push_back((exe.parent_path().parent_path() / "share/sandref/profiles").string());
-    }
-    dirs.emplace_back(SANDREF_PROFILE_SOURCE_DIR);
-    return dirs;
-}
-
-// --profile NAME|FILE: a value with a '/' or ending in .json is a file; otherwise a name.
-compare::Profile findProfile(const std::string& v) {
-    if (v.find('/') != std::string::npos ||
-        (v.size() > 5 && v.compare(v.size() - 5, 5, ".json") == 0)) {
-        return compare::readProfile(v);
-    }
-    std::vector<std::string> names;
-    for (const std::string& d : profileDirs()) {
-        names = compare::profileNames(d);
-        if (names.empty()) {
-            continue;
-        }
-        if (std::find(names.begin(), names.end(), v) != names.end()) {
-            return compare::readProfile(d + "/" + v + ".json");
-        }
-        break; // the first folder that has profiles is the installed set
-    }
-    std::string list;
-    for (const std::string& n : names) {
-        list += (list.empty() ? "" : ", ") + n;
-    }
-    throw InputError("--profile " + v + ": unknown profile (valid names: " +
-                     (list.empty() ? std::string("none installed") : list) + ")");
 }
 
 compare::EncodingOverride encodingOf(const std::string& v) {
@@ -199,18 +161,7 @@ int runDiff(const DiffArgs& a) {
     if (a.flipY) {
         compare::flipVertically(test);
     }
-    // Encodings are never mixed (docs/compare.md, "Encodings").
-    const bool codes = compare::reconcileEncodings(ref, test, opt);
-    if (!a.mask.empty()) {
-        opt.judged = compare::readMask(a.mask, ref);
-    }
-    if (profile) {
-        compare::applyProfile(*profile, ref, opt); // reads the float reference's A and header
-    }
-    if (codes) {
-        ref = compare::displayCodes(ref, test);
-    }
-    const compare::Report rep = compare::compareImages(ref, test, opt);
+    const compare::Report rep = judgePair(ref, test, opt, profile ? &*profile : nullptr, a.mask);
     warnThresholds(a, ref, rep);
     if (!a.diffExr.empty()) {
         compare::writeDiffExr(tmp[0], a.diffExr, rep);
@@ -234,6 +185,61 @@ void optionalNumber(CLI::App& app, const char* name, std::optional<T>& dst, cons
 }
 
 } // namespace
+
+// The folders a profile name is looked up in: beside the binary (the build tree's copy), the
+// installed share/sandref/profiles, then the source tree the binary was built from.
+std::vector<std::string> profileDirs() {
+    std::vector<std::string> dirs;
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        dirs.push_back((exe.parent_path() / "profiles").string());
+        dirs.push_back((exe.parent_path().parent_path() / "share/sandref/profiles").string());
+    }
+    dirs.emplace_back(SANDREF_PROFILE_SOURCE_DIR);
+    return dirs;
+}
+
+compare::Profile findProfile(const std::string& v) {
+    if (v.find('/') != std::string::npos ||
+        (v.size() > 5 && v.compare(v.size() - 5, 5, ".json") == 0)) {
+        return compare::readProfile(v);
+    }
+    std::vector<std::string> names;
+    for (const std::string& d : profileDirs()) {
+        names = compare::profileNames(d);
+        if (names.empty()) {
+            continue;
+        }
+        if (std::find(names.begin(), names.end(), v) != names.end()) {
+            return compare::readProfile(d + "/" + v + ".json");
+        }
+        break; // the first folder that has profiles is the installed set
+    }
+    std::string list;
+    for (const std::string& n : names) {
+        list += (list.empty() ? "" : ", ") + n;
+    }
+    throw InputError("--profile " + v + ": unknown profile (valid names: " +
+                     (list.empty() ? std::string("none installed") : list) + ")");
+}
+
+compare::Report judgePair(compare::Image& ref, const compare::Image& test,
+                          compare::CompareOptions& opt, const compare::Profile* profile,
+                          const std::string& mask) {
+    // Encodings are never mixed (docs/compare.md, "Encodings").
+    const bool codes = compare::reconcileEncodings(ref, test, opt);
+    if (!mask.empty()) {
+        opt.judged = compare::readMask(mask, ref);
+    }
+    if (profile != nullptr) {
+        compare::applyProfile(*profile, ref, opt); // reads the float reference's A and header
+    }
+    if (codes) {
+        ref = compare::displayCodes(ref, test);
+    }
+    return compare::compareImages(ref, test, opt);
+}
 
 CLI::App* addDiffCommand(CLI::App& app, std::function<int()>& run) {
     auto a = std::make_shared<DiffArgs>();

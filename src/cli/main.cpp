@@ -1,5 +1,5 @@
 // sandref: command line entry point. Subcommands: render, relight, textures, export-mesh, probe,
-// bench, diff, params.
+// bench, diff, suite, params.
 #include <cstdio>
 #include <iostream>
 
@@ -7,6 +7,7 @@
 #include "gbuffer_import.h"
 #include "sandref/core/buffer.h"
 #include "sandref/core/error.h"
+#include "suite.h"
 
 int main(int argc, char** argv) {
     using namespace sandref;
@@ -109,6 +110,8 @@ int main(int argc, char** argv) {
 
     std::function<int()> runDiff;
     CLI::App* diff = addDiffCommand(app, runDiff);
+    std::function<int()> runSuite;
+    CLI::App* suite = addSuiteCommand(app, runSuite);
     bool markdown = false;
     CLI::App* params = app.add_subcommand("params", "List every scene parameter with its range");
     params->add_flag("--markdown", markdown, "Print the tables of docs/scene-format.md");
@@ -155,6 +158,9 @@ int main(int argc, char** argv) {
         }
         if (diff->parsed()) {
             return runDiff();
+        }
+        if (suite->parsed()) {
+            return runSuite();
         }
         if (params->parsed()) {
             return runParams(markdown);

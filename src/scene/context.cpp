@@ -22,8 +22,8 @@ void Context::fail(const std::string& path, const std::string& what) const {
         const std::string place = named != overrideOption.end() ? named->second : "--set " + *op;
         throw InputError(formatInputError("", 0, place, path == *op ? what : path + ": " + what));
     }
-    throw InputError(
-        formatInputError(file, lines.lineOf(path), path.empty() ? "top level" : path, what));
+    throw InputError(formatInputError(file, lines.lineOf(path) + firstLine - 1,
+                                      path.empty() ? "top level" : path, what));
 }
 
 void Context::unknownKey(const std::string& path, const std::string& hint) const {

@@ -24,6 +24,7 @@ public:
     std::string file;
     std::filesystem::path baseDir;
     SourceLines lines;
+    int firstLine = 1; // the line of the file where the text read into `lines` starts
     std::vector<std::string> overridePaths;            // resolved paths that overrides set
     std::map<std::string, std::string> overrideOption; // resolved path -> option ("--width")
     std::map<std::string, std::string> createdBy;      // object key created by an override -> it

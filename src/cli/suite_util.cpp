@@ -1,0 +1,313 @@
+// The suite's small tools (suite.h): the pixel hash, the machine a result came from, the sweep of
+// dead writers' temporaries, atomic single files, and child processes with a time limit.
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <regex>
+#include <sstream>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <openssl/evp.h>
+
+#include "sandref/compare/image_io.h"
+#include "sandref/core/error.h"
+#include "sandref/core/output_files.h"
+#include "sandref/core/simd.h"
+#include "suite.h"
+#include "suite_internal.h"
+
+extern char** environ;
+
+namespace sandref::cli::suite {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class Sha256 {
+public:
+    Sha256() : mCtx(EVP_MD_CTX_new()) {
+        if (mCtx == nullptr || EVP_DigestInit_ex(mCtx, EVP_sha256(), nullptr) != 1) {
+            throw RenderError("SHA-256: OpenSSL failed to start a digest");
+        }
+    }
+    ~Sha256() { EVP_MD_CTX_free(mCtx); }
+    Sha256(const Sha256&) = delete;
+    Sha256& operator=(const Sha256&) = delete;
+    void add(const void* p, std::size_t n) {
+        if (EVP_DigestUpdate(mCtx, p, n) != 1) {
+            throw RenderError("SHA-256: OpenSSL failed");
+        }
+    }
+    void add(const std::string& s) { add(s.data(), s.size()); }
+    std::string hex() {
+        unsigned char d[EVP_MAX_MD_SIZE];
+        unsigned int n = 0;
+        if (EVP_DigestFinal_ex(mCtx, d, &n) != 1) {
+            throw RenderError("SHA-256: OpenSSL failed");
+        }
+        static const char* kHex = "0123456789abcdef";
+        std::string s;
+        for (unsigned int i = 0; i < n; ++i) {
+            s += kHex[d[i] >> 4];
+            s += kHex[d[i] & 15];
+        }
+        return s;
+    }
+
+private:
+    EVP_MD_CTX* mCtx;
+};
+
+} // namespace
+
+std::string pixelHash(const std::string& exr) {
+    return pixelHash(compare::readImage(exr));
+}
+
+std::string pixelHash(const compare::Image& img) {
+    std::vector<std::size_t> order(img.channels.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return img.channels[a] < img.channels[b]; });
+    Sha256 h;
+    h.add("sandref-pixels 1\n" + std::to_string(img.width) + "x" + std::to_string(img.height) +
+          " " + std::to_string(img.channels.size()) + "\n");
+    for (std::size_t c : order) {
+        h.add(img.channels[c] + "\n");
+    }
+    const std::size_t nc = img.channels.size();
+    std::vector<unsigned char> row(static_cast<std::size_t>(img.width) * 4);
+    for (std::size_t c : order) {
+        for (int y = 0; y < img.height; ++y) {
+            for (int x = 0; x < img.width; ++x) {
+                const std::size_t p =
+                    static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) +
+                    static_cast<std::size_t>(x);
+                std::uint32_t bits = 0;
+                std::memcpy(&bits, &img.values[p * nc + c], 4);
+                for (int b = 0; b < 4; ++b) { // little-endian whatever the host
+                    row[static_cast<std::size_t>(x) * 4 + static_cast<std::size_t>(b)] =
+                        static_cast<unsigned char>(bits >> (8 * b));
+                }
+            }
+            h.add(row.data(), row.size());
+        }
+    }
+    return h.hex();
+}
+
+Machine thisMachine() {
+    Machine m;
+    char host[256] = {};
+    if (::gethostname(host, sizeof host - 1) == 0) {
+        m.host = host;
+    }
+    std::ifstream cpu("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(cpu, line)) {
+        if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) {
+            m.cpu = line.substr(line.find(':') + 2);
+            break;
+        }
+    }
+    m.simd = activeSimdTarget();
+    return m;
+}
+
+std::size_t sweepTemporaries(const std::string& dir) {
+    // OutputSet's names: ".<stem>.tmp<PID>-<n><ext>" (and ".bak" links during a commit).
+    static const std::regex kTemp(R"(^\..*\.(tmp|bak)([0-9]+)-[0-9]+(\.[^.]*)?$)");
+    std::size_t removed = 0;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) {
+        return 0;
+    }
+    for (auto it = fs::recursive_directory_iterator(dir, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        std::smatch m;
+        const std::string name = it->path().filename().string();
+        if (!it->is_regular_file(ec) || !std::regex_match(name, m, kTemp)) {
+            continue;
+        }
+        const long pid = std::stol(m[2].str());
+        if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 &&
+            errno == ESRCH && fs::remove(it->path(), ec)) {
+            ++removed;
+        }
+    }
+    return removed;
+}
+
+void writeAtomically(const std::string& path, const std::string& bytes, const char* what) {
+    OutputSet set;
+    writeFileChecked(set.add(path), bytes, what);
+    set.commit();
+}
+
+std::string readText(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) {
+        throw InputError(path + ": cannot read: " + std::strerror(errno));
+    }
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+std::string fileNameOf(const std::string& id) {
+    std::string s = id;
+    for (char& c : s) {
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-' && c != '_') {
+            c = '_';
+        }
+    }
+    return s.empty() || s[0] == '.' ? "_" + s : s;
+}
+
+std::vector<std::string> splitCommand(const std::string& text) {
+    std::vector<std::string> words;
+    std::string w;
+    bool inWord = false;
+    char quote = 0;
+    for (char c : text) {
+        if (quote != 0) {
+            if (c == quote) {
+                quote = 0;
+            } else {
+                w += c;
+            }
+        } else if (c == '\'' || c == '"') {
+            quote = c;
+            inWord = true;
+        } else if (c == ' ' || c == '\t' || c == '\n') {
+            if (inWord) {
+                words.push_back(w);
+                w.clear();
+                inWord = false;
+            }
+        } else {
+            w += c;
+            inWord = true;
+        }
+    }
+    if (quote != 0) {
+        throw InputError(std::string("unterminated ") + quote + " quote");
+    }
+    if (inWord) {
+        words.push_back(w);
+    }
+    if (words.empty()) {
+        throw InputError("an empty command");
+    }
+    return words;
+}
+
+ChildResult runChild(const std::vector<std::string>& argv, double timeout) {
+    ChildResult r;
+    int fds[2];
+    if (::pipe2(fds, O_CLOEXEC) != 0) {
+        r.error = std::string("cannot make a pipe: ") + std::strerror(errno);
+        return r;
+    }
+    posix_spawn_file_actions_t fa;
+    posix_spawnattr_t attr;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawnattr_init(&attr);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
+    // Its own process group, so a timeout kills what it started too; default signals.
+    sigset_t none, all;
+    sigemptyset(&none);
+    sigfillset(&all);
+    posix_spawnattr_setsigmask(&attr, &none);
+    posix_spawnattr_setsigdefault(&attr, &all);
+    posix_spawnattr_setpgroup(&attr, 0);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK |
+                                        POSIX_SPAWN_SETSIGDEF);
+    std::vector<char*> args;
+    for (const std::string& a : argv) {
+        args.push_back(const_cast<char*>(a.c_str()));
+    }
+    args.push_back(nullptr);
+    pid_t pid = -1;
+    const int rc = ::posix_spawnp(&pid, args[0], &fa, &attr, args.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&attr);
+    ::close(fds[1]);
+    if (rc != 0) {
+        ::close(fds[0]);
+        r.error = "cannot run '" + argv[0] + "': " + std::strerror(rc);
+        return r;
+    }
+    constexpr std::size_t kKeep = 64 * 1024;
+    std::string err;
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::milliseconds(static_cast<long long>(timeout * 1000.0));
+    for (;;) {
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                              deadline - std::chrono::steady_clock::now())
+                              .count();
+        if (left <= 0) {
+            r.timedOut = true;
+            ::kill(-pid, SIGKILL);
+            break;
+        }
+        pollfd p{fds[0], POLLIN, 0};
+        const int n = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, 1000)));
+        if (n < 0 && errno != EINTR) {
+            break;
+        }
+        if (n > 0) {
+            char buf[4096];
+            const ssize_t got = ::read(fds[0], buf, sizeof buf);
+            if (got <= 0) {
+                break; // every writer closed: the child (and what it started) is done with it
+            }
+            err.append(buf, static_cast<std::size_t>(got));
+            if (err.size() > 2 * kKeep) {
+                err.erase(0, err.size() - kKeep);
+            }
+        }
+    }
+    ::close(fds[0]);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (WIFEXITED(status)) {
+        r.status = WEXITSTATUS(status);
+    } else if (WIFSIGNALED(status)) {
+        r.signal = WTERMSIG(status);
+    }
+    // The last 20 lines, at most 2000 bytes.
+    while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) {
+        err.pop_back();
+    }
+    std::size_t cut = err.size() > 2000 ? err.size() - 2000 : 0;
+    std::size_t at = err.size();
+    for (int lines = 0; lines < 20 && at > cut; ++lines) {
+        const std::size_t nl = err.rfind('\n', at - 1);
+        if (nl == std::string::npos || nl < cut) {
+            break;
+        }
+        at = nl;
+        if (lines == 19) {
+            cut = nl + 1;
+        }
+    }
+    r.stderrTail = err.substr(cut);
+    return r;
+}
+
+} // namespace sandref::cli::suite
