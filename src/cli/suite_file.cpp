@@ -50,61 +50,65 @@ public:
             if (JsonFile::isComment(k)) {
                 continue;
             }
-            if (k == "id") {
-                checkId(v, at);
-            } else if (k == "scene") {
-                if (jf.string(v, at).empty()) {
-                    jf.fail(at, "expected a scene file or name, got an empty string");
+            checkValue(k, v, at);
+        }
+    }
+
+    // One case key's value.
+    void checkValue(const std::string& k, const Json& v, const std::string& at) const {
+        if (k == "id") {
+            checkId(v, at);
+        } else if (k == "scene") {
+            if (jf.string(v, at).empty()) {
+                jf.fail(at, "expected a scene file or name, got an empty string");
+            }
+        } else if (k == "set") {
+            jf.object(v, at);
+            for (const auto& s : v.items()) {
+                if (s.key().empty()) {
+                    jf.fail(JsonFile::key(at, s.key()), "expected a scene path");
                 }
-            } else if (k == "set") {
-                jf.object(v, at);
-                for (const auto& s : v.items()) {
-                    if (s.key().empty()) {
-                        jf.fail(JsonFile::key(at, s.key()), "expected a scene path");
-                    }
+            }
+        } else if (k == "size") {
+            parseSize(v, at);
+        } else if (k == "sampling") {
+            (void)jf.oneOf(v, at, kSamplings);
+        } else if (k == "interpolation") {
+            (void)jf.oneOf(v, at, {"snapped", "unsnapped"});
+        } else if (k == "precision") {
+            (void)jf.oneOf(v, at, {"float", "double"});
+        } else if (k == "spp") {
+            const int n = jf.integer(v, at, 1, 1024);
+            if ((n & (n - 1)) != 0) {
+                jf.fail(at, "must be a power of two (got " + std::to_string(n) + ")");
+            }
+        } else if (k == "truth") {
+            (void)jf.boolean(v, at);
+        } else if (k == "regions") {
+            (void)jf.integer(v, at, 1, 4096);
+        } else if (k == "test") {
+            checkTest(v, at);
+        } else if (k == "judge") {
+            checkJudge(v, at);
+        } else if (k == "tags") {
+            jf.array(v, at);
+            for (std::size_t i = 0; i < v.size(); ++i) {
+                checkName(v[i], JsonFile::index(at, i), "tag");
+            }
+        } else if (k == "xfail") {
+            jf.checkKeys(v, at, {"reason", "hash"});
+            for (const char* req : {"reason", "hash"}) {
+                if (!v.contains(req)) {
+                    jf.fail(at, std::string("missing required key '") + req + "'");
                 }
-            } else if (k == "size") {
-                parseSize(v, at);
-            } else if (k == "sampling") {
-                (void)jf.oneOf(v, at, kSamplings);
-            } else if (k == "interpolation") {
-                (void)jf.oneOf(v, at, {"snapped", "unsnapped"});
-            } else if (k == "precision") {
-                (void)jf.oneOf(v, at, {"float", "double"});
-            } else if (k == "spp") {
-                const int n = jf.integer(v, at, 1, 1024);
-                if ((n & (n - 1)) != 0) {
-                    jf.fail(at, "must be a power of two (got " + std::to_string(n) + ")");
-                }
-            } else if (k == "truth") {
-                (void)jf.boolean(v, at);
-            } else if (k == "regions") {
-                (void)jf.integer(v, at, 1, 4096);
-            } else if (k == "test") {
-                checkTest(v, at);
-            } else if (k == "judge") {
-                checkJudge(v, at);
-            } else if (k == "tags") {
-                jf.array(v, at);
-                for (std::size_t i = 0; i < v.size(); ++i) {
-                    checkName(v[i], JsonFile::index(at, i), "tag");
-                }
-            } else if (k == "xfail") {
-                jf.checkKeys(v, at, {"reason", "hash"});
-                for (const char* req : {"reason", "hash"}) {
-                    if (!v.contains(req)) {
-                        jf.fail(at, std::string("missing required key '") + req + "'");
-                    }
-                }
-                if (jf.string(v["reason"], JsonFile::key(at, "reason")).empty()) {
-                    jf.fail(JsonFile::key(at, "reason"), "expected a reason, got an empty string");
-                }
-                const std::string h = jf.string(v["hash"], JsonFile::key(at, "hash"));
-                if (h.size() != 64 ||
-                    h.find_first_not_of("0123456789abcdef") != std::string::npos) {
-                    jf.fail(JsonFile::key(at, "hash"),
-                            "expected the 64 lower-case hex digits of `sandref suite hash`");
-                }
+            }
+            if (jf.string(v["reason"], JsonFile::key(at, "reason")).empty()) {
+                jf.fail(JsonFile::key(at, "reason"), "expected a reason, got an empty string");
+            }
+            const std::string h = jf.string(v["hash"], JsonFile::key(at, "hash"));
+            if (h.size() != 64 || h.find_first_not_of("0123456789abcdef") != std::string::npos) {
+                jf.fail(JsonFile::key(at, "hash"),
+                        "expected the 64 lower-case hex digits of `sandref suite hash`");
             }
         }
     }
@@ -500,8 +504,8 @@ Suite readSuite(const std::string& path) {
                     for (std::size_t i = 0; i < v.size(); ++i) {
                         const std::string vAt = JsonFile::index(aAt, i);
                         r.checkName(v[i], vAt, "matrix value");
+                        r.checkValue(a.key(), v[i], vAt);
                         Json frag = {{a.key(), v[i]}};
-                        r.checkFragment(frag, vAt, false);
                         axis.values.emplace_back(v[i].get<std::string>(), r.resolved(frag));
                     }
                 } else if (v.is_object()) {

@@ -327,7 +327,7 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
         if (h == c.xfail->hash) {
             if (failed) {
                 status = kXfail;
-                m["reasons"].push_back("expected failure: " + c.xfail->reason);
+                m["reasons"].insert(m["reasons"].begin(), "expected failure: " + c.xfail->reason);
             } else {
                 m["notes"].push_back("the expected failure (" + c.xfail->reason +
                                      ") passes now: remove its xfail");
