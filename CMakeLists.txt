@@ -249,6 +249,14 @@ if(SANDREF_BUILD_TESTS)
     catch_discover_tests(test_gl TEST_PREFIX "gl: " WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
       PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SANDREF_GL_SKIP"
       ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/unit/gl/lsan.supp:print_suppressions=0")
+    # suites/ports.json at its small size against sandref-gl (tests/suite/ports_small.cmake).
+    add_test(NAME "suite: ports.json --filter small against sandref-gl"
+      COMMAND ${CMAKE_COMMAND} -DSANDREF=$<TARGET_FILE:sandref_cli>
+              -DSANDREF_GL=$<TARGET_FILE:sandref_gl_cli> -DSOURCE=${PROJECT_SOURCE_DIR}
+              -DWORK=${PROJECT_BINARY_DIR}/suite-ports-small
+              -P ${PROJECT_SOURCE_DIR}/tests/suite/ports_small.cmake)
+    set_tests_properties("suite: ports.json --filter small against sandref-gl" PROPERTIES
+      TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SANDREF_GL_SKIP" LABELS suite)
   endif()
   # The HTML report of `sandref diff` in a real headless browser (tests/browser/test_report.py):
   # Debian's chromium, driven through chromium-driver by python3-selenium, which Debian installs
