@@ -22,7 +22,7 @@
 
 namespace sandref::cli {
 
-// `sandref merge`'s library entry (docs/regions.md): assembles region EXRs into the frame's EXR
+// `sandref merge`'s library entry (docs/suites.md, "Region-split references"): assembles region EXRs into the frame's EXR
 // and PNG; throws InputError naming a missing or overlapping region or a key mismatch.
 void mergeRegionFiles(const std::vector<std::string>& parts, const std::string& exr,
                       const std::string& png);
@@ -157,6 +157,9 @@ struct ChildResult {
 // Splits a command template into words (no shell): spaces separate words, '...' and "..."
 // quote, placeholders expand inside words. Throws InputError on an unterminated quote.
 [[nodiscard]] std::vector<std::string> splitCommand(const std::string& text);
+
+// `s` in single quotes for /bin/sh (a quote inside as '\'').
+[[nodiscard]] std::string shellQuote(const std::string& s);
 
 // "dunes-trilinear-160x90" as a file name (anything but [A-Za-z0-9._-] becomes '_').
 [[nodiscard]] std::string fileNameOf(const std::string& id);

@@ -11,7 +11,7 @@
 
 namespace sandref::cli {
 
-// Until `sandref merge` is in the build (docs/regions.md), a split reference cannot be
+// Until `sandref merge` is in the build (docs/suites.md, "Region-split references"), a split reference cannot be
 // assembled: the region's library entry, when linked, replaces this one.
 __attribute__((weak)) void mergeRegionFiles(const std::vector<std::string>&, const std::string&,
                                             const std::string&) {

@@ -42,14 +42,6 @@ std::string selfPath() {
     return ec ? std::string("sandref") : exe.string();
 }
 
-std::string shellQuote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) {
-        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    }
-    return q + "'";
-}
-
 Json taskJson(const Task& t) {
     Json j = Json::object();
     j["index"] = t.index;

@@ -2,6 +2,7 @@
 // that lists every case (its verdict, reasons, hashes, timings and machine) and links the case's
 // own page, the diff report of `sandref diff --html`; and, per renderKey, whether every machine
 // and SIMD target that rendered that reference produced the same pixel hash.
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -54,7 +55,9 @@ void report(const std::string& out, const std::vector<std::string>& others) {
         ".PASS{background:#d8f5d8}.FAIL{background:#f8d0d0}.XFAIL{background:#f5ecc8}"
         ".ERROR{background:#f0c0f0}.same{background:#d8f5d8}.differ{background:#f8d0d0}"
         "</style></head><body>\n<h1>sandref suite report</h1>\n";
-    h += "<p>Suite <code>" + xmlEscape(results.value("suite", "")) + "</code>, sandref " +
+    const std::string suiteFile = results.value("suite", "");
+    h += "<p>Suite <code title=\"" + xmlEscape(suiteFile) + "\">" +
+         xmlEscape(fs::path(suiteFile).filename().string()) + "</code>, sandref " +
          xmlEscape(results.value("sandref", "")) + ". Exit status <b>" +
          std::to_string(results.value("exit", 2)) + "</b>.</p>\n<p>";
     for (const char* k : {kPass, kFail, kXfail, kError}) {
@@ -90,7 +93,11 @@ void report(const std::string& out, const std::vector<std::string>& others) {
         }
         const Json tm = c.value("timings", Json::object());
         const auto sec = [&](const char* k) {
-            return "<td>" + (tm.contains(k) ? formatSeconds(tm[k].get<double>()) : "") + "</td>";
+            char buf[32] = "";
+            if (tm.contains(k)) {
+                std::snprintf(buf, sizeof buf, "%.3f", tm[k].get<double>());
+            }
+            return "<td>" + std::string(buf) + "</td>";
         };
         const std::string cached = c.value("cached", false) ? " (cached)" : "";
         h += "<tr><td>" + id + "</td><td class=\"" + st + "\">" + st + "</td><td>" + why + "</td>" +

@@ -52,14 +52,6 @@ std::string expand(const std::string& text,
     return out;
 }
 
-std::string shellQuote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) {
-        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    }
-    return q + "'";
-}
-
 std::string stem(const std::string& path) {
     return fs::path(path).stem().string();
 }
@@ -263,7 +255,12 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
         compare::readImage(ref, compare::EncodingOverride::FromFile, "--ref-encoding");
     compare::Image testImg = compare::readImage(test);
     const auto th = Clock::now();
-    m["hashes"] = {{"reference", pixelHash(refImg)}, {"test", pixelHash(testImg)}};
+    // The reference's hash was taken when it entered the cache (its record), else now.
+    std::string refHash = referenceMachine(t.cache, m.value("cacheKey", "")).value("hash", "");
+    if (refHash.empty()) {
+        refHash = pixelHash(refImg);
+    }
+    m["hashes"] = {{"reference", refHash}, {"test", pixelHash(testImg)}};
     hashSeconds = since(th);
     compare::CompareOptions opt;
     opt.keepMaps = true; // the case's page

@@ -1,6 +1,7 @@
 // The suite's small tools (suite.h): the pixel hash, the machine a result came from, the sweep of
 // dead writers' temporaries, atomic single files, and child processes with a time limit.
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -86,23 +87,28 @@ std::string pixelHash(const compare::Image& img) {
     for (std::size_t c : order) {
         h.add(img.channels[c] + "\n");
     }
-    const std::size_t nc = img.channels.size();
-    std::vector<unsigned char> row(static_cast<std::size_t>(img.width) * 4);
-    for (std::size_t c : order) {
-        for (int y = 0; y < img.height; ++y) {
-            for (int x = 0; x < img.width; ++x) {
-                const std::size_t p =
-                    static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) +
-                    static_cast<std::size_t>(x);
-                std::uint32_t bits = 0;
-                std::memcpy(&bits, &img.values[p * nc + c], 4);
-                for (int b = 0; b < 4; ++b) { // little-endian whatever the host
-                    row[static_cast<std::size_t>(x) * 4 + static_cast<std::size_t>(b)] =
-                        static_cast<unsigned char>(bits >> (8 * b));
+    // Row by row, each pixel's values in name order, as 32-bit little-endian floats: one pass
+    // over the interleaved array (a pass per channel would read all of it once per channel).
+    const std::size_t nc = img.channels.size(), w = static_cast<std::size_t>(img.width);
+    const bool identity = std::is_sorted(order.begin(), order.end());
+    std::vector<std::uint32_t> row(w * nc);
+    for (std::size_t y = 0; y < static_cast<std::size_t>(img.height); ++y) {
+        const float* src = img.values.data() + y * w * nc;
+        if (identity) {
+            std::memcpy(row.data(), src, row.size() * sizeof(float));
+        } else {
+            for (std::size_t x = 0; x < w; ++x) {
+                for (std::size_t k = 0; k < nc; ++k) {
+                    std::memcpy(&row[x * nc + k], &src[x * nc + order[k]], sizeof(float));
                 }
             }
-            h.add(row.data(), row.size());
         }
+        if constexpr (std::endian::native == std::endian::big) {
+            for (std::uint32_t& b : row) {
+                b = __builtin_bswap32(b);
+            }
+        }
+        h.add(row.data(), row.size() * sizeof(std::uint32_t));
     }
     return h.hex();
 }
@@ -173,6 +179,14 @@ std::string fileNameOf(const std::string& id) {
         }
     }
     return s.empty() || s[0] == '.' ? "_" + s : s;
+}
+
+std::string shellQuote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) {
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    }
+    return q + "'";
 }
 
 std::vector<std::string> splitCommand(const std::string& text) {

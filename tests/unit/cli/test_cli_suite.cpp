@@ -585,7 +585,7 @@ TEST_CASE("suite regions: plan splits a truth or high-spp reference into bands o
         run("render " + kScenes + "/dunes.json --width 64 --height 36 -q -o " + whole, d).status ==
         0);
     const std::string wholeHash = run("suite hash " + whole, d).out.substr(0, 64);
-    // Bit-exact regions come with `sandref render --region` (docs/regions.md); a build without
+    // Bit-exact regions come with `sandref render --region` (docs/suites.md, "Region-split references"); a build without
     // it must refuse the region tasks (exit 2, no marker) and merge must refuse the frame.
     const bool regions =
         run("render " + kScenes + "/dunes.json --width 64 --height 36 -q --region 0,0,64,12 -o " +
