@@ -159,6 +159,42 @@ void printErrors(const std::string& out) {
     }
 }
 
+int runSuiteCommand(SuiteArgs& a, const CLI::App* runCmd, const CLI::App* planCmd,
+                    const CLI::App* taskCmd, const CLI::App* mergeCmd, const CLI::App* reportCmd) {
+    if (runCmd->parsed()) {
+        const int st = runSuite(a);
+        printErrors(fs::canonical(a.plan.out).string());
+        return st;
+    }
+    if (planCmd->parsed()) {
+        const std::size_t n = plan(a.plan);
+        std::cout << "planned " << n << " tasks in " << fs::canonical(a.plan.out).string()
+                  << "/manifest.jsonl\n";
+        return kExitOk;
+    }
+    if (taskCmd->parsed()) {
+        const Task t = readManifestLine(a.manifest, a.index);
+        if (!t.simd.empty()) {
+            forceSimdTarget(t.simd);
+        }
+        runTask(t, a.force);
+        return kExitOk;
+    }
+    if (mergeCmd->parsed()) {
+        const int st = merge(a.outOnly);
+        printErrors(fs::canonical(a.outOnly).string());
+        return st;
+    }
+    if (reportCmd->parsed()) {
+        report(a.outOnly, a.with);
+        return kExitOk;
+    }
+    for (const std::string& f : a.files) {
+        std::cout << pixelHash(f) << (a.files.size() > 1 ? "  " + f : "") << '\n';
+    }
+    return kExitOk;
+}
+
 } // namespace
 
 CLI::App* addSuiteCommand(CLI::App& app, std::function<int()>& run) {
@@ -194,38 +230,14 @@ CLI::App* addSuiteCommand(CLI::App& app, std::function<int()>& run) {
     CLI::App* hashCmd = s->add_subcommand("hash", "Print the pixel hash of images");
     hashCmd->add_option("files", a->files, "EXR (or any image) files")->required();
     run = [a, runCmd, planCmd, taskCmd, mergeCmd, reportCmd, hashCmd]() -> int {
-        if (runCmd->parsed()) {
-            const int st = runSuite(*a);
-            printErrors(fs::canonical(a->plan.out).string());
-            return st;
+        // A suite step that cannot finish exits 2 whatever stopped it (docs/suites.md, "Exit
+        // statuses"): a driver retries it, and 1 stays the verdict of a failing case.
+        try {
+            return runSuiteCommand(*a, runCmd, planCmd, taskCmd, mergeCmd, reportCmd);
+        } catch (const std::exception& e) {
+            std::cerr << "sandref: error: " << e.what() << '\n';
+            return kExitBadInput;
         }
-        if (planCmd->parsed()) {
-            const std::size_t n = plan(a->plan);
-            std::cout << "planned " << n << " tasks in " << fs::canonical(a->plan.out).string()
-                      << "/manifest.jsonl\n";
-            return kExitOk;
-        }
-        if (taskCmd->parsed()) {
-            const Task t = readManifestLine(a->manifest, a->index);
-            if (!t.simd.empty()) {
-                forceSimdTarget(t.simd);
-            }
-            runTask(t, a->force);
-            return kExitOk;
-        }
-        if (mergeCmd->parsed()) {
-            const int st = merge(a->outOnly);
-            printErrors(fs::canonical(a->outOnly).string());
-            return st;
-        }
-        if (reportCmd->parsed()) {
-            report(a->outOnly, a->with);
-            return kExitOk;
-        }
-        for (const std::string& f : a->files) {
-            std::cout << pixelHash(f) << (a->files.size() > 1 ? "  " + f : "") << '\n';
-        }
-        return kExitOk;
     };
     return s;
 }

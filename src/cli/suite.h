@@ -22,8 +22,9 @@
 
 namespace sandref::cli {
 
-// `sandref merge`'s library entry (docs/suites.md, "Region-split references"): assembles region EXRs into the frame's EXR
-// and PNG; throws InputError naming a missing or overlapping region or a key mismatch.
+// `sandref merge`'s library entry (docs/suites.md, "Region-split references"): assembles region
+// EXRs into the frame's EXR and PNG; throws InputError naming a missing or overlapping region or a
+// key mismatch.
 void mergeRegionFiles(const std::vector<std::string>& parts, const std::string& exr,
                       const std::string& png);
 

@@ -11,8 +11,8 @@
 
 namespace sandref::cli {
 
-// Until `sandref merge` is in the build (docs/suites.md, "Region-split references"), a split reference cannot be
-// assembled: the region's library entry, when linked, replaces this one.
+// Until `sandref merge` is in the build (docs/suites.md, "Region-split references"), a split
+// reference cannot be assembled: the region's library entry, when linked, replaces this one.
 __attribute__((weak)) void mergeRegionFiles(const std::vector<std::string>&, const std::string&,
                                             const std::string&) {
     throw InputError("merging regions is not in this build (sandref merge)");

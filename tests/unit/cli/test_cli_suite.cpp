@@ -2,6 +2,8 @@
 // cache, verdicts (PASS, FAIL, XFAIL, ERROR) and exit statuses, done-markers, the manifest's line
 // format and the Slurm scripts, on 64x36 frames whose test images sandref itself renders.
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -11,6 +13,8 @@
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "support/cli.h"
 
@@ -585,8 +589,9 @@ TEST_CASE("suite regions: plan splits a truth or high-spp reference into bands o
         run("render " + kScenes + "/dunes.json --width 64 --height 36 -q -o " + whole, d).status ==
         0);
     const std::string wholeHash = run("suite hash " + whole, d).out.substr(0, 64);
-    // Bit-exact regions come with `sandref render --region` (docs/suites.md, "Region-split references"); a build without
-    // it must refuse the region tasks (exit 2, no marker) and merge must refuse the frame.
+    // Bit-exact regions come with `sandref render --region` (docs/suites.md, "Region-split
+    // references"); a build without it must refuse the region tasks (exit 2, no marker) and merge
+    // must refuse the frame.
     const bool regions =
         run("render " + kScenes + "/dunes.json --width 64 --height 36 -q --region 0,0,64,12 -o " +
                 (d / "band.exr").string(),
@@ -607,6 +612,47 @@ TEST_CASE("suite regions: plan splits a truth or high-spp reference into bands o
         CHECK_THAT(r.err, Contains("suite task 0 (a#r0): error: --region"));
         CHECK(!fs::exists(d / "r/out/tasks/0.json"));
     }
+    CHECK(temporaries(d) == 0);
+    fs::remove_all(d);
+}
+
+TEST_CASE("suite task killed mid-render: no marker, its temporary swept by the next plan, and the "
+          "rerun finishes",
+          "[cli][suite]") {
+    const fs::path d = tempDir("suite-kill");
+    const fs::path s = suiteFile(d, "\"cases\": [{\"id\": \"big\", \"scene\": \"dunes\", \"size\": "
+                                    "\"640x360\", \"spp\": 16, \"test\": {\"path\": \"t.exr\"}}]");
+    REQUIRE(run(planCmd(s, d), d).status == 0);
+    const fs::path out = fs::canonical(d / "out");
+    const std::string mf = (out / "manifest.jsonl").string();
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+        ::execl(kCli.c_str(), kCli.c_str(), "suite", "task", "--manifest", mf.c_str(), "--index",
+                "0", static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    // The render's temporaries exist from before it starts until its files are complete.
+    bool seen = false;
+    for (int i = 0; i < 600 && !seen; ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        seen = fs::exists(d / "cache/refs") && temporaries(d / "cache") > 0;
+    }
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    REQUIRE(seen);
+    CHECK(WIFSIGNALED(status));
+    CHECK(!fs::exists(out / "tasks/0.json"));
+    std::size_t refs = 0;
+    for (const auto& e : fs::directory_iterator(d / "cache/refs")) {
+        refs += e.path().filename().string()[0] != '.' ? 1u : 0u;
+    }
+    CHECK(refs == 0); // nothing but the temporaries of the killed render
+    REQUIRE(run(planCmd(s, d), d).status == 0);
+    CHECK(temporaries(d) == 0);
+    CHECK(run("suite task --manifest " + mf + " --index 0", d).status == 0);
+    CHECK(readJson(out / "tasks/0.json")["status"] == "ERROR"); // t.exr does not exist
     CHECK(temporaries(d) == 0);
     fs::remove_all(d);
 }
