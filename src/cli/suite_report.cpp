@@ -113,7 +113,7 @@ void report(const std::string& out, const std::vector<std::string>& others) {
         std::vector<std::array<std::string, 5>> rows; // run, host, cpu, simd, hash
     };
     std::map<std::string, Seen> byKey;
-    std::vector<std::pair<std::string, Json>> runs{{out, results}};
+    std::vector<std::pair<std::string, Json>> runs{{"this run", results}};
     for (const std::string& o : others) {
         runs.emplace_back(o, readResults(o));
     }
