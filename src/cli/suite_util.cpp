@@ -11,6 +11,7 @@
 #include <numeric>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include <fcntl.h>
 #include <poll.h>
@@ -296,8 +297,19 @@ ChildResult runChild(const std::vector<std::string>& argv, double timeout) {
         }
     }
     ::close(fds[0]);
+    // A child that closed its standard error early still has its deadline.
     int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    for (;;) {
+        const pid_t w = ::waitpid(pid, &status, r.timedOut ? 0 : WNOHANG);
+        if (w == pid || (w < 0 && errno != EINTR)) {
+            break;
+        }
+        if (w == 0 && std::chrono::steady_clock::now() >= deadline) {
+            r.timedOut = true;
+            ::kill(-pid, SIGKILL);
+        } else if (w == 0) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
     }
     if (WIFEXITED(status)) {
         r.status = WEXITSTATUS(status);

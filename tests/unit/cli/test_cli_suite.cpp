@@ -213,6 +213,10 @@ TEST_CASE("suite run: verdicts PASS, FAIL and ERROR, the stderr tail of a crashi
     const std::string slow =
         "{\"id\": \"slow\", \"scene\": \"dunes\", \"size\": \"64x36\", \"test\": {\"command\": "
         "\"sleep 30\", \"timeout\": 0.5}}";
+    // Its standard error closed at once: the deadline holds without the pipe.
+    const std::string closed =
+        "{\"id\": \"closed\", \"scene\": \"dunes\", \"size\": \"64x36\", \"test\": {\"command\": "
+        "\"exec 2>&-; sleep 30\", \"shell\": true, \"timeout\": 0.5}}";
     const std::string noScene =
         "{\"id\": \"no-scene\", \"scene\": \"nosuch\", \"size\": \"64x36\", \"test\": " +
         sandrefTest() + "}";
@@ -245,27 +249,28 @@ TEST_CASE("suite run: verdicts PASS, FAIL and ERROR, the stderr tail of a crashi
     // Errors: exit 2, and every other case still runs.
     const fs::path err = suiteFile(d,
                                    "\"cases\": [" + passCase("a") + ", " + crash + ", " + slow +
-                                       ", " + noScene + ", " + noImage + "]",
+                                       ", " + closed + ", " + noScene + ", " + noImage + "]",
                                    "e.json");
     const Run r2 = run(runCmd(err, d / "r2"), d);
     CHECK(r2.status == 2);
     const Json res2 = readJson(d / "r2/out/results.json");
     CHECK(res2["counts"] ==
-          Json({{"PASS", 1}, {"FAIL", 0}, {"XFAIL", 0}, {"ERROR", 4}, {"total", 5}}));
+          Json({{"PASS", 1}, {"FAIL", 0}, {"XFAIL", 0}, {"ERROR", 5}, {"total", 6}}));
     const Json& cr = caseOf(res2, "crash");
     CHECK(cr["status"] == "ERROR");
     CHECK(cr["stderr_tail"] == "first\nthe GPU driver fell over");
     CHECK(cr["reasons"][0] ==
           "test command: exited with status 3; stderr: first\nthe GPU driver fell over");
     CHECK(caseOf(res2, "slow")["reasons"][0] == "test command: timed out after 0.5 s (killed)");
+    CHECK(caseOf(res2, "closed")["reasons"][0] == "test command: timed out after 0.5 s (killed)");
     const Json& ns = caseOf(res2, "no-scene");
     CHECK_THAT(ns["reasons"][0].get<std::string>(),
                Contains("reference: " + kScenes + "/nosuch.json: cannot read scene file"));
     CHECK(caseOf(res2, "no-image")["reasons"][0] ==
           "test image '" + fs::canonical(d).string() + "/gpu/no-image.exr': no such file");
     const std::string junit = slurp(d / "r2/out/junit.xml");
-    CHECK_THAT(junit, Contains("<testsuite name=\"sandref suite\" tests=\"5\" failures=\"0\" "
-                               "errors=\"4\" skipped=\"0\">"));
+    CHECK_THAT(junit, Contains("<testsuite name=\"sandref suite\" tests=\"6\" failures=\"0\" "
+                               "errors=\"5\" skipped=\"0\">"));
     CHECK_THAT(r2.err,
                Contains("sandref: suite: crash: ERROR: test command: exited with status 3"));
     CHECK(temporaries(d) == 0);
