@@ -150,8 +150,27 @@ public:
                         "template)");
         }
         const std::string key = path ? "path" : "command";
-        if (jf.string(v[key], JsonFile::key(at, key)).empty()) {
+        const std::string text = jf.string(v[key], JsonFile::key(at, key));
+        if (text.empty()) {
             jf.fail(JsonFile::key(at, key), "expected a non-empty string");
+        }
+        // Every {name} must be one the task expands (suite_task.cpp).
+        const std::vector<std::string_view> names =
+            path ? std::vector<std::string_view>{"case", "scene"}
+                 : std::vector<std::string_view>{"scene", "args", "out", "png", "case"};
+        for (std::size_t i = text.find('{'); i != std::string::npos; i = text.find('{', i + 1)) {
+            const std::size_t close = text.find('}', i);
+            const std::string name =
+                close == std::string::npos ? "" : text.substr(i + 1, close - i - 1);
+            if (std::find(names.begin(), names.end(), name) == names.end()) {
+                std::string list;
+                for (std::string_view n : names) {
+                    list += (list.empty() ? "{" : ", {") + std::string(n) + "}";
+                }
+                jf.fail(JsonFile::key(at, key), "unknown placeholder '{" + name +
+                                                    (close == std::string::npos ? "" : "}") +
+                                                    "' (valid: " + list + ")");
+            }
         }
         if (command) {
             try {

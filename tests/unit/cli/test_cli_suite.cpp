@@ -145,6 +145,10 @@ TEST_CASE("suite file: each error is one line naming the file, the line and the 
          "5: matrix[0].id: '{mode}' names no axis of this matrix"},
         {"\"cases\": [{\"id\": \"a\", \"scene\": \"dunes\",\n\"test\": {\"command\": \"x 'y\"}}]",
          "6: cases[0].test.command: unterminated ' quote"},
+        {"\"cases\": [{\"id\": \"a\", \"scene\": \"dunes\",\n\"test\": {\"command\": \"gl "
+         "{scene} -o {output}\"}}]",
+         "6: cases[0].test.command: unknown placeholder '{output}' (valid: {scene}, {args}, {out}, "
+         "{png}, {case})"},
         {"\"cases\": [{\"id\": \"a\", \"scene\": \"dunes\", " + t + "}\n}",
          "6:1: syntax error while parsing array - unexpected '}'; expected ']'"},
     };
