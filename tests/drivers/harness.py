@@ -220,6 +220,8 @@ def main(scenarios, argv):
     name, sandref, source = argv[1], os.path.abspath(argv[2]), os.path.abspath(argv[3])
     tmp = tempfile.mkdtemp(prefix="sandref-drivers-")
     run = Run(tmp)
+    # The suites' test commands run `sandref render`: this build's.
+    run.env["PATH"] = os.path.dirname(sandref) + os.pathsep + run.env.get("PATH", "")
     status = 0
     t0 = time.monotonic()
     try:
