@@ -262,6 +262,23 @@ if(SANDREF_BUILD_TESTS)
               $<TARGET_FILE:sandref_cli> ${PROJECT_SOURCE_DIR})
     set_tests_properties("browser: the HTML report in headless Chromium" PROPERTIES
       LABELS browser TIMEOUT 120 SKIP_RETURN_CODE 77)
+    # The scale-out drivers against real daemons (tests/drivers/test_drivers.py,
+    # docs/scale-out.md): Dask's LocalCluster, `dask scheduler` and `dask worker`, and GNU
+    # parallel, all on 127.0.0.1, started and stopped by the test. Debian's python3-distributed
+    # is installed for the same interpreter as Selenium. Each scenario keeps both cores busy, so
+    # two never run at once; each exits 77 (skipped) when dask.distributed is missing.
+    foreach(scenario two_workers killed_worker failing_task scheduler parallel bad_manifest)
+      set(name "drivers: ${scenario}")
+      add_test(NAME "${name}"
+        COMMAND ${SANDREF_BROWSER_PYTHON} ${PROJECT_SOURCE_DIR}/tests/drivers/test_drivers.py
+                ${scenario} $<TARGET_FILE:sandref_cli> ${PROJECT_SOURCE_DIR})
+      set(labels drivers dask)
+      if(scenario STREQUAL "parallel")
+        set(labels drivers parallel)
+      endif()
+      set_tests_properties("${name}" PROPERTIES LABELS "${labels}" TIMEOUT 300
+        SKIP_RETURN_CODE 77 RESOURCE_LOCK sandref_drivers)
+    endforeach()
   endif()
   # Tests that run the command-line tool need it built first.
   foreach(t test_cli test_passes test_stress)

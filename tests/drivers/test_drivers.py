@@ -20,6 +20,7 @@ from harness import (check, descendants, loopback, main, manifest_lines, marker_
 
 SUITE = "tests/drivers/data/suite.json"
 SPLIT = "tests/drivers/data/split.json"
+SLOW = "tests/drivers/data/slow.json"
 
 
 def driver(source):
@@ -32,19 +33,22 @@ def plan(run, sandref, suite, out, cache):
     return manifest_lines(out)
 
 
-def baseline(run, sandref, suite, name="local"):
+def baseline(run, sandref, suite, name="local", expect=0):
     """`suite run --jobs 2` of the suite in its own output folder and cache: the hashes every
-    driver's run must reproduce."""
+    driver's run must reproduce. `expect`: its exit status (1 for the slow suite, whose cheap test
+    image fails by design)."""
     out, cache = os.path.join(run.tmp, name), os.path.join(run.tmp, name + "-cache")
     rc, _, err = run.run([sandref, "suite", "run", suite, "--out", out, "--cache", cache, "--jobs", "2"], timeout=300)
-    check(rc == 0, "suite run --jobs 2 of %s exits 0 (%s)" % (os.path.basename(suite), err.strip()[-200:]))
+    check(rc == expect, "suite run --jobs 2 of %s exits %d (exit %d%s)" % (
+        os.path.basename(suite), expect, rc, (": " + err.strip()[-200:]) if rc != expect else ""))
     return out, marker_hashes(out)
 
 
 def merged_hashes(out):
     """{case id: (reference hash, test hash, verdict)} from results.json."""
     res = read_json(os.path.join(out, "results.json"))
-    return {c["id"]: (c["hashes"]["reference"], c["hashes"]["test"], c["status"]) for c in res["cases"]}
+    return {c["id"]: (c.get("hashes", {}).get("reference"), c.get("hashes", {}).get("test"), c["status"])
+            for c in res["cases"]}
 
 
 def same_hashes(a, b, what):
@@ -127,40 +131,43 @@ def regions(run, sandref, source):
     check(nreg == 3, "the split case is planned as 3 region tasks (%d)" % nreg)
     rc, _, err = run.run(driver(source) + ["--manifest", os.path.join(out, "manifest.jsonl"), "--workers", "2",
                                            "--sandref", sandref, "--quiet"], timeout=240)
-    check(rc == 0, "suite-dask exits 0 (%s)" % err.strip()[-300:])
+    check(rc == 1, "suite-dask exits 1: the cheap test image fails, by design (exit %d: %s)" % (rc, err.strip()[-300:]))
     got = merged_hashes(out)
-    # The whole frame: the same case with "regions": 1 (tests/drivers/data/split.json's twin).
-    whole_out, _ = baseline(run, sandref, os.path.join(source, "tests/drivers/data/split-whole.json"), "whole")
+    # The whole frame: the same case with "regions": 1.
+    whole_out, _ = baseline(run, sandref, os.path.join(source, SLOW), "whole", expect=1)
     want = merged_hashes(whole_out)
     same_hashes({k: v[:2] for k, v in got.items()}, {k: v[:2] for k, v in want.items()},
                 "merged regions against the whole-frame render")
 
 
 def killed_worker(run, sandref, source):
-    """SIGKILL to the worker that runs the slow region task, while it runs: Dask runs the task
-    again elsewhere, the task process of the killed worker dies with it, and the hashes equal
-    those of an undisturbed run."""
-    split = os.path.join(source, SPLIT)
+    """SIGKILL to the worker that runs the slow task, while it renders: Dask runs the task again
+    on the other worker, the task process of the killed worker dies with it, no temporary file is
+    left, and the hashes equal those of an undisturbed run."""
+    slow = os.path.join(source, SLOW)
     out, cache = os.path.join(run.tmp, "dask"), os.path.join(run.tmp, "dask-cache")
-    lines = plan(run, sandref, split, out, cache)
-    slow = next(t["index"] for t in lines if t["kind"] == "region")
+    lines = plan(run, sandref, slow, out, cache)
+    check(len(lines) == 1 and lines[0]["kind"] == "case", "one case task planned")
     p = run.start(driver(source) + ["--manifest", os.path.join(out, "manifest.jsonl"), "--workers", "2",
                                     "--retries", "0", "--sandref", sandref], "suite-dask.log")
-    first = wait_for(lambda: starts(out, slow), 90, "region task %d started" % slow)[0]
+    first = wait_for(lambda: starts(out, 0), 90, "the task started")[0]
     victim = first["pid"]
-    children = [c for c in descendants(victim) if c != victim]
-    check(bool(children), "the worker %d runs the task in a child process %s" % (victim, children))
+    children = wait_for(lambda: [c for c in descendants(victim) if c != victim], 10,
+                        "the worker %d runs the task in a child process" % victim)
+    check(not os.path.exists(os.path.join(out, "tasks", "0.json")), "the task has not finished when its worker dies")
     os.kill(victim, signal.SIGKILL)
     rc = p.wait(240)
-    check(rc == 0, "suite-dask exits 0 after the kill (exit %d)" % rc)
+    check(rc == 1, "suite-dask exits 1 after the kill: the cheap test image fails, by design (exit %d)" % rc)
     d = read_json(os.path.join(out, "dask.json"))
-    t = d["tasks"][slow]
+    t = d["tasks"][0]
     check(t["status"] == "done" and t["attempts"] == 2, "the killed task ran twice (%d attempts)" % t["attempts"])
     check(t["pid"] != victim, "its second attempt ran on another worker process (%d)" % t["pid"])
+    check(markers(out)["dunes-split"]["pid"] == t["task_pid"] and t["task_pid"] not in children,
+          "the marker is the second attempt's")
     check(all(not os.path.exists("/proc/%d" % c) or open("/proc/%d/stat" % c).read().split()[2] == "Z"
               for c in children), "the killed worker's task process died with it")
     check(not temporaries(out, cache), "no temporary file left in the output folder or the cache")
-    undisturbed, _ = baseline(run, sandref, split, "undisturbed")
+    undisturbed, _ = baseline(run, sandref, slow, "undisturbed", expect=1)
     same_hashes(merged_hashes(out), merged_hashes(undisturbed), "results against an undisturbed run")
     same_hashes(marker_hashes(out), marker_hashes(undisturbed), "markers against an undisturbed run")
 
