@@ -8,6 +8,7 @@ test starts and stops each by PID and fails when any process it started outlives
 Usage: test_drivers.py SCENARIO SANDREF SOURCE_DIR  (scenarios: see SCENARIOS at the end)
 One line per check; exit 0 when all pass, 1 when one fails, 77 (skipped) without dask.distributed.
 """
+import json
 import os
 import shutil
 import signal
@@ -72,8 +73,6 @@ def starts(out, index):
     path = os.path.join(out, "dask", "%d.jsonl" % index)
     try:
         with open(path, encoding="utf-8") as f:
-            import json
-
             return [r for r in map(json.loads, f) if r["event"] == "start"]
     except FileNotFoundError:
         return []
@@ -118,26 +117,44 @@ def two_workers(run, sandref, source):
     hosts_pids = {(m[i]["host"], by_id[i]["pid"]) for i in m}
     check(len(hosts_pids) == 2, "markers: written below 2 distinct worker processes")
     same_hashes(marker_hashes(out), expected, "markers against suite run")
+    # The images themselves, hashed again: each case's reference in the cache and its test image.
+    ids = sorted(m)
+    files = [os.path.join(cache, "refs", m[i]["cacheKey"] + ".exr") for i in ids] + [m[i]["test_image"] for i in ids]
+    h = suite_hash(run, sandref, *files)
+    check(h == [m[i]["hashes"]["reference"] for i in ids] + [m[i]["hashes"]["test"] for i in ids],
+          "suite hash of the %d references and %d test images gives the markers' hashes" % (len(ids), len(ids)))
     check(not temporaries(out, cache), "no temporary file left in the output folder or the cache")
 
 
+def suite_hash(run, sandref, *files):
+    rc, text, err = run.run([sandref, "suite", "hash"] + list(files))
+    check(rc == 0, "suite hash of %d file(s) exits 0 (%s)" % (len(files), err.strip()[-200:]))
+    return [line.split()[0] for line in text.strip().split("\n")]
+
+
 def regions(run, sandref, source):
-    """A case split into regions: Dask renders the regions, merge assembles the frame; its
-    reference hash equals that of the same case rendered whole by `suite run`."""
+    """A case split into 3 regions: Dask renders the regions on 2 workers, merge assembles the
+    frame; its pixels (`sandref suite hash`) equal those of the same frame rendered whole by
+    `sandref render`, and results.json reports that hash."""
     split = os.path.join(source, SPLIT)
     out, cache = os.path.join(run.tmp, "dask"), os.path.join(run.tmp, "dask-cache")
     lines = plan(run, sandref, split, out, cache)
-    nreg = sum(1 for t in lines if t["kind"] == "region")
-    check(nreg == 3, "the split case is planned as 3 region tasks (%d)" % nreg)
+    regs = [t for t in lines if t["kind"] == "region"]
+    check(len(regs) == 3, "the split case is planned as 3 region tasks (%d)" % len(regs))
     rc, _, err = run.run(driver(source) + ["--manifest", os.path.join(out, "manifest.jsonl"), "--workers", "2",
                                            "--sandref", sandref, "--quiet"], timeout=240)
     check(rc == 1, "suite-dask exits 1: the cheap test image fails, by design (exit %d: %s)" % (rc, err.strip()[-300:]))
-    got = merged_hashes(out)
-    # The whole frame: the same case with "regions": 1.
-    whole_out, _ = baseline(run, sandref, os.path.join(source, SLOW), "whole", expect=1)
-    want = merged_hashes(whole_out)
-    same_hashes({k: v[:2] for k, v in got.items()}, {k: v[:2] for k, v in want.items()},
-                "merged regions against the whole-frame render")
+    d = read_json(os.path.join(out, "dask.json"))
+    check(len({t["pid"] for t in d["tasks"] if t["kind"] == "region"}) == 2, "both workers rendered regions")
+    case = markers(out)["dunes-split"]
+    merged = os.path.join(cache, "refs", case["cacheKey"] + ".exr")
+    whole = os.path.join(run.tmp, "whole.exr")
+    rc, _, err = run.run([sandref, "render", case["scene"]] + case["args"] + ["-o", whole, "-q"], timeout=240)
+    check(rc == 0, "sandref render of the whole frame exits 0 (%s)" % err.strip()[-200:])
+    h_merged, h_whole = suite_hash(run, sandref, merged, whole)
+    check(h_merged == h_whole, "merged regions and the whole frame: the same pixel hash (%s, %s)" % (h_merged, h_whole))
+    got = merged_hashes(out)["dunes-split"]
+    check(got[0] == h_whole, "results.json reports that hash for the case's reference")
 
 
 def killed_worker(run, sandref, source):
@@ -176,8 +193,6 @@ def failing_task(run, sandref, source):
     """The split case's scene is deleted after planning: each region task fails on every
     attempt, Dask gives up after its retries, and merge refuses the frame (exit 2)."""
     # split.json with its scene copied into the test's folder, where it can be deleted.
-    import json
-
     suite = read_json(os.path.join(source, SPLIT))
     suite["scenes"] = run.tmp
     suite["cases"][0]["scene"] = "doomed"
@@ -216,7 +231,7 @@ def parallel(run, sandref, source):
     """GNU parallel runs every line of the manifest (docs/scale-out.md's one-liner), then merge:
     the same hashes as `suite run`."""
     suite = os.path.join(source, SUITE)
-    _, expected = baseline(run, sandref, suite)
+    local, expected = baseline(run, sandref, suite)
     out, cache = os.path.join(run.tmp, "par"), os.path.join(run.tmp, "par-cache")
     lines = plan(run, sandref, suite, out, cache)
     m = os.path.join(out, "manifest.jsonl")
@@ -227,6 +242,18 @@ def parallel(run, sandref, source):
     rc, _, err = run.run([sandref, "suite", "merge", "--out", out])
     check(rc == 0, "suite merge exits 0 (%s)" % err.strip()[-200:])
     same_hashes(marker_hashes(out), expected, "markers against suite run")
+    # tools/suite-compare (what tools/check-slurm judges by) agrees, and sees one changed hash.
+    compare = [sys.executable, os.path.join(source, "tools", "suite-compare")]
+    rc, text, _ = run.run(compare + [out, local])
+    check(rc == 0 and "%d tasks agree" % len(lines) in text, "suite-compare: the runs agree (%s)" % text.strip())
+    marker = os.path.join(local, "tasks", "0.json")
+    m = read_json(marker)
+    m["hashes"]["test"] = "0" * 64
+    with open(marker, "w", encoding="utf-8") as f:
+        json.dump(m, f)
+    rc, text, _ = run.run(compare + [out, local])
+    check(rc == 1 and ("task %s:" % m["id"]) in text, "suite-compare: exit 1 naming the changed task (%s)"
+          % text.strip().split("\n")[0])
 
 
 def scheduler(run, sandref, source):
