@@ -267,7 +267,7 @@ if(SANDREF_BUILD_TESTS)
     # parallel, all on 127.0.0.1, started and stopped by the test. Debian's python3-distributed
     # is installed for the same interpreter as Selenium. Each scenario keeps both cores busy, so
     # two never run at once; each exits 77 (skipped) when dask.distributed is missing.
-    foreach(scenario two_workers killed_worker failing_task scheduler parallel bad_manifest)
+    foreach(scenario two_workers regions killed_worker failing_task scheduler parallel bad_manifest)
       set(name "drivers: ${scenario}")
       add_test(NAME "${name}"
         COMMAND ${SANDREF_BROWSER_PYTHON} ${PROJECT_SOURCE_DIR}/tests/drivers/test_drivers.py

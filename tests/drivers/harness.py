@@ -42,16 +42,29 @@ class Run:
     def start(self, argv, log, **kw):
         """A daemon (or a long command) in its own session, its output in `log`."""
         f = open(os.path.join(self.tmp, log), "wb")
-        p = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=f, stderr=subprocess.STDOUT, env=self.env,
-                             start_new_session=True, **kw)
+        p = subprocess.Popen(
+            argv,
+            stdin=subprocess.DEVNULL,
+            stdout=f,
+            stderr=subprocess.STDOUT,
+            env=self.env,
+            start_new_session=True,
+            **kw
+        )
         f.close()
         self.procs.append(p)
         return p
 
     def run(self, argv, timeout=120, **kw):
         """A command to its end: (exit status, stdout, stderr)."""
-        p = subprocess.run(argv, stdin=subprocess.DEVNULL, capture_output=True, env=self.env, timeout=timeout, **kw)
-        return p.returncode, p.stdout.decode("utf-8", "replace"), p.stderr.decode("utf-8", "replace")
+        p = subprocess.run(
+            argv, stdin=subprocess.DEVNULL, capture_output=True, env=self.env, timeout=timeout, **kw
+        )
+        return (
+            p.returncode,
+            p.stdout.decode("utf-8", "replace"),
+            p.stderr.decode("utf-8", "replace"),
+        )
 
     def stop(self, p):
         """SIGTERM to the process (and its session), SIGKILL after 10 s."""
@@ -81,8 +94,11 @@ class Run:
             time.sleep(0.2)
         lines = []
         if left:
-            ps = subprocess.run(["ps", "-o", "pid,ppid,args", "-p", ",".join(map(str, left))],
-                                capture_output=True, text=True)
+            ps = subprocess.run(
+                ["ps", "-o", "pid,ppid,args", "-p", ",".join(map(str, left))],
+                capture_output=True,
+                text=True,
+            )
             lines = ps.stdout.strip().split("\n")[1:]
             for pid in left:
                 try:
@@ -136,7 +152,7 @@ def _addr(hexaddr):
     if len(raw) == 4:
         return socket.inet_ntop(socket.AF_INET, raw[::-1]), int(port, 16)
     # /proc/net/tcp6 prints each 32-bit word in host (little-endian) order.
-    words = b"".join(raw[i:i + 4][::-1] for i in range(0, 16, 4))
+    words = b"".join(raw[i : i + 4][::-1] for i in range(0, 16, 4))
     return socket.inet_ntop(socket.AF_INET6, words), int(port, 16)
 
 
@@ -192,7 +208,10 @@ def markers(out):
 
 def marker_hashes(out):
     """{task id: (reference hash, test hash)} from the done-markers."""
-    return {i: (m["hashes"].get("reference"), m["hashes"].get("test")) for i, m in markers(out).items()}
+    return {
+        i: (m.get("hashes", {}).get("reference"), m.get("hashes", {}).get("test"))
+        for i, m in markers(out).items()
+    }
 
 
 def temporaries(*dirs):
@@ -215,7 +234,10 @@ def main(scenarios, argv):
     try:
         import distributed  # noqa: F401
     except ImportError:
-        print("SKIP: dask.distributed is not installed for %s (Debian: python3-distributed)" % sys.executable)
+        print(
+            "SKIP: dask.distributed is not installed for %s (Debian: python3-distributed)"
+            % sys.executable
+        )
         return 77
     name, sandref, source = argv[1], os.path.abspath(argv[2]), os.path.abspath(argv[3])
     tmp = tempfile.mkdtemp(prefix="sandref-drivers-")
