@@ -1,9 +1,14 @@
 #include "sandref/compare/compare.h"
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <memory>
+#include <new>
 #include <string_view>
 
 #include "sandref/core/error.h"
@@ -120,6 +125,7 @@ struct Acc {
     std::size_t finite = 0, failed = 0, warned = 0, within = 0;
     std::size_t nanRef = 0, infRef = 0, nanTest = 0, infTest = 0;
     bool hardFailed = false, hardWarned = false;
+    bool rgbDiffers = false; // a colour layer's R, G or B differs in its bits somewhere
     ValueAt max;
     int maxChannel = -1;
 
@@ -138,6 +144,7 @@ struct Acc {
         infTest += o.infTest;
         hardFailed = hardFailed || o.hardFailed;
         hardWarned = hardWarned || o.hardWarned;
+        rgbDiffers = rgbDiffers || o.rgbDiffers;
         if (o.maxChannel >= 0 && (maxChannel < 0 || o.max.error > max.error)) {
             max = o.max;
             maxChannel = o.maxChannel;
@@ -174,37 +181,50 @@ bool isColorLayer(const Image& ref, const LayerPlan& plan, int rgb[3]) {
     return true;
 }
 
-std::vector<float> rgbPlane(const Image& img, const LayerPlan& plan, const std::vector<int>& idx,
-                            const int rgb[3], bool decode) {
+// The layer's R, G, B, three floats per pixel (every value written, so not zero-filled first).
+std::unique_ptr<float[]> rgbPlane(const Image& img, const std::vector<int>& idx, const int rgb[3],
+                                  bool decode) {
     const std::size_t n = img.pixels(), nch = img.channels.size();
-    std::vector<float> out(3 * n);
-    for (std::size_t p = 0; p < n; ++p) {
-        for (int k = 0; k < 3; ++k) {
-            float v = img.values[p * nch +
-                                 static_cast<std::size_t>(idx[static_cast<std::size_t>(rgb[k])])];
-            if (!std::isfinite(v)) {
-                v = 0.0f; // NaN/Inf fail the layer anyway; FLIP shows the rest of the image
-            }
-            out[3 * p + static_cast<std::size_t>(k)] = decode ? srgbEotf(v) : v;
-        }
+    auto out = std::make_unique_for_overwrite<float[]>(3 * n);
+    std::size_t c[3];
+    for (int k = 0; k < 3; ++k) {
+        c[k] = static_cast<std::size_t>(idx[static_cast<std::size_t>(rgb[k])]);
     }
-    (void)plan;
+    parallelFor(tbb::blocked_range<std::size_t>(0, n, 4096),
+                [&](const tbb::blocked_range<std::size_t>& range) {
+                    for (std::size_t p = range.begin(); p != range.end(); ++p) {
+                        for (std::size_t k = 0; k < 3; ++k) {
+                            float v = img.values[p * nch + c[k]];
+                            if (!std::isfinite(v)) {
+                                v = 0.0f; // NaN/Inf fail the layer anyway; FLIP shows the rest
+                            }
+                            out[3 * p + k] = decode ? srgbEotf(v) : v;
+                        }
+                    }
+                });
     return out;
 }
 
+// `rgbEqual`: the layer's R, G, B have the same bits in both images at every judged pixel, so
+// (with the same encoding) the test's plane is the reference's.
 void computeFlip(const Image& ref, const Image& test, const LayerPlan& plan, const int rgb[3],
-                 const CompareOptions& opt, LayerStats& ls, std::vector<float>* map) {
+                 bool rgbEqual, const CompareOptions& opt, LayerStats& ls,
+                 std::vector<float>* map) {
     const FlipSettings& fs = opt.flip;
     const bool hdr =
         fs.mode == FlipMode::Hdr || (fs.mode == FlipMode::Auto && !(ref.encoded && test.encoded));
-    const std::vector<float> r = rgbPlane(ref, plan, plan.ref, rgb, ref.encoded);
-    std::vector<float> t = rgbPlane(test, plan, plan.test, rgb, test.encoded);
-    // Pixels that are not judged show the reference in both images: they add no error.
-    for (std::size_t p = 0; p < opt.judged.size(); ++p) {
-        if (opt.judged[p] == 0) {
-            std::copy_n(r.begin() + static_cast<std::ptrdiff_t>(3 * p), 3,
-                        t.begin() + static_cast<std::ptrdiff_t>(3 * p));
+    const std::unique_ptr<float[]> r = rgbPlane(ref, plan.ref, rgb, ref.encoded);
+    std::unique_ptr<float[]> tPlane;
+    const float* t = r.get();
+    if (!rgbEqual || ref.encoded != test.encoded) {
+        tPlane = rgbPlane(test, plan.test, rgb, test.encoded);
+        // Pixels that are not judged show the reference in both images: they add no error.
+        for (std::size_t p = 0; p < opt.judged.size(); ++p) {
+            if (opt.judged[p] == 0) {
+                std::copy_n(r.get() + 3 * p, 3, tPlane.get() + 3 * p);
+            }
         }
+        t = tPlane.get();
     }
     FlipStats st;
     st.hdr = hdr;
@@ -215,7 +235,7 @@ void computeFlip(const Image& ref, const Image& test, const LayerPlan& plan, con
             range.start = *fs.exposureStart;
             range.stop = *fs.exposureStop;
         } else {
-            const auto a = autoExposureRange(r.data(), ref.pixels(), fs.toneMapper);
+            const auto a = autoExposureRange(r.get(), ref.pixels(), fs.toneMapper);
             if (!a) {
                 const std::string why = "HDR-FLIP needs an exposure range: the reference's median "
                                         "or largest luminance is 0 (a black background); give "
@@ -232,9 +252,9 @@ void computeFlip(const Image& ref, const Image& test, const LayerPlan& plan, con
                           ? fs.exposures
                           : static_cast<int>(std::max(2.0f, std::ceil(range.stop - range.start)));
         st.range = range;
-        m = hdrFlip(r.data(), t.data(), ref.width, ref.height, fs.ppd, range, fs.toneMapper);
+        m = hdrFlip(r.get(), t, ref.width, ref.height, fs.ppd, range, fs.toneMapper);
     } else {
-        m = ldrFlip(r.data(), t.data(), ref.width, ref.height, fs.ppd);
+        m = ldrFlip(r.get(), t, ref.width, ref.height, fs.ppd);
     }
     st.pooled = poolFlip(m);
     ls.flip = st;
@@ -382,6 +402,52 @@ std::string defaultRule(const Thresholds& t) {
            " % of its values fail, or on NaN/Inf";
 }
 
+// n zeroed values from calloc: the pages of a large array are mapped only when first written,
+// so the failure masks of a layer without failures cost nothing.
+template <typename T>
+class ZeroedArray {
+public:
+    ZeroedArray() = default;
+    explicit ZeroedArray(std::size_t n)
+        : mData(static_cast<T*>(std::calloc(std::max<std::size_t>(n, 1), sizeof(T)))) {
+        if (!mData) {
+            throw std::bad_alloc();
+        }
+    }
+    T& operator[](std::size_t i) noexcept { return mData[i]; }
+    const T& operator[](std::size_t i) const noexcept { return mData[i]; }
+    [[nodiscard]] const T* get() const noexcept { return mData.get(); }
+    [[nodiscard]] std::vector<T> vector(std::size_t n) const { return {get(), get() + n}; }
+
+private:
+    struct Free {
+        void operator()(T* p) const noexcept { std::free(p); }
+    };
+    std::unique_ptr<T[], Free> mData;
+};
+
+// One layer's comparison: its settings, per-row sums and per-pixel failures.
+struct LayerWork {
+    const LayerPlan* plan = nullptr;
+    LayerStats ls;
+    Thresholds th;
+    std::size_t base = 0; // index of its first channel in the report's list of every channel
+    // The channel that selects the `where` thresholds (-1: none) and its image.
+    int whereChannel = -1;
+    const Image* whereImage = nullptr;
+    std::size_t whereStride = 0;
+    std::size_t nc = 0;
+    int rgb[3] = {-1, -1, -1};
+    bool color = false;
+    std::vector<std::uint8_t> isRgb; // per channel of the plan: one of rgb
+
+    // Per pixel: a value fails; the largest failing |d| and its channel (index into the plan).
+    ZeroedArray<std::uint8_t> failMask;
+    ZeroedArray<float> failErr;
+    ZeroedArray<std::uint8_t> failChannel;
+    std::vector<Acc> rows;
+};
+
 } // namespace
 
 Report compareImages(const Image& ref, const Image& test, const CompareOptions& opt) {
@@ -417,8 +483,17 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
     Acc all;
     std::vector<std::string> allNames;
     std::vector<std::pair<std::size_t, std::size_t>> allIdx; // (ref, test) channel per name
-    for (const LayerPlan& plan : plans) {
-        LayerStats ls;
+    // Every layer is set up first, then one walk over the pixels compares them all (each block of
+    // pixels is read from memory once, not once per layer), then each layer is finished in
+    // order. A layer whose setup throws ends the setup; its error is thrown after the layers
+    // before it are finished (their FLIP may throw first), as when layers were walked one by one.
+    std::vector<LayerWork> work;
+    std::exception_ptr setupError;
+    const auto setupLayer = [&](const LayerPlan& plan) {
+        LayerWork w;
+        w.plan = &plan;
+        w.whereImage = &ref;
+        LayerStats& ls = w.ls;
         ls.name = plan.name;
         ls.thresholds = opt.thresholds;
         for (const auto& [layer, patch] : opt.patches) {
@@ -429,8 +504,9 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
         if (const auto it = opt.layerThresholds.find(plan.name); it != opt.layerThresholds.end()) {
             it->second.applyTo(ls.thresholds);
         }
-        const Thresholds th = ls.thresholds;
-        const std::size_t base = allNames.size();
+        w.th = ls.thresholds;
+        const Thresholds& th = w.th;
+        w.base = allNames.size();
         for (std::size_t k = 0; k < plan.ref.size(); ++k) {
             ls.channels.push_back(ref.channels[static_cast<std::size_t>(plan.ref[k])]);
             ls.testChannels.push_back(test.channels[static_cast<std::size_t>(plan.test[k])]);
@@ -440,130 +516,212 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
         allNames.insert(allNames.end(), ls.channels.begin(), ls.channels.end());
         // The channel that selects the `where` thresholds: the reference's, else the test's (a
         // relit reference has no G-buffer planes; the test's are those it was relit from).
-        int whereChannel = -1;
-        const Image* whereImage = &ref;
         if (th.where) {
-            whereChannel = ref.channelIndex(th.where->channel);
-            if (whereChannel < 0) {
-                whereImage = &test;
-                whereChannel = test.channelIndex(th.where->channel);
+            w.whereChannel = ref.channelIndex(th.where->channel);
+            if (w.whereChannel < 0) {
+                w.whereImage = &test;
+                w.whereChannel = test.channelIndex(th.where->channel);
             }
-            if (whereChannel < 0) {
+            if (w.whereChannel < 0) {
                 throw InputError(ref.file + ": has no channel '" + th.where->channel +
                                  "' (nor has " + test.file + "), which the thresholds of layer '" +
                                  plan.name + "' read");
             }
         }
-        const std::size_t whereStride = whereImage->channels.size();
-        const std::size_t nc = plan.ref.size();
-        ls.values = rep.covered * nc;
-        int rgb[3];
-        const bool color = isColorLayer(ref, plan, rgb);
-        std::vector<std::uint8_t> failMask(n, 0);
-        std::vector<float> failErr(n, 0.0f);
-        std::vector<std::uint8_t> failChannel(n, 0);
-        std::vector<Acc> rows(static_cast<std::size_t>(H));
-        parallelFor(0, H, [&](int y) {
-            Acc& a = rows[static_cast<std::size_t>(y)];
-            for (int x = 0; x < W; ++x) {
-                const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
-                                      static_cast<std::size_t>(x);
-                if (!judged(p)) {
-                    continue;
-                }
-                double fail = th.fail, failrel = th.failrelative, warn = th.warn,
-                       warnrel = th.warnrelative;
-                if (whereChannel >= 0 &&
-                    static_cast<double>(
-                        whereImage
-                            ->values[p * whereStride + static_cast<std::size_t>(whereChannel)]) >=
-                        th.where->atLeast) {
-                    fail = warn = th.where->fail;
-                    failrel = warnrel = th.where->failrelative;
-                }
-                for (std::size_t k = 0; k < nc; ++k) {
-                    const auto ci = static_cast<std::size_t>(plan.ref[k]);
-                    const auto ti = static_cast<std::size_t>(plan.test[k]);
-                    const float r = ref.values[p * rch + ci], v = test.values[p * tch + ti];
-                    const bool rf = std::isfinite(r), vf = std::isfinite(v);
-                    a.nanRef += std::isnan(r) ? 1u : 0u;
-                    a.infRef += std::isinf(r) ? 1u : 0u;
-                    a.nanTest += std::isnan(v) ? 1u : 0u;
-                    a.infTest += std::isinf(v) ? 1u : 0u;
-                    const float e0 =
-                        rf && vf ? std::fabs(v - r) : std::numeric_limits<float>::infinity();
-                    if (e0 > pixErr[p]) {
-                        pixErr[p] = e0;
+        w.whereStride = w.whereImage->channels.size();
+        w.nc = plan.ref.size();
+        ls.values = rep.covered * w.nc;
+        w.color = isColorLayer(ref, plan, w.rgb);
+        w.isRgb.assign(w.nc, 0);
+        for (const int k : w.rgb) {
+            if (w.color) {
+                w.isRgb[static_cast<std::size_t>(k)] = 1;
+            }
+        }
+        w.failMask = ZeroedArray<std::uint8_t>(n);
+        w.failErr = ZeroedArray<float>(n);
+        w.failChannel = ZeroedArray<std::uint8_t>(n);
+        w.rows.resize(static_cast<std::size_t>(H));
+        return w;
+    };
+    for (const LayerPlan& plan : plans) {
+        try {
+            work.push_back(setupLayer(plan));
+        } catch (...) {
+            setupError = std::current_exception();
+            break;
+        }
+    }
+    // Each layer's sums of a row run over x in order, block after block, so they are the sums
+    // of a walk of that layer alone; per pixel the layers come in order, as pixErr needs.
+    const auto walk = [&](LayerWork& L, int y, int x0, int x1) {
+        const Thresholds& th = L.th;
+        const LayerPlan& plan = *L.plan;
+        const int whereChannel = L.whereChannel;
+        const Image* whereImage = L.whereImage;
+        const std::size_t whereStride = L.whereStride, nc = L.nc, base = L.base;
+        const bool color = L.color;
+        ZeroedArray<std::uint8_t>& failMask = L.failMask;
+        ZeroedArray<float>& failErr = L.failErr;
+        ZeroedArray<std::uint8_t>& failChannel = L.failChannel;
+        Acc& a = L.rows[static_cast<std::size_t>(y)];
+        for (int x = x0; x < x1; ++x) {
+            const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
+                                  static_cast<std::size_t>(x);
+            if (!judged(p)) {
+                continue;
+            }
+            double fail = th.fail, failrel = th.failrelative, warn = th.warn,
+                   warnrel = th.warnrelative;
+            if (whereChannel >= 0 &&
+                static_cast<double>(
+                    whereImage->values[p * whereStride + static_cast<std::size_t>(whereChannel)]) >=
+                    th.where->atLeast) {
+                fail = warn = th.where->fail;
+                failrel = warnrel = th.where->failrelative;
+            }
+            for (std::size_t k = 0; k < nc; ++k) {
+                const auto ci = static_cast<std::size_t>(plan.ref[k]);
+                const auto ti = static_cast<std::size_t>(plan.test[k]);
+                const float r = ref.values[p * rch + ci], v = test.values[p * tch + ti];
+                const bool same =
+                    std::bit_cast<std::uint32_t>(r) == std::bit_cast<std::uint32_t>(v);
+                const bool rf = std::isfinite(r);
+                if (same && rf) {
+                    // The general steps below with |d| = 0, less those that add 0 to a sum or
+                    // cannot change anything: no NaN or Inf, no square, no shift (the window's
+                    // best |d| is at most this 0), no larger failing |d|.
+                    if (0.0f > pixErr[p]) {
+                        pixErr[p] = 0.0f;
                         pixChannel[p] = static_cast<std::uint16_t>(base + k);
                     }
-                    if (!rf || !vf) {
-                        ++a.failed;
-                        ++a.warned;
-                        failMask[p] = 1;
-                        pixFails[p] = 1;
-                        if (!(failErr[p] >= e0)) {
-                            failErr[p] = e0;
-                            failChannel[p] = static_cast<std::uint8_t>(k);
-                        }
-                        continue;
-                    }
-                    const double d0 = static_cast<double>(e0);
-                    a.sumAbs += d0;
-                    a.sumSq += d0 * d0;
-                    if (color) {
-                        const double e = ldrValue(v, test.encoded) - ldrValue(r, ref.encoded);
-                        a.sumSqLdr += e * e;
-                    }
                     ++a.finite;
-                    if (a.maxChannel < 0 || d0 > a.max.error) {
-                        a.max = {x, y, "", r, v, d0};
+                    if (a.maxChannel < 0) {
+                        a.max = {x, y, "", r, v, 0.0};
                         a.maxChannel = static_cast<int>(k);
-                    }
-                    // With a shift radius, the best-matching test value in the window around the
-                    // pixel stands for it (the window includes the pixel itself).
-                    double d = d0;
-                    if (th.shift > 0 &&
-                        exceeds(d, std::min(fail, warn), std::min(failrel, warnrel), r, th.rule)) {
-                        for (int dy = -th.shift; dy <= th.shift; ++dy) {
-                            for (int dx = -th.shift; dx <= th.shift; ++dx) {
-                                const int xx = x + dx, yy = y + dy;
-                                if (xx < 0 || yy < 0 || xx >= W || yy >= H) {
-                                    continue;
-                                }
-                                const std::size_t q =
-                                    static_cast<std::size_t>(yy) * static_cast<std::size_t>(W) +
-                                    static_cast<std::size_t>(xx);
-                                const float vq = test.values[q * tch + ti];
-                                if (std::isfinite(vq)) {
-                                    d = std::min(d, static_cast<double>(std::fabs(vq - r)));
-                                }
-                            }
-                        }
                     }
                     const double scale = th.hardScalesWithReference
                                              ? std::max(1.0, static_cast<double>(std::fabs(r)))
                                              : 1.0;
-                    const bool fails = exceeds(d, fail, failrel, r, th.rule);
+                    const bool fails = exceeds(0.0, fail, failrel, r, th.rule);
                     a.failed += fails ? 1u : 0u;
-                    a.warned += exceeds(d, warn, warnrel, r, th.rule) ? 1u : 0u;
-                    a.hardFailed = a.hardFailed || d > th.hardfail * scale;
-                    a.hardWarned = a.hardWarned || d > th.hardwarn * scale;
+                    a.warned += exceeds(0.0, warn, warnrel, r, th.rule) ? 1u : 0u;
+                    a.hardFailed = a.hardFailed || 0.0 > th.hardfail * scale;
+                    a.hardWarned = a.hardWarned || 0.0 > th.hardwarn * scale;
                     if (fails) {
                         failMask[p] = 1;
                         pixFails[p] = 1;
-                        if (e0 > failErr[p]) {
-                            failErr[p] = e0;
-                            failChannel[p] = static_cast<std::uint8_t>(k);
-                        }
                     } else {
-                        a.sumAbsWithin += d0;
                         ++a.within;
                     }
+                    continue;
+                }
+                a.rgbDiffers = a.rgbDiffers || (!same && L.isRgb[k] != 0);
+                const bool vf = std::isfinite(v);
+                a.nanRef += std::isnan(r) ? 1u : 0u;
+                a.infRef += std::isinf(r) ? 1u : 0u;
+                a.nanTest += std::isnan(v) ? 1u : 0u;
+                a.infTest += std::isinf(v) ? 1u : 0u;
+                const float e0 =
+                    rf && vf ? std::fabs(v - r) : std::numeric_limits<float>::infinity();
+                if (e0 > pixErr[p]) {
+                    pixErr[p] = e0;
+                    pixChannel[p] = static_cast<std::uint16_t>(base + k);
+                }
+                if (!rf || !vf) {
+                    ++a.failed;
+                    ++a.warned;
+                    failMask[p] = 1;
+                    pixFails[p] = 1;
+                    if (!(failErr[p] >= e0)) {
+                        failErr[p] = e0;
+                        failChannel[p] = static_cast<std::uint8_t>(k);
+                    }
+                    continue;
+                }
+                const double d0 = static_cast<double>(e0);
+                a.sumAbs += d0;
+                a.sumSq += d0 * d0;
+                // Equal values add 0 to the sum of squares: their sRGB encodings are not needed.
+                if (color && v != r) {
+                    const double e = ldrValue(v, test.encoded) - ldrValue(r, ref.encoded);
+                    a.sumSqLdr += e * e;
+                }
+                ++a.finite;
+                if (a.maxChannel < 0 || d0 > a.max.error) {
+                    a.max = {x, y, "", r, v, d0};
+                    a.maxChannel = static_cast<int>(k);
+                }
+                // With a shift radius, the best-matching test value in the window around the
+                // pixel stands for it (the window includes the pixel itself).
+                double d = d0;
+                if (th.shift > 0 &&
+                    exceeds(d, std::min(fail, warn), std::min(failrel, warnrel), r, th.rule)) {
+                    for (int dy = -th.shift; dy <= th.shift; ++dy) {
+                        for (int dx = -th.shift; dx <= th.shift; ++dx) {
+                            const int xx = x + dx, yy = y + dy;
+                            if (xx < 0 || yy < 0 || xx >= W || yy >= H) {
+                                continue;
+                            }
+                            const std::size_t q =
+                                static_cast<std::size_t>(yy) * static_cast<std::size_t>(W) +
+                                static_cast<std::size_t>(xx);
+                            const float vq = test.values[q * tch + ti];
+                            if (std::isfinite(vq)) {
+                                d = std::min(d, static_cast<double>(std::fabs(vq - r)));
+                            }
+                        }
+                    }
+                }
+                const double scale = th.hardScalesWithReference
+                                         ? std::max(1.0, static_cast<double>(std::fabs(r)))
+                                         : 1.0;
+                const bool fails = exceeds(d, fail, failrel, r, th.rule);
+                a.failed += fails ? 1u : 0u;
+                a.warned += exceeds(d, warn, warnrel, r, th.rule) ? 1u : 0u;
+                a.hardFailed = a.hardFailed || d > th.hardfail * scale;
+                a.hardWarned = a.hardWarned || d > th.hardwarn * scale;
+                if (fails) {
+                    failMask[p] = 1;
+                    pixFails[p] = 1;
+                    if (e0 > failErr[p]) {
+                        failErr[p] = e0;
+                        failChannel[p] = static_cast<std::uint8_t>(k);
+                    }
+                } else {
+                    a.sumAbsWithin += d0;
+                    ++a.within;
                 }
             }
-        });
+        }
+    };
+    constexpr int kBlock = 64; // pixels: a block of both images stays in the first-level cache
+    parallelFor(0, H, [&](int y) {
+        for (int x0 = 0; x0 < W; x0 += kBlock) {
+            const int x1 = std::min(W, x0 + kBlock);
+            for (LayerWork& L : work) {
+                walk(L, y, x0, x1);
+            }
+        }
+    });
+    // The regions of the failing layers, each a single-threaded scan, side by side.
+    std::vector<std::optional<RegionSummary>> regions(work.size());
+    parallelFor(std::size_t(0), work.size(), [&](std::size_t li) {
+        LayerWork& w = work[li];
+        const bool failed =
+            std::any_of(w.rows.begin(), w.rows.end(), [](const Acc& a) { return a.failed > 0; });
+        if (failed) {
+            const std::vector<float> failErr(w.failErr.get(), w.failErr.get() + n);
+            regions[li] = findRegions(w.failMask.vector(n), W, H, failErr, opt.topRegions);
+        }
+    });
+    for (std::size_t li = 0; li < work.size(); ++li) {
+        LayerWork& w = work[li];
+        const LayerPlan& plan = *w.plan;
+        LayerStats& ls = w.ls;
+        const bool color = w.color;
         Acc la;
-        for (const Acc& a : rows) {
+        for (const Acc& a : w.rows) {
             la.add(a);
         }
         finish(ls, la, ls.channels);
@@ -573,7 +731,8 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
                 mse > 0.0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
         }
         if (color && opt.flip.mode != FlipMode::Off) {
-            computeFlip(ref, test, plan, rgb, opt, ls, opt.keepMaps ? &ls.flipMap : nullptr);
+            computeFlip(ref, test, plan, w.rgb, !la.rgbDiffers, opt, ls,
+                        opt.keepMaps ? &ls.flipMap : nullptr);
             if (!ls.flipMap.empty() && (rep.flipMap.empty() || plan.name == "beauty")) {
                 rep.flipMap = ls.flipMap;
                 rep.flipMapLayer = plan.name;
@@ -581,12 +740,12 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
         }
         decide(ls);
         if (la.failed > 0) {
-            RegionSummary rs = findRegions(failMask, W, H, failErr, opt.topRegions);
+            RegionSummary rs = std::move(*regions[li]);
             // A region pixel's failing channel (the one of its largest failing |d|) and values.
             const auto fill = [&](ValueAt& v) {
                 const std::size_t p = static_cast<std::size_t>(v.y) * static_cast<std::size_t>(W) +
                                       static_cast<std::size_t>(v.x);
-                const std::size_t k = failChannel[p];
+                const std::size_t k = w.failChannel[p];
                 v.channel = ls.channels[k];
                 v.ref = ref.values[p * rch + static_cast<std::size_t>(plan.ref[k])];
                 v.test = test.values[p * tch + static_cast<std::size_t>(plan.test[k])];
@@ -599,11 +758,11 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
             ls.regions = std::move(rs);
         }
         if (opt.keepMaps) {
-            ls.failMask = std::move(failMask);
+            ls.failMask = w.failMask.vector(n);
         }
         // The overall maximum names its channel; keep the channel's index in allNames.
         if (la.maxChannel >= 0) {
-            la.maxChannel += static_cast<int>(base);
+            la.maxChannel += static_cast<int>(w.base);
         }
         all.add(la);
         rep.overall.values += ls.values;
@@ -612,6 +771,9 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
             rep.status = ls.status;
         }
         rep.layers.push_back(std::move(ls));
+    }
+    if (setupError) {
+        std::rethrow_exception(setupError);
     }
     rep.overall.name = "overall";
     rep.overall.channels = allNames;

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <vector>
@@ -129,22 +131,49 @@ inline void rgbToYcc(const float rgb[3], float out[3]) {
     out[2] = 200.0f * (y - z);
 }
 
-inline void yccToRgb(const float ycc[3], float out[3]) {
-    const Color& k = color();
+inline void yccToRgb(const Color& k, const float ycc[3], float out[3]) {
     const float y = (ycc[0] + 16.0f) / 116.0f;
     const float xyz[3] = {(y + ycc[1] / 500.0f) * k.white[0], y * k.white[1],
                           (y - ycc[2] / 200.0f) * k.white[2]};
     mul(k.mi, xyz, out);
 }
 
+// The cube root of a positive, normal, finite float, computed exactly as glibc's cbrtf
+// computes it (FLIP's recorded values come from that function), so with the same bits (checked
+// for every such float): x = xm 2^xe with xm in [0.5, 1); a quadratic first guess u of
+// cbrt(xm), in double and rounded to float; one Halley step u (u^3 + 2 xm) / (2 u^3 + xm) in
+// double times 2^((xe mod 3) / 3), rounded to float; and 2^(xe / 3), both divisions truncated.
+// Written without calls or branches, so that a loop over pixels vectorises; other inputs give
+// a meaningless value (labF discards it).
+inline float cbrtPositive(float x) {
+    constexpr double kCbrt2 = 1.2599210498948731648, kSqrCbrt2 = 1.5874010519681994748;
+    const auto bits = std::bit_cast<std::uint32_t>(x);
+    const int xe = static_cast<int>(bits >> 23) - 126;
+    const auto xm = static_cast<double>(std::bit_cast<float>((bits & 0x007fffffu) | (126u << 23)));
+    const auto u = static_cast<float>(0.492659620528969547 +
+                                      (0.697570460207922770 - 0.191502161678719066 * xm) * xm);
+    const float u3 = u * u * u;
+    const int rest = xe % 3;
+    constexpr double kScale[5] = {1.0 / kSqrCbrt2, 1.0 / kCbrt2, 1.0, kCbrt2, kSqrCbrt2};
+    const double f = kScale[rest + 2];
+    const auto ym =
+        static_cast<float>(static_cast<double>(u) * (static_cast<double>(u3) + 2.0 * xm) /
+                           (2.0 * static_cast<double>(u3) + xm) * f);
+    // ym * 2^(xe / 3), exact: the result is a normal float.
+    return std::bit_cast<float>(std::bit_cast<std::uint32_t>(ym) +
+                                static_cast<std::uint32_t>(xe / 3) * (1u << 23));
+}
+
+// CIELAB's f(t): both sides are computed and one is chosen, so that it vectorises (the cube root
+// is taken only above (6/29)^3 > 0).
 inline float labF(float t) {
     constexpr float d = 6.0f / 29.0f;
-    return t > d * d * d ? std::cbrt(t) : t / (3.0f * d * d) + 4.0f / 29.0f;
+    const float root = cbrtPositive(t), line = t / (3.0f * d * d) + 4.0f / 29.0f;
+    return t > d * d * d ? root : line;
 }
 
 // Linear RGB -> CIELAB with the Hunt adjustment (a*, b* scaled by 0.01 L*).
-inline void rgbToLabHunt(const float rgb[3], float out[3]) {
-    const Color& k = color();
+inline void rgbToLabHunt(const Color& k, const float rgb[3], float out[3]) {
     float xyz[3];
     mul(k.m, rgb, xyz);
     const float fx = labF(xyz[0] / k.white[0]), fy = labF(xyz[1] / k.white[1]),
@@ -165,8 +194,8 @@ float maxColorDistance() {
     static const float cmax = [] {
         const float g[3] = {0.0f, 1.0f, 0.0f}, b[3] = {0.0f, 0.0f, 1.0f};
         float lg[3], lb[3];
-        rgbToLabHunt(g, lg);
-        rgbToLabHunt(b, lb);
+        rgbToLabHunt(color(), g, lg);
+        rgbToLabHunt(color(), b, lb);
         return std::pow(hyab(lg, lb), kQc);
     }();
     return cmax;
@@ -181,17 +210,18 @@ inline float remapColor(float d) {
     return kPt + ((d - knee) / (cmax - knee)) * (1.0f - kPt);
 }
 
-inline float colorErrorOfFiltered(const float yccRef[3], const float yccTest[3]) {
+// HyAB of two filtered YyCxCz colours, back in RGB, clamped and Hunt-adjusted.
+inline float hyabOfFiltered(const Color& k, const float yccRef[3], const float yccTest[3]) {
     float r[3], t[3], lr[3], lt[3];
-    yccToRgb(yccRef, r);
-    yccToRgb(yccTest, t);
+    yccToRgb(k, yccRef, r);
+    yccToRgb(k, yccTest, t);
     for (int c = 0; c < 3; ++c) {
         r[c] = clamp01(r[c]);
         t[c] = clamp01(t[c]);
     }
-    rgbToLabHunt(r, lr);
-    rgbToLabHunt(t, lt);
-    return remapColor(std::pow(hyab(lr, lt), kQc));
+    rgbToLabHunt(k, r, lr);
+    rgbToLabHunt(k, t, lt);
+    return hyab(lr, lt);
 }
 
 // A 1D kernel of 2 * radius + 1 taps.
@@ -304,6 +334,18 @@ void addScaledDifference(float* __restrict d, const float* __restrict a, const f
     }
 }
 
+// hyabOfFiltered of pixels [0, w) of a row, planes of the reference then of the test.
+SANDREF_FLIP_TARGETS
+void hyabRow(const float* __restrict y0, const float* __restrict cx0, const float* __restrict cz0,
+             const float* __restrict y1, const float* __restrict cx1, const float* __restrict cz1,
+             float* __restrict out, int w) {
+    const Color k = color();
+    for (int x = 0; x < w; ++x) {
+        const float a[3] = {y0[x], cx0[x], cz0[x]}, b[3] = {y1[x], cx1[x], cz1[x]};
+        out[x] = hyabOfFiltered(k, a, b);
+    }
+}
+
 #undef SANDREF_FLIP_TARGETS
 
 // One row of outputs of pass p: d[x] for x in [0, w), where tap(i)[x] is the input at offset i
@@ -341,14 +383,26 @@ int maxRadius(const std::vector<Pass>& passes) {
     return r;
 }
 
-// Filters along x, clamp-to-edge: pass i writes plane dst[i]; rows in parallel. Each source row
-// is copied once into a row padded with its edge values, so that the taps need no clamping.
-void filterRows(const std::vector<Pass>& passes, const std::vector<float*>& dst, int w, int h) {
+// The rows a filter computes: rows[y] != 0, or every row when `rows` is empty.
+using RowSet = std::vector<std::uint8_t>;
+
+inline bool inRows(const RowSet& rows, int y) {
+    return rows.empty() || rows[static_cast<std::size_t>(y)] != 0;
+}
+
+// Filters along x, clamp-to-edge: pass i writes plane dst[i] on the rows of `rows`; rows in
+// parallel. Each source row is copied once into a row padded with its edge values, so that the
+// taps need no clamping.
+void filterRows(const std::vector<Pass>& passes, const std::vector<float*>& dst, int w, int h,
+                const RowSet& rows) {
     const int rmax = maxRadius(passes);
     const auto W = static_cast<std::size_t>(w);
     parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& range) {
         std::vector<float> pad(W + 2 * static_cast<std::size_t>(rmax));
         for (int y = range.begin(); y != range.end(); ++y) {
+            if (!inRows(rows, y)) {
+                continue;
+            }
             const std::size_t row = static_cast<std::size_t>(y) * W;
             const float* padded = nullptr;
             for (std::size_t j = 0; j < passes.size(); ++j) {
@@ -367,15 +421,19 @@ void filterRows(const std::vector<Pass>& passes, const std::vector<float*>& dst,
     });
 }
 
-// Filters along y, clamp-to-edge, rows in parallel: for each output row y, pass i fills row
-// buffer i, then finish(y, rows) turns them into the caller's values.
+// Filters along y, clamp-to-edge, rows in parallel: for each output row y of `out`, pass i fills
+// row buffer i, then finish(y, rows) turns them into the caller's values.
 template <typename Finish>
-void filterCols(const std::vector<Pass>& passes, int w, int h, const Finish& finish) {
+void filterCols(const std::vector<Pass>& passes, int w, int h, const RowSet& out,
+                const Finish& finish) {
     const auto W = static_cast<std::size_t>(w);
     parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& range) {
         std::vector<float> buf(passes.size() * W);
         std::vector<const float*> rows(passes.size());
         for (int y = range.begin(); y != range.end(); ++y) {
+            if (!inRows(out, y)) {
+                continue;
+            }
             for (std::size_t j = 0; j < passes.size(); ++j) {
                 float* d = buf.data() + j * W;
                 const float* src = passes[j].src;
@@ -395,13 +453,32 @@ struct Filtered {
     Plane edge, point; // feature magnitudes
 };
 
-Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput) {
+// The radii of the colour filters and of the feature filters at `ppd`.
+int csfRadius(float ppd) {
+    return static_cast<int>(std::ceil(3.0f * std::sqrt(kCsfMaxB / (2.0f * kPi * kPi)) * ppd));
+}
+
+float featureSigma(float ppd) {
+    return 0.5f * kFeatureWidthDeg * ppd;
+}
+
+int featureRadius(float ppd) {
+    return static_cast<int>(std::ceil(3.0f * featureSigma(ppd)));
+}
+
+// The filtered planes on the rows of `out` (every row when empty); `in` must hold every row
+// within the filters' radius of those (the rows the row passes compute).
+Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput, const RowSet& in,
+                     const RowSet& out) {
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     const auto W = static_cast<std::size_t>(w);
     // The colour planes and the features' achromatic channel, normalised to [0, 1]:
     // (Yy + 16) / 116.
     Plane Y = plane(n), Cx = plane(n), Cz = plane(n), gray = plane(n);
     forPixels(n, [&](std::size_t p) {
+        if (!in.empty() && in[p / W] == 0) {
+            return;
+        }
         float c[3] = {rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]};
         if (clampInput) {
             for (float& v : c) {
@@ -416,8 +493,7 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
         gray[p] = (ycc[0] + 16.0f) / 116.0f;
     });
 
-    const int radius =
-        static_cast<int>(std::ceil(3.0f * std::sqrt(kCsfMaxB / (2.0f * kPi * kPi)) * ppd));
+    const int radius = csfRadius(ppd);
     Kernel kY, kY2, kCx, kCx2, kCz1, kCz2;
     csfKernels(kCsfY, ppd, radius, kY, kY2);
     csfKernels(kCsfCx, ppd, radius, kCx, kCx2);
@@ -430,9 +506,9 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
     // The row passes write four planes, which the feature passes reuse once the colour is done.
     Plane tY = plane(n), tCx = plane(n), tCz1 = plane(n), tCz2 = plane(n);
     filterRows({{Y.get(), &kY}, {Cx.get(), &kCx}, {Cz.get(), &kCz1}, {Cz.get(), &kCz2}},
-               {tY.get(), tCx.get(), tCz1.get(), tCz2.get()}, w, h);
+               {tY.get(), tCx.get(), tCz1.get(), tCz2.get()}, w, h, in);
     filterCols({{tY.get(), &kY}, {tCx.get(), &kCx}, {tCz1.get(), &kCz1}, {tCz2.get(), &kCz2}}, w, h,
-               [&](std::size_t row, const float* const* v) {
+               out, [&](std::size_t row, const float* const* v) {
                    for (std::size_t x = 0; x < W; ++x) {
                        f.y[row + x] = v[0][x];
                        f.cx[row + x] = v[1][x];
@@ -440,22 +516,22 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
                    }
                });
 
-    const float sigma = 0.5f * kFeatureWidthDeg * ppd;
-    const int fr = static_cast<int>(std::ceil(3.0f * sigma));
+    const float sigma = featureSigma(ppd);
+    const int fr = featureRadius(ppd);
     Kernel g, dg, ddg;
     featureKernels(sigma, fr, g, dg, ddg);
     Plane& rg = tY;
     Plane& rd = tCx;
     Plane& rdd = tCz1;
     filterRows({{gray.get(), &g}, {gray.get(), &dg, Form::Odd}, {gray.get(), &ddg, Form::ZeroSum}},
-               {rg.get(), rd.get(), rdd.get()}, w, h);
+               {rg.get(), rd.get(), rdd.get()}, w, h, in);
     f.edge = plane(n);
     f.point = plane(n);
     filterCols({{rd.get(), &g},
                 {rg.get(), &dg, Form::Odd},
                 {rdd.get(), &g},
                 {rg.get(), &ddg, Form::ZeroSum}},
-               w, h, [&](std::size_t row, const float* const* v) {
+               w, h, out, [&](std::size_t row, const float* const* v) {
                    const float *ex = v[0], *ey = v[1], *px = v[2], *py = v[3];
                    for (std::size_t x = 0; x < W; ++x) {
                        f.edge[row + x] = std::sqrt(ex[x] * ex[x] + ey[x] * ey[x]);
@@ -466,19 +542,67 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput)
 }
 
 // The FLIP error of every pixel p, handed to sink(p, error).
+//
+// Where the two images are equal, so is everything filtered from them, and the error is exactly
+// 0: equal filtered values give a colour distance of 0 and feature differences of 0, and
+// 0^(1 - 0) = 0 (clamped inputs are finite unless NaN, and a NaN row is never taken as equal).
+// So only the rows within the filters' radius of a row where the images differ are filtered
+// (twice the radius for the row passes), and a pixel whose filtered values are equal is given
+// 0 without the colour pipeline.
 template <typename Sink>
 void flipOfLinear(const float* refRgb, const float* testRgb, int w, int h, float ppd,
                   const Sink& sink) {
-    const Filtered r = filterImage(refRgb, w, h, ppd, true);
-    const Filtered t = filterImage(testRgb, w, h, ppd, true);
-    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    const auto W = static_cast<std::size_t>(w);
+    const int reach = std::max(csfRadius(ppd), featureRadius(ppd));
+    RowSet differs(static_cast<std::size_t>(h), 0);
+    parallelFor(0, h, [&](int y) {
+        const std::size_t row = static_cast<std::size_t>(y) * W * 3;
+        bool d = std::memcmp(refRgb + row, testRgb + row, 3 * W * sizeof(float)) != 0;
+        for (std::size_t i = 0; i < 3 * W && !d; ++i) {
+            d = std::isnan(refRgb[row + i]);
+        }
+        differs[static_cast<std::size_t>(y)] = d ? 1 : 0;
+    });
+    const auto dilate = [&](const RowSet& s) {
+        RowSet o(s.size(), 0);
+        for (int y = 0; y < h; ++y) {
+            if (s[static_cast<std::size_t>(y)] != 0) {
+                const int y0 = std::max(0, y - reach), y1 = std::min(h - 1, y + reach);
+                std::fill(o.begin() + y0, o.begin() + y1 + 1, std::uint8_t(1));
+            }
+        }
+        return o;
+    };
+    const RowSet out = dilate(differs), in = dilate(out);
+    const Filtered r = filterImage(refRgb, w, h, ppd, true, in, out);
+    const Filtered t = filterImage(testRgb, w, h, ppd, true, in, out);
     const float invSqrt2 = 1.0f / std::sqrt(2.0f);
-    forPixels(n, [&](std::size_t p) {
-        const float a[3] = {r.y[p], r.cx[p], r.cz[p]}, b[3] = {t.y[p], t.cx[p], t.cz[p]};
-        const float dc = colorErrorOfFiltered(a, b);
-        const float de = std::fabs(r.edge[p] - t.edge[p]), dp = std::fabs(r.point[p] - t.point[p]);
-        const float df = std::pow(invSqrt2 * std::max(de, dp), kQf);
-        sink(p, std::pow(dc, 1.0f - df));
+    parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& range) {
+        std::vector<float> hy(W);
+        for (int y = range.begin(); y != range.end(); ++y) {
+            const std::size_t row = static_cast<std::size_t>(y) * W;
+            if (out[static_cast<std::size_t>(y)] == 0) {
+                for (std::size_t p = row; p < row + W; ++p) {
+                    sink(p, 0.0f);
+                }
+                continue;
+            }
+            // The colour distances of the row first (vectorised), then the powers.
+            hyabRow(r.y.get() + row, r.cx.get() + row, r.cz.get() + row, t.y.get() + row,
+                    t.cx.get() + row, t.cz.get() + row, hy.data(), w);
+            for (std::size_t p = row; p < row + W; ++p) {
+                if (r.y[p] == t.y[p] && r.cx[p] == t.cx[p] && r.cz[p] == t.cz[p] &&
+                    r.edge[p] == t.edge[p] && r.point[p] == t.point[p]) {
+                    sink(p, 0.0f);
+                    continue;
+                }
+                const float dc = remapColor(std::pow(hy[p - row], kQc));
+                const float de = std::fabs(r.edge[p] - t.edge[p]),
+                            dp = std::fabs(r.point[p] - t.point[p]);
+                const float df = std::pow(invSqrt2 * std::max(de, dp), kQf);
+                sink(p, std::pow(dc, 1.0f - df));
+            }
+        }
     });
 }
 
@@ -564,7 +688,7 @@ std::vector<float> hdrFlip(const float* refRgb, const float* testRgb, int width,
                            float ppd, const ExposureRange& range, ToneMapper tm,
                            std::vector<float>* exposureIndex) {
     const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    std::vector<float> best(n, 0.0f), r(3 * n), t(3 * n);
+    std::vector<float> best(n, 0.0f);
     if (exposureIndex) {
         exposureIndex->assign(n, 0.0f);
     }
@@ -575,14 +699,15 @@ std::vector<float> hdrFlip(const float* refRgb, const float* testRgb, int width,
     if (n == 0 || std::memcmp(refRgb, testRgb, 3 * n * sizeof(float)) == 0) {
         return best;
     }
+    const Plane r = plane(3 * n), t = plane(3 * n); // the tone-mapped images
     const int count = std::max(2, range.count);
     const float step = (range.stop - range.start) / static_cast<float>(count - 1);
     for (int i = 0; i < count; ++i) {
         const float c = range.start + static_cast<float>(i) * step;
-        toneMap(refRgb, r.data(), n, c, tm);
-        toneMap(testRgb, t.data(), n, c, tm);
+        toneMap(refRgb, r.get(), n, c, tm);
+        toneMap(testRgb, t.get(), n, c, tm);
         const float idx = static_cast<float>(i) / static_cast<float>(count - 1);
-        flipOfLinear(r.data(), t.data(), width, height, ppd, [&](std::size_t p, float e) {
+        flipOfLinear(r.get(), t.get(), width, height, ppd, [&](std::size_t p, float e) {
             if (e > best[p]) {
                 best[p] = e;
                 if (exposureIndex) {
@@ -594,13 +719,68 @@ std::vector<float> hdrFlip(const float* refRgb, const float* testRgb, int width,
     return best;
 }
 
+namespace {
+
+// Sorts positive floats, whose bit patterns as unsigned integers are in the order of their
+// values: a radix sort of three passes over 11, 11 and 10 bits (a sorted sequence is unique, so
+// this is what any sort gives).
+void sortPositive(std::vector<float>& v) {
+    if (v.size() < 4096) {
+        std::sort(v.begin(), v.end());
+        return;
+    }
+    std::vector<std::uint32_t> a(v.size()), b(v.size());
+    std::transform(v.begin(), v.end(), a.begin(),
+                   [](float f) { return std::bit_cast<std::uint32_t>(f); });
+    for (int shift = 0; shift < 32; shift += 11) {
+        std::array<std::size_t, 2048> start{};
+        for (const std::uint32_t u : a) {
+            ++start[(u >> shift) & 2047u];
+        }
+        std::size_t sum = 0;
+        for (std::size_t& c : start) {
+            const std::size_t k = c;
+            c = sum;
+            sum += k;
+        }
+        for (const std::uint32_t u : a) {
+            b[start[(u >> shift) & 2047u]++] = u;
+        }
+        a.swap(b);
+    }
+    std::transform(a.begin(), a.end(), v.begin(),
+                   [](std::uint32_t u) { return std::bit_cast<float>(u); });
+}
+
+} // namespace
+
 FlipPooled poolFlip(const std::vector<float>& map) {
     FlipPooled out;
     if (map.empty()) {
         return out;
     }
-    std::vector<float> s(map);
-    std::sort(s.begin(), s.end());
+    // The sorted errors. A map of +0 and positive values only (the usual case: FLIP of equal
+    // pixels is exactly +0) sorts as its zeros followed by its sorted positive values, which
+    // is what sorting everything gives, since equal values here have equal bits.
+    std::vector<float> s;
+    s.reserve(map.size());
+    bool plain = true;
+    for (float v : map) {
+        if (v > 0.0f) {
+            s.push_back(v);
+        } else if (std::bit_cast<std::uint32_t>(v) != 0u) {
+            plain = false; // -0, negative or NaN
+            break;
+        }
+    }
+    if (plain) {
+        const std::size_t zeros = map.size() - s.size();
+        sortPositive(s);
+        s.insert(s.begin(), zeros, 0.0f);
+    } else {
+        s.assign(map.begin(), map.end());
+        std::sort(s.begin(), s.end());
+    }
     double total = 0.0;
     for (float v : s) {
         total += static_cast<double>(v);
@@ -630,12 +810,16 @@ FlipPooled poolFlip(const std::vector<float>& map) {
     return out;
 }
 
+float flipCubeRoot(float x) {
+    return cbrtPositive(x);
+}
+
 float flipColorError(const float ref[3], const float test[3]) {
     float a[3] = {clamp01(ref[0]), clamp01(ref[1]), clamp01(ref[2])};
     float b[3] = {clamp01(test[0]), clamp01(test[1]), clamp01(test[2])};
     float la[3], lb[3];
-    rgbToLabHunt(a, la);
-    rgbToLabHunt(b, lb);
+    rgbToLabHunt(color(), a, la);
+    rgbToLabHunt(color(), b, lb);
     return remapColor(std::pow(hyab(la, lb), kQc));
 }
 

@@ -56,5 +56,8 @@ struct FlipPooled {
 // The pieces, exposed for tests: the FLIP colour distance of two constant colours (linear RGB
 // in [0, 1]) after the Hunt adjustment, HyAB^0.7 and the remap to [0, 1].
 [[nodiscard]] float flipColorError(const float ref[3], const float test[3]);
+// The cube root CIELAB's f(t) takes in FLIP (positive, normal, finite x): the same bits as
+// glibc's cbrtf, in operations a loop over pixels vectorises.
+[[nodiscard]] float flipCubeRoot(float x);
 
 } // namespace sandref::compare

@@ -1,7 +1,9 @@
 // FLIP: constant-colour pairs against a hand computation of the published algorithm (written
 // here independently, in double), and agreement with NVIDIA's own tool on small images.
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -260,3 +262,61 @@ TEST_CASE("flip: HDR-FLIP of equal images is exactly 0, skipped or computed", "[
         hdrFlip(finite.data(), changed.data(), w, h, 67.02f, range, ToneMapper::Aces);
     CHECK(m[100] > 0.0f);
 }
+
+TEST_CASE("flip: only rows within the filters' reach of a difference have an error",
+          "[compare][flip]") {
+    // A grey 40x64 frame whose test differs in one pixel at (20, 30). FLIP's widest filter (the
+    // colour one, Cz's wide Gaussian) reaches 10 rows at the default 67.02 pixels per degree, so
+    // row 30 + 10 still has an error and row 30 + 11 has exactly none: the rows farther than
+    // that are not filtered at all, and the ones that are must see every row they reach.
+    const int w = 40, h = 64;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    const std::vector<float> ref(3 * n, 0.25f);
+    std::vector<float> test = ref;
+    const std::size_t at = 30 * static_cast<std::size_t>(w) + 20;
+    test[3 * at] = 0.75f;
+    const std::vector<float> ldr = ldrFlip(ref.data(), test.data(), w, h, 67.02f);
+    const std::vector<float> hdr =
+        hdrFlip(ref.data(), test.data(), w, h, 67.02f, {-2.0f, 1.0f, 3}, ToneMapper::Aces);
+    for (const std::vector<float>* m : {&ldr, &hdr}) {
+        CHECK((*m)[at] > 0.1f);
+        CHECK((*m)[at + 10 * static_cast<std::size_t>(w)] > 0.0f);
+        CHECK((*m)[at - 10 * static_cast<std::size_t>(w)] > 0.0f);
+        CHECK((*m)[at + 11 * static_cast<std::size_t>(w)] == 0.0f);
+        CHECK((*m)[at - 11 * static_cast<std::size_t>(w)] == 0.0f);
+        std::size_t nonzero = 0;
+        for (int y = 0; y < h; ++y) {
+            for (int x = 0; x < w; ++x) {
+                const float e = (*m)[static_cast<std::size_t>(y * w + x)];
+                nonzero += e != 0.0f ? 1u : 0u;
+                if (std::abs(y - 30) > 10) {
+                    CHECK(e == 0.0f);
+                }
+            }
+        }
+        CHECK(nonzero > 100);
+    }
+}
+
+#if defined(__GLIBC__)
+TEST_CASE("flip: its cube root has the bits of the C library's cbrtf", "[compare][flip]") {
+    // Every 61st float from the smallest normal one to 4 (FLIP takes roots of values up to about
+    // 1.1), and the powers of two, where the exponent's remainder mod 3 changes.
+    std::size_t tested = 0, differ = 0;
+    const auto check = [&](float x) {
+        ++tested;
+        differ += std::bit_cast<std::uint32_t>(flipCubeRoot(x)) !=
+                          std::bit_cast<std::uint32_t>(std::cbrt(x))
+                      ? 1u
+                      : 0u;
+    };
+    for (std::uint32_t b = 0x00800000u; b <= std::bit_cast<std::uint32_t>(4.0f); b += 61u) {
+        check(std::bit_cast<float>(b));
+    }
+    for (int e = -126; e < 128; ++e) {
+        check(std::ldexp(1.0f, e));
+    }
+    CHECK(tested > 17000000u);
+    CHECK(differ == 0u);
+}
+#endif
