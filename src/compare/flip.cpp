@@ -121,8 +121,7 @@ inline float clamp01(float v) {
 }
 
 // Linear RGB -> YyCxCz, the linearised CIELAB (no cube root).
-inline void rgbToYcc(const float rgb[3], float out[3]) {
-    const Color& k = color();
+inline void rgbToYcc(const Color& k, const float rgb[3], float out[3]) {
     float xyz[3];
     mul(k.m, rgb, xyz);
     const float x = xyz[0] / k.white[0], y = xyz[1] / k.white[1], z = xyz[2] / k.white[2];
@@ -346,7 +345,27 @@ void hyabRow(const float* __restrict y0, const float* __restrict cx0, const floa
     }
 }
 
-#undef SANDREF_FLIP_TARGETS
+// `count` pixels of linear RGB (interleaved; clamped to [0, 1] first when `clampInput`) to the
+// planes Yy, Cx, Cz and the features' achromatic channel, normalised to [0, 1]: (Yy + 16) / 116.
+SANDREF_FLIP_TARGETS
+void yccRow(const float* __restrict rgb, float* __restrict y, float* __restrict cx,
+            float* __restrict cz, float* __restrict gray, std::size_t count, bool clampInput) {
+    const Color k = color();
+    for (std::size_t p = 0; p < count; ++p) {
+        float c[3] = {rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]};
+        if (clampInput) {
+            for (float& v : c) {
+                v = clamp01(v);
+            }
+        }
+        float ycc[3];
+        rgbToYcc(k, c, ycc);
+        y[p] = ycc[0];
+        cx[p] = ycc[1];
+        cz[p] = ycc[2];
+        gray[p] = (ycc[0] + 16.0f) / 116.0f;
+    }
+}
 
 // One row of outputs of pass p: d[x] for x in [0, w), where tap(i)[x] is the input at offset i
 // from output x. Every output is 0 plus the taps' products in the kernel's order, the same float
@@ -475,22 +494,12 @@ Filtered filterImage(const float* rgb, int w, int h, float ppd, bool clampInput,
     // The colour planes and the features' achromatic channel, normalised to [0, 1]:
     // (Yy + 16) / 116.
     Plane Y = plane(n), Cx = plane(n), Cz = plane(n), gray = plane(n);
-    forPixels(n, [&](std::size_t p) {
-        if (!in.empty() && in[p / W] == 0) {
-            return;
+    parallelFor(0, h, [&](int y) {
+        if (inRows(in, y)) {
+            const std::size_t row = static_cast<std::size_t>(y) * W;
+            yccRow(rgb + 3 * row, Y.get() + row, Cx.get() + row, Cz.get() + row, gray.get() + row,
+                   W, clampInput);
         }
-        float c[3] = {rgb[3 * p], rgb[3 * p + 1], rgb[3 * p + 2]};
-        if (clampInput) {
-            for (float& v : c) {
-                v = clamp01(v);
-            }
-        }
-        float ycc[3];
-        rgbToYcc(c, ycc);
-        Y[p] = ycc[0];
-        Cx[p] = ycc[1];
-        Cz[p] = ycc[2];
-        gray[p] = (ycc[0] + 16.0f) / 116.0f;
     });
 
     const int radius = csfRadius(ppd);
@@ -617,20 +626,33 @@ inline float luminance(const float* rgb) {
     return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2];
 }
 
+// The ACES curve of `count` values, each exposed by m first, clamped to [0, 1].
+SANDREF_FLIP_TARGETS
+void acesRow(const float* __restrict in, float* __restrict out, std::size_t count, float m) {
+    const float* k = kAces;
+    for (std::size_t i = 0; i < count; ++i) {
+        const float v = in[i] * m;
+        out[i] = clamp01((v * v * k[0] + v * k[1] + k[2]) / (v * v * k[3] + v * k[4] + k[5]));
+    }
+}
+
+#undef SANDREF_FLIP_TARGETS
+
 void toneMap(const float* in, float* out, std::size_t pixels, float exposure, ToneMapper tm) {
     const float m = std::exp2(exposure);
+    if (tm == ToneMapper::Aces) {
+        // Every channel on its own, in blocks spread over the threads.
+        parallelFor(tbb::blocked_range<std::size_t>(0, pixels, 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                        acesRow(in + 3 * r.begin(), out + 3 * r.begin(), 3 * r.size(), m);
+                    });
+        return;
+    }
     forPixels(pixels, [&](std::size_t p) {
         float c[3] = {in[3 * p] * m, in[3 * p + 1] * m, in[3 * p + 2] * m};
-        if (tm == ToneMapper::Reinhard) {
-            const float s = 1.0f / (1.0f + luminance(c));
-            for (float& v : c) {
-                v *= s;
-            }
-        } else {
-            const float* k = kAces;
-            for (float& v : c) {
-                v = (v * v * k[0] + v * k[1] + k[2]) / (v * v * k[3] + v * k[4] + k[5]);
-            }
+        const float s = 1.0f / (1.0f + luminance(c)); // Reinhard, on luminance
+        for (float& v : c) {
+            v *= s;
         }
         for (int i = 0; i < 3; ++i) {
             out[3 * p + static_cast<std::size_t>(i)] = clamp01(c[i]);
