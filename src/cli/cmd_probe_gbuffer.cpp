@@ -22,7 +22,7 @@ int runProbeGBuffer(const SceneOptions& so, const ProbeOptions& po, const GBuffe
     using nlohmann::ordered_json;
     const std::string& gbuffer = po.gbuffer;
     const ThreadLimit limit(so.threads);
-    compare::Image image = readGBufferFile(gbuffer, gi);
+    GBufferImage image = readGBufferFile(gbuffer, gi);
     Scene scene;
     if (po.like.empty()) {
         scene = loadReplayScene(so, image);

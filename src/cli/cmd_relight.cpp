@@ -2,6 +2,7 @@
 // the scene's camera, lights and materials (docs/relight.md).
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -52,7 +53,7 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
     const std::string pngTmp = outs.add(png);
 
     auto t0 = Clock::now();
-    compare::Image image = readGBufferFile(gbuffer, gi);
+    GBufferImage image = readGBufferFile(gbuffer, gi);
     const Scene scene = loadReplayScene(so, image);
     const FrameNeeds needs = analyseNeeds(scene);
     const ImportedGBuffer g = importGBuffer(std::move(image), scene, needs, gi);
@@ -85,9 +86,28 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
         attrs.push_back({"sandref:geometryCoverageDiffer",
                          static_cast<float>(check->pixels - check->coverageAgree)});
     }
-    writeExrFile(exrTmp, exr, frame.layers.width, frame.layers.height, exrChannels(scene, frame),
-                 attrs, frame.stats.threads, scene.render.exrCompression);
-    writePngFile(pngTmp, png, frame);
+    // The EXR and the PNG are encoded at the same time (OpenEXR compresses on its own threads
+    // meanwhile); with one thread, one after the other. An error of the EXR is reported before
+    // one of the PNG, whichever came first.
+    std::exception_ptr failed[2];
+    parallelFor(0, 2, [&](int k) {
+        try {
+            if (k == 0) {
+                writeExrFile(exrTmp, exr, frame.layers.width, frame.layers.height,
+                             exrChannels(scene, frame), attrs, frame.stats.threads,
+                             scene.render.exrCompression);
+            } else {
+                writePngFile(pngTmp, png, frame);
+            }
+        } catch (...) {
+            failed[k] = std::current_exception();
+        }
+    });
+    for (const std::exception_ptr& e : failed) {
+        if (e) {
+            std::rethrow_exception(e);
+        }
+    }
     outs.commit();
     frame.stats.ms.output = msSince(t0);
     if (stats) {

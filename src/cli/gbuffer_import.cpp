@@ -1,14 +1,17 @@
 // A stored G-buffer read into the lighting pass's view (gbuffer_import.h, docs/relight.md).
 #include "gbuffer_import.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "cli_common.h"
 #include "gbuffer_schema.h"
 #include "sandref/compare/compare.h"
+#include "sandref/compare/image_io.h"
 #include "sandref/core/error.h"
 #include "sandref/core/parallel.h"
+#include "sandref/image/exr_read.h"
 
 namespace sandref::cli {
 
@@ -57,7 +60,7 @@ namespace {
 // The file's channels under our names, through the map (whose keys must be schema channels).
 class Channels {
 public:
-    Channels(const compare::Image& img, const GBufferImportOptions& opt, DepthConvention depth)
+    Channels(const GBufferImage& img, const GBufferImportOptions& opt, DepthConvention depth)
         : mImg(img) {
         if (!opt.map.empty()) {
             mMap = compare::parseChannelMap(opt.map);
@@ -117,7 +120,7 @@ public:
     }
 
 private:
-    const compare::Image& mImg;
+    const GBufferImage& mImg;
     std::vector<std::pair<std::string, std::string>> mMap;
     std::string mDepthKey;
 };
@@ -130,7 +133,7 @@ std::string pixelText(int x, int y) {
 // channels and the schema table.
 class MissingChannels {
 public:
-    MissingChannels(const Channels& ch, const compare::Image& img) : mCh(ch), mImg(img) {}
+    MissingChannels(const Channels& ch, const GBufferImage& img) : mCh(ch), mImg(img) {}
     void add(const std::string& ours, const std::string& what) {
         for (const auto& [o, w] : mMissing) {
             if (o == ours) {
@@ -156,7 +159,7 @@ public:
             list += (list.empty() ? "" : "; ") + mCh.quoted(o) + ": " + w;
         }
         std::string has;
-        for (const std::string& c : mImg.fileChannels.empty() ? mImg.channels : mImg.fileChannels) {
+        for (const std::string& c : mImg.fileChannels) {
             has += (has.empty() ? "" : ", ") + c;
         }
         std::string table = schemaTable();
@@ -173,13 +176,18 @@ public:
 
 private:
     const Channels& mCh;
-    const compare::Image& mImg;
+    const GBufferImage& mImg;
     std::vector<std::pair<std::string, std::string>> mMissing;
 };
 
 } // namespace
 
-compare::Image readGBufferFile(const std::string& path, const GBufferImportOptions& opt) {
+int GBufferImage::channelIndex(const std::string& name) const noexcept {
+    const auto it = std::find(channels.begin(), channels.end(), name);
+    return it == channels.end() ? -1 : static_cast<int>(it - channels.begin());
+}
+
+GBufferImage readGBufferFile(const std::string& path, const GBufferImportOptions& opt) {
     // Only the schema's channels (under the file's names through --map) are decoded: a GPU dump
     // or sandref's own EXR holds many more (docs/relight.md).
     std::vector<std::string> wanted = schemaChannels();
@@ -188,19 +196,41 @@ compare::Image readGBufferFile(const std::string& path, const GBufferImportOptio
             wanted.push_back(theirs);
         }
     }
-    compare::Image img =
-        compare::readImage(path, compare::EncodingOverride::FromFile, "--test-encoding", &wanted);
-    if (img.encoded) {
-        throw InputError(path + ": stores integer pixels; a G-buffer must be a float (or half) "
-                                "image such as an EXR");
+    GBufferImage img;
+    img.file = path;
+    if (ExrChannelRead exr; readExrFloatChannels(path, wanted, activeThreadCount(), exr)) {
+        img.width = exr.width;
+        img.height = exr.height;
+        img.channels = std::move(exr.channels);
+        img.fileChannels = std::move(exr.fileChannels);
+        img.values = std::move(exr.values);
+    } else {
+        compare::Image read = compare::readImage(path, compare::EncodingOverride::FromFile,
+                                                 "--test-encoding", &wanted);
+        if (read.encoded) {
+            throw InputError(path + ": stores integer pixels; a G-buffer must be a float (or "
+                                    "half) image such as an EXR");
+        }
+        img.width = read.width;
+        img.height = read.height;
+        img.channels = read.channels;
+        img.fileChannels = read.fileChannels.empty() ? read.channels : read.fileChannels;
+        resizeForOverwrite(img.values, read.values.size());
+        std::copy(read.values.begin(), read.values.end(), img.values.begin());
     }
     if (opt.flipY) {
-        compare::flipVertically(img);
+        const std::size_t row = static_cast<std::size_t>(img.width) * img.channels.size();
+        float* v = img.values.data();
+        parallelFor(0, img.height / 2, [&](int y) {
+            std::swap_ranges(v + row * static_cast<std::size_t>(y),
+                             v + row * static_cast<std::size_t>(y + 1),
+                             v + row * static_cast<std::size_t>(img.height - 1 - y));
+        });
     }
     return img;
 }
 
-Scene loadReplayScene(const SceneOptions& so, const compare::Image& image) {
+Scene loadReplayScene(const SceneOptions& so, const GBufferImage& image) {
     bool sized = so.width.has_value() || so.height.has_value();
     for (const std::string& s : so.sets) {
         sized = sized || s.starts_with("render.width=") || s.starts_with("render.height=");
@@ -223,13 +253,13 @@ Scene loadReplayScene(const SceneOptions& so, const compare::Image& image) {
     return scene;
 }
 
-ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene, const FrameNeeds& needs,
+ImportedGBuffer importGBuffer(GBufferImage image, const Scene& scene, const FrameNeeds& needs,
                               const GBufferImportOptions& opt) {
     ImportedGBuffer g;
     g.image = std::move(image);
     g.depth = depthConvention(opt.depth);
     g.normals = normalEncoding(opt.normalEncoding);
-    const compare::Image& img = g.image;
+    const GBufferImage& img = g.image;
     const Channels ch(img, opt, g.depth);
     const std::size_t nc = img.channels.size();
     const std::size_t n = img.pixels();

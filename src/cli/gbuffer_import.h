@@ -14,7 +14,7 @@
 
 #include "cli_common.h"
 #include "gbuffer_conventions.h"
-#include "sandref/compare/image_io.h"
+#include "sandref/core/buffer.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/scene/needs.h"
 #include "sandref/scene/scene.h"
@@ -36,8 +36,23 @@ struct GBufferImportOptions {
     void addTo(CLI::App& app, CLI::Option* needed = nullptr);
 };
 
+// The channels of a G-buffer file that relight reads (the schema's, under the file's names).
+struct GBufferImage {
+    std::string file; // the name used in messages
+    int width = 0, height = 0;
+    std::vector<std::string> channels;     // those read
+    std::vector<std::string> fileChannels; // every channel of the file
+    Buffer<float> values;                  // width * height * channels.size(), pixel by pixel
+
+    [[nodiscard]] std::size_t pixels() const noexcept {
+        return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    }
+    // Index of the channel called `name` among those read, or -1.
+    [[nodiscard]] int channelIndex(const std::string& name) const noexcept;
+};
+
 struct ImportedGBuffer {
-    compare::Image image;                // the file's channels, rows top-down (unorm normals
+    GBufferImage image;                  // the file's channels, rows top-down (unorm normals
                                          // decoded in place)
     std::vector<std::uint16_t> material; // per pixel; GBuffer::kNoMaterial = nothing drawn
     // Planes the file does not hold as such, 3 per pixel: the position computed from a depth
@@ -55,19 +70,22 @@ struct ImportedGBuffer {
     [[nodiscard]] std::string positionSource() const;
 };
 
-// The file read on its own (its size decides the render size, docs/relight.md).
-[[nodiscard]] compare::Image readGBufferFile(const std::string& path,
-                                             const GBufferImportOptions& opt);
+// The file read on its own (its size decides the render size, docs/relight.md): only the
+// schema's channels are decoded. A float EXR is decoded by OpenEXR on the threads of the
+// current ThreadLimit straight into the planes (OpenImageIO is not loaded); another file is read
+// as `sandref diff` reads it, which also reports a file that cannot be read.
+[[nodiscard]] GBufferImage readGBufferFile(const std::string& path,
+                                           const GBufferImportOptions& opt);
 
 // Builds the view of `image` for `scene` (whose render size must be the image's). Throws
 // InputError "<file>: ..." naming the missing or bad channel when something the lighting pass
 // needs is not there or not valid.
-[[nodiscard]] ImportedGBuffer importGBuffer(compare::Image image, const Scene& scene,
+[[nodiscard]] ImportedGBuffer importGBuffer(GBufferImage image, const Scene& scene,
                                             const FrameNeeds& needs,
                                             const GBufferImportOptions& opt);
 
 // Loads the scene of a replay: the render size follows the file unless --width/--height or
 // --set render.width/height name one, which must then equal the file's.
-[[nodiscard]] Scene loadReplayScene(const SceneOptions& so, const compare::Image& image);
+[[nodiscard]] Scene loadReplayScene(const SceneOptions& so, const GBufferImage& image);
 
 } // namespace sandref::cli

@@ -2,12 +2,14 @@
 #include "geometry_check.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <vector>
 
+#include "sandref/core/buffer.h"
 #include "sandref/core/parallel.h"
 #include "sandref/mesh/geometry.h"
 #include "sandref/passes/frame.h"
@@ -33,7 +35,7 @@ struct ScenePixel {
 };
 
 // The largest value and the q-quantile (nearest rank) of the finite values of v.
-std::pair<double, double> maxAndQuantile(std::vector<float> v, double q) {
+std::pair<double, double> maxAndQuantile(Buffer<float> v, double q) {
     v.erase(std::remove_if(v.begin(), v.end(), [](float x) { return !std::isfinite(x); }), v.end());
     if (v.empty()) {
         return {0.0, 0.0};
@@ -145,12 +147,19 @@ private:
         r.pixels = mN;
         const double farZ = mScene.camera.far;
         const float nan = std::numeric_limits<float>::quiet_NaN();
-        std::vector<float> err(mN, nan), rel(mN, nan), scr(mN, nan), nlen(mN, nan);
+        // Every pixel's figures are written in the loop (NaN where there is none), so the
+        // planes' pages are first touched there, in parallel.
+        std::array<Buffer<float>, 4> planes;
+        for (Buffer<float>& p : planes) {
+            resizeForOverwrite(p, mN);
+        }
+        Buffer<float>&err = planes[0], &rel = planes[1], &scr = planes[2], &nlen = planes[3];
         std::vector<RowCounts> rows(static_cast<std::size_t>(mH));
         parallelFor(0, mH, [&](int y) {
             RowCounts& rc = rows[static_cast<std::size_t>(y)];
             for (int x = 0; x < mW; ++x) {
                 const std::size_t i = mV.index(x, y);
+                err[i] = rel[i] = scr[i] = nlen[i] = nan;
                 const bool sc = sceneCovers(i);
                 const bool fc = mV.material[i] != GBuffer::kNoMaterial;
                 const bool fcFlipped = mV.material[mV.index(x, mH - 1 - y)] != GBuffer::kNoMaterial;
@@ -199,10 +208,13 @@ private:
             sum += rc.sum;
         }
         r.positionMean = r.both > 0 ? sum / static_cast<double>(r.both) : 0.0;
-        std::tie(r.positionMax, r.positionP99) = maxAndQuantile(std::move(err), 0.99);
-        std::tie(r.depthRelMax, r.depthRelP99) = maxAndQuantile(std::move(rel), 0.99);
-        std::tie(r.screenMax, r.screenP99) = maxAndQuantile(std::move(scr), 0.99);
-        r.normalLengthMax = maxAndQuantile(std::move(nlen), 0.99).first;
+        std::array<std::pair<double, double>, 4> q;
+        parallelFor(std::size_t(0), planes.size(),
+                    [&](std::size_t k) { q[k] = maxAndQuantile(std::move(planes[k]), 0.99); });
+        std::tie(r.positionMax, r.positionP99) = q[0];
+        std::tie(r.depthRelMax, r.depthRelP99) = q[1];
+        std::tie(r.screenMax, r.screenP99) = q[2];
+        r.normalLengthMax = q[3].first;
         threeChannelNormals();
     }
 

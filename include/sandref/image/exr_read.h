@@ -4,8 +4,11 @@
 // than the decoding. OpenEXR decodes blocks of scanlines in parallel on its own thread pool.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
+
+#include "sandref/core/buffer.h"
 
 namespace sandref {
 
@@ -18,5 +21,22 @@ namespace sandref {
 [[nodiscard]] bool readExrFloatPixels(const std::string& path,
                                       const std::vector<std::string>& names, int width, int height,
                                       int threads, std::vector<float>& values);
+
+// Some channels of a float EXR, read without OpenImageIO (which `sandref relight` then never
+// loads) into a plane set that is not zero-filled first: the decoding threads are the first to
+// touch its pages, in parallel.
+struct ExrChannelRead {
+    int width = 0, height = 0;             // the data window's size
+    std::vector<std::string> fileChannels; // every channel of the file (sorted by name)
+    std::vector<std::string> channels;     // those read, in the same order
+    Buffer<float> values;                  // width * height * channels.size(), pixel by pixel
+};
+
+// Reads the channels of the EXR `path` that `wanted` names (at least one) into `out`, under the
+// conditions of readExrFloatPixels, with `threads` decoding threads. Returns false, with `out`
+// empty, where readExrFloatPixels would, or when the file has none of `wanted`.
+[[nodiscard]] bool readExrFloatChannels(const std::string& path,
+                                        const std::vector<std::string>& wanted, int threads,
+                                        ExrChannelRead& out);
 
 } // namespace sandref

@@ -219,7 +219,7 @@ TEST_CASE("relight: GPU channel names through --map", "[cli][relight]") {
               "shading normal; 'albedo.R': the albedo; 'albedo.G': the albedo; 'albedo.B': the "
               "albedo; 'materialId': the material index (the scene has 2 materials)");
     CHECK_THAT(miss.err,
-               Contains("\nthe file's channels: R, G, B, A, Z, depth, matId, metalness, "));
+               Contains("\nthe file's channels: A, B, G, N.X, N.Y, N.Z, R, Z, compose.B, "));
     CHECK_THAT(miss.err, Contains(schemaTableLine("Nshade.X, Nshade.Y, Nshade.Z")));
     // A map onto a name the file does not have names both.
     const Run bad = relight(d / "gpu.exr", "pillar", d / "bad.exr",
