@@ -701,7 +701,7 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
         }
         rep.diffChannels = allNames;
         const std::size_t dc = rep.diffChannels.size();
-        rep.diff.assign(n * dc, 0.0f);
+        resizeForOverwrite(rep.diff, n * dc); // every value written below, in parallel
         parallelFor(std::size_t(0), n, [&](std::size_t p) {
             for (std::size_t c = 0; c < dc; ++c) {
                 rep.diff[p * dc + c] =

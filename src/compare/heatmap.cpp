@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "sandref/core/color_ramp.h"
+#include "sandref/core/parallel.h"
 #include "sandref/image/image_files.h"
 
 namespace sandref::compare {
@@ -55,6 +56,14 @@ std::vector<std::size_t> diffColumns(const Report& r, const LayerStats& layer) {
 RgbImage::RgbImage(int w, int h, std::uint8_t fill)
     : width(w), height(h), rgb(pixelCount(w, h) * 3, fill) {}
 
+RgbImage RgbImage::forOverwrite(int w, int h) {
+    RgbImage img;
+    img.width = w;
+    img.height = h;
+    resizeForOverwrite(img.rgb, pixelCount(w, h) * 3);
+    return img;
+}
+
 std::string MapScale::describe() const {
     if (given) {
         return "given (--heatmap-max)";
@@ -68,7 +77,7 @@ std::string MapScale::describe() const {
     return b;
 }
 
-MapScale robustScale(const std::vector<float>& values, const std::vector<std::uint8_t>& failing) {
+MapScale robustScale(std::span<const float> values, const std::vector<std::uint8_t>& failing) {
     std::vector<float> v;
     const bool masked =
         failing.size() == values.size() &&
@@ -91,17 +100,70 @@ MapScale robustScale(const std::vector<float>& values, const std::vector<std::ui
     return s;
 }
 
+namespace {
+
+// Row y of the error map of the layer whose columns in Report::diff are `cols`, into `out`
+// (width values); returns whether one of them is not 0.
+bool errorMapRow(const Report& r, const std::vector<std::size_t>& cols, int y, float* out) {
+    const std::size_t dc = r.diffChannels.size(), w = static_cast<std::size_t>(r.width);
+    const float* row = r.diff.data() + static_cast<std::size_t>(y) * w * dc;
+    bool nonzero = false;
+    for (std::size_t x = 0; x < w; ++x) {
+        float m = 0.0f;
+        for (const std::size_t c : cols) {
+            const float d = std::fabs(row[x * dc + c]);
+            m = std::isfinite(d) ? std::max(m, d) : std::numeric_limits<float>::infinity();
+        }
+        out[x] = m;
+        nonzero = nonzero || m != 0.0f;
+    }
+    return nonzero;
+}
+
+} // namespace
+
 std::vector<float> layerErrorMap(const Report& r, const LayerStats& layer) {
     const std::vector<std::size_t> cols = diffColumns(r, layer);
-    const std::size_t n = pixelCount(r.width, r.height), dc = r.diffChannels.size();
-    std::vector<float> m(n, 0.0f);
-    for (std::size_t p = 0; p < n && dc > 0; ++p) {
-        for (const std::size_t c : cols) {
-            const float d = std::fabs(r.diff[p * dc + c]);
-            m[p] = std::isfinite(d) ? std::max(m[p], d) : std::numeric_limits<float>::infinity();
+    std::vector<float> m(pixelCount(r.width, r.height), 0.0f);
+    if (!r.diffChannels.empty()) {
+        for (int y = 0; y < r.height; ++y) {
+            (void)errorMapRow(r, cols, y, m.data() + static_cast<std::size_t>(y) * r.width);
         }
     }
     return m;
+}
+
+std::vector<Buffer<float>> layerErrorMaps(const Report& r,
+                                          const std::vector<const LayerStats*>& layers) {
+    const std::size_t n = pixelCount(r.width, r.height), w = static_cast<std::size_t>(r.width);
+    std::vector<std::vector<std::size_t>> cols;
+    std::vector<Buffer<float>> maps(layers.size());
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+        cols.push_back(diffColumns(r, *layers[i]));
+        if (r.diffChannels.empty()) {
+            return maps; // every map 0
+        }
+        resizeForOverwrite(maps[i], n);
+    }
+    // Row y of every layer while that row of Report::diff is in cache; nonzero[y * L + i].
+    std::vector<std::uint8_t> nonzero(static_cast<std::size_t>(r.height) * layers.size(), 0);
+    parallelFor(0, r.height, [&](int y) {
+        const std::size_t yy = static_cast<std::size_t>(y);
+        for (std::size_t i = 0; i < layers.size(); ++i) {
+            nonzero[yy * layers.size() + i] =
+                errorMapRow(r, cols[i], y, maps[i].data() + yy * w) ? 1 : 0;
+        }
+    });
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+        bool any = false;
+        for (std::size_t y = 0; y < static_cast<std::size_t>(r.height) && !any; ++y) {
+            any = nonzero[y * layers.size() + i] != 0;
+        }
+        if (!any) {
+            maps[i] = Buffer<float>();
+        }
+    }
+    return maps;
 }
 
 std::vector<float> layerSignedMap(const Report& r, const LayerStats& layer) {
@@ -137,8 +199,10 @@ std::vector<std::uint8_t> anyLayerFails(const Report& r) {
     return any;
 }
 
-RgbImage heatmapImage(const std::vector<float>& values, int width, int height, double top) {
-    RgbImage img(width, height);
+RgbImage heatmapImage(std::span<const float> values, int width, int height, double top) {
+    RgbImage img = values.size() >= pixelCount(width, height)
+                       ? RgbImage::forOverwrite(width, height)
+                       : RgbImage(width, height);
     for (std::size_t p = 0; p < values.size() && p < pixelCount(width, height); ++p) {
         const float v = values[p];
         // NaN and Inf show at the top of the scale: they always fail.
@@ -260,7 +324,11 @@ void writeMapPng(const std::string& file, const std::string& display, const char
 
 std::string encodeMapPng(const std::string& display, const char* what, const RgbImage& img) {
     PngImage p = pngOf(img, what);
-    p.zlibLevel = 1; // a report holds dozens of frames: the fastest level
+    // A report holds dozens of frames: the fastest level, and no row filter. On a 1080p report of
+    // 18 layers, Sub and Up (libpng choosing per row) took 1.6 times as long and made the images
+    // 11 % larger: the heat maps' colour ramp does not predict from the neighbours.
+    p.zlibLevel = 1;
+    p.rowFilters = false;
     return encodePng(display, p);
 }
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <span>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -86,7 +87,9 @@ struct LayerView {
     LayerDisplay display;
     MapScale scale;
     bool testSame = false; // the test shows exactly as the reference
-    std::vector<std::pair<std::string, std::string>> uris; // role ("ref", ...), data: URI
+    // Role ("ref", ...) and the index of its PNG among the report's images (one all-black map
+    // is encoded once, however many layers show it).
+    std::vector<std::pair<std::string, std::size_t>> images;
 };
 
 } // namespace
@@ -140,12 +143,23 @@ std::string xmlEscape(std::string_view s) {
     return out;
 }
 
-std::string base64(std::string_view bytes) {
-    std::string out(4 * ((bytes.size() + 2) / 3) + 1, '\0');
-    const int n = EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data()),
+namespace {
+
+// Appends base64(bytes) to `out`, encoded in place.
+void appendBase64(std::string& out, std::string_view bytes) {
+    const std::size_t at = out.size();
+    out.resize(at + 4 * ((bytes.size() + 2) / 3) + 1);
+    const int n = EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data() + at),
                                   reinterpret_cast<const unsigned char*>(bytes.data()),
                                   static_cast<int>(bytes.size()));
-    out.resize(static_cast<std::size_t>(n));
+    out.resize(at + static_cast<std::size_t>(n));
+}
+
+} // namespace
+
+std::string base64(std::string_view bytes) {
+    std::string out;
+    appendBase64(out, bytes);
     return out;
 }
 
@@ -217,7 +231,7 @@ std::vector<RgbImage> displayImages(const Image& img,
     std::vector<RgbImage> out;
     std::vector<std::array<int, 3>> src;
     for (std::size_t i = 0; i < names.size(); ++i) {
-        out.emplace_back(img.width, img.height);
+        out.push_back(RgbImage::forOverwrite(img.width, img.height)); // displayRow writes all
         src.push_back(displayColumns(img, *names[i], d[i].color));
     }
     parallelFor(0, img.height, [&](int y) {
@@ -228,47 +242,88 @@ std::vector<RgbImage> displayImages(const Image& img,
     return out;
 }
 
-// The range of the finite values of `names` in `img`, widened into [lo, hi].
-void widenRange(const Image& img, const std::vector<std::string>& names, double& lo, double& hi) {
-    const std::size_t nc = img.channels.size();
+// The columns of `img` that `names` has.
+std::vector<std::size_t> columnsOf(const Image& img, const std::vector<std::string>& names) {
     std::vector<std::size_t> cols;
     for (const std::string& name : names) {
         if (const int c = img.channelIndex(name); c >= 0) {
             cols.push_back(static_cast<std::size_t>(c));
         }
     }
-    float l = std::numeric_limits<float>::infinity(), h = -l;
-    for (std::size_t p = 0; p < img.pixels(); ++p) {
-        for (const std::size_t c : cols) {
-            const float v = img.values[p * nc + c];
-            if (std::isfinite(v)) {
-                l = std::min(l, v);
-                h = std::max(h, v);
+    return cols;
+}
+
+// Widens lo[i], hi[i] to the range of the finite values of the columns cols[i] of `img`, every
+// layer's in one pass over the rows (each row's ranges kept, then combined: min and max do not
+// depend on the order).
+void widenRanges(const Image& img, const std::vector<std::vector<std::size_t>>& cols,
+                 std::vector<float>& lo, std::vector<float>& hi) {
+    const std::size_t nc = img.channels.size(), L = cols.size();
+    const std::size_t w = static_cast<std::size_t>(img.width);
+    const float inf = std::numeric_limits<float>::infinity();
+    std::vector<float> rowLo(static_cast<std::size_t>(img.height) * L, inf);
+    std::vector<float> rowHi(rowLo.size(), -inf);
+    parallelFor(0, img.height, [&](int y) {
+        const float* row = img.values.data() + static_cast<std::size_t>(y) * w * nc;
+        for (std::size_t i = 0; i < L; ++i) {
+            float l = inf, h = -inf;
+            for (std::size_t x = 0; x < w; ++x) {
+                for (const std::size_t c : cols[i]) {
+                    const float v = row[x * nc + c];
+                    if (std::isfinite(v)) {
+                        l = std::min(l, v);
+                        h = std::max(h, v);
+                    }
+                }
             }
+            rowLo[static_cast<std::size_t>(y) * L + i] = l;
+            rowHi[static_cast<std::size_t>(y) * L + i] = h;
+        }
+    });
+    for (std::size_t k = 0; k < rowLo.size(); ++k) {
+        lo[k % L] = std::min(lo[k % L], rowLo[k]);
+        hi[k % L] = std::max(hi[k % L], rowHi[k]);
+    }
+}
+
+// layerDisplay of every layer of `layers`, the ranges of all of them found in one pass over
+// each image.
+std::vector<LayerDisplay> layerDisplays(const Image& ref, const Image& test,
+                                        const std::vector<const LayerStats*>& layers) {
+    std::vector<LayerDisplay> d(layers.size());
+    std::vector<std::size_t> ranged; // the layers that are not colour layers
+    std::vector<std::vector<std::size_t>> refCols, testCols;
+    for (std::size_t i = 0; i < layers.size(); ++i) {
+        int rgb[3];
+        d[i].color = rgbChannels(layers[i]->channels, rgb);
+        if (!d[i].color) {
+            ranged.push_back(i);
+            refCols.push_back(columnsOf(ref, layers[i]->channels));
+            testCols.push_back(columnsOf(test, layers[i]->testChannels));
         }
     }
-    lo = std::min(lo, static_cast<double>(l));
-    hi = std::max(hi, static_cast<double>(h));
+    const float inf = std::numeric_limits<float>::infinity();
+    std::vector<float> lo(ranged.size(), inf), hi(ranged.size(), -inf);
+    if (!ranged.empty()) {
+        widenRanges(ref, refCols, lo, hi);
+        widenRanges(test, testCols, lo, hi);
+    }
+    for (std::size_t k = 0; k < ranged.size(); ++k) {
+        LayerDisplay& di = d[ranged[k]];
+        if (lo[k] <= hi[k]) {
+            di.lo = static_cast<double>(lo[k]);
+            di.hi = static_cast<double>(hi[k]);
+        } else {
+            di.lo = 0.0, di.hi = 1.0; // no finite value
+        }
+    }
+    return d;
 }
 
 } // namespace
 
 LayerDisplay layerDisplay(const Image& ref, const Image& test, const LayerStats& layer) {
-    LayerDisplay d;
-    int rgb[3];
-    d.color = rgbChannels(layer.channels, rgb);
-    if (d.color) {
-        return d;
-    }
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    widenRange(ref, layer.channels, lo, hi);
-    widenRange(test, layer.testChannels, lo, hi);
-    if (!(lo <= hi)) {
-        lo = 0.0, hi = 1.0; // no finite value
-    }
-    d.lo = lo;
-    d.hi = hi;
-    return d;
+    return layerDisplays(ref, test, {&layer}).front();
 }
 
 RgbImage displayImage(const Image& img, const std::vector<std::string>& names,
@@ -280,46 +335,77 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
                        const HtmlOptions& opt) {
     using nlohmann::ordered_json;
     const int W = r.width, H = r.height;
-    // Each layer's images made and encoded on a worker thread, a layer at a time, so that only
-    // a few frames' worth of pixels exist at once.
     auto uriOf = [](const RgbImage& img) {
         return "data:image/png;base64," + base64(encodeMapPng("HTML report", "report image", img));
     };
     const std::size_t layers = r.layers.size();
     std::vector<LayerView> views(layers);
-    std::vector<LayerDisplay> displays(layers);
+    std::vector<const LayerStats*> stats(layers);
     std::vector<const std::vector<std::string>*> refNames(layers), testNames(layers);
-    parallelFor(std::size_t(0), layers,
-                [&](std::size_t i) { displays[i] = layerDisplay(ref, test, r.layers[i]); });
     for (std::size_t i = 0; i < layers; ++i) {
+        stats[i] = &r.layers[i];
         refNames[i] = &r.layers[i].channels;
         testNames[i] = &r.layers[i].testChannels;
     }
-    const std::vector<RgbImage> refShown = displayImages(ref, refNames, displays);
-    const std::vector<RgbImage> testShown = displayImages(test, testNames, displays);
+    // What needs a pass over whole images is done for every layer in one pass (the ranges of
+    // the non-colour layers, the display images, the error maps), rather than once per layer.
+    const std::vector<LayerDisplay> displays = layerDisplays(ref, test, stats);
+    std::vector<RgbImage> refShown = displayImages(ref, refNames, displays);
+    std::vector<RgbImage> testShown = displayImages(test, testNames, displays);
+    std::vector<Buffer<float>> maps = layerErrorMaps(r, stats);
+    // A map that is 0 everywhere (an error map, or the FLIP map of an equal layer) shows as
+    // heatColor(0) on every pixel whatever its scale: that image is encoded once.
+    const auto allZero = [](const std::vector<float>& m) {
+        return std::all_of(m.begin(), m.end(), [](float v) { return v == 0.0f; });
+    };
+    std::vector<std::uint8_t> flipZero(layers, 0);
+    parallelFor(std::size_t(0), layers, [&](std::size_t i) {
+        flipZero[i] = !r.layers[i].flipMap.empty() && allZero(r.layers[i].flipMap) ? 1 : 0;
+    });
+    const bool anyZero =
+        std::any_of(maps.begin(), maps.end(), [](const Buffer<float>& m) { return m.empty(); }) ||
+        std::any_of(flipZero.begin(), flipZero.end(), [](std::uint8_t z) { return z != 0; });
+    Buffer<float> zeros; // the map of a layer that maps[i] gives empty, for its scale
+    std::string zeroPng;
+    if (anyZero) {
+        zeros.resize(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0.0f);
+        zeroPng = encodeMapPng("HTML report", "report image", heatmapImage(zeros, W, H, 1.0));
+    }
+    // Each layer's images encoded on a worker thread, its pixels let go once encoded.
+    std::vector<std::vector<std::string>> pngs(layers);
     parallelFor(std::size_t(0), layers, [&](std::size_t i) {
         LayerView& v = views[i];
         const LayerStats& l = r.layers[i];
         v.stats = &l;
         v.display = displays[i];
-        const RgbImage& a = refShown[i];
-        const RgbImage& b = testShown[i];
-        v.uris.emplace_back("ref", uriOf(a));
-        v.testSame = a.rgb == b.rgb; // then stored once, as the reference
+        const auto add = [&](const char* role, std::string png) {
+            v.images.emplace_back(role, pngs[i].size());
+            pngs[i].push_back(std::move(png));
+        };
+        const auto encode = [](const RgbImage& img) {
+            return encodeMapPng("HTML report", "report image", img);
+        };
+        add("ref", encode(refShown[i]));
+        v.testSame = refShown[i].rgb == testShown[i].rgb; // then stored once, as the reference
         if (!v.testSame) {
-            v.uris.emplace_back("test", uriOf(b));
+            add("test", encode(testShown[i]));
         }
-        const std::vector<float> m = layerErrorMap(r, l);
+        refShown[i] = RgbImage();
+        testShown[i] = RgbImage();
+        const bool zero = maps[i].empty();
+        const std::span<const float> m = zero ? std::span<const float>(zeros) : maps[i];
         if (opt.heatmapMax > 0.0) {
             v.scale.top = opt.heatmapMax;
             v.scale.given = true;
         } else {
             v.scale = robustScale(m, l.failMask);
         }
-        v.uris.emplace_back("heat", uriOf(heatmapImage(m, W, H, v.scale.top)));
-        v.uris.emplace_back("bar", uriOf(colorBarImage(v.scale.top, false)));
+        add("heat", zero ? std::string() : encode(heatmapImage(m, W, H, v.scale.top)));
+        maps[i] = Buffer<float>();
+        add("bar", encode(colorBarImage(v.scale.top, false)));
         if (!l.flipMap.empty()) {
-            v.uris.emplace_back("flip", uriOf(heatmapImage(l.flipMap, W, H, 1.0)));
+            add("flip",
+                flipZero[i] != 0 ? std::string() : encode(heatmapImage(l.flipMap, W, H, 1.0)));
         }
     });
     const bool anyFlip = std::any_of(r.layers.begin(), r.layers.end(),
@@ -483,16 +569,35 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
         o << "</table>\n";
     }
 
-    // Every image once, as a data: URI; the viewer copies them into its panes.
+    // Every image once, as a data: URI; the viewer copies them into its panes. The page is
+    // assembled in one string of its final size, each image's base64 written in place.
     o << "<div id=\"sandref-store\" hidden>\n";
+    std::ostringstream tail;
+    tail << "</div>\n<script type=\"application/json\" id=\"sandref-data\">" << json
+         << "</script>\n<script>" << detail::kReportJs << "</script>\n</body>\n</html>\n";
+    const auto bytesOf = [&](std::size_t i, std::size_t k) -> const std::string& {
+        const std::string& png = pngs[i][k];
+        return png.empty() ? zeroPng : png; // empty: the all-zero map
+    };
+    std::string page = o.str();
+    const std::string t = tail.str();
+    std::size_t size = page.size() + t.size();
     for (std::size_t i = 0; i < views.size(); ++i) {
-        for (const auto& [role, uri] : views[i].uris) {
-            o << "<img id=\"img-" << i << "-" << role << "\" alt=\"\" src=\"" << uri << "\">\n";
+        for (const auto& [role, k] : views[i].images) {
+            size += 64 + role.size() + 4 * (bytesOf(i, k).size() + 2) / 3;
         }
     }
-    o << "</div>\n<script type=\"application/json\" id=\"sandref-data\">" << json
-      << "</script>\n<script>" << detail::kReportJs << "</script>\n</body>\n</html>\n";
-    return o.str();
+    page.reserve(size);
+    for (std::size_t i = 0; i < views.size(); ++i) {
+        for (const auto& [role, k] : views[i].images) {
+            page += "<img id=\"img-" + std::to_string(i) + "-" + role +
+                    "\" alt=\"\" src=\"data:image/png;base64,";
+            appendBase64(page, bytesOf(i, k));
+            page += "\">\n";
+        }
+    }
+    page += t;
+    return page;
 }
 
 std::string reportJunit(const Report& r) {

@@ -162,9 +162,11 @@ bool writePngRows(PngState& state, const PngImage& img, png_bytep* rows, png_tex
     png_set_text(png, info, text, ntext);
     // zlib level 3 (PngImage::zlibLevel by default) with the Sub and Up filters only: a 1080p
     // frame in a fraction of the default settings' time, a few percent larger (docs/performance.md,
-    // "Start-up and output").
+    // "Start-up and output"). Without rowFilters no row is filtered (the HTML report's images,
+    // docs/compare.md).
     png_set_compression_level(png, img.zlibLevel);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB | PNG_FILTER_UP);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE,
+                   img.rowFilters ? PNG_FILTER_SUB | PNG_FILTER_UP : PNG_FILTER_NONE);
     png_write_info(png, info);
     if (img.bitDepth == 16) {
         png_set_swap(png); // native little-endian samples; PNG stores big-endian

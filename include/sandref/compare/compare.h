@@ -15,6 +15,7 @@
 
 #include "sandref/compare/flip.h"
 #include "sandref/compare/image_io.h"
+#include "sandref/core/buffer.h"
 #include "sandref/core/color_ramp.h"
 
 namespace sandref::compare {
@@ -241,7 +242,7 @@ struct Report {
     std::string flipMapLayer;
     // Signed differences test - ref, per compared channel, pixel by pixel (with keepMaps).
     std::vector<std::string> diffChannels;
-    std::vector<float> diff;
+    Buffer<float> diff; // in huge pages, not zero-filled before it is written (0.7 GB at 1080p)
     std::vector<WorstPixel> worst; // the CompareOptions::worst pixels of the largest |d|
     std::string profile;           // "" without a profile
     std::string rule;              // one line: what decided

@@ -8,19 +8,24 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "sandref/compare/compare.h"
+#include "sandref/core/buffer.h"
 
 namespace sandref::compare {
 
-// An 8-bit sRGB image, 3 bytes per pixel, row-major, top row first.
+// An 8-bit sRGB image, 3 bytes per pixel, row-major, top row first. A frame-sized one lies in
+// huge pages (core/buffer.h): a report makes dozens.
 struct RgbImage {
     int width = 0, height = 0;
-    std::vector<std::uint8_t> rgb;
+    Buffer<std::uint8_t> rgb;
     RgbImage() = default;
     RgbImage(int w, int h, std::uint8_t fill = 0);
+    // A w x h image whose pixels the caller writes, every one, before reading any (not filled).
+    [[nodiscard]] static RgbImage forOverwrite(int w, int h);
     [[nodiscard]] const std::uint8_t* at(int x, int y) const noexcept {
         return rgb.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
                              static_cast<std::size_t>(x)) *
@@ -50,7 +55,7 @@ struct MapScale {
     bool given = false;                         // set by --heatmap-max
     [[nodiscard]] std::string describe() const; // "quantile 0.99 of 12 failing pixels", ...
 };
-[[nodiscard]] MapScale robustScale(const std::vector<float>& values,
+[[nodiscard]] MapScale robustScale(std::span<const float> values,
                                    const std::vector<std::uint8_t>& failing);
 
 // Per pixel of `layer`, from Report::diff (kept with keepMaps): the largest |test - ref| over the
@@ -58,13 +63,18 @@ struct MapScale {
 // that has it (NaN where a value is not finite).
 [[nodiscard]] std::vector<float> layerErrorMap(const Report& r, const LayerStats& layer);
 [[nodiscard]] std::vector<float> layerSignedMap(const Report& r, const LayerStats& layer);
+// layerErrorMap of every layer of `layers` at once, in one pass over Report::diff (row by row, on
+// the worker threads) instead of one pass per layer; a map whose every value is 0 is returned
+// empty.
+[[nodiscard]] std::vector<Buffer<float>>
+layerErrorMaps(const Report& r, const std::vector<const LayerStats*>& layers);
 // The pixels where any compared layer fails (the union of the layers' failMask); empty when no
 // layer has a mask.
 [[nodiscard]] std::vector<std::uint8_t> anyLayerFails(const Report& r);
 
 // The heat map of `values` on heatColor from 0 to `top` (non-finite values at the top), and the
 // signed map of `signedValues` on divergingColor from -top to top (non-finite values black).
-[[nodiscard]] RgbImage heatmapImage(const std::vector<float>& values, int width, int height,
+[[nodiscard]] RgbImage heatmapImage(std::span<const float> values, int width, int height,
                                     double top);
 [[nodiscard]] RgbImage signedMapImage(const std::vector<float>& signedValues, int width, int height,
                                       double top);
@@ -99,7 +109,8 @@ void drawText(RgbImage& img, int x, int y, const std::string& text, int scale,
 // Writes `img` as an 8-bit sRGB PNG with a "sandref:scaleMax" text chunk (and more `text`).
 void writeMapPng(const std::string& file, const std::string& display, const char* what,
                  const RgbImage& img, double scaleMax, const std::string& scaleFrom = "");
-// The bytes of that PNG (for data: URIs).
+// The bytes of that PNG (for data: URIs), made for speed: zlib level 1 and no row filter (on a
+// report's images, heat maps above all, filtering costs time and saves nothing, docs/compare.md).
 [[nodiscard]] std::string encodeMapPng(const std::string& display, const char* what,
                                        const RgbImage& img);
 

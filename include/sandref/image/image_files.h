@@ -94,6 +94,7 @@ struct PngImage {
     std::span<const PngText> text{};
     const char* what = "PNG"; // what errors say could not be written
     int zlibLevel = 3;        // 1 (fastest) to 9 (smallest)
+    bool rowFilters = true;   // the Sub and Up row filters, libpng choosing; false: none
 };
 
 // Writes `image` with "Software" = "sandref <version>" and its text chunks. Errors as

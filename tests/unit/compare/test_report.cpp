@@ -219,6 +219,36 @@ TEST_CASE("heat maps: per-layer and signed maps from the signed differences", "[
     CHECK(layerErrorMap(r, z) == std::vector<float>{4.0f, 0.0f});
 }
 
+TEST_CASE("heat maps: every layer's map in one pass equals its own; a map of zeros is empty",
+          "[compare][report]") {
+    // 3 x 2 pixels; layers beauty (R, G, B), Z, and flat (A, all 0 but a -0).
+    Report r;
+    r.width = 3;
+    r.height = 2;
+    r.diffChannels = {"R", "G", "B", "Z", "A"};
+    const float inf = std::numeric_limits<float>::infinity();
+    // Per pixel: R, G, B, Z, A.
+    r.diff = {0.1f,  -0.3f, 0.2f, 4.0f,  0.0f,  // (0, 0)
+              0.0f,  0.0f,  0.0f, 0.5f,  -0.0f, // (1, 0)
+              -inf,  0.0f,  0.0f, 0.0f,  0.0f,  // (2, 0)
+              0.25f, 0.0f,  0.0f, -2.0f, 0.0f,  // (0, 1)
+              0.0f,  0.0f,  0.0f, 0.0f,  0.0f,  // (1, 1)
+              0.0f,  0.0f,  0.0f, 0.0f,  0.0f}; // (2, 1)
+    LayerStats beauty, z, flat;
+    beauty.channels = {"R", "G", "B"};
+    z.channels = {"Z"};
+    flat.channels = {"A"};
+    const std::vector<Buffer<float>> maps = layerErrorMaps(r, {&beauty, &z, &flat});
+    REQUIRE(maps.size() == 3);
+    const std::vector<float> b = layerErrorMap(r, beauty), zz = layerErrorMap(r, z);
+    CHECK(std::vector<float>(maps[0].begin(), maps[0].end()) == b);
+    CHECK(b == std::vector<float>{0.3f, 0.0f, inf, 0.25f, 0.0f, 0.0f});
+    CHECK(std::vector<float>(maps[1].begin(), maps[1].end()) == zz);
+    CHECK(zz == std::vector<float>{4.0f, 0.5f, 0.0f, 2.0f, 0.0f, 0.0f});
+    CHECK(maps[2].empty()); // |-0| = 0 everywhere
+    CHECK(layerErrorMap(r, flat) == std::vector<float>(6, 0.0f));
+}
+
 TEST_CASE("report: JUnit XML of a passing and a failing layer", "[compare][report]") {
     Report r;
     r.ref = "ref.exr";

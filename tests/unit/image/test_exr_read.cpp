@@ -44,8 +44,7 @@ std::string fourChannels(const fs::path& d) {
 
 } // namespace
 
-TEST_CASE("readExrFloatPixels: a subset of the channels, in the order asked for",
-          "[image][exr]") {
+TEST_CASE("readExrFloatPixels: a subset of the channels, in the order asked for", "[image][exr]") {
     const fs::path d = sandref::test::tempDir("exr-read-subset");
     const std::string path = fourChannels(d);
     for (const int threads : {1, 2, 4}) {
