@@ -162,6 +162,7 @@ int runDiff(const DiffArgs& a) {
     opt.patches.emplace_back("", a.cli);
     DiffOutputs extra(a.outputs, a.ref, a.test, opt.flip.mode == compare::FlipMode::Off);
     opt.keepMaps = extra.needsMaps() || !a.diffExr.empty();
+    opt.keepDiff = extra.needsDiff() || !a.diffExr.empty();
 
     // Outputs: checked and reserved before any work, written together at the end.
     struct Out {

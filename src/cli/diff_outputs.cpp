@@ -121,6 +121,10 @@ DiffOutputs::~DiffOutputs() {
     }
 }
 
+bool DiffOutputs::needsDiff() const noexcept {
+    return !mArgs.heatmapDir.empty(); // its per-layer maps read Report::diff
+}
+
 bool DiffOutputs::needsMaps() const noexcept {
     return !mArgs.heatmap.empty() || !mArgs.flipMap.empty() || !mArgs.heatmapDir.empty() ||
            !mArgs.html.empty();

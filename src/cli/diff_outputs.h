@@ -38,6 +38,8 @@ public:
 
     // The comparison must keep its maps (CompareOptions::keepMaps).
     [[nodiscard]] bool needsMaps() const noexcept;
+    // ... and Report::diff (CompareOptions::keepDiff).
+    [[nodiscard]] bool needsDiff() const noexcept;
     // Reserves the files in `set` and writes them (after the comparison, whatever its status).
     void write(OutputSet& set, const compare::Report& r, const compare::Image& ref,
                const compare::Image& test);

@@ -700,9 +700,9 @@ Report compareImages(const Image& ref, const Image& test, const CompareOptions& 
             rep.errorMap[p] = std::max(pixErr[p], 0.0f);
         }
         rep.diffChannels = allNames;
-        const std::size_t dc = rep.diffChannels.size();
+        const std::size_t dc = opt.keepDiff ? rep.diffChannels.size() : 0;
         resizeForOverwrite(rep.diff, n * dc); // every value written below, in parallel
-        parallelFor(std::size_t(0), n, [&](std::size_t p) {
+        parallelFor(std::size_t(0), dc > 0 ? n : 0, [&](std::size_t p) {
             for (std::size_t c = 0; c < dc; ++c) {
                 rep.diff[p * dc + c] =
                     test.values[p * tch + allIdx[c].second] - ref.values[p * rch + allIdx[c].first];

@@ -133,25 +133,75 @@ std::vector<float> layerErrorMap(const Report& r, const LayerStats& layer) {
     return m;
 }
 
-std::vector<Buffer<float>> layerErrorMaps(const Report& r,
+namespace {
+
+// The (reference, test) columns of the images of each of the layer's channels that Report::diff
+// names: the pairs whose difference is that channel's.
+std::vector<std::pair<std::size_t, std::size_t>>
+imageColumns(const Report& r, const Image& ref, const Image& test, const LayerStats& layer) {
+    std::vector<std::pair<std::size_t, std::size_t>> cols;
+    for (std::size_t k = 0; k < layer.channels.size() && k < layer.testChannels.size(); ++k) {
+        const int a = ref.channelIndex(layer.channels[k]);
+        const int b = test.channelIndex(layer.testChannels[k]);
+        if (a >= 0 && b >= 0 &&
+            std::find(r.diffChannels.begin(), r.diffChannels.end(), layer.channels[k]) !=
+                r.diffChannels.end()) {
+            cols.emplace_back(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+        }
+    }
+    return cols;
+}
+
+// errorMapRow from the images: |test - ref| of each pair of columns.
+bool imageErrorMapRow(const Image& ref, const Image& test,
+                      const std::vector<std::pair<std::size_t, std::size_t>>& cols, int y,
+                      float* out) {
+    const std::size_t w = static_cast<std::size_t>(ref.width);
+    const std::size_t rc = ref.channels.size(), tc = test.channels.size();
+    const float* a = ref.values.data() + static_cast<std::size_t>(y) * w * rc;
+    const float* b = test.values.data() + static_cast<std::size_t>(y) * w * tc;
+    bool nonzero = false;
+    for (std::size_t x = 0; x < w; ++x) {
+        float m = 0.0f;
+        for (const auto& [ca, cb] : cols) {
+            const float d = std::fabs(b[x * tc + cb] - a[x * rc + ca]);
+            m = std::isfinite(d) ? std::max(m, d) : std::numeric_limits<float>::infinity();
+        }
+        out[x] = m;
+        nonzero = nonzero || m != 0.0f;
+    }
+    return nonzero;
+}
+
+} // namespace
+
+std::vector<Buffer<float>> layerErrorMaps(const Report& r, const Image& ref, const Image& test,
                                           const std::vector<const LayerStats*>& layers) {
     const std::size_t n = pixelCount(r.width, r.height), w = static_cast<std::size_t>(r.width);
+    const bool fromDiff = !r.diff.empty();
     std::vector<std::vector<std::size_t>> cols;
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> pairs;
     std::vector<Buffer<float>> maps(layers.size());
     for (std::size_t i = 0; i < layers.size(); ++i) {
         cols.push_back(diffColumns(r, *layers[i]));
+        if (!fromDiff) {
+            pairs.push_back(imageColumns(r, ref, test, *layers[i]));
+        }
         if (r.diffChannels.empty()) {
             return maps; // every map 0
         }
         resizeForOverwrite(maps[i], n);
     }
-    // Row y of every layer while that row of Report::diff is in cache; nonzero[y * L + i].
+    // Row y of every layer while that row of Report::diff (or of the images) is in cache;
+    // nonzero[y * L + i].
     std::vector<std::uint8_t> nonzero(static_cast<std::size_t>(r.height) * layers.size(), 0);
     parallelFor(0, r.height, [&](int y) {
         const std::size_t yy = static_cast<std::size_t>(y);
         for (std::size_t i = 0; i < layers.size(); ++i) {
-            nonzero[yy * layers.size() + i] =
-                errorMapRow(r, cols[i], y, maps[i].data() + yy * w) ? 1 : 0;
+            float* out = maps[i].data() + yy * w;
+            const bool any = fromDiff ? errorMapRow(r, cols[i], y, out)
+                                      : imageErrorMapRow(ref, test, pairs[i], y, out);
+            nonzero[yy * layers.size() + i] = any ? 1 : 0;
         }
     });
     for (std::size_t i = 0; i < layers.size(); ++i) {

@@ -352,7 +352,7 @@ std::string reportHtml(const Report& r, const Image& ref, const Image& test,
     const std::vector<LayerDisplay> displays = layerDisplays(ref, test, stats);
     std::vector<RgbImage> refShown = displayImages(ref, refNames, displays);
     std::vector<RgbImage> testShown = displayImages(test, testNames, displays);
-    std::vector<Buffer<float>> maps = layerErrorMaps(r, stats);
+    std::vector<Buffer<float>> maps = layerErrorMaps(r, ref, test, stats);
     // A map that is 0 everywhere (an error map, or the FLIP map of an equal layer) shows as
     // heatColor(0) on every pixel whatever its scale: that image is encoded once.
     const auto allZero = [](const std::vector<float>& m) {

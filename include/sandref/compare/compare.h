@@ -130,6 +130,9 @@ struct CompareOptions {
     std::map<std::string, ThresholdPatch> layerThresholds; // applied last, per layer
     FlipSettings flip;
     bool keepMaps = false; // fill Report::errorMap / flipMap / diff, LayerStats::failMask
+    // With keepMaps, whether Report::diff is filled too (0.7 GB at 1080p with every layer):
+    // the heat-map folder and --diff-exr read it; the HTML report needs only the images.
+    bool keepDiff = true;
     // The pixels judged (row-major, top-down; nonzero = judged); empty: every pixel. Pixels not
     // judged add to no count or sum, and FLIP sees the reference's values there in both images.
     std::vector<std::uint8_t> judged;

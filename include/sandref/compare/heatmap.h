@@ -65,9 +65,11 @@ struct MapScale {
 [[nodiscard]] std::vector<float> layerSignedMap(const Report& r, const LayerStats& layer);
 // layerErrorMap of every layer of `layers` at once, in one pass over Report::diff (row by row, on
 // the worker threads) instead of one pass per layer; a map whose every value is 0 is returned
-// empty.
+// empty. Without Report::diff (CompareOptions::keepDiff off), the same maps from the images
+// compared, `ref` and `test`: each difference is the same float subtraction.
 [[nodiscard]] std::vector<Buffer<float>>
-layerErrorMaps(const Report& r, const std::vector<const LayerStats*>& layers);
+layerErrorMaps(const Report& r, const Image& ref, const Image& test,
+               const std::vector<const LayerStats*>& layers);
 // The pixels where any compared layer fails (the union of the layers' failMask); empty when no
 // layer has a mask.
 [[nodiscard]] std::vector<std::uint8_t> anyLayerFails(const Report& r);

@@ -238,7 +238,8 @@ TEST_CASE("heat maps: every layer's map in one pass equals its own; a map of zer
     beauty.channels = {"R", "G", "B"};
     z.channels = {"Z"};
     flat.channels = {"A"};
-    const std::vector<Buffer<float>> maps = layerErrorMaps(r, {&beauty, &z, &flat});
+    const std::vector<Buffer<float>> maps =
+        layerErrorMaps(r, Image{}, Image{}, {&beauty, &z, &flat});
     REQUIRE(maps.size() == 3);
     const std::vector<float> b = layerErrorMap(r, beauty), zz = layerErrorMap(r, z);
     CHECK(std::vector<float>(maps[0].begin(), maps[0].end()) == b);
@@ -247,6 +248,33 @@ TEST_CASE("heat maps: every layer's map in one pass equals its own; a map of zer
     CHECK(zz == std::vector<float>{4.0f, 0.5f, 0.0f, 2.0f, 0.0f, 0.0f});
     CHECK(maps[2].empty()); // |-0| = 0 everywhere
     CHECK(layerErrorMap(r, flat) == std::vector<float>(6, 0.0f));
+
+    // Without Report::diff (CompareOptions::keepDiff off) the same maps from the images: a
+    // reference of zeros and a test holding the differences (t - 0 = t, -0 included).
+    Image ref, test;
+    ref.width = test.width = 3;
+    ref.height = test.height = 2;
+    ref.channels = r.diffChannels;
+    test.channels = {"A", "B", "G", "R", "Z"}; // another order: read by name
+    ref.values.assign(r.diff.size(), 0.0f);
+    for (std::size_t p = 0; p < 6; ++p) {
+        for (std::size_t c = 0; c < 5; ++c) {
+            const int k = test.channelIndex(r.diffChannels[c]);
+            test.values.resize(r.diff.size());
+            test.values[p * 5 + static_cast<std::size_t>(k)] = r.diff[p * 5 + c];
+        }
+    }
+    beauty.testChannels = beauty.channels;
+    z.testChannels = z.channels;
+    flat.testChannels = flat.channels;
+    Report noDiff = r;
+    noDiff.diff.clear();
+    const std::vector<Buffer<float>> fromImages =
+        layerErrorMaps(noDiff, ref, test, {&beauty, &z, &flat});
+    REQUIRE(fromImages.size() == 3);
+    CHECK(std::vector<float>(fromImages[0].begin(), fromImages[0].end()) == b);
+    CHECK(std::vector<float>(fromImages[1].begin(), fromImages[1].end()) == zz);
+    CHECK(fromImages[2].empty());
 }
 
 TEST_CASE("report: JUnit XML of a passing and a failing layer", "[compare][report]") {
