@@ -15,6 +15,7 @@
 
 #include "sandref/compare/flip.h"
 #include "sandref/compare/image_io.h"
+#include "sandref/core/buffer.h"
 #include "sandref/core/color_ramp.h"
 
 namespace sandref::compare {
@@ -129,6 +130,9 @@ struct CompareOptions {
     std::map<std::string, ThresholdPatch> layerThresholds; // applied last, per layer
     FlipSettings flip;
     bool keepMaps = false; // fill Report::errorMap / flipMap / diff, LayerStats::failMask
+    // With keepMaps, whether Report::diff is filled too (0.7 GB at 1080p with every layer):
+    // the heat-map folder and --diff-exr read it; the HTML report needs only the images.
+    bool keepDiff = true;
     // The pixels judged (row-major, top-down; nonzero = judged); empty: every pixel. Pixels not
     // judged add to no count or sum, and FLIP sees the reference's values there in both images.
     std::vector<std::uint8_t> judged;
@@ -241,7 +245,7 @@ struct Report {
     std::string flipMapLayer;
     // Signed differences test - ref, per compared channel, pixel by pixel (with keepMaps).
     std::vector<std::string> diffChannels;
-    std::vector<float> diff;
+    Buffer<float> diff; // in huge pages, not zero-filled before it is written (0.7 GB at 1080p)
     std::vector<WorstPixel> worst; // the CompareOptions::worst pixels of the largest |d|
     std::string profile;           // "" without a profile
     std::string rule;              // one line: what decided
