@@ -201,6 +201,10 @@ GBufferImage readGBufferFile(const std::string& path, const GBufferImportOptions
     if (ExrChannelRead exr; readExrFloatChannels(path, wanted, activeThreadCount(), exr)) {
         img.width = exr.width;
         img.height = exr.height;
+        img.x0 = exr.x0;
+        img.y0 = exr.y0;
+        img.fullWidth = exr.fullWidth;
+        img.fullHeight = exr.fullHeight;
         img.channels = std::move(exr.channels);
         img.fileChannels = std::move(exr.fileChannels);
         img.values = std::move(exr.values);
@@ -213,14 +217,25 @@ GBufferImage readGBufferFile(const std::string& path, const GBufferImportOptions
         }
         img.width = read.width;
         img.height = read.height;
+        img.x0 = read.x0;
+        img.y0 = read.y0;
+        img.fullWidth = read.fullWidth;
+        img.fullHeight = read.fullHeight;
         img.channels = read.channels;
         img.fileChannels = read.fileChannels.empty() ? read.channels : read.fileChannels;
         resizeForOverwrite(img.values, read.values.size());
         std::copy(read.values.begin(), read.values.end(), img.values.begin());
     }
-    if (img.isRegion()) {
+    compare::Image window; // the window alone, for its test and its description
+    window.width = img.width;
+    window.height = img.height;
+    window.x0 = img.x0;
+    window.y0 = img.y0;
+    window.fullWidth = img.fullWidth;
+    window.fullHeight = img.fullHeight;
+    if (window.isRegion()) {
         // Its size is not the frame's: relit as a frame of its own, every pixel would move.
-        throw InputError(path + ": holds " + compare::windowText(img) +
+        throw InputError(path + ": holds " + compare::windowText(window) +
                          "; a G-buffer must be the whole frame (sandref merge joins regions, "
                          "docs/regions.md)");
     }

@@ -40,9 +40,10 @@ struct GBufferImportOptions {
 struct GBufferImage {
     std::string file; // the name used in messages
     int width = 0, height = 0;
-    std::vector<std::string> channels;     // those read
-    std::vector<std::string> fileChannels; // every channel of the file
-    Buffer<float> values;                  // width * height * channels.size(), pixel by pixel
+    int x0 = 0, y0 = 0, fullWidth = 0, fullHeight = 0; // the window, as compare::Image's
+    std::vector<std::string> channels;                 // those read
+    std::vector<std::string> fileChannels;             // every channel of the file
+    Buffer<float> values; // width * height * channels.size(), pixel by pixel
 
     [[nodiscard]] std::size_t pixels() const noexcept {
         return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);

@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <exception>
 #include <cstdint>
+#include <exception>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -174,6 +174,11 @@ bool readExrFloatChannels(const std::string& path, const std::vector<std::string
         const Imath::Box2i dw = h.dataWindow();
         out.width = dw.max.x - dw.min.x + 1;
         out.height = dw.max.y - dw.min.y + 1;
+        const Imath::Box2i disp = h.displayWindow();
+        out.x0 = dw.min.x - disp.min.x;
+        out.y0 = dw.min.y - disp.min.y;
+        out.fullWidth = disp.max.x - disp.min.x + 1;
+        out.fullHeight = disp.max.y - disp.min.y + 1;
         for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
             out.fileChannels.emplace_back(it.name());
             if (std::find(wanted.begin(), wanted.end(), out.fileChannels.back()) != wanted.end()) {

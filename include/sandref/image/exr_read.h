@@ -56,6 +56,8 @@ void readExrWindow(const std::string& path, const std::vector<std::string>& name
 // touch its pages, in parallel.
 struct ExrChannelRead {
     int width = 0, height = 0;             // the data window's size
+    int x0 = 0, y0 = 0;                    // its origin in the display window
+    int fullWidth = 0, fullHeight = 0;     // the display window's size (the frame)
     std::vector<std::string> fileChannels; // every channel of the file (sorted by name)
     std::vector<std::string> channels;     // those read, in the same order
     Buffer<float> values;                  // width * height * channels.size(), pixel by pixel
