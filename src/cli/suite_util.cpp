@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
-#include <regex>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include <fcntl.h>
@@ -132,9 +132,44 @@ Machine thisMachine() {
     return m;
 }
 
+namespace {
+
+// The PID in OutputSet's temporary names, ".<stem>.tmp<PID>-<n><ext>" (and ".bak<PID>-<n><ext>"
+// for the links of a commit), or 0 for any other name.
+long temporaryPid(const std::string& name) {
+    if (name.size() < 2 || name[0] != '.') {
+        return 0;
+    }
+    const auto isDigit = [](char c) { return c >= '0' && c <= '9'; };
+    for (std::size_t p = name.find('.', 1); p != std::string::npos; p = name.find('.', p + 1)) {
+        const std::string_view rest = std::string_view(name).substr(p + 1);
+        if (!rest.starts_with("tmp") && !rest.starts_with("bak")) {
+            continue;
+        }
+        std::size_t i = 3;
+        while (i < rest.size() && isDigit(rest[i])) {
+            ++i;
+        }
+        const std::size_t pidDigits = i - 3;
+        if (pidDigits == 0 || pidDigits > 9 || i >= rest.size() || rest[i] != '-') {
+            continue;
+        }
+        const std::size_t n0 = ++i;
+        while (i < rest.size() && isDigit(rest[i])) {
+            ++i;
+        }
+        // Then the end of the name, or one extension without a further dot.
+        if (i > n0 && (i == rest.size() ||
+                       (rest[i] == '.' && rest.find('.', i + 1) == std::string_view::npos))) {
+            return std::stol(std::string(rest.substr(3, pidDigits)));
+        }
+    }
+    return 0;
+}
+
+} // namespace
+
 std::size_t sweepTemporaries(const std::string& dir) {
-    // OutputSet's names: ".<stem>.tmp<PID>-<n><ext>" (and ".bak" links during a commit).
-    static const std::regex kTemp(R"(^\..*\.(tmp|bak)([0-9]+)-[0-9]+(\.[^.]*)?$)");
     std::size_t removed = 0;
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) {
@@ -142,12 +177,10 @@ std::size_t sweepTemporaries(const std::string& dir) {
     }
     for (auto it = fs::recursive_directory_iterator(dir, ec);
          !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        std::smatch m;
-        const std::string name = it->path().filename().string();
-        if (!it->is_regular_file(ec) || !std::regex_match(name, m, kTemp)) {
+        const long pid = temporaryPid(it->path().filename().string());
+        if (pid == 0 || !it->is_regular_file(ec)) {
             continue;
         }
-        const long pid = std::stol(m[2].str());
         if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 &&
             errno == ESRCH && fs::remove(it->path(), ec)) {
             ++removed;

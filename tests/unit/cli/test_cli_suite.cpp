@@ -6,7 +6,6 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -92,14 +91,29 @@ int countIf(const Json& results, const char* key) {
     return n;
 }
 
-// Files in `dir` (recursively) whose names are OutputSet temporaries.
+// Files in `dir` (recursively) that look like OutputSet temporaries (".<stem>.tmp<PID>-<n><ext>"
+// or ".bak..."): any hidden file with ".tmp" or ".bak" in its name, a wider net than the names
+// the suite sweeps. (Plain scanning: <regex> trips a false -Wmaybe-uninitialized in GCC 12's
+// sanitizer build.)
 std::size_t temporaries(const fs::path& dir) {
     std::size_t n = 0;
-    static const std::regex kTemp(R"(^\..*\.(tmp|bak)[0-9]+-[0-9]+(\.[^.]*)?$)");
     for (const auto& e : fs::recursive_directory_iterator(dir)) {
-        n += std::regex_match(e.path().filename().string(), kTemp) ? 1u : 0u;
+        const std::string name = e.path().filename().string();
+        const bool temp =
+            name.size() > 1 && name[0] == '.' &&
+            (name.find(".tmp") != std::string::npos || name.find(".bak") != std::string::npos);
+        n += temp ? 1u : 0u;
     }
     return n;
+}
+
+// `text` with every `from` replaced by `to`.
+std::string replaceAll(std::string text, const std::string& from, const std::string& to) {
+    for (std::size_t p = text.find(from); p != std::string::npos;
+         p = text.find(from, p + to.size())) {
+        text.replace(p, from.size(), to);
+    }
+    return text;
 }
 
 std::string passCase(const std::string& id, const std::string& scene = "dunes") {
@@ -458,8 +472,7 @@ TEST_CASE("suite task: the manifest's line format, markers, a no-op rerun, and o
     std::string text = slurp(mf);
     const std::string second = text.substr(text.find('\n') + 1);
     writeText(d / "m1.jsonl", text.substr(0, text.find('\n') + 1) +
-                                  std::regex_replace(second, std::regex("\"kind\":\"case\""),
-                                                     "\"kind\":\"cases\""));
+                                  replaceAll(second, "\"kind\":\"case\"", "\"kind\":\"cases\""));
     const Run m1 = run("suite task --manifest " + (d / "m1.jsonl").string() + " --index 0", d);
     CHECK(m1.status == 2);
     CHECK(m1.err == "sandref: error: " + (d / "m1.jsonl").string() +
