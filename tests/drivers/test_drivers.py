@@ -38,6 +38,16 @@ def driver(source):
     return [sys.executable, os.path.join(source, "tools", "suite-dask")]
 
 
+def dask_command(source, out, sandref, *options):
+    """suite-dask over the manifest that `suite plan` wrote in `out`, with more options."""
+    return driver(source) + [
+        "--manifest",
+        os.path.join(out, "manifest.jsonl"),
+        "--sandref",
+        sandref,
+    ] + list(options)
+
+
 def plan(run, sandref, suite, out, cache):
     rc, _, err = run.run([sandref, "suite", "plan", suite, "--out", out, "--cache", cache])
     check(rc == 0, "suite plan %s exits 0 (%s)" % (os.path.basename(suite), err.strip()[-200:]))
@@ -117,15 +127,7 @@ def two_workers(run, sandref, source):
         "the split case is planned as 2 region tasks",
     )
     p = run.start(
-        driver(source)
-        + [
-            "--manifest",
-            os.path.join(out, "manifest.jsonl"),
-            "--workers",
-            "2",
-            "--sandref",
-            sandref,
-        ],
+        dask_command(source, out, sandref, "--workers", "2"),
         "suite-dask.log",
     )
     # While the first task runs, the sockets of the driver's process tree (scheduler, nannies,
@@ -206,16 +208,7 @@ def regions(run, sandref, source):
     regs = [t for t in lines if t["kind"] == "region"]
     check(len(regs) == 3, "the split case is planned as 3 region tasks (%d)" % len(regs))
     rc, _, err = run.run(
-        driver(source)
-        + [
-            "--manifest",
-            os.path.join(out, "manifest.jsonl"),
-            "--workers",
-            "2",
-            "--sandref",
-            sandref,
-            "--quiet",
-        ],
+        dask_command(source, out, sandref, "--workers", "2", "--quiet"),
         timeout=240,
     )
     check(
@@ -253,17 +246,7 @@ def killed_worker(run, sandref, source):
     lines = plan(run, sandref, slow, out, cache)
     check(len(lines) == 1 and lines[0]["kind"] == "case", "one case task planned")
     p = run.start(
-        driver(source)
-        + [
-            "--manifest",
-            os.path.join(out, "manifest.jsonl"),
-            "--workers",
-            "2",
-            "--retries",
-            "0",
-            "--sandref",
-            sandref,
-        ],
+        dask_command(source, out, sandref, "--workers", "2", "--retries", "0"),
         "suite-dask.log",
     )
     first = wait_for(lambda: starts(out, 0), 90, "the task started")[0]
@@ -328,18 +311,7 @@ def failing_task(run, sandref, source):
     check(len(regions_) == 3, "3 region tasks planned")
     os.remove(os.path.join(run.tmp, "doomed.json"))
     rc, _, err = run.run(
-        driver(source)
-        + [
-            "--manifest",
-            os.path.join(out, "manifest.jsonl"),
-            "--workers",
-            "2",
-            "--retries",
-            "2",
-            "--sandref",
-            sandref,
-            "--quiet",
-        ],
+        dask_command(source, out, sandref, "--workers", "2", "--retries", "2", "--quiet"),
         timeout=240,
     )
     check(rc == 2, "suite-dask exits 2 (exit %d)" % rc)
@@ -474,18 +446,9 @@ def scheduler(run, sandref, source):
     out, cache = os.path.join(run.tmp, "dask"), os.path.join(run.tmp, "dask-cache")
     plan(run, sandref, suite, out, cache)
     rc, _, err = run.run(
-        driver(source)
-        + [
-            "--manifest",
-            os.path.join(out, "manifest.jsonl"),
-            "--scheduler",
-            address,
-            "--wait-workers",
-            "2",
-            "--sandref",
-            sandref,
-            "--quiet",
-        ],
+        dask_command(
+            source, out, sandref, "--scheduler", address, "--wait-workers", "2", "--quiet"
+        ),
         timeout=240,
     )
     check(rc == 0, "suite-dask --scheduler exits 0 (%s)" % err.strip()[-300:])
