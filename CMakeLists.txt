@@ -47,6 +47,9 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# XXH3, the suite's pixel hash (docs/suites.md, "Hashes"): cmake/FindxxHash.cmake.
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(xxHash 0.8 REQUIRED)
 # EXR and PNG output (module image); OpenImageIO reads images through a plugin loaded on demand.
 find_package(OpenEXR 3 REQUIRED)
 find_package(PNG REQUIRED)
@@ -162,7 +165,7 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 file(GLOB cli_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.h)
 set(cli_deps sandref_cliopts sandref_compare sandref_core sandref_image sandref_mesh sandref_passes
   sandref_scene sandref_shading sandref_surface sandref_texture CLI11::CLI11
-  nlohmann_json::nlohmann_json OpenSSL::Crypto TBB::tbb)
+  nlohmann_json::nlohmann_json TBB::tbb xxHash::xxhash)
 add_executable(sandref_cli ${cli_srcs})
 target_link_libraries(sandref_cli PRIVATE ${cli_deps} sandref_options)
 set_target_properties(sandref_cli PROPERTIES OUTPUT_NAME sandref)
@@ -232,7 +235,7 @@ if(SANDREF_BUILD_TESTS)
   sandref_tests(surface sandref_surface)
   sandref_tests(passes sandref_passes sandref_compare)
   sandref_tests(compare sandref_compare)
-  sandref_tests(cli sandref_passes sandref_compare OpenImageIO::OpenImageIO)
+  sandref_tests(cli sandref_passes sandref_compare OpenImageIO::OpenImageIO xxHash::xxhash)
   sandref_tests(stress sandref_passes)
   sandref_tests(docs)
   # The GL port's tests. Where no EGL/GL 4.5 context can be started they print

@@ -15,6 +15,7 @@ set(SANDREF_EXTERNAL_tiny_gltf sandref_tinygltf)
 set(SANDREF_EXTERNAL_hwy hwy::hwy)
 set(SANDREF_EXTERNAL_OpenEXR OpenEXR::OpenEXR)
 set(SANDREF_EXTERNAL_png PNG::PNG)
+set(SANDREF_EXTERNAL_xxhash xxHash::xxhash)
 
 # The module targets and external targets that `files` include, sorted, without `self`.
 function(sandref_included_targets out self)

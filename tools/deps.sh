@@ -13,6 +13,8 @@ SANDREF_PACKAGES=(
   # libraries, found with find_package()
   libglm-dev libopenimageio-dev libtinyobjloader-dev catch2 libtbb-dev nlohmann-json3-dev
   libcli11-dev libssl-dev
+  # XXH3, the suite's pixel hash (cmake/FindxxHash.cmake: Debian ships no CMake package for it)
+  libxxhash-dev
   # glTF 2.0 meshes: the scene's gltf meshes and `sandref export-mesh` (header-only use)
   libtinygltf-dev
   # Google Highway, the SIMD kernels with run-time dispatch (core/simd.h)

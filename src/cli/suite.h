@@ -125,7 +125,7 @@ void report(const std::string& out, const std::vector<std::string>& others);
 
 // ---- suite_util.cpp
 
-// The pixel hash (docs/suites.md, "Hashes"): hex SHA-256 of the image's size, its channel names
+// The pixel hash (docs/suites.md, "Hashes"): hex XXH3-128 of the image's size, its channel names
 // sorted, and each channel's float values row by row, little-endian.
 [[nodiscard]] std::string pixelHash(const std::string& exr);
 struct Machine {
@@ -136,7 +136,9 @@ struct Machine {
 // and its sub-folders; returns how many.
 std::size_t sweepTemporaries(const std::string& dir);
 // Writes `bytes` to `path` all or nothing (an OutputSet of one file).
-void writeAtomically(const std::string& path, const std::string& bytes, const char* what);
+// `sync` false: without fsync, for files their reader validates and a rerun makes again.
+void writeAtomically(const std::string& path, const std::string& bytes, const char* what,
+                     bool sync = true);
 [[nodiscard]] std::string readText(const std::string& path);
 
 struct ChildResult {

@@ -106,9 +106,9 @@ public:
                 jf.fail(JsonFile::key(at, "reason"), "expected a reason, got an empty string");
             }
             const std::string h = jf.string(v["hash"], JsonFile::key(at, "hash"));
-            if (h.size() != 64 || h.find_first_not_of("0123456789abcdef") != std::string::npos) {
+            if (h.size() != 32 || h.find_first_not_of("0123456789abcdef") != std::string::npos) {
                 jf.fail(JsonFile::key(at, "hash"),
-                        "expected the 64 lower-case hex digits of `sandref suite hash`");
+                        "expected the 32 lower-case hex digits of `sandref suite hash`");
             }
         }
     }

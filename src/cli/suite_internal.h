@@ -21,9 +21,19 @@ namespace sandref::cli::suite {
                                    int parts);
 // The fields every done-marker has: index, id, kind, host, cpu, simd, pid, sandref version.
 [[nodiscard]] Json markerBase(const Task& t);
-// Judges reference against test into the marker `m` (hashes, layers, page, status, xfail).
+// The reference read for judging, with its pixel hash (from its record, or computed).
+struct LoadedReference {
+    compare::Image image;
+    std::string hash;
+    double hashSeconds = 0.0; // the part of the load spent hashing (0 when the record had it)
+};
+// Reads the cached reference `ref` and takes its hash: the record's (cacheKey `key`), else now.
+[[nodiscard]] LoadedReference loadReference(const std::string& cache, const std::string& key,
+                                            const std::string& ref);
+// Judges reference against test into the marker `m` (hashes, layers, page, status, xfail). The
+// reference is read here unless `loaded` holds it already.
 void judgeCase(const Task& t, const std::string& ref, const std::string& test, Json& m,
-               double& diffSeconds, double& hashSeconds);
+               double& diffSeconds, double& hashSeconds, LoadedReference* loaded = nullptr);
 // The record beside a cached reference: its renderKey, pixel hash and the machine that made it.
 void writeReferenceMeta(const std::string& cache, const std::string& key, const std::string& rkey,
                         double renderSeconds, const std::string& hash);

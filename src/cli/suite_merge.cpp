@@ -49,7 +49,7 @@ void finishSplit(const Task& t, const std::vector<Task>& tasks, Json& m) {
         m["reasons"].push_back(std::string("merging the reference's regions: ") + e.what());
     }
     m.erase("split");
-    writeAtomically(markerPath(t.out, t.index), m.dump(2) + "\n", "done-marker");
+    writeAtomically(markerPath(t.out, t.index), m.dump(2) + "\n", "done-marker", false);
 }
 
 std::string junit(const Json& results) {

@@ -3,9 +3,11 @@
 // or a command), judges the pair as `sandref diff --profile` does and writes its done-marker; a
 // region task renders one region of a split reference into the cache.
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <optional>
 
+#include <tbb/task_group.h>
 #include <unistd.h>
 
 #include "cli_common.h"
@@ -247,21 +249,34 @@ Json markerBase(const Task& t) {
     return j;
 }
 
+LoadedReference loadReference(const std::string& cache, const std::string& key,
+                              const std::string& ref) {
+    LoadedReference r;
+    r.image = compare::readImage(ref, compare::EncodingOverride::FromFile, "--ref-encoding");
+    // The reference's hash was taken when it entered the cache (its record), else now.
+    r.hash = referenceMachine(cache, key).value("hash", "");
+    if (r.hash.empty()) {
+        const auto th = Clock::now();
+        r.hash = pixelHash(r.image);
+        r.hashSeconds = since(th);
+    }
+    return r;
+}
+
 void judgeCase(const Task& t, const std::string& ref, const std::string& test, Json& m,
-               double& diffSeconds, double& hashSeconds) {
+               double& diffSeconds, double& hashSeconds, LoadedReference* loaded) {
     const Case& c = t.c;
     const auto t0 = Clock::now();
-    compare::Image refImg =
-        compare::readImage(ref, compare::EncodingOverride::FromFile, "--ref-encoding");
+    std::optional<LoadedReference> own;
+    if (loaded == nullptr) {
+        own = loadReference(t.cache, m.value("cacheKey", ""), ref);
+        loaded = &*own;
+    }
+    compare::Image& refImg = loaded->image; // judgePair may tag its encoding
     compare::Image testImg = compare::readImage(test);
     const auto th = Clock::now();
-    // The reference's hash was taken when it entered the cache (its record), else now.
-    std::string refHash = referenceMachine(t.cache, m.value("cacheKey", "")).value("hash", "");
-    if (refHash.empty()) {
-        refHash = pixelHash(refImg);
-    }
-    m["hashes"] = {{"reference", refHash}, {"test", pixelHash(testImg)}};
-    hashSeconds = since(th);
+    m["hashes"] = {{"reference", loaded->hash}, {"test", pixelHash(testImg)}};
+    hashSeconds = since(th) + loaded->hashSeconds;
     compare::CompareOptions opt;
     opt.keepMaps = true; // the case's page
     std::optional<compare::Profile> profile;
@@ -296,7 +311,7 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
     ensureFolder(t.out + "/cases");
     const std::string page = "cases/" + fileNameOf(c.id) + ".html";
     writeAtomically(t.out + "/" + page, compare::reportHtml(rep, refImg, testImg, {}),
-                    "case report");
+                    "case report", false);
     m["page"] = page;
     m["rule"] = rep.rule;
     m["profile"] = rep.profile;
@@ -315,7 +330,7 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
         }
     }
     m["layers"] = layers;
-    diffSeconds = since(t0) - hashSeconds;
+    diffSeconds = since(t0) - (hashSeconds - (own ? 0.0 : loaded->hashSeconds));
     const bool failed = rep.status == compare::Status::Fail;
     std::string status = failed ? kFail : kPass;
     if (c.xfail) {
@@ -379,14 +394,35 @@ void runCaseTask(const Task& t, Json& m) {
         m["reasons"].push_back(std::string("reference: ") + e.what());
         refError = true;
     }
+    // While the test image is made (usually another process), the reference is read and hashed
+    // on another thread of this task's arena (with an arena of one thread it happens at wait(),
+    // after the test image, as before): off the case's critical path, the same bits either way.
+    std::optional<LoadedReference> loaded;
+    std::exception_ptr loadError;
+    tbb::task_group loading;
+    const bool judge = !refError && !m.contains("split");
+    if (judge) {
+        // Nothing of `m` is touched on the other thread: testImage writes it meanwhile.
+        loading.run([&, key = m["cacheKey"].get<std::string>()] {
+            try {
+                loaded = loadReference(t.cache, key, ref);
+            } catch (...) {
+                loadError = std::current_exception();
+            }
+        });
+    }
     const std::string test = testImage(t, m, testS);
+    loading.wait();
     if (refError || test.empty()) {
         m["status"] = kError;
     } else if (m.contains("split")) {
         m["status"] = kAwaitingMerge;
     } else {
         try {
-            judgeCase(t, ref, test, m, diffS, hashS);
+            if (loadError) {
+                std::rethrow_exception(loadError);
+            }
+            judgeCase(t, ref, test, m, diffS, hashS, &*loaded);
         } catch (const std::exception& e) {
             m["status"] = kError;
             m["reasons"].push_back(std::string("diff: ") + e.what());
@@ -394,9 +430,11 @@ void runCaseTask(const Task& t, Json& m) {
     }
     if (m.value("rendered", false)) {
         // The record beside the new reference; its hash, when the judging computed it.
-        writeReferenceMeta(
-            t.cache, m["cacheKey"].get<std::string>(), m["renderKey"].get<std::string>(), renderS,
-            m.contains("hashes") ? m["hashes"]["reference"].get<std::string>() : pixelHash(ref));
+        writeReferenceMeta(t.cache, m["cacheKey"].get<std::string>(),
+                           m["renderKey"].get<std::string>(), renderS,
+                           m.contains("hashes") ? m["hashes"]["reference"].get<std::string>()
+                           : loaded             ? loaded->hash
+                                                : pixelHash(ref));
     }
     if (!refError && fs::exists(ref)) {
         m["reference_machine"] = referenceMachine(t.cache, m["cacheKey"].get<std::string>());
@@ -413,7 +451,8 @@ void writeReferenceMeta(const std::string& cache, const std::string& key, const 
     const Machine mc = thisMachine();
     Json meta = {{"renderKey", rkey}, {"hash", hash},    {"host", mc.host},
                  {"cpu", mc.cpu},     {"simd", mc.simd}, {"render_s", renderSeconds}};
-    writeAtomically(cache + "/refs/" + key + ".json", meta.dump(2) + "\n", "reference record");
+    writeAtomically(cache + "/refs/" + key + ".json", meta.dump(2) + "\n", "reference record",
+                    false);
 }
 
 Json referenceMachine(const std::string& cache, const std::string& key) {
@@ -485,7 +524,7 @@ void runTask(const Task& t, bool force) {
     } else {
         runCaseTask(t, m);
     }
-    writeAtomically(markerPath(t.out, t.index), m.dump(2) + "\n", "done-marker");
+    writeAtomically(markerPath(t.out, t.index), m.dump(2) + "\n", "done-marker", false);
 }
 
 } // namespace sandref::cli::suite

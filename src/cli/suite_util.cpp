@@ -19,7 +19,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <openssl/evp.h>
+#include <xxhash.h>
 
 #include "sandref/compare/image_io.h"
 #include "sandref/core/error.h"
@@ -36,39 +36,39 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class Sha256 {
+// XXH3's 128-bit streaming state, freed on every path.
+class Xxh128 {
 public:
-    Sha256() : mCtx(EVP_MD_CTX_new()) {
-        if (mCtx == nullptr || EVP_DigestInit_ex(mCtx, EVP_sha256(), nullptr) != 1) {
-            throw RenderError("SHA-256: OpenSSL failed to start a digest");
+    Xxh128() : mState(XXH3_createState()) {
+        if (mState == nullptr || XXH3_128bits_reset(mState) != XXH_OK) {
+            XXH3_freeState(mState);
+            throw RenderError("pixel hash: xxHash failed to start a digest");
         }
     }
-    ~Sha256() { EVP_MD_CTX_free(mCtx); }
-    Sha256(const Sha256&) = delete;
-    Sha256& operator=(const Sha256&) = delete;
+    ~Xxh128() { XXH3_freeState(mState); }
+    Xxh128(const Xxh128&) = delete;
+    Xxh128& operator=(const Xxh128&) = delete;
     void add(const void* p, std::size_t n) {
-        if (EVP_DigestUpdate(mCtx, p, n) != 1) {
-            throw RenderError("SHA-256: OpenSSL failed");
+        if (XXH3_128bits_update(mState, p, n) != XXH_OK) {
+            throw RenderError("pixel hash: xxHash failed");
         }
     }
     void add(const std::string& s) { add(s.data(), s.size()); }
-    std::string hex() {
-        unsigned char d[EVP_MAX_MD_SIZE];
-        unsigned int n = 0;
-        if (EVP_DigestFinal_ex(mCtx, d, &n) != 1) {
-            throw RenderError("SHA-256: OpenSSL failed");
-        }
+    // The canonical (big-endian) form of the digest, as 32 lower-case hex digits.
+    std::string hex() const {
+        XXH128_canonical_t c;
+        XXH128_canonicalFromHash(&c, XXH3_128bits_digest(mState));
         static const char* kHex = "0123456789abcdef";
         std::string s;
-        for (unsigned int i = 0; i < n; ++i) {
-            s += kHex[d[i] >> 4];
-            s += kHex[d[i] & 15];
+        for (unsigned char b : c.digest) {
+            s += kHex[b >> 4];
+            s += kHex[b & 15];
         }
         return s;
     }
 
 private:
-    EVP_MD_CTX* mCtx;
+    XXH3_state_t* mState;
 };
 
 } // namespace
@@ -82,8 +82,8 @@ std::string pixelHash(const compare::Image& img) {
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::sort(order.begin(), order.end(),
               [&](std::size_t a, std::size_t b) { return img.channels[a] < img.channels[b]; });
-    Sha256 h;
-    h.add("sandref-pixels 1\n" + std::to_string(img.width) + "x" + std::to_string(img.height) +
+    Xxh128 h;
+    h.add("sandref-pixels 2\n" + std::to_string(img.width) + "x" + std::to_string(img.height) +
           " " + std::to_string(img.channels.size()) + "\n");
     for (std::size_t c : order) {
         h.add(img.channels[c] + "\n");
@@ -95,6 +95,10 @@ std::string pixelHash(const compare::Image& img) {
     std::vector<std::uint32_t> row(w * nc);
     for (std::size_t y = 0; y < static_cast<std::size_t>(img.height); ++y) {
         const float* src = img.values.data() + y * w * nc;
+        if (identity && std::endian::native == std::endian::little) {
+            h.add(src, row.size() * sizeof(float)); // already the hashed bytes
+            continue;
+        }
         if (identity) {
             std::memcpy(row.data(), src, row.size() * sizeof(float));
         } else {
@@ -189,9 +193,10 @@ std::size_t sweepTemporaries(const std::string& dir) {
     return removed;
 }
 
-void writeAtomically(const std::string& path, const std::string& bytes, const char* what) {
+void writeAtomically(const std::string& path, const std::string& bytes, const char* what,
+                     bool sync) {
     OutputSet set;
-    writeFileChecked(set.add(path), bytes, what);
+    writeFileChecked(set.add(path), bytes, what, sync);
     set.commit();
 }
 

@@ -166,7 +166,8 @@ bool sameOutputFile(const std::string& a, const std::string& b) {
     return !ec1 && !ec2 && pa == pb;
 }
 
-void writeFileChecked(const std::string& path, std::string_view bytes, std::string_view what) {
+void writeFileChecked(const std::string& path, std::string_view bytes, std::string_view what,
+                      bool sync) {
     const auto fail = [&](int err) {
         throw RenderError(path + ": cannot write " + std::string(what) + ": " + reason(err));
     };
@@ -187,7 +188,7 @@ void writeFileChecked(const std::string& path, std::string_view bytes, std::stri
         }
         done += static_cast<std::size_t>(n);
     }
-    if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) {
+    if (sync && ::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) {
         const int err = errno;
         ::close(fd);
         fail(err);

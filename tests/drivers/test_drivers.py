@@ -390,7 +390,7 @@ def parallel(run, sandref, source):
     first_case = next(t["index"] for t in lines if t["kind"] == "case")
     marker = os.path.join(local, "tasks", "%d.json" % first_case)
     m = read_json(marker)
-    m["hashes"]["test"] = "0" * 64
+    m["hashes"]["test"] = "0" * 32
     with open(marker, "w", encoding="utf-8") as f:
         json.dump(m, f)
     rc, text, _ = run.run(compare + [out, local])

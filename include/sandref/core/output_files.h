@@ -54,8 +54,11 @@ void checkOutputPath(const std::string& path);
 [[nodiscard]] bool sameOutputFile(const std::string& a, const std::string& b);
 
 // Writes `bytes` to `path` (created or truncated), checking every write(2), fsync(2) and
-// close(2); throws RenderError "<path>: cannot write <what>: <reason>".
-void writeFileChecked(const std::string& path, std::string_view bytes, std::string_view what);
+// close(2); throws RenderError "<path>: cannot write <what>: <reason>". With `sync` false the
+// fsync is left out: for bookkeeping that its reader validates and can make again (the suite's
+// done-markers, case pages and reference records; docs/reliability.md, "Output files").
+void writeFileChecked(const std::string& path, std::string_view bytes, std::string_view what,
+                      bool sync = true);
 
 // Makes a failed write to a file beyond RLIMIT_FSIZE an error (EFBIG) instead of killing the
 // process with SIGXFSZ. Called by OutputSet's constructor.

@@ -4,16 +4,19 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <xxhash.h>
 
 #include "support/cli.h"
 
@@ -151,7 +154,7 @@ TEST_CASE("suite file: each error is one line naming the file, the line and the 
          "5: cases[0]: case 'a' has no 'test' (give it there or in defaults)"},
         {"\"cases\": [{\"id\": \"a\", \"scene\": \"dunes\", " + t +
              ",\n\"xfail\": {\"reason\": \"r\", \"hash\": \"abc\"}}]",
-         "6: cases[0].xfail.hash: expected the 64 lower-case hex digits of `sandref suite hash`"},
+         "6: cases[0].xfail.hash: expected the 32 lower-case hex digits of `sandref suite hash`"},
         {"\"cases\": [{\"id\": \"a\", \"scene\": \"dunes\",\n\"spp\": 3, " + t + "}]",
          "6: cases[0].spp: must be a power of two (got 3)"},
         {"\"matrix\": [{\"id\": \"{scene}-{mode}\",\n\"axes\": {\"scene\": [\"dunes\"]}, " + t +
@@ -413,6 +416,22 @@ TEST_CASE("suite done-markers: a rerun skips finished cases, --rerun-failed runs
     CHECK(run(runCmd(s, d, "--rerun-failed"), d).status == 1);
     CHECK(lines(slurp(log)) == 3);
     CHECK(slurp(log).substr(slurp(log).rfind('\n', slurp(log).size() - 2) + 1) == "bad\n");
+    // Markers and reference records are renamed into place without fsync (docs/reliability.md):
+    // one that a power failure left empty counts as absent, so only that task runs again, and
+    // an empty record's hash is taken again, the same.
+    const Json before = readJson(d / "out/results.json");
+    writeText(d / "out/tasks/0.json", "");
+    for (const auto& e : fs::directory_iterator(d / "cache/refs")) {
+        if (e.path().extension() == ".json") {
+            writeText(e.path(), "");
+        }
+    }
+    CHECK(run(runCmd(s, d), d).status == 1);
+    CHECK(lines(slurp(log)) == 4);
+    CHECK(slurp(log).substr(slurp(log).rfind('\n', slurp(log).size() - 2) + 1) == "good\n");
+    const Json after = readJson(d / "out/results.json");
+    CHECK(caseOf(after, "good")["hashes"] == caseOf(before, "good")["hashes"]);
+    CHECK(caseOf(after, "good")["status"] == "PASS");
     // A temporary left by a process that is gone (pid 2^22 + 1 exceeds Linux's pid_max
     // default of 2^22) is removed by the next plan; one of a live process is kept.
     writeText(d / "out/tasks/.0.tmp4194305-0.json", "{");
@@ -535,11 +554,53 @@ TEST_CASE("suite hash: the pixels, not the file: equal for any thread count, dif
                       d);
     REQUIRE(h.status == 0);
     REQUIRE(lines(h.out) == 3);
-    const std::string h1 = h.out.substr(0, 64), h2 = h.out.substr(h.out.find('\n') + 1, 64);
-    const std::string h3 = h.out.substr(h.out.rfind('\n', h.out.size() - 2) + 1, 64);
+    const std::string h1 = h.out.substr(0, 32), h2 = h.out.substr(h.out.find('\n') + 1, 32);
+    const std::string h3 = h.out.substr(h.out.rfind('\n', h.out.size() - 2) + 1, 32);
     CHECK(h1 == h2);
     CHECK(h1 != h3);
     CHECK(slurp(d / "t1.exr") != slurp(d / "t2.exr")); // the headers carry render times
+    fs::remove_all(d);
+}
+
+TEST_CASE("suite hash: XXH3-128 of the documented byte string, channels in name order, rows "
+          "from the top",
+          "[cli][suite]") {
+    const fs::path d = tempDir("suite-hash-def");
+    // A 2x2 image whose channels are stored Z, A (not name order) with distinct values.
+    const int w = 2, h = 2;
+    std::vector<float> v; // interleaved Z, A
+    for (int i = 0; i < w * h; ++i) {
+        v.push_back(10.0f + static_cast<float>(i)); // Z
+        v.push_back(0.25f * static_cast<float>(i)); // A
+    }
+    const fs::path exr = d / "za.exr";
+    OIIO::ImageSpec spec(w, h, 2, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"Z", "A"};
+    spec.alpha_channel = -1;
+    auto out = OIIO::ImageOutput::create(exr.string());
+    REQUIRE(out);
+    REQUIRE(out->open(exr.string(), spec));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, v.data()));
+    REQUIRE(out->close());
+    // docs/suites.md, "Hashes": header, names in order, then each pixel's values in name order.
+    std::string bytes = "sandref-pixels 2\n2x2 2\nA\nZ\n";
+    for (int i = 0; i < w * h; ++i) {
+        for (const float f : {v[2 * i + 1], v[2 * i]}) {
+            char b[4];
+            std::memcpy(b, &f, 4); // the test machine is little-endian, as the format is
+            bytes.append(b, 4);
+        }
+    }
+    XXH128_canonical_t c;
+    XXH128_canonicalFromHash(&c, XXH3_128bits(bytes.data(), bytes.size()));
+    std::string expected;
+    for (const unsigned char b : c.digest) {
+        expected += "0123456789abcdef"[b >> 4];
+        expected += "0123456789abcdef"[b & 15];
+    }
+    const Run r = run("suite hash " + exr.string(), d);
+    REQUIRE(r.status == 0);
+    CHECK(r.out == expected + "\n");
     fs::remove_all(d);
 }
 
@@ -610,7 +671,7 @@ TEST_CASE("suite regions: plan splits a truth or high-spp reference into bands o
     REQUIRE(
         run("render " + kScenes + "/dunes.json --width 64 --height 36 -q -o " + whole, d).status ==
         0);
-    const std::string wholeHash = run("suite hash " + whole, d).out.substr(0, 64);
+    const std::string wholeHash = run("suite hash " + whole, d).out.substr(0, 32);
     // The split reference is assembled from its bands by `sandref merge`'s library entry and is
     // the whole frame's reference, bit for bit (docs/regions.md).
     const Run r = run(runCmd(sa, d / "r"), d);
