@@ -1,9 +1,9 @@
-// `sandref bench --sweep`: run time against error (docs/accuracy.md, "The sweep"). Renders a
-// scene at every point of a sweep (precision x samples per pixel x texture sampling, then thread
-// counts and tile sizes at the baseline), times each point over several warm runs, measures its
-// error against the scene's truth image (cached by the resolved scene's hash) and writes the points
-// as CSV and JSON with the Pareto front of time against beauty RMSE marked. tools/plot-sweep plots
-// the JSON.
+// `sandref bench --sweep`: run time against error (docs/accuracy.md, "Run time against error").
+// Renders a scene at every point of a sweep (precision x samples per pixel x texture sampling, then
+// thread counts and tile sizes at the baseline), times each point over several warm runs, measures
+// its error against the scene's truth image (cached by the resolved scene's hash) and writes the
+// points as CSV and JSON with the Pareto front of time against beauty RMSE marked. tools/plot-sweep
+// plots the JSON.
 #include <algorithm>
 #include <cerrno>
 #include <chrono>

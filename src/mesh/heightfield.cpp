@@ -1,4 +1,4 @@
-// Procedural dune field (docs/scene-format.md, "Height fields"). Transverse dunes: crest lines
+// Procedural dune field (docs/scene-format.md, "Height field"). Transverse dunes: crest lines
 // across the wind with a long, gently convex windward slope and a short slip face at the angle
 // of repose; crests meander (domain warp by value noise), vary in height, and a second crest
 // train at a slight angle merges into the first (smooth maximum) where a noise mask lets it,

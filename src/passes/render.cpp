@@ -266,7 +266,7 @@ bool shadeOrReuse(const LightingFrame& lf, const GBufferViewT<T>& v, const Rect&
 }
 
 // The double pipeline's buffers of one thread: the G-buffer and layer buffers of one tile, as
-// windows at the tile's position (docs/accuracy.md, "Double precision").
+// windows at the tile's position (docs/accuracy.md, "The double pipeline").
 struct DoubleTile {
     GBufferT<double> gbuffer;
     LayerBuffersT<double> layers;

@@ -63,9 +63,9 @@ Catch::Matchers::Floating::WithinAbsMatcher lobeValue(double expected, double e,
 }
 
 // The per-value comparison of whole pixels between two implementations or machines (float
-// against the double oracle, a golden image against a fresh render; docs/shading.md,
-// "Tolerances"): a value fails when it differs by more than kPixelAbsTol AND by more than
-// kPixelRelTol * |reference|. Defined once, by the compare library (docs/compare.md).
+// against the double oracle, a golden image against a fresh render; docs/compare.md,
+// "Tolerances in the library"): a value fails when it differs by more than kPixelAbsTol AND by more
+// than kPixelRelTol * |reference|. Defined once, by the compare library (docs/compare.md).
 inline constexpr double kPixelAbsTol = compare::kPixelAbsTol;
 inline constexpr double kPixelRelTol = compare::kPixelRelTol;
 

@@ -62,8 +62,8 @@ struct Thresholds {
 };
 
 // The per-value tolerance of two implementations or machines on the same frame: libm
-// differences in pow / exp2 / log2, amplified by lobe exponents up to 512 (docs/shading.md,
-// "Tolerances"). Shared by the golden-image test and the shading tests.
+// differences in pow / exp2 / log2, amplified by lobe exponents up to 512 (docs/compare.md,
+// "Tolerances in the library"). Shared by the golden-image test and the shading tests.
 inline constexpr double kPixelAbsTol = 1e-4;
 inline constexpr double kPixelRelTol = 2e-3;
 

@@ -56,7 +56,7 @@ void checkOutputPath(const std::string& path);
 // Writes `bytes` to `path` (created or truncated), checking every write(2), fsync(2) and
 // close(2); throws RenderError "<path>: cannot write <what>: <reason>". With `sync` false the
 // fsync is left out: for bookkeeping that its reader validates and can make again (the suite's
-// done-markers, case pages and reference records; docs/reliability.md, "Output files").
+// done-markers, case pages and reference records; docs/reliability.md, "Outputs: all or nothing").
 void writeFileChecked(const std::string& path, std::string_view bytes, std::string_view what,
                       bool sync = true);
 

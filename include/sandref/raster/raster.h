@@ -144,7 +144,7 @@ void PlaneTableT<T, kCap>::set(int i, const SetupTriangle& tri) noexcept {
 [[nodiscard]] float evalDepth(const SetupTriangle& tri, int px, int py) noexcept;
 
 // Guard band: window x/y may reach this many pixels beyond each side of the viewport before a
-// triangle is clipped against the guard-band planes (docs/rasterizer.md, "Bit budget").
+// triangle is clipped against the guard-band planes (docs/rasterizer.md, "Fixed-point bit budget").
 inline constexpr int kGuardBandPx = 1 << 14;
 // Largest accepted viewport side; together with the guard band it bounds |x|, |y| < 2^24 in 24.8.
 inline constexpr int kMaxViewportPx = 1 << 14;

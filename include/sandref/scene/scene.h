@@ -47,7 +47,8 @@ struct Light {
     float range = 0.0f; // point: 0 = unlimited; otherwise no light beyond range
 };
 
-// Distance attenuation of a point light at distance d metres (docs/scene-format.md, "Lights"):
+// Distance attenuation of a point light at distance d metres (docs/scene-format.md,
+// "Light intensity"):
 //   InverseSquare: a = 1 / max(d*d, 1e-4)        (the floor keeps a light at d = 0 finite)
 //   None:          a = 1
 //   range > 0:     a *= w, w = (sat(1 - (d/range)^4))^2 for InverseSquare (smooth window that

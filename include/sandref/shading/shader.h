@@ -1,6 +1,7 @@
-// Per-pixel combination of the lighting layers (spec §2, "Final combination").
-// Everything here is a pure function of its arguments, templated on the scalar type so the
-// same code runs as the float32 "match" path and as a double-precision oracle.
+// Per-pixel combination of the lighting layers (spec §2, "Final combination"), a pure function
+// of its arguments. It is Highway lane code whose precision is the lane type of its descriptor:
+// float lanes are the "match" path, double lanes the oracle and `--precision double`. The
+// structs below hold one pixel's values in that scalar type T.
 //
 // The kernel is written once, on Highway lanes (shading/shade-inl.h): per-pixel values,
 // per-light terms (raw, weighted, contribution) and a sum that adds the contributions in the

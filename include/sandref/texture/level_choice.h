@@ -23,7 +23,7 @@ struct LevelChoice {
 };
 
 // The choice of a lookup with derivatives duvdx, duvdy (normalised coordinates per pixel) under
-// sampler s (docs/textures.md, "Level of detail" and "Trilinear"). Nearest, bilinear and
+// sampler s (docs/textures.md, "LOD" and "Trilinear"). Nearest, bilinear and
 // nearest-lod0 read level 0 with one probe.
 [[nodiscard]] LevelChoice chooseLevel(const Texture& tex, const SamplerDesc& s, Vec2 duvdx,
                                       Vec2 duvdy) noexcept;
