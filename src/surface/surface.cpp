@@ -617,7 +617,7 @@ void storeBatch(GBufferT<T>& gb, const detail::NormalBatchT<T>& b) noexcept {
 // pixel of `rect` from the material plane after the batches, run by run (pixels of one
 // material side by side in a row) while the rect is in the cache; pixels nothing covers get
 // the planes' nothing-drawn values, as fillRect. Cheaper than a scattered store per pixel and
-// plane in storeBatch (docs/performance.md, "Against the goals", the last table). Which planes
+// plane in storeBatch (docs/performance.md, "Resolve (SIMD)"). Which planes
 // these are is GBufferT::isConstantPlane's list.
 template <typename T>
 void storeConstantPlanes(const ResolveContext& ctx, const Rect& rect, GBufferT<T>& gb) {
