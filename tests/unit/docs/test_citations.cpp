@@ -386,8 +386,9 @@ TEST_CASE("citations: every heading a citation of docs/<page>.md names is in tha
         for (const HeadingCitation& c : headingCitations(readText(f), f)) {
             INFO(fs::relative(f, kRoot).string()
                  << ":" << c.line << " cites " << c.page.string() << ", \"" << c.name << "\"");
-            REQUIRE(fs::is_regular_file(kRoot / c.page));
-            CHECK(namesHeading(c.name, headingsOf(readText(kRoot / c.page))));
+            const bool exists = fs::is_regular_file(kRoot / c.page);
+            CHECK(exists);
+            CHECK((exists && namesHeading(c.name, headingsOf(readText(kRoot / c.page)))));
             ++n;
         }
     }
