@@ -306,7 +306,7 @@ TEST_CASE("suite xfail: accepted only for the test image's hash; a changed image
                sandrefTest(" --set materials.sand.rim.power=5.5") +
                ", \"xfail\": {\"reason\": \"rim power bug #12\", \"hash\": \"" + hash + "\"}}";
     };
-    const std::string other(64, 'a');
+    const std::string other(32, 'a');
     const fs::path s1 = suiteFile(d, "\"cases\": [" + rimCase(other) + "]", "s1.json");
     const Run r1 = run(runCmd(s1, d / "r1"), d);
     CHECK(r1.status == 1);
