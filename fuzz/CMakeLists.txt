@@ -52,13 +52,16 @@ if(SANDREF_FUZZ)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   endforeach()
 elseif(SANDREF_BUILD_TESTS)
+  # Seed folders besides corpus/<target>/ (tools/fuzz seeds from the same ones): the scene
+  # reader's bad-input tests, kept once in tests/data/scene/bad/.
+  set(sandref_fuzz_seeds_scene ${PROJECT_SOURCE_DIR}/tests/data/scene/bad)
   foreach(t IN LISTS SANDREF_FUZZ_TARGETS)
     add_executable(fuzz_replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp
       ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${t}.cpp)
     target_link_libraries(fuzz_replay_${t} PRIVATE ${sandref_fuzz_lib_${t}} sandref_options)
     add_test(NAME "fuzz: replay ${t}"
       COMMAND fuzz_replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t}
-        ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t}
+        ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t} ${sandref_fuzz_seeds_${t}}
       WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
     set_tests_properties("fuzz: replay ${t}" PROPERTIES TIMEOUT 600)
   endforeach()
