@@ -74,6 +74,10 @@ private:
     std::array<std::string, kExtensions.size()> links_;
 };
 
+// Texels at most in one file, the harness's memory preflight: 16 Mi texels take about 0.6 GB
+// as decoded floats, a float texture and its mips.
+constexpr std::uint64_t kMaxTexels = std::uint64_t{1} << 24;
+
 // What loadTextureFile promises about an accepted file (include/sandref/texture/texture_io.h).
 void checkTexture(const sandref::Texture& tex, bool mipmaps) {
     using sandref::fuzz::require;
@@ -104,7 +108,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bool mipmaps = (data[0] & 32u) != 0;
     const std::string_view bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
     try {
-        const sandref::Texture tex = sandref::loadTextureFile(file.write(bytes, ext), cs, mipmaps);
+        const std::string& path = file.write(bytes, ext);
+        // The renderer's memory preflight judges the size of a texture (passes/memory.h); the
+        // harness plays its part with a limit that keeps a run within libFuzzer's 2 GB: a
+        // header the loader's own checks allow can still ask for 16384 x 16384 float texels.
+        sandref::ImageFileInfo info;
+        if (sandref::readTextureFileInfo(path, info).empty() &&
+            static_cast<std::uint64_t>(info.width) * static_cast<std::uint64_t>(info.height) >
+                kMaxTexels) {
+            return 0;
+        }
+        const sandref::Texture tex = sandref::loadTextureFile(path, cs, mipmaps);
         checkTexture(tex, mipmaps);
     } catch (const sandref::InputError&) {
         // The documented answer to bad input; anything else escaping is a finding.

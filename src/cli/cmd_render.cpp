@@ -14,6 +14,7 @@
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
 #include "sandref/core/parallel.h"
+#include "sandref/mesh/geometry.h"
 #include "sandref/passes/debug_views.h"
 #include "sandref/passes/frame.h"
 #include "sandref/passes/frame_output.h"
@@ -84,6 +85,10 @@ void printStats(const Frame& f, const Scene& scene) {
                  static_cast<double>(s.gbufferBytes) / 1048576.0,
                  static_cast<double>(s.layerBufferBytes) / 1048576.0,
                  static_cast<double>(s.textureBytes) / 1048576.0, s.texturesGenerated, s.threads);
+    if (!s.skippedObjStatements.empty()) {
+        std::fprintf(stderr, "obj statements skipped: %s\n",
+                     describeSkipped(s.skippedObjStatements).c_str());
+    }
     if (s.precision == Precision::Double) {
         std::fprintf(stderr,
                      "precision: double (resolve, sampler, lighting, post; docs/accuracy.md)\n");
@@ -187,6 +192,11 @@ int runRender(const SceneOptions& so, const RenderArgs& args) {
     // The debug views read the textures and visibility of the frame: kept only for them.
     PreparedFrame prepared;
     Frame frame = viewFiles.empty() ? render(scene, opts) : render(scene, opts, prepared);
+    if (!quiet && !frame.stats.skippedObjStatements.empty()) {
+        // One line however many there are (-q: none); --stats prints the counts again.
+        std::cerr << "sandref: warning: skipped OBJ statements sandref does not read: "
+                  << describeSkipped(frame.stats.skippedObjStatements) << '\n';
+    }
     const auto t0 = std::chrono::steady_clock::now();
     writeExrFile(exrTmp, exr, scene, frame, region);
     writePngFile(pngTmp, png, frame, region);

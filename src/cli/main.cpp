@@ -2,6 +2,7 @@
 // probe, bench, diff, suite, params.
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include "cli_common.h"
 #include "gbuffer_import.h"
@@ -131,6 +132,27 @@ int main(int argc, char** argv) {
     CLI::App* params = app.add_subcommand("params", "List every scene parameter with its range");
     params->add_flag("--markdown", markdown, "Print the tables of docs/scene-format.md");
 
+    // The first word that is not an option names the command. CLI11 answers --help before it
+    // looks at the words, so "sandref nosuchcommand --help" would print the main help and exit
+    // 0; an unknown command is a usage error whatever follows it.
+    for (int k = 1; k < argc; ++k) {
+        const std::string word = argv[k];
+        if (word.empty() || word[0] == '-') {
+            continue;
+        }
+        std::string names;
+        bool known = false;
+        for (const CLI::App* sub : app.get_subcommands({})) {
+            names += (names.empty() ? "" : ", ") + sub->get_name();
+            known = known || sub->get_name() == word;
+        }
+        if (!known) {
+            std::cerr << "sandref: unknown command '" << word << "' (commands: " << names
+                      << "; see sandref --help)\n";
+            return kExitBadInput;
+        }
+        break;
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

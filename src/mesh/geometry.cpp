@@ -1,6 +1,9 @@
 // Scene meshes -> one Geometry (mesh/geometry.h).
 #include "sandref/mesh/geometry.h"
 
+#include <string>
+#include <utility>
+
 #include "sandref/core/error.h"
 
 namespace sandref {
@@ -58,8 +61,25 @@ Geometry buildGeometry(const Scene& scene) {
         geo.triangleMaterial.insert(geo.triangleMaterial.end(), mesh.triangleCount(),
                                     static_cast<std::uint16_t>(desc.material));
         geo.draws.push_back(draw);
+        if (!mesh.skipped.empty()) {
+            geo.skipped.push_back({desc.objPath, std::move(mesh.skipped)});
+        }
     }
     return geo;
+}
+
+std::string describeSkipped(const std::vector<Geometry::SkippedInFile>& skipped) {
+    std::string out;
+    for (const Geometry::SkippedInFile& f : skipped) {
+        out += (out.empty() ? "" : "; ") + f.file + ":";
+        bool first = true;
+        for (const SkippedStatement& st : f.statements) {
+            out += std::string(first ? " " : ", ") + st.statement + " " + std::to_string(st.count) +
+                   (first ? " (first at line " : " (line ") + std::to_string(st.firstLine) + ")";
+            first = false;
+        }
+    }
+    return out;
 }
 
 } // namespace sandref

@@ -214,10 +214,41 @@ void checkIndex(const std::string& file, int line, const char* stmt, std::string
     }
 }
 
-// What the scan found: element counts, and the triangles and index references to expect.
+// What the scan found: element counts, the triangles and index references to expect, and the
+// statements it skipped.
 struct ScanCounts {
     long long v = 0, vt = 0, vn = 0, triangles = 0, references = 0;
+    std::vector<SkippedStatement> skipped; // in order of first appearance
 };
+
+// At most this many different skipped statement names are told apart; further ones are
+// counted under "..." (a hostile file could otherwise hold millions of distinct words).
+constexpr std::size_t kMaxSkippedNames = 32;
+constexpr std::size_t kMaxStatementName = 32; // longer names are cut (messages only)
+
+// Counts a statement sandref does not read under its name (printable ASCII, cut at 32
+// characters) and blanks its line, so that tinyobjloader never parses it either: it would read
+// a `t` tag line into up to 24 576 values and refuse a `vw` line it cannot read.
+void skipStatement(std::vector<SkippedStatement>& skipped, int line, std::string_view cmd,
+                   char* begin, char* end) {
+    std::string name(cmd.substr(0, kMaxStatementName));
+    for (char& c : name) {
+        c = c > 0x20 && c < 0x7F ? c : '?';
+    }
+    auto it = std::find_if(skipped.begin(), skipped.end(),
+                           [&](const SkippedStatement& k) { return k.statement == name; });
+    if (it == skipped.end() && skipped.size() >= kMaxSkippedNames) {
+        name = "...";
+        it = std::find_if(skipped.begin(), skipped.end(),
+                          [&](const SkippedStatement& k) { return k.statement == name; });
+    }
+    if (it == skipped.end()) {
+        skipped.push_back({name, 0, line});
+        it = skipped.end() - 1;
+    }
+    ++it->count;
+    std::fill(begin, end, ' ');
+}
 
 // f / l / p corners: "v", "v/vt", "v/vt/vn" or "v//vn" (l and p: no normals needed, but
 // tinyobjloader parses them the same way, so the same forms are accepted).
@@ -253,8 +284,10 @@ void checkCorners(const std::string& file, int line, const char* stmt, Words w,
 }
 
 // Checks every statement the renderer relies on, with the line of the first problem, and
-// bounds the counts before tinyobjloader allocates anything.
-ScanCounts scan(const std::string& file, const std::string& text) {
+// bounds the counts before tinyobjloader allocates anything. Every other statement (the OBJ
+// format's curves and surfaces, display attributes, skin weights, tags, and any unknown word)
+// is counted and blanked (skipStatement).
+ScanCounts scan(const std::string& file, std::string& text) {
     ScanCounts n;
     const auto bound = [&](int line, long long count, long long limit, const char* what) {
         if (count > limit) {
@@ -300,7 +333,11 @@ ScanCounts scan(const std::string& file, const std::string& text) {
                    cmd == "mtllib") {
             // accepted and not needed (materials come from the scene file)
         } else {
-            fail(file, line, "unknown statement '" + std::string(cmd) + "'");
+            // The statement's words lie in `text`; its line ends at the next '\n'.
+            char* begin = text.data() + (cmd.data() - text.data());
+            const std::size_t eol = text.find('\n', static_cast<std::size_t>(begin - text.data()));
+            char* end = text.data() + (eol == std::string::npos ? text.size() : eol);
+            skipStatement(n.skipped, line, cmd, begin, end);
         }
         return true;
     });
@@ -517,6 +554,7 @@ Mesh parseObj(std::string_view bytes, const std::string& name, const Transform& 
             mesh.indices.push_back(it->second);
         }
     }
+    mesh.skipped = counts.skipped;
     detail::transformMesh(mesh, xf);
     // Under the identity, a normal that was unit to float precision is kept as written: the
     // renormalisations above can only move it by an ulp, and then an OBJ that holds exactly the

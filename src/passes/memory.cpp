@@ -35,19 +35,21 @@ std::uint64_t mapBytes(std::uint64_t side, std::uint64_t bytesPerTexel, bool mip
     return mips ? level0 + level0 / 3 + bytesPerTexel : level0;
 }
 
-// A texture file as its header describes it, stored as RGBA (8-bit or float per channel).
-std::uint64_t fileTextureBytes(const TextureFile& f) {
-    if (!isTextureFileName(f.path)) {
-        return 0; // refused with its own message when the textures are loaded
-    }
+// A texture file as its header describes it, stored as RGBA (8-bit or float per channel); the
+// largest one so far is kept in `m` for checkMemory to name.
+std::uint64_t fileTextureBytes(const TextureFile& f, MemoryEstimate& m) {
     ImageFileInfo s;
-    if (!readImageFileInfo(f.path, true, s).empty()) {
+    if (!readTextureFileInfo(f.path, s).empty()) {
         return 0; // the loader reports unreadable files with its own message
     }
     const std::uint64_t texel = s.stored == SampleType::UInt8 ? 4 : 4 * kFloat;
     const std::uint64_t w = static_cast<std::uint64_t>(std::max(0, s.width));
     const std::uint64_t h = static_cast<std::uint64_t>(std::max(0, s.height));
-    return w * h * texel * 4 / 3 + texel;
+    const std::uint64_t bytes = w * h * texel * 4 / 3 + texel;
+    if (bytes > m.largestTexture.bytes) {
+        m.largestTexture = {f.path, s.width, s.height, bytes};
+    }
+    return bytes;
 }
 
 // An OBJ file of B bytes holds at most B/6 vertices ("v 0 0 0\n" is 8 bytes, "f 1 2 3" makes one
@@ -125,26 +127,26 @@ MemoryEstimate estimateMemory(const Scene& scene, const FrameNeeds& needs) {
         const Material& mat = scene.materials[i];
         const ShadingParams& p = needs.shading[i];
         if (mat.albedoTexture) {
-            m.textures += fileTextureBytes(*mat.albedoTexture);
+            m.textures += fileTextureBytes(*mat.albedoTexture, m);
         }
         if (p.sand && p.glint.enabled && mat.glitter.enabled && mat.glitter.strength > 0.0f) {
             m.textures += mat.glitter.file
-                              ? fileTextureBytes(*mat.glitter.file)
+                              ? fileTextureBytes(*mat.glitter.file, m)
                               : mapBytes(static_cast<std::uint64_t>(mat.glitter.map.size), 8, true);
         }
         if (p.sand && mat.detail.enabled && mat.detail.strength > 0.0f) {
             m.textures += mat.detail.wavyFile
-                              ? fileTextureBytes(*mat.detail.wavyFile)
+                              ? fileTextureBytes(*mat.detail.wavyFile, m)
                               : mapBytes(static_cast<std::uint64_t>(mat.detail.wavy.size), 4, true);
             m.textures +=
                 mat.detail.smallFile
-                    ? fileTextureBytes(*mat.detail.smallFile)
+                    ? fileTextureBytes(*mat.detail.smallFile, m)
                     : mapBytes(static_cast<std::uint64_t>(mat.detail.small.size), 4, true);
         }
         if (p.sand && p.sparkle.enabled) {
             m.textures +=
                 mat.sparkleMap.file
-                    ? fileTextureBytes(*mat.sparkleMap.file)
+                    ? fileTextureBytes(*mat.sparkleMap.file, m)
                     : mapBytes(static_cast<std::uint64_t>(mat.sparkleMap.map.size), 1, true);
         }
     }
@@ -223,13 +225,21 @@ void checkMemory(const Scene& scene, const MemoryEstimate& e, std::uint64_t limi
     if (e.total() <= limit) {
         return;
     }
-    throw InputError(
-        scene.file + ": the render needs about " + formatBytes(e.total()) + " (gbuffer " +
-        formatBytes(e.gbuffer) + ", layers " + formatBytes(e.layers) + ", raster " +
-        formatBytes(e.raster) + ", post " + formatBytes(e.post) + ", geometry " +
-        formatBytes(e.geometry) + ", textures " + formatBytes(e.textures) +
-        (e.accumulation > 0 ? ", sample sums " + formatBytes(e.accumulation) : "") +
-        "), more than the memory limit " + formatBytes(limit) + " (" + limitSource + ")");
+    // A texture file that asks for most of it is named first: its header is what to fix.
+    const MemoryEstimate::TextureFileSize& t = e.largestTexture;
+    const std::string who = t.bytes > 0 && 2 * t.bytes > e.total()
+                                ? t.path + ": the texture's header asks for " +
+                                      std::to_string(t.width) + "x" + std::to_string(t.height) +
+                                      " texels, about " + formatBytes(t.bytes) + "; " + scene.file +
+                                      ": the render"
+                                : scene.file + ": the render";
+    throw InputError(who + " needs about " + formatBytes(e.total()) + " (gbuffer " +
+                     formatBytes(e.gbuffer) + ", layers " + formatBytes(e.layers) + ", raster " +
+                     formatBytes(e.raster) + ", post " + formatBytes(e.post) + ", geometry " +
+                     formatBytes(e.geometry) + ", textures " + formatBytes(e.textures) +
+                     (e.accumulation > 0 ? ", sample sums " + formatBytes(e.accumulation) : "") +
+                     "), more than the memory limit " + formatBytes(limit) + " (" + limitSource +
+                     ")");
 }
 
 } // namespace sandref

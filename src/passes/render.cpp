@@ -670,6 +670,7 @@ PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& 
     auto t0 = Clock::now();
     pf.geometry = buildGeometry(scene);
     st.ms.load = msSince(t0);
+    st.skippedObjStatements = pf.geometry.skipped;
 
     t0 = Clock::now();
     pf.needs = analyseNeeds(scene);
@@ -690,6 +691,7 @@ PreparedFrame prepareFrameFor(const Scene& scene, const Rect& scissor, RenderSta
     auto t0 = Clock::now();
     pf.geometry = buildGeometry(scene);
     st.ms.load = msSince(t0);
+    st.skippedObjStatements = pf.geometry.skipped;
     pf.needs = analyseNeeds(scene);
     rasterizeFrame(scene, pf, st, scissor);
 

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -13,26 +12,18 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
-#include <mutex>
 #include <set>
 #include <string_view>
 #include <system_error>
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include <nlohmann/json.hpp>
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#include <sanitizer/common_interface_defs.h>
-#endif
 
 #include "sandref/core/error.h"
-#include "sandref/core/files.h"
 #include "sandref/core/output_files.h"
 #include "sandref/image/image_files.h"
 #include "sandref/image/image_read.h"
+
+#include "image_checks.h"
 
 namespace sandref {
 
@@ -41,515 +32,31 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-constexpr int kMaxTextureSide = 16384; // larger files are treated as corrupt input
-// width * height * channels (as stored in the file) at most: 2^28 samples, e.g. 8192 x 8192
-// RGBA or 16384 x 16384 grey; refused before any pixel buffer is allocated.
-constexpr std::uint64_t kMaxTextureSamples = std::uint64_t{1} << 28;
-constexpr std::uint64_t kMaxSamplesPerFileByte = 16384; // checkHeader
+// Float texels are bounded as scene colours are, to +-1e6: a texel of 3.4e38 is finite, but its
+// first product in the shading overflows, and beauty, albedo and diffuse would hold Inf and NaN
+// (docs/reliability.md, "OBJ and glTF files and textures").
+constexpr float kMaxTexel = 1e6f;
 
-[[noreturn]] void fail(const std::string& path, const std::string& why) {
-    throw InputError(path + ": cannot read texture: " + (why.empty() ? "unknown error" : why));
-}
-
-// What the libraries said, as one line: OpenImageIO's message lines, then any line a library
-// printed to stderr that does not repeat them (libpng prints "libpng error: X" itself, and
-// OpenImageIO reports "PNG read error: X" as well), joined with "; ", control characters
-// replaced, at most about 1000 characters.
-std::string libraryMessage(const std::string& reported, const std::string& printed) {
-    std::string out;
-    const auto lines = [](const std::string& text, auto&& f) {
-        std::size_t pos = 0;
-        while (pos < text.size()) {
-            std::size_t end = text.find_first_of("\r\n", pos);
-            if (end == std::string::npos) {
-                end = text.size();
-            }
-            std::string line = text.substr(pos, end - pos);
-            pos = end + 1;
-            while (!line.empty() && line.back() == ' ') {
-                line.pop_back();
-            }
-            if (!line.empty()) {
-                f(line);
-            }
-        }
-    };
-    const auto add = [&](const std::string& line) {
-        if (out.find(line) != std::string::npos || out.size() > 1000) {
-            return;
-        }
-        out += (out.empty() ? "" : "; ") + line;
-    };
-    lines(reported, add);
-    lines(printed, [&](const std::string& line) {
-        std::string core = line;
-        for (const char* prefix : {"libpng error: ", "libpng warning: "}) {
-            if (core.rfind(prefix, 0) == 0) {
-                core = core.substr(std::strlen(prefix));
-            }
-        }
-        if (out.find(core) == std::string::npos) {
-            add(line);
-        }
-    });
-    for (char& c : out) {
-        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
-            c = '?';
-        }
-    }
-    return out;
-}
-
-// Redirects file descriptor 2 into an anonymous memory file while a library decodes an image,
-// so that messages a library prints itself (libpng's default error handler writes to stderr
-// even when OpenImageIO reports the same error) end up in sandref's one error line instead.
-// Captures are serialised by a mutex; output of other threads during the short window would
-// be captured too (textures are loaded one at a time, before rendering starts). Sanitizer
-// reports keep going to the real stderr. If any step fails, nothing is redirected.
-class StderrCapture {
-public:
-    StderrCapture() : lock_(mutex()) {
-        std::fflush(stderr);
-        std::cerr.flush();
-        std::clog.flush();
-        sink_ = ::memfd_create("sandref-stderr", MFD_CLOEXEC);
-        if (sink_ < 0) {
-            sink_ = ::open("/dev/null", O_WRONLY | O_CLOEXEC); // silence without the text
-        }
-        if (sink_ < 0) {
-            return;
-        }
-        saved_ = ::fcntl(2, F_DUPFD_CLOEXEC, 3);
-        if (saved_ < 0 || ::dup2(sink_, 2) < 0) {
-            if (saved_ >= 0) {
-                ::close(saved_);
-            }
-            ::close(sink_);
-            saved_ = sink_ = -1;
-            return;
-        }
-        setSanitizerReportFd(saved_);
-    }
-    StderrCapture(const StderrCapture&) = delete;
-    StderrCapture& operator=(const StderrCapture&) = delete;
-    ~StderrCapture() { (void)finish(); }
-
-    // Restores stderr and returns what was written to it (at most 64 KiB).
-    std::string finish() {
-        std::string text;
-        if (saved_ < 0) {
-            return text;
-        }
-        std::fflush(stderr);
-        std::cerr.flush();
-        ::dup2(saved_, 2);
-        ::close(saved_);
-        saved_ = -1;
-        setSanitizerReportFd(2);
-        if (::lseek(sink_, 0, SEEK_SET) == 0) {
-            char buf[4096];
-            ssize_t n = 0;
-            while (text.size() < 65536 && (n = ::read(sink_, buf, sizeof buf)) > 0) {
-                text.append(buf, static_cast<std::size_t>(n));
-            }
-        }
-        ::close(sink_);
-        sink_ = -1;
-        return text;
-    }
-
-private:
-    static std::mutex& mutex() {
-        static std::mutex m;
-        return m;
-    }
-    static void setSanitizerReportFd(int fd) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-        __sanitizer_set_report_fd(reinterpret_cast<void*>(static_cast<std::intptr_t>(fd)));
-#else
-        (void)fd;
-#endif
-    }
-    std::unique_lock<std::mutex> lock_;
-    int saved_ = -1, sink_ = -1;
-};
-
-std::uint32_t bigEndian32(const unsigned char* p) {
-    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
-           std::uint32_t{p[3]};
-}
-
-constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-
-// Walks a PNG file's chunk headers up to IEND. A file that ends early never reaches libpng:
-// when libpng's read hits the end of the file, OpenImageIO 2.4 longjmps over a std::string (a
-// leak the ASan build reports). Everything else (CRCs, the compressed data) is libpng's to
-// judge. Returns "" or what is wrong.
-std::string checkPngChunks(std::istream& in, std::uintmax_t size) {
-    std::uintmax_t pos = sizeof kPngSignature;
-    for (;;) {
-        unsigned char head[8];
-        if (size - pos < 8 || !in.seekg(static_cast<std::streamoff>(pos)) ||
-            !in.read(reinterpret_cast<char*>(head), 8)) {
-            return "PNG file truncated: it ends before the IEND chunk";
-        }
-        pos += 8;
-        const std::uint32_t length = bigEndian32(head);
-        std::string type;
-        for (int k = 4; k < 8; ++k) {
-            const unsigned char c = head[k];
-            if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'))) {
-                return "PNG file damaged: invalid chunk type at byte " + std::to_string(pos - 4);
-            }
-            type += static_cast<char>(c);
-        }
-        if (length > 0x7FFFFFFFu) {
-            return "PNG file damaged: chunk " + type + " has an invalid length";
-        }
-        const std::uintmax_t rest = std::uintmax_t{length} + 4; // data and CRC
-        if (size - pos < rest) {
-            return "PNG file truncated: it ends inside chunk " + type + " (" +
-                   std::to_string(rest - (size - pos)) + " bytes missing)";
-        }
-        pos += rest;
-        if (type == "IEND") {
-            return "";
-        }
-    }
-}
-
-// The texture size limit on a side, for a file's header and an OpenEXR data window alike.
-std::string sideProblem(std::int64_t w, std::int64_t h) {
-    if (w > kMaxTextureSide || h > kMaxTextureSide) {
-        return "size " + std::to_string(w) + "x" + std::to_string(h) + " exceeds " +
-               std::to_string(kMaxTextureSide) + " texels on a side";
-    }
-    return "";
-}
-
-std::int32_t littleEndian32(const unsigned char* p) {
-    return static_cast<std::int32_t>(std::uint32_t{p[0]} | (std::uint32_t{p[1]} << 8) |
-                                     (std::uint32_t{p[2]} << 16) | (std::uint32_t{p[3]} << 24));
-}
-
-// What checkExrHeader keeps of one header: the attributes that size OpenEXR's allocations.
-struct ExrSizes {
-    bool hasWindow = false;
-    std::int32_t window[4] = {}; // dataWindow: xMin, yMin, xMax, yMax
-    bool hasTiles = false;
-    std::uint32_t tile[2] = {}; // tiles: xSize, ySize
-    bool hasChunks = false;
-    std::int32_t chunks = 0; // chunkCount
-    int compression = 0;     // compression (NONE when absent)
-};
-
-// Scanlines per chunk of each OpenEXR compression (NONE, RLE, ZIPS, ZIP, PIZ, PXR24, B44,
-// B44A, DWAA, DWAB); an unknown one counts as the largest, so the bound stays a lower bound.
-int exrLinesPerChunk(int compression) {
-    constexpr int kLines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
-    return compression >= 0 && compression < 10 ? kLines[compression] : 256;
-}
-
-// The sizes OpenEXR allocates from, checked against what the file can hold: a data window of
-// at most 16384 on a side (the texture limit), non-zero tile sizes, and an offset table (one
-// 8-byte entry per chunk of the first level, a lower bound of what any valid file stores) that
-// fits in the file. OpenEXR sizes its tables from these values before reading the data, so a
-// 400-byte file declaring a reversed window or 1x1 tiles would otherwise stall for seconds.
-std::string checkExrSizes(const ExrSizes& e, bool tiled, std::uintmax_t size) {
-    if (!e.hasWindow) {
-        return "OpenEXR header damaged: no dataWindow (box2i) attribute";
-    }
-    const std::int64_t w = std::int64_t{e.window[2]} - e.window[0] + 1;
-    const std::int64_t h = std::int64_t{e.window[3]} - e.window[1] + 1;
-    if (w <= 0 || h <= 0) {
-        return "OpenEXR header damaged: dataWindow (" + std::to_string(e.window[0]) + ", " +
-               std::to_string(e.window[1]) + ") - (" + std::to_string(e.window[2]) + ", " +
-               std::to_string(e.window[3]) + ") is empty";
-    }
-    if (std::string why = sideProblem(w, h); !why.empty()) {
-        return why;
-    }
-    const auto lines = static_cast<std::uint64_t>(exrLinesPerChunk(e.compression));
-    std::uint64_t chunks = (static_cast<std::uint64_t>(h) + lines - 1) / lines;
-    if (tiled) {
-        if (!e.hasTiles) {
-            return "OpenEXR header damaged: a tiled image without a tiles (tiledesc) attribute";
-        }
-        if (e.tile[0] == 0 || e.tile[1] == 0) {
-            return "OpenEXR header damaged: tile size " + std::to_string(e.tile[0]) + "x" +
-                   std::to_string(e.tile[1]);
-        }
-        chunks = ((static_cast<std::uint64_t>(w) + e.tile[0] - 1) / e.tile[0]) *
-                 ((static_cast<std::uint64_t>(h) + e.tile[1] - 1) / e.tile[1]);
-    }
-    if (e.hasChunks) {
-        if (e.chunks <= 0) {
-            return "OpenEXR header damaged: chunkCount " + std::to_string(e.chunks);
-        }
-        chunks = std::max(chunks, static_cast<std::uint64_t>(e.chunks));
-    }
-    if (chunks * 8 > size) {
-        return "OpenEXR file truncated: " + std::to_string(chunks) +
-               " chunks need an offset table of " + std::to_string(chunks * 8) +
-               " bytes, more than the file's " + std::to_string(size);
-    }
-    return "";
-}
-
-// OpenEXR reads a value of a type it knows by its content, not by the declared size: a fixed
-// number of bytes, or for a channel list up to its empty name, and then reads the next
-// attribute from wherever that left it. A size that disagrees with the content would make it
-// read the rest of the header out of step (a channel list's bytes taken as a 1 GB attribute
-// size), so the declared size must be exactly what OpenEXR consumes. Types it reads by the
-// declared size (string, stringvector, floatvector, idmanifest, unknown types) need only fit
-// the file, which the caller checked.
-std::string checkExrValue(const std::string& name, const std::string& type,
-                          const std::string& value) {
-    static constexpr std::pair<std::string_view, std::size_t> kFixed[] = {
-        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
-        {"compression", 1}, {"double", 8},   {"envmap", 1},
-        {"float", 4},       {"int", 4},      {"keycode", 28},
-        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
-        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
-        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
-        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
-        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
-    const auto damaged = [&](const std::string& what) {
-        return "OpenEXR header damaged: attribute '" + name + "' (" + type + ") " + what;
-    };
-    for (const auto& [t, bytes] : kFixed) {
-        if (type == t) {
-            return value.size() == bytes ? std::string()
-                                         : damaged("declares " + std::to_string(value.size()) +
-                                                   " bytes, not " + std::to_string(bytes));
-        }
-    }
-    if (type == "chlist") {
-        // (name\0, int32 type, uint8 pLinear, 3 reserved, int32 xSampling, int32 ySampling)
-        // until an empty name.
-        std::size_t at = 0;
-        for (;;) {
-            const std::size_t end = value.find('\0', at);
-            if (end == std::string::npos) {
-                return damaged("has no end within its " + std::to_string(value.size()) + " bytes");
-            }
-            if (end == at) {
-                ++at;
-                break;
-            }
-            if (end - at > 255) {
-                return damaged("has a channel name longer than 255 bytes");
-            }
-            at = end + 1 + 16;
-            if (at > value.size()) {
-                return damaged("has no end within its " + std::to_string(value.size()) + " bytes");
-            }
-        }
-        return at == value.size() ? std::string()
-                                  : damaged("declares " + std::to_string(value.size()) +
-                                            " bytes, its channel list takes " + std::to_string(at));
-    }
-    if (type == "preview") { // uint32 width, uint32 height, width * height RGBA8 pixels
-        if (value.size() < 8) {
-            return damaged("declares " + std::to_string(value.size()) + " bytes, less than 8");
-        }
-        const auto* v = reinterpret_cast<const unsigned char*>(value.data());
-        const std::uint64_t w = static_cast<std::uint32_t>(littleEndian32(v));
-        const std::uint64_t h = static_cast<std::uint32_t>(littleEndian32(v + 4));
-        const std::uint64_t room = (value.size() - 8) / 4; // pixels the value could hold
-        if (w != 0 && h > room / w) {                      // w * h > room, without overflow
-            return damaged("declares " + std::to_string(value.size()) + " bytes, too few for a " +
-                           std::to_string(w) + "x" + std::to_string(h) + " preview");
-        }
-        const std::uint64_t want = 8 + 4 * w * h;
-        return want == value.size()
-                   ? std::string()
-                   : damaged("declares " + std::to_string(value.size()) + " bytes, a " +
-                             std::to_string(w) + "x" + std::to_string(h) + " preview takes " +
-                             std::to_string(want));
-    }
-    return "";
-}
-
-// The attributes of an OpenEXR file's headers (one, or each part of a multi-part file), walked
-// as the format lays them out: after the magic number and version, (name\0, type\0, int32
-// size, size bytes) until an empty name. OpenEXR trusts a declared size and fills a string of
-// it before noticing the file ends, which for a hostile 2 GB size stalls for seconds; refuse a
-// size past the end of the file first, and a size that is not what OpenEXR will consume
-// (checkExrValue). Then checkExrSizes on each header.
-std::string checkExrHeader(std::istream& in, std::uintmax_t size, std::uint32_t version) {
-    constexpr std::uint32_t kTiled = 0x200, kMultiPart = 0x1000;
-    const bool multiPart = (version & kMultiPart) != 0;
-    std::uintmax_t pos = 8; // magic number and version field (read by the caller: 4 + 4)
-    in.seekg(static_cast<std::streamoff>(pos));
-    const auto readName = [&](std::string& name) {
-        name.clear();
-        for (char c = 0; in.get(c);) {
-            ++pos;
-            if (c == '\0') {
-                return true;
-            }
-            if (name.size() == 255) {
-                return false;
-            }
-            name += c;
-        }
-        return false;
-    };
-    std::string name, type;
-    ExrSizes sizes;
-    int parts = 0;
-    for (int attributes = 0; attributes < 4096; ++attributes) {
-        if (!readName(name)) {
-            return "OpenEXR header damaged: an attribute name is unterminated or too long";
-        }
-        if (name.empty()) { // the end of a header
-            if (parts > 0 && attributes == 0) {
-                return ""; // the empty header that ends a multi-part file's list
-            }
-            // A part of a multi-part file is tiled when it has a tile description.
-            const bool tiled = multiPart ? sizes.hasTiles : (version & kTiled) != 0;
-            const std::string why = checkExrSizes(sizes, tiled, size);
-            if (!why.empty() || !multiPart) {
-                return why;
-            }
-            sizes = ExrSizes{};
-            ++parts;
-            attributes = -1;
-            continue;
-        }
-        if (!readName(type)) {
-            return "OpenEXR header damaged: attribute '" + name + "' has no type";
-        }
-        unsigned char b[4] = {};
-        if (!in.read(reinterpret_cast<char*>(b), 4)) {
-            return "OpenEXR header damaged: attribute '" + name + "' has no size";
-        }
-        pos += 4;
-        const std::int32_t n = littleEndian32(b);
-        if (n < 0) {
-            return "OpenEXR header damaged: attribute '" + name + "' has a negative size (" +
-                   std::to_string(n) + ")";
-        }
-        if (static_cast<std::uintmax_t>(n) > size - pos) {
-            return "OpenEXR header damaged: attribute '" + name + "' declares " +
-                   std::to_string(n) + " bytes, past the end of the file";
-        }
-        std::string value(static_cast<std::size_t>(n), '\0');
-        if (!in.read(value.data(), n)) {
-            return "OpenEXR header damaged: attribute '" + name + "' cannot be read";
-        }
-        pos += static_cast<std::uintmax_t>(n);
-        const std::string why = checkExrValue(name, type, value);
-        if (!why.empty()) {
-            return why;
-        }
-        const auto* v = reinterpret_cast<const unsigned char*>(value.data());
-        if (name == "dataWindow" && type == "box2i") {
-            sizes.hasWindow = true;
-            for (int k = 0; k < 4; ++k) {
-                sizes.window[k] = littleEndian32(v + 4 * k);
-            }
-        } else if (name == "tiles" && type == "tiledesc") {
-            sizes.hasTiles = true;
-            sizes.tile[0] = static_cast<std::uint32_t>(littleEndian32(v));
-            sizes.tile[1] = static_cast<std::uint32_t>(littleEndian32(v + 4));
-        } else if (name == "chunkCount" && type == "int") {
-            sizes.hasChunks = true;
-            sizes.chunks = littleEndian32(v);
-        } else if (name == "compression" && type == "compression") {
-            sizes.compression = v[0];
-        }
-    }
-    return "OpenEXR header damaged: more than 4096 attributes in one header";
-}
-
-// Checks done before any library sees the file: it exists, is a non-empty regular file with a
-// supported extension, a PNG (by its signature, whatever the name) is complete up to its IEND
-// chunk, and an OpenEXR header declares no attribute larger than the file and sizes that fit
-// it (checkExrSizes).
-std::uintmax_t checkFile(const std::string& path) {
-    const std::string problem = fileProblem(path, /*regularOnly=*/true);
-    if (!problem.empty()) {
-        fail(path, problem);
-    }
-    if (!isTextureFileName(path)) {
-        fail(path, "unsupported format '" + fs::path(path).extension().string() + "' (" +
-                       std::string(kTextureFormats) + ")");
-    }
-    std::error_code ec;
-    const std::uintmax_t size = fs::file_size(path, ec);
-    if (ec) {
-        fail(path, ec.message());
-    }
-    if (size == 0) {
-        fail(path, "empty file (0 bytes)");
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        const int e = errno;
-        fail(path, e != 0 ? std::generic_category().message(e) : std::string("cannot open"));
-    }
-    unsigned char sig[sizeof kPngSignature] = {};
-    if (size >= sizeof kPngSignature && in.read(reinterpret_cast<char*>(sig), sizeof sig) &&
-        std::memcmp(sig, kPngSignature, sizeof sig) == 0) {
-        const std::string why = checkPngChunks(in, size);
-        if (!why.empty()) {
-            fail(path, why);
-        }
-    }
-    static constexpr unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
-    if (size >= 8 && std::memcmp(sig, kExrMagic, sizeof kExrMagic) == 0) {
-        in.clear();
-        const auto version = static_cast<std::uint32_t>(littleEndian32(sig + 4));
-        const std::string why = checkExrHeader(in, size, version);
-        if (!why.empty()) {
-            fail(path, why);
-        }
-    }
-    return size;
-}
-
-// The OpenImageIO reader's size checks, run on the header before any pixel is decoded.
-std::string checkHeader(const ImageFileInfo& info, std::uintmax_t fileBytes) {
-    if (info.width <= 0 || info.height <= 0 || info.channels <= 0) {
-        return "empty image (" + std::to_string(info.width) + "x" + std::to_string(info.height) +
-               ", " + std::to_string(info.channels) + " channels)";
-    }
-    if (info.depth > 1) {
-        return "volume images are not supported (depth " + std::to_string(info.depth) + ")";
-    }
-    if (std::string why = sideProblem(info.width, info.height); !why.empty()) {
-        return why;
-    }
-    const std::uint64_t samples = static_cast<std::uint64_t>(info.width) *
-                                  static_cast<std::uint64_t>(info.height) *
-                                  static_cast<std::uint64_t>(info.channels);
-    if (samples > kMaxTextureSamples) {
-        return "size " + std::to_string(info.width) + "x" + std::to_string(info.height) + " with " +
-               std::to_string(info.channels) + " channels is " + std::to_string(samples) +
-               " samples, more than the limit of " + std::to_string(kMaxTextureSamples) +
-               " (8192x8192 RGBA)";
-    }
-    // A decoder does work for every declared sample, whatever the file holds: a 200-byte TIFF
-    // declaring 15108x8196 kept OpenImageIO busy for seconds filling it in. No lossless coding
-    // of these formats packs more than about 8 300 samples into a byte (zlib's 1032:1 on 1-bit
-    // samples, eight to a byte), so twice that is refused as a damaged or hostile header.
-    if (samples > kMaxSamplesPerFileByte * static_cast<std::uint64_t>(fileBytes)) {
-        return "size " + std::to_string(info.width) + "x" + std::to_string(info.height) + " with " +
-               std::to_string(info.channels) + " channels is " + std::to_string(samples) +
-               " samples, more than a file of " + std::to_string(fileBytes) +
-               " bytes can hold (at most " + std::to_string(kMaxSamplesPerFileByte) +
-               " samples per byte)";
-    }
-    return "";
+std::string texelProblem(float v, int channel, int column, std::size_t row) {
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", static_cast<double>(v));
+    const std::string what = std::isfinite(v)
+                                 ? std::string("value ") + value +
+                                       " beyond the texel bound of +-1e6 (that of "
+                                       "scene colours)"
+                                 : std::string("non-finite value ") + (std::isnan(v) ? "nan"
+                                                                       : v > 0       ? "inf"
+                                                                                     : "-inf");
+    return what + " in channel " + std::to_string(channel) + " of texel (" +
+           std::to_string(column) + ", " + std::to_string(row) +
+           ") (column, row from the top of the file)";
 }
 
 // Reads channels [0, min(nch, maxChannels)) as `want` (UInt8 / UInt16 / Float), or, for
 // Other, as UInt8 for 8-bit files and Float otherwise. Throws InputError with what the libraries
 // said; nothing they print reaches stderr.
 DecodedImage readImage(const std::string& path, SampleType want, int maxChannels) {
-    const std::uintmax_t fileBytes = checkFile(path);
+    const std::uintmax_t fileBytes = detail::checkTextureFile(path);
     DecodedImage img;
     ImageReadOptions opt;
     opt.type = want;
@@ -557,17 +64,31 @@ DecodedImage readImage(const std::string& path, SampleType want, int maxChannels
     opt.unassociatedAlpha = true; // keep PNG bytes exactly as stored
     std::string why, printed;
     {
-        StderrCapture capture;
+        detail::StderrCapture capture;
         why = decodeImageFile(path, opt, img, [fileBytes](const ImageFileInfo& info) {
-            return checkHeader(info, fileBytes);
+            return detail::checkTextureHeader(info, fileBytes);
         });
         printed = capture.finish();
     }
     if (!why.empty()) {
-        fail(path, libraryMessage(why, printed));
+        detail::failTextureFile(path, detail::libraryMessage(why, printed));
     }
     return img;
 }
+
+} // namespace
+
+std::string readTextureFileInfo(const std::string& path, ImageFileInfo& info) {
+    try {
+        (void)detail::checkTextureFile(path);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    const detail::StderrCapture capture; // a damaged file's libpng lines are the loader's to say
+    return readImageFileInfo(path, /*onlyNamedReader=*/true, info);
+}
+
+namespace {
 
 std::uint64_t fnv1a(const std::vector<std::uint8_t>& bytes) {
     return fnv1a64(bytes);
@@ -766,14 +287,8 @@ Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps) {
                     std::memcpy(&px[c],
                                 img.data.data() + 4 * (s + static_cast<std::size_t>(map[c])),
                                 sizeof(float));
-                    if (!std::isfinite(px[c])) {
-                        fail(path, std::string("non-finite value ") +
-                                       (std::isnan(px[c]) ? "nan"
-                                        : px[c] > 0       ? "inf"
-                                                          : "-inf") +
-                                       " in channel " + std::to_string(map[c]) + " of texel (" +
-                                       std::to_string(i) + ", " + std::to_string(fileRow) +
-                                       ") (column, row from the top of the file)");
+                    if (!(std::fabs(px[c]) <= kMaxTexel)) {
+                        detail::failTextureFile(path, texelProblem(px[c], map[c], i, fileRow));
                     }
                 }
                 std::memcpy(lv.bytes.data() + 16 * d, px, sizeof px);
@@ -908,7 +423,8 @@ std::vector<Texture> importTextures(const std::string& dir) {
                 const int iw = img.info.width, ih = img.info.height;
                 if (iw != jl.at("width").get<int>() || ih != jl.at("height").get<int>() ||
                     img.channels != channels) {
-                    fail(file, "size or channel count differs from the manifest");
+                    detail::failTextureFile(file,
+                                            "size or channel count differs from the manifest");
                 }
                 TextureLevel lv;
                 lv.width = iw;
@@ -926,7 +442,7 @@ std::vector<Texture> importTextures(const std::string& dir) {
                     }
                 }
                 if (hex64(fnv1a(lv.bytes)) != jl.at("checksum").get<std::string>()) {
-                    fail(file, "checksum differs from the manifest");
+                    detail::failTextureFile(file, "checksum differs from the manifest");
                 }
                 tex.levels.push_back(std::move(lv));
             }

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "sandref/core/types.h"
@@ -23,8 +24,18 @@ struct Geometry {
     std::vector<std::uint32_t> indices;
     std::vector<std::uint16_t> triangleMaterial; // per triangle
     std::vector<raster::DrawRange> draws;        // one per mesh, in scene order
+    // The statements each OBJ file had that sandref does not read (files with none left out).
+    struct SkippedInFile {
+        std::string file;
+        std::vector<SkippedStatement> statements;
+    };
+    std::vector<SkippedInFile> skipped;
     [[nodiscard]] std::size_t triangleCount() const noexcept { return indices.size() / 3; }
 };
+
+// The skipped statements as one line: "a.obj: vw 2 (first at line 13), cstype 1 (line 20);
+// b.obj: ..." ("" when there are none), for `--stats` and the one warning line.
+[[nodiscard]] std::string describeSkipped(const std::vector<Geometry::SkippedInFile>& skipped);
 
 // One mesh of the scene: the height field generated, or the OBJ file loaded.
 [[nodiscard]] Mesh buildMesh(const MeshDesc& desc);

@@ -11,6 +11,15 @@
 
 namespace sandref {
 
+// A statement of an OBJ file that sandref does not read (`vw`, `cstype`, `usemap`, any unknown
+// word): skipped, and counted for `--stats` and one warning line.
+struct SkippedStatement {
+    std::string statement; // the word, printable ASCII, at most 32 characters ("..." for the
+                           // names past the 32nd different one)
+    long long count = 0;
+    int firstLine = 0;
+};
+
 // Indexed triangle mesh. All per-vertex arrays have positions.size() entries (normals,
 // tangents and uvs may be empty when the source has none). Tangents are xyz = T (unit,
 // orthogonal to the normal), w = +-1 handedness such that B = w * cross(N, T) follows +v.
@@ -21,6 +30,7 @@ struct Mesh {
     std::vector<Vec2> uvs;
     std::vector<std::uint32_t> indices; // 3 per triangle, counter-clockwise front faces
     int material = 0;
+    std::vector<SkippedStatement> skipped; // an OBJ file's, in order of first appearance
     [[nodiscard]] std::size_t triangleCount() const noexcept { return indices.size() / 3; }
 };
 
@@ -39,7 +49,8 @@ struct Mesh {
 // precision (|n.n - 1| <= 2^-22) is kept as written, bit for bit. Throws InputError on broken
 // files, NaN/Inf data or indices out of range, naming the file (and the line where known):
 // "<file>:<line>: <what>", "<file>: cannot read OBJ file: <reason>" when the file cannot be
-// read. Reads the file and calls parseObj.
+// read. Statements sandref does not read are skipped (Mesh::skipped), whatever they hold;
+// malformed v, vt, vn, f, l or p statements are errors. Reads the file and calls parseObj.
 [[nodiscard]] Mesh loadObj(const std::string& path, const Transform& xf, int material);
 
 // The same as loadObj on a file's bytes held in memory (`name` stands for the file in

@@ -64,6 +64,8 @@ struct RenderStats {
     // inputs were those of the first view, the same for every pixel, and its shading reads
     // neither P nor V (docs/sampling.md, "Tiles that do not change").
     std::uint64_t tileViewsReused = 0;
+    // The OBJ statements skipped while loading the meshes (Geometry::skipped).
+    std::vector<Geometry::SkippedInFile> skippedObjStatements;
 };
 
 // Accumulation buffers: beauty (RGBA, A = coverage) and one RGB plane per enabled layer.

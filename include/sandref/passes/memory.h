@@ -24,6 +24,12 @@ struct MemoryEstimate {
     // samplesPerPixel > 1: the double sums of beauty and layers, and the samples' own
     // visibility buffer (the pixel-centre one is kept for the G-buffer outputs)
     std::uint64_t accumulation = 0;
+    // The texture file whose header asks for the most (empty when no file is read).
+    struct TextureFileSize {
+        std::string path;
+        int width = 0, height = 0;
+        std::uint64_t bytes = 0;
+    } largestTexture;
     [[nodiscard]] std::uint64_t total() const noexcept {
         return gbuffer + layers + raster + post + output + geometry + textures + accumulation;
     }
@@ -43,7 +49,9 @@ struct MemoryEstimate {
 [[nodiscard]] std::string formatBytes(std::uint64_t bytes);
 
 // Throws InputError "<scene>: the render needs about X (gbuffer A, layers B, ...), more than the
-// memory limit Y (--max-memory)" when estimate.total() > limit.
+// memory limit Y (--max-memory)" when estimate.total() > limit. When one texture file takes
+// more than half of X, the line starts with it: "<texture>: the texture's header asks for WxH
+// texels, about T; <scene>: the render needs about X ...".
 void checkMemory(const Scene& scene, const MemoryEstimate& estimate, std::uint64_t limit,
                  const std::string& limitSource);
 

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "sandref/image/image_read.h"
 #include "sandref/texture/params.h"
 #include "sandref/texture/texture.h"
 
@@ -14,8 +15,9 @@ namespace sandref {
 // one line: "<file>: cannot read texture: <reason>", the reason in OpenImageIO's (or the format
 // library's) words where it comes from them; nothing the libraries print reaches stderr.
 // Refused: missing/empty/non-regular files, truncated PNGs, damaged or undecodable data,
-// more than 16384 texels on a side or 2^28 samples (width x height x channels, checked from the
-// header before allocating), volume images, NaN/Inf texels in float files (with their place).
+// more than 16384 texels on a side (checked from the header before allocating; the memory a
+// texture takes is the memory preflight's to judge, passes/memory.h), volume images, float
+// texels that are NaN/Inf or beyond +-1e6, the bound of scene colours (with their place).
 // 1-3 channel files are expanded to RGBA: grey -> (g, g, g, 1), grey+alpha -> (g, g, g, a),
 // RGB -> (r, g, b, 1); channels past the fourth are ignored. Row order: the file's top row
 // becomes the last texture row, so v = 0 is the bottom of the image file (as OBJ/OpenGL).
@@ -28,6 +30,12 @@ inline constexpr const char* kTextureFormats =
 [[nodiscard]] bool isTextureFileName(const std::string& path);
 
 [[nodiscard]] Texture loadTextureFile(const std::string& path, ColorSpace cs, bool mipmaps);
+
+// The header of a texture file, for the memory preflight (passes/memory.h): the checks
+// loadTextureFile makes before any library sees the file, then the header as OpenImageIO reads
+// it, with nothing the libraries print reaching stderr. Returns "" or why not; the loader
+// reports that file with its own message.
+[[nodiscard]] std::string readTextureFileInfo(const std::string& path, ImageFileInfo& info);
 
 // Where a texture is bound: a material's slot ("albedoTexture", "glitter", "sparkleMap",
 // "detail.wavy", "detail.small") and the sampler state that slot samples it with.

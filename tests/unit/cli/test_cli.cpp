@@ -40,6 +40,23 @@ TEST_CASE("cli: usage errors exit 2 with one line", "[cli]") {
     CHECK(lines(r2.err) == 1);
 }
 
+TEST_CASE("cli: an unknown command is a usage error whatever follows it", "[cli]") {
+    const fs::path d = tempDir("unknown-command");
+    const std::string expected =
+        "sandref: unknown command 'nosuchcommand' (commands: render, merge, relight, textures, "
+        "export-mesh, probe, bench, diff, suite, params; see sandref --help)\n";
+    for (const char* args : {"nosuchcommand", "nosuchcommand --help", "--help nosuchcommand",
+                             "nosuchcommand --version", "nosuchcommand render"}) {
+        INFO(args);
+        const Run r = run(args, d);
+        CHECK(r.status == 2);
+        CHECK(r.err == expected);
+        CHECK(r.out.empty());
+    }
+    // A known command still answers --help.
+    CHECK(run("params --help", d).status == 0);
+}
+
 TEST_CASE("cli: every bad scene exits 2 with one line and writes nothing", "[cli][bad-input]") {
     const fs::path d = tempDir("bad");
     const fs::path badDir = fs::path(kSource) / "tests/data/scene/bad";
