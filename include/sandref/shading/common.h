@@ -2,7 +2,8 @@
 // literally as the spec states it, so the CPU float path and a GPU shader compute the same
 // operations; vector sums are written out so their float order is fixed (no FMA: the build uses
 // -ffp-contract=off). sat(x) is core/math.h's, shared with the post-processing steps and the
-// light attenuation.
+// light attenuation; dot3 and safeNormalize are core/vec3.h's, shared with the mesh's tangent
+// frames and the 3-vector lanes (core/vec3-inl.h).
 #pragma once
 
 #include <cmath>
@@ -11,27 +12,13 @@
 #include "sandref/core/exp2log2.h"
 #include "sandref/core/math.h"
 #include "sandref/core/types.h"
+#include "sandref/core/vec3.h"
 
 namespace sandref {
-
-// Squared length below which a vector counts as zero (spec §1, safeNormalize).
-template <typename T>
-inline constexpr T kNormalizeEps = T(1e-12);
 
 // Hard limit of every lobe exponent (spec §3, "huge exponent").
 template <typename T>
 inline constexpr T kMaxLobeExponent = T(16384);
-
-// dot(a, b) summed left to right: (ax*bx + ay*by) + az*bz.
-template <typename T>
-[[nodiscard]] constexpr T dot3(const Vec3T<T>& a, const Vec3T<T>& b) noexcept {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
-template <typename T>
-[[nodiscard]] constexpr T lengthSq(const Vec3T<T>& v) noexcept {
-    return dot3(v, v);
-}
 
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> cross3(const Vec3T<T>& a, const Vec3T<T>& b) noexcept {
@@ -42,17 +29,6 @@ template <typename T>
 template <typename T>
 [[nodiscard]] constexpr Vec3T<T> mix3(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
     return a + t * (b - a);
-}
-
-// Spec §1: `!(dot(v,v) > 1e-12)` (also true for NaN) -> fb, else v * (1 / sqrt(dot(v,v))).
-// An exact square root and division, never an approximate reciprocal square root.
-template <typename T>
-[[nodiscard]] inline Vec3T<T> safeNormalize(const Vec3T<T>& v, const Vec3T<T>& fb) noexcept {
-    const T d = lengthSq(v);
-    if (!(d > kNormalizeEps<T>)) {
-        return fb;
-    }
-    return v * (T(1) / std::sqrt(d));
 }
 
 // exp2 and log2 of the shading terms: for float sandref's own (core/exp2log2.h), the same bits

@@ -26,8 +26,8 @@
 
 #include <hwy/highway.h>
 
-#include "sandref/core/exp2log2-inl.h"
-#include "sandref/core/lanes-inl.h"
+#include "sandref/core/vec3-inl.h"
+#include "sandref/shading/pow-inl.h"
 #include "sandref/shading/shader.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -35,145 +35,6 @@ namespace sandref {
 namespace HWY_NAMESPACE {
 namespace lanes {
 namespace hn = hwy::HWY_NAMESPACE;
-
-// ---- vectors of 3-vectors ------------------------------------------------------------------
-
-template <class V>
-struct V3 {
-    V x, y, z;
-};
-
-template <class D>
-using VT = hn::VFromD<D>;
-template <class D>
-using MT = decltype(hn::FirstN(D(), 0));
-template <class D>
-using V3T = V3<VT<D>>;
-
-template <class D, typename T>
-HWY_INLINE V3T<D> Set3(D d, const Vec3T<T>& v) {
-    return {hn::Set(d, v.x), hn::Set(d, v.y), hn::Set(d, v.z)};
-}
-template <class V>
-HWY_INLINE V3<V> Add3(const V3<V>& a, const V3<V>& b) {
-    return {hn::Add(a.x, b.x), hn::Add(a.y, b.y), hn::Add(a.z, b.z)};
-}
-template <class V>
-HWY_INLINE V3<V> Sub3(const V3<V>& a, const V3<V>& b) {
-    return {hn::Sub(a.x, b.x), hn::Sub(a.y, b.y), hn::Sub(a.z, b.z)};
-}
-template <class V>
-HWY_INLINE V3<V> Mul3(const V3<V>& a, const V3<V>& b) { // per component
-    return {hn::Mul(a.x, b.x), hn::Mul(a.y, b.y), hn::Mul(a.z, b.z)};
-}
-template <class V>
-HWY_INLINE V3<V> MulS(const V3<V>& a, V s) { // a * s
-    return {hn::Mul(a.x, s), hn::Mul(a.y, s), hn::Mul(a.z, s)};
-}
-template <class V>
-HWY_INLINE V3<V> SMul(V s, const V3<V>& a) { // s * a
-    return {hn::Mul(s, a.x), hn::Mul(s, a.y), hn::Mul(s, a.z)};
-}
-template <class V>
-HWY_INLINE V3<V> DivS(const V3<V>& a, V s) {
-    return {hn::Div(a.x, s), hn::Div(a.y, s), hn::Div(a.z, s)};
-}
-template <class V>
-HWY_INLINE V3<V> Neg3(const V3<V>& a) {
-    return {hn::Neg(a.x), hn::Neg(a.y), hn::Neg(a.z)};
-}
-template <class M, class V>
-HWY_INLINE V3<V> Select3(M m, const V3<V>& a, const V3<V>& b) {
-    return {hn::IfThenElse(m, a.x, b.x), hn::IfThenElse(m, a.y, b.y), hn::IfThenElse(m, a.z, b.z)};
-}
-template <class M, class V>
-HWY_INLINE V3<V> Zero3Unless(M m, const V3<V>& a) { // m ? a : +0
-    return {hn::IfThenElseZero(m, a.x), hn::IfThenElseZero(m, a.y), hn::IfThenElseZero(m, a.z)};
-}
-
-// dot(a, b) summed left to right: (ax*bx + ay*by) + az*bz.
-template <class V>
-HWY_INLINE V Dot3(const V3<V>& a, const V3<V>& b) {
-    return hn::Add(hn::Add(hn::Mul(a.x, b.x), hn::Mul(a.y, b.y)), hn::Mul(a.z, b.z));
-}
-
-// ---- helpers of spec §1 (scalar forms in shading/common.h) ---------------------------------
-
-// sat(x) = x > 0 ? (x < 1 ? x : 1) : 0 (NaN -> 0).
-template <class D>
-HWY_INLINE VT<D> Sat(D d, VT<D> x) {
-    const VT<D> one = hn::Set(d, hn::TFromD<D>(1));
-    return hn::IfThenElseZero(hn::Gt(x, hn::Zero(d)), hn::IfThenElse(hn::Lt(x, one), x, one));
-}
-
-// max(a, 0) as `a > 0 ? a : 0` (NaN -> 0).
-template <class D>
-HWY_INLINE VT<D> PosPart(D d, VT<D> a) {
-    return hn::IfThenElseZero(hn::Gt(a, hn::Zero(d)), a);
-}
-
-// exp2 and log2: sandref's own for float (core/exp2log2-inl.h, the bits of exp2Float and
-// log2Float), the C library's per lane for double.
-template <class D>
-HWY_INLINE VT<D> Exp2T(D d, VT<D> x) {
-    if constexpr (sizeof(hn::TFromD<D>) == 4) {
-        return Exp2(d, x);
-    } else {
-        return MapLanes(
-            d, [](double v) { return std::exp2(v); }, x);
-    }
-}
-template <class D>
-HWY_INLINE VT<D> Log2T(D d, VT<D> x) {
-    if constexpr (sizeof(hn::TFromD<D>) == 4) {
-        return Log2(d, x);
-    } else {
-        return MapLanes(
-            d, [](double v) { return std::log2(v); }, x);
-    }
-}
-
-// safeNormalize(v, fb): !(v.v > 1e-12) -> fb, else v * (1 / sqrt(v.v)); `valid` gets the test.
-template <class D>
-HWY_INLINE V3T<D> SafeNormalize(D d, const V3T<D>& v, const V3T<D>& fb, MT<D>* valid = nullptr) {
-    using T = hn::TFromD<D>;
-    const VT<D> len2 = Dot3(v, v);
-    const MT<D> ok = hn::Gt(len2, hn::Set(d, kNormalizeEps<T>));
-    if (valid != nullptr) {
-        *valid = ok;
-    }
-    const VT<D> inv = hn::Div(hn::Set(d, T(1)), hn::Sqrt(len2));
-    return Select3(ok, MulS(v, inv), fb);
-}
-
-// A base x of powSafe with log2(x) taken once (scalar form PowBase in shading/common.h).
-template <class D>
-struct PowBaseL {
-    VT<D> log2x;
-    MT<D> positive; // x > 0 (false for NaN)
-};
-
-template <class D>
-HWY_INLINE PowBaseL<D> MakePowBase(D d, VT<D> x) {
-    return PowBaseL<D>{Log2T(d, x), hn::Gt(x, hn::Zero(d))};
-}
-
-// powSafe: x <= 0 (or NaN) -> (e == 0 ? 1 : 0); e log2 x at or below the exponent where exp2
-// rounds to +0 -> 0 (exp2 is then not evaluated when no lane needs it); else exp2(e log2 x).
-// `e` is one value for every lane (a material's exponent).
-template <class D>
-HWY_INLINE VT<D> PowSafe(D d, const PowBaseL<D>& x, hn::TFromD<D> e) {
-    using T = hn::TFromD<D>;
-    const VT<D> y = hn::Mul(hn::Set(d, e), x.log2x);
-    const MT<D> under = hn::Le(y, hn::Set(d, kExp2ZeroBelow<T>));
-    const MT<D> needExp = hn::AndNot(under, x.positive);
-    VT<D> r = hn::Zero(d);
-    if (!hn::AllFalse(d, needExp)) {
-        r = hn::IfThenElseZero(needExp, Exp2T(d, y));
-    }
-    const VT<D> nonPositive = hn::Set(d, e == T(0) ? T(1) : T(0));
-    return hn::IfThenElse(x.positive, r, nonPositive);
-}
 
 // ---- the terms (docs/shading.md, layers 1-5) -----------------------------------------------
 
@@ -540,33 +401,6 @@ HWY_INLINE ResultL<D> ShadeL(D d, const InputL<D>& in, const MaterialTerms<hn::T
 }
 
 // ---- one lane: the scalar structs of shader.h ----------------------------------------------
-
-// The scalar forms of the lane functions (shading/terms.cpp, surface/normals.cpp) run them on
-// one lane of the static target: In1 makes the lane, Lane0 (below) reads it back.
-template <typename T>
-using Lane1 = hn::CappedTag<T, 1>;
-
-template <typename T>
-HWY_INLINE V3T<Lane1<T>> In1(const Vec3T<T>& v) {
-    return Set3(Lane1<T>(), v);
-}
-
-// (auto: the return type of this overload is never formed for a Vec3T argument.)
-template <typename T>
-HWY_INLINE auto In1(T v) {
-    static_assert(std::is_floating_point_v<T>);
-    return hn::Set(Lane1<T>(), v);
-}
-
-template <class D>
-HWY_INLINE Vec3T<hn::TFromD<D>> Lane0(const V3T<D>& v) {
-    return Vec3T<hn::TFromD<D>>(hn::GetLane(v.x), hn::GetLane(v.y), hn::GetLane(v.z));
-}
-
-template <class D>
-HWY_INLINE bool Lane0(D d, MT<D> m) {
-    return !hn::AllFalse(d, hn::And(m, hn::FirstN(d, 1)));
-}
 
 template <class D>
 HWY_INLINE Term<hn::TFromD<D>> Lane0(D d, const TermL<D>& t) {

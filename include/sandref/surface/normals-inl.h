@@ -4,10 +4,10 @@
 // resolve (surface/surface.cpp) runs them on full vectors of pixels; the scalar functions of
 // normals.h are the same code at one lane, for float and double.
 //
-// The rules of shading/shade-inl.h hold: each operation is the IEEE operation of the formula in
-// its written order (no MulAdd), `?:` becomes a select, and lanes a case does not take may
-// compute NaN that the select discards. Float lanes use sandref's sin/atan2 (core/trig-inl.h),
-// double lanes the C library's.
+// The rules of the shading lanes (shading/shade-inl.h) hold: each operation is the IEEE operation
+// of the formula in its written order (no MulAdd), `?:` becomes a select, and lanes a case does not
+// take may compute NaN that the select discards. Float lanes use sandref's sin/atan2
+// (core/trig-inl.h), double lanes the C library's.
 //
 // A per-target header: include it after <hwy/highway.h> (or foreach_target.h) inside the
 // translation unit that instantiates it; its guard toggles with HWY_TARGET_TOGGLE.
@@ -21,7 +21,8 @@
 #include <hwy/highway.h>
 
 #include "sandref/core/trig-inl.h"
-#include "sandref/shading/shade-inl.h"
+#include "sandref/core/vec3-inl.h"
+#include "sandref/shading/pow-inl.h"
 #include "sandref/surface/normals.h"
 
 HWY_BEFORE_NAMESPACE();
