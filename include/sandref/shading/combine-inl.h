@@ -31,6 +31,7 @@
 
 #include <cstddef>
 #include <span>
+#include <tuple>
 
 #include <hwy/highway.h>
 
@@ -55,14 +56,15 @@ struct InputL {
     VT<D> roughness, sparkle;
 };
 
-// A term per lane: raw, weighted, contribution and whether it is added (a mask).
+// The structs of shader.h per lane: their one definition on vectors and masks of tag D.
 template <class D>
-struct TermL {
-    VT<D> raw;
-    V3T<D> weighted;
-    V3T<D> contribution;
-    MT<D> added;
-};
+using TermL = TermT<VT<D>, MT<D>, V3T<D>>; // raw, weighted, contribution, added (a mask)
+template <class D>
+using LightL = LightTermsT<VT<D>, MT<D>, V3T<D>>; // every value of one light's terms
+template <class D>
+using ResultL = ShadeResultT<VT<D>, MT<D>, V3T<D>>; // the sums: each layer and Lo
+template <class D>
+using PixelValuesL = PixelValuesT<VT<D>, MT<D>, V3T<D>>;
 
 template <class D>
 HWY_INLINE TermL<D> ZeroTerm(D d) {
@@ -82,14 +84,13 @@ HWY_INLINE TermL<D> LightTerm(D, VT<D> raw, const V3T<D>& k, const V3T<D>& E, MT
 }
 
 // The per-pixel values (scalar PixelTerms). The material's constants are read from `m`.
+// Nin, N, V, NoV and sigma are the base's (the values the trace records as they are).
 template <class D>
-struct PixelL {
-    V3T<D> Nin, N, V, A;
+struct PixelL : PixelValuesL<D> {
+    V3T<D> A;
     MT<D> normalFallback;
-    VT<D> NoV;
     V3T<D> ambient;
     TermL<D> rim;
-    VT<D> sigma;
     OrenNayarL<D> orenNayar;
     V3T<D> kcOc, kcGl, kcSpP;
 };
@@ -134,19 +135,6 @@ HWY_INLINE PixelL<D> PixelTermsL(D d, const InputL<D>& in, const MaterialTerms<h
     px.kcSpP = MulS(Set3(d, m.kcSp), in.sparkle);
     return px;
 }
-
-// Every value of one light's terms per lane (scalar LightTerms).
-template <class D>
-struct LightL {
-    V3T<D> L, E;
-    VT<D> NoL, mask;
-    V3T<D> H;
-    MT<D> hValid;
-    VT<D> NoH;
-    V3T<D> R;
-    VT<D> VoR;
-    TermL<D> diffuse, ocean, glint, sparkle;
-};
 
 // The bracket of spec §2 for one light: A*D + m (ocean + glint + sparkle). Raw lobe values are
 // computed for every lane; a masked lane (m = 0) adds none of them.
@@ -201,18 +189,9 @@ HWY_INLINE LightL<D> LightTermsL(D d, const PixelL<D>& px, const MaterialTerms<h
     return t;
 }
 
-// The sums per lane: each layer and Lo.
-template <class D>
-struct ResultL {
-    V3T<D> layer[static_cast<int>(Layer::Count)];
-    V3T<D> ambient; // A * C_amb
-    V3T<D> total;
-    MT<D> normalFallback;
-};
-
 // Adds a term to its layer and to Lo in the lanes where it is added and the light reaches.
 template <class D>
-HWY_INLINE void Accumulate(ResultL<D>& r, Layer layer, const TermL<D>& t, MT<D> reach) {
+HWY_INLINE void Accumulate(D, ResultL<D>& r, Layer layer, const TermL<D>& t, MT<D> reach) {
     const MT<D> m = hn::And(t.added, reach);
     V3T<D>& l = r.layer[static_cast<int>(layer)];
     l = Select3(m, Add3(l, t.contribution), l);
@@ -257,10 +236,10 @@ HWY_INLINE ResultL<D> ShadeL(D d, const InputL<D>& in, const MaterialTerms<hn::T
             return;
         }
         const LightL<D> t = LightTermsL(d, px, m, L, E);
-        Accumulate(r, Layer::Diffuse, t.diffuse, reach);
-        Accumulate(r, Layer::Ocean, t.ocean, reach);
-        Accumulate(r, Layer::Glint, t.glint, reach);
-        Accumulate(r, Layer::Sparkle, t.sparkle, reach);
+        Accumulate(d, r, Layer::Diffuse, t.diffuse, reach);
+        Accumulate(d, r, Layer::Ocean, t.ocean, reach);
+        Accumulate(d, r, Layer::Glint, t.glint, reach);
+        Accumulate(d, r, Layer::Sparkle, t.sparkle, reach);
         rec.light(d, t, reach); // trace hook 1 of 2
     });
     rec.pixel(d, px, r); // trace hook 2 of 2
@@ -269,14 +248,42 @@ HWY_INLINE ResultL<D> ShadeL(D d, const InputL<D>& in, const MaterialTerms<hn::T
 
 // ---- one lane: the scalar structs of shader.h ----------------------------------------------
 
+// Lane 0 of a lane value into its scalar form: a vector into T, a V3 into Vec3T, a mask into
+// bool, an array element by element, and a struct of shader.h field by field through its
+// `fields` list. The one copy of the trace structs' fields.
 template <class D>
-HWY_INLINE Term<hn::TFromD<D>> Lane0(D d, const TermL<D>& t) {
-    Term<hn::TFromD<D>> s;
-    s.raw = hn::GetLane(t.raw);
-    s.weighted = Lane0<D>(t.weighted);
-    s.contribution = Lane0<D>(t.contribution);
-    s.added = Lane0(d, t.added);
-    return s;
+HWY_INLINE void ToLane0(D, hn::TFromD<D>& s, VT<D> v) {
+    s = hn::GetLane(v);
+}
+template <class D>
+HWY_INLINE void ToLane0(D, Vec3T<hn::TFromD<D>>& s, const V3T<D>& v) {
+    s = Lane0<D>(v);
+}
+template <class D>
+HWY_INLINE void ToLane0(D d, bool& s, MT<D> m) {
+    s = Lane0(d, m);
+}
+template <class D, class S, class L>
+requires requires(S& s) {
+    S::fields(s);
+}
+HWY_INLINE void ToLane0(D d, S& s, const L& l);
+template <class D, class S, class L, std::size_t N>
+HWY_INLINE void ToLane0(D d, S (&s)[N], const L (&l)[N]) {
+    for (std::size_t k = 0; k < N; ++k) {
+        ToLane0(d, s[k], l[k]);
+    }
+}
+template <class D, class S, class L>
+requires requires(S& s) {
+    S::fields(s);
+}
+HWY_INLINE void ToLane0(D d, S& s, const L& l) {
+    std::apply(
+        [&](auto&... sf) {
+            std::apply([&](const auto&... lf) { (ToLane0(d, sf, lf), ...); }, L::fields(l));
+        },
+        S::fields(s));
 }
 
 // The probe's recorder at one lane: copies lane 0 into a ShadeTrace (reset by the caller);
@@ -297,40 +304,19 @@ struct TraceRecorderL {
         if (j >= kMaxTraceLights) {
             return;
         }
-        LightTerms<T>& s = trace->lights[j];
-        s.L = Lane0<D>(t.L);
-        s.E = Lane0<D>(t.E);
-        s.NoL = hn::GetLane(t.NoL);
-        s.mask = hn::GetLane(t.mask);
-        s.H = Lane0<D>(t.H);
-        s.hValid = Lane0(d, t.hValid);
-        s.NoH = hn::GetLane(t.NoH);
-        s.R = Lane0<D>(t.R);
-        s.VoR = hn::GetLane(t.VoR);
-        s.diffuse = Lane0(d, t.diffuse);
-        s.ocean = Lane0(d, t.ocean);
-        s.glint = Lane0(d, t.glint);
-        s.sparkle = Lane0(d, t.sparkle);
+        ToLane0(d, trace->lights[j], t);
     }
     template <class D>
     void pixel(D d, const PixelL<D>& px, const ResultL<D>& r) const {
-        trace->Nin = Lane0<D>(px.Nin);
-        trace->N = Lane0<D>(px.N);
-        trace->normalFallback = Lane0(d, px.normalFallback);
-        trace->V = Lane0<D>(px.V);
-        trace->NoV = hn::GetLane(px.NoV);
+        ToLane0(d, static_cast<PixelValuesT<T, bool>&>(*trace),
+                static_cast<const PixelValuesL<D>&>(px));
+        ToLane0(d, static_cast<ShadeResult<T>&>(*trace), r); // r.normalFallback is px's
         trace->sand = m->sand;
         trace->model = m->model;
-        trace->sigma = hn::GetLane(px.sigma);
         trace->orenNayar =
             OrenNayarCoeffs<T>{hn::GetLane(px.orenNayar.A), hn::GetLane(px.orenNayar.B)};
         trace->rimRaw = hn::GetLane(px.rim.raw);
         trace->rim = Lane0<D>(px.rim.contribution);
-        trace->ambient = Lane0<D>(px.ambient);
-        for (int l = 0; l < static_cast<int>(Layer::Count); ++l) {
-            trace->layer[l] = Lane0<D>(r.layer[l]);
-        }
-        trace->total = Lane0<D>(r.total);
     }
 };
 
@@ -345,12 +331,7 @@ HWY_INLINE void SetTraceLightCount(ShadeTrace<T>& trace, std::size_t n) {
 template <class D>
 HWY_INLINE ShadeResult<hn::TFromD<D>> ToShadeResult(D d, const ResultL<D>& rl) {
     ShadeResult<hn::TFromD<D>> r;
-    r.ambient = Lane0<D>(rl.ambient);
-    for (int l = 0; l < static_cast<int>(Layer::Count); ++l) {
-        r.layer[l] = Lane0<D>(rl.layer[l]);
-    }
-    r.total = Lane0<D>(rl.total);
-    r.normalFallback = Lane0(d, rl.normalFallback);
+    ToLane0(d, r, rl);
     return r;
 }
 

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <span>
+#include <tuple>
 
 #include "sandref/core/types.h"
 #include "sandref/shading/common.h"
@@ -39,71 +40,106 @@ struct LightSample {
     Vec3T<T> E{T(1)};
 };
 
+// The structs of the combination's values are written once for one pixel and for a vector of
+// pixels: templated on the value type (T, or a Highway vector) and the mask type (bool, or a
+// Highway mask), with the 3-vector of the value (Vec3T<T>, or V3 of core/vec3-inl.h). The
+// lanes name them TermL, LightL, ResultL (shading/combine-inl.h). Every field starts at 0 (false).
+// `fields` lists a struct's fields once, for the code that treats every field alike: the copy of
+// lane 0 into the scalar struct (ToLane0, shading/combine-inl.h).
+
 // Every layer of one pixel (before ambient/rim/lights are summed) and the beauty sum.
-template <typename T>
-struct ShadeResult {
-    Vec3T<T> ambient{T(0)};
-    Vec3T<T> layer[static_cast<int>(Layer::Count)]{}; // each already includes E and k*C
-    Vec3T<T> total{T(0)};                             // Lo
-    bool normalFallback = false; // N was zero/NaN and (0,1,0) was used (spec §3: count these)
+template <class Value, class Mask, class Value3 = Vec3T<Value>>
+struct ShadeResultT {
+    Value3 ambient{};
+    Value3 layer[static_cast<int>(Layer::Count)]{}; // each already includes E and k*C
+    Value3 total{};                                 // Lo
+    Mask normalFallback{}; // N was zero/NaN and (0,1,0) was used (spec §3: count these)
+
+    template <class S>
+    static constexpr auto fields(S& s) noexcept {
+        return std::tie(s.ambient, s.layer, s.total, s.normalFallback);
+    }
 };
+template <typename T>
+using ShadeResult = ShadeResultT<T, bool>;
 
 // One term of the sum. "Raw" is the bare term (D, F_rim, S_oc, S_gl, S_sp), "weighted" the term
 // after its own parameters (A*D, k*C*F, k*C*S, or k*C*P*S for sparkles) and "contribution" what
 // Lo receives (times E for a light's term). `added` is false where the term ran no code (its
 // layer is disabled) or its light is masked; the contribution is then 0 and Lo does not see it.
-template <typename T>
-struct Term {
-    T raw = T(0);
-    Vec3T<T> weighted{T(0)};
-    Vec3T<T> contribution{T(0)};
-    bool added = false;
+template <class Value, class Mask, class Value3 = Vec3T<Value>>
+struct TermT {
+    Value raw{};
+    Value3 weighted{};
+    Value3 contribution{};
+    Mask added{};
+
+    template <class S>
+    static constexpr auto fields(S& s) noexcept {
+        return std::tie(s.raw, s.weighted, s.contribution, s.added);
+    }
 };
+template <typename T>
+using Term = TermT<T, bool>;
 
 // Every value the combination computes for one light. The sum adds the four contributions; the
 // trace records the struct as it is. Values of a lobe that did not run stay 0.
+template <class Value, class Mask, class Value3 = Vec3T<Value>>
+struct LightTermsT {
+    Value3 L{};
+    Value3 E{};
+    Value NoL{};
+    Value mask{}; // m_j (1 when maskSpecByNdotL is off; 0 for non-sand pixels)
+    Value3 H{};
+    Mask hValid{}; // |L+V|^2 > 1e-12
+    Value NoH{};
+    Value3 R{}; // reflect(-L, N)
+    Value VoR{};
+    TermT<Value, Mask, Value3> diffuse; // raw D, contribution E * (A * D)
+    TermT<Value, Mask, Value3> ocean;   // contribution E * ((k_oc*C_oc) * S_oc)
+    TermT<Value, Mask, Value3> glint;   // contribution E * ((k_gl*C_gl) * S_gl)
+    TermT<Value, Mask, Value3> sparkle; // contribution E * (((k_sp*C_sp) * P) * S_sp)
+
+    template <class S>
+    static constexpr auto fields(S& s) noexcept {
+        return std::tie(s.L, s.E, s.NoL, s.mask, s.H, s.hValid, s.NoH, s.R, s.VoR, s.diffuse,
+                        s.ocean, s.glint, s.sparkle);
+    }
+};
 template <typename T>
-struct LightTerms {
-    Vec3T<T> L{T(0)};
-    Vec3T<T> E{T(0)};
-    T NoL = T(0);
-    T mask = T(0); // m_j (1 when maskSpecByNdotL is off; 0 for non-sand pixels)
-    Vec3T<T> H{T(0)};
-    bool hValid = false; // |L+V|^2 > 1e-12
-    T NoH = T(0);
-    Vec3T<T> R{T(0)}; // reflect(-L, N)
-    T VoR = T(0);
-    Term<T> diffuse; // raw D, contribution E * (A * D)
-    Term<T> ocean;   // contribution E * ((k_oc*C_oc) * S_oc)
-    Term<T> glint;   // contribution E * ((k_gl*C_gl) * S_gl)
-    Term<T> sparkle; // contribution E * (((k_sp*C_sp) * P) * S_sp)
+using LightTerms = LightTermsT<T, bool>;
+
+// The per-pixel values the trace records as they are (the lanes' PixelL holds more).
+template <class Value, class Mask, class Value3 = Vec3T<Value>>
+struct PixelValuesT {
+    Value3 Nin{}; // the G-buffer normal as given
+    Value3 N{};   // after safeNormalize
+    Value3 V{};
+    Value NoV{};
+    Value sigma{}; // roughness * sigmaMax
+
+    template <class S>
+    static constexpr auto fields(S& s) noexcept {
+        return std::tie(s.Nin, s.N, s.V, s.NoV, s.sigma);
+    }
 };
 
 // Lights recorded individually by ShadeTrace (later lights are shaded but not recorded).
 inline constexpr int kMaxTraceLights = 8;
 
-// Optional record of every intermediate value, for `sandref probe` (filled when non-null).
-// Raw lobe values of a masked light are recorded too (its contributions stay 0), so a probe
-// shows what the mask did.
+// Optional record of every intermediate value, for `sandref probe` (filled when non-null): the
+// pixel's values and sums (its two bases) and the rest below. Raw lobe values of a masked light
+// are recorded too (its contributions stay 0), so a probe shows what the mask did.
 template <typename T>
-struct ShadeTrace {
-    Vec3T<T> Nin{T(0)}; // the G-buffer normal as given
-    Vec3T<T> N{T(0)};   // after safeNormalize
-    bool normalFallback = false;
-    Vec3T<T> V{T(0)};
-    T NoV = T(0);
+struct ShadeTrace : PixelValuesT<T, bool>, ShadeResult<T> {
     bool sand = true;
     DiffuseModel model = DiffuseModel::Contrast;
-    T sigma = T(0); // roughness * sigmaMax
     OrenNayarCoeffs<T> orenNayar{};
-    T rimRaw = T(0);        // F_rim
-    Vec3T<T> rim{T(0)};     // k_rim * C_rim * F_rim
-    Vec3T<T> ambient{T(0)}; // A * C_amb
-    int lightCount = 0;     // lights shaded
-    int tracedLights = 0;   // min(lightCount, kMaxTraceLights)
+    T rimRaw = T(0);      // F_rim
+    Vec3T<T> rim{T(0)};   // k_rim * C_rim * F_rim
+    int lightCount = 0;   // lights shaded
+    int tracedLights = 0; // min(lightCount, kMaxTraceLights)
     LightTerms<T> lights[kMaxTraceLights]{};
-    Vec3T<T> layer[static_cast<int>(Layer::Count)]{};
-    Vec3T<T> total{T(0)};
 };
 
 // The constants of the combination that depend on the material alone: each layer's switch and
