@@ -3,6 +3,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "mesh_internal.h"
+#include "sandref/core/vec3.h"
 #include "sandref/mesh/mesh.h"
 
 namespace sandref {
@@ -19,19 +20,19 @@ DMat4 modelMatrix(const Transform& xf) {
 
 namespace {
 
-// Spec §1 safeNormalize, in double.
-DVec3 safeNormalize(const DVec3& v, const DVec3& fallback) {
-    const double d = glm::dot(v, v);
-    return d > 1e-24 ? v / std::sqrt(d) : fallback; // tiny threshold: double precision inputs
-}
+// The mesh's vectors (area-weighted normal sums, tangents, transformed normals) scale with the
+// model, so it tests their squared length against a far smaller threshold than the shading's
+// unit vectors (kNormalizeEps, 1e-12): a small model's normals must not fall back.
+constexpr double kGeometryLengthSqEps = 1e-24;
 
 // Any unit vector orthogonal to n, preferring the +x direction (height-field convention).
 DVec3 anyTangent(const DVec3& n) {
-    const DVec3 t = safeNormalize(DVec3(1.0, 0.0, 0.0) - n * n.x, DVec3(0.0));
+    const DVec3 t = safeNormalize(DVec3(1.0, 0.0, 0.0) - n * n.x, DVec3(0.0), kGeometryLengthSqEps);
     if (t != DVec3(0.0)) {
         return t;
     }
-    return safeNormalize(DVec3(0.0, 0.0, 1.0) - n * n.z, DVec3(0.0, 0.0, 1.0));
+    return safeNormalize(DVec3(0.0, 0.0, 1.0) - n * n.z, DVec3(0.0, 0.0, 1.0),
+                         kGeometryLengthSqEps);
 }
 
 } // namespace
@@ -67,7 +68,8 @@ void computeTangents(Mesh& mesh) {
     mesh.tangents.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const DVec3 nn = DVec3(mesh.normals[i]);
-        DVec3 t = safeNormalize(dpdu[i] - nn * glm::dot(nn, dpdu[i]), DVec3(0.0));
+        DVec3 t =
+            safeNormalize(dpdu[i] - nn * glm::dot(nn, dpdu[i]), DVec3(0.0), kGeometryLengthSqEps);
         if (t == DVec3(0.0)) {
             t = anyTangent(nn);
         }
@@ -80,7 +82,7 @@ void computeTangents(Mesh& mesh) {
 namespace detail {
 
 Vec3 transformNormal(const glm::dmat3& nm, Vec3 n) {
-    return Vec3(safeNormalize(nm * DVec3(n), DVec3(0.0, 1.0, 0.0)));
+    return Vec3(safeNormalize(nm * DVec3(n), DVec3(0.0, 1.0, 0.0), kGeometryLengthSqEps));
 }
 
 std::vector<Vec3> faceNormals(const Mesh& mesh) {
@@ -95,7 +97,7 @@ std::vector<Vec3> faceNormals(const Mesh& mesh) {
     }
     std::vector<Vec3> out(sum.size());
     for (std::size_t i = 0; i < sum.size(); ++i) {
-        out[i] = Vec3(safeNormalize(sum[i], DVec3(0.0, 1.0, 0.0)));
+        out[i] = Vec3(safeNormalize(sum[i], DVec3(0.0, 1.0, 0.0), kGeometryLengthSqEps));
     }
     return out;
 }
@@ -115,7 +117,7 @@ void transformMesh(Mesh& mesh, const DMat4& m) {
         n = transformNormal(nm, n);
     }
     for (Vec4& t : mesh.tangents) {
-        const DVec3 tt = safeNormalize(m3 * DVec3(t), DVec3(1.0, 0.0, 0.0));
+        const DVec3 tt = safeNormalize(m3 * DVec3(t), DVec3(1.0, 0.0, 0.0), kGeometryLengthSqEps);
         // A mirror turns cross(N, T) around while B = M*B does not: flip w to follow +v.
         t = Vec4(Vec3(tt), mirrored ? -t.w : t.w);
     }

@@ -771,7 +771,7 @@ bool directionalBelowTile(const LightingFrame& lf, const GBufferViewT<T>& gb, co
                 return false;
             }
             if (m.sand) {
-                const T contrast = (N.x * L.x + (m.ys * N.y) * L.y) + N.z * L.z;
+                const T contrast = contrastDot(N, L, m.ys);
                 if (!(contrast < margin) || !m.maskSpec) {
                     return false;
                 }

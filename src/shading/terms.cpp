@@ -61,6 +61,11 @@ T lambert(T NoL) noexcept {
 }
 
 template <typename T>
+T contrastDot(const Vec3T<T>& N, const Vec3T<T>& Lv, T ys) noexcept {
+    return hn::GetLane(L::ContrastDot(L::Lane1<T>(), L::In1(N), L::In1(Lv), ys));
+}
+
+template <typename T>
 T diffuseContrast(const Vec3T<T>& N, const Vec3T<T>& Lv, T ys, T g) noexcept {
     return hn::GetLane(L::DiffuseContrast(L::Lane1<T>(), L::In1(N), L::In1(Lv), ys, g));
 }
@@ -136,6 +141,7 @@ T rimFresnel(T NoV, T power) noexcept {
     template T powSafe<T>(T, T) noexcept;                                                          \
     template HalfVector<T> halfVector<T>(const Vec3T<T>&, const Vec3T<T>&) noexcept;               \
     template T lambert<T>(T) noexcept;                                                             \
+    template T contrastDot<T>(const Vec3T<T>&, const Vec3T<T>&, T) noexcept;                       \
     template T diffuseContrast<T>(const Vec3T<T>&, const Vec3T<T>&, T, T) noexcept;                \
     template OrenNayarCoeffs<T> orenNayarCoeffs<T>(T) noexcept;                                    \
     template T orenNayarCosPhi<T>(const Vec3T<T>&, const Vec3T<T>&, const Vec3T<T>&, T,            \

@@ -25,11 +25,14 @@ template <typename T>
 }
 
 // Spec §1: `!(dot(v,v) > 1e-12)` (also true for NaN) -> fb, else v * (1 / sqrt(dot(v,v))).
-// An exact square root and division, never an approximate reciprocal square root.
+// An exact square root and division, never an approximate reciprocal square root. `eps` is the
+// spec's 1e-12 for the shading's unit-scale vectors; the mesh passes a smaller one for vectors
+// whose length goes with the model's size.
 template <typename T>
-[[nodiscard]] inline Vec3T<T> safeNormalize(const Vec3T<T>& v, const Vec3T<T>& fb) noexcept {
+[[nodiscard]] inline Vec3T<T> safeNormalize(const Vec3T<T>& v, const Vec3T<T>& fb,
+                                            T eps = kNormalizeEps<T>) noexcept {
     const T d = lengthSq(v);
-    if (!(d > kNormalizeEps<T>)) {
+    if (!(d > eps)) {
         return fb;
     }
     return v * (T(1) / std::sqrt(d));

@@ -5,8 +5,11 @@
 // function is bit-identical to its scalar form; the float error against double is measured in
 // docs/accuracy.md, "1. Float against double, term by term"):
 //   Lambert(d, NoL)      sat(N.L); exact (0 u). Any NoL.
-//   DiffuseContrast(d, N, L, ys, g)   sat(g ((N.x L.x + (ys N.y) L.y) + N.z L.z)) (spec §4.1),
-//                        the scaled normal not re-normalised; abs error 16 u for g = 4.
+//   ContrastDot(d, N, L, ys)   the contrast dot of spec §4.1, (N.x L.x + (ys N.y) L.y) + N.z L.z:
+//                        the scaled normal (N.x, ys N.y, N.z), not re-normalised, dotted with L;
+//                        as contrastDot, the one definition (the lighting pass's tile culling
+//                        tests it too). Abs error about 3 u. Any input.
+//   DiffuseContrast(d, N, L, ys, g)   sat(g ContrastDot); abs error 16 u for g = 4.
 //   OrenNayarL<D>, OrenNayarCoeffsL(d, sigma)   A = 1 - 0.5 s2/(s2 + 0.33),
 //                        B = 0.45 s2/(s2 + 0.09), s2 = sigma^2 (spec §4.2). sigma >= 0.
 //   OrenNayarCosPhi(d, N, L, V, NoL, NoV)   cos(phi_r - phi_i) from the tangent-plane
@@ -45,13 +48,18 @@ HWY_INLINE VT<D> Lambert(D d, VT<D> NoL) {
     return Sat(d, NoL);
 }
 
-// Diffuse contrast (spec §4.1): sat(g * ((N.x L.x + (ys N.y) L.y) + N.z L.z)).
+// The contrast dot of spec §4.1: (N.x L.x + (ys N.y) L.y) + N.z L.z.
+template <class D>
+HWY_INLINE VT<D> ContrastDot(D d, const V3T<D>& N, const V3T<D>& L, hn::TFromD<D> ys) {
+    return hn::Add(hn::Add(hn::Mul(N.x, L.x), hn::Mul(hn::Mul(hn::Set(d, ys), N.y), L.y)),
+                   hn::Mul(N.z, L.z));
+}
+
+// Diffuse contrast (spec §4.1): sat(g * ContrastDot).
 template <class D>
 HWY_INLINE VT<D> DiffuseContrast(D d, const V3T<D>& N, const V3T<D>& L, hn::TFromD<D> ys,
                                  hn::TFromD<D> g) {
-    const VT<D> s = hn::Add(hn::Add(hn::Mul(N.x, L.x), hn::Mul(hn::Mul(hn::Set(d, ys), N.y), L.y)),
-                            hn::Mul(N.z, L.z));
-    return Sat(d, hn::Mul(hn::Set(d, g), s));
+    return Sat(d, hn::Mul(hn::Set(d, g), ContrastDot(d, N, L, ys)));
 }
 
 // Oren-Nayar coefficients (spec §4.2): A = 1 - 0.5 s2/(s2 + 0.33), B = 0.45 s2/(s2 + 0.09).

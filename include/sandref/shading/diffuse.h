@@ -20,8 +20,13 @@ namespace sandref {
 template <typename T>
 [[nodiscard]] T lambert(T NoL) noexcept;
 
+// The contrast dot of spec §4.1, dot((N.x, ys*N.y, N.z), L) summed as
+// (N.x L.x + (ys N.y) L.y) + N.z L.z; the scaled normal is not re-normalised.
+template <typename T>
+[[nodiscard]] T contrastDot(const Vec3T<T>& N, const Vec3T<T>& L, T ys) noexcept;
+
 // Edwards 2013, "Sand Rendering in Journey", diffuse contrast (spec §4.1):
-// D = sat(g * dot((N.x, ys*N.y, N.z), L)); the scaled normal is not re-normalised.
+// D = sat(g * contrastDot(N, L, ys)).
 template <typename T>
 [[nodiscard]] T diffuseContrast(const Vec3T<T>& N, const Vec3T<T>& L, T ys, T g) noexcept;
 

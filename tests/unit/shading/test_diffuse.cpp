@@ -1,6 +1,9 @@
 // Layer 1, diffuse (spec §4): the contrast model, Lambert, the division-free qualitative
 // Oren-Nayar, its contrast variant and the full model.
 #include "sandref/shading/diffuse.h"
+
+#include <type_traits>
+
 #include "support/shading.h"
 
 using namespace sandref;
@@ -30,6 +33,25 @@ TEMPLATE_TEST_CASE("diffuseContrast: spec 4.1 table", "[lighting][diffuse][spec]
     CHECK(diffuseContrast(Vec3T<T>(T(1), T(0), T(0)), dirElevAz<T>(30), ys, g) == T(1));
     // Raw value -2.0252 saturates to exactly 0.
     CHECK(diffuseContrast(dirElevAz<T>(45, 180), dirElevAz<T>(30), ys, g) == T(0));
+}
+
+// The contrast dot is summed in the written order (N.x L.x + (ys N.y) L.y) + N.z L.z, with no
+// re-normalisation of the scaled normal; small integers make every product and sum exact, and
+// beyond 2^24 the order shows in float: (2^24 + 1) + (-2^24) is 0 there, not 1.
+TEMPLATE_TEST_CASE("contrastDot: the scaled normal dotted with L, in the written order",
+                   "[lighting][diffuse]", float, double) {
+    using T = TestType;
+    CHECK(contrastDot(Vec3T<T>(T(1), T(2), T(3)), Vec3T<T>(T(4), T(5), T(6)), T(0.5)) == T(27));
+    CHECK(contrastDot(Vec3T<T>(T(0), T(1), T(0)), Vec3T<T>(T(0), T(1), T(0)), T(0.3)) == T(0.3));
+    const T big = T(16777216); // 2^24
+    const T r = contrastDot(Vec3T<T>(big, T(1), T(-1)), Vec3T<T>(T(1), T(1), big), T(1));
+    CHECK(r == (std::is_same_v<T, float> ? T(0) : T(1)));
+    // diffuseContrast is sat(g * contrastDot) bit for bit.
+    RandomDirs<T> rd(43);
+    for (int i = 0; i < 1000; ++i) {
+        const Vec3T<T> N = rd.next(), L = rd.next();
+        CHECK(diffuseContrast(N, L, T(0.3), T(4)) == sat(T(4) * contrastDot(N, L, T(0.3))));
+    }
 }
 
 TEMPLATE_TEST_CASE("diffuseContrast: equals Lambert at ys = 1, g = 1", "[lighting][diffuse]", float,
