@@ -190,7 +190,7 @@ HWY_INLINE void Store3(D d, const V3T<D>& v, T (&a)[3][kStagedMax]) {
     hn::StoreU(v.z, d, a[2]);
 }
 
-// The per-pixel inputs of one vector, as ShadeL takes them, with P.
+// The per-pixel inputs of one vector, as Shade takes them, with P.
 template <class D>
 struct LoadedL {
     V3T<D> P;
@@ -292,7 +292,7 @@ HWY_INLINE ResultL<D> ShadeLoadedL(D d, const LightingFrame& lf, std::span<const
     const auto each = [&](const auto& f) {
         ForEachLightL(d, lights, P, valid, counts.reaching, counts.skipped, f);
     };
-    const ResultL<D> r = ShadeL(d, l.in, m, Vec3T<T>(lf.ambient), each, rec);
+    const ResultL<D> r = Shade(d, l.in, m, Vec3T<T>(lf.ambient), each, rec);
     counts.bad += hn::CountTrue(d, hn::And(valid, r.normalFallback));
     return r;
 }

@@ -72,7 +72,7 @@ T diffuseContrast(const Vec3T<T>& N, const Vec3T<T>& Lv, T ys, T g) noexcept {
 
 template <typename T>
 OrenNayarCoeffs<T> orenNayarCoeffs(T sigma) noexcept {
-    const L::OrenNayarL<L::Lane1<T>> c = L::OrenNayarCoeffsL(L::Lane1<T>(), L::In1(sigma));
+    const L::OrenNayarL<L::Lane1<T>> c = L::OrenNayarCoeffs(L::Lane1<T>(), L::In1(sigma));
     return OrenNayarCoeffs<T>{hn::GetLane(c.A), hn::GetLane(c.B)};
 }
 

@@ -12,7 +12,7 @@ namespace L = HWY_NAMESPACE::lanes;
 
 template <typename T>
 TangentFrame<T> worldPlanarFrame(const Vec3T<T>& n) noexcept {
-    const L::FrameL<L::Lane1<T>> f = L::WorldPlanarFrameL(L::Lane1<T>(), L::In1(n));
+    const L::FrameL<L::Lane1<T>> f = L::WorldPlanarFrame(L::Lane1<T>(), L::In1(n));
     TangentFrame<T> r;
     r.normal = n;
     r.tangent = L::Lane0<L::Lane1<T>>(f.tangent);
@@ -24,31 +24,31 @@ template <typename T>
 Vec3T<T> applyTangentFrame(const Vec3T<T>& nt, const Vec3T<T>& t, const Vec3T<T>& b,
                            const Vec3T<T>& n) noexcept {
     return L::Lane0<L::Lane1<T>>(
-        L::ApplyTangentFrameL(L::Lane1<T>(), L::In1(nt), L::In1(t), L::In1(b), L::In1(n)));
+        L::ApplyTangentFrame(L::Lane1<T>(), L::In1(nt), L::In1(t), L::In1(b), L::In1(n)));
 }
 
 template <typename T>
 Vec3T<T> slerp(const Vec3T<T>& a, const Vec3T<T>& b, T t) noexcept {
     const L::Lane1<T> d;
-    return L::Lane0<L::Lane1<T>>(L::SlerpL(d, L::In1(a), L::In1(b), L::In1(t)));
+    return L::Lane0<L::Lane1<T>>(L::Slerp(d, L::In1(a), L::In1(b), L::In1(t)));
 }
 
 template <typename T>
 Vec3T<T> rnm(const Vec3T<T>& base, const Vec3T<T>& detail) noexcept {
-    return L::Lane0<L::Lane1<T>>(L::RnmL(L::Lane1<T>(), L::In1(base), L::In1(detail)));
+    return L::Lane0<L::Lane1<T>>(L::Rnm(L::Lane1<T>(), L::In1(base), L::In1(detail)));
 }
 
 template <typename T>
 Vec3T<T> composeShadingNormal(const Vec3T<T>& nSmall, const Vec3T<T>& nWavy,
                               const Vec3T<T>& nGlitter, T s, T ps, T kd, T kg) noexcept {
     const L::Lane1<T> d;
-    return L::Lane0<L::Lane1<T>>(L::ComposeShadingNormalL(d, L::In1(nSmall), L::In1(nWavy),
-                                                          L::In1(nGlitter), L::In1(s), ps, kd, kg));
+    return L::Lane0<L::Lane1<T>>(L::ComposeShadingNormal(d, L::In1(nSmall), L::In1(nWavy),
+                                                         L::In1(nGlitter), L::In1(s), ps, kd, kg));
 }
 
 template <typename T>
 Vec3T<T> decodeNormal(const Vec3T<T>& c) noexcept {
-    return L::Lane0<L::Lane1<T>>(L::DecodeNormalL(L::Lane1<T>(), L::In1(c)));
+    return L::Lane0<L::Lane1<T>>(L::DecodeNormal(L::Lane1<T>(), L::In1(c)));
 }
 
 #define SANDREF_NORMALS_INSTANTIATE(T)                                                             \

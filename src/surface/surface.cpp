@@ -101,12 +101,12 @@ void ResolveNormalsT(const detail::NormalJob& job, detail::NormalBatchT<Real>& b
         // Tangent frame (spec §8.1): the mesh's UV tangents where the material maps by mesh UV
         // and the mesh has them (Gram-Schmidt against N, B = cross(N, T) w), else the
         // per-pixel world-planar frame of the front-face normal, negated on back faces.
-        const FrameL<D> wp = WorldPlanarFrameL(d, MulS(ngeo, facing));
+        const FrameL<D> wp = WorldPlanarFrame(d, MulS(ngeo, facing));
         V3T<D> T = MulS(wp.tangent, facing), B = MulS(wp.bitangent, facing);
         const VT<D> sign = hn::Load(d, b.sign + i);
         const MT<D> mesh = hn::Ne(sign, hn::Zero(d));
         if (!hn::AllFalse(d, mesh)) {
-            const FrameL<D> mf = MeshTangentFrameL(d, ngeo, Load3(d, b.tx, b.ty, b.tz, i), sign);
+            const FrameL<D> mf = MeshTangentFrame(d, ngeo, Load3(d, b.tx, b.ty, b.tz, i), sign);
             T = Select3(mesh, mf.tangent, T);
             B = Select3(mesh, mf.bitangent, B);
         }
@@ -126,16 +126,16 @@ void ResolveNormalsT(const detail::NormalJob& job, detail::NormalBatchT<Real>& b
     const V3T<D> z = Set3(d, Vec3(0.0f, 0.0f, 1.0f));
     for (std::size_t i = 0; i < end; i += N) {
         const MT<D> has = hn::Ne(hn::Load(d, b.hasNormal + i), hn::Zero(d));
-        const V3T<D> nGlitter = job.glitter ? DecodeNormalL(d, Load3(d, b.color[0], i)) : z;
-        const V3T<D> nWavy = job.wavy ? DecodeNormalL(d, Load3(d, b.color[1], i)) : z;
-        const V3T<D> nSmall = job.wavy ? DecodeNormalL(d, Load3(d, b.color[2], i)) : z;
+        const V3T<D> nGlitter = job.glitter ? DecodeNormal(d, Load3(d, b.color[0], i)) : z;
+        const V3T<D> nWavy = job.wavy ? DecodeNormal(d, Load3(d, b.color[1], i)) : z;
+        const V3T<D> nSmall = job.wavy ? DecodeNormal(d, Load3(d, b.color[2], i)) : z;
         const V3T<D> ngeo = Load3(d, b.geoNormal, i);
         const VT<D> steep = Sat(d, ngeo.y); // s = dot(N_geo, up), spec §8.3
         const V3T<D> nt =
-            ComposeShadingNormalL(d, nSmall, nWavy, nGlitter, steep, Real(job.steepnessPower),
-                                  Real(job.kd), Real(job.kg));
+            ComposeShadingNormal(d, nSmall, nWavy, nGlitter, steep, Real(job.steepnessPower),
+                                 Real(job.kd), Real(job.kg));
         const V3T<D> world =
-            ApplyTangentFrameL(d, nt, Load3(d, b.frame, i), Load3(d, b.frame + 3, i), ngeo);
+            ApplyTangentFrame(d, nt, Load3(d, b.frame, i), Load3(d, b.frame + 3, i), ngeo);
         Store3(d, Select3(has, world, Load3(d, b.normal, i)), b.normal, i);
         Store3(d, nGlitter, b.decoded[0], i);
         Store3(d, nWavy, b.decoded[1], i);

@@ -10,11 +10,11 @@
 //   InputL<D>            one pixel's G-buffer inputs per lane (ShadeInput)
 //   TermL<D>, ZeroTerm(d), LightTerm(d, raw, k, E, added)   one term: raw, weighted = k raw,
 //                        contribution = E weighted where `added`, else +0 (Term)
-//   PixelL<D>, PixelTermsL(d, in, m, ambient)   the per-pixel values: N = safeNormalize(N, +Y),
+//   PixelL<D>, PixelTerms(d, in, m, ambient)   the per-pixel values: N = safeNormalize(N, +Y),
 //                        ambient, rim, Oren-Nayar coefficients, k*C of the lobes
-//   LightL<D>, LightTermsL(d, px, m, L, E)   every value of one light's terms (LightTerms)
+//   LightL<D>, LightTerms(d, px, m, L, E)   every value of one light's terms (LightTerms)
 //   ResultL<D>, Accumulate(r, layer, t, reach)   each layer's sum and Lo (ShadeResult)
-//   ShadeL(d, in, m, ambient, lights, rec)   the combination; `rec` sees the values at two hooks
+//   Shade(d, in, m, ambient, lights, rec)   the combination; `rec` sees the values at two hooks
 //   NoTraceL, TraceRecorderL<T>   the render path's recorder (nothing) and the probe's (lane 0
 //                        into a ShadeTrace); SetTraceLightCount, ToShadeResult, ShadePixelOneLane
 //                        the one-lane glue of shadePixel
@@ -96,8 +96,8 @@ struct PixelL : PixelValuesL<D> {
 };
 
 template <class D>
-HWY_INLINE PixelL<D> PixelTermsL(D d, const InputL<D>& in, const MaterialTerms<hn::TFromD<D>>& m,
-                                 const Vec3T<hn::TFromD<D>>& ambient) {
+HWY_INLINE PixelL<D> PixelTerms(D d, const InputL<D>& in, const MaterialTerms<hn::TFromD<D>>& m,
+                                const Vec3T<hn::TFromD<D>>& ambient) {
     using T = hn::TFromD<D>;
     const VT<D> z = hn::Zero(d);
     PixelL<D> px;
@@ -128,7 +128,7 @@ HWY_INLINE PixelL<D> PixelTermsL(D d, const InputL<D>& in, const MaterialTerms<h
     if (m.diffuseOn &&
         (m.model == DiffuseModel::OrenNayar || m.model == DiffuseModel::OrenNayarContrast)) {
         px.sigma = hn::Mul(in.roughness, hn::Set(d, m.sigmaMax));
-        px.orenNayar = OrenNayarCoeffsL(d, px.sigma);
+        px.orenNayar = OrenNayarCoeffs(d, px.sigma);
     }
     px.kcOc = Set3(d, m.kcOc);
     px.kcGl = Set3(d, m.kcGl);
@@ -139,8 +139,8 @@ HWY_INLINE PixelL<D> PixelTermsL(D d, const InputL<D>& in, const MaterialTerms<h
 // The bracket of spec §2 for one light: A*D + m (ocean + glint + sparkle). Raw lobe values are
 // computed for every lane; a masked lane (m = 0) adds none of them.
 template <class D>
-HWY_INLINE LightL<D> LightTermsL(D d, const PixelL<D>& px, const MaterialTerms<hn::TFromD<D>>& m,
-                                 const V3T<D>& L, const V3T<D>& E) {
+HWY_INLINE LightL<D> LightTerms(D d, const PixelL<D>& px, const MaterialTerms<hn::TFromD<D>>& m,
+                                const V3T<D>& L, const V3T<D>& E) {
     using T = hn::TFromD<D>;
     const VT<D> z = hn::Zero(d);
     const MT<D> all = hn::FirstN(d, hn::Lanes(d));
@@ -212,11 +212,11 @@ struct NoTraceL {
 // reaches (a light reaching no lane may be left out). `rec` sees each light's terms and the
 // pixel's values.
 template <class D, class Lights, class Recorder>
-HWY_INLINE ResultL<D> ShadeL(D d, const InputL<D>& in, const MaterialTerms<hn::TFromD<D>>& m,
-                             const Vec3T<hn::TFromD<D>>& ambient, const Lights& lights,
-                             const Recorder& rec) {
+HWY_INLINE ResultL<D> Shade(D d, const InputL<D>& in, const MaterialTerms<hn::TFromD<D>>& m,
+                            const Vec3T<hn::TFromD<D>>& ambient, const Lights& lights,
+                            const Recorder& rec) {
     const VT<D> z = hn::Zero(d);
-    PixelL<D> px = PixelTermsL(d, in, m, ambient);
+    PixelL<D> px = PixelTerms(d, in, m, ambient);
     ResultL<D> r;
     for (V3T<D>& l : r.layer) {
         l = V3T<D>{z, z, z};
@@ -235,7 +235,7 @@ HWY_INLINE ResultL<D> ShadeL(D d, const InputL<D>& in, const MaterialTerms<hn::T
         if (!anyLightTerm) {
             return;
         }
-        const LightL<D> t = LightTermsL(d, px, m, L, E);
+        const LightL<D> t = LightTerms(d, px, m, L, E);
         Accumulate(d, r, Layer::Diffuse, t.diffuse, reach);
         Accumulate(d, r, Layer::Ocean, t.ocean, reach);
         Accumulate(d, r, Layer::Glint, t.glint, reach);
@@ -314,7 +314,7 @@ struct TraceRecorderL {
         trace->sand = m->sand;
         trace->model = m->model;
         trace->orenNayar =
-            OrenNayarCoeffs<T>{hn::GetLane(px.orenNayar.A), hn::GetLane(px.orenNayar.B)};
+            sandref::OrenNayarCoeffs<T>{hn::GetLane(px.orenNayar.A), hn::GetLane(px.orenNayar.B)};
         trace->rimRaw = hn::GetLane(px.rim.raw);
         trace->rim = Lane0<D>(px.rim.contribution);
     }
@@ -357,10 +357,10 @@ ShadePixelOneLane(const ShadeInput<T>& in, const MaterialTerms<T>& m, const Vec3
     if (trace != nullptr) {
         *trace = ShadeTrace<T>{};
         int count = 0;
-        rl = ShadeL(d, li, m, ambient, each, TraceRecorderL<T>{trace, &m, &count});
+        rl = Shade(d, li, m, ambient, each, TraceRecorderL<T>{trace, &m, &count});
         SetTraceLightCount(*trace, lights.size());
     } else {
-        rl = ShadeL(d, li, m, ambient, each, NoTraceL{});
+        rl = Shade(d, li, m, ambient, each, NoTraceL{});
     }
     return ToShadeResult(d, rl);
 }

@@ -10,7 +10,7 @@
 //                        as contrastDot, the one definition (the lighting pass's tile culling
 //                        tests it too). Abs error about 3 u. Any input.
 //   DiffuseContrast(d, N, L, ys, g)   sat(g ContrastDot); abs error 16 u for g = 4.
-//   OrenNayarL<D>, OrenNayarCoeffsL(d, sigma)   A = 1 - 0.5 s2/(s2 + 0.33),
+//   OrenNayarL<D>, OrenNayarCoeffs(d, sigma)   A = 1 - 0.5 s2/(s2 + 0.33),
 //                        B = 0.45 s2/(s2 + 0.09), s2 = sigma^2 (spec §4.2). sigma >= 0.
 //   OrenNayarCosPhi(d, N, L, V, NoL, NoV)   cos(phi_r - phi_i) from the tangent-plane
 //                        projections; 0 where either is shorter than 1e-4.
@@ -69,7 +69,7 @@ struct OrenNayarL {
 };
 
 template <class D>
-HWY_INLINE OrenNayarL<D> OrenNayarCoeffsL(D d, VT<D> sigma) {
+HWY_INLINE OrenNayarL<D> OrenNayarCoeffs(D d, VT<D> sigma) {
     using T = hn::TFromD<D>;
     const VT<D> s2 = hn::Mul(sigma, sigma);
     const VT<D> A = hn::Sub(hn::Set(d, T(1)), hn::Div(hn::Mul(hn::Set(d, T(0.5)), s2),

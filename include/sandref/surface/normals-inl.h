@@ -50,7 +50,7 @@ struct FrameL {
 
 // worldPlanarFrame (spec §8.1) of the front-face normal n.
 template <class D>
-HWY_INLINE FrameL<D> WorldPlanarFrameL(D d, const V3T<D>& n) {
+HWY_INLINE FrameL<D> WorldPlanarFrame(D d, const V3T<D>& n) {
     using T = hn::TFromD<D>;
     const VT<D> zero = hn::Zero(d);
     FrameL<D> f;
@@ -64,7 +64,7 @@ HWY_INLINE FrameL<D> WorldPlanarFrameL(D d, const V3T<D>& n) {
 // The mesh-UV frame (spec §8.1): T = Gram-Schmidt of the interpolated tangent t against N,
 // B = cross(N, T) * sign.
 template <class D>
-HWY_INLINE FrameL<D> MeshTangentFrameL(D d, const V3T<D>& N, const V3T<D>& t, VT<D> sign) {
+HWY_INLINE FrameL<D> MeshTangentFrame(D d, const V3T<D>& N, const V3T<D>& t, VT<D> sign) {
     using T = hn::TFromD<D>;
     FrameL<D> f;
     f.tangent = SafeNormalize(d, Sub3(t, MulS(N, Dot3(N, t))), Set3(d, Vec3T<T>(1, 0, 0)));
@@ -74,7 +74,7 @@ HWY_INLINE FrameL<D> MeshTangentFrameL(D d, const V3T<D>& N, const V3T<D>& t, VT
 
 // decodeNormal: safeNormalize(2c - 1, +z).
 template <class D>
-HWY_INLINE V3T<D> DecodeNormalL(D d, const V3T<D>& c) {
+HWY_INLINE V3T<D> DecodeNormal(D d, const V3T<D>& c) {
     using T = hn::TFromD<D>;
     const VT<D> two = hn::Set(d, T(2)), one = hn::Set(d, T(1));
     const V3T<D> v{hn::Sub(hn::Mul(two, c.x), one), hn::Sub(hn::Mul(two, c.y), one),
@@ -85,7 +85,7 @@ HWY_INLINE V3T<D> DecodeNormalL(D d, const V3T<D>& c) {
 // slerp(a, b, t) of unit vectors (spec §8.2), every case of the scalar form as a select; the
 // trigonometric case is evaluated only when a lane needs it.
 template <class D>
-HWY_INLINE V3T<D> SlerpL(D d, const V3T<D>& a, const V3T<D>& b, VT<D> tIn) {
+HWY_INLINE V3T<D> Slerp(D d, const V3T<D>& a, const V3T<D>& b, VT<D> tIn) {
     using T = hn::TFromD<D>;
     const VT<D> t = Sat(d, tIn);
     const VT<D> one = hn::Set(d, T(1));
@@ -114,7 +114,7 @@ HWY_INLINE V3T<D> SlerpL(D d, const V3T<D>& a, const V3T<D>& b, VT<D> tIn) {
 
 // Reoriented normal mapping (spec §8.3): detail rotated by the rotation taking +z to base.
 template <class D>
-HWY_INLINE V3T<D> RnmL(D d, const V3T<D>& base, const V3T<D>& detail) {
+HWY_INLINE V3T<D> Rnm(D d, const V3T<D>& base, const V3T<D>& detail) {
     using T = hn::TFromD<D>;
     const VT<D> zero = hn::Zero(d);
     const V3T<D> t{hn::Add(base.x, zero), hn::Add(base.y, zero), hn::Add(base.z, hn::Set(d, T(1)))};
@@ -125,24 +125,24 @@ HWY_INLINE V3T<D> RnmL(D d, const V3T<D>& base, const V3T<D>& detail) {
 
 // composeShadingNormal (spec §8.3); s = steepness per lane, p_s, k_d, k_g one per material.
 template <class D>
-HWY_INLINE V3T<D> ComposeShadingNormalL(D d, const V3T<D>& nSmall, const V3T<D>& nWavy,
-                                        const V3T<D>& nGlitter, VT<D> s, hn::TFromD<D> ps,
-                                        hn::TFromD<D> kd, hn::TFromD<D> kg) {
+HWY_INLINE V3T<D> ComposeShadingNormal(D d, const V3T<D>& nSmall, const V3T<D>& nWavy,
+                                       const V3T<D>& nGlitter, VT<D> s, hn::TFromD<D> ps,
+                                       hn::TFromD<D> kd, hn::TFromD<D> kg) {
     using T = hn::TFromD<D>;
     const V3T<D> z = Set3(d, Vec3T<T>(0, 0, 1));
     V3T<D> nd = z;
     if (kd != T(0)) {
         const VT<D> w = PowSafe(d, MakePowBase(d, Sat(d, s)), ps);
-        nd = SlerpL(d, z, SlerpL(d, nSmall, nWavy, w), hn::Set(d, kd));
+        nd = Slerp(d, z, Slerp(d, nSmall, nWavy, w), hn::Set(d, kd));
     }
-    const V3T<D> ng = SlerpL(d, z, nGlitter, hn::Set(d, kg));
-    return RnmL(d, nd, ng);
+    const V3T<D> ng = Slerp(d, z, nGlitter, hn::Set(d, kg));
+    return Rnm(d, nd, ng);
 }
 
 // applyTangentFrame: safeNormalize(nt.x T + nt.y B + nt.z N, N).
 template <class D>
-HWY_INLINE V3T<D> ApplyTangentFrameL(D d, const V3T<D>& nt, const V3T<D>& t, const V3T<D>& b,
-                                     const V3T<D>& n) {
+HWY_INLINE V3T<D> ApplyTangentFrame(D d, const V3T<D>& nt, const V3T<D>& t, const V3T<D>& b,
+                                    const V3T<D>& n) {
     return SafeNormalize(d, Add3(Add3(SMul(nt.x, t), SMul(nt.y, b)), SMul(nt.z, n)), n);
 }
 
