@@ -1,4 +1,6 @@
-// render(): every stage in order, with timings and counters.
+// render(): every stage in order, with timings and counters. The film (film.h), tile reuse
+// (tile_reuse.h), the double tile adapters (double_tiles.h) and the pixel frame
+// (pixel_frame.cpp) are files of their own.
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -9,27 +11,24 @@
 #include <utility>
 #include <vector>
 
+#include "clock.h"
+#include "double_tiles.h"
+#include "film.h"
 #include "sandref/core/parallel.h"
-#include "sandref/core/srgb.h"
 #include "sandref/core/tiles.h"
 #include "sandref/passes/frame.h"
-#include "sandref/passes/frame_output.h"
 #include "sandref/passes/lighting.h"
-#include "sandref/passes/pixel_frame.h"
 #include "sandref/passes/samples.h"
 #include "sandref/shading/compose.h"
+#include "tile_reuse.h"
 
 #include <tbb/enumerable_thread_specific.h>
 
 namespace sandref {
 
+using namespace detail; // the files of render() named above
+
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 std::size_t layerBufferBytes(const LayerBuffers& layers) noexcept {
     std::size_t b = (layers.beauty.size() + layers.position.size()) * sizeof(float);
@@ -101,334 +100,39 @@ void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame,
     frame.stats.ms.post = msSince(t0);
 }
 
-void rasterizeFrame(const Scene& scene, PreparedFrame& pf, RenderStats& st, const Rect& scissor) {
-    rasterizeView(scene, pf.geometry, DVec2{0.0}, scissor, pf.camera, pf.raster, pf.tileHasCoverage,
-                  st);
-}
-
-// sums (+)= w * (beauty and layers of `layers`) inside `r`, right after the tile is shaded
-// (its values are in the cache). Each value's sum is taken in sample order, whatever the
-// threads and tiles. `layers` is the frame's buffers (float) or a tile window of the double
-// pipeline; the sums are the whole image, `width` pixels wide.
-template <typename T>
-void addTile(const LayerBuffersT<T>& layers, const Rect& r, int width, SampleSums& sums) {
-    const auto add = [&](const T* v, double* acc, std::size_t c) {
-        const std::size_t len = static_cast<std::size_t>(r.x1 - r.x0) * c;
-        for (int y = r.y0; y < r.y1; ++y) {
-            const T* src = v + layers.index(r.x0, y) * c;
-            double* dst = acc + (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                                 static_cast<std::size_t>(r.x0)) *
-                                    c;
-            if (sums.first) {
-                for (std::size_t i = 0; i < len; ++i) {
-                    dst[i] = sums.weight * static_cast<double>(src[i]);
-                }
-            } else {
-                for (std::size_t i = 0; i < len; ++i) {
-                    dst[i] += sums.weight * static_cast<double>(src[i]);
-                }
-            }
-        }
-    };
-    add(layers.beauty.data(), sums.beauty.data(), 4);
-    for (std::size_t l = 0; l < sums.layer.size(); ++l) {
-        if (!sums.layer[l].empty()) {
-            add(layers.layer[l].data(), sums.layer[l].data(), 3);
-        }
-    }
-}
-
-// A tile of a supersampled frame whose first view gave every pixel the same lighting inputs
-// (material, M, N, albedo, roughness, sparkle, bit for bit) and whose shading reads neither the
-// position nor the view vector there (directional lights only; no rim, ocean, glint or sparkle
-// term, a diffuse model without V). Every pixel then has the same values, kept here: a later
-// view whose tile has the same inputs gets them without being shaded (docs/sampling.md, "Tiles
-// that do not change").
-struct ConstantTile {
-    static constexpr std::size_t kValues = 4 + 3 * static_cast<std::size_t>(Layer::Count);
-    bool valid = false;
-    std::uint16_t material = GBuffer::kNoMaterial;
-    std::array<std::uint64_t, 9> inputs{}; // M, then the inputs' bits widened to double
-    std::array<double, kValues> values{};  // beauty, then each layer's RGB
+// One view's resolve and lighting, as resolveAndShade takes it.
+struct ViewPass {
+    const ResolveContext* ctx = nullptr; // the view's visibility, textures and needs
+    const std::vector<std::uint8_t>* tileHasCoverage = nullptr; // the view's, row-major tiles
+    const LightingFrame* lighting = nullptr;                    // the view's camera
+    Vec3 background{0.0f};
+    const RenderOptions* options = nullptr;
+    // The progress reports of the view go from progressBase to progressBase + progressSpan.
+    double progressBase = 0.0, progressSpan = 1.0;
+    SampleSums* sums = nullptr;   // each shaded tile is added to them (addTile); null: none
+    bool doublePrecision = false; // each tile resolved and shaded in double (DoubleTile)
+    bool storeGBuffer = false;    // ... and its G-buffer rounded into the frame's
+    // The first view's constant tiles (ConstantTile), one per tile; null: no reuse.
+    std::vector<ConstantTile>* constantTiles = nullptr;
 };
-
-// The lighting inputs of tile r when every pixel has the same ones (else false), into `key`.
-template <typename T>
-bool constantInputs(const GBufferViewT<T>& v, const LightingFrame& lf, const Rect& r,
-                    ConstantTile& key) {
-    using View = GBufferViewT<T>;
-    bool first = true;
-    for (int y = r.y0; y < r.y1; ++y) {
-        for (int x = r.x0; x < r.x1; ++x) {
-            const std::size_t i = v.index(x, y);
-            const std::uint16_t mat = v.material[i];
-            if (mat == GBuffer::kNoMaterial) {
-                return false;
-            }
-            const auto ch = [i](const GBufferChannelT<T>& c, float absent) {
-                return std::bit_cast<std::uint64_t>(c.present() ? static_cast<double>(c.at(i))
-                                                                : static_cast<double>(absent));
-            };
-            const bool sand =
-                v.sandMask.present() ? v.sandMask.at(i) >= T(0.5) : lf.materials[mat].sand;
-            const std::array<std::uint64_t, 9> in{sand ? 1u : 0u,
-                                                  ch(v.normal[0], View::kAbsentNormal),
-                                                  ch(v.normal[1], View::kAbsentNormal),
-                                                  ch(v.normal[2], View::kAbsentNormal),
-                                                  ch(v.albedo[0], View::kAbsentAlbedo),
-                                                  ch(v.albedo[1], View::kAbsentAlbedo),
-                                                  ch(v.albedo[2], View::kAbsentAlbedo),
-                                                  ch(v.roughness, View::kAbsentRoughness),
-                                                  ch(v.sparkle, View::kAbsentSparkle)};
-            if (first) {
-                key.material = mat;
-                key.inputs = in;
-                first = false;
-            } else if (mat != key.material || in != key.inputs) {
-                return false;
-            }
-        }
-    }
-    return !first;
-}
-
-// Whether the shading of `key`'s material and mask reads neither P nor V.
-bool positionFree(const LightingFrame& lf, const ConstantTile& key) {
-    const MaterialTerms<float>& m = lf.materials[key.material].terms[key.inputs[0] != 0 ? 1 : 0];
-    const bool viewFreeDiffuse =
-        !m.diffuseOn || m.model == DiffuseModel::Contrast || m.model == DiffuseModel::Lambert;
-    if (m.rimOn || m.oceanOn || m.glintOn || m.sparkleOn || !viewFreeDiffuse) {
-        return false;
-    }
-    return std::all_of(lf.lights.begin(), lf.lights.end(),
-                       [](const FrameLight& l) { return l.light.type == LightType::Directional; });
-}
-
-// The values of tile r's first pixel (all pixels of a constant tile have them) into `key`
-// (store), or `key`'s values into every pixel of r.
-template <typename T>
-void tileValues(LayerBuffersT<T>& layers, const Rect& r, ConstantTile& key, bool store) {
-    const auto each = [&](auto&& f) {
-        std::size_t k = 0;
-        f(layers.beauty, 4, k);
-        k += 4;
-        for (Buffer<T>& plane : layers.layer) {
-            if (!plane.empty()) {
-                f(plane, 3, k);
-            }
-            k += 3;
-        }
-    };
-    if (store) {
-        const std::size_t i = layers.index(r.x0, r.y0);
-        each([&](Buffer<T>& p, std::size_t c, std::size_t k) {
-            for (std::size_t j = 0; j < c; ++j) {
-                key.values[k + j] = static_cast<double>(p[c * i + j]);
-            }
-        });
-        return;
-    }
-    for (int y = r.y0; y < r.y1; ++y) {
-        for (int x = r.x0; x < r.x1; ++x) {
-            const std::size_t i = layers.index(x, y);
-            each([&](Buffer<T>& p, std::size_t c, std::size_t k) {
-                for (std::size_t j = 0; j < c; ++j) {
-                    p[c * i + j] = static_cast<T>(key.values[k + j]);
-                }
-            });
-        }
-    }
-}
-
-// Shades tile r of view `v` into `layers`, or reuses a constant tile's values (ConstantTile):
-// `constant` (null: no reuse) is the tile's record of the first view, made when `firstView`.
-// Returns whether the shading was reused.
-template <typename T>
-bool shadeOrReuse(const LightingFrame& lf, const GBufferViewT<T>& v, const Rect& r,
-                  LayerBuffersT<T>& layers, LightingCounts& counts, const Vec3& background,
-                  ConstantTile* constant, bool firstView) {
-    if (constant != nullptr && !firstView && constant->valid) {
-        ConstantTile now;
-        if (constantInputs(v, lf, r, now) && now.material == constant->material &&
-            now.inputs == constant->inputs) {
-            tileValues(layers, r, *constant, false);
-            return true;
-        }
-    }
-    shadeTile(lf, v, r, layers, counts, &background);
-    if (constant != nullptr && firstView) {
-        constant->valid = constantInputs(v, lf, r, *constant) && positionFree(lf, *constant);
-        if (constant->valid) {
-            tileValues(layers, r, *constant, true);
-        }
-    }
-    return false;
-}
-
-// The double pipeline's buffers of one thread: the G-buffer and layer buffers of one tile, as
-// windows at the tile's position (docs/accuracy.md, "Double precision").
-struct DoubleTile {
-    GBufferT<double> gbuffer;
-    LayerBuffersT<double> layers;
-};
-
-// Sizes l as the window r of layer buffers with the planes `like` has (keeping its memory).
-void sizeLayerWindow(LayerBuffersT<double>& l, const Rect& r, const LayerBuffers& like) {
-    const int w = r.width(), h = r.height();
-    l.width = w;
-    l.height = h;
-    l.originX = r.x0;
-    l.originY = r.y0;
-    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    resizeForOverwrite(l.beauty, 4 * n);
-    for (std::size_t k = 0; k < l.layer.size(); ++k) {
-        if (like.layer[k].empty()) {
-            l.layer[k].clear();
-        } else {
-            resizeForOverwrite(l.layer[k], 3 * n);
-        }
-    }
-    if (like.position.empty()) {
-        l.position.clear();
-    } else {
-        resizeForOverwrite(l.position, 3 * n);
-    }
-}
-
-// Sizes t for tile r with the frame's G-buffer planes and layer planes (keeping its memory).
-void sizeDoubleTile(DoubleTile& t, const Rect& r, const GBufferLayout& layout,
-                    const LayerBuffers& like) {
-    t.gbuffer.allocate(r.width(), r.height(), layout, /*fill=*/false);
-    t.gbuffer.originX = r.x0;
-    t.gbuffer.originY = r.y0;
-    sizeLayerWindow(t.layers, r, like);
-}
-
-// Rect r of a double plane (c values per pixel, pixel (x, y) at from.index(x, y)) rounded to
-// float into the same rect of a frame plane (at to.index(x, y)).
-template <class From, class To>
-void roundRect(const double* src, const From& from, float* dst, const To& to, std::size_t c,
-               const Rect& r) {
-    const std::size_t len = c * static_cast<std::size_t>(r.width());
-    for (int y = r.y0; y < r.y1; ++y) {
-        const double* s = src + c * from.index(r.x0, y);
-        float* d = dst + c * to.index(r.x0, y);
-        for (std::size_t i = 0; i < len; ++i) {
-            d[i] = static_cast<float>(s[i]);
-        }
-    }
-}
-
-// The shading position of a double layer window, rounded into the frame's position plane
-// inside r (when the frame stores one).
-void roundPosition(const LayerBuffersT<double>& from, const Rect& r, LayerBuffers& to) {
-    if (!to.position.empty()) {
-        roundRect(from.position.data(), from, to.position.data(), to, 3, r);
-    }
-}
-
-// A stored G-buffer's tile widened to double for the double lighting pass (`sandref relight`
-// of a double scene): every present channel of window r copied into `values`, the material ids
-// into `material`; the view reads them with r's origin.
-struct WidenedTile {
-    std::vector<double> values;
-    std::vector<std::uint16_t> material;
-    LayerBuffersT<double> layers;
-};
-
-GBufferViewT<double> widenTile(const GBufferView& v, const Rect& r, WidenedTile& t) {
-    GBufferViewT<double> d;
-    d.width = r.width();
-    d.height = r.height();
-    d.originX = r.x0;
-    d.originY = r.y0;
-    const std::size_t n = static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height);
-    t.material.resize(n);
-    // The present channels, at most 13: depth, P, N, albedo (3 each), roughness, sparkle, M.
-    std::array<std::pair<const GBufferChannel*, GBufferChannelT<double>*>, 13> ch{};
-    std::size_t nch = 0;
-    const auto add = [&](const GBufferChannel& c, GBufferChannelT<double>& dc) {
-        if (c.present()) {
-            ch[nch++] = {&c, &dc};
-        }
-    };
-    add(v.windowDepth, d.windowDepth);
-    for (std::size_t k = 0; k < 3; ++k) {
-        add(v.position[k], d.position[k]);
-        add(v.normal[k], d.normal[k]);
-        add(v.albedo[k], d.albedo[k]);
-    }
-    add(v.roughness, d.roughness);
-    add(v.sparkle, d.sparkle);
-    add(v.sandMask, d.sandMask);
-    t.values.resize(n * nch);
-    for (std::size_t k = 0; k < nch; ++k) {
-        *ch[k].second = GBufferChannelT<double>{t.values.data() + k * n, 1};
-    }
-    for (int y = r.y0; y < r.y1; ++y) {
-        for (int x = r.x0; x < r.x1; ++x) {
-            const std::size_t i = v.index(x, y), j = d.index(x, y);
-            t.material[j] = v.material[i];
-            for (std::size_t k = 0; k < nch; ++k) {
-                t.values[k * n + j] = static_cast<double>(ch[k].first->at(i));
-            }
-        }
-    }
-    d.material = t.material.data();
-    return d;
-}
-
-// The double tile's G-buffer planes and shading position, rounded to float once, into the
-// frame's buffers inside r (the G-buffer outputs of the double pipeline).
-void roundDoubleTile(const DoubleTile& t, const Rect& r, Frame& frame) {
-    GBuffer& gb = frame.gbuffer;
-    // The planes in forEachFloatPlane's order, the same for both (one layout).
-    std::array<const double*, 16> from{};
-    std::size_t k = 0;
-    GBufferT<double>::forEachFloatPlane(t.gbuffer, gb.layout,
-                                        [&](const Buffer<double>& v, bool on, std::size_t, double) {
-                                            from[k++] = on ? v.data() : nullptr;
-                                        });
-    k = 0;
-    GBuffer::forEachFloatPlane(gb, gb.layout, [&](Buffer<float>& v, bool on, std::size_t c, float) {
-        if (on) {
-            roundRect(from[k], t.gbuffer, v.data(), gb, c, r);
-        }
-        ++k;
-    });
-    const std::size_t w = static_cast<std::size_t>(r.width());
-    for (int y = r.y0; y < r.y1; ++y) {
-        std::copy_n(t.gbuffer.material.data() + t.gbuffer.index(r.x0, y), w,
-                    gb.material.data() + gb.index(r.x0, y));
-    }
-    roundPosition(t.layers, r, frame.layers);
-}
-
-// Sizes the sums for the beauty and the layer planes `layers` has (keeping an earlier frame's
-// memory, not filled: the first view stores into them).
-void sizeSums(SampleSums& sums, const LayerBuffers& layers) {
-    resizeForOverwrite(sums.beauty, layers.beauty.size());
-    for (std::size_t l = 0; l < sums.layer.size(); ++l) {
-        resizeForOverwrite(sums.layer[l], layers.layer[l].size());
-    }
-}
 
 // The G-buffer resolve and the lighting pass of one view, tile by tile: each tile is shaded
 // right after it is resolved, while its G-buffer is in the cache (docs/performance.md, "Resolve
 // and lighting in one pass"). Each tile's two parts are timed; the loop's wall time is split
-// between the two stages in proportion and added to st.ms.gbuffer and st.ms.lighting. Progress
-// reports go from `progressBase` to progressBase + progressSpan. With `sums`, each shaded tile
-// is added to them (addTile).
+// between the two stages in proportion and added to st.ms.gbuffer and st.ms.lighting. With
+// `sums`, each shaded tile is added to them (addTile).
 //
 // With `doublePrecision`, each tile is resolved and shaded in double into the thread's
 // DoubleTile (the frame's float buffers are not used) and added to `sums`; with `storeGBuffer`
 // its G-buffer planes are also rounded into the frame's (roundDoubleTile).
-void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>& tileHasCoverage,
-                     const LightingFrame& lf, const Vec3& background, const RenderOptions& options,
-                     double progressBase, double progressSpan, Frame& frame, LightingCounts& counts,
-                     SampleSums* sums = nullptr, bool doublePrecision = false,
-                     bool storeGBuffer = false,
-                     std::vector<ConstantTile>* constantTiles = nullptr) {
+void resolveAndShade(const ViewPass& v, Frame& frame, LightingCounts& counts) {
+    const ResolveContext& ctx = *v.ctx;
+    const std::vector<std::uint8_t>& tileHasCoverage = *v.tileHasCoverage;
+    const LightingFrame& lf = *v.lighting;
+    const Vec3& background = v.background;
+    const RenderOptions& options = *v.options;
+    SampleSums* sums = v.sums;
+    std::vector<ConstantTile>* constantTiles = v.constantTiles;
     struct TileWork {
         Clock::duration resolve{}, shade{};
         LightingCounts counts;
@@ -482,19 +186,19 @@ void resolveAndShade(const ResolveContext& ctx, const std::vector<std::uint8_t>&
             w.resolve += b - a;
             w.shade += Clock::now() - b;
         };
-        if (doublePrecision) {
+        if (v.doublePrecision) {
             DoubleTile& dt = doubleTiles.local();
             sizeDoubleTile(dt, r, gb.layout, frame.layers);
             tileWork(dt.gbuffer, dt.layers);
-            if (storeGBuffer) {
+            if (v.storeGBuffer) {
                 roundDoubleTile(dt, r, frame);
             }
         } else {
             tileWork(gb, frame.layers);
         }
         if (options.progress) {
-            options.progress(progressBase +
-                             progressSpan * static_cast<double>(done.fetch_add(1) + 1) / nTiles);
+            options.progress(v.progressBase +
+                             v.progressSpan * static_cast<double>(done.fetch_add(1) + 1) / nTiles);
         }
     });
     const double loopMs = msSince(t0);
@@ -536,49 +240,6 @@ bool wantsGBufferOutput(const Scene& scene) noexcept {
         }
     }
     return false;
-}
-
-// layers = sums / wsum, each value rounded to float once. With `keepMeans` (the double
-// pipeline, whose post reads them) the sums are replaced by the means as well.
-void storeSums(SampleSums& sums, double wsum, LayerBuffers& layers, bool keepMeans = false,
-               const Rect& window = Rect{}) {
-    const auto store = [&](Buffer<double>& acc, float* v) {
-        if (!window.empty()) { // only the window's values (RenderOptions::window)
-            const std::size_t c = acc.size() / (static_cast<std::size_t>(layers.width) *
-                                                static_cast<std::size_t>(layers.height));
-            for (int y = window.y0; y < window.y1; ++y) {
-                for (int x = window.x0; x < window.x1; ++x) {
-                    const std::size_t p =
-                        static_cast<std::size_t>(y) * static_cast<std::size_t>(layers.width) +
-                        static_cast<std::size_t>(x);
-                    for (std::size_t i = c * p; i < c * (p + 1); ++i) {
-                        const double mean = acc[i] / wsum;
-                        v[i] = static_cast<float>(mean);
-                        if (keepMeans) {
-                            acc[i] = mean;
-                        }
-                    }
-                }
-            }
-            return;
-        }
-        parallelFor(tbb::blocked_range<std::size_t>(0, acc.size(), 1u << 16),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                            const double mean = acc[i] / wsum;
-                            v[i] = static_cast<float>(mean);
-                            if (keepMeans) {
-                                acc[i] = mean;
-                            }
-                        }
-                    });
-    };
-    store(sums.beauty, layers.beauty.data());
-    for (std::size_t l = 0; l < sums.layer.size(); ++l) {
-        if (!sums.layer[l].empty()) {
-            store(sums.layer[l], layers.layer[l].data());
-        }
-    }
 }
 
 } // namespace
@@ -680,97 +341,10 @@ PreparedFrame prepareFrame(const Scene& scene, RenderStats& st, PreparedFrame&& 
         st.textureBytes += t->bytes();
     }
 
-    rasterizeFrame(scene, pf, st, Rect{});
+    rasterizeView(scene, pf.geometry, DVec2{0.0}, Rect{}, pf.camera, pf.raster, pf.tileHasCoverage,
+                  st);
     return pf;
 }
-
-PreparedFrame prepareFrameFor(const Scene& scene, const Rect& scissor, RenderStats& st,
-                              bool everyMaterial) {
-    PreparedFrame pf;
-    auto t0 = Clock::now();
-    pf.geometry = buildGeometry(scene);
-    st.ms.load = msSince(t0);
-    pf.needs = analyseNeeds(scene);
-    rasterizeFrame(scene, pf, st, scissor);
-
-    // Textures only for the materials visible inside the scissor: the others' needs are
-    // switched off for texture preparation only (their maps are never sampled).
-    t0 = Clock::now();
-    std::vector<bool> visible(scene.materials.size(), everyMaterial);
-    const raster::VisBuffer& vis = pf.raster.vis;
-    for (int y = std::max(0, scissor.y0); y < std::min(vis.height, scissor.y1); ++y) {
-        for (int x = std::max(0, scissor.x0); x < std::min(vis.width, scissor.x1); ++x) {
-            const std::uint32_t t = vis.triangle[static_cast<std::size_t>(y) * vis.width + x];
-            if (t != raster::kNoTriangle) {
-                visible[pf.geometry.triangleMaterial[pf.raster.triangles[t].sourceTriangle]] = true;
-            }
-        }
-    }
-    FrameNeeds texNeeds = pf.needs;
-    for (std::size_t i = 0; i < visible.size(); ++i) {
-        if (!visible[i]) {
-            texNeeds.shading[i].sand = false;
-            texNeeds.shading[i].glint.enabled = false;
-            texNeeds.shading[i].sparkle.enabled = false;
-        }
-    }
-    Scene texScene;
-    const Scene* forTextures = &scene;
-    if (std::find(visible.begin(), visible.end(), false) != visible.end()) {
-        // Albedo textures are read whatever the needs say: drop them for invisible materials.
-        texScene.materials = scene.materials;
-        for (std::size_t i = 0; i < visible.size(); ++i) {
-            if (!visible[i]) {
-                texScene.materials[i].albedoTexture.reset();
-            }
-        }
-        forTextures = &texScene;
-    }
-    pf.textures = prepareTextures(*forTextures, texNeeds);
-    st.ms.textures = msSince(t0);
-    st.texturesGenerated = static_cast<int>(pf.textures.owned.size());
-    for (const auto& t : pf.textures.owned) {
-        st.textureBytes += t->bytes();
-    }
-    return pf;
-}
-
-namespace {
-
-// The value of every EXR channel of `frame` (exrChannels' names and order) at buffer index `i`.
-std::vector<std::pair<std::string, float>> channelsAt(const Scene& scene, const Frame& frame,
-                                                      std::size_t i) {
-    std::vector<std::pair<std::string, float>> out;
-    for (const ExrChannel& c : exrChannels(scene, frame)) {
-        out.emplace_back(c.name, c.plane[i * static_cast<std::size_t>(c.stride)]);
-    }
-    return out;
-}
-
-// The pixel-centre view's G-buffer of the quad, as the frame resolves it.
-void resolveQuad(const Scene& scene, const PreparedFrame& pf, const Rect& quad, GBuffer& gb) {
-    gb.allocate(quad.width(), quad.height(), pf.needs.gbuffer);
-    gb.originX = quad.x0;
-    gb.originY = quad.y0;
-    resolveTile(pf.resolveContext(scene), quad, gb);
-}
-
-// A frame's values at pixel (x, y) into `f`.
-void takePixel(const Scene& scene, const Frame& frame, int x, int y, PixelFrame& f) {
-    const std::size_t p =
-        static_cast<std::size_t>(y) * static_cast<std::size_t>(frame.layers.width) +
-        static_cast<std::size_t>(x);
-    for (int c = 0; c < 4; ++c) {
-        f.beauty[static_cast<std::size_t>(c)] = frame.layers.beauty[4 * p + c];
-    }
-    for (int c = 0; c < 3; ++c) {
-        f.display[static_cast<std::size_t>(c)] = frame.display[3 * p + c];
-        f.srgb8[static_cast<std::size_t>(c)] = frame.srgb8[3 * p + c];
-    }
-    f.channels = channelsAt(scene, frame, p);
-}
-
-} // namespace
 
 Rect regionWindow(const Scene& scene, const Rect& region) {
     const int W = scene.render.width, H = scene.render.height, t = scene.render.tileSize;
@@ -781,72 +355,6 @@ Rect regionWindow(const Scene& scene, const Rect& region) {
     return Rect{down(std::max(0, region.x0 - halo)), down(std::max(0, region.y0 - halo)),
                 std::min(W, up(std::min(W, region.x1 + halo))),
                 std::min(H, up(std::min(H, region.y1 + halo)))};
-}
-
-PixelFrame renderPixel(const Scene& scene, int x, int y, ComposeProbe* probe) {
-    PixelFrame f;
-    const int W = scene.render.width, H = scene.render.height;
-    // The pixel's quad: its other pixels are the helper pixels of its derivatives.
-    const int qx = x & ~1, qy = y & ~1;
-    const Rect quad{qx, qy, std::min(qx + 2, W), std::min(qy + 2, H)};
-    const bool oneFloatView =
-        scene.render.samplesPerPixel == 1 && scene.render.precision == Precision::Float;
-    if (scene.render.compose.bloom.enabled || !oneFloatView) {
-        RenderStats stats;
-        RenderOptions opts;
-        opts.composeProbe = probe;
-        opts.keepDisplay = true;
-        if (scene.render.compose.bloom.enabled) {
-            f.method = "frame"; // bloom spreads light across the image: the whole frame
-            f.prepared = prepareFrame(scene, stats);
-        } else {
-            // Supersampled or double: every view of the frame inside the quad only. A sample's
-            // view may see other materials than the centre's, so every material's textures.
-            f.method = "window";
-            opts.window = quad;
-            f.prepared = prepareFrameFor(scene, quad, stats, /*everyMaterial=*/true);
-        }
-        const Frame frame = renderPrepared(scene, f.prepared, opts, stats);
-        takePixel(scene, frame, x, y, f);
-        resolveQuad(scene, f.prepared, quad, f.gbuffer);
-        return f;
-    }
-    f.method = "quad";
-    RenderStats stats;
-    f.prepared = prepareFrameFor(scene, quad, stats);
-    const PreparedFrame& pf = f.prepared;
-    resolveQuad(scene, pf, quad, f.gbuffer);
-
-    // The lighting pass on the quad (a window of layer buffers) and post of the pixel: a frame
-    // of the quad's size, whose channels are the EXR's.
-    Frame win;
-    win.gbuffer = f.gbuffer;
-    const Vec3 bg = scene.render.background;
-    allocateLayerBuffers(win.layers, quad.width(), quad.height(), pf.needs,
-                         scene.outputWanted(Output::Layers), scene.outputWanted(Output::Position),
-                         bg);
-    win.layers.originX = quad.x0;
-    win.layers.originY = quad.y0;
-    LightingCounts counts;
-    shadeTile(makeLightingFrame(scene, pf.needs, pf.camera), gbufferView(f.gbuffer), quad,
-              win.layers, counts, &bg);
-    const std::size_t i = win.layers.index(x, y);
-    for (int c = 0; c < 4; ++c) {
-        f.beauty[static_cast<std::size_t>(c)] = win.layers.beauty[4 * i + c];
-    }
-    // Compose and Copy are per pixel without bloom: a 1x1 image gives the frame's values.
-    const float rgb[3] = {f.beauty[0], f.beauty[1], f.beauty[2]};
-    ComposeProbe one;
-    postProcess(scene.render.compose, 1, 1, rgb, f.display.data(), probe ? &one : nullptr);
-    if (probe != nullptr) {
-        probe->filled = one.filled;
-        probe->trace = one.trace;
-    }
-    encodeSrgb8(f.display.data(), 1, f.srgb8.data());
-    win.display.assign(3 * static_cast<std::size_t>(quad.width() * quad.height()), 0.0f);
-    std::copy_n(f.display.data(), 3, win.display.data() + 3 * i);
-    f.channels = channelsAt(scene, win, i);
-    return f;
 }
 
 Frame render(const Scene& scene, const RenderOptions& options) {
@@ -897,8 +405,9 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     st.precision = scene.render.precision;
     if (n == 1 && !dbl) {
         frame.sums = SampleSums{}; // a recycled frame's sums are not needed
-        resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options, 0.0,
-                        1.0, frame, counts);
+        const ResolveContext ctx = pf.resolveContext(scene);
+        resolveAndShade(ViewPass{&ctx, &pf.tileHasCoverage, &lf, background, &options}, frame,
+                        counts);
     } else {
         // Supersampling (docs/sampling.md): each sample is a whole view with the camera
         // shifted by its offset, resolved and shaded into the frame's buffers and added to
@@ -918,6 +427,10 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         raster::RasterResult raster;
         std::vector<std::uint8_t> coverage;
         CameraSetup camera;
+        const ResolveContext centreCtx = pf.resolveContext(scene);
+        // The pixel-centre view (prepareFrame's): its visibility, camera and lighting frame.
+        ViewPass centreView{&centreCtx, &pf.tileHasCoverage, &lf, background, &options};
+        centreView.doublePrecision = dbl;
         ResolveContext ctx = pf.resolveContext(scene);
         ctx.raster = &raster; // each sample's own visibility
         std::vector<ConstantTile> constantTiles;
@@ -935,19 +448,27 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
             if (n == 1) {
                 // Double at one sample: the pixel centre, prepareFrame's view, which gives the
                 // G-buffer outputs too.
-                resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background,
-                                options, 0.0, 1.0, frame, counts, &sums, dbl, wantGBuffer);
+                ViewPass view = centreView;
+                view.sums = &sums;
+                view.storeGBuffer = wantGBuffer;
+                resolveAndShade(view, frame, counts);
                 continue;
             }
             rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, options.window, camera, raster,
                           coverage, st);
-            resolveAndShade(ctx, coverage, lightingFrame(scene, pf.needs, camera, options),
-                            background, options, i / views, 1.0 / views, frame, counts, &sums, dbl,
-                            false, options.reuseConstantTiles ? &constantTiles : nullptr);
+            const LightingFrame sampleLf = lightingFrame(scene, pf.needs, camera, options);
+            ViewPass view{&ctx, &coverage, &sampleLf, background, &options, i / views, 1.0 / views};
+            view.sums = &sums;
+            view.doublePrecision = dbl;
+            view.constantTiles = options.reuseConstantTiles ? &constantTiles : nullptr;
+            resolveAndShade(view, frame, counts);
         }
         if (centre) {
-            resolveAndShade(pf.resolveContext(scene), pf.tileHasCoverage, lf, background, options,
-                            n / views, 1.0 / views, frame, counts, nullptr, dbl, dbl);
+            ViewPass view = centreView;
+            view.progressBase = n / views;
+            view.progressSpan = 1.0 / views;
+            view.storeGBuffer = dbl;
+            resolveAndShade(view, frame, counts);
         }
         t0 = Clock::now();
         storeSums(sums, wsum, frame.layers, dbl, options.window);

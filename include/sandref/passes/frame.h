@@ -182,4 +182,16 @@ struct PreparedFrame {
                                    const RenderOptions& options, RenderStats stats,
                                    Frame&& recycle = {});
 
+template <typename T>
+struct GBufferViewT; // passes/lighting.h
+using GBufferView = GBufferViewT<float>;
+
+// The lighting pass (passes/lighting.h) and post on a G-buffer view: what renderPrepared runs
+// after its resolve, and what `sandref relight` runs on a stored G-buffer. Fills frame.layers (the
+// layer and position planes that scene.render.outputs ask for), frame.display (Compose or Copy,
+// before encode8), frame.srgb8 and the lighting and post figures of frame.stats; frame.camera must
+// be set.
+void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& gb,
+                const RenderOptions& options, Frame& frame);
+
 } // namespace sandref

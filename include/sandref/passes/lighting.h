@@ -196,11 +196,4 @@ void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Re
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,
                   RenderStats& stats);
 
-// The lighting pass and post on a G-buffer view: what renderPrepared runs after its resolve, and
-// what `sandref relight` runs on a stored G-buffer. Fills frame.layers (the layer and position
-// planes that scene.render.outputs ask for), frame.display (Compose or Copy, before encode8),
-// frame.srgb8 and the lighting and post figures of frame.stats; frame.camera must be set.
-void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& gb,
-                const RenderOptions& options, Frame& frame);
-
 } // namespace sandref

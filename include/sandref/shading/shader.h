@@ -131,6 +131,17 @@ struct MaterialTerms {
     Vec3T<T> kcOc{T(0)};
     Vec3T<T> kcGl{T(0)};
     Vec3T<T> kcSp{T(0)}; // k_sp * C_sp (times the pixel's P in PixelTerms)
+
+    // Whether this material's combination reads the view vector V, and through it the
+    // position P, besides the lights' directions: the rim, ocean, glint and sparkle terms do,
+    // and so does an Oren-Nayar diffuse; a switched-off diffuse, Contrast and Lambert do not.
+    // Where it is false and every light is directional, a pixel's values depend on its
+    // G-buffer inputs alone (docs/sampling.md, "Tiles that do not change").
+    [[nodiscard]] bool readsViewOrPosition() const noexcept {
+        const bool viewFreeDiffuse =
+            !diffuseOn || model == DiffuseModel::Contrast || model == DiffuseModel::Lambert;
+        return rimOn || oceanOn || glintOn || sparkleOn || !viewFreeDiffuse;
+    }
 };
 
 template <typename T>
