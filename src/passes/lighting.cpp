@@ -14,8 +14,10 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include "light_culling.h"
 #include "sandref/core/parallel.h"
 #include "sandref/core/tiles.h"
+#include "sandref/passes/detail/lighting_internal.h"
 #include "sandref/passes/frame.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/shading/common.h"
@@ -27,6 +29,7 @@
 
 #include <hwy/highway.h>
 
+#include "sandref/shading/lights-inl.h"
 #include "sandref/shading/shade-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -38,8 +41,8 @@ namespace lanes {
 // order (the scalar form reconstructPosition is this at one lane). px, py: the pixel's column
 // and its row counted bottom-up (GL window rows), as floats.
 template <class D>
-HWY_INLINE V3T<D> ReconstructPositionL(D d, const CameraSetup& cam, VT<D> px, VT<D> py,
-                                       VT<D> depth) {
+HWY_INLINE V3T<D> ReconstructPosition(D d, const CameraSetup& cam, VT<D> px, VT<D> py,
+                                      VT<D> depth) {
     using T = hn::TFromD<D>;
     const VT<D> W = hn::Set(d, static_cast<T>(cam.width));
     const VT<D> H = hn::Set(d, static_cast<T>(cam.height));
@@ -64,66 +67,6 @@ HWY_INLINE V3T<D> ReconstructPositionL(D d, const CameraSetup& cam, VT<D> px, VT
             hn::Set(d, M[3][c]));
     }
     return V3T<D>{hn::Div(h[0], h[3]), hn::Div(h[1], h[3]), hn::Div(h[2], h[3])};
-}
-
-// A point light's distance attenuation per lane (scene/scene.h, pointLightAttenuation, in
-// the same order; the light's falloff and range are the same for every lane).
-template <class D>
-HWY_INLINE VT<D> AttenuationL(D d, const Light& light, VT<D> dist) {
-    using T = hn::TFromD<D>;
-    const VT<D> d2 = hn::Mul(dist, dist);
-    const VT<D> minD2 = hn::Set(d, static_cast<T>(1e-4));
-    const VT<D> d2Floored = hn::IfThenElse(hn::Gt(d2, minD2), d2, minD2);
-    const VT<D> one = hn::Set(d, T(1));
-    VT<D> a = light.falloff == Falloff::InverseSquare ? hn::Div(one, d2Floored) : one;
-    if (light.range > 0.0f) {
-        if (light.falloff == Falloff::InverseSquare) {
-            const VT<D> r = hn::Div(dist, hn::Set(d, static_cast<T>(light.range)));
-            const VT<D> r2 = hn::Mul(r, r);
-            const VT<D> w = Sat(d, hn::Sub(one, hn::Mul(r2, r2))); // no light beyond range
-            a = hn::Mul(a, hn::Mul(w, w));
-        } else {
-            a = hn::IfThenZeroElse(hn::Gt(dist, hn::Set(d, static_cast<T>(light.range))), a);
-        }
-    }
-    return a;
-}
-
-// The lights reaching each lane's P, in order: f(L, E, reach) for each light that reaches at
-// least one lane of `valid`. Zero irradiance, out of range, or a light on the surface: the
-// lane is skipped and counted in `skipped`; `reaching` counts the (lane, light) pairs shaded.
-template <class D, class F>
-HWY_INLINE void ForEachLightL(D d, std::span<const FrameLight> lights, const V3T<D>& P, MT<D> valid,
-                              std::uint64_t& reaching, std::uint64_t& skipped, const F& f) {
-    using T = hn::TFromD<D>;
-    const VT<D> z = hn::Zero(d);
-    const std::uint64_t lanes = hn::CountTrue(d, valid);
-    for (const FrameLight& fl : lights) {
-        const Light& light = fl.light;
-        const Vec3T<T>& CI = fl.ci<T>();
-        if (light.type == LightType::Directional) {
-            const Vec3T<T>& E = CI; // spec §2: C I per channel
-            if (E.x == T(0) && E.y == T(0) && E.z == T(0)) {
-                skipped += lanes;
-                continue;
-            }
-            reaching += lanes;
-            f(Set3(d, Vec3T<T>(light.direction)), Set3(d, E), valid);
-            continue;
-        }
-        const V3T<D> dv = Sub3(Set3(d, Vec3T<T>(light.position)), P);
-        const VT<D> dist = hn::Sqrt(Dot3(dv, dv));
-        const VT<D> att = AttenuationL(d, light, dist);
-        const V3T<D> E = MulS(Set3(d, CI), att); // spec §2: C I first
-        const MT<D> black = hn::And(hn::And(hn::Eq(E.x, z), hn::Eq(E.y, z)), hn::Eq(E.z, z));
-        const MT<D> reach = hn::And(valid, hn::AndNot(black, hn::Gt(dist, z)));
-        const std::uint64_t n = hn::CountTrue(d, reach);
-        reaching += n;
-        skipped += lanes - n;
-        if (n != 0) {
-            f(DivS(dv, dist), E, reach);
-        }
-    }
 }
 
 // The pixels of one vector, gathered from the G-buffer view (absent planes take their
@@ -203,8 +146,8 @@ HWY_INLINE LoadedL<D> LoadStaged(D d, const CameraSetup& cam, const GBufferViewT
                                  const StagedPixels<T>& s) {
     LoadedL<D> l;
     l.P = gb.hasPosition() ? Load3(d, s.P)
-                           : ReconstructPositionL(d, cam, hn::LoadU(d, s.px), hn::LoadU(d, s.pyUp),
-                                                  hn::LoadU(d, s.depth));
+                           : ReconstructPosition(d, cam, hn::LoadU(d, s.px), hn::LoadU(d, s.pyUp),
+                                                 hn::LoadU(d, s.depth));
     l.in.N = Load3(d, s.N);
     l.in.albedo = Load3(d, s.A);
     l.in.roughness = hn::LoadU(d, s.roughness);
@@ -265,7 +208,7 @@ HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferViewT<T>
         static_assert(HWY_MAX_BYTES / sizeof(float) <= 64);
         const VT<D> px = hn::Add(hn::Set(d, static_cast<T>(x)), hn::Load(d, kLaneOffsets));
         const VT<D> py = hn::Set(d, static_cast<T>(cam.height - 1 - y));
-        l.P = ReconstructPositionL(d, cam, px, py, LoadChannel(d, gb.windowDepth, i, 0.0f));
+        l.P = ReconstructPosition(d, cam, px, py, LoadChannel(d, gb.windowDepth, i, 0.0f));
     }
     using View = GBufferViewT<T>;
     l.in.N = LoadPlane3(d, gb.normal, i, View::kAbsentNormal);
@@ -277,20 +220,18 @@ HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferViewT<T>
 
 // The lighting pass's work for one vector of pixels of one material with mask value `sand`
 // (the one definition the pass and shadeGBufferPixel share): P stored or reconstructed
-// (spec §2), V = viewVector, the lights that reach P, and the combination of shade-inl.h.
+// (spec §2), V (ViewVector), the lights that reach P (ForEachLight, shading/lights-inl.h), and the
+// combination of shade-inl.h.
 template <class D, class Recorder, typename T = hn::TFromD<D>>
-HWY_INLINE ResultL<D> ShadeLoadedL(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
-                                   const MaterialTerms<T>& m, LoadedL<D>& l, std::size_t count,
-                                   const Recorder& rec, LaneCounts& counts) {
+HWY_INLINE ResultL<D> ShadeLoaded(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
+                                  const MaterialTerms<T>& m, LoadedL<D>& l, std::size_t count,
+                                  const Recorder& rec, LaneCounts& counts) {
     const CameraSetup& cam = lf.camera;
     const MT<D> valid = hn::FirstN(d, count);
-    // V = safeNormalize(camPos - P, -camForward) (spec §2, spec §3); the eye and forward are
-    // the camera's float values, widened for the double pipeline
-    l.in.V =
-        SafeNormalize(d, Sub3(Set3(d, Vec3T<T>(cam.eye)), l.P), Set3(d, -Vec3T<T>(cam.forward)));
+    l.in.V = ViewVector(d, cam.eye, cam.forward, l.P); // spec §2, spec §3 (lights-inl.h)
     const V3T<D>& P = l.P;
     const auto each = [&](const auto& f) {
-        ForEachLightL(d, lights, P, valid, counts.reaching, counts.skipped, f);
+        ForEachLight(d, lights, P, valid, counts.reaching, counts.skipped, f);
     };
     const ResultL<D> r = ShadeL(d, l.in, m, Vec3T<T>(lf.ambient), each, rec);
     counts.bad += hn::CountTrue(d, hn::And(valid, r.normalFallback));
@@ -303,7 +244,7 @@ HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, std::span<const
                                    const StagedPixels<T>& s, std::size_t count, const Recorder& rec,
                                    V3T<D>& P, LaneCounts& counts) {
     LoadedL<D> l = LoadStaged(d, lf.camera, gb, s);
-    const ResultL<D> r = ShadeLoadedL(d, lf, lights, m, l, count, rec, counts);
+    const ResultL<D> r = ShadeLoaded(d, lf, lights, m, l, count, rec, counts);
     P = l.P;
     return r;
 }
@@ -324,7 +265,7 @@ HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, std::span<const Fr
                                 int x, int y, const TileOutputs<T>& o, LaneCounts& lc) {
     const std::size_t N = hn::Lanes(d);
     LoadedL<D> l = LoadRun(d, lf.camera, gb, i, x, y);
-    const ResultL<D> r = ShadeLoadedL(d, lf, lights, m, l, N, NoTraceL{}, lc);
+    const ResultL<D> r = ShadeLoaded(d, lf, lights, m, l, N, NoTraceL{}, lc);
     hn::StoreInterleaved4(r.total.x, r.total.y, r.total.z, hn::Set(d, T(1)), d, o.beauty + 4 * i);
     for (std::size_t l2 = 0; l2 < o.planes.size(); ++l2) {
         if (o.planes[l2] != nullptr) {
@@ -346,7 +287,7 @@ HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, std::span<const Fr
 template <typename T>
 inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> lights,
                       const GBufferViewT<T>& gb, const Rect& tile, LayerBuffersT<T>& out,
-                      const Vec3* background, std::uint64_t* counts) {
+                      const Vec3* background, detail::TileCounts& counts) {
     using D = hn::ScalableTag<T>;
     const D d;
     const std::size_t N = hn::Lanes(d);
@@ -491,25 +432,25 @@ inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> light
         }
         groupStart = groupEnd;
     }
-    counts[0] += shadedInScan + n;
-    counts[1] += lc.reaching;
-    counts[2] += lc.skipped;
-    counts[3] += lc.bad;
-    counts[4] += sandShaded;
+    counts.shaded += shadedInScan + n;
+    counts.evaluations += lc.reaching;
+    counts.skipped += lc.skipped;
+    counts.badNormals += lc.bad;
+    counts.sand += sandShaded;
 }
 
 } // namespace lanes
 
 void ShadeTileLanes(const LightingFrame& lf, const FrameLight* lights, std::size_t lightCount,
                     const GBufferView& gb, const Rect& tile, LayerBuffers& out,
-                    const Vec3* background, std::uint64_t* counts) {
+                    const Vec3* background, detail::TileCounts& counts) {
     lanes::ShadeTile(lf, std::span<const FrameLight>(lights, lightCount), gb, tile, out, background,
                      counts);
 }
 void ShadeTileLanesDouble(const LightingFrame& lf, const FrameLight* lights, std::size_t lightCount,
                           const GBufferViewT<double>& gb, const Rect& tile,
                           LayerBuffersT<double>& out, const Vec3* background,
-                          std::uint64_t* counts) {
+                          detail::TileCounts& counts) {
     lanes::ShadeTile(lf, std::span<const FrameLight>(lights, lightCount), gb, tile, out, background,
                      counts);
 }
@@ -532,6 +473,25 @@ LightingCounts& LightingCounts::operator+=(const LightingCounts& o) noexcept {
     return *this;
 }
 
+namespace detail {
+
+LightingCounts tileLightingCounts(const TileCounts& c, std::uint64_t culled) noexcept {
+    if (c.shaded == 0) {
+        return {}; // a tile without coverage: nothing shaded, not counted
+    }
+    LightingCounts t;
+    t.shaded = c.shaded;
+    t.evaluations = c.evaluations;
+    t.skipped = c.skipped + culled * c.shaded;
+    t.badNormals = c.badNormals;
+    t.tiles = 1;
+    t.tileLightsCulled = culled;
+    t.sand = c.sand;
+    return t;
+}
+
+} // namespace detail
+
 void storeLightingCounts(const LightingCounts& c, RenderStats& stats) noexcept {
     stats.pixelsShaded = c.shaded;
     stats.lightEvaluations = c.evaluations;
@@ -540,137 +500,6 @@ void storeLightingCounts(const LightingCounts& c, RenderStats& stats) noexcept {
     stats.tilesShaded = c.tiles;
     stats.tileLightsCulled = c.tileLightsCulled;
     stats.sandPixelsShaded = c.sand;
-}
-
-void allocateLayerBuffers(LayerBuffers& out, int width, int height, const FrameNeeds& needs,
-                          bool wantLayerPlanes, bool wantPosition, const Vec3& background,
-                          bool fill) {
-    out.width = width;
-    out.height = height;
-    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    // resizeForOverwrite keeps an earlier frame's memory; every value is then written by the
-    // fill (here, or the caller's per tile), so nothing of that frame survives.
-    resizeForOverwrite(out.beauty, 4 * n);
-    for (std::size_t l = 0; l < out.layer.size(); ++l) {
-        Buffer<float>& plane = out.layer[l];
-        if ((wantLayerPlanes && needs.layer[l]) || needs.layerPlane[l]) {
-            resizeForOverwrite(plane, 3 * n);
-        } else {
-            plane.clear();
-            plane.shrink_to_fit(); // a layer this frame does not need holds no memory
-        }
-    }
-    if (wantPosition || needs.positionPlane) {
-        resizeForOverwrite(out.position, 3 * n);
-    } else {
-        out.position.clear();
-        out.position.shrink_to_fit();
-    }
-    if (fill) {
-        parallelFor(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& r) {
-            fillLayerRect(out, Rect{0, r.begin(), width, r.end()}, background);
-        });
-    }
-}
-
-template <typename T>
-void fillLayerRect(LayerBuffersT<T>& out, const Rect& r, const Vec3& background) noexcept {
-    for (int y = r.y0; y < r.y1; ++y) {
-        const std::size_t i0 = out.index(r.x0, y);
-        const std::size_t i1 = i0 + static_cast<std::size_t>(r.x1 - r.x0);
-        T* beauty = out.beauty.data();
-        for (std::size_t i = i0; i < i1; ++i) {
-            beauty[4 * i] = T(background.x);
-            beauty[4 * i + 1] = T(background.y);
-            beauty[4 * i + 2] = T(background.z);
-            beauty[4 * i + 3] = T(0);
-        }
-        for (Buffer<T>& plane : out.layer) {
-            if (!plane.empty()) {
-                std::fill(plane.data() + 3 * i0, plane.data() + 3 * i1, T(0));
-            }
-        }
-        if (!out.position.empty()) {
-            std::fill(out.position.data() + 3 * i0, out.position.data() + 3 * i1, T(0));
-        }
-    }
-}
-template void fillLayerRect(LayerBuffersT<float>&, const Rect&, const Vec3&) noexcept;
-template void fillLayerRect(LayerBuffersT<double>&, const Rect&, const Vec3&) noexcept;
-
-namespace {
-
-template <typename T>
-GBufferViewT<T> viewOf(const GBufferT<T>& gb) noexcept {
-    GBufferViewT<T> v;
-    v.width = gb.width;
-    v.height = gb.height;
-    v.originX = gb.originX;
-    v.originY = gb.originY;
-    v.material = gb.material.data();
-    const auto one = [](const Buffer<T>& b) {
-        return GBufferChannelT<T>{b.empty() ? nullptr : b.data(), 1};
-    };
-    const auto three = [](const Buffer<T>& b) {
-        std::array<GBufferChannelT<T>, 3> c{};
-        if (!b.empty()) {
-            for (std::size_t k = 0; k < 3; ++k) {
-                c[k] = GBufferChannelT<T>{b.data() + k, 3};
-            }
-        }
-        return c;
-    };
-    v.windowDepth = one(gb.depth);
-    v.normal = three(gb.normal);
-    v.albedo = three(gb.albedo);
-    v.roughness = one(gb.roughness);
-    v.sparkle = one(gb.sparkle);
-    return v;
-}
-
-} // namespace
-
-GBufferView gbufferView(const GBuffer& gb) noexcept {
-    return viewOf(gb);
-}
-
-GBufferViewT<double> gbufferView(const GBufferT<double>& gb) noexcept {
-    return viewOf(gb);
-}
-
-std::vector<FrameLight> frameLights(const Scene& scene) {
-    std::vector<FrameLight> out;
-    out.reserve(scene.lights.size());
-    for (const Light& light : scene.lights) {
-        // spec §2: C I, in float and in double
-        out.push_back(FrameLight{light, light.color * light.intensity,
-                                 DVec3(light.color) * static_cast<double>(light.intensity)});
-    }
-    return out;
-}
-
-MaterialConstants materialConstants(const ShadingParams& p) {
-    MaterialConstants mc;
-    mc.sand = p.sand;
-    ShadingParams asMask = p;
-    for (int m = 0; m < 2; ++m) {
-        asMask.sand = m == 1;
-        mc.terms[static_cast<std::size_t>(m)] = materialTerms<float>(asMask);
-        mc.termsDouble[static_cast<std::size_t>(m)] = materialTerms<double>(asMask);
-    }
-    return mc;
-}
-
-LightingFrame makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
-                                const CameraSetup& cam) {
-    LightingFrame lf;
-    lf.camera = cam;
-    lf.ambient = scene.ambient;
-    lf.lights = frameLights(scene);
-    for (const ShadingParams& p : needs.shading) {
-        lf.materials.push_back(materialConstants(p));
-    }
-    return lf;
 }
 
 namespace {
@@ -684,7 +513,7 @@ HWY_EXPORT(ShadeTileLanesDouble);
 
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
     const D1 d;
-    const ln::V3T<D1> P = ln::ReconstructPositionL(
+    const ln::V3T<D1> P = ln::ReconstructPosition(
         d, cam, hn::Set(d, static_cast<float>(x)),
         hn::Set(d, static_cast<float>(cam.height - 1 - y)), hn::Set(d, depth));
     return ln::Lane0<D1>(P);
@@ -695,10 +524,10 @@ std::size_t gatherLights(std::span<const FrameLight> lights, const Vec3& P, Ligh
     const D1 d;
     std::uint64_t reaching = 0;
     std::size_t n = 0;
-    ln::ForEachLightL(d, lights, ln::Set3(d, P), hn::FirstN(d, 1), reaching, skipped,
-                      [&](const ln::V3T<D1>& L, const ln::V3T<D1>& E, ln::MT<D1>) {
-                          out[n++] = LightSample<float>{ln::Lane0<D1>(L), ln::Lane0<D1>(E)};
-                      });
+    ln::ForEachLight(d, lights, ln::Set3(d, P), hn::FirstN(d, 1), reaching, skipped,
+                     [&](const ln::V3T<D1>& L, const ln::V3T<D1>& E, ln::MT<D1>) {
+                         out[n++] = LightSample<float>{ln::Lane0<D1>(L), ln::Lane0<D1>(E)};
+                     });
     return n;
 }
 
@@ -740,148 +569,15 @@ ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, in
 
 namespace {
 
-// Whether directional light `L` provably adds nothing to any covered pixel of `r`: every
-// pixel's G-buffer normal N faces away from it by a margin (N.L < -1e-4 |N|, so the shading's
-// dot of the normalised N is negative too) and, for a sand pixel, so does the contrast normal
-// (N.x, ys N.y, N.z), and the material masks its lobes by N.L (maskSpecByNdotL). Then every
-// diffuse model gives 0, Lambert gives 0 and the lobes are masked: the light's terms are +0
-// and leave every sum's bits as they are. A missing or zero normal (shaded as +Y) never
-// passes. Stops at the first pixel that does not pass.
-template <typename T>
-bool directionalBelowTile(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
-                          const Vec3& Lf) noexcept {
-    if (!GBufferViewT<T>::present(gb.normal)) {
-        return false;
-    }
-    const bool storedMask = gb.sandMask.present();
-    for (int y = r.y0; y < r.y1; ++y) {
-        for (int x = r.x0; x < r.x1; ++x) {
-            const std::size_t i = gb.index(x, y);
-            const std::uint16_t mat = gb.material[i];
-            if (mat == GBuffer::kNoMaterial) {
-                continue;
-            }
-            const MaterialConstants& mc = lf.materials[mat];
-            const bool sand = storedMask ? gb.sandMask.at(i) >= T(0.5) : mc.sand;
-            const MaterialTerms<T>& m = mc.template of<T>(sand);
-            const Vec3T<T> L(Lf);
-            const Vec3T<T> N{gb.normal[0].at(i), gb.normal[1].at(i), gb.normal[2].at(i)};
-            const T margin = static_cast<T>(-1e-4) * std::sqrt(dot3(N, N));
-            if (!(dot3(N, L) < margin)) {
-                return false;
-            }
-            if (m.sand) {
-                const T contrast = (N.x * L.x + (m.ys * N.y) * L.y) + N.z * L.z;
-                if (!(contrast < margin) || !m.maskSpec) {
-                    return false;
-                }
-            }
-        }
-    }
-    return true;
-}
-
-// The world-space box that holds every covered pixel's position in `r`: from the stored positions,
-// or from the depth range and the tile's corners (the frustum slice of the tile between its nearest
-// and farthest depth is the hull of those eight points). False when nothing in `r` is covered.
-template <typename T>
-bool tileBounds(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r, DVec3& lo,
-                DVec3& hi) noexcept {
-    bool covered = false;
-    lo = DVec3(std::numeric_limits<double>::infinity());
-    hi = -lo;
-    T dmin = T(1), dmax = T(0);
-    const bool stored = gb.hasPosition();
-    for (int y = r.y0; y < r.y1; ++y) {
-        for (int x = r.x0; x < r.x1; ++x) {
-            const std::size_t i = gb.index(x, y);
-            if (gb.material[i] == GBuffer::kNoMaterial) {
-                continue;
-            }
-            covered = true;
-            if (stored) {
-                const DVec3 p{gb.position[0].at(i), gb.position[1].at(i), gb.position[2].at(i)};
-                lo = glm::min(lo, p);
-                hi = glm::max(hi, p);
-            } else {
-                const T z = gb.windowDepth.at(i);
-                dmin = std::min(dmin, z);
-                dmax = std::max(dmax, z);
-            }
-        }
-    }
-    if (!covered) {
-        return false;
-    }
-    if (!stored) {
-        const CameraSetup& cam = lf.camera;
-        const DMat4 inv = glm::inverse(cam.viewProj);
-        for (const int cx : {r.x0, r.x1}) {
-            for (const int cy : {r.y0, r.y1}) {
-                for (const T z : {dmin, dmax}) {
-                    const DVec4 ndc{2.0 * cx / cam.width - 1.0, 1.0 - 2.0 * cy / cam.height,
-                                    2.0 * static_cast<double>(z) - 1.0, 1.0};
-                    const DVec4 h = inv * ndc;
-                    const DVec3 p = DVec3(h) / h.w;
-                    lo = glm::min(lo, p);
-                    hi = glm::max(hi, p);
-                }
-            }
-        }
-    }
-    return std::isfinite(lo.x + lo.y + lo.z + hi.x + hi.y + hi.z);
-}
-
-// The lights that may reach some covered pixel of `r`, in scene order, into `kept`; returns how
-// many were culled. A point light with a
-// range is culled when the tile's box lies beyond the range (with a margin for the float
-// reconstruction of P: its attenuation is then exactly 0 in every pixel); a directional light
-// when directionalBelowTile says so. Zero-irradiance lights are left to the per-pixel skip.
-template <typename T>
-std::uint64_t cullTileLights(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
-                             std::vector<FrameLight>& kept) {
-    kept.clear();
-    std::uint64_t culled = 0;
-    DVec3 lo, hi;
-    bool haveBounds = false, boundsDone = false;
-    for (const FrameLight& fl : lf.lights) {
-        const Light& light = fl.light;
-        const bool black = fl.CI.x == 0.0f && fl.CI.y == 0.0f && fl.CI.z == 0.0f;
-        bool cull = false;
-        if (!black && light.type == LightType::Point && light.range > 0.0f) {
-            if (!boundsDone) {
-                haveBounds = tileBounds(lf, gb, r, lo, hi);
-                boundsDone = true;
-            }
-            if (haveBounds) {
-                const DVec3 p(light.position);
-                const DVec3 q = glm::clamp(p, lo, hi);
-                const double scale = std::max({glm::length(lo), glm::length(hi), 1.0});
-                cull = glm::length(p - q) >
-                       static_cast<double>(light.range) * (1.0 + 1e-3) + 1e-3 * scale;
-            }
-        } else if (!black && light.type == LightType::Directional) {
-            cull = directionalBelowTile(lf, gb, r, light.direction);
-        }
-        if (cull) {
-            ++culled;
-        } else {
-            kept.push_back(fl);
-        }
-    }
-    return culled;
-}
-
 template <typename T>
 void shadeTileT(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
                 LayerBuffersT<T>& out, LightingCounts& counts, const Vec3* background) {
-    // shaded, light evaluations, skipped, bad normals, shaded with the sand terms (M = 1)
-    std::uint64_t c[5] = {0, 0, 0, 0, 0};
+    detail::TileCounts c;
     std::uint64_t culled = 0;
     std::span<const FrameLight> lights = lf.lights;
     thread_local std::vector<FrameLight> kept;
     if (lf.cullLightsPerTile && !lf.lights.empty()) {
-        culled = cullTileLights(lf, gb, r, kept);
+        culled = detail::cullTileLights(lf, gb, r, kept);
         lights = kept;
     }
     if constexpr (std::is_same_v<T, float>) {
@@ -891,14 +587,7 @@ void shadeTileT(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& 
         HWY_DYNAMIC_DISPATCH(ShadeTileLanesDouble)
         (lf, lights.data(), lights.size(), gb, r, out, background, c);
     }
-    if (c[0] == 0) {
-        return; // a tile without coverage: nothing shaded, not counted
-    }
-    // A culled light's (pixel, light) pairs are skipped, as the per-pixel skip counts them.
-    LightingCounts t{c[0], c[1], c[2] + culled * c[0], c[3], 1};
-    t.tileLightsCulled = culled;
-    t.sand = c[4];
-    counts += t;
+    counts += detail::tileLightingCounts(c, culled);
 }
 
 } // namespace
@@ -911,14 +600,6 @@ void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, La
 void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Rect& r,
                LayerBuffersT<double>& out, LightingCounts& counts, const Vec3* background) {
     shadeTileT(lf, gb, r, out, counts, background);
-}
-
-std::size_t tileLightsKept(const LightingFrame& lf, const GBufferView& gb, const Rect& r) {
-    if (!lf.cullLightsPerTile || lf.lights.empty()) {
-        return lf.lights.size();
-    }
-    std::vector<FrameLight> kept;
-    return lf.lights.size() - static_cast<std::size_t>(cullTileLights(lf, gb, r, kept));
 }
 
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,

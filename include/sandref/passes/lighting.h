@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sandref/passes/frame.h"
+#include "sandref/shading/lights.h"
 #include "sandref/shading/shader.h"
 
 namespace sandref {
@@ -67,22 +68,6 @@ using GBufferView = GBufferViewT<float>;
 // The frame's own G-buffer as a view (every allocated plane; the position is reconstructed).
 [[nodiscard]] GBufferView gbufferView(const GBuffer& gb) noexcept;
 [[nodiscard]] GBufferViewT<double> gbufferView(const GBufferT<double>& gb) noexcept;
-
-// A light with its per-frame constant: C * I (spec §2), formed once per frame, in float and in
-// double (the double pipeline's).
-struct FrameLight {
-    Light light;
-    Vec3 CI{0.0f};
-    DVec3 CId{0.0};
-    template <typename T>
-    [[nodiscard]] const Vec3T<T>& ci() const noexcept {
-        if constexpr (std::is_same_v<T, float>) {
-            return CI;
-        } else {
-            return CId;
-        }
-    }
-};
 
 // A material's constants for the pixels of either mask value: terms[0] shades M = 0 (plain
 // Lambert), terms[1] M = 1 (sand), both resolved once from the frame's ShadingParams.
@@ -142,10 +127,10 @@ struct ShadedPixel {
 
 // The lighting pass's work for covered pixel (x, y), the one definition the pass and the probe
 // share: P from the view's position plane when present, else reconstructed from its window depth
-// (spec §2); V = viewVector; N, albedo, roughness, sparkle and M from their planes (the defaults
-// of GBufferView where absent); the lights that reach P; and shadePixel with the material's
-// constants. `lights` is scratch space for lf.lights.size() samples; `trace` (may be null)
-// receives shadePixel's trace.
+// (spec §2); V (ViewVector, shading/lights-inl.h); N, albedo, roughness, sparkle and M from their
+// planes (the defaults of GBufferView where absent); the lights that reach P; and shadePixel with
+// the material's constants. `lights` is scratch space for lf.lights.size() samples; `trace` (may be
+// null) receives shadePixel's trace.
 [[nodiscard]] ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, int x,
                                             int y, ShadeTrace<float>* trace) noexcept;
 

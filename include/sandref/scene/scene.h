@@ -16,6 +16,7 @@
 #include "sandref/image/image_files.h"
 #include "sandref/scene/debug_views.h"
 #include "sandref/shading/compose_params.h"
+#include "sandref/shading/lights.h" // Light
 #include "sandref/shading/params.h"
 #include "sandref/texture/params.h"
 
@@ -29,47 +30,6 @@ struct Camera {
     double near = 0.1;
     double far = 1000.0;
 };
-
-enum class LightType : std::uint8_t { Directional, Point };
-
-// How a point light's irradiance falls off with distance d (metres).
-//   InverseSquare: 1 / max(d^2, 1e-4), windowed by range (see docs/scene-format.md)
-//   None:          1 inside range
-enum class Falloff : std::uint8_t { InverseSquare, None };
-
-struct Light {
-    LightType type = LightType::Directional;
-    Vec3 direction{0.0f, 0.4226183f, -0.9063078f}; // unit, towards the light (directional)
-    Vec3 position{0.0f};                           // point
-    Vec3 color{1.0f, 0.95f, 0.85f};                // linear RGB
-    float intensity = 1.0f; // directional: irradiance scale; point: radiant intensity (W/sr)
-    Falloff falloff = Falloff::InverseSquare;
-    float range = 0.0f; // point: 0 = unlimited; otherwise no light beyond range
-};
-
-// Distance attenuation of a point light at distance d metres (docs/scene-format.md, "Lights"):
-//   InverseSquare: a = 1 / max(d*d, 1e-4)        (the floor keeps a light at d = 0 finite)
-//   None:          a = 1
-//   range > 0:     a *= w, w = (sat(1 - (d/range)^4))^2 for InverseSquare (smooth window that
-//                  reaches 0 at range), w = (d <= range ? 1 : 0) for None.
-// Evaluated in float in exactly this order, so a GPU port can reproduce it operation by operation.
-[[nodiscard]] inline float pointLightAttenuation(const Light& light, float distance) noexcept {
-    constexpr float kMinDistanceSq = 1e-4f; // 1 cm: avoids the singularity at the light itself
-    const float d2 = distance * distance;
-    const float d2Floored = d2 > kMinDistanceSq ? d2 : kMinDistanceSq;
-    float a = (light.falloff == Falloff::InverseSquare) ? 1.0f / d2Floored : 1.0f;
-    if (light.range > 0.0f) {
-        if (light.falloff == Falloff::InverseSquare) {
-            const float r = distance / light.range;
-            const float r2 = r * r;
-            const float w = sat(1.0f - r2 * r2); // no light beyond range
-            a *= w * w;
-        } else if (distance > light.range) {
-            a = 0.0f;
-        }
-    }
-    return a;
-}
 
 // A texture read from an image file (PNG/EXR/TIFF through OpenImageIO).
 struct TextureFile {

@@ -131,11 +131,4 @@ struct HalfVector {
 template <typename T>
 [[nodiscard]] HalfVector<T> halfVector(const Vec3T<T>& L, const Vec3T<T>& V) noexcept;
 
-// V = safeNormalize(camPos - P, -camForward) (spec §2, lighting-pass inputs; spec §3, V zero).
-template <typename T>
-[[nodiscard]] inline Vec3T<T> viewVector(const Vec3T<T>& camPos, const Vec3T<T>& posWorld,
-                                         const Vec3T<T>& camForward) noexcept {
-    return safeNormalize(camPos - posWorld, -camForward);
-}
-
 } // namespace sandref

@@ -21,6 +21,10 @@
 #include "support/bits.h"
 #include "support/simd.h"
 
+#include <hwy/highway.h>
+
+#include "sandref/shading/lights-inl.h" // ViewVector at one lane
+
 using namespace sandref;
 
 namespace {
@@ -314,7 +318,13 @@ TEST_CASE("lighting pass: the one-lane path is shadePixel with the gathered ligh
             REQUIRE(n == sp.lightsReaching);
             REQUIRE(skipped == sp.lightsSkipped);
             ShadeInput<float> in;
-            in.V = viewVector(cam.eye, sp.P, cam.forward);
+            {
+                namespace hn = hwy::HWY_NAMESPACE;
+                namespace ln = HWY_NAMESPACE::lanes;
+                const hn::CappedTag<float, 1> d;
+                in.V = ln::Lane0<decltype(d)>(
+                    ln::ViewVector(d, cam.eye, cam.forward, ln::Set3(d, sp.P)));
+            }
             in.N = Vec3{gb.normal[3 * i], gb.normal[3 * i + 1], gb.normal[3 * i + 2]};
             in.albedo = Vec3{gb.albedo[3 * i], gb.albedo[3 * i + 1], gb.albedo[3 * i + 2]};
             in.roughness = gb.roughness[i];

@@ -333,24 +333,6 @@ TEST_CASE("loadScene: a missing file names the file", "[scene]") {
           "no/such/scene.json: cannot read scene file: No such file or directory");
 }
 
-TEST_CASE("pointLightAttenuation: inverse square inside a smooth range window", "[scene]") {
-    constexpr double kTol = 1e-6; // float evaluation of closed forms
-    Light l;
-    l.type = LightType::Point;
-    CHECK(pointLightAttenuation(l, 2.0f) == Approx(0.25).epsilon(kTol));
-    CHECK(pointLightAttenuation(l, 0.0f) == Approx(1e4).epsilon(kTol)); // floored at 1 cm
-    l.range = 4.0f;
-    // d/range = 0.5: window (1 - 1/16)^2 = 225/256
-    CHECK(pointLightAttenuation(l, 2.0f) == Approx(0.25 * 225.0 / 256.0).epsilon(kTol));
-    CHECK(pointLightAttenuation(l, 4.0f) == 0.0f);
-    CHECK(pointLightAttenuation(l, 5.0f) == 0.0f);
-    l.falloff = Falloff::None;
-    CHECK(pointLightAttenuation(l, 3.9f) == 1.0f);
-    CHECK(pointLightAttenuation(l, 4.1f) == 0.0f);
-    l.range = 0.0f;
-    CHECK(pointLightAttenuation(l, 1000.0f) == 1.0f);
-}
-
 TEST_CASE("docs/scene-format.md: the annotated example is a valid scene", "[scene]") {
     std::ifstream doc(std::string(SANDREF_SOURCE_DIR) + "/docs/scene-format.md");
     REQUIRE(doc);

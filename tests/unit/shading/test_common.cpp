@@ -145,15 +145,6 @@ TEMPLATE_TEST_CASE("halfVector: valid unit H, invalid when L + V ~ 0", "[lightin
     CHECK_FALSE(near.valid);
 }
 
-TEMPLATE_TEST_CASE("viewVector: towards the camera, -camForward when the camera is on the point",
-                   "[lighting][common][edge]", float, double) {
-    using T = TestType;
-    const Vec3T<T> fwd(T(0), T(0), T(-1));
-    const Vec3T<T> v = viewVector(Vec3T<T>(T(0), T(0), T(5)), Vec3T<T>(T(0)), fwd);
-    CHECK(v == Vec3T<T>(T(0), T(0), T(1)));
-    CHECK(viewVector(Vec3T<T>(T(1)), Vec3T<T>(T(1)), fwd) == -fwd);
-}
-
 TEMPLATE_TEST_CASE("dot3 and cross3: fixed order, right-handed", "[lighting][common]", float,
                    double) {
     using T = TestType;
