@@ -13,7 +13,7 @@
 
 #include "sandref/passes/post.h"
 #include "sandref/shading/compose.h"
-#include "sandref/shading/shader.h"
+#include "sandref/shading/detail/shade_pixel.h"
 
 using namespace sandref;
 

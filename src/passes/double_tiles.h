@@ -1,4 +1,4 @@
-// The double pipeline's tile adapters (docs/accuracy.md, "2. The double pipeline"): the
+// The double pipeline's tile adapters (docs/accuracy.md, section 2): the
 // per-thread double windows a tile is resolved and shaded into, a stored float G-buffer's tile
 // widened to double, and the rounding of a double tile's G-buffer and position back into the
 // frame's float buffers.

@@ -519,24 +519,6 @@ Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noex
     return ln::Lane0<D1>(P);
 }
 
-std::size_t gatherLights(std::span<const FrameLight> lights, const Vec3& P, LightSample<float>* out,
-                         std::uint64_t& skipped) noexcept {
-    const D1 d;
-    std::uint64_t reaching = 0;
-    std::size_t n = 0;
-    ln::ForEachLight(d, lights, ln::Set3(d, P), hn::FirstN(d, 1), reaching, skipped,
-                     [&](const ln::V3T<D1>& L, const ln::V3T<D1>& E, ln::MT<D1>) {
-                         out[n++] = LightSample<float>{ln::Lane0<D1>(L), ln::Lane0<D1>(E)};
-                     });
-    return n;
-}
-
-std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
-                         std::uint64_t& skipped) {
-    const std::vector<FrameLight> lights = frameLights(scene);
-    return gatherLights(lights, P, out, skipped);
-}
-
 ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, int x, int y,
                               ShadeTrace<float>* trace) noexcept {
     const D1 d;

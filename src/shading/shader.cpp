@@ -1,6 +1,6 @@
 // shadePixel for float and double: the combination of shading/shade-inl.h at one lane of the
 // static (baseline) Highway target, the same code the lighting pass runs on full vectors.
-#include "sandref/shading/shader.h"
+#include "sandref/shading/detail/shade_pixel.h"
 
 #include <hwy/highway.h>
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "sandref/shading/shader.h"
+#include "sandref/shading/detail/shade_pixel.h"
 
 namespace sandref::test {
 

@@ -108,14 +108,6 @@ struct LightingFrame {
 // World position from window depth by the reconstruction of spec §2, in float.
 [[nodiscard]] Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept;
 
-// The lights that reach P (zero irradiance and out-of-range lights are skipped and counted).
-// `out` must hold lights.size() entries; returns how many were written.
-std::size_t gatherLights(std::span<const FrameLight> lights, const Vec3& P, LightSample<float>* out,
-                         std::uint64_t& skipped) noexcept;
-// The same for the scene's lights (their C * I formed for this call).
-std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
-                         std::uint64_t& skipped);
-
 // One covered G-buffer pixel, shaded.
 struct ShadedPixel {
     Vec3 P{0.0f};                    // world position: stored, or reconstructed from the depth

@@ -4,9 +4,10 @@
 //
 // The kernel is written once, on Highway lanes (shading/shade-inl.h): per-pixel values,
 // per-light terms (raw, weighted, contribution) and a sum that adds the contributions in the
-// fixed order. The lighting pass runs it on vectors of pixels; shadePixel below runs the same
-// code at one lane (src/shading/shader.cpp, float and double), and the trace for
-// `sandref probe` records its values at two marked hook points into the structs declared here.
+// fixed order. The lighting pass runs it on vectors of pixels; shadePixel runs the same
+// code at one lane for the tests and benchmarks (shading/detail/shade_pixel.h, float and double),
+// and the trace for `sandref probe` records its values at two marked hook points into the structs
+// declared here.
 #pragma once
 
 #include <algorithm>
@@ -168,15 +169,5 @@ template <typename T>
     m.kcSp = T(p.sparkle.strength) * Vec3T<T>(p.sparkle.color);
     return m;
 }
-
-template <typename T>
-[[nodiscard]] ShadeResult<T>
-shadePixel(const ShadeInput<T>& in, const MaterialTerms<T>& m, const Vec3T<T>& ambient,
-           std::span<const LightSample<T>> lights, ShadeTrace<T>* trace = nullptr) noexcept;
-// The same with the material's terms resolved from `p` for this one call.
-template <typename T>
-[[nodiscard]] ShadeResult<T>
-shadePixel(const ShadeInput<T>& in, const ShadingParams& p, const Vec3T<T>& ambient,
-           std::span<const LightSample<T>> lights, ShadeTrace<T>* trace = nullptr) noexcept;
 
 } // namespace sandref

@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include "sandref/passes/camera.h"
+#include "sandref/passes/detail/lighting_internal.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/scene/scene.h"
 

@@ -16,8 +16,10 @@
 #include "sandref/core/tiles.h"
 #include "sandref/gbuffer/gbuffer.h"
 #include "sandref/passes/camera.h"
+#include "sandref/passes/detail/lighting_internal.h"
 #include "sandref/passes/lighting.h"
 #include "sandref/scene/scene.h"
+#include "sandref/shading/detail/shade_pixel.h"
 #include "support/bits.h"
 #include "support/simd.h"
 

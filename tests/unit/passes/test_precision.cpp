@@ -15,7 +15,7 @@
 #include "sandref/passes/memory.h"
 #include "sandref/scene/needs.h"
 #include "sandref/scene/scene_loader.h"
-#include "sandref/shading/shader.h"
+#include "sandref/shading/detail/shade_pixel.h"
 #include "sandref/texture/sampler.h"
 #include "support/bits.h"
 #include "support/errors.h"

@@ -7,7 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "sandref/shading/common.h"
-#include "sandref/shading/shader.h"
+#include "sandref/shading/detail/shade_pixel.h"
 
 using namespace sandref;
 

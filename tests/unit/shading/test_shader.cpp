@@ -3,7 +3,7 @@
 #include <array>
 #include <vector>
 
-#include "sandref/shading/shader.h"
+#include "sandref/shading/detail/shade_pixel.h"
 #include "support/shading.h"
 
 using namespace sandref;

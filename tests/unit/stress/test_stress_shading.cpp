@@ -7,7 +7,9 @@
 
 #include <catch2/catch.hpp>
 
+#include "sandref/passes/detail/lighting_internal.h"
 #include "sandref/passes/lighting.h"
+#include "sandref/shading/detail/shade_pixel.h"
 #include "stress_util.h"
 
 using namespace sandref;

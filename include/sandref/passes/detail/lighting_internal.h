@@ -2,7 +2,9 @@
 // (passes/lighting.h). Included by src/passes/ and tests/unit/ only.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <span>
 
 #include "sandref/passes/lighting.h"
 
@@ -23,3 +25,17 @@ struct TileCounts {
 [[nodiscard]] LightingCounts tileLightingCounts(const TileCounts& c, std::uint64_t culled) noexcept;
 
 } // namespace sandref::detail
+
+namespace sandref {
+
+// The lights that reach P, gathered by the lighting pass's own ForEachLight (shading/lights-inl.h)
+// at one lane, for the tests that check a pixel against shadePixel: zero irradiance and
+// out-of-range lights are skipped and counted. `out` must hold lights.size() entries; returns
+// how many were written.
+std::size_t gatherLights(std::span<const FrameLight> lights, const Vec3& P, LightSample<float>* out,
+                         std::uint64_t& skipped) noexcept;
+// The same for the scene's lights (their C * I formed for this call).
+std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
+                         std::uint64_t& skipped);
+
+} // namespace sandref
