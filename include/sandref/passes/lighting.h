@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sandref/passes/frame.h"
+#include "sandref/shading/lights.h"
 #include "sandref/shading/shader.h"
 
 namespace sandref {
@@ -68,22 +69,6 @@ using GBufferView = GBufferViewT<float>;
 [[nodiscard]] GBufferView gbufferView(const GBuffer& gb) noexcept;
 [[nodiscard]] GBufferViewT<double> gbufferView(const GBufferT<double>& gb) noexcept;
 
-// A light with its per-frame constant: C * I (spec §2), formed once per frame, in float and in
-// double (the double pipeline's).
-struct FrameLight {
-    Light light;
-    Vec3 CI{0.0f};
-    DVec3 CId{0.0};
-    template <typename T>
-    [[nodiscard]] const Vec3T<T>& ci() const noexcept {
-        if constexpr (std::is_same_v<T, float>) {
-            return CI;
-        } else {
-            return CId;
-        }
-    }
-};
-
 // A material's constants for the pixels of either mask value: terms[0] shades M = 0 (plain
 // Lambert), terms[1] M = 1 (sand), both resolved once from the frame's ShadingParams.
 struct MaterialConstants {
@@ -123,14 +108,6 @@ struct LightingFrame {
 // World position from window depth by the reconstruction of spec §2, in float.
 [[nodiscard]] Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept;
 
-// The lights that reach P (zero irradiance and out-of-range lights are skipped and counted).
-// `out` must hold lights.size() entries; returns how many were written.
-std::size_t gatherLights(std::span<const FrameLight> lights, const Vec3& P, LightSample<float>* out,
-                         std::uint64_t& skipped) noexcept;
-// The same for the scene's lights (their C * I formed for this call).
-std::size_t gatherLights(const Scene& scene, const Vec3& P, LightSample<float>* out,
-                         std::uint64_t& skipped);
-
 // One covered G-buffer pixel, shaded.
 struct ShadedPixel {
     Vec3 P{0.0f};                    // world position: stored, or reconstructed from the depth
@@ -142,10 +119,10 @@ struct ShadedPixel {
 
 // The lighting pass's work for covered pixel (x, y), the one definition the pass and the probe
 // share: P from the view's position plane when present, else reconstructed from its window depth
-// (spec §2); V = viewVector; N, albedo, roughness, sparkle and M from their planes (the defaults
-// of GBufferView where absent); the lights that reach P; and shadePixel with the material's
-// constants. `lights` is scratch space for lf.lights.size() samples; `trace` (may be null)
-// receives shadePixel's trace.
+// (spec §2); V (ViewVector, shading/lights-inl.h); N, albedo, roughness, sparkle and M from their
+// planes (the defaults of GBufferView where absent); the lights that reach P; and shadePixel with
+// the material's constants. `lights` is scratch space for lf.lights.size() samples; `trace` (may be
+// null) receives shadePixel's trace.
 [[nodiscard]] ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, int x,
                                             int y, ShadeTrace<float>* trace) noexcept;
 
@@ -195,12 +172,5 @@ void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Re
 // parallel, into `out` as allocateLayerBuffers filled it.
 void lightingPass(const LightingFrame& lf, const GBufferView& gb, int tileSize, LayerBuffers& out,
                   RenderStats& stats);
-
-// The lighting pass and post on a G-buffer view: what renderPrepared runs after its resolve, and
-// what `sandref relight` runs on a stored G-buffer. Fills frame.layers (the layer and position
-// planes that scene.render.outputs ask for), frame.display (Compose or Copy, before encode8),
-// frame.srgb8 and the lighting and post figures of frame.stats; frame.camera must be set.
-void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& gb,
-                const RenderOptions& options, Frame& frame);
 
 } // namespace sandref
