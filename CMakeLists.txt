@@ -89,13 +89,15 @@ if(SANDREF_SANITIZE)
   target_link_options(sandref_options INTERFACE -fsanitize=${SANDREF_SANITIZE})
 endif()
 
-# The modules, bottom to top (docs/architecture.md). Each DEPS list is checked against the
-# module's #includes (cmake/SandrefModules.cmake), so the layering cannot drift.
+# The modules, bottom to top (docs/architecture.md, "Modules"; SANDREF_MODULE_ORDER). PUBLIC
+# lists what a module's public headers include, PRIVATE what only its src/ includes; both are
+# checked against the #includes, and a module including one above it fails the configure
+# (cmake/SandrefModules.cmake), so the layering cannot drift.
 include(cmake/SandrefModules.cmake)
-sandref_module(core DEPS glm::glm hwy::hwy TBB::tbb)
-sandref_module(gbuffer DEPS sandref_core TBB::tbb)
-sandref_module(raster DEPS sandref_core hwy::hwy TBB::tbb)
-sandref_module(image DEPS sandref_core OpenEXR::OpenEXR PNG::PNG)
+sandref_module(core PUBLIC glm::glm hwy::hwy TBB::tbb)
+sandref_module(gbuffer PUBLIC sandref_core PRIVATE TBB::tbb)
+sandref_module(raster PUBLIC sandref_core hwy::hwy PRIVATE TBB::tbb)
+sandref_module(image PUBLIC sandref_core PRIVATE OpenEXR::OpenEXR PNG::PNG)
 target_link_libraries(sandref_image PRIVATE ${CMAKE_DL_LIBS})
 # The image reader plugin (include/sandref/image/image_read.h): the only code that links
 # OpenImageIO, loaded the first time an image file is read.
@@ -109,20 +111,23 @@ sandref_check_layering(image_oiio "OpenImageIO::OpenImageIO;sandref_image"
 add_dependencies(sandref_image sandref_image_oiio)
 target_compile_definitions(sandref_image PRIVATE
   SANDREF_PLUGIN_BUILD_DIR="$<TARGET_FILE_DIR:sandref_image_oiio>")
-sandref_module(shading DEPS sandref_core hwy::hwy)
-sandref_module(texture DEPS sandref_core sandref_image hwy::hwy nlohmann_json::nlohmann_json
-  TBB::tbb)
-sandref_module(scene DEPS sandref_core sandref_gbuffer sandref_image sandref_shading sandref_texture
-  nlohmann_json::nlohmann_json OpenSSL::Crypto)
-sandref_module(mesh DEPS sandref_core sandref_raster sandref_scene tinyobjloader::tinyobjloader
-  sandref_tinygltf glm::glm TBB::tbb)
-sandref_module(surface DEPS hwy::hwy sandref_core sandref_gbuffer sandref_mesh sandref_raster sandref_scene
-  sandref_shading sandref_texture)
-sandref_module(passes DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
-  sandref_scene sandref_shading sandref_surface sandref_texture glm::glm hwy::hwy TBB::tbb)
-# The scene options of both command-line tools (sandref and sandref-gl): one definition.
-sandref_module(cliopts DEPS sandref_core sandref_passes sandref_scene CLI11::CLI11)
-sandref_module(compare DEPS sandref_core sandref_image nlohmann_json::nlohmann_json OpenSSL::Crypto)
+sandref_module(shading PUBLIC sandref_core hwy::hwy)
+sandref_module(texture PUBLIC sandref_core PRIVATE sandref_image hwy::hwy
+  nlohmann_json::nlohmann_json TBB::tbb)
+sandref_module(scene PUBLIC sandref_core sandref_gbuffer sandref_shading sandref_texture
+  nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)
+sandref_module(mesh PUBLIC sandref_core sandref_raster sandref_scene
+  PRIVATE tinyobjloader::tinyobjloader sandref_tinygltf glm::glm TBB::tbb)
+sandref_module(surface PUBLIC hwy::hwy sandref_core sandref_gbuffer sandref_mesh sandref_raster
+  sandref_scene sandref_shading sandref_texture)
+sandref_module(passes PUBLIC sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_raster
+  sandref_scene sandref_shading sandref_surface sandref_texture PRIVATE glm::glm hwy::hwy TBB::tbb)
+sandref_module(compare PUBLIC sandref_core sandref_image nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto)
+# Relighting a stored G-buffer (docs/relight.md): its import, schema, conventions and geometry
+# check, the library `sandref relight` and `sandref probe --gbuffer` call.
+sandref_module(relight PUBLIC sandref_core sandref_passes sandref_scene
+  PRIVATE sandref_compare sandref_image sandref_mesh)
 
 # The OpenGL 4.5 port (docs/gl-port.md), built when libepoxy and EGL are found (tools/deps.sh
 # installs them): module gl and the sandref-gl tool. Its shaders (shaders/) are embedded into
@@ -143,8 +148,8 @@ if(SANDREF_GLAPI_FOUND)
             -P ${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake
     DEPENDS ${gl_shaders} ${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake
     COMMENT "Embedding shaders/ into sandref_gl_shaders.h" VERBATIM)
-  sandref_module(gl DEPS sandref_core sandref_gbuffer sandref_image sandref_mesh sandref_passes
-    sandref_scene sandref_texture PkgConfig::SANDREF_GLAPI)
+  sandref_module(gl PUBLIC sandref_image sandref_passes sandref_scene sandref_texture
+    PRIVATE sandref_core sandref_gbuffer sandref_mesh PkgConfig::SANDREF_GLAPI)
   target_sources(sandref_gl PRIVATE ${gl_header})
   target_include_directories(sandref_gl PRIVATE ${PROJECT_BINARY_DIR}/generated)
   set(gl_cli_srcs ${PROJECT_SOURCE_DIR}/src/gl_cli/main.cpp)
@@ -161,10 +166,13 @@ else()
   message(STATUS "libepoxy or EGL not found (pkg-config epoxy egl): sandref-gl is not built")
 endif()
 
+# The scene options of both command-line tools (sandref and sandref-gl): one definition.
+sandref_module(cliopts PUBLIC sandref_scene CLI11::CLI11 PRIVATE sandref_core sandref_passes)
+
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cpp)
 file(GLOB cli_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.h)
 set(cli_deps sandref_cliopts sandref_compare sandref_core sandref_image sandref_mesh sandref_passes
-  sandref_scene sandref_shading sandref_surface sandref_texture CLI11::CLI11
+  sandref_relight sandref_scene sandref_shading sandref_surface sandref_texture CLI11::CLI11
   nlohmann_json::nlohmann_json TBB::tbb xxHash::xxhash)
 add_executable(sandref_cli ${cli_srcs})
 target_link_libraries(sandref_cli PRIVATE ${cli_deps} sandref_options)
@@ -235,6 +243,7 @@ if(SANDREF_BUILD_TESTS)
   sandref_tests(surface sandref_surface)
   sandref_tests(passes sandref_passes sandref_compare)
   sandref_tests(compare sandref_compare)
+  sandref_tests(relight sandref_relight)
   sandref_tests(cli sandref_passes sandref_compare OpenImageIO::OpenImageIO xxHash::xxhash)
   sandref_tests(stress sandref_passes)
   sandref_tests(docs)
@@ -291,6 +300,9 @@ if(SANDREF_BUILD_TESTS)
         SKIP_RETURN_CODE 77 RESOURCE_LOCK sandref_drivers)
     endforeach()
   endif()
+  # The module order of cmake/SandrefModules.cmake and docs/architecture.md.
+  add_test(NAME "cmake: module order" COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+    -DWORK=${PROJECT_BINARY_DIR}/module-order -P ${PROJECT_SOURCE_DIR}/tests/cmake/module_order.cmake)
   # Tests that run the command-line tool need it built first.
   foreach(t test_cli test_passes test_stress)
     if(TARGET ${t})

@@ -9,9 +9,10 @@
 #include <string>
 
 #include "sandref/compare/agreement.h"
-#include "sandref/compare/image_io.h"
+#include "sandref/image/image.h"
 
 int main(int argc, char** argv) {
+    using namespace sandref;
     using namespace sandref::compare;
     if (argc != 3) {
         std::fprintf(stderr, "usage: gl_measure REF.exr TEST.exr\n");

@@ -13,7 +13,13 @@
 #include "sandref/core/types.h"
 #include "sandref/scene/scene_loader.h"
 
+namespace sandref::relight {
+struct GBufferImportOptions; // sandref/relight/gbuffer_import.h
+} // namespace sandref::relight
+
 namespace sandref::cli {
+
+using relight::GBufferImportOptions;
 
 // Exit statuses: 0 success, 1 render/output failure, 2 bad input or usage.
 inline constexpr int kExitOk = 0;
@@ -57,7 +63,7 @@ struct ProbeOptions {
     bool json = false;
     // The G-buffer import options, whose --map also renames the --test channels (as sandref
     // diff --map) when there is no --gbuffer.
-    const struct GBufferImportOptions* import = nullptr;
+    const GBufferImportOptions* import = nullptr;
     // The channel map of the --test file: --test-map, else --map without --gbuffer.
     [[nodiscard]] std::string testChannelMap() const;
     // The positionals [SCENE] X Y: the scene's name into so.scene, the pixel into x, y.
@@ -65,7 +71,6 @@ struct ProbeOptions {
     void position(SceneOptions& so, int& x, int& y) const;
 };
 // Registers them on `probe` (main.cpp), with the G-buffer import options `gi`.
-struct GBufferImportOptions;
 void addProbeOptions(CLI::App& probe, ProbeOptions& po, GBufferImportOptions& gi);
 int runProbe(const SceneOptions& so, const ProbeOptions& po, int x, int y);
 // `sandref relight` (cmd_relight.cpp) and `sandref probe --gbuffer` (cmd_probe_gbuffer.cpp).

@@ -89,9 +89,9 @@ std::vector<int> intList(const std::string& text, const char* option) {
     return out;
 }
 
-// The beauty and layer channels of a frame as a compare::Image (values pixel by pixel).
-compare::Image imageOf(const Scene& scene, const Frame& frame, const std::string& name) {
-    compare::Image img;
+// The beauty and layer channels of a frame as a Image (values pixel by pixel).
+Image imageOf(const Scene& scene, const Frame& frame, const std::string& name) {
+    Image img;
     img.file = name;
     img.width = frame.layers.width;
     img.height = frame.layers.height;
@@ -112,7 +112,7 @@ compare::Image imageOf(const Scene& scene, const Frame& frame, const std::string
 }
 
 // The layers both images hold, beauty first.
-std::vector<std::string> layersOf(const compare::Image& img) {
+std::vector<std::string> layersOf(const Image& img) {
     std::vector<std::string> out{"beauty"};
     for (const std::string& c : img.channels) {
         const std::string l = compare::layerOf(c);
@@ -123,7 +123,7 @@ std::vector<std::string> layersOf(const compare::Image& img) {
     return out;
 }
 
-void measureErrors(const compare::Image& truth, const compare::Image& test, Point& pt) {
+void measureErrors(const Image& truth, const Image& test, Point& pt) {
     pt.errors.clear();
     for (const std::string& layer : layersOf(truth)) {
         compare::CompareOptions opt;
@@ -156,7 +156,7 @@ void measureErrors(const compare::Image& truth, const compare::Image& test, Poin
 }
 
 // Mean |value| of the truth's R, G, B: the scale of the relative RMSE.
-double meanBeauty(const compare::Image& truth) {
+double meanBeauty(const Image& truth) {
     double sum = 0.0;
     std::size_t n = 0;
     for (const char* c : {"R", "G", "B"}) {
@@ -318,11 +318,11 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
     const std::string key = renderKey(truthScene).substr(0, 24);
     const std::string cache = cacheFolder(sw.cache);
     const std::string truthFile = cache + "/truth-" + key + ".exr";
-    compare::Image truth;
+    Image truth;
     bool cached = false;
     if (fs::is_regular_file(truthFile)) {
         progress.show(0, "truth: cached " + truthFile);
-        truth = compare::readImage(truthFile);
+        truth = readImage(truthFile);
         cached = true;
     } else {
         progress.show(0, "truth: rendering " + std::to_string(sw.truthSpp) + " samples per pixel");
@@ -367,7 +367,7 @@ int runBenchSweep(const SceneOptions& so, const SweepOptions& sw) {
         p.minMs = times.front();
         p.maxMs = times.back();
         p.threads = activeThreadCount();
-        const compare::Image test = imageOf(scene, f, "point");
+        const Image test = imageOf(scene, f, "point");
         measureErrors(truth, test, p);
         p.relRmse = scale > 0.0 ? p.errors.front().rmse / scale : 0.0;
         p.bias = scale > 0.0 ? meanBeauty(test) / scale - 1.0 : 0.0;

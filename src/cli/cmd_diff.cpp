@@ -76,15 +76,15 @@ compare::FlipSettings flipSettings(const DiffArgs& a) {
     return f;
 }
 
-compare::EncodingOverride encodingOf(const std::string& v) {
-    return v == "linear" ? compare::EncodingOverride::Linear
-           : v == "srgb" ? compare::EncodingOverride::Srgb
-                         : compare::EncodingOverride::FromFile;
+EncodingOverride encodingOf(const std::string& v) {
+    return v == "linear" ? EncodingOverride::Linear
+           : v == "srgb" ? EncodingOverride::Srgb
+                         : EncodingOverride::FromFile;
 }
 
 // Thresholds the user set that look wrong (docs/compare.md, "Warnings"), one line each.
 // The first is said only when the run fails: a strict check that passes is no mistake.
-void warnThresholds(const DiffArgs& a, const compare::Image& ref, const compare::Report& rep) {
+void warnThresholds(const DiffArgs& a, const Image& ref, const compare::Report& rep) {
     const bool fullFrame = !ref.settings.empty() && ref.channelIndex("A") >= 0;
     if (a.profile.empty() && fullFrame && (a.cli.fail || a.cli.failrelative) &&
         !a.cli.failpercent && a.tolerances.empty() && rep.status == compare::Status::Fail) {
@@ -157,11 +157,11 @@ int runDiff(const DiffArgs& a) {
         }
     }
 
-    compare::Image ref = compare::readImage(a.ref, encodingOf(a.refEncoding), "--ref-encoding");
-    compare::Image test = compare::readImage(a.test, encodingOf(a.testEncoding), "--test-encoding");
+    Image ref = readImage(a.ref, encodingOf(a.refEncoding), "--ref-encoding");
+    Image test = readImage(a.test, encodingOf(a.testEncoding), "--test-encoding");
     compare::checkSameWindow(ref, test); // a region only against the same region
     if (a.flipY) {
-        compare::flipVertically(test);
+        flipVertically(test);
     }
     const compare::Report rep = judgePair(ref, test, opt, profile ? &*profile : nullptr, a.mask);
     warnThresholds(a, ref, rep);
@@ -226,9 +226,8 @@ compare::Profile findProfile(const std::string& v) {
                      (list.empty() ? std::string("none installed") : list) + ")");
 }
 
-compare::Report judgePair(compare::Image& ref, const compare::Image& test,
-                          compare::CompareOptions& opt, const compare::Profile* profile,
-                          const std::string& mask) {
+compare::Report judgePair(Image& ref, const Image& test, compare::CompareOptions& opt,
+                          const compare::Profile* profile, const std::string& mask) {
     // Encodings are never mixed (docs/compare.md, "Encodings").
     const bool codes = compare::reconcileEncodings(ref, test, opt);
     if (!mask.empty()) {

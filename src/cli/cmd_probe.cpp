@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
-#include "gbuffer_import.h"
+#include "gbuffer_options.h"
 #include "probe_report.h"
 #include "probe_scene.h"
 #include "sandref/core/error.h"
@@ -147,7 +147,7 @@ void addProbeOptions(CLI::App& probe, ProbeOptions& po, GBufferImportOptions& gi
     CLI::Option* g =
         probe.add_option("--gbuffer", po.gbuffer,
                          "Probe a pixel of this stored G-buffer (as sandref relight reads it)");
-    gi.addTo(probe, g);
+    addImportOptions(probe, gi, g);
     // One value per --set, so that the coordinates after it stay positionals.
     probe.get_option("--set")->allow_extra_args(false);
     // --map is the G-buffer's with --gbuffer, the --test file's (diff's TEST=REF) without.

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
-#include "gbuffer_import.h"
+#include "gbuffer_options.h"
 #include "probe_report.h"
 #include "probe_scene.h"
 #include "sandref/core/error.h"
@@ -22,7 +22,7 @@ int runProbeGBuffer(const SceneOptions& so, const ProbeOptions& po, const GBuffe
     using nlohmann::ordered_json;
     const std::string& gbuffer = po.gbuffer;
     const ThreadLimit limit(so.threads);
-    GBufferImage image = readGBufferFile(gbuffer, gi);
+    relight::GBufferImage image = relight::readGBufferFile(gbuffer, gi);
     Scene scene;
     if (po.like.empty()) {
         scene = loadReplayScene(so, image);
@@ -43,7 +43,7 @@ int runProbeGBuffer(const SceneOptions& so, const ProbeOptions& po, const GBuffe
                          std::to_string(scene.render.height) + " image");
     }
     const FrameNeeds needs = analyseNeeds(scene);
-    const ImportedGBuffer g = importGBuffer(std::move(image), scene, needs, gi);
+    const relight::ImportedGBuffer g = relight::importGBuffer(std::move(image), scene, needs, gi);
     const GBufferView& v = g.view;
 
     // The whole frame is relit: Compose's bloom reads every pixel.

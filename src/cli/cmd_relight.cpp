@@ -9,14 +9,14 @@
 #include <vector>
 
 #include "cli_common.h"
-#include "gbuffer_import.h"
-#include "geometry_check.h"
+#include "gbuffer_options.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
 #include "sandref/core/parallel.h"
 #include "sandref/passes/frame.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/passes/lighting.h"
+#include "sandref/relight/geometry_check.h"
 
 namespace sandref::cli {
 
@@ -53,17 +53,17 @@ int runRelight(const SceneOptions& so, const std::string& gbuffer, const GBuffer
     const std::string pngTmp = outs.add(png);
 
     auto t0 = Clock::now();
-    GBufferImage image = readGBufferFile(gbuffer, gi);
+    relight::GBufferImage image = relight::readGBufferFile(gbuffer, gi);
     const Scene scene = loadReplayScene(so, image);
     const FrameNeeds needs = analyseNeeds(scene);
-    const ImportedGBuffer g = importGBuffer(std::move(image), scene, needs, gi);
+    const relight::ImportedGBuffer g = relight::importGBuffer(std::move(image), scene, needs, gi);
     const double readMs = msSince(t0);
 
     // The geometry check before any shading: a G-buffer read in the wrong convention is bad
     // input, refused with its figures and no output written (docs/relight.md).
-    std::optional<GeometryCheck> check;
+    std::optional<relight::GeometryCheck> check;
     if (gi.geometryCheck) {
-        check = checkGeometry(scene, g, gi);
+        check = relight::checkGeometry(scene, g, gi);
         if (!check->passed()) {
             throw InputError(gbuffer + ": " + check->failure + "\n" + check->summary());
         }

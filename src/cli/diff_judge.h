@@ -19,8 +19,7 @@ namespace sandref::cli {
 
 // Reconciles the encodings, applies the mask (a file, or "") and the profile (or nullptr), and
 // compares: `ref` may be replaced by its display codes, `opt` gains the profile's settings.
-[[nodiscard]] compare::Report judgePair(compare::Image& ref, const compare::Image& test,
-                                        compare::CompareOptions& opt,
+[[nodiscard]] compare::Report judgePair(Image& ref, const Image& test, compare::CompareOptions& opt,
                                         const compare::Profile* profile, const std::string& mask);
 
 } // namespace sandref::cli

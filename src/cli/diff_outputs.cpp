@@ -139,8 +139,8 @@ void DiffOutputs::reserveChecked(OutputSet& set, const std::string& path, std::s
     tmp = set.add(path);
 }
 
-void DiffOutputs::write(OutputSet& set, const compare::Report& r, const compare::Image& ref,
-                        const compare::Image& test) {
+void DiffOutputs::write(OutputSet& set, const compare::Report& r, const Image& ref,
+                        const Image& test) {
     using namespace compare;
     const DiffOutputArgs& a = mArgs;
     if (!a.flipMap.empty() && r.flipMap.empty()) {

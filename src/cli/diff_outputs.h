@@ -41,8 +41,7 @@ public:
     // ... and Report::diff (CompareOptions::keepDiff).
     [[nodiscard]] bool needsDiff() const noexcept;
     // Reserves the files in `set` and writes them (after the comparison, whatever its status).
-    void write(OutputSet& set, const compare::Report& r, const compare::Image& ref,
-               const compare::Image& test);
+    void write(OutputSet& set, const compare::Report& r, const Image& ref, const Image& test);
     // Commits `set` and keeps the folder.
     void commit(OutputSet& set);
 

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "cli_common.h"
-#include "gbuffer_import.h"
+#include "gbuffer_options.h"
 #include "sandref/core/buffer.h"
 #include "sandref/core/error.h"
 #include "suite.h"
@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     SceneOptions soRelight;
     soRelight.addTo(*relight);
     GBufferImportOptions giRelight;
-    giRelight.addTo(*relight);
+    addImportOptions(*relight, giRelight);
     relight->add_option("-o,--output", relightExr,
                         "EXR output (default: <G-buffer name>-relit.exr)");
     relight->add_option("--png", relightPng, "PNG output (default: the EXR path with .png)");

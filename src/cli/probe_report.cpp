@@ -11,9 +11,9 @@
 
 #include "sandref/compare/agreement.h"
 #include "sandref/compare/compare.h"
-#include "sandref/compare/image_io.h"
 #include "sandref/core/error.h"
 #include "sandref/image/exr_pixel.h"
+#include "sandref/image/image.h"
 #include "sandref/passes/frame_output.h"
 #include "sandref/shading/shader.h"
 #include "sandref/texture/texture_io.h"
@@ -220,7 +220,7 @@ ExrPixel testPixel(const std::string& file, int x, int y) {
     if (ext == ".exr") {
         return readExrPixel(file, x, y);
     }
-    const compare::Image img = compare::readImage(file);
+    const Image img = readImage(file);
     ExrPixel p;
     p.width = img.width;
     p.height = img.height;

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "cli_common.h"
-#include "sandref/compare/image_io.h"
+#include "sandref/image/image.h"
 #include "suite.h"
 
 namespace sandref::cli::suite {
@@ -23,7 +23,7 @@ namespace sandref::cli::suite {
 [[nodiscard]] Json markerBase(const Task& t);
 // The reference read for judging, with its pixel hash (from its record, or computed).
 struct LoadedReference {
-    compare::Image image;
+    Image image;
     std::string hash;
     double hashSeconds = 0.0; // the part of the load spent hashing (0 when the record had it)
 };
@@ -40,6 +40,6 @@ void writeReferenceMeta(const std::string& cache, const std::string& key, const 
 [[nodiscard]] Json referenceMachine(const std::string& cache, const std::string& key);
 // The task has a done-marker written for this very manifest line.
 [[nodiscard]] bool taskDone(const Task& t);
-[[nodiscard]] std::string pixelHash(const compare::Image& img);
+[[nodiscard]] std::string pixelHash(const Image& img);
 
 } // namespace sandref::cli::suite

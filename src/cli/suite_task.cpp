@@ -252,7 +252,7 @@ Json markerBase(const Task& t) {
 LoadedReference loadReference(const std::string& cache, const std::string& key,
                               const std::string& ref) {
     LoadedReference r;
-    r.image = compare::readImage(ref, compare::EncodingOverride::FromFile, "--ref-encoding");
+    r.image = readImage(ref, EncodingOverride::FromFile, "--ref-encoding");
     // The reference's hash was taken when it entered the cache (its record), else now.
     r.hash = referenceMachine(cache, key).value("hash", "");
     if (r.hash.empty()) {
@@ -272,8 +272,8 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
         own = loadReference(t.cache, m.value("cacheKey", ""), ref);
         loaded = &*own;
     }
-    compare::Image& refImg = loaded->image; // judgePair may tag its encoding
-    compare::Image testImg = compare::readImage(test);
+    Image& refImg = loaded->image; // judgePair may tag its encoding
+    Image testImg = readImage(test);
     const auto th = Clock::now();
     m["hashes"] = {{"reference", loaded->hash}, {"test", pixelHash(testImg)}};
     hashSeconds = since(th) + loaded->hashSeconds;

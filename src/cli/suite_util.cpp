@@ -21,10 +21,10 @@
 
 #include <xxhash.h>
 
-#include "sandref/compare/image_io.h"
 #include "sandref/core/error.h"
 #include "sandref/core/output_files.h"
 #include "sandref/core/simd.h"
+#include "sandref/image/image.h"
 #include "suite.h"
 #include "suite_internal.h"
 
@@ -74,10 +74,10 @@ private:
 } // namespace
 
 std::string pixelHash(const std::string& exr) {
-    return pixelHash(compare::readImage(exr));
+    return pixelHash(readImage(exr));
 }
 
-std::string pixelHash(const compare::Image& img) {
+std::string pixelHash(const Image& img) {
     std::vector<std::size_t> order(img.channels.size());
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::sort(order.begin(), order.end(),

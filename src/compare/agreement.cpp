@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "sandref/compare/compare.h"
 #include "sandref/core/error.h"
 
 namespace sandref::compare {

@@ -1,5 +1,5 @@
-// The encodings of a comparison's two images (docs/compare.md, "Encodings") and the masks of
-// the pixels judged: what every client of the compare library gets the same way.
+// The windows and encodings of a comparison's two images (docs/compare.md, "Encodings") and the
+// masks of the pixels judged: what every client of the compare library gets the same way.
 #include <cmath>
 
 #include "sandref/compare/compare.h"
@@ -8,6 +8,17 @@
 #include "sandref/core/srgb.h"
 
 namespace sandref::compare {
+
+void checkSameWindow(const Image& ref, const Image& test) {
+    if (!ref.isRegion() && !test.isRegion()) {
+        return; // whole images: their sizes are checked where they are compared
+    }
+    if (windowText(ref) != windowText(test)) {
+        throw InputError(test.file + ": holds " + windowText(test) + " but the reference " +
+                         ref.file + " holds " + windowText(ref) +
+                         "; compare the same window (sandref merge joins regions into the frame)");
+    }
+}
 
 bool reconcileEncodings(const Image& ref, const Image& test, CompareOptions& opt) {
     if (ref.bits != 0 && test.bits == 0) {

@@ -179,17 +179,6 @@ bool writePngRows(PngState& state, const PngImage& img, png_bytep* rows, png_tex
 
 } // namespace
 
-const char* exrCompressionName(ExrCompression c) noexcept {
-    switch (c) {
-    case ExrCompression::Zip: return "zip";
-    case ExrCompression::Zips: return "zips";
-    case ExrCompression::Piz: return "piz";
-    case ExrCompression::None: return "none";
-    case ExrCompression::Rle: return "rle";
-    }
-    return "zip";
-}
-
 // Runs `encode` on an EXR stream into `file` (a temporary of an OutputSet): an exception of the
 // encoder and a failed write or close are one error naming `display`.
 template <typename Encode>

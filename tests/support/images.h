@@ -7,14 +7,14 @@
 #include <utility>
 #include <vector>
 
-#include "sandref/compare/image_io.h"
+#include "sandref/image/image.h"
 
 namespace sandref::test {
 
 // A w x h image whose channels all hold `value`.
-inline compare::Image flatImage(int w, int h, std::vector<std::string> channels, float value,
-                                const char* file = "img") {
-    compare::Image img;
+inline Image flatImage(int w, int h, std::vector<std::string> channels, float value,
+                       const char* file = "img") {
+    Image img;
     img.file = file;
     img.width = w;
     img.height = h;
@@ -24,7 +24,7 @@ inline compare::Image flatImage(int w, int h, std::vector<std::string> channels,
 }
 
 // The value of channel index c at pixel (x, y).
-inline float& valueAt(compare::Image& img, int x, int y, int c) {
+inline float& valueAt(Image& img, int x, int y, int c) {
     return img.values[(static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) +
                        static_cast<std::size_t>(x)) *
                           img.channels.size() +

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "sandref/compare/image_io.h"
+#include "sandref/image/image.h"
 
 namespace sandref::compare {
 

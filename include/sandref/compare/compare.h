@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "sandref/compare/flip.h"
-#include "sandref/compare/image_io.h"
 #include "sandref/core/buffer.h"
 #include "sandref/core/color_ramp.h"
+#include "sandref/image/image.h"
 
 namespace sandref::compare {
 
@@ -252,6 +252,12 @@ struct Report {
     std::size_t covered = 0;       // pixels judged
     std::optional<std::size_t> coverageDiffers; // pixels whose A differs, when checked
 };
+
+// Images compare pixel by pixel only when they hold the same pixels of the same frame: throws
+// InputError naming both files and windows when either is a region (isRegion) and their windows
+// differ. A region is compared with the same region; a whole frame with the merged regions
+// (`sandref merge`, docs/regions.md).
+void checkSameWindow(const Image& ref, const Image& test);
 
 // Encodings are never mixed (docs/compare.md, "Encodings"). Throws InputError for an integer
 // reference against a float test image, or two integer images of different encodings. For an

@@ -14,6 +14,7 @@
 #include <string>
 #include <variant>
 
+#include "sandref/core/exr_compression.h"
 #include "sandref/core/types.h"
 
 namespace sandref {
@@ -35,16 +36,6 @@ struct ExrAttribute {
     std::string name;
     std::variant<std::string, float, ExrMatrix> value;
 };
-
-// The lossless EXR compressions sandref writes (render.exrCompression, docs/scene-format.md):
-// run-length (the renderer's default: the fastest, about half PIZ's CPU time at 1080p with
-// every channel, for a file about 1.6x PIZ's), PIZ wavelet (the smallest file), ZIP over
-// blocks of 16 scanlines, ZIP per scanline, or none (docs/performance.md, "Start-up and
-// output").
-enum class ExrCompression : std::uint8_t { Zip, Zips, Piz, None, Rle };
-
-// "zip", "zips", "piz", "none", "rle".
-[[nodiscard]] const char* exrCompressionName(ExrCompression c) noexcept;
 
 // The zlib level of Zip and Zips: 1, the fastest (the file is lossless at any level; at 1080p
 // with every channel it is 0.7 % larger than at the library's default level 4).

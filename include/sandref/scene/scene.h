@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "sandref/core/exr_compression.h"
 #include "sandref/core/math.h"
 #include "sandref/core/types.h"
-#include "sandref/image/image_files.h"
 #include "sandref/scene/debug_views.h"
 #include "sandref/shading/compose_params.h"
 #include "sandref/shading/params.h"

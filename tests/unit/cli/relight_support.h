@@ -10,7 +10,7 @@
 #include <OpenImageIO/imageio.h>
 #include <catch2/catch.hpp>
 
-#include "sandref/compare/image_io.h"
+#include "sandref/image/image.h"
 #include "support/cli.h"
 
 namespace sandref::test::relightfiles {
@@ -44,7 +44,7 @@ inline Run relight(const fs::path& gbuffer, const std::string& scene, const fs::
 // Writes `img` as an EXR, channel by channel through `edit`: it may rename a channel (return
 // the new name), drop it (return ""), and change its values (in place).
 inline void
-writeEdited(const compare::Image& img, const fs::path& path,
+writeEdited(const Image& img, const fs::path& path,
             const std::function<std::string(const std::string&, std::vector<float>&)>& edit,
             bool half = false, bool flipRows = false) {
     std::vector<std::string> names;

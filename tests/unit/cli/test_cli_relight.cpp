@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "relight_support.h"
-#include "sandref/compare/image_io.h"
+#include "sandref/image/image.h"
 #include "support/cli.h"
 
 namespace fs = std::filesystem;
@@ -40,8 +40,7 @@ std::string schemaTableLine(const std::string& channels) {
 }
 
 // Values that differ in their bits, channel `name` of a against b.
-std::size_t bitDifferences(const compare::Image& a, const compare::Image& b,
-                           const std::string& name) {
+std::size_t bitDifferences(const Image& a, const Image& b, const std::string& name) {
     const int ia = a.channelIndex(name), ib = b.channelIndex(name);
     REQUIRE(ia >= 0);
     REQUIRE(ib >= 0);
@@ -67,8 +66,8 @@ bool isLightingChannel(const std::string& c) {
 // Every channel of the relit file equals the same channel of the render, bit for bit; the relit
 // file holds exactly the lighting pass's channels (beauty, layers, compose, P) of the render.
 void requireSameLighting(const fs::path& rendered, const fs::path& relit) {
-    const compare::Image a = compare::readImage(rendered.string());
-    const compare::Image b = compare::readImage(relit.string());
+    const Image a = readImage(rendered.string());
+    const Image b = readImage(relit.string());
     std::vector<std::string> expected;
     for (const std::string& c : a.channels) {
         if (isLightingChannel(c)) {
@@ -83,8 +82,8 @@ void requireSameLighting(const fs::path& rendered, const fs::path& relit) {
     }
     // The PNG is the same 8-bit image.
     CHECK(slurp(fs::path(rendered).replace_extension(".png")).size() > 0);
-    const compare::Image pa = compare::readImage(fs::path(rendered).replace_extension(".png"));
-    const compare::Image pb = compare::readImage(fs::path(relit).replace_extension(".png"));
+    const Image pa = readImage(fs::path(rendered).replace_extension(".png"));
+    const Image pb = readImage(fs::path(relit).replace_extension(".png"));
     CHECK(pa.values == pb.values);
 }
 
@@ -123,9 +122,9 @@ TEST_CASE("relight: --precision double shades the stored G-buffer in double",
     REQUIRE(r.status == 0);
     r = relight(gb, "all-layers", d / "d1.exr", "-q --precision double --threads 1", d);
     REQUIRE(r.status == 0);
-    const compare::Image f = compare::readImage((d / "f.exr").string());
-    const compare::Image dbl = compare::readImage((d / "d.exr").string());
-    const compare::Image dbl1 = compare::readImage((d / "d1.exr").string());
+    const Image f = readImage((d / "f.exr").string());
+    const Image dbl = readImage((d / "d.exr").string());
+    const Image dbl1 = readImage((d / "d1.exr").string());
     REQUIRE(f.channels == dbl.channels);
     CHECK(dbl.values == dbl1.values); // any thread count, the same bits
     // The inputs are the same float planes, so the difference is the lighting's float arithmetic
@@ -154,7 +153,7 @@ TEST_CASE("relight: --precision double shades the stored G-buffer in double",
 TEST_CASE("relight: P.* dropped from the file reconstructs from windowDepth", "[cli][relight]") {
     const fs::path d = tempDir("relight-nop");
     const fs::path gb = renderSmall("pillar", d);
-    const compare::Image img = compare::readImage(gb.string());
+    const Image img = readImage(gb.string());
     writeEdited(img, d / "nop.exr", [](const std::string& c, std::vector<float>&) {
         return c.starts_with("P.") ? std::string() : c;
     });
@@ -176,7 +175,7 @@ TEST_CASE("relight: P.* dropped from the file reconstructs from windowDepth", "[
 TEST_CASE("relight: GPU channel names through --map", "[cli][relight]") {
     const fs::path d = tempDir("relight-map");
     const fs::path gb = renderSmall("pillar", d);
-    const compare::Image img = compare::readImage(gb.string());
+    const Image img = readImage(gb.string());
     const std::map<std::string, std::string> rename{
         {"Nshade.X", "gN.x"},     {"Nshade.Y", "gN.y"},     {"Nshade.Z", "gN.z"},
         {"albedo.R", "g0.r"},     {"albedo.G", "g0.g"},     {"albedo.B", "g0.b"},
@@ -238,7 +237,7 @@ TEST_CASE("relight: GPU channel names through --map", "[cli][relight]") {
 TEST_CASE("relight: unorm normals decode as 2c - 1", "[cli][relight]") {
     const fs::path d = tempDir("relight-unorm");
     const fs::path gb = renderSmall("dunes", d);
-    const compare::Image img = compare::readImage(gb.string());
+    const Image img = readImage(gb.string());
     // The unorm file, and the signed file that holds exactly what decoding it gives.
     writeEdited(img, d / "unorm.exr", [](const std::string& c, std::vector<float>& v) {
         if (c.starts_with("Nshade.")) {
@@ -266,15 +265,15 @@ TEST_CASE("relight: unorm normals decode as 2c - 1", "[cli][relight]") {
     CHECK(relight(d / "unorm.exr", "dunes", d / "wrong.exr", "", d).status == 2);
     REQUIRE(relight(d / "unorm.exr", "dunes", d / "wrong.exr", "--no-geometry-check", d).status ==
             0);
-    const compare::Image a = compare::readImage((d / "s.exr").string());
-    const compare::Image b = compare::readImage((d / "wrong.exr").string());
+    const Image a = readImage((d / "s.exr").string());
+    const Image b = readImage((d / "wrong.exr").string());
     CHECK(bitDifferences(a, b, "R") > 1000u);
 }
 
 TEST_CASE("relight: bottom-up rows with --flip-y", "[cli][relight]") {
     const fs::path d = tempDir("relight-flip");
     const fs::path gb = renderSmall("night", d);
-    const compare::Image img = compare::readImage(gb.string());
+    const Image img = readImage(gb.string());
     writeEdited(img, d / "gl.exr", keep, false, /*flipRows=*/true);
     const Run r = relight(d / "gl.exr", "night", d / "out.exr", "--flip-y", d);
     INFO(r.err);
@@ -285,10 +284,10 @@ TEST_CASE("relight: bottom-up rows with --flip-y", "[cli][relight]") {
 TEST_CASE("relight: half channels read as their float values", "[cli][relight]") {
     const fs::path d = tempDir("relight-half");
     const fs::path gb = renderSmall("snow", d);
-    const compare::Image img = compare::readImage(gb.string());
+    const Image img = readImage(gb.string());
     writeEdited(img, d / "half.exr", keep, /*half=*/true);
     // The same values as float: what OpenImageIO converts the half file to.
-    const compare::Image h = compare::readImage((d / "half.exr").string());
+    const Image h = readImage((d / "half.exr").string());
     writeEdited(h, d / "float.exr", keep);
     const Run rh = relight(d / "half.exr", "snow", d / "h.exr", "", d);
     INFO(rh.err);
@@ -296,15 +295,15 @@ TEST_CASE("relight: half channels read as their float values", "[cli][relight]")
     REQUIRE(relight(d / "float.exr", "snow", d / "f.exr", "", d).status == 0);
     requireSameLighting(d / "f.exr", d / "h.exr");
     // Half positions are coarse: the half file shades differently from the float render.
-    const compare::Image a = compare::readImage(gb.string());
-    const compare::Image b = compare::readImage((d / "h.exr").string());
+    const Image a = readImage(gb.string());
+    const Image b = readImage((d / "h.exr").string());
     CHECK(bitDifferences(a, b, "R") > 0u);
 }
 
 TEST_CASE("relight: a single-material scene needs no material id", "[cli][relight]") {
     const fs::path d = tempDir("relight-noid");
     const fs::path gb = renderSmall("dunes", d);
-    const compare::Image img = compare::readImage(gb.string());
+    const Image img = readImage(gb.string());
     // Coverage from windowDepth < 1 ...
     writeEdited(img, d / "noid.exr", [](const std::string& c, std::vector<float>&) {
         return c == "materialId" || c == "sandMask" ? std::string() : c;
@@ -326,7 +325,7 @@ TEST_CASE("relight: a single-material scene needs no material id", "[cli][religh
 TEST_CASE("relight: missing and bad input is one line, status 2, no output", "[cli][relight]") {
     const fs::path d = tempDir("relight-errors");
     const fs::path gb = renderSmall("pillar", d);
-    const compare::Image img = compare::readImage(gb.string());
+    const Image img = readImage(gb.string());
     const auto without = [&](const std::string& name, const std::string& drop) {
         const fs::path p = d / name;
         writeEdited(img, p, [&](const std::string& c, std::vector<float>&) {

@@ -13,7 +13,7 @@
 
 #include "relight_support.h"
 #include "sandref/compare/agreement.h"
-#include "sandref/compare/image_io.h"
+#include "sandref/image/image.h"
 #include "sandref/scene/scene_loader.h"
 #include "support/cli.h"
 
@@ -30,7 +30,7 @@ namespace {
 struct Foreign {
     fs::path dir;
     fs::path render;
-    compare::Image image;
+    Image image;
     double n = 0.0, f = 0.0; // the camera's near and far
 };
 
@@ -39,7 +39,7 @@ const Foreign& foreign() {
         Foreign x;
         x.dir = tempDir("relight-conventions");
         x.render = renderSmall("pillar", x.dir);
-        x.image = compare::readImage(x.render.string());
+        x.image = readImage(x.render.string());
         const Scene scene = loadScene(scenePath("pillar"));
         x.n = scene.camera.near;
         x.f = scene.camera.far;
@@ -93,7 +93,7 @@ std::pair<double, double> octahedral(double x, double y, double z) {
 // Nshade.X and Nshade.Y; Nshade.Z dropped, or kept as 0 (`keepZ`).
 fs::path withOctahedral(const std::string& file, bool unorm, bool keepZ) {
     const Foreign& fo = foreign();
-    const compare::Image& img = fo.image;
+    const Image& img = fo.image;
     const int kx = img.channelIndex("Nshade.X"), ky = img.channelIndex("Nshade.Y"),
               kz = img.channelIndex("Nshade.Z");
     const std::size_t nc = img.channels.size();
@@ -123,8 +123,8 @@ fs::path withOctahedral(const std::string& file, bool unorm, bool keepZ) {
 // The relit file against the render: coverage identical, and no value of the beauty or of any
 // layer beyond its replay row (compare/agreement.h).
 void requireReplayAgreement(const fs::path& relit) {
-    const compare::Image ref = foreign().image;
-    const compare::Image test = compare::readImage(relit.string());
+    const Image ref = foreign().image;
+    const Image test = readImage(relit.string());
     const compare::Agreement a = compare::measureAgreement(ref, test, compare::layerRules(ref));
     CHECK(a.coverageDiffers == 0);
     CHECK(a.coveredBoth > 5000u);
@@ -354,7 +354,7 @@ TEST_CASE("relight conventions: a sun-only scene fails a wrong depth convention 
     // against the raster, the window path's 2e-5.)
     const fs::path d = tempDir("relight-conventions-sun");
     const fs::path gb = renderSmall("dunes", d);
-    const compare::Image img = compare::readImage(gb.string());
+    const Image img = readImage(gb.string());
     const Scene scene = loadScene(scenePath("dunes"));
     const double n = scene.camera.near, f = scene.camera.far;
     writeEdited(img, d / "reversed.exr", [&](const std::string& c, std::vector<float>& v) {
@@ -372,7 +372,7 @@ TEST_CASE("relight conventions: a sun-only scene fails a wrong depth convention 
     const Run ok = relight(d / "reversed.exr", "dunes", d / "ok.exr", "--depth reversed", d);
     INFO(ok.err);
     REQUIRE(ok.status == 0);
-    const compare::Image relit = compare::readImage((d / "ok.exr").string());
+    const Image relit = readImage((d / "ok.exr").string());
     const compare::Agreement a = compare::measureAgreement(img, relit, compare::layerRules(img));
     CHECK(a.coverageDiffers == 0);
     for (const compare::LayerAgreement& l : a.layers) {

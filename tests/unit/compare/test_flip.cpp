@@ -14,6 +14,7 @@
 #include "sandref/compare/compare.h"
 #include "sandref/compare/flip.h"
 
+using namespace sandref;
 using namespace sandref::compare;
 using Catch::Matchers::WithinAbs;
 

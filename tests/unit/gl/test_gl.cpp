@@ -83,9 +83,8 @@ std::vector<Override> withSampling(const std::string& sampling) {
     return ov;
 }
 
-compare::Image toImage(const std::string& name, int w, int h,
-                       const std::vector<ExrChannel>& channels) {
-    compare::Image img;
+Image toImage(const std::string& name, int w, int h, const std::vector<ExrChannel>& channels) {
+    Image img;
     img.file = name;
     img.width = w;
     img.height = h;
@@ -103,7 +102,7 @@ compare::Image toImage(const std::string& name, int w, int h,
     return img;
 }
 
-compare::Image frameImage(const std::string& name, const Scene& scene, const Frame& f) {
+Image frameImage(const std::string& name, const Scene& scene, const Frame& f) {
     return toImage(name, scene.render.width, scene.render.height, exrChannels(scene, f));
 }
 
@@ -298,9 +297,9 @@ TEST_CASE("lighting replay: the reference's lighting pass on the GL G-buffer agr
         REQUIRE(cpu.stats.pixelsShaded > 0);
         std::vector<ExrChannel> refCh = exrChannels(scene, cpu);
         refCh.push_back({"sandMask", gb.sandMask.data(), 1});
-        const compare::Image ref =
+        const Image ref =
             toImage(std::string(name) + " (relit)", scene.render.width, scene.render.height, refCh);
-        const compare::Image test = frameImage(std::string(name) + " (gl)", scene, g.frame);
+        const Image test = frameImage(std::string(name) + " (gl)", scene, g.frame);
         const compare::Agreement a =
             compare::measureAgreement(ref, test, compare::layerRules(ref, highOceanSparkle(scene)));
         printAgreement(std::string(name) + " replay", a);
@@ -382,8 +381,8 @@ compare::Agreement fullRender(gl::Context& ctx, const std::string& name,
     const Scene glScene = loadScene(scenePath(name), glOv);
     const Frame ref = render(scene);
     const gl::GlFrame g = gl::renderGl(ctx, glScene);
-    const compare::Image ri = frameImage(name + " (reference)", scene, ref);
-    const compare::Image ti = frameImage(name + " (gl)", scene, g.frame);
+    const Image ri = frameImage(name + " (reference)", scene, ref);
+    const Image ti = frameImage(name + " (gl)", scene, g.frame);
     std::vector<compare::LayerRule> rules = compare::layerRules(ri, highOceanSparkle(scene));
     // Under point lights each side reconstructs P from its own window depth (an ulp apart, a few
     // 1e-4 m at night's 50 m with near = 0.5 m), which the strict row does not absorb under

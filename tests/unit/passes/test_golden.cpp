@@ -43,14 +43,14 @@ void compareGolden(const std::string& sceneName) {
         return;
     }
     REQUIRE(fs::exists(golden));
-    const compare::Image ref = compare::readImage(golden.string());
+    const Image ref = readImage(golden.string());
     const fs::path tmp = fs::temp_directory_path() / ("sandref-golden-" + sceneName + ".exr");
     writeExr(tmp.string(), scene, frame);
-    const compare::Image rendered = compare::readImage(tmp.string());
+    const Image rendered = readImage(tmp.string());
     fs::remove(tmp);
     // The channels the golden file holds are compared; a render may write more (outputs added
     // after the file was blessed), never fewer.
-    compare::Image out;
+    Image out;
     out.file = rendered.file;
     out.width = rendered.width;
     out.height = rendered.height;

@@ -13,7 +13,7 @@
 #include "sandref/core/types.h"
 #include "sandref/passes/camera.h"
 
-namespace sandref::cli {
+namespace sandref::relight {
 
 enum class DepthConvention : std::uint8_t {
     Window,           // GL window depth d = 0.5 z_ndc + 0.5, cleared to 1
@@ -68,4 +68,4 @@ inline constexpr std::array<NormalEncoding, 4> kNormalEncodings{
 // in double to a unit vector and rounded once (docs/relight.md, "Normals").
 [[nodiscard]] Vec3 decodeNormal(NormalEncoding e, float a, float b, float c) noexcept;
 
-} // namespace sandref::cli
+} // namespace sandref::relight

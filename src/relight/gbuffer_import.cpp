@@ -1,49 +1,19 @@
-// A stored G-buffer read into the lighting pass's view (gbuffer_import.h, docs/relight.md).
-#include "gbuffer_import.h"
+// A stored G-buffer read into the lighting pass's view (relight/gbuffer_import.h,
+// docs/relight.md).
+#include "sandref/relight/gbuffer_import.h"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
-#include "cli_common.h"
-#include "gbuffer_schema.h"
 #include "sandref/compare/compare.h"
-#include "sandref/compare/image_io.h"
 #include "sandref/core/error.h"
 #include "sandref/core/parallel.h"
 #include "sandref/image/exr_read.h"
+#include "sandref/image/image.h"
+#include "sandref/relight/gbuffer_schema.h"
 
-namespace sandref::cli {
-
-void GBufferImportOptions::addTo(CLI::App& app, CLI::Option* needed) {
-    std::vector<CLI::Option*> opts{
-        app.add_option("--map", map,
-                       "Read channels under other names: OURS=THEIRS,... or a JSON file "
-                       "(as sandref diff --map); OURS must be a channel of the schema"),
-        app.add_option("--normal-encoding", normalEncoding,
-                       "Shading normals stored as signed n, unorm n * 0.5 + 0.5, or octahedral "
-                       "(u, v) in X and Y, in [-1, 1] or (octahedral-unorm) [0, 1]")
-            ->check(CLI::IsMember(normalEncodingNames())),
-        app.add_option("--depth", depth,
-                       "Depth convention of the depth channel: window (GL, d = 0.5 z_ndc + "
-                       "0.5), window01 (D3D/Vulkan [0, 1]), reversed, reversed-infinite, view "
-                       "(metres, reads Z) or ndc")
-            ->check(CLI::IsMember(depthConventionNames())),
-        app.add_flag("--flip-y", flipY, "The file's first row is the bottom of the picture (GL)"),
-        app.add_option("--position", position,
-                       "World position: auto (P.* when present, else from the depth), stored "
-                       "(P.*) or reconstruct (from the depth)")
-            ->check(CLI::IsMember({"auto", "stored", "reconstruct"}))};
-    if (needed == nullptr) {
-        app.add_flag("!--no-geometry-check", geometryCheck,
-                     "Skip the comparison of the G-buffer with the scene's own geometry");
-    }
-    if (needed != nullptr) {
-        for (CLI::Option* o : opts) {
-            o->needs(needed);
-        }
-    }
-}
+namespace sandref::relight {
 
 std::string ImportedGBuffer::positionSource() const {
     if (storedPosition) {
@@ -209,8 +179,7 @@ GBufferImage readGBufferFile(const std::string& path, const GBufferImportOptions
         img.fileChannels = std::move(exr.fileChannels);
         img.values = std::move(exr.values);
     } else {
-        compare::Image read = compare::readImage(path, compare::EncodingOverride::FromFile,
-                                                 "--test-encoding", &wanted);
+        Image read = readImage(path, EncodingOverride::FromFile, "--test-encoding", &wanted);
         if (read.encoded) {
             throw InputError(path + ": stores integer pixels; a G-buffer must be a float (or "
                                     "half) image such as an EXR");
@@ -226,7 +195,7 @@ GBufferImage readGBufferFile(const std::string& path, const GBufferImportOptions
         resizeForOverwrite(img.values, read.values.size());
         std::copy(read.values.begin(), read.values.end(), img.values.begin());
     }
-    compare::Image window; // the window alone, for its test and its description
+    Image window; // the window alone, for its test and its description
     window.width = img.width;
     window.height = img.height;
     window.x0 = img.x0;
@@ -235,7 +204,7 @@ GBufferImage readGBufferFile(const std::string& path, const GBufferImportOptions
     window.fullHeight = img.fullHeight;
     if (window.isRegion()) {
         // Its size is not the frame's: relit as a frame of its own, every pixel would move.
-        throw InputError(path + ": holds " + compare::windowText(window) +
+        throw InputError(path + ": holds " + windowText(window) +
                          "; a G-buffer must be the whole frame (sandref merge joins regions, "
                          "docs/regions.md)");
     }
@@ -249,29 +218,6 @@ GBufferImage readGBufferFile(const std::string& path, const GBufferImportOptions
         });
     }
     return img;
-}
-
-Scene loadReplayScene(const SceneOptions& so, const GBufferImage& image) {
-    bool sized = so.width.has_value() || so.height.has_value();
-    for (const std::string& s : so.sets) {
-        sized = sized || s.starts_with("render.width=") || s.starts_with("render.height=");
-    }
-    if (sized) {
-        Scene scene = so.load();
-        requireOneSample(scene, "a stored G-buffer holds");
-        if (scene.render.width != image.width || scene.render.height != image.height) {
-            throw InputError(image.file + ": the G-buffer is " + std::to_string(image.width) + "x" +
-                             std::to_string(image.height) + ", the render size given is " +
-                             std::to_string(scene.render.width) + "x" +
-                             std::to_string(scene.render.height));
-        }
-        return scene;
-    }
-    const std::string from = image.file + " (the G-buffer's size)";
-    Scene scene = so.load(true, {{"render.width", std::to_string(image.width), from},
-                                 {"render.height", std::to_string(image.height), from}});
-    requireOneSample(scene, "a stored G-buffer holds");
-    return scene;
 }
 
 ImportedGBuffer importGBuffer(GBufferImage image, const Scene& scene, const FrameNeeds& needs,
@@ -499,4 +445,4 @@ ImportedGBuffer importGBuffer(GBufferImage image, const Scene& scene, const Fram
     return g;
 }
 
-} // namespace sandref::cli
+} // namespace sandref::relight

@@ -1,10 +1,10 @@
 // The G-buffer channel schema (gbuffer_schema.h, docs/relight.md).
-#include "gbuffer_schema.h"
+#include "sandref/relight/gbuffer_schema.h"
 
 #include <algorithm>
 #include <array>
 
-namespace sandref::cli {
+namespace sandref::relight {
 
 const std::vector<SchemaRow>& gbufferSchema() {
     static const std::vector<SchemaRow> rows{
@@ -67,4 +67,4 @@ std::string schemaTable() {
     return out;
 }
 
-} // namespace sandref::cli
+} // namespace sandref::relight

@@ -1,5 +1,5 @@
 // The geometry check of a stored G-buffer against the scene (geometry_check.h, docs/relight.md).
-#include "geometry_check.h"
+#include "sandref/relight/geometry_check.h"
 
 #include <algorithm>
 #include <array>
@@ -15,7 +15,7 @@
 #include "sandref/passes/frame.h"
 #include "sandref/passes/lighting.h"
 
-namespace sandref::cli {
+namespace sandref::relight {
 
 namespace {
 
@@ -498,4 +498,4 @@ GeometryCheck checkGeometry(const Scene& scene, const ImportedGBuffer& g,
     return Checker(scene, g, opt).run();
 }
 
-} // namespace sandref::cli
+} // namespace sandref::relight

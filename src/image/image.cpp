@@ -1,4 +1,5 @@
-#include "sandref/compare/image_io.h"
+// Reading an image file into an Image (image.h; docs/compare.md, "Inputs", "Encodings").
+#include "sandref/image/image.h"
 
 #include <algorithm>
 #include <cctype>
@@ -13,7 +14,7 @@
 #include "sandref/image/image_read.h"
 #include "sandref/image/image_tags.h"
 
-namespace sandref::compare {
+namespace sandref {
 
 int Image::channelIndex(const std::string& name) const noexcept {
     const auto it = std::find(channels.begin(), channels.end(), name);
@@ -31,17 +32,6 @@ std::string windowText(const Image& img) {
            ") of a " + frame + " frame";
 }
 
-void checkSameWindow(const Image& ref, const Image& test) {
-    if (!ref.isRegion() && !test.isRegion()) {
-        return; // whole images: their sizes are checked where they are compared
-    }
-    if (windowText(ref) != windowText(test)) {
-        throw InputError(test.file + ": holds " + windowText(test) + " but the reference " +
-                         ref.file + " holds " + windowText(ref) +
-                         "; compare the same window (sandref merge joins regions into the frame)");
-    }
-}
-
 namespace {
 
 // OIIO's messages may span lines; an error is one line.
@@ -53,11 +43,7 @@ std::string oneLine(std::string s) {
     return s.empty() ? std::string("cannot be decoded") : s;
 }
 
-} // namespace
-
-namespace {
-
-// Decides img.encoded and img.encoding from the file's tags (image_io.h).
+// Decides img.encoded and img.encoding from the file's tags (image.h).
 void decideEncoding(Image& img, const ImageTags& tags, EncodingOverride over, const char* option) {
     const std::string& path = img.file;
     if (img.bits == 0) {
@@ -226,4 +212,4 @@ void flipVertically(Image& img) {
     }
 }
 
-} // namespace sandref::compare
+} // namespace sandref

@@ -2,7 +2,8 @@
 // lighting pass takes: channel names through a map checked against the schema
 // (gbuffer_schema.h), a stored position or a depth in any of the conventions of
 // gbuffer_conventions.h, normals in any encoding, rows either way up, half or float channels
-// (docs/relight.md). Shared by `sandref relight` and `sandref probe --gbuffer`.
+// (docs/relight.md). The relight module's entry: `sandref relight` and `sandref probe
+// --gbuffer` register its options (src/cli/gbuffer_options.h) and call it.
 #pragma once
 
 #include <array>
@@ -10,18 +11,13 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
-#include "cli_common.h"
-#include "gbuffer_conventions.h"
 #include "sandref/core/buffer.h"
 #include "sandref/passes/lighting.h"
+#include "sandref/relight/gbuffer_conventions.h"
 #include "sandref/scene/needs.h"
 #include "sandref/scene/scene.h"
 
-namespace sandref::cli {
-
-enum class PositionSource : std::uint8_t { Auto, Stored, Reconstruct };
+namespace sandref::relight {
 
 struct GBufferImportOptions {
     std::string map;                       // --map OURS=THEIRS,... or a JSON file (as sandref diff)
@@ -30,17 +26,13 @@ struct GBufferImportOptions {
     bool flipY = false;                    // the file's row 0 is the bottom of the picture
     std::string position = "auto";         // auto, stored or reconstruct
     bool geometryCheck = true;             // relight: compare with the scene's geometry
-    // Adds the options to `app`; when `needed` is given (probe's --gbuffer), each of them is
-    // refused without it instead of being ignored, and --no-geometry-check (relight's) is not
-    // offered.
-    void addTo(CLI::App& app, CLI::Option* needed = nullptr);
 };
 
 // The channels of a G-buffer file that relight reads (the schema's, under the file's names).
 struct GBufferImage {
     std::string file; // the name used in messages
     int width = 0, height = 0;
-    int x0 = 0, y0 = 0, fullWidth = 0, fullHeight = 0; // the window, as compare::Image's
+    int x0 = 0, y0 = 0, fullWidth = 0, fullHeight = 0; // the window, as Image's
     std::vector<std::string> channels;                 // those read
     std::vector<std::string> fileChannels;             // every channel of the file
     Buffer<float> values; // width * height * channels.size(), pixel by pixel
@@ -85,8 +77,4 @@ struct ImportedGBuffer {
                                             const FrameNeeds& needs,
                                             const GBufferImportOptions& opt);
 
-// Loads the scene of a replay: the render size follows the file unless --width/--height or
-// --set render.width/height name one, which must then equal the file's.
-[[nodiscard]] Scene loadReplayScene(const SceneOptions& so, const GBufferImage& image);
-
-} // namespace sandref::cli
+} // namespace sandref::relight

@@ -1,11 +1,11 @@
 // Depth and normal conventions of stored G-buffers (gbuffer_conventions.h, docs/relight.md).
-#include "gbuffer_conventions.h"
+#include "sandref/relight/gbuffer_conventions.h"
 
 #include <cmath>
 
 #include "sandref/core/error.h"
 
-namespace sandref::cli {
+namespace sandref::relight {
 
 namespace {
 
@@ -143,4 +143,4 @@ Vec3 decodeNormal(NormalEncoding e, float a, float b, float c) noexcept {
     return Vec3(DVec3{x / len, y / len, z / len});
 }
 
-} // namespace sandref::cli
+} // namespace sandref::relight

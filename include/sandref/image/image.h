@@ -1,5 +1,6 @@
-// Images read for comparison (docs/compare.md, "Inputs"): any file OpenImageIO reads, as float
-// values interleaved by pixel with the file's channel names, row 0 at the top.
+// An image file's pixels as float values interleaved by pixel, with the file's channel names,
+// row 0 at the top: any file OpenImageIO reads (docs/compare.md, "Inputs"). What `sandref diff`
+// compares, the suite hashes and relight reads a G-buffer from when OpenEXR cannot.
 #pragma once
 
 #include <cstddef>
@@ -7,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace sandref::compare {
+namespace sandref {
 
 struct Image {
     std::string file; // the name used in messages
@@ -46,12 +47,6 @@ struct Image {
 // "pixels (x0, y0)-(x1, y1) of the W x H frame" for a region, else "the whole W x H image".
 [[nodiscard]] std::string windowText(const Image& img);
 
-// Images compare pixel by pixel only when they hold the same pixels of the same frame: throws
-// InputError naming both files and windows when either is a region (isRegion) and their windows
-// differ. A region is compared with the same region; a whole frame with the merged regions
-// (`sandref merge`, docs/regions.md).
-void checkSameWindow(const Image& ref, const Image& test);
-
 // The value an integer sample `code` of `bits` bits (8 or 16) stands for: code / (2^bits - 1),
 // rounded to float once. readImage gives integer files' samples as these values, and a float
 // reference's display values are encoded to them (sandref diff), so codes compare exactly.
@@ -78,4 +73,4 @@ enum class EncodingOverride : std::uint8_t { FromFile, Linear, Srgb };
 // Reverses the row order (an OpenGL readback has row 0 at the bottom).
 void flipVertically(Image& img);
 
-} // namespace sandref::compare
+} // namespace sandref

@@ -8,10 +8,10 @@
 #include <cstddef>
 #include <string>
 
-#include "gbuffer_import.h"
+#include "sandref/relight/gbuffer_import.h"
 #include "sandref/scene/scene.h"
 
-namespace sandref::cli {
+namespace sandref::relight {
 
 // The bounds of the check (docs/relight.md explains each).
 struct GeometryTolerance {
@@ -54,4 +54,4 @@ struct GeometryCheck {
 [[nodiscard]] GeometryCheck checkGeometry(const Scene& scene, const ImportedGBuffer& g,
                                           const GBufferImportOptions& opt);
 
-} // namespace sandref::cli
+} // namespace sandref::relight

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-namespace sandref::cli {
+namespace sandref::relight {
 
 struct SchemaRow {
     std::vector<std::string_view> channels; // our names (the keys of --map)
@@ -25,4 +25,4 @@ struct SchemaRow {
 // The schema as a plain-text table (one row per line, columns aligned, header first).
 [[nodiscard]] std::string schemaTable();
 
-} // namespace sandref::cli
+} // namespace sandref::relight
