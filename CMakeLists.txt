@@ -112,7 +112,7 @@ add_dependencies(sandref_image sandref_image_oiio)
 target_compile_definitions(sandref_image PRIVATE
   SANDREF_PLUGIN_BUILD_DIR="$<TARGET_FILE_DIR:sandref_image_oiio>")
 sandref_module(shading PUBLIC sandref_core hwy::hwy)
-sandref_module(texture PUBLIC sandref_core PRIVATE sandref_image hwy::hwy
+sandref_module(texture PUBLIC sandref_core sandref_image PRIVATE hwy::hwy
   nlohmann_json::nlohmann_json TBB::tbb)
 sandref_module(scene PUBLIC sandref_core sandref_gbuffer sandref_shading sandref_texture
   nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)
