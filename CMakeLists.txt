@@ -79,13 +79,19 @@ target_compile_definitions(sandref_options INTERFACE
 # portable SCALAR one): instrumented, each target costs minutes of compile time in the sampler
 # alone, and these builds look for memory and undefined-behaviour errors, not for differences
 # between targets (the release suite compares every target).
+# SANDREF_SIMD_OMITTED names the same targets for core/simd.h's omittedSimdTargets(), so that
+# the tests that run on every target report these as skipped (tests/support/simd.h).
 if(SANDREF_SANITIZE OR SANDREF_FUZZ)
+  set(omitted_targets "(HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_AVX3_DL)")
   target_compile_definitions(sandref_options INTERFACE
-    "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4|HWY_AVX3|HWY_AVX3_DL)")
+    "HWY_DISABLED_TARGETS=${omitted_targets}" "SANDREF_SIMD_OMITTED=${omitted_targets}")
 endif()
 if(SANDREF_SANITIZE)
+  # -fdebug-prefix-map: the debug information names files relative to the clone, so that an
+  # object ccache made in another clone (docs/reliability.md, "Continuous integration") points
+  # at the same files as one compiled here.
   target_compile_options(sandref_options INTERFACE -fsanitize=${SANDREF_SANITIZE} -fno-omit-frame-pointer
-    -fno-sanitize-recover=all)
+    -fno-sanitize-recover=all -fdebug-prefix-map=${PROJECT_SOURCE_DIR}=.)
   target_link_options(sandref_options INTERFACE -fsanitize=${SANDREF_SANITIZE})
 endif()
 
@@ -107,8 +113,11 @@ target_link_libraries(sandref_image_oiio PRIVATE OpenImageIO::OpenImageIO sandre
 sandref_check_layering(image_oiio "OpenImageIO::OpenImageIO;sandref_image"
   ${PROJECT_SOURCE_DIR}/src/image_oiio/oiio_reader.cpp)
 add_dependencies(sandref_image sandref_image_oiio)
-target_compile_definitions(sandref_image PRIVATE
-  SANDREF_PLUGIN_BUILD_DIR="$<TARGET_FILE_DIR:sandref_image_oiio>")
+# Only the file that reads it gets the build folder's path, so that the module's other files
+# compile from the same command in any clone and hit ccache (docs/reliability.md, "Continuous
+# integration").
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/image/image_read.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SANDREF_PLUGIN_BUILD_DIR=\"$<TARGET_FILE_DIR:sandref_image_oiio>\"")
 sandref_module(shading DEPS sandref_core hwy::hwy)
 sandref_module(texture DEPS sandref_core sandref_image hwy::hwy nlohmann_json::nlohmann_json
   TBB::tbb)
@@ -184,8 +193,8 @@ foreach(f IN LISTS profile_files)
 endforeach()
 add_custom_target(sandref_profiles DEPENDS ${profile_copies})
 add_dependencies(sandref_cli sandref_profiles)
-target_compile_definitions(sandref_cli PRIVATE
-  SANDREF_PROFILE_SOURCE_DIR="${PROJECT_SOURCE_DIR}/profiles")
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/cli/cmd_diff.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SANDREF_PROFILE_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}/profiles\"")
 include(GNUInstallDirs)
 install(TARGETS sandref_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${profile_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/sandref/profiles)
@@ -209,17 +218,36 @@ if(SANDREF_BUILD_TESTS)
   include(Catch)
   add_library(sandref_catch_main STATIC ${PROJECT_SOURCE_DIR}/tests/catch_main.cpp)
   target_link_libraries(sandref_catch_main PUBLIC Catch2::Catch2)
+  # The source tree and the tools' paths, for every test (tests/support/paths.h): compiled into
+  # this one file, so that no other test file's command line names the clone's folder and a
+  # clone elsewhere hits ccache (docs/reliability.md, "Continuous integration").
+  set(test_cli "")
+  if(TARGET sandref_cli)
+    set(test_cli "$<TARGET_FILE:sandref_cli>")
+  endif()
+  set(test_gl_cli "")
+  if(TARGET sandref_gl_cli)
+    set(test_gl_cli "$<TARGET_FILE:sandref_gl_cli>")
+  endif()
+  add_library(sandref_test_paths STATIC ${PROJECT_SOURCE_DIR}/tests/support/paths.cpp)
+  target_include_directories(sandref_test_paths PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(sandref_test_paths PRIVATE
+    SANDREF_PATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SANDREF_PATH_CLI="${test_cli}"
+    SANDREF_PATH_GL_CLI="${test_gl_cli}")
+  target_link_libraries(sandref_test_paths PRIVATE sandref_options)
+  target_compile_options(sandref_catch_main INTERFACE
+    -include ${PROJECT_SOURCE_DIR}/tests/support/paths.h)
+  target_link_libraries(sandref_catch_main PUBLIC sandref_test_paths)
   # One test executable per module: tests/unit/<module>/*.cpp -> test_<module>.
   function(sandref_tests module)
     file(GLOB srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/unit/${module}/*.cpp)
     if(srcs)
       add_executable(test_${module} ${srcs})
       target_link_libraries(test_${module} PRIVATE ${ARGN} sandref_catch_main sandref_options)
-      target_compile_definitions(test_${module} PRIVATE SANDREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-      target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-      if(TARGET sandref_cli)
-        target_compile_definitions(test_${module} PRIVATE SANDREF_CLI="$<TARGET_FILE:sandref_cli>")
-      endif()
+      # tests/ for the test-support headers (support/*.h), the root for a module's internal
+      # headers that only its tests use (src/<module>/*.h, e.g. src/texture/sampler_lookups.h).
+      target_include_directories(test_${module} PRIVATE ${PROJECT_SOURCE_DIR}/tests
+        ${PROJECT_SOURCE_DIR})
       catch_discover_tests(test_${module} TEST_PREFIX "${module}: "
         WORKING_DIRECTORY ${PROJECT_BINARY_DIR} PROPERTIES TIMEOUT 600)
     endif()
@@ -232,7 +260,8 @@ if(SANDREF_BUILD_TESTS)
   sandref_tests(texture sandref_texture OpenImageIO::OpenImageIO)
   sandref_tests(scene sandref_scene sandref_mesh)
   sandref_tests(mesh sandref_mesh)
-  sandref_tests(surface sandref_surface)
+  # The resolve's tests (tests/unit/surface/test_resolve_lanes.cpp) prepare whole frames.
+  sandref_tests(surface sandref_surface sandref_passes)
   sandref_tests(passes sandref_passes sandref_compare)
   sandref_tests(compare sandref_compare)
   sandref_tests(cli sandref_passes sandref_compare OpenImageIO::OpenImageIO xxHash::xxhash)
@@ -245,8 +274,6 @@ if(SANDREF_BUILD_TESTS)
     add_executable(test_gl ${gl_test_srcs})
     target_link_libraries(test_gl PRIVATE sandref_gl sandref_passes sandref_compare
       sandref_catch_main sandref_options)
-    target_compile_definitions(test_gl PRIVATE SANDREF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      SANDREF_CLI="$<TARGET_FILE:sandref_cli>" SANDREF_GL_CLI="$<TARGET_FILE:sandref_gl_cli>")
     add_dependencies(test_gl sandref_cli sandref_gl_cli)
     target_include_directories(test_gl PRIVATE ${PROJECT_SOURCE_DIR}/tests)
     catch_discover_tests(test_gl TEST_PREFIX "gl: " WORKING_DIRECTORY ${PROJECT_BINARY_DIR}

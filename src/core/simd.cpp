@@ -47,6 +47,20 @@ std::vector<SimdTarget> availableSimdTargets() {
     return out;
 }
 
+std::vector<SimdTarget> omittedSimdTargets() {
+    std::vector<SimdTarget> out;
+#ifdef SANDREF_SIMD_OMITTED
+    hwy::SetSupportedTargetsForTest(0);
+    const std::int64_t supported = hwy::SupportedTargets();
+    hwy::SetSupportedTargetsForTest(forcedTarget);
+    for (std::int64_t t = (SANDREF_SIMD_OMITTED)&supported; t != 0; t &= t - 1) {
+        const std::int64_t bit = t & ~(t - 1);
+        out.push_back({bit, hwy::TargetName(bit)});
+    }
+#endif
+    return out;
+}
+
 std::string activeSimdTarget() {
     if (forcedTarget != 0) {
         return hwy::TargetName(forcedTarget);

@@ -18,12 +18,19 @@ struct SimdTargetReset {
     ~SimdTargetReset() { forceSimdTarget("auto"); }
 };
 
-// body(const SimdTarget&) runs with the target forced; INFO names it in any failure.
+// body(const SimdTarget&) runs with the target forced; INFO names it in any failure. The
+// targets this CPU has but this build leaves out (the sanitizer builds: omittedSimdTargets)
+// are reported as skipped with a warning, so that such a run does not read as a pass on them.
 template <class F>
 void forEachSimdTarget(F&& body) {
     const SimdTargetReset reset;
     const auto targets = availableSimdTargets();
     REQUIRE(!targets.empty());
+    for (const SimdTarget& t : omittedSimdTargets()) {
+        WARN("SKIPPED: SIMD target " << t.name
+                                     << " is not compiled into this build (the release "
+                                        "build runs it)");
+    }
     for (const SimdTarget& t : targets) {
         INFO("SIMD target " << t.name);
         forceSimdTarget(t.name);

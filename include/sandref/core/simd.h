@@ -24,6 +24,12 @@ struct SimdTarget {
 // The targets compiled into this build that this CPU can run, best first.
 [[nodiscard]] std::vector<SimdTarget> availableSimdTargets();
 
+// The targets this CPU can run that this build leaves out on purpose, best first: none in a
+// release or debug build; the sanitizer and fuzzing builds compile AVX2 and SCALAR only
+// (docs/reliability.md, "Sanitizers"), and the tests that run on every target report the
+// others as skipped.
+[[nodiscard]] std::vector<SimdTarget> omittedSimdTargets();
+
 // The name of the target the dispatched kernels use now.
 [[nodiscard]] std::string activeSimdTarget();
 

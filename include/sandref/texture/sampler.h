@@ -23,31 +23,6 @@ struct LodInfo {
 [[nodiscard]] LodInfo computeLod(const Texture& tex, const SamplerDesc& s, Vec2 duvdx,
                                  Vec2 duvdy) noexcept;
 
-// Filtered lookups run on the SIMD target chosen at run time (core/simd.h); every target
-// returns the same bits (docs/performance.md, "Sampler (SIMD)").
-[[nodiscard]] Vec4 sample(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx,
-                          Vec2 duvdy) noexcept;
-
-// The x, y, z of sample(), bit for bit, without filtering the fourth channel (for normal maps).
-[[nodiscard]] Vec3 sampleRgb(const Texture& tex, const SamplerDesc& s, Vec2 uv, Vec2 duvdx,
-                             Vec2 duvdy) noexcept;
-
-// n lookups of one texture: out[k] = sample(tex, s, uv[k], duvdx[k], duvdy[k]) bit for bit,
-// filtered a lane per lookup (many lookups per call fill the vectors; the resolve calls these).
-void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
-                 const Vec2* duvdx, const Vec2* duvdy, Vec4* out) noexcept;
-// The same with sampleRgb's values in x, y, z (w is 0).
-void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const Vec2* uv,
-                    const Vec2* duvdx, const Vec2* duvdy, Vec4* out) noexcept;
-
-// The double pipeline's lookups (`--precision double`, docs/accuracy.md): the same formulas,
-// with the coordinates, footprint, level of detail, filter weights and sums in double and the
-// texels as stored (decoded to float, then widened). log2 is the C library's.
-void sampleBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
-                 const DVec2* duvdx, const DVec2* duvdy, DVec4* out) noexcept;
-void sampleRgbBatch(const Texture& tex, const SamplerDesc& s, std::size_t n, const DVec2* uv,
-                    const DVec2* duvdx, const DVec2* duvdy, DVec4* out) noexcept;
-
 // Lookups held as columns, one array per value, the way the resolve's batches hold them.
 // Every value is multiplied by `scale` first (uv * scale, duvdx * scale, duvdy * scale, as a
 // caller scaling the Vec2 pairs would; a scale of 1 passes the values unchanged).
@@ -63,10 +38,14 @@ struct LookupColumnsT {
 };
 using LookupColumns = LookupColumnsT<float>;
 
-// n lookups from columns, results as columns: out[c][k] is channel c of lookup k, bit for bit
-// sampleBatch's value (channels 4) or sampleRgbBatch's (channels 3, the fourth column
-// untouched), for every column out[c] that is not null. The filtered lookups need no
-// conversion to pairs and back (docs/performance.md, "Sampler (SIMD)").
+// n lookups from columns, results as columns: out[c][k] is channel c of lookup k (channels 4:
+// all four filtered; channels 3: x, y, z filtered, the fourth column untouched, for normal
+// maps), for every column out[c] that is not null. Filtered lookups run on the SIMD target
+// chosen at run time (core/simd.h); every target returns the same bits (docs/performance.md,
+// "Sampler (SIMD)"). The double overload is the double pipeline's (`--precision double`,
+// docs/accuracy.md): the same formulas with the coordinates, footprint, level of detail,
+// filter weights and sums in double and the texels as stored (decoded to float, then widened);
+// log2 is the C library's there. The pair forms (sampler_lookups.h) are built on these.
 void sampleColumns(const Texture& tex, const SamplerDesc& s, std::size_t n, const LookupColumns& in,
                    float* const out[4], int channels) noexcept;
 void sampleColumns(const Texture& tex, const SamplerDesc& s, std::size_t n,

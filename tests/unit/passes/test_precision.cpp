@@ -16,7 +16,7 @@
 #include "sandref/scene/needs.h"
 #include "sandref/scene/scene_loader.h"
 #include "sandref/shading/shader.h"
-#include "sandref/texture/sampler.h"
+#include "src/texture/sampler_lookups.h"
 #include "support/bits.h"
 #include "support/errors.h"
 #include "support/scenes.h"

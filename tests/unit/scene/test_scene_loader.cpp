@@ -145,7 +145,8 @@ TEST_CASE("parseScene: a complete scene sets every field", "[scene]") {
     CHECK(s.meshes[1].kind == MeshKind::Obj);
     CHECK(s.meshes[1].material == 1);
     CHECK(std::filesystem::path(s.meshes[1].objPath) ==
-          std::filesystem::path(SANDREF_SOURCE_DIR "/scenes/meshes/pillar.obj").lexically_normal());
+          (std::filesystem::path(SANDREF_SOURCE_DIR) / "scenes/meshes/pillar.obj")
+              .lexically_normal());
     CHECK(s.meshes[1].transform.rotateDeg == DVec3(0.0, 45.0, 0.0));
     CHECK(s.meshes[1].transform.scale == DVec3(1.0, 1.5, 1.0));
 }

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "sandref/texture/level_choice.h"
-#include "sandref/texture/sampler.h"
+#include "src/texture/sampler_lookups.h"
 
 using namespace sandref;
 

@@ -10,6 +10,7 @@
 
 #include "sandref/texture/procedural.h"
 #include "sandref/texture/sampler.h"
+#include "src/texture/sampler_lookups.h"
 
 using namespace sandref;
 

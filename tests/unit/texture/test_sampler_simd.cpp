@@ -20,6 +20,7 @@
 #include "sandref/texture/sampler.h"
 #include "sandref/texture/sampler_trace.h"
 #include "sandref/texture/texture.h"
+#include "src/texture/sampler_lookups.h"
 #include "support/bits.h"
 #include "support/simd.h"
 
