@@ -48,3 +48,18 @@ TEST_CASE("simd: omittedSimdTargets are the CPU's targets this build does not co
     CHECK(omitted.empty());
 #endif
 }
+
+TEST_CASE("simd: forEachSimdTarget runs each available target once, forced, and no other",
+          "[simd]") {
+    std::vector<std::string> want;
+    for (const SimdTarget& t : availableSimdTargets()) {
+        want.push_back(t.name);
+    }
+    std::vector<std::string> seen;
+    test::forEachSimdTarget([&](const SimdTarget& t) {
+        CHECK(activeSimdTarget() == t.name);
+        seen.push_back(t.name);
+    });
+    CHECK(seen == want);
+    CHECK(activeSimdTarget() == availableSimdTargets().front().name); // the automatic choice
+}
