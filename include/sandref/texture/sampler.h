@@ -45,7 +45,8 @@ using LookupColumns = LookupColumnsT<float>;
 // "Sampler (SIMD)"). The double overload is the double pipeline's (`--precision double`,
 // docs/accuracy.md): the same formulas with the coordinates, footprint, level of detail,
 // filter weights and sums in double and the texels as stored (decoded to float, then widened);
-// log2 is the C library's there. The pair forms (sampler_lookups.h) are built on these.
+// log2 is the C library's there. The tests' pair forms (src/texture/sampler_lookups.h) are built
+// on these.
 void sampleColumns(const Texture& tex, const SamplerDesc& s, std::size_t n, const LookupColumns& in,
                    float* const out[4], int channels) noexcept;
 void sampleColumns(const Texture& tex, const SamplerDesc& s, std::size_t n,
