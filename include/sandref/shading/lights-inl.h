@@ -2,7 +2,7 @@
 // `sandref probe` and the tests use (at one lane for the last two):
 //
 //   Attenuation(d, light, dist)   a point light's distance attenuation a(d) per lane
-//                                 (docs/scene-format.md, "Lights"), in T = TFromD<D>:
+//                                 (docs/scene-format.md, "Light intensity"), in T = TFromD<D>:
 //                                   InverseSquare: a = 1 / max(d*d, 1e-4) (the floor keeps a
 //                                                  light at d = 0 finite)
 //                                   None:          a = 1

@@ -1,4 +1,4 @@
-// The lights as the shading sees them (docs/scene-format.md, "Lights"): the scene's Light, and
+// The lights as the shading sees them (docs/scene-format.md, "lights[i]"): the scene's Light, and
 // the per-frame constant C * I formed once for it (spec §2). Their lanes, the distance
 // attenuation and the gathering of the lights that reach a position, are lights-inl.h.
 #pragma once
