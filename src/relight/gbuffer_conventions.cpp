@@ -123,7 +123,7 @@ Vec3 decodeNormal(NormalEncoding e, float a, float b, float c) noexcept {
     case NormalEncoding::Octahedral:
     case NormalEncoding::OctahedralUnorm: break;
     }
-    double u = a, v = b;
+    double u = static_cast<double>(a), v = static_cast<double>(b);
     if (e == NormalEncoding::OctahedralUnorm) {
         u = 2.0 * u - 1.0;
         v = 2.0 * v - 1.0;
