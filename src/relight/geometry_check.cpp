@@ -40,7 +40,7 @@ std::pair<double, double> maxAndQuantile(Buffer<float> v, double q) {
     if (v.empty()) {
         return {0.0, 0.0};
     }
-    const double mx = *std::max_element(v.begin(), v.end());
+    const double mx = static_cast<double>(*std::max_element(v.begin(), v.end()));
     const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
     std::nth_element(v.begin(), v.begin() + k, v.end());
     return {mx, static_cast<double>(v[static_cast<std::size_t>(k)])};
