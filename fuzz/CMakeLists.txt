@@ -35,7 +35,8 @@ if(SANDREF_FUZZ)
   target_compile_options(sandref_options INTERFACE -Wno-unknown-warning-option)
 
   # The renderer, the CLI and the benchmarks are not needed to fuzz the readers: keep them out
-  # of the default build (they can still be built by name).
+  # of the default build (they can still be built by name). tools/fuzz builds only the fuzz_*
+  # targets by name, so it compiles just the libraries they link, whatever this list holds.
   foreach(t sandref_raster sandref_shading sandref_surface sandref_passes sandref_cli bench_raster
       bench_lighting)
     if(TARGET ${t})

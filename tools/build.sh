@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Configures (when needed) and builds one CMake preset: tools/build.sh [release|debug|asan|tsan|fuzz]
+# Configures (when needed) and builds one CMake preset: tools/build.sh [release|debug|asan|tsan|fuzz] [TARGET...]
+# With TARGETs, only those targets (and what they link) are built; without, the preset's default set.
 #
 # It configures whenever the build folder has no generated build file, or the last configure did
 # not finish (a failed or interrupted configure leaves no stamp), so it recovers by itself. On a
@@ -8,6 +9,8 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 preset="${1:-release}"
+shift || true
+targets=("$@")
 cd "$root"
 source tools/deps.sh
 dir="build/$preset"
@@ -32,7 +35,11 @@ if [ ! -f "$dir/build.ninja" ] || [ ! -f "$stamp" ]; then
   touch "$stamp"
 fi
 echo "sandref: building preset '$preset' (log: $dir/build.log)" >&2
-if ! cmake --build --preset "$preset" >"$dir/build.log" 2>&1; then
+target_args=()
+if [ "${#targets[@]}" -gt 0 ]; then
+  target_args=(--target "${targets[@]}")
+fi
+if ! cmake --build --preset "$preset" "${target_args[@]}" >"$dir/build.log" 2>&1; then
   # A build can fail in CMake's automatic re-configure; make the next run configure again.
   if grep -q "CMake Error\|Configuring incomplete" "$dir/build.log"; then
     rm -f "$stamp"
