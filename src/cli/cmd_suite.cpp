@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <tbb/task_arena.h>
@@ -111,12 +113,20 @@ int runSuite(SuiteArgs& a) {
     Progress bar(tasks.size());
     std::atomic<std::size_t> next{0};
     std::mutex errMutex;
+    // The markers written here, handed to merge instead of being read back.
+    std::map<int, Json> fresh;
+    std::mutex freshMutex;
     const auto worker = [&] {
         tbb::task_arena arena(perJob);
         for (std::size_t i = next++; i < tasks.size(); i = next++) {
             const Task& t = tasks[i];
             try {
-                arena.execute([&] { runTask(t, a.force); });
+                std::optional<Json> m;
+                arena.execute([&] { m = runTask(t, a.force); });
+                if (m) {
+                    const std::lock_guard lock(freshMutex);
+                    fresh.emplace(t.index, std::move(*m));
+                }
             } catch (const std::exception& e) {
                 const std::lock_guard lock(errMutex);
                 std::cerr << "sandref: suite task " << t.index << " (" << t.id
@@ -133,7 +143,7 @@ int runSuite(SuiteArgs& a) {
     for (std::thread& th : pool) {
         th.join();
     }
-    const int status = merge(out);
+    const int status = merge(out, &fresh);
     report(out, {});
     const Json r = Json::parse(readText(out + "/results.json"));
     const Json& n = r["counts"];

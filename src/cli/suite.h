@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -111,15 +112,17 @@ std::size_t plan(const PlanOptions& o);
 [[nodiscard]] std::vector<Task> readManifest(const std::string& path);
 [[nodiscard]] Task readManifestLine(const std::string& path, int index);
 
-// Runs one task and writes its done-marker (exit 0) unless it has one and !force; throws
-// InputError / RenderError when it cannot finish (exit 2, no marker).
-void runTask(const Task& t, bool force);
+// Runs one task and writes its done-marker (exit 0) unless it has one and !force; returns the
+// marker it wrote (nothing when it had one). Throws InputError / RenderError when it cannot
+// finish (exit 2, no marker).
+std::optional<Json> runTask(const Task& t, bool force);
 // DIR/tasks/<index>.json, and whether a task has one.
 [[nodiscard]] std::string markerPath(const std::string& out, int index);
 
 // `suite merge`: assembles split references, diffs their cases, writes results.json and
-// junit.xml; returns the exit status.
-int merge(const std::string& out);
+// junit.xml; returns the exit status. `fresh` holds markers this process has just written, by
+// task index (`suite run`): those are not read back from their files.
+int merge(const std::string& out, const std::map<int, Json>* fresh = nullptr);
 // `suite report`: DIR/report.html from results.json (and `others`' results, machines compared).
 void report(const std::string& out, const std::vector<std::string>& others);
 

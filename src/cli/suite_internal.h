@@ -38,8 +38,11 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
 void writeReferenceMeta(const std::string& cache, const std::string& key, const std::string& rkey,
                         double renderSeconds, const std::string& hash);
 [[nodiscard]] Json referenceMachine(const std::string& cache, const std::string& key);
-// The task has a done-marker written for this very manifest line.
-[[nodiscard]] bool taskDone(const Task& t);
+// The task's done-marker, when it has one written for this very manifest line.
+[[nodiscard]] std::optional<Json> doneMarker(const Task& t);
+[[nodiscard]] inline bool taskDone(const Task& t) {
+    return doneMarker(t).has_value();
+}
 [[nodiscard]] std::string pixelHash(const Image& img);
 
 } // namespace sandref::cli::suite

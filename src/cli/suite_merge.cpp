@@ -86,7 +86,7 @@ std::string junit(const Json& results) {
 
 } // namespace
 
-int merge(const std::string& outArg) {
+int merge(const std::string& outArg, const std::map<int, Json>* fresh) {
     std::error_code ec;
     const std::string out = fs::canonical(outArg, ec).string();
     if (ec) {
@@ -102,19 +102,25 @@ int merge(const std::string& outArg) {
     Json missing = Json::array();
     std::map<std::string, int> counts{{kPass, 0}, {kFail, 0}, {kXfail, 0}, {kError, 0}};
     for (const Task& t : tasks) {
-        if (!taskDone(t)) {
+        std::optional<Json> marker;
+        if (fresh != nullptr && fresh->contains(t.index)) {
+            marker = fresh->at(t.index);
+        } else {
+            marker = doneMarker(t);
+        }
+        if (!marker) {
             missing.push_back({{"index", t.index}, {"id", t.id}, {"kind", t.kind}});
             continue;
         }
         if (t.kind != "case") {
             continue;
         }
-        Json m = Json::parse(readText(markerPath(out, t.index)));
+        Json& m = *marker;
         if (m.value("status", "") == kAwaitingMerge) {
             finishSplit(t, tasks, m);
         }
         counts[m["status"].get<std::string>()] += 1;
-        cases.push_back(m);
+        cases.push_back(std::move(m));
     }
     for (const Json& mi : missing) {
         if (mi["kind"] == "case") {

@@ -500,22 +500,26 @@ void runRegionTask(const Task& t, Json& m) {
                     {"hash_s", 0.0},       {"total_s", total}, {"suite_s", total - renderS}};
 }
 
-bool taskDone(const Task& t) {
+std::optional<Json> doneMarker(const Task& t) {
     std::error_code ec;
-    if (!fs::is_regular_file(markerPath(t.out, t.index), ec)) {
-        return false;
+    const std::string path = markerPath(t.out, t.index);
+    if (!fs::is_regular_file(path, ec)) {
+        return std::nullopt;
     }
     try {
-        const Json m = Json::parse(readText(markerPath(t.out, t.index)));
-        return m.value("line", "") == t.lineDigest; // a marker of another plan is stale
+        Json m = Json::parse(readText(path));
+        if (m.value("line", "") == t.lineDigest) { // a marker of another plan is stale
+            return m;
+        }
     } catch (const std::exception&) {
-        return false;
+        // unreadable or cut short: as if absent (docs/reliability.md)
     }
+    return std::nullopt;
 }
 
-void runTask(const Task& t, bool force) {
+std::optional<Json> runTask(const Task& t, bool force) {
     if (!force && taskDone(t)) {
-        return;
+        return std::nullopt;
     }
     ensureFolder(t.out + "/tasks");
     Json m = markerBase(t);
@@ -525,6 +529,7 @@ void runTask(const Task& t, bool force) {
         runCaseTask(t, m);
     }
     writeAtomically(markerPath(t.out, t.index), m.dump(2) + "\n", "done-marker", false);
+    return m;
 }
 
 } // namespace sandref::cli::suite

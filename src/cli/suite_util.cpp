@@ -93,6 +93,10 @@ std::string pixelHash(const Image& img) {
     const std::size_t nc = img.channels.size(), w = static_cast<std::size_t>(img.width);
     const bool identity = std::is_sorted(order.begin(), order.end());
     std::vector<std::uint32_t> row(w * nc);
+    // Where each hashed value of a pixel sits in the pixel: the copy below walks both rows by
+    // pointer, a load of the offset, a load of the value and a store each (about 40 % faster
+    // than indexing both arrays from the row's start, docs/suites.md, "Cost of the suite").
+    const std::vector<std::uint32_t> take(order.begin(), order.end());
     for (std::size_t y = 0; y < static_cast<std::size_t>(img.height); ++y) {
         const float* src = img.values.data() + y * w * nc;
         if (identity && std::endian::native == std::endian::little) {
@@ -102,9 +106,11 @@ std::string pixelHash(const Image& img) {
         if (identity) {
             std::memcpy(row.data(), src, row.size() * sizeof(float));
         } else {
-            for (std::size_t x = 0; x < w; ++x) {
+            std::uint32_t* out = row.data();
+            const std::uint32_t* from = take.data();
+            for (std::size_t x = 0; x < w; ++x, src += nc, out += nc) {
                 for (std::size_t k = 0; k < nc; ++k) {
-                    std::memcpy(&row[x * nc + k], &src[x * nc + order[k]], sizeof(float));
+                    out[k] = std::bit_cast<std::uint32_t>(src[from[k]]);
                 }
             }
         }
@@ -119,21 +125,25 @@ std::string pixelHash(const Image& img) {
 }
 
 Machine thisMachine() {
-    Machine m;
-    char host[256] = {};
-    if (::gethostname(host, sizeof host - 1) == 0) {
-        m.host = host;
-    }
-    std::ifstream cpu("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(cpu, line)) {
-        if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) {
-            m.cpu = line.substr(line.find(':') + 2);
-            break;
+    // Read once a process: every marker and reference record names it.
+    static const Machine machine = [] {
+        Machine m;
+        char host[256] = {};
+        if (::gethostname(host, sizeof host - 1) == 0) {
+            m.host = host;
         }
-    }
-    m.simd = activeSimdTarget();
-    return m;
+        std::ifstream cpu("/proc/cpuinfo");
+        std::string line;
+        while (std::getline(cpu, line)) {
+            if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) {
+                m.cpu = line.substr(line.find(':') + 2);
+                break;
+            }
+        }
+        m.simd = activeSimdTarget();
+        return m;
+    }();
+    return machine;
 }
 
 namespace {

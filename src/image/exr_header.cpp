@@ -1,9 +1,11 @@
-// readExrHeader and readExrWindow (exr_read.h): an EXR's windows, channels and attributes, and
-// its data window's pixels at their place in the display window, through OpenEXR.
+// readExrHeader, readExrFloatInfo and readExrWindow (exr_read.h): an EXR's windows, channels and
+// attributes, the plugin's description of a float EXR, and its data window's pixels at their
+// place in the display window, through OpenEXR.
 #include <algorithm>
 #include <array>
 #include <cstddef>
 #include <exception>
+#include <string_view>
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFloatAttribute.h>
@@ -40,7 +42,132 @@ ExrCompression compressionOf(Imf::Compression c) {
     }
 }
 
+// Equal ASCII names, case aside: how OpenImageIO matches the reserved channel names.
+bool sameLetters(std::string_view a, std::string_view b) {
+    const auto lower = [](char c) {
+        return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
+    };
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(),
+                                              [&](char x, char y) { return lower(x) == lower(y); });
+}
+
+// Where the reserved name `suffix` comes in its layer (the list's length for any other name).
+template <std::size_t N>
+std::size_t reservedRank(std::string_view suffix, const std::array<std::string_view, N>& list) {
+    for (std::size_t i = 0; i < N; ++i) {
+        if (sameLetters(suffix, list[i])) {
+            return i;
+        }
+    }
+    return N;
+}
+
+// A name split at its last dot: the layer keeps the dot, so "N.X" is layer "N." and suffix "X".
+struct SplitName {
+    std::string_view layer, suffix;
+    explicit SplitName(std::string_view name) {
+        const std::size_t dot = name.find_last_of('.');
+        layer = dot == std::string_view::npos ? std::string_view{} : name.substr(0, dot + 1);
+        suffix = dot == std::string_view::npos ? name : name.substr(dot + 1);
+    }
+};
+
+bool hasSuffix(const std::vector<SplitName>& names, std::string_view s) {
+    return std::any_of(names.begin(), names.end(),
+                       [&](const SplitName& n) { return sameLetters(n.suffix, s); });
+}
+
 } // namespace
+
+std::vector<std::string> exrPresentationOrder(const std::vector<std::string>& names) {
+    static constexpr std::array<std::string_view, 20> kUsual = {
+        "R",     "Red", "G",  "Green", "B",  "Blue", "Y",  "real", "imag",  "A",
+        "Alpha", "AR",  "RA", "AG",    "GA", "AB",   "BA", "Z",    "Depth", "Zback"};
+    static constexpr std::array<std::string_view, 21> kPositions = {
+        "R", "Red",   "G",  "Green", "B",  "Blue", "X",  "Y",  "Z",     "real", "imag",
+        "A", "Alpha", "AR", "RA",    "AG", "GA",   "AB", "BA", "Depth", "Zback"};
+    struct Entry {
+        std::string_view layer, suffix;
+        std::size_t rank = 0;
+        std::size_t index = 0;
+    };
+    std::vector<Entry> e;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        const SplitName s(names[i]);
+        e.push_back({s.layer, s.suffix, 0, i});
+    }
+    std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) { return a.layer < b.layer; });
+    for (auto first = e.begin(); first != e.end();) {
+        const auto last =
+            std::find_if(first, e.end(), [&](const Entry& x) { return x.layer != first->layer; });
+        std::vector<SplitName> layer;
+        for (auto it = first; it != last; ++it) {
+            layer.emplace_back(names[it->index]);
+        }
+        const bool positions =
+            hasSuffix(layer, "X") && (hasSuffix(layer, "Y") || hasSuffix(layer, "Z"));
+        for (auto it = first; it != last; ++it) {
+            it->rank =
+                positions ? reservedRank(it->suffix, kPositions) : reservedRank(it->suffix, kUsual);
+        }
+        std::sort(first, last, [](const Entry& a, const Entry& b) {
+            return a.rank != b.rank ? a.rank < b.rank : a.suffix < b.suffix;
+        });
+        first = last;
+    }
+    std::vector<std::string> out;
+    out.reserve(e.size());
+    for (const Entry& x : e) {
+        out.push_back(names[x.index]);
+    }
+    return out;
+}
+
+bool readExrFloatInfo(const std::string& path, ImageFileInfo& info) {
+    try {
+        bool tiled = false, deep = false, multiPart = false;
+        if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multiPart) || deep || multiPart) {
+            return false;
+        }
+        Imf::InputFile file(path.c_str());
+        const Imf::Header& h = file.header();
+        std::vector<std::string> names;
+        bool allHalf = true;
+        for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
+            const Imf::Channel& c = it.channel();
+            if ((c.type != Imf::HALF && c.type != Imf::FLOAT) || c.xSampling != 1 ||
+                c.ySampling != 1) {
+                return false;
+            }
+            allHalf = allHalf && c.type == Imf::HALF;
+            names.emplace_back(it.name());
+        }
+        // Y, BY, RY (and an alpha): the plugin converts these to R, G, B.
+        const std::vector<SplitName> split(names.begin(), names.end());
+        if (names.empty() || (names.size() >= 3 && names.size() <= 4 && hasSuffix(split, "Y") &&
+                              hasSuffix(split, "BY") && hasSuffix(split, "RY"))) {
+            return false;
+        }
+        const Imath::Box2i disp = h.displayWindow(), data = h.dataWindow();
+        ImageFileInfo r;
+        r.width = data.max.x - data.min.x + 1;
+        r.height = data.max.y - data.min.y + 1;
+        r.x = data.min.x - disp.min.x;
+        r.y = data.min.y - disp.min.y;
+        r.fullWidth = disp.max.x - disp.min.x + 1;
+        r.fullHeight = disp.max.y - disp.min.y + 1;
+        r.depth = 1;
+        r.channels = static_cast<int>(names.size());
+        r.channelNames = exrPresentationOrder(names);
+        r.stored = allHalf ? SampleType::Half : SampleType::Float;
+        r.floating = true;
+        r.multiPart = false;
+        info = std::move(r);
+        return true;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
 
 const std::string* ExrHeader::text(const std::string& name) const noexcept {
     for (const ExrAttribute& a : attributes) {

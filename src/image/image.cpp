@@ -121,13 +121,16 @@ Image readImage(const std::string& path, EncodingOverride encoding, const char* 
     opt.onlyNamedReader = false; // any image a GPU port wrote, whatever its extension says
     opt.type = SampleType::Float;
     DecodedImage d;
-    // A float EXR is read by OpenEXR straight into the final array (exr_read.h); anything else,
-    // and any EXR OpenEXR will not read that way, is decoded as before, which reports the problem.
+    // A float EXR is read by OpenEXR straight into the final array (exr_read.h), its header
+    // too, so that the plugin (some 250 libraries, about 0.35 s of CPU to load) is not loaded
+    // for it; anything else, and any EXR OpenEXR will not read that way, is decoded as before,
+    // which reports the problem.
     std::vector<float> exrValues;
     std::vector<std::string> fileChannels;
     ImageFileInfo h;
-    const bool exr = readImageFileInfo(path, false, h).empty() && !h.multiPart && h.width > 0 &&
-                     h.height > 0 && h.channels > 0 && h.depth == 1 && h.floating;
+    const bool exr = (readExrFloatInfo(path, h) || readImageFileInfo(path, false, h).empty()) &&
+                     !h.multiPart && h.width > 0 && h.height > 0 && h.channels > 0 &&
+                     h.depth == 1 && h.floating;
     std::vector<std::string> wanted = exr ? h.channelNames : std::vector<std::string>{};
     if (exr && only != nullptr) {
         std::erase_if(wanted, [&](const std::string& c) {

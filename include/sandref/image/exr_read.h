@@ -11,6 +11,7 @@
 #include "sandref/core/buffer.h"
 #include "sandref/core/types.h"
 #include "sandref/image/image_files.h"
+#include "sandref/image/image_read.h"
 
 namespace sandref {
 
@@ -50,6 +51,21 @@ struct ExrHeader {
 // incomplete file.
 void readExrWindow(const std::string& path, const std::vector<std::string>& names, int width,
                    float* frame, int threads);
+
+// The names of an EXR's channels in the order OpenImageIO's reader presents them: grouped by
+// layer (the name up to and with its last dot), layers in name order; within a layer the
+// colour, alpha and depth names first, in a fixed order (R, Red, G, Green, B, Blue, Y, real,
+// imag, A, Alpha, AR, RA, AG, GA, AB, BA, Z, Depth, Zback; a layer with X and Y or Z puts X, Y,
+// Z after the colours), compared without case, then the others by name. readImage reads EXRs
+// without the plugin and must give the channels in the order it always has (docs/compare.md,
+// "Inputs and channel matching").
+[[nodiscard]] std::vector<std::string> exrPresentationOrder(const std::vector<std::string>& names);
+
+// The header of `path`, as the OpenImageIO plugin describes it (channels in
+// exrPresentationOrder), when it is a single-part, non-deep EXR whose channels are all half or
+// float, sampled 1x1, and not a luminance-chroma image; false, `info` untouched, for any other
+// file, which is then left to the plugin. Reads the header only, without loading the plugin.
+[[nodiscard]] bool readExrFloatInfo(const std::string& path, ImageFileInfo& info);
 
 // Some channels of a float EXR, read without OpenImageIO (which `sandref relight` then never
 // loads) into a plane set that is not zero-filled first: the decoding threads are the first to

@@ -109,3 +109,95 @@ TEST_CASE("readExrFloatChannels: the wanted channels the file has, in the file's
     CHECK_FALSE(readExrFloatChannels(uintExr, {"A"}, 1, r));
     CHECK(r.values.empty());
 }
+
+namespace {
+
+// A 5x3 EXR written through OpenImageIO with the channels `names` (each of type `type`); with
+// `window`, its pixels are the data window at (1, 2) of an 8x6 frame.
+std::string namedChannels(const fs::path& d, const std::string& stem,
+                          const std::vector<std::string>& names, OIIO::TypeDesc type,
+                          bool window = false) {
+    const std::string path = (d / (stem + ".exr")).string();
+    OIIO::ImageSpec spec(kW, kH, static_cast<int>(names.size()), type);
+    spec.channelnames = names;
+    if (window) {
+        spec.x = 1;
+        spec.y = 2;
+        spec.full_width = 8;
+        spec.full_height = 6;
+    }
+    auto out = OIIO::ImageOutput::create(path);
+    REQUIRE(out);
+    REQUIRE(out->open(path, spec));
+    std::vector<float> px(names.size() * static_cast<std::size_t>(kN), 0.5f);
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    REQUIRE(out->close());
+    return path;
+}
+
+} // namespace
+
+TEST_CASE("readExrFloatInfo describes a float EXR exactly as the plugin does, channel order too",
+          "[image][exr]") {
+    const fs::path d = sandref::test::tempDir("exr-read-info");
+    // sandref's own layers, reserved names in other cases and layers, positions (X with Y or
+    // Z), names with several dots, and names that only look reserved.
+    const std::vector<std::vector<std::string>> sets = {
+        {"R",           "G",         "B",         "A",         "Z",        "materialId",
+         "windowDepth", "N.X",       "N.Y",       "N.Z",       "Nshade.X", "Nshade.Y",
+         "Nshade.Z",    "P.X",       "P.Y",       "P.Z",       "albedo.R", "albedo.G",
+         "albedo.B",    "compose.R", "compose.G", "compose.B", "uv.U",     "uv.V"},
+        {"b", "g", "r", "a", "depth", "zback", "Zz"},
+        {"X", "Z", "Y", "real", "imag", "Alpha", "Red", "Green", "Blue"},
+        {"n.x", "n.z", "n.w", "p.Y", "p.q", "p.A"},
+        {"a.b.X", "a.b.Y", "a.c", "a.R", "ab", "a", "RA", "AR", "GA", "AG", "BA", "AB"},
+        {"layer.Depth", "layer.Z", "layer.A", "layer.B", "other.G"},
+    };
+    int n = 0;
+    for (const auto& names : sets) {
+        for (const OIIO::TypeDesc type : {OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::HALF}) {
+            CAPTURE(names, type.c_str(), n);
+            const std::string path =
+                namedChannels(d, "set" + std::to_string(n), names, type, n % 3 == 1);
+            ++n;
+            ImageFileInfo mine, plugin;
+            REQUIRE(readExrFloatInfo(path, mine));
+            REQUIRE(readImageFileInfo(path, false, plugin).empty());
+            CHECK(mine.channelNames == plugin.channelNames);
+            CHECK(mine.channels == plugin.channels);
+            CHECK(mine.width == plugin.width);
+            CHECK(mine.height == plugin.height);
+            CHECK(mine.x == plugin.x);
+            CHECK(mine.y == plugin.y);
+            CHECK(mine.fullWidth == plugin.fullWidth);
+            CHECK(mine.fullHeight == plugin.fullHeight);
+            CHECK(mine.depth == plugin.depth);
+            CHECK(mine.stored == plugin.stored);
+            CHECK(mine.floating == plugin.floating);
+            CHECK(mine.multiPart == plugin.multiPart);
+        }
+    }
+    ImageFileInfo framed;
+    REQUIRE(readExrFloatInfo((d / "set1.exr").string(), framed));
+    CHECK((framed.x == 1 && framed.y == 2 && framed.fullWidth == 8 && framed.fullHeight == 6));
+    // The order itself, for the first set: colours, alpha and depth first, then by name; a
+    // layer's X, Y, Z in that order.
+    CHECK(exrPresentationOrder(sets[0]) ==
+          std::vector<std::string>{"R",          "G",           "B",        "A",        "Z",
+                                   "materialId", "windowDepth", "N.X",      "N.Y",      "N.Z",
+                                   "Nshade.X",   "Nshade.Y",    "Nshade.Z", "P.X",      "P.Y",
+                                   "P.Z",        "albedo.R",    "albedo.G", "albedo.B", "compose.R",
+                                   "compose.G",  "compose.B",   "uv.U",     "uv.V"});
+
+    // Left to the plugin: a luminance-chroma image, an integer channel, a PNG, a missing file.
+    ImageFileInfo untouched;
+    untouched.width = -7;
+    CHECK_FALSE(readExrFloatInfo(namedChannels(d, "yc", {"Y", "BY", "RY"}, OIIO::TypeDesc::HALF),
+                                 untouched));
+    const std::string png = (d / "p.png").string();
+    const std::vector<unsigned char> rgb(static_cast<std::size_t>(3 * kN), 7);
+    writePngFile(png, png, kW, kH, rgb.data());
+    CHECK_FALSE(readExrFloatInfo(png, untouched));
+    CHECK_FALSE(readExrFloatInfo((d / "absent.exr").string(), untouched));
+    CHECK(untouched.width == -7);
+}
