@@ -154,8 +154,8 @@ LodInfo computeLod(const Texture& tex, const SamplerDesc& s, Vec2 duvdx, Vec2 du
     using D1 = hn::CappedTag<float, 1>;
     const D1 d;
     const HWY_NAMESPACE::LodL<D1> l =
-        HWY_NAMESPACE::ComputeLodL(d, tex, s, hn::Set(d, duvdx.x), hn::Set(d, duvdx.y),
-                                   hn::Set(d, duvdy.x), hn::Set(d, duvdy.y));
+        HWY_NAMESPACE::ComputeLod(d, tex, s, hn::Set(d, duvdx.x), hn::Set(d, duvdx.y),
+                                  hn::Set(d, duvdy.x), hn::Set(d, duvdy.y));
     info.rhoMax = hn::GetLane(l.rhoMax);
     info.rhoMin = hn::GetLane(l.rhoMin);
     info.probes = static_cast<int>(hn::GetLane(l.probes));

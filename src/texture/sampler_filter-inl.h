@@ -50,9 +50,9 @@ template <class D, typename T = hn::TFromD<D>>
 HWY_INLINE void PickLevels(D d, const Texture& tex, const SamplerDesc& s, const T* dxu,
                            const T* dxv, const T* dyu, const T* dyv, std::size_t k, Picks<T>& p) {
     const IdxD<D> di;
-    // Bilinear needs no case of its own: ComputeLodL gives it lambda 0 and one probe.
-    const LodL<D> lod = ComputeLodL(d, tex, s, hn::Load(d, dxu + k), hn::Load(d, dxv + k),
-                                    hn::Load(d, dyu + k), hn::Load(d, dyv + k));
+    // Bilinear needs no case of its own: ComputeLod gives it lambda 0 and one probe.
+    const LodL<D> lod = ComputeLod(d, tex, s, hn::Load(d, dxu + k), hn::Load(d, dxv + k),
+                                   hn::Load(d, dyu + k), hn::Load(d, dyv + k));
     const auto last = hn::Set(di, static_cast<int>(tex.levels.size()) - 1);
     const auto l0 = Truncate(d, lod.lambda); // lambda >= 0: truncation is floor
     hn::Vec<D> frac = Quantise(d, hn::Sub(lod.lambda, ToReal(d, l0)), s.mipFractionBits);

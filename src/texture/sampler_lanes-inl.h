@@ -1,6 +1,6 @@
 // The sampler's per-lane pieces (src/texture/sampler.cpp and its per-format kernels): index
 // conversion and floor, weight quantisation, wrap modes, texel fetch and decode, one bilinear
-// probe, and the footprint analysis (ComputeLodL, of which computeLod is one lane). Each is
+// probe, and the footprint analysis (ComputeLod, of which computeLod is one lane). Each is
 // written once on Highway vectors and performs the float operations of the one-probe formulas
 // of docs/textures.md in their order (no fused multiply-add).
 //
@@ -299,8 +299,8 @@ struct LodL {
 };
 
 template <class D, class V = hn::Vec<D>>
-HWY_INLINE LodL<D> ComputeLodL(D d, const Texture& tex, const SamplerDesc& s, V dxu, V dxv, V dyu,
-                               V dyv) {
+HWY_INLINE LodL<D> ComputeLod(D d, const Texture& tex, const SamplerDesc& s, V dxu, V dxv, V dyu,
+                              V dyv) {
     const V zero = hn::Zero(d), one = hn::Set(d, 1.0f);
     const V w = hn::Set(d, static_cast<float>(tex.levels[0].width));
     const V h = hn::Set(d, static_cast<float>(tex.levels[0].height));

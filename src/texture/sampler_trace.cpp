@@ -125,7 +125,7 @@ LevelReadT<T> bilinear(const Texture& tex, const SamplerDesc& s, int level, Vec2
     return r;
 }
 
-// ComputeLodL and PickLevels for one lookup.
+// ComputeLod and PickLevels for one lookup.
 template <typename T>
 void footprint(const Texture& tex, const SamplerDesc& s, LookupTraceT<T>& t) {
     const T w = static_cast<T>(static_cast<float>(tex.levels[0].width));
