@@ -263,6 +263,15 @@ LoadedReference loadReference(const std::string& cache, const std::string& key,
     return r;
 }
 
+namespace {
+
+// The case's page, relative to the output folder.
+std::string casePage(const Case& c) {
+    return "cases/" + fileNameOf(c.id) + ".html";
+}
+
+} // namespace
+
 void judgeCase(const Task& t, const std::string& ref, const std::string& test, Json& m,
                double& diffSeconds, double& hashSeconds, LoadedReference* loaded) {
     const Case& c = t.c;
@@ -273,46 +282,69 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
         loaded = &*own;
     }
     Image& refImg = loaded->image; // judgePair may tag its encoding
-    Image testImg = readImage(test);
-    const auto th = Clock::now();
-    m["hashes"] = {{"reference", loaded->hash}, {"test", pixelHash(testImg)}};
-    hashSeconds = since(th) + loaded->hashSeconds;
-    compare::CompareOptions opt;
-    opt.keepMaps = true; // the case's page
-    std::optional<compare::Profile> profile;
-    const Json& jd = c.judge;
-    if (jd.contains("profile")) {
-        profile = findProfile(jd["profile"].get<std::string>());
-        if (profile->flip) {
-            opt.flip.mode = *profile->flip;
+    const Image testImg = readImage(test);
+    // The test image's hash is taken on another thread of the case's arena while the pair is
+    // judged and its page written, which only read the image too (with an arena of one thread
+    // it runs at wait(), after them). diff_s ends when the page is written; what the hash takes
+    // beyond that is the suite's own time.
+    std::string testHash;
+    double testHashSeconds = 0.0;
+    tbb::task_group hashing;
+    hashing.run([&] {
+        const auto th = Clock::now();
+        testHash = pixelHash(testImg);
+        testHashSeconds = since(th);
+    });
+    const auto judge = [&]() -> compare::Report {
+        compare::CompareOptions opt;
+        opt.keepMaps = true; // the case's page
+        std::optional<compare::Profile> profile;
+        const Json& jd = c.judge;
+        if (jd.contains("profile")) {
+            profile = findProfile(jd["profile"].get<std::string>());
+            if (profile->flip) {
+                opt.flip.mode = *profile->flip;
+            }
         }
-    }
-    if (jd.contains("tolerances")) {
-        const compare::ToleranceFile tf =
-            compare::readToleranceFile(jd["tolerances"].get<std::string>());
-        opt.patches.emplace_back("", tf.defaults);
-        opt.layerThresholds = tf.layers;
-    }
-    if (jd.contains("default")) {
-        opt.patches.emplace_back(
-            "", compare::readThresholdPatch(t.suite, "judge.default",
-                                            nlohmann::json::parse(jd["default"].dump()), {}));
-    }
-    if (jd.contains("layers")) {
-        for (const auto& l : jd["layers"].items()) {
-            opt.layerThresholds[l.key()] = compare::readThresholdPatch(
-                t.suite, "judge.layers." + l.key(), nlohmann::json::parse(l.value().dump()), {});
+        if (jd.contains("tolerances")) {
+            const compare::ToleranceFile tf =
+                compare::readToleranceFile(jd["tolerances"].get<std::string>());
+            opt.patches.emplace_back("", tf.defaults);
+            opt.layerThresholds = tf.layers;
         }
+        if (jd.contains("default")) {
+            opt.patches.emplace_back(
+                "", compare::readThresholdPatch(t.suite, "judge.default",
+                                                nlohmann::json::parse(jd["default"].dump()), {}));
+        }
+        if (jd.contains("layers")) {
+            for (const auto& l : jd["layers"].items()) {
+                opt.layerThresholds[l.key()] =
+                    compare::readThresholdPatch(t.suite, "judge.layers." + l.key(),
+                                                nlohmann::json::parse(l.value().dump()), {});
+            }
+        }
+        if (jd.contains("compare")) {
+            opt.layers = jd["compare"].get<std::vector<std::string>>();
+        }
+        compare::Report r = judgePair(refImg, testImg, opt, profile ? &*profile : nullptr, "");
+        ensureFolder(t.out + "/cases");
+        writeAtomically(t.out + "/" + casePage(c), compare::reportHtml(r, refImg, testImg, {}),
+                        "case report", false);
+        return r;
+    };
+    compare::Report rep;
+    try {
+        rep = judge();
+    } catch (...) {
+        hashing.wait(); // the hash's own failure, if any, is reported instead
+        throw;
     }
-    if (jd.contains("compare")) {
-        opt.layers = jd["compare"].get<std::vector<std::string>>();
-    }
-    const compare::Report rep = judgePair(refImg, testImg, opt, profile ? &*profile : nullptr, "");
-    ensureFolder(t.out + "/cases");
-    const std::string page = "cases/" + fileNameOf(c.id) + ".html";
-    writeAtomically(t.out + "/" + page, compare::reportHtml(rep, refImg, testImg, {}),
-                    "case report", false);
-    m["page"] = page;
+    const double judged = since(t0);
+    hashing.wait();
+    m["hashes"] = {{"reference", loaded->hash}, {"test", testHash}};
+    hashSeconds = testHashSeconds + loaded->hashSeconds;
+    m["page"] = casePage(c);
     m["rule"] = rep.rule;
     m["profile"] = rep.profile;
     Json layers = Json::array();
@@ -330,7 +362,7 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
         }
     }
     m["layers"] = layers;
-    diffSeconds = since(t0) - (hashSeconds - (own ? 0.0 : loaded->hashSeconds));
+    diffSeconds = judged - (own ? loaded->hashSeconds : 0.0);
     const bool failed = rep.status == compare::Status::Fail;
     std::string status = failed ? kFail : kPass;
     if (c.xfail) {
