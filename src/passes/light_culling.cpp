@@ -12,6 +12,18 @@ namespace detail {
 
 namespace {
 
+bool zeroInFloat(const Vec3& CI) noexcept {
+    return CI.x == 0.0f && CI.y == 0.0f && CI.z == 0.0f;
+}
+// The light's C I in float: the float pipeline's own; for the double pipeline the float product
+// formed again, so that both pipelines take a light for zero irradiance alike (header).
+const Vec3& floatCI(const FrameLight& fl) noexcept {
+    return fl.CI;
+}
+Vec3 floatCI(const FrameLightD& fl) noexcept {
+    return lightCI<float>(fl.light);
+}
+
 // Whether directional light `L` provably adds nothing to any covered pixel of `r`: every
 // pixel's G-buffer normal N faces away from it by a margin (N.L < -1e-4 |N|, so the shading's
 // dot of the normalised N is negative too) and, for a sand pixel, so does the contrast normal
@@ -20,7 +32,7 @@ namespace {
 // and leave every sum's bits as they are. A missing or zero normal (shaded as +Y) never
 // passes. Stops at the first pixel that does not pass.
 template <typename T>
-bool directionalBelowTile(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
+bool directionalBelowTile(const LightingFrameT<T>& lf, const GBufferViewT<T>& gb, const Rect& r,
                           const Vec3& Lf) noexcept {
     if (!GBufferViewT<T>::present(gb.normal)) {
         return false;
@@ -33,9 +45,9 @@ bool directionalBelowTile(const LightingFrame& lf, const GBufferViewT<T>& gb, co
             if (mat == GBuffer::kNoMaterial) {
                 continue;
             }
-            const MaterialConstants& mc = lf.materials[mat];
+            const MaterialConstantsT<T>& mc = lf.materials[mat];
             const bool sand = storedMask ? gb.sandMask.at(i) >= T(0.5) : mc.sand;
-            const MaterialTerms<T>& m = mc.template of<T>(sand);
+            const MaterialTerms<T>& m = mc.of(sand);
             const Vec3T<T> L(Lf);
             const Vec3T<T> N{gb.normal[0].at(i), gb.normal[1].at(i), gb.normal[2].at(i)};
             const T margin = static_cast<T>(-1e-4) * std::sqrt(dot3(N, N));
@@ -57,7 +69,7 @@ bool directionalBelowTile(const LightingFrame& lf, const GBufferViewT<T>& gb, co
 // or from the depth range and the tile's corners (the frustum slice of the tile between its nearest
 // and farthest depth is the hull of those eight points). False when nothing in `r` is covered.
 template <typename T>
-bool tileBounds(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r, DVec3& lo,
+bool tileBounds(const LightingFrameT<T>& lf, const GBufferViewT<T>& gb, const Rect& r, DVec3& lo,
                 DVec3& hi) noexcept {
     bool covered = false;
     lo = DVec3(std::numeric_limits<double>::infinity());
@@ -107,15 +119,15 @@ bool tileBounds(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& 
 } // namespace
 
 template <typename T>
-std::uint64_t cullTileLights(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
-                             std::vector<FrameLight>& kept) {
+std::uint64_t cullTileLights(const LightingFrameT<T>& lf, const GBufferViewT<T>& gb, const Rect& r,
+                             std::vector<FrameLightT<T>>& kept) {
     kept.clear();
     std::uint64_t culled = 0;
     DVec3 lo, hi;
     bool haveBounds = false, boundsDone = false;
-    for (const FrameLight& fl : lf.lights) {
+    for (const FrameLightT<T>& fl : lf.lights) {
         const Light& light = fl.light;
-        const bool black = fl.CI.x == 0.0f && fl.CI.y == 0.0f && fl.CI.z == 0.0f;
+        const bool black = zeroInFloat(floatCI(fl));
         bool cull = false;
         if (!black && light.type == LightType::Point && light.range > 0.0f) {
             if (!boundsDone) {
@@ -142,8 +154,8 @@ std::uint64_t cullTileLights(const LightingFrame& lf, const GBufferViewT<T>& gb,
 }
 template std::uint64_t cullTileLights(const LightingFrame&, const GBufferViewT<float>&, const Rect&,
                                       std::vector<FrameLight>&);
-template std::uint64_t cullTileLights(const LightingFrame&, const GBufferViewT<double>&,
-                                      const Rect&, std::vector<FrameLight>&);
+template std::uint64_t cullTileLights(const LightingFrameD&, const GBufferViewT<double>&,
+                                      const Rect&, std::vector<FrameLightD>&);
 
 } // namespace detail
 

@@ -13,9 +13,10 @@ namespace sandref::detail {
 // many were culled. A point light with a range is culled when the tile's box lies beyond the
 // range (with a margin for the float reconstruction of P: its attenuation is then exactly 0 in
 // every pixel); a directional light when every covered pixel's normal faces away from it (and
-// the material masks its lobes by N.L). Zero-irradiance lights are left to the per-pixel skip.
+// the material masks its lobes by N.L). Zero-irradiance lights are left to the per-pixel skip;
+// zero is the float C I's, for the double pipeline too, so that both pipelines cull alike.
 template <typename T>
-std::uint64_t cullTileLights(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
-                             std::vector<FrameLight>& kept);
+std::uint64_t cullTileLights(const LightingFrameT<T>& lf, const GBufferViewT<T>& gb, const Rect& r,
+                             std::vector<FrameLightT<T>>& kept);
 
 } // namespace sandref::detail

@@ -15,6 +15,7 @@
 #include <tbb/parallel_for.h>
 
 #include "light_culling.h"
+#include "sandref/core/dispatch.h"
 #include "sandref/core/parallel.h"
 #include "sandref/core/tiles.h"
 #include "sandref/passes/detail/lighting_internal.h"
@@ -223,9 +224,10 @@ HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferViewT<T>
 // (spec §2), V (ViewVector), the lights that reach P (ForEachLight, shading/lights-inl.h), and the
 // combination of shade-inl.h.
 template <class D, class Recorder, typename T = hn::TFromD<D>>
-HWY_INLINE ResultL<D> ShadeLoaded(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
-                                  const MaterialTerms<T>& m, LoadedL<D>& l, std::size_t count,
-                                  const Recorder& rec, LaneCounts& counts) {
+HWY_INLINE ResultL<D> ShadeLoaded(D d, const LightingFrameT<T>& lf,
+                                  std::span<const FrameLightT<T>> lights, const MaterialTerms<T>& m,
+                                  LoadedL<D>& l, std::size_t count, const Recorder& rec,
+                                  LaneCounts& counts) {
     const CameraSetup& cam = lf.camera;
     const MT<D> valid = hn::FirstN(d, count);
     l.in.V = ViewVector(d, cam.eye, cam.forward, l.P); // spec §2, spec §3 (lights-inl.h)
@@ -239,10 +241,10 @@ HWY_INLINE ResultL<D> ShadeLoaded(D d, const LightingFrame& lf, std::span<const 
 }
 
 template <class D, class Recorder, typename T = hn::TFromD<D>>
-HWY_INLINE ResultL<D> ShadeStagedL(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
-                                   const GBufferViewT<T>& gb, const MaterialTerms<T>& m,
-                                   const StagedPixels<T>& s, std::size_t count, const Recorder& rec,
-                                   V3T<D>& P, LaneCounts& counts) {
+HWY_INLINE ResultL<D>
+ShadeStaged(D d, const LightingFrameT<T>& lf, std::span<const FrameLightT<T>> lights,
+            const GBufferViewT<T>& gb, const MaterialTerms<T>& m, const StagedPixels<T>& s,
+            std::size_t count, const Recorder& rec, V3T<D>& P, LaneCounts& counts) {
     LoadedL<D> l = LoadStaged(d, lf.camera, gb, s);
     const ResultL<D> r = ShadeLoaded(d, lf, lights, m, l, count, rec, counts);
     P = l.P;
@@ -260,9 +262,10 @@ struct TileOutputs {
 // Lanes(d) consecutive pixels of one row from view index i, image coordinates (x, y), all of
 // one (material, M): read, shaded and written in place.
 template <class D, typename T = hn::TFromD<D>>
-HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, std::span<const FrameLight> lights,
-                                const GBufferViewT<T>& gb, const MaterialTerms<T>& m, std::size_t i,
-                                int x, int y, const TileOutputs<T>& o, LaneCounts& lc) {
+HWY_INLINE void ShadeRunInPlace(D d, const LightingFrameT<T>& lf,
+                                std::span<const FrameLightT<T>> lights, const GBufferViewT<T>& gb,
+                                const MaterialTerms<T>& m, std::size_t i, int x, int y,
+                                const TileOutputs<T>& o, LaneCounts& lc) {
     const std::size_t N = hn::Lanes(d);
     LoadedL<D> l = LoadRun(d, lf.camera, gb, i, x, y);
     const ResultL<D> r = ShadeLoaded(d, lf, lights, m, l, N, NoTraceL{}, lc);
@@ -285,7 +288,7 @@ HWY_INLINE void ShadeRunInPlace(D d, const LightingFrame& lf, std::span<const Fr
 // Every pixel's values are the same either way (the lanes are independent). With
 // `background`, the uncovered pixels get the nothing-drawn values on the scan.
 template <typename T>
-inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> lights,
+inline void ShadeTile(const LightingFrameT<T>& lf, std::span<const FrameLightT<T>> lights,
                       const GBufferViewT<T>& gb, const Rect& tile, LayerBuffersT<T>& out,
                       const Vec3* background, detail::TileCounts& counts) {
     using D = hn::ScalableTag<T>;
@@ -311,7 +314,7 @@ inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> light
         return 2u * mat + (sand ? 1u : 0u);
     };
     const auto termsOf = [&](std::uint32_t k) -> const MaterialTerms<T>& {
-        return lf.materials[k / 2u].template of<T>(k % 2u != 0);
+        return lf.materials[k / 2u].of(k % 2u != 0);
     };
     // The other covered pixels with their key, in scan order.
     std::vector<std::uint32_t> key, idx;
@@ -400,7 +403,7 @@ inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> light
             }
             StagePixels(gb, lf.camera, &idx[c], &xs[c], &ys[c], count, N, s);
             V3T<D> P;
-            const ResultL<D> r = ShadeStagedL(d, lf, lights, gb, m, s, count, NoTraceL{}, P, lc);
+            const ResultL<D> r = ShadeStaged(d, lf, lights, gb, m, s, count, NoTraceL{}, P, lc);
             Store3(d, r.total, res.total);
             for (std::size_t l = 0; l < o.planes.size(); ++l) {
                 if (o.planes[l] != nullptr) {
@@ -441,19 +444,15 @@ inline void ShadeTile(const LightingFrame& lf, std::span<const FrameLight> light
 
 } // namespace lanes
 
-void ShadeTileLanes(const LightingFrame& lf, const FrameLight* lights, std::size_t lightCount,
-                    const GBufferView& gb, const Rect& tile, LayerBuffers& out,
-                    const Vec3* background, detail::TileCounts& counts) {
-    lanes::ShadeTile(lf, std::span<const FrameLight>(lights, lightCount), gb, tile, out, background,
-                     counts);
+// The tile kernel at either precision (core/dispatch.h).
+template <typename T>
+void ShadeTileLanes(const LightingFrameT<T>& lf, const FrameLightT<T>* lights,
+                    std::size_t lightCount, const GBufferViewT<T>& gb, const Rect& tile,
+                    LayerBuffersT<T>& out, const Vec3* background, detail::TileCounts& counts) {
+    lanes::ShadeTile(lf, std::span<const FrameLightT<T>>(lights, lightCount), gb, tile, out,
+                     background, counts);
 }
-void ShadeTileLanesDouble(const LightingFrame& lf, const FrameLight* lights, std::size_t lightCount,
-                          const GBufferViewT<double>& gb, const Rect& tile,
-                          LayerBuffersT<double>& out, const Vec3* background,
-                          detail::TileCounts& counts) {
-    lanes::ShadeTile(lf, std::span<const FrameLight>(lights, lightCount), gb, tile, out, background,
-                     counts);
-}
+SANDREF_PRECISION_KERNELS(ShadeTileLanes);
 
 } // namespace HWY_NAMESPACE
 } // namespace sandref
@@ -508,8 +507,7 @@ namespace ln = HWY_NAMESPACE::lanes; // the static target's code, used at one la
 using D1 = hn::CappedTag<float, 1>;
 } // namespace
 
-HWY_EXPORT(ShadeTileLanes);
-HWY_EXPORT(ShadeTileLanesDouble);
+SANDREF_EXPORT_BY_PRECISION(ShadeTileLanes);
 
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
     const D1 d;
@@ -531,16 +529,17 @@ ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, in
     ln::StagedPixels<float> s;
     ln::StagePixels(gb, lf.camera, &idx, &x, &y, 1, 1, s);
     ln::LaneCounts counts;
+    const std::span<const FrameLight> lights = lf.lights;
     ln::V3T<D1> P;
     ln::ResultL<D1> r;
     if (trace != nullptr) {
         *trace = ShadeTrace<float>{};
         int traced = 0;
-        r = ln::ShadeStagedL(d, lf, lf.lights, gb, m, s, 1,
-                             ln::TraceRecorderL<float>{trace, &m, &traced}, P, counts);
+        r = ln::ShadeStaged(d, lf, lights, gb, m, s, 1,
+                            ln::TraceRecorderL<float>{trace, &m, &traced}, P, counts);
         ln::SetTraceLightCount(*trace, static_cast<std::size_t>(counts.reaching));
     } else {
-        r = ln::ShadeStagedL(d, lf, lf.lights, gb, m, s, 1, ln::NoTraceL{}, P, counts);
+        r = ln::ShadeStaged(d, lf, lights, gb, m, s, 1, ln::NoTraceL{}, P, counts);
     }
     sp.P = ln::Lane0<D1>(P);
     sp.lightsReaching = static_cast<std::size_t>(counts.reaching);
@@ -552,23 +551,18 @@ ShadedPixel shadeGBufferPixel(const LightingFrame& lf, const GBufferView& gb, in
 namespace {
 
 template <typename T>
-void shadeTileT(const LightingFrame& lf, const GBufferViewT<T>& gb, const Rect& r,
+void shadeTileT(const LightingFrameT<T>& lf, const GBufferViewT<T>& gb, const Rect& r,
                 LayerBuffersT<T>& out, LightingCounts& counts, const Vec3* background) {
     detail::TileCounts c;
     std::uint64_t culled = 0;
-    std::span<const FrameLight> lights = lf.lights;
-    thread_local std::vector<FrameLight> kept;
+    std::span<const FrameLightT<T>> lights = lf.lights;
+    thread_local std::vector<FrameLightT<T>> kept;
     if (lf.cullLightsPerTile && !lf.lights.empty()) {
         culled = detail::cullTileLights(lf, gb, r, kept);
         lights = kept;
     }
-    if constexpr (std::is_same_v<T, float>) {
-        HWY_DYNAMIC_DISPATCH(ShadeTileLanes)
-        (lf, lights.data(), lights.size(), gb, r, out, background, c);
-    } else {
-        HWY_DYNAMIC_DISPATCH(ShadeTileLanesDouble)
-        (lf, lights.data(), lights.size(), gb, r, out, background, c);
-    }
+    SANDREF_DISPATCH_BY_PRECISION(T, ShadeTileLanes)
+    (lf, lights.data(), lights.size(), gb, r, out, background, c);
     counts += detail::tileLightingCounts(c, culled);
 }
 
@@ -579,7 +573,7 @@ void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, La
     shadeTileT(lf, gb, r, out, counts, background);
 }
 
-void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Rect& r,
+void shadeTile(const LightingFrameD& lf, const GBufferViewT<double>& gb, const Rect& r,
                LayerBuffersT<double>& out, LightingCounts& counts, const Vec3* background) {
     shadeTileT(lf, gb, r, out, counts, background);
 }

@@ -47,39 +47,46 @@ GBufferViewT<double> gbufferView(const GBufferT<double>& gb) noexcept {
     return viewOf(gb);
 }
 
-std::vector<FrameLight> frameLights(const Scene& scene) {
-    std::vector<FrameLight> out;
+template <typename T>
+std::vector<FrameLightT<T>> frameLights(const Scene& scene) {
+    std::vector<FrameLightT<T>> out;
     out.reserve(scene.lights.size());
     for (const Light& light : scene.lights) {
-        // spec §2: C I, in float and in double
-        out.push_back(FrameLight{light, light.color * light.intensity,
-                                 DVec3(light.color) * static_cast<double>(light.intensity)});
+        out.push_back(FrameLightT<T>{light, lightCI<T>(light)});
     }
     return out;
 }
 
-MaterialConstants materialConstants(const ShadingParams& p) {
-    MaterialConstants mc;
+template <typename T>
+MaterialConstantsT<T> materialConstants(const ShadingParams& p) {
+    MaterialConstantsT<T> mc;
     mc.sand = p.sand;
     ShadingParams asMask = p;
     for (int m = 0; m < 2; ++m) {
         asMask.sand = m == 1;
-        mc.terms[static_cast<std::size_t>(m)] = materialTerms<float>(asMask);
-        mc.termsDouble[static_cast<std::size_t>(m)] = materialTerms<double>(asMask);
+        mc.terms[static_cast<std::size_t>(m)] = materialTerms<T>(asMask);
     }
     return mc;
 }
 
-LightingFrame makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
-                                const CameraSetup& cam) {
-    LightingFrame lf;
+template <typename T>
+LightingFrameT<T> makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
+                                    const CameraSetup& cam) {
+    LightingFrameT<T> lf;
     lf.camera = cam;
     lf.ambient = scene.ambient;
-    lf.lights = frameLights(scene);
+    lf.lights = frameLights<T>(scene);
     for (const ShadingParams& p : needs.shading) {
-        lf.materials.push_back(materialConstants(p));
+        lf.materials.push_back(materialConstants<T>(p));
     }
     return lf;
 }
+
+template std::vector<FrameLight> frameLights(const Scene&);
+template std::vector<FrameLightD> frameLights(const Scene&);
+template MaterialConstants materialConstants(const ShadingParams&);
+template MaterialConstantsT<double> materialConstants(const ShadingParams&);
+template LightingFrame makeLightingFrame(const Scene&, const FrameNeeds&, const CameraSetup&);
+template LightingFrameD makeLightingFrame(const Scene&, const FrameNeeds&, const CameraSetup&);
 
 } // namespace sandref

@@ -3,6 +3,8 @@
 // every target and dispatched at run time (docs/performance.md, "Post (SIMD)").
 #include "sandref/passes/post.h"
 
+#include "sandref/core/dispatch.h"
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "src/passes/post.cpp"
 #include <hwy/foreach_target.h> // IWYU pragma: keep
@@ -104,8 +106,9 @@ HWY_INLINE void PostPixels(D d, const PostJob<hn::TFromD<D>>& job, const Compose
     }
 }
 
+// The rows [y0, y1) of `job` at either precision (core/dispatch.h).
 template <typename T>
-void PostRowsT(const PostJob<T>& job, int y0, int y1) {
+void PostRows(const PostJob<T>& job, int y0, int y1) {
     using D = hn::ScalableTag<T>;
     using D1 = hn::CappedTag<T, 1>;
     const D d;
@@ -135,12 +138,7 @@ void PostRowsT(const PostJob<T>& job, int y0, int y1) {
     }
 }
 
-void PostRows(const PostJob<float>& job, int y0, int y1) {
-    PostRowsT(job, y0, y1);
-}
-void PostRowsDouble(const PostJob<double>& job, int y0, int y1) {
-    PostRowsT(job, y0, y1);
-}
+SANDREF_PRECISION_KERNELS(PostRows);
 
 } // namespace HWY_NAMESPACE
 } // namespace sandref
@@ -152,7 +150,6 @@ HWY_AFTER_NAMESPACE();
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <type_traits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -183,8 +180,7 @@ void forEachRow(int h, const F& body) {
 
 } // namespace
 
-HWY_EXPORT(PostRows);
-HWY_EXPORT(PostRowsDouble);
+SANDREF_EXPORT_BY_PRECISION(PostRows);
 
 namespace {
 
@@ -305,11 +301,7 @@ void composeRows(const ComposeParams& p, int w, int h, const PostInputT<T>& in,
     const PostJob<T> job{
         &p, w, in.data, in.stride, bloom.empty() ? nullptr : bloom.data(), rgbOut, srgb8Out};
     parallelFor(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
-        if constexpr (std::is_same_v<T, float>) {
-            HWY_DYNAMIC_DISPATCH(PostRows)(job, r.begin(), r.end());
-        } else {
-            HWY_DYNAMIC_DISPATCH(PostRowsDouble)(job, r.begin(), r.end());
-        }
+        SANDREF_DISPATCH_BY_PRECISION(T, PostRows)(job, r.begin(), r.end());
     });
 }
 
@@ -341,11 +333,7 @@ void postRect(const ComposeParams& p, int w, int h, const Rect& rect, const Post
                                            : bloom.data() + 3 * rw * static_cast<std::size_t>(j),
                              rgbOut != nullptr ? rgbOut + 3 * at : nullptr,
                              srgb8Out != nullptr ? srgb8Out + 3 * at : nullptr};
-        if constexpr (std::is_same_v<T, float>) {
-            HWY_DYNAMIC_DISPATCH(PostRows)(job, 0, 1);
-        } else {
-            HWY_DYNAMIC_DISPATCH(PostRowsDouble)(job, 0, 1);
-        }
+        SANDREF_DISPATCH_BY_PRECISION(T, PostRows)(job, 0, 1);
     });
 }
 

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "clock.h"
@@ -100,18 +101,21 @@ void postFrame(const Scene& scene, const RenderOptions& options, Frame& frame,
     frame.stats.ms.post = msSince(t0);
 }
 
+// A view's lighting frame at the frame's precision: the float pipeline's, or the double
+// pipeline's (docs/accuracy.md), whose tiles are resolved and shaded in double (DoubleTile).
+using AnyLightingFrame = std::variant<LightingFrame, LightingFrameD>;
+
 // One view's resolve and lighting, as resolveAndShade takes it.
 struct ViewPass {
     const ResolveContext* ctx = nullptr; // the view's visibility, textures and needs
     const std::vector<std::uint8_t>* tileHasCoverage = nullptr; // the view's, row-major tiles
-    const LightingFrame* lighting = nullptr;                    // the view's camera
+    const AnyLightingFrame* lighting = nullptr; // the view's camera, and its precision
     Vec3 background{0.0f};
     const RenderOptions* options = nullptr;
     // The progress reports of the view go from progressBase to progressBase + progressSpan.
     double progressBase = 0.0, progressSpan = 1.0;
-    SampleSums* sums = nullptr;   // each shaded tile is added to them (addTile); null: none
-    bool doublePrecision = false; // each tile resolved and shaded in double (DoubleTile)
-    bool storeGBuffer = false;    // ... and its G-buffer rounded into the frame's
+    SampleSums* sums = nullptr; // each shaded tile is added to them (addTile); null: none
+    bool storeGBuffer = false;  // double: each tile's G-buffer rounded into the frame's
     // The first view's constant tiles (ConstantTile), one per tile; null: no reuse.
     std::vector<ConstantTile>* constantTiles = nullptr;
 };
@@ -122,13 +126,12 @@ struct ViewPass {
 // between the two stages in proportion and added to st.ms.gbuffer and st.ms.lighting. With
 // `sums`, each shaded tile is added to them (addTile).
 //
-// With `doublePrecision`, each tile is resolved and shaded in double into the thread's
+// With a double lighting frame, each tile is resolved and shaded in double into the thread's
 // DoubleTile (the frame's float buffers are not used) and added to `sums`; with `storeGBuffer`
 // its G-buffer planes are also rounded into the frame's (roundDoubleTile).
 void resolveAndShade(const ViewPass& v, Frame& frame, LightingCounts& counts) {
     const ResolveContext& ctx = *v.ctx;
     const std::vector<std::uint8_t>& tileHasCoverage = *v.tileHasCoverage;
-    const LightingFrame& lf = *v.lighting;
     const Vec3& background = v.background;
     const RenderOptions& options = *v.options;
     SampleSums* sums = v.sums;
@@ -163,7 +166,7 @@ void resolveAndShade(const ViewPass& v, Frame& frame, LightingCounts& counts) {
         }
         // The tile's resolve into `gbuf` and its shading into `layers`: the frame's own buffers,
         // or the thread's double windows.
-        const auto tileWork = [&](auto& gbuf, auto& layers) {
+        const auto tileWork = [&](const auto& lf, auto& gbuf, auto& layers) {
             const auto a = Clock::now();
             // The nothing-drawn values, while the tile is about to be in cache; the resolve of a
             // covered tile writes the constant planes of all its pixels itself.
@@ -186,15 +189,15 @@ void resolveAndShade(const ViewPass& v, Frame& frame, LightingCounts& counts) {
             w.resolve += b - a;
             w.shade += Clock::now() - b;
         };
-        if (v.doublePrecision) {
+        if (const auto* lfd = std::get_if<LightingFrameD>(v.lighting)) {
             DoubleTile& dt = doubleTiles.local();
             sizeDoubleTile(dt, r, gb.layout, frame.layers);
-            tileWork(dt.gbuffer, dt.layers);
+            tileWork(*lfd, dt.gbuffer, dt.layers);
             if (v.storeGBuffer) {
                 roundDoubleTile(dt, r, frame);
             }
         } else {
-            tileWork(gb, frame.layers);
+            tileWork(std::get<LightingFrame>(*v.lighting), gb, frame.layers);
         }
         if (options.progress) {
             options.progress(v.progressBase +
@@ -216,13 +219,23 @@ void resolveAndShade(const ViewPass& v, Frame& frame, LightingCounts& counts) {
     frame.stats.ms.lighting += loopMs * (1.0 - resolveShare);
 }
 
-// The frame's lighting constants for `camera`, with the per-tile light culling as `options`
-// ask (on unless a comparison switches it off).
-LightingFrame lightingFrame(const Scene& scene, const FrameNeeds& needs, const CameraSetup& camera,
-                            const RenderOptions& options) {
-    LightingFrame lf = makeLightingFrame(scene, needs, camera);
+// The frame's lighting constants for `camera` in T, with the per-tile light culling as
+// `options` ask (on unless a comparison switches it off).
+template <typename T>
+LightingFrameT<T> lightingFrame(const Scene& scene, const FrameNeeds& needs,
+                                const CameraSetup& camera, const RenderOptions& options) {
+    LightingFrameT<T> lf = makeLightingFrame<T>(scene, needs, camera);
     lf.cullLightsPerTile = options.cullLightsPerTile;
     return lf;
+}
+
+// The same at the scene's precision.
+AnyLightingFrame viewLighting(const Scene& scene, const FrameNeeds& needs,
+                              const CameraSetup& camera, const RenderOptions& options) {
+    if (scene.render.precision == Precision::Double) {
+        return lightingFrame<double>(scene, needs, camera, options);
+    }
+    return lightingFrame<float>(scene, needs, camera, options);
 }
 
 // Whether an output is one pixel's G-buffer value (depth, normals, ids, ...) rather than
@@ -288,10 +301,11 @@ void shadeFrame(const Scene& scene, const FrameNeeds& needs, const GBufferView& 
     allocateLayerBuffers(frame.layers, gb.width, gb.height, needs,
                          scene.outputWanted(Output::Layers), scene.outputWanted(Output::Position),
                          scene.render.background, /*fill=*/!dbl);
-    const LightingFrame lf = lightingFrame(scene, needs, frame.camera, options);
     if (!dbl) {
-        lightingPass(lf, gb, scene.render.tileSize, frame.layers, st);
+        lightingPass(lightingFrame<float>(scene, needs, frame.camera, options), gb,
+                     scene.render.tileSize, frame.layers, st);
     } else {
+        const LightingFrameD lf = lightingFrame<double>(scene, needs, frame.camera, options);
         // The double pipeline on a stored (float) G-buffer: each tile widened, shaded in double
         // lanes into the double sums, the post in double from them (docs/accuracy.md).
         SampleSums& sums = frame.sums;
@@ -396,7 +410,7 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
     const Vec3 background = scene.render.background;
     allocateLayerBuffers(frame.layers, W, H, pf.needs, scene.outputWanted(Output::Layers),
                          scene.outputWanted(Output::Position), background, /*fill=*/false);
-    const LightingFrame lf = lightingFrame(scene, pf.needs, pf.camera, options);
+    const AnyLightingFrame lf = viewLighting(scene, pf.needs, pf.camera, options);
     st.ms.lighting += msSince(t0);
 
     LightingCounts counts;
@@ -431,7 +445,6 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
         const ResolveContext centreCtx = pf.resolveContext(scene);
         // The pixel-centre view (prepareFrame's): its visibility, camera and lighting frame.
         ViewPass centreView{&centreCtx, &pf.tileHasCoverage, &lf, background, &options};
-        centreView.doublePrecision = dbl;
         ResolveContext ctx = pf.resolveContext(scene);
         ctx.raster = &raster; // each sample's own visibility
         std::vector<ConstantTile> constantTiles;
@@ -457,10 +470,9 @@ Frame renderPrepared(const Scene& scene, const PreparedFrame& pf, const RenderOp
             }
             rasterizeView(scene, pf.geometry, DVec2{smp.dx, smp.dy}, options.window, camera, raster,
                           coverage, st);
-            const LightingFrame sampleLf = lightingFrame(scene, pf.needs, camera, options);
+            const AnyLightingFrame sampleLf = viewLighting(scene, pf.needs, camera, options);
             ViewPass view{&ctx, &coverage, &sampleLf, background, &options, i / views, 1.0 / views};
             view.sums = &sums;
-            view.doublePrecision = dbl;
             view.constantTiles = options.reuseConstantTiles ? &constantTiles : nullptr;
             resolveAndShade(view, frame, counts);
         }

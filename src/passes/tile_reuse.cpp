@@ -11,7 +11,7 @@ namespace {
 
 // The lighting inputs of tile r when every pixel has the same ones (else false), into `key`.
 template <typename T>
-bool constantInputs(const GBufferViewT<T>& v, const LightingFrame& lf, const Rect& r,
+bool constantInputs(const GBufferViewT<T>& v, const LightingFrameT<T>& lf, const Rect& r,
                     ConstantTile& key) {
     using View = GBufferViewT<T>;
     bool first = true;
@@ -87,15 +87,19 @@ void tileValues(LayerBuffersT<T>& layers, const Rect& r, ConstantTile& key, bool
 
 } // namespace
 
-bool readsViewOrPosition(const LightingFrame& lf, const ConstantTile& key) {
-    const MaterialTerms<float>& m = lf.materials[key.material].terms[key.inputs[0] != 0 ? 1 : 0];
+template <typename T>
+bool readsViewOrPosition(const LightingFrameT<T>& lf, const ConstantTile& key) {
+    const MaterialTerms<T>& m = lf.materials[key.material].of(key.inputs[0] != 0);
     return m.readsViewOrPosition() ||
-           !std::all_of(lf.lights.begin(), lf.lights.end(),
-                        [](const FrameLight& l) { return l.light.type == LightType::Directional; });
+           !std::all_of(lf.lights.begin(), lf.lights.end(), [](const FrameLightT<T>& l) {
+               return l.light.type == LightType::Directional;
+           });
 }
+template bool readsViewOrPosition(const LightingFrame&, const ConstantTile&);
+template bool readsViewOrPosition(const LightingFrameD&, const ConstantTile&);
 
 template <typename T>
-bool shadeOrReuse(const LightingFrame& lf, const GBufferViewT<T>& v, const Rect& r,
+bool shadeOrReuse(const LightingFrameT<T>& lf, const GBufferViewT<T>& v, const Rect& r,
                   LayerBuffersT<T>& layers, LightingCounts& counts, const Vec3& background,
                   ConstantTile* constant, bool firstView) {
     if (constant != nullptr && !firstView && constant->valid) {
@@ -119,7 +123,7 @@ bool shadeOrReuse(const LightingFrame& lf, const GBufferViewT<T>& v, const Rect&
 template bool shadeOrReuse(const LightingFrame&, const GBufferViewT<float>&, const Rect&,
                            LayerBuffersT<float>&, LightingCounts&, const Vec3&, ConstantTile*,
                            bool);
-template bool shadeOrReuse(const LightingFrame&, const GBufferViewT<double>&, const Rect&,
+template bool shadeOrReuse(const LightingFrameD&, const GBufferViewT<double>&, const Rect&,
                            LayerBuffersT<double>&, LightingCounts&, const Vec3&, ConstantTile*,
                            bool);
 

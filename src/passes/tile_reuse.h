@@ -25,14 +25,16 @@ struct ConstantTile {
 };
 
 // Whether shading `key`'s material and mask under lf's lights reads P or V somewhere: the
-// material's terms (MaterialTerms::readsViewOrPosition), or a light that is not directional.
-[[nodiscard]] bool readsViewOrPosition(const LightingFrame& lf, const ConstantTile& key);
+// material's terms (MaterialTerms::readsViewOrPosition, the same at either precision), or a
+// light that is not directional.
+template <typename T>
+[[nodiscard]] bool readsViewOrPosition(const LightingFrameT<T>& lf, const ConstantTile& key);
 
 // Shades tile r of view `v` into `layers`, or reuses a constant tile's values (ConstantTile):
 // `constant` (null: no reuse) is the tile's record of the first view, made when `firstView`.
 // Returns whether the shading was reused.
 template <typename T>
-bool shadeOrReuse(const LightingFrame& lf, const GBufferViewT<T>& v, const Rect& r,
+bool shadeOrReuse(const LightingFrameT<T>& lf, const GBufferViewT<T>& v, const Rect& r,
                   LayerBuffersT<T>& layers, LightingCounts& counts, const Vec3& background,
                   ConstantTile* constant, bool firstView);
 

@@ -1,7 +1,7 @@
-// The batch the resolve hands to its vector stage (surface/surface.cpp): up to kSize pixels of
-// one material, their surfaces as far as the quad lanes compute them, and the inputs and
-// results of the normal pipeline (surface/normals-inl.h) one array per component, so that a
-// vector of lanes loads and stores them directly.
+// The batch the resolve hands to its vector stage (surface/surface_lanes.cpp): up to kSize pixels
+// of one material, their surfaces as far as the quad lanes compute them, and the inputs and results
+// of the normal pipeline (surface/normals-inl.h) one array per component, so that a vector of lanes
+// loads and stores them directly.
 #pragma once
 
 #include <cstdint>
@@ -167,7 +167,7 @@ struct QuadLanesT {
 // Quad derivatives of position p of group g from the group's lanes: differences of the
 // mapping coordinate at the quad's pixel centres, coarse (one pair per quad: top-right minus
 // top-left, bottom-left minus top-left) or fine (per row / column), times `scale` where it is
-// not 1. The vector copy (surface.cpp, CopyQuadLanes) takes the same differences by lane
+// not 1. The vector copy (surface_lanes.cpp, CopyQuadLanes) takes the same differences by lane
 // permutations.
 template <typename T>
 QuadDerivativesT<T> laneDerivatives(const QuadLanesT<T>& q, int g, int p, bool coarse,
@@ -241,7 +241,7 @@ void lookupBatch(const Texture& tex, const SamplerDesc& sd, float scale, bool rg
 
 // The G-buffer values of batch pixel k, plane by plane where the plane is allocated (the
 // constant planes are the resolve's storeConstantPlanes). The vector stores of the resolve
-// (surface.cpp, StoreBatch) write the same values for runs of whole quads.
+// (surface_lanes.cpp, StoreBatch) write the same values for runs of whole quads.
 template <typename T>
 void storePixel(GBufferT<T>& gb, const NormalBatchT<T>& b, int k) noexcept {
     const std::size_t i = gb.index(b.x[k], b.y[k]);
@@ -268,5 +268,17 @@ void storePixel(GBufferT<T>& gb, const NormalBatchT<T>& b, int k) noexcept {
     put(gb.duvdx, 2, b.dudx[k], b.dvdx[k], T(0));
     put(gb.duvdy, 2, b.dudy[k], b.dvdy[k], T(0));
 }
+
+// The vector stages of surface_lanes.cpp on the SIMD target chosen at run time, each at the
+// precision of its batch: the quad lanes of job's runs in q (EvalQuadLanes), the lanes that are
+// pixels into the batch's columns (CopyQuadLanes), the normal pipeline of spec §8 over the
+// batch (ResolveNormals), and the float batch's pixels into the G-buffer (StoreBatch).
+template <typename T>
+void evalQuadLanes(const QuadJob& job, QuadLanesT<T>& q) noexcept;
+template <typename T>
+void copyQuadLanes(QuadLanesT<T>& q, const CopyJobT<T>& job, NormalBatchT<T>& b) noexcept;
+template <typename T>
+void resolveNormals(const NormalJob& job, NormalBatchT<T>& b) noexcept;
+void storeBatchLanes(GBuffer& gb, const NormalBatch& b) noexcept;
 
 } // namespace sandref::detail

@@ -2,6 +2,8 @@
 // (sampler_kernels.h; the filtering is sampler_filter-inl.h's).
 #include "sampler_kernels.h"
 
+#include "sandref/core/dispatch.h"
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "src/texture/sampler_rgba16.cpp"
 #include <hwy/foreach_target.h> // IWYU pragma: keep
@@ -14,15 +16,14 @@ HWY_BEFORE_NAMESPACE();
 namespace sandref {
 namespace HWY_NAMESPACE {
 
-void FilteredRgba16(const Texture& tex, const SamplerDesc& s, std::size_t n, const LookupColumns& c,
-                    float* const* out, int channels) {
+// The filtered lookups at either precision (core/dispatch.h): the double pipeline's weights,
+// coordinates and sums in double, the texels float.
+template <typename T>
+void FilteredRgba16(const Texture& tex, const SamplerDesc& s, std::size_t n,
+                    const LookupColumnsT<T>& c, T* const* out, int channels) {
     FilteredFormat<TexelFormat::RGBA16>(tex, s, n, c, out, channels);
 }
-// The double pipeline's lookups: weights, coordinates and sums in double, the texels float.
-void FilteredRgba16Double(const Texture& tex, const SamplerDesc& s, std::size_t n,
-                          const LookupColumnsT<double>& c, double* const* out, int channels) {
-    FilteredFormat<TexelFormat::RGBA16>(tex, s, n, c, out, channels);
-}
+SANDREF_PRECISION_KERNELS(FilteredRgba16);
 
 } // namespace HWY_NAMESPACE
 } // namespace sandref
@@ -31,18 +32,17 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace sandref {
 
-HWY_EXPORT(FilteredRgba16);
-HWY_EXPORT(FilteredRgba16Double);
+SANDREF_EXPORT_BY_PRECISION(FilteredRgba16);
 
 void detail::filteredRgba16(const Texture& tex, const SamplerDesc& s, std::size_t n,
                             const LookupColumns& c, float* const* out, int channels) noexcept {
-    HWY_DYNAMIC_DISPATCH(FilteredRgba16)(tex, s, n, c, out, channels);
+    SANDREF_DISPATCH_BY_PRECISION(float, FilteredRgba16)(tex, s, n, c, out, channels);
 }
 
 void detail::filteredRgba16(const Texture& tex, const SamplerDesc& s, std::size_t n,
                             const LookupColumnsT<double>& c, double* const* out,
                             int channels) noexcept {
-    HWY_DYNAMIC_DISPATCH(FilteredRgba16Double)(tex, s, n, c, out, channels);
+    SANDREF_DISPATCH_BY_PRECISION(double, FilteredRgba16)(tex, s, n, c, out, channels);
 }
 
 } // namespace sandref

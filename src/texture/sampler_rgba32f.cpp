@@ -2,6 +2,8 @@
 // (sampler_kernels.h; the filtering is sampler_filter-inl.h's).
 #include "sampler_kernels.h"
 
+#include "sandref/core/dispatch.h"
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "src/texture/sampler_rgba32f.cpp"
 #include <hwy/foreach_target.h> // IWYU pragma: keep
@@ -14,15 +16,14 @@ HWY_BEFORE_NAMESPACE();
 namespace sandref {
 namespace HWY_NAMESPACE {
 
+// The filtered lookups at either precision (core/dispatch.h): the double pipeline's weights,
+// coordinates and sums in double, the texels float.
+template <typename T>
 void FilteredRgba32f(const Texture& tex, const SamplerDesc& s, std::size_t n,
-                     const LookupColumns& c, float* const* out, int channels) {
+                     const LookupColumnsT<T>& c, T* const* out, int channels) {
     FilteredFormat<TexelFormat::RGBA32F>(tex, s, n, c, out, channels);
 }
-// The double pipeline's lookups: weights, coordinates and sums in double, the texels float.
-void FilteredRgba32fDouble(const Texture& tex, const SamplerDesc& s, std::size_t n,
-                           const LookupColumnsT<double>& c, double* const* out, int channels) {
-    FilteredFormat<TexelFormat::RGBA32F>(tex, s, n, c, out, channels);
-}
+SANDREF_PRECISION_KERNELS(FilteredRgba32f);
 
 } // namespace HWY_NAMESPACE
 } // namespace sandref
@@ -31,18 +32,17 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace sandref {
 
-HWY_EXPORT(FilteredRgba32f);
-HWY_EXPORT(FilteredRgba32fDouble);
+SANDREF_EXPORT_BY_PRECISION(FilteredRgba32f);
 
 void detail::filteredRgba32f(const Texture& tex, const SamplerDesc& s, std::size_t n,
                              const LookupColumns& c, float* const* out, int channels) noexcept {
-    HWY_DYNAMIC_DISPATCH(FilteredRgba32f)(tex, s, n, c, out, channels);
+    SANDREF_DISPATCH_BY_PRECISION(float, FilteredRgba32f)(tex, s, n, c, out, channels);
 }
 
 void detail::filteredRgba32f(const Texture& tex, const SamplerDesc& s, std::size_t n,
                              const LookupColumnsT<double>& c, double* const* out,
                              int channels) noexcept {
-    HWY_DYNAMIC_DISPATCH(FilteredRgba32fDouble)(tex, s, n, c, out, channels);
+    SANDREF_DISPATCH_BY_PRECISION(double, FilteredRgba32f)(tex, s, n, c, out, channels);
 }
 
 } // namespace sandref

@@ -8,7 +8,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
-#include <type_traits>
 #include <vector>
 
 #include "sandref/passes/frame.h"
@@ -70,40 +69,45 @@ using GBufferView = GBufferViewT<float>;
 [[nodiscard]] GBufferViewT<double> gbufferView(const GBufferT<double>& gb) noexcept;
 
 // A material's constants for the pixels of either mask value: terms[0] shades M = 0 (plain
-// Lambert), terms[1] M = 1 (sand), both resolved once from the frame's ShadingParams.
-struct MaterialConstants {
+// Lambert), terms[1] M = 1 (sand), both resolved once from the frame's ShadingParams, in T
+// (float, or double for the double pipeline).
+template <typename T>
+struct MaterialConstantsT {
     bool sand = true; // the material's own flag: M where the G-buffer stores no mask
-    std::array<MaterialTerms<float>, 2> terms;
-    std::array<MaterialTerms<double>, 2> termsDouble; // the same for the double pipeline
-    template <typename T>
+    std::array<MaterialTerms<T>, 2> terms;
     [[nodiscard]] const MaterialTerms<T>& of(bool sandMask) const noexcept {
-        if constexpr (std::is_same_v<T, float>) {
-            return terms[sandMask ? 1 : 0];
-        } else {
-            return termsDouble[sandMask ? 1 : 0];
-        }
+        return terms[sandMask ? 1 : 0];
     }
 };
+using MaterialConstants = MaterialConstantsT<float>;
 
 // Both mask values' terms of one material.
-[[nodiscard]] MaterialConstants materialConstants(const ShadingParams& p);
+template <typename T = float>
+[[nodiscard]] MaterialConstantsT<T> materialConstants(const ShadingParams& p);
 
-// Everything the lighting pass reads besides the G-buffer.
-struct LightingFrame {
+// Everything the lighting pass reads besides the G-buffer, for the pipeline of precision T: the
+// float pipeline's LightingFrame, the double pipeline's LightingFrameD. Both hold the same
+// camera; the lights' C I and the materials' terms are formed in T.
+template <typename T>
+struct LightingFrameT {
     CameraSetup camera;
     Vec3 ambient{0.0f};
-    std::vector<FrameLight> lights;
-    std::vector<MaterialConstants> materials; // scene order, from FrameNeeds::shading
+    std::vector<FrameLightT<T>> lights;
+    std::vector<MaterialConstantsT<T>> materials; // scene order, from FrameNeeds::shading
     // shadeTile first drops the lights that provably add nothing to the tile (a point light
     // whose range misses the tile's positions, a directional light below every normal of the
     // tile): the same bits, less work (docs/performance.md, "Lights culled per tile"). Tests
     // switch it off to compare.
     bool cullLightsPerTile = true;
 };
+using LightingFrame = LightingFrameT<float>;
+using LightingFrameD = LightingFrameT<double>;
 
-[[nodiscard]] std::vector<FrameLight> frameLights(const Scene& scene);
-[[nodiscard]] LightingFrame makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
-                                              const CameraSetup& cam);
+template <typename T = float>
+[[nodiscard]] std::vector<FrameLightT<T>> frameLights(const Scene& scene);
+template <typename T = float>
+[[nodiscard]] LightingFrameT<T> makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
+                                                  const CameraSetup& cam);
 
 // World position from window depth by the reconstruction of spec §2, in float.
 [[nodiscard]] Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept;
@@ -159,7 +163,7 @@ void shadeTile(const LightingFrame& lf, const GBufferView& gb, const Rect& r, La
                LightingCounts& counts, const Vec3* background = nullptr);
 // The same in double (the double pipeline): a tile's double G-buffer window into a double
 // window of layer buffers with the same origin and size, every term in double lanes.
-void shadeTile(const LightingFrame& lf, const GBufferViewT<double>& gb, const Rect& r,
+void shadeTile(const LightingFrameD& lf, const GBufferViewT<double>& gb, const Rect& r,
                LayerBuffersT<double>& out, LightingCounts& counts,
                const Vec3* background = nullptr);
 

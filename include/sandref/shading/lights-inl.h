@@ -72,14 +72,15 @@ HWY_INLINE V3T<D> ViewVector(D d, const Vec3& eye, const Vec3& forward, const V3
 }
 
 template <class D, class F>
-HWY_INLINE void ForEachLight(D d, std::span<const FrameLight> lights, const V3T<D>& P, MT<D> valid,
-                             std::uint64_t& reaching, std::uint64_t& skipped, const F& f) {
+HWY_INLINE void ForEachLight(D d, std::span<const FrameLightT<hn::TFromD<D>>> lights,
+                             const V3T<D>& P, MT<D> valid, std::uint64_t& reaching,
+                             std::uint64_t& skipped, const F& f) {
     using T = hn::TFromD<D>;
     const VT<D> z = hn::Zero(d);
     const std::uint64_t lanes = hn::CountTrue(d, valid);
-    for (const FrameLight& fl : lights) {
+    for (const FrameLightT<T>& fl : lights) {
         const Light& light = fl.light;
-        const Vec3T<T>& CI = fl.ci<T>();
+        const Vec3T<T>& CI = fl.CI;
         if (light.type == LightType::Directional) {
             const Vec3T<T>& E = CI; // spec §2: C I per channel
             if (E.x == T(0) && E.y == T(0) && E.z == T(0)) {

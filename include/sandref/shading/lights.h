@@ -4,7 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <type_traits>
 
 #include "sandref/core/types.h"
 
@@ -27,20 +26,21 @@ struct Light {
     float range = 0.0f; // point: 0 = unlimited; otherwise no light beyond range
 };
 
-// A light with its per-frame constant: C * I (spec §2), formed once per frame, in float and in
-// double (the double pipeline's).
-struct FrameLight {
+// spec §2: the per-frame constant C * I of `light` at precision T: the float product for the
+// float pipeline, both factors widened before the product for the double pipeline.
+template <typename T>
+[[nodiscard]] Vec3T<T> lightCI(const Light& light) noexcept {
+    return Vec3T<T>(light.color) * static_cast<T>(light.intensity);
+}
+
+// A light with its per-frame constant C * I (lightCI), formed once per frame, in T: float, or
+// double for the double pipeline (docs/accuracy.md).
+template <typename T>
+struct FrameLightT {
     Light light;
-    Vec3 CI{0.0f};
-    DVec3 CId{0.0};
-    template <typename T>
-    [[nodiscard]] const Vec3T<T>& ci() const noexcept {
-        if constexpr (std::is_same_v<T, float>) {
-            return CI;
-        } else {
-            return CId;
-        }
-    }
+    Vec3T<T> CI{T(0)};
 };
+using FrameLight = FrameLightT<float>;
+using FrameLightD = FrameLightT<double>;
 
 } // namespace sandref

@@ -1,7 +1,7 @@
 // The normal operations of spec §8 (surface/normals.h) written once on Highway lanes: the
 // world-planar and mesh tangent frames, the decode of a normal-map texel, slerp, reoriented
 // normal mapping, the detail/glitter composition and the tangent-to-world transform. The
-// resolve (surface/surface.cpp) runs them on full vectors of pixels; the scalar functions of
+// resolve (surface/surface_lanes.cpp) runs them on full vectors of pixels; the scalar functions of
 // normals.h are the same code at one lane, for float and double.
 //
 // The rules of the shading lanes (shading/shade-inl.h) hold: each operation is the IEEE operation

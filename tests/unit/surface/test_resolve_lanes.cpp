@@ -1,4 +1,4 @@
-// The resolve's vector stage (surface/surface.cpp, docs/performance.md "Resolve (SIMD)"): on
+// The resolve's vector stage (surface/surface_lanes.cpp, docs/performance.md "Resolve (SIMD)"): on
 // every SIMD target, every covered pixel of the G-buffer holds the bits resolvePixel (one lane,
 // what `sandref probe` reports) computes for it, for the shipped scenes that take every path of
 // the normal pipeline: glitter only (dunes), glitter + both detail maps + sparkles + an albedo
