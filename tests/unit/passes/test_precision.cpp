@@ -2,7 +2,9 @@
 // evaluation of the same code rounded once, its texture lookups agree with float's, and the
 // truth preset and the EXR header say what was computed. Its determinism for any thread count
 // and tile size is tested with supersampling's (test_supersample.cpp).
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <variant>
@@ -12,10 +14,12 @@
 
 #include "sandref/passes/frame.h"
 #include "sandref/passes/frame_output.h"
+#include "sandref/passes/lighting.h"
 #include "sandref/passes/memory.h"
 #include "sandref/scene/needs.h"
 #include "sandref/scene/scene_loader.h"
 #include "sandref/shading/detail/shade_pixel.h"
+#include "src/passes/light_culling.h"
 #include "src/texture/sampler_lookups.h"
 #include "support/bits.h"
 #include "support/errors.h"
@@ -90,6 +94,73 @@ TEST_CASE("precision: a double frame is the double evaluation rounded once",
     }
     CHECK(covered == 33u * 33u);
     CHECK(fd.stats.precision == Precision::Double);
+}
+
+TEST_CASE("precision: the double lighting frame forms C I from the widened C and I",
+          "[lighting][precision]") {
+    const Scene scene = parseScene(diffusePlane("double"), "plane.json");
+    const FrameNeeds needs = analyseNeeds(scene);
+    const Light& sun = scene.lights[0]; // color (1, 0.9, 0.7), intensity 1.7
+    const LightingFrameD lfd = makeLightingFrame<double>(scene, needs, CameraSetup{});
+    const LightingFrame lff = makeLightingFrame<float>(scene, needs, CameraSetup{});
+    REQUIRE(lfd.lights.size() == 1u);
+    REQUIRE(lff.lights.size() == 1u);
+    const DVec3 wide = DVec3(sun.color) * static_cast<double>(sun.intensity);
+    const Vec3 narrow = sun.color * sun.intensity;
+    for (int c = 0; c < 3; ++c) {
+        CAPTURE(c);
+        CHECK(std::bit_cast<std::uint64_t>(lfd.lights[0].CI[c]) ==
+              std::bit_cast<std::uint64_t>(wide[c]));
+        CHECK(test::sameBits(lff.lights[0].CI[c], narrow[c]));
+    }
+    // 0.9 * 1.7 and 0.7 * 1.7 round in float: the float product widened is another value.
+    CHECK(static_cast<double>(narrow.y) != wide.y);
+    CHECK(static_cast<double>(narrow.z) != wide.z);
+    REQUIRE(lfd.materials.size() == needs.shading.size());
+    CHECK(lfd.materials[0].sand == needs.shading[0].sand);
+}
+
+TEST_CASE("precision: both pipelines cull a tile's lights alike", "[lighting][precision]") {
+    // One covered pixel near the origin; a point light far beyond its range of it.
+    const std::uint16_t material = 0;
+    const double depthD = 0.5;
+    const float depthF = 0.5f;
+    GBufferViewT<double> vd;
+    GBufferView vf;
+    vd.width = vd.height = vf.width = vf.height = 1;
+    vd.material = vf.material = &material;
+    vd.windowDepth = {&depthD, 1};
+    vf.windowDepth = {&depthF, 1};
+    CameraSetup cam;
+    cam.width = cam.height = 1;
+    Light far;
+    far.type = LightType::Point;
+    far.position = Vec3{0.0f, 500.0f, 0.0f};
+    far.range = 1.0f;
+    const auto culled = [&](const Light& light) {
+        LightingFrameD lfd;
+        LightingFrame lff;
+        lfd.camera = lff.camera = cam;
+        lfd.lights.push_back(FrameLightD{light, lightCI<double>(light)});
+        lff.lights.push_back(FrameLight{light, lightCI<float>(light)});
+        std::vector<FrameLightD> keptD;
+        std::vector<FrameLight> keptF;
+        const std::uint64_t d = detail::cullTileLights(lfd, vd, Rect{0, 0, 1, 1}, keptD);
+        const std::uint64_t f = detail::cullTileLights(lff, vf, Rect{0, 0, 1, 1}, keptF);
+        CHECK(d + keptD.size() == 1u);
+        CHECK(f + keptF.size() == 1u);
+        CHECK(d == f);
+        return d;
+    };
+    CHECK(culled(far) == 1u);
+    // C I = 1e-30 * 1e-20 is 0 in float but not in double: zero irradiance is the float C I's at
+    // either precision, so neither pipeline culls the light (the per-pixel skip takes it).
+    Light faint = far;
+    faint.color = Vec3{1e-30f};
+    faint.intensity = 1e-20f;
+    REQUIRE(lightCI<double>(faint).x > 0.0);
+    REQUIRE(lightCI<float>(faint).x == 0.0f);
+    CHECK(culled(faint) == 0u);
 }
 
 TEST_CASE("precision: the double frame's G-buffer outputs are the double values rounded",
