@@ -60,7 +60,8 @@ LightingTargets lightingPass(const Context& ctx, Objects& obj, const Scene& scen
         glClearNamedFramebufferfv(t.fbo, GL_COLOR, i, zero);
     }
     FrameParamsBlock fp{};
-    std::memcpy(fp.invViewProj, &host.cam.invViewProjF[0][0], sizeof fp.invViewProj);
+    const Mat4 invViewProj = inverseViewProj<float>(host.cam);
+    std::memcpy(fp.invViewProj, &invViewProj[0][0], sizeof fp.invViewProj);
     put3(fp.eye, host.cam.eye, static_cast<float>(W));
     put3(fp.forward, host.cam.forward, static_cast<float>(H));
     put3(fp.ambient, scene.ambient);

@@ -42,8 +42,8 @@ namespace lanes {
 // order (the scalar form reconstructPosition is this at one lane). px, py: the pixel's column
 // and its row counted bottom-up (GL window rows), as floats.
 template <class D>
-HWY_INLINE V3T<D> ReconstructPosition(D d, const CameraSetup& cam, VT<D> px, VT<D> py,
-                                      VT<D> depth) {
+HWY_INLINE V3T<D> ReconstructPosition(D d, const CameraSetup& cam, const Mat4T<hn::TFromD<D>>& M,
+                                      VT<D> px, VT<D> py, VT<D> depth) {
     using T = hn::TFromD<D>;
     const VT<D> W = hn::Set(d, static_cast<T>(cam.width));
     const VT<D> H = hn::Set(d, static_cast<T>(cam.height));
@@ -51,15 +51,8 @@ HWY_INLINE V3T<D> ReconstructPosition(D d, const CameraSetup& cam, VT<D> px, VT<
     const VT<D> nx = hn::Sub(hn::Div(hn::Mul(two, hn::Add(px, half)), W), one);
     const VT<D> ny = hn::Sub(hn::Div(hn::Mul(two, hn::Add(py, half)), H), one);
     const VT<D> nz = hn::Sub(hn::Mul(two, depth), one);
-    // h = ((M[0] ndc.x + M[1] ndc.y) + M[2] ndc.z) + M[3], column by column, per component.
-    const auto& M = [&]() -> const auto& {
-        if constexpr (std::is_same_v<T, float>) {
-            return cam.invViewProjF;
-        } else {
-            return cam.invViewProj; // the double pipeline's unrounded inverse
-        }
-    }
-    ();
+    // h = ((M[0] ndc.x + M[1] ndc.y) + M[2] ndc.z) + M[3], column by column, per component;
+    // M is inverseViewProj<T>(cam).
     VT<D> h[4];
     for (int c = 0; c < 4; ++c) {
         h[c] = hn::Add(
@@ -143,12 +136,12 @@ struct LoadedL {
 
 // Inputs of the staged pixels `s`.
 template <class D, typename T = hn::TFromD<D>>
-HWY_INLINE LoadedL<D> LoadStaged(D d, const CameraSetup& cam, const GBufferViewT<T>& gb,
+HWY_INLINE LoadedL<D> LoadStaged(D d, const LightingFrameT<T>& lf, const GBufferViewT<T>& gb,
                                  const StagedPixels<T>& s) {
     LoadedL<D> l;
     l.P = gb.hasPosition() ? Load3(d, s.P)
-                           : ReconstructPosition(d, cam, hn::LoadU(d, s.px), hn::LoadU(d, s.pyUp),
-                                                 hn::LoadU(d, s.depth));
+                           : ReconstructPosition(d, lf.camera, lf.invViewProj, hn::LoadU(d, s.px),
+                                                 hn::LoadU(d, s.pyUp), hn::LoadU(d, s.depth));
     l.in.N = Load3(d, s.N);
     l.in.albedo = Load3(d, s.A);
     l.in.roughness = hn::LoadU(d, s.roughness);
@@ -193,8 +186,8 @@ HWY_INLINE V3T<D> LoadPlane3(D d, const std::array<GBufferChannelT<T>, 3>& p, st
 // Inputs of Lanes(d) covered pixels at view indices i.. of one row, image coordinates from
 // (x, y): the values StagePixels would copy, read in place.
 template <class D, typename T = hn::TFromD<D>>
-HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferViewT<T>& gb, std::size_t i,
-                              int x, int y) {
+HWY_INLINE LoadedL<D> LoadRun(D d, const LightingFrameT<T>& lf, const GBufferViewT<T>& gb,
+                              std::size_t i, int x, int y) {
     LoadedL<D> l;
     if (gb.hasPosition()) {
         l.P = LoadPlane3(d, gb.position, i, 0.0f);
@@ -208,8 +201,9 @@ HWY_INLINE LoadedL<D> LoadRun(D d, const CameraSetup& cam, const GBufferViewT<T>
             44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63};
         static_assert(HWY_MAX_BYTES / sizeof(float) <= 64);
         const VT<D> px = hn::Add(hn::Set(d, static_cast<T>(x)), hn::Load(d, kLaneOffsets));
-        const VT<D> py = hn::Set(d, static_cast<T>(cam.height - 1 - y));
-        l.P = ReconstructPosition(d, cam, px, py, LoadChannel(d, gb.windowDepth, i, 0.0f));
+        const VT<D> py = hn::Set(d, static_cast<T>(lf.camera.height - 1 - y));
+        l.P = ReconstructPosition(d, lf.camera, lf.invViewProj, px, py,
+                                  LoadChannel(d, gb.windowDepth, i, 0.0f));
     }
     using View = GBufferViewT<T>;
     l.in.N = LoadPlane3(d, gb.normal, i, View::kAbsentNormal);
@@ -245,7 +239,7 @@ HWY_INLINE ResultL<D>
 ShadeStaged(D d, const LightingFrameT<T>& lf, std::span<const FrameLightT<T>> lights,
             const GBufferViewT<T>& gb, const MaterialTerms<T>& m, const StagedPixels<T>& s,
             std::size_t count, const Recorder& rec, V3T<D>& P, LaneCounts& counts) {
-    LoadedL<D> l = LoadStaged(d, lf.camera, gb, s);
+    LoadedL<D> l = LoadStaged(d, lf, gb, s);
     const ResultL<D> r = ShadeLoaded(d, lf, lights, m, l, count, rec, counts);
     P = l.P;
     return r;
@@ -267,7 +261,7 @@ HWY_INLINE void ShadeRunInPlace(D d, const LightingFrameT<T>& lf,
                                 const MaterialTerms<T>& m, std::size_t i, int x, int y,
                                 const TileOutputs<T>& o, LaneCounts& lc) {
     const std::size_t N = hn::Lanes(d);
-    LoadedL<D> l = LoadRun(d, lf.camera, gb, i, x, y);
+    LoadedL<D> l = LoadRun(d, lf, gb, i, x, y);
     const ResultL<D> r = ShadeLoaded(d, lf, lights, m, l, N, NoTraceL{}, lc);
     hn::StoreInterleaved4(r.total.x, r.total.y, r.total.z, hn::Set(d, T(1)), d, o.beauty + 4 * i);
     for (std::size_t l2 = 0; l2 < o.planes.size(); ++l2) {
@@ -512,7 +506,7 @@ SANDREF_EXPORT_BY_PRECISION(ShadeTileLanes);
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
     const D1 d;
     const ln::V3T<D1> P = ln::ReconstructPosition(
-        d, cam, hn::Set(d, static_cast<float>(x)),
+        d, cam, inverseViewProj<float>(cam), hn::Set(d, static_cast<float>(x)),
         hn::Set(d, static_cast<float>(cam.height - 1 - y)), hn::Set(d, depth));
     return ln::Lane0<D1>(P);
 }

@@ -74,6 +74,7 @@ LightingFrameT<T> makeLightingFrame(const Scene& scene, const FrameNeeds& needs,
                                     const CameraSetup& cam) {
     LightingFrameT<T> lf;
     lf.camera = cam;
+    lf.invViewProj = inverseViewProj<T>(cam);
     lf.ambient = scene.ambient;
     lf.lights = frameLights<T>(scene);
     for (const ShadingParams& p : needs.shading) {

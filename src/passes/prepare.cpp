@@ -91,7 +91,6 @@ CameraSetup makeCameraSetup(const Camera& camera, int width, int height, DVec2 j
     }
     cs.viewProj = cs.proj * cs.view;
     cs.invViewProj = glm::inverse(cs.viewProj);
-    cs.invViewProjF = Mat4(cs.invViewProj);
     cs.eye = Vec3(camera.eye);
     cs.forward = Vec3(glm::normalize(camera.target - camera.eye));
     return cs;

@@ -10,15 +10,24 @@
 namespace sandref {
 
 struct CameraSetup {
-    DMat4 view{1.0};         // world -> camera (right-handed, camera looks down -z)
-    DMat4 proj{1.0};         // camera -> clip (OpenGL, z_ndc in [-1, 1])
-    DMat4 viewProj{1.0};     // world -> clip
-    Mat4 invViewProjF{1.0f}; // float inverse used for the spec's position reconstruction
-    DMat4 invViewProj{1.0};  // the same inverse unrounded: the double pipeline's
+    DMat4 view{1.0};        // world -> camera (right-handed, camera looks down -z)
+    DMat4 proj{1.0};        // camera -> clip (OpenGL, z_ndc in [-1, 1])
+    DMat4 viewProj{1.0};    // world -> clip
+    DMat4 invViewProj{1.0}; // clip -> world, unrounded (inverseViewProj<T> gives it per pipeline)
     Vec3 eye{0.0f};
     Vec3 forward{0.0f, 0.0f, -1.0f};
     int width = 0, height = 0;
 };
+
+template <typename T>
+using Mat4T = glm::mat<4, 4, T, glm::defaultp>;
+
+// The clip -> world inverse in the precision of a pipeline: for float rounded once, the matrix
+// of the spec's position reconstruction (§2) that the GL port uploads too; for double as it is.
+template <typename T>
+[[nodiscard]] Mat4T<T> inverseViewProj(const CameraSetup& cam) {
+    return Mat4T<T>(cam.invViewProj);
+}
 
 // `jitter` (pixels, x right, y down) moves the image so that each pixel centre sees the point
 // `jitter` away from it: the projection is followed by a translation of

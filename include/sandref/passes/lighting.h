@@ -91,6 +91,9 @@ template <typename T = float>
 template <typename T>
 struct LightingFrameT {
     CameraSetup camera;
+    // inverseViewProj<T>(camera), for the position reconstruction: set with the camera
+    // (makeLightingFrame does).
+    Mat4T<T> invViewProj{T(1)};
     Vec3 ambient{0.0f};
     std::vector<FrameLightT<T>> lights;
     std::vector<MaterialConstantsT<T>> materials; // scene order, from FrameNeeds::shading

@@ -59,7 +59,7 @@ Ndc contractNdc(const CameraSetup& cam, int x, int y, float depth) {
 
 // Spec §2: h = ((M[0] ndc.x + M[1] ndc.y) + M[2] ndc.z) + M[3], then P = h.xyz / h.w.
 Vec3 contractPosition(const CameraSetup& cam, const Ndc& n) {
-    const Mat4& M = cam.invViewProjF;
+    const Mat4 M = inverseViewProj<float>(cam);
     float h[4];
     for (int c = 0; c < 4; ++c) {
         const float a = M[0][c] * n.x;
@@ -74,7 +74,7 @@ Vec3 contractPosition(const CameraSetup& cam, const Ndc& n) {
 
 // What GLM's mat4 * vec4 gives: the products added pairwise, (M0 x + M1 y) + (M2 z + M3).
 Vec3 pairwisePosition(const CameraSetup& cam, const Ndc& n) {
-    const Vec4 h = cam.invViewProjF * Vec4{n.x, n.y, n.z, 1.0f};
+    const Vec4 h = inverseViewProj<float>(cam) * Vec4{n.x, n.y, n.z, 1.0f};
     return Vec3{h.x / h.w, h.y / h.w, h.z / h.w};
 }
 

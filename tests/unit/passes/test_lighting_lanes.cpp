@@ -70,6 +70,7 @@ std::vector<ShadingParams> materials() {
 LightingFrame frame(const CameraSetup& cam) {
     LightingFrame lf;
     lf.camera = cam;
+    lf.invViewProj = inverseViewProj<float>(cam);
     lf.ambient = Vec3{0.11f, 0.13f, 0.17f};
     Light sun;
     lf.lights.push_back(FrameLight{sun, sun.color * sun.intensity});

@@ -141,6 +141,8 @@ TEST_CASE("precision: both pipelines cull a tile's lights alike", "[lighting][pr
         LightingFrameD lfd;
         LightingFrame lff;
         lfd.camera = lff.camera = cam;
+        lfd.invViewProj = inverseViewProj<double>(cam);
+        lff.invViewProj = inverseViewProj<float>(cam);
         lfd.lights.push_back(FrameLightD{light, lightCI<double>(light)});
         lff.lights.push_back(FrameLight{light, lightCI<float>(light)});
         std::vector<FrameLightD> keptD;
