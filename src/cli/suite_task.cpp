@@ -270,6 +270,46 @@ std::string casePage(const Case& c) {
     return "cases/" + fileNameOf(c.id) + ".html";
 }
 
+// Judges the pair with the case's profile and tolerances and writes the case's page.
+compare::Report judgeAndWritePage(const Task& t, Image& refImg, const Image& testImg) {
+    const Case& c = t.c;
+    compare::CompareOptions opt;
+    opt.keepMaps = true; // the case's page
+    std::optional<compare::Profile> profile;
+    const Json& jd = c.judge;
+    if (jd.contains("profile")) {
+        profile = findProfile(jd["profile"].get<std::string>());
+        if (profile->flip) {
+            opt.flip.mode = *profile->flip;
+        }
+    }
+    if (jd.contains("tolerances")) {
+        const compare::ToleranceFile tf =
+            compare::readToleranceFile(jd["tolerances"].get<std::string>());
+        opt.patches.emplace_back("", tf.defaults);
+        opt.layerThresholds = tf.layers;
+    }
+    if (jd.contains("default")) {
+        opt.patches.emplace_back(
+            "", compare::readThresholdPatch(t.suite, "judge.default",
+                                            nlohmann::json::parse(jd["default"].dump()), {}));
+    }
+    if (jd.contains("layers")) {
+        for (const auto& l : jd["layers"].items()) {
+            opt.layerThresholds[l.key()] = compare::readThresholdPatch(
+                t.suite, "judge.layers." + l.key(), nlohmann::json::parse(l.value().dump()), {});
+        }
+    }
+    if (jd.contains("compare")) {
+        opt.layers = jd["compare"].get<std::vector<std::string>>();
+    }
+    compare::Report r = judgePair(refImg, testImg, opt, profile ? &*profile : nullptr, "");
+    ensureFolder(t.out + "/cases");
+    writeAtomically(t.out + "/" + casePage(c), compare::reportHtml(r, refImg, testImg, {}),
+                    "case report", false);
+    return r;
+}
+
 } // namespace
 
 void judgeCase(const Task& t, const std::string& ref, const std::string& test, Json& m,
@@ -295,47 +335,9 @@ void judgeCase(const Task& t, const std::string& ref, const std::string& test, J
         testHash = pixelHash(testImg);
         testHashSeconds = since(th);
     });
-    const auto judge = [&]() -> compare::Report {
-        compare::CompareOptions opt;
-        opt.keepMaps = true; // the case's page
-        std::optional<compare::Profile> profile;
-        const Json& jd = c.judge;
-        if (jd.contains("profile")) {
-            profile = findProfile(jd["profile"].get<std::string>());
-            if (profile->flip) {
-                opt.flip.mode = *profile->flip;
-            }
-        }
-        if (jd.contains("tolerances")) {
-            const compare::ToleranceFile tf =
-                compare::readToleranceFile(jd["tolerances"].get<std::string>());
-            opt.patches.emplace_back("", tf.defaults);
-            opt.layerThresholds = tf.layers;
-        }
-        if (jd.contains("default")) {
-            opt.patches.emplace_back(
-                "", compare::readThresholdPatch(t.suite, "judge.default",
-                                                nlohmann::json::parse(jd["default"].dump()), {}));
-        }
-        if (jd.contains("layers")) {
-            for (const auto& l : jd["layers"].items()) {
-                opt.layerThresholds[l.key()] =
-                    compare::readThresholdPatch(t.suite, "judge.layers." + l.key(),
-                                                nlohmann::json::parse(l.value().dump()), {});
-            }
-        }
-        if (jd.contains("compare")) {
-            opt.layers = jd["compare"].get<std::vector<std::string>>();
-        }
-        compare::Report r = judgePair(refImg, testImg, opt, profile ? &*profile : nullptr, "");
-        ensureFolder(t.out + "/cases");
-        writeAtomically(t.out + "/" + casePage(c), compare::reportHtml(r, refImg, testImg, {}),
-                        "case report", false);
-        return r;
-    };
     compare::Report rep;
     try {
-        rep = judge();
+        rep = judgeAndWritePage(t, refImg, testImg);
     } catch (...) {
         hashing.wait(); // the hash's own failure, if any, is reported instead
         throw;

@@ -78,10 +78,11 @@ std::string pixelHash(const std::string& exr) {
 }
 
 std::string pixelHash(const Image& img) {
-    std::vector<std::size_t> order(img.channels.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
+    // Where each hashed value of a pixel sits in the pixel, in name order.
+    std::vector<std::uint32_t> order(img.channels.size());
+    std::iota(order.begin(), order.end(), std::uint32_t{0});
     std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return img.channels[a] < img.channels[b]; });
+              [&](std::uint32_t a, std::uint32_t b) { return img.channels[a] < img.channels[b]; });
     Xxh128 h;
     h.add("sandref-pixels 2\n" + std::to_string(img.width) + "x" + std::to_string(img.height) +
           " " + std::to_string(img.channels.size()) + "\n");
@@ -93,10 +94,6 @@ std::string pixelHash(const Image& img) {
     const std::size_t nc = img.channels.size(), w = static_cast<std::size_t>(img.width);
     const bool identity = std::is_sorted(order.begin(), order.end());
     std::vector<std::uint32_t> row(w * nc);
-    // Where each hashed value of a pixel sits in the pixel: the copy below walks both rows by
-    // pointer, a load of the offset, a load of the value and a store each (about 40 % faster
-    // than indexing both arrays from the row's start, docs/suites.md, "Cost of the suite").
-    const std::vector<std::uint32_t> take(order.begin(), order.end());
     for (std::size_t y = 0; y < static_cast<std::size_t>(img.height); ++y) {
         const float* src = img.values.data() + y * w * nc;
         if (identity && std::endian::native == std::endian::little) {
@@ -106,8 +103,11 @@ std::string pixelHash(const Image& img) {
         if (identity) {
             std::memcpy(row.data(), src, row.size() * sizeof(float));
         } else {
+            // Both rows walked by pointer: a load of the offset, a load of the value and a
+            // store each (about 40 % faster than indexing both from the row's start,
+            // docs/suites.md, "Cost of the suite").
             std::uint32_t* out = row.data();
-            const std::uint32_t* from = take.data();
+            const std::uint32_t* from = order.data();
             for (std::size_t x = 0; x < w; ++x, src += nc, out += nc) {
                 for (std::size_t k = 0; k < nc; ++k) {
                     out[k] = std::bit_cast<std::uint32_t>(src[from[k]]);

@@ -1,10 +1,11 @@
-// readExrHeader, readExrFloatInfo and readExrWindow (exr_read.h): an EXR's windows, channels and
-// attributes, the plugin's description of a float EXR, and its data window's pixels at their
-// place in the display window, through OpenEXR.
+// readExrHeader, exrPresentationOrder and readExrWindow (exr_read.h): an EXR's windows, channels
+// and attributes, the order the plugin presents its channels in, and its data window's pixels at
+// their place in the display window, through OpenEXR.
 #include <algorithm>
 #include <array>
 #include <cstddef>
 #include <exception>
+#include <span>
 #include <string_view>
 
 #include <OpenEXR/ImfChannelList.h>
@@ -17,6 +18,7 @@
 #include <OpenEXR/ImfTestFile.h>
 #include <OpenEXR/ImfThreading.h>
 
+#include "exr_internal.h"
 #include "sandref/core/error.h"
 #include "sandref/image/exr_read.h"
 
@@ -62,22 +64,37 @@ std::size_t reservedRank(std::string_view suffix, const std::array<std::string_v
     return N;
 }
 
-// A name split at its last dot: the layer keeps the dot, so "N.X" is layer "N." and suffix "X".
-struct SplitName {
+// A channel name split at its last dot: the layer keeps the dot, so "N.X" is layer "N." and
+// suffix "X"; `rank` is its place among its layer's names, `index` its place in the input.
+struct ChannelName {
     std::string_view layer, suffix;
-    explicit SplitName(std::string_view name) {
-        const std::size_t dot = name.find_last_of('.');
-        layer = dot == std::string_view::npos ? std::string_view{} : name.substr(0, dot + 1);
-        suffix = dot == std::string_view::npos ? name : name.substr(dot + 1);
-    }
+    std::size_t rank = 0, index = 0;
 };
 
-bool hasSuffix(const std::vector<SplitName>& names, std::string_view s) {
+bool hasSuffix(std::span<const ChannelName> names, std::string_view s) {
     return std::any_of(names.begin(), names.end(),
-                       [&](const SplitName& n) { return sameLetters(n.suffix, s); });
+                       [&](const ChannelName& n) { return sameLetters(n.suffix, s); });
+}
+
+std::vector<ChannelName> splitChannelNames(const std::vector<std::string>& names) {
+    std::vector<ChannelName> out;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        const std::string_view n = names[i];
+        const std::size_t dot = n.find_last_of('.');
+        const bool layered = dot != std::string_view::npos;
+        out.push_back({layered ? n.substr(0, dot + 1) : std::string_view{},
+                       layered ? n.substr(dot + 1) : n, 0, i});
+    }
+    return out;
 }
 
 } // namespace
+
+bool isLuminanceChroma(const std::vector<std::string>& names) {
+    const std::vector<ChannelName> split = splitChannelNames(names);
+    return names.size() >= 3 && names.size() <= 4 && hasSuffix(split, "Y") &&
+           hasSuffix(split, "BY") && hasSuffix(split, "RY");
+}
 
 std::vector<std::string> exrPresentationOrder(const std::vector<std::string>& names) {
     static constexpr std::array<std::string_view, 20> kUsual = {
@@ -86,87 +103,30 @@ std::vector<std::string> exrPresentationOrder(const std::vector<std::string>& na
     static constexpr std::array<std::string_view, 21> kPositions = {
         "R", "Red",   "G",  "Green", "B",  "Blue", "X",  "Y",  "Z",     "real", "imag",
         "A", "Alpha", "AR", "RA",    "AG", "GA",   "AB", "BA", "Depth", "Zback"};
-    struct Entry {
-        std::string_view layer, suffix;
-        std::size_t rank = 0;
-        std::size_t index = 0;
-    };
-    std::vector<Entry> e;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-        const SplitName s(names[i]);
-        e.push_back({s.layer, s.suffix, 0, i});
-    }
-    std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) { return a.layer < b.layer; });
+    std::vector<ChannelName> e = splitChannelNames(names);
+    std::sort(e.begin(), e.end(),
+              [](const ChannelName& a, const ChannelName& b) { return a.layer < b.layer; });
     for (auto first = e.begin(); first != e.end();) {
-        const auto last =
-            std::find_if(first, e.end(), [&](const Entry& x) { return x.layer != first->layer; });
-        std::vector<SplitName> layer;
-        for (auto it = first; it != last; ++it) {
-            layer.emplace_back(names[it->index]);
-        }
+        const auto last = std::find_if(
+            first, e.end(), [&](const ChannelName& x) { return x.layer != first->layer; });
+        const std::span<const ChannelName> layer(first, last);
         const bool positions =
             hasSuffix(layer, "X") && (hasSuffix(layer, "Y") || hasSuffix(layer, "Z"));
         for (auto it = first; it != last; ++it) {
             it->rank =
                 positions ? reservedRank(it->suffix, kPositions) : reservedRank(it->suffix, kUsual);
         }
-        std::sort(first, last, [](const Entry& a, const Entry& b) {
+        std::sort(first, last, [](const ChannelName& a, const ChannelName& b) {
             return a.rank != b.rank ? a.rank < b.rank : a.suffix < b.suffix;
         });
         first = last;
     }
     std::vector<std::string> out;
     out.reserve(e.size());
-    for (const Entry& x : e) {
+    for (const ChannelName& x : e) {
         out.push_back(names[x.index]);
     }
     return out;
-}
-
-bool readExrFloatInfo(const std::string& path, ImageFileInfo& info) {
-    try {
-        bool tiled = false, deep = false, multiPart = false;
-        if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multiPart) || deep || multiPart) {
-            return false;
-        }
-        Imf::InputFile file(path.c_str());
-        const Imf::Header& h = file.header();
-        std::vector<std::string> names;
-        bool allHalf = true;
-        for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
-            const Imf::Channel& c = it.channel();
-            if ((c.type != Imf::HALF && c.type != Imf::FLOAT) || c.xSampling != 1 ||
-                c.ySampling != 1) {
-                return false;
-            }
-            allHalf = allHalf && c.type == Imf::HALF;
-            names.emplace_back(it.name());
-        }
-        // Y, BY, RY (and an alpha): the plugin converts these to R, G, B.
-        const std::vector<SplitName> split(names.begin(), names.end());
-        if (names.empty() || (names.size() >= 3 && names.size() <= 4 && hasSuffix(split, "Y") &&
-                              hasSuffix(split, "BY") && hasSuffix(split, "RY"))) {
-            return false;
-        }
-        const Imath::Box2i disp = h.displayWindow(), data = h.dataWindow();
-        ImageFileInfo r;
-        r.width = data.max.x - data.min.x + 1;
-        r.height = data.max.y - data.min.y + 1;
-        r.x = data.min.x - disp.min.x;
-        r.y = data.min.y - disp.min.y;
-        r.fullWidth = disp.max.x - disp.min.x + 1;
-        r.fullHeight = disp.max.y - disp.min.y + 1;
-        r.depth = 1;
-        r.channels = static_cast<int>(names.size());
-        r.channelNames = exrPresentationOrder(names);
-        r.stored = allHalf ? SampleType::Half : SampleType::Float;
-        r.floating = true;
-        r.multiPart = false;
-        info = std::move(r);
-        return true;
-    } catch (const std::exception&) {
-        return false;
-    }
 }
 
 const std::string* ExrHeader::text(const std::string& name) const noexcept {

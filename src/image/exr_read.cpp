@@ -1,4 +1,5 @@
-// Float pixels of a single-part EXR through OpenEXR's frame buffer (exr_read.h).
+// Float pixels of a single-part EXR through OpenEXR's frame buffer, and such a file's header as
+// the plugin describes it (exr_read.h).
 #include "sandref/image/exr_read.h"
 
 #include <algorithm>
@@ -17,6 +18,8 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfTestFile.h>
 #include <OpenEXR/ImfThreading.h>
+
+#include "exr_internal.h"
 
 namespace sandref {
 
@@ -70,15 +73,14 @@ void prefault(void* data, std::size_t bytes, int threads) {
 }
 
 // Opens `path` when it is a single-part, non-deep EXR; nullptr otherwise. OpenEXR decodes on
-// `threads` threads.
+// `threads` threads (0: its pool is left as it is).
 std::unique_ptr<Imf::InputFile> openExr(const std::string& path, int threads) {
     bool tiled = false, deep = false, multiPart = false;
     if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multiPart) || deep || multiPart) {
         return nullptr;
     }
-    const int want = std::max(1, threads);
-    if (Imf::globalThreadCount() != want) {
-        Imf::setGlobalThreadCount(want);
+    if (threads > 0 && Imf::globalThreadCount() != threads) {
+        Imf::setGlobalThreadCount(threads);
     }
     return std::make_unique<Imf::InputFile>(path.c_str());
 }
@@ -126,11 +128,49 @@ bool decodeInto(Imf::InputFile& file, const std::vector<std::string>& names, int
 
 } // namespace
 
+bool readExrFloatInfo(const std::string& path, ImageFileInfo& info) {
+    try {
+        // Only the header is read: the decoding pool is set when the pixels are.
+        const std::unique_ptr<Imf::InputFile> file = openExr(path, 0);
+        if (!file || !allFloat(file->header().channels())) {
+            return false;
+        }
+        const Imf::Header& h = file->header();
+        std::vector<std::string> names;
+        bool allHalf = true;
+        for (auto it = h.channels().begin(); it != h.channels().end(); ++it) {
+            allHalf = allHalf && it.channel().type == Imf::HALF;
+            names.emplace_back(it.name());
+        }
+        if (names.empty() || isLuminanceChroma(names)) {
+            return false;
+        }
+        const Imath::Box2i disp = h.displayWindow(), data = h.dataWindow();
+        ImageFileInfo r;
+        r.width = data.max.x - data.min.x + 1;
+        r.height = data.max.y - data.min.y + 1;
+        r.x = data.min.x - disp.min.x;
+        r.y = data.min.y - disp.min.y;
+        r.fullWidth = disp.max.x - disp.min.x + 1;
+        r.fullHeight = disp.max.y - disp.min.y + 1;
+        r.depth = 1;
+        r.channels = static_cast<int>(names.size());
+        r.channelNames = exrPresentationOrder(names);
+        r.stored = allHalf ? SampleType::Half : SampleType::Float;
+        r.floating = true;
+        r.multiPart = false;
+        info = std::move(r);
+        return true;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
 bool readExrFloatPixels(const std::string& path, const std::vector<std::string>& names, int width,
                         int height, int threads, std::vector<float>& values) {
     values.clear();
     try {
-        const std::unique_ptr<Imf::InputFile> file = openExr(path, threads);
+        const std::unique_ptr<Imf::InputFile> file = openExr(path, std::max(1, threads));
         if (!file) {
             return false;
         }
@@ -163,7 +203,7 @@ bool readExrFloatChannels(const std::string& path, const std::vector<std::string
                           int threads, ExrChannelRead& out) {
     out = ExrChannelRead{};
     try {
-        const std::unique_ptr<Imf::InputFile> file = openExr(path, threads);
+        const std::unique_ptr<Imf::InputFile> file = openExr(path, std::max(1, threads));
         if (!file) {
             return false;
         }

@@ -504,9 +504,14 @@ using D1 = hn::CappedTag<float, 1>;
 SANDREF_EXPORT_BY_PRECISION(ShadeTileLanes);
 
 Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept {
+    return reconstructPosition(cam, inverseViewProj<float>(cam), x, y, depth);
+}
+
+Vec3 reconstructPosition(const CameraSetup& cam, const Mat4& invViewProj, int x, int y,
+                         float depth) noexcept {
     const D1 d;
     const ln::V3T<D1> P = ln::ReconstructPosition(
-        d, cam, inverseViewProj<float>(cam), hn::Set(d, static_cast<float>(x)),
+        d, cam, invViewProj, hn::Set(d, static_cast<float>(x)),
         hn::Set(d, static_cast<float>(cam.height - 1 - y)), hn::Set(d, depth));
     return ln::Lane0<D1>(P);
 }

@@ -79,6 +79,7 @@ private:
         std::vector<std::uint8_t> tiles;
         RenderStats st;
         rasterizeView(mScene, geo, DVec2{0.0}, Rect{}, mCam, mRaster, tiles, st);
+        mInvViewProj = inverseViewProj<float>(mCam);
         mFaceNormal.resize(mRaster.triangles.size());
         for (std::size_t t = 0; t < mRaster.triangles.size(); ++t) {
             const std::size_t src = mRaster.triangles[t].sourceTriangle;
@@ -118,7 +119,7 @@ private:
         if (mV.hasPosition()) {
             return DVec3{mV.position[0].at(i), mV.position[1].at(i), mV.position[2].at(i)};
         }
-        return DVec3(reconstructPosition(mCam, x, y, mV.windowDepth.at(i)));
+        return DVec3(reconstructPosition(mCam, mInvViewProj, x, y, mV.windowDepth.at(i)));
     }
 
     [[nodiscard]] double tolerance(double Z) const { return mR.tol.relative * Z + mR.tol.absolute; }
@@ -472,6 +473,7 @@ private:
     const int mW, mH;
     const std::size_t mN;
     CameraSetup mCam;
+    Mat4 mInvViewProj{1.0f}; // inverseViewProj<float>(mCam), once for every pixel
     raster::RasterResult mRaster;
     std::vector<DVec3> mFaceNormal; // per set-up triangle, unit (zero when degenerate)
     GeometryCheck mR;

@@ -114,6 +114,9 @@ template <typename T = float>
 
 // World position from window depth by the reconstruction of spec §2, in float.
 [[nodiscard]] Vec3 reconstructPosition(const CameraSetup& cam, int x, int y, float depth) noexcept;
+// The same with inverseViewProj<float>(cam) given, for a caller that reconstructs every pixel.
+[[nodiscard]] Vec3 reconstructPosition(const CameraSetup& cam, const Mat4& invViewProj, int x,
+                                       int y, float depth) noexcept;
 
 // One covered G-buffer pixel, shaded.
 struct ShadedPixel {
